@@ -17,6 +17,7 @@
 #include <time.h>
 
 #include "engine/core/engine.h"
+#include "engine/core/plan.h"
 #include "engine/core/run.h"
 #include "solver/newton.h"
 #include "solver/solver.h"
@@ -565,11 +566,6 @@ static double rate_time(const lb_rate *rt, long k)
     return rt->offset + (double)k * rt->period;
 }
 
-static int same_time(double a, double b)
-{
-    return fabs(a - b) <= 1e-12 * fmax(1.0, fmax(fabs(a), fabs(b)));
-}
-
 /* Next sample hit or snapshot instant after the current ones, or stop. */
 static double next_limit(const run *r, double stop)
 {
@@ -589,7 +585,7 @@ static double next_limit(const run *r, double stop)
 static void mark_hits(run *r, double t)
 {
     for (int k = 0; k < r->sys->n_rates; k++) {
-        r->hit[k] = same_time(rate_time(&r->sys->rates[k], r->rate_k[k]), t);
+        r->hit[k] = lb__same_time(rate_time(&r->sys->rates[k], r->rate_k[k]), t);
     }
 }
 
@@ -600,17 +596,6 @@ static void advance_hits(run *r)
             r->rate_k[k]++;
         }
     }
-}
-
-/* Where run-time errors point: the diagram's <simulation> element, else the file itself. */
-static lb_loc run_loc(const lb_system *sys)
-{
-    const lb_model *m = sys->model;
-    lb_loc loc = {m->n_files > 0 ? m->files[0] : "", 0, 0, NULL};
-    if (m->settings_loc.file && m->settings_loc.line > 0) {
-        loc = m->settings_loc;
-    }
-    return loc;
 }
 
 /* ---- output ----------------------------------------------------------------------------- */
@@ -633,148 +618,6 @@ static int emit_row(run *r, const lb_sink *sink, double t, lb_sim_stats *stats)
 }
 
 /* ---- the loop --------------------------------------------------------------------------- */
-
-typedef struct plan {
-    double t0, stop, dt_out;
-    double t_begin; /* t0, or the time of the snapshot the run resumes from */
-    double *stops;  /* snapshot instants, sorted, in (t_begin, stop] plus t_begin itself */
-    int n_stops;
-    int zero_crossings;
-    const lb_solver_ops *ops;
-    lb_solver_settings set;
-} plan;
-
-static double pick(double opt, double file)
-{
-    return isnan(opt) ? file : opt;
-}
-
-static lb_status make_stops(const lb_sim_options *o, plan *p, const lb_loc *at, lb_diag *diag);
-
-static lb_status make_plan(const lb_system *sys, const lb_sim_options *o, plan *p, lb_diag *diag)
-{
-    const lb_settings *s = &sys->settings;
-    const lb_loc where = run_loc(sys), *at = &where;
-    const char *solver = o && o->solver ? o->solver : s->solver;
-    lb_sim_options none;
-    lb_sim_options_init(&none);
-    if (!o) {
-        o = &none;
-    }
-    p->ops = lb__solver_find(solver);
-    if (!p->ops) {
-        lb__diag_at(diag, LB_ERR_USAGE, at, "", "unknown solver '%s'; choose one of %s", solver,
-                    lb__solver_names());
-        return LB_ERR_USAGE;
-    }
-    p->zero_crossings = o->zero_crossings >= 0 ? o->zero_crossings != 0 : s->zero_crossings;
-    p->t0 = pick(o->start_time, s->start_time);
-    p->stop = pick(o->stop_time, s->stop_time);
-    memset(&p->set, 0, sizeof p->set);
-    p->set.grid_origin = o->resume ? lb__snapshot_grid_origin(o->resume) : NAN;
-    p->set.h = pick(o->step, s->step);
-    p->set.rtol = pick(o->rtol, s->rtol);
-    p->set.atol = pick(o->atol, s->atol);
-    p->set.max_step = pick(o->max_step, s->max_step);
-    /* Blocks may ask for a bound (a delay's length): the smallest one wins. */
-    for (int b = 0; b < sys->n_insts; b++) {
-        double m = sys->insts[b].max_step;
-        if (m > 0 && (!(p->set.max_step > 0) || m < p->set.max_step)) {
-            p->set.max_step = m;
-        }
-    }
-    p->dt_out = pick(o->output_step, s->output_step);
-    if (!p->ops->variable_step && !(p->set.h > 0)) {
-        p->set.h = p->set.h == 0 ? 1e-3 : p->set.h;
-    }
-    if (!(p->dt_out > 0)) {
-        p->dt_out = p->ops->variable_step ? (p->stop - p->t0) / 1000.0 : p->set.h;
-    }
-    /* Like Simulink's "auto": an adaptive solver never steps over more than a fiftieth of the
-     * run, so a surface that crosses and crosses back within one step is still seen. */
-    if (p->ops->variable_step && !(p->set.max_step > 0)) {
-        p->set.max_step = (p->stop - p->t0) / 50.0;
-    }
-    if (!(p->stop > p->t0) || !isfinite(p->stop)) {
-        lb__diag_at(diag, LB_ERR_MODEL, at, "", "stop_time (%g) must be after start_time (%g)",
-                    p->stop, p->t0);
-        return LB_ERR_MODEL;
-    }
-    if (!(p->set.h > 0) && !p->ops->variable_step) {
-        lb__diag_at(diag, LB_ERR_MODEL, at, "", "step must be positive, not %g", p->set.h);
-        return LB_ERR_MODEL;
-    }
-    if (!(p->set.rtol > 0) || !(p->set.atol > 0) || p->set.max_step < 0 || !(p->dt_out > 0)) {
-        lb__diag_at(diag, LB_ERR_MODEL, at, "",
-                    "rtol (%g), atol (%g) and output_step (%g) must be positive and max_step (%g) "
-                    "not negative",
-                    p->set.rtol, p->set.atol, p->dt_out, p->set.max_step);
-        return LB_ERR_MODEL;
-    }
-    if ((p->stop - p->t0) / p->dt_out > 1e10) {
-        lb__diag_at(diag, LB_ERR_MODEL, at, "", "output_step %g gives more than 1e10 rows",
-                    p->dt_out);
-        return LB_ERR_MODEL;
-    }
-    p->t_begin = o->resume ? lb_snapshot_time(o->resume) : p->t0;
-    if (!(p->t_begin >= p->t0 && p->t_begin < p->stop)) {
-        lb__diag_at(diag, LB_ERR_USAGE, at, "",
-                    "the snapshot to resume from (t = %g) is outside the run [%g, %g)", p->t_begin,
-                    p->t0, p->stop);
-        return LB_ERR_USAGE;
-    }
-    return make_stops(o, p, at, diag);
-}
-
-static int cmp_double(const void *a, const void *b)
-{
-    double x = *(const double *)a, y = *(const double *)b;
-    return x < y ? -1 : x > y;
-}
-
-/* The snapshot instants of the run, sorted, without duplicates. */
-static lb_status make_stops(const lb_sim_options *o, plan *p, const lb_loc *at, lb_diag *diag)
-{
-    long every = 0;
-    int n = 0;
-    if (o->snapshot_every > 0) {
-        double count = floor((p->stop - p->t0) / o->snapshot_every + 1e-9) + 1;
-        if (count > 1e7) {
-            lb__diag_at(diag, LB_ERR_USAGE, at, "",
-                        "snapshot interval %g gives more than 1e7 snapshots", o->snapshot_every);
-            return LB_ERR_USAGE;
-        }
-        every = (long)count;
-    }
-    p->stops = malloc((size_t)(o->n_snapshot_times + every + 1) * sizeof *p->stops);
-    if (!p->stops) {
-        return LB_ERR_NOMEM;
-    }
-    for (int i = 0; i < o->n_snapshot_times; i++) {
-        double t = o->snapshot_times[i];
-        if (!(t >= p->t0 && t <= p->stop)) {
-            lb__diag_at(diag, LB_ERR_USAGE, at, "",
-                        "snapshot time %g is outside the run [%g, %g]", t, p->t0, p->stop);
-            return LB_ERR_USAGE;
-        }
-        p->stops[n++] = t;
-    }
-    for (long k = 0; k < every; k++) {
-        p->stops[n++] = p->t0 + (double)k * o->snapshot_every;
-    }
-    qsort(p->stops, (size_t)n, sizeof *p->stops, cmp_double);
-    p->n_stops = 0;
-    for (int i = 0; i < n; i++) {
-        if (p->stops[i] < p->t_begin && !same_time(p->stops[i], p->t_begin)) {
-            continue; /* before the resumed instant */
-        }
-        if (p->n_stops > 0 && same_time(p->stops[i], p->stops[p->n_stops - 1])) {
-            continue;
-        }
-        p->stops[p->n_stops++] = p->stops[i];
-    }
-    return LB_OK;
-}
 
 /* A diverging model must stop with a message, not integrate infinities: a NaN or an infinity
  * anywhere makes the sum non-finite, so one pass suffices on the good path. */
@@ -824,7 +667,7 @@ static lb_status maybe_snapshot(run *r, double t)
 {
     lb_snapshot *snap;
     int rc;
-    if (r->stop_k >= r->n_stops || !same_time(r->stops[r->stop_k], t)) {
+    if (r->stop_k >= r->n_stops || !lb__same_time(r->stops[r->stop_k], t)) {
         return LB_OK;
     }
     r->stop_k++;
@@ -891,7 +734,7 @@ static lb_status loop(run *r, const plan *p, const lb_sink *sink, lb_sim_stats *
     int restart = 0;
     lb_status st;
     const double eps = 1e-9 * p->dt_out;
-    const lb_loc where = run_loc(sys), *at = &where;
+    const lb_loc where = lb__run_loc(sys), *at = &where;
     lb_ode ode = {(int)sys->n_x, 0, rhs, NULL, r, r->x, r->dx};
     if (r->roots_on) {
         ode.n_roots = (int)sys->n_zc;
@@ -941,7 +784,7 @@ static lb_status loop(run *r, const plan *p, const lb_sink *sink, lb_sim_stats *
                     msg);
         return LB_ERR_SOLVER;
     }
-    while (st == LB_OK && t < p->stop && !same_time(t, p->stop)) {
+    while (st == LB_OK && t < p->stop && !lb__same_time(t, p->stop)) {
         double t_new, limit = next_limit(r, p->stop);
         lb_step_result res = p->ops->step(solver, limit, &t_new);
         const double *xs;
@@ -953,7 +796,7 @@ static lb_status loop(run *r, const plan *p, const lb_sink *sink, lb_sim_stats *
             st = LB_ERR_SOLVER;
             break;
         }
-        if (same_time(t_new, limit)) {
+        if (lb__same_time(t_new, limit)) {
             t_new = limit;
         }
         if (res == LB_STEP_ROOT) {
@@ -1008,8 +851,8 @@ static lb_status loop(run *r, const plan *p, const lb_sink *sink, lb_sim_stats *
             double to = p->t0 + (double)k_out * p->dt_out;
             int at_out = fabs(to - t) <= eps;
             /* The stop time gets a row even off the output grid. */
-            int at_end = same_time(t, p->stop) &&
-                         !same_time(p->t0 + (double)(k_out - 1) * p->dt_out, t);
+            int at_end = lb__same_time(t, p->stop) &&
+                         !lb__same_time(p->t0 + (double)(k_out - 1) * p->dt_out, t);
             int row = at_out || at_end;
             st = major_step(r, t, row);
             if (st != LB_OK) {
@@ -1056,7 +899,7 @@ lb_status lb_system_effective_options(const lb_system *sys, const lb_sim_options
     plan p;
     lb_status st;
     memset(&p, 0, sizeof p);
-    st = make_plan(sys, opts, &p, diag);
+    st = lb__make_plan(sys, opts, &p, diag);
     free(p.stops);
     if (st != LB_OK) {
         return st;
@@ -1097,7 +940,7 @@ lb_status lb_system_simulate(lb_system *sys, const lb_sim_options *opts, const l
     memset(&r, 0, sizeof r);
     r.sys = sys;
     r.diag = diag;
-    st = make_plan(sys, opts, &p, diag);
+    st = lb__make_plan(sys, opts, &p, diag);
     if (st != LB_OK) {
         free(p.stops);
         return st;
@@ -1107,7 +950,7 @@ lb_status lb_system_simulate(lb_system *sys, const lb_sim_options *opts, const l
     if (opts && opts->inject_signal) {
         lb_src src;
         if (lb__find_signal(sys, opts->inject_signal, &src) != 0) {
-            lb_loc where = run_loc(sys);
+            lb_loc where = lb__run_loc(sys);
             lb__diag_at(diag, LB_ERR_USAGE, &where, "", "'%s' names no signal of the diagram",
                         opts->inject_signal);
             free(p.stops);
@@ -1157,7 +1000,7 @@ lb_status lb_system_simulate(lb_system *sys, const lb_sim_options *opts, const l
         lb__diag_at(diag, st, &in->mb->loc, in->path, "simulation failed: %s", r.loop_msg);
     }
     if (st != LB_OK && diag && diag->status == LB_OK) {
-        lb_loc where = run_loc(sys);
+        lb_loc where = lb__run_loc(sys);
         lb__diag_at(diag, st, &where, "", "%s", lb_status_str(st));
     }
     if (sink && sink->end) {

@@ -20,6 +20,20 @@ foreach(script ${LIMBER_TEST_SCRIPTS})
     WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 endforeach()
 
+# Reference checks written in Python (tests/ref_*.py): independent numpy/scipy computations
+# compared with limber's output. Debian's own python3 (where tools/bootstrap installs numpy and
+# scipy) is preferred over any other python3 on the PATH. Run as: python3 ref_X.py limber src-dir.
+find_program(LIMBER_PYTHON3 python3 PATHS /usr/bin NO_DEFAULT_PATH)
+if(NOT LIMBER_PYTHON3)
+  find_program(LIMBER_PYTHON3 python3 REQUIRED)
+endif()
+file(GLOB LIMBER_TEST_PY CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/ref_*.py)
+foreach(script ${LIMBER_TEST_PY})
+  get_filename_component(name ${script} NAME_WE)
+  add_test(NAME ${name} COMMAND ${LIMBER_PYTHON3} ${script} $<TARGET_FILE:limber> ${PROJECT_SOURCE_DIR}
+    WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+endforeach()
+
 # ---- plugins ---------------------------------------------------------------------------------
 # The conformance test counts allocations with the CLI's counter (tools/alloc_count.c).
 target_sources(test_conformance PRIVATE ${PROJECT_SOURCE_DIR}/tools/alloc_count.c)

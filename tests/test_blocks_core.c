@@ -335,6 +335,7 @@ static void tb_u(tb *t, int i, int n, ...)
 static double tb_out(tb *t, double time, int o, int j)
 {
     t->b.t = time;
+    t->b.t_major = time;
     if (t->type->event != NULL) {
         CHECK(t->type->event(&t->b) == LB_OK);
     }
@@ -411,6 +412,11 @@ static void test_sources(void)
     CHECK(tb_init(&t) == LB_OK);
     CHECK(tb_out(&t, 1.999, 0, 1) == 2.0);
     CHECK(tb_out(&t, 2.0, 0, 1) == -1.0); /* after from t >= time */
+    /* Inside the step that ends on the step time, a trial point at t = 2 still sees 'before':
+     * the piece comes from the step's start (t_major). */
+    t.b.t_major = 1.9;
+    t.b.t = 2.0;
+    CHECK(t.type->output(&t.b) == LB_OK && t.y[0][1] == 2.0);
     tb_free(&t);
     tb_set(&t, "after", "[1 2]");
     CHECK(has_error(&t, tb_setup(&t, 0), "parameter 'after' must be a scalar or have 3 elements"));

@@ -1,5 +1,10 @@
-/* Ramp: y = initial + slope * max(0, t - start), elementwise with broadcast. */
+/* Ramp: y = initial + slope * max(0, t - start), elementwise with broadcast. The start times are
+ * time events, so no step straddles the kink. */
 #include "blocks/core/core.h"
+#include "blocks/core/time_events.h"
+#include "limber/extensions.h"
+
+#include <string.h>
 
 enum { P_SLOPE = 0, P_START, P_INITIAL };
 
@@ -35,6 +40,18 @@ static lb_status ramp_outputs(lb_block *b)
     return LB_OK;
 }
 
+static double ramp_next_event(const lb_block *b, double t)
+{
+    return lb__core_next_any(&b->params[P_START], t);
+}
+
+static const lb_ext_time_events ramp_events = {sizeof ramp_events, ramp_next_event};
+
+static const void *ramp_extension(const char *name)
+{
+    return strcmp(name, LB_EXT_TIME_EVENTS) == 0 ? &ramp_events : NULL;
+}
+
 static const lb_port_decl ramp_out[] = {
     {"y", "initial + slope * max(0, t - start)."},
 };
@@ -50,7 +67,8 @@ const lb_block_type lb_block_Ramp = {
     .name = "Ramp",
     .version = 1,
     .doc = "A ramp in time: y = initial + slope * max(0, t - start). Every parameter may be a "
-           "vector; scalars broadcast to the widest.",
+           "vector; scalars broadcast to the widest. The start times are time events: every solver "
+           "ends a step exactly on them, so the kink is integrated exactly.",
     .n_inputs = 0,
     .outputs = ramp_out,
     .n_outputs = 1,
@@ -58,4 +76,5 @@ const lb_block_type lb_block_Ramp = {
     .n_params = 3,
     .setup = ramp_setup,
     .output = ramp_outputs,
+    .extension = ramp_extension,
 };

@@ -1,5 +1,9 @@
 /* TimeTable: a signal given as samples in time, linearly interpolated and held beyond the ends. */
 #include "blocks/core/core.h"
+#include "blocks/core/time_events.h"
+#include "limber/extensions.h"
+
+#include <string.h>
 
 enum { P_TIMES = 0, P_VALUES };
 
@@ -46,6 +50,21 @@ static lb_status time_table_outputs(lb_block *b)
     return LB_OK;
 }
 
+/* The breakpoints are time events: no step straddles a change of slope. */
+static double time_table_next_event(const lb_block *b, double t)
+{
+    const lb_param *times = &b->params[P_TIMES];
+    return lb__core_next_sorted(times->v, lb__core_numel(times), t);
+}
+
+static const lb_ext_time_events time_table_events = {sizeof time_table_events,
+                                                     time_table_next_event};
+
+static const void *time_table_extension(const char *name)
+{
+    return strcmp(name, LB_EXT_TIME_EVENTS) == 0 ? &time_table_events : NULL;
+}
+
 static const lb_port_decl time_table_out[] = {
     {"y", "The table interpolated at t: a scalar, or a row of 'values' when it is a matrix."},
 };
@@ -63,7 +82,8 @@ const lb_block_type lb_block_TimeTable = {
     .version = 1,
     .doc = "A signal given by samples in time: linear interpolation between the sample times, "
            "held at the first value before times(1) and at the last after times(n). The sample "
-           "is found by binary search.",
+           "is found by binary search. The sample times are time events: every solver ends a step "
+           "exactly on them.",
     .n_inputs = 0,
     .outputs = time_table_out,
     .n_outputs = 1,
@@ -71,4 +91,5 @@ const lb_block_type lb_block_TimeTable = {
     .n_params = 2,
     .setup = time_table_setup,
     .output = time_table_outputs,
+    .extension = time_table_extension,
 };

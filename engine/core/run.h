@@ -6,6 +6,7 @@
 #define LIMBER_CORE_RUN_H
 
 #include "engine/core/engine.h"
+#include "engine/core/plan.h"
 #include "solver/newton.h"
 #include "solver/solver.h"
 
@@ -87,6 +88,19 @@ typedef struct lb_run {
     int row_width;
     int initialized; /* blocks [0, initialized) have had init called */
     double t_fail;
+    /* Discontinuities (discont.c). */
+    double t_major; /* the last major step: where the step being taken started */
+    int n_tev;      /* blocks with time events: their index, next_event, and next event */
+    int *tev_blk;
+    double (**tev_fn)(const lb_block *, double);
+    double *tev_next;
+    lb_block_fn *sel; /* per block: its mode function, or NULL */
+    int n_sel;
+    int live; /* evaluate mode functions at every trial point (crossings not located) */
+    int *mode_save;
+    int n_hist; /* delay lines: their index and record function */
+    int *hist_blk;
+    lb_status (**hist_fn)(lb_block *, int);
 } run;
 
 
@@ -105,6 +119,27 @@ double lb__snapshot_grid_origin(const lb_snapshot *s);
 lb_snapshot *lb__snapshot_take(const run *r, double t);
 /* Put a snapshot into a run whose arenas are allocated; checks it belongs to the system. */
 lb_status lb__snapshot_restore(run *r, const lb_snapshot *s, lb_diag *diag);
+
+/* discont.c: time events, mode functions and one-sided records of delay lines. */
+lb_status lb__run_discont_alloc(run *r); /* after the views exist */
+void lb__run_discont_free(run *r);
+/* Every view's t_major becomes t (at a major step, init, a restored instant). */
+void lb__run_set_t_major(run *r, double t);
+/* Ask every time-event block for its next event after t; the earliest of them; whether one of
+ * them falls at t (to rounding). */
+void lb__run_time_events(run *r, double t);
+double lb__run_next_event(const run *r);
+int lb__run_event_at(const run *r, double t);
+/* Minor-step outputs with the mode functions applied on scratch modes (the committed modes are
+ * left as they were); at an output row: that when any block has a mode function. */
+int lb__run_eval_live(run *r, double t);
+int lb__run_eval_row(run *r, double t);
+/* Evaluate at t and hand the inputs of every delay line to its record(side). 0 or -1. */
+int lb__run_record_side(run *r, double t, int side);
+
+/* sim.c: report a failed callback and map the status for the solver (1 retry, -1 give up). */
+int lb__run_call_failed(run *r, int b, lb_status st, const char *what, double t);
+int lb__run_batch_failed(run *r, const call *c, lb_status st, double t);
 
 /* sim.c: the pieces of a run the other files use. */
 lb_status lb__run_alloc(run *r);

@@ -86,6 +86,7 @@ void lb__run_free(run *r)
     lb__free(ctx, r->loop_zoff);
     lb__free(ctx, r->loop_z);
     lb__free(ctx, r->loop_guess);
+    lb__run_discont_free(r);
 }
 
 lb_status lb__run_alloc(run *r)
@@ -156,7 +157,7 @@ lb_status lb__run_alloc(run *r)
         !r->hosts || !r->hctx) {
         return LB_ERR_NOMEM;
     }
-    return LB_OK;
+    return lb__run_discont_alloc(r);
 }
 
 void lb__run_views(run *r)
@@ -268,10 +269,23 @@ static int batch_failed(run *r, const call *c, lb_status st, double t)
     return call_failed(r, c->blk, st, "outputs", t);
 }
 
+int lb__run_call_failed(run *r, int b, lb_status st, const char *what, double t)
+{
+    return call_failed(r, b, st, what, t);
+}
+
+int lb__run_batch_failed(run *r, const call *c, lb_status st, double t)
+{
+    return batch_failed(r, c, st, t);
+}
+
 int lb__run_eval_minor(run *r, double t)
 {
     /* Locals: the callbacks could, for all the compiler knows, change *r. */
     const call *c = r->cont, *end = r->cont + r->n_cont;
+    if (r->live) {
+        return lb__run_eval_live(r, t); /* mode functions at every trial point (discont.c) */
+    }
     r->valid = 0;
     for (; c < end; c++) {
         lb_status st;
@@ -429,6 +443,7 @@ static void mark_hits(run *r, double t);
 
 int lb__run_eval_major(run *r, double t)
 {
+    lb__run_set_t_major(r, t);
     mark_hits(r, t);
     return eval_major(r, t);
 }
@@ -513,6 +528,7 @@ static int do_updates(run *r, double t)
 lb_status lb__run_init_blocks(run *r, double t0, int restoring)
 {
     lb_system *sys = r->sys;
+    lb__run_set_t_major(r, t0);
     for (int b = 0; b < sys->n_insts; b++) {
         lb_block *v = &r->views[b];
         lb_status st;
@@ -566,10 +582,13 @@ static double rate_time(const lb_rate *rt, long k)
     return rt->offset + (double)k * rt->period;
 }
 
-/* Next sample hit or snapshot instant after the current ones, or stop. */
+/* Next sample hit, time event or snapshot instant after the current ones, or stop. */
 static double next_limit(const run *r, double stop)
 {
-    double t = stop;
+    double t = stop, e = lb__run_next_event(r);
+    if (e < t) {
+        t = e;
+    }
     if (r->stop_k < r->n_stops && r->stops[r->stop_k] < t) {
         t = r->stops[r->stop_k];
     }
@@ -694,6 +713,7 @@ static lb_status maybe_snapshot(run *r, double t)
 static lb_status major_step(run *r, double t, int row_due)
 {
     int any_hit = 0;
+    lb__run_set_t_major(r, t);
     mark_hits(r, t);
     for (int k = 0; k < r->sys->n_rates; k++) {
         any_hit |= r->hit[k];
@@ -731,9 +751,8 @@ static lb_status loop(run *r, const plan *p, const lb_sink *sink, lb_sim_stats *
     lb_solver *solver;
     double t = p->t_begin, t_prev = p->t_begin;
     long k_out = 0, tiny = 0;
-    int restart = 0;
+    int restart = 0, tev_here = 0;
     lb_status st;
-    const double eps = 1e-9 * p->dt_out;
     const lb_loc where = lb__run_loc(sys), *at = &where;
     lb_ode ode = {(int)sys->n_x, 0, rhs, NULL, r, r->x, r->dx};
     if (r->roots_on) {
@@ -760,10 +779,11 @@ static lb_status loop(run *r, const plan *p, const lb_sink *sink, lb_sim_stats *
     /* The first row: at the start, or at a resumed instant that is on the output grid. */
     k_out = (long)ceil((t - p->t0) / p->dt_out - 1e-9);
     {
-        int row = fabs(p->t0 + (double)k_out * p->dt_out - t) <= eps;
+        double to = p->t0 + (double)k_out * p->dt_out;
+        int row = lb__same_time(to, t);
         st = major_step(r, t, row);
         if (st == LB_OK && row) {
-            if (emit_row(r, sink, t, stats) != 0) {
+            if (emit_row(r, sink, to, stats) != 0) {
                 return LB_ERR_ABORTED;
             }
             k_out++;
@@ -775,6 +795,7 @@ static lb_status loop(run *r, const plan *p, const lb_sink *sink, lb_sim_stats *
     if (st != LB_OK) {
         return st;
     }
+    lb__run_time_events(r, t);
     r->grid_origin = isnan(p->set.grid_origin) ? t : p->set.grid_origin;
     solver = p->ops->create(&ode, &p->set, t, r->x, msg, sizeof msg);
     r->solver = solver;
@@ -804,13 +825,15 @@ static lb_status loop(run *r, const plan *p, const lb_sink *sink, lb_sim_stats *
             memcpy(r->zcdir, r->roots, sys->n_zc * sizeof *r->zcdir);
             stats->events++;
         }
-        /* Output instants strictly inside the step come from dense output. */
+        /* Output instants strictly inside the step come from dense output, at the grid time
+         * itself (t0 + k * output_step from the integer k); one on the step's end (to rounding)
+         * is the major step's. Mode blocks give their true function there (discont.c). */
         for (;;) {
             double to = p->t0 + (double)k_out * p->dt_out;
-            if (to >= t_new - eps || to > p->stop + eps) {
+            if (to > t_new || lb__same_time(to, t_new) || to > p->stop) {
                 break;
             }
-            if (p->ops->dense(solver, to, r->x) != 0 || lb__run_eval_minor(r, to) != 0) {
+            if (p->ops->dense(solver, to, r->x) != 0 || lb__run_eval_row(r, to) != 0) {
                 st = LB_ERR_SOLVER;
                 break;
             }
@@ -843,13 +866,27 @@ static lb_status loop(run *r, const plan *p, const lb_sink *sink, lb_sim_stats *
             break;
         }
         t_prev = t;
+        tev_here = lb__run_event_at(r, t);
+        /* Where the inputs of delay lines may jump, they record the left limit first: the
+         * outputs from the pieces of the step that just ended (t_major is still its start). */
+        if (r->n_hist > 0) {
+            int jump = tev_here || res == LB_STEP_ROOT;
+            mark_hits(r, t);
+            for (int k = 0; k < sys->n_rates; k++) {
+                jump |= r->hit[k];
+            }
+            if (jump && lb__run_record_side(r, t, -1) != 0) {
+                st = LB_ERR_SOLVER;
+                break;
+            }
+        }
         st = maybe_snapshot(r, t);
         if (st != LB_OK) {
             break;
         }
         {
             double to = p->t0 + (double)k_out * p->dt_out;
-            int at_out = fabs(to - t) <= eps;
+            int at_out = lb__same_time(to, t);
             /* The stop time gets a row even off the output grid. */
             int at_end = lb__same_time(t, p->stop) &&
                          !lb__same_time(p->t0 + (double)(k_out - 1) * p->dt_out, t);
@@ -858,8 +895,10 @@ static lb_status loop(run *r, const plan *p, const lb_sink *sink, lb_sim_stats *
             if (st != LB_OK) {
                 break;
             }
+            /* A row on the grid carries the grid time; the value is the one from the event on
+             * when an event falls on it. */
             if (row) {
-                if (emit_row(r, sink, t, stats) != 0) {
+                if (emit_row(r, sink, at_out ? to : t, stats) != 0) {
                     st = LB_ERR_ABORTED;
                     break;
                 }
@@ -867,6 +906,12 @@ static lb_status loop(run *r, const plan *p, const lb_sink *sink, lb_sim_stats *
             }
         }
         st = finish_major(r, t, &restart, stats);
+        if (st == LB_OK && r->n_hist > 0 && r->x_reset && lb__run_record_side(r, t, +1) != 0) {
+            st = LB_ERR_SOLVER;
+        }
+        lb__run_time_events(r, t);
+        /* A time event is a discontinuity of the right-hand side: the solver starts afresh. */
+        restart |= tev_here;
         if (res == LB_STEP_ROOT) {
             /* The crossing has been acted on; the right-hand side changed piece. */
             memset(r->zcdir, 0, sys->n_zc * sizeof *r->zcdir);
@@ -965,6 +1010,8 @@ lb_status lb_system_simulate(lb_system *sys, const lb_sim_options *opts, const l
     r.opts = opts ? opts : &none_opts;
     r.seed = (uint64_t)(r.opts->seed >= 0 ? r.opts->seed : sys->settings.seed);
     st = lb__run_alloc(&r);
+    /* Crossings not located: mode blocks evaluate their true function at trial points. */
+    r.live = !r.roots_on && r.n_sel > 0;
     if (st == LB_OK) {
         const char **names = malloc((size_t)(sys->n_logs + 1) * sizeof *names);
         int *widths = malloc((size_t)(sys->n_logs + 1) * sizeof *widths);

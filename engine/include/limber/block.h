@@ -40,7 +40,7 @@ extern "C" {
 #endif
 
 #define LB_ABI_VERSION_MAJOR 1
-#define LB_ABI_VERSION_MINOR 0
+#define LB_ABI_VERSION_MINOR 1
 #define LB_ABI_VERSION ((uint32_t)((LB_ABI_VERSION_MAJOR << 16) | LB_ABI_VERSION_MINOR))
 #define LB_ABI_MAJOR(v) ((uint32_t)(v) >> 16)
 
@@ -224,8 +224,15 @@ typedef struct lb_block {
     /* The engine-owned auxiliary buffer (see lb_host.aux_resize); NULL and 0 until resized. */
     void *aux;
     size_t aux_size;
+    /* ABI 1.1: the time of the last major step, where the step now being taken started. It
+     * equals t in init, update, event and at a major step's output(); at trial points inside a
+     * step, and at output rows between steps, t > t_major. A block whose output jumps at times
+     * it declares ("lb.time_events" in extensions.h) picks its piece from t_major: no solver
+     * steps across such a time, so the piece chosen at the step's start holds until its end,
+     * and no Runge-Kutta stage sees a value that only changes at the next major step. */
+    double t_major;
     /* Room for fields of later minor versions; keeps the view a whole number of cache lines. */
-    void *reserved[7];
+    void *reserved[6];
 } lb_block;
 
 typedef lb_status (*lb_setup_fn)(lb_setup *s);

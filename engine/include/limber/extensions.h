@@ -64,6 +64,58 @@ typedef struct lb_ext_linear_model {
     const char *method; /* what the linearizer records, e.g. "pade" */
 } lb_ext_linear_model;
 
+/* ---- "lb.time_events": discontinuities known in advance ---------------------------------
+ *
+ * A block whose output (or derivative) is discontinuous at times it can name beforehand (a
+ * step time, a pulse edge, a breakpoint of a time table, a recorded jump arriving at the end of
+ * a delay line) returns the first such time strictly after t from next_event(), or INFINITY
+ * when there is none. The engine asks at every major step (so the answer may change after an
+ * update, as a delay records new jumps) and lands every solver exactly on the earliest one:
+ * variable-step solvers stop there and restart, fixed-step solvers shorten the step that would
+ * cross it and then continue on their grid. At the major step on an event the block's output()
+ * sees t == t_major and gives the value from the event on; inside the step before it, t >
+ * t_major and the block gives the value before (it chooses its piece from lb_block.t_major). So
+ * a Step integrates exactly with every solver. next_event is pure and allocation-free. */
+#define LB_EXT_TIME_EVENTS "lb.time_events"
+
+typedef struct lb_ext_time_events {
+    size_t struct_size;
+    double (*next_event)(const lb_block *b, double t);
+} lb_ext_time_events;
+
+/* ---- "lb.mode_function": modes that are a function of the inputs --------------------------
+ *
+ * For a block whose event() only sets its modes from its current inputs (and from its modes
+ * themselves, for memory such as a relay's), and changes nothing else (no x, z, work or aux):
+ * select() is that function. When zero crossings are not located (fixed-step solvers,
+ * zero_crossings="off") the engine calls select() before output() at every trial point, on a
+ * scratch copy of the modes that it discards afterwards, so the block evaluates its true
+ * function (a saturation never passes its limits); at output rows between major steps it does
+ * so with location on as well. Committed modes still change only at major steps, in event(). */
+#define LB_EXT_MODE_FUNCTION "lb.mode_function"
+
+typedef struct lb_ext_mode_function {
+    size_t struct_size;
+    lb_block_fn select;
+} lb_ext_mode_function;
+
+/* ---- "lb.history": blocks that record their input (delay lines) ---------------------------
+ *
+ * A delay line keeps its input's past and must know where that past jumps, so it never
+ * interpolates across a jump. At a major step where the input may be discontinuous (a sample
+ * hit, a time event, a located zero crossing) the engine first evaluates the diagram at the
+ * left limit (t_major still the previous major step) and calls record(b, -1): b->u holds the
+ * values just before t. After the major step, when an update reset continuous states at t, it
+ * evaluates again and calls record(b, +1) with the values just after. The block's own update()
+ * records the value at every major step as usual. record may change the block's aux buffer
+ * (lb_host.aux_resize) and nothing else; it is called only at accepted major steps. */
+#define LB_EXT_HISTORY "lb.history"
+
+typedef struct lb_ext_history {
+    size_t struct_size;
+    lb_status (*record)(lb_block *b, int side);
+} lb_ext_history;
+
 #ifdef __cplusplus
 }
 #endif

@@ -1,0 +1,201 @@
+/*
+ * Discontinuities a run knows about: time events, mode functions and one-sided records.
+ *
+ * Three optional block interfaces (extensions.h) let the engine treat a discontinuity as an
+ * event instead of smearing it over a step:
+ *  - "lb.time_events": times known in advance where a block's output jumps or kinks. The run
+ *    loop asks every such block for its next event after each major step and never lets a
+ *    solver step across the earliest one (next_limit in sim.c), then restarts the solver there.
+ *  - "lb.mode_function": when crossings are not located (fixed-step solvers, zero_crossings=
+ *    "off"), a mode block's modes are chosen from its inputs at every trial point, on a scratch
+ *    copy, so the block evaluates its true function; at output rows between steps too.
+ *  - "lb.history": delay lines get the left limit of their input at instants where it may jump,
+ *    so their record holds both one-sided values and is never interpolated across.
+ * This file builds the lists of those blocks for a run and walks them; sim.c decides when.
+ */
+#include <math.h>
+#include <string.h>
+
+#include "engine/core/run.h"
+#include "limber/extensions.h"
+
+static const void *ext_of(const lb_inst *in, const char *name)
+{
+    return in->type->extension ? in->type->extension(name) : NULL;
+}
+
+lb_status lb__run_discont_alloc(run *r)
+{
+    const lb_system *sys = r->sys;
+    lb_context *ctx = sys->ctx;
+    size_t n = (size_t)sys->n_insts + 1;
+    r->tev_blk = lb__alloc(ctx, n * sizeof *r->tev_blk);
+    r->tev_fn = lb__alloc(ctx, n * sizeof *r->tev_fn);
+    r->tev_next = lb__alloc(ctx, n * sizeof *r->tev_next);
+    r->sel = lb__alloc(ctx, n * sizeof *r->sel);
+    r->hist_blk = lb__alloc(ctx, n * sizeof *r->hist_blk);
+    r->hist_fn = lb__alloc(ctx, n * sizeof *r->hist_fn);
+    r->mode_save = lb__alloc(ctx, (sys->n_mode + 1) * sizeof *r->mode_save);
+    if (!r->tev_blk || !r->tev_fn || !r->tev_next || !r->sel || !r->hist_blk || !r->hist_fn ||
+        !r->mode_save) {
+        return LB_ERR_NOMEM;
+    }
+    r->n_tev = r->n_sel = r->n_hist = 0;
+    for (int b = 0; b < sys->n_insts; b++) {
+        const lb_inst *in = &sys->insts[b];
+        const lb_ext_time_events *te = ext_of(in, LB_EXT_TIME_EVENTS);
+        const lb_ext_mode_function *mf = ext_of(in, LB_EXT_MODE_FUNCTION);
+        const lb_ext_history *hi = ext_of(in, LB_EXT_HISTORY);
+        if (te && te->struct_size >= sizeof *te && te->next_event) {
+            r->tev_blk[r->n_tev] = b;
+            r->tev_fn[r->n_tev] = te->next_event;
+            r->tev_next[r->n_tev] = INFINITY;
+            r->n_tev++;
+        }
+        /* Only blocks that run at every evaluation can change their piece inside a step. */
+        if (mf && mf->struct_size >= sizeof *mf && mf->select && in->n_mode > 0 &&
+            in->rate == LB_RATE_CONT) {
+            r->sel[b] = mf->select;
+            r->n_sel++;
+        }
+        if (hi && hi->struct_size >= sizeof *hi && hi->record) {
+            r->hist_blk[r->n_hist] = b;
+            r->hist_fn[r->n_hist] = hi->record;
+            r->n_hist++;
+        }
+    }
+    return LB_OK;
+}
+
+void lb__run_discont_free(run *r)
+{
+    lb_context *ctx = r->sys->ctx;
+    lb__free(ctx, r->tev_blk);
+    lb__free(ctx, r->tev_fn);
+    lb__free(ctx, r->tev_next);
+    lb__free(ctx, r->sel);
+    lb__free(ctx, r->hist_blk);
+    lb__free(ctx, r->hist_fn);
+    lb__free(ctx, r->mode_save);
+}
+
+void lb__run_set_t_major(run *r, double t)
+{
+    r->t_major = t;
+    for (int b = 0; b < r->sys->n_insts; b++) {
+        r->views[b].t_major = t;
+    }
+}
+
+void lb__run_time_events(run *r, double t)
+{
+    for (int j = 0; j < r->n_tev; j++) {
+        lb_block *v = &r->views[r->tev_blk[j]];
+        double e = r->tev_fn[j](v, t);
+        /* An answer not after t (a block's rounding) would stall the run: it is taken as done. */
+        r->tev_next[j] = e > t && !lb__same_time(e, t) ? e : INFINITY;
+    }
+}
+
+double lb__run_next_event(const run *r)
+{
+    double t = INFINITY;
+    for (int j = 0; j < r->n_tev; j++) {
+        if (r->tev_next[j] < t) {
+            t = r->tev_next[j];
+        }
+    }
+    return t;
+}
+
+int lb__run_event_at(const run *r, double t)
+{
+    for (int j = 0; j < r->n_tev; j++) {
+        if (isfinite(r->tev_next[j]) && lb__same_time(r->tev_next[j], t)) {
+            return 1;
+        }
+    }
+    return 0;
+}
+
+/* The minor-step walk of lb__run_eval_minor, with each mode function called before its
+ * block's output. Loops are solved as usual (their blocks keep their committed modes). */
+static int walk_live(run *r, double t)
+{
+    const call *c = r->cont, *end = r->cont + r->n_cont;
+    for (; c < end; c++) {
+        lb_status st;
+        if (c->loop1) {
+            int rc = lb__run_solve_loop(r, c->loop1 - 1, t);
+            if (rc != 0) {
+                return rc;
+            }
+            continue;
+        }
+        if (c->fn_n) {
+            st = c->fn_n(c->batch, c->n_batch, t);
+            if (st != LB_OK) {
+                return lb__run_batch_failed(r, c, st, t);
+            }
+            continue;
+        }
+        c->v->t = t;
+        if (r->sel[c->blk]) {
+            st = r->sel[c->blk](c->v);
+            if (st != LB_OK) {
+                return lb__run_call_failed(r, c->blk, st, "mode selection", t);
+            }
+        }
+        st = c->fn(c->v);
+        if (st != LB_OK) {
+            return lb__run_call_failed(r, c->blk, st, "outputs", t);
+        }
+        if (c->inject) {
+            lb__run_add_injection(r);
+        }
+    }
+    return 0;
+}
+
+int lb__run_eval_live(run *r, double t)
+{
+    size_t nm = r->sys->n_mode * sizeof *r->mode;
+    int rc;
+    r->valid = 0;
+    memcpy(r->mode_save, r->mode, nm);
+    rc = walk_live(r, t);
+    memcpy(r->mode, r->mode_save, nm);
+    return rc;
+}
+
+int lb__run_eval_row(run *r, double t)
+{
+    return r->n_sel > 0 ? lb__run_eval_live(r, t) : lb__run_eval_minor(r, t);
+}
+
+int lb__run_record_side(run *r, double t, int side)
+{
+    int rc;
+    if (r->n_hist == 0) {
+        return 0;
+    }
+    /* The diagram at t from the side asked for: outputs of continuous blocks with the pieces of
+     * the step before (side -1, t_major is still that step's start) or after (+1). */
+    rc = lb__run_eval_minor(r, t);
+    if (rc != 0) {
+        return -1;
+    }
+    for (int j = 0; j < r->n_hist; j++) {
+        lb_block *v = &r->views[r->hist_blk[j]];
+        lb_status st;
+        v->t = t;
+        st = r->hist_fn[j](v, side);
+        if (st != LB_OK) {
+            lb__run_call_failed(r, r->hist_blk[j], st == LB_DISCARD ? LB_ERROR : st,
+                                "history record", t);
+            return -1;
+        }
+    }
+    r->valid = 0;
+    return 0;
+}

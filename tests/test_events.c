@@ -93,16 +93,25 @@ static void test_saturation(void)
         "  <log signal=\"x.y\"/>\n"
         "</diagram>\n";
     double err[2];
+    long rejected[2];
     for (int zc = 1; zc >= 0; zc--) {
         lb_test_table tb;
-        CHECK(run(xml, "bdf", zc, &tb, NULL) == LB_OK);
+        lb_sim_stats st;
+        CHECK(run(xml, "bdf", zc, &tb, &st) == LB_OK);
         err[zc] = fabs(value_at(&tb, LB_PI) - sat_integral());
+        rejected[zc] = st.rejected_steps;
         lb_test_table_free(&tb);
     }
-    printf("Saturation with bdf: integral error %.3g with root finding, %.3g without\n", err[1],
-           err[0]);
+    printf("Saturation with bdf: integral error %.3g with root finding (%ld rejected steps), "
+           "%.3g without (%ld rejected)\n",
+           err[1], rejected[1], err[0], rejected[0]);
     CHECK(err[1] < 1e-8);
-    CHECK(err[0] > 10 * err[1]);
+    /* Without location the saturation evaluates its true function at every trial point (its
+     * mode function), so the kink is resolved by the error control instead: still accurate,
+     * paid for with rejected steps. (Before mode functions, the frozen mode let trial points
+     * pass the limit and the error was ten times larger.) */
+    CHECK(err[0] < 1e-8);
+    CHECK(rejected[0] > rejected[1]);
 }
 
 int main(void)

@@ -1,5 +1,8 @@
 /* Abs: y = |u| elementwise, one mode (the sign taken) and one surface (u) per element. */
 #include "blocks/core/core.h"
+#include "limber/extensions.h"
+
+#include <string.h>
 
 /* The zeroed mode is the positive piece. */
 enum { ABS_POSITIVE = 0, ABS_NEGATIVE = 1 };
@@ -40,6 +43,16 @@ static lb_status abs_outputs(lb_block *b)
     return LB_OK;
 }
 
+/* The modes are a function of the inputs: when crossings are not
+ * located the engine applies abs_event() at every trial point, so the output is the block's
+ * true function there (docs/zero-crossings.md). */
+static const lb_ext_mode_function abs_modes = {sizeof abs_modes, abs_event};
+
+static const void *abs_extension(const char *name)
+{
+    return strcmp(name, LB_EXT_MODE_FUNCTION) == 0 ? &abs_modes : NULL;
+}
+
 static const lb_port_decl abs_in[] = {{"u", "Input of any width."}};
 static const lb_port_decl abs_out[] = {{"y", "|u|, elementwise (same width as u)."}};
 
@@ -60,4 +73,5 @@ const lb_block_type lb_block_Abs = {
     .output = abs_outputs,
     .zero_crossings = abs_zero_crossings,
     .event = abs_event,
+    .extension = abs_extension,
 };

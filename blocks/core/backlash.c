@@ -16,6 +16,9 @@
  * turn).
  */
 #include "blocks/core/core.h"
+#include "limber/extensions.h"
+
+#include <string.h>
 
 #include <math.h>
 
@@ -85,6 +88,23 @@ static lb_status backlash_event(lb_block *b)
     return LB_OK;
 }
 
+/* The modes alone, from the output of the last major step (y_ref is not moved): engaged where u
+ * has left the band around y_ref, else as committed. For trial points without located
+ * crossings; y_ref itself moves only in event(). */
+static lb_status backlash_select(lb_block *b)
+{
+    const double *y_ref = b->work;
+    for (int i = 0; i < b->n_mode; i++) {
+        double u = b->u[0][i], h = half_width(b, i);
+        if (u > y_ref[i] + h) {
+            b->mode[i] = BL_UP;
+        } else if (u < y_ref[i] - h) {
+            b->mode[i] = BL_DOWN;
+        }
+    }
+    return LB_OK;
+}
+
 static lb_status backlash_zero_crossings(lb_block *b)
 {
     const double *y_ref = b->work;
@@ -116,6 +136,16 @@ static lb_status backlash_outputs(lb_block *b)
         }
     }
     return LB_OK;
+}
+
+/* The modes are a function of the inputs and the committed state: when crossings are not
+ * located the engine applies backlash_select() at every trial point, so the output is the block's
+ * true function there (docs/zero-crossings.md). */
+static const lb_ext_mode_function backlash_modes = {sizeof backlash_modes, backlash_select};
+
+static const void *backlash_extension(const char *name)
+{
+    return strcmp(name, LB_EXT_MODE_FUNCTION) == 0 ? &backlash_modes : NULL;
 }
 
 static const lb_port_decl backlash_in[] = {{"u", "Input (the driving side), any width."}};
@@ -156,4 +186,5 @@ const lb_block_type lb_block_Backlash = {
     .output = backlash_outputs,
     .zero_crossings = backlash_zero_crossings,
     .event = backlash_event,
+    .extension = backlash_extension,
 };

@@ -1,6 +1,9 @@
 /* DeadZone: zero inside [lower, upper], offset by the nearer edge outside; one mode and two
  * surfaces per element. */
 #include "blocks/core/core.h"
+#include "limber/extensions.h"
+
+#include <string.h>
 
 enum { P_LOWER = 0, P_UPPER };
 
@@ -42,6 +45,16 @@ static lb_status dead_zone_outputs(lb_block *b)
     return LB_OK;
 }
 
+/* The modes are a function of the inputs: when crossings are not
+ * located the engine applies dead_zone_event() at every trial point, so the output is the block's
+ * true function there (docs/zero-crossings.md). */
+static const lb_ext_mode_function dead_zone_modes = {sizeof dead_zone_modes, dead_zone_event};
+
+static const void *dead_zone_extension(const char *name)
+{
+    return strcmp(name, LB_EXT_MODE_FUNCTION) == 0 ? &dead_zone_modes : NULL;
+}
+
 static const lb_port_decl dead_zone_in[] = {{"u", "Input of any width."}};
 static const lb_port_decl dead_zone_out[] = {
     {"y", "0 for lower <= u <= upper, u - upper above, u - lower below."},
@@ -71,4 +84,5 @@ const lb_block_type lb_block_DeadZone = {
     .output = dead_zone_outputs,
     .zero_crossings = dead_zone_zero_crossings,
     .event = dead_zone_event,
+    .extension = dead_zone_extension,
 };

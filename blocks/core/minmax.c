@@ -2,6 +2,7 @@
  * mode of each output element is the index of the candidate that wins; its surfaces measure how
  * far each other candidate is from taking over. */
 #include "blocks/core/core.h"
+#include "limber/extensions.h"
 
 #include <math.h>
 #include <string.h>
@@ -123,6 +124,16 @@ static lb_status minmax_outputs(lb_block *b)
     return LB_OK;
 }
 
+/* The modes are a function of the inputs: when crossings are not
+ * located the engine applies minmax_event() at every trial point, so the output is the block's
+ * true function there (docs/zero-crossings.md). */
+static const lb_ext_mode_function minmax_modes = {sizeof minmax_modes, minmax_event};
+
+static const void *minmax_extension(const char *name)
+{
+    return strcmp(name, LB_EXT_MODE_FUNCTION) == 0 ? &minmax_modes : NULL;
+}
+
 static const lb_port_decl minmax_in[] = {
     {"u", "Input u (one input) or u1..un; scalars broadcast to the width of the others."},
 };
@@ -159,4 +170,5 @@ const lb_block_type lb_block_MinMax = {
     .init = minmax_init,
     .zero_crossings = minmax_zero_crossings,
     .event = minmax_event,
+    .extension = minmax_extension,
 };

@@ -1,5 +1,8 @@
 /* Relay: an on/off switch with hysteresis; the mode is the relay's state. */
 #include "blocks/core/core.h"
+#include "limber/extensions.h"
+
+#include <string.h>
 
 enum { P_ON = 0, P_OFF, P_ON_VALUE, P_OFF_VALUE };
 /* The zeroed mode is off: a relay starts off unless u >= on at the first major step. */
@@ -61,6 +64,16 @@ static lb_status relay_outputs(lb_block *b)
     return LB_OK;
 }
 
+/* The modes are a function of the inputs and the committed state: when crossings are not
+ * located the engine applies relay_event() at every trial point, so the output is the block's
+ * true function there (docs/zero-crossings.md). */
+static const lb_ext_mode_function relay_modes = {sizeof relay_modes, relay_event};
+
+static const void *relay_extension(const char *name)
+{
+    return strcmp(name, LB_EXT_MODE_FUNCTION) == 0 ? &relay_modes : NULL;
+}
+
 static const lb_port_decl relay_in[] = {{"u", "Input of any width."}};
 static const lb_port_decl relay_out[] = {{"y", "on_value while on, off_value while off."}};
 
@@ -93,4 +106,5 @@ const lb_block_type lb_block_Relay = {
     .output = relay_outputs,
     .zero_crossings = relay_zero_crossings,
     .event = relay_event,
+    .extension = relay_extension,
 };

@@ -1,5 +1,8 @@
 /* Saturation: clamps its input into [lower, upper], one mode and two surfaces per element. */
 #include "blocks/core/core.h"
+#include "limber/extensions.h"
+
+#include <string.h>
 
 enum { P_LOWER = 0, P_UPPER };
 
@@ -40,6 +43,16 @@ static lb_status saturation_outputs(lb_block *b)
     return LB_OK;
 }
 
+/* The modes are a function of the inputs: when crossings are not
+ * located the engine applies saturation_event() at every trial point, so the output is the block's
+ * true function there (docs/zero-crossings.md). */
+static const lb_ext_mode_function saturation_modes = {sizeof saturation_modes, saturation_event};
+
+static const void *saturation_extension(const char *name)
+{
+    return strcmp(name, LB_EXT_MODE_FUNCTION) == 0 ? &saturation_modes : NULL;
+}
+
 static const lb_port_decl saturation_in[] = {{"u", "Input of any width."}};
 static const lb_port_decl saturation_out[] = {{"y", "u clamped into [lower, upper]."}};
 
@@ -69,4 +82,5 @@ const lb_block_type lb_block_Saturation = {
     .output = saturation_outputs,
     .zero_crossings = saturation_zero_crossings,
     .event = saturation_event,
+    .extension = saturation_extension,
 };

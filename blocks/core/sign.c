@@ -1,5 +1,8 @@
 /* Sign: y = sign(u) elementwise, with sign(0) = 0; the mode is the output value. */
 #include "blocks/core/core.h"
+#include "limber/extensions.h"
+
+#include <string.h>
 
 static lb_status sign_setup(lb_setup *s)
 {
@@ -36,6 +39,16 @@ static lb_status sign_outputs(lb_block *b)
     return LB_OK;
 }
 
+/* The modes are a function of the inputs: when crossings are not
+ * located the engine applies sign_event() at every trial point, so the output is the block's
+ * true function there (docs/zero-crossings.md). */
+static const lb_ext_mode_function sign_modes = {sizeof sign_modes, sign_event};
+
+static const void *sign_extension(const char *name)
+{
+    return strcmp(name, LB_EXT_MODE_FUNCTION) == 0 ? &sign_modes : NULL;
+}
+
 static const lb_port_decl sign_in[] = {{"u", "Input of any width."}};
 static const lb_port_decl sign_out[] = {{"y", "1 where u > 0, -1 where u < 0, 0 where u = 0."}};
 
@@ -57,4 +70,5 @@ const lb_block_type lb_block_Sign = {
     .output = sign_outputs,
     .zero_crossings = sign_zero_crossings,
     .event = sign_event,
+    .extension = sign_extension,
 };

@@ -1,5 +1,8 @@
 /* Switch: y = u1 where u2 >= threshold, else u3; one mode and one surface per control element. */
 #include "blocks/core/core.h"
+#include "limber/extensions.h"
+
+#include <string.h>
 
 enum { P_THRESHOLD = 0 };
 enum { U_TRUE = 0, U_CONTROL, U_FALSE };
@@ -63,6 +66,16 @@ static lb_status switch_outputs(lb_block *b)
     return LB_OK;
 }
 
+/* The modes are a function of the inputs: when crossings are not
+ * located the engine applies switch_event() at every trial point, so the output is the block's
+ * true function there (docs/zero-crossings.md). */
+static const lb_ext_mode_function switch_modes = {sizeof switch_modes, switch_event};
+
+static const void *switch_extension(const char *name)
+{
+    return strcmp(name, LB_EXT_MODE_FUNCTION) == 0 ? &switch_modes : NULL;
+}
+
 static const lb_port_decl switch_in[] = {
     {"u1", "Passed through where the control input is >= threshold."},
     {"u2", "Control input: a scalar, or the width of u1 (elementwise choice)."},
@@ -96,4 +109,5 @@ const lb_block_type lb_block_Switch = {
     .output = switch_outputs,
     .zero_crossings = switch_zero_crossings,
     .event = switch_event,
+    .extension = switch_extension,
 };

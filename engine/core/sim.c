@@ -822,7 +822,6 @@ static lb_status loop(run *r, const plan *p, const lb_sink *sink, lb_sim_stats *
         }
         if (res == LB_STEP_ROOT) {
             p->ops->roots_found(solver, r->roots);
-            memcpy(r->zcdir, r->roots, sys->n_zc * sizeof *r->zcdir);
             stats->events++;
         }
         /* Output instants strictly inside the step come from dense output, at the grid time
@@ -845,6 +844,10 @@ static lb_status loop(run *r, const plan *p, const lb_sink *sink, lb_sim_stats *
         }
         if (st != LB_OK) {
             break;
+        }
+        /* The located directions only now: the rows inside the step lie before the crossing. */
+        if (res == LB_STEP_ROOT) {
+            memcpy(r->zcdir, r->roots, sys->n_zc * sizeof *r->zcdir);
         }
         t = t_new;
         r->loop_msg[0] = 0; /* loop failures at rejected trial points are forgotten */

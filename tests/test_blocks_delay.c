@@ -559,6 +559,7 @@ static void test_trial_points(void)
     CHECK(ft[0] == 0);
     CHECK(out_w[0] == 1);
     h.b.t = 0.0;
+    h.b.t_major = h.b.t; /* a major step */
     CHECK(lb_block_TransportDelay.init(&h.b) == LB_OK);
     h.u0[0] = sin(0.0);
     CHECK(lb_block_TransportDelay.output(&h.b) == LB_OK);
@@ -569,6 +570,7 @@ static void test_trial_points(void)
         const double c[4] = {0.0, 0.5, 0.5, 1.0};
         for (int k = 0; k < 4; k++) {
             h.b.t = t + c[k] * step;
+            h.b.t_major = t; /* a trial point of the step from t */
             h.u0[0] = 1000.0;
             CHECK(lb_block_TransportDelay.output(&h.b) == LB_OK);
             wild = fmax(wild, fabs(h.y0[0]));
@@ -576,6 +578,7 @@ static void test_trial_points(void)
         t += step;
         steps++;
         h.b.t = t;
+        h.b.t_major = h.b.t; /* a major step */
         h.u0[0] = sin(t);
         CHECK(lb_block_TransportDelay.output(&h.b) == LB_OK);
         if (t >= delay) {
@@ -604,9 +607,11 @@ static void test_long_step_warning(void)
     hb_scalar(&h, 0, &delay);
     hb_scalar(&h, 1, &zero);
     h.b.t = 0.0;
+    h.b.t_major = h.b.t; /* a major step */
     CHECK(lb_block_TransportDelay.init(&h.b) == LB_OK);
     for (int k = 0; k <= 10; k++) {
         h.b.t = 0.1 * k;
+        h.b.t_major = h.b.t; /* a major step */
         h.u0[0] = (double)k;
         CHECK(lb_block_TransportDelay.output(&h.b) == LB_OK);
         if (k >= 1) {
@@ -636,10 +641,12 @@ static void test_ring(void)
     size_t steady = 0;
     hb_begin(&h, NULL, 2);
     h.b.t = 0.0;
+    h.b.t_major = h.b.t; /* a major step */
     CHECK(lb__dhist_init(&h.b, 2, 1.0, 0.0) == LB_OK);
     /* A twin that keeps everything: dropping old records must not change any value read. */
     hb_begin(&all, NULL, 2);
     all.b.t = 0.0;
+    all.b.t_major = all.b.t; /* a major step */
     CHECK(lb__dhist_init(&all.b, 2, 1e3, 0.0) == LB_OK);
     /* Phase 1: steps of about 0.01 with keep = 1 s: about 100 records held in 128 slots, so the
      * ring wraps many times. Phase 2: steps of about 0.001: it must grow while wrapped. */
@@ -647,6 +654,7 @@ static void test_ring(void)
         double step = (k < 3000 ? 0.01 : 0.001) * (1.0 + 0.3 * sin(3.0 * k));
         t += step;
         h.b.t = t;
+        h.b.t_major = h.b.t; /* a major step */
         v[0] = quad(t);
         v[1] = -quad(t);
         ok &= lb__dhist_record(&h.b, t, v) == LB_OK;
@@ -727,8 +735,10 @@ static void test_below_min_delay(void)
     hb_scalar(&h, 1, &zero);
     hb_scalar(&h, 2, &mn);
     h.b.t = 0.0;
+    h.b.t_major = h.b.t; /* a major step */
     CHECK(lb_block_VariableTransportDelay.init(&h.b) == LB_OK);
     h.b.t = 0.25;
+    h.b.t_major = h.b.t; /* a major step */
     h.u1[0] = 0.05;
     CHECK(lb_block_VariableTransportDelay.output(&h.b) == LB_ERROR);
     CHECK(strstr(h.error, "u2 = 0.05 at t = 0.25 is below min_delay (0.1)") != NULL);

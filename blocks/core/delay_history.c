@@ -7,6 +7,7 @@
  */
 #include "blocks/core/delay_history.h"
 
+#include <math.h>
 #include <stdint.h>
 #include <string.h>
 
@@ -85,6 +86,8 @@ lb_status lb__dhist_init(lb_block *b, int width, double keep, double max_gap)
     h->t0 = b->t;
     h->keep = keep;
     h->max_gap = max_gap;
+    h->left_t = NAN;
+    h->last_jump = -INFINITY;
     return LB_OK;
 }
 
@@ -130,34 +133,91 @@ static void warn_gap(lb_block *b, lb__dhist *h, double gap)
                  gap, b->t, h->max_gap, h->max_gap);
 }
 
-lb_status lb__dhist_record(lb_block *b, double t, const double *v)
+/* A new record at the end (not at the time of the newest). */
+static double *append(lb_block *b, lb__dhist **hp, double t)
+{
+    lb__dhist *h = *hp;
+    if (h->count > 0) {
+        warn_gap(b, h, t - rec(h, h->count - 1)[0]);
+    }
+    drop_old(h, t);
+    if (h->count == h->cap) {
+        h = grow(b, h);
+        if (h == NULL) {
+            return NULL;
+        }
+        *hp = h;
+    }
+    h->count++;
+    return slot(h, (h->head + h->count - 1) % h->cap);
+}
+
+static int pair_at_end(const lb__dhist *h)
+{
+    return h->count >= 2 && rec(h, h->count - 2)[0] == rec(h, h->count - 1)[0];
+}
+
+lb_status lb__dhist_record_side(lb_block *b, double t, const double *v, int side)
 {
     lb__dhist *h = b->aux;
+    size_t bytes = (size_t)h->width * sizeof(double);
     double *dst;
     /* A step retaken from an earlier time (a restart) supersedes the records after it. */
     while (h->count > 0 && rec(h, h->count - 1)[0] > t) {
         h->count--;
+        h->left_t = NAN;
+        if (h->last_jump > t) {
+            h->last_jump = t; /* a bound: the scan in next_jump finds what is really left */
+        }
     }
     h->total++;
     if (h->count > 0 && t - rec(h, h->count - 1)[0] <= MIN_GAP_FRACTION * h->keep) {
-        dst = slot(h, (h->head + h->count - 1) % h->cap);
-    } else {
-        if (h->count > 0) {
-            warn_gap(b, h, t - rec(h, h->count - 1)[0]);
+        /* At the time of the newest record. */
+        double tn = rec(h, h->count - 1)[0];
+        int newest_left = tn == h->left_t;
+        if (side < 0) {
+            /* A left limit replaces the newest record (the right one of a pair stays). */
+            dst = slot(h, (h->head + h->count - 1) % h->cap);
+            if (pair_at_end(h)) {
+                dst = append(b, &h, tn);
+                if (dst == NULL) {
+                    return LB_ERROR;
+                }
+            }
+            h->left_t = tn;
+            dst[0] = tn;
+            memcpy(dst + 1, v, bytes);
+            return LB_OK;
         }
-        drop_old(h, t);
-        if (h->count == h->cap) {
-            h = grow(b, h);
-            if (h == NULL) {
+        if ((newest_left || side > 0) && !pair_at_end(h) &&
+            memcmp(rec(h, h->count - 1) + 1, v, bytes) != 0) {
+            /* The right limit of a jump: a second record at exactly the same time. */
+            dst = append(b, &h, tn);
+            if (dst == NULL) {
                 return LB_ERROR;
             }
+            h->last_jump = tn;
+        } else {
+            dst = slot(h, (h->head + h->count - 1) % h->cap);
         }
-        dst = slot(h, (h->head + h->count) % h->cap);
-        h->count++;
+        h->left_t = NAN;
+        dst[0] = tn;
+        memcpy(dst + 1, v, bytes);
+        return LB_OK;
     }
+    dst = append(b, &h, t);
+    if (dst == NULL) {
+        return LB_ERROR;
+    }
+    h->left_t = side < 0 ? t : NAN;
     dst[0] = t;
-    memcpy(dst + 1, v, (size_t)h->width * sizeof(double));
+    memcpy(dst + 1, v, bytes);
     return LB_OK;
+}
+
+lb_status lb__dhist_record(lb_block *b, double t, const double *v)
+{
+    return lb__dhist_record_side(b, t, v, 0);
 }
 
 /* ---- reading ----------------------------------------------------------------------------- */
@@ -173,10 +233,18 @@ typedef struct stencil {
 static stencil make_stencil(const lb__dhist *h, uint64_t j)
 {
     stencil s;
-    uint64_t n = h->count < 4 ? h->count : 4;
-    uint64_t a = j >= 2 ? j - 2 : 0;
-    if (a > h->count - n) {
-        a = h->count - n;
+    uint64_t lo = j, hi = j, n, a;
+    /* The stencil stays on j's side of any jump (a pair of records with one time). */
+    while (lo > 0 && j - lo < 3 && rec(h, lo - 1)[0] != rec(h, lo)[0]) {
+        lo--;
+    }
+    while (hi + 1 < h->count && hi - j < 3 && rec(h, hi + 1)[0] != rec(h, hi)[0]) {
+        hi++;
+    }
+    n = hi - lo + 1 < 4 ? hi - lo + 1 : 4;
+    a = j >= lo + 2 ? j - 2 : lo;
+    if (a > hi + 1 - n) {
+        a = hi + 1 - n;
     }
     s.n = (int)n;
     for (int k = 0; k < s.n; k++) {
@@ -292,6 +360,80 @@ static double span_value(const span *sp, int e, double q, const double *u_now, d
     return u_now != NULL ? u_now[e] : 0.0;
 }
 
+/* The last logical index k with t_k <= q, or -1 when q is before every record. */
+static int64_t last_at_or_before(const lb__dhist *h, double q)
+{
+    if (h->count == 0 || q < rec(h, 0)[0]) {
+        return -1;
+    }
+    if (q >= rec(h, h->count - 1)[0]) {
+        return (int64_t)h->count - 1;
+    }
+    return (int64_t)locate(h, q);
+}
+
+/* The record to read instead of interpolating, when q meets a jump (see read_sided), or NULL. */
+static const double *jump_record(const lb__dhist *h, double q, double qm, double t_now)
+{
+    double tol = 1e-12 * fmax(1.0, fabs(t_now));
+    int64_t k, i;
+    if (!(h->last_jump > qm - tol)) {
+        return NULL; /* no jump near or after the step's start */
+    }
+    /* A jump after the step's start and not after q: its left limit. */
+    for (i = last_at_or_before(h, qm + tol) + 1; i + 1 < (int64_t)h->count; i++) {
+        const double *r = rec(h, (uint64_t)i);
+        if (r[0] > q + tol) {
+            break;
+        }
+        if (rec(h, (uint64_t)i + 1)[0] == r[0]) {
+            return r;
+        }
+    }
+    /* A jump at q itself, at the step's start: its right limit. */
+    k = last_at_or_before(h, q + tol);
+    if (k >= 1 && rec(h, (uint64_t)k)[0] == rec(h, (uint64_t)k - 1)[0] &&
+        rec(h, (uint64_t)k)[0] >= q - tol) {
+        return rec(h, (uint64_t)k);
+    }
+    return NULL;
+}
+
+void lb__dhist_read_sided(const lb_block *b, double q, double qm, const double *u_now,
+                          double t_now, double *out)
+{
+    const lb__dhist *h = b->aux;
+    const double *r = jump_record(h, q, qm, t_now);
+    if (r != NULL) {
+        memcpy(out, r + 1, (size_t)h->width * sizeof *out);
+        return;
+    }
+    lb__dhist_read(b, q, u_now, t_now, out);
+}
+
+double lb__dhist_read1_sided(const lb_block *b, double q, double qm, int j, const double *u_now,
+                             double t_now)
+{
+    const double *r = jump_record(b->aux, q, qm, t_now);
+    return r != NULL ? r[1 + j] : lb__dhist_read1(b, q, j, u_now, t_now);
+}
+
+double lb__dhist_next_jump(const lb_block *b, double after)
+{
+    const lb__dhist *h = b->aux;
+    double tol = 1e-12 * fmax(1.0, fabs(after));
+    if (h == NULL || !(h->last_jump > after + tol)) {
+        return INFINITY;
+    }
+    for (int64_t i = last_at_or_before(h, after + tol) + 1; i + 1 < (int64_t)h->count; i++) {
+        double ti = rec(h, (uint64_t)i)[0];
+        if (rec(h, (uint64_t)i + 1)[0] == ti) {
+            return ti;
+        }
+    }
+    return INFINITY;
+}
+
 void lb__dhist_read(const lb_block *b, double q, const double *u_now, double t_now, double *out)
 {
     const lb__dhist *h = b->aux;
@@ -321,3 +463,26 @@ size_t lb__dhist_total(const lb_block *b)
 {
     return b->aux ? (size_t)((const lb__dhist *)b->aux)->total : 0;
 }
+
+int lb__dhist_before_start(const lb_block *b, double qm, double t_now)
+{
+    double t0 = lb__dhist_t0(b);
+    return qm < t0 && !(t0 - qm <= 1e-12 * fmax(1.0, fabs(t_now)));
+}
+
+double lb__dhist_next_arrival(const lb_block *b, double t, double tau)
+{
+    double start = lb__dhist_t0(b) + tau, jump = lb__dhist_next_jump(b, t - tau) + tau;
+    double e = jump;
+    if (start > t && start < e) {
+        e = start;
+    }
+    return e;
+}
+
+static lb_status history_record(lb_block *b, int side)
+{
+    return lb__dhist_record_side(b, b->t, b->u[0], side);
+}
+
+const lb_ext_history lb__dhist_history = {sizeof lb__dhist_history, history_record};

@@ -19,12 +19,22 @@
  * is linear.
  * Before the start time the delayed signal is the block's initial value.
  *
+ * Jumps. Where the input jumps (a held signal's sample hit, a step, an event) the history holds
+ * two records with the same time: the left limit, recorded by lb__dhist_record_side(-1) before
+ * the major step (the engine's "lb.history" interface), then the right limit from update(). Slope
+ * stencils never reach across such a pair and no interval lies between its two records, so a
+ * piecewise-constant input reads back piecewise constant, exactly; a piecewise-smooth one reads
+ * back to the same order on each piece. lb__dhist_next_jump gives the delay's time events (the
+ * arrival of a recorded jump at the end of the line), and the sided reads pick the side of a jump
+ * from the major step the solver's step started at (lb_block.t_major).
+ *
  * Everything here except lb__dhist_init and lb__dhist_record is allocation-free and pure.
  */
 #ifndef LIMBER_BLOCKS_CORE_DELAY_HISTORY_H
 #define LIMBER_BLOCKS_CORE_DELAY_HISTORY_H
 
 #include "limber/block.h"
+#include "limber/extensions.h"
 
 #include <stddef.h>
 #include <stdint.h>
@@ -41,6 +51,8 @@ typedef struct lb__dhist {
     double t0;       /* start time: the delayed signal is `initial` before it */
     double keep;     /* records older than newest - keep are dropped (the largest delay) */
     double max_gap;  /* warn when accepted steps exceed this (the smallest delay); 0: never */
+    double left_t;   /* time of the newest record when it is a left limit, else NAN */
+    double last_jump; /* time of the newest jump (a pair of records), -INFINITY for none */
 } lb__dhist;
 
 /* Create an empty history in b->aux, from init: width values per record, start time b->t,
@@ -54,6 +66,38 @@ lb_status lb__dhist_init(lb_block *b, int width, double keep, double max_gap);
  * time of the newest one replaces it, and one at an earlier time first drops the newer records,
  * so times are always strictly increasing. Logs and returns LB_ERROR when out of memory. */
 lb_status lb__dhist_record(lb_block *b, double t, const double *v);
+
+/* Record the values v at time t as one side of a possible jump: side -1 records the left limit
+ * (the values just before t); +1 the right limit after a jump at t whose newest record holds the
+ * values before it (a state reset after update). A record from update() after a left one at the
+ * same time is the right limit: when the values differ the pair is kept, else it is one record.
+ * Logs and returns LB_ERROR when out of memory. */
+lb_status lb__dhist_record_side(lb_block *b, double t, const double *v, int side);
+
+/* The first jump after time `after` (beyond rounding), or INFINITY. Pure. */
+double lb__dhist_next_jump(const lb_block *b, double after);
+
+/* Like lb__dhist_read, choosing the side of a jump from qm, the history time of the major step
+ * where the solver's present step started (t_major - delay): a jump after qm and not after q (to
+ * rounding) gives its left limit, for the step before the jump's arrival is still on that side;
+ * a jump at q that is not after qm gives its right limit. The rounding tolerance scales with
+ * t_now, the current time. Pure and allocation-free. */
+void lb__dhist_read_sided(const lb_block *b, double q, double qm, const double *u_now,
+                          double t_now, double *out);
+double lb__dhist_read1_sided(const lb_block *b, double q, double qm, int j, const double *u_now,
+                             double t_now);
+
+/* 1 while the piece is still the initial value: qm (the history time of the step's start,
+ * t_major - delay) is before the start time beyond rounding. The end of the initial piece is a
+ * jump too, and lb__dhist_next_arrival names it. */
+int lb__dhist_before_start(const lb_block *b, double qm, double t_now);
+
+/* The delay line's next time event after t for a delay tau: the end of the initial piece
+ * (start + tau) or the arrival of the next recorded jump (jump + tau), or INFINITY. */
+double lb__dhist_next_arrival(const lb_block *b, double t, double tau);
+
+/* The "lb.history" interface of a delay line whose recorded signal is input 0. */
+extern const lb_ext_history lb__dhist_history;
 
 /* The recorded signal at time q (q >= the start time), all width values into out.
  * Between records: cubic Hermite. After the newest record: when u_now is not NULL (the block

@@ -48,19 +48,30 @@ static lb_status transport_delay_init(lb_block *b)
     return lb__dhist_init(b, b->out_width[0], delay, delay);
 }
 
+/* The piece comes from the step's start (t_major): the arrival of a jump is a time event, so
+ * inside the step before it the value before the jump is read, and from its major step on the
+ * value after it. */
 static lb_status transport_delay_output(lb_block *b)
 {
-    double q = b->t - b->params[P_DELAY].v[0];
-    if (q < lb__dhist_t0(b)) {
+    double tau = b->params[P_DELAY].v[0], q = b->t - tau, qm = b->t_major - tau;
+    if (lb__dhist_before_start(b, qm, b->t)) {
         for (int i = 0; i < b->out_width[0]; i++) {
             b->y[0][i] = lb__core_bcast(&b->params[P_INITIAL], i);
         }
         return LB_OK;
     }
     /* No feedthrough: the current input may not be computed yet, so it is never read here. */
-    lb__dhist_read(b, q, NULL, b->t, b->y[0]);
+    lb__dhist_read_sided(b, q < lb__dhist_t0(b) ? lb__dhist_t0(b) : q, qm, NULL, b->t, b->y[0]);
     return LB_OK;
 }
+
+static double transport_delay_next_event(const lb_block *b, double t)
+{
+    return lb__dhist_next_arrival(b, t, b->params[P_DELAY].v[0]);
+}
+
+static const lb_ext_time_events transport_delay_events = {sizeof transport_delay_events,
+                                                          transport_delay_next_event};
 
 static lb_status transport_delay_update(lb_block *b)
 {
@@ -135,6 +146,12 @@ static const void *transport_delay_extension(const char *name)
     if (strcmp(name, LB_EXT_LINEAR_MODEL) == 0) {
         return &transport_delay_linear;
     }
+    if (strcmp(name, LB_EXT_TIME_EVENTS) == 0) {
+        return &transport_delay_events;
+    }
+    if (strcmp(name, LB_EXT_HISTORY) == 0) {
+        return &lb__dhist_history;
+    }
     return strcmp(name, LB_EXT_EXAMPLE) == 0 ? &transport_delay_example : NULL;
 }
 
@@ -155,7 +172,10 @@ const lb_block_type lb_block_TransportDelay = {
     .version = 1,
     .doc = "Delays a continuous signal by a fixed time: y(t) = u(t - delay) once t - delay has "
            "reached the start time, 'initial' before. The input is recorded at accepted steps "
-           "only and read back by cubic Hermite interpolation; the output never depends directly "
+           "only and read back by cubic Hermite interpolation; a jump of the input is recorded "
+           "with both its one-sided values, never interpolated across, and its arrival at the "
+           "output is a time event that every solver lands on, so a piecewise-constant input "
+           "comes out piecewise constant, exactly. The output never depends directly "
            "on the input, so a TransportDelay breaks an algebraic loop. Variable-step solvers are "
            "limited to steps of at most 'delay'; with a fixed step longer than the delay the "
            "newest record is held (a warning says so). See docs/delays.md.",

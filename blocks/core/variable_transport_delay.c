@@ -83,7 +83,10 @@ static lb_status variable_transport_delay_output(lb_block *b)
         return delay_out_of_range(b, d);
     }
     q = b->t - d;
-    if (q < lb__dhist_t0(b)) {
+    /* The side of a recorded jump comes from the step's start (t_major), with the delay of now:
+     * the arrival of a jump through a varying delay is not known ahead, so it shows from the
+     * first major step after it, never half-interpolated. */
+    if (lb__dhist_before_start(b, b->t_major - d, b->t)) {
         for (int i = 0; i < b->out_width[0]; i++) {
             b->y[0][i] = lb__core_bcast(&b->params[P_INITIAL], i);
         }
@@ -91,7 +94,8 @@ static lb_status variable_transport_delay_output(lb_block *b)
     }
     /* With feedthrough the current input closes the gap after the newest record (a delay
      * shorter than the step, down to 0); without it the input must not be read. */
-    lb__dhist_read(b, q, mn > 0 ? NULL : b->u[IN_SIGNAL], b->t, b->y[0]);
+    lb__dhist_read_sided(b, q < lb__dhist_t0(b) ? lb__dhist_t0(b) : q, b->t_major - d,
+                         mn > 0 ? NULL : b->u[IN_SIGNAL], b->t, b->y[0]);
     return LB_OK;
 }
 
@@ -105,6 +109,9 @@ static const lb_ext_example vtd_example = {sizeof vtd_example, vtd_example_param
 
 static const void *variable_transport_delay_extension(const char *name)
 {
+    if (strcmp(name, LB_EXT_HISTORY) == 0) {
+        return &lb__dhist_history;
+    }
     return strcmp(name, LB_EXT_EXAMPLE) == 0 ? &vtd_example : NULL;
 }
 

@@ -161,18 +161,41 @@ static lb_status vector_delay_init(lb_block *b)
     return lb__dhist_init(b, 1, keep_of(b), gap);
 }
 
-/* Tap i at delay tau >= 0 (already checked against max_delay). */
+/* Tap i at delay tau >= 0 (already checked against max_delay); the side of a jump comes from
+ * the step's start (t_major), as in TransportDelay. */
 static double tap(const lb_block *b, int i, double tau, const double *u_now)
 {
-    double q = b->t - tau;
+    double q = b->t - tau, qm = b->t_major - tau;
     if (tau == 0.0) {
         return b->u[IN_SIGNAL][0];
     }
-    if (q < lb__dhist_t0(b)) {
+    if (lb__dhist_before_start(b, qm, b->t)) {
         return lb__core_bcast(&b->params[P_INITIAL], i);
     }
-    return lb__dhist_read1(b, q, 0, u_now, b->t);
+    return lb__dhist_read1_sided(b, q < lb__dhist_t0(b) ? lb__dhist_t0(b) : q, qm, 0, u_now, b->t);
 }
+
+/* In mode "taus" the arrivals are known: each tap's next one. (In mode "stations" the delays
+ * follow the speed input, so arrivals are not known ahead; the side is still chosen from the
+ * step's start, and a jump shows from the first major step after it arrives.) */
+static double vector_delay_next_event(const lb_block *b, double t)
+{
+    const lb_param *taus = &b->params[P_TAUS];
+    double e = INFINITY;
+    if (b->n_in != 1) {
+        return e;
+    }
+    for (int i = 0; i < lb__core_numel(taus); i++) {
+        if (taus->v[i] > 0) {
+            double a = lb__dhist_next_arrival(b, t, taus->v[i]);
+            e = a < e ? a : e;
+        }
+    }
+    return e;
+}
+
+static const lb_ext_time_events vector_delay_events = {sizeof vector_delay_events,
+                                                       vector_delay_next_event};
 
 static lb_status output_taus(lb_block *b)
 {
@@ -226,6 +249,12 @@ static const lb_ext_example vector_delay_example = {sizeof vector_delay_example,
 
 static const void *vector_delay_extension(const char *name)
 {
+    if (strcmp(name, LB_EXT_TIME_EVENTS) == 0) {
+        return &vector_delay_events;
+    }
+    if (strcmp(name, LB_EXT_HISTORY) == 0) {
+        return &lb__dhist_history;
+    }
     return strcmp(name, LB_EXT_EXAMPLE) == 0 ? &vector_delay_example : NULL;
 }
 

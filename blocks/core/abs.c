@@ -46,7 +46,7 @@ static lb_status abs_outputs(lb_block *b)
 /* The modes are a function of the inputs: when crossings are not
  * located the engine applies abs_event() at every trial point, so the output is the block's
  * true function there (docs/zero-crossings.md). */
-static const lb_ext_mode_function abs_modes = {sizeof abs_modes, abs_event};
+static const lb_ext_mode_function abs_modes = {sizeof abs_modes, abs_event, 1};
 
 static const void *abs_extension(const char *name)
 {

@@ -141,7 +141,7 @@ static lb_status backlash_outputs(lb_block *b)
 /* The modes are a function of the inputs and the committed state: when crossings are not
  * located the engine applies backlash_select() at every trial point, so the output is the block's
  * true function there (docs/zero-crossings.md). */
-static const lb_ext_mode_function backlash_modes = {sizeof backlash_modes, backlash_select};
+static const lb_ext_mode_function backlash_modes = {sizeof backlash_modes, backlash_select, 1};
 
 static const void *backlash_extension(const char *name)
 {

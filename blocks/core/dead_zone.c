@@ -48,7 +48,7 @@ static lb_status dead_zone_outputs(lb_block *b)
 /* The modes are a function of the inputs: when crossings are not
  * located the engine applies dead_zone_event() at every trial point, so the output is the block's
  * true function there (docs/zero-crossings.md). */
-static const lb_ext_mode_function dead_zone_modes = {sizeof dead_zone_modes, dead_zone_event};
+static const lb_ext_mode_function dead_zone_modes = {sizeof dead_zone_modes, dead_zone_event, 1};
 
 static const void *dead_zone_extension(const char *name)
 {

@@ -127,7 +127,7 @@ static lb_status minmax_outputs(lb_block *b)
 /* The modes are a function of the inputs: when crossings are not
  * located the engine applies minmax_event() at every trial point, so the output is the block's
  * true function there (docs/zero-crossings.md). */
-static const lb_ext_mode_function minmax_modes = {sizeof minmax_modes, minmax_event};
+static const lb_ext_mode_function minmax_modes = {sizeof minmax_modes, minmax_event, 1};
 
 static const void *minmax_extension(const char *name)
 {

@@ -64,10 +64,10 @@ static lb_status relay_outputs(lb_block *b)
     return LB_OK;
 }
 
-/* The modes are a function of the inputs and the committed state: when crossings are not
- * located the engine applies relay_event() at every trial point, so the output is the block's
- * true function there (docs/zero-crossings.md). */
-static const lb_ext_mode_function relay_modes = {sizeof relay_modes, relay_event};
+/* The modes are a function of the inputs and the committed state: at output rows the engine
+ * applies relay_event() so the row shows the block's true function (its
+ * output jumps, so trial points keep the committed modes) (docs/zero-crossings.md). */
+static const lb_ext_mode_function relay_modes = {sizeof relay_modes, relay_event, 0};
 
 static const void *relay_extension(const char *name)
 {

@@ -46,7 +46,7 @@ static lb_status saturation_outputs(lb_block *b)
 /* The modes are a function of the inputs: when crossings are not
  * located the engine applies saturation_event() at every trial point, so the output is the block's
  * true function there (docs/zero-crossings.md). */
-static const lb_ext_mode_function saturation_modes = {sizeof saturation_modes, saturation_event};
+static const lb_ext_mode_function saturation_modes = {sizeof saturation_modes, saturation_event, 1};
 
 static const void *saturation_extension(const char *name)
 {

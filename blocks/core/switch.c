@@ -66,10 +66,10 @@ static lb_status switch_outputs(lb_block *b)
     return LB_OK;
 }
 
-/* The modes are a function of the inputs: when crossings are not
- * located the engine applies switch_event() at every trial point, so the output is the block's
- * true function there (docs/zero-crossings.md). */
-static const lb_ext_mode_function switch_modes = {sizeof switch_modes, switch_event};
+/* The modes are a function of the inputs: at output rows the engine
+ * applies switch_event() so the row shows the block's true function (its
+ * output jumps, so trial points keep the committed modes) (docs/zero-crossings.md). */
+static const lb_ext_mode_function switch_modes = {sizeof switch_modes, switch_event, 0};
 
 static const void *switch_extension(const char *name)
 {

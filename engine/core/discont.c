@@ -33,14 +33,15 @@ lb_status lb__run_discont_alloc(run *r)
     r->tev_fn = lb__alloc(ctx, n * sizeof *r->tev_fn);
     r->tev_next = lb__alloc(ctx, n * sizeof *r->tev_next);
     r->sel = lb__alloc(ctx, n * sizeof *r->sel);
+    r->sel_trial = lb__alloc(ctx, n);
     r->hist_blk = lb__alloc(ctx, n * sizeof *r->hist_blk);
     r->hist_fn = lb__alloc(ctx, n * sizeof *r->hist_fn);
     r->mode_save = lb__alloc(ctx, (sys->n_mode + 1) * sizeof *r->mode_save);
-    if (!r->tev_blk || !r->tev_fn || !r->tev_next || !r->sel || !r->hist_blk || !r->hist_fn ||
+    if (!r->tev_blk || !r->tev_fn || !r->tev_next || !r->sel || !r->sel_trial || !r->hist_blk || !r->hist_fn ||
         !r->mode_save) {
         return LB_ERR_NOMEM;
     }
-    r->n_tev = r->n_sel = r->n_hist = 0;
+    r->n_tev = r->n_sel = r->n_sel_trial = r->n_hist = 0;
     for (int b = 0; b < sys->n_insts; b++) {
         const lb_inst *in = &sys->insts[b];
         const lb_ext_time_events *te = ext_of(in, LB_EXT_TIME_EVENTS);
@@ -56,7 +57,9 @@ lb_status lb__run_discont_alloc(run *r)
         if (mf && mf->struct_size >= sizeof *mf && mf->select && in->n_mode > 0 &&
             in->rate == LB_RATE_CONT) {
             r->sel[b] = mf->select;
+            r->sel_trial[b] = (unsigned char)(mf->continuous != 0);
             r->n_sel++;
+            r->n_sel_trial += mf->continuous != 0;
         }
         if (hi && hi->struct_size >= sizeof *hi && hi->record) {
             r->hist_blk[r->n_hist] = b;
@@ -74,6 +77,7 @@ void lb__run_discont_free(run *r)
     lb__free(ctx, r->tev_fn);
     lb__free(ctx, r->tev_next);
     lb__free(ctx, r->sel);
+    lb__free(ctx, r->sel_trial);
     lb__free(ctx, r->hist_blk);
     lb__free(ctx, r->hist_fn);
     lb__free(ctx, r->mode_save);
@@ -119,8 +123,9 @@ int lb__run_event_at(const run *r, double t)
 }
 
 /* The minor-step walk of lb__run_eval_minor, with each mode function called before its
- * block's output. Loops are solved as usual (their blocks keep their committed modes). */
-static int walk_live(run *r, double t)
+ * block's output: all of them at a row, the continuous ones at a trial point. Loops are solved
+ * as usual (their blocks keep their committed modes). */
+static int walk_live(run *r, double t, int row)
 {
     const call *c = r->cont, *end = r->cont + r->n_cont;
     for (; c < end; c++) {
@@ -140,7 +145,7 @@ static int walk_live(run *r, double t)
             continue;
         }
         c->v->t = t;
-        if (r->sel[c->blk]) {
+        if (r->sel[c->blk] && (row || r->sel_trial[c->blk])) {
             st = r->sel[c->blk](c->v);
             if (st != LB_OK) {
                 return lb__run_call_failed(r, c->blk, st, "mode selection", t);
@@ -157,20 +162,25 @@ static int walk_live(run *r, double t)
     return 0;
 }
 
-int lb__run_eval_live(run *r, double t)
+static int eval_live(run *r, double t, int row)
 {
     size_t nm = r->sys->n_mode * sizeof *r->mode;
     int rc;
     r->valid = 0;
     memcpy(r->mode_save, r->mode, nm);
-    rc = walk_live(r, t);
+    rc = walk_live(r, t, row);
     memcpy(r->mode, r->mode_save, nm);
     return rc;
 }
 
+int lb__run_eval_live(run *r, double t)
+{
+    return eval_live(r, t, 0);
+}
+
 int lb__run_eval_row(run *r, double t)
 {
-    return r->n_sel > 0 ? lb__run_eval_live(r, t) : lb__run_eval_minor(r, t);
+    return r->n_sel > 0 ? eval_live(r, t, 1) : lb__run_eval_minor(r, t);
 }
 
 int lb__run_record_side(run *r, double t, int side)

@@ -95,7 +95,8 @@ typedef struct lb_run {
     double (**tev_fn)(const lb_block *, double);
     double *tev_next;
     lb_block_fn *sel; /* per block: its mode function, or NULL */
-    int n_sel;
+    unsigned char *sel_trial; /* per block: apply it at trial points too (continuous output) */
+    int n_sel, n_sel_trial;
     int live; /* evaluate mode functions at every trial point (crossings not located) */
     int *mode_save;
     int n_hist; /* delay lines: their index and record function */

@@ -1014,7 +1014,7 @@ lb_status lb_system_simulate(lb_system *sys, const lb_sim_options *opts, const l
     r.seed = (uint64_t)(r.opts->seed >= 0 ? r.opts->seed : sys->settings.seed);
     st = lb__run_alloc(&r);
     /* Crossings not located: mode blocks evaluate their true function at trial points. */
-    r.live = !r.roots_on && r.n_sel > 0;
+    r.live = !r.roots_on && r.n_sel_trial > 0;
     if (st == LB_OK) {
         const char **names = malloc((size_t)(sys->n_logs + 1) * sizeof *names);
         int *widths = malloc((size_t)(sys->n_logs + 1) * sizeof *widths);

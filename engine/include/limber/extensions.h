@@ -87,16 +87,22 @@ typedef struct lb_ext_time_events {
  *
  * For a block whose event() only sets its modes from its current inputs (and from its modes
  * themselves, for memory such as a relay's), and changes nothing else (no x, z, work or aux):
- * select() is that function. When zero crossings are not located (fixed-step solvers,
- * zero_crossings="off") the engine calls select() before output() at every trial point, on a
- * scratch copy of the modes that it discards afterwards, so the block evaluates its true
- * function (a saturation never passes its limits); at output rows between major steps it does
- * so with location on as well. Committed modes still change only at major steps, in event(). */
+ * select() is that function. At output rows between major steps the engine calls select()
+ * before output(), on a scratch copy of the modes that it discards afterwards, so every row
+ * shows the block's true function of its inputs (a saturation never passes its limits). When
+ * the output is continuous across a change of mode (continuous = 1: a saturation, a dead zone,
+ * an absolute value) and zero crossings are not located (fixed-step solvers, zero_crossings=
+ * "off"), it does so at every trial point too, so the solver integrates the true function and an
+ * adaptive one resolves the kink by its error control. A block whose output jumps (a sign, a
+ * relay, a switch) keeps its modes frozen between major steps there instead: an adaptive
+ * solver cannot pass a jump inside a step, and the jump then happens at the next major step.
+ * Committed modes change only at major steps, in event(). */
 #define LB_EXT_MODE_FUNCTION "lb.mode_function"
 
 typedef struct lb_ext_mode_function {
     size_t struct_size;
     lb_block_fn select;
+    int continuous; /* 1: the output is continuous where the modes change */
 } lb_ext_mode_function;
 
 /* ---- "lb.history": blocks that record their input (delay lines) ---------------------------

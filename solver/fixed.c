@@ -5,7 +5,8 @@
  * Every work array is allocated in create; step, dense and reset never allocate. Time follows a
  * grid t = origin + k*h with an integer counter, so thousands of steps do not accumulate
  * round-off in t. A step that would pass t_limit (or stop within 1e-10*h of it, which would leave
- * a sliver step) lands exactly on t_limit instead, and the grid restarts there.
+ * a sliver step) lands exactly on t_limit instead; the grid keeps its origin, so the step after
+ * an off-grid limit is the short one back onto the grid.
  *
  * Dense output is a cubic Hermite interpolant over the last step (linear for euler) built from
  * x and f at both ends. f at the end of a step is computed only when dense output asks for it and
@@ -195,12 +196,14 @@ static void commit_step(fixed_solver *f, double t_new)
     f->t = t_new;
 }
 
-/* Stand at t on the grid: keep the origin when t is a grid point (to rounding), so stops on the
- * grid (snapshots, sample hits) leave the step sequence as it was; else restart it at t. */
+/* Stand at t: grid_k becomes the last grid point at or before t (a point within 1e-10 h of t
+ * counts as t itself). The origin never moves, so a stop off the grid (a time event, a sample
+ * hit, a snapshot) shortens one step and the next step ends on the grid again: rows on the grid
+ * stay steps of the method, not interpolations. */
 static void regrid(fixed_solver *f, double t)
 {
-    double k = floor((t - f->grid_origin) / f->h + 0.5);
-    if (k >= 0 && k < 9e15 && fabs(f->grid_origin + k * f->h - t) <= 1e-10 * f->h) {
+    double k = floor((t - f->grid_origin) / f->h + 1e-10);
+    if (k >= 0 && k < 9e15) {
         f->grid_k = (long)k;
     } else {
         f->grid_origin = t;

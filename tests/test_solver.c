@@ -306,7 +306,8 @@ static void test_robertson_bdf(void)
     ops->destroy(s);
 }
 
-/* Fixed-step time grid: t = origin + k*h exactly, restarting at a t_limit that cut a step. */
+/* Fixed-step time grid: t = origin + k*h exactly; a t_limit that cuts a step shortens it and
+ * the next step returns to the grid. */
 static void test_fixed_grid(void)
 {
     const lb_solver_ops *ops = find("rk4");
@@ -323,20 +324,23 @@ static void test_fixed_grid(void)
     }
     CHECK(t == 1000 * 0.1);
     CHECK(t != sum); /* what accumulating h would have given */
-    /* A sample hit at 100.25 cuts a step; the grid restarts there. */
+    /* A sample hit at 100.25 cuts a step. */
     CHECK(ops->step(s, 100.25, &t) == LB_STEP_OK);
     CHECK(t == 1001 * 0.1);
     CHECK(ops->step(s, 100.25, &t) == LB_STEP_OK);
     CHECK(t == 1002 * 0.1);
     CHECK(ops->step(s, 100.25, &t) == LB_STEP_OK);
     CHECK(t == 100.25);
+    /* The grid keeps its origin: a short step back onto it, then whole steps on it. */
     CHECK(ops->step(s, 200.0, &t) == LB_STEP_OK);
-    CHECK(t == 100.25 + 1 * 0.1);
+    CHECK(t == 1003 * 0.1);
     CHECK(ops->step(s, 200.0, &t) == LB_STEP_OK);
-    CHECK(t == 100.25 + 2 * 0.1);
+    CHECK(t == 1004 * 0.1);
     /* Within 1e-10 h of a limit: step onto it rather than leave a sliver. */
-    CHECK(ops->step(s, 100.25 + 3 * 0.1 + 1e-13, &t) == LB_STEP_OK);
-    CHECK(t == 100.25 + 3 * 0.1 + 1e-13);
+    CHECK(ops->step(s, 1005 * 0.1 + 1e-13, &t) == LB_STEP_OK);
+    CHECK(t == 1005 * 0.1 + 1e-13);
+    CHECK(ops->step(s, 200.0, &t) == LB_STEP_OK);
+    CHECK(t == 1006 * 0.1);
     /* t_limit not after t is a caller error. */
     CHECK(ops->step(s, t, &t) == LB_STEP_FAIL);
     CHECK(strstr(ops->message(s), "not after") != NULL);

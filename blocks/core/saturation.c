@@ -71,7 +71,9 @@ const lb_block_type lb_block_Saturation = {
            "major step from the input (a located crossing decides when u sits on a limit); "
            "between major steps the piece is frozen, so in the linear mode y = u even if u passes "
            "a limit in a trial step, until the solver locates the crossing and ends the step "
-           "there. See docs/zero-crossings.md.",
+           "there. Where crossings are not located (fixed-step solvers, zero_crossings=\"off\") "
+           "and at every output row, the true clamp is evaluated instead. See "
+           "docs/zero-crossings.md.",
     .inputs = saturation_in,
     .n_inputs = 1,
     .outputs = saturation_out,

@@ -56,3 +56,6 @@ if(TARGET test_plugin)
   target_compile_definitions(test_plugin PRIVATE
     LIMBER_TEST_PLUGIN_DIR="${CMAKE_CURRENT_BINARY_DIR}/plugins")
 endif()
+
+# One compiled system run by several threads at once (tests/test_threads.c).
+target_link_libraries(test_threads PRIVATE Threads::Threads)

@@ -218,6 +218,11 @@ void lb__host_init(lb_host *h, lb_hostctx *c);
 uint64_t lb__run_seed(const struct lb_run *run);
 /* sim.c: resize a block's auxiliary buffer in the current run. */
 void *lb__run_aux_resize(struct lb_run *run, int blk, size_t bytes);
+/* The diagnostic record of the run (errors blocks log while it runs go there, not into the
+ * system, which a run never changes). */
+lb_diag *lb__run_diag(const struct lb_run *run);
+/* Keep an expression program compiled while running (a block's init); freed with the run. */
+lb_status lb__run_keep_prog(struct lb_run *run, lb_expr_prog *prog);
 /* Report an error about a block instance at its source location. */
 void lb__inst_error(const lb_inst *in, lb_diag *diag, lb_status st, const char *fmt, ...)
 #if defined(__GNUC__)

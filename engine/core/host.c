@@ -12,16 +12,19 @@
 
 static void host_log(void *data, lb_log_level level, const char *fmt, ...)
 {
-    lb_inst *in = ((lb_hostctx *)data)->in;
+    const lb_hostctx *c = data;
+    lb_inst *in = c->in;
     lb_system *sys = in->sys;
+    /* While running, errors go to the run's record: a run never writes into the system. */
+    lb_diag *diag = c->run ? lb__run_diag(c->run) : sys->diag;
     char msg[800];
     va_list ap;
     va_start(ap, fmt);
     vsnprintf(msg, sizeof msg, fmt, ap);
     va_end(ap);
-    if (level == LB_LOG_ERROR && sys->diag && sys->diag->status == LB_OK) {
-        lb__inst_error(in, sys->diag, LB_ERR_MODEL, "block '%s' (%s): %s", in->path,
-                       in->type->name, msg);
+    if (level == LB_LOG_ERROR && diag && diag->status == LB_OK) {
+        lb__inst_error(in, diag, LB_ERR_MODEL, "block '%s' (%s): %s", in->path, in->type->name,
+                       msg);
         return;
     }
     lb__ctx_log(sys->ctx, level, "block '%s' (%s): %s", in->path, in->type->name, msg);
@@ -30,7 +33,8 @@ static void host_log(void *data, lb_log_level level, const char *fmt, ...)
 static lb_expr_fn *host_expr_compile(void *data, const char *text, const char *const *vars,
                                      const int *widths, int n_vars)
 {
-    lb_inst *in = ((lb_hostctx *)data)->in;
+    lb_hostctx *c = data;
+    lb_inst *in = c->in;
     lb_system *sys = in->sys;
     lb_expr *e = NULL;
     lb_expr_prog *prog = NULL;
@@ -45,6 +49,14 @@ static lb_expr_fn *host_expr_compile(void *data, const char *text, const char *c
         host_log(data, LB_LOG_ERROR, "bad expression '%s': %s at offset %d", text, err.message,
                  err.offset);
         return NULL;
+    }
+    if (c->run) {
+        /* Compiled while running (a block's init): the run owns it, not the system. */
+        if (lb__run_keep_prog(c->run, prog) != LB_OK) {
+            lb__expr_prog_free(prog);
+            return NULL;
+        }
+        return (lb_expr_fn *)prog;
     }
     if (sys->n_progs == sys->cap_progs) {
         int cap = sys->cap_progs ? 2 * sys->cap_progs : 8;

@@ -25,7 +25,7 @@ typedef struct call {
 } call;
 
 typedef struct lb_run {
-    lb_system *sys;
+    const lb_system *sys;
     lb_diag *diag;
     double *sig, *x, *dx, *z, *zc;
     int *zcdir; /* per surface: direction of a located crossing at this major step */
@@ -88,6 +88,8 @@ typedef struct lb_run {
     int row_width;
     int initialized; /* blocks [0, initialized) have had init called */
     double t_fail;
+    lb_expr_prog **progs; /* expression programs compiled by blocks while this run goes */
+    int n_progs, cap_progs;
     /* Discontinuities (discont.c). */
     double t_major; /* the last major step: where the step being taken started */
     int n_tev;      /* blocks with time events: their index, next_event, and next event */

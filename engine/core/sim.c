@@ -87,11 +87,15 @@ void lb__run_free(run *r)
     lb__free(ctx, r->loop_z);
     lb__free(ctx, r->loop_guess);
     lb__run_discont_free(r);
+    for (int p = 0; p < r->n_progs; p++) {
+        lb__expr_prog_free(r->progs[p]);
+    }
+    lb__free(ctx, r->progs);
 }
 
 lb_status lb__run_alloc(run *r)
 {
-    lb_system *sys = r->sys;
+    const lb_system *sys = r->sys;
     lb_context *ctx = sys->ctx;
     size_t n_ports_in = 0, n_ports_out = 0;
     for (int b = 0; b < sys->n_insts; b++) {
@@ -162,7 +166,7 @@ lb_status lb__run_alloc(run *r)
 
 void lb__run_views(run *r)
 {
-    lb_system *sys = r->sys;
+    const lb_system *sys = r->sys;
     size_t ui = 0, yi = 0;
     for (int b = 0; b < sys->n_insts; b++) {
         lb_inst *in = &sys->insts[b];
@@ -211,6 +215,26 @@ void lb__run_views(run *r)
 uint64_t lb__run_seed(const struct lb_run *r)
 {
     return r->seed;
+}
+
+lb_diag *lb__run_diag(const struct lb_run *r)
+{
+    return r->diag;
+}
+
+lb_status lb__run_keep_prog(struct lb_run *r, lb_expr_prog *prog)
+{
+    if (r->n_progs == r->cap_progs) {
+        int cap = r->cap_progs ? 2 * r->cap_progs : 8;
+        lb_expr_prog **a = lb__realloc(r->sys->ctx, r->progs, (size_t)cap * sizeof *a);
+        if (!a) {
+            return LB_ERR_NOMEM;
+        }
+        r->progs = a;
+        r->cap_progs = cap;
+    }
+    r->progs[r->n_progs++] = prog;
+    return LB_OK;
 }
 
 void *lb__run_aux_resize(struct lb_run *r, int blk, size_t bytes)
@@ -527,7 +551,7 @@ static int do_updates(run *r, double t)
 
 lb_status lb__run_init_blocks(run *r, double t0, int restoring)
 {
-    lb_system *sys = r->sys;
+    const lb_system *sys = r->sys;
     lb__run_set_t_major(r, t0);
     for (int b = 0; b < sys->n_insts; b++) {
         lb_block *v = &r->views[b];
@@ -746,7 +770,7 @@ static lb_status finish_major(run *r, double t, int *restart, lb_sim_stats *stat
 
 static lb_status loop(run *r, const plan *p, const lb_sink *sink, lb_sim_stats *stats)
 {
-    lb_system *sys = r->sys;
+    const lb_system *sys = r->sys;
     char msg[512] = "";
     lb_solver *solver;
     double t = p->t_begin, t_prev = p->t_begin;
@@ -970,7 +994,7 @@ lb_status lb_system_effective_options(const lb_system *sys, const lb_sim_options
     return LB_OK;
 }
 
-lb_status lb_system_simulate(lb_system *sys, const lb_sim_options *opts, const lb_sink *sink,
+lb_status lb_system_simulate(const lb_system *sys, const lb_sim_options *opts, const lb_sink *sink,
                              lb_sim_stats *stats, lb_diag *diag)
 {
     run r;
@@ -1019,7 +1043,6 @@ lb_status lb_system_simulate(lb_system *sys, const lb_sim_options *opts, const l
         const char **names = malloc((size_t)(sys->n_logs + 1) * sizeof *names);
         int *widths = malloc((size_t)(sys->n_logs + 1) * sizeof *widths);
         lb__run_views(&r);
-        sys->diag = diag;
         if (!names || !widths) {
             st = LB_ERR_NOMEM;
         }
@@ -1056,7 +1079,6 @@ lb_status lb_system_simulate(lb_system *sys, const lb_sim_options *opts, const l
     if (sink && sink->end) {
         sink->end(sink->user, st);
     }
-    sys->diag = NULL;
     lb__run_free(&r);
     free(p.stops);
     stats->wall_time = now_seconds() - wall;

@@ -214,8 +214,13 @@ lb_status lb_system_effective_options(const lb_system *sys, const lb_sim_options
                                       lb_sim_options *out, lb_diag *diag);
 
 /* Run the compiled system from start to stop time, streaming rows to sink. On a solver failure
- * returns LB_ERR_SOLVER with the time and reason in diag; rows already delivered stay valid. */
-lb_status lb_system_simulate(lb_system *sys, const lb_sim_options *opts, const lb_sink *sink,
+ * returns LB_ERR_SOLVER with the time and reason in diag; rows already delivered stay valid.
+ * The system is not changed: everything a run changes (states, work memory, diagnostics,
+ * expression programs, solver and loop memory) belongs to the run, which lives only during
+ * this call. Re-entrant: several threads may simulate one system at once, each with its own
+ * sink, stats and diag (the context's allocator and log callback must then be thread-safe, as
+ * the defaults are). */
+lb_status lb_system_simulate(const lb_system *sys, const lb_sim_options *opts, const lb_sink *sink,
                              lb_sim_stats *stats, lb_diag *diag);
 
 /* ---- trajectories (snapshot files) ----------------------------------------------------- */

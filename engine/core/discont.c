@@ -24,23 +24,23 @@ static const void *ext_of(const lb_inst *in, const char *name)
     return in->type->extension ? in->type->extension(name) : NULL;
 }
 
-lb_status lb__run_discont_alloc(run *r)
+void lb__run_discont_layout(run *r, lb_carve *c)
 {
     const lb_system *sys = r->sys;
-    lb_context *ctx = sys->ctx;
-    size_t n = (size_t)sys->n_insts + 1;
-    r->tev_blk = lb__alloc(ctx, n * sizeof *r->tev_blk);
-    r->tev_fn = lb__alloc(ctx, n * sizeof *r->tev_fn);
-    r->tev_next = lb__alloc(ctx, n * sizeof *r->tev_next);
-    r->sel = lb__alloc(ctx, n * sizeof *r->sel);
-    r->sel_trial = lb__alloc(ctx, n);
-    r->hist_blk = lb__alloc(ctx, n * sizeof *r->hist_blk);
-    r->hist_fn = lb__alloc(ctx, n * sizeof *r->hist_fn);
-    r->mode_save = lb__alloc(ctx, (sys->n_mode + 1) * sizeof *r->mode_save);
-    if (!r->tev_blk || !r->tev_fn || !r->tev_next || !r->sel || !r->sel_trial || !r->hist_blk || !r->hist_fn ||
-        !r->mode_save) {
-        return LB_ERR_NOMEM;
-    }
+    size_t n = (size_t)sys->n_insts;
+    r->tev_blk = lb__carve(c, n, sizeof *r->tev_blk, sizeof(int));
+    r->tev_fn = lb__carve(c, n, sizeof *r->tev_fn, sizeof(void *));
+    r->tev_next = lb__carve(c, n, sizeof *r->tev_next, sizeof(double));
+    r->sel = lb__carve(c, n, sizeof *r->sel, sizeof(void *));
+    r->sel_trial = lb__carve(c, n, 1, 1);
+    r->hist_blk = lb__carve(c, n, sizeof *r->hist_blk, sizeof(int));
+    r->hist_fn = lb__carve(c, n, sizeof *r->hist_fn, sizeof(void *));
+    r->mode_save = lb__carve(c, sys->n_mode, sizeof *r->mode_save, sizeof(int));
+}
+
+void lb__run_discont_lists(run *r)
+{
+    const lb_system *sys = r->sys;
     r->n_tev = r->n_sel = r->n_sel_trial = r->n_hist = 0;
     for (int b = 0; b < sys->n_insts; b++) {
         const lb_inst *in = &sys->insts[b];
@@ -67,20 +67,6 @@ lb_status lb__run_discont_alloc(run *r)
             r->n_hist++;
         }
     }
-    return LB_OK;
-}
-
-void lb__run_discont_free(run *r)
-{
-    lb_context *ctx = r->sys->ctx;
-    lb__free(ctx, r->tev_blk);
-    lb__free(ctx, r->tev_fn);
-    lb__free(ctx, r->tev_next);
-    lb__free(ctx, r->sel);
-    lb__free(ctx, r->sel_trial);
-    lb__free(ctx, r->hist_blk);
-    lb__free(ctx, r->hist_fn);
-    lb__free(ctx, r->mode_save);
 }
 
 void lb__run_set_t_major(run *r, double t)

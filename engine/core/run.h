@@ -33,8 +33,8 @@ typedef struct lb_run {
     int *roots; /* the solver's root flags (n_zc) */
     int *mode;
     unsigned char *work;
+    void *arena; /* the one allocation every array of the run is carved from */
     lb_block *views;
-    void *views_mem;
     lb_block **batch_views; /* storage behind the batches of cont */
     lb_host *hosts;         /* run-time services, one per block (data = hctx[b]) */
     lb_hostctx *hctx;
@@ -123,9 +123,19 @@ lb_snapshot *lb__snapshot_take(const run *r, double t);
 /* Put a snapshot into a run whose arenas are allocated; checks it belongs to the system. */
 lb_status lb__snapshot_restore(run *r, const lb_snapshot *s, lb_diag *diag);
 
-/* discont.c: time events, mode functions and one-sided records of delay lines. */
-lb_status lb__run_discont_alloc(run *r); /* after the views exist */
-void lb__run_discont_free(run *r);
+/* The run's arena: slices carved one after another, aligned; with base NULL only counted. */
+typedef struct lb_carve {
+    unsigned char *base;
+    size_t used;
+    int overflow;
+} lb_carve;
+/* A slice of count + 1 elements of size bytes at the given alignment (a power of two). */
+void *lb__carve(lb_carve *c, size_t count, size_t size, size_t align);
+
+/* discont.c: time events, mode functions and one-sided records of delay lines. Their arrays
+ * are carved from the run's arena (layout), then filled (lists). */
+void lb__run_discont_layout(run *r, lb_carve *c);
+void lb__run_discont_lists(run *r);
 /* Every view's t_major becomes t (at a major step, init, a restored instant). */
 void lb__run_set_t_major(run *r, double t);
 /* Ask every time-event block for its next event after t; the earliest of them; whether one of

@@ -9,6 +9,7 @@
  * dense output, so the output grid never changes the solution; the solver never steps over a
  * discrete sample hit (it is given the next hit as its limit).
  */
+#include <limits.h>
 #include <math.h>
 #include <stdint.h>
 #include <stdio.h>
@@ -49,119 +50,118 @@ void lb_sim_options_init(lb_sim_options *o)
 void lb__run_free(run *r)
 {
     lb_context *ctx = r->sys->ctx;
-    lb__free(ctx, r->sig);
-    lb__free(ctx, r->x);
-    lb__free(ctx, r->dx);
-    lb__free(ctx, r->z);
-    lb__free(ctx, r->zc);
-    lb__free(ctx, r->zcdir);
-    lb__free(ctx, r->roots);
-    lb__free(ctx, r->zcs);
-    lb__free(ctx, r->late);
-    lb__free(ctx, r->event_here);
-    lb__free(ctx, r->mode);
-    lb__free(ctx, r->mode_prev);
-    lb__free(ctx, r->work);
     for (int b = 0; r->views && b < r->sys->n_insts; b++) {
-        lb__free(ctx, r->views[b].aux); /* before the views that point at them */
+        lb__free(ctx, r->views[b].aux);
     }
-    lb__free(ctx, r->views_mem);
-    lb__free(ctx, r->uptr);
-    lb__free(ctx, r->yptr);
-    lb__free(ctx, r->cont);
-    lb__free(ctx, r->batch_views);
-    lb__free(ctx, r->deriv);
-    lb__free(ctx, r->deriv_all);
-    lb__free(ctx, r->major);
-    lb__free(ctx, r->upd);
-    lb__free(ctx, r->rate_k);
-    lb__free(ctx, r->hit);
-    lb__free(ctx, r->row);
-    lb__free(ctx, r->hosts);
-    lb__free(ctx, r->hctx);
     for (int k = 0; r->newton && k < r->sys->n_loops; k++) {
         lb__newton_destroy(r->newton[k]);
     }
-    lb__free(ctx, r->newton);
-    lb__free(ctx, r->loop_zoff);
-    lb__free(ctx, r->loop_z);
-    lb__free(ctx, r->loop_guess);
-    lb__run_discont_free(r);
     for (int p = 0; p < r->n_progs; p++) {
         lb__expr_prog_free(r->progs[p]);
     }
     lb__free(ctx, r->progs);
+    lb__free(ctx, r->arena); /* every array below lives in it */
 }
 
+void *lb__carve(lb_carve *c, size_t count, size_t size, size_t align)
+{
+    size_t off = (c->used + align - 1) & ~(align - 1);
+    size_t bytes = (count + 1) * size; /* one spare element: no zero-size slice */
+    if (count > (SIZE_MAX / 2) / (size ? size : 1) || off > SIZE_MAX / 2 - bytes) {
+        c->overflow = 1;
+        return NULL;
+    }
+    c->used = off + bytes;
+    return c->base ? c->base + off : NULL;
+}
+
+/* Where every array of a run lives in its arena; with c->base NULL it only measures. */
+static void run_layout(run *r, lb_carve *c, size_t n_ports_in, size_t n_ports_out, int zw)
+{
+    const lb_system *sys = r->sys;
+    size_t ni = (size_t)sys->n_insts, no = (size_t)sys->n_order, nd = sizeof(double);
+    /* Views start on a cache line: each view's hot fields then sit in one line. */
+    r->views = lb__carve(c, ni, sizeof(lb_block), 64);
+    r->sig = lb__carve(c, sys->n_signals, nd, 64);
+    r->x = lb__carve(c, sys->n_x, nd, 64);
+    r->dx = lb__carve(c, sys->n_x, nd, 64);
+    r->z = lb__carve(c, sys->n_z, nd, nd);
+    r->zc = lb__carve(c, sys->n_zc, nd, nd);
+    r->work = lb__carve(c, sys->work_bytes + 16, 1, 64);
+    r->uptr = lb__carve(c, n_ports_in, sizeof(double *), 64);
+    r->yptr = lb__carve(c, n_ports_out, sizeof(double *), 64);
+    r->cont = lb__carve(c, no, sizeof(call), 64);
+    r->batch_views = lb__carve(c, no, sizeof(lb_block *), 64);
+    r->deriv = lb__carve(c, ni, sizeof(call), 64);
+    r->deriv_all = lb__carve(c, ni, sizeof(call), 64);
+    r->major = lb__carve(c, no, sizeof(call), 64);
+    r->upd = lb__carve(c, ni, sizeof(call), 64);
+    r->zcs = lb__carve(c, ni, sizeof(call), 64);
+    r->hosts = lb__carve(c, ni, sizeof(lb_host), 64);
+    r->hctx = lb__carve(c, ni, sizeof(lb_hostctx), 64);
+    r->row = lb__carve(c, (size_t)r->row_width, nd, 64);
+    r->rate_k = lb__carve(c, (size_t)sys->n_rates, sizeof(long), sizeof(long));
+    r->newton = lb__carve(c, (size_t)sys->n_loops, sizeof *r->newton, sizeof(void *));
+    r->loop_zoff = lb__carve(c, (size_t)sys->n_loops, sizeof(int), sizeof(int));
+    r->loop_z = lb__carve(c, (size_t)zw, nd, nd);
+    r->loop_guess = lb__carve(c, (size_t)zw, nd, nd);
+    r->late = lb__carve(c, ni, sizeof(int), sizeof(int));
+    r->mode = lb__carve(c, sys->n_mode, sizeof(int), sizeof(int));
+    r->mode_prev = lb__carve(c, sys->n_mode, sizeof(int), sizeof(int));
+    r->zcdir = lb__carve(c, sys->n_zc, sizeof(int), sizeof(int));
+    r->roots = lb__carve(c, sys->n_zc, sizeof(int), sizeof(int));
+    r->event_here = lb__carve(c, no, 1, 1);
+    r->hit = lb__carve(c, (size_t)sys->n_rates, 1, 1);
+    lb__run_discont_layout(r, c);
+}
+
+/* One allocation holds every array of the run (the arena); the aux buffers of blocks (which
+ * grow while running), the loops' Newton memory and run-time expression programs are the only
+ * other ones. */
 lb_status lb__run_alloc(run *r)
 {
     const lb_system *sys = r->sys;
     lb_context *ctx = sys->ctx;
-    size_t n_ports_in = 0, n_ports_out = 0;
+    size_t n_ports_in = 0, n_ports_out = 0, width = 0;
+    int zw = 0;
+    lb_carve c = {NULL, 0, 0};
     for (int b = 0; b < sys->n_insts; b++) {
         n_ports_in += (size_t)sys->insts[b].n_in;
         n_ports_out += (size_t)sys->insts[b].n_out;
     }
     for (int l = 0; l < sys->n_logs; l++) {
-        r->row_width += sys->logs[l].width;
+        width += (size_t)sys->logs[l].width;
     }
-    r->sig = lb__alloc(ctx, (sys->n_signals + 1) * sizeof(double));
-    r->x = lb__alloc(ctx, (sys->n_x + 1) * sizeof(double));
-    r->dx = lb__alloc(ctx, (sys->n_x + 1) * sizeof(double));
-    r->z = lb__alloc(ctx, (sys->n_z + 1) * sizeof(double));
-    r->zc = lb__alloc(ctx, (sys->n_zc + 1) * sizeof(double));
-    r->zcdir = lb__alloc(ctx, (sys->n_zc + 1) * sizeof(int));
-    r->roots = lb__alloc(ctx, (sys->n_zc + 1) * sizeof(int));
-    r->zcs = lb__alloc(ctx, (size_t)(sys->n_insts + 1) * sizeof(call));
-    r->late = lb__alloc(ctx, (size_t)(sys->n_insts + 1) * sizeof(int));
-    r->event_here = lb__alloc(ctx, (size_t)(sys->n_order + 1));
-    r->mode = lb__alloc(ctx, (sys->n_mode + 1) * sizeof(int));
-    r->mode_prev = lb__alloc(ctx, (sys->n_mode + 1) * sizeof(int));
-    r->work = lb__alloc(ctx, sys->work_bytes + 16);
-    /* Views start on a cache line: each view's hot fields then sit in one line. */
-    r->views_mem = lb__alloc(ctx, (size_t)(sys->n_insts + 1) * sizeof(lb_block) + 64);
-    r->views = r->views_mem ? (lb_block *)(((uintptr_t)r->views_mem + 63) & ~(uintptr_t)63)
-                            : NULL;
-    r->uptr = lb__alloc(ctx, (n_ports_in + 1) * sizeof(double *));
-    r->yptr = lb__alloc(ctx, (n_ports_out + 1) * sizeof(double *));
-    r->cont = lb__alloc(ctx, (size_t)(sys->n_order + 1) * sizeof(call));
-    r->batch_views = lb__alloc(ctx, (size_t)(sys->n_order + 1) * sizeof(lb_block *));
-    r->deriv = lb__alloc(ctx, (size_t)(sys->n_insts + 1) * sizeof(call));
-    r->deriv_all = lb__alloc(ctx, (size_t)(sys->n_insts + 1) * sizeof(call));
-    r->major = lb__alloc(ctx, (size_t)(sys->n_order + 1) * sizeof(call));
-    r->upd = lb__alloc(ctx, (size_t)(sys->n_insts + 1) * sizeof(call));
-    r->rate_k = lb__alloc(ctx, (size_t)(sys->n_rates + 1) * sizeof(long));
-    r->hit = lb__alloc(ctx, (size_t)(sys->n_rates + 1));
-    r->row = lb__alloc(ctx, (size_t)(r->row_width + 1) * sizeof(double));
-    {
-        int zw = 0;
-        r->newton = lb__alloc(ctx, (size_t)(sys->n_loops + 1) * sizeof *r->newton);
-        r->loop_zoff = lb__alloc(ctx, (size_t)(sys->n_loops + 1) * sizeof(int));
-        for (int k = 0; r->newton && r->loop_zoff && k < sys->n_loops; k++) {
-            r->loop_zoff[k] = zw;
-            zw += sys->loops[k].width;
-            r->newton[k] = lb__newton_create(sys->loops[k].width);
-            if (!r->newton[k]) {
-                return LB_ERR_NOMEM;
-            }
-        }
-        r->loop_z = lb__alloc(ctx, (size_t)(zw + 1) * sizeof(double));
-        r->loop_guess = lb__alloc(ctx, (size_t)(zw + 1) * sizeof(double));
-        if (!r->newton || !r->loop_zoff || !r->loop_z || !r->loop_guess) {
+    if (width > (size_t)INT_MAX) {
+        return LB_ERR_NOMEM; /* a row wider than any buffer could hold */
+    }
+    r->row_width = (int)width;
+    for (int k = 0; k < sys->n_loops; k++) {
+        zw += sys->loops[k].width;
+    }
+    run_layout(r, &c, n_ports_in, n_ports_out, zw);
+    if (c.overflow) {
+        return LB_ERR_NOMEM;
+    }
+    r->arena = lb__alloc(ctx, c.used + 64);
+    if (!r->arena) {
+        return LB_ERR_NOMEM;
+    }
+    /* The arena's own start is aligned to 64 (carve offsets assume it). */
+    c.base = (unsigned char *)(((uintptr_t)r->arena + 63) & ~(uintptr_t)63);
+    c.used = 0;
+    run_layout(r, &c, n_ports_in, n_ports_out, zw);
+    zw = 0;
+    for (int k = 0; k < sys->n_loops; k++) {
+        r->loop_zoff[k] = zw;
+        zw += sys->loops[k].width;
+        r->newton[k] = lb__newton_create(sys->loops[k].width);
+        if (!r->newton[k]) {
             return LB_ERR_NOMEM;
         }
     }
-    r->hosts = lb__alloc(ctx, (size_t)(sys->n_insts + 1) * sizeof(lb_host));
-    r->hctx = lb__alloc(ctx, (size_t)(sys->n_insts + 1) * sizeof(lb_hostctx));
-    if (!r->sig || !r->x || !r->dx || !r->z || !r->zc || !r->mode_prev || !r->zcdir ||
-        !r->roots || !r->zcs ||
-        !r->late ||
-        !r->event_here || !r->mode || !r->work || !r->views ||
-        !r->uptr || !r->yptr || !r->cont || !r->batch_views || !r->deriv || !r->deriv_all || !r->major || !r->upd || !r->rate_k || !r->hit || !r->row ||
-        !r->hosts || !r->hctx) {
-        return LB_ERR_NOMEM;
-    }
-    return lb__run_discont_alloc(r);
+    lb__run_discont_lists(r);
+    return LB_OK;
 }
 
 void lb__run_views(run *r)

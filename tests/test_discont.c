@@ -9,7 +9,8 @@
  *    the plant input is piecewise constant, so the exact solution at the sample instants is the
  *    recursion y(k+1) = a y(k) + (1 - a) v(k), a = exp(-T/3), with v the saturated PI output
  *    m samples earlier (the zero-order-hold discretization, exact for this plant).
- *  - rk4 h = 0.1 on the integral of a unit step at t = 1: exactly 0 up to t = 1, t - 1 after.
+ *  - rk4 h = 0.1 on the integral of a unit step at t = 1: exactly 0 up to t = 1, t - 1 after;
+ *    the area of a pulse train whose edges are off every grid, with every solver.
  *  - A mass-spring-damper driven through a Saturation by a step on the grid: the rk4 error
  *    against the closed form of the step response falls as h^4.
  *  - Every mode block with zero-crossing location on and off: the output at every row is the
@@ -174,6 +175,39 @@ static void test_rk4_step_integral(void)
         }
         printf("integral of a step at t = 1, %s (h = 0.1): max error %.3g\n", solvers[s], worst);
         CHECK(tb.rows == 31);
+        CHECK(worst <= 1e-12);
+        lb_test_table_free(&tb);
+    }
+}
+
+/* The area of a pulse train: amplitude 2, period 0.7, on 0.2 s from 0.35 (edges off every grid),
+ * 14 whole pulses up to t = 10: 2 * 0.2 * 14 = 5.6. Every solver, even euler, is exact to
+ * rounding, because every edge is a time event and the level comes from the step's start. */
+static void test_pulse_area(void)
+{
+    const char *xml =
+        "<diagram schema=\"1\" name=\"pulse\">\n"
+        "  <simulation stop_time=\"10\" output_step=\"0.1\"/>\n"
+        "  <block name=\"p\" type=\"Pulse\"><param name=\"period\" value=\"0.7\"/>"
+        "<param name=\"width\" value=\"0.2\"/><param name=\"delay\" value=\"0.35\"/>"
+        "<param name=\"amplitude\" value=\"2\"/></block>\n"
+        "  <block name=\"i\" type=\"Integrator\"/>\n"
+        "  <connect from=\"p.y\" to=\"i.u\"/><log signal=\"i.y\"/><log signal=\"p.y\"/>\n"
+        "</diagram>\n";
+    for (int s = 0; s < N_SOLVERS; s++) {
+        lb_test_table tb;
+        double worst = 0;
+        CHECK(run_with(xml, solvers[s], 1e-10, 0.1, -1, &tb) == LB_OK);
+        for (int r = 0; r < tb.rows; r++) {
+            /* The area up to t: whole pulses before t plus the part of the current one. */
+            double t = tb.t[r], area = 0;
+            for (int k = 0; 0.35 + 0.7 * k < t; k++) {
+                area += 2 * (fmin(0.35 + 0.7 * k + 0.2, t) - (0.35 + 0.7 * k));
+            }
+            worst = fmax(worst, fabs(lb_test_at(&tb, r, 0) - area));
+        }
+        printf("pulse train area, %s: max error %.3g\n", solvers[s], worst);
+        CHECK(tb.rows == 101);
         CHECK(worst <= 1e-12);
         lb_test_table_free(&tb);
     }
@@ -381,6 +415,7 @@ int main(void)
     test_zoh_delay();
     test_pi_deadtime();
     test_rk4_step_integral();
+    test_pulse_area();
     test_rk4_order_through_saturation();
     test_mode_blocks();
     test_output_grid();

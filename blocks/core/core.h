@@ -19,6 +19,7 @@
 extern const lb_block_type lb_block_Constant;
 extern const lb_block_type lb_block_Step;
 extern const lb_block_type lb_block_Ramp;
+extern const lb_block_type lb_block_Pulse;
 extern const lb_block_type lb_block_Sine;
 extern const lb_block_type lb_block_Clock;
 extern const lb_block_type lb_block_TimeTable;

@@ -5,6 +5,7 @@ static const lb_block_type *const core_types[] = {
     &lb_block_Constant,
     &lb_block_Step,
     &lb_block_Ramp,
+    &lb_block_Pulse,
     &lb_block_Sine,
     &lb_block_Clock,
     &lb_block_TimeTable,

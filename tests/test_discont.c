@@ -5,7 +5,8 @@
  *  - Sine -> ZeroOrderHold(0.02) -> TransportDelay(0.4) -> 1/(3s+1): the delayed signal is the
  *    held input one delay earlier, sin(0.02 k) with k = floor((t - 0.4) / 0.02), exactly, with
  *    every solver and tolerance; it never leaves the input's range.
- *  - A discrete PI loop with a saturation and a dead time of m sample periods around 1/(3s+1):
+ *  - A discrete PI loop with a saturation and a dead time of m sample periods around 1/(3s+1)
+ *    (diagrams/deadtime_pi.xml):
  *    the plant input is piecewise constant, so the exact solution at the sample instants is the
  *    recursion y(k+1) = a y(k) + (1 - a) v(k), a = exp(-T/3), with v the saturated PI output
  *    m samples earlier (the zero-order-hold discretization, exact for this plant).
@@ -101,26 +102,6 @@ static void test_zoh_delay(void)
 #define PI_KP 2.0
 #define PI_KI 3.0
 
-static const char *pi_loop_xml =
-    "<diagram schema=\"1\" name=\"pi_deadtime\">\n"
-    "  <simulation stop_time=\"10\" output_step=\"0.1\"/>\n"
-    "  <block name=\"r\" type=\"Constant\"><param name=\"value\" value=\"0.6\"/></block>\n"
-    "  <block name=\"err\" type=\"Sum\"><param name=\"signs\" value=\"+-\"/></block>\n"
-    "  <block name=\"smp\" type=\"ZeroOrderHold\"><param name=\"sample_time\" value=\"0.1\"/>"
-    "</block>\n"
-    /* C(z) = Kp + Ki T / (z - 1) = (Kp z + Ki T - Kp) / (z - 1) */
-    "  <block name=\"pi\" type=\"DiscreteTransferFcn\"><param name=\"num\" value=\"[2 -1.7]\"/>"
-    "<param name=\"den\" value=\"[1 -1]\"/><param name=\"sample_time\" value=\"0.1\"/></block>\n"
-    "  <block name=\"sat\" type=\"Saturation\"/>\n"
-    "  <block name=\"dead\" type=\"TransportDelay\"><param name=\"delay\" value=\"0.3\"/></block>\n"
-    "  <block name=\"plant\" type=\"TransferFcn\"><param name=\"den\" value=\"[3 1]\"/></block>\n"
-    "  <connect from=\"r.y\" to=\"err.u1\"/><connect from=\"plant.y\" to=\"err.u2\"/>\n"
-    "  <connect from=\"err.y\" to=\"smp.u\"/><connect from=\"smp.y\" to=\"pi.u\"/>\n"
-    "  <connect from=\"pi.y\" to=\"sat.u\"/><connect from=\"sat.y\" to=\"dead.u\"/>\n"
-    "  <connect from=\"dead.y\" to=\"plant.u\"/>\n"
-    "  <log signal=\"plant.y\" name=\"y\"/><log signal=\"dead.y\" name=\"v\"/>\n"
-    "</diagram>\n";
-
 static void test_pi_deadtime(void)
 {
     /* The exact recursion at the sample instants. */
@@ -139,7 +120,12 @@ static void test_pi_deadtime(void)
         lb_test_table tb;
         double worst = 0;
         int cy;
-        CHECK(run_with(pi_loop_xml, solvers[s], 1e-12, 1e-3, -1, &tb) == LB_OK);
+        lb_sim_options o;
+        lb_sim_options_init(&o);
+        o.solver = solvers[s];
+        o.step = 1e-3;
+        CHECK(lb_test_run(NULL, LIMBER_SOURCE_DIR "/diagrams/deadtime_pi.xml", &o, &tb, NULL,
+                          NULL) == LB_OK);
         cy = lb_test_col(&tb, "y", 0);
         CHECK(tb.rows == 101);
         for (int r = 0; r < tb.rows && r <= 100; r++) {

@@ -167,8 +167,16 @@ json_value blow/run_1.json status | grep -q 'is inf (the model diverges)' || bad
 # before any run begins is bad input (exit 2).
 expect 1 "limber mc: run 0: the --stats-at time 5 is outside the run's output rows (the last at t = 1)" \
     mc gain.xml --runs 2 --stats-at 5 -o late
-expect 2 "limber mc: run 0: gain.xml:3:3: error: unknown solver 'nosuch'; choose one of euler, heun, rk4, dopri5, bdf, adams" \
+expect 2 "limber: error: unknown solver 'nosuch' (from the command line); choose one of euler, heun, rk4, dopri5, bdf, adams" \
     mc gain.xml --runs 1 --solver nosuch -o nosolver
+# Settings the engine refuses are refused before the first run, named and blamed on the
+# command line; a misspelt --set name is refused with a suggestion.
+expect 2 "limber: error: setting 'step' must be positive, got 0 (from the command line)" \
+    mc gain.xml --runs 2 --solver rk4 --step 0 -o zerostep
+expect 2 "limber: error: setting 'output_step' must be positive, got -1 (from the command line)" \
+    mc gain.xml --runs 2 --output-step -1 -o negout
+expect 2 "limber mc: --set k=3: the diagram defines no top-level parameter 'k'; did you mean 'K'?" \
+    mc gain.xml --runs 2 --set k=3 -o setk
 
 # ---- bad input: exit 2 ---------------------------------------------------------------------
 dists="use normal(mu,sigma), uniform(a,b) or list(v1,v2,...)"

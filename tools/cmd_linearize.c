@@ -278,6 +278,7 @@ int cmd_linearize(int argc, char **argv)
     memset(&a, 0, sizeof a);
     lb_lin_options_init(&a.lo);
     lb_sim_options_init(&a.so);
+    a.so.origin = "the command line";
     rc = parse(&a, argc, argv);
     if (rc < 0) {
         rc = CLI_OK; /* --help */

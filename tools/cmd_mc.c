@@ -741,6 +741,14 @@ static int validate(const mc_args *a)
         cli_print_diag(&d);
         rc = CLI_BAD_INPUT;
     }
+    if (rc == CLI_OK) {
+        /* The command line's settings over the file's, checked as every run will. */
+        lb_sim_options used;
+        if (lb_system_effective_options(sys, &a->opts, &used, &d) != LB_OK) {
+            cli_print_diag(&d);
+            rc = CLI_BAD_INPUT;
+        }
+    }
     lb_system_destroy(sys);
     if (rc == CLI_OK) {
         rc = check_vary_names(m, a);
@@ -1372,6 +1380,7 @@ int cmd_mc(int argc, char **argv)
     }
     memset(&a, 0, sizeof a);
     lb_sim_options_init(&a.opts);
+    a.opts.origin = "the command line";
     a.dir = "mc";
     a.seed = 1;
     a.n_shards = 1;

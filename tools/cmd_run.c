@@ -686,6 +686,7 @@ int cmd_run(int argc, char **argv)
     }
     memset(&a, 0, sizeof a);
     lb_sim_options_init(&a.opts);
+    a.opts.origin = "the command line";
     a.at = NAN;
     a.edits = malloc((size_t)argc * sizeof *a.edits);
     if (!a.edits) {

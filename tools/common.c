@@ -218,7 +218,7 @@ int cli_model_edit(const char *cmd, lb_model *m, const char *opt, const char *va
             return CLI_BAD_INPUT;
         }
         *eq = 0;
-        st = lb_model_set_param(m, copy, eq + 1, &d);
+        st = lb_model_override_param(m, copy, eq + 1, &d);
     } else {
         if (eq) {
             *eq = 0;
@@ -226,6 +226,11 @@ int cli_model_edit(const char *cmd, lb_model *m, const char *opt, const char *va
         st = lb_model_add_log(m, copy, eq ? eq + 1 : NULL, &d);
     }
     free(copy);
+    if (st != LB_OK && d.file[0] == 0) {
+        /* Not about a file: say which option it was. */
+        fprintf(stderr, "limber %s: %s %s: %s\n", cmd, opt, val, d.message);
+        return CLI_BAD_INPUT;
+    }
     if (st != LB_OK) {
         cli_print_diag(&d);
         return CLI_BAD_INPUT;

@@ -10,6 +10,7 @@
 #include <string.h>
 
 #include "engine/core/engine.h"
+#include "engine/core/plan.h"
 #include "solver/solver.h"
 
 #define PORT_CAP 64
@@ -420,36 +421,6 @@ static lb_status layout(lb_system *sys)
 
 /* ---- settings ------------------------------------------------------------------------- */
 
-static const lb_loc *setting_loc(const lb_model *m, const char *name)
-{
-    for (int i = m->n_settings - 1; i >= 0; i--) {
-        if (strcmp(m->settings[i].name, name) == 0) {
-            return &m->settings[i].loc;
-        }
-    }
-    return &m->settings_loc;
-}
-
-/* The file's settings must make a run possible on their own (limber check promises that);
- * the run checks again after command-line overrides. */
-static lb_status check_settings(const lb_model *m, const lb_settings *s, lb_diag *diag)
-{
-    const char *bad = NULL;
-    if (!(s->stop_time > s->start_time)) {
-        lb__diag_at(diag, LB_ERR_MODEL, setting_loc(m, "stop_time"), "",
-                    "stop_time (%g) must be after start_time (%g)", s->stop_time, s->start_time);
-        return LB_ERR_MODEL;
-    }
-    bad = s->step < 0 ? "step" : !(s->rtol > 0) ? "rtol" : !(s->atol > 0) ? "atol"
-          : s->max_step < 0 ? "max_step" : s->output_step < 0 ? "output_step" : NULL;
-    if (bad) {
-        lb__diag_at(diag, LB_ERR_MODEL, setting_loc(m, bad), "", "setting '%s' must be positive",
-                    bad);
-        return LB_ERR_MODEL;
-    }
-    return LB_OK;
-}
-
 static lb_status read_settings(lb_system *sys, lb_diag *diag)
 {
     const lb_model *m = sys->model;
@@ -477,11 +448,7 @@ static lb_status read_settings(lb_system *sys, lb_diag *diag)
                    {"loop_atol", &s->loop_atol}};
         int done = 0;
         if (strcmp(p->name, "solver") == 0) {
-            if (!lb__solver_find(p->value)) {
-                lb__diag_at(diag, LB_ERR_MODEL, &p->loc, "", "unknown solver '%s'; choose one of %s",
-                            p->value, lb__solver_names());
-                return LB_ERR_MODEL;
-            }
+            /* Checked with the other settings (lb__plan_check). */
             snprintf(s->solver, sizeof s->solver, "%s", p->value);
             continue;
         }
@@ -553,7 +520,9 @@ static lb_status read_settings(lb_system *sys, lb_diag *diag)
             }
         }
     }
-    return check_settings(m, s, diag);
+    /* The file's settings must make a run possible on their own (limber check promises
+     * that); the run checks again after the caller's overrides. */
+    return lb__plan_check(sys, diag);
 }
 
 /* ---- the model hash ---------------------------------------------------------------------- */

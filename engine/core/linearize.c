@@ -57,10 +57,33 @@ typedef struct lin {
     int n_open;
 } lin;
 
+/* "block.u" naming an input port of a block: the signal that drives it. */
+static int find_driver(const lb_system *sys, const char *name, lb_src *out)
+{
+    for (int b = 0; b < sys->n_insts; b++) {
+        const lb_inst *in = &sys->insts[b];
+        size_t len = strlen(in->path);
+        int k;
+        if (strncmp(in->path, name, len) != 0 || name[len] != '.') {
+            continue;
+        }
+        k = lb__port_find(in, 1, name + len + 1);
+        if (k >= 0 && in->in_src[k].blk >= 0) {
+            *out = in->in_src[k];
+            return 0;
+        }
+    }
+    return -1;
+}
+
 static lb_status find_point(lin *L, const char *name, point *p, const char *what)
 {
     lb_system *sys = L->sys;
-    if (lb__find_signal(sys, name, &p->src) != 0) {
+    /* An input or output point may be named by the input port it feeds (--input plant.u);
+     * an opening may not: it breaks a signal for all its consumers, not one connection. */
+    int by_port = strcmp(what, "opening") != 0;
+    if (lb__find_signal(sys, name, &p->src) != 0 &&
+        (!by_port || find_driver(sys, name, &p->src) != 0)) {
         lb__diag_at(L->diag, LB_ERR_USAGE, NULL, "", "%s '%s' names no signal of the diagram",
                     what, name);
         return LB_ERR_USAGE;

@@ -10,6 +10,7 @@
 #include <string.h>
 
 #include "engine/core/model.h"
+#include "engine/core/suggest.h"
 
 /* ---- allocation helpers ------------------------------------------------------------------ */
 
@@ -247,6 +248,27 @@ const char *lb__setting_names(void)
            "algebraic_loops, loop_rtol, loop_atol, loop_max_iter, zero_crossings, seed";
 }
 
+const char *lb__setting_suggest(char *buf, size_t size, const char *name)
+{
+    /* "stop" is short for stop_time, though "step" is closer by spelling: a name that is the
+     * first word of exactly one setting suggests that one. */
+    const int n = (int)(sizeof setting_names / sizeof setting_names[0]);
+    size_t len = strlen(name);
+    const char *word = NULL;
+    int words = 0;
+    for (int i = 0; i < n; i++) {
+        if (len > 0 && strncmp(setting_names[i], name, len) == 0 && setting_names[i][len] == '_') {
+            word = setting_names[i];
+            words++;
+        }
+    }
+    if (words == 1) {
+        snprintf(buf, size, "; did you mean '%s'?", word);
+        return buf;
+    }
+    return lb__suggest_text(buf, size, name, setting_names, n);
+}
+
 int lb__setting_known(const char *name)
 {
     size_t i;
@@ -388,6 +410,27 @@ lb_status lb_model_set_param(lb_model *m, const char *name, const char *expr, lb
     return rc;
 }
 
+lb_status lb_model_override_param(lb_model *m, const char *name, const char *expr,
+                                  lb_diag *diag)
+{
+    lb_diag_clear(diag);
+    if (m && name && expr && lb__mparam_find(m->root.defs, m->root.n_defs, name) < 0) {
+        const char **names = malloc((size_t)(m->root.n_defs + 1) * sizeof *names);
+        char hint[128] = "";
+        if (names) {
+            for (int i = 0; i < m->root.n_defs; i++) {
+                names[i] = m->root.defs[i].name;
+            }
+            lb__suggest_text(hint, sizeof hint, name, names, m->root.n_defs);
+            free(names);
+        }
+        lb__diag_at(diag, LB_ERR_USAGE, NULL, NULL,
+                    "the diagram defines no top-level parameter '%s'%s", name, hint);
+        return LB_ERR_USAGE;
+    }
+    return lb_model_set_param(m, name, expr, diag);
+}
+
 lb_status lb_model_set_setting(lb_model *m, const char *name, const char *value, lb_diag *diag)
 {
     lb_status rc;
@@ -398,8 +441,10 @@ lb_status lb_model_set_setting(lb_model *m, const char *name, const char *value,
         return LB_ERR_USAGE;
     }
     if (!lb__setting_known(name)) {
-        lb__diag_at(diag, LB_ERR_USAGE, NULL, NULL, "unknown simulation setting '%s' (known: %s)",
-                    name, lb__setting_names());
+        char hint[128];
+        lb__diag_at(diag, LB_ERR_USAGE, NULL, NULL,
+                    "unknown simulation setting '%s' (known: %s)%s", name, lb__setting_names(),
+                    lb__setting_suggest(hint, sizeof hint, name));
         return LB_ERR_USAGE;
     }
     rc = mparam_set(&m->settings, &m->n_settings, name, value);

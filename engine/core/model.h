@@ -136,6 +136,8 @@ void lb__loc_free(lb_loc *loc);
  * ..."), and a check of one name against it. */
 const char *lb__setting_names(void);
 int lb__setting_known(const char *name);
+/* "; did you mean 'stop_time'?" for a misspelled setting, or "" (see suggest.h); returns buf. */
+const char *lb__setting_suggest(char *buf, size_t size, const char *name);
 
 /* Shortest text ("%.15g", "%.16g" or "%.17g") that reads back as exactly v. */
 void lb__number_format(double v, char *buf, size_t size);

@@ -22,6 +22,9 @@ typedef struct plan {
 /* Merge and check the settings of a run. On failure diag says which setting is wrong; p->stops
  * may still need free(). */
 lb_status lb__make_plan(const lb_system *sys, const lb_sim_options *o, plan *p, lb_diag *diag);
+/* The checks of lb__make_plan on the diagram's settings alone (what limber check promises):
+ * the compiler calls it, so a diagram that compiles has settings a run accepts. */
+lb_status lb__plan_check(const lb_system *sys, lb_diag *diag);
 /* Two instants equal to rounding (relative 1e-12). */
 int lb__same_time(double a, double b);
 /* Where run-time errors point: the diagram's <simulation> element, else the file itself. */

@@ -255,8 +255,10 @@ static lb_status read_settings(jr *J, const cJSON *obj, lb_model *m)
         }
         rc = push_key(J, v->string);
         if (rc == LB_OK && !lb__setting_known(v->string)) {
-            rc = fail(J, LB_ERR_MODEL, 0, "unknown key '%s' in simulation (known: %s)", v->string,
-                      lb__setting_names());
+            char hint[128];
+            rc = fail(J, LB_ERR_MODEL, 0, "unknown key '%s' in simulation (known: %s)%s",
+                      v->string, lb__setting_names(),
+                      lb__setting_suggest(hint, sizeof hint, v->string));
         }
         lb__jptr_pop(&J->p, saved);
     }

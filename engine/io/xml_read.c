@@ -339,8 +339,10 @@ static lb_status read_simulation(xr *X, const elem *e, lb_model *m)
         lb_mparam *slot;
         char *value;
         if (!lb__setting_known(name)) {
-            return fail(X, LB_ERR_MODEL, &loc, "unknown attribute '%s' on <simulation> (known: %s)",
-                        name, lb__setting_names());
+            char hint[128];
+            return fail(X, LB_ERR_MODEL, &loc,
+                        "unknown attribute '%s' on <simulation> (known: %s)%s", name,
+                        lb__setting_names(), lb__setting_suggest(hint, sizeof hint, name));
         }
         rc = get_attr(X, e, name, 1, &value);
         if (rc != LB_OK) {

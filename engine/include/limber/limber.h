@@ -91,8 +91,12 @@ lb_status lb_model_write_string(const lb_model *m, lb_format fmt, char **out, lb
 /* A canonical text dump of the model (for comparing two models); free with free(). */
 char *lb_model_dump(const lb_model *m);
 void lb_model_destroy(lb_model *m);
-/* Override a top-level parameter with an expression (the CLI's --set). */
+/* Set a top-level parameter to an expression; a name the diagram lacks is added. */
 lb_status lb_model_set_param(lb_model *m, const char *name, const char *expr, lb_diag *diag);
+/* Override a top-level parameter the diagram defines (the CLI's --set): a name it does not
+ * define is refused (LB_ERR_USAGE) with the closest defined name suggested. */
+lb_status lb_model_override_param(lb_model *m, const char *name, const char *expr,
+                                  lb_diag *diag);
 /* Remove every log entry (then lb_model_add_log chooses exactly what is logged). */
 void lb_model_clear_logs(lb_model *m);
 /* 1 when the diagram defines a top-level parameter of this name, else 0. */
@@ -185,6 +189,11 @@ typedef struct lb_sim_options {
      * with the diagram. NULL: none. */
     const char *inject_signal;
     double inject_value;
+    /* How messages name where these settings came from when one is refused: "the command
+     * line" for the tools. NULL: "the caller's options". A setting the caller gives is checked
+     * like the file's (finite; positive steps, tolerances and output step; max_step >= 0; stop
+     * after start) and refused with its name, its value and this origin. */
+    const char *origin;
 } lb_sim_options;
 
 void lb_sim_options_init(lb_sim_options *o);

@@ -82,7 +82,14 @@ for f in g.xml g.json; do
         run $f -o out.csv --solver rk5
     expect 2 "limber: error: unknown solver 'DOPRI5' $cl; choose one of euler, heun, rk4, dopri5, bdf, adams; did you mean 'dopri5'?" \
         run $f -o out.csv --solver DOPRI5
-    expect 2 "limber run: --step needs a number, got '1e-310'" run $f -o out.csv --step 1e-310
+    expect 2 "limber run: --step needs a finite number of normal size, got '1e-310'" \
+        run $f -o out.csv --step 1e-310
+    expect 2 "limber run: --stop-time needs a finite number of normal size, got '1e400'" \
+        run $f -o out.csv --stop-time 1e400
+    expect 2 "limber run: --output-step needs a finite number of normal size, got 'inf'" \
+        run $f -o out.csv --output-step inf
+    expect 2 "limber run: --rtol needs a finite number of normal size, got 'nan'" \
+        run $f -o out.csv --rtol nan
     expect 2 "limber run: --set Gain=3: the diagram defines no top-level parameter 'Gain'; did you mean 'gain'?" \
         run $f -o out.csv --set Gain=3
     expect 2 "limber run: --set zzz=3: the diagram defines no top-level parameter 'zzz'" \

@@ -26,7 +26,13 @@ int cli_number(const char *cmd, const char *opt, const char *text, double *out)
     }
     errno = 0;
     v = strtod(text, &end);
-    if (end == text || *end != 0 || errno != 0 || !isfinite(v)) {
+    if (end != text && *end == 0 && (errno == ERANGE || !isfinite(v))) {
+        /* 1e400 overflows, 1e-310 is subnormal: neither is a value a setting can use. */
+        fprintf(stderr, "limber %s: %s needs a finite number of normal size, got '%s'\n", cmd,
+                opt, text);
+        return 0;
+    }
+    if (end == text || *end != 0 || errno != 0) {
         fprintf(stderr, "limber %s: %s needs a number, got '%s'\n", cmd, opt, text);
         return 0;
     }

@@ -67,8 +67,8 @@ static const char *caller_name(const lb_sim_options *o)
     return o->origin ? o->origin : "the caller's options";
 }
 
-/* The caller's value when given (not NAN), else the file's, else the default (in file: the
- * compiler stores the default where the file has no attribute). */
+/* The caller's value when given (not NAN), else the file's. file is what the compiler read:
+ * the attribute's value, or the default where the file has none. */
 static setting pick(const checker *c, const lb_sim_options *o, const char *name, double opt,
                     double file)
 {
@@ -104,7 +104,7 @@ static lb_status refuse(const checker *c, const setting *s, const char *fmt, ...
     } else if (s->caller) {
         lb__diag_at(c->diag, st, NULL, "", "%s (from %s)", msg, s->caller);
     } else {
-        lb__diag_at(c->diag, st, s && s->loc ? s->loc : &c->where, "", "%s", msg);
+        lb__diag_at(c->diag, st, s->loc ? s->loc : &c->where, "", "%s", msg);
     }
     return st;
 }
@@ -165,9 +165,7 @@ static lb_status check_times(const checker *c, const setting *t0, const setting 
         const setting *s = (t0->caller && !stop->caller) || (!given(stop) && given(t0)) ? t0
                                                                                         : stop;
         char a[160], b[160];
-        setting quiet = *s;
-        quiet.caller = NULL;
-        return refuse(c, s->caller ? NULL : &quiet, "stop_time (%s) must be after start_time (%s)",
+        return refuse(c, s->caller ? NULL : s, "stop_time (%s) must be after start_time (%s)",
                       describe(stop, a, sizeof a), describe(t0, b, sizeof b));
     }
     if (!isfinite(stop->value - t0->value)) {

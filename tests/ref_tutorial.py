@@ -161,6 +161,12 @@ def check_reference(work, text):
     _, rk = read_csv(os.path.join(work, "msd_rk4.csv"))
     erk = max(abs(r[ix] - closed_form(r[0])[0]) for r in rk)
     print("rk4 (h = 1e-3): largest error x %.3g m" % erk)
+    # A 4th-order method lands on the Step's time event: its error is of order h^4 (the page
+    # says "within 1e-13 of the exact solution").
+    if not erk < 1e-13:
+        fail("rk4 at h = 1e-3 is %.2g from the closed form; the page says within 1e-13" % erk)
+    if "within 1e-13 of the exact solution" not in text:
+        fail("the sentence on rk4's accuracy is gone: update this test with the page")
     diff = abs(rk[-1][ix] - rows[-1][ix])
     m = re.search(r"agrees with the adaptive `dopri5` result to about (\S+),", text)
     if not m:

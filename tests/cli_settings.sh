@@ -76,8 +76,10 @@ for f in g.xml g.json; do
         run $f -o out.csv --start-time -1e308 --stop-time 1e308
     expect 2 "limber: error: setting 'step' (1e-12) is too small to advance time from 10000 to 10001: it must be at least 8.88e-12 $cl" \
         run $f -o out.csv --start-time 1e4 --stop-time 10001 --solver euler --step 1e-12
-    expect 2 "limber: error: output_step 1e-12 gives more than 1e10 rows from 0 to 1 $cl" \
+    expect 2 "limber: error: output_step (1e-12, from the command line) gives more than 1e10 rows from start_time (0, from the command line) to stop_time (1)" \
         run $f -o out.csv --start-time 0 --output-step 1e-12
+    expect 2 "limber: error: output_step (the step: 0.01, from the command line) gives more than 1e10 rows from start_time (0, from the command line) to stop_time (1e+09, from the command line)" \
+        run $f -o out.csv --start-time 0 --stop-time 1e9 --solver rk4 --step 0.01
     expect 2 "limber: error: unknown solver 'rk5' $cl; choose one of euler, heun, rk4, dopri5, bdf, adams; did you mean 'rk4'?" \
         run $f -o out.csv --solver rk5
     expect 2 "limber: error: unknown solver 'DOPRI5' $cl; choose one of euler, heun, rk4, dopri5, bdf, adams; did you mean 'dopri5'?" \

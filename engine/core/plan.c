@@ -328,12 +328,19 @@ lb_status lb__make_plan(const lb_system *sys, const lb_sim_options *o, plan *p, 
         p->dt_out = p->ops->variable_step ? (p->stop - p->t0) / 1000.0 : p->set.h;
         /* The rows follow the step: a step that is too fine is blamed for them. */
         out = step;
-        out.name = "step";
+        out.value = p->dt_out;
     }
     if ((p->stop - p->t0) / p->dt_out > 1e10) {
-        return refuse(&c, &out, "output_step %g%s gives more than 1e10 rows from %g to %g",
-                      p->dt_out, strcmp(out.name, "step") == 0 ? " (the step)" : "", p->t0,
-                      p->stop);
+        /* Three settings make the count: each says where it came from, and the caller is
+         * blamed when it gave any of them. */
+        char a[160], b[160], r[160];
+        const setting *blame = out.caller || t0.caller || stop.caller ? NULL : &out;
+        describe(&out, r, sizeof r);
+        return refuse(&c, blame,
+                      "output_step (%s%s) gives more than 1e10 rows from start_time (%s) to "
+                      "stop_time (%s)",
+                      strcmp(out.name, "step") == 0 ? "the step: " : "", r,
+                      describe(&t0, a, sizeof a), describe(&stop, b, sizeof b));
     }
     p->t_begin = o->resume ? lb_snapshot_time(o->resume) : p->t0;
     if (!(p->t_begin >= p->t0 && p->t_begin < p->stop)) {

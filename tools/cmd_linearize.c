@@ -26,7 +26,8 @@ static void lin_usage(FILE *f)
             "  --pade-order N        order of the delays' Pade approximants (2)\n"
             "  --solver, --step, --rtol, --atol, --max-step, --set NAME=EXPR\n"
             "                        settings of the simulation to the instants\n"
-            "Signals are block.port, a block with one output, or a subsystem port.\n");
+            "Signals are block.port, a block with one output, or a subsystem port; for\n"
+            "--input and --output, an input port (block.u) means the signal that drives it.\n");
 }
 
 /* A list of names given as "a,b,c", possibly over several options; each name owned. */

@@ -26,7 +26,8 @@ static void lin_usage(FILE *f)
             "  --pade-order N        order of the delays' Pade approximants (2)\n"
             "  --solver, --step, --rtol, --atol, --max-step, --set NAME=EXPR\n"
             "                        settings of the simulation to the instants\n"
-            "Signals are block.port, a block with one output, or a subsystem port.\n");
+            "Signals are block.port, a block with one output, or a subsystem port; for\n"
+            "--input and --output, an input port (block.u) means the signal that drives it.\n");
 }
 
 /* A list of names given as "a,b,c", possibly over several options; each name owned. */
@@ -278,6 +279,7 @@ int cmd_linearize(int argc, char **argv)
     memset(&a, 0, sizeof a);
     lb_lin_options_init(&a.lo);
     lb_sim_options_init(&a.so);
+    a.so.origin = "the command line";
     rc = parse(&a, argc, argv);
     if (rc < 0) {
         rc = CLI_OK; /* --help */

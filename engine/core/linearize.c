@@ -47,7 +47,7 @@ typedef struct blin {
 } blin;
 
 typedef struct lin {
-    lb_system *sys;
+    const lb_system *sys;
     const lb_lin_options *o;
     lb_diag *diag;
     unsigned char *in_set; /* block in the subgraph */
@@ -78,7 +78,7 @@ static int find_driver(const lb_system *sys, const char *name, lb_src *out)
 
 static lb_status find_point(lin *L, const char *name, point *p, const char *what)
 {
-    lb_system *sys = L->sys;
+    const lb_system *sys = L->sys;
     /* An input or output point may be named by the input port it feeds (--input plant.u);
      * an opening may not: it breaks a signal for all its consumers, not one connection. */
     int by_port = strcmp(what, "opening") != 0;
@@ -110,7 +110,7 @@ static int is_open(const lin *L, lb_src s)
 
 static lb_status choose_blocks(lin *L)
 {
-    lb_system *sys = L->sys;
+    const lb_system *sys = L->sys;
     const lb_lin_options *o = L->o;
     L->in_set = calloc((size_t)sys->n_insts + 1, 1);
     if (!L->in_set) {
@@ -578,7 +578,7 @@ static lb_status name_model(lin *L, const blin *bl, int n_bl, const run *r, lb_l
 
 static lb_status at_instant(lin *L, const lb_snapshot *snap, lb_lti **out)
 {
-    lb_system *sys = L->sys;
+    const lb_system *sys = L->sys;
     run r;
     lb_sim_stats stats;
     lb_sim_options none;
@@ -722,7 +722,7 @@ static lb_status get_snapshots(lin *L, collect *c)
     }
 }
 
-lb_status lb_system_linearize(lb_system *sys, const lb_lin_options *o, lb_lti_set **out,
+lb_status lb_system_linearize(const lb_system *sys, const lb_lin_options *o, lb_lti_set **out,
                               lb_diag *diag)
 {
     lin L;
@@ -820,7 +820,7 @@ static int rows_add(void *user, double t, const double *v, int n)
     return 0;
 }
 
-lb_status lb_system_step_deviation(lb_system *sys, const lb_lin_options *o, double amplitude,
+lb_status lb_system_step_deviation(const lb_system *sys, const lb_lin_options *o, double amplitude,
                                    double duration, int n_points, double *dev, int *width,
                                    lb_diag *diag)
 {

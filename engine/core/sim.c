@@ -570,7 +570,8 @@ lb_status lb__run_init_blocks(run *r, double t0, int restoring)
     for (int k = 0; k < sys->n_order; k++) {
         int b = sys->order[k];
         if (b < 0) {
-            if (sys->loops[-b - 1].rate == LB_RATE_CONST && lb__run_solve_loop(r, -b - 1, t0) != 0) {
+            if (sys->loops[-b - 1].rate == LB_RATE_CONST &&
+                lb__run_solve_loop(r, -b - 1, t0) != 0) {
                 return LB_ERR_SOLVER;
             }
             continue;

@@ -50,8 +50,9 @@ void lb_lin_options_init(lb_lin_options *o);
 /* Linear models at every instant, in the order of o->times, appended to a new set (destroy
  * with lb_lti_set_destroy). Errors (unknown signal, an instant not in the trajectory, a
  * simulation failure, a singular interconnection) go to diag. Many instants cost one
- * simulation. */
-lb_status lb_system_linearize(lb_system *sys, const lb_lin_options *o, lb_lti_set **out,
+ * simulation. The system is not changed (each instant works in a run of its own), so several
+ * threads may linearize one compiled system at once. */
+lb_status lb_system_linearize(const lb_system *sys, const lb_lin_options *o, lb_lti_set **out,
                               lb_diag *diag);
 
 /* The diagram's own response to a step of `amplitude` on o->inputs[0] from the instant
@@ -60,7 +61,7 @@ lb_status lb_system_linearize(lb_system *sys, const lb_lin_options *o, lb_lti_se
  * n_points instants over duration. The logged signals of the system are the outputs: dev holds
  * n_points rows of *width values (allocate n_points x the total logged width). For checking a
  * linear model against the nonlinear diagram (limber lti compare). */
-lb_status lb_system_step_deviation(lb_system *sys, const lb_lin_options *o, double amplitude,
+lb_status lb_system_step_deviation(const lb_system *sys, const lb_lin_options *o, double amplitude,
                                    double duration, int n_points, double *dev, int *width,
                                    lb_diag *diag);
 

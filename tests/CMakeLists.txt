@@ -37,6 +37,8 @@ endforeach()
 # ---- plugins ---------------------------------------------------------------------------------
 # The conformance test counts allocations with the CLI's counter (tools/alloc_count.c).
 target_sources(test_conformance PRIVATE ${PROJECT_SOURCE_DIR}/tools/alloc_count.c)
+# The CSV writer's number printer is the CLI's (tools/numfmt.c).
+target_sources(test_numfmt PRIVATE ${PROJECT_SOURCE_DIR}/tools/numfmt.c)
 
 # Test plugins, right and wrong on purpose (tests/plugins/*.c -> tests/plugins/NAME.so), used by
 # test_plugin and cli_plugin.sh.

@@ -96,7 +96,8 @@ cmp -s one/run_2.csv one/run_3.csv && bad "runs 2 and 3 gave the same CSV"
 [ "$(json_value one/run_3.json status)" = '"ok"' ] || bad "run 3's status"
 # The drawn x0 is the integrator's initial value: the CSV's first x[1] (column 4).
 x0=$(grep '"params"' one/run_3.json | sed -n 's/.*"x0": \([^,}]*\).*/\1/p')
-[ "$(sed -n 2p one/run_3.csv | cut -d, -f4)" = "$x0" ] ||
+# (the same double: the CSV prints its shortest text, the JSON %.17g)
+awk -v a="$(sed -n 2p one/run_3.csv | cut -d, -f4)" -v b="$x0" 'BEGIN { exit !(a + 0 == b + 0) }' ||
     bad "run 3's x(0) is not its drawn x0 ($x0): $(sed -n 2p one/run_3.csv)"
 awk -v x="$x0" 'BEGIN { exit !(x >= -1 && x <= 1) }' || bad "x0 = $x0 is outside uniform(-1,1)"
 

@@ -61,7 +61,7 @@ expect 2 "$tmp/uses.xml:2:3: error: library 'good' is not on the plugin search p
 expect 2 "$tmp/uses.xml:2:3: error: library 'good' is not on the plugin search path: the path is empty (set LIMBER_PLUGIN_PATH)" \
     env -u LIMBER_PLUGIN_PATH "$limber" run "$tmp/uses.xml"
 out=$(LIMBER_PLUGIN_PATH="/nowhere:$plugins" "$limber" run "$tmp/uses.xml")
-if [ "$out" != "$(printf 'time,y\n0,4.5\n0.10000000000000001,4.5\n0.20000000000000001,4.5')" ]; then
+if [ "$out" != "$(printf 'time,y\n0,4.5\n0.1,4.5\n0.2,4.5')" ]; then
     echo "FAIL: run with <use library=\"good\"/> on LIMBER_PLUGIN_PATH gave: $out"
     fail=1
 fi

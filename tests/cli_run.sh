@@ -36,18 +36,21 @@ json_value() {
 }
 
 # ---- the CSV ------------------------------------------------------------------------------
-# The header and first rows of docs/cli.md's first example: %.17g numbers, the time 0.03 as
-# 0.029999999999999999 (the double nearest 0.03).
+# The header and first rows of docs/cli.md's first example: numbers in their shortest round-trip
+# text, so the time 0.03 (the double nearest 0.03) prints as 0.03 (Python's repr of it).
 "$limber" run "$d/second_order.xml" --stop-time 0.03 --output-step 0.01 >"$tmp/so.csv" ||
     bad "second_order.xml did not run"
 [ "$(head -n 1 "$tmp/so.csv")" = "time,y" ] || bad "second_order header: $(head -n 1 "$tmp/so.csv")"
 [ "$(wc -l <"$tmp/so.csv")" -eq 5 ] || bad "second_order: expected 4 rows"
-[ "$(sed -n 5p "$tmp/so.csv" | cut -d, -f1)" = "0.029999999999999999" ] ||
-    bad "the time 0.03 is not printed with %.17g: $(sed -n 5p "$tmp/so.csv")"
-# Every number has at most 17 significant digits and reads back as printed (awk's %.17g).
-if ! awk -F, 'NR > 1 { for (i = 1; i <= NF; i++) if (sprintf("%.17g", $i + 0) != $i) exit 1 }' \
+[ "$(sed -n 5p "$tmp/so.csv" | cut -d, -f1)" = "0.03" ] ||
+    bad "the time 0.03 is not printed as 0.03: $(sed -n 5p "$tmp/so.csv")"
+# Every number is a plain decimal or d.ddde+XX with at most 17 significant digits (that each is
+# the shortest text reading back as its double: test_numfmt and ref_numfmt.py).
+if ! awk -F, 'NR > 1 { for (i = 1; i <= NF; i++) { s = $i
+        if (s !~ /^-?[0-9]+(\.[0-9]+)?(e[-+][0-9][0-9]+)?$/) exit 1
+        sub(/e.*$/, "", s); gsub(/[-.]/, "", s); sub(/^0+/, "", s); if (length(s) > 17) exit 1 } }' \
     "$tmp/so.csv"; then
-    bad "second_order: a number is not in %.17g form"
+    bad "second_order: a number is not in the CSV number form"
 fi
 
 # A vector signal gives name[1],name[2],...: log a vector Constant through --log.
@@ -72,7 +75,7 @@ cmp -s "$tmp/stdout.csv" "$tmp/pitch.csv" || bad "-o and standard output differ"
 [ ! -e "$tmp/stdout.stats.json" ] || bad "a sidecar was written for a CSV on standard output"
 # The rows of README.md's tour (pitch_loop.xml, rk4, step 1e-3, every 0.01 s up to 20 s).
 [ "$(sed -n 2p "$tmp/pitch.csv")" = "0,0,2" ] || bad "pitch_loop first row"
-[ "$(tail -n 1 "$tmp/pitch.csv")" = "20,0.99963210466121211,0.99965202593319435" ] ||
+[ "$(tail -n 1 "$tmp/pitch.csv")" = "20,0.9996321046612121,0.9996520259331944" ] ||
     bad "pitch_loop last row: $(tail -n 1 "$tmp/pitch.csv")"
 [ "$(wc -l <"$tmp/pitch.csv")" -eq 2002 ] || bad "pitch_loop: expected 2001 rows"
 
@@ -80,8 +83,8 @@ cmp -s "$tmp/stdout.csv" "$tmp/pitch.csv" || bad "-o and standard output differ"
 "$limber" run "$d/pitch_loop.xml" --set Kp=4 --stop-time 1 --output-step 0.5 \
     --log airframe.plant.y=plant --log err.y >"$tmp/set.csv" || bad "--set/--log run"
 printf '%s\n' "time,theta,delta,plant,err.y" "0,0,4,0,1" \
-    "0.5,1.3441835909609039,-1.2617146341781746,1.3441835909609039,-0.3441835909609039" \
-    "1,0.54015042837279759,2.0653410557959853,0.54015042837279759,0.45984957162720241" \
+    "0.5,1.344183590960904,-1.2617146341781746,1.344183590960904,-0.3441835909609039" \
+    "1,0.5401504283727976,2.0653410557959853,0.5401504283727976,0.4598495716272024" \
     >"$tmp/set.want"
 cmp -s "$tmp/set.csv" "$tmp/set.want" || { bad "--set/--log output"; diff "$tmp/set.want" "$tmp/set.csv"; }
 "$limber" run "$d/pitch_loop.xml" --start-time 1 --stop-time 2 --output-step 0.25 >"$tmp/ov.csv"

@@ -7,6 +7,7 @@
 #ifndef LIMBER_TOOLS_CLI_H
 #define LIMBER_TOOLS_CLI_H
 
+#include <stdatomic.h>
 #include <stdio.h>
 
 #include "limber/limber.h"
@@ -53,17 +54,31 @@ int cli_model_edit(const char *cmd, lb_model *m, const char *opt, const char *va
 /* Load a diagram file, printing the diagnostic on failure. Returns NULL on failure. */
 lb_model *cli_load(lb_context *ctx, const char *path);
 
-/* A CSV results sink: header "time,name,...", vectors as name[1],name[2],..., one row per
- * output instant written whole and flushed, so an interrupted run leaves a valid prefix. */
+/* A CSV results sink (tools/csv.c): header "time,name,...", vectors as name[1],name[2],...,
+ * numbers in their shortest round-trip text (tools/numfmt.h). Rows are buffered and written
+ * whole with write(2): when 64 KiB are waiting, when a second has passed since the last write,
+ * at cli_csv_flush, and on SIGINT, SIGTERM or SIGHUP (the handler writes the complete rows, then
+ * the signal ends the process as it would have). A run that fails or is interrupted therefore
+ * leaves a valid prefix: complete rows only. Several sinks may run at once in threads. */
 typedef struct cli_csv {
-    FILE *f;
-    char *line;
+    int fd;
+    char *buf;
     size_t cap;
+    atomic_size_t done;  /* bytes of buf already written */
+    atomic_size_t ready; /* bytes of buf that are complete lines */
+    atomic_int busy;     /* buf, done or ready are being moved: the signal handler keeps off */
+    long long last_write; /* CLOCK_MONOTONIC_COARSE, ns */
+    int slot;             /* 1 + the sink's place among the live sinks the handler sees; 0: none */
     int failed; /* a write failed (or a line could not be allocated): the run was aborted */
     int err;    /* errno of that failure, so the caller can say why (ENOSPC for a full disk) */
     int begun;  /* the header was asked for: the run got past its checks and started */
 } cli_csv;
+/* Point sink at a new CSV writer on f (flushed first; its file descriptor is written from then
+ * on). */
 void cli_csv_sink(cli_csv *c, FILE *f, lb_sink *sink);
+/* Write every buffered row. 0, or -1 with failed and err set (the rows are dropped). */
+int cli_csv_flush(cli_csv *c);
+/* Forget the writer (after cli_csv_flush; rows still buffered are dropped). */
 void cli_csv_free(cli_csv *c);
 
 /* Write s to f as a JSON string literal: quoted, with \" \\ and control characters escaped

@@ -974,6 +974,7 @@ static void simulate(lb_system *sys, const mc_args *a, long i, const char *csv_p
     opts.seed = a->seed + (double)i;
     lb_diag_clear(&d);
     st = lb_system_simulate(sys, &opts, &sink, &r->stats, &d);
+    cli_csv_flush(&s->csv); /* the rows still buffered; a failure sets csv.failed */
     r->started = s->csv.begun;
     if (s->csv.failed) {
         run_fail_write(r, csv_path, s->csv.err);

@@ -606,6 +606,7 @@ static int run_and_report(lb_system *sys, const run_args *a, FILE *f, snap_write
     lb_diag_clear(&d);
     cli_csv_sink(&csv, f, &sink);
     st = lb_system_simulate(sys, &a->opts, &sink, &r.stats, &d);
+    cli_csv_flush(&csv); /* the rows still buffered; a failure sets csv.failed */
     started = csv.begun;
     r.snapshots = w->count;
     if (a->stats && started) {

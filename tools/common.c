@@ -1,5 +1,5 @@
 /*
- * Helpers shared by the commands: diagnostics, number options, loading, the CSV sink.
+ * Helpers shared by the commands: diagnostics, number options, loading (the CSV sink is csv.c).
  */
 #include <errno.h>
 #include <math.h>
@@ -91,100 +91,6 @@ lb_model *cli_load(lb_context *ctx, const char *path)
         return NULL;
     }
     return m;
-}
-
-/* ---- CSV sink ---------------------------------------------------------------------------- */
-
-static int csv_reserve(cli_csv *c, size_t need)
-{
-    if (need <= c->cap) {
-        return 0;
-    }
-    {
-        size_t cap = c->cap ? c->cap : 4096;
-        char *p;
-        while (cap < need) {
-            cap *= 2;
-        }
-        p = realloc(c->line, cap);
-        if (!p) {
-            /* Counted as a write failure, so the run ends with a reason, not "aborted". */
-            c->failed = 1;
-            c->err = ENOMEM;
-            return -1;
-        }
-        c->line = p;
-        c->cap = cap;
-    }
-    return 0;
-}
-
-static int csv_write(cli_csv *c, size_t len)
-{
-    errno = 0;
-    if (fwrite(c->line, 1, len, c->f) != len || fflush(c->f) != 0) {
-        c->failed = 1;
-        c->err = errno != 0 ? errno : EIO;
-        return -1;
-    }
-    return 0;
-}
-
-static int csv_begin(void *user, int n, const char *const *names, const int *widths)
-{
-    cli_csv *c = user;
-    size_t len = 0;
-    size_t need = 8;
-    c->begun = 1;
-    for (int i = 0; i < n; i++) {
-        need += (strlen(names[i]) + 16) * (size_t)widths[i];
-    }
-    if (csv_reserve(c, need) != 0) {
-        return -1;
-    }
-    len += (size_t)sprintf(c->line, "time");
-    for (int i = 0; i < n; i++) {
-        if (widths[i] == 1) {
-            len += (size_t)sprintf(c->line + len, ",%s", names[i]);
-            continue;
-        }
-        for (int k = 0; k < widths[i]; k++) {
-            len += (size_t)sprintf(c->line + len, ",%s[%d]", names[i], k + 1);
-        }
-    }
-    c->line[len++] = '\n';
-    return csv_write(c, len);
-}
-
-static int csv_row(void *user, double t, const double *v, int n)
-{
-    cli_csv *c = user;
-    size_t len;
-    if (csv_reserve(c, (size_t)(n + 1) * 26 + 2) != 0) {
-        return -1;
-    }
-    len = (size_t)sprintf(c->line, "%.17g", t);
-    for (int i = 0; i < n; i++) {
-        len += (size_t)sprintf(c->line + len, ",%.17g", v[i]);
-    }
-    c->line[len++] = '\n';
-    return csv_write(c, len);
-}
-
-void cli_csv_sink(cli_csv *c, FILE *f, lb_sink *sink)
-{
-    memset(c, 0, sizeof *c);
-    c->f = f;
-    memset(sink, 0, sizeof *sink);
-    sink->user = c;
-    sink->begin = csv_begin;
-    sink->row = csv_row;
-}
-
-void cli_csv_free(cli_csv *c)
-{
-    free(c->line);
-    c->line = NULL;
 }
 
 void cli_json_string(FILE *f, const char *s)

@@ -7,3 +7,10 @@ foreach(src ${LIMBER_BENCH_SOURCES})
     LIMBER_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   target_link_libraries(${name} PRIVATE limber_static)
 endforeach()
+
+# bench_output writes CSV through the CLI's own writer and number printer.
+find_package(Threads REQUIRED)
+target_sources(bench_output PRIVATE ${PROJECT_SOURCE_DIR}/tools/csv.c
+  ${PROJECT_SOURCE_DIR}/tools/numfmt.c)
+target_include_directories(bench_output PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(bench_output PRIVATE Threads::Threads)

@@ -1,0 +1,391 @@
+/*
+ * Benchmark: what CSV output costs. The 50-section chain of bench_chain (wn^2 / (s^2 + 2 zeta wn
+ * s + wn^2), wn = 10, zeta = 0.2, unit step, 0..100 s, rk4 at h = 1e-3, 100 000 steps, the last
+ * section logged) is run through the CLI's own CSV writer (tools/csv.c, tools/numfmt.c) into a
+ * regular file:
+ *
+ *   two rows       output_step 100: the rows at 0 and 100 s
+ *   row per step   output_step 1e-3: 100 001 rows
+ *
+ * against the hand-written RK4 loop over the same equations, without output and with a
+ * fprintf("%.17g,%.17g\n") per step on a default stdio buffer. Issue 10's target: the row per
+ * step run costs at most 1.6 x the two-row run. Each variant runs `repetitions` times,
+ * interleaved, and the median is shown. Then the number printers are timed alone on the run's
+ * own values (docs/numbers.md). Run: build/bench/bench_output [repetitions (5)]
+ */
+#include <math.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+#include <unistd.h>
+
+#include "limber/limber.h"
+#include "tools/cli.h"
+#include "tools/numfmt.h"
+
+#define N_SECTIONS 50
+#define WN 10.0
+#define ZETA 0.2
+#define T_END 100.0
+#define H 1e-3
+#define MAX_REPS 15
+
+static double now(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+static int by_value(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return (x > y) - (x < y);
+}
+
+static double median(double *v, int n)
+{
+    qsort(v, (size_t)n, sizeof *v, by_value);
+    return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+/* ---- the diagram: bench_chain's loop-free chain ------------------------------------------ */
+
+static char *chain_xml(int n)
+{
+    size_t cap = 8192 + (size_t)n * 400, len = 0;
+    char *s = malloc(cap);
+    if (!s) {
+        return NULL;
+    }
+    len += (size_t)snprintf(s + len, cap - len,
+                            "<diagram schema=\"1\" name=\"chain\">\n"
+                            "  <parameters><param name=\"wn\" value=\"%g\"/>"
+                            "<param name=\"zeta\" value=\"%g\"/></parameters>\n"
+                            "  <block name=\"input\" type=\"Step\"/>\n",
+                            WN, ZETA);
+    for (int i = 0; i < n; i++) {
+        len += (size_t)snprintf(s + len, cap - len,
+                                "  <block name=\"s%d\" type=\"TransferFcn\"><param name=\"num\" "
+                                "value=\"wn^2\"/><param name=\"den\" value=\"[1 2*zeta*wn "
+                                "wn^2]\"/></block>\n",
+                                i);
+        if (i == 0) {
+            len += (size_t)snprintf(s + len, cap - len,
+                                    "  <connect from=\"input.y\" to=\"s0.u\"/>\n");
+        } else {
+            len += (size_t)snprintf(s + len, cap - len,
+                                    "  <connect from=\"s%d.y\" to=\"s%d.u\"/>\n", i - 1, i);
+        }
+    }
+    snprintf(s + len, cap - len, "  <log signal=\"s%d.y\" name=\"y\"/>\n</diagram>\n", n - 1);
+    return s;
+}
+
+/* ---- the engine through the CLI's writer -------------------------------------------------- */
+
+/* One run into path with the CLI's CSV sink; the time, or a negative number on failure. */
+static double engine_csv(lb_system *sys, double output_step, const char *path)
+{
+    lb_sim_options o;
+    lb_diag d;
+    cli_csv csv;
+    lb_sink sink;
+    FILE *f = fopen(path, "w");
+    double t0;
+    int bad;
+    if (!f) {
+        perror(path);
+        return -1;
+    }
+    lb_sim_options_init(&o);
+    o.solver = "rk4";
+    o.stop_time = T_END;
+    o.step = H;
+    o.output_step = output_step;
+    lb_diag_clear(&d);
+    t0 = now();
+    cli_csv_sink(&csv, f, &sink);
+    bad = lb_system_simulate(sys, &o, &sink, NULL, &d) != LB_OK;
+    bad = cli_csv_flush(&csv) != 0 || bad;
+    bad = fclose(f) != 0 || bad;
+    t0 = now() - t0;
+    cli_csv_free(&csv);
+    if (bad) {
+        char buf[2048];
+        lb_diag_format(&d, buf, sizeof buf);
+        fprintf(stderr, "engine run failed: %s\n", buf);
+        return -1;
+    }
+    return t0;
+}
+
+static int drop_row(void *user, double t, const double *v, int n)
+{
+    (void)user;
+    (void)t;
+    (void)v;
+    (void)n;
+    return 0;
+}
+
+/* The row-per-step run into a sink that drops every row: the engine's own cost of the rows. */
+static double engine_drop(lb_system *sys)
+{
+    lb_sim_options o;
+    lb_diag d;
+    lb_sink sink = {NULL, NULL, drop_row, NULL};
+    double t0;
+    lb_sim_options_init(&o);
+    o.solver = "rk4";
+    o.stop_time = T_END;
+    o.step = H;
+    o.output_step = H;
+    lb_diag_clear(&d);
+    t0 = now();
+    if (lb_system_simulate(sys, &o, &sink, NULL, &d) != LB_OK) {
+        return -1;
+    }
+    return now() - t0;
+}
+
+/* ---- hand-written reference ---------------------------------------------------------------- */
+
+/* Section i: z1' = z2, z2' = -wn^2 z1 - 2 zeta wn z2 + u_i, y_i = wn^2 z1, u_0 = 1,
+ * u_i = y_{i-1}: the controllable canonical form the TransferFcn block uses. */
+static void chain_rhs(int n, const double *x, double *dx)
+{
+    const double a0 = WN * WN, a1 = 2 * ZETA * WN;
+    double u = 1.0;
+    for (int i = 0; i < n; i++) {
+        const double z1 = x[2 * i], z2 = x[2 * i + 1];
+        dx[2 * i] = z2;
+        dx[2 * i + 1] = -a0 * z1 - a1 * z2 + u;
+        u = a0 * z1;
+    }
+}
+
+/* RK4 over the chain; with out, a row "t,y" per step (and at t = 0) by fprintf %.17g. */
+static double hand_rk4(int n, FILE *out, double *y_end)
+{
+    int m = 2 * n;
+    double *x = calloc((size_t)m, sizeof *x), *k = calloc((size_t)(5 * m), sizeof *k);
+    double *k1 = k, *k2 = k + m, *k3 = k + 2 * m, *k4 = k + 3 * m, *tmp = k + 4 * m;
+    long steps = (long)llround(T_END / H);
+    double t0 = now();
+    if (out) {
+        fprintf(out, "time,y\n%.17g,%.17g\n", 0.0, 0.0);
+    }
+    for (long s = 0; s < steps; s++) {
+        chain_rhs(n, x, k1);
+        for (int i = 0; i < m; i++) {
+            tmp[i] = x[i] + 0.5 * H * k1[i];
+        }
+        chain_rhs(n, tmp, k2);
+        for (int i = 0; i < m; i++) {
+            tmp[i] = x[i] + 0.5 * H * k2[i];
+        }
+        chain_rhs(n, tmp, k3);
+        for (int i = 0; i < m; i++) {
+            tmp[i] = x[i] + H * k3[i];
+        }
+        chain_rhs(n, tmp, k4);
+        for (int i = 0; i < m; i++) {
+            x[i] += H / 6 * (k1[i] + 2 * k2[i] + 2 * k3[i] + k4[i]);
+        }
+        if (out) {
+            fprintf(out, "%.17g,%.17g\n", (double)(s + 1) * H, WN * WN * x[m - 2]);
+        }
+    }
+    if (out) {
+        fflush(out);
+    }
+    t0 = now() - t0;
+    *y_end = WN * WN * x[m - 2];
+    free(x);
+    free(k);
+    return t0;
+}
+
+/* ---- checks of the CSV ------------------------------------------------------------------- */
+
+/* The number of rows of a CSV and the y of its last row. */
+static long csv_rows(const char *path, double *last_y)
+{
+    FILE *f = fopen(path, "r");
+    char line[256];
+    long n = -1;
+    if (!f) {
+        return -1;
+    }
+    while (fgets(line, sizeof line, f)) {
+        char *comma = strchr(line, ',');
+        if (n >= 0 && comma) {
+            *last_y = strtod(comma + 1, NULL);
+        }
+        n++;
+    }
+    fclose(f);
+    return n;
+}
+
+/* ---- the number printers alone --------------------------------------------------------------- */
+
+/* The %.15g, %.16g, %.17g ladder: the first that reads back. Shortest except in rare cases near
+ * a power of two, where a 16-digit text exists that is not the nearest. */
+static int ladder(char *buf, double v)
+{
+    int len = 0;
+    for (int p = 15; p <= 17; p++) {
+        len = snprintf(buf, 32, "%.*g", p, v);
+        if (p == 17 || strtod(buf, NULL) == v) {
+            break;
+        }
+    }
+    return len;
+}
+
+static void time_printers(const double *v, int n)
+{
+    char buf[64];
+    size_t sink = 0;
+    double t;
+    printf("\nnumber printers on the %d values of the row-per-step run (y and t), ns per number:\n",
+           n);
+    t = now();
+    for (int i = 0; i < n; i++) {
+        sink += (size_t)snprintf(buf, sizeof buf, "%.17g", v[i]);
+    }
+    printf("  snprintf %%.17g (round-trips, not shortest)  %7.1f   %5.2f bytes\n",
+           1e9 * (now() - t) / n, (double)sink / n);
+    sink = 0;
+    t = now();
+    for (int i = 0; i < n; i++) {
+        sink += (size_t)ladder(buf, v[i]);
+    }
+    printf("  %%.15g/%%.16g/%%.17g + strtod check          %7.1f   %5.2f bytes\n",
+           1e9 * (now() - t) / n, (double)sink / n);
+    sink = 0;
+    t = now();
+    for (int i = 0; i < n; i++) {
+        sink += cli_num_format(buf, v[i]);
+    }
+    printf("  cli_num_format (shortest, Ryu)             %7.1f   %5.2f bytes\n",
+           1e9 * (now() - t) / n, (double)sink / n);
+}
+
+/* ---- main -------------------------------------------------------------------------------- */
+
+int main(int argc, char **argv)
+{
+    int reps = argc > 1 ? atoi(argv[1]) : 5;
+    char *xml = chain_xml(N_SECTIONS);
+    const char *dir = getenv("TMPDIR") ? getenv("TMPDIR") : "/tmp";
+    char two_path[512], step_path[530], hand_path[530];
+    double t_two[MAX_REPS], t_step[MAX_REPS], t_hand[MAX_REPS], t_hand_out[MAX_REPS];
+    double t_drop[MAX_REPS];
+    double y_two = 0, y_step = 0, y_hand = 0, y_hand_out = 0;
+    long rows_two, rows_step;
+    lb_context *ctx = lb_context_create(NULL);
+    lb_model *m = NULL;
+    lb_system *sys = NULL;
+    lb_diag d;
+    int fd;
+    if (reps < 1 || reps > MAX_REPS) {
+        fprintf(stderr, "repetitions: 1 to %d\n", MAX_REPS);
+        return 2;
+    }
+    snprintf(two_path, sizeof two_path, "%s/bench_output_XXXXXX", dir);
+    fd = mkstemp(two_path);
+    if (fd < 0) {
+        perror(two_path);
+        return 1;
+    }
+    close(fd);
+    snprintf(step_path, sizeof step_path, "%s.step.csv", two_path);
+    snprintf(hand_path, sizeof hand_path, "%s.hand.csv", two_path);
+    lb_diag_clear(&d);
+    if (!xml || !ctx ||
+        lb_model_load_string(ctx, xml, strlen(xml), LB_FORMAT_XML, "chain.xml", &m, &d) !=
+            LB_OK ||
+        lb_system_compile(ctx, m, &sys, &d) != LB_OK) {
+        char buf[2048];
+        lb_diag_format(&d, buf, sizeof buf);
+        fprintf(stderr, "%s\n", buf);
+        return 1;
+    }
+    for (int r = 0; r < reps; r++) {
+        FILE *hf = fopen(hand_path, "w");
+        if (!hf) {
+            perror(hand_path);
+            return 1;
+        }
+        t_two[r] = engine_csv(sys, T_END, two_path);
+        t_step[r] = engine_csv(sys, H, step_path);
+        t_drop[r] = engine_drop(sys);
+        t_hand[r] = hand_rk4(N_SECTIONS, NULL, &y_hand);
+        t_hand_out[r] = hand_rk4(N_SECTIONS, hf, &y_hand_out);
+        fclose(hf);
+        if (t_two[r] < 0 || t_step[r] < 0 || t_drop[r] < 0) {
+            return 1;
+        }
+    }
+    rows_two = csv_rows(two_path, &y_two);
+    rows_step = csv_rows(step_path, &y_step);
+    {
+        double two = median(t_two, reps), step = median(t_step, reps);
+        double hand = median(t_hand, reps), hand_out = median(t_hand_out, reps);
+        double drop = median(t_drop, reps);
+        printf("chain of %d TransferFcn sections, rk4 h = %g, 0..%g s, CSV through the CLI's "
+               "writer, median of %d\n",
+               N_SECTIONS, H, T_END, reps);
+        printf("%-34s %10s %8s %12s\n", "run", "time [s]", "rows", "x hand C");
+        printf("%-34s %10.4f %8s %12.2f\n", "hand C, no output", hand, "-", 1.0);
+        printf("%-34s %10.4f %8ld %12.2f\n", "hand C, fprintf %.17g per step", hand_out,
+               (long)llround(T_END / H) + 1, hand_out / hand);
+        printf("%-34s %10.4f %8ld %12.2f\n", "engine, two rows", two, rows_two, two / hand);
+        printf("%-34s %10.4f %8ld %12.2f\n", "engine, row per step, rows dropped", drop,
+               (long)llround(T_END / H) + 1, drop / hand);
+        printf("%-34s %10.4f %8ld %12.2f\n", "engine, one row per step", step, rows_step,
+               step / hand);
+        printf("one row per step / two rows: %.2f (issue 10: at most 1.6)\n", step / two);
+        printf("y(100): two rows %.17g, row per step %.17g, hand %.17g\n", y_two, y_step, y_hand);
+        if (rows_two != 2 || rows_step != (long)llround(T_END / H) + 1 || y_two != y_step ||
+            fabs(y_step - y_hand) > 1e-9 * fmax(1.0, fabs(y_hand))) {
+            fprintf(stderr, "the CSVs do not hold the run: %ld and %ld rows\n", rows_two,
+                    rows_step);
+            return 1;
+        }
+    }
+    {
+        /* The printers alone, on the values the row-per-step CSV holds. */
+        int n = 2 * ((int)llround(T_END / H) + 1), k = 0;
+        double *v = malloc((size_t)n * sizeof *v);
+        FILE *f = fopen(step_path, "r");
+        char line[256];
+        if (!v || !f) {
+            return 1;
+        }
+        if (!fgets(line, sizeof line, f)) {
+            return 1;
+        }
+        while (k + 1 < n && fgets(line, sizeof line, f)) {
+            char *end;
+            v[k++] = strtod(line, &end);
+            v[k++] = strtod(end + 1, NULL);
+        }
+        fclose(f);
+        time_printers(v, k);
+        free(v);
+    }
+    remove(two_path);
+    remove(step_path);
+    remove(hand_path);
+    lb_system_destroy(sys);
+    lb_model_destroy(m);
+    lb_context_destroy(ctx);
+    free(xml);
+    return 0;
+}

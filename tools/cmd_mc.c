@@ -18,6 +18,7 @@
 #include <string.h>
 #include <sys/stat.h>
 
+#include "limber/random.h"
 #include "tools/cli.h"
 
 static void mc_usage(FILE *f)
@@ -445,38 +446,18 @@ static int parse_vary(mc_vary *p, const char *text)
     return check_vary(p);
 }
 
-/* splitmix64's finalizer, the mixer the engine's noise sources use too. */
-static uint64_t mix64(uint64_t z)
-{
-    z += 0x9e3779b97f4a7c15ULL;
-    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
-    z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
-    return z ^ (z >> 31);
-}
-
-static uint64_t name_hash(const char *s)
-{
-    uint64_t h = 1469598103934665603ULL; /* FNV-1a */
-    for (; *s; s++) {
-        h = (h ^ (unsigned char)*s) * 1099511628211ULL;
-    }
-    return h;
-}
-
 /* The value of p in run i of the campaign with seed S. A counter-based draw: a hash of
  * (S, i, name), with no generator state, so no run depends on which runs came before it. */
 static double vary_sample(const mc_vary *p, uint64_t seed, uint64_t run)
 {
-    uint64_t k = mix64(mix64(seed) ^ mix64(run ^ mix64(name_hash(p->name))));
-    uint64_t a = mix64(k), b = mix64(k ^ 0x5851f42d4c957f2dULL);
-    double u1 = ((double)(a >> 11) + 1.0) * 0x1.0p-53; /* (0, 1] */
-    double u2 = (double)(b >> 11) * 0x1.0p-53;         /* [0, 1) */
+    uint64_t k = lb_random_mix(lb_random_mix(seed) ^
+                               lb_random_mix(run ^ lb_random_mix(lb_random_hash(p->name))));
     switch (p->kind) {
     case VARY_NORMAL:
-        /* Box-Muller, as the engine's noise sources. */
-        return p->v[0] + p->v[1] * sqrt(-2.0 * log(u1)) * cos(6.283185307179586 * u2);
+        /* Box-Muller, as the engine's noise sources (limber/random.h). */
+        return p->v[0] + p->v[1] * lb_random_normal(k);
     case VARY_UNIFORM:
-        return p->v[0] + (p->v[1] - p->v[0]) * u2;
+        return p->v[0] + (p->v[1] - p->v[0]) * lb_random_uniform(k);
     case VARY_LIST:
         break;
     }

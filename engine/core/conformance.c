@@ -14,6 +14,7 @@
 #include <string.h>
 
 #include "engine/core/engine.h"
+#include "engine/core/host.h"
 #include "engine/expr/expr.h"
 #include "limber/conformance.h"
 #include "limber/extensions.h"
@@ -150,10 +151,8 @@ static lb_expr_fn *host_compile(void *data, const char *text, const char *const 
                                 const int *widths, int n_vars)
 {
     suite *S = data;
-    lb_expr *e = NULL;
-    lb_expr_prog *prog = NULL;
-    lb_expr_error err = {0, ""};
-    lb_status st;
+    lb_expr_prog *prog;
+    char msg[700];
     if (S->host_refuses) {
         host_log(S, LB_LOG_ERROR, "the test host refuses to compile '%s'", text);
         return NULL;
@@ -167,41 +166,21 @@ static lb_expr_fn *host_compile(void *data, const char *text, const char *const 
         S->progs = a;
         S->cap_progs = cap;
     }
-    st = lb__expr_parse(text, &e, &err);
-    if (st == LB_OK) {
-        st = lb__expr_compile_scalar(e, vars, widths, n_vars, NULL, NULL, &prog, &err);
-    }
-    lb__expr_free(e);
-    if (st != LB_OK) {
-        host_log(S, LB_LOG_ERROR, "bad expression '%s': %s at offset %d", text, err.message,
-                 err.offset);
+    /* The engine's compiler; outside a diagram there are no other names than the variables. */
+    prog = lb__host_expr_compile(text, vars, widths, n_vars, NULL, NULL, msg, sizeof msg);
+    if (!prog) {
+        host_log(S, LB_LOG_ERROR, "%s", msg);
         return NULL;
     }
     S->progs[S->n_progs++] = prog;
     return (lb_expr_fn *)prog;
 }
 
-static double host_eval(const lb_expr_fn *fn, double t, const double *vars)
-{
-    return lb__expr_prog_eval((const lb_expr_prog *)fn, t, vars);
-}
-
-static uint64_t mix64(uint64_t z)
-{
-    z += 0x9e3779b97f4a7c15ULL;
-    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
-    z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
-    return z ^ (z >> 31);
-}
-
-/* Deterministic like the engine's: a pure function of (stream, index). */
+/* The engine's noise, for a block at path "conformance" in a run with the default seed 1. */
 static double host_randn(void *data, uint64_t stream, uint64_t index)
 {
-    uint64_t k = mix64(stream ^ mix64(index));
-    double u1 = ((double)(mix64(k) >> 11) + 1.0) * 0x1.0p-53;
-    double u2 = (double)(mix64(k ^ 0x5851f42d4c957f2dULL) >> 11) * 0x1.0p-53;
     (void)data;
-    return sqrt(-2.0 * log(u1)) * cos(6.283185307179586 * u2);
+    return lb__host_randn(1, "conformance", stream, index);
 }
 
 static void *host_aux_resize(void *data, size_t bytes)
@@ -227,7 +206,7 @@ static void host_init(suite *S)
     S->host.data = S;
     S->host.log = host_log;
     S->host.expr_compile = host_compile;
-    S->host.expr_eval = host_eval;
+    S->host.expr_eval = lb__host_expr_eval;
     S->host.randn = host_randn;
     S->host.aux_resize = host_aux_resize;
 }

@@ -1,14 +1,17 @@
 /*
  * Host services offered to blocks through lb_host: logging with the block's path and source
- * location, compiled scalar expressions, and counter-based normal random numbers.
+ * location, compiled scalar expressions, and counter-based normal random numbers. The services
+ * themselves (host.h) are also the single-block runner's host (runner.c), so the conformance
+ * suite and the block tests check a block against the compiler and the noise of a diagram.
  */
-#include <math.h>
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "engine/core/engine.h"
+#include "engine/core/host.h"
+#include "limber/random.h"
 
 static void host_log(void *data, lb_log_level level, const char *fmt, ...)
 {
@@ -30,24 +33,42 @@ static void host_log(void *data, lb_log_level level, const char *fmt, ...)
     lb__ctx_log(sys->ctx, level, "block '%s' (%s): %s", in->path, in->type->name, msg);
 }
 
+lb_expr_prog *lb__host_expr_compile(const char *text, const char *const *vars, const int *widths,
+                                    int n_vars, lb_expr_lookup lookup, void *scope, char *msg,
+                                    size_t msg_size)
+{
+    lb_expr *e = NULL;
+    lb_expr_prog *prog = NULL;
+    lb_expr_error err = {0, ""};
+    lb_status st = lb__expr_parse(text, &e, &err);
+    if (st == LB_OK) {
+        st = lb__expr_compile_scalar(e, vars, widths, n_vars, lookup, scope, &prog, &err);
+    }
+    lb__expr_free(e);
+    if (st != LB_OK) {
+        snprintf(msg, msg_size, "bad expression '%s': %s at offset %d", text, err.message,
+                 err.offset);
+        return NULL;
+    }
+    return prog;
+}
+
+double lb__host_expr_eval(const lb_expr_fn *fn, double t, const double *vars)
+{
+    return lb__expr_prog_eval((const lb_expr_prog *)fn, t, vars);
+}
+
 static lb_expr_fn *host_expr_compile(void *data, const char *text, const char *const *vars,
                                      const int *widths, int n_vars)
 {
     lb_hostctx *c = data;
     lb_inst *in = c->in;
     lb_system *sys = in->sys;
-    lb_expr *e = NULL;
-    lb_expr_prog *prog = NULL;
-    lb_expr_error err = {0, ""};
-    lb_status st = lb__expr_parse(text, &e, &err);
-    if (st == LB_OK) {
-        st = lb__expr_compile_scalar(e, vars, widths, n_vars, lb__scope_lookup, in->scope, &prog,
-                                     &err);
-    }
-    lb__expr_free(e);
-    if (st != LB_OK) {
-        host_log(data, LB_LOG_ERROR, "bad expression '%s': %s at offset %d", text, err.message,
-                 err.offset);
+    char msg[700];
+    lb_expr_prog *prog = lb__host_expr_compile(text, vars, widths, n_vars, lb__scope_lookup,
+                                               in->scope, msg, sizeof msg);
+    if (!prog) {
+        host_log(data, LB_LOG_ERROR, "%s", msg);
         return NULL;
     }
     if (c->run) {
@@ -72,27 +93,13 @@ static lb_expr_fn *host_expr_compile(void *data, const char *text, const char *c
     return (lb_expr_fn *)prog;
 }
 
-static double host_expr_eval(const lb_expr_fn *fn, double t, const double *vars)
+/* The stream is a hash of (seed, block path, stream, index): no state, so any sample of any
+ * block can be drawn in any order, in any thread, and again after a snapshot. */
+double lb__host_randn(uint64_t seed, const char *path, uint64_t stream, uint64_t index)
 {
-    return lb__expr_prog_eval((const lb_expr_prog *)fn, t, vars);
-}
-
-/* splitmix64: a good 64-bit mixer; the stream is a hash of (seed, block, stream, index). */
-static uint64_t mix64(uint64_t z)
-{
-    z += 0x9e3779b97f4a7c15ULL;
-    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
-    z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
-    return z ^ (z >> 31);
-}
-
-static uint64_t path_hash(const char *s)
-{
-    uint64_t h = 1469598103934665603ULL; /* FNV-1a */
-    for (; *s; s++) {
-        h = (h ^ (unsigned char)*s) * 1099511628211ULL;
-    }
-    return h;
+    uint64_t k = lb_random_mix(lb_random_hash(path) ^ lb_random_mix(seed) ^
+                               lb_random_mix(stream ^ lb_random_mix(index)));
+    return lb_random_normal(k);
 }
 
 static double host_randn(void *data, uint64_t stream, uint64_t index)
@@ -100,12 +107,7 @@ static double host_randn(void *data, uint64_t stream, uint64_t index)
     lb_hostctx *c = data;
     lb_inst *in = c->in;
     uint64_t seed = c->run ? lb__run_seed(c->run) : (uint64_t)in->sys->settings.seed;
-    uint64_t k = mix64(path_hash(in->path) ^ mix64(seed) ^ mix64(stream ^ mix64(index)));
-    uint64_t a = mix64(k), b = mix64(k ^ 0x5851f42d4c957f2dULL);
-    /* Box-Muller from two uniforms in (0, 1]. */
-    double u1 = ((double)(a >> 11) + 1.0) * 0x1.0p-53;
-    double u2 = (double)(b >> 11) * 0x1.0p-53;
-    return sqrt(-2.0 * log(u1)) * cos(6.283185307179586 * u2);
+    return lb__host_randn(seed, in->path, stream, index);
 }
 
 static void *host_aux_resize(void *data, size_t bytes)
@@ -124,7 +126,7 @@ void lb__host_init(lb_host *h, lb_hostctx *c)
     h->data = c;
     h->log = host_log;
     h->expr_compile = host_expr_compile;
-    h->expr_eval = host_expr_eval;
+    h->expr_eval = lb__host_expr_eval;
     h->randn = host_randn;
     h->aux_resize = host_aux_resize;
 }

@@ -15,6 +15,7 @@
 
 #include "engine/core/engine.h"
 #include "engine/core/host.h"
+#include "engine/core/runner.h"
 #include "engine/expr/expr.h"
 #include "limber/conformance.h"
 #include "limber/extensions.h"
@@ -22,15 +23,7 @@
 
 #define TYPE_MIN_SIZE (offsetof(lb_block_type, extension) + sizeof(lb_extension_fn))
 
-/* What setup fixed. Feedthrough is compact: ft[o * n_in + i]. */
-typedef struct shape {
-    int n_in, n_out;
-    int *in_w, *out_w;
-    unsigned char *ft;
-    int nx, nz, nzc, nmode;
-    size_t work;
-    lb_sample_time st;
-} shape;
+typedef lb_runner_shape shape;
 
 /* Checks made per category, for the verbose summary. */
 #define N_CATEGORIES 12
@@ -44,23 +37,7 @@ typedef struct suite {
     const lb_block_type *t;
     const lb_conformance_options *o;
     lb_conformance_result *r;
-    lb_host host;
-    int host_refuses; /* expr_compile fails: how init is made to fail */
-    char log[512];    /* the first error the block logged since the last clear */
-    lb_expr_prog **progs;
-    int n_progs, cap_progs;
-    lb_param *params;
-    lb_value *vals;
-    shape sh;
-    int n_u, n_y; /* total input and output widths */
-    double *ubuf, *ybuf, *x, *dx, *z, *zc;
-    int *mode;
-    unsigned char *work;
-    unsigned char *aux; /* the auxiliary buffer (lb_host.aux_resize) */
-    size_t aux_size;
-    const double **u;
-    double **y;
-    lb_block b;
+    lb_runner R; /* the block, its host, parameters and buffers */
 } suite;
 
 /* ---- reporting --------------------------------------------------------------------------- */
@@ -131,84 +108,6 @@ static void skip(suite *S, const char *what, const char *fmt, ...)
     va_end(ap);
     S->r->skipped++;
     emit(S, "SKIP", what, msg);
-}
-
-/* ---- the host ---------------------------------------------------------------------------- */
-
-static void host_log(void *data, lb_log_level level, const char *fmt, ...)
-{
-    suite *S = data;
-    va_list ap;
-    if (level != LB_LOG_ERROR || S->log[0]) {
-        return;
-    }
-    va_start(ap, fmt);
-    vsnprintf(S->log, sizeof S->log, fmt, ap);
-    va_end(ap);
-}
-
-static lb_expr_fn *host_compile(void *data, const char *text, const char *const *vars,
-                                const int *widths, int n_vars)
-{
-    suite *S = data;
-    lb_expr_prog *prog;
-    char msg[700];
-    if (S->host_refuses) {
-        host_log(S, LB_LOG_ERROR, "the test host refuses to compile '%s'", text);
-        return NULL;
-    }
-    if (S->n_progs == S->cap_progs) {
-        int cap = S->cap_progs ? 2 * S->cap_progs : 8;
-        lb_expr_prog **a = realloc(S->progs, (size_t)cap * sizeof *a);
-        if (!a) {
-            return NULL;
-        }
-        S->progs = a;
-        S->cap_progs = cap;
-    }
-    /* The engine's compiler; outside a diagram there are no other names than the variables. */
-    prog = lb__host_expr_compile(text, vars, widths, n_vars, NULL, NULL, msg, sizeof msg);
-    if (!prog) {
-        host_log(S, LB_LOG_ERROR, "%s", msg);
-        return NULL;
-    }
-    S->progs[S->n_progs++] = prog;
-    return (lb_expr_fn *)prog;
-}
-
-/* The engine's noise, for a block at path "conformance" in a run with the default seed 1. */
-static double host_randn(void *data, uint64_t stream, uint64_t index)
-{
-    (void)data;
-    return lb__host_randn(1, "conformance", stream, index);
-}
-
-static void *host_aux_resize(void *data, size_t bytes)
-{
-    suite *S = data;
-    unsigned char *p = realloc(S->aux, bytes ? bytes : 1);
-    if (!p) {
-        return NULL;
-    }
-    if (bytes > S->aux_size) {
-        memset(p + S->aux_size, 0, bytes - S->aux_size);
-    }
-    S->aux = p;
-    S->aux_size = bytes;
-    S->b.aux = p;
-    S->b.aux_size = bytes;
-    return p;
-}
-
-static void host_init(suite *S)
-{
-    S->host.struct_size = sizeof S->host;
-    S->host.data = S;
-    S->host.log = host_log;
-    S->host.expr_compile = host_compile;
-    S->host.expr_eval = lb__host_expr_eval;
-    S->host.randn = host_randn;
-    S->host.aux_resize = host_aux_resize;
 }
 
 static unsigned long allocs(const suite *S)
@@ -397,27 +296,18 @@ static int eval_params(suite *S)
     if (ex) {
         check_pair_names(S, ex->params, ex->n_params, "the 'lb.example' extension");
     }
-    S->params = calloc((size_t)(n ? n : 1), sizeof *S->params);
-    S->vals = calloc((size_t)(n ? n : 1), sizeof *S->vals);
-    if (!S->params || !S->vals) {
-        return 0;
-    }
     for (int i = 0; i < n; i++) {
         const lb_param_decl *pd = &t->params[i];
         const char *text = pair_value(S->o->params, S->o->n_params, pd->name);
-        lb_param *p = &S->params[i];
-        lb_expr *e = NULL;
-        lb_expr_error err = {0, ""};
-        lb_status st;
-        p->given = text != NULL;
+        int given = text != NULL;
+        char msg[256];
         if (!text && ex) {
             text = pair_value(ex->params, ex->n_params, pd->name);
-            p->given = text != NULL;
+            given = text != NULL;
         }
         if (!text) {
             text = pd->default_value;
         }
-        p->kind = pd->kind;
         if (!text) {
             skip(S, "run time",
                  "parameter '%s' is required and has no example value (give one, or implement "
@@ -425,102 +315,23 @@ static int eval_params(suite *S)
                  pd->name, LB_EXT_EXAMPLE);
             return 0;
         }
-        if (pd->kind == LB_PARAM_STRING) {
-            p->str = text;
-            continue;
-        }
-        if (!p->given && !text[0]) {
-            continue; /* optional and not given: an empty matrix */
-        }
-        st = lb__expr_parse(text, &e, &err);
-        if (st == LB_OK) {
-            st = lb__expr_eval(e, NULL, NULL, &S->vals[i], &err);
-        }
-        lb__expr_free(e);
-        if (!check(S, st == LB_OK, "parameters", "parameter '%s' = '%s' does not evaluate: %s",
-                   pd->name, text, err.message)) {
+        msg[0] = 0;
+        if (!check(S, lb__runner_param(&S->R, i, text, given, msg, sizeof msg) == LB_OK,
+                   "parameters", "parameter '%s' = '%s' does not evaluate: %s", pd->name, text,
+                   msg)) {
             return 0;
         }
-        p->rows = S->vals[i].rows;
-        p->cols = S->vals[i].cols;
-        p->v = S->vals[i].v;
     }
     return 1;
 }
 
 /* ---- setup ------------------------------------------------------------------------------- */
 
-static void shape_free(shape *sh)
-{
-    free(sh->in_w);
-    free(sh->out_w);
-    free(sh->ft);
-    memset(sh, 0, sizeof *sh);
-}
-
-static int shape_equal(const shape *a, const shape *b)
-{
-    return a->n_in == b->n_in && a->n_out == b->n_out && a->nx == b->nx && a->nz == b->nz &&
-           a->nzc == b->nzc && a->nmode == b->nmode && a->work == b->work &&
-           a->st.kind == b->st.kind && a->st.period == b->st.period &&
-           a->st.offset == b->st.offset &&
-           memcmp(a->in_w, b->in_w, (size_t)a->n_in * sizeof(int)) == 0 &&
-           memcmp(a->out_w, b->out_w, (size_t)a->n_out * sizeof(int)) == 0 &&
-           memcmp(a->ft, b->ft, (size_t)a->n_in * (size_t)a->n_out) == 0;
-}
-
-static lb_status copy_shape(const lb_setup *s, shape *out)
-{
-    out->n_in = s->n_in;
-    out->n_out = s->n_out;
-    out->in_w = calloc((size_t)s->n_in + 1, sizeof(int));
-    out->out_w = calloc((size_t)s->n_out + 1, sizeof(int));
-    out->ft = calloc((size_t)s->n_in * (size_t)s->n_out + 1, 1);
-    if (!out->in_w || !out->out_w || !out->ft) {
-        return LB_ERR_NOMEM;
-    }
-    memcpy(out->in_w, s->in_width, (size_t)s->n_in * sizeof(int));
-    memcpy(out->out_w, s->out_width, (size_t)s->n_out * sizeof(int));
-    for (int o = 0; o < s->n_out; o++) {
-        for (int i = 0; i < s->n_in; i++) {
-            out->ft[o * s->n_in + i] = s->feedthrough[o * s->in_cap + i] ? 1 : 0;
-        }
-    }
-    out->nx = s->n_cstates;
-    out->nz = s->n_dstates;
-    out->nzc = s->n_zc;
-    out->nmode = s->n_modes;
-    out->work = s->work_size;
-    out->st = s->sample_time;
-    return LB_OK;
-}
-
-/* One setup call the way the compiler makes it (growing the port arrays when asked). widths
- * NULL is the probe: port counts from the descriptor, every width unknown. */
+/* One setup call the way the compiler makes it (growing the port arrays when asked). prev NULL
+ * is the probe: port counts from the descriptor, every width unknown. */
 static lb_status call_setup(suite *S, int final, const shape *prev, shape *out)
 {
-    const lb_block_type *t = S->t;
-    int n_in = prev ? prev->n_in : (t->n_inputs == LB_PORTS_VARIADIC ? 1 : t->n_inputs);
-    int n_out = prev ? prev->n_out : (t->n_outputs == LB_PORTS_VARIADIC ? 1 : t->n_outputs);
-    lb_setup s;
-    lb_status st;
-    memset(out, 0, sizeof *out);
-    st = lb__setup_call(t, &S->host, S->params, final, n_in, n_out, prev ? prev->in_w : NULL,
-                        prev ? prev->out_w : NULL, &s);
-    if (st == LB_ERR_USAGE) {
-        return LB_ERROR; /* keeps asking for more ports */
-    }
-    if (st != LB_OK) {
-        return st;
-    }
-    if (s.n_in < 0 || s.n_out < 0) {
-        st = LB_ERROR;
-        snprintf(S->log, sizeof S->log, "negative port counts %d, %d", s.n_in, s.n_out);
-    } else {
-        st = copy_shape(&s, out);
-    }
-    lb__setup_free(&s);
-    return st;
+    return lb__runner_setup_call(&S->R, final, prev, out);
 }
 
 static int check_shape(suite *S, const shape *sh)
@@ -578,7 +389,7 @@ static lb_status final_with(suite *S, const shape *probe, int w, shape *fin)
             break;
         }
         if (own) {
-            shape_free(&cur);
+            lb__runner_shape_free(&cur);
         } else {
             free(widths);
         }
@@ -586,12 +397,12 @@ static lb_status final_with(suite *S, const shape *probe, int w, shape *fin)
         own = 1;
     }
     if (own) {
-        shape_free(&cur);
+        lb__runner_shape_free(&cur);
     } else {
         free(widths);
     }
     if (st != LB_OK) {
-        shape_free(fin);
+        lb__runner_shape_free(fin);
     }
     return st;
 }
@@ -601,22 +412,22 @@ static lb_status final_with(suite *S, const shape *probe, int w, shape *fin)
 static lb_status final_setup(suite *S, const shape *probe, shape *fin)
 {
     static const int widths[] = {1, 2, 3, 4, 6, 12};
-    char first[sizeof S->log];
+    char first[sizeof S->R.log];
     lb_status st = LB_OK, st0 = LB_OK;
     first[0] = 0;
     for (size_t k = 0; k < sizeof widths / sizeof widths[0]; k++) {
-        S->log[0] = 0;
+        S->R.log[0] = 0;
         st = final_with(S, probe, widths[k], fin);
         if (st == LB_OK || st == LB_ERR_NOMEM || probe->n_in == 0) {
             break;
         }
         if (k == 0) {
             st0 = st;
-            memcpy(first, S->log, sizeof first);
+            memcpy(first, S->R.log, sizeof first);
         }
     }
     if (st != LB_OK && st0 != LB_OK) {
-        memcpy(S->log, first, sizeof first);
+        memcpy(S->R.log, first, sizeof first);
         st = st0;
     }
     return st;
@@ -629,26 +440,26 @@ static int run_setup(suite *S)
     shape probe, fin, again;
     lb_status st;
     int ok = 0;
-    S->log[0] = 0;
+    S->R.log[0] = 0;
     st = call_setup(S, 0, NULL, &probe);
     if (!check(S, st == LB_OK, "setup", "the probe call (widths unknown) failed: %s",
-               S->log[0] ? S->log : lb_status_str(st))) {
-        shape_free(&probe);
+               S->R.log[0] ? S->R.log : lb_status_str(st))) {
+        lb__runner_shape_free(&probe);
         return 0;
     }
     st = final_setup(S, &probe, &fin);
-    shape_free(&probe);
+    lb__runner_shape_free(&probe);
     if (!check(S, st == LB_OK, "setup", "the final call failed: %s",
-               S->log[0] ? S->log : lb_status_str(st)) ||
+               S->R.log[0] ? S->R.log : lb_status_str(st)) ||
         !check_shape(S, &fin)) {
-        shape_free(&fin);
+        lb__runner_shape_free(&fin);
         return 0;
     }
     st = call_setup(S, 1, &fin, &again);
-    ok = check(S, st == LB_OK && shape_equal(&fin, &again), "setup",
+    ok = check(S, st == LB_OK && lb__runner_shape_equal(&fin, &again), "setup",
                "a second final call with the same widths gives a different result");
-    shape_free(&again);
-    S->sh = fin;
+    lb__runner_shape_free(&again);
+    S->R.sh = fin;
     return ok;
 }
 
@@ -661,83 +472,21 @@ static double input_value(int k)
     return 0.3 + 0.4 * fabs(sin(1.3 * (k + 1)));
 }
 
+/* The engine's layout for the final shape, the inputs set to input_value. */
 static int alloc_instance(suite *S)
 {
-    const shape *sh = &S->sh;
-    size_t off = 0;
-    S->n_u = 0;
-    S->n_y = 0;
-    for (int i = 0; i < sh->n_in; i++) {
-        S->n_u += sh->in_w[i];
-    }
-    for (int o = 0; o < sh->n_out; o++) {
-        S->n_y += sh->out_w[o];
-    }
-    S->ubuf = calloc((size_t)S->n_u + 1, sizeof(double));
-    S->ybuf = calloc((size_t)S->n_y + 1, sizeof(double));
-    S->u = calloc((size_t)sh->n_in + 1, sizeof *S->u);
-    S->y = calloc((size_t)sh->n_out + 1, sizeof *S->y);
-    S->x = calloc((size_t)sh->nx + 1, sizeof(double));
-    S->dx = calloc((size_t)sh->nx + 1, sizeof(double));
-    S->z = calloc((size_t)sh->nz + 1, sizeof(double));
-    S->zc = calloc((size_t)sh->nzc + 1, sizeof(double));
-    S->mode = calloc((size_t)sh->nmode + 1, sizeof(int));
-    S->work = calloc(sh->work + 1, 1);
-    if (!S->ubuf || !S->ybuf || !S->u || !S->y || !S->x || !S->dx || !S->z || !S->zc || !S->mode ||
-        !S->work) {
+    if (lb__runner_alloc(&S->R) != LB_OK) {
         return 0;
     }
-    for (int k = 0; k < S->n_u; k++) {
-        S->ubuf[k] = input_value(k);
+    for (int k = 0; k < S->R.n_u; k++) {
+        S->R.ubuf[k] = input_value(k);
     }
-    for (int i = 0; i < sh->n_in; i++) {
-        S->u[i] = S->ubuf + off;
-        off += (size_t)sh->in_w[i];
-    }
-    off = 0;
-    for (int o = 0; o < sh->n_out; o++) {
-        S->y[o] = S->ybuf + off;
-        off += (size_t)sh->out_w[o];
-    }
-    memset(&S->b, 0, sizeof S->b);
-    S->b.struct_size = sizeof S->b;
-    S->b.type = S->t;
-    S->b.host = &S->host;
-    S->b.path = "conformance";
-    S->b.params = S->params;
-    S->b.n_params = S->t->n_params;
-    S->b.n_in = sh->n_in;
-    S->b.n_out = sh->n_out;
-    S->b.in_width = sh->in_w;
-    S->b.out_width = sh->out_w;
-    S->b.u = S->u;
-    S->b.y = S->y;
-    S->b.x = S->x;
-    S->b.dx = S->dx;
-    S->b.z = S->z;
-    S->b.mode = S->mode;
-    S->b.zc = S->zc;
-    S->b.work = S->work;
-    S->b.n_x = sh->nx;
-    S->b.n_z = sh->nz;
-    S->b.n_zc = sh->nzc;
-    S->b.n_mode = sh->nmode;
-    S->b.work_size = sh->work;
-    S->b.zc_index = -1;
     return 1;
 }
 
 static void zero_state(suite *S)
 {
-    memset(S->x, 0, (size_t)S->sh.nx * sizeof(double));
-    memset(S->z, 0, (size_t)S->sh.nz * sizeof(double));
-    memset(S->mode, 0, (size_t)S->sh.nmode * sizeof(int));
-    memset(S->work, 0, S->sh.work);
-    free(S->aux);
-    S->aux = NULL;
-    S->aux_size = 0;
-    S->b.aux = NULL;
-    S->b.aux_size = 0;
+    lb__runner_zero(&S->R);
 }
 
 /* A copy of what the pure callbacks must not touch. */
@@ -750,22 +499,22 @@ typedef struct snap {
 
 static int snap_take(const suite *S, snap *p)
 {
-    p->x = malloc((size_t)S->sh.nx * sizeof(double) + 1);
-    p->z = malloc((size_t)S->sh.nz * sizeof(double) + 1);
-    p->mode = malloc((size_t)S->sh.nmode * sizeof(int) + 1);
-    p->work = malloc(S->sh.work + 1);
-    p->aux = malloc(S->aux_size + 1);
-    p->aux_size = S->aux_size;
+    p->x = malloc((size_t)S->R.sh.nx * sizeof(double) + 1);
+    p->z = malloc((size_t)S->R.sh.nz * sizeof(double) + 1);
+    p->mode = malloc((size_t)S->R.sh.nmode * sizeof(int) + 1);
+    p->work = malloc(S->R.sh.work + 1);
+    p->aux = malloc(S->R.aux_size + 1);
+    p->aux_size = S->R.aux_size;
     if (!p->x || !p->z || !p->mode || !p->work || !p->aux) {
         return 0;
     }
-    if (S->aux_size) {
-        memcpy(p->aux, S->aux, S->aux_size);
+    if (S->R.aux_size) {
+        memcpy(p->aux, S->R.aux, S->R.aux_size);
     }
-    memcpy(p->x, S->x, (size_t)S->sh.nx * sizeof(double));
-    memcpy(p->z, S->z, (size_t)S->sh.nz * sizeof(double));
-    memcpy(p->mode, S->mode, (size_t)S->sh.nmode * sizeof(int));
-    memcpy(p->work, S->work, S->sh.work);
+    memcpy(p->x, S->R.x, (size_t)S->R.sh.nx * sizeof(double));
+    memcpy(p->z, S->R.z, (size_t)S->R.sh.nz * sizeof(double));
+    memcpy(p->mode, S->R.mode, (size_t)S->R.sh.nmode * sizeof(int));
+    memcpy(p->work, S->R.work, S->R.sh.work);
     return 1;
 }
 
@@ -782,24 +531,24 @@ static void snap_free(snap *p)
 static const char *snap_diff(suite *S, const snap *p)
 {
     const char *what = NULL;
-    if (memcmp(p->x, S->x, (size_t)S->sh.nx * sizeof(double)) != 0) {
+    if (memcmp(p->x, S->R.x, (size_t)S->R.sh.nx * sizeof(double)) != 0) {
         what = "the continuous states x";
-    } else if (memcmp(p->z, S->z, (size_t)S->sh.nz * sizeof(double)) != 0) {
+    } else if (memcmp(p->z, S->R.z, (size_t)S->R.sh.nz * sizeof(double)) != 0) {
         what = "the discrete states z";
-    } else if (memcmp(p->mode, S->mode, (size_t)S->sh.nmode * sizeof(int)) != 0) {
+    } else if (memcmp(p->mode, S->R.mode, (size_t)S->R.sh.nmode * sizeof(int)) != 0) {
         what = "the modes";
-    } else if (memcmp(p->work, S->work, S->sh.work) != 0) {
+    } else if (memcmp(p->work, S->R.work, S->R.sh.work) != 0) {
         what = "the work memory";
-    } else if (p->aux_size != S->aux_size || S->b.aux != S->aux ||
-               (p->aux_size && memcmp(p->aux, S->aux, p->aux_size) != 0)) {
+    } else if (p->aux_size != S->R.aux_size || S->R.b.aux != S->R.aux ||
+               (p->aux_size && memcmp(p->aux, S->R.aux, p->aux_size) != 0)) {
         what = "the auxiliary buffer";
     }
-    memcpy(S->x, p->x, (size_t)S->sh.nx * sizeof(double));
-    memcpy(S->z, p->z, (size_t)S->sh.nz * sizeof(double));
-    memcpy(S->mode, p->mode, (size_t)S->sh.nmode * sizeof(int));
-    memcpy(S->work, p->work, S->sh.work);
-    if (p->aux_size == S->aux_size && p->aux_size) {
-        memcpy(S->aux, p->aux, p->aux_size);
+    memcpy(S->R.x, p->x, (size_t)S->R.sh.nx * sizeof(double));
+    memcpy(S->R.z, p->z, (size_t)S->R.sh.nz * sizeof(double));
+    memcpy(S->R.mode, p->mode, (size_t)S->R.sh.nmode * sizeof(int));
+    memcpy(S->R.work, p->work, S->R.sh.work);
+    if (p->aux_size == S->R.aux_size && p->aux_size) {
+        memcpy(S->R.aux, p->aux, p->aux_size);
     }
     return what;
 }
@@ -813,26 +562,26 @@ static int run_lifecycle(suite *S)
     /* The engine calls terminate for every block whose init it attempted, and an init may fail
      * before touching anything: terminate must cope with zeroed memory. */
     if (t->terminate) {
-        t->terminate(&S->b);
+        t->terminate(&S->R.b);
         check(S, 1, "lifecycle", "terminate on a zeroed instance");
     }
     if (t->init) {
-        S->host_refuses = 1;
-        S->log[0] = 0;
-        st = t->init(&S->b);
-        S->host_refuses = 0;
+        S->R.host_refuses = 1;
+        S->R.log[0] = 0;
+        st = t->init(&S->R.b);
+        S->R.host_refuses = 0;
         if (t->terminate) {
-            t->terminate(&S->b);
+            t->terminate(&S->R.b);
             check(S, 1, "lifecycle", "terminate after an init that %s",
                   st == LB_OK ? "succeeded without the host" : "failed");
         }
         zero_state(S);
-        S->log[0] = 0;
-        st = t->init(&S->b);
+        S->R.log[0] = 0;
+        st = t->init(&S->R.b);
         if (!check(S, st == LB_OK, "lifecycle", "init with the default parameters failed: %s",
-                   S->log[0] ? S->log : lb_status_str(st))) {
+                   S->R.log[0] ? S->R.log : lb_status_str(st))) {
             if (t->terminate) {
-                t->terminate(&S->b);
+                t->terminate(&S->R.b);
             }
             return 0;
         }
@@ -878,15 +627,15 @@ static void pure_call(suite *S, const char *name, lb_block_fn fn, double *out, i
     for (int k = 0; k < n; k++) {
         out[k] = NAN; /* a value the callback does not write shows up as not finite */
     }
-    S->log[0] = 0;
+    S->R.log[0] = 0;
     a0 = allocs(S);
-    st1 = fn(&S->b);
+    st1 = fn(&S->R.b);
     memcpy(first, out, (size_t)n * sizeof(double));
     changed = snap_diff(S, &p);
-    st2 = fn(&S->b);
+    st2 = fn(&S->R.b);
     a1 = allocs(S);
     check(S, st1 == LB_OK && st2 == LB_OK, "purity", "%s returned '%s' with the defaults%s%s", name,
-          lb_status_str(st1 != LB_OK ? st1 : st2), S->log[0] ? ": " : "", S->log);
+          lb_status_str(st1 != LB_OK ? st1 : st2), S->R.log[0] ? ": " : "", S->R.log);
     check(S, changed == NULL, "purity", "%s changed %s", name, changed);
     changed = snap_diff(S, &p);
     check(S, changed == NULL && memcmp(first, out, (size_t)n * sizeof(double)) == 0, "purity",
@@ -901,39 +650,39 @@ static void pure_call(suite *S, const char *name, lb_block_fn fn, double *out, i
 /* An output declared independent of an input must not move when only that input moves. */
 static void check_feedthrough(suite *S)
 {
-    const shape *sh = &S->sh;
-    double *base = malloc((size_t)S->n_y * sizeof(double) + 1);
-    double *saved = malloc((size_t)S->n_u * sizeof(double) + 1);
+    const shape *sh = &S->R.sh;
+    double *base = malloc((size_t)S->R.n_y * sizeof(double) + 1);
+    double *saved = malloc((size_t)S->R.n_u * sizeof(double) + 1);
     if (!base || !saved || !S->t->output) {
         free(base);
         free(saved);
         return;
     }
-    S->t->output(&S->b);
-    memcpy(base, S->ybuf, (size_t)S->n_y * sizeof(double));
-    memcpy(saved, S->ubuf, (size_t)S->n_u * sizeof(double));
+    S->t->output(&S->R.b);
+    memcpy(base, S->R.ybuf, (size_t)S->R.n_y * sizeof(double));
+    memcpy(saved, S->R.ubuf, (size_t)S->R.n_u * sizeof(double));
     for (int i = 0; i < sh->n_in; i++) {
-        double *u = (double *)S->u[i];
+        double *u = (double *)S->R.u[i];
         for (int trial = 0; trial < 2; trial++) {
             for (int k = 0; k < sh->in_w[i]; k++) {
                 u[k] = trial == 0 ? u[k] + 0.15 : 0.5 * u[k];
             }
-            S->t->output(&S->b);
+            S->t->output(&S->R.b);
             for (int o = 0; o < sh->n_out; o++) {
-                size_t at = (size_t)(S->y[o] - S->ybuf);
+                size_t at = (size_t)(S->R.y[o] - S->R.ybuf);
                 if (sh->ft[o * sh->n_in + i]) {
                     continue;
                 }
-                check(S, memcmp(S->y[o], base + at, (size_t)sh->out_w[o] * sizeof(double)) == 0,
+                check(S, memcmp(S->R.y[o], base + at, (size_t)sh->out_w[o] * sizeof(double)) == 0,
                       "feedthrough",
                       "output %d changed when input %d changed, but setup declared that it "
                       "does not depend on it directly",
                       o + 1, i + 1);
             }
-            memcpy(S->ubuf, saved, (size_t)S->n_u * sizeof(double));
+            memcpy(S->R.ubuf, saved, (size_t)S->R.n_u * sizeof(double));
         }
     }
-    S->t->output(&S->b);
+    S->t->output(&S->R.b);
     free(base);
     free(saved);
 }
@@ -960,13 +709,13 @@ static void jac_free(jac *J)
 /* Evaluate derivatives and outputs into d and y (either may be skipped when absent). */
 static void eval_fy(suite *S, double *d, double *y)
 {
-    if (S->sh.nx > 0 && S->t->derivatives) {
-        S->t->derivatives(&S->b);
-        memcpy(d, S->dx, (size_t)S->sh.nx * sizeof(double));
+    if (S->R.sh.nx > 0 && S->t->derivatives) {
+        S->t->derivatives(&S->R.b);
+        memcpy(d, S->R.dx, (size_t)S->R.sh.nx * sizeof(double));
     }
     if (S->t->output) {
-        S->t->output(&S->b);
-        memcpy(y, S->ybuf, (size_t)S->n_y * sizeof(double));
+        S->t->output(&S->R.b);
+        memcpy(y, S->R.ybuf, (size_t)S->R.n_y * sizeof(double));
     }
 }
 
@@ -974,7 +723,7 @@ static void eval_fy(suite *S, double *d, double *y)
 static void jac_column(suite *S, jac *J, double *v, int j, int cols, const double *Jf,
                        const double *Jy, const char *wrt)
 {
-    int n = S->sh.nx, p = S->n_y;
+    int n = S->R.sh.nx, p = S->R.n_y;
     double v0 = *v, h = 1e-6 * (1.0 + fabs(v0));
     *v = v0 + h;
     eval_fy(S, J->dp, J->yp);
@@ -997,7 +746,7 @@ static void jac_column(suite *S, jac *J, double *v, int j, int cols, const doubl
 
 static void check_jacobian(suite *S, const lb_ext_jacobian *ext)
 {
-    int n = S->sh.nx, m = S->n_u, p = S->n_y;
+    int n = S->R.sh.nx, m = S->R.n_u, p = S->R.n_y;
     unsigned long a0, a1;
     const char *changed;
     lb_status st;
@@ -1024,17 +773,17 @@ static void check_jacobian(suite *S, const lb_ext_jacobian *ext)
         return;
     }
     a0 = allocs(S);
-    st = ext->jacobian(&S->b, J.fx, J.fu, J.yx, J.yu);
+    st = ext->jacobian(&S->R.b, J.fx, J.fu, J.yx, J.yu);
     a1 = allocs(S);
     changed = snap_diff(S, &sp);
     check(S, st == LB_OK, "extensions", "lb.jacobian returned '%s'", lb_status_str(st));
     check(S, changed == NULL, "purity", "lb.jacobian changed %s", changed);
     check_allocs(S, "lb.jacobian", a0, a1);
     for (int j = 0; st == LB_OK && j < n; j++) {
-        jac_column(S, &J, &S->x[j], j, n, J.fx, J.yx, "x");
+        jac_column(S, &J, &S->R.x[j], j, n, J.fx, J.yx, "x");
     }
     for (int j = 0; st == LB_OK && j < m; j++) {
-        jac_column(S, &J, &S->ubuf[j], j, m, J.fu, J.yu, "u");
+        jac_column(S, &J, &S->R.ubuf[j], j, m, J.fu, J.yu, "u");
     }
     snap_diff(S, &sp);
     snap_free(&sp);
@@ -1044,9 +793,9 @@ static void check_jacobian(suite *S, const lb_ext_jacobian *ext)
 /* "lb.output_derivatives" (block.h) must give what output() then derivatives() give. */
 static void check_fused(suite *S, const lb_ext_output_derivatives *ext)
 {
-    double *y = malloc((size_t)S->n_y * sizeof(double) + 1);
-    double *d = malloc((size_t)S->sh.nx * sizeof(double) + 1);
-    lb_block *one = &S->b;
+    double *y = malloc((size_t)S->R.n_y * sizeof(double) + 1);
+    double *d = malloc((size_t)S->R.sh.nx * sizeof(double) + 1);
+    lb_block *one = &S->R.b;
     unsigned long a0, a1;
     const char *changed;
     lb_status st;
@@ -1064,18 +813,18 @@ static void check_fused(suite *S, const lb_ext_output_derivatives *ext)
         if (!has) {
             continue;
         }
-        memset(S->ybuf, 0, (size_t)S->n_y * sizeof(double));
-        memset(S->dx, 0, (size_t)S->sh.nx * sizeof(double));
+        memset(S->R.ybuf, 0, (size_t)S->R.n_y * sizeof(double));
+        memset(S->R.dx, 0, (size_t)S->R.sh.nx * sizeof(double));
         a0 = allocs(S);
-        st = pass == 0 ? ext->output_derivatives(&S->b) : ext->output_derivatives_n(&one, 1, S->b.t);
+        st = pass == 0 ? ext->output_derivatives(&S->R.b) : ext->output_derivatives_n(&one, 1, S->R.b.t);
         a1 = allocs(S);
         changed = snap_diff(S, &p);
         check(S, st == LB_OK, "extensions", "lb.output_derivatives returned '%s'",
               lb_status_str(st));
         check(S, changed == NULL, "purity", "lb.output_derivatives changed %s", changed);
         check(S,
-              memcmp(y, S->ybuf, (size_t)S->n_y * sizeof(double)) == 0 &&
-                  (!S->t->derivatives || memcmp(d, S->dx, (size_t)S->sh.nx * sizeof(double)) == 0),
+              memcmp(y, S->R.ybuf, (size_t)S->R.n_y * sizeof(double)) == 0 &&
+                  (!S->t->derivatives || memcmp(d, S->R.dx, (size_t)S->R.sh.nx * sizeof(double)) == 0),
               "extensions", "lb.output_derivatives%s differs from output() then derivatives()",
               pass ? " (the n-block form)" : "");
         check_allocs(S, "lb.output_derivatives", a0, a1);
@@ -1119,14 +868,14 @@ static void check_update(suite *S)
     if (!S->t->update) {
         return;
     }
-    S->log[0] = 0;
+    S->R.log[0] = 0;
     a0 = allocs(S);
-    st = S->t->update(&S->b);
+    st = S->t->update(&S->R.b);
     a1 = allocs(S);
     check(S, st == LB_OK, "update", "update returned '%s'%s%s", lb_status_str(st),
-          S->log[0] ? ": " : "", S->log);
+          S->R.log[0] ? ": " : "", S->R.log);
     check_allocs(S, "update", a0, a1);
-    check(S, all_finite(S->z, S->sh.nz, &bad) && all_finite(S->x, S->sh.nx, &bad), "finite",
+    check(S, all_finite(S->R.z, S->R.sh.nz, &bad) && all_finite(S->R.x, S->R.sh.nx, &bad), "finite",
           "a state is not finite after update");
 }
 
@@ -1137,13 +886,13 @@ static void run_hot(suite *S)
         skip(S, "allocation", "no allocation counter was given");
     }
     if (t->output) {
-        pure_call(S, "output", t->output, S->ybuf, S->n_y);
+        pure_call(S, "output", t->output, S->R.ybuf, S->R.n_y);
     }
-    if (S->sh.nx > 0 && t->derivatives) {
-        pure_call(S, "derivatives", t->derivatives, S->dx, S->sh.nx);
+    if (S->R.sh.nx > 0 && t->derivatives) {
+        pure_call(S, "derivatives", t->derivatives, S->R.dx, S->R.sh.nx);
     }
-    if (S->sh.nzc > 0 && t->zero_crossings) {
-        pure_call(S, "zero_crossings", t->zero_crossings, S->zc, S->sh.nzc);
+    if (S->R.sh.nzc > 0 && t->zero_crossings) {
+        pure_call(S, "zero_crossings", t->zero_crossings, S->R.zc, S->R.sh.nzc);
     }
     check_feedthrough(S);
     check_extensions(S);
@@ -1154,27 +903,7 @@ static void run_hot(suite *S)
 
 static void suite_free(suite *S)
 {
-    for (int i = 0; i < S->n_progs; i++) {
-        lb__expr_prog_free(S->progs[i]);
-    }
-    free(S->progs);
-    for (int i = 0; S->vals && i < S->t->n_params; i++) {
-        lb__value_free(&S->vals[i]);
-    }
-    free(S->vals);
-    free(S->params);
-    shape_free(&S->sh);
-    free(S->ubuf);
-    free(S->ybuf);
-    free(S->u);
-    free(S->y);
-    free(S->x);
-    free(S->dx);
-    free(S->z);
-    free(S->zc);
-    free(S->mode);
-    free(S->work);
-    free(S->aux);
+    lb__runner_free(&S->R);
 }
 
 void lb_conformance_options_init(lb_conformance_options *o)
@@ -1196,9 +925,12 @@ lb_status lb_conformance_run(const lb_block_type *t, const lb_conformance_option
     S.t = t;
     S.o = opts ? opts : &defaults;
     S.r = &local;
-    host_init(&S);
     if (!t) {
         return LB_ERR_USAGE;
+    }
+    if (lb__runner_begin(&S.R, t, "conformance") != LB_OK) {
+        suite_free(&S);
+        return LB_ERR_NOMEM;
     }
     if (check_descriptor(&S) && eval_params(&S) && run_setup(&S)) {
         if (!alloc_instance(&S)) {
@@ -1206,7 +938,7 @@ lb_status lb_conformance_run(const lb_block_type *t, const lb_conformance_option
         } else if (run_lifecycle(&S)) {
             run_hot(&S);
             if (t->terminate) {
-                t->terminate(&S.b);
+                t->terminate(&S.R.b);
             }
         }
     }

@@ -1,12 +1,14 @@
 /*
  * Tests of the core blocks' modes and zero-crossing surfaces (docs/zero-crossings.md), driven
- * through the block ABI alone. A small harness builds lb_setup and lb_block by hand and plays the
- * engine's part of the contract in block.h: event() before output() at every major step, with
+ * through the block ABI alone. The engine's single-block runner (engine/core/runner.h) evaluates
+ * the parameters, calls setup and lays the instance out; the tests play the run loop's part of
+ * the contract in block.h: event() before output() at every major step, with
  * zc_dir set when the step ended on a located crossing. On top of it, a miniature variable-step
  * loop (RK4 steps with frozen modes, crossings located by bisection on the surfaces, as CVODE's
  * root finding would) checks event times against closed forms named next to each test.
  */
 #include "blocks/core/core.h"
+#include "engine/core/runner.h"
 #include "testlib.h"
 
 #include <math.h>
@@ -16,186 +18,75 @@
 #include <string.h>
 
 #define PI 3.14159265358979323846
-#define MAXP 8
-#define MAXV 64
 #define CAP 8
 #define MAXN 32 /* states, modes, surfaces per test block */
 
-/* ---- harness ------------------------------------------------------------------------------- */
+/* ---- harness: the engine's single-block runner (engine/core/runner.h) --------------------- */
 
-typedef struct tb {
-    const lb_block_type *type;
-    lb_host host;
-    char error[512];
-    lb_param params[MAXP];
-    double values[MAXP][MAXV];
-    int in_width[CAP], out_width[CAP];
-    unsigned char feedthrough[CAP * CAP];
-    lb_setup s;
-    double ubuf[CAP][MAXN], ybuf[CAP][MAXN];
-    double *u[CAP], *y[CAP];
-    double x[MAXN], dx[MAXN], z[MAXN], zc[MAXN];
-    int mode[MAXN], dir[MAXN];
-    unsigned char work[1024];
-    lb_block b;
-} tb;
+typedef lb_runner tb;
 
-static void tb_log(void *data, lb_log_level level, const char *fmt, ...)
+static void tb_begin(tb *t, const lb_block_type *type)
 {
-    tb *t = data;
-    va_list ap;
-    if (level != LB_LOG_ERROR) {
-        return;
+    char msg[256];
+    if (lb__runner_begin(t, type, "test") != LB_OK || lb__runner_defaults(t, msg, sizeof msg) != LB_OK) {
+        fprintf(stderr, "test bug: %s: cannot start the runner\n", type->name);
+        abort();
     }
-    va_start(ap, fmt);
-    vsnprintf(t->error, sizeof t->error, fmt, ap);
-    va_end(ap);
-}
-
-/* A real parameter from a number or a bracketed row "[a b c]" (all the tests need). */
-static void set_real(lb_param *p, double *store, const char *text)
-{
-    const char *c = text;
-    int n = 0;
-    while (*c == ' ' || *c == '[') {
-        c++;
-    }
-    while (*c != '\0' && *c != ']') {
-        char *end;
-        double v = strtod(c, &end);
-        if (end == c || n >= MAXV) {
-            fprintf(stderr, "test bug: cannot parse '%s'\n", text);
-            abort();
-        }
-        store[n++] = v;
-        c = end;
-        while (*c == ' ' || *c == ',') {
-            c++;
-        }
-    }
-    p->kind = LB_PARAM_REAL;
-    p->rows = n > 0 ? 1 : 0;
-    p->cols = n;
-    p->v = store;
 }
 
 static int param_index(const tb *t, const char *name)
 {
-    for (int k = 0; k < t->type->n_params; k++) {
-        if (strcmp(t->type->params[k].name, name) == 0) {
-            return k;
-        }
+    int k = lb__runner_param_index(t, name);
+    if (k < 0) {
+        fprintf(stderr, "test bug: %s has no parameter %s\n", t->type->name, name);
+        abort();
     }
-    fprintf(stderr, "test bug: %s has no parameter %s\n", t->type->name, name);
-    abort();
-}
-
-static void tb_begin(tb *t, const lb_block_type *type)
-{
-    memset(t, 0, sizeof *t);
-    t->type = type;
-    t->host.struct_size = sizeof t->host;
-    t->host.data = t;
-    t->host.log = tb_log;
-    for (int k = 0; k < type->n_params; k++) {
-        const lb_param_decl *d = &type->params[k];
-        if (d->kind == LB_PARAM_STRING) {
-            t->params[k].kind = LB_PARAM_STRING;
-            t->params[k].str = d->default_value;
-        } else {
-            set_real(&t->params[k], t->values[k], d->default_value);
-        }
-    }
+    return k;
 }
 
 static void tb_set(tb *t, const char *name, const char *value)
 {
-    int k = param_index(t, name);
-    set_real(&t->params[k], t->values[k], value);
-    t->params[k].given = 1;
+    char msg[256];
+    if (lb__runner_param(t, param_index(t, name), value, 1, msg, sizeof msg) != LB_OK) {
+        fprintf(stderr, "test bug: %s = '%s': %s\n", name, value, msg);
+        abort();
+    }
 }
 
 static void tb_str(tb *t, const char *name, const char *value)
 {
-    int k = param_index(t, name);
-    t->params[k].str = value;
-    t->params[k].given = 1;
+    tb_set(t, name, value);
 }
 
 /* Final setup with n connected input widths. */
 static lb_status tb_setup(tb *t, int n, ...)
 {
-    lb_setup *s = &t->s;
+    int widths[CAP] = {0};
     va_list ap;
-    memset(s, 0, sizeof *s);
-    s->struct_size = sizeof *s;
-    s->type = t->type;
-    s->host = &t->host;
-    s->params = t->params;
-    s->n_params = t->type->n_params;
-    s->final = 1;
-    s->n_in = t->type->n_inputs == LB_PORTS_VARIADIC ? n : t->type->n_inputs;
-    s->n_out = 1;
-    s->in_cap = CAP;
-    s->out_cap = CAP;
     va_start(ap, n);
-    for (int i = 0; i < CAP; i++) {
-        t->in_width[i] = i < n ? va_arg(ap, int) : 0;
-        t->out_width[i] = 0;
+    for (int i = 0; i < n && i < CAP; i++) {
+        widths[i] = va_arg(ap, int);
     }
     va_end(ap);
-    s->in_width = t->in_width;
-    s->out_width = t->out_width;
-    memset(t->feedthrough, 1, sizeof t->feedthrough);
-    s->feedthrough = t->feedthrough;
-    t->error[0] = '\0';
-    return t->type->setup(s);
+    return lb__runner_setup(t, n, widths);
 }
 
 /* Lay out the instance as the engine does (modes and work zeroed) and call init. */
 static lb_status tb_init(tb *t)
 {
-    lb_block *b = &t->b;
-    if (t->s.n_cstates > MAXN || t->s.n_modes > MAXN || t->s.n_zc > MAXN ||
-        t->s.work_size > sizeof t->work) {
+    if (t->sh.nx > MAXN || t->sh.nmode > MAXN || t->sh.nzc > MAXN) {
         fprintf(stderr, "test bug: block too large for the harness\n");
         abort();
     }
-    memset(t->mode, 0, sizeof t->mode);
-    memset(t->dir, 0, sizeof t->dir);
-    memset(t->work, 0, sizeof t->work);
-    memset(t->x, 0, sizeof t->x);
-    for (int i = 0; i < CAP; i++) {
-        t->u[i] = t->ubuf[i];
-        t->y[i] = t->ybuf[i];
+    if (lb__runner_alloc(t) != LB_OK) {
+        return LB_ERR_NOMEM;
     }
-    memset(b, 0, sizeof *b);
-    b->struct_size = sizeof *b;
-    b->type = t->type;
-    b->host = &t->host;
-    b->path = "test";
-    b->params = t->params;
-    b->n_params = t->type->n_params;
-    b->n_in = t->s.n_in;
-    b->n_out = t->s.n_out;
-    b->in_width = t->in_width;
-    b->out_width = t->out_width;
-    b->u = (const double *const *)t->u;
-    b->y = t->y;
-    b->x = t->x;
-    b->dx = t->dx;
-    b->z = t->z;
-    b->zc = t->zc;
-    b->mode = t->mode;
-    b->zc_dir = t->dir;
-    b->work = t->work;
-    b->n_x = t->s.n_cstates;
-    b->n_z = t->s.n_dstates;
-    b->n_zc = t->s.n_zc;
-    b->n_mode = t->s.n_modes;
-    b->work_size = t->s.work_size;
-    b->zc_index = -1;
-    return t->type->init != NULL ? t->type->init(b) : LB_OK;
+    return lb__runner_init(t);
+}
+
+static void tb_free(tb *t)
+{
+    lb__runner_free(t);
 }
 
 static void tb_u(tb *t, int i, int n, ...)
@@ -218,11 +109,11 @@ static void tb_event(tb *t, double time, ...)
     t->b.x_changed = 0;
     va_start(ap, time);
     while ((k = va_arg(ap, int)) >= 0) {
-        t->dir[k] = va_arg(ap, int);
+        t->zc_dir[k] = va_arg(ap, int);
     }
     va_end(ap);
     CHECK(t->type->event(&t->b) == LB_OK);
-    memset(t->dir, 0, sizeof t->dir);
+    memset(t->zc_dir, 0, (size_t)t->sh.nzc * sizeof(int));
 }
 
 /* Output j of port 0 without an event: a trial point between major steps. */
@@ -253,9 +144,9 @@ static double tb_dx(tb *t, int i)
 
 static int has_error(const tb *t, lb_status rc, const char *text)
 {
-    if (rc != LB_ERROR || strstr(t->error, text) == NULL) {
+    if (rc != LB_ERROR || strstr(t->log, text) == NULL) {
         fprintf(stderr, "  expected error containing \"%s\", got rc %d: \"%s\"\n", text, (int)rc,
-                t->error);
+                t->log);
         return 0;
     }
     return 1;
@@ -325,11 +216,11 @@ static double loop_step(loop *L, double t0, double h)
 {
     tb *t = L->t;
     double x0[MAXN], g0[MAXN], lo = 0.0, hi = h;
-    memcpy(x0, t->x, sizeof x0);
+    memcpy(x0, t->x, (size_t)t->sh.nx * sizeof(double));
     t->b.t = t0;
     t->u[0][0] = L->u(t0);
     CHECK(t->type->zero_crossings(&t->b) == LB_OK);
-    memcpy(g0, t->zc, sizeof g0);
+    memcpy(g0, t->zc, (size_t)t->sh.nzc * sizeof(double));
     /* A surface exactly 0 at the start takes its sign from just after it, as CVODE and ARKODE
      * do for a root at the initial point. */
     advance(L, x0, t0, 1e-9 * h);
@@ -351,7 +242,7 @@ static double loop_step(loop *L, double t0, double h)
         advance(L, x0, t0, hi);
         CHECK(t->type->zero_crossings(&t->b) == LB_OK);
         for (int k = 0; k < t->b.n_zc; k++) {
-            t->dir[k] = crossed(g0[k], t->zc[k]) ? (t->zc[k] > g0[k] ? 1 : -1) : 0;
+            t->zc_dir[k] = crossed(g0[k], t->zc[k]) ? (t->zc[k] > g0[k] ? 1 : -1) : 0;
         }
         if (L->n_events < 64) {
             L->events[L->n_events++] = t0 + hi;
@@ -359,7 +250,7 @@ static double loop_step(loop *L, double t0, double h)
     }
     t->b.x_changed = 0;
     CHECK(t->type->event(&t->b) == LB_OK);
-    memset(t->dir, 0, sizeof t->dir);
+    memset(t->zc_dir, 0, (size_t)t->sh.nzc * sizeof(int));
     CHECK(t->type->output(&t->b) == LB_OK);
     return t0 + hi;
 }
@@ -425,7 +316,7 @@ static void test_saturation(void)
     tb_begin(&t, &lb_block_Saturation);
     tb_set(&t, "upper", "[1 2]");
     CHECK(tb_setup(&t, 1, 2) == LB_OK);
-    CHECK(t.s.n_modes == 2 && t.s.n_zc == 4 && t.out_width[0] == 2);
+    CHECK(t.sh.nmode == 2 && t.sh.nzc == 4 && t.sh.out_w[0] == 2);
     CHECK(tb_init(&t) == LB_OK);
 
     /* Modes from the inputs at a major step. */
@@ -473,6 +364,7 @@ static void test_saturation(void)
     tb_set(&t, "lower", "2");
     tb_set(&t, "upper", "1");
     CHECK(has_error(&t, tb_setup(&t, 1, 1), "parameter 'lower' (2) must not exceed 'upper' (1)"));
+    tb_free(&t);
 }
 
 /* u = 2 sin t through limits +-1: the crossings are where sin t = +-1/2, t = pi/6, 5 pi/6,
@@ -488,13 +380,14 @@ static void test_saturation_located(void)
     CHECK(event_error(&L, want, 4) < 1e-12);
     CHECK(t.mode[0] == LB__CORE_INSIDE);
     CHECK_NEAR(t.y[0][0], 2 * sin(2 * PI - 0.1), 1e-15);
+    tb_free(&t);
 }
 
 static void test_dead_zone(void)
 {
     tb t;
     tb_begin(&t, &lb_block_DeadZone);
-    CHECK(tb_setup(&t, 1, 3) == LB_OK && t.s.n_modes == 3 && t.s.n_zc == 6);
+    CHECK(tb_setup(&t, 1, 3) == LB_OK && t.sh.nmode == 3 && t.sh.nzc == 6);
     CHECK(tb_init(&t) == LB_OK);
     tb_u(&t, 0, 3, -2.0, 0.3, 1.0);
     CHECK(tb_major(&t, 0.0, 0) == -1.5 && t.y[0][1] == 0.0 && t.y[0][2] == 0.5);
@@ -508,6 +401,7 @@ static void test_dead_zone(void)
     tb_u(&t, 0, 3, 0.0, 0.5 - 1e-16, 0.0);
     tb_event(&t, 0.2, 2, 1, -1);
     CHECK(t.mode[1] == LB__CORE_ABOVE);
+    tb_free(&t);
 }
 
 /* ---- Abs, Sign ----------------------------------------------------------------------------- */
@@ -516,7 +410,7 @@ static void test_abs_sign(void)
 {
     tb t;
     tb_begin(&t, &lb_block_Abs);
-    CHECK(tb_setup(&t, 1, 2) == LB_OK && t.s.n_modes == 2 && t.s.n_zc == 2);
+    CHECK(tb_setup(&t, 1, 2) == LB_OK && t.sh.nmode == 2 && t.sh.nzc == 2);
     CHECK(tb_init(&t) == LB_OK);
     tb_u(&t, 0, 2, -2.0, 3.0);
     CHECK(tb_major(&t, 0.0, 0) == 2.0 && t.y[0][1] == 3.0);
@@ -529,8 +423,9 @@ static void test_abs_sign(void)
     tb_u(&t, 0, 2, -0.25, 0.25);
     CHECK(tb_out(&t, 0) == 0.25 && t.y[0][1] == 0.25);
 
+    tb_free(&t);
     tb_begin(&t, &lb_block_Sign);
-    CHECK(tb_setup(&t, 1, 3) == LB_OK && t.s.n_modes == 3 && t.s.n_zc == 3);
+    CHECK(tb_setup(&t, 1, 3) == LB_OK && t.sh.nmode == 3 && t.sh.nzc == 3);
     CHECK(tb_init(&t) == LB_OK);
     tb_u(&t, 0, 3, -0.1, 0.0, 7.0);
     CHECK(tb_major(&t, 0.0, 0) == -1.0 && t.y[0][1] == 0.0 && t.y[0][2] == 1.0);
@@ -541,6 +436,7 @@ static void test_abs_sign(void)
     tb_u(&t, 0, 3, -1e-17, 0.0, 1e-17);
     tb_event(&t, 0.1, 0, 1, 2, -1, -1);
     CHECK(tb_out(&t, 0) == 1.0 && t.y[0][1] == 0.0 && t.y[0][2] == -1.0);
+    tb_free(&t);
 }
 
 /* ---- Switch -------------------------------------------------------------------------------- */
@@ -550,7 +446,7 @@ static void test_switch(void)
     tb t;
     tb_begin(&t, &lb_block_Switch);
     tb_set(&t, "threshold", "0.5");
-    CHECK(tb_setup(&t, 3, 2, 1, 2) == LB_OK && t.s.n_modes == 1 && t.s.n_zc == 1);
+    CHECK(tb_setup(&t, 3, 2, 1, 2) == LB_OK && t.sh.nmode == 1 && t.sh.nzc == 1);
     CHECK(tb_init(&t) == LB_OK);
     tb_u(&t, 0, 2, 1.0, 2.0);
     tb_u(&t, 1, 1, 0.5);
@@ -568,13 +464,14 @@ static void test_switch(void)
     CHECK(tb_out(&t, 0) == -1.0);
 
     /* Elementwise control: one mode and surface per element. */
-    CHECK(tb_setup(&t, 3, 2, 2, 2) == LB_OK && t.s.n_modes == 2 && t.s.n_zc == 2);
+    CHECK(tb_setup(&t, 3, 2, 2, 2) == LB_OK && t.sh.nmode == 2 && t.sh.nzc == 2);
     CHECK(tb_init(&t) == LB_OK);
     tb_u(&t, 0, 2, 1.0, 2.0);
     tb_u(&t, 1, 2, 1.0, 0.0);
     tb_u(&t, 2, 2, -1.0, -2.0);
     CHECK(tb_major(&t, 0.0, 0) == 1.0 && t.y[0][1] == -2.0);
     CHECK(tb_zc(&t, 0) == 0.5 && t.zc[1] == -0.5);
+    tb_free(&t);
 }
 
 /* ---- MinMax -------------------------------------------------------------------------------- */
@@ -584,7 +481,7 @@ static void test_minmax(void)
     tb t;
     tb_begin(&t, &lb_block_MinMax);
     tb_str(&t, "function", "max");
-    CHECK(tb_setup(&t, 1, 3) == LB_OK && t.s.n_modes == 1 && t.s.n_zc == 3);
+    CHECK(tb_setup(&t, 1, 3) == LB_OK && t.sh.nmode == 1 && t.sh.nzc == 3);
     CHECK(tb_init(&t) == LB_OK);
     tb_u(&t, 0, 3, 2.0, -4.0, 1.0);
     CHECK(tb_major(&t, 0.0, 0) == 2.0 && t.mode[0] == 0);
@@ -605,8 +502,8 @@ static void test_minmax(void)
     /* Several inputs with a scalar broadcast: one mode per output element. */
     tb_str(&t, "function", "min");
     tb_set(&t, "inputs", "2");
-    CHECK(tb_setup(&t, 2, 3, 1) == LB_OK && t.out_width[0] == 3);
-    CHECK(t.s.n_modes == 3 && t.s.n_zc == 6);
+    CHECK(tb_setup(&t, 2, 3, 1) == LB_OK && t.sh.out_w[0] == 3);
+    CHECK(t.sh.nmode == 3 && t.sh.nzc == 6);
     CHECK(tb_init(&t) == LB_OK);
     tb_u(&t, 0, 3, 2.0, -4.0, 1.0);
     tb_u(&t, 1, 1, 1.5);
@@ -616,6 +513,7 @@ static void test_minmax(void)
     CHECK(tb_zc(&t, 5) == -0.5 && t.zc[4] == 1.0 && t.zc[3] == 4.5);
     CHECK(tb_out(&t, 2) == 1.0);
     CHECK(tb_major(&t, 0.1, 2) == 0.5);
+    tb_free(&t);
 }
 
 /* ---- Integrator limits --------------------------------------------------------------------- */
@@ -624,11 +522,11 @@ static void test_integrator_limits(void)
 {
     tb t;
     tb_begin(&t, &lb_block_Integrator);
-    CHECK(tb_setup(&t, 1, 2) == LB_OK && t.s.n_modes == 0 && t.s.n_zc == 0); /* no limits */
+    CHECK(tb_setup(&t, 1, 2) == LB_OK && t.sh.nmode == 0 && t.sh.nzc == 0); /* no limits */
     tb_set(&t, "lower", "-1");
     tb_set(&t, "upper", "1");
     tb_set(&t, "x0", "0.5");
-    CHECK(tb_setup(&t, 1, 2) == LB_OK && t.s.n_modes == 2 && t.s.n_zc == 6);
+    CHECK(tb_setup(&t, 1, 2) == LB_OK && t.sh.nmode == 2 && t.sh.nzc == 6);
     CHECK(tb_init(&t) == LB_OK);
     tb_u(&t, 0, 2, 2.0, -3.0);
     tb_event(&t, 0.0, -1);
@@ -683,6 +581,7 @@ static void test_integrator_limits(void)
     tb_event(&t, 0.0, -1);
     CHECK(t.mode[0] == -1 && t.mode[1] == 0);
     CHECK(tb_zc(&t, 3) == -1.0); /* no upper limit to reach: a constant surface */
+    tb_free(&t);
 }
 
 /* x' = cos t, x(0) = 0, limits [-0.5, 0.5]: x = sin t reaches 0.5 at pi/6 and is held until
@@ -701,6 +600,7 @@ static void test_integrator_located(void)
     loop_run(&L, 0.01, 2 * PI + 0.3); /* RK4 at 0.01: x error ~1e-12 */
     CHECK(event_error(&L, want, 5) < 1e-9);
     CHECK(t.mode[0] == 1 && t.x[0] == 0.5);
+    tb_free(&t);
 }
 
 /* ---- HitCrossing --------------------------------------------------------------------------- */
@@ -710,7 +610,7 @@ static void test_hit_crossing(void)
     tb t;
     tb_begin(&t, &lb_block_HitCrossing);
     tb_set(&t, "offset", "0.5");
-    CHECK(tb_setup(&t, 1, 1) == LB_OK && t.s.n_modes == 2 && t.s.n_zc == 1);
+    CHECK(tb_setup(&t, 1, 1) == LB_OK && t.sh.nmode == 2 && t.sh.nzc == 1);
     CHECK(tb_init(&t) == LB_OK);
     tb_u(&t, 0, 1, 0.0);
     CHECK(tb_major(&t, 0.0, 0) == 0.0); /* the first step never reports a crossing */
@@ -741,7 +641,7 @@ static void test_hit_crossing(void)
     /* Direction "rising" ignores falling crossings; vectors are elementwise. */
     tb_str(&t, "direction", "rising");
     tb_set(&t, "offset", "[0 1]");
-    CHECK(tb_setup(&t, 1, 2) == LB_OK && t.s.n_modes == 4 && t.s.n_zc == 2);
+    CHECK(tb_setup(&t, 1, 2) == LB_OK && t.sh.nmode == 4 && t.sh.nzc == 2);
     CHECK(tb_init(&t) == LB_OK);
     tb_u(&t, 0, 2, 1.0, 0.0);
     CHECK(tb_major(&t, 0.0, 0) == 0.0);
@@ -762,6 +662,7 @@ static void test_hit_crossing(void)
     tb_str(&t, "direction", "either");
     tb_set(&t, "offset", "[1 2 3]");
     CHECK(has_error(&t, tb_setup(&t, 1, 2), "parameter 'offset' must be a scalar or have 2"));
+    tb_free(&t);
 }
 
 /* u = sin t, offset 0.5, rising: sin t = 0.5 at pi/6 and 13 pi/6 rising, 5 pi/6 falling (closed
@@ -794,6 +695,7 @@ static void test_hit_crossing_located(void)
         CHECK(hits == 2);
     }
     CHECK(event_error(&L, want, 3) < 1e-12);
+    tb_free(&t);
 }
 
 /* ---- Relay --------------------------------------------------------------------------------- */
@@ -803,7 +705,7 @@ static void test_relay(void)
     tb t;
     tb_begin(&t, &lb_block_Relay);
     tb_set(&t, "on_value", "[1 10]");
-    CHECK(tb_setup(&t, 1, 2) == LB_OK && t.s.n_modes == 2 && t.s.n_zc == 2);
+    CHECK(tb_setup(&t, 1, 2) == LB_OK && t.sh.nmode == 2 && t.sh.nzc == 2);
     CHECK(tb_init(&t) == LB_OK);
     tb_u(&t, 0, 2, 0.0, 0.6);
     CHECK(tb_major(&t, 0.0, 0) == 0.0 && t.y[0][1] == 10.0); /* starts on only if u >= on */
@@ -837,6 +739,7 @@ static void test_relay(void)
     tb_set(&t, "off", "0");
     tb_set(&t, "off_value", "[1 2 3]");
     CHECK(has_error(&t, tb_setup(&t, 1, 2), "parameter 'off_value' must be a scalar or have 2"));
+    tb_free(&t);
 }
 
 /* u = sin t, on 0.5, off -0.5: on at pi/6, off at 7 pi/6, on at 13 pi/6, off at 19 pi/6 (closed
@@ -874,6 +777,7 @@ static void test_relay_located(void)
     CHECK(err_off > 1e-3 && err_off < 0.1);
     printf("relay switching times vs closed form: located %.3g, detection off %.3g\n", err_on,
            err_off);
+    tb_free(&t);
 }
 
 /* ---- RateLimiter --------------------------------------------------------------------------- */
@@ -883,8 +787,8 @@ static void test_rate_limiter(void)
     tb t;
     tb_begin(&t, &lb_block_RateLimiter);
     tb_set(&t, "rising", "2");
-    CHECK(tb_setup(&t, 1, 2) == LB_OK && t.s.n_cstates == 2 && t.s.n_modes == 2);
-    CHECK(t.s.n_zc == 4);
+    CHECK(tb_setup(&t, 1, 2) == LB_OK && t.sh.nx == 2 && t.sh.nmode == 2);
+    CHECK(t.sh.nzc == 4);
     CHECK(tb_init(&t) == LB_OK);
     /* t0: tracking, y = u. */
     tb_u(&t, 0, 2, 0.25, -1.0);
@@ -934,6 +838,7 @@ static void test_rate_limiter(void)
     tb_set(&t, "rising", "1");
     tb_set(&t, "falling", "inf");
     CHECK(has_error(&t, tb_setup(&t, 1, 1), "parameter 'falling' must be finite and <= 0"));
+    tb_free(&t);
 }
 
 /* A unit step in u at t = 0.05, rising 2. Located: the jump crosses the rising chord at 0.05,
@@ -970,6 +875,7 @@ static void test_rate_limiter_located(void)
         }
         CHECK(t.mode[0] == 0 && t.y[0][0] == 1.0);
     }
+    tb_free(&t);
 }
 
 /* ---- Backlash ------------------------------------------------------------------------------ */
@@ -980,7 +886,7 @@ static void test_backlash(void)
     double *y_ref;
     tb_begin(&t, &lb_block_Backlash);
     tb_set(&t, "x0", "[0 3]");
-    CHECK(tb_setup(&t, 1, 2) == LB_OK && t.s.n_modes == 2 && t.s.n_zc == 4);
+    CHECK(tb_setup(&t, 1, 2) == LB_OK && t.sh.nmode == 2 && t.sh.nzc == 4);
     CHECK(tb_init(&t) == LB_OK);
     y_ref = (double *)(void *)t.work;
     /* t0: element 0 within the play keeps x0; element 1 is dragged at once (|u - x0| > 0.5). */
@@ -1032,6 +938,7 @@ static void test_backlash(void)
     tb_set(&t, "x0", "0");
     tb_set(&t, "width", "-1");
     CHECK(has_error(&t, tb_setup(&t, 1, 1), "parameter 'width' must be finite and >= 0, got -1"));
+    tb_free(&t);
 }
 
 /* u = sin t, width 1, x0 = 0, steps of 0.1 (and events): contact at sin t = 0.5, t = pi/6
@@ -1060,6 +967,7 @@ static void test_backlash_located(void)
     CHECK_NEAR(L.events[2], PI + asin(1.0 - sin(t_k)), 1e-9);
     CHECK(t.mode[0] == -1);
     CHECK(1.0 - 0.5 - hold < 0.1 * 0.1); /* the documented shortfall: within one step's rise */
+    tb_free(&t);
 }
 
 /* ---- library ------------------------------------------------------------------------------- */

@@ -1,10 +1,12 @@
 /*
- * Tests of the core block library, driven through the block ABI alone: a small harness builds
- * the lb_setup and lb_block records by hand (as the engine would), and every expected value is a
+ * Tests of the core block library, driven through the block ABI alone: the engine's single-block
+ * runner (engine/core/runner.h) evaluates the parameters, calls setup and lays the instance out
+ * as the engine would, and every expected value is a
  * closed form computed by hand in the comment next to it, or is computed independently of the
  * block (transfer functions evaluated from their coefficients, a closed-form step response).
  */
 #include "blocks/core/core.h"
+#include "engine/core/runner.h"
 #include "testlib.h"
 
 #include <math.h>
@@ -13,53 +15,20 @@
 #include <stdlib.h>
 #include <string.h>
 
-#define TB_MAX_PARAMS 8
-#define TB_MAX_VALUES 512
 #define TB_CAP 8
 
-/* ---- harness ------------------------------------------------------------------------------- */
+/* ---- harness: the engine's single-block runner (engine/core/runner.h) --------------------- */
 
+typedef lb_runner tb;
+
+/* What the fake expression compiler of test_fcn was given. */
 typedef struct fake_fn {
     int n_vars;
     int total; /* packed width */
     char names[TB_CAP][8];
     char text[64];
 } fake_fn;
-
-typedef struct tb {
-    const lb_block_type *type;
-    lb_host host;
-    char error[512];
-    int n_errors;
-    fake_fn fake; /* what the fake expression compiler was given */
-
-    lb_param params[TB_MAX_PARAMS];
-    double values[TB_MAX_PARAMS][TB_MAX_VALUES];
-
-    int in_width[TB_CAP], out_width[TB_CAP];
-    unsigned char feedthrough[TB_CAP * TB_CAP];
-    lb_setup s;
-
-    /* run time */
-    double *u[TB_CAP], *y[TB_CAP];
-    double *x, *dx, *z, *zc;
-    int *mode;
-    void *work;
-    lb_block b;
-} tb;
-
-static void tb_log(void *data, lb_log_level level, const char *fmt, ...)
-{
-    tb *t = data;
-    va_list ap;
-    if (level != LB_LOG_ERROR) {
-        return;
-    }
-    t->n_errors++;
-    va_start(ap, fmt);
-    vsnprintf(t->error, sizeof t->error, fmt, ap);
-    va_end(ap);
-}
+static fake_fn fake;
 
 static lb_expr_fn *compile_null(void *data, const char *text, const char *const *vars,
                                 const int *widths, int n_vars)
@@ -68,7 +37,7 @@ static lb_expr_fn *compile_null(void *data, const char *text, const char *const 
     (void)vars;
     (void)widths;
     (void)n_vars;
-    tb_log(data, LB_LOG_ERROR, "stub compiler");
+    ((tb *)data)->host.log(data, LB_LOG_ERROR, "stub compiler");
     return NULL;
 }
 
@@ -77,15 +46,15 @@ static lb_expr_fn *compile_null(void *data, const char *text, const char *const 
 static lb_expr_fn *compile_fake(void *data, const char *text, const char *const *vars,
                                 const int *widths, int n_vars)
 {
-    tb *t = data;
-    t->fake.n_vars = n_vars;
-    t->fake.total = 0;
-    snprintf(t->fake.text, sizeof t->fake.text, "%s", text);
+    (void)data;
+    fake.n_vars = n_vars;
+    fake.total = 0;
+    snprintf(fake.text, sizeof fake.text, "%s", text);
     for (int i = 0; i < n_vars && i < TB_CAP; i++) {
-        snprintf(t->fake.names[i], sizeof t->fake.names[i], "%s", vars[i]);
-        t->fake.total += widths != NULL ? widths[i] : 1;
+        snprintf(fake.names[i], sizeof fake.names[i], "%s", vars[i]);
+        fake.total += widths != NULL ? widths[i] : 1;
     }
-    return (lb_expr_fn *)(void *)&t->fake;
+    return (lb_expr_fn *)(void *)&fake;
 }
 
 static double eval_fake(const lb_expr_fn *fn, double time, const double *vars)
@@ -98,148 +67,46 @@ static double eval_fake(const lb_expr_fn *fn, double time, const double *vars)
     return acc;
 }
 
-static double randn_zero(void *data, uint64_t stream, uint64_t index)
-{
-    (void)data;
-    (void)stream;
-    (void)index;
-    return 0.0;
-}
-
-/* Parse a default value as the tests need them: "", a number, or [a b; c d] (spaces or commas).
- * Returns 0 on a form it does not know. */
-static int parse_matrix(const char *text, lb_param *p, double *store)
-{
-    const char *c = text;
-    int rows = 0, cols = 0, n = 0, in_row = 0;
-    int bracket = 0;
-    while (*c == ' ') {
-        c++;
-    }
-    if (*c == '[') {
-        bracket = 1;
-        c++;
-    }
-    for (;;) {
-        char *end;
-        double v;
-        while (*c == ' ' || *c == ',') {
-            c++;
-        }
-        if (*c == ';' || *c == ']' || *c == '\0') {
-            if (in_row > 0) {
-                if (cols != 0 && cols != in_row) {
-                    return 0;
-                }
-                cols = in_row;
-                rows++;
-            }
-            in_row = 0;
-            if (*c != ';') {
-                break;
-            }
-            c++;
-            continue;
-        }
-        v = strtod(c, &end);
-        if (end == c || n >= TB_MAX_VALUES) {
-            return 0;
-        }
-        store[n++] = v;
-        in_row++;
-        c = end;
-    }
-    if (bracket != (*c == ']')) {
-        return 0;
-    }
-    p->kind = LB_PARAM_REAL;
-    p->rows = rows;
-    p->cols = cols;
-    p->v = store;
-    p->str = NULL;
-    return 1;
-}
-
 static int param_index(const tb *t, const char *name)
 {
-    for (int k = 0; k < t->type->n_params; k++) {
-        if (strcmp(t->type->params[k].name, name) == 0) {
-            return k;
-        }
+    int k = lb__runner_param_index(t, name);
+    if (k < 0) {
+        fprintf(stderr, "test bug: %s has no parameter %s\n", t->type->name, name);
+        abort();
     }
-    fprintf(stderr, "test bug: %s has no parameter %s\n", t->type->name, name);
-    abort();
+    return k;
 }
 
 /* Start a block of the given type with its descriptor defaults (required ones left empty). */
 static void tb_begin(tb *t, const lb_block_type *type)
 {
-    memset(t, 0, sizeof *t);
-    t->type = type;
-    t->host.struct_size = sizeof t->host;
-    t->host.data = t;
-    t->host.log = tb_log;
-    t->host.expr_compile = compile_null;
-    t->host.expr_eval = eval_fake;
-    t->host.randn = randn_zero;
-    for (int k = 0; k < type->n_params; k++) {
-        const lb_param_decl *d = &type->params[k];
-        lb_param *p = &t->params[k];
-        p->kind = d->kind;
-        p->v = t->values[k];
-        p->given = 0;
-        if (d->kind == LB_PARAM_STRING) {
-            p->str = d->default_value != NULL ? d->default_value : "";
-        } else if (d->default_value != NULL && !parse_matrix(d->default_value, p, t->values[k])) {
-            fprintf(stderr, "test bug: cannot parse default %s\n", d->default_value);
-            abort();
-        }
+    char msg[256];
+    if (lb__runner_begin(t, type, "test") != LB_OK ||
+        lb__runner_defaults(t, msg, sizeof msg) != LB_OK) {
+        fprintf(stderr, "test bug: %s: a default does not evaluate\n", type->name);
+        abort();
     }
 }
 
-/* Set a real parameter from text such as "[1 2; 3 4]". */
+/* Set a parameter from text as written in a diagram, such as "[1 2; 3 4]". */
 static void tb_set(tb *t, const char *name, const char *value)
 {
-    int k = param_index(t, name);
-    if (!parse_matrix(value, &t->params[k], t->values[k])) {
-        fprintf(stderr, "test bug: cannot parse %s\n", value);
+    char msg[256];
+    if (lb__runner_param(t, param_index(t, name), value, 1, msg, sizeof msg) != LB_OK) {
+        fprintf(stderr, "test bug: %s = '%s': %s\n", name, value, msg);
         abort();
     }
-    t->params[k].given = 1;
 }
 
 static void tb_str(tb *t, const char *name, const char *value)
 {
-    int k = param_index(t, name);
-    t->params[k].str = value;
-    t->params[k].given = 1;
+    tb_set(t, name, value);
 }
 
 /* Run setup with the given connected input widths (n of them; for fixed ports n must match). */
 static lb_status tb_setup_widths(tb *t, int final, int n, const int *widths)
 {
-    lb_setup *s = &t->s;
-    memset(s, 0, sizeof *s);
-    s->struct_size = sizeof *s;
-    s->type = t->type;
-    s->host = &t->host;
-    s->params = t->params;
-    s->n_params = t->type->n_params;
-    s->final = final;
-    s->n_in = t->type->n_inputs == LB_PORTS_VARIADIC ? n : t->type->n_inputs;
-    s->n_out = t->type->n_outputs == LB_PORTS_VARIADIC ? 1 : t->type->n_outputs;
-    s->in_cap = TB_CAP;
-    s->out_cap = TB_CAP;
-    for (int i = 0; i < TB_CAP; i++) {
-        t->in_width[i] = i < n ? widths[i] : 0;
-        t->out_width[i] = 0;
-    }
-    s->in_width = t->in_width;
-    s->out_width = t->out_width;
-    memset(t->feedthrough, 1, sizeof t->feedthrough);
-    s->feedthrough = t->feedthrough;
-    t->error[0] = '\0';
-    return t->type->setup(s);
+    return lb__runner_setup(t, final, n, widths);
 }
 
 static lb_status tb_setup(tb *t, int n, ...)
@@ -256,69 +123,28 @@ static lb_status tb_setup(tb *t, int n, ...)
 
 static int ft(const tb *t, int o, int i)
 {
-    return t->feedthrough[o * t->s.in_cap + i];
+    return t->sh.ft[o * t->sh.n_in + i];
 }
 
 /* Allocate the run-time buffers the engine would, and call init. */
 static lb_status tb_init(tb *t)
 {
-    lb_block *b = &t->b;
-    for (int i = 0; i < t->s.n_in; i++) {
-        t->u[i] = calloc((size_t)t->in_width[i] + 1, sizeof(double));
+    if (lb__runner_alloc(t) != LB_OK) {
+        return LB_ERR_NOMEM;
     }
-    for (int o = 0; o < t->s.n_out; o++) {
-        t->y[o] = calloc((size_t)t->out_width[o] + 1, sizeof(double));
-    }
-    t->x = calloc((size_t)t->s.n_cstates + 1, sizeof(double));
-    t->dx = calloc((size_t)t->s.n_cstates + 1, sizeof(double));
-    t->z = calloc((size_t)t->s.n_dstates + 1, sizeof(double));
-    t->zc = calloc((size_t)t->s.n_zc + 1, sizeof(double));
-    t->mode = calloc((size_t)t->s.n_modes + 1, sizeof(int)); /* zeroed before init, as the engine */
-    t->work = calloc(t->s.work_size + 1, 1);
-    memset(b, 0, sizeof *b);
-    b->struct_size = sizeof *b;
-    b->type = t->type;
-    b->host = &t->host;
-    b->path = "test";
-    b->params = t->params;
-    b->n_params = t->type->n_params;
-    b->n_in = t->s.n_in;
-    b->n_out = t->s.n_out;
-    b->in_width = t->in_width;
-    b->out_width = t->out_width;
-    b->u = (const double *const *)t->u;
-    b->y = t->y;
-    b->x = t->x;
-    b->dx = t->dx;
-    b->z = t->z;
-    b->zc = t->zc;
-    b->mode = t->mode;
-    b->n_zc = t->s.n_zc;
-    b->n_mode = t->s.n_modes;
-    b->work = t->work;
-    b->n_x = t->s.n_cstates;
-    b->n_z = t->s.n_dstates;
-    b->work_size = t->s.work_size;
-    b->zc_index = -1;
-    return t->type->init != NULL ? t->type->init(b) : LB_OK;
+    return lb__runner_init(t);
 }
 
+/* The instance goes; the parameters stay for the next setup. */
 static void tb_free(tb *t)
 {
-    for (int i = 0; i < TB_CAP; i++) {
-        free(t->u[i]);
-        free(t->y[i]);
-        t->u[i] = t->y[i] = NULL;
-    }
-    free(t->x);
-    free(t->dx);
-    free(t->z);
-    free(t->zc);
-    free(t->mode);
-    free(t->work);
-    t->x = t->dx = t->z = t->zc = NULL;
-    t->mode = NULL;
-    t->work = NULL;
+    lb__runner_release(t);
+}
+
+/* Everything goes. */
+static void tb_end(tb *t)
+{
+    lb__runner_free(t);
 }
 
 static void tb_u(tb *t, int i, int n, ...)
@@ -345,9 +171,9 @@ static double tb_out(tb *t, double time, int o, int j)
 
 static int has_error(const tb *t, lb_status rc, const char *text)
 {
-    if (rc != LB_ERROR || strstr(t->error, text) == NULL) {
+    if (rc != LB_ERROR || strstr(t->log, text) == NULL) {
         fprintf(stderr, "  expected error containing \"%s\", got rc %d: \"%s\"\n", text, (int)rc,
-                t->error);
+                t->log);
         return 0;
     }
     return 1;
@@ -381,7 +207,8 @@ static void test_library(void)
         for (int p = 0; p < (ty->n_outputs < 0 ? 1 : ty->n_outputs); p++) {
             CHECK(ty->outputs[p].doc != NULL && ty->outputs[p].name != NULL);
         }
-        tb_begin(&t, ty); /* aborts when a default does not parse */
+        tb_begin(&t, ty); /* aborts when a default does not evaluate */
+        tb_end(&t);
     }
 }
 
@@ -394,21 +221,22 @@ static void test_sources(void)
     tb_begin(&t, &lb_block_Constant);
     tb_set(&t, "value", "[1 2; 3 4]");
     CHECK(tb_setup(&t, 0) == LB_OK);
-    CHECK(t.out_width[0] == 4);
-    CHECK(t.s.sample_time.kind == LB_SAMPLE_CONSTANT);
+    CHECK(t.sh.out_w[0] == 4);
+    CHECK(t.sh.st.kind == LB_SAMPLE_CONSTANT);
     CHECK(tb_init(&t) == LB_OK);
     CHECK(tb_out(&t, 0, 0, 2) == 3.0); /* row-major: [1 2 3 4] */
     tb_free(&t);
     tb_set(&t, "value", "[]");
     CHECK(has_error(&t, tb_setup(&t, 0), "parameter 'value' must not be empty"));
 
+    tb_end(&t);
     tb_begin(&t, &lb_block_Step);
     tb_set(&t, "time", "2");
     tb_set(&t, "before", "[1 2 3]");
     tb_set(&t, "after", "-1");
     CHECK(tb_setup(&t, 0) == LB_OK);
-    CHECK(t.out_width[0] == 3);
-    CHECK(t.s.sample_time.kind == LB_SAMPLE_CONTINUOUS);
+    CHECK(t.sh.out_w[0] == 3);
+    CHECK(t.sh.st.kind == LB_SAMPLE_CONTINUOUS);
     CHECK(tb_init(&t) == LB_OK);
     CHECK(tb_out(&t, 1.999, 0, 1) == 2.0);
     CHECK(tb_out(&t, 2.0, 0, 1) == -1.0); /* after from t >= time */
@@ -421,33 +249,37 @@ static void test_sources(void)
     tb_set(&t, "after", "[1 2]");
     CHECK(has_error(&t, tb_setup(&t, 0), "parameter 'after' must be a scalar or have 3 elements"));
 
+    tb_end(&t);
     tb_begin(&t, &lb_block_Ramp);
     tb_set(&t, "slope", "2");
     tb_set(&t, "start", "1");
     tb_set(&t, "initial", "[0.5 -1]");
-    CHECK(tb_setup(&t, 0) == LB_OK && t.out_width[0] == 2);
+    CHECK(tb_setup(&t, 0) == LB_OK && t.sh.out_w[0] == 2);
     CHECK(tb_init(&t) == LB_OK);
     CHECK_NEAR(tb_out(&t, 0.5, 0, 0), 0.5, 0);     /* before start: initial */
     CHECK_NEAR(tb_out(&t, 3.0, 0, 0), 4.5, 1e-15); /* 0.5 + 2 (3 - 1) */
     CHECK_NEAR(tb_out(&t, 3.0, 0, 1), 3.0, 1e-15); /* -1 + 2 (3 - 1) */
     tb_free(&t);
 
+    tb_end(&t);
     tb_begin(&t, &lb_block_Sine);
     tb_set(&t, "amplitude", "2");
     tb_set(&t, "frequency", "[3 1]");
     tb_set(&t, "phase", "0.5");
     tb_set(&t, "bias", "1");
-    CHECK(tb_setup(&t, 0) == LB_OK && t.out_width[0] == 2);
+    CHECK(tb_setup(&t, 0) == LB_OK && t.sh.out_w[0] == 2);
     CHECK(tb_init(&t) == LB_OK);
     CHECK_NEAR(tb_out(&t, 0.7, 0, 0), 2 * sin(3 * 0.7 + 0.5) + 1, 1e-15);
     CHECK_NEAR(tb_out(&t, 0.7, 0, 1), 2 * sin(0.7 + 0.5) + 1, 1e-15);
     tb_free(&t);
 
+    tb_end(&t);
     tb_begin(&t, &lb_block_Clock);
-    CHECK(tb_setup(&t, 0) == LB_OK && t.out_width[0] == 1);
+    CHECK(tb_setup(&t, 0) == LB_OK && t.sh.out_w[0] == 1);
     CHECK(tb_init(&t) == LB_OK);
     CHECK(tb_out(&t, 1.25, 0, 0) == 1.25);
     tb_free(&t);
+    tb_end(&t);
 }
 
 static void test_time_table(void)
@@ -456,7 +288,7 @@ static void test_time_table(void)
     tb_begin(&t, &lb_block_TimeTable);
     tb_set(&t, "times", "[0 1 3]");
     tb_set(&t, "values", "[0 10 30]");
-    CHECK(tb_setup(&t, 0) == LB_OK && t.out_width[0] == 1);
+    CHECK(tb_setup(&t, 0) == LB_OK && t.sh.out_w[0] == 1);
     CHECK(tb_init(&t) == LB_OK);
     CHECK(tb_out(&t, -1.0, 0, 0) == 0.0);           /* held before times(1) */
     CHECK_NEAR(tb_out(&t, 0.5, 0, 0), 5.0, 1e-14);  /* halfway 0..10 */
@@ -467,7 +299,7 @@ static void test_time_table(void)
 
     /* Matrix values: row k is the output at times(k). */
     tb_set(&t, "values", "[0 1; 10 -1; 30 -3]");
-    CHECK(tb_setup(&t, 0) == LB_OK && t.out_width[0] == 2);
+    CHECK(tb_setup(&t, 0) == LB_OK && t.sh.out_w[0] == 2);
     CHECK(tb_init(&t) == LB_OK);
     CHECK_NEAR(tb_out(&t, 2.0, 0, 0), 20.0, 1e-14);
     CHECK_NEAR(tb_out(&t, 2.0, 0, 1), -2.0, 1e-14);
@@ -479,6 +311,7 @@ static void test_time_table(void)
     CHECK(has_error(&t, tb_setup(&t, 0), "parameter 'times' must be strictly increasing"));
     tb_set(&t, "times", "[0 1 2 3]");
     CHECK(has_error(&t, tb_setup(&t, 0), "must be a vector of 4 elements or a 4 x m matrix"));
+    tb_end(&t);
 }
 
 /* ---- math ---------------------------------------------------------------------------------- */
@@ -488,25 +321,25 @@ static void test_gain(void)
     tb t;
     tb_begin(&t, &lb_block_Gain);
     tb_set(&t, "K", "3");
-    CHECK(tb_setup_widths(&t, 0, 1, (int[]){0}) == LB_OK && t.out_width[0] == 0);
-    CHECK(tb_setup(&t, 1, 2) == LB_OK && t.out_width[0] == 2);
-    CHECK(t.s.sample_time.kind == LB_SAMPLE_INHERITED);
+    CHECK(tb_setup_widths(&t, 0, 1, (int[]){0}) == LB_OK && t.sh.out_w[0] == 0);
+    CHECK(tb_setup(&t, 1, 2) == LB_OK && t.sh.out_w[0] == 2);
+    CHECK(t.sh.st.kind == LB_SAMPLE_INHERITED);
     CHECK(tb_init(&t) == LB_OK);
     tb_u(&t, 0, 2, 1.5, -2.0);
     CHECK(tb_out(&t, 0, 0, 1) == -6.0);
     tb_free(&t);
 
     tb_set(&t, "K", "[1 2 3]");
-    CHECK(tb_setup(&t, 1, 3) == LB_OK && t.out_width[0] == 3);
+    CHECK(tb_setup(&t, 1, 3) == LB_OK && t.sh.out_w[0] == 3);
     CHECK(tb_init(&t) == LB_OK);
     tb_u(&t, 0, 3, 1.0, 1.0, 2.0);
     CHECK(tb_out(&t, 0, 0, 2) == 6.0);
     tb_free(&t);
-    CHECK(tb_setup(&t, 1, 2) == LB_OK && t.in_width[0] == 3); /* width 2 replaced: mismatch */
+    CHECK(tb_setup(&t, 1, 2) == LB_OK && t.sh.in_w[0] == 3); /* width 2 replaced: mismatch */
 
     /* Matrix: y = K u with K 2 x 3. */
     tb_set(&t, "K", "[1 2 3; 4 5 6]");
-    CHECK(tb_setup(&t, 1, 3) == LB_OK && t.out_width[0] == 2);
+    CHECK(tb_setup(&t, 1, 3) == LB_OK && t.sh.out_w[0] == 2);
     CHECK(tb_init(&t) == LB_OK);
     tb_u(&t, 0, 3, 1.0, 0.0, -1.0);
     CHECK(tb_out(&t, 0, 0, 0) == -2.0); /* 1 - 3 */
@@ -515,7 +348,7 @@ static void test_gain(void)
 
     /* Forced elementwise: the matrix is taken row by row. */
     tb_str(&t, "multiplication", "elementwise");
-    CHECK(tb_setup(&t, 1, 6) == LB_OK && t.out_width[0] == 6);
+    CHECK(tb_setup(&t, 1, 6) == LB_OK && t.sh.out_w[0] == 6);
     CHECK(tb_init(&t) == LB_OK);
     tb_u(&t, 0, 6, 1.0, 1.0, 1.0, 1.0, 2.0, 1.0);
     CHECK(tb_out(&t, 0, 0, 4) == 10.0);
@@ -524,7 +357,7 @@ static void test_gain(void)
     /* Forced matrix with a row vector: a dot product. */
     tb_str(&t, "multiplication", "matrix");
     tb_set(&t, "K", "[1 2 3]");
-    CHECK(tb_setup(&t, 1, 3) == LB_OK && t.out_width[0] == 1);
+    CHECK(tb_setup(&t, 1, 3) == LB_OK && t.sh.out_w[0] == 1);
     CHECK(tb_init(&t) == LB_OK);
     tb_u(&t, 0, 3, 1.0, 1.0, 1.0);
     CHECK(tb_out(&t, 0, 0, 0) == 6.0);
@@ -532,6 +365,7 @@ static void test_gain(void)
 
     tb_str(&t, "multiplication", "dot");
     CHECK(has_error(&t, tb_setup(&t, 1, 3), "parameter 'multiplication' must be \"auto\""));
+    tb_end(&t);
 }
 
 static void test_sum_product(void)
@@ -539,9 +373,9 @@ static void test_sum_product(void)
     tb t;
     tb_begin(&t, &lb_block_Sum);
     tb_str(&t, "signs", "+-");
-    CHECK(tb_setup_widths(&t, 0, 2, (int[]){1, 0}) == LB_OK && t.out_width[0] == 0);
+    CHECK(tb_setup_widths(&t, 0, 2, (int[]){1, 0}) == LB_OK && t.sh.out_w[0] == 0);
     CHECK(tb_setup(&t, 2, 3, 1) == LB_OK);
-    CHECK(t.s.n_in == 2 && t.out_width[0] == 3);
+    CHECK(t.sh.n_in == 2 && t.sh.out_w[0] == 3);
     CHECK(tb_init(&t) == LB_OK);
     tb_u(&t, 0, 3, 1.0, 2.0, 3.0);
     tb_u(&t, 1, 1, 0.5);
@@ -549,7 +383,7 @@ static void test_sum_product(void)
     tb_free(&t);
 
     tb_str(&t, "signs", "|+-+");
-    CHECK(tb_setup(&t, 3, 1, 1, 1) == LB_OK && t.s.n_in == 3 && t.out_width[0] == 1);
+    CHECK(tb_setup(&t, 3, 1, 1, 1) == LB_OK && t.sh.n_in == 3 && t.sh.out_w[0] == 1);
     CHECK(tb_init(&t) == LB_OK);
     tb_u(&t, 0, 1, 1.0);
     tb_u(&t, 1, 1, 2.0);
@@ -559,20 +393,21 @@ static void test_sum_product(void)
 
     /* One input: the sum of its elements. */
     tb_str(&t, "signs", "-");
-    CHECK(tb_setup(&t, 1, 3) == LB_OK && t.out_width[0] == 1);
+    CHECK(tb_setup(&t, 1, 3) == LB_OK && t.sh.out_w[0] == 1);
     CHECK(tb_init(&t) == LB_OK);
     tb_u(&t, 0, 3, 1.0, 2.0, 4.0);
     CHECK(tb_out(&t, 0, 0, 0) == -7.0);
     tb_free(&t);
 
     tb_str(&t, "signs", "++");
-    CHECK(tb_setup(&t, 2, 2, 3) == LB_OK && t.in_width[0] == 2 && t.in_width[1] == 2);
+    CHECK(tb_setup(&t, 2, 2, 3) == LB_OK && t.sh.in_w[0] == 2 && t.sh.in_w[1] == 2);
     tb_str(&t, "signs", "+*");
     CHECK(has_error(&t, tb_setup(&t, 2, 1, 1), "parameter 'signs' must list one '+' or '-'"));
 
+    tb_end(&t);
     tb_begin(&t, &lb_block_Product);
     tb_str(&t, "ops", "*/*");
-    CHECK(tb_setup(&t, 3, 2, 1, 2) == LB_OK && t.out_width[0] == 2);
+    CHECK(tb_setup(&t, 3, 2, 1, 2) == LB_OK && t.sh.out_w[0] == 2);
     CHECK(tb_init(&t) == LB_OK);
     tb_u(&t, 0, 2, 3.0, 4.0);
     tb_u(&t, 1, 1, 2.0);
@@ -580,37 +415,40 @@ static void test_sum_product(void)
     CHECK(tb_out(&t, 0, 0, 0) == 7.5 && t.y[0][1] == -2.0); /* 3/2*5, 4/2*(-1) */
     tb_free(&t);
     tb_str(&t, "ops", "/");
-    CHECK(tb_setup(&t, 1, 3) == LB_OK && t.out_width[0] == 1);
+    CHECK(tb_setup(&t, 1, 3) == LB_OK && t.sh.out_w[0] == 1);
     CHECK(tb_init(&t) == LB_OK);
     tb_u(&t, 0, 3, 2.0, 4.0, 0.5);
     CHECK(tb_out(&t, 0, 0, 0) == 0.25); /* 1 / (2 * 4 * 0.5) */
     tb_free(&t);
     tb_str(&t, "ops", "");
     CHECK(has_error(&t, tb_setup(&t, 0), "parameter 'ops' must list one '*' or '/'"));
+    tb_end(&t);
 }
 
 static void test_elementwise(void)
 {
     tb t;
     tb_begin(&t, &lb_block_Abs);
-    CHECK(tb_setup(&t, 1, 2) == LB_OK && t.out_width[0] == 2);
+    CHECK(tb_setup(&t, 1, 2) == LB_OK && t.sh.out_w[0] == 2);
     CHECK(tb_init(&t) == LB_OK);
     tb_u(&t, 0, 2, -2.5, 1.0);
     CHECK(tb_out(&t, 0, 0, 0) == 2.5 && t.y[0][1] == 1.0);
     tb_free(&t);
 
+    tb_end(&t);
     tb_begin(&t, &lb_block_Sign);
-    CHECK(tb_setup(&t, 1, 3) == LB_OK && t.out_width[0] == 3);
-    CHECK(t.s.sample_time.kind == LB_SAMPLE_INHERITED);
+    CHECK(tb_setup(&t, 1, 3) == LB_OK && t.sh.out_w[0] == 3);
+    CHECK(t.sh.st.kind == LB_SAMPLE_INHERITED);
     CHECK(tb_init(&t) == LB_OK);
     tb_u(&t, 0, 3, -0.1, 0.0, 7.0);
     CHECK(tb_out(&t, 0, 0, 0) == -1.0 && t.y[0][1] == 0.0 && t.y[0][2] == 1.0);
     tb_free(&t);
 
+    tb_end(&t);
     tb_begin(&t, &lb_block_Lookup1D);
     tb_set(&t, "x", "[-1 0 2]");
     tb_set(&t, "y", "[4 0 2]");
-    CHECK(tb_setup(&t, 1, 4) == LB_OK && t.out_width[0] == 4);
+    CHECK(tb_setup(&t, 1, 4) == LB_OK && t.sh.out_w[0] == 4);
     CHECK(tb_init(&t) == LB_OK);
     tb_u(&t, 0, 4, -5.0, -0.5, 1.5, 3.0);
     CHECK(tb_out(&t, 0, 0, 0) == 4.0); /* clamped below */
@@ -621,6 +459,7 @@ static void test_elementwise(void)
     tb_set(&t, "y", "[4 0]");
     CHECK(has_error(&t, tb_setup(&t, 1, 1), "parameter 'y' must have as many elements as 'x'"));
 
+    tb_end(&t);
     tb_begin(&t, &lb_block_DeadZone);
     CHECK(tb_setup(&t, 1, 3) == LB_OK);
     CHECK(tb_init(&t) == LB_OK);
@@ -632,6 +471,7 @@ static void test_elementwise(void)
     tb_set(&t, "lower", "[-1 -2]");
     CHECK(has_error(&t, tb_setup(&t, 1, 3), "parameter 'lower' must be a scalar or have 3"));
 
+    tb_end(&t);
     tb_begin(&t, &lb_block_Saturation);
     tb_set(&t, "upper", "[1 2]");
     CHECK(tb_setup(&t, 1, 2) == LB_OK);
@@ -641,6 +481,7 @@ static void test_elementwise(void)
     tb_u(&t, 0, 2, -5.0, 0.5);
     CHECK(tb_out(&t, 0, 0, 0) == -1.0 && t.y[0][1] == 0.5);
     tb_free(&t);
+    tb_end(&t);
 }
 
 static void test_fcn(void)
@@ -648,24 +489,31 @@ static void test_fcn(void)
     tb t;
     tb_begin(&t, &lb_block_Fcn);
     tb_str(&t, "expr", "u(1) + 2*u(2)");
-    CHECK(tb_setup(&t, 1, 2) == LB_OK && t.out_width[0] == 1 && t.s.n_in == 1);
+    CHECK(tb_setup(&t, 1, 2) == LB_OK && t.sh.out_w[0] == 1 && t.sh.n_in == 1);
     CHECK(ft(&t, 0, 0) == 1);
+    /* The engine's compiler: u = (3, 5) gives 3 + 2*5 = 13. */
+    CHECK(tb_init(&t) == LB_OK);
+    tb_u(&t, 0, 2, 3.0, 5.0);
+    CHECK(tb_out(&t, 0.5, 0, 0) == 13.0);
+    tb_free(&t);
+    t.host.expr_compile = compile_null;
     CHECK(tb_init(&t) == LB_ERROR); /* the compiler returned NULL */
     tb_free(&t);
 
     t.host.expr_compile = compile_fake;
+    t.host.expr_eval = eval_fake;
     CHECK(tb_init(&t) == LB_OK);
-    CHECK(t.fake.n_vars == 1 && strcmp(t.fake.names[0], "u") == 0 && t.fake.total == 2);
-    CHECK(strcmp(t.fake.text, "u(1) + 2*u(2)") == 0);
+    CHECK(fake.n_vars == 1 && strcmp(fake.names[0], "u") == 0 && fake.total == 2);
+    CHECK(strcmp(fake.text, "u(1) + 2*u(2)") == 0);
     tb_u(&t, 0, 2, 3.0, 5.0);
     CHECK(tb_out(&t, 0.5, 0, 0) == 13.5); /* fake: t + 1*3 + 2*5 */
     tb_free(&t);
 
     /* Three inputs packed one after another as u1, u2, u3. */
     tb_set(&t, "inputs", "3");
-    CHECK(tb_setup(&t, 3, 1, 2, 1) == LB_OK && t.s.n_in == 3);
+    CHECK(tb_setup(&t, 3, 1, 2, 1) == LB_OK && t.sh.n_in == 3);
     CHECK(tb_init(&t) == LB_OK);
-    CHECK(t.fake.n_vars == 3 && strcmp(t.fake.names[2], "u3") == 0 && t.fake.total == 4);
+    CHECK(fake.n_vars == 3 && strcmp(fake.names[2], "u3") == 0 && fake.total == 4);
     tb_u(&t, 0, 1, 1.0);
     tb_u(&t, 1, 2, 2.0, 3.0);
     tb_u(&t, 2, 1, 4.0);
@@ -684,6 +532,7 @@ static void test_fcn(void)
     tb_set(&t, "inputs", "1");
     tb_str(&t, "expr", "");
     CHECK(has_error(&t, tb_setup(&t, 1, 1), "parameter 'expr' must not be empty"));
+    tb_end(&t);
 }
 
 static void test_routing(void)
@@ -691,8 +540,8 @@ static void test_routing(void)
     tb t;
     tb_begin(&t, &lb_block_Mux);
     tb_set(&t, "inputs", "3");
-    CHECK(tb_setup_widths(&t, 0, 3, (int[]){2, 0, 1}) == LB_OK && t.out_width[0] == 0);
-    CHECK(tb_setup(&t, 3, 2, 1, 3) == LB_OK && t.s.n_in == 3 && t.out_width[0] == 6);
+    CHECK(tb_setup_widths(&t, 0, 3, (int[]){2, 0, 1}) == LB_OK && t.sh.out_w[0] == 0);
+    CHECK(tb_setup(&t, 3, 2, 1, 3) == LB_OK && t.sh.n_in == 3 && t.sh.out_w[0] == 6);
     CHECK(tb_init(&t) == LB_OK);
     tb_u(&t, 0, 2, 1.0, 2.0);
     tb_u(&t, 1, 1, 3.0);
@@ -703,25 +552,27 @@ static void test_routing(void)
     }
     tb_free(&t);
     tb_set(&t, "inputs", "[2 2]");
-    CHECK(tb_setup(&t, 2, 2, 3) == LB_OK && t.in_width[1] == 2 && t.out_width[0] == 4);
+    CHECK(tb_setup(&t, 2, 2, 3) == LB_OK && t.sh.in_w[1] == 2 && t.sh.out_w[0] == 4);
     tb_set(&t, "inputs", "[2 0.5]");
     CHECK(has_error(&t, tb_setup(&t, 2, 2, 1), "parameter 'inputs' must be a count >= 1"));
 
+    tb_end(&t);
     tb_begin(&t, &lb_block_Demux);
     tb_set(&t, "outputs", "3");
-    CHECK(tb_setup(&t, 1, 6) == LB_OK && t.s.n_out == 3 && t.out_width[2] == 2);
+    CHECK(tb_setup(&t, 1, 6) == LB_OK && t.sh.n_out == 3 && t.sh.out_w[2] == 2);
     CHECK(tb_init(&t) == LB_OK);
     tb_u(&t, 0, 6, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0);
     CHECK(tb_out(&t, 0, 1, 0) == 3.0 && t.y[2][1] == 6.0);
     tb_free(&t);
     CHECK(has_error(&t, tb_setup(&t, 1, 5), "input width 5 cannot be split evenly into 3"));
     tb_set(&t, "outputs", "[1 3]");
-    CHECK(tb_setup(&t, 1, 4) == LB_OK && t.s.n_out == 2 && t.out_width[1] == 3);
-    CHECK(tb_setup(&t, 1, 5) == LB_OK && t.in_width[0] == 4); /* mismatch left to the engine */
+    CHECK(tb_setup(&t, 1, 4) == LB_OK && t.sh.n_out == 2 && t.sh.out_w[1] == 3);
+    CHECK(tb_setup(&t, 1, 5) == LB_OK && t.sh.in_w[0] == 4); /* mismatch left to the engine */
 
+    tb_end(&t);
     tb_begin(&t, &lb_block_Switch);
     tb_set(&t, "threshold", "0.5");
-    CHECK(tb_setup(&t, 3, 2, 1, 2) == LB_OK && t.out_width[0] == 2);
+    CHECK(tb_setup(&t, 3, 2, 1, 2) == LB_OK && t.sh.out_w[0] == 2);
     CHECK(tb_init(&t) == LB_OK);
     tb_u(&t, 0, 2, 1.0, 2.0);
     tb_u(&t, 1, 1, 0.5);
@@ -737,17 +588,18 @@ static void test_routing(void)
     tb_u(&t, 2, 2, -1.0, -2.0);
     CHECK(tb_out(&t, 0, 0, 0) == 1.0 && t.y[0][1] == -2.0); /* elementwise control */
     tb_free(&t);
-    CHECK(tb_setup(&t, 3, 2, 3, 1) == LB_OK && t.in_width[1] == 2 && t.in_width[2] == 2);
+    CHECK(tb_setup(&t, 3, 2, 3, 1) == LB_OK && t.sh.in_w[1] == 2 && t.sh.in_w[2] == 2);
 
+    tb_end(&t);
     tb_begin(&t, &lb_block_MinMax);
-    CHECK(tb_setup(&t, 1, 3) == LB_OK && t.out_width[0] == 1);
+    CHECK(tb_setup(&t, 1, 3) == LB_OK && t.sh.out_w[0] == 1);
     CHECK(tb_init(&t) == LB_OK);
     tb_u(&t, 0, 3, 2.0, -4.0, 1.0);
     CHECK(tb_out(&t, 0, 0, 0) == -4.0);
     tb_free(&t);
     tb_str(&t, "function", "max");
     tb_set(&t, "inputs", "2");
-    CHECK(tb_setup(&t, 2, 3, 1) == LB_OK && t.out_width[0] == 3);
+    CHECK(tb_setup(&t, 2, 3, 1) == LB_OK && t.sh.out_w[0] == 3);
     CHECK(tb_init(&t) == LB_OK);
     tb_u(&t, 0, 3, 2.0, -4.0, 1.0);
     tb_u(&t, 1, 1, 1.5);
@@ -755,6 +607,7 @@ static void test_routing(void)
     tb_free(&t);
     tb_str(&t, "function", "median");
     CHECK(has_error(&t, tb_setup(&t, 2, 1, 1), "parameter 'function' must be \"min\" or \"max\""));
+    tb_end(&t);
 }
 
 /* ---- continuous ---------------------------------------------------------------------------- */
@@ -764,21 +617,21 @@ static void test_integrator(void)
     tb t;
     tb_begin(&t, &lb_block_Integrator);
     tb_set(&t, "x0", "[1 2]");
-    CHECK(tb_setup_widths(&t, 0, 1, (int[]){0}) == LB_OK && t.out_width[0] == 2);
-    CHECK(tb_setup(&t, 1, 2) == LB_OK && t.s.n_cstates == 2 && ft(&t, 0, 0) == 0);
-    CHECK(t.s.sample_time.kind == LB_SAMPLE_CONTINUOUS);
+    CHECK(tb_setup_widths(&t, 0, 1, (int[]){0}) == LB_OK && t.sh.out_w[0] == 2);
+    CHECK(tb_setup(&t, 1, 2) == LB_OK && t.sh.nx == 2 && ft(&t, 0, 0) == 0);
+    CHECK(t.sh.st.kind == LB_SAMPLE_CONTINUOUS);
     CHECK(tb_init(&t) == LB_OK && t.x[0] == 1.0 && t.x[1] == 2.0);
     tb_u(&t, 0, 2, -3.0, 4.0);
     CHECK(t.type->derivatives(&t.b) == LB_OK && t.dx[0] == -3.0 && t.dx[1] == 4.0);
     CHECK(tb_out(&t, 0, 0, 1) == 2.0);
     tb_free(&t);
-    CHECK(tb_setup(&t, 1, 3) == LB_OK && t.in_width[0] == 2);
+    CHECK(tb_setup(&t, 1, 3) == LB_OK && t.sh.in_w[0] == 2);
 
     /* Scalar x0 broadcast to the input width, with limits [-1, 1]. */
     tb_set(&t, "x0", "0.5");
     tb_set(&t, "lower", "-1");
     tb_set(&t, "upper", "[1 2 3]");
-    CHECK(tb_setup(&t, 1, 3) == LB_OK && t.s.n_cstates == 3);
+    CHECK(tb_setup(&t, 1, 3) == LB_OK && t.sh.nx == 3);
     CHECK(tb_init(&t) == LB_OK && t.x[2] == 0.5);
     t.x[0] = 1.0;  /* at the upper limit */
     t.x[1] = -1.0; /* at the lower limit */
@@ -809,6 +662,7 @@ static void test_integrator(void)
     CHECK(has_error(&t, tb_setup(&t, 1, 3), "parameter 'upper' must be a scalar or have 3"));
     tb_set(&t, "upper", "-2");
     CHECK(has_error(&t, tb_setup(&t, 1, 3), "parameter 'lower' (-1) must not exceed 'upper' (-2)"));
+    tb_end(&t);
 }
 
 /* Horner evaluation of a polynomial in descending powers. */
@@ -891,7 +745,7 @@ static void check_tf(const char *num_text, const double *num, int nn, const char
     tb_set(&t, "num", num_text);
     tb_set(&t, "den", den_text);
     CHECK(tb_setup(&t, 1, 1) == LB_OK);
-    CHECK(t.s.n_cstates == nd - 1 && t.out_width[0] == 1);
+    CHECK(t.sh.nx == nd - 1 && t.sh.out_w[0] == 1);
     CHECK(ft(&t, 0, 0) == feedthrough);
     CHECK(tb_init(&t) == LB_OK);
     for (int k = 0; k < 4; k++) {
@@ -936,6 +790,7 @@ static void test_tf_step_response(void)
     }
     CHECK(worst < 1e-10); /* RK4 at h = 1e-3: error of order h^4 */
     tb_free(&t);
+    tb_end(&t);
 }
 
 static void test_transfer_fcn(void)
@@ -956,7 +811,7 @@ static void test_transfer_fcn(void)
     CHECK(t.type->derivatives(&t.b) == LB_OK && t.dx[0] == -1.5);
     CHECK(tb_out(&t, 0, 0, 0) == 2.0);
     tb_free(&t);
-    CHECK(tb_setup(&t, 1, 2) == LB_OK && t.in_width[0] == 1);
+    CHECK(tb_setup(&t, 1, 2) == LB_OK && t.sh.in_w[0] == 1);
 
     tb_set(&t, "den", "[0 1 1]");
     CHECK(has_error(&t, tb_setup(&t, 1, 1), "parameter 'den' must have a nonzero leading"));
@@ -967,6 +822,7 @@ static void test_transfer_fcn(void)
     tb_set(&t, "num", "[1 1; 1 1]");
     CHECK(has_error(&t, tb_setup(&t, 1, 1), "parameter 'num' must be a non-empty vector"));
     test_tf_step_response();
+    tb_end(&t);
 }
 
 static void test_zero_pole(void)
@@ -979,7 +835,7 @@ static void test_zero_pole(void)
     tb_set(&t, "zeros", "-1");
     tb_set(&t, "poles", "[-1 2; -3 0]");
     tb_set(&t, "gain", "2");
-    CHECK(tb_setup(&t, 1, 1) == LB_OK && t.s.n_cstates == 3 && ft(&t, 0, 0) == 0);
+    CHECK(tb_setup(&t, 1, 1) == LB_OK && t.sh.nx == 3 && ft(&t, 0, 0) == 0);
     CHECK(tb_init(&t) == LB_OK);
     for (int k = 0; k < 3; k++) {
         double s = points[k];
@@ -992,7 +848,7 @@ static void test_zero_pole(void)
     tb_set(&t, "zeros", "[0 1; 0 -1]");
     tb_set(&t, "poles", "[-1 2; -1 -2]");
     tb_set(&t, "gain", "1");
-    CHECK(tb_setup(&t, 1, 1) == LB_OK && t.s.n_cstates == 2 && ft(&t, 0, 0) == 1);
+    CHECK(tb_setup(&t, 1, 1) == LB_OK && t.sh.nx == 2 && ft(&t, 0, 0) == 1);
     CHECK(tb_init(&t) == LB_OK);
     for (int k = 0; k < 3; k++) {
         double s = points[k];
@@ -1004,7 +860,7 @@ static void test_zero_pole(void)
     tb_set(&t, "zeros", "[]");
     tb_set(&t, "poles", "[-1 -2]");
     tb_set(&t, "gain", "3");
-    CHECK(tb_setup(&t, 1, 1) == LB_OK && t.s.n_cstates == 2);
+    CHECK(tb_setup(&t, 1, 1) == LB_OK && t.sh.nx == 2);
     CHECK(tb_init(&t) == LB_OK);
     CHECK_NEAR(realized_value(&t, 0.5), 3 / (1.5 * 2.5), 1e-12);
     tb_free(&t);
@@ -1013,6 +869,7 @@ static void test_zero_pole(void)
     CHECK(has_error(&t, tb_setup(&t, 1, 1), "improper transfer function: 3 zeros exceed 2 poles"));
     tb_set(&t, "zeros", "[1 2 3; 4 5 6]");
     CHECK(has_error(&t, tb_setup(&t, 1, 1), "parameter 'zeros' must be a vector of real roots"));
+    tb_end(&t);
 }
 
 static void test_state_space(void)
@@ -1024,7 +881,7 @@ static void test_state_space(void)
     tb_set(&t, "C", "[1 0]");
     tb_set(&t, "D", "0");
     tb_set(&t, "x0", "[1 -1]");
-    CHECK(tb_setup(&t, 1, 1) == LB_OK && t.s.n_cstates == 2 && t.out_width[0] == 1);
+    CHECK(tb_setup(&t, 1, 1) == LB_OK && t.sh.nx == 2 && t.sh.out_w[0] == 1);
     CHECK(ft(&t, 0, 0) == 0);
     CHECK(tb_init(&t) == LB_OK && t.x[0] == 1.0 && t.x[1] == -1.0);
     t.u[0][0] = 2.0;
@@ -1040,12 +897,12 @@ static void test_state_space(void)
     tb_set(&t, "C", "[1 1; 0 2]");
     tb_set(&t, "D", "[0 1; 0 0]");
     tb_set(&t, "x0", "0.5");
-    CHECK(tb_setup(&t, 1, 2) == LB_OK && t.out_width[0] == 2 && ft(&t, 0, 0) == 1);
+    CHECK(tb_setup(&t, 1, 2) == LB_OK && t.sh.out_w[0] == 2 && ft(&t, 0, 0) == 1);
     CHECK(tb_init(&t) == LB_OK && t.x[1] == 0.5);
     tb_u(&t, 0, 2, 3.0, 4.0);
     CHECK(tb_out(&t, 0, 0, 0) == 0.5 + 0.5 + 4.0 && t.y[0][1] == 1.0);
     tb_free(&t);
-    CHECK(tb_setup(&t, 1, 3) == LB_OK && t.in_width[0] == 2);
+    CHECK(tb_setup(&t, 1, 3) == LB_OK && t.sh.in_w[0] == 2);
 
     tb_set(&t, "B", "[1 0 0; 0 1 0; 0 0 1]");
     CHECK(has_error(&t, tb_setup(&t, 1, 2), "parameter 'B' must be 2 x m"));
@@ -1064,11 +921,12 @@ static void test_state_space(void)
     tb_set(&t, "B", "[]");
     tb_set(&t, "C", "[]");
     tb_set(&t, "D", "[2 3]");
-    CHECK(tb_setup(&t, 1, 2) == LB_OK && t.s.n_cstates == 0 && t.out_width[0] == 1);
+    CHECK(tb_setup(&t, 1, 2) == LB_OK && t.sh.nx == 0 && t.sh.out_w[0] == 1);
     CHECK(tb_init(&t) == LB_OK);
     tb_u(&t, 0, 2, 1.0, 1.0);
     CHECK(tb_out(&t, 0, 0, 0) == 5.0);
     tb_free(&t);
+    tb_end(&t);
 }
 
 /* ---- discrete ------------------------------------------------------------------------------ */
@@ -1077,13 +935,13 @@ static void test_sample_time(void)
 {
     tb t;
     tb_begin(&t, &lb_block_ZeroOrderHold);
-    CHECK(tb_setup(&t, 1, 2) == LB_OK && t.s.sample_time.kind == LB_SAMPLE_INHERITED);
-    CHECK(t.out_width[0] == 2 && ft(&t, 0, 0) == 1);
+    CHECK(tb_setup(&t, 1, 2) == LB_OK && t.sh.st.kind == LB_SAMPLE_INHERITED);
+    CHECK(t.sh.out_w[0] == 2 && ft(&t, 0, 0) == 1);
     tb_set(&t, "sample_time", "0.1");
-    CHECK(tb_setup(&t, 1, 2) == LB_OK && t.s.sample_time.kind == LB_SAMPLE_DISCRETE);
-    CHECK(t.s.sample_time.period == 0.1 && t.s.sample_time.offset == 0.0);
+    CHECK(tb_setup(&t, 1, 2) == LB_OK && t.sh.st.kind == LB_SAMPLE_DISCRETE);
+    CHECK(t.sh.st.period == 0.1 && t.sh.st.offset == 0.0);
     tb_set(&t, "sample_time", "[0.1 0.05]");
-    CHECK(tb_setup(&t, 1, 2) == LB_OK && t.s.sample_time.offset == 0.05);
+    CHECK(tb_setup(&t, 1, 2) == LB_OK && t.sh.st.offset == 0.05);
     CHECK(tb_init(&t) == LB_OK);
     tb_u(&t, 0, 2, 1.0, 2.0);
     CHECK(tb_out(&t, 0.05, 0, 1) == 2.0);
@@ -1094,6 +952,7 @@ static void test_sample_time(void)
     CHECK(has_error(&t, tb_setup(&t, 1, 1), "parameter 'sample_time' must be -1"));
     tb_set(&t, "sample_time", "[0.1 0.1]");
     CHECK(has_error(&t, tb_setup(&t, 1, 1), "with 0 <= offset < period"));
+    tb_end(&t);
 }
 
 static void test_unit_delay(void)
@@ -1102,8 +961,8 @@ static void test_unit_delay(void)
     tb_begin(&t, &lb_block_UnitDelay);
     tb_set(&t, "x0", "[1 2]");
     tb_set(&t, "sample_time", "0.5");
-    CHECK(tb_setup(&t, 1, 2) == LB_OK && t.s.n_dstates == 2 && ft(&t, 0, 0) == 0);
-    CHECK(t.s.sample_time.kind == LB_SAMPLE_DISCRETE && t.s.sample_time.period == 0.5);
+    CHECK(tb_setup(&t, 1, 2) == LB_OK && t.sh.nz == 2 && ft(&t, 0, 0) == 0);
+    CHECK(t.sh.st.kind == LB_SAMPLE_DISCRETE && t.sh.st.period == 0.5);
     CHECK(tb_init(&t) == LB_OK);
     tb_u(&t, 0, 2, 5.0, 6.0);
     CHECK(tb_out(&t, 0, 0, 1) == 2.0); /* y[0] = x0 */
@@ -1111,9 +970,10 @@ static void test_unit_delay(void)
     CHECK(tb_out(&t, 0.5, 0, 1) == 6.0); /* y[1] = u[0] */
     tb_free(&t);
     tb_set(&t, "x0", "0");
-    CHECK(tb_setup(&t, 1, 3) == LB_OK && t.s.n_dstates == 3);
+    CHECK(tb_setup(&t, 1, 3) == LB_OK && t.sh.nz == 3);
     tb_set(&t, "x0", "[]");
     CHECK(has_error(&t, tb_setup(&t, 1, 3), "parameter 'x0' must not be empty"));
+    tb_end(&t);
 }
 
 static void test_discrete_tf(void)
@@ -1124,8 +984,8 @@ static void test_discrete_tf(void)
     tb_begin(&t, &lb_block_DiscreteTransferFcn);
     tb_set(&t, "den", "[1 -0.5]");
     tb_set(&t, "sample_time", "0.1");
-    CHECK(tb_setup(&t, 1, 1) == LB_OK && t.s.n_dstates == 1 && ft(&t, 0, 0) == 0);
-    CHECK(t.s.n_cstates == 0 && t.s.sample_time.kind == LB_SAMPLE_DISCRETE);
+    CHECK(tb_setup(&t, 1, 1) == LB_OK && t.sh.nz == 1 && ft(&t, 0, 0) == 0);
+    CHECK(t.sh.nx == 0 && t.sh.st.kind == LB_SAMPLE_DISCRETE);
     CHECK(tb_init(&t) == LB_OK);
     t.u[0][0] = 1.0;
     for (int k = 0; k < 6; k++) {
@@ -1137,7 +997,7 @@ static void test_discrete_tf(void)
     /* (z^2 + 0.2) / (2 z^2 - z + 0.3), biproper, against direct evaluation at real z. */
     tb_set(&t, "num", "[1 0 0.2]");
     tb_set(&t, "den", "[2 -1 0.3]");
-    CHECK(tb_setup(&t, 1, 1) == LB_OK && t.s.n_dstates == 2 && ft(&t, 0, 0) == 1);
+    CHECK(tb_setup(&t, 1, 1) == LB_OK && t.sh.nz == 2 && ft(&t, 0, 0) == 1);
     CHECK(tb_init(&t) == LB_OK);
     for (int k = 0; k < 3; k++) {
         double z = points[k];
@@ -1146,6 +1006,7 @@ static void test_discrete_tf(void)
     tb_free(&t);
     tb_set(&t, "sample_time", "[0.1 -0.1]");
     CHECK(has_error(&t, tb_setup(&t, 1, 1), "parameter 'sample_time' must be -1"));
+    tb_end(&t);
 }
 
 static void test_discrete_ss(void)
@@ -1157,8 +1018,8 @@ static void test_discrete_ss(void)
     tb_set(&t, "C", "[0 1]");
     tb_set(&t, "D", "0.5");
     tb_set(&t, "x0", "[2 1]");
-    CHECK(tb_setup(&t, 1, 1) == LB_OK && t.s.n_dstates == 2 && t.s.n_cstates == 0);
-    CHECK(ft(&t, 0, 0) == 1 && t.s.sample_time.kind == LB_SAMPLE_INHERITED);
+    CHECK(tb_setup(&t, 1, 1) == LB_OK && t.sh.nz == 2 && t.sh.nx == 0);
+    CHECK(ft(&t, 0, 0) == 1 && t.sh.st.kind == LB_SAMPLE_INHERITED);
     CHECK(tb_init(&t) == LB_OK);
     t.u[0][0] = 4.0;
     CHECK(tb_out(&t, 0, 0, 0) == 1.0 + 2.0); /* C z + D u = 1 + 0.5 * 4 */
@@ -1173,6 +1034,7 @@ static void test_discrete_ss(void)
     tb_free(&t);
     tb_set(&t, "C", "[0 1 0]");
     CHECK(has_error(&t, tb_setup(&t, 1, 1), "parameter 'C' must be p x 2"));
+    tb_end(&t);
 }
 
 int main(void)

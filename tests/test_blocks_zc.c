@@ -68,7 +68,7 @@ static lb_status tb_setup(tb *t, int n, ...)
         widths[i] = va_arg(ap, int);
     }
     va_end(ap);
-    return lb__runner_setup(t, n, widths);
+    return lb__runner_setup(t, 1, n, widths);
 }
 
 /* Lay out the instance as the engine does (modes and work zeroed) and call init. */

@@ -258,7 +258,7 @@ lb_status lb__runner_setup_call(lb_runner *r, int final, const lb_runner_shape *
                      out);
 }
 
-lb_status lb__runner_setup(lb_runner *r, int n, const int *widths)
+lb_status lb__runner_setup(lb_runner *r, int final, int n, const int *widths)
 {
     const lb_block_type *t = r->type;
     int n_in = t->n_inputs == LB_PORTS_VARIADIC ? n : t->n_inputs;
@@ -273,7 +273,7 @@ lb_status lb__runner_setup(lb_runner *r, int n, const int *widths)
         w[i] = widths[i];
     }
     r->log[0] = 0;
-    st = call_with(r, 1, n_in, n_out, w, NULL, &sh);
+    st = call_with(r, final, n_in, n_out, w, NULL, &sh);
     free(w);
     if (st != LB_OK) {
         return st;
@@ -399,21 +399,31 @@ lb_status lb__runner_init(lb_runner *r)
     return r->type->init ? r->type->init(&r->b) : LB_OK;
 }
 
-void lb__runner_free(lb_runner *r)
+static void free_progs(lb_runner *r)
+{
+    for (int k = 0; k < r->n_progs; k++) {
+        lb__expr_prog_free(r->progs[k]);
+    }
+    free(r->progs);
+    r->progs = NULL;
+    r->n_progs = r->cap_progs = 0;
+}
+
+void lb__runner_release(lb_runner *r)
 {
     free_buffers(r);
+    free_progs(r);
+}
+
+void lb__runner_free(lb_runner *r)
+{
+    lb__runner_release(r);
     lb__runner_shape_free(&r->sh);
     for (int k = 0; r->vals && k < r->type->n_params; k++) {
         lb__value_free(&r->vals[k]);
     }
     free(r->vals);
     free(r->params);
-    for (int k = 0; k < r->n_progs; k++) {
-        lb__expr_prog_free(r->progs[k]);
-    }
-    free(r->progs);
     r->vals = NULL;
     r->params = NULL;
-    r->progs = NULL;
-    r->n_progs = r->cap_progs = 0;
 }

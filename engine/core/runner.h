@@ -62,13 +62,16 @@ int lb__runner_param_index(const lb_runner *r, const char *name);
  * ports and widths of prev. LB_ERROR when the block keeps asking for more ports. */
 lb_status lb__runner_setup_call(lb_runner *r, int final, const lb_runner_shape *prev,
                                 lb_runner_shape *out);
-/* The final call with n connected inputs of these widths (a variadic block gets n inputs);
- * its answer becomes r->sh. The block's status; its error in r->log. */
-lb_status lb__runner_setup(lb_runner *r, int n, const int *widths);
+/* A setup call (final 0: the probe, 0 for a width not known) with n connected inputs of these
+ * widths (a variadic block gets n inputs); its answer becomes r->sh. The block's status; its
+ * error in r->log. */
+lb_status lb__runner_setup(lb_runner *r, int final, int n, const int *widths);
 /* Lay the instance out for sh (taken over), as lb__runner_alloc does for r->sh. */
 lb_status lb__runner_use_shape(lb_runner *r, lb_runner_shape *sh);
 /* Allocate and zero the buffers for r->sh and fill r->b as the engine would (zc_index -1). */
 lb_status lb__runner_alloc(lb_runner *r);
+/* Free the instance (buffers, the programs init compiled), keeping the parameters and r->sh. */
+void lb__runner_release(lb_runner *r);
 /* x, z, modes, work and the auxiliary buffer back to zero, as before init. */
 void lb__runner_zero(lb_runner *r);
 /* init (when the type has one) on the laid-out instance. */

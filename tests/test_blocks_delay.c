@@ -12,6 +12,7 @@
  */
 #include "blocks/core/core.h"
 #include "blocks/core/delay_history.h"
+#include "engine/core/runner.h"
 #include "limber/limber.h"
 #include "testlib.h"
 
@@ -431,110 +432,46 @@ static void test_bad_input(void)
                    LB_ERR_MODEL, "parameter 'max_delay' must be a positive finite scalar", &d);
 }
 
-/* ---- a hand-built host for the callbacks ------------------------------------------------- */
+/* ---- the callbacks on the engine's single-block runner (engine/core/runner.h) ------------- */
 
-typedef struct hb {
-    lb_host host;
-    lb_block b;
-    lb_param params[8];
-    int in_w[4], out_w[4];
-    double u0[16], u1[16], y0[16];
-    const double *u[4];
-    double *y[4];
-    int n_errors, n_warnings;
-    char error[512];
-} hb;
+typedef lb_runner hb;
 
-static void hb_log(void *data, lb_log_level level, const char *fmt, ...)
+/* type with these parameters (name, value text, ..., NULL), set up as the compiler would with
+ * inputs of width `width` (a second input, the delay, of width 1) and laid out; init not yet
+ * called. type NULL: only the host and a block bound to it. The setup's status. */
+static lb_status hb_start(hb *h, const lb_block_type *type, int width, const char *const *params)
 {
-    hb *h = data;
-    va_list ap;
-    if (level == LB_LOG_WARNING) {
-        h->n_warnings++;
+    const int widths[2] = {width, 1};
+    char msg[256];
+    lb_status st;
+    if (lb__runner_begin(h, type, "test") != LB_OK) {
+        fprintf(stderr, "test bug: out of memory\n");
+        abort();
     }
-    if (level != LB_LOG_ERROR) {
-        return;
+    if (!type) {
+        return LB_OK;
     }
-    h->n_errors++;
-    va_start(ap, fmt);
-    vsnprintf(h->error, sizeof h->error, fmt, ap);
-    va_end(ap);
-}
-
-static void *hb_aux_resize(void *data, size_t bytes)
-{
-    hb *h = data;
-    unsigned char *p = realloc(h->b.aux, bytes ? bytes : 1);
-    if (!p) {
-        return NULL;
+    for (int k = 0; params && params[k]; k += 2) {
+        int i = lb__runner_param_index(h, params[k]);
+        if (i < 0 || lb__runner_param(h, i, params[k + 1], 1, msg, sizeof msg) != LB_OK) {
+            fprintf(stderr, "test bug: %s = %s\n", params[k], params[k + 1]);
+            abort();
+        }
     }
-    if (bytes > h->b.aux_size) {
-        memset(p + h->b.aux_size, 0, bytes - h->b.aux_size);
+    if (lb__runner_defaults(h, msg, sizeof msg) != LB_OK) {
+        fprintf(stderr, "test bug: %s\n", msg);
+        abort();
     }
-    h->b.aux = p;
-    h->b.aux_size = bytes;
-    return p;
-}
-
-static void hb_begin(hb *h, const lb_block_type *type, int width)
-{
-    memset(h, 0, sizeof *h);
-    h->host.struct_size = sizeof h->host;
-    h->host.data = h;
-    h->host.log = hb_log;
-    h->host.aux_resize = hb_aux_resize;
-    h->in_w[0] = h->out_w[0] = width;
-    h->in_w[1] = 1;
-    h->u[0] = h->u0;
-    h->u[1] = h->u1;
-    h->y[0] = h->y0;
-    h->b.struct_size = sizeof h->b;
-    h->b.type = type;
-    h->b.host = &h->host;
-    h->b.path = "test";
-    h->b.params = h->params;
-    h->b.n_params = type ? type->n_params : 0;
-    h->b.u = h->u;
-    h->b.y = h->y;
-    h->b.in_width = h->in_w;
-    h->b.out_width = h->out_w;
-    h->b.n_in = type ? (type->n_inputs > 0 ? type->n_inputs : 1) : 1;
-    h->b.n_out = 1;
-    h->b.zc_index = -1;
-}
-
-static void hb_scalar(hb *h, int index, const double *v)
-{
-    h->params[index].kind = LB_PARAM_REAL;
-    h->params[index].rows = h->params[index].cols = 1;
-    h->params[index].v = v;
-    h->params[index].given = 1;
+    st = lb__runner_setup(h, 1, type->n_inputs > 1 ? 2 : 1, widths);
+    if (st == LB_OK && lb__runner_alloc(h) != LB_OK) {
+        st = LB_ERR_NOMEM;
+    }
+    return st;
 }
 
 static void hb_end(hb *h)
 {
-    free(h->b.aux);
-    h->b.aux = NULL;
-}
-
-/* Run setup on the type with these parameters (all scalars) and input widths. */
-static lb_status hb_setup(hb *h, lb_setup *s, unsigned char *ft, int *in_w, int *out_w)
-{
-    memset(s, 0, sizeof *s);
-    s->struct_size = sizeof *s;
-    s->type = h->b.type;
-    s->host = &h->host;
-    s->params = h->params;
-    s->n_params = h->b.type->n_params;
-    s->final = 1;
-    s->n_in = h->b.n_in;
-    s->n_out = 1;
-    s->in_cap = s->out_cap = 4;
-    s->in_width = in_w;
-    s->out_width = out_w;
-    memset(ft, 1, 16);
-    s->feedthrough = ft;
-    return h->b.type->setup(s);
+    lb__runner_free(h);
 }
 
 /* Trial points never enter the history. The test plays an explicit solver: every step calls
@@ -545,25 +482,20 @@ static lb_status hb_setup(hb *h, lb_setup *s, unsigned char *ft, int *in_w, int 
 static void test_trial_points(void)
 {
     hb h;
-    lb_setup s;
-    unsigned char ft[16];
-    int in_w[4] = {1, 0, 0, 0}, out_w[4] = {0};
-    const double delay = 0.05, zero = 0.0;
+    static const char *const params[] = {"delay", "0.05", "initial", "0", NULL};
+    const double delay = 0.05;
     double t = 0.0, worst = 0.0, wild = 0.0;
     long steps = 0;
-    hb_begin(&h, &lb_block_TransportDelay, 1);
-    hb_scalar(&h, 0, &delay);
-    hb_scalar(&h, 1, &zero);
-    CHECK(hb_setup(&h, &s, ft, in_w, out_w) == LB_OK);
-    CHECK(s.max_step == delay);
-    CHECK(ft[0] == 0);
-    CHECK(out_w[0] == 1);
+    CHECK(hb_start(&h, &lb_block_TransportDelay, 1, params) == LB_OK);
+    CHECK(h.sh.max_step == delay);
+    CHECK(h.sh.ft[0] == 0);
+    CHECK(h.sh.out_w[0] == 1);
     h.b.t = 0.0;
     h.b.t_major = h.b.t; /* a major step */
     CHECK(lb_block_TransportDelay.init(&h.b) == LB_OK);
-    h.u0[0] = sin(0.0);
+    h.u[0][0] = sin(0.0);
     CHECK(lb_block_TransportDelay.output(&h.b) == LB_OK);
-    CHECK(h.y0[0] == 0.0); /* the initial value before t = delay */
+    CHECK(h.y[0][0] == 0.0); /* the initial value before t = delay */
     CHECK(lb_block_TransportDelay.update(&h.b) == LB_OK);
     while (t < 2.0) {
         double step = 0.002 + 0.008 * (0.5 + 0.5 * sin(37.0 * (double)steps));
@@ -571,18 +503,18 @@ static void test_trial_points(void)
         for (int k = 0; k < 4; k++) {
             h.b.t = t + c[k] * step;
             h.b.t_major = t; /* a trial point of the step from t */
-            h.u0[0] = 1000.0;
+            h.u[0][0] = 1000.0;
             CHECK(lb_block_TransportDelay.output(&h.b) == LB_OK);
-            wild = fmax(wild, fabs(h.y0[0]));
+            wild = fmax(wild, fabs(h.y[0][0]));
         }
         t += step;
         steps++;
         h.b.t = t;
         h.b.t_major = h.b.t; /* a major step */
-        h.u0[0] = sin(t);
+        h.u[0][0] = sin(t);
         CHECK(lb_block_TransportDelay.output(&h.b) == LB_OK);
         if (t >= delay) {
-            worst = fmax(worst, fabs(h.y0[0] - sin(t - delay)));
+            worst = fmax(worst, fabs(h.y[0][0] - sin(t - delay)));
         }
         CHECK(lb_block_TransportDelay.update(&h.b) == LB_OK);
     }
@@ -602,21 +534,19 @@ static void test_trial_points(void)
 static void test_long_step_warning(void)
 {
     hb h;
-    const double delay = 0.05, zero = 0.0;
-    hb_begin(&h, &lb_block_TransportDelay, 1);
-    hb_scalar(&h, 0, &delay);
-    hb_scalar(&h, 1, &zero);
+    static const char *const params[] = {"delay", "0.05", "initial", "0", NULL};
+    CHECK(hb_start(&h, &lb_block_TransportDelay, 1, params) == LB_OK);
     h.b.t = 0.0;
     h.b.t_major = h.b.t; /* a major step */
     CHECK(lb_block_TransportDelay.init(&h.b) == LB_OK);
     for (int k = 0; k <= 10; k++) {
         h.b.t = 0.1 * k;
         h.b.t_major = h.b.t; /* a major step */
-        h.u0[0] = (double)k;
+        h.u[0][0] = (double)k;
         CHECK(lb_block_TransportDelay.output(&h.b) == LB_OK);
         if (k >= 1) {
             /* t - delay = 0.1 k - 0.05 lies after the newest record (k - 1): held. */
-            CHECK_NEAR(h.y0[0], (double)(k - 1), 1e-12);
+            CHECK_NEAR(h.y[0][0], (double)(k - 1), 1e-12);
         }
         CHECK(lb_block_TransportDelay.update(&h.b) == LB_OK);
     }
@@ -639,12 +569,12 @@ static void test_ring(void)
     double t = 0.0, worst = 0.0, v[2];
     int ok = 1, same = 1;
     size_t steady = 0;
-    hb_begin(&h, NULL, 2);
+    hb_start(&h, NULL, 2, NULL);
     h.b.t = 0.0;
     h.b.t_major = h.b.t; /* a major step */
     CHECK(lb__dhist_init(&h.b, 2, 1.0, 0.0) == LB_OK);
     /* A twin that keeps everything: dropping old records must not change any value read. */
-    hb_begin(&all, NULL, 2);
+    hb_start(&all, NULL, 2, NULL);
     all.b.t = 0.0;
     all.b.t_major = all.b.t; /* a major step */
     CHECK(lb__dhist_init(&all.b, 2, 1e3, 0.0) == LB_OK);
@@ -695,33 +625,28 @@ static void test_ring(void)
 static void test_setup_facts(void)
 {
     hb h;
-    lb_setup s;
-    unsigned char ft[16];
-    int in_w[4] = {1, 1, 0, 0}, out_w[4] = {0};
-    const double one = 1.0, zero = 0.0, tenth = 0.1;
+    static const char *const no_min[] = {"max_delay", "1", "initial", "0", "min_delay", "0",
+                                         NULL};
+    static const char *const min[] = {"max_delay", "1", "initial", "0", "min_delay", "0.1",
+                                      NULL};
+    static const char *const above[] = {"max_delay", "0.1", "initial", "0", "min_delay", "1",
+                                        NULL};
+    static const char *const zero_delay[] = {"delay", "0", "initial", "0", NULL};
 
-    hb_begin(&h, &lb_block_VariableTransportDelay, 1);
-    hb_scalar(&h, 0, &one);  /* max_delay */
-    hb_scalar(&h, 1, &zero); /* initial */
-    hb_scalar(&h, 2, &zero); /* min_delay */
-    CHECK(hb_setup(&h, &s, ft, in_w, out_w) == LB_OK);
-    CHECK(ft[0] == 1 && ft[1] == 1);
-    CHECK(s.max_step == 0.0);
-    hb_scalar(&h, 2, &tenth);
-    CHECK(hb_setup(&h, &s, ft, in_w, out_w) == LB_OK);
-    CHECK(ft[0] == 0 && ft[1] == 1);
-    CHECK(s.max_step == 0.1);
-    hb_scalar(&h, 2, &one);
-    hb_scalar(&h, 0, &tenth);
-    CHECK(hb_setup(&h, &s, ft, in_w, out_w) == LB_ERROR);
-    CHECK(strstr(h.error, "min_delay") != NULL);
+    CHECK(hb_start(&h, &lb_block_VariableTransportDelay, 1, no_min) == LB_OK);
+    CHECK(h.sh.ft[0] == 1 && h.sh.ft[1] == 1);
+    CHECK(h.sh.max_step == 0.0);
+    hb_end(&h);
+    CHECK(hb_start(&h, &lb_block_VariableTransportDelay, 1, min) == LB_OK);
+    CHECK(h.sh.ft[0] == 0 && h.sh.ft[1] == 1);
+    CHECK(h.sh.max_step == 0.1);
+    hb_end(&h);
+    CHECK(hb_start(&h, &lb_block_VariableTransportDelay, 1, above) == LB_ERROR);
+    CHECK(strstr(h.log, "min_delay") != NULL);
     hb_end(&h);
 
-    hb_begin(&h, &lb_block_TransportDelay, 1);
-    hb_scalar(&h, 0, &zero);
-    hb_scalar(&h, 1, &zero);
-    CHECK(hb_setup(&h, &s, ft, in_w, out_w) == LB_ERROR);
-    CHECK(strstr(h.error, "parameter 'delay' must be positive") != NULL);
+    CHECK(hb_start(&h, &lb_block_TransportDelay, 1, zero_delay) == LB_ERROR);
+    CHECK(strstr(h.log, "parameter 'delay' must be positive") != NULL);
     hb_end(&h);
 }
 
@@ -729,19 +654,17 @@ static void test_setup_facts(void)
 static void test_below_min_delay(void)
 {
     hb h;
-    const double mx = 1.0, zero = 0.0, mn = 0.1;
-    hb_begin(&h, &lb_block_VariableTransportDelay, 1);
-    hb_scalar(&h, 0, &mx);
-    hb_scalar(&h, 1, &zero);
-    hb_scalar(&h, 2, &mn);
+    static const char *const params[] = {"max_delay", "1", "initial", "0", "min_delay", "0.1",
+                                         NULL};
+    CHECK(hb_start(&h, &lb_block_VariableTransportDelay, 1, params) == LB_OK);
     h.b.t = 0.0;
     h.b.t_major = h.b.t; /* a major step */
     CHECK(lb_block_VariableTransportDelay.init(&h.b) == LB_OK);
     h.b.t = 0.25;
     h.b.t_major = h.b.t; /* a major step */
-    h.u1[0] = 0.05;
+    h.u[1][0] = 0.05;
     CHECK(lb_block_VariableTransportDelay.output(&h.b) == LB_ERROR);
-    CHECK(strstr(h.error, "u2 = 0.05 at t = 0.25 is below min_delay (0.1)") != NULL);
+    CHECK(strstr(h.log, "u2 = 0.05 at t = 0.25 is below min_delay (0.1)") != NULL);
     hb_end(&h);
 }
 

@@ -17,6 +17,9 @@ static void host_log(void *data, lb_log_level level, const char *fmt, ...)
 {
     lb_runner *r = data;
     va_list ap;
+    if (level == LB_LOG_WARNING) {
+        r->n_warnings++;
+    }
     if (level != LB_LOG_ERROR) {
         return;
     }
@@ -84,7 +87,7 @@ static void *host_aux_resize(void *data, size_t bytes)
 
 lb_status lb__runner_begin(lb_runner *r, const lb_block_type *t, const char *path)
 {
-    int n = t->n_params > 0 ? t->n_params : 0;
+    int n = t && t->n_params > 0 ? t->n_params : 0;
     memset(r, 0, sizeof *r);
     r->type = t;
     r->path = path ? path : "block";
@@ -103,6 +106,13 @@ lb_status lb__runner_begin(lb_runner *r, const lb_block_type *t, const char *pat
     for (int k = 0; k < n; k++) {
         r->params[k].kind = t->params[k].kind;
     }
+    r->b.struct_size = sizeof r->b;
+    r->b.type = t;
+    r->b.host = &r->host;
+    r->b.path = r->path;
+    r->b.params = r->params;
+    r->b.n_params = n;
+    r->b.zc_index = -1;
     return LB_OK;
 }
 
@@ -144,7 +154,7 @@ lb_status lb__runner_param(lb_runner *r, int k, const char *text, int given, cha
 
 lb_status lb__runner_defaults(lb_runner *r, char *msg, size_t msg_size)
 {
-    for (int k = 0; k < r->type->n_params; k++) {
+    for (int k = 0; r->type && k < r->type->n_params; k++) {
         const lb_param_decl *pd = &r->type->params[k];
         lb_status st;
         if (r->params[k].given || r->params[k].v || r->params[k].str) {
@@ -166,7 +176,7 @@ lb_status lb__runner_defaults(lb_runner *r, char *msg, size_t msg_size)
 
 int lb__runner_param_index(const lb_runner *r, const char *name)
 {
-    for (int k = 0; k < r->type->n_params; k++) {
+    for (int k = 0; r->type && k < r->type->n_params; k++) {
         if (strcmp(r->type->params[k].name, name) == 0) {
             return k;
         }
@@ -189,7 +199,7 @@ int lb__runner_shape_equal(const lb_runner_shape *a, const lb_runner_shape *b)
     return a->n_in == b->n_in && a->n_out == b->n_out && a->nx == b->nx && a->nz == b->nz &&
            a->nzc == b->nzc && a->nmode == b->nmode && a->work == b->work &&
            a->st.kind == b->st.kind && a->st.period == b->st.period &&
-           a->st.offset == b->st.offset &&
+           a->st.offset == b->st.offset && a->max_step == b->max_step &&
            memcmp(a->in_w, b->in_w, (size_t)a->n_in * sizeof(int)) == 0 &&
            memcmp(a->out_w, b->out_w, (size_t)a->n_out * sizeof(int)) == 0 &&
            memcmp(a->ft, b->ft, (size_t)a->n_in * (size_t)a->n_out) == 0;
@@ -218,6 +228,7 @@ static lb_status copy_shape(const lb_setup *s, lb_runner_shape *out)
     out->nmode = s->n_modes;
     out->work = s->work_size;
     out->st = s->sample_time;
+    out->max_step = s->max_step;
     return LB_OK;
 }
 
@@ -419,7 +430,7 @@ void lb__runner_free(lb_runner *r)
 {
     lb__runner_release(r);
     lb__runner_shape_free(&r->sh);
-    for (int k = 0; r->vals && k < r->type->n_params; k++) {
+    for (int k = 0; r->vals && r->type && k < r->type->n_params; k++) {
         lb__value_free(&r->vals[k]);
     }
     free(r->vals);

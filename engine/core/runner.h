@@ -21,6 +21,7 @@ typedef struct lb_runner_shape {
     int nx, nz, nzc, nmode;
     size_t work;
     lb_sample_time st;
+    double max_step; /* the block's hint (0: none) */
 } lb_runner_shape;
 
 typedef struct lb_runner {
@@ -30,6 +31,7 @@ typedef struct lb_runner {
     int host_refuses; /* expr_compile fails (logging why): how a caller makes init fail */
     char log[512];    /* the first error the block logged since log[0] was last cleared */
     int n_errors;     /* errors logged since lb__runner_begin */
+    int n_warnings;   /* warnings logged since lb__runner_begin */
     lb_expr_prog **progs;
     int n_progs, cap_progs;
     lb_param *params; /* type->n_params, evaluated by lb__runner_param */
@@ -45,7 +47,9 @@ typedef struct lb_runner {
     lb_block b;
 } lb_runner;
 
-/* An empty runner for t at path (NULL: "block"); no parameter has a value yet. LB_ERR_NOMEM. */
+/* An empty runner for t at path (NULL: "block"); no parameter has a value yet. LB_ERR_NOMEM.
+ * t NULL gives a host and an lb_block bound to it, with no type: for code that works on a
+ * block's host alone (the delay history of blocks/core/delay_history.h). */
 lb_status lb__runner_begin(lb_runner *r, const lb_block_type *t, const char *path);
 /* Parameter k from text as written in a diagram (given: it was written, not a default). A real
  * parameter is evaluated without names; "" not given is the empty matrix. LB_ERR_MODEL with

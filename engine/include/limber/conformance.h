@@ -4,7 +4,10 @@
  * plugin's). It needs no diagram: it evaluates the parameters (defaults, the caller's values or
  * the type's "lb.example" extension), calls setup as the compiler would (a probe with unknown
  * widths, then final calls with every input of width 1 unless the block asks for another) and
- * drives the run-time callbacks on engine-style buffers it owns.
+ * drives the run-time callbacks on engine-style buffers it owns. It runs on the engine's own
+ * single-block runner and host services: expressions compile with the engine's compiler (no
+ * names beyond the block's variables), and randn is the engine's noise for a block at path
+ * "conformance" with the default seed 1.
  *
  * Checks (each failure is one reported line "FAIL <type>: <check>: <what>"):
  *  descriptor   struct_size and ABI major, a valid name (namespaced "ns.Type" with plugin set),

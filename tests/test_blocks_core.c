@@ -753,6 +753,7 @@ static void check_tf(const char *num_text, const double *num, int nn, const char
         CHECK_NEAR(realized_value(&t, s), polyval(num, nn, s) / polyval(den, nd, s), 1e-12);
     }
     tb_free(&t);
+    tb_end(&t);
 }
 
 /* Step response of wn^2 / (s^2 + 2 zeta wn s + wn^2) by RK4 through the block's callbacks,

@@ -18,7 +18,10 @@ extern "C" {
  * then two xor-shift-multiply rounds. lb_random_mix(0) is the first output of SplitMix64 seeded
  * with 0. Combine keys as lb_random_mix(a ^ lb_random_mix(b)). */
 uint64_t lb_random_mix(uint64_t z);
-/* FNV-1a (64 bits) of a NUL-terminated string: how names enter a key. */
+/* A NUL-terminated string as a key: FNV-1a's xor-then-multiply step and 64-bit prime, from the
+ * offset 1469598103934665603. (FNV's published basis is 14695981039346656037; this one, a digit
+ * short, is the engine's since its first noise source, and is kept so that every noise stream
+ * and every drawn parameter stays as it was.) */
 uint64_t lb_random_hash(const char *s);
 /* Uniform in [0, 1), 53 random bits: (lb_random_mix(key ^ 0x5851f42d4c957f2d) >> 11) 2^-53. */
 double lb_random_uniform(uint64_t key);

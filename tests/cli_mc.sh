@@ -155,7 +155,7 @@ got=$(for i in 0 1 2 3 4 5; do grep '"params"' "list/run_$i.json" | sed -n 's/.*
 msg=$("$limber" mc blow.xml --runs 8 --vary 'x0=list(1,4,1,1)' --jobs 2 -o blow 2>&1 >/dev/null)
 rc=$?
 [ "$rc" = 1 ] || bad "a campaign with failed runs exits with $rc, not 1"
-echo "$msg" | grep -q '^limber mc: shard 0/1: 8 runs, 6 ok, 2 failed; summary in blow/summary_0of1.csv$' ||
+echo "$msg" | grep -q '^limber mc: shard 0/1: 8 runs, 6 ok, 2 failed, 8 compiled systems; summary in blow/summary_0of1.csv$' ||
     bad "failed runs not counted: $msg"
 echo "$msg" | grep -q "^limber mc: run 5: blow.xml:.*diverges" || bad "run 5's failure not shown"
 [ "$(json_value blow/run_1.json exit_code)" = 1 ] || bad "run 1's exit code"
@@ -223,6 +223,20 @@ expect 2 "limber mc: --seed needs a whole number from 0 to 2^53, got '1.5'" mc g
 expect 2 "limber mc: --stats-at needs times separated by commas (T1,T2,...), got '1,,2'" \
     mc gain.xml --runs 1 --stats-at 1,,2
 expect 2 "limber mc: unknown option '--bogus'" mc gain.xml --runs 1 --bogus
+
+# ---- compile once: without --vary every run shares one compiled system -------------------------
+# Runs differ only by their noise seed. One thread and three threads on the one shared system give
+# the same files, each run its own numbers, and the last line counts a single compiled system.
+msg1=$("$limber" mc det.xml --runs 6 -o once1 2>&1 >/dev/null | tail -n 1)
+msg3=$("$limber" mc det.xml --runs 6 --jobs 3 -o once3 2>&1 >/dev/null | tail -n 1)
+echo "$msg3" | grep -q '^limber mc: shard 0/1: 6 runs, 6 ok, 0 failed, 1 compiled system; ' ||
+    bad "mc without --vary compiles once (got: $msg3)"
+echo "$msg1" | grep -q ', 1 compiled system; ' || bad "mc --jobs 1 without --vary compiles once"
+for i in 0 1 2 3 4 5; do
+    cmp -s "once1/run_$i.csv" "once3/run_$i.csv" || bad "shared system: run $i differs between 1 and 3 jobs"
+done
+cmp -s once1/run_0.csv once1/run_1.csv && bad "shared system: runs 0 and 1 drew the same noise"
+cmp -s once1/summary_0of1.csv once3/summary_0of1.csv || bad "shared system: summaries differ"
 
 # ---- mc-merge refuses incomplete or mixed folders ------------------------------------------------
 rm three/summary_1of3.csv

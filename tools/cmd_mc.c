@@ -877,6 +877,11 @@ typedef struct mc_campaign {
     mc_cell *cells;  /* n_cols x n_pts */
     long end_run;    /* without --stats-at: the lowest successful run, whose last time ... */
     double end_time; /* ... is the summary's time */
+    /* Without --vary every run simulates the same compiled system (only the noise seed differs):
+     * it is compiled once, before the workers start, and shared by all of them (a compiled
+     * system is immutable, so threads may run it at once). */
+    const lb_system *shared;
+    long n_compiles;
 } mc_campaign;
 
 typedef struct run_outcome {
@@ -935,8 +940,8 @@ static void set_params(lb_model *m, const mc_args *a, long i, double *params, ru
 }
 
 /* Simulate into csv_path; the run's errors go into r. */
-static void simulate(lb_system *sys, const mc_args *a, long i, const char *csv_path, mc_sink *s,
-                     run_outcome *r)
+static void simulate(const lb_system *sys, const mc_args *a, long i, const char *csv_path,
+                     mc_sink *s, run_outcome *r)
 {
     lb_sim_options opts = a->opts;
     lb_sink sink;
@@ -1158,16 +1163,25 @@ static void run_one(mc_campaign *c, lb_context *ctx, lb_model *m, double *params
     if (!csv_path) {
         run_fail(&r, CLI_SIM_FAILED, "out of memory");
     }
-    set_params(m, a, i, params, &r);
-    if (r.code == CLI_OK && lb_system_compile(ctx, m, &sys, &d) != LB_OK) {
-        run_fail_diag(&r, CLI_BAD_INPUT, &d);
-    }
-    if (r.code == CLI_OK) {
+    if (c->shared) {
         r.compiled = 1;
-        r.hash = lb_system_hash(sys);
-        simulate(sys, a, i, csv_path, &s, &r);
+        r.hash = lb_system_hash(c->shared);
+        simulate(c->shared, a, i, csv_path, &s, &r);
+    } else {
+        set_params(m, a, i, params, &r);
+        if (r.code == CLI_OK && lb_system_compile(ctx, m, &sys, &d) != LB_OK) {
+            run_fail_diag(&r, CLI_BAD_INPUT, &d);
+        }
+        pthread_mutex_lock(&c->lock);
+        c->n_compiles += sys != NULL;
+        pthread_mutex_unlock(&c->lock);
+        if (r.code == CLI_OK) {
+            r.compiled = 1;
+            r.hash = lb_system_hash(sys);
+            simulate(sys, a, i, csv_path, &s, &r);
+        }
+        lb_system_destroy(sys);
     }
-    lb_system_destroy(sys);
     if (!r.started) {
         remove_regular(csv_path); /* a run that never began leaves no CSV, as limber run */
     }
@@ -1295,8 +1309,11 @@ static int finish(mc_campaign *c)
     if (write_campaign_summary(c, path, rc == CLI_OK ? c->n_cols : 0) != CLI_OK) {
         rc = CLI_SIM_FAILED;
     }
-    fprintf(stderr, "limber mc: shard %ld/%ld: %ld runs, %ld ok, %ld failed; summary in %s\n",
-            a->shard, a->n_shards, c->n_runs, c->n_ok, c->n_failed, path);
+    fprintf(stderr,
+            "limber mc: shard %ld/%ld: %ld runs, %ld ok, %ld failed, %ld compiled system%s; "
+            "summary in %s\n",
+            a->shard, a->n_shards, c->n_runs, c->n_ok, c->n_failed, c->n_compiles,
+            c->n_compiles == 1 ? "" : "s", path);
     free(path);
     if (c->setup_failed && c->next < c->n_runs) {
         fprintf(stderr, "limber mc: %ld runs could not be started\n", c->n_runs - c->next);
@@ -1321,9 +1338,25 @@ static int campaign(const mc_args *a)
         fprintf(stderr, "limber mc: cannot create a mutex\n");
         return CLI_SIM_FAILED;
     }
-    rc = run_workers(&c);
-    if (rc == CLI_OK) {
-        rc = finish(&c);
+    {
+        /* One compiled system for the whole campaign when no parameter varies. A compile error
+         * is left to the runs, which report it as before. */
+        lb_context *ctx = a->n_vary == 0 && c.n_runs > 0 ? cli_context_with(&a->plugins) : NULL;
+        lb_model *m = ctx ? load_model(ctx, a) : NULL;
+        lb_system *sys = NULL;
+        lb_diag d;
+        lb_diag_clear(&d);
+        if (m && lb_system_compile(ctx, m, &sys, &d) == LB_OK) {
+            c.shared = sys;
+            c.n_compiles = 1;
+        }
+        rc = run_workers(&c);
+        if (rc == CLI_OK) {
+            rc = finish(&c);
+        }
+        lb_system_destroy(sys);
+        lb_model_destroy(m);
+        lb_context_destroy(ctx);
     }
     pthread_mutex_destroy(&c.lock);
     free_names(c.cols, c.n_cols);

@@ -206,7 +206,8 @@ static void test_shapes(void)
     tbl_free(&tb);
 }
 
-/* y = y + 1 has no solution: the error names the loop, its residual and the time. */
+/* y = y + 1 has no solution: the error names the loop, what was tried, its best residual, the
+ * last iterate and what to try. */
 static void test_no_solution(void)
 {
     const char *xml =
@@ -223,7 +224,11 @@ static void test_no_solution(void)
     CHECK(st == LB_ERR_SOLVER);
     CHECK(strstr(err, "algebraic loop failed at t = 0") != NULL);
     CHECK(strstr(err, "s.y -> s.u2 (-> s.y)") != NULL);
-    CHECK(strstr(err, "scaled residual") != NULL);
+    CHECK(strstr(err, "no solution found (Newton: the loop's Jacobian is singular; then "
+                      "bracketing: no sign change") != NULL);
+    CHECK(strstr(err, "best scaled residual") != NULL);
+    CHECK(strstr(err, "last iterate s.y = ") != NULL);
+    CHECK(strstr(err, "try a LoopGuess block") != NULL);
     tbl_free(&tb);
 }
 

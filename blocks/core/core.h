@@ -36,6 +36,7 @@ extern const lb_block_type lb_block_Mux;
 extern const lb_block_type lb_block_Demux;
 extern const lb_block_type lb_block_Switch;
 extern const lb_block_type lb_block_MinMax;
+extern const lb_block_type lb_block_LoopGuess;
 /* Nonlinear */
 extern const lb_block_type lb_block_DeadZone;
 extern const lb_block_type lb_block_Saturation;

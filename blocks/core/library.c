@@ -21,6 +21,7 @@ static const lb_block_type *const core_types[] = {
     &lb_block_Demux,
     &lb_block_Switch,
     &lb_block_MinMax,
+    &lb_block_LoopGuess,
     &lb_block_DeadZone,
     &lb_block_Saturation,
     &lb_block_HitCrossing,

@@ -1,34 +1,12 @@
 /*
  * The call lists of a run: which callbacks the hot paths make, in what order, fused and
- * batched where blocks allow it, with late events and loop guesses wired in. Built once per
+ * batched where blocks allow it, with late events wired in. Built once per
  * run from the system's sorted order; the run loop (sim.c) only walks them.
  */
 #include <stdlib.h>
 #include <string.h>
 
 #include "engine/core/run.h"
-
-/* Inside a loop, inputs driven by a tear signal read the loop's guess instead. */
-void lb__run_redirect_tears(run *r)
-{
-    const lb_system *sys = r->sys;
-    for (int k = 0; k < sys->n_loops; k++) {
-        const lb_loop *L = &sys->loops[k];
-        for (int j = 0; j < L->n_blocks; j++) {
-            int b = L->blocks[j];
-            const lb_inst *in = &sys->insts[b];
-            for (int i = 0; i < in->n_in; i++) {
-                for (int q = 0; q < L->n_tear; q++) {
-                    if (in->in_src[i].blk == L->tear[q].blk &&
-                        in->in_src[i].port == L->tear[q].port) {
-                        r->uptr[(r->views[b].u - r->uptr) + i] =
-                            r->loop_guess + r->loop_zoff[k] + L->tear_pos[q];
-                    }
-                }
-            }
-        }
-    }
-}
 
 /* The fused output-and-derivatives call of a block, when it offers one and every input is
  * final before the block's last place in the minor-step order; NULL otherwise. last[b] is

@@ -1,14 +1,47 @@
 /*
- * Algebraic loops at run time: one evaluation pass of a loop's blocks with the tear signals
- * holding the guess, and the Newton solve around it (solver/newton.c). The loops' structure
- * (tear signals, pass order) comes from the compiler (sort.c).
+ * Algebraic loops at run time: the tear wiring and the first guesses, one evaluation pass of a
+ * loop's blocks with the tear signals holding the guess, the solve around it
+ * (solver/newton.c) and the message when it fails. The loops' structure (tear signals, pass
+ * order) comes from the compiler (sort.c). See docs/algebraic-loops.md.
  */
 #include <stdio.h>
 #include <string.h>
 
 #include "engine/core/run.h"
 
-/* ---- algebraic loops ---------------------------------------------------------------------- */
+/* Inside a loop, inputs driven by a tear signal read the loop's guess instead. And a tear that
+ * is a LoopGuess output starts from the block's guess: the run's arenas are zeroed when this
+ * runs, before a snapshot may restore the warm starts of a resumed run. */
+void lb__run_redirect_tears(run *r)
+{
+    const lb_system *sys = r->sys;
+    for (int k = 0; k < sys->n_loops; k++) {
+        const lb_loop *L = &sys->loops[k];
+        for (int j = 0; j < L->n_blocks; j++) {
+            int b = L->blocks[j];
+            const lb_inst *in = &sys->insts[b];
+            for (int i = 0; i < in->n_in; i++) {
+                for (int q = 0; q < L->n_tear; q++) {
+                    if (in->in_src[i].blk == L->tear[q].blk &&
+                        in->in_src[i].port == L->tear[q].port) {
+                        r->uptr[(r->views[b].u - r->uptr) + i] =
+                            r->loop_guess + r->loop_zoff[k] + L->tear_pos[q];
+                    }
+                }
+            }
+        }
+        for (int q = 0; q < L->n_tear; q++) {
+            const lb_inst *in = &sys->insts[L->tear[q].blk];
+            if (strcmp(in->type->name, "LoopGuess") == 0) {
+                const lb_param *g = &in->params[0];
+                int w = in->out_width[L->tear[q].port], n = g->rows * g->cols;
+                for (int i = 0; i < w; i++) {
+                    r->loop_z[r->loop_zoff[k] + L->tear_pos[q] + i] = g->v[n == 1 ? 0 : i];
+                }
+            }
+        }
+    }
+}
 
 typedef struct loop_ctx {
     run *r;
@@ -49,6 +82,35 @@ static int loop_resid(void *user, const double *z, double *F)
     return 0;
 }
 
+/* "f.y = 0.5, m.y = [1, 2]" for the tear values in z; at most 8 numbers, then "...". */
+static size_t put_point(const lb_system *sys, const lb_loop *L, const double *z, char *buf,
+                        size_t size)
+{
+    size_t len = 0;
+    int shown = 0;
+    for (int j = 0; j < L->n_tear && len < size; j++) {
+        const lb_inst *in = &sys->insts[L->tear[j].blk];
+        int w = in->out_width[L->tear[j].port];
+        char pn[64];
+        len += (size_t)snprintf(buf + len, size - len, "%s%s.%s = %s", j ? ", " : "", in->path,
+                                lb__port_name(in, 0, L->tear[j].port, pn, sizeof pn),
+                                w > 1 ? "[" : "");
+        for (int i = 0; i < w && len < size; i++) {
+            if (shown == 8) {
+                len += (size_t)snprintf(buf + len, size - len, "%s...", i ? ", " : "");
+                break;
+            }
+            len += (size_t)snprintf(buf + len, size - len, "%s%.9g", i ? ", " : "",
+                                    z[L->tear_pos[j] + i]);
+            shown++;
+        }
+        if (w > 1 && len < size) {
+            len += (size_t)snprintf(buf + len, size - len, "]");
+        }
+    }
+    return len < size ? len : size - 1;
+}
+
 /* Solve loop k at t. 0 on success; 1 (retry a smaller step) or -1 with r->loop_msg set. */
 int lb__run_solve_loop(run *r, int k, double t)
 {
@@ -65,14 +127,36 @@ int lb__run_solve_loop(run *r, int k, double t)
         r->stats->loop_iters_max = res.iters;
     }
     if (rc != 0) {
-        snprintf(r->loop_msg, sizeof r->loop_msg,
-                 "algebraic loop failed at t = %.17g: %s (scaled residual %.3g after %d "
-                 "iterations); the loop: %s",
-                 t, res.why, res.residual, res.iters, L->desc);
+        char best[256], last[256];
+        size_t dl = strlen(L->desc);
+        put_point(sys, L, res.best, best, sizeof best);
+        put_point(sys, L, res.last, last, sizeof last);
+        int len;
+        put_point(sys, L, res.best, best, sizeof best);
+        put_point(sys, L, res.last, last, sizeof last);
+        if (!res.fallback) { /* the blocks failed, or Newton gave up without a fallback */
+            len = snprintf(r->loop_msg, sizeof r->loop_msg,
+                           "algebraic loop failed at t = %.17g: %s (%d iterations, %d "
+                           "evaluations); the loop: %.300s%s",
+                           t, res.why, res.iters, res.evals, L->desc, dl > 300 ? "..." : "");
+        } else {
+            len = snprintf(r->loop_msg, sizeof r->loop_msg,
+                           "algebraic loop failed at t = %.17g: no solution found (Newton: %s; "
+                           "then %s: %s; %d iterations, %d evaluations); best scaled residual "
+                           "%.3g at %s; last iterate %s; the loop: %.300s%s; try a LoopGuess "
+                           "block on the loop with a guess near the solution, or a larger "
+                           "loop_max_iter; if the equations have no solution there, change the "
+                           "model",
+                           t, res.newton_why, L->width == 1 ? "bracketing" : "Levenberg-Marquardt",
+                           res.why, res.iters, res.evals, res.residual, best, last, L->desc,
+                           dl > 300 ? "..." : "");
+        }
+        if (len < 0) {
+            r->loop_msg[0] = 0; /* an encoding error cannot happen with these formats */
+        }
         r->t_fail = t;
         r->loop_fail_blk = L->blocks[0];
         return rc < 0 ? -1 : 1;
     }
     return 0;
 }
-

@@ -108,8 +108,10 @@ typedef struct lb_run {
 
 
 
-/* calls.c: build the run's call lists; inside loops, point tear inputs at the guesses. */
+/* calls.c: build the run's call lists. */
 void lb__run_build_calls(run *r);
+/* loops.c: inside loops, point tear inputs at the guesses, and seed the LoopGuess tears (call
+ * on zeroed arenas, before a snapshot restore). */
 void lb__run_redirect_tears(run *r);
 /* loops.c: solve loop k at t: 0, or 1 (retry a smaller step) / -1 with r->loop_msg set. */
 int lb__run_solve_loop(run *r, int k, double t);

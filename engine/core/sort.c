@@ -384,6 +384,13 @@ static lb_status build_loop(lb_system *sys, const graph *g, const scc_out *r, in
         }
         mem[j + 1] = v;
     }
+    /* A LoopGuess output is a tear, so the guess it carries is where the solver starts. */
+    for (int i = 0; i < n; i++) {
+        if (strcmp(sys->insts[g->node_blk[mem[i]]].type->name, "LoopGuess") == 0) {
+            flag[mem[i]] = 2;
+            L->n_tear++;
+        }
+    }
     while (!acyclic(g, mem, n, flag, indeg, queue)) {
         int best = -1;
         long best_score = -1;

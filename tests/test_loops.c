@@ -149,6 +149,109 @@ static void test_cubic(void)
     tbl_free(&base);
 }
 
+/* y^3 + y - c = 0 has one real root (Cardano): y = cbrt(c/2 + d) + cbrt(c/2 - d),
+ * d = sqrt(c^2/4 + 1/27). */
+static double cardano_root(double c)
+{
+    double d = sqrt(c * c / 4 + 1.0 / 27.0);
+    return cbrt(c / 2 + d) + cbrt(c / 2 - d);
+}
+
+/* Issue 9: y = 1 - y^3 as one Fcn fed back to itself, started from 0, did not converge (the
+ * stale Jacobian cycled between 0 and 1). Here driven by 0.5 sin t so every solver solves it
+ * at every stage, checked against Cardano's formula at every row. */
+static void test_self_loop(void)
+{
+    static const char *const solvers[] = {"euler", "heun", "rk4", "dopri5", "bdf", "adams"};
+    const char *xml =
+        "<diagram schema=\"1\" name=\"self\">\n"
+        "  <simulation stop_time=\"5\" step=\"1e-2\" output_step=\"0.05\"/>\n"
+        "  <block name=\"f\" type=\"Fcn\"><param name=\"expr\" value=\"1 - u^3 + 0.5*sin(t)\"/>"
+        "</block>\n"
+        "  <connect from=\"f.y\" to=\"f.u\"/>\n"
+        "  <block name=\"acc\" type=\"Integrator\"/>\n"
+        "  <connect from=\"f.y\" to=\"acc.u\"/>\n"
+        "  <log signal=\"f.y\" name=\"y\"/>\n"
+        "</diagram>\n";
+    for (size_t s = 0; s < sizeof solvers / sizeof solvers[0]; s++) {
+        table tb;
+        lb_sim_stats stats;
+        char err[1024];
+        double worst = 0;
+        int loops = 0;
+        CHECK(run_xml(xml, solvers[s], &tb, &stats, err, sizeof err, &loops) == LB_OK);
+        if (err[0]) {
+            fprintf(stderr, "%s\n", err);
+        }
+        CHECK(loops == 1);
+        CHECK(tb.rows == 101);
+        for (int r = 0; r < tb.rows; r++) {
+            worst = fmax(worst, fabs(at(&tb, r, 0) - cardano_root(1 + 0.5 * sin(tb.t[r]))));
+        }
+        printf("y = 1 - y^3 + 0.5 sin t, one Fcn fed back to itself, with %s: max error vs "
+               "Cardano %.3g; %ld solves, %.2f iterations on average, %ld at most (the first, "
+               "from 0)\n",
+               solvers[s], worst, stats.loop_solves,
+               stats.loop_solves ? (double)stats.loop_iters / (double)stats.loop_solves : 0.0,
+               stats.loop_iters_max);
+        /* The loop tolerance is on the tear residual, |F| <= 1e-12 + 1e-10 |y| (y < 1.2); the
+         * logged g(z) is within |F| |g'| / |1 - g'| < |F| of the root, g' = -3 z^2. */
+        CHECK(worst < 1.3e-10);
+        tbl_free(&tb);
+    }
+}
+
+/* A LoopGuess on a vector loop y = y.^3 (a Product of its input three times): the tear is the
+ * LoopGuess output, and each element goes to the root its guess leads to. */
+static void test_vector_guess(void)
+{
+    static const struct {
+        const char *guess;
+        double want[3];
+    } cases[] = {
+        {"[0.9 -0.9 0.2]", {1, -1, 0}},
+        {"0.9", {1, 1, 1}},
+        {"-2", {-1, -1, -1}},
+    };
+    for (size_t c = 0; c < sizeof cases / sizeof cases[0]; c++) {
+        char xml[2048];
+        table tb;
+        char err[1024];
+        int loops = 0;
+        snprintf(xml, sizeof xml,
+                 "<diagram schema=\"1\" name=\"vguess\">\n"
+                 "  <simulation stop_time=\"1\" solver=\"rk4\" step=\"0.5\"/>\n"
+                 "  <block name=\"zero\" type=\"Constant\"><param name=\"value\" "
+                 "value=\"[0 0 0]\"/></block>\n"
+                 "  <block name=\"s\" type=\"Sum\"/>\n"
+                 "  <block name=\"p\" type=\"Product\"><param name=\"ops\" value=\"***\"/>"
+                 "</block>\n"
+                 "  <block name=\"start\" type=\"LoopGuess\"><param name=\"guess\" "
+                 "value=\"%s\"/></block>\n"
+                 "  <connect from=\"zero.y\" to=\"s.u1\"/>\n"
+                 "  <connect from=\"p.y\" to=\"s.u2\"/>\n"
+                 "  <connect from=\"s.y\" to=\"start.u\"/>\n"
+                 "  <connect from=\"start.y\" to=\"p.u1 p.u2 p.u3\"/>\n"
+                 "  <log signal=\"start.y\"/>\n"
+                 "</diagram>\n",
+                 cases[c].guess);
+        CHECK(run_xml(xml, NULL, &tb, NULL, err, sizeof err, &loops) == LB_OK);
+        if (err[0]) {
+            fprintf(stderr, "%s\n", err);
+        }
+        CHECK(loops == 1);
+        CHECK(tb.rows == 3);
+        for (int r = 0; r < tb.rows; r++) {
+            for (int i = 0; i < 3; i++) {
+                CHECK_NEAR(at(&tb, r, i), cases[c].want[i], 1e-9);
+            }
+        }
+        printf("y = y.^3 with guess %s: [%g %g %g]\n", cases[c].guess, at(&tb, 0, 0),
+               at(&tb, 0, 1), at(&tb, 0, 2));
+        tbl_free(&tb);
+    }
+}
+
 /* Loops inside a subsystem, through two subsystems, two independent loops, a vector loop. */
 static void test_shapes(void)
 {
@@ -250,6 +353,8 @@ static void test_refused(void)
 int main(void)
 {
     test_cubic();
+    test_self_loop();
+    test_vector_guess();
     test_shapes();
     test_no_solution();
     test_refused();

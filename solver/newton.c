@@ -506,11 +506,11 @@ static int levenberg_marquardt(lb_newton *nw, double *z, int max_iter, int *iter
                 if (st < 0) {
                     return -1;
                 }
-                if (st <= 1.0) {
+                phit = merit(nw, nw->Ft);
+                if (st <= 1.0 && phit < phi) { /* lower too, as in Newton's line search */
                     memcpy(z, nw->zt, (size_t)n * sizeof *z);
                     return 0;
                 }
-                phit = merit(nw, nw->Ft);
                 if (phit < phi && pred > 0) {
                     double rho = (phi - phit) / pred, t = 2 * rho - 1;
                     /* Five steps in a row that gain less than 1 %: the merit is levelling

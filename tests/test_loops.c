@@ -335,6 +335,27 @@ static void test_no_solution(void)
     tbl_free(&tb);
 }
 
+/* A guess of the wrong width is bad input, named at the block. */
+static void test_guess_width(void)
+{
+    const char *xml =
+        "<diagram schema=\"1\" name=\"bad\">\n"
+        "  <simulation stop_time=\"1\" solver=\"rk4\" step=\"0.1\"/>\n"
+        "  <block name=\"c\" type=\"Constant\"><param name=\"value\" value=\"[1 2 3]\"/>"
+        "</block>\n"
+        "  <block name=\"start\" type=\"LoopGuess\"><param name=\"guess\" value=\"[1 2]\"/>"
+        "</block>\n"
+        "  <connect from=\"c.y\" to=\"start.u\"/>\n"
+        "</diagram>\n";
+    table tb;
+    char err[1024];
+    CHECK(run_xml(xml, NULL, &tb, NULL, err, sizeof err, NULL) == LB_ERR_MODEL);
+    printf("guess width: %s\n", err);
+    CHECK(strstr(err, "loop.xml:4:3: error: block 'start' (LoopGuess): parameter 'guess' has 2 "
+                      "values but the input has width 3") != NULL);
+    tbl_free(&tb);
+}
+
 static void test_refused(void)
 {
     char xml[4096];
@@ -357,6 +378,7 @@ int main(void)
     test_vector_guess();
     test_shapes();
     test_no_solution();
+    test_guess_width();
     test_refused();
     return lb_test_report("test_loops");
 }

@@ -82,7 +82,9 @@ static int loop_resid(void *user, const double *z, double *F)
     return 0;
 }
 
-/* "f.y = 0.5, m.y = [1, 2]" for the tear values in z; at most 8 numbers, then "...". */
+/* "f.y = 0.5, m.y = [1, 2]" for the tear values in z; at most 6 numbers, then "...". The
+ * message must fit the diagnostic's 1024 characters with its advice at the end, so the points
+ * and the loop's description are kept short. */
 static size_t put_point(const lb_system *sys, const lb_loop *L, const double *z, char *buf,
                         size_t size)
 {
@@ -96,7 +98,7 @@ static size_t put_point(const lb_system *sys, const lb_loop *L, const double *z,
                                 lb__port_name(in, 0, L->tear[j].port, pn, sizeof pn),
                                 w > 1 ? "[" : "");
         for (int i = 0; i < w && len < size; i++) {
-            if (shown == 8) {
+            if (shown == 6) {
                 len += (size_t)snprintf(buf + len, size - len, "%s...", i ? ", " : "");
                 break;
             }
@@ -108,7 +110,11 @@ static size_t put_point(const lb_system *sys, const lb_loop *L, const double *z,
             len += (size_t)snprintf(buf + len, size - len, "]");
         }
     }
-    return len < size ? len : size - 1;
+    if (len >= size) { /* cut: say so */
+        memcpy(buf + size - 4, "...", 4);
+        len = size - 1;
+    }
+    return len;
 }
 
 /* Solve loop k at t. 0 on success; 1 (retry a smaller step) or -1 with r->loop_msg set. */
@@ -127,7 +133,7 @@ int lb__run_solve_loop(run *r, int k, double t)
         r->stats->loop_iters_max = res.iters;
     }
     if (rc != 0) {
-        char best[256], last[256];
+        char best[120], last[120];
         size_t dl = strlen(L->desc);
         put_point(sys, L, res.best, best, sizeof best);
         put_point(sys, L, res.last, last, sizeof last);
@@ -137,19 +143,19 @@ int lb__run_solve_loop(run *r, int k, double t)
         if (!res.fallback) { /* the blocks failed, or Newton gave up without a fallback */
             len = snprintf(r->loop_msg, sizeof r->loop_msg,
                            "algebraic loop failed at t = %.17g: %s (%d iterations, %d "
-                           "evaluations); the loop: %.300s%s",
-                           t, res.why, res.iters, res.evals, L->desc, dl > 300 ? "..." : "");
+                           "evaluations); the loop: %.200s%s",
+                           t, res.why, res.iters, res.evals, L->desc, dl > 200 ? "..." : "");
         } else {
             len = snprintf(r->loop_msg, sizeof r->loop_msg,
                            "algebraic loop failed at t = %.17g: no solution found (Newton: %s; "
                            "then %s: %s; %d iterations, %d evaluations); best scaled residual "
-                           "%.3g at %s; last iterate %s; the loop: %.300s%s; try a LoopGuess "
+                           "%.3g at %s; last iterate %s; the loop: %.200s%s; try a LoopGuess "
                            "block on the loop with a guess near the solution, or a larger "
                            "loop_max_iter; if the equations have no solution there, change the "
                            "model",
                            t, res.newton_why, L->width == 1 ? "bracketing" : "Levenberg-Marquardt",
                            res.why, res.iters, res.evals, res.residual, best, last, L->desc,
-                           dl > 300 ? "..." : "");
+                           dl > 200 ? "..." : "");
         }
         if (len < 0) {
             r->loop_msg[0] = 0; /* an encoding error cannot happen with these formats */

@@ -11,6 +11,7 @@
 #include <string.h>
 
 #include "limber/limber.h"
+#include "solver/newton.h"
 #include "testlib.h"
 
 typedef lb_test_table table;
@@ -252,6 +253,83 @@ static void test_vector_guess(void)
     }
 }
 
+/* ---- the solver alone (solver/newton.c): which stage solves what ------------------------- */
+
+typedef struct probe {
+    int which;
+    double last[2]; /* the point of the last residual call */
+} probe;
+
+/* The residuals F = g(z) - z of the diagrams in tests/loops/, and two without a root. */
+static int probe_resid(void *user, const double *z, double *F)
+{
+    probe *p = user;
+    double x = z[0], y = z[1];
+    switch (p->which) {
+    case 0: F[0] = 1 - x * x * x - x; break;          /* y = 1 - y^3 */
+    case 1: F[0] = atan(5 * (2 - x)); break;          /* y = y + atan(5 (2 - y)) */
+    case 2: F[0] = 2 * x - x * x * x - 2; break;      /* y = 3 y - y^3 - 2 */
+    case 3: F[0] = 8 - x * x * x; break;              /* y = y + 8 - y^3 */
+    case 4: F[0] = x * x - x + 1; break;              /* y = y^2 + 1: no real root */
+    case 5:                                           /* y1^3 + y2^3 = 9, y1 - y2 = 1 */
+        F[0] = 9 - x * x * x - y * y * y;
+        F[1] = x - y - 1;
+        break;
+    default:                                          /* y1^2 + y2^2 + 1 = 0: no root */
+        F[0] = x * x + y * y + 1;
+        F[1] = x;
+        break;
+    }
+    p->last[0] = x;
+    p->last[1] = p->which >= 5 ? y : 0;
+    return 0;
+}
+
+static void test_solver_stages(void)
+{
+    static const struct {
+        int which, n;
+        double root[2];
+        int fallback; /* expected: 0 Newton alone, 1 the fallback, -1 no solution */
+        const char *name;
+    } cases[] = {
+        {0, 1, {0.68232780382801932737, 0}, 0, "y = 1 - y^3"},
+        {1, 1, {2, 0}, 0, "y = y + atan(5 (2 - y))"},
+        {2, 1, {-1.7692923542386314, 0}, 1, "y = 3y - y^3 - 2"},
+        {3, 1, {2, 0}, 1, "y = y + 8 - y^3"},
+        {4, 1, {0, 0}, -1, "y = y^2 + 1"},
+        {5, 2, {2, 1}, 1, "y1^3 + y2^3 = 9, y1 - y2 = 1"},
+        {6, 2, {0, 0}, -1, "y1^2 + y2^2 + 1 = 0, y2 = y1 + y2"},
+    };
+    for (size_t c = 0; c < sizeof cases / sizeof cases[0]; c++) {
+        lb_newton *nw = lb__newton_create(cases[c].n);
+        probe p = {cases[c].which, {0, 0}};
+        double z[2] = {0, 0};
+        lb_newton_result res;
+        int rc = lb__newton_solve(nw, probe_resid, &p, z, 1e-10, 1e-12, 50, &res);
+        printf("solver: %s from 0: rc %d, %s, %d iterations, %d evaluations, z = (%.17g, %.17g)"
+               "%s%s\n",
+               cases[c].name, rc, res.fallback ? "with the fallback" : "Newton alone", res.iters,
+               res.evals, z[0], z[1], res.why ? ": " : "", res.why ? res.why : "");
+        /* The loop's blocks must be left evaluated at the returned point. */
+        CHECK(p.last[0] == z[0] && p.last[1] == (cases[c].n == 2 ? z[1] : 0));
+        if (cases[c].fallback < 0) {
+            CHECK(rc == 1);
+            CHECK(res.fallback == 1);
+            CHECK(res.why != NULL && res.newton_why != NULL);
+            CHECK(res.residual > 1);
+            CHECK(z[0] == res.best[0]);
+        } else {
+            CHECK(rc == 0);
+            CHECK(res.fallback == cases[c].fallback);
+            for (int i = 0; i < cases[c].n; i++) {
+                CHECK_NEAR(z[i], cases[c].root[i], 1e-9);
+            }
+        }
+        lb__newton_destroy(nw);
+    }
+}
+
 /* Loops inside a subsystem, through two subsystems, two independent loops, a vector loop. */
 static void test_shapes(void)
 {
@@ -373,6 +451,7 @@ static void test_refused(void)
 
 int main(void)
 {
+    test_solver_stages();
     test_cubic();
     test_self_loop();
     test_vector_guess();

@@ -22,6 +22,7 @@ struct lb_newton {
     double *H;   /* n x n: Levenberg-Marquardt's normal matrix */
     double *F, *Ft, *zt, *d, *w, *g;
     double *w0; /* the weights at the start of the solve, by which "best" is judged */
+    double *D;  /* Levenberg-Marquardt's scaling, Moré's running max of diag(A'A) */
     double *best, *bestF, *last;
     lapack_int *ipiv;
     /* the current solve */
@@ -49,11 +50,12 @@ lb_newton *lb__newton_create(int n)
     nw->w = malloc(m * sizeof(double));
     nw->g = malloc(m * sizeof(double));
     nw->w0 = malloc(m * sizeof(double));
+    nw->D = malloc(m * sizeof(double));
     nw->best = malloc(m * sizeof(double));
     nw->bestF = malloc(m * sizeof(double));
     nw->last = malloc(m * sizeof(double));
     nw->ipiv = malloc(m * sizeof *nw->ipiv);
-    if (!nw->J || !nw->H || !nw->F || !nw->Ft || !nw->zt || !nw->d || !nw->w || !nw->g || !nw->w0 ||
+    if (!nw->J || !nw->H || !nw->F || !nw->Ft || !nw->zt || !nw->d || !nw->w || !nw->g || !nw->w0 || !nw->D ||
         !nw->best || !nw->bestF || !nw->last || !nw->ipiv) {
         lb__newton_destroy(nw);
         return NULL;
@@ -75,6 +77,7 @@ void lb__newton_destroy(lb_newton *nw)
     free(nw->w);
     free(nw->g);
     free(nw->w0);
+    free(nw->D);
     free(nw->best);
     free(nw->bestF);
     free(nw->last);
@@ -433,22 +436,59 @@ static int scalar_fallback(lb_newton *nw, double *z, int max_iter, int *iters, c
 
 /* ---- fallback for several unknowns: Levenberg-Marquardt ------------------------------------ */
 
-/* Minimizes sum (F_i / w_i)^2, weights frozen at each iterate, with the damping update of
- * H. B. Nielsen (Damping parameter in Marquardt's method, IMM-REP-1999-05): (A'A + mu I) d =
- * -A'r with A = W J, r = W F; mu shrinks after a good step by max(1/3, 1 - (2 rho - 1)^3) and
- * grows by nu (doubling) after a bad one. A zero gradient at a nonzero residual is a local
- * minimum of the residual: no solution near it. */
+/* From a point where the merit phi (weights in nw->w) is stationary but not 0, a step of
+ * 1e-2 max(1, |z_j|) along each axis, both ways: move to the lowest of those points when it is
+ * lower. A saddle of the merit (y1^2 + y2^2 = 4 from 0: the Jacobian vanishes with F) is left
+ * that way; a true minimum is not. 1 when moved, 0 when not, -1 when the blocks failed. */
+static int escape(lb_newton *nw, double *z, double phi)
+{
+    int n = nw->n, moved = 0;
+    double low = phi;
+    memcpy(nw->zt, z, (size_t)n * sizeof *z);
+    for (int j = 0; j < n; j++) {
+        for (int side = 0; side < 2; side++) {
+            double m;
+            nw->zt[j] = z[j] + (side ? -1e-2 : 1e-2) * fmax(1.0, fabs(z[j]));
+            if (eval(nw, nw->zt, nw->Ft) < 0) {
+                return -1;
+            }
+            m = merit(nw, nw->Ft);
+            if (m < low) {
+                low = m;
+                memcpy(nw->d, nw->zt, (size_t)n * sizeof *z); /* d keeps the best probe */
+                memcpy(nw->g, nw->Ft, (size_t)n * sizeof *z);
+                moved = 1;
+            }
+        }
+        nw->zt[j] = z[j];
+    }
+    if (moved) {
+        memcpy(z, nw->d, (size_t)n * sizeof *z);
+        memcpy(nw->F, nw->g, (size_t)n * sizeof *z);
+    }
+    return moved;
+}
+
+/* Minimizes sum (F_i / w_i)^2, weights frozen at each iterate: (A'A + mu D) d = -A'r with
+ * A = W J, r = W F and D the running maximum of diag(A'A) (J. J. Moré, The Levenberg-Marquardt
+ * algorithm: implementation and theory, 1978), so that unknowns of very different scales are
+ * damped alike; mu starts at 1e-3 and follows H. B. Nielsen's update (Damping parameter in
+ * Marquardt's method, IMM-REP-1999-05): times max(1/3, 1 - (2 rho - 1)^3) after a good step,
+ * times nu (doubling) after a bad one. Where the gradient A'r vanishes (every column of A
+ * orthogonal to r, MINPACK's gtol test), the axis probes of escape() get up to three chances;
+ * then it is a minimum of the residual that is not a root. */
 static int levenberg_marquardt(lb_newton *nw, double *z, int max_iter, int *iters,
                                const char **why)
 {
     int n = nw->n;
     size_t nn = (size_t)n * (size_t)n;
     double mu = -1, nu = 2;
-    int slow = 0;
+    int escapes = 0;
     memcpy(z, nw->best, (size_t)n * sizeof *z);
     memcpy(nw->F, nw->bestF, (size_t)n * sizeof *z);
     for (int it = 0; it < max_iter; it++) {
-        double phi, gmax = 0, hmax = 0;
+        double phi, gcos = 0, hmax = 0;
+        int flat;
         (*iters)++;
         set_weights(nw, z);
         phi = merit(nw, nw->F);
@@ -462,9 +502,9 @@ static int levenberg_marquardt(lb_newton *nw, double *z, int max_iter, int *iter
                 gj += nw->J[(size_t)j * (size_t)n + (size_t)i] * nw->F[i] / nw->w[i];
             }
             nw->g[j] = gj;
-            gmax = fmax(gmax, fabs(gj));
         }
         for (int j = 0; j < n; j++) {
+            double hjj;
             for (int k = 0; k < n; k++) {
                 double h = 0;
                 for (int i = 0; i < n; i++) {
@@ -473,25 +513,34 @@ static int levenberg_marquardt(lb_newton *nw, double *z, int max_iter, int *iter
                 }
                 nw->H[(size_t)k * (size_t)n + (size_t)j] = h;
             }
-            hmax = fmax(hmax, nw->H[(size_t)j * (size_t)n + (size_t)j]);
+            hjj = nw->H[(size_t)j * (size_t)n + (size_t)j];
+            hmax = fmax(hmax, hjj);
+            if (hjj > 0) {
+                gcos = fmax(gcos, fabs(nw->g[j]) / sqrt(hjj * phi));
+            } else if (!(hjj == 0)) {
+                gcos = NAN;
+            }
         }
-        if (!isfinite(gmax) || !isfinite(hmax)) {
+        if (!isfinite(gcos) || !isfinite(hmax)) {
             *why = "the loop's Jacobian is not finite";
             return 1;
         }
-        /* g = A'r at most 1e-8 |A| |r|: r is (nearly) orthogonal to every direction. */
-        if (gmax <= 1e-8 * sqrt(hmax * phi) || hmax == 0) {
-            *why = "a local minimum of the residual that is not a solution";
-            return 1;
+        /* flat: the gradient vanishes, or no damping gives a decrease */
+        flat = gcos <= 1e-10;
+        for (int j = 0; !flat && j < n; j++) {
+            double hjj = nw->H[(size_t)j * (size_t)n + (size_t)j];
+            /* A column of zeros (an unknown F does not depend on here) still gets damped. */
+            double floor = 1e-12 * hmax > 0 ? 1e-12 * hmax : 1.0;
+            nw->D[j] = fmax(mu < 0 ? floor : nw->D[j], fmax(hjj, floor));
         }
         if (mu < 0) {
-            mu = 1e-3 * hmax;
+            mu = 1e-3;
         }
-        for (;;) {
+        while (!flat) {
             double st, phit, pred = 0;
             memcpy(nw->J, nw->H, nn * sizeof *nw->H); /* J is free until the next iteration */
             for (int j = 0; j < n; j++) {
-                nw->J[(size_t)j * (size_t)n + (size_t)j] += mu;
+                nw->J[(size_t)j * (size_t)n + (size_t)j] += mu * nw->D[j];
                 nw->d[j] = -nw->g[j];
             }
             if (LAPACKE_dposv(LAPACK_COL_MAJOR, 'U', n, 1, nw->J, n, nw->d, n) != 0) {
@@ -500,7 +549,7 @@ static int levenberg_marquardt(lb_newton *nw, double *z, int max_iter, int *iter
             } else {
                 for (int i = 0; i < n; i++) {
                     nw->zt[i] = z[i] + nw->d[i];
-                    pred += nw->d[i] * (mu * nw->d[i] - nw->g[i]);
+                    pred += nw->d[i] * (mu * nw->D[i] * nw->d[i] - nw->g[i]);
                 }
                 st = eval(nw, nw->zt, nw->Ft);
                 if (st < 0) {
@@ -513,14 +562,6 @@ static int levenberg_marquardt(lb_newton *nw, double *z, int max_iter, int *iter
                 }
                 if (phit < phi && pred > 0) {
                     double rho = (phi - phit) / pred, t = 2 * rho - 1;
-                    /* Five steps in a row that gain less than 1 %: the merit is levelling
-                     * out above 0, at a minimum of the residual that is not a root. */
-                    slow = phit > 0.99 * phi ? slow + 1 : 0;
-                    if (slow == 5) {
-                        memcpy(z, nw->zt, (size_t)n * sizeof *z);
-                        *why = "stalled at a minimum of the residual that is not a solution";
-                        return 1;
-                    }
                     mu *= fmax(1.0 / 3.0, 1 - t * t * t);
                     nu = 2;
                     memcpy(z, nw->zt, (size_t)n * sizeof *z);
@@ -530,10 +571,20 @@ static int levenberg_marquardt(lb_newton *nw, double *z, int max_iter, int *iter
                 mu *= nu;
                 nu *= 2;
             }
-            if (!(mu <= 1e30 * hmax)) {
-                *why = "a local minimum of the residual that is not a solution";
+            flat = !(mu <= 1e30);
+        }
+        if (flat) {
+            int rc = escapes < 3 ? escape(nw, z, phi) : 0;
+            if (rc < 0) {
+                return -1;
+            }
+            if (rc == 0) {
+                *why = "stalled at a minimum of the residual that is not a solution";
                 return 1;
             }
+            escapes++;
+            mu = -1;
+            nu = 2;
         }
     }
     *why = "no convergence within the iteration limit";

@@ -138,6 +138,37 @@ print(f"vector_flat.xml: y = ({ref[0]:.15g}, {ref[1]:.15g}) (fsolve), max error 
 if not err <= 1e-8:
     fail(f"vector_flat.xml: limber is {err:.3g} from the reference")
 
+# y1^2 + y2^2 = 4, y2 = 1 - exp(y1): two solutions; from 0 the Jacobian is singular and the
+# gradient of |F|^2 is 0 (a saddle). limber must give one of the two, each found by fsolve.
+def F_saddle(z):
+    return np.array([4 - z[0] ** 2 - z[1] ** 2, 1 - math.exp(z[0]) - z[1]])
+
+
+def J_saddle(z):
+    return np.array([[-2 * z[0], -2 * z[1]], [-math.exp(z[0]), -1.0]])
+
+
+roots = [optimize.fsolve(F_saddle, s0, fprime=J_saddle, xtol=1e-14) for s0 in ([-2, 1], [1, -2])]
+for rt in roots:
+    if np.max(np.abs(F_saddle(rt))) > 1e-12:
+        fail(f"vector_saddle.xml: fsolve did not converge: {rt}")
+if np.max(np.abs(roots[0] - roots[1])) < 1e-3:
+    fail("vector_saddle.xml: fsolve found the same solution twice")
+pn = plain_newton(F_saddle, J_saddle, [0.0, 0.0])
+if pn is not None:
+    fail("vector_saddle.xml: plain Newton from 0 converges")
+rows, stats = run("vector_saddle.xml")
+err = max((min(max(abs(r["y1"] - rt[0]), abs(r["y2"] - rt[1])) for rt in roots) for r in rows),
+          default=math.inf)
+mean, mx = iters(stats)
+print(f"vector_saddle.xml: solutions ({roots[0][0]:.15g}, {roots[0][1]:.15g}) and "
+      f"({roots[1][0]:.15g}, {roots[1][1]:.15g}) (fsolve); limber gives "
+      f"({rows[0]['y1'] if rows else math.nan:.15g}, {rows[0]['y2'] if rows else math.nan:.15g}), "
+      f"max error {err:.2g}; plain Newton from 0 fails (singular Jacobian); limber: {mx} "
+      f"iterations in the first solve")
+if not err <= 1e-8:
+    fail(f"vector_saddle.xml: limber is {err:.3g} from both solutions")
+
 # y1 = sin t + 0.5 cos y2, y2 = 0.3 y1^3 - 0.2 y2 + t / 10, at every output row.
 rows, stats = run("vector_sine.xml")
 worst, guess = 0.0, np.zeros(2)

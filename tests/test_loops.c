@@ -275,6 +275,10 @@ static int probe_resid(void *user, const double *z, double *F)
         F[0] = 9 - x * x * x - y * y * y;
         F[1] = x - y - 1;
         break;
+    case 6:                                           /* y1^2 + y2^2 = 4, y2 = 1 - e^y1 */
+        F[0] = 4 - x * x - y * y;
+        F[1] = 1 - exp(x) - y;
+        break;
     default:                                          /* y1^2 + y2^2 + 1 = 0: no root */
         F[0] = x * x + y * y + 1;
         F[1] = x;
@@ -299,7 +303,9 @@ static void test_solver_stages(void)
         {3, 1, {2, 0}, 1, "y = y + 8 - y^3"},
         {4, 1, {0, 0}, -1, "y = y^2 + 1"},
         {5, 2, {2, 1}, 1, "y1^3 + y2^3 = 9, y1 - y2 = 1"},
-        {6, 2, {0, 0}, -1, "y1^2 + y2^2 + 1 = 0, y2 = y1 + y2"},
+        /* fsolve from (-2, 1): tests/ref_loops.py, vector_saddle.xml */
+        {6, 2, {-1.81626406882515, 0.837367799891248}, 1, "y1^2 + y2^2 = 4, y2 = 1 - e^y1"},
+        {7, 2, {0, 0}, -1, "y1^2 + y2^2 + 1 = 0, y2 = y1 + y2"},
     };
     for (size_t c = 0; c < sizeof cases / sizeof cases[0]; c++) {
         lb_newton *nw = lb__newton_create(cases[c].n);

@@ -3,9 +3,10 @@
  *
  * The weights w_i = atol + rtol |z_i| of the convergence test depend on the point. Comparing
  * scaled residuals of two different points therefore measures the weights as much as F: from
- * z = 0 to z = 1 the scaled residual of y = 1 - y^3 falls a millionfold while |F| stays 1, so
- * the old test kept a stale Jacobian and cycled between 0 and 1 for ever. Every comparison
- * here uses the weights of the point the iteration started from.
+ * z = 0 to z = 1 the scaled residual of y = 1 - y^3 falls a hundredfold while |F| stays 1, so
+ * the old test ("ten times smaller") kept a stale Jacobian and cycled between 0 and 1 for
+ * ever. Every comparison here uses one set of weights: those of the iteration's starting
+ * point, or for the best point so far those of the solve's guess.
  */
 #include "solver/newton.h"
 

@@ -38,8 +38,9 @@ typedef struct lb_newton_result {
 
 /* Solve from the guess in z (overwritten with the solution). Converged when every
  * |F_i| <= atol + rtol |z_i|; the last residual evaluation is at the returned z. Newton and
- * the fallback each get max_iter iterations. Returns 0 on success; 1 when no solution was
- * found, with z the best point reached (and evaluated last); -1 when the residual failed. */
+ * the fallback each get max_iter iterations (Brent's method at least 100). Returns 0 on
+ * success; 1 when no solution was found, with z the best point reached (and evaluated last);
+ * -1 when the residual failed. Not re-entrant on one nw; separate solvers are independent. */
 int lb__newton_solve(lb_newton *nw, lb_resid_fn f, void *user, double *z, double rtol, double atol,
                      int max_iter, lb_newton_result *res);
 

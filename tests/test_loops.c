@@ -264,7 +264,7 @@ typedef struct probe {
 static int probe_resid(void *user, const double *z, double *F)
 {
     probe *p = user;
-    double x = z[0], y = z[1];
+    double x = z[0], y = p->which >= 5 ? z[1] : 0; /* cases 5 on have two unknowns */
     switch (p->which) {
     case 0: F[0] = 1 - x * x * x - x; break;          /* y = 1 - y^3 */
     case 1: F[0] = atan(5 * (2 - x)); break;          /* y = y + atan(5 (2 - y)) */

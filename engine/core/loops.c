@@ -135,12 +135,10 @@ int lb__run_solve_loop(run *r, int k, double t)
     if (rc != 0) {
         char best[120], last[120];
         size_t dl = strlen(L->desc);
-        put_point(sys, L, res.best, best, sizeof best);
-        put_point(sys, L, res.last, last, sizeof last);
         int len;
         put_point(sys, L, res.best, best, sizeof best);
         put_point(sys, L, res.last, last, sizeof last);
-        if (!res.fallback) { /* the blocks failed, or Newton gave up without a fallback */
+        if (rc < 0 || !res.fallback) { /* a block of the loop failed */
             len = snprintf(r->loop_msg, sizeof r->loop_msg,
                            "algebraic loop failed at t = %.17g: %s (%d iterations, %d "
                            "evaluations); the loop: %.200s%s",

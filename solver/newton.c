@@ -603,31 +603,49 @@ int lb__newton_solve(lb_newton *nw, lb_resid_fn f, void *user, double *z, double
     nw->user = user;
     nw->rtol = rtol;
     nw->atol = atol;
-    nw->evals = 0;
-    nw->best_res = INFINITY;
-    nw->best_merit = INFINITY;
-    for (int i = 0; i < n; i++) {
-        nw->w0[i] = atol + rtol * fabs(z[i]);
-    }
     res->iters = 0;
     res->fallback = 0;
     res->why = NULL;
     res->newton_why = NULL;
     res->best = nw->best;
     res->last = nw->last;
-    s = eval(nw, z, nw->F);
-    if (s < 0) {
-        rc = NEWTON_FAILED;
-    } else if (s <= 1.0) {
-        rc = NEWTON_OK;
-    } else {
-        rc = damped_newton(nw, z, &s, max_iter, &res->iters, &res->newton_why);
-        if (rc == NEWTON_STUCK) {
-            res->fallback = 1;
-            nw->have_lu = 0; /* the fallback may end far from where the factors were taken */
-            rc = n == 1 ? scalar_fallback(nw, z, max_iter, &res->iters, &res->why)
-                        : levenberg_marquardt(nw, z, max_iter, &res->iters, &res->why);
-        }
+    /* The common case first, at no more cost than the test: a warm start that already solves
+     * the loop (a linear loop whose inputs have not changed, most stages of a smooth run). */
+    if (f(user, z, nw->F) != 0) {
+        res->why = "the loop's blocks failed to evaluate";
+        res->residual = INFINITY;
+        res->evals = 1;
+        return NEWTON_FAILED;
+    }
+    s = scaled_norm(nw, nw->F, z);
+    if (s <= 1.0) {
+        res->residual = s;
+        res->evals = 1;
+        return NEWTON_OK;
+    }
+    /* Otherwise the guess is the first point of the search, and the best so far. */
+    nw->evals = 1;
+    nw->dirty = 0;
+    nw->best_res = s;
+    nw->best_merit = 0;
+    for (int i = 0; i < n; i++) {
+        double r;
+        nw->w0[i] = atol + rtol * fabs(z[i]);
+        r = nw->F[i] / nw->w0[i];
+        nw->best_merit += r * r;
+    }
+    if (nw->best_merit != nw->best_merit) {
+        nw->best_merit = INFINITY;
+    }
+    memcpy(nw->best, z, (size_t)n * sizeof *z);
+    memcpy(nw->bestF, nw->F, (size_t)n * sizeof *z);
+    memcpy(nw->last, z, (size_t)n * sizeof *z);
+    rc = damped_newton(nw, z, &s, max_iter, &res->iters, &res->newton_why);
+    if (rc == NEWTON_STUCK) {
+        res->fallback = 1;
+        nw->have_lu = 0; /* the fallback may end far from where the factors were taken */
+        rc = n == 1 ? scalar_fallback(nw, z, max_iter, &res->iters, &res->why)
+                    : levenberg_marquardt(nw, z, max_iter, &res->iters, &res->why);
     }
     if (rc == NEWTON_OK) {
         res->why = NULL;

@@ -136,14 +136,14 @@ int lb__run_solve_loop(run *r, int k, double t)
         char best[120], last[120];
         size_t dl = strlen(L->desc);
         int len;
-        put_point(sys, L, res.best, best, sizeof best);
-        put_point(sys, L, res.last, last, sizeof last);
         if (rc < 0 || !res.fallback) { /* a block of the loop failed */
             len = snprintf(r->loop_msg, sizeof r->loop_msg,
                            "algebraic loop failed at t = %.17g: %s (%d iterations, %d "
                            "evaluations); the loop: %.200s%s",
                            t, res.why, res.iters, res.evals, L->desc, dl > 200 ? "..." : "");
         } else {
+            put_point(sys, L, res.best, best, sizeof best);
+            put_point(sys, L, res.last, last, sizeof last);
             len = snprintf(r->loop_msg, sizeof r->loop_msg,
                            "algebraic loop failed at t = %.17g: no solution found (Newton: %s; "
                            "then %s: %s; %d iterations, %d evaluations); best scaled residual "

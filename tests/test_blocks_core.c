@@ -187,7 +187,7 @@ static void test_library(void)
     CHECK(lib->struct_size == sizeof(lb_library));
     CHECK(lib->abi_version == LB_ABI_VERSION);
     CHECK(strcmp(lib->name, "core") == 0);
-    CHECK(lib->n_types == 37); /* every core type; update when one is added */
+    CHECK(lib->n_types == 38); /* every core type; update when one is added */
     for (int k = 0; k < lib->n_types; k++) {
         const lb_block_type *ty = lib->types[k];
         tb t;

@@ -11,6 +11,7 @@
 #include <string.h>
 
 #include "limber/limber.h"
+#include "solver/newton.h"
 #include "testlib.h"
 
 typedef lb_test_table table;
@@ -149,6 +150,192 @@ static void test_cubic(void)
     tbl_free(&base);
 }
 
+/* y^3 + y - c = 0 has one real root (Cardano): y = cbrt(c/2 + d) + cbrt(c/2 - d),
+ * d = sqrt(c^2/4 + 1/27). */
+static double cardano_root(double c)
+{
+    double d = sqrt(c * c / 4 + 1.0 / 27.0);
+    return cbrt(c / 2 + d) + cbrt(c / 2 - d);
+}
+
+/* Issue 9: y = 1 - y^3 as one Fcn fed back to itself, started from 0, did not converge (the
+ * stale Jacobian cycled between 0 and 1). Here driven by 0.5 sin t so every solver solves it
+ * at every stage, checked against Cardano's formula at every row. */
+static void test_self_loop(void)
+{
+    static const char *const solvers[] = {"euler", "heun", "rk4", "dopri5", "bdf", "adams"};
+    const char *xml =
+        "<diagram schema=\"1\" name=\"self\">\n"
+        "  <simulation stop_time=\"5\" step=\"1e-2\" output_step=\"0.05\"/>\n"
+        "  <block name=\"f\" type=\"Fcn\"><param name=\"expr\" value=\"1 - u^3 + 0.5*sin(t)\"/>"
+        "</block>\n"
+        "  <connect from=\"f.y\" to=\"f.u\"/>\n"
+        "  <block name=\"acc\" type=\"Integrator\"/>\n"
+        "  <connect from=\"f.y\" to=\"acc.u\"/>\n"
+        "  <log signal=\"f.y\" name=\"y\"/>\n"
+        "</diagram>\n";
+    for (size_t s = 0; s < sizeof solvers / sizeof solvers[0]; s++) {
+        table tb;
+        lb_sim_stats stats;
+        char err[1024];
+        double worst = 0;
+        int loops = 0;
+        CHECK(run_xml(xml, solvers[s], &tb, &stats, err, sizeof err, &loops) == LB_OK);
+        if (err[0]) {
+            fprintf(stderr, "%s\n", err);
+        }
+        CHECK(loops == 1);
+        CHECK(tb.rows == 101);
+        for (int r = 0; r < tb.rows; r++) {
+            worst = fmax(worst, fabs(at(&tb, r, 0) - cardano_root(1 + 0.5 * sin(tb.t[r]))));
+        }
+        printf("y = 1 - y^3 + 0.5 sin t, one Fcn fed back to itself, with %s: max error vs "
+               "Cardano %.3g; %ld solves, %.2f iterations on average, %ld at most (the first, "
+               "from 0)\n",
+               solvers[s], worst, stats.loop_solves,
+               stats.loop_solves ? (double)stats.loop_iters / (double)stats.loop_solves : 0.0,
+               stats.loop_iters_max);
+        /* The loop tolerance is on the tear residual, |F| <= 1e-12 + 1e-10 |y| (y < 1.2); the
+         * logged g(z) is within |F| |g'| / |1 - g'| < |F| of the root, g' = -3 z^2. */
+        CHECK(worst < 1.3e-10);
+        tbl_free(&tb);
+    }
+}
+
+/* A LoopGuess on a vector loop y = y.^3 (a Product of its input three times): the tear is the
+ * LoopGuess output, and each element goes to the root its guess leads to. */
+static void test_vector_guess(void)
+{
+    static const struct {
+        const char *guess;
+        double want[3];
+    } cases[] = {
+        {"[0.9 -0.9 0.2]", {1, -1, 0}},
+        {"0.9", {1, 1, 1}},
+        {"-2", {-1, -1, -1}},
+    };
+    for (size_t c = 0; c < sizeof cases / sizeof cases[0]; c++) {
+        char xml[2048];
+        table tb;
+        char err[1024];
+        int loops = 0;
+        snprintf(xml, sizeof xml,
+                 "<diagram schema=\"1\" name=\"vguess\">\n"
+                 "  <simulation stop_time=\"1\" solver=\"rk4\" step=\"0.5\"/>\n"
+                 "  <block name=\"zero\" type=\"Constant\"><param name=\"value\" "
+                 "value=\"[0 0 0]\"/></block>\n"
+                 "  <block name=\"s\" type=\"Sum\"/>\n"
+                 "  <block name=\"p\" type=\"Product\"><param name=\"ops\" value=\"***\"/>"
+                 "</block>\n"
+                 "  <block name=\"start\" type=\"LoopGuess\"><param name=\"guess\" "
+                 "value=\"%s\"/></block>\n"
+                 "  <connect from=\"zero.y\" to=\"s.u1\"/>\n"
+                 "  <connect from=\"p.y\" to=\"s.u2\"/>\n"
+                 "  <connect from=\"s.y\" to=\"start.u\"/>\n"
+                 "  <connect from=\"start.y\" to=\"p.u1 p.u2 p.u3\"/>\n"
+                 "  <log signal=\"start.y\"/>\n"
+                 "</diagram>\n",
+                 cases[c].guess);
+        CHECK(run_xml(xml, NULL, &tb, NULL, err, sizeof err, &loops) == LB_OK);
+        if (err[0]) {
+            fprintf(stderr, "%s\n", err);
+        }
+        CHECK(loops == 1);
+        CHECK(tb.rows == 3);
+        for (int r = 0; r < tb.rows; r++) {
+            for (int i = 0; i < 3; i++) {
+                CHECK_NEAR(at(&tb, r, i), cases[c].want[i], 1e-9);
+            }
+        }
+        printf("y = y.^3 with guess %s: [%g %g %g]\n", cases[c].guess, at(&tb, 0, 0),
+               at(&tb, 0, 1), at(&tb, 0, 2));
+        tbl_free(&tb);
+    }
+}
+
+/* ---- the solver alone (solver/newton.c): which stage solves what ------------------------- */
+
+typedef struct probe {
+    int which;
+    double last[2]; /* the point of the last residual call */
+} probe;
+
+/* The residuals F = g(z) - z of the diagrams in tests/loops/, and two without a root. */
+static int probe_resid(void *user, const double *z, double *F)
+{
+    probe *p = user;
+    double x = z[0], y = p->which >= 5 ? z[1] : 0; /* cases 5 on have two unknowns */
+    switch (p->which) {
+    case 0: F[0] = 1 - x * x * x - x; break;          /* y = 1 - y^3 */
+    case 1: F[0] = atan(5 * (2 - x)); break;          /* y = y + atan(5 (2 - y)) */
+    case 2: F[0] = 2 * x - x * x * x - 2; break;      /* y = 3 y - y^3 - 2 */
+    case 3: F[0] = 8 - x * x * x; break;              /* y = y + 8 - y^3 */
+    case 4: F[0] = x * x - x + 1; break;              /* y = y^2 + 1: no real root */
+    case 5:                                           /* y1^3 + y2^3 = 9, y1 - y2 = 1 */
+        F[0] = 9 - x * x * x - y * y * y;
+        F[1] = x - y - 1;
+        break;
+    case 6:                                           /* y1^2 + y2^2 = 4, y2 = 1 - e^y1 */
+        F[0] = 4 - x * x - y * y;
+        F[1] = 1 - exp(x) - y;
+        break;
+    default:                                          /* y1^2 + y2^2 + 1 = 0: no root */
+        F[0] = x * x + y * y + 1;
+        F[1] = x;
+        break;
+    }
+    p->last[0] = x;
+    p->last[1] = p->which >= 5 ? y : 0;
+    return 0;
+}
+
+static void test_solver_stages(void)
+{
+    static const struct {
+        int which, n;
+        double root[2];
+        int fallback; /* expected: 0 Newton alone, 1 the fallback, -1 no solution */
+        const char *name;
+    } cases[] = {
+        {0, 1, {0.68232780382801932737, 0}, 0, "y = 1 - y^3"},
+        {1, 1, {2, 0}, 0, "y = y + atan(5 (2 - y))"},
+        {2, 1, {-1.7692923542386314, 0}, 1, "y = 3y - y^3 - 2"},
+        {3, 1, {2, 0}, 1, "y = y + 8 - y^3"},
+        {4, 1, {0, 0}, -1, "y = y^2 + 1"},
+        {5, 2, {2, 1}, 1, "y1^3 + y2^3 = 9, y1 - y2 = 1"},
+        /* fsolve from (-2, 1): tests/ref_loops.py, vector_saddle.xml */
+        {6, 2, {-1.81626406882515, 0.837367799891248}, 1, "y1^2 + y2^2 = 4, y2 = 1 - e^y1"},
+        {7, 2, {0, 0}, -1, "y1^2 + y2^2 + 1 = 0, y2 = y1 + y2"},
+    };
+    for (size_t c = 0; c < sizeof cases / sizeof cases[0]; c++) {
+        lb_newton *nw = lb__newton_create(cases[c].n);
+        probe p = {cases[c].which, {0, 0}};
+        double z[2] = {0, 0};
+        lb_newton_result res;
+        int rc = lb__newton_solve(nw, probe_resid, &p, z, 1e-10, 1e-12, 50, &res);
+        printf("solver: %s from 0: rc %d, %s, %d iterations, %d evaluations, z = (%.17g, %.17g)"
+               "%s%s\n",
+               cases[c].name, rc, res.fallback ? "with the fallback" : "Newton alone", res.iters,
+               res.evals, z[0], z[1], res.why ? ": " : "", res.why ? res.why : "");
+        /* The loop's blocks must be left evaluated at the returned point. */
+        CHECK(p.last[0] == z[0] && p.last[1] == (cases[c].n == 2 ? z[1] : 0));
+        if (cases[c].fallback < 0) {
+            CHECK(rc == 1);
+            CHECK(res.fallback == 1);
+            CHECK(res.why != NULL && res.newton_why != NULL);
+            CHECK(res.residual > 1);
+            CHECK(z[0] == res.best[0]);
+        } else {
+            CHECK(rc == 0);
+            CHECK(res.fallback == cases[c].fallback);
+            for (int i = 0; i < cases[c].n; i++) {
+                CHECK_NEAR(z[i], cases[c].root[i], 1e-9);
+            }
+        }
+        lb__newton_destroy(nw);
+    }
+}
+
 /* Loops inside a subsystem, through two subsystems, two independent loops, a vector loop. */
 static void test_shapes(void)
 {
@@ -206,7 +393,8 @@ static void test_shapes(void)
     tbl_free(&tb);
 }
 
-/* y = y + 1 has no solution: the error names the loop, its residual and the time. */
+/* y = y + 1 has no solution: the error names the loop, what was tried, its best residual, the
+ * last iterate and what to try. */
 static void test_no_solution(void)
 {
     const char *xml =
@@ -223,7 +411,32 @@ static void test_no_solution(void)
     CHECK(st == LB_ERR_SOLVER);
     CHECK(strstr(err, "algebraic loop failed at t = 0") != NULL);
     CHECK(strstr(err, "s.y -> s.u2 (-> s.y)") != NULL);
-    CHECK(strstr(err, "scaled residual") != NULL);
+    CHECK(strstr(err, "no solution found (Newton: the loop's Jacobian is singular; then "
+                      "bracketing: no sign change") != NULL);
+    CHECK(strstr(err, "best scaled residual") != NULL);
+    CHECK(strstr(err, "last iterate s.y = ") != NULL);
+    CHECK(strstr(err, "try a LoopGuess block") != NULL);
+    tbl_free(&tb);
+}
+
+/* A guess of the wrong width is bad input, named at the block. */
+static void test_guess_width(void)
+{
+    const char *xml =
+        "<diagram schema=\"1\" name=\"bad\">\n"
+        "  <simulation stop_time=\"1\" solver=\"rk4\" step=\"0.1\"/>\n"
+        "  <block name=\"c\" type=\"Constant\"><param name=\"value\" value=\"[1 2 3]\"/>"
+        "</block>\n"
+        "  <block name=\"start\" type=\"LoopGuess\"><param name=\"guess\" value=\"[1 2]\"/>"
+        "</block>\n"
+        "  <connect from=\"c.y\" to=\"start.u\"/>\n"
+        "</diagram>\n";
+    table tb;
+    char err[1024];
+    CHECK(run_xml(xml, NULL, &tb, NULL, err, sizeof err, NULL) == LB_ERR_MODEL);
+    printf("guess width: %s\n", err);
+    CHECK(strstr(err, "loop.xml:4:3: error: block 'start' (LoopGuess): parameter 'guess' has 2 "
+                      "values but the input has width 3") != NULL);
     tbl_free(&tb);
 }
 
@@ -244,9 +457,13 @@ static void test_refused(void)
 
 int main(void)
 {
+    test_solver_stages();
     test_cubic();
+    test_self_loop();
+    test_vector_guess();
     test_shapes();
     test_no_solution();
+    test_guess_width();
     test_refused();
     return lb_test_report("test_loops");
 }

@@ -573,6 +573,23 @@ unsigned long long lb_system_hash(const lb_system *sys)
     return (unsigned long long)sys->hash;
 }
 
+/* The sorted order without its loop entries (their blocks are listed by lb_system_loop_info),
+ * kept so that lb_system_sorted_at answers in constant time. */
+static lb_status list_sorted(lb_system *sys)
+{
+    sys->sorted = lb__alloc(sys->ctx, (size_t)(sys->n_order + 1) * sizeof *sys->sorted);
+    if (!sys->sorted) {
+        return LB_ERR_NOMEM;
+    }
+    sys->n_sorted = 0;
+    for (int k = 0; k < sys->n_order; k++) {
+        if (sys->order[k] >= 0) {
+            sys->sorted[sys->n_sorted++] = sys->order[k];
+        }
+    }
+    return LB_OK;
+}
+
 /* ---- public --------------------------------------------------------------------------- */
 
 lb_status lb_system_compile(lb_context *ctx, const lb_model *m, lb_system **out, lb_diag *diag)
@@ -610,6 +627,9 @@ lb_status lb_system_compile(lb_context *ctx, const lb_model *m, lb_system **out,
     }
     if (st == LB_OK) {
         st = lb__sort(sys, diag);
+    }
+    if (st == LB_OK) {
+        st = list_sorted(sys);
     }
     if (st == LB_OK) {
         st = layout(sys);
@@ -669,6 +689,9 @@ void lb_system_destroy(lb_system *sys)
     }
     lb__free(ctx, sys->progs);
     lb__free(ctx, sys->order);
+    lb__free(ctx, sys->sorted);
+    lb__names_free(&sys->block_index);
+    lb__names_free(&sys->alias_index);
     for (int k = 0; k < sys->n_loops; k++) {
         lb_loop *L = &sys->loops[k];
         lb__free(ctx, L->blocks);
@@ -708,13 +731,7 @@ lb_status lb_system_block_info(const lb_system *sys, int index, lb_block_info *i
 
 int lb_system_sorted_at(const lb_system *sys, int i)
 {
-    /* Loop entries are skipped: their blocks are listed by lb_system_loop_info. */
-    for (int k = 0; k < sys->n_order; k++) {
-        if (sys->order[k] >= 0 && i-- == 0) {
-            return sys->order[k];
-        }
-    }
-    return -1;
+    return i >= 0 && i < sys->n_sorted ? sys->sorted[i] : -1;
 }
 
 int lb_system_loop_count(const lb_system *sys)

@@ -9,6 +9,7 @@
 #include <stdint.h>
 
 #include "engine/core/model.h"
+#include "engine/core/names.h"
 #include "engine/expr/expr.h"
 #include "limber/limber.h"
 
@@ -61,6 +62,7 @@ struct lb_scope {
     char *path; /* "" for the root, "airframe" for a subsystem */
     lb_pdef *defs;
     int n_defs;
+    lb_names index; /* definition name -> index in defs (the last definition of a name) */
 };
 
 /* Evaluation errors go to diag; cycles are reported with their members. */
@@ -187,6 +189,10 @@ struct lb_system {
     int n_progs, cap_progs;
     lb_diag *diag; /* where host->log errors go while compiling/running */
     uint64_t hash; /* of the compiled model: what snapshots and trajectories are checked by */
+    lb_names block_index; /* block path -> index in insts */
+    lb_names alias_index; /* subsystem port name -> index in aliases */
+    int *sorted;          /* the blocks of order[] without loop entries (lb_system_sorted_at) */
+    int n_sorted;
 };
 
 /* setup_call.c: call t->setup with scratch port arrays of n_in/n_out ports holding the widths

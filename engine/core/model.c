@@ -157,6 +157,7 @@ void lb__msys_free(lb_msys *s)
     }
     free(s->blocks);
     mconns_free(s->conns, s->n_conns);
+    lb__names_free(&s->block_names);
     memset(s, 0, sizeof *s);
 }
 
@@ -225,15 +226,21 @@ int lb__mparam_find(const lb_mparam *p, int n, const char *name)
     return -1;
 }
 
-int lb__mblock_find(const lb_msys *s, const char *name)
+int lb__mblock_find(lb_msys *s, const char *name)
 {
-    int i;
-    for (i = 0; i < s->n_blocks; i++) {
-        if (strcmp(s->blocks[i].name, name) == 0) {
-            return i;
+    for (; s->n_indexed < s->n_blocks; s->n_indexed++) {
+        const char *n = s->blocks[s->n_indexed].name;
+        if (n && lb__names_add(&s->block_names, n, strlen(n), s->n_indexed) == -2) {
+            /* No memory for the index: answer by a scan. */
+            for (int i = 0; i < s->n_blocks; i++) {
+                if (s->blocks[i].name && strcmp(s->blocks[i].name, name) == 0) {
+                    return i;
+                }
+            }
+            return -1;
         }
     }
-    return -1;
+    return lb__names_find(&s->block_names, name);
 }
 
 static const char *const setting_names[] = {

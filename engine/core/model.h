@@ -9,6 +9,7 @@
 #ifndef LIMBER_CORE_MODEL_H
 #define LIMBER_CORE_MODEL_H
 
+#include "engine/core/names.h"
 #include "limber/limber.h"
 
 #define LB_SCHEMA_VERSION 1
@@ -64,6 +65,9 @@ struct lb_msys {
     lb_mconn *conns;
     int n_conns;
     const char *file; /* file this scope was read from */
+    /* lb__mblock_find's index of blocks[0..n_indexed) by name, grown on demand. */
+    lb_names block_names;
+    int n_indexed;
 };
 
 /* A plugin library the diagram uses (<use library="acme.flex"/>, JSON "use": [...]). Only a
@@ -127,8 +131,10 @@ lb_status lb__model_add_use(lb_model *m, const char *library, const lb_loc *loc,
 
 /* Index of the parameter called name in p[0..n), or -1. */
 int lb__mparam_find(const lb_mparam *p, int n, const char *name);
-/* Index of the block called name in s, or -1. */
-int lb__mblock_find(const lb_msys *s, const char *name);
+/* Index of the block called name in s, or -1 (the first one when a name repeats). Keeps an
+ * index in s that takes in blocks appended since the last call, so a reader that checks every
+ * new name stays linear. */
+int lb__mblock_find(lb_msys *s, const char *name);
 /* Free the strings a location owns (the pointer) and clear it. */
 void lb__loc_free(lb_loc *loc);
 

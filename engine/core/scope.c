@@ -34,9 +34,16 @@ lb_scope *lb__scope_create(lb_context *ctx, lb_scope *parent, const char *path,
         lb__scope_destroy(ctx, s);
         return NULL;
     }
+    lb__names_init(&s->index, ctx);
     for (int i = 0; i < sys->n_defs; i++) {
+        const char *name = sys->defs[i].name;
         s->defs[i].def = &sys->defs[i];
         s->defs[i].owner = s;
+        /* The last definition of a name wins, so a later --set overrides an earlier one. */
+        if (lb__names_put(&s->index, name, strlen(name), i) != LB_OK) {
+            lb__scope_destroy(ctx, s);
+            return NULL;
+        }
     }
     return s;
 }
@@ -50,19 +57,15 @@ void lb__scope_destroy(lb_context *ctx, lb_scope *s)
         lb__value_free(&s->defs[i].value);
     }
     lb__free(ctx, s->defs);
+    lb__names_free(&s->index);
     free(s->path);
     lb__free(ctx, s);
 }
 
 static lb_pdef *find_local(lb_scope *s, const char *name)
 {
-    /* The last definition of a name wins, so a later --set overrides an earlier one. */
-    for (int i = s->n_defs - 1; i >= 0; i--) {
-        if (strcmp(s->defs[i].def->name, name) == 0) {
-            return &s->defs[i];
-        }
-    }
-    return NULL;
+    int i = lb__names_find(&s->index, name);
+    return i >= 0 ? &s->defs[i] : NULL;
 }
 
 lb_status lb__scope_override(lb_scope *s, const lb_mblock *sub, lb_scope *outer, lb_diag *diag)

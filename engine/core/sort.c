@@ -109,7 +109,42 @@ typedef struct scc_out {
     int *comp;   /* component of each node */
     int n_comp;
     int *size;   /* nodes per component */
+    int *mem_off; /* members of component c: mem[mem_off[c] .. mem_off[c + 1]), ascending */
+    int *mem;
 } scc_out;
+
+/* Member lists of the components, so that nothing below scans every node per component. */
+static lb_status scc_members(const graph *g, scc_out *r)
+{
+    int *fill;
+    r->mem_off = calloc((size_t)(r->n_comp + 2), sizeof(int));
+    r->mem = malloc((size_t)(g->n + 1) * sizeof(int));
+    fill = calloc((size_t)(r->n_comp + 1), sizeof(int));
+    if (!r->mem_off || !r->mem || !fill) {
+        free(fill);
+        return LB_ERR_NOMEM;
+    }
+    for (int v = 0; v < g->n; v++) {
+        r->mem_off[r->comp[v] + 1]++;
+    }
+    for (int c = 0; c < r->n_comp; c++) {
+        r->mem_off[c + 1] += r->mem_off[c];
+    }
+    for (int v = 0; v < g->n; v++) {
+        int c = r->comp[v];
+        r->mem[r->mem_off[c] + fill[c]++] = v;
+    }
+    free(fill);
+    return LB_OK;
+}
+
+static void scc_free(scc_out *r)
+{
+    free(r->comp);
+    free(r->size);
+    free(r->mem_off);
+    free(r->mem);
+}
 
 static lb_status tarjan(const graph *g, scc_out *r)
 {
@@ -197,10 +232,8 @@ static void describe_loop(const lb_system *sys, const graph *g, const scc_out *r
 {
     size_t len = 0;
     msg[0] = 0;
-    for (int v = 0; v < g->n && len < size; v++) {
-        if (r->comp[v] != c) {
-            continue;
-        }
+    for (int m = r->mem_off[c]; m < r->mem_off[c + 1] && len < size; m++) {
+        int v = r->mem[m];
         for (int e = g->adj_off[v]; e < g->adj_off[v + 1] && len < size; e++) {
             int w = g->adj[e];
             const lb_inst *a = &sys->insts[g->node_blk[v]];
@@ -222,13 +255,7 @@ static void report_loop(const lb_system *sys, const graph *g, const scc_out *r, 
                         lb_diag *diag)
 {
     char msg[900];
-    int first = 0;
-    for (int v = 0; v < g->n; v++) {
-        if (r->comp[v] == c) {
-            first = g->node_blk[v];
-            break;
-        }
-    }
+    int first = g->node_blk[r->mem[r->mem_off[c]]];
     describe_loop(sys, g, r, c, msg, sizeof msg);
     lb__inst_error(&sys->insts[first], diag, LB_ERR_MODEL,
                    "algebraic loop: %s; every block on it passes its input straight to its output "
@@ -239,38 +266,67 @@ static void report_loop(const lb_system *sys, const graph *g, const scc_out *r, 
 
 /* ---- topological order and emission list ------------------------------------------------ */
 
-/* rank[b] = position of block b in path order. */
+typedef struct keyed {
+    int key, id;
+} keyed;
+
+static int keyed_cmp(const void *pa, const void *pb)
+{
+    const keyed *a = pa, *b = pb;
+    return (a->key > b->key) - (a->key < b->key);
+}
+
+/* Sort node ids a[0..n) by their (distinct) keys; LB_ERR_NOMEM leaves a unchanged. */
+static lb_status sort_by_key(int *a, int n, const int *key)
+{
+    keyed *t = malloc((size_t)(n + 1) * sizeof *t);
+    if (!t) {
+        return LB_ERR_NOMEM;
+    }
+    for (int i = 0; i < n; i++) {
+        t[i] = (keyed){key[a[i]], a[i]};
+    }
+    qsort(t, (size_t)n, sizeof *t, keyed_cmp);
+    for (int i = 0; i < n; i++) {
+        a[i] = t[i].id;
+    }
+    free(t);
+    return LB_OK;
+}
+
+typedef struct path_ref {
+    const char *path;
+    int blk;
+} path_ref;
+
+static int path_cmp(const void *pa, const void *pb)
+{
+    return strcmp(((const path_ref *)pa)->path, ((const path_ref *)pb)->path);
+}
+
+/* rank[b] = position of block b in path order (paths are unique, so the order is total). */
 static lb_status rank_blocks(const lb_system *sys, int *rank)
 {
     int n = sys->n_insts;
-    int *by = malloc((size_t)(n + 1) * sizeof(int));
+    path_ref *by = malloc((size_t)(n + 1) * sizeof *by);
     if (!by) {
         return LB_ERR_NOMEM;
     }
     for (int b = 0; b < n; b++) {
-        by[b] = b;
+        by[b] = (path_ref){sys->insts[b].path, b};
     }
-    /* Insertion sort: qsort's comparator could not see sys without global state. Paths are
-     * unique, so the order is total. */
-    for (int i = 1; i < n; i++) {
-        int v = by[i], j = i - 1;
-        while (j >= 0 && strcmp(sys->insts[by[j]].path, sys->insts[v].path) > 0) {
-            by[j + 1] = by[j];
-            j--;
-        }
-        by[j + 1] = v;
-    }
+    qsort(by, (size_t)n, sizeof *by, path_cmp);
     for (int i = 0; i < n; i++) {
-        rank[by[i]] = i;
+        rank[by[i].blk] = i;
     }
     free(by);
     return LB_OK;
 }
 
-/* A binary min-heap of node ids keyed by (rank of block, port). */
+/* A binary min-heap of ids keyed by key[id]. */
 typedef struct heap {
     int *a, n;
-    const int *key; /* node -> sort key */
+    const int *key; /* id -> sort key */
 } heap;
 
 static void heap_push(heap *h, int v)
@@ -369,20 +425,13 @@ static lb_status build_loop(lb_system *sys, const graph *g, const scc_out *r, in
     if (!mem || !flag || !indeg || !queue || !ideg) {
         goto done;
     }
-    for (int v = 0; v < g->n; v++) {
-        if (r->comp[v] == c) {
-            mem[m++] = v;
-            flag[v] = 1;
-        }
+    for (int k = r->mem_off[c]; k < r->mem_off[c + 1]; k++) {
+        mem[m++] = r->mem[k];
+        flag[r->mem[k]] = 1;
     }
     /* Members in key (path) order, so every choice below is independent of the file order. */
-    for (int i = 1; i < n; i++) {
-        int v = mem[i], j = i - 1;
-        while (j >= 0 && key[mem[j]] > key[v]) {
-            mem[j + 1] = mem[j];
-            j--;
-        }
-        mem[j + 1] = v;
+    if (sort_by_key(mem, n, key) != LB_OK) {
+        goto done;
     }
     while (!acyclic(g, mem, n, flag, indeg, queue)) {
         int best = -1;
@@ -543,62 +592,366 @@ static void emit_loop(emitter *em, const scc_out *r, int c, int k)
     const graph *g = em->g;
     int pos = sys->n_order;
     sys->order[sys->n_order++] = -(k + 1);
-    for (int v = 0; v < g->n; v++) {
-        if (r->comp[v] == c) {
-            em->ready[v] = pos;
-            em->last[g->node_blk[v]] = pos;
-        }
+    for (int m = r->mem_off[c]; m < r->mem_off[c + 1]; m++) {
+        int v = r->mem[m];
+        em->ready[v] = pos;
+        em->last[g->node_blk[v]] = pos;
     }
 }
 
+/* ---- keys: data flow first, then path ---------------------------------------------------- */
+
+/* height[b]: the longest chain of connections from block b to a block that feeds nobody, over
+ * every connection whether or not it is direct feedthrough, with feedback cycles (closed
+ * through states) condensed to one step. Blocks early in the data flow have large heights. */
+static lb_status block_heights(const lb_system *sys, int *height)
+{
+    int nb = sys->n_insts, m = 0, *fill = NULL, *ch = NULL;
+    graph bg;
+    scc_out br = {NULL, 0, NULL, NULL, NULL};
+    lb_status st = LB_ERR_NOMEM;
+    memset(&bg, 0, sizeof bg);
+    bg.n = nb;
+    bg.adj_off = calloc((size_t)(nb + 2), sizeof(int));
+    fill = calloc((size_t)(nb + 1), sizeof(int));
+    if (!bg.adj_off || !fill) {
+        goto done;
+    }
+    for (int b = 0; b < nb; b++) {
+        for (int i = 0; i < sys->insts[b].n_in; i++) {
+            bg.adj_off[sys->insts[b].in_src[i].blk + 1]++;
+            m++;
+        }
+    }
+    for (int b = 0; b < nb; b++) {
+        bg.adj_off[b + 1] += bg.adj_off[b];
+    }
+    bg.adj = malloc((size_t)(m + 1) * sizeof(int));
+    if (!bg.adj) {
+        goto done;
+    }
+    for (int b = 0; b < nb; b++) {
+        for (int i = 0; i < sys->insts[b].n_in; i++) {
+            int s = sys->insts[b].in_src[i].blk;
+            bg.adj[bg.adj_off[s] + fill[s]++] = b;
+        }
+    }
+    st = tarjan(&bg, &br);
+    if (st == LB_OK) {
+        st = scc_members(&bg, &br);
+    }
+    ch = st == LB_OK ? calloc((size_t)(br.n_comp + 1), sizeof(int)) : NULL;
+    if (st == LB_OK && !ch) {
+        st = LB_ERR_NOMEM;
+    }
+    if (st != LB_OK) {
+        goto done;
+    }
+    /* Tarjan numbers a component after every component it reaches, so the heights of the
+     * successors are final when a component is visited in increasing order. */
+    for (int c = 0; c < br.n_comp; c++) {
+        for (int k = br.mem_off[c]; k < br.mem_off[c + 1]; k++) {
+            int v = br.mem[k];
+            for (int e = bg.adj_off[v]; e < bg.adj_off[v + 1]; e++) {
+                int d = br.comp[bg.adj[e]];
+                if (d != c && ch[d] + 1 > ch[c]) {
+                    ch[c] = ch[d] + 1;
+                }
+            }
+        }
+    }
+    for (int b = 0; b < nb; b++) {
+        height[b] = ch[br.comp[b]];
+    }
+done:
+    free(fill);
+    free(ch);
+    scc_free(&br);
+    graph_free(&bg);
+    return st;
+}
+
+typedef struct block_ref {
+    int height, rank, blk;
+} block_ref;
+
+static int block_ref_cmp(const void *pa, const void *pb)
+{
+    const block_ref *a = pa, *b = pb;
+    if (a->height != b->height) {
+        return a->height > b->height ? -1 : 1; /* early in the data flow first */
+    }
+    return (a->rank > b->rank) - (a->rank < b->rank);
+}
+
+/* key[v] for every output node: blocks ordered by height (early in the data flow first), then
+ * by path; a block's outputs in port order. Within an algebraic loop every block has the same
+ * height, so the loop's choices are made in path order. */
 static lb_status node_keys(const lb_system *sys, const graph *g, int *key)
 {
-    int *rank = malloc((size_t)(sys->n_insts + 1) * sizeof(int));
-    int *rbase = malloc((size_t)(sys->n_insts + 1) * sizeof(int));
-    int *by = malloc((size_t)(sys->n_insts + 1) * sizeof(int));
-    lb_status st = rank && rbase && by ? rank_blocks(sys, rank) : LB_ERR_NOMEM;
-    int acc = 0;
+    int nb = sys->n_insts, acc = 0;
+    int *rank = malloc((size_t)(nb + 1) * sizeof(int));
+    int *height = malloc((size_t)(nb + 1) * sizeof(int));
+    int *rbase = malloc((size_t)(nb + 1) * sizeof(int));
+    block_ref *by = malloc((size_t)(nb + 1) * sizeof *by);
+    lb_status st = rank && height && rbase && by ? rank_blocks(sys, rank) : LB_ERR_NOMEM;
     if (st == LB_OK) {
-        for (int b = 0; b < sys->n_insts; b++) {
-            by[rank[b]] = b;
+        st = block_heights(sys, height);
+    }
+    if (st == LB_OK) {
+        for (int b = 0; b < nb; b++) {
+            by[b] = (block_ref){height[b], rank[b], b};
         }
-        for (int k = 0; k < sys->n_insts; k++) {
-            rbase[by[k]] = acc;
-            acc += sys->insts[by[k]].n_out;
+        qsort(by, (size_t)nb, sizeof *by, block_ref_cmp);
+        for (int k = 0; k < nb; k++) {
+            rbase[by[k].blk] = acc;
+            acc += sys->insts[by[k].blk].n_out;
         }
         for (int v = 0; v < g->n; v++) {
             key[v] = rbase[g->node_blk[v]] + g->node_port[v];
         }
     }
     free(rank);
+    free(height);
     free(rbase);
     free(by);
     return st;
 }
 
+/* ---- the order ---------------------------------------------------------------------------- */
+
+/* Kahn's algorithm over the components of the feedthrough graph. Feedthrough edges are hard:
+ * a component waits for them. Every other connection is a preference: among the components
+ * that may go, those whose inputs have all been computed go first (so a block that integrates
+ * its input comes after the block feeding it, and its output and derivative calls can be
+ * fused); among those, one of the type just emitted (so runs of one type stay together and are
+ * batched); then the smallest key. Only when every ready component still waits for an input
+ * (a feedback cycle through states) does the smallest key among them go first. Names decide
+ * only between blocks that the data flow does not tell apart. */
+typedef struct order {
+    const lb_system *sys;
+    const graph *g;
+    const scc_out *r;
+    int *cdeg;             /* per component: feedthrough edges from components not yet emitted */
+    int *soft;             /* per component: other connections from components not yet emitted */
+    int *ctype;            /* per component: type id of its first block (loops: their own id) */
+    unsigned char *queued; /* per component: pushed to the ready heaps */
+    unsigned char *done;   /* per component: emitted */
+    int *cons_off, *cons;  /* per node: the blocks it feeds, one entry per input */
+    heap ready, blocked;
+    heap *by_type;         /* ready components per type id */
+    int n_types;
+} order;
+
+static void make_ready(order *o, int c)
+{
+    if (o->done[c] || o->queued[c]) {
+        return;
+    }
+    o->queued[c] = 1;
+    heap_push(&o->ready, c);
+    heap_push(&o->by_type[o->ctype[c]], c);
+}
+
+/* After component c is emitted: release what waited for it. */
+static void release(order *o, int c)
+{
+    const graph *g = o->g;
+    const scc_out *r = o->r;
+    for (int m = r->mem_off[c]; m < r->mem_off[c + 1]; m++) {
+        int v = r->mem[m];
+        for (int e = g->adj_off[v]; e < g->adj_off[v + 1]; e++) {
+            int d = r->comp[g->adj[e]];
+            if (d != c && --o->cdeg[d] == 0) {
+                if (o->soft[d] == 0) {
+                    make_ready(o, d);
+                } else {
+                    heap_push(&o->blocked, d);
+                }
+            }
+        }
+        for (int k = o->cons_off[v]; k < o->cons_off[v + 1]; k++) {
+            int b = o->cons[k];
+            for (int w = g->base[b]; w < g->base[b + 1]; w++) {
+                int d = r->comp[w];
+                if (d != c && --o->soft[d] == 0 && o->cdeg[d] == 0) {
+                    make_ready(o, d);
+                }
+            }
+        }
+    }
+}
+
+/* The next component to emit, or -1 when all are. */
+static int next_component(order *o, int last_type)
+{
+    for (;;) {
+        heap *h = last_type >= 0 && o->by_type[last_type].n > 0 ? &o->by_type[last_type]
+                  : o->ready.n > 0                                ? &o->ready
+                  : o->blocked.n > 0                              ? &o->blocked
+                                                                  : NULL;
+        int c;
+        if (!h) {
+            return -1;
+        }
+        c = heap_pop(h);
+        if (!o->done[c]) {
+            return c;
+        }
+    }
+}
+
+static lb_status order_init(order *o, const lb_system *sys, const graph *g, const scc_out *r,
+                            const int *ckey, const int *cfirst, const int *cloop)
+{
+    int nc = r->n_comp, n = g->n, m = 0, *fill = NULL, *tcount = NULL, *pool;
+    lb_names types;
+    lb_status st = LB_ERR_NOMEM;
+    int *tid = malloc((size_t)(sys->n_insts + 1) * sizeof(int));
+    lb__names_init(&types, NULL);
+    memset(o, 0, sizeof *o);
+    o->sys = sys;
+    o->g = g;
+    o->r = r;
+    o->cdeg = calloc((size_t)(nc + 1), sizeof(int));
+    o->soft = calloc((size_t)(nc + 1), sizeof(int));
+    o->ctype = malloc((size_t)(nc + 1) * sizeof(int));
+    o->queued = calloc((size_t)(nc + 1), 1);
+    o->done = calloc((size_t)(nc + 1), 1);
+    o->cons_off = calloc((size_t)(n + 2), sizeof(int));
+    o->ready.a = malloc((size_t)(nc + 1) * sizeof(int));
+    o->blocked.a = malloc((size_t)(nc + 1) * sizeof(int));
+    o->ready.key = o->blocked.key = ckey;
+    fill = calloc((size_t)(n + 1), sizeof(int));
+    if (!tid || !o->cdeg || !o->soft || !o->ctype || !o->queued || !o->done || !o->cons_off ||
+        !o->ready.a || !o->blocked.a || !fill) {
+        goto done;
+    }
+    /* Type ids, by name (a type is registered once under its name). */
+    for (int b = 0; b < sys->n_insts; b++) {
+        const char *name = sys->insts[b].type->name;
+        int t = lb__names_add(&types, name, strlen(name), o->n_types);
+        if (t == -2) {
+            goto done;
+        }
+        tid[b] = t >= 0 ? t : o->n_types++;
+    }
+    for (int c = 0; c < nc; c++) {
+        o->ctype[c] = cloop[c] >= 0 ? o->n_types : tid[g->node_blk[cfirst[c]]];
+    }
+    o->n_types++; /* the id of loops */
+    o->by_type = calloc((size_t)o->n_types, sizeof *o->by_type);
+    tcount = calloc((size_t)o->n_types + 1, sizeof(int));
+    pool = malloc((size_t)(nc + 1) * sizeof(int));
+    if (!o->by_type || !tcount || !pool) {
+        free(pool);
+        goto done;
+    }
+    for (int c = 0; c < nc; c++) {
+        tcount[o->ctype[c] + 1]++;
+    }
+    for (int t = 0; t < o->n_types; t++) {
+        tcount[t + 1] += tcount[t];
+        o->by_type[t].a = pool + tcount[t];
+        o->by_type[t].key = ckey;
+    }
+    /* by_type[0].a is the pool: freed through it. */
+    /* Feedthrough in-degrees, and the consumers of each node. */
+    for (int v = 0; v < n; v++) {
+        for (int e = g->adj_off[v]; e < g->adj_off[v + 1]; e++) {
+            if (r->comp[g->adj[e]] != r->comp[v]) {
+                o->cdeg[r->comp[g->adj[e]]]++;
+            }
+        }
+    }
+    for (int b = 0; b < sys->n_insts; b++) {
+        const lb_inst *in = &sys->insts[b];
+        for (int i = 0; i < in->n_in; i++) {
+            int u = g->base[in->in_src[i].blk] + in->in_src[i].port;
+            o->cons_off[u + 1]++;
+            m++;
+            for (int w = g->base[b]; w < g->base[b + 1]; w++) {
+                if (r->comp[w] != r->comp[u]) {
+                    o->soft[r->comp[w]]++;
+                }
+            }
+        }
+    }
+    for (int v = 0; v < n; v++) {
+        o->cons_off[v + 1] += o->cons_off[v];
+    }
+    o->cons = malloc((size_t)(m + 1) * sizeof(int));
+    if (!o->cons) {
+        goto done;
+    }
+    for (int b = 0; b < sys->n_insts; b++) {
+        const lb_inst *in = &sys->insts[b];
+        for (int i = 0; i < in->n_in; i++) {
+            int u = g->base[in->in_src[i].blk] + in->in_src[i].port;
+            o->cons[o->cons_off[u] + fill[u]++] = b;
+        }
+    }
+    for (int c = 0; c < nc; c++) {
+        if (o->cdeg[c] == 0) {
+            if (o->soft[c] == 0) {
+                make_ready(o, c);
+            } else {
+                heap_push(&o->blocked, c);
+            }
+        }
+    }
+    st = LB_OK;
+done:
+    free(tid);
+    free(fill);
+    free(tcount);
+    lb__names_free(&types);
+    return st;
+}
+
+static void order_free(order *o)
+{
+    free(o->cdeg);
+    free(o->soft);
+    free(o->ctype);
+    free(o->queued);
+    free(o->done);
+    free(o->cons_off);
+    free(o->cons);
+    free(o->ready.a);
+    free(o->blocked.a);
+    if (o->by_type) {
+        free(o->by_type[0].a);
+    }
+    free(o->by_type);
+}
+
 lb_status lb__sort(lb_system *sys, lb_diag *diag)
 {
     graph g;
-    scc_out r = {NULL, 0, NULL};
-    int *key = NULL, *cdeg = NULL, *ckey = NULL, *cloop = NULL;
-    heap h = {NULL, 0, NULL};
+    scc_out r = {NULL, 0, NULL, NULL, NULL};
+    int *key = NULL, *ckey = NULL, *cfirst = NULL, *cloop = NULL;
+    order o;
     emitter em = {sys, &g, NULL, NULL};
     lb_status st = graph_build(sys, &g);
+    memset(&o, 0, sizeof o);
     if (st == LB_OK) {
         st = tarjan(&g, &r);
+    }
+    if (st == LB_OK) {
+        st = scc_members(&g, &r);
     }
     if (st != LB_OK) {
         goto done;
     }
     key = malloc((size_t)(g.n + 1) * sizeof(int));
-    cdeg = calloc((size_t)(r.n_comp + 1), sizeof(int));
     ckey = malloc((size_t)(r.n_comp + 1) * sizeof(int));
+    cfirst = malloc((size_t)(r.n_comp + 1) * sizeof(int));
     cloop = malloc((size_t)(r.n_comp + 1) * sizeof(int));
-    h.a = malloc((size_t)(r.n_comp + 1) * sizeof(int));
     em.last = malloc((size_t)(sys->n_insts + 1) * sizeof(int));
     em.ready = malloc((size_t)(g.n + 1) * sizeof(int));
     sys->order = lb__alloc(sys->ctx, (size_t)(g.n + 1) * sizeof(int));
-    if (!key || !cdeg || !ckey || !cloop || !h.a || !em.last || !em.ready || !sys->order) {
+    if (!key || !ckey || !cfirst || !cloop || !em.last || !em.ready || !sys->order) {
         st = LB_ERR_NOMEM;
         goto done;
     }
@@ -616,6 +969,7 @@ lb_status lb__sort(lb_system *sys, lb_diag *diag)
         int c = r.comp[v];
         if (ckey[c] < 0 || key[v] < ckey[c]) {
             ckey[c] = key[v];
+            cfirst[c] = v;
         }
         if (r.size[c] > 1 || self_loop(&g, v)) {
             cloop[c] = 0;
@@ -644,54 +998,34 @@ lb_status lb__sort(lb_system *sys, lb_diag *diag)
             }
         }
     }
-    /* Kahn over the condensation, smallest key first. */
-    for (int v = 0; v < g.n; v++) {
-        for (int e = g.adj_off[v]; e < g.adj_off[v + 1]; e++) {
-            if (r.comp[g.adj[e]] != r.comp[v]) {
-                cdeg[r.comp[g.adj[e]]]++;
-            }
-        }
-    }
-    h.key = ckey;
-    for (int c = 0; c < r.n_comp; c++) {
-        if (cdeg[c] == 0) {
-            heap_push(&h, c);
-        }
+    st = order_init(&o, sys, &g, &r, ckey, cfirst, cloop);
+    if (st != LB_OK) {
+        goto done;
     }
     for (int b = 0; b < sys->n_insts; b++) {
         em.last[b] = -1;
     }
     sys->n_order = 0;
-    while (h.n > 0) {
-        int c = heap_pop(&h);
-        for (int v = 0; v < g.n; v++) {
-            if (r.comp[v] != c) {
-                continue;
-            }
-            if (cloop[c] < 0) {
-                emit_node(&em, v);
-            }
-            for (int e = g.adj_off[v]; e < g.adj_off[v + 1]; e++) {
-                int d = r.comp[g.adj[e]];
-                if (d != c && --cdeg[d] == 0) {
-                    heap_push(&h, d);
-                }
-            }
-        }
+    for (int c = next_component(&o, -1); c >= 0; c = next_component(&o, o.ctype[c])) {
+        o.done[c] = 1;
         if (cloop[c] >= 0) {
             emit_loop(&em, &r, c, cloop[c]);
+        } else {
+            for (int m = r.mem_off[c]; m < r.mem_off[c + 1]; m++) {
+                emit_node(&em, r.mem[m]);
+            }
         }
+        release(&o, c);
     }
 done:
+    order_free(&o);
     free(key);
-    free(cdeg);
     free(ckey);
+    free(cfirst);
     free(cloop);
-    free(h.a);
     free(em.last);
     free(em.ready);
-    free(r.comp);
-    free(r.size);
+    scc_free(&r);
     graph_free(&g);
     return st;
 }

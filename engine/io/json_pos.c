@@ -250,8 +250,14 @@ static lb_status scan_string(scan *S, char **out)
 
     S->pos++;
     if (out != NULL) {
-        /* Decoding never makes a string longer than its source. */
-        buf = malloc(S->len - S->pos + 1);
+        /* Decoding never makes a string longer than its source, so the source up to the
+         * closing quote bounds the buffer (not the rest of the file: that made reading a
+         * large file quadratic). */
+        size_t end = S->pos;
+        while (end < S->len && S->s[end] != '"') {
+            end += S->s[end] == '\\' ? 2 : 1;
+        }
+        buf = malloc((end < S->len ? end : S->len) - S->pos + 1);
         if (buf == NULL) {
             return fail_nomem(S);
         }
@@ -418,8 +424,8 @@ static void free_keys(char **keys, int n)
     free(keys);
 }
 
-/* One "key": value member; the key is kept in keys to find duplicates. */
-static lb_status scan_member(scan *S, char ***keys, int *n_keys)
+/* One "key": value member; the key is kept in keys (and index) to find duplicates. */
+static lb_status scan_member(scan *S, char ***keys, int *n_keys, lb_names *index)
 {
     size_t saved = S->ptr.len, kstart = S->pos;
     int kline = S->line, kcol = col_of(S, S->pos), i;
@@ -437,15 +443,15 @@ static lb_status scan_member(scan *S, char ***keys, int *n_keys)
         free(key);
         return fail_nomem(S);
     }
-    for (i = 0; i < *n_keys; i++) {
-        if (strcmp((*keys)[i], key) == 0) {
-            rc = fail_at(S, LB_ERR_PARSE, kstart, "duplicate key '%s'", key);
-            free(key);
-            return rc;
-        }
+    i = lb__names_add(index, key, strlen(key), *n_keys);
+    if (i >= 0) {
+        rc = fail_at(S, LB_ERR_PARSE, kstart, "duplicate key '%s'", key);
+        free(key);
+        return rc;
     }
-    slot = lb__array_push(keys, n_keys, sizeof *slot);
+    slot = i == -1 ? lb__array_push(keys, n_keys, sizeof *slot) : NULL;
     if (slot == NULL) {
+        lb__names_free(index); /* it may hold key */
         free(key);
         return fail_nomem(S);
     }
@@ -465,8 +471,10 @@ static lb_status scan_object(scan *S)
 {
     char **keys = NULL;
     int n_keys = 0;
+    lb_names index;
     lb_status rc = LB_OK;
 
+    lb__names_init(&index, NULL);
     S->pos++;
     skip_ws(S);
     if (S->pos < S->len && S->s[S->pos] == '}') {
@@ -474,7 +482,7 @@ static lb_status scan_object(scan *S)
         return LB_OK;
     }
     for (;;) {
-        rc = scan_member(S, &keys, &n_keys);
+        rc = scan_member(S, &keys, &n_keys, &index);
         if (rc != LB_OK) {
             break;
         }
@@ -491,6 +499,7 @@ static lb_status scan_object(scan *S)
         rc = unexpected(S, "',' or '}'");
         break;
     }
+    lb__names_free(&index);
     free_keys(keys, n_keys);
     return rc;
 }

@@ -832,23 +832,43 @@ static end vport_source(const flat *f, int v)
     return e;
 }
 
-/* "; did you mean 'X'?" for a signal name: the closest block path or subsystem port. */
+/* "; did you mean 'X'?" for a signal name: the closest block path or subsystem port, or, for
+ * "blk.port" with a misspelt block, the closest block with that port. */
 static const char *signal_suggest(const flat *f, const char *text, char *buf, size_t size)
 {
     const lb_system *sys = f->sys;
     int n = sys->n_insts + f->n_vports;
     const char **cand = malloc((size_t)(n + 1) * sizeof *cand);
+    const char *dot = strrchr(text, '.');
     buf[0] = 0;
-    if (cand) {
-        for (int b = 0; b < sys->n_insts; b++) {
-            cand[b] = sys->insts[b].path;
-        }
-        for (int v = 0; v < f->n_vports; v++) {
-            cand[sys->n_insts + v] = f->vports[v].name;
-        }
-        lb__suggest_text(buf, size, text, cand, n);
-        free(cand);
+    if (!cand) {
+        return buf;
     }
+    if (dot) {
+        char *head = lb__strndup(text, (size_t)(dot - text));
+        int m = 0;
+        const char *pick;
+        for (int b = 0; head && b < sys->n_insts; b++) {
+            if (lb__port_find(&sys->insts[b], 0, dot + 1) >= 0) {
+                cand[m++] = sys->insts[b].path;
+            }
+        }
+        pick = head ? lb__suggest(head, cand, m) : NULL;
+        free(head);
+        if (pick) {
+            snprintf(buf, size, "; did you mean '%s%s'?", pick, dot);
+            free(cand);
+            return buf;
+        }
+    }
+    for (int b = 0; b < sys->n_insts; b++) {
+        cand[b] = sys->insts[b].path;
+    }
+    for (int v = 0; v < f->n_vports; v++) {
+        cand[sys->n_insts + v] = f->vports[v].name;
+    }
+    lb__suggest_text(buf, size, text, cand, n);
+    free(cand);
     return buf;
 }
 

@@ -9,6 +9,7 @@
 #include <string.h>
 
 #include "engine/core/engine.h"
+#include "engine/core/suggest.h"
 
 typedef struct eval_ctx {
     lb_scope *scope;  /* where names are looked up */
@@ -74,8 +75,24 @@ lb_status lb__scope_override(lb_scope *s, const lb_mblock *sub, lb_scope *outer,
         const lb_mparam *p = &sub->params[i];
         lb_pdef *d = find_local(s, p->name);
         if (!d) {
+            char list[512] = "", hint[96] = "";
+            size_t len = 0;
+            const char **cand = malloc((size_t)(s->n_defs + 1) * sizeof *cand);
+            for (int k = 0; k < s->n_defs && len < sizeof list; k++) {
+                len += (size_t)snprintf(list + len, sizeof list - len, "%s%s", k ? ", " : "",
+                                        s->defs[k].def->name);
+            }
+            if (cand) {
+                for (int k = 0; k < s->n_defs; k++) {
+                    cand[k] = s->defs[k].def->name;
+                }
+                lb__suggest_text(hint, sizeof hint, p->name, cand, s->n_defs);
+                free(cand);
+            }
             lb__diag_at(diag, LB_ERR_MODEL, &p->loc, s->path,
-                        "subsystem '%s' has no parameter '%s' to override", s->path, p->name);
+                        "subsystem '%s' has no parameter '%s' to override; its parameters are: "
+                        "%s%s",
+                        s->path, p->name, s->n_defs ? list : "none", hint);
             return LB_ERR_MODEL;
         }
         d->override = p;

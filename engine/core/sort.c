@@ -8,8 +8,10 @@
  *
  * The topological order of output nodes becomes an emission list of outputs() calls: a block is
  * called again when a later output of it needs inputs that were not ready at its previous call.
- * Ties are broken by block path, so the order never depends on the order of the file.
- * Strongly connected components (Tarjan) are the algebraic loops.
+ * Ties are broken by data flow (see "the order" below) and only then by block path, so the
+ * order depends neither on the order of the file nor, where the data flow decides, on names.
+ * Strongly connected components (Tarjan) are the algebraic loops. Everything here is
+ * O(n log n) in the number of blocks and connections, except tearing inside one loop.
  */
 #include <stdio.h>
 #include <stdlib.h>

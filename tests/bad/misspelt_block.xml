@@ -1,0 +1,5 @@
+<diagram schema="1" name="x">
+  <block name="cmd" type="Step"/>
+  <block name="plant" type="TransferFcn"/>
+  <connect from="cmd.y" to="plnt.u"/>
+</diagram>

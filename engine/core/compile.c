@@ -145,65 +145,175 @@ static int pull_widths(lb_system *sys, lb_inst *in)
     return changed;
 }
 
-static int unknown_outputs(const lb_system *sys)
+/* The blocks that read each block's outputs: blk[off[b] .. off[b + 1]) (a block reading b
+ * through several inputs appears once per input). Widths and sample times propagate along
+ * these, so a change is passed on only to whom it concerns instead of sweeping every block
+ * again (a sweep per step of a chain written against the data flow is quadratic). */
+typedef struct consumers {
+    int *off, *blk;
+} consumers;
+
+static lb_status consumers_build(const lb_system *sys, consumers *c)
 {
-    int n = 0;
-    for (int b = 0; b < sys->n_insts; b++) {
-        for (int o = 0; o < sys->insts[b].n_out; o++) {
-            n += sys->insts[b].out_width[o] == 0;
+    int n = sys->n_insts, m = 0, *fill;
+    c->off = calloc((size_t)(n + 2), sizeof(int));
+    c->blk = NULL;
+    fill = calloc((size_t)(n + 1), sizeof(int));
+    if (!c->off || !fill) {
+        free(fill);
+        return LB_ERR_NOMEM;
+    }
+    for (int b = 0; b < n; b++) {
+        for (int i = 0; i < sys->insts[b].n_in; i++) {
+            c->off[sys->insts[b].in_src[i].blk + 1]++;
+            m++;
         }
     }
-    return n;
+    for (int b = 0; b < n; b++) {
+        c->off[b + 1] += c->off[b];
+    }
+    c->blk = malloc((size_t)(m + 1) * sizeof(int));
+    if (!c->blk) {
+        free(fill);
+        return LB_ERR_NOMEM;
+    }
+    for (int b = 0; b < n; b++) {
+        for (int i = 0; i < sys->insts[b].n_in; i++) {
+            int src = sys->insts[b].in_src[i].blk;
+            c->blk[c->off[src] + fill[src]++] = b;
+        }
+    }
+    free(fill);
+    return LB_OK;
+}
+
+static void consumers_free(consumers *c)
+{
+    free(c->off);
+    free(c->blk);
+}
+
+/* A FIFO of blocks in which each block waits at most once. */
+typedef struct worklist {
+    int *q;
+    unsigned char *queued;
+    int head, count, cap;
+} worklist;
+
+static lb_status worklist_init(worklist *w, int n)
+{
+    w->cap = n + 1;
+    w->head = w->count = 0;
+    w->q = malloc((size_t)w->cap * sizeof(int));
+    w->queued = calloc((size_t)w->cap, 1);
+    return w->q && w->queued ? LB_OK : LB_ERR_NOMEM;
+}
+
+static void worklist_free(worklist *w)
+{
+    free(w->q);
+    free(w->queued);
+}
+
+static void worklist_push(worklist *w, int b)
+{
+    if (!w->queued[b]) {
+        w->queued[b] = 1;
+        w->q[(w->head + w->count++) % w->cap] = b;
+    }
+}
+
+static int worklist_pop(worklist *w, int *b)
+{
+    if (w->count == 0) {
+        return 0;
+    }
+    *b = w->q[w->head];
+    w->head = (w->head + 1) % w->cap;
+    w->count--;
+    w->queued[*b] = 0;
+    return 1;
+}
+
+static void push_consumers(worklist *w, const consumers *c, int b)
+{
+    for (int k = c->off[b]; k < c->off[b + 1]; k++) {
+        worklist_push(w, c->blk[k]);
+    }
 }
 
 static lb_status propagate_widths(lb_system *sys, lb_diag *diag)
 {
-    int rounds = 0;
-    unsigned char *forced = calloc((size_t)(sys->n_insts ? sys->n_insts : 1), 1);
-    lb_status st = LB_OK;
-    if (!forced) {
-        return LB_ERR_NOMEM;
+    int n = sys->n_insts, max_out = 1, b;
+    long budget = 64;
+    unsigned char *forced = calloc((size_t)(n > 0 ? n : 1), 1);
+    int *saved;
+    consumers c = {NULL, NULL};
+    worklist w = {NULL, NULL, 0, 0, 0};
+    lb_status st;
+    for (b = 0; b < n; b++) {
+        max_out = sys->insts[b].n_out > max_out ? sys->insts[b].n_out : max_out;
+        budget += 8L * (1 + sys->insts[b].n_in);
     }
-    for (int b = 0; b < sys->n_insts; b++) {
+    saved = malloc((size_t)(max_out > 0 ? max_out : 1) * sizeof *saved);
+    st = forced && saved ? consumers_build(sys, &c) : LB_ERR_NOMEM;
+    if (st == LB_OK) {
+        st = worklist_init(&w, n);
+    }
+    for (b = 0; st == LB_OK && b < n; b++) {
         for (int i = 0; i < sys->insts[b].n_in; i++) {
             sys->insts[b].in_width[i] = -1; /* forces the first call */
         }
+        worklist_push(&w, b);
     }
-    while (st == LB_OK && unknown_outputs(sys) > 0 && rounds++ < 4 * sys->n_insts + 8) {
-        int before = unknown_outputs(sys);
-        for (int b = 0; b < sys->n_insts && st == LB_OK; b++) {
+    while (st == LB_OK) {
+        while (st == LB_OK && budget > 0 && worklist_pop(&w, &b)) {
             lb_inst *in = &sys->insts[b];
-            if (pull_widths(sys, in)) {
-                int *keep = in->out_width;
-                int saved[PORT_CAP];
-                int n = in->n_out < PORT_CAP ? in->n_out : PORT_CAP;
-                memcpy(saved, keep, (size_t)n * sizeof *saved);
-                st = lb__inst_setup(sys, b, 0, diag);
+            int changed = 0;
+            if (!pull_widths(sys, in)) {
+                continue;
+            }
+            budget--;
+            if (in->n_out > 0) {
+                memcpy(saved, in->out_width, (size_t)in->n_out * sizeof *saved);
+            }
+            st = lb__inst_setup(sys, b, 0, diag);
+            for (int o = 0; st == LB_OK && o < in->n_out; o++) {
                 /* A width the engine defaulted stays until the block knows better. */
-                for (int o = 0; o < n && forced[b]; o++) {
-                    if (in->out_width[o] == 0) {
-                        in->out_width[o] = saved[o];
-                    }
+                if (forced[b] && in->out_width[o] == 0) {
+                    in->out_width[o] = saved[o];
                 }
+                changed |= in->out_width[o] != saved[o];
+            }
+            if (changed) {
+                push_consumers(&w, &c, b);
             }
         }
-        if (st == LB_OK && unknown_outputs(sys) == before) {
-            /* Nothing more can be inferred (a loop of width-inheriting blocks): default the
-             * first unknown output to a scalar, as other tools do. */
-            for (int b = 0; b < sys->n_insts; b++) {
-                lb_inst *in = &sys->insts[b];
-                int o = 0;
-                while (o < in->n_out && in->out_width[o] != 0) {
-                    o++;
-                }
-                if (o < in->n_out) {
-                    in->out_width[o] = 1;
-                    forced[b] = 1;
-                    break;
-                }
+        if (st != LB_OK || budget <= 0) {
+            break; /* final_setup reports what is still unknown */
+        }
+        /* Nothing more can be inferred (a loop of width-inheriting blocks): default the first
+         * unknown output to a scalar, as other tools do, and go on from there. */
+        for (b = 0; b < n; b++) {
+            lb_inst *in = &sys->insts[b];
+            int o = 0;
+            while (o < in->n_out && in->out_width[o] != 0) {
+                o++;
             }
+            if (o < in->n_out) {
+                in->out_width[o] = 1;
+                forced[b] = 1;
+                push_consumers(&w, &c, b);
+                break;
+            }
+        }
+        if (b == n) {
+            break; /* every width is known */
         }
     }
+    worklist_free(&w);
+    consumers_free(&c);
+    free(saved);
     free(forced);
     return st;
 }
@@ -299,7 +409,6 @@ static lb_status resolve_sample_times(lb_system *sys, lb_diag *diag)
 {
     int n = sys->n_insts;
     unsigned char *known = calloc((size_t)(n ? n : 1), 1);
-    int progress = 1;
     if (!known) {
         return LB_ERR_NOMEM;
     }
@@ -310,10 +419,20 @@ static lb_status resolve_sample_times(lb_system *sys, lb_diag *diag)
             known[b] = 1;
         }
     }
-    /* Iterate to a fixed point; a rate only ever moves constant -> discrete -> continuous. */
-    for (int round = 0; progress && round < 4 * n + 4; round++) {
-        progress = 0;
-        for (int b = 0; b < n; b++) {
+    /* Propagate to a fixed point; a rate only ever moves constant -> discrete -> continuous,
+     * so a block changes at most a few times and passes each change to its readers. */
+    {
+        consumers c = {NULL, NULL};
+        worklist w = {NULL, NULL, 0, 0, 0};
+        lb_status st = consumers_build(sys, &c);
+        int b;
+        if (st == LB_OK) {
+            st = worklist_init(&w, n);
+        }
+        for (b = 0; st == LB_OK && b < n; b++) {
+            worklist_push(&w, b);
+        }
+        while (st == LB_OK && worklist_pop(&w, &b)) {
             lb_inst *in = &sys->insts[b];
             lb_sample_time r;
             if (in->type && in->st.kind != LB_SAMPLE_INHERITED && known[b] == 1) {
@@ -325,9 +444,15 @@ static lb_status resolve_sample_times(lb_system *sys, lb_diag *diag)
                      !same_rate(r.period, r.offset, in->st.period, in->st.offset))) {
                     in->st = r;
                     known[b] = 2; /* inherited, may still change */
-                    progress = 1;
+                    push_consumers(&w, &c, b);
                 }
             }
+        }
+        worklist_free(&w);
+        consumers_free(&c);
+        if (st != LB_OK) {
+            free(known);
+            return st;
         }
     }
     for (int b = 0; b < n; b++) {

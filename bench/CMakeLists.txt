@@ -4,7 +4,7 @@ foreach(src ${LIMBER_BENCH_SOURCES})
   add_executable(${name} ${src})
   target_compile_options(${name} PRIVATE ${LIMBER_WARNINGS})
   target_compile_definitions(${name} PRIVATE _POSIX_C_SOURCE=200809L
-    LIMBER_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+    LIMBER_SOURCE_DIR="${PROJECT_SOURCE_DIR}" LIMBER_BINARY_DIR="${PROJECT_BINARY_DIR}")
   target_link_libraries(${name} PRIVATE limber_static)
 endforeach()
 

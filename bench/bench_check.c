@@ -5,6 +5,8 @@
  *   chain     N second-order TransferFcn sections in series behind a Step (bench_chain's
  *             diagram), N = 1000 and 10000, in XML and in JSON: the 10000-section time
  *             against the 1000-section time (linear scaling is a ratio near 10).
+ *             The 20000-section chain also written last section first (against the data
+ *             flow, which made width and sample-time propagation quadratic).
  *   hier      a 20000-block diagram: 4000 subsystem sections, each with its own parameter,
  *             an inport and an outport and 5 blocks (Gain, Sum with feedback through a
  *             TransferFcn, Saturation, Integrator), chained, with names reversed against the
@@ -13,14 +15,24 @@
  * Times are CPU time of the process (CLOCK_PROCESS_CPUTIME_ID), so that other work on a shared
  * machine does not count. The reference is libxml2 parsing the same XML text into a tree (xmlReadMemory), in the same
  * process: the least any XML reader must spend. Each figure is the best of several repetitions.
- * The diagrams are generated in memory. Run: build/bench/bench_check [repetitions (3)]
+ * The diagrams are generated in memory. Last, the issue's own measure: the `limber check`
+ * command run on the 1000- and 10000-section chains written to temporary files, whole process
+ * (CPU time of the child, user + system, and wall time), best of the repetitions.
+ * Run: build/bench/bench_check [repetitions (5)]
  */
+
+extern char **environ;
 #include <libxml/parser.h>
+#include <fcntl.h>
+#include <spawn.h>
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/resource.h>
+#include <sys/wait.h>
 #include <time.h>
+#include <unistd.h>
 
 #include "limber/limber.h"
 
@@ -58,14 +70,16 @@ static void put(text *t, const char *fmt, ...)
 
 /* ---- the diagrams ----------------------------------------------------------------------- */
 
-static char *chain_xml(int n)
+/* backwards: the sections written last to first, against the data flow. */
+static char *chain_xml(int n, int backwards)
 {
     text t = {NULL, 0, 0};
     put(&t, "<diagram schema=\"1\" name=\"chain\">\n"
             "  <parameters><param name=\"wn\" value=\"10\"/><param name=\"zeta\" "
             "value=\"0.2\"/></parameters>\n"
             "  <block name=\"input\" type=\"Step\"/>\n");
-    for (int i = 0; i < n; i++) {
+    for (int j = 0; j < n; j++) {
+        int i = backwards ? n - 1 - j : j;
         put(&t,
             "  <block name=\"s%d\" type=\"TransferFcn\"><param name=\"num\" value=\"wn^2\"/>"
             "<param name=\"den\" value=\"[1 2*zeta*wn wn^2]\"/></block>\n",
@@ -155,6 +169,15 @@ static int measure_once(lb_context *ctx, const char *src, lb_format fmt, timing 
     lb_diag d;
     double t0, t1, t2;
     lb_diag_clear(&d);
+    /* The reference first, so that it meets the heap in the state the reader will. */
+    if (fmt == LB_FORMAT_XML) {
+        xmlDoc *doc;
+        t0 = now();
+        doc = xmlReadMemory(src, (int)len, "b.xml", NULL, XML_PARSE_NONET);
+        t1 = now();
+        xmlFreeDoc(doc);
+        t->ref = t1 - t0 < t->ref ? t1 - t0 : t->ref;
+    }
     t0 = now();
     if (lb_model_load_string(ctx, src, len, fmt, fmt == LB_FORMAT_XML ? "b.xml" : "b.json", &m,
                              &d) != LB_OK) {
@@ -177,14 +200,6 @@ static int measure_once(lb_context *ctx, const char *src, lb_format fmt, timing 
     lb_model_destroy(m);
     t->load = t1 - t0 < t->load ? t1 - t0 : t->load;
     t->compile = t2 - t1 < t->compile ? t2 - t1 : t->compile;
-    if (fmt == LB_FORMAT_XML) {
-        xmlDoc *doc;
-        t0 = now();
-        doc = xmlReadMemory(src, (int)len, "b.xml", NULL, XML_PARSE_NONET);
-        t1 = now();
-        xmlFreeDoc(doc);
-        t->ref = t1 - t0 < t->ref ? t1 - t0 : t->ref;
-    }
     return 0;
 }
 
@@ -201,6 +216,88 @@ static void row(const bench *b)
     }
 }
 
+/* `limber check path` in a child process: its CPU time (user + system) and wall time. */
+static int run_check(const char *path, double *cpu, double *wall)
+{
+    char *argv[] = {LIMBER_BINARY_DIR "/limber", "check", (char *)path, NULL};
+    posix_spawn_file_actions_t fa;
+    struct rusage before, after;
+    struct timespec w0, w1;
+    pid_t pid;
+    int status = 0, rc;
+    getrusage(RUSAGE_CHILDREN, &before);
+    clock_gettime(CLOCK_MONOTONIC, &w0);
+    posix_spawn_file_actions_init(&fa);
+    posix_spawn_file_actions_addopen(&fa, 1, "/dev/null", O_WRONLY, 0);
+    rc = posix_spawn(&pid, argv[0], &fa, NULL, argv, environ);
+    posix_spawn_file_actions_destroy(&fa);
+    if (rc != 0 || waitpid(pid, &status, 0) != pid || !WIFEXITED(status) ||
+        WEXITSTATUS(status) != 0) {
+        fprintf(stderr, "bench_check: '%s check %s' failed\n", argv[0], path);
+        return -1;
+    }
+    clock_gettime(CLOCK_MONOTONIC, &w1);
+    getrusage(RUSAGE_CHILDREN, &after);
+    *cpu = (double)(after.ru_utime.tv_sec - before.ru_utime.tv_sec) +
+           1e-6 * (double)(after.ru_utime.tv_usec - before.ru_utime.tv_usec) +
+           (double)(after.ru_stime.tv_sec - before.ru_stime.tv_sec) +
+           1e-6 * (double)(after.ru_stime.tv_usec - before.ru_stime.tv_usec);
+    *wall = (double)(w1.tv_sec - w0.tv_sec) + 1e-9 * (double)(w1.tv_nsec - w0.tv_nsec);
+    return 0;
+}
+
+/* The chain of n sections as the file dir/chainN.xml; its path in path. */
+static int write_temp(const char *dir, int n, char *path, size_t size)
+{
+    char *src = chain_xml(n, 0);
+    FILE *f;
+    snprintf(path, size, "%s/chain%d.xml", dir, n);
+    f = fopen(path, "w");
+    if (!f || fputs(src, f) < 0 || fclose(f) != 0) {
+        fprintf(stderr, "bench_check: cannot write %s\n", path);
+        free(src);
+        return -1;
+    }
+    free(src);
+    return 0;
+}
+
+/* The measure: `limber check` of the 1000- and 10000-section chains. */
+static int check_processes(int reps)
+{
+    static const int sizes[2] = {1000, 10000};
+    char dir[] = "/tmp/bench_check_XXXXXX", path[2][256] = {"", ""};
+    double cpu[2] = {1e30, 1e30}, wall[2] = {1e30, 1e30};
+    int rc = 0;
+    if (!mkdtemp(dir)) {
+        fprintf(stderr, "bench_check: cannot make a temporary folder\n");
+        return -1;
+    }
+    for (int k = 0; k < 2 && rc == 0; k++) {
+        rc = write_temp(dir, sizes[k], path[k], sizeof path[k]);
+    }
+    for (int r = 0; r < reps && rc == 0; r++) {
+        for (int k = 0; k < 2 && rc == 0; k++) {
+            double c, w;
+            rc = run_check(path[k], &c, &w);
+            cpu[k] = rc == 0 && c < cpu[k] ? c : cpu[k];
+            wall[k] = rc == 0 && w < wall[k] ? w : wall[k];
+        }
+    }
+    for (int k = 0; k < 2; k++) {
+        if (path[k][0]) {
+            remove(path[k]);
+        }
+    }
+    rmdir(dir);
+    if (rc == 0) {
+        printf("limber check, whole process: 1000 sections %.3f s CPU (%.3f s wall), 10000 "
+               "sections %.3f s CPU (%.3f s wall): %.1f x CPU, %.1f x wall (limit 12)\n",
+               cpu[0], wall[0], cpu[1], wall[1], cpu[1] / cpu[0], wall[1] / wall[0]);
+    }
+    return rc;
+}
+
 static double total(const bench *b)
 {
     return b->t.load + b->t.compile;
@@ -211,11 +308,12 @@ int main(int argc, char **argv)
     int reps = argc > 1 ? atoi(argv[1]) : 5;
     lb_context *ctx = lb_context_create(NULL);
     bench b[] = {
-        {"chain 1000 xml", chain_xml(1000), LB_FORMAT_XML, {0, 0, 0, 0}},
-        {"chain 10000 xml", chain_xml(10000), LB_FORMAT_XML, {0, 0, 0, 0}},
+        {"chain 1000 xml", chain_xml(1000, 0), LB_FORMAT_XML, {0, 0, 0, 0}},
+        {"chain 10000 xml", chain_xml(10000, 0), LB_FORMAT_XML, {0, 0, 0, 0}},
         {"chain 1000 json", chain_json(1000), LB_FORMAT_JSON, {0, 0, 0, 0}},
         {"chain 10000 json", chain_json(10000), LB_FORMAT_JSON, {0, 0, 0, 0}},
-        {"chain 20000 xml", chain_xml(20000), LB_FORMAT_XML, {0, 0, 0, 0}},
+        {"chain 20000 xml", chain_xml(20000, 0), LB_FORMAT_XML, {0, 0, 0, 0}},
+        {"chain 20000 bw xml", chain_xml(20000, 1), LB_FORMAT_XML, {0, 0, 0, 0}},
         {"hier 4000x5 xml", hier_xml(4000), LB_FORMAT_XML, {0, 0, 0, 0}},
     };
     int nb = (int)(sizeof b / sizeof b[0]), rc = 0;
@@ -246,8 +344,12 @@ int main(int argc, char **argv)
         printf("10000 / 1000 sections: xml %.1f x, json %.1f x (limit 12); libxml2 alone %.1f x\n",
                total(&b[1]) / total(&b[0]), total(&b[3]) / total(&b[2]),
                b[1].t.ref / b[0].t.ref);
-        printf("20000-block diagrams: flat chain %.3f s, subsystems %.3f s (limit 0.5 s)\n",
-               total(&b[4]), total(&b[5]));
+        printf("20000-block diagrams: chain %.3f s, chain written backwards %.3f s, subsystems "
+               "%.3f s (limit 0.5 s)\n",
+               total(&b[4]), total(&b[5]), total(&b[6]));
+    }
+    if (rc == 0) {
+        rc = check_processes(reps);
     }
     for (int k = 0; k < nb; k++) {
         free(b[k].src);

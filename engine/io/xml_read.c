@@ -850,7 +850,7 @@ lb_status lb__xml_read(lb_io_load *L, const char *text, size_t len, const char *
                        int is_root)
 {
     const int options = XML_PARSE_NONET | XML_PARSE_NOERROR | XML_PARSE_NOWARNING |
-                        XML_PARSE_BIG_LINES | XML_PARSE_NOCDATA;
+                        XML_PARSE_BIG_LINES | XML_PARSE_NOCDATA | XML_PARSE_COMPACT | XML_PARSE_NOBLANKS;
     xmlParserCtxtPtr ctxt;
     xmlDocPtr doc;
     lb_status rc;
@@ -886,7 +886,10 @@ lb_status lb__xml_read(lb_io_load *L, const char *text, size_t len, const char *
     } else {
         rc = read_root(&X, doc, sys, is_root);
     }
-    xmlFreeDoc(doc);
+    /* The parser context first: it holds a copy of the whole text, and freeing that large
+     * block after the tree's many small ones makes glibc consolidate all of them at once,
+     * which costs more than the tree itself on large files. */
     xmlFreeParserCtxt(ctxt);
+    xmlFreeDoc(doc);
     return rc;
 }

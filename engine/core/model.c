@@ -158,6 +158,8 @@ void lb__msys_free(lb_msys *s)
     free(s->blocks);
     mconns_free(s->conns, s->n_conns);
     lb__names_free(&s->block_names);
+    lb__names_free(&s->def_names);
+    lb__names_free(&s->port_names);
     memset(s, 0, sizeof *s);
 }
 
@@ -241,6 +243,45 @@ int lb__mblock_find(lb_msys *s, const char *name)
         }
     }
     return lb__names_find(&s->block_names, name);
+}
+
+int lb__mdef_find(lb_msys *s, const char *name)
+{
+    for (; s->n_defs_indexed < s->n_defs; s->n_defs_indexed++) {
+        const char *n = s->defs[s->n_defs_indexed].name;
+        if (n && lb__names_add(&s->def_names, n, strlen(n), s->n_defs_indexed) == -2) {
+            return lb__mparam_find(s->defs, s->n_defs, name); /* no memory: scan */
+        }
+    }
+    return lb__names_find(&s->def_names, name);
+}
+
+int lb__mport_taken(lb_msys *s, const char *name)
+{
+    int failed = 0;
+    /* Inports are indexed as k, outports as n_inports + k: only presence matters. */
+    for (; s->n_in_indexed < s->n_inports && !failed; s->n_in_indexed++) {
+        const char *n = s->inports[s->n_in_indexed].name;
+        failed = n && lb__names_add(&s->port_names, n, strlen(n), s->n_in_indexed) == -2;
+    }
+    for (; s->n_out_indexed < s->n_outports && !failed; s->n_out_indexed++) {
+        const char *n = s->outports[s->n_out_indexed].name;
+        failed = n && lb__names_add(&s->port_names, n, strlen(n), s->n_out_indexed) == -2;
+    }
+    if (failed) {
+        for (int i = 0; i < s->n_inports; i++) {
+            if (strcmp(s->inports[i].name, name) == 0) {
+                return 1;
+            }
+        }
+        for (int i = 0; i < s->n_outports; i++) {
+            if (strcmp(s->outports[i].name, name) == 0) {
+                return 1;
+            }
+        }
+        return 0;
+    }
+    return lb__names_find(&s->port_names, name) >= 0;
 }
 
 static const char *const setting_names[] = {

@@ -65,9 +65,14 @@ struct lb_msys {
     lb_mconn *conns;
     int n_conns;
     const char *file; /* file this scope was read from */
-    /* lb__mblock_find's index of blocks[0..n_indexed) by name, grown on demand. */
+    /* lb__mblock_find's index of blocks[0..n_indexed) by name, and lb__mdef_find's and
+     * lb__mport_taken's of defs and ports, each grown on demand. */
     lb_names block_names;
     int n_indexed;
+    lb_names def_names;
+    int n_defs_indexed;
+    lb_names port_names;
+    int n_in_indexed, n_out_indexed;
 };
 
 /* A plugin library the diagram uses (<use library="acme.flex"/>, JSON "use": [...]). Only a
@@ -135,6 +140,11 @@ int lb__mparam_find(const lb_mparam *p, int n, const char *name);
  * index in s that takes in blocks appended since the last call, so a reader that checks every
  * new name stays linear. */
 int lb__mblock_find(lb_msys *s, const char *name);
+/* Index of the <parameters> definition called name in s, or -1 (the first one when a name
+ * repeats), through an index kept like lb__mblock_find's. */
+int lb__mdef_find(lb_msys *s, const char *name);
+/* 1 when s has an inport or an outport called name (they share one namespace), else 0. */
+int lb__mport_taken(lb_msys *s, const char *name);
 /* Free the strings a location owns (the pointer) and clear it. */
 void lb__loc_free(lb_loc *loc);
 

@@ -265,20 +265,9 @@ static lb_status read_settings(jr *J, const cJSON *obj, lb_model *m)
     return rc == LB_OK ? read_params(J, obj, "simulation", &m->settings, &m->n_settings) : rc;
 }
 
-static int port_taken(const lb_msys *sys, const char *name)
+static int port_taken(lb_msys *sys, const char *name)
 {
-    int i;
-    for (i = 0; i < sys->n_inports; i++) {
-        if (strcmp(sys->inports[i].name, name) == 0) {
-            return 1;
-        }
-    }
-    for (i = 0; i < sys->n_outports; i++) {
-        if (strcmp(sys->outports[i].name, name) == 0) {
-            return 1;
-        }
-    }
-    return 0;
+    return lb__mport_taken(sys, name);
 }
 
 static lb_status read_ports(jr *J, const cJSON *arr, const char *what, lb_msys *sys, int is_out)

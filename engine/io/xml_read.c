@@ -264,8 +264,9 @@ static lb_status check_empty(xr *X, const elem *e)
 
 /* ---- elements -------------------------------------------------------------------------- */
 
-/* <param name="" value=""/> appended to p (defs, block parameters or overrides). */
-static lb_status read_param(xr *X, const elem *e, lb_mparam **p, int *n)
+/* <param name="" value=""/> appended to p (defs, block parameters or overrides). defs_of: the
+ * scope when p is its <parameters> (duplicates are then found through its index). */
+static lb_status read_param(xr *X, const elem *e, lb_mparam **p, int *n, lb_msys *defs_of)
 {
     static const char *const attrs[] = {"name", "value", NULL};
     char *name = NULL, *value = NULL;
@@ -282,7 +283,8 @@ static lb_status read_param(xr *X, const elem *e, lb_mparam **p, int *n)
     if (rc == LB_OK) {
         rc = get_attr(X, e, "value", 1, &value);
     }
-    if (rc == LB_OK && lb__mparam_find(*p, *n, name) >= 0) {
+    if (rc == LB_OK &&
+        (defs_of ? lb__mdef_find(defs_of, name) : lb__mparam_find(*p, *n, name)) >= 0) {
         rc = fail(X, LB_ERR_MODEL, &e->loc, "duplicate parameter '%s'", name);
     }
     if (rc == LB_OK) {
@@ -318,7 +320,7 @@ static lb_status read_parameters(xr *X, const elem *e, lb_msys *sys)
         if (strcmp(ce.name, "param") != 0) {
             return fail(X, LB_ERR_MODEL, &ce.loc, "unknown element <%s> in <parameters>", ce.name);
         }
-        rc = read_param(X, &ce, &sys->defs, &sys->n_defs);
+        rc = read_param(X, &ce, &sys->defs, &sys->n_defs, sys);
     }
     return rc;
 }
@@ -363,20 +365,9 @@ static lb_status read_simulation(xr *X, const elem *e, lb_model *m)
     return rc;
 }
 
-static int port_taken(const lb_msys *sys, const char *name)
+static int port_taken(lb_msys *sys, const char *name)
 {
-    int i;
-    for (i = 0; i < sys->n_inports; i++) {
-        if (strcmp(sys->inports[i].name, name) == 0) {
-            return 1;
-        }
-    }
-    for (i = 0; i < sys->n_outports; i++) {
-        if (strcmp(sys->outports[i].name, name) == 0) {
-            return 1;
-        }
-    }
-    return 0;
+    return lb__mport_taken(sys, name);
 }
 
 static lb_status read_port(xr *X, const elem *e, lb_msys *sys, int is_out)
@@ -466,7 +457,7 @@ static lb_status read_block(xr *X, const elem *e, lb_msys *sys)
         if (strcmp(ce.name, "param") != 0) {
             return fail(X, LB_ERR_MODEL, &ce.loc, "unknown element <%s> in <block>", ce.name);
         }
-        rc = read_param(X, &ce, &b->params, &b->n_params);
+        rc = read_param(X, &ce, &b->params, &b->n_params, NULL);
     }
     return rc;
 }
@@ -615,7 +606,7 @@ static lb_status read_src_children(xr *X, const elem *e, lb_mblock *b)
                         "the file; only <param> overrides may be given)",
                         ce.name);
         }
-        rc = read_param(X, &ce, &b->params, &b->n_params);
+        rc = read_param(X, &ce, &b->params, &b->n_params, NULL);
     }
     return rc;
 }
@@ -688,7 +679,7 @@ static lb_status read_child(xr *X, const elem *ce, lb_msys *sys, scope_kind kind
         return read_connect(X, ce, sys);
     }
     if (strcmp(n, "param") == 0 && kind == SCOPE_SUBSYSTEM) {
-        return read_param(X, ce, &owner->params, &owner->n_params);
+        return read_param(X, ce, &owner->params, &owner->n_params, NULL);
     }
     if (strcmp(n, "simulation") == 0 && kind != SCOPE_SUBSYSTEM) {
         /* A file used through src= is also a diagram of its own; its settings are not ours. */

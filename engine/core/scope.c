@@ -162,6 +162,43 @@ static int lookup_tracked(void *user, const char *name, const lb_value **out)
     return 0;
 }
 
+/* For "unknown name 'X'": "; did you mean 'Y'?" with Y the closest parameter visible from
+ * scope, or "". */
+static const char *name_suggest(const lb_scope *scope, const char *message, char *buf,
+                                size_t size)
+{
+    static const char prefix[] = "unknown name '";
+    const char *q;
+    char name[64];
+    int n = 0, k = 0;
+    const char **cand;
+    buf[0] = 0;
+    if (strncmp(message, prefix, sizeof prefix - 1) != 0) {
+        return buf;
+    }
+    message += sizeof prefix - 1;
+    q = strchr(message, '\'');
+    if (!q || (size_t)(q - message) >= sizeof name) {
+        return buf;
+    }
+    snprintf(name, sizeof name, "%.*s", (int)(q - message), message);
+    for (const lb_scope *s = scope; s; s = s->parent) {
+        n += s->n_defs;
+    }
+    cand = malloc((size_t)(n + 1) * sizeof *cand);
+    if (!cand) {
+        return buf;
+    }
+    for (const lb_scope *s = scope; s; s = s->parent) {
+        for (int i = 0; i < s->n_defs; i++) {
+            cand[k++] = s->defs[i].def->name;
+        }
+    }
+    lb__suggest_text(buf, size, name, cand, k);
+    free(cand);
+    return buf;
+}
+
 static lb_status eval_in(lb_scope *scope, lb_pdef *self, const char *text, const lb_loc *loc,
                          const char *path, const char *what, lb_value *out, lb_diag *diag)
 {
@@ -178,8 +215,9 @@ static lb_status eval_in(lb_scope *scope, lb_pdef *self, const char *text, const
     lb__expr_free(e);
     if (st != LB_OK) {
         if (!ec.failed) {
-            lb__diag_at(diag, LB_ERR_MODEL, loc, path, "cannot evaluate %s '%s': %s", what, text,
-                        err.message);
+            char hint[96];
+            lb__diag_at(diag, LB_ERR_MODEL, loc, path, "cannot evaluate %s '%s': %s%s", what, text,
+                        err.message, name_suggest(scope, err.message, hint, sizeof hint));
         }
         return LB_ERR_MODEL;
     }

@@ -9,6 +9,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "engine/core/suggest.h"
 #include "engine/io/io.h"
 
 typedef struct jr {
@@ -626,6 +627,28 @@ static lb_status read_subsystem(jr *J, const cJSON *obj, lb_mblock *b)
     return rc;
 }
 
+/* An unknown key in a block: a subsystem's key under a misspelt "subsystem" type says so;
+ * otherwise the closest key a block has is suggested. */
+static lb_status unknown_block_key(jr *J, const char *key, const char *type)
+{
+    static const char *const keys[] = {"type", "params"};
+    static const char *const sub_keys[] = {"inports", "outports",   "blocks",
+                                           "connections", "parameters", "src"};
+    static const char *const subsystem[] = {"subsystem"};
+    char hint[96];
+    for (size_t i = 0; i < sizeof sub_keys / sizeof sub_keys[0]; i++) {
+        if (strcmp(key, sub_keys[i]) == 0) {
+            return fail(J, LB_ERR_MODEL, 0,
+                        "unknown key '%s' in a block of type '%s': only a subsystem has it%s", key,
+                        type,
+                        lb__suggest(type, subsystem, 1) ? "; did you mean \"type\": \"subsystem\"?"
+                                                         : "");
+        }
+    }
+    return fail(J, LB_ERR_MODEL, 0, "unknown key '%s' in a block%s", key,
+                lb__suggest_text(hint, sizeof hint, key, keys, 2));
+}
+
 static lb_status read_block(jr *J, const cJSON *obj, lb_msys *sys)
 {
     const cJSON *v, *type;
@@ -673,7 +696,7 @@ static lb_status read_block(jr *J, const cJSON *obj, lb_msys *sys)
         if (strcmp(v->string, "params") == 0) {
             rc = read_params(J, v, "params", &b->params, &b->n_params);
         } else if (strcmp(v->string, "type") != 0) {
-            rc = unknown_key(J, v->string, "a block");
+            rc = unknown_block_key(J, v->string, b->type);
         }
         lb__jptr_pop(&J->p, saved);
     }

@@ -16,6 +16,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "engine/core/suggest.h"
 #include "engine/io/io.h"
 
 typedef enum scope_kind { SCOPE_ROOT, SCOPE_INCLUDE, SCOPE_SUBSYSTEM } scope_kind;
@@ -188,8 +189,11 @@ static lb_status check_attrs(xr *X, const elem *e, const char *const *allowed)
         }
         if (*k == NULL) {
             lb_loc loc = attr_loc(X, e, (const char *)a->name);
-            return fail(X, LB_ERR_MODEL, &loc, "unknown attribute '%s' on <%s>",
-                        (const char *)a->name, e->name);
+            char hint[96];
+            return fail(X, LB_ERR_MODEL, &loc, "unknown attribute '%s' on <%s>%s",
+                        (const char *)a->name, e->name,
+                        lb__suggest_text(hint, sizeof hint, (const char *)a->name, allowed,
+                                         (int)(k - allowed)));
         }
     }
     return LB_OK;
@@ -455,7 +459,9 @@ static lb_status read_block(xr *X, const elem *e, lb_msys *sys)
         }
         elem_begin(X, c, &ce);
         if (strcmp(ce.name, "param") != 0) {
-            return fail(X, LB_ERR_MODEL, &ce.loc, "unknown element <%s> in <block>", ce.name);
+            static const char *const known[] = {"param"};
+            return fail(X, LB_ERR_MODEL, &ce.loc, "unknown element <%s> in <block>%s", ce.name,
+                        lb__suggest(ce.name, known, 1) ? "; did you mean <param>?" : "");
         }
         rc = read_param(X, &ce, &b->params, &b->n_params, NULL);
     }
@@ -703,8 +709,15 @@ static lb_status read_child(xr *X, const elem *ce, lb_msys *sys, scope_kind kind
         }
         return kind == SCOPE_ROOT ? read_log(X, ce, m) : LB_OK;
     }
-    return fail(X, LB_ERR_MODEL, &ce->loc, "unknown element <%s> in <%s>", n,
-                kind == SCOPE_SUBSYSTEM ? "subsystem" : "diagram");
+    {
+        static const char *const known[] = {"parameters", "inport", "outport", "block",
+                                            "subsystem",  "connect", "param",  "simulation",
+                                            "use",        "log"};
+        const char *pick = lb__suggest(n, known, (int)(sizeof known / sizeof known[0]));
+        return fail(X, LB_ERR_MODEL, &ce->loc, "unknown element <%s> in <%s>%s%s%s", n,
+                    kind == SCOPE_SUBSYSTEM ? "subsystem" : "diagram",
+                    pick ? "; did you mean <" : "", pick ? pick : "", pick ? ">?" : "");
+    }
 }
 
 static lb_status read_scope(xr *X, const elem *e, lb_msys *sys, scope_kind kind, lb_mblock *owner)

@@ -434,7 +434,8 @@ static void test_json_errors(void)
                  "t.json:1:30: error: 'connections' must be an array (at /connections)");
     EXPECT_ERROR("{\"schema\": 1,\n \"blocks\": {\"a\": {\"type\": \"G\", \"parms\": {}}}}", J,
                  "t.json", LB_ERR_MODEL,
-                 "t.json:2:32: error: unknown key 'parms' in a block; did you mean 'params'? (at /blocks/a/parms)");
+                 "t.json:2:32: error: unknown key 'parms' in a block; did you mean 'params'? "
+                 "(at /blocks/a/parms)");
     EXPECT_ERROR("{\"schema\": 1, \"blcks\": {}}", J, "t.json", LB_ERR_MODEL,
                  "t.json:1:15: error: unknown key 'blcks' in the diagram (at /blcks)");
     EXPECT_ERROR("{\"schema\": 1,\n \"blocks\": {\n   \"a\": {\"params\": {}}}}", J, "t.json",

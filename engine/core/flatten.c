@@ -469,9 +469,10 @@ static lb_status resolve_end(flat *f, const scope_blocks *sb, const char *scope_
                            sizeof hint);
             }
             lb__diag_at(f->diag, LB_ERR_MODEL, loc, scope_path,
-                        "endpoint '%s' names no port of %s (write block.port for a block's "
-                        "port)%s",
-                        text, where, hint);
+                        "endpoint '%s' names no %s of %s (write block.port for a block's "
+                        "port); its %ss are: %s%s",
+                        text, as_source ? "inport" : "outport", where,
+                        as_source ? "inport" : "outport", list, hint);
         }
         return LB_ERR_MODEL;
     }

@@ -9,6 +9,7 @@
 #include <string.h>
 
 #include "engine/core/engine.h"
+#include "engine/core/suggest.h"
 
 typedef struct eval_ctx {
     lb_scope *scope;  /* where names are looked up */
@@ -34,9 +35,16 @@ lb_scope *lb__scope_create(lb_context *ctx, lb_scope *parent, const char *path,
         lb__scope_destroy(ctx, s);
         return NULL;
     }
+    lb__names_init(&s->index, ctx);
     for (int i = 0; i < sys->n_defs; i++) {
+        const char *name = sys->defs[i].name;
         s->defs[i].def = &sys->defs[i];
         s->defs[i].owner = s;
+        /* The last definition of a name wins, so a later --set overrides an earlier one. */
+        if (lb__names_put(&s->index, name, strlen(name), i) != LB_OK) {
+            lb__scope_destroy(ctx, s);
+            return NULL;
+        }
     }
     return s;
 }
@@ -50,19 +58,15 @@ void lb__scope_destroy(lb_context *ctx, lb_scope *s)
         lb__value_free(&s->defs[i].value);
     }
     lb__free(ctx, s->defs);
+    lb__names_free(&s->index);
     free(s->path);
     lb__free(ctx, s);
 }
 
 static lb_pdef *find_local(lb_scope *s, const char *name)
 {
-    /* The last definition of a name wins, so a later --set overrides an earlier one. */
-    for (int i = s->n_defs - 1; i >= 0; i--) {
-        if (strcmp(s->defs[i].def->name, name) == 0) {
-            return &s->defs[i];
-        }
-    }
-    return NULL;
+    int i = lb__names_find(&s->index, name);
+    return i >= 0 ? &s->defs[i] : NULL;
 }
 
 lb_status lb__scope_override(lb_scope *s, const lb_mblock *sub, lb_scope *outer, lb_diag *diag)
@@ -71,8 +75,24 @@ lb_status lb__scope_override(lb_scope *s, const lb_mblock *sub, lb_scope *outer,
         const lb_mparam *p = &sub->params[i];
         lb_pdef *d = find_local(s, p->name);
         if (!d) {
+            char list[512] = "", hint[96] = "";
+            size_t len = 0;
+            const char **cand = malloc((size_t)(s->n_defs + 1) * sizeof *cand);
+            for (int k = 0; k < s->n_defs && len < sizeof list; k++) {
+                len += (size_t)snprintf(list + len, sizeof list - len, "%s%s", k ? ", " : "",
+                                        s->defs[k].def->name);
+            }
+            if (cand) {
+                for (int k = 0; k < s->n_defs; k++) {
+                    cand[k] = s->defs[k].def->name;
+                }
+                lb__suggest_text(hint, sizeof hint, p->name, cand, s->n_defs);
+                free(cand);
+            }
             lb__diag_at(diag, LB_ERR_MODEL, &p->loc, s->path,
-                        "subsystem '%s' has no parameter '%s' to override", s->path, p->name);
+                        "subsystem '%s' has no parameter '%s' to override; its parameters are: "
+                        "%s%s",
+                        s->path, p->name, s->n_defs ? list : "none", hint);
             return LB_ERR_MODEL;
         }
         d->override = p;
@@ -142,6 +162,43 @@ static int lookup_tracked(void *user, const char *name, const lb_value **out)
     return 0;
 }
 
+/* For "unknown name 'X'": "; did you mean 'Y'?" with Y the closest parameter visible from
+ * scope, or "". */
+static const char *name_suggest(const lb_scope *scope, const char *message, char *buf,
+                                size_t size)
+{
+    static const char prefix[] = "unknown name '";
+    const char *q;
+    char name[64];
+    int n = 0, k = 0;
+    const char **cand;
+    buf[0] = 0;
+    if (strncmp(message, prefix, sizeof prefix - 1) != 0) {
+        return buf;
+    }
+    message += sizeof prefix - 1;
+    q = strchr(message, '\'');
+    if (!q || (size_t)(q - message) >= sizeof name) {
+        return buf;
+    }
+    snprintf(name, sizeof name, "%.*s", (int)(q - message), message);
+    for (const lb_scope *s = scope; s; s = s->parent) {
+        n += s->n_defs;
+    }
+    cand = malloc((size_t)(n + 1) * sizeof *cand);
+    if (!cand) {
+        return buf;
+    }
+    for (const lb_scope *s = scope; s; s = s->parent) {
+        for (int i = 0; i < s->n_defs; i++) {
+            cand[k++] = s->defs[i].def->name;
+        }
+    }
+    lb__suggest_text(buf, size, name, cand, k);
+    free(cand);
+    return buf;
+}
+
 static lb_status eval_in(lb_scope *scope, lb_pdef *self, const char *text, const lb_loc *loc,
                          const char *path, const char *what, lb_value *out, lb_diag *diag)
 {
@@ -158,8 +215,9 @@ static lb_status eval_in(lb_scope *scope, lb_pdef *self, const char *text, const
     lb__expr_free(e);
     if (st != LB_OK) {
         if (!ec.failed) {
-            lb__diag_at(diag, LB_ERR_MODEL, loc, path, "cannot evaluate %s '%s': %s", what, text,
-                        err.message);
+            char hint[96];
+            lb__diag_at(diag, LB_ERR_MODEL, loc, path, "cannot evaluate %s '%s': %s%s", what, text,
+                        err.message, name_suggest(scope, err.message, hint, sizeof hint));
         }
         return LB_ERR_MODEL;
     }

@@ -16,6 +16,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "engine/core/suggest.h"
 #include "engine/io/io.h"
 
 typedef enum scope_kind { SCOPE_ROOT, SCOPE_INCLUDE, SCOPE_SUBSYSTEM } scope_kind;
@@ -188,8 +189,11 @@ static lb_status check_attrs(xr *X, const elem *e, const char *const *allowed)
         }
         if (*k == NULL) {
             lb_loc loc = attr_loc(X, e, (const char *)a->name);
-            return fail(X, LB_ERR_MODEL, &loc, "unknown attribute '%s' on <%s>",
-                        (const char *)a->name, e->name);
+            char hint[96];
+            return fail(X, LB_ERR_MODEL, &loc, "unknown attribute '%s' on <%s>%s",
+                        (const char *)a->name, e->name,
+                        lb__suggest_text(hint, sizeof hint, (const char *)a->name, allowed,
+                                         (int)(k - allowed)));
         }
     }
     return LB_OK;
@@ -264,8 +268,9 @@ static lb_status check_empty(xr *X, const elem *e)
 
 /* ---- elements -------------------------------------------------------------------------- */
 
-/* <param name="" value=""/> appended to p (defs, block parameters or overrides). */
-static lb_status read_param(xr *X, const elem *e, lb_mparam **p, int *n)
+/* <param name="" value=""/> appended to p (defs, block parameters or overrides). defs_of: the
+ * scope when p is its <parameters> (duplicates are then found through its index). */
+static lb_status read_param(xr *X, const elem *e, lb_mparam **p, int *n, lb_msys *defs_of)
 {
     static const char *const attrs[] = {"name", "value", NULL};
     char *name = NULL, *value = NULL;
@@ -282,7 +287,8 @@ static lb_status read_param(xr *X, const elem *e, lb_mparam **p, int *n)
     if (rc == LB_OK) {
         rc = get_attr(X, e, "value", 1, &value);
     }
-    if (rc == LB_OK && lb__mparam_find(*p, *n, name) >= 0) {
+    if (rc == LB_OK &&
+        (defs_of ? lb__mdef_find(defs_of, name) : lb__mparam_find(*p, *n, name)) >= 0) {
         rc = fail(X, LB_ERR_MODEL, &e->loc, "duplicate parameter '%s'", name);
     }
     if (rc == LB_OK) {
@@ -318,7 +324,7 @@ static lb_status read_parameters(xr *X, const elem *e, lb_msys *sys)
         if (strcmp(ce.name, "param") != 0) {
             return fail(X, LB_ERR_MODEL, &ce.loc, "unknown element <%s> in <parameters>", ce.name);
         }
-        rc = read_param(X, &ce, &sys->defs, &sys->n_defs);
+        rc = read_param(X, &ce, &sys->defs, &sys->n_defs, sys);
     }
     return rc;
 }
@@ -363,20 +369,9 @@ static lb_status read_simulation(xr *X, const elem *e, lb_model *m)
     return rc;
 }
 
-static int port_taken(const lb_msys *sys, const char *name)
+static int port_taken(lb_msys *sys, const char *name)
 {
-    int i;
-    for (i = 0; i < sys->n_inports; i++) {
-        if (strcmp(sys->inports[i].name, name) == 0) {
-            return 1;
-        }
-    }
-    for (i = 0; i < sys->n_outports; i++) {
-        if (strcmp(sys->outports[i].name, name) == 0) {
-            return 1;
-        }
-    }
-    return 0;
+    return lb__mport_taken(sys, name);
 }
 
 static lb_status read_port(xr *X, const elem *e, lb_msys *sys, int is_out)
@@ -464,9 +459,11 @@ static lb_status read_block(xr *X, const elem *e, lb_msys *sys)
         }
         elem_begin(X, c, &ce);
         if (strcmp(ce.name, "param") != 0) {
-            return fail(X, LB_ERR_MODEL, &ce.loc, "unknown element <%s> in <block>", ce.name);
+            static const char *const known[] = {"param"};
+            return fail(X, LB_ERR_MODEL, &ce.loc, "unknown element <%s> in <block>%s", ce.name,
+                        lb__suggest(ce.name, known, 1) ? "; did you mean <param>?" : "");
         }
-        rc = read_param(X, &ce, &b->params, &b->n_params);
+        rc = read_param(X, &ce, &b->params, &b->n_params, NULL);
     }
     return rc;
 }
@@ -615,7 +612,7 @@ static lb_status read_src_children(xr *X, const elem *e, lb_mblock *b)
                         "the file; only <param> overrides may be given)",
                         ce.name);
         }
-        rc = read_param(X, &ce, &b->params, &b->n_params);
+        rc = read_param(X, &ce, &b->params, &b->n_params, NULL);
     }
     return rc;
 }
@@ -688,7 +685,7 @@ static lb_status read_child(xr *X, const elem *ce, lb_msys *sys, scope_kind kind
         return read_connect(X, ce, sys);
     }
     if (strcmp(n, "param") == 0 && kind == SCOPE_SUBSYSTEM) {
-        return read_param(X, ce, &owner->params, &owner->n_params);
+        return read_param(X, ce, &owner->params, &owner->n_params, NULL);
     }
     if (strcmp(n, "simulation") == 0 && kind != SCOPE_SUBSYSTEM) {
         /* A file used through src= is also a diagram of its own; its settings are not ours. */
@@ -712,8 +709,15 @@ static lb_status read_child(xr *X, const elem *ce, lb_msys *sys, scope_kind kind
         }
         return kind == SCOPE_ROOT ? read_log(X, ce, m) : LB_OK;
     }
-    return fail(X, LB_ERR_MODEL, &ce->loc, "unknown element <%s> in <%s>", n,
-                kind == SCOPE_SUBSYSTEM ? "subsystem" : "diagram");
+    {
+        static const char *const known[] = {"parameters", "inport", "outport", "block",
+                                            "subsystem",  "connect", "param",  "simulation",
+                                            "use",        "log"};
+        const char *pick = lb__suggest(n, known, (int)(sizeof known / sizeof known[0]));
+        return fail(X, LB_ERR_MODEL, &ce->loc, "unknown element <%s> in <%s>%s%s%s", n,
+                    kind == SCOPE_SUBSYSTEM ? "subsystem" : "diagram",
+                    pick ? "; did you mean <" : "", pick ? pick : "", pick ? ">?" : "");
+    }
 }
 
 static lb_status read_scope(xr *X, const elem *e, lb_msys *sys, scope_kind kind, lb_mblock *owner)
@@ -850,7 +854,7 @@ lb_status lb__xml_read(lb_io_load *L, const char *text, size_t len, const char *
                        int is_root)
 {
     const int options = XML_PARSE_NONET | XML_PARSE_NOERROR | XML_PARSE_NOWARNING |
-                        XML_PARSE_BIG_LINES | XML_PARSE_NOCDATA;
+                        XML_PARSE_BIG_LINES | XML_PARSE_NOCDATA | XML_PARSE_COMPACT | XML_PARSE_NOBLANKS;
     xmlParserCtxtPtr ctxt;
     xmlDocPtr doc;
     lb_status rc;
@@ -886,7 +890,10 @@ lb_status lb__xml_read(lb_io_load *L, const char *text, size_t len, const char *
     } else {
         rc = read_root(&X, doc, sys, is_root);
     }
-    xmlFreeDoc(doc);
+    /* The parser context first: it holds a copy of the whole text, and freeing that large
+     * block after the tree's many small ones makes glibc consolidate all of them at once,
+     * which costs more than the tree itself on large files. */
     xmlFreeParserCtxt(ctxt);
+    xmlFreeDoc(doc);
     return rc;
 }

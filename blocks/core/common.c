@@ -343,18 +343,20 @@ lb_status lb__core_tf_derivatives(lb_block *b)
     return LB_OK;
 }
 
-/* Output and derivatives in one pass over the state (the engine's fused call). */
+/* Output and derivatives in one pass over the state (the engine's fused call). The output is
+ * summed as lb__core_tf_outputs sums it (C x first, then D u), so fusing changes no bit. */
 static inline void tf_fused_one(lb_block *b)
 {
     const lb__core_tf *w = b->work;
     const int n = b->n_x;
     const double *x = b->x, *a = w->coef, *c = w->coef + n;
     double *dx = b->dx;
-    double u = b->u[0][0], y = w->has_d ? w->d * u : 0.0, d0 = u;
+    double u = b->u[0][0], y = 0.0, d0 = u;
     if (n == 2) {
         /* Second-order sections are the common case: straight-line code. */
         double x0 = x[0], x1 = x[1];
-        b->y[0][0] = y + c[0] * x0 + c[1] * x1;
+        y = y + c[0] * x0 + c[1] * x1;
+        b->y[0][0] = w->has_d ? y + w->d * u : y;
         dx[0] = d0 - a[0] * x0 - a[1] * x1;
         dx[1] = x0;
         return;
@@ -362,6 +364,9 @@ static inline void tf_fused_one(lb_block *b)
     for (int i = 0; i < n; i++) {
         y += c[i] * x[i];
         d0 -= a[i] * x[i];
+    }
+    if (w->has_d) {
+        y += w->d * u;
     }
     b->y[0][0] = y;
     if (n > 0) {
@@ -433,6 +438,169 @@ const void *lb__core_tf_extension(const char *name)
         return &tf_jac;
     }
     return strcmp(name, LB_EXT_OUTPUT_DERIVATIVES) == 0 ? &tf_fused : NULL;
+}
+
+/* ---- packed kernels ("lb.packed") of the continuous realizations ----------------------------
+ * Kernel 2 n + has_d for order n; the values are a[0..n-1], c[0..n-1], then d with has_d. The
+ * sums are those of lb__core_tf_outputs and lb__core_tf_derivatives, term by term. */
+
+int lb__core_tf_kernel(int n, int has_d, int *n_param)
+{
+    *n_param = 2 * n + has_d;
+    return 2 * n + has_d;
+}
+
+void lb__core_tf_pack(const lb_block *b, double *param, int stride)
+{
+    const lb__core_tf *w = b->work;
+    for (int i = 0; i < 2 * w->n; i++) {
+        param[(size_t)i * (size_t)stride] = w->coef[i];
+    }
+    if (w->has_d) {
+        param[(size_t)(2 * w->n) * (size_t)stride] = w->d;
+    }
+}
+
+/* Block k's output and derivatives for order n (constants in the specialised callers, so the
+ * loops unroll). */
+static inline void tf_out_k(const lb_packed *p, int k, int n, int has_d)
+{
+    const size_t N = (size_t)p->n;
+    const double *x = p->x + p->x_off[k], *c = p->param + (size_t)n * N + (size_t)k;
+    double y = 0.0;
+    for (int i = 0; i < n; i++) {
+        y += c[(size_t)i * N] * x[i];
+    }
+    if (has_d) {
+        y += p->param[(size_t)(2 * n) * N + (size_t)k] * p->sig[p->u_off[k]];
+    }
+    p->sig[p->y_off[k]] = y;
+}
+
+static inline void tf_der_k(const lb_packed *p, int k, int n)
+{
+    const size_t N = (size_t)p->n;
+    const double *x = p->x + p->x_off[k], *a = p->param + (size_t)k;
+    double *dx = p->dx + p->x_off[k];
+    double d0 = p->sig[p->u_off[k]];
+    for (int i = 0; i < n; i++) {
+        d0 -= a[(size_t)i * N] * x[i];
+    }
+    for (int i = n - 1; i > 0; i--) {
+        dx[i] = x[i - 1];
+    }
+    if (n > 0) {
+        dx[0] = d0;
+    }
+}
+
+/* The strictly proper second-order section, the chain's building block: both in one pass. */
+static void tf2_both_ordered(const lb_packed *p)
+{
+    const int N = p->n;
+    const double *a0 = p->param, *a1 = a0 + N, *c0 = a1 + N, *c1 = c0 + N;
+    const int *xo = p->x_off, *uo = p->u_off, *yo = p->y_off;
+    const double *x = p->x;
+    double *sig = p->sig, *dx = p->dx;
+    for (int k = 0; k < N; k++) {
+        const double x0 = x[xo[k]], x1 = x[xo[k] + 1];
+        sig[yo[k]] = c0[k] * x0 + c1[k] * x1;
+        dx[xo[k]] = sig[uo[k]] - a0[k] * x0 - a1[k] * x1;
+        dx[xo[k] + 1] = x0;
+    }
+}
+
+static void tf2_out(const lb_packed *p)
+{
+    const int N = p->n;
+    const double *c0 = p->param + 2 * N, *c1 = c0 + N;
+    const int *xo = p->x_off, *yo = p->y_off;
+    const double *x = p->x;
+    double *sig = p->sig;
+    for (int k = 0; k < N; k++) {
+        sig[yo[k]] = c0[k] * x[xo[k]] + c1[k] * x[xo[k] + 1];
+    }
+}
+
+static void tf2_der(const lb_packed *p)
+{
+    const int N = p->n;
+    const double *a0 = p->param, *a1 = a0 + N;
+    const int *xo = p->x_off, *uo = p->u_off;
+    const double *x = p->x, *sig = p->sig;
+    double *dx = p->dx;
+    for (int k = 0; k < N; k++) {
+        const double x0 = x[xo[k]], x1 = x[xo[k] + 1];
+        dx[xo[k]] = sig[uo[k]] - a0[k] * x0 - a1[k] * x1;
+        dx[xo[k] + 1] = x0;
+    }
+}
+
+/* Kernel numbers of the specialised shapes. */
+enum { TF_K1 = 2, TF_K2 = 4 };
+
+static void tf_out_all(const lb_packed *p)
+{
+    const int n = p->kernel / 2, has_d = p->kernel % 2;
+    if (p->kernel == TF_K2) {
+        tf2_out(p);
+    } else if (p->kernel == TF_K1) {
+        for (int k = 0; k < p->n; k++) {
+            tf_out_k(p, k, 1, 0);
+        }
+    } else {
+        for (int k = 0; k < p->n; k++) {
+            tf_out_k(p, k, n, has_d);
+        }
+    }
+}
+
+static void tf_der_all(const lb_packed *p)
+{
+    const int n = p->kernel / 2;
+    if (p->kernel == TF_K2) {
+        tf2_der(p);
+    } else if (n == 1) {
+        for (int k = 0; k < p->n; k++) {
+            tf_der_k(p, k, 1);
+        }
+    } else {
+        for (int k = 0; k < p->n; k++) {
+            tf_der_k(p, k, n);
+        }
+    }
+}
+
+lb_status lb__core_tf_packed_output(const lb_packed *p)
+{
+    tf_out_all(p);
+    return LB_OK;
+}
+
+lb_status lb__core_tf_packed_derivatives(const lb_packed *p)
+{
+    tf_der_all(p);
+    return LB_OK;
+}
+
+lb_status lb__core_tf_packed_both(const lb_packed *p)
+{
+    if (!p->ordered) {
+        /* An input may be a later block's output: every output first. */
+        tf_out_all(p);
+        tf_der_all(p);
+        return LB_OK;
+    }
+    if (p->kernel == TF_K2) {
+        tf2_both_ordered(p);
+        return LB_OK;
+    }
+    for (int k = 0; k < p->n; k++) {
+        const int n = p->kernel / 2;
+        tf_out_k(p, k, n, p->kernel % 2);
+        tf_der_k(p, k, n);
+    }
+    return LB_OK;
 }
 
 lb_status lb__core_tf_update(lb_block *b)

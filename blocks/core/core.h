@@ -205,6 +205,15 @@ lb_status lb__core_tf_derivatives(lb_block *b);
 lb_status lb__core_tf_update(lb_block *b);
 /* The "lb.output_derivatives" extension of the continuous realizations. */
 const void *lb__core_tf_extension(const char *name);
+/* The "lb.packed" pieces of the continuous realizations (the type's own plan decides n and
+ * has_d from its parameters): the kernel number and values per block for order n, the packing
+ * (after init), and the kernels. */
+int lb__core_tf_kernel(int n, int has_d, int *n_param);
+void lb__core_tf_pack(const lb_block *b, double *param, int stride);
+struct lb_packed;
+lb_status lb__core_tf_packed_output(const struct lb_packed *p);
+lb_status lb__core_tf_packed_derivatives(const struct lb_packed *p);
+lb_status lb__core_tf_packed_both(const struct lb_packed *p);
 
 /* ---- state-space models (StateSpace, DiscreteStateSpace) ------------------------------------
  * Parameters A, B, C, D, x0 at indices 0..4. */

@@ -4,8 +4,6 @@
 
 #include <string.h>
 
-#include <string.h>
-
 enum { P_K = 0, P_MULTIPLICATION };
 
 typedef enum gain_mode { GAIN_SCALAR = 0, GAIN_ELEMENTWISE, GAIN_MATRIX } gain_mode;
@@ -121,8 +119,42 @@ static lb_status gain_jacobian(lb_block *b, double *dfdx, double *dfdu, double *
 
 static const lb_ext_jacobian gain_jac = {sizeof gain_jac, gain_jacobian};
 
+/* "lb.packed": scalar gains on scalar signals (kernel 0, the value K); others the usual way. */
+static lb_status gain_plan(const lb_block *b, lb_packed_plan *pl)
+{
+    if (gain_mode_of(b->params) != GAIN_SCALAR || b->in_width[0] != 1) {
+        return LB_ERROR;
+    }
+    pl->kernel = 0;
+    pl->n_param = 1;
+    return LB_OK;
+}
+
+static void gain_pack(const lb_block *b, double *param, int stride)
+{
+    (void)stride;
+    param[0] = b->params[P_K].v[0];
+}
+
+static lb_status gain_packed_output(const lb_packed *p)
+{
+    const double *k = p->param;
+    const int *uo = p->u_off, *yo = p->y_off;
+    double *sig = p->sig;
+    for (int j = 0; j < p->n; j++) {
+        sig[yo[j]] = k[j] * sig[uo[j]];
+    }
+    return LB_OK;
+}
+
+static const lb_ext_packed gain_packed = {sizeof gain_packed, gain_plan, gain_pack,
+                                          gain_packed_output, NULL, NULL};
+
 static const void *gain_extension(const char *name)
 {
+    if (strcmp(name, LB_EXT_PACKED) == 0) {
+        return &gain_packed;
+    }
     return strcmp(name, LB_EXT_JACOBIAN) == 0 ? &gain_jac : NULL;
 }
 

@@ -112,8 +112,64 @@ static lb_status sum_jacobian(lb_block *b, double *dfdx, double *dfdu, double *d
 
 static const lb_ext_jacobian sum_jac = {sizeof sum_jac, sum_jacobian};
 
+/* "lb.packed": two or more scalar inputs (kernel 0; the values are the signs). The sum starts
+ * from 0.0 and adds sign * input in port order, as sum_outputs does. */
+static lb_status sum_plan(const lb_block *b, lb_packed_plan *pl)
+{
+    if (b->n_in < 2 || b->out_width[0] != 1) {
+        return LB_ERROR;
+    }
+    for (int i = 0; i < b->n_in; i++) {
+        if (b->in_width[i] != 1) {
+            return LB_ERROR;
+        }
+    }
+    pl->kernel = 0;
+    pl->n_param = b->n_in;
+    return LB_OK;
+}
+
+static void sum_pack(const lb_block *b, double *param, int stride)
+{
+    const double *sign = b->work;
+    for (int i = 0; i < b->n_in; i++) {
+        param[(size_t)i * (size_t)stride] = sign[i];
+    }
+}
+
+static lb_status sum_packed_output(const lb_packed *p)
+{
+    const int n = p->n, m = p->n_param;
+    const double *g = p->param;
+    const int *uo = p->u_off, *yo = p->y_off;
+    double *sig = p->sig;
+    if (m == 2) {
+        for (int k = 0; k < n; k++) {
+            double y = 0.0;
+            y += g[k] * sig[uo[k]];
+            y += g[n + k] * sig[uo[n + k]];
+            sig[yo[k]] = y;
+        }
+        return LB_OK;
+    }
+    for (int k = 0; k < n; k++) {
+        double y = 0.0;
+        for (int i = 0; i < m; i++) {
+            y += g[i * n + k] * sig[uo[i * n + k]];
+        }
+        sig[yo[k]] = y;
+    }
+    return LB_OK;
+}
+
+static const lb_ext_packed sum_packed = {sizeof sum_packed, sum_plan, sum_pack,
+                                         sum_packed_output, NULL, NULL};
+
 static const void *sum_extension(const char *name)
 {
+    if (strcmp(name, LB_EXT_PACKED) == 0) {
+        return &sum_packed;
+    }
     return strcmp(name, LB_EXT_JACOBIAN) == 0 ? &sum_jac : NULL;
 }
 

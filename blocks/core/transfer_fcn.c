@@ -1,5 +1,8 @@
 /* TransferFcn: a SISO rational transfer function num(s)/den(s), in controllable canonical form. */
 #include "blocks/core/core.h"
+#include "limber/extensions.h"
+
+#include <string.h>
 
 enum { P_NUM = 0, P_DEN };
 
@@ -30,6 +33,30 @@ static lb_status transfer_fcn_init(lb_block *b)
     return lb__core_tf_init_params(b, P_NUM, P_DEN);
 }
 
+/* "lb.packed": before init, so the shape comes from the parameters (setup checked them). */
+static lb_status transfer_fcn_plan(const lb_block *b, lb_packed_plan *pl)
+{
+    const lb_param *num = &b->params[P_NUM];
+    int nn = lb__core_numel(num), lead = 0;
+    while (lead < nn && num->v[lead] == 0.0) {
+        lead++;
+    }
+    pl->kernel =
+        lb__core_tf_kernel(b->n_x, nn - lead == lb__core_numel(&b->params[P_DEN]), &pl->n_param);
+    return LB_OK;
+}
+
+static const lb_ext_packed transfer_fcn_packed = {
+    sizeof transfer_fcn_packed,     transfer_fcn_plan,
+    lb__core_tf_pack,               lb__core_tf_packed_output,
+    lb__core_tf_packed_derivatives, lb__core_tf_packed_both,
+};
+
+static const void *transfer_fcn_extension(const char *name)
+{
+    return strcmp(name, LB_EXT_PACKED) == 0 ? &transfer_fcn_packed : lb__core_tf_extension(name);
+}
+
 static const lb_port_decl transfer_fcn_in[] = {{"u", "Scalar input."}};
 static const lb_port_decl transfer_fcn_out[] = {{"y", "Scalar output."}};
 
@@ -58,5 +85,5 @@ const lb_block_type lb_block_TransferFcn = {
     .init = transfer_fcn_init,
     .output = lb__core_tf_outputs,
     .derivatives = lb__core_tf_derivatives,
-    .extension = lb__core_tf_extension,
+    .extension = transfer_fcn_extension,
 };

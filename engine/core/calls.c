@@ -171,6 +171,9 @@ void lb__run_build_calls(run *r)
             fused[b] = 1;
         }
     }
+    if (ext && last && fused) {
+        lb__schedule_build(r, ext); /* reads cont before the batches below */
+    }
     if (ext) {
         make_batches(r, ext);
     }

@@ -104,6 +104,9 @@ typedef struct lb_run {
     int n_hist; /* delay lines: their index and record function */
     int *hist_blk;
     lb_status (**hist_fn)(lb_block *, int);
+    /* The compiled schedule of right-hand-side evaluations (schedule.c); NULL: walk cont and
+     * deriv instead (the schedule is an optimization, dropped when out of memory). */
+    struct lb_schedule *sched;
 } run;
 
 
@@ -113,6 +116,14 @@ void lb__run_build_calls(run *r);
 /* loops.c: inside loops, point tear inputs at the guesses, and seed the LoopGuess tears (call
  * on zeroed arenas, before a snapshot restore). */
 void lb__run_redirect_tears(run *r);
+/* schedule.c: build the schedule from the call lists (cont before batching; ext[k] the fused
+ * call of cont[k] or NULL), run it, free it. minor: every continuous output at t (and the
+ * derivatives it fuses); derivs: the derivatives minor left (all of them when all is set).
+ * Both return 0, 1 (retry smaller) or -1 like the solver's callbacks. */
+void lb__schedule_build(run *r, const lb_ext_output_derivatives *const *ext);
+int lb__schedule_minor(run *r, double t);
+int lb__schedule_derivs(run *r, double t, int all);
+void lb__schedule_free(run *r);
 /* loops.c: solve loop k at t: 0, or 1 (retry a smaller step) / -1 with r->loop_msg set. */
 int lb__run_solve_loop(run *r, int k, double t);
 /* sim.c: add the run's injection to its block's output. */

@@ -56,6 +56,7 @@ void lb__run_free(run *r)
     for (int k = 0; r->newton && k < r->sys->n_loops; k++) {
         lb__newton_destroy(r->newton[k]);
     }
+    lb__schedule_free(r);
     for (int p = 0; p < r->n_progs; p++) {
         lb__expr_prog_free(r->progs[p]);
     }
@@ -311,6 +312,9 @@ int lb__run_eval_minor(run *r, double t)
         return lb__run_eval_live(r, t); /* mode functions at every trial point (discont.c) */
     }
     r->valid = 0;
+    if (r->sched) {
+        return lb__schedule_minor(r, t);
+    }
     for (; c < end; c++) {
         lb_status st;
         if (c->loop1) {
@@ -360,6 +364,13 @@ static int rhs(void *user, double t, const double *x, double *dx)
         if (rc != 0) {
             return rc;
         }
+    }
+    if (r->sched) {
+        int rc = lb__schedule_derivs(r, t, reuse);
+        if (rc != 0) {
+            return rc;
+        }
+        nd = 0;
     }
     for (int k = 0; k < nd; k++) {
         const call *c = &dc[k];

@@ -122,6 +122,76 @@ typedef struct lb_ext_history {
     lb_status (*record)(lb_block *b, int side);
 } lb_ext_history;
 
+/* ---- "lb.packed": one kernel call for many blocks of one type -----------------------------
+ *
+ * In right-hand-side evaluations the engine calls output() and derivatives() of every
+ * continuous block. A type with many small instances in a diagram (a transfer function, a
+ * gain) can offer kernels that do that for a whole group of its blocks in one call, over data
+ * the engine lays out flat: no lb_block views, no per-block pointers. The engine groups blocks
+ * of one type that plan() puts in the same kernel, and hands the kernel
+ *   - integer offsets into the run's arenas: input i of block k starts at
+ *     sig[u_off[i * n + k]] (in_width[i] values, contiguous), output o at sig[y_off[o * n + k]],
+ *     the states at x[x_off[k]] and the derivatives at dx[x_off[k]] (n_x values each);
+ *   - the values each block packed for the kernel, structure of arrays: value j of block k is
+ *     param[j * n + k].
+ * Kernels follow the rules of output() and derivatives(): pure, no allocation, LB_OK or
+ * LB_ERROR / LB_DISCARD (the engine then calls the blocks' own callbacks one by one to name
+ * the block that failed).
+ *
+ * The engine may compute the outputs of a block whose outputs depend on no input (no
+ * feedthrough) earlier than its place in the sorted order, and calls derivatives of a group
+ * only once every input of the group is final. Blocks inside algebraic loops, and blocks whose
+ * output receives an injection, are always called the ordinary way.
+ *
+ *   plan(b, &pl)  before init, for each block: return LB_OK and set pl.kernel (>= 0, the type's
+ *                 own numbering; blocks of one type share a call only when their kernel, n_param,
+ *                 port counts and state counts agree, so the kernel may rely on whatever shape
+ *                 its number stands for) and pl.n_param (values per block); any other status
+ *                 means "call this block the ordinary way". Reads parameters, widths and
+ *                 counts only.
+ *   pack(b, param, stride)  after init: write the block's n_param values, value j at
+ *                 param[j * stride]. They must not change while the run goes on (a type whose
+ *                 run-time data change after init does not offer this interface).
+ *   output(p)     the outputs of the n blocks, block 0 first: block k may read an output of a
+ *                 block j < k of the same call, written by this call.
+ *   derivatives(p)  the derivatives of the n blocks (required when the blocks have states).
+ *   output_derivatives(p)  optional: exactly output(p) followed by derivatives(p). When
+ *                 p->ordered is 1, every input of block k is final before block k (it comes
+ *                 from before the call or from a block j < k of the call), so the kernel may
+ *                 finish block by block; when 0, an input may be the output of a later block of
+ *                 the same call. */
+#define LB_EXT_PACKED "lb.packed"
+
+typedef struct lb_packed {
+    size_t struct_size;
+    int kernel;  /* what plan() chose for these blocks */
+    int n;       /* blocks in this call */
+    int n_param; /* values per block in param */
+    int ordered; /* output_derivatives: inputs are final block by block (see above) */
+    double t;
+    double *sig;          /* the run's signals: inputs and outputs, reached through offsets */
+    double *x, *dx;       /* the run's continuous states and derivatives */
+    const double *param;  /* param[j * n + k]: value j of block k */
+    const int *u_off;     /* n_in x n */
+    const int *y_off;     /* n_out x n */
+    const int *x_off;     /* n */
+} lb_packed;
+
+typedef struct lb_packed_plan {
+    size_t struct_size;
+    int kernel;
+    int n_param;
+} lb_packed_plan;
+
+typedef struct lb_ext_packed {
+    size_t struct_size;
+    lb_status (*plan)(const lb_block *b, lb_packed_plan *plan);
+    void (*pack)(const lb_block *b, double *param, int stride);
+    lb_status (*output)(const lb_packed *p);
+    lb_status (*derivatives)(const lb_packed *p);
+    lb_status (*output_derivatives)(const lb_packed *p); /* may be NULL */
+} lb_ext_packed;
+
 #ifdef __cplusplus
 }
 #endif

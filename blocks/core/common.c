@@ -9,6 +9,9 @@
 
 #include <math.h>
 #include <stdarg.h>
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 #include <stdio.h>
 #include <string.h>
 
@@ -510,6 +513,56 @@ static void tf2_both_ordered(const lb_packed *p)
     }
 }
 
+/* The same on contiguous states and outputs (a chain written in data-flow order): no offset to
+ * load but the input's. */
+static void tf2_both_contiguous(const lb_packed *p)
+{
+    const int N = p->n;
+    const double *a0 = p->param, *a1 = a0 + N, *c0 = a1 + N, *c1 = c0 + N;
+    const int *uo = p->u_off;
+    const double *x = p->x + p->x_off[0];
+    double *sig = p->sig, *y = p->sig + p->y_off[0], *dx = p->dx + p->x_off[0];
+    if (p->u_chain) {
+        /* Sections in series: each input is the output just computed. */
+        double u = sig[uo[0]];
+        int k = 0;
+#if defined(__SSE2__)
+        /* Two sections per iteration, one in each lane: the same products, sums and
+         * differences in the same order as below, so the same bits. */
+        __m128d yprev = _mm_set1_pd(u); /* upper lane: the input of the next pair */
+        for (; k + 2 <= N; k += 2) {
+            const __m128d xa = _mm_loadu_pd(x + 2 * k), xb = _mm_loadu_pd(x + 2 * k + 2);
+            const __m128d x0 = _mm_unpacklo_pd(xa, xb), x1 = _mm_unpackhi_pd(xa, xb);
+            const __m128d yk = _mm_add_pd(_mm_mul_pd(_mm_loadu_pd(c0 + k), x0),
+                                          _mm_mul_pd(_mm_loadu_pd(c1 + k), x1));
+            const __m128d uk = _mm_shuffle_pd(yprev, yk, 1); /* (y[k-1], y[k]) */
+            const __m128d d0 = _mm_sub_pd(_mm_sub_pd(uk, _mm_mul_pd(_mm_loadu_pd(a0 + k), x0)),
+                                          _mm_mul_pd(_mm_loadu_pd(a1 + k), x1));
+            _mm_storeu_pd(y + k, yk);
+            _mm_storeu_pd(dx + 2 * k, _mm_unpacklo_pd(d0, x0));
+            _mm_storeu_pd(dx + 2 * k + 2, _mm_unpackhi_pd(d0, x0));
+            yprev = yk;
+        }
+        u = _mm_cvtsd_f64(_mm_unpackhi_pd(yprev, yprev));
+#endif
+        for (; k < N; k++) {
+            const double x0 = x[2 * k], x1 = x[2 * k + 1];
+            const double yk = c0[k] * x0 + c1[k] * x1;
+            y[k] = yk;
+            dx[2 * k] = u - a0[k] * x0 - a1[k] * x1;
+            dx[2 * k + 1] = x0;
+            u = yk;
+        }
+        return;
+    }
+    for (int k = 0; k < N; k++) {
+        const double x0 = x[2 * k], x1 = x[2 * k + 1];
+        y[k] = c0[k] * x0 + c1[k] * x1;
+        dx[2 * k] = sig[uo[k]] - a0[k] * x0 - a1[k] * x1;
+        dx[2 * k + 1] = x0;
+    }
+}
+
 static void tf2_out(const lb_packed *p)
 {
     const int N = p->n;
@@ -592,7 +645,11 @@ lb_status lb__core_tf_packed_both(const lb_packed *p)
         return LB_OK;
     }
     if (p->kernel == TF_K2) {
-        tf2_both_ordered(p);
+        if (p->x_step == 2 && p->y_step == 1) {
+            tf2_both_contiguous(p);
+        } else {
+            tf2_both_ordered(p);
+        }
         return LB_OK;
     }
     for (int k = 0; k < p->n; k++) {

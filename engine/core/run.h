@@ -118,11 +118,12 @@ void lb__run_build_calls(run *r);
 void lb__run_redirect_tears(run *r);
 /* schedule.c: build the schedule from the call lists (cont before batching; ext[k] the fused
  * call of cont[k] or NULL), run it, free it. minor: every continuous output at t (and the
- * derivatives it fuses); derivs: the derivatives minor left (all of them when all is set).
- * Both return 0, 1 (retry smaller) or -1 like the solver's callbacks. */
+ * derivatives it fuses); rhs: the outputs and every derivative at t and r->x, or with reuse
+ * (the outputs are already those at t and r->x) the derivatives only. Both return 0, 1 (retry
+ * smaller) or -1 like the solver's callbacks. */
 void lb__schedule_build(run *r, const lb_ext_output_derivatives *const *ext);
 int lb__schedule_minor(run *r, double t);
-int lb__schedule_derivs(run *r, double t, int all);
+int lb__schedule_rhs(run *r, double t, int reuse);
 void lb__schedule_free(run *r);
 /* loops.c: solve loop k at t: 0, or 1 (retry a smaller step) / -1 with r->loop_msg set. */
 int lb__run_solve_loop(run *r, int k, double t);

@@ -165,6 +165,25 @@ static int packed_op(run *r, struct lb_schedule *s, sched_op *op, const pkey *ke
         op->p.x_off = x_off;
         op->p.u_off = u_off;
         op->p.y_off = y_off;
+        op->p.x_step = key->n_x;
+        op->p.y_step = n > 1 && no > 0 ? y_off[1] - y_off[0] : 1;
+        for (int k = 0; k < n; k++) {
+            if (x_off[k] != x_off[0] + k * key->n_x) {
+                op->p.x_step = 0;
+            }
+            for (int o = 0; o < no; o++) {
+                if (y_off[o * n + k] != y_off[o * n] + k * op->p.y_step) {
+                    op->p.y_step = 0;
+                }
+            }
+        }
+        if (op->p.y_step < 0) {
+            op->p.y_step = 0;
+        }
+        op->p.u_chain = ni > 0 && no > 0;
+        for (int k = 1; k < n; k++) {
+            op->p.u_chain &= u_off[k] == y_off[k - 1];
+        }
     }
     return 0;
 }
@@ -434,6 +453,75 @@ static void walk(run *r, struct lb_schedule *s, build *bd)
     }
 }
 
+/* Order a hoisted group's blocks list[0..n-1] so that a block comes after the members it reads
+ * (Kahn's algorithm on the edges inside the group), members on a cycle last in their old
+ * order: then the fused call can finish block by block whatever order the sort left them in.
+ * Without memory the order stays (the walk then finds it unordered). */
+static void order_group(run *r, build *bd, int g, int *list, int n)
+{
+    const lb_system *sys = r->sys;
+    lb_context *ctx = sys->ctx;
+    int n_edge = 0, head = 0, tail = 0;
+    int *indeg = scratch(r, (size_t)n, 0), *start = scratch(r, (size_t)n + 1, 0);
+    int *queue = scratch(r, (size_t)n, 0), *adj = NULL;
+    for (int k = 0; k < n; k++) {
+        bd->done[list[k]] = k; /* scratch until the walk: position in list */
+        n_edge += sys->insts[list[k]].n_in;
+    }
+    adj = scratch(r, (size_t)n_edge, 0);
+    if (!indeg || !start || !queue || !adj) {
+        goto out;
+    }
+    for (int k = 0; k < n; k++) {
+        const lb_inst *in = &sys->insts[list[k]];
+        for (int i = 0; i < in->n_in; i++) {
+            if (bd->group[in->in_src[i].blk] == g) {
+                start[bd->done[in->in_src[i].blk] + 1]++;
+                indeg[k]++;
+            }
+        }
+    }
+    for (int k = 0; k < n; k++) {
+        start[k + 1] += start[k];
+    }
+    for (int k = 0; k < n; k++) {
+        const lb_inst *in = &sys->insts[list[k]];
+        for (int i = 0; i < in->n_in; i++) {
+            if (bd->group[in->in_src[i].blk] == g) {
+                int from = bd->done[in->in_src[i].blk];
+                adj[start[from] + queue[from]++] = k; /* queue counts the edges placed so far */
+            }
+        }
+    }
+    for (int k = 0; k < n; k++) {
+        if (indeg[k] == 0) {
+            queue[tail++] = k;
+        }
+    }
+    while (head < tail) {
+        int k = queue[head++];
+        for (int e = start[k]; e < start[k + 1]; e++) {
+            if (--indeg[adj[e]] == 0) {
+                queue[tail++] = adj[e];
+            }
+        }
+    }
+    for (int k = 0; k < n && tail < n; k++) {
+        if (indeg[k] > 0) {
+            queue[tail++] = k; /* on a cycle */
+        }
+    }
+    for (int k = 0; k < n; k++) {
+        indeg[k] = list[queue[k]];
+    }
+    memcpy(list, indeg, (size_t)n * sizeof *list);
+out:
+    lb__free(ctx, indeg);
+    lb__free(ctx, start);
+    lb__free(ctx, queue);
+    lb__free(ctx, adj);
+}
+
 /* The output pass: groups where place_groups put them, the other entries in order, with
  * consecutive packed entries of one kernel merged. */
 static int order_minor(run *r, struct lb_schedule *s, build *bd,
@@ -450,6 +538,7 @@ static int order_minor(run *r, struct lb_schedule *s, build *bd,
                     bd->list[n++] = r->cont[k].blk;
                 }
             }
+            order_group(r, bd, g, bd->list, n);
             if (packed_op(r, s, &s->minor[s->n_minor++], &bd->key[bd->gfirst[g]], bd->list, n,
                           NULL) != 0) {
                 return -1;
@@ -626,7 +715,7 @@ static int batch_failed(run *r, const call *c, lb_status st, double t)
     return failed(r, c->blk, st, "outputs", t);
 }
 
-static int run_ops(run *r, sched_op *op, const sched_op *end, double t, const char *what)
+static inline int run_ops(run *r, sched_op *op, const sched_op *end, double t, const char *what)
 {
     for (; op < end; op++) {
         lb_status st;
@@ -673,14 +762,19 @@ int lb__schedule_minor(run *r, double t)
     return run_ops(r, s->minor, s->minor + s->n_minor, t, "outputs");
 }
 
-int lb__schedule_derivs(run *r, double t, int all)
+int lb__schedule_rhs(run *r, double t, int reuse)
 {
     struct lb_schedule *s = r->sched;
+    int rc;
     if (!s->packed) {
         pack_all(r, s);
     }
-    if (all) {
+    if (reuse) {
         return run_ops(r, s->deriv_all, s->deriv_all + s->n_deriv_all, t, "derivatives");
+    }
+    rc = run_ops(r, s->minor, s->minor + s->n_minor, t, "outputs");
+    if (rc != 0) {
+        return rc;
     }
     return run_ops(r, s->deriv, s->deriv + s->n_deriv, t, "derivatives");
 }

@@ -351,7 +351,18 @@ static int rhs(void *user, double t, const double *x, double *dx)
     int reuse = r->valid && t == r->valid_t && x != r->x && memcmp(x, r->x, n * sizeof *x) == 0;
     const call *dc = r->deriv;
     int nd = r->n_deriv;
-    if (reuse) {
+    if (r->sched) {
+        int rc;
+        if (!reuse && x != r->x) {
+            memcpy(r->x, x, n * sizeof *x);
+        }
+        r->valid &= reuse;
+        rc = lb__schedule_rhs(r, t, reuse);
+        if (rc != 0) {
+            return rc;
+        }
+        nd = 0;
+    } else if (reuse) {
         /* The outputs are those of the last major step: only derivatives are due, all of them. */
         dc = r->deriv_all;
         nd = r->n_deriv_all;
@@ -364,13 +375,6 @@ static int rhs(void *user, double t, const double *x, double *dx)
         if (rc != 0) {
             return rc;
         }
-    }
-    if (r->sched) {
-        int rc = lb__schedule_derivs(r, t, reuse);
-        if (rc != 0) {
-            return rc;
-        }
-        nd = 0;
     }
     for (int k = 0; k < nd; k++) {
         const call *c = &dc[k];

@@ -175,6 +175,13 @@ typedef struct lb_packed {
     const int *u_off;     /* n_in x n */
     const int *y_off;     /* n_out x n */
     const int *x_off;     /* n */
+    /* Layout hints, for kernels that specialise on them (the offsets are valid either way):
+     * x_step > 0 when x_off[k] == x_off[0] + k * x_step for every k (the blocks' states lie
+     * one after another, in call order), y_step > 0 when y_off[o * n + k] == y_off[o * n] +
+     * k * y_step for every output o and block k; 0 otherwise. u_chain is 1 when input 0 of
+     * every block k >= 1 is output 0 of block k - 1 (u_off[k] == y_off[k - 1]): blocks in
+     * series, in call order. */
+    int x_step, y_step, u_chain;
 } lb_packed;
 
 typedef struct lb_packed_plan {

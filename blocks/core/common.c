@@ -790,3 +790,42 @@ void lb__core_matvec2(double *out, int rows, const double *M, const double *x, i
         out[r] = acc;
     }
 }
+
+/* Four partial sums per row, so consecutive additions do not wait for each other (a long row
+ * is otherwise bound by the latency of one addition per element): s0 + s1 + s2 + s3 in that
+ * order, then the tail, then N u in order. */
+static inline double dot_acc4(const double *a, const double *x, int n)
+{
+    double s0 = 0.0, s1 = 0.0, s2 = 0.0, s3 = 0.0;
+    int k = 0;
+    for (; k + 4 <= n; k += 4) {
+        s0 += a[k] * x[k];
+        s1 += a[k + 1] * x[k + 1];
+        s2 += a[k + 2] * x[k + 2];
+        s3 += a[k + 3] * x[k + 3];
+    }
+    s0 = (s0 + s1) + (s2 + s3);
+    for (; k < n; k++) {
+        s0 += a[k] * x[k];
+    }
+    return s0;
+}
+
+void lb__core_matvec2_acc(double *out, int rows, const double *M, const double *x, int nx,
+                          const double *N, const double *u, int nu)
+{
+    if (nx < 16) {
+        lb__core_matvec2(out, rows, M, x, nx, N, u, nu); /* short rows: one sum is as fast */
+        return;
+    }
+    for (int r = 0; r < rows; r++) {
+        double acc = dot_acc4(M + (size_t)r * (size_t)nx, x, nx);
+        if (N != NULL) {
+            const double *nr = N + (size_t)r * (size_t)nu;
+            for (int k = 0; k < nu; k++) {
+                acc += nr[k] * u[k];
+            }
+        }
+        out[r] = acc;
+    }
+}

@@ -230,5 +230,10 @@ lb__core_ss_dims lb__core_ss_dims_of(const lb_param *params);
 /* out[0..rows-1] = M x + N u, where M is rows x nx and N is rows x nu (N NULL: zero). */
 void lb__core_matvec2(double *out, int rows, const double *M, const double *x, int nx,
                       const double *N, const double *u, int nu);
+/* The same with four partial sums over each row of M when rows are long (nx >= 16; shorter
+ * rows are summed as lb__core_matvec2 sums them), for large models: equal to rounding, not to
+ * the bit. */
+void lb__core_matvec2_acc(double *out, int rows, const double *M, const double *x, int nx,
+                          const double *N, const double *u, int nu);
 
 #endif

@@ -568,7 +568,8 @@ static int order_minor(run *r, struct lb_schedule *s, build *bd,
             continue;
         }
         s->minor[s->n_minor++] = (sched_op){.kind = r->cont[bd->base[i]].loop1 ? OP_LOOP : OP_CALL,
-                                            .c = r->cont[bd->base[i]], .fx = ext[bd->base[i]]};
+                                            .what = DO_OUT, .c = r->cont[bd->base[i]],
+                                            .fx = ext[bd->base[i]]};
     }
     return 0;
 }
@@ -584,9 +585,9 @@ static int order_derivs(run *r, struct lb_schedule *s, build *bd)
         if (in->n_x == 0 || bd->pkb[b] >= 0) {
             continue;
         }
-        s->deriv_all[s->n_deriv_all++] = (sched_op){.kind = OP_CALL, .c = c};
+        s->deriv_all[s->n_deriv_all++] = (sched_op){.kind = OP_CALL, .what = DO_DERIV, .c = c};
         if (!bd->fused[b]) {
-            s->deriv[s->n_deriv++] = (sched_op){.kind = OP_CALL, .c = c};
+            s->deriv[s->n_deriv++] = (sched_op){.kind = OP_CALL, .what = DO_DERIV, .c = c};
         }
     }
     for (int k = 0; k < r->n_cont; k++) {
@@ -628,7 +629,7 @@ void lb__schedule_build(run *r, const lb_ext_output_derivatives *const *ext)
     r->sched = s;
     ok = build_alloc(r, &bd) == 0;
     if (ok) {
-        s->minor = sched_alloc(r, s, nops * sizeof *s->minor);
+        s->minor = sched_alloc(r, s, 3 * nops * sizeof *s->minor); /* then deriv, see below */
         s->deriv = sched_alloc(r, s, 2 * nops * sizeof *s->deriv);
         s->deriv_all = sched_alloc(r, s, nops * sizeof *s->deriv_all);
         s->batch_views = sched_alloc(r, s, nops * sizeof *s->batch_views);
@@ -644,7 +645,10 @@ void lb__schedule_build(run *r, const lb_ext_output_derivatives *const *ext)
         ok = order_derivs(r, s, &bd) == 0;
     }
     if (ok) {
+        /* The derivatives right after the outputs: a right-hand side walks one list. */
         batch_calls(s);
+        memcpy(s->minor + s->n_minor, s->deriv, (size_t)s->n_deriv * sizeof *s->deriv);
+        s->deriv = s->minor + s->n_minor;
     }
     build_free(r, &bd);
     if (!ok) {
@@ -715,7 +719,7 @@ static int batch_failed(run *r, const call *c, lb_status st, double t)
     return failed(r, c->blk, st, "outputs", t);
 }
 
-static inline int run_ops(run *r, sched_op *op, const sched_op *end, double t, const char *what)
+static int run_ops(run *r, sched_op *op, const sched_op *end, double t)
 {
     for (; op < end; op++) {
         lb_status st;
@@ -744,7 +748,7 @@ static inline int run_ops(run *r, sched_op *op, const sched_op *end, double t, c
         op->c.v->t = t;
         st = op->c.fn(op->c.v);
         if (st != LB_OK) {
-            return failed(r, op->c.blk, st, what, t);
+            return failed(r, op->c.blk, st, op->what == DO_DERIV ? "derivatives" : "outputs", t);
         }
         if (op->c.inject) {
             lb__run_add_injection(r);
@@ -759,22 +763,17 @@ int lb__schedule_minor(run *r, double t)
     if (!s->packed) {
         pack_all(r, s);
     }
-    return run_ops(r, s->minor, s->minor + s->n_minor, t, "outputs");
+    return run_ops(r, s->minor, s->minor + s->n_minor, t);
 }
 
 int lb__schedule_rhs(run *r, double t, int reuse)
 {
     struct lb_schedule *s = r->sched;
-    int rc;
     if (!s->packed) {
         pack_all(r, s);
     }
     if (reuse) {
-        return run_ops(r, s->deriv_all, s->deriv_all + s->n_deriv_all, t, "derivatives");
+        return run_ops(r, s->deriv_all, s->deriv_all + s->n_deriv_all, t);
     }
-    rc = run_ops(r, s->minor, s->minor + s->n_minor, t, "outputs");
-    if (rc != 0) {
-        return rc;
-    }
-    return run_ops(r, s->deriv, s->deriv + s->n_deriv, t, "derivatives");
+    return run_ops(r, s->minor, s->deriv + s->n_deriv, t); /* deriv follows minor */
 }

@@ -9,7 +9,7 @@
  *  - the diagram mixes what the schedule distinguishes: strictly proper sections of orders 1,
  *    2 and 3 in series (hoisted groups, one reading the other), a section with feedthrough, a
  *    cycle of sections closed through a Sum (a group whose derivatives must wait), Gains and a
- *    three-input Sum in place.
+ *    three-input Sum in place; and long chains of second-order sections (the vector kernels).
  * And StateSpace's two new paths against the exact zero-order-hold step response of the same
  * model (lb_lti_step, scaling and squaring): a dense 24-state A (four partial sums per row) and
  * a diagonal 12-state A (compressed rows).
@@ -272,6 +272,71 @@ static void test_packed_equals_plain(lb_context *ctx)
     }
 }
 
+/* A chain of n second-order sections in series (each its own coefficients, so a kernel that
+ * mixed up its lanes would show), on states laid out in data-flow order: the kernels' fastest
+ * path (four or two sections at a time, then the rest one by one). */
+static char *chain(const char *prefix, int n, int reversed)
+{
+    size_t cap = 4096 + (size_t)n * 400, len = 0;
+    char *s = malloc(cap);
+    if (!s) {
+        return NULL;
+    }
+    len += (size_t)snprintf(s + len, cap - len,
+                            "<diagram schema=\"1\" name=\"chain\"><block name=\"src\" "
+                            "type=\"Sine\"><param name=\"frequency\" value=\"5\"/></block>\n");
+    for (int i = 0; i < n; i++) {
+        int me = reversed ? n - 1 - i : i, prev = reversed ? n - i : i - 1;
+        double w = 3.0 + 0.7 * i, z = 0.1 + 0.03 * i;
+        len += (size_t)snprintf(s + len, cap - len,
+                                "<block name=\"s%d\" type=\"%sTransferFcn\"><param name=\"num\" "
+                                "value=\"%.17g\"/><param name=\"den\" value=\"[1 %.17g %.17g]\"/>"
+                                "</block><connect from=\"%s%d.y\" to=\"s%d.u\"/>\n",
+                                me, prefix, w * w, 2 * z * w, w * w, i ? "s" : "src", i ? prev : -1,
+                                me);
+    }
+    snprintf(s + len, cap - len, "<log signal=\"s%d.y\" name=\"y\"/></diagram>\n",
+             reversed ? 0 : n - 1);
+    /* "src-1.y" for the first connection: the source's name. */
+    {
+        char *p = strstr(s, "src-1.y");
+        if (p) {
+            memmove(p + 3, p + 5, strlen(p + 5) + 1);
+        }
+    }
+    return s;
+}
+
+static void test_chain(lb_context *ctx, int n)
+{
+    lb_test_table ref, got;
+    char *xml = chain("plain.", n, 0);
+    memset(&ref, 0, sizeof ref);
+    CHECK(xml && run_text(ctx, xml, "rk4", &ref) == LB_OK);
+    free(xml);
+    for (int reversed = 0; reversed < 2; reversed++) {
+        int ca, cb, same = 1;
+        memset(&got, 0, sizeof got);
+        xml = chain("", n, reversed);
+        CHECK(xml && run_text(ctx, xml, "rk4", &got) == LB_OK);
+        ca = lb_test_col(&ref, "y", 0);
+        cb = lb_test_col(&got, "y", 0);
+        CHECK(ca >= 0 && cb >= 0 && got.rows == ref.rows && ref.rows == 301);
+        for (int r = 0; same && ca >= 0 && cb >= 0 && r < ref.rows && r < got.rows; r++) {
+            same = lb_test_at(&ref, r, ca) == lb_test_at(&got, r, cb);
+        }
+        if (!same) {
+            lb_test_fail(__FILE__, __LINE__, "chain of %d, reversed %d: packed != plain", n,
+                         reversed);
+        }
+        lb_test_checks++;
+        lb_test_table_free(&got);
+        free(xml);
+    }
+    CHECK(ref.rows > 0 && fabs(lb_test_at(&ref, ref.rows - 1, 0)) > 1e-6);
+    lb_test_table_free(&ref);
+}
+
 /* ---- StateSpace against the exact step response ------------------------------------------- */
 
 static void test_state_space(lb_context *ctx, int n, int diagonal)
@@ -339,6 +404,8 @@ int main(void)
 {
     lb_context *ctx = context();
     test_packed_equals_plain(ctx);
+    test_chain(ctx, 7);  /* two at a time (three times), then one */
+    test_chain(ctx, 15); /* four at a time where the machine has AVX2, then two, then one */
     test_state_space(ctx, 24, 0);
     test_state_space(ctx, 12, 1);
     lb_context_destroy(ctx);

@@ -12,6 +12,9 @@
 #if defined(__SSE2__)
 #include <emmintrin.h>
 #endif
+#if defined(__GNUC__) && defined(__x86_64__)
+#include <immintrin.h>
+#endif
 #include <stdio.h>
 #include <string.h>
 
@@ -513,6 +516,53 @@ static void tf2_both_ordered(const lb_packed *p)
     }
 }
 
+#if defined(__GNUC__) && defined(__x86_64__)
+#define LB_CORE_TF_AVX2 1
+/* Sections in series on contiguous states, four per iteration in the lanes of AVX2 registers:
+ * lane j computes section k + j with the operations of the scalar code, in its order (no fused
+ * multiply-add: only AVX2 is enabled, and ISO C mode does not contract), so the same bits.
+ * Returns the number of sections done (a multiple of 4) and leaves the last output in *u. */
+__attribute__((target("avx2"))) static int tf2_chain_avx2(int N, const double *a0,
+                                                          const double *a1, const double *c0,
+                                                          const double *c1, const double *x,
+                                                          double *y, double *dx, double *u)
+{
+    __m256d last = _mm256_set1_pd(*u); /* every lane: the input of the next group */
+    int k = 0;
+    for (; k + 4 <= N; k += 4) {
+        const __m256d xa = _mm256_loadu_pd(x + 2 * k), xb = _mm256_loadu_pd(x + 2 * k + 4);
+        /* unpack works within 128-bit halves: sections (k, k+2, k+1, k+3), then reorder */
+        const __m256d x0 = _mm256_permute4x64_pd(_mm256_unpacklo_pd(xa, xb), 0xD8);
+        const __m256d x1 = _mm256_permute4x64_pd(_mm256_unpackhi_pd(xa, xb), 0xD8);
+        const __m256d yk = _mm256_add_pd(_mm256_mul_pd(_mm256_loadu_pd(c0 + k), x0),
+                                         _mm256_mul_pd(_mm256_loadu_pd(c1 + k), x1));
+        /* inputs (y[k-1], y[k], y[k+1], y[k+2]) */
+        const __m256d uk = _mm256_blend_pd(_mm256_permute4x64_pd(yk, 0x90), last, 0x1);
+        const __m256d d0 = _mm256_sub_pd(_mm256_sub_pd(uk, _mm256_mul_pd(_mm256_loadu_pd(a0 + k), x0)),
+                                         _mm256_mul_pd(_mm256_loadu_pd(a1 + k), x1));
+        const __m256d lo = _mm256_unpacklo_pd(d0, x0), hi = _mm256_unpackhi_pd(d0, x0);
+        _mm256_storeu_pd(y + k, yk);
+        _mm256_storeu_pd(dx + 2 * k, _mm256_permute2f128_pd(lo, hi, 0x20));
+        _mm256_storeu_pd(dx + 2 * k + 4, _mm256_permute2f128_pd(lo, hi, 0x31));
+        last = _mm256_permute4x64_pd(yk, 0xFF);
+    }
+    *u = _mm256_cvtsd_f64(last);
+    return k;
+}
+
+/* Measured on the 50-section chain: the AVX2 kernel takes about half the instructions of the
+ * SSE2 one. Checked once, on first use. */
+static int have_avx2(void)
+{
+    static int known = -1;
+    if (known < 0) {
+        __builtin_cpu_init();
+        known = __builtin_cpu_supports("avx2") ? 1 : 0;
+    }
+    return known;
+}
+#endif
+
 /* The same on contiguous states and outputs (a chain written in data-flow order): no offset to
  * load but the input's. */
 static void tf2_both_contiguous(const lb_packed *p)
@@ -526,6 +576,11 @@ static void tf2_both_contiguous(const lb_packed *p)
         /* Sections in series: each input is the output just computed. */
         double u = sig[uo[0]];
         int k = 0;
+#if defined(LB_CORE_TF_AVX2)
+        if (N >= 8 && have_avx2()) {
+            k = tf2_chain_avx2(N, a0, a1, c0, c1, x, y, dx, &u);
+        }
+#endif
 #if defined(__SSE2__)
         /* Two sections per iteration, one in each lane: the same products, sums and
          * differences in the same order as below, so the same bits. */

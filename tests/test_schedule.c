@@ -275,7 +275,7 @@ static void test_packed_equals_plain(lb_context *ctx)
 /* A chain of n second-order sections in series (each its own coefficients, so a kernel that
  * mixed up its lanes would show), on states laid out in data-flow order: the kernels' fastest
  * path (four or two sections at a time, then the rest one by one). */
-static char *chain(const char *prefix, int n, int reversed)
+static char *chain(const char *prefix, int n, int reversed, int taps)
 {
     size_t cap = 4096 + (size_t)n * 400, len = 0;
     char *s = malloc(cap);
@@ -294,6 +294,15 @@ static char *chain(const char *prefix, int n, int reversed)
                                 "</block><connect from=\"%s%d.y\" to=\"s%d.u\"/>\n",
                                 me, prefix, w * w, 2 * z * w, w * w, i ? "s" : "src", i ? prev : -1,
                                 me);
+        if (taps) {
+            /* A Gain reading each section, written between them: their outputs are then not
+             * contiguous in the signal arena. */
+            len += (size_t)snprintf(s + len, cap - len,
+                                    "<block name=\"g%d\" type=\"%sGain\"><param name=\"K\" "
+                                    "value=\"%d\"/></block><connect from=\"s%d.y\" "
+                                    "to=\"g%d.u\"/><log signal=\"g%d.y\" name=\"g%d\"/>\n",
+                                    me, prefix, i + 2, me, me, me, i);
+        }
     }
     snprintf(s + len, cap - len, "<log signal=\"s%d.y\" name=\"y\"/></diagram>\n",
              reversed ? 0 : n - 1);
@@ -307,23 +316,26 @@ static char *chain(const char *prefix, int n, int reversed)
     return s;
 }
 
-static void test_chain(lb_context *ctx, int n)
+static void test_chain(lb_context *ctx, int n, int taps)
 {
     lb_test_table ref, got;
-    char *xml = chain("plain.", n, 0);
+    char *xml = chain("plain.", n, 0, taps);
     memset(&ref, 0, sizeof ref);
     CHECK(xml && run_text(ctx, xml, "rk4", &ref) == LB_OK);
     free(xml);
     for (int reversed = 0; reversed < 2; reversed++) {
         int ca, cb, same = 1;
         memset(&got, 0, sizeof got);
-        xml = chain("", n, reversed);
+        xml = chain("", n, reversed, taps);
         CHECK(xml && run_text(ctx, xml, "rk4", &got) == LB_OK);
-        ca = lb_test_col(&ref, "y", 0);
-        cb = lb_test_col(&got, "y", 0);
-        CHECK(ca >= 0 && cb >= 0 && got.rows == ref.rows && ref.rows == 301);
-        for (int r = 0; same && ca >= 0 && cb >= 0 && r < ref.rows && r < got.rows; r++) {
-            same = lb_test_at(&ref, r, ca) == lb_test_at(&got, r, cb);
+        CHECK(got.rows == ref.rows && ref.rows == 301 && got.width == ref.width);
+        for (int c = 0; c < ref.n_sig && c < got.n_sig; c++) {
+            ca = lb_test_col(&ref, ref.names[c], 0);
+            cb = lb_test_col(&got, ref.names[c], 0);
+            CHECK(ca >= 0 && cb >= 0);
+            for (int r = 0; same && ca >= 0 && cb >= 0 && r < ref.rows && r < got.rows; r++) {
+                same = lb_test_at(&ref, r, ca) == lb_test_at(&got, r, cb);
+            }
         }
         if (!same) {
             lb_test_fail(__FILE__, __LINE__, "chain of %d, reversed %d: packed != plain", n,
@@ -404,8 +416,9 @@ int main(void)
 {
     lb_context *ctx = context();
     test_packed_equals_plain(ctx);
-    test_chain(ctx, 7);  /* two at a time (three times), then one */
-    test_chain(ctx, 15); /* four at a time where the machine has AVX2, then two, then one */
+    test_chain(ctx, 7, 0);  /* two at a time (three times), then one */
+    test_chain(ctx, 15, 0); /* four at a time where the machine has AVX2, then two, then one */
+    test_chain(ctx, 15, 1); /* the same with the outputs written through their offsets */
     test_state_space(ctx, 24, 0);
     test_state_space(ctx, 12, 1);
     lb_context_destroy(ctx);

@@ -563,25 +563,20 @@ static int have_avx2(void)
 }
 #endif
 
-/* The same on contiguous states and outputs (a chain written in data-flow order): no offset to
- * load but the input's. */
-static void tf2_both_contiguous(const lb_packed *p)
+/* Sections in series on contiguous states (x, dx: 2 n values), outputs to y[0..n-1]: each input
+ * is the output just computed, the first is *u; leaves the last output in *u. */
+static void tf2_chain(int N, const double *a0, const double *a1, const double *c0,
+                      const double *c1, const double *x, double *y, double *dx, double *u_io)
 {
-    const int N = p->n;
-    const double *a0 = p->param, *a1 = a0 + N, *c0 = a1 + N, *c1 = c0 + N;
-    const int *uo = p->u_off;
-    const double *x = p->x + p->x_off[0];
-    double *sig = p->sig, *y = p->sig + p->y_off[0], *dx = p->dx + p->x_off[0];
-    if (p->u_chain) {
-        /* Sections in series: each input is the output just computed. */
-        double u = sig[uo[0]];
-        int k = 0;
+    double u = *u_io;
+    int k = 0;
 #if defined(LB_CORE_TF_AVX2)
-        if (N >= 8 && have_avx2()) {
-            k = tf2_chain_avx2(N, a0, a1, c0, c1, x, y, dx, &u);
-        }
+    if (N >= 8 && have_avx2()) {
+        k = tf2_chain_avx2(N, a0, a1, c0, c1, x, y, dx, &u);
+    }
 #endif
 #if defined(__SSE2__)
+    {
         /* Two sections per iteration, one in each lane: the same products, sums and
          * differences in the same order as below, so the same bits. */
         __m128d yprev = _mm_set1_pd(u); /* upper lane: the input of the next pair */
@@ -599,20 +594,50 @@ static void tf2_both_contiguous(const lb_packed *p)
             yprev = yk;
         }
         u = _mm_cvtsd_f64(_mm_unpackhi_pd(yprev, yprev));
+    }
 #endif
-        for (; k < N; k++) {
-            const double x0 = x[2 * k], x1 = x[2 * k + 1];
-            const double yk = c0[k] * x0 + c1[k] * x1;
-            y[k] = yk;
-            dx[2 * k] = u - a0[k] * x0 - a1[k] * x1;
-            dx[2 * k + 1] = x0;
-            u = yk;
+    for (; k < N; k++) {
+        const double x0 = x[2 * k], x1 = x[2 * k + 1];
+        const double yk = c0[k] * x0 + c1[k] * x1;
+        y[k] = yk;
+        dx[2 * k] = u - a0[k] * x0 - a1[k] * x1;
+        dx[2 * k + 1] = x0;
+        u = yk;
+    }
+    *u_io = u;
+}
+
+/* The same on contiguous states (a chain written in data-flow order): no offset to load but
+ * the input's, or none at all for sections in series. Outputs that are not contiguous (other
+ * blocks' signals between them) are written through their offsets. */
+static void tf2_both_contiguous(const lb_packed *p)
+{
+    enum { CHUNK = 64 };
+    const int N = p->n;
+    const double *a0 = p->param, *a1 = a0 + N, *c0 = a1 + N, *c1 = c0 + N;
+    const int *uo = p->u_off, *yo = p->y_off;
+    const double *x = p->x + p->x_off[0];
+    double *sig = p->sig, *dx = p->dx + p->x_off[0];
+    if (p->u_chain) {
+        double u = sig[uo[0]];
+        if (p->y_step == 1) {
+            tf2_chain(N, a0, a1, c0, c1, x, sig + yo[0], dx, &u);
+            return;
+        }
+        for (int base = 0; base < N; base += CHUNK) {
+            double buf[CHUNK];
+            int m = N - base < CHUNK ? N - base : CHUNK;
+            tf2_chain(m, a0 + base, a1 + base, c0 + base, c1 + base, x + 2 * base, buf,
+                      dx + 2 * base, &u);
+            for (int j = 0; j < m; j++) {
+                sig[yo[base + j]] = buf[j];
+            }
         }
         return;
     }
     for (int k = 0; k < N; k++) {
         const double x0 = x[2 * k], x1 = x[2 * k + 1];
-        y[k] = c0[k] * x0 + c1[k] * x1;
+        sig[yo[k]] = c0[k] * x0 + c1[k] * x1;
         dx[2 * k] = sig[uo[k]] - a0[k] * x0 - a1[k] * x1;
         dx[2 * k + 1] = x0;
     }
@@ -700,7 +725,7 @@ lb_status lb__core_tf_packed_both(const lb_packed *p)
         return LB_OK;
     }
     if (p->kernel == TF_K2) {
-        if (p->x_step == 2 && p->y_step == 1) {
+        if (p->x_step == 2) {
             tf2_both_contiguous(p);
         } else {
             tf2_both_ordered(p);

@@ -295,14 +295,24 @@ static char *chain(const char *prefix, int n, int reversed, int taps)
                                 me, prefix, w * w, 2 * z * w, w * w, i ? "s" : "src", i ? prev : -1,
                                 me);
         if (taps) {
-            /* A Gain reading each section, written between them: their outputs are then not
-             * contiguous in the signal arena. */
+            /* A Gain reading each section, written between them, so the sections' outputs are
+             * not contiguous in the signal arena, and a lag behind it, so the minor steps'
+             * values of those outputs reach a state. */
             len += (size_t)snprintf(s + len, cap - len,
                                     "<block name=\"g%d\" type=\"%sGain\"><param name=\"K\" "
                                     "value=\"%d\"/></block><connect from=\"s%d.y\" "
-                                    "to=\"g%d.u\"/><log signal=\"g%d.y\" name=\"g%d\"/>\n",
-                                    me, prefix, i + 2, me, me, me, i);
+                                    "to=\"g%d.u\"/>\n",
+                                    me, prefix, i + 2, me, me);
         }
+    }
+    for (int i = 0; taps && i < n; i++) {
+        /* The lags come after every section: the sections' states stay contiguous. */
+        int me = reversed ? n - 1 - i : i;
+        len += (size_t)snprintf(s + len, cap - len,
+                                "<block name=\"h%d\" type=\"%sTransferFcn\"><param name=\"den\" "
+                                "value=\"[1 %d]\"/></block><connect from=\"g%d.y\" "
+                                "to=\"h%d.u\"/><log signal=\"h%d.y\" name=\"h%d\"/>\n",
+                                me, prefix, i + 1, me, me, me, i);
     }
     snprintf(s + len, cap - len, "<log signal=\"s%d.y\" name=\"y\"/></diagram>\n",
              reversed ? 0 : n - 1);

@@ -291,6 +291,18 @@ static int build_alloc(run *r, build *bd)
                : -1;
 }
 
+/* The block's outputs depend on no input. */
+static int state_only(const run *r, int b)
+{
+    const lb_inst *in = &r->sys->insts[b];
+    for (int i = 0; i < in->n_out * in->n_in; i++) {
+        if (in->ft[i]) {
+            return 0;
+        }
+    }
+    return 1;
+}
+
 /* Which entries are packed, the hoisted groups, and the entries that keep their place. */
 static void classify(run *r, build *bd, const lb_ext_output_derivatives *const *ext)
 {
@@ -302,9 +314,24 @@ static void classify(run *r, build *bd, const lb_ext_output_derivatives *const *
     }
     for (int k = 0; k < r->n_cont; k++) {
         const call *c = &r->cont[k];
+        bd->packed[k] = !c->loop1 && !c->inject && bd->occ[c->blk] == 1 &&
+                        packed_ext(r, c->blk, &bd->key[k]) != NULL;
+        /* Ordinary calls that read nothing computed in this pass (a source; a block without
+         * feedthrough called for its outputs alone) go first, so the groups that read them can
+         * be placed early. */
+        if (!bd->packed[k] && !c->loop1 && bd->occ[c->blk] == 1 && state_only(r, c->blk) &&
+            (ext[k] == NULL || r->sys->insts[c->blk].n_in == 0)) {
+            bd->base[bd->nb++] = k;
+            bd->packed[k] = -1; /* placed; an ordinary call */
+        }
+    }
+    for (int k = 0; k < r->n_cont; k++) {
+        const call *c = &r->cont[k];
         int b = c->blk, g = 0;
-        bd->packed[k] = !c->loop1 && !c->inject && bd->occ[b] == 1 &&
-                        packed_ext(r, b, &bd->key[k]) != NULL;
+        if (bd->packed[k] < 0) {
+            bd->packed[k] = 0;
+            continue;
+        }
         if (!bd->packed[k] || !bd->key[k].nonft) {
             bd->base[bd->nb++] = k;
             if (bd->packed[k]) {

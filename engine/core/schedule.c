@@ -702,18 +702,9 @@ static void pack_all(run *r, struct lb_schedule *s)
     s->packed = 1;
 }
 
-/* Report a failed callback (unless the block logged its own) as sim.c does; 1: retry
- * smaller, -1: give up. */
 static int failed(run *r, int b, lb_status st, const char *what, double t)
 {
-    const lb_inst *in = &r->sys->insts[b];
-    if (st == LB_DISCARD) {
-        return 1;
-    }
-    r->t_fail = t;
-    lb__inst_error(in, r->diag, LB_ERR_SOLVER, "block '%s' (%s) failed in %s at t = %.17g",
-                   in->path, in->type->name, what, t);
-    return -1;
+    return lb__run_call_failed(r, b, st, what, t);
 }
 
 /* A kernel failed: find the block by calling the blocks' own callbacks (pure) one by one. */
@@ -731,19 +722,6 @@ static int packed_failed(run *r, const sched_op *op, lb_status st, double t)
         }
     }
     return failed(r, op->blk[0], st, op->what & DO_OUT ? "outputs" : "derivatives", t);
-}
-
-static int batch_failed(run *r, const call *c, lb_status st, double t)
-{
-    for (int j = 0; j < c->n_batch; j++) {
-        lb_status sj;
-        c->batch[j]->t = t;
-        sj = c->fn(c->batch[j]);
-        if (sj != LB_OK) {
-            return failed(r, (int)(c->batch[j] - r->views), sj, "outputs", t);
-        }
-    }
-    return failed(r, c->blk, st, "outputs", t);
 }
 
 static int run_ops(run *r, sched_op *op, const sched_op *end, double t)
@@ -768,7 +746,7 @@ static int run_ops(run *r, sched_op *op, const sched_op *end, double t)
         if (op->c.fn_n) {
             st = op->c.fn_n(op->c.batch, op->c.n_batch, t);
             if (st != LB_OK) {
-                return batch_failed(r, &op->c, st, t);
+                return lb__run_batch_failed(r, &op->c, st, t);
             }
             continue;
         }

@@ -351,7 +351,7 @@ static int rhs(void *user, double t, const double *x, double *dx)
     int reuse = r->valid && t == r->valid_t && x != r->x && memcmp(x, r->x, n * sizeof *x) == 0;
     const call *dc = r->deriv;
     int nd = r->n_deriv;
-    if (r->sched) {
+    if (r->sched && !r->live) { /* live: mode functions at trial points walk cont */
         int rc;
         if (!reuse && x != r->x) {
             memcpy(r->x, x, n * sizeof *x);

@@ -521,8 +521,8 @@ static void tf2_both_ordered(const lb_packed *p)
 /* Sections in series on contiguous states, four per iteration in the lanes of AVX2 registers:
  * lane j computes section k + j with the operations of the scalar code, in its order (no fused
  * multiply-add: only AVX2 is enabled, and ISO C mode does not contract), so the same bits.
- * Returns the number of sections done (a multiple of 4) and leaves the last output in *u. */
-__attribute__((target("avx2"))) static int tf2_chain_avx2(int N, const double *a0,
+ * Does all N sections (the last N mod 4 one by one) and leaves the last output in *u. */
+__attribute__((target("avx2"))) static void tf2_chain_avx2(int N, const double *a0,
                                                           const double *a1, const double *c0,
                                                           const double *c1, const double *x,
                                                           double *y, double *dx, double *u)
@@ -546,8 +546,18 @@ __attribute__((target("avx2"))) static int tf2_chain_avx2(int N, const double *a
         _mm256_storeu_pd(dx + 2 * k + 4, _mm256_permute2f128_pd(lo, hi, 0x31));
         last = _mm256_permute4x64_pd(yk, 0xFF);
     }
-    *u = _mm256_cvtsd_f64(last);
-    return k;
+    {
+        double uk = _mm256_cvtsd_f64(last);
+        for (; k < N; k++) { /* the rest as tf2_chain does it */
+            const double x0 = x[2 * k], x1 = x[2 * k + 1];
+            const double yk = c0[k] * x0 + c1[k] * x1;
+            y[k] = yk;
+            dx[2 * k] = uk - a0[k] * x0 - a1[k] * x1;
+            dx[2 * k + 1] = x0;
+            uk = yk;
+        }
+        *u = uk;
+    }
 }
 
 /* Measured on the 50-section chain: the AVX2 kernel takes about half the instructions of the
@@ -565,14 +575,15 @@ static int have_avx2(void)
 
 /* Sections in series on contiguous states (x, dx: 2 n values), outputs to y[0..n-1]: each input
  * is the output just computed, the first is *u; leaves the last output in *u. */
-static void tf2_chain(int N, const double *a0, const double *a1, const double *c0,
+static inline void tf2_chain(int N, const double *a0, const double *a1, const double *c0,
                       const double *c1, const double *x, double *y, double *dx, double *u_io)
 {
     double u = *u_io;
     int k = 0;
 #if defined(LB_CORE_TF_AVX2)
     if (N >= 8 && have_avx2()) {
-        k = tf2_chain_avx2(N, a0, a1, c0, c1, x, y, dx, &u);
+        tf2_chain_avx2(N, a0, a1, c0, c1, x, y, dx, u_io);
+        return;
     }
 #endif
 #if defined(__SSE2__)

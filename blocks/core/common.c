@@ -561,15 +561,11 @@ __attribute__((target("avx2"))) static void tf2_chain_avx2(int N, const double *
 }
 
 /* Measured on the 50-section chain: the AVX2 kernel takes about half the instructions of the
- * SSE2 one. Checked once, on first use. */
+ * SSE2 one. The CPU model is filled in by libgcc before main; reading it is a load and a test,
+ * and keeps no state of our own that threads would share. */
 static int have_avx2(void)
 {
-    static int known = -1;
-    if (known < 0) {
-        __builtin_cpu_init();
-        known = __builtin_cpu_supports("avx2") ? 1 : 0;
-    }
-    return known;
+    return __builtin_cpu_supports("avx2") != 0;
 }
 #endif
 

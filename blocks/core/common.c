@@ -9,6 +9,12 @@
 
 #include <math.h>
 #include <stdarg.h>
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+#if defined(__GNUC__) && defined(__x86_64__)
+#include <immintrin.h>
+#endif
 #include <stdio.h>
 #include <string.h>
 
@@ -343,18 +349,20 @@ lb_status lb__core_tf_derivatives(lb_block *b)
     return LB_OK;
 }
 
-/* Output and derivatives in one pass over the state (the engine's fused call). */
+/* Output and derivatives in one pass over the state (the engine's fused call). The output is
+ * summed as lb__core_tf_outputs sums it (C x first, then D u), so fusing changes no bit. */
 static inline void tf_fused_one(lb_block *b)
 {
     const lb__core_tf *w = b->work;
     const int n = b->n_x;
     const double *x = b->x, *a = w->coef, *c = w->coef + n;
     double *dx = b->dx;
-    double u = b->u[0][0], y = w->has_d ? w->d * u : 0.0, d0 = u;
+    double u = b->u[0][0], y = 0.0, d0 = u;
     if (n == 2) {
         /* Second-order sections are the common case: straight-line code. */
         double x0 = x[0], x1 = x[1];
-        b->y[0][0] = y + c[0] * x0 + c[1] * x1;
+        y = y + c[0] * x0 + c[1] * x1;
+        b->y[0][0] = w->has_d ? y + w->d * u : y;
         dx[0] = d0 - a[0] * x0 - a[1] * x1;
         dx[1] = x0;
         return;
@@ -362,6 +370,9 @@ static inline void tf_fused_one(lb_block *b)
     for (int i = 0; i < n; i++) {
         y += c[i] * x[i];
         d0 -= a[i] * x[i];
+    }
+    if (w->has_d) {
+        y += w->d * u;
     }
     b->y[0][0] = y;
     if (n > 0) {
@@ -433,6 +444,307 @@ const void *lb__core_tf_extension(const char *name)
         return &tf_jac;
     }
     return strcmp(name, LB_EXT_OUTPUT_DERIVATIVES) == 0 ? &tf_fused : NULL;
+}
+
+/* ---- packed kernels ("lb.packed") of the continuous realizations ----------------------------
+ * Kernel 2 n + has_d for order n; the values are a[0..n-1], c[0..n-1], then d with has_d. The
+ * sums are those of lb__core_tf_outputs and lb__core_tf_derivatives, term by term. */
+
+int lb__core_tf_kernel(int n, int has_d, int *n_param)
+{
+    *n_param = 2 * n + has_d;
+    return 2 * n + has_d;
+}
+
+void lb__core_tf_pack(const lb_block *b, double *param, int stride)
+{
+    const lb__core_tf *w = b->work;
+    for (int i = 0; i < 2 * w->n; i++) {
+        param[(size_t)i * (size_t)stride] = w->coef[i];
+    }
+    if (w->has_d) {
+        param[(size_t)(2 * w->n) * (size_t)stride] = w->d;
+    }
+}
+
+/* Block k's output and derivatives for order n (constants in the specialised callers, so the
+ * loops unroll). */
+static inline void tf_out_k(const lb_packed *p, int k, int n, int has_d)
+{
+    const size_t N = (size_t)p->n;
+    const double *x = p->x + p->x_off[k], *c = p->param + (size_t)n * N + (size_t)k;
+    double y = 0.0;
+    for (int i = 0; i < n; i++) {
+        y += c[(size_t)i * N] * x[i];
+    }
+    if (has_d) {
+        y += p->param[(size_t)(2 * n) * N + (size_t)k] * p->sig[p->u_off[k]];
+    }
+    p->sig[p->y_off[k]] = y;
+}
+
+static inline void tf_der_k(const lb_packed *p, int k, int n)
+{
+    const size_t N = (size_t)p->n;
+    const double *x = p->x + p->x_off[k], *a = p->param + (size_t)k;
+    double *dx = p->dx + p->x_off[k];
+    double d0 = p->sig[p->u_off[k]];
+    for (int i = 0; i < n; i++) {
+        d0 -= a[(size_t)i * N] * x[i];
+    }
+    for (int i = n - 1; i > 0; i--) {
+        dx[i] = x[i - 1];
+    }
+    if (n > 0) {
+        dx[0] = d0;
+    }
+}
+
+/* The strictly proper second-order section, the chain's building block: both in one pass. */
+static void tf2_both_ordered(const lb_packed *p)
+{
+    const int N = p->n;
+    const double *a0 = p->param, *a1 = a0 + N, *c0 = a1 + N, *c1 = c0 + N;
+    const int *xo = p->x_off, *uo = p->u_off, *yo = p->y_off;
+    const double *x = p->x;
+    double *sig = p->sig, *dx = p->dx;
+    for (int k = 0; k < N; k++) {
+        const double x0 = x[xo[k]], x1 = x[xo[k] + 1];
+        sig[yo[k]] = c0[k] * x0 + c1[k] * x1;
+        dx[xo[k]] = sig[uo[k]] - a0[k] * x0 - a1[k] * x1;
+        dx[xo[k] + 1] = x0;
+    }
+}
+
+#if defined(__GNUC__) && defined(__x86_64__)
+#define LB_CORE_TF_AVX2 1
+/* Sections in series on contiguous states, four per iteration in the lanes of AVX2 registers:
+ * lane j computes section k + j with the operations of the scalar code, in its order (no fused
+ * multiply-add: only AVX2 is enabled, and ISO C mode does not contract), so the same bits.
+ * Does all N sections (the last N mod 4 one by one) and leaves the last output in *u. */
+__attribute__((target("avx2"))) static void tf2_chain_avx2(int N, const double *a0,
+                                                          const double *a1, const double *c0,
+                                                          const double *c1, const double *x,
+                                                          double *y, double *dx, double *u)
+{
+    __m256d last = _mm256_set1_pd(*u); /* every lane: the input of the next group */
+    int k = 0;
+    for (; k + 4 <= N; k += 4) {
+        const __m256d xa = _mm256_loadu_pd(x + 2 * k), xb = _mm256_loadu_pd(x + 2 * k + 4);
+        /* unpack works within 128-bit halves: sections (k, k+2, k+1, k+3), then reorder */
+        const __m256d x0 = _mm256_permute4x64_pd(_mm256_unpacklo_pd(xa, xb), 0xD8);
+        const __m256d x1 = _mm256_permute4x64_pd(_mm256_unpackhi_pd(xa, xb), 0xD8);
+        const __m256d yk = _mm256_add_pd(_mm256_mul_pd(_mm256_loadu_pd(c0 + k), x0),
+                                         _mm256_mul_pd(_mm256_loadu_pd(c1 + k), x1));
+        /* inputs (y[k-1], y[k], y[k+1], y[k+2]) */
+        const __m256d uk = _mm256_blend_pd(_mm256_permute4x64_pd(yk, 0x90), last, 0x1);
+        const __m256d d0 = _mm256_sub_pd(_mm256_sub_pd(uk, _mm256_mul_pd(_mm256_loadu_pd(a0 + k), x0)),
+                                         _mm256_mul_pd(_mm256_loadu_pd(a1 + k), x1));
+        const __m256d lo = _mm256_unpacklo_pd(d0, x0), hi = _mm256_unpackhi_pd(d0, x0);
+        _mm256_storeu_pd(y + k, yk);
+        _mm256_storeu_pd(dx + 2 * k, _mm256_permute2f128_pd(lo, hi, 0x20));
+        _mm256_storeu_pd(dx + 2 * k + 4, _mm256_permute2f128_pd(lo, hi, 0x31));
+        last = _mm256_permute4x64_pd(yk, 0xFF);
+    }
+    {
+        double uk = _mm256_cvtsd_f64(last);
+        for (; k < N; k++) { /* the rest as tf2_chain does it */
+            const double x0 = x[2 * k], x1 = x[2 * k + 1];
+            const double yk = c0[k] * x0 + c1[k] * x1;
+            y[k] = yk;
+            dx[2 * k] = uk - a0[k] * x0 - a1[k] * x1;
+            dx[2 * k + 1] = x0;
+            uk = yk;
+        }
+        *u = uk;
+    }
+}
+
+/* Measured on the 50-section chain: the AVX2 kernel takes about half the instructions of the
+ * SSE2 one. The CPU model is filled in by libgcc before main; reading it is a load and a test,
+ * and keeps no state of our own that threads would share. */
+static int have_avx2(void)
+{
+    return __builtin_cpu_supports("avx2") != 0;
+}
+#endif
+
+/* Sections in series on contiguous states (x, dx: 2 n values), outputs to y[0..n-1]: each input
+ * is the output just computed, the first is *u; leaves the last output in *u. */
+static inline void tf2_chain(int N, const double *a0, const double *a1, const double *c0,
+                      const double *c1, const double *x, double *y, double *dx, double *u_io)
+{
+    double u = *u_io;
+    int k = 0;
+#if defined(LB_CORE_TF_AVX2)
+    if (N >= 8 && have_avx2()) {
+        tf2_chain_avx2(N, a0, a1, c0, c1, x, y, dx, u_io);
+        return;
+    }
+#endif
+#if defined(__SSE2__)
+    {
+        /* Two sections per iteration, one in each lane: the same products, sums and
+         * differences in the same order as below, so the same bits. */
+        __m128d yprev = _mm_set1_pd(u); /* upper lane: the input of the next pair */
+        for (; k + 2 <= N; k += 2) {
+            const __m128d xa = _mm_loadu_pd(x + 2 * k), xb = _mm_loadu_pd(x + 2 * k + 2);
+            const __m128d x0 = _mm_unpacklo_pd(xa, xb), x1 = _mm_unpackhi_pd(xa, xb);
+            const __m128d yk = _mm_add_pd(_mm_mul_pd(_mm_loadu_pd(c0 + k), x0),
+                                          _mm_mul_pd(_mm_loadu_pd(c1 + k), x1));
+            const __m128d uk = _mm_shuffle_pd(yprev, yk, 1); /* (y[k-1], y[k]) */
+            const __m128d d0 = _mm_sub_pd(_mm_sub_pd(uk, _mm_mul_pd(_mm_loadu_pd(a0 + k), x0)),
+                                          _mm_mul_pd(_mm_loadu_pd(a1 + k), x1));
+            _mm_storeu_pd(y + k, yk);
+            _mm_storeu_pd(dx + 2 * k, _mm_unpacklo_pd(d0, x0));
+            _mm_storeu_pd(dx + 2 * k + 2, _mm_unpackhi_pd(d0, x0));
+            yprev = yk;
+        }
+        u = _mm_cvtsd_f64(_mm_unpackhi_pd(yprev, yprev));
+    }
+#endif
+    for (; k < N; k++) {
+        const double x0 = x[2 * k], x1 = x[2 * k + 1];
+        const double yk = c0[k] * x0 + c1[k] * x1;
+        y[k] = yk;
+        dx[2 * k] = u - a0[k] * x0 - a1[k] * x1;
+        dx[2 * k + 1] = x0;
+        u = yk;
+    }
+    *u_io = u;
+}
+
+/* The same on contiguous states (a chain written in data-flow order): no offset to load but
+ * the input's, or none at all for sections in series. Outputs that are not contiguous (other
+ * blocks' signals between them) are written through their offsets. */
+static void tf2_both_contiguous(const lb_packed *p)
+{
+    enum { CHUNK = 64 };
+    const int N = p->n;
+    const double *a0 = p->param, *a1 = a0 + N, *c0 = a1 + N, *c1 = c0 + N;
+    const int *uo = p->u_off, *yo = p->y_off;
+    const double *x = p->x + p->x_off[0];
+    double *sig = p->sig, *dx = p->dx + p->x_off[0];
+    if (p->u_chain) {
+        double u = sig[uo[0]];
+        if (p->y_step == 1) {
+            tf2_chain(N, a0, a1, c0, c1, x, sig + yo[0], dx, &u);
+            return;
+        }
+        for (int base = 0; base < N; base += CHUNK) {
+            double buf[CHUNK];
+            int m = N - base < CHUNK ? N - base : CHUNK;
+            tf2_chain(m, a0 + base, a1 + base, c0 + base, c1 + base, x + 2 * base, buf,
+                      dx + 2 * base, &u);
+            for (int j = 0; j < m; j++) {
+                sig[yo[base + j]] = buf[j];
+            }
+        }
+        return;
+    }
+    for (int k = 0; k < N; k++) {
+        const double x0 = x[2 * k], x1 = x[2 * k + 1];
+        sig[yo[k]] = c0[k] * x0 + c1[k] * x1;
+        dx[2 * k] = sig[uo[k]] - a0[k] * x0 - a1[k] * x1;
+        dx[2 * k + 1] = x0;
+    }
+}
+
+static void tf2_out(const lb_packed *p)
+{
+    const int N = p->n;
+    const double *c0 = p->param + 2 * N, *c1 = c0 + N;
+    const int *xo = p->x_off, *yo = p->y_off;
+    const double *x = p->x;
+    double *sig = p->sig;
+    for (int k = 0; k < N; k++) {
+        sig[yo[k]] = c0[k] * x[xo[k]] + c1[k] * x[xo[k] + 1];
+    }
+}
+
+static void tf2_der(const lb_packed *p)
+{
+    const int N = p->n;
+    const double *a0 = p->param, *a1 = a0 + N;
+    const int *xo = p->x_off, *uo = p->u_off;
+    const double *x = p->x, *sig = p->sig;
+    double *dx = p->dx;
+    for (int k = 0; k < N; k++) {
+        const double x0 = x[xo[k]], x1 = x[xo[k] + 1];
+        dx[xo[k]] = sig[uo[k]] - a0[k] * x0 - a1[k] * x1;
+        dx[xo[k] + 1] = x0;
+    }
+}
+
+/* Kernel numbers of the specialised shapes. */
+enum { TF_K1 = 2, TF_K2 = 4 };
+
+static void tf_out_all(const lb_packed *p)
+{
+    const int n = p->kernel / 2, has_d = p->kernel % 2;
+    if (p->kernel == TF_K2) {
+        tf2_out(p);
+    } else if (p->kernel == TF_K1) {
+        for (int k = 0; k < p->n; k++) {
+            tf_out_k(p, k, 1, 0);
+        }
+    } else {
+        for (int k = 0; k < p->n; k++) {
+            tf_out_k(p, k, n, has_d);
+        }
+    }
+}
+
+static void tf_der_all(const lb_packed *p)
+{
+    const int n = p->kernel / 2;
+    if (p->kernel == TF_K2) {
+        tf2_der(p);
+    } else if (n == 1) {
+        for (int k = 0; k < p->n; k++) {
+            tf_der_k(p, k, 1);
+        }
+    } else {
+        for (int k = 0; k < p->n; k++) {
+            tf_der_k(p, k, n);
+        }
+    }
+}
+
+lb_status lb__core_tf_packed_output(const lb_packed *p)
+{
+    tf_out_all(p);
+    return LB_OK;
+}
+
+lb_status lb__core_tf_packed_derivatives(const lb_packed *p)
+{
+    tf_der_all(p);
+    return LB_OK;
+}
+
+lb_status lb__core_tf_packed_both(const lb_packed *p)
+{
+    if (!p->ordered) {
+        /* An input may be a later block's output: every output first. */
+        tf_out_all(p);
+        tf_der_all(p);
+        return LB_OK;
+    }
+    if (p->kernel == TF_K2) {
+        if (p->x_step == 2) {
+            tf2_both_contiguous(p);
+        } else {
+            tf2_both_ordered(p);
+        }
+        return LB_OK;
+    }
+    for (int k = 0; k < p->n; k++) {
+        const int n = p->kernel / 2;
+        tf_out_k(p, k, n, p->kernel % 2);
+        tf_der_k(p, k, n);
+    }
+    return LB_OK;
 }
 
 lb_status lb__core_tf_update(lb_block *b)
@@ -556,6 +868,45 @@ void lb__core_matvec2(double *out, int rows, const double *M, const double *x, i
         for (int k = 0; k < nx; k++) {
             acc += mr[k] * x[k];
         }
+        if (N != NULL) {
+            const double *nr = N + (size_t)r * (size_t)nu;
+            for (int k = 0; k < nu; k++) {
+                acc += nr[k] * u[k];
+            }
+        }
+        out[r] = acc;
+    }
+}
+
+/* Four partial sums per row, so consecutive additions do not wait for each other (a long row
+ * is otherwise bound by the latency of one addition per element): s0 + s1 + s2 + s3 in that
+ * order, then the tail, then N u in order. */
+static inline double dot_acc4(const double *a, const double *x, int n)
+{
+    double s0 = 0.0, s1 = 0.0, s2 = 0.0, s3 = 0.0;
+    int k = 0;
+    for (; k + 4 <= n; k += 4) {
+        s0 += a[k] * x[k];
+        s1 += a[k + 1] * x[k + 1];
+        s2 += a[k + 2] * x[k + 2];
+        s3 += a[k + 3] * x[k + 3];
+    }
+    s0 = (s0 + s1) + (s2 + s3);
+    for (; k < n; k++) {
+        s0 += a[k] * x[k];
+    }
+    return s0;
+}
+
+void lb__core_matvec2_acc(double *out, int rows, const double *M, const double *x, int nx,
+                          const double *N, const double *u, int nu)
+{
+    if (nx < 16) {
+        lb__core_matvec2(out, rows, M, x, nx, N, u, nu); /* short rows: one sum is as fast */
+        return;
+    }
+    for (int r = 0; r < rows; r++) {
+        double acc = dot_acc4(M + (size_t)r * (size_t)nx, x, nx);
         if (N != NULL) {
             const double *nr = N + (size_t)r * (size_t)nu;
             for (int k = 0; k < nu; k++) {

@@ -205,6 +205,15 @@ lb_status lb__core_tf_derivatives(lb_block *b);
 lb_status lb__core_tf_update(lb_block *b);
 /* The "lb.output_derivatives" extension of the continuous realizations. */
 const void *lb__core_tf_extension(const char *name);
+/* The "lb.packed" pieces of the continuous realizations (the type's own plan decides n and
+ * has_d from its parameters): the kernel number and values per block for order n, the packing
+ * (after init), and the kernels. */
+int lb__core_tf_kernel(int n, int has_d, int *n_param);
+void lb__core_tf_pack(const lb_block *b, double *param, int stride);
+struct lb_packed;
+lb_status lb__core_tf_packed_output(const struct lb_packed *p);
+lb_status lb__core_tf_packed_derivatives(const struct lb_packed *p);
+lb_status lb__core_tf_packed_both(const struct lb_packed *p);
 
 /* ---- state-space models (StateSpace, DiscreteStateSpace) ------------------------------------
  * Parameters A, B, C, D, x0 at indices 0..4. */
@@ -221,5 +230,10 @@ lb__core_ss_dims lb__core_ss_dims_of(const lb_param *params);
 /* out[0..rows-1] = M x + N u, where M is rows x nx and N is rows x nu (N NULL: zero). */
 void lb__core_matvec2(double *out, int rows, const double *M, const double *x, int nx,
                       const double *N, const double *u, int nu);
+/* The same with four partial sums over each row of M when rows are long (nx >= 16; shorter
+ * rows are summed as lb__core_matvec2 sums them), for large models: equal to rounding, not to
+ * the bit. */
+void lb__core_matvec2_acc(double *out, int rows, const double *M, const double *x, int nx,
+                          const double *N, const double *u, int nu);
 
 #endif

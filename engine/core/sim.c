@@ -56,6 +56,7 @@ void lb__run_free(run *r)
     for (int k = 0; r->newton && k < r->sys->n_loops; k++) {
         lb__newton_destroy(r->newton[k]);
     }
+    lb__schedule_free(r);
     for (int p = 0; p < r->n_progs; p++) {
         lb__expr_prog_free(r->progs[p]);
     }
@@ -311,6 +312,9 @@ int lb__run_eval_minor(run *r, double t)
         return lb__run_eval_live(r, t); /* mode functions at every trial point (discont.c) */
     }
     r->valid = 0;
+    if (r->sched) {
+        return lb__schedule_minor(r, t);
+    }
     for (; c < end; c++) {
         lb_status st;
         if (c->loop1) {
@@ -347,7 +351,18 @@ static int rhs(void *user, double t, const double *x, double *dx)
     int reuse = r->valid && t == r->valid_t && x != r->x && memcmp(x, r->x, n * sizeof *x) == 0;
     const call *dc = r->deriv;
     int nd = r->n_deriv;
-    if (reuse) {
+    if (r->sched && !r->live) { /* live: mode functions at trial points walk cont */
+        int rc;
+        if (!reuse && x != r->x) {
+            memcpy(r->x, x, n * sizeof *x);
+        }
+        r->valid &= reuse;
+        rc = lb__schedule_rhs(r, t, reuse);
+        if (rc != 0) {
+            return rc;
+        }
+        nd = 0;
+    } else if (reuse) {
         /* The outputs are those of the last major step: only derivatives are due, all of them. */
         dc = r->deriv_all;
         nd = r->n_deriv_all;

@@ -59,5 +59,9 @@ if(TARGET test_plugin)
     LIMBER_TEST_PLUGIN_DIR="${CMAKE_CURRENT_BINARY_DIR}/plugins")
 endif()
 
+# The built-in Atmosphere's file built unchanged as a plugin: blocks/aero/aero.h is found from
+# the source tree, the rest from the public headers only.
+target_include_directories(test_plugin_aero_atmosphere PRIVATE ${PROJECT_SOURCE_DIR})
+
 # One compiled system run by several threads at once (tests/test_threads.c).
 target_link_libraries(test_threads PRIVATE Threads::Threads)

@@ -55,6 +55,29 @@ expect 2 "$tmp/nothing.so: error: cannot load plugin: $tmp/nothing.so: cannot op
     "$limber" blocks --plugin "$tmp/nothing.so"
 expect 2 "limber run: --plugin needs a shared object file" "$limber" run "$tmp/plain.xml" --plugin
 
+# A built-in block's own file built unchanged as a plugin (tests/plugins/aero_atmosphere.c):
+# the plugin's aerotest.Atmosphere gives the built-in Atmosphere's CSV byte for byte.
+for ty in Atmosphere aerotest.Atmosphere; do
+    cat >"$tmp/atm_$ty.xml" <<EOF
+<diagram schema="1" name="atm">
+  <simulation stop_time="80" solver="rk4" step="1" output_step="5"/>
+  <block name="h" type="Ramp"><param name="slope" value="1000"/><param name="initial" value="-2000"/></block>
+  <block name="atm" type="$ty"/>
+  <connect from="h.y" to="atm.h"/>
+  <log signal="atm.rho"/><log signal="atm.p"/><log signal="atm.T"/><log signal="atm.a"/>
+</diagram>
+EOF
+done
+if ! "$limber" run "$tmp/atm_Atmosphere.xml" >"$tmp/atm_builtin.csv" ||
+    ! "$limber" run --plugin "$plugins/aero_atmosphere.so" "$tmp/atm_aerotest.Atmosphere.xml" \
+        >"$tmp/atm_plugin.csv" || ! cmp -s "$tmp/atm_builtin.csv" "$tmp/atm_plugin.csv" ||
+    [ "$(wc -l <"$tmp/atm_plugin.csv")" != 18 ]; then
+    echo "FAIL: the built-in Atmosphere built as a plugin differs from the built-in"
+    fail=1
+fi
+"$limber" test-block --plugin "$plugins/aero_atmosphere.so" >/dev/null ||
+    { echo "FAIL: conformance of the Atmosphere plugin"; fail=1; }
+
 # <use>: only the search path, and the error lists it.
 expect 2 "$tmp/uses.xml:2:3: error: library 'good' is not on the plugin search path: no good.so in /nowhere, $tmp" \
     env LIMBER_PLUGIN_PATH="/nowhere:$tmp" "$limber" check "$tmp/uses.xml"

@@ -5,7 +5,7 @@
  */
 #include "blocks/aero/aero.h"
 #include "blocks/aero/sensor_common.h"
-#include "blocks/core/core.h"
+#include "limber/blockutil.h"
 #include "limber/extensions.h"
 
 #include <string.h>
@@ -18,8 +18,8 @@ enum { P_X_SENSOR = 0, P_X_CG, P_BASE, N_PARAMS = P_BASE + LB__AERO_SENSOR_N_PAR
 static lb_status accelerometer_setup(lb_setup *s)
 {
     for (int p = P_X_SENSOR; p <= P_X_CG; p++) {
-        if (lb__core_numel(&s->params[p]) != 1 || !isfinite(s->params[p].v[0])) {
-            return lb__core_fail(s->host, "parameter '%s' must be a finite scalar (a station, m)",
+        if (lb_param_numel(&s->params[p]) != 1 || !isfinite(s->params[p].v[0])) {
+            return lb_block_fail(s->host, "parameter '%s' must be a finite scalar (a station, m)",
                                  s->type->params[p].name);
         }
     }
@@ -52,7 +52,8 @@ static const lb_port_decl accelerometer_in[] = {
     {"w_ddot", "Elastic acceleration at the station (m/s^2): FlexBeam.w_ddot_s; element "
                "`channel` is read."},
 };
-static const lb_port_decl accelerometer_out[] = {{"y", "Measured acceleration along body z (m/s^2)."}};
+static const lb_port_decl accelerometer_out[] = {
+    {"y", "Measured acceleration along body z (m/s^2)."}};
 static const lb_param_decl accelerometer_params[] = {
     {"x_sensor", LB_PARAM_REAL, NULL, "Station of the accelerometer (m from the nose, aft)."},
     {"x_cg", LB_PARAM_REAL, NULL, "Station of the CG (m from the nose, aft)."},
@@ -64,7 +65,8 @@ static const char *const accelerometer_example_params[] = {
     "x_cg", "5",
 };
 
-static const lb_ext_example accelerometer_example = {sizeof(lb_ext_example), accelerometer_example_params, 2};
+static const lb_ext_example accelerometer_example = {sizeof(lb_ext_example),
+                                                     accelerometer_example_params, 2};
 
 /* Example parameters for the conformance suite (the required ones have no default). */
 static const void *accelerometer_extension(const char *name)

@@ -5,7 +5,7 @@
  * them sees a consistent delta''. docs/physics/actuator.md.
  */
 #include "blocks/aero/aero.h"
-#include "blocks/core/core.h"
+#include "limber/blockutil.h"
 
 #include <math.h>
 
@@ -27,7 +27,7 @@ typedef struct act_work {
 
 static double param_or(const lb_param *p, double dflt)
 {
-    return lb__core_numel(p) > 0 ? p->v[0] : dflt;
+    return lb_param_numel(p) > 0 ? p->v[0] : dflt;
 }
 
 static double clamp(double v, double lo, double up)
@@ -102,9 +102,9 @@ static void act_rates(const act_work *w, const double *x, double c, double *rate
 static lb_status check_positive(const lb_setup *s, int index, int allow_zero)
 {
     const lb_param *p = &s->params[index];
-    double v = lb__core_numel(p) == 1 ? p->v[0] : NAN;
+    double v = lb_param_numel(p) == 1 ? p->v[0] : NAN;
     if (!(allow_zero ? v >= 0.0 : v > 0.0) || !isfinite(v)) {
-        return lb__core_fail(s->host, "parameter '%s' must be a %s scalar",
+        return lb_block_fail(s->host, "parameter '%s' must be a %s scalar",
                              s->type->params[index].name, allow_zero ? "non-negative" : "positive");
     }
     return LB_OK;
@@ -113,30 +113,30 @@ static lb_status check_positive(const lb_setup *s, int index, int allow_zero)
 static lb_status actuator_setup(lb_setup *s)
 {
     const lb_param *pr = s->params;
-    int order;
+    int order = 0;
     double x0;
-    if (lb__core_int_param(s, P_ORDER, 1, &order) != LB_OK) {
+    if (lb_setup_int_param(s, P_ORDER, 1, &order) != LB_OK) {
         return LB_ERROR;
     }
     if (order > 2) {
-        return lb__core_fail(s->host, "parameter 'order' must be 1 or 2, got %d", order);
+        return lb_block_fail(s->host, "parameter 'order' must be 1 or 2, got %d", order);
     }
     if ((order == 1 && check_positive(s, P_TAU, 0) != LB_OK) ||
         (order == 2 && (check_positive(s, P_WN, 0) != LB_OK ||
                         check_positive(s, P_ZETA, 1) != LB_OK)) ||
         check_positive(s, P_DEADBAND, 1) != LB_OK || check_positive(s, P_BACKLASH, 1) != LB_OK ||
-        lb__core_check_limits(s, P_LOWER, P_UPPER, 1, 1) != LB_OK) {
+        lb_setup_check_limits(s, P_LOWER, P_UPPER, 1, 1) != LB_OK) {
         return LB_ERROR;
     }
-    if (lb__core_numel(&pr[P_RATE]) > 0 && check_positive(s, P_RATE, 0) != LB_OK) {
+    if (lb_param_numel(&pr[P_RATE]) > 0 && check_positive(s, P_RATE, 0) != LB_OK) {
         return LB_ERROR;
     }
-    if (lb__core_numel(&pr[P_X0]) != 1) {
-        return lb__core_fail(s->host, "parameter 'delta0' must be a scalar");
+    if (lb_param_numel(&pr[P_X0]) != 1) {
+        return lb_block_fail(s->host, "parameter 'delta0' must be a scalar");
     }
     x0 = pr[P_X0].v[0];
     if (x0 < param_or(&pr[P_LOWER], -INFINITY) || x0 > param_or(&pr[P_UPPER], INFINITY)) {
-        return lb__core_fail(s->host, "parameter 'delta0' (%g) must lie within ['lower', 'upper']",
+        return lb_block_fail(s->host, "parameter 'delta0' (%g) must lie within ['lower', 'upper']",
                              x0);
     }
     if (s->final && s->in_width[0] != 1) {

@@ -4,7 +4,9 @@
  * in docs/physics/conventions.md; each type's physics in docs/physics/<topic>.md.
  *
  * Internal helpers use the lb__aero_ prefix. The generic parameter helpers of the core library
- * (lb__core_fail, lb__core_numel, ... in blocks/core/core.h) are reused rather than copied.
+ * (lb_block_fail, lb_param_numel, ... in limber/blockutil.h, public and header-only, which the
+ * core library uses too) are reused rather than copied, so every file here builds unchanged as
+ * a plugin (tests/plugins/aero_atmosphere.c proves it).
  */
 #ifndef LIMBER_BLOCKS_AERO_H
 #define LIMBER_BLOCKS_AERO_H

@@ -7,7 +7,7 @@
  * temperature. Physics and validation: docs/physics/atmosphere.md.
  */
 #include "blocks/aero/aero.h"
-#include "blocks/core/core.h"
+#include "limber/blockutil.h"
 
 #include <math.h>
 #include <string.h>
@@ -113,7 +113,7 @@ static int altitude_kind(const char *s)
 static lb_status atmosphere_setup(lb_setup *s)
 {
     if (altitude_kind(s->params[P_ALTITUDE].str) < 0) {
-        return lb__core_fail(s->host,
+        return lb_block_fail(s->host,
                              "parameter 'altitude' must be \"geometric\" or \"geopotential\", "
                              "got \"%s\"",
                              s->params[P_ALTITUDE].str);

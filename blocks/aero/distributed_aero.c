@@ -4,7 +4,7 @@
  * discretized), and the local forces for FlexBeam. Derivation: docs/physics/aerodynamics.md.
  */
 #include "blocks/aero/aero.h"
-#include "blocks/core/core.h"
+#include "limber/blockutil.h"
 
 #include <math.h>
 
@@ -18,14 +18,14 @@ enum { Y_F = 0, Y_FZ, Y_MY, Y_ALPHA };
 
 static lb_status aero_setup(lb_setup *s)
 {
-    int n = lb__core_numel(&s->params[P_STATIONS]);
-    if (lb__core_check_increasing(s, P_STATIONS) != LB_OK ||
-        lb__core_check_bcast(s, P_CN, n) != LB_OK) {
+    int n = lb_param_numel(&s->params[P_STATIONS]);
+    if (lb_setup_check_increasing(s, P_STATIONS) != LB_OK ||
+        lb_setup_check_bcast(s, P_CN, n) != LB_OK) {
         return LB_ERROR;
     }
-    if (lb__core_numel(&s->params[P_SREF]) != 1 || !(s->params[P_SREF].v[0] > 0.0) ||
-        lb__core_numel(&s->params[P_XCG]) != 1) {
-        return lb__core_fail(s->host, "parameters 'S_ref' (> 0) and 'x_cg' must be scalars");
+    if (lb_param_numel(&s->params[P_SREF]) != 1 || !(s->params[P_SREF].v[0] > 0.0) ||
+        lb_param_numel(&s->params[P_XCG]) != 1) {
+        return lb_block_fail(s->host, "parameters 'S_ref' (> 0) and 'x_cg' must be scalars");
     }
     if (s->final) {
         for (int i = U_QBAR; i <= U_Q; i++) {
@@ -70,7 +70,7 @@ static lb_status aero_outputs(lb_block *b)
         double a = alpha - r * q * inv_v + input_at(b, U_WDOT, i) * inv_v +
                    input_at(b, U_SLOPE, i) + input_at(b, U_WE, i);
         /* The normal force of a positive local angle of attack points up, along -z. */
-        double F = -qS * lb__core_bcast(cn, i) * a;
+        double F = -qS * lb_param_bcast(cn, i) * a;
         b->y[Y_ALPHA][i] = a;
         b->y[Y_F][i] = F;
         Fz += F;

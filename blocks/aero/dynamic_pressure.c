@@ -3,7 +3,7 @@
  * vector whose magnitude is the airspeed). docs/physics/atmosphere.md.
  */
 #include "blocks/aero/aero.h"
-#include "blocks/core/core.h"
+#include "limber/blockutil.h"
 
 static lb_status dynamic_pressure_setup(lb_setup *s)
 {

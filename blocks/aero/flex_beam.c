@@ -6,7 +6,7 @@
  */
 #include "blocks/aero/aero.h"
 #include "blocks/aero/beam_model.h"
-#include "blocks/core/core.h"
+#include "limber/blockutil.h"
 #include "limber/extensions.h"
 
 #include <math.h>
@@ -94,13 +94,14 @@ static int is_clamped(const lb_param *params)
 static lb_status check_positive_vector(const lb_setup *s, int index, int N)
 {
     const lb_param *p = &s->params[index];
-    if (!lb__core_is_vector(p) || numel(p) != N) {
-        return lb__core_fail(s->host, "parameter '%s' must be a vector of %d values (one per station)",
+    if (!lb_param_is_vector(p) || numel(p) != N) {
+        return lb_block_fail(s->host,
+                             "parameter '%s' must be a vector of %d values (one per station)",
                              s->type->params[index].name, N);
     }
     for (int i = 0; i < N; i++) {
         if (!(p->v[i] > 0.0) || !isfinite(p->v[i])) {
-            return lb__core_fail(s->host, "parameter '%s' must be positive and finite",
+            return lb_block_fail(s->host, "parameter '%s' must be positive and finite",
                                  s->type->params[index].name);
         }
     }
@@ -112,7 +113,7 @@ static lb_status one_of(const lb_setup *s, int a, int b)
 {
     int ga = numel(&s->params[a]) > 0, gb = numel(&s->params[b]) > 0;
     if (ga == gb) {
-        return lb__core_fail(s->host, "give exactly one of the parameters '%s' and '%s'",
+        return lb_block_fail(s->host, "give exactly one of the parameters '%s' and '%s'",
                              s->type->params[a].name, s->type->params[b].name);
     }
     return LB_OK;
@@ -128,14 +129,15 @@ static lb_status check_stiffness(const lb_setup *s, int N)
         return check_positive_vector(s, P_EI, N);
     }
     if (c->rows != N || c->cols != N) {
-        return lb__core_fail(s->host, "parameter 'compliance' must be %d x %d, got %d x %d", N, N,
+        return lb_block_fail(s->host, "parameter 'compliance' must be %d x %d, got %d x %d", N, N,
                              c->rows, c->cols);
     }
     for (int i = 0; i < N; i++) {
         for (int j = 0; j < N; j++) {
             if (!isfinite(c->v[i * N + j]) || fabs(c->v[i * N + j] - c->v[j * N + i]) >
                                                    1e-9 * (fabs(c->v[i * N + j]) + 1e-300)) {
-                return lb__core_fail(s->host, "parameter 'compliance' must be finite and symmetric");
+                return lb_block_fail(s->host,
+                                     "parameter 'compliance' must be finite and symmetric");
             }
         }
     }
@@ -158,21 +160,21 @@ static lb_status check_damping(const lb_setup *s, int n)
 {
     const lb_param *c = &s->params[P_DAMPING_C], *z = &s->params[P_MODAL_DAMPING];
     if (numel(c) > 0 && numel(z) > 0) {
-        return lb__core_fail(s->host, "give at most one of 'damping_c' and 'modal_damping'");
+        return lb_block_fail(s->host, "give at most one of 'damping_c' and 'modal_damping'");
     }
     if (numel(c) > 0 && (numel(c) != 1 || !(c->v[0] >= 0.0))) {
-        return lb__core_fail(s->host, "parameter 'damping_c' must be a scalar >= 0 (seconds)");
+        return lb_block_fail(s->host, "parameter 'damping_c' must be a scalar >= 0 (seconds)");
     }
     if (numel(z) > 0) {
-        if (numel(z) != 1 && (!lb__core_is_vector(z) || numel(z) < n)) {
-            return lb__core_fail(s->host,
+        if (numel(z) != 1 && (!lb_param_is_vector(z) || numel(z) < n)) {
+            return lb_block_fail(s->host,
                                  "parameter 'modal_damping' must be a scalar or have at least %d "
                                  "values (one per mode kept)",
                                  n);
         }
         for (int k = 0; k < numel(z); k++) {
             if (!(z->v[k] >= 0.0) || !isfinite(z->v[k])) {
-                return lb__core_fail(s->host, "parameter 'modal_damping' must be >= 0");
+                return lb_block_fail(s->host, "parameter 'modal_damping' must be >= 0");
             }
         }
     }
@@ -186,13 +188,13 @@ static lb_status check_station_list(const lb_setup *s, int index, int inside, co
     if (numel(p) == 0) {
         return LB_OK;
     }
-    if (!lb__core_is_vector(p)) {
-        return lb__core_fail(s->host, "parameter '%s' must be a vector of stations",
+    if (!lb_param_is_vector(p)) {
+        return lb_block_fail(s->host, "parameter '%s' must be a vector of stations",
                              s->type->params[index].name);
     }
     for (int i = 0; i < numel(p); i++) {
         if (!isfinite(p->v[i]) || (inside && (p->v[i] < st[0] || p->v[i] > st[N - 1]))) {
-            return lb__core_fail(s->host, "parameter '%s': station %g is outside the beam [%g, %g]",
+            return lb_block_fail(s->host, "parameter '%s': station %g is outside the beam [%g, %g]",
                                  s->type->params[index].name, p->v[i], st[0], st[N - 1]);
         }
     }
@@ -204,33 +206,33 @@ static lb_status check_model(const lb_setup *s, int *N, int *n)
     const lb_param *st = &s->params[P_STATIONS];
     const char *bc = s->params[P_BOUNDARY].str;
     int avail, modes;
-    if (lb__core_check_increasing(s, P_STATIONS) != LB_OK) {
+    if (lb_setup_check_increasing(s, P_STATIONS) != LB_OK) {
         return LB_ERROR;
     }
     *N = numel(st);
     if (strcmp(bc, "free") != 0 && strcmp(bc, "clamped") != 0) {
-        return lb__core_fail(s->host, "parameter 'boundary' must be \"free\" or \"clamped\", got \"%s\"",
-                             bc);
+        return lb_block_fail(
+            s->host, "parameter 'boundary' must be \"free\" or \"clamped\", got \"%s\"", bc);
     }
     if (*N < 3) {
-        return lb__core_fail(s->host, "FlexBeam needs at least 3 stations, got %d", *N);
+        return lb_block_fail(s->host, "FlexBeam needs at least 3 stations, got %d", *N);
     }
     if (one_of(s, P_MASSES, P_MU) != LB_OK ||
         check_positive_vector(s, numel(&s->params[P_MASSES]) > 0 ? P_MASSES : P_MU, *N) != LB_OK ||
-        check_stiffness(s, *N) != LB_OK || lb__core_int_param(s, P_MODES, 0, &modes) != LB_OK) {
+        check_stiffness(s, *N) != LB_OK || lb_setup_int_param(s, P_MODES, 0, &modes) != LB_OK) {
         return LB_ERROR;
     }
     avail = available_modes(s, *N);
     if (modes > avail || avail < 1) {
-        return lb__core_fail(s->host, "parameter 'modes' = %d but the model has %d elastic modes",
+        return lb_block_fail(s->host, "parameter 'modes' = %d but the model has %d elastic modes",
                              modes, avail);
     }
     *n = modes > 0 ? modes : avail;
     if (check_damping(s, *n) != LB_OK ||
         check_station_list(s, P_LOAD_STATIONS, 1, st->v, *N) != LB_OK ||
         check_station_list(s, P_SENSOR_STATIONS, 0, st->v, *N) != LB_OK ||
-        lb__core_check_bcast(s, P_ETA0, *n) != LB_OK ||
-        lb__core_check_bcast(s, P_ETA_DOT0, *n) != LB_OK) {
+        lb_setup_check_bcast(s, P_ETA0, *n) != LB_OK ||
+        lb_setup_check_bcast(s, P_ETA_DOT0, *n) != LB_OK) {
         return LB_ERROR;
     }
     return LB_OK;
@@ -284,7 +286,7 @@ static void set_damping(const lb_block *b, flex_arrays *a, int n)
     const lb_param *c = &b->params[P_DAMPING_C], *z = &b->params[P_MODAL_DAMPING];
     for (int k = 0; k < n; k++) {
         /* Xi = c K gives phi^T Xi phi = c omega^2, i.e. zeta_n = c omega_n / 2. */
-        double zeta = numel(z) > 0 ? lb__core_bcast(z, k) : 0.0;
+        double zeta = numel(z) > 0 ? lb_param_bcast(z, k) : 0.0;
         double two_zw = numel(c) > 0 ? c->v[0] * a->omega[k] * a->omega[k]
                                      : 2.0 * zeta * a->omega[k];
         a->two_zw[k] = two_zw;
@@ -381,8 +383,8 @@ static lb_status flex_init(lb_block *b)
     }
     if (!b->restoring) {
         for (int k = 0; k < n; k++) {
-            b->x[k] = lb__core_bcast(&b->params[P_ETA0], k);
-            b->x[n + k] = lb__core_bcast(&b->params[P_ETA_DOT0], k);
+            b->x[k] = lb_param_bcast(&b->params[P_ETA0], k);
+            b->x[n + k] = lb_param_bcast(&b->params[P_ETA_DOT0], k);
         }
     }
 fail:
@@ -496,11 +498,14 @@ static const lb_param_decl flex_params[] = {
      "Bending stiffness (N m^2) at each station, linear in between; the exact influence "
      "coefficients are built from it."},
     {"boundary", LB_PARAM_STRING, "free",
-     "\"free\": free–free with inertia relief (a free vehicle); \"clamped\": the compliance is used "
+     "\"free\": free–free with inertia relief (a free vehicle); \"clamped\": the compliance is "
+     "used "
      "as given (EI: a cantilever clamped at the first station)."},
     {"modes", LB_PARAM_REAL, "0", "Elastic modes kept; 0 keeps them all (the full lumped model)."},
-    {"damping_c", LB_PARAM_REAL, "", "Stiffness-proportional damping Xi = c K (s): zeta_n = c omega_n / 2."},
-    {"modal_damping", LB_PARAM_REAL, "", "Modal damping ratios: a scalar for every mode, or one per mode."},
+    {"damping_c", LB_PARAM_REAL, "",
+     "Stiffness-proportional damping Xi = c K (s): zeta_n = c omega_n / 2."},
+    {"modal_damping", LB_PARAM_REAL, "",
+     "Modal damping ratios: a scalar for every mode, or one per mode."},
     {"load_stations", LB_PARAM_REAL, "", "Stations of the point loads (the last L entries of f)."},
     {"sensor_stations", LB_PARAM_REAL, "", "Stations where the *_s outputs are evaluated."},
     {"eta0", LB_PARAM_REAL, "0", "Initial modal coordinates (scalar or one per mode)."},

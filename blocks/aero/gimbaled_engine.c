@@ -5,7 +5,7 @@
  * Derivation, signs and the tail-wags-dog check: docs/physics/engine.md.
  */
 #include "blocks/aero/aero.h"
-#include "blocks/core/core.h"
+#include "limber/blockutil.h"
 
 #include <math.h>
 #include <string.h>
@@ -36,8 +36,8 @@ static int force_kind(const char *s)
 static lb_status scalar_param(const lb_setup *s, int index, int nonneg)
 {
     const lb_param *p = &s->params[index];
-    if (lb__core_numel(p) != 1 || !isfinite(p->v[0]) || (nonneg && p->v[0] < 0.0)) {
-        return lb__core_fail(s->host, "parameter '%s' must be a finite%s scalar",
+    if (lb_param_numel(p) != 1 || !isfinite(p->v[0]) || (nonneg && p->v[0] < 0.0)) {
+        return lb_block_fail(s->host, "parameter '%s' must be a finite%s scalar",
                              s->type->params[index].name, nonneg ? " non-negative" : "");
     }
     return LB_OK;
@@ -52,13 +52,13 @@ static lb_status engine_setup(lb_setup *s)
         }
     }
     if (force_kind(pr[P_FORCE].str) < 0) {
-        return lb__core_fail(s->host,
+        return lb_block_fail(s->host,
                              "parameter 'force_model' must be \"momentum\" or \"paper\", got "
                              "\"%s\"",
                              pr[P_FORCE].str);
     }
     if (force_kind(pr[P_FORCE].str) == 1 && pr[P_XG].v[0] - pr[P_XCG].v[0] == 0.0) {
-        return lb__core_fail(s->host, "force_model \"paper\" divides by l_CG = x_gimbal - x_cg, "
+        return lb_block_fail(s->host, "force_model \"paper\" divides by l_CG = x_gimbal - x_cg, "
                                       "which is zero");
     }
     for (int i = 0; i < 3; i++) {

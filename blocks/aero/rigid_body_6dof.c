@@ -4,7 +4,7 @@
  * RigidBody6DOFVariableMass, which takes the mass and inertia as inputs.
  */
 #include "blocks/aero/aero.h"
-#include "blocks/core/core.h"
+#include "limber/blockutil.h"
 #include "limber/extensions.h"
 
 #include <math.h>
@@ -93,14 +93,14 @@ static void euler_to_quat(const double *e, double *q)
 lb_status lb__aero_rb6_setup(lb_setup *s, int ic_base)
 {
     for (int k = IC_V0; k <= IC_POS0; k++) {
-        if (lb__core_numel(&s->params[ic_base + k]) != 3) {
-            return lb__core_fail(s->host, "parameter '%s' must have 3 values",
+        if (lb_param_numel(&s->params[ic_base + k]) != 3) {
+            return lb_block_fail(s->host, "parameter '%s' must have 3 values",
                                  s->type->params[ic_base + k].name);
         }
     }
-    if (lb__core_numel(&s->params[ic_base + IC_KQUAT]) != 1 ||
+    if (lb_param_numel(&s->params[ic_base + IC_KQUAT]) != 1 ||
         !(s->params[ic_base + IC_KQUAT].v[0] >= 0.0)) {
-        return lb__core_fail(s->host, "parameter 'k_quat' must be a scalar >= 0 (1/s)");
+        return lb_block_fail(s->host, "parameter 'k_quat' must be a scalar >= 0 (1/s)");
     }
     for (int i = 0; i < 2; i++) {
         if (s->final && s->in_width[i] != 3) {
@@ -197,16 +197,16 @@ static lb_status rb6_setup(lb_setup *s)
 {
     const lb_param *m = &s->params[P_MASS], *I = &s->params[P_INERTIA];
     double inv[9];
-    if (lb__core_numel(m) != 1 || !(m->v[0] > 0.0)) {
-        return lb__core_fail(s->host, "parameter 'mass' must be a positive scalar (kg)");
+    if (lb_param_numel(m) != 1 || !(m->v[0] > 0.0)) {
+        return lb_block_fail(s->host, "parameter 'mass' must be a positive scalar (kg)");
     }
     if (I->rows != 3 || I->cols != 3 || !lb__aero_inv3(I->v, inv)) {
-        return lb__core_fail(s->host, "parameter 'inertia' must be a nonsingular 3 x 3 matrix");
+        return lb_block_fail(s->host, "parameter 'inertia' must be a nonsingular 3 x 3 matrix");
     }
     for (int i = 0; i < 3; i++) {
         for (int j = 0; j < 3; j++) {
             if (fabs(I->v[3 * i + j] - I->v[3 * j + i]) > 1e-12 * fabs(I->v[3 * i + i])) {
-                return lb__core_fail(s->host, "parameter 'inertia' must be symmetric");
+                return lb_block_fail(s->host, "parameter 'inertia' must be symmetric");
             }
         }
     }

@@ -3,7 +3,7 @@
  * studies (docs/physics/rigid-body.md). Body axes x forward, z down; theta and q nose-up.
  */
 #include "blocks/aero/aero.h"
-#include "blocks/core/core.h"
+#include "limber/blockutil.h"
 #include "limber/extensions.h"
 
 #include <string.h>
@@ -33,14 +33,14 @@ enum { X_U = 0, X_W, X_Q, X_THETA, X_XE, X_ZE, N_STATES };
 static lb_status pitch_setup(lb_setup *s)
 {
     for (int p = P_MASS; p <= P_IYY; p++) {
-        if (lb__core_numel(&s->params[p]) != 1 || !(s->params[p].v[0] > 0.0)) {
-            return lb__core_fail(s->host, "parameter '%s' must be a positive scalar",
+        if (lb_param_numel(&s->params[p]) != 1 || !(s->params[p].v[0] > 0.0)) {
+            return lb_block_fail(s->host, "parameter '%s' must be a positive scalar",
                                  s->type->params[p].name);
         }
     }
     for (int p = P_U0; p < N_PARAMS; p++) {
-        if (lb__core_numel(&s->params[p]) != 1) {
-            return lb__core_fail(s->host, "parameter '%s' must be a scalar",
+        if (lb_param_numel(&s->params[p]) != 1) {
+            return lb_block_fail(s->host, "parameter '%s' must be a scalar",
                                  s->type->params[p].name);
         }
     }

@@ -3,7 +3,7 @@
  * See sensor_common.h and docs/physics/sensors.md.
  */
 #include "blocks/aero/sensor_common.h"
-#include "blocks/core/core.h"
+#include "limber/blockutil.h"
 
 #include <math.h>
 
@@ -16,18 +16,18 @@ static lb_status check_scalars(const lb_setup *s, int base)
 {
     for (int k = 0; k < LB__AERO_SENSOR_N_PARAMS; k++) {
         const lb_param *p = &s->params[base + k];
-        if (lb__core_numel(p) != 1 || !isfinite(p->v[0])) {
-            return lb__core_fail(s->host, "parameter '%s' must be a finite scalar",
+        if (lb_param_numel(p) != 1 || !isfinite(p->v[0])) {
+            return lb_block_fail(s->host, "parameter '%s' must be a finite scalar",
                                  s->type->params[base + k].name);
         }
         if (k != LB__AERO_SENSOR_BIAS && k != LB__AERO_SENSOR_SCALE && p->v[0] < 0.0) {
-            return lb__core_fail(s->host, "parameter '%s' must be >= 0",
+            return lb_block_fail(s->host, "parameter '%s' must be >= 0",
                                  s->type->params[base + k].name);
         }
     }
     if (pval(s->params, base, LB__AERO_SENSOR_NOISE) > 0.0 &&
         !(pval(s->params, base, LB__AERO_SENSOR_NOISE_TS) > 0.0)) {
-        return lb__core_fail(s->host, "parameter 'noise_sample_time' must be > 0 with noise on");
+        return lb_block_fail(s->host, "parameter 'noise_sample_time' must be > 0 with noise on");
     }
     return LB_OK;
 }
@@ -36,7 +36,7 @@ lb_status lb__aero_sensor_setup(lb_setup *s, int base, int elastic_input)
 {
     int channel, order;
     if (check_scalars(s, base) != LB_OK ||
-        lb__core_int_param(s, base + LB__AERO_SENSOR_CHANNEL, 1, &channel) != LB_OK) {
+        lb_setup_int_param(s, base + LB__AERO_SENSOR_CHANNEL, 1, &channel) != LB_OK) {
         return LB_ERROR;
     }
     order = pval(s->params, base, LB__AERO_SENSOR_BANDWIDTH) == 0.0

@@ -6,7 +6,7 @@
  */
 #include "blocks/aero/aero.h"
 #include "blocks/aero/slosh_model.h"
-#include "blocks/core/core.h"
+#include "limber/blockutil.h"
 
 #include <math.h>
 #include <string.h>
@@ -49,7 +49,7 @@ static slosh_now slosh_eval(const slosh_work *w, const lb_param *table, double h
     n.a = a > 0.0 ? a : 0.0;
     if (w->sphere) {
         int cols = table->cols;
-        int given = lb__core_numel(table) > 0;
+        int given = lb_param_numel(table) > 0;
         lb__aero_slosh_sphere(w->R, h, w->rho, given ? table->v : NULL,
                               given ? table->v + cols : NULL, cols, &n.m);
     } else {
@@ -68,33 +68,33 @@ static lb_status slosh_setup(lb_setup *s)
     const lb_param *pr = s->params;
     const int scalars[] = {P_R, P_XTANK, P_XCG, P_RHO, P_NU, P_STATE0};
     if (tank_kind(pr[P_TANK].str) < 0 || model_kind(pr[P_MODEL].str) < 0) {
-        return lb__core_fail(s->host, "parameter 'tank' must be \"cylinder\" or \"sphere\" and "
+        return lb_block_fail(s->host, "parameter 'tank' must be \"cylinder\" or \"sphere\" and "
                                       "'model' \"pendulum\" or \"spring\"");
     }
     for (size_t k = 0; k < sizeof scalars / sizeof scalars[0]; k++) {
         const lb_param *p = &pr[scalars[k]];
-        if (lb__core_numel(p) != 1 || !isfinite(p->v[0])) {
-            return lb__core_fail(s->host, "parameter '%s' must be a finite scalar",
+        if (lb_param_numel(p) != 1 || !isfinite(p->v[0])) {
+            return lb_block_fail(s->host, "parameter '%s' must be a finite scalar",
                                  s->type->params[scalars[k]].name);
         }
     }
     if (!(pr[P_R].v[0] > 0.0) || !(pr[P_RHO].v[0] > 0.0) || !(pr[P_NU].v[0] > 0.0)) {
-        return lb__core_fail(s->host, "parameters 'R', 'rho_liquid' and 'viscosity' must be > 0");
+        return lb_block_fail(s->host, "parameters 'R', 'rho_liquid' and 'viscosity' must be > 0");
     }
-    if (lb__core_numel(&pr[P_DAMPING]) > 1 ||
-        (lb__core_numel(&pr[P_DAMPING]) == 1 && !(pr[P_DAMPING].v[0] >= 0.0))) {
-        return lb__core_fail(s->host, "parameter 'damping' must be empty (empirical) or a "
+    if (lb_param_numel(&pr[P_DAMPING]) > 1 ||
+        (lb_param_numel(&pr[P_DAMPING]) == 1 && !(pr[P_DAMPING].v[0] >= 0.0))) {
+        return lb_block_fail(s->host, "parameter 'damping' must be empty (empirical) or a "
                                       "damping ratio >= 0");
     }
-    if (lb__core_numel(&pr[P_TABLE]) > 0) {
+    if (lb_param_numel(&pr[P_TABLE]) > 0) {
         const lb_param *t = &pr[P_TABLE];
         if (t->rows != 2 || t->cols < 2) {
-            return lb__core_fail(s->host, "parameter 'sphere_table' must be 2 x n: fill "
+            return lb_block_fail(s->host, "parameter 'sphere_table' must be 2 x n: fill "
                                           "fractions h/(2R), then omega^2 R / a");
         }
         for (int k = 0; k < t->cols; k++) {
             if (!(t->v[t->cols + k] > 0.0) || (k > 0 && !(t->v[k] > t->v[k - 1]))) {
-                return lb__core_fail(s->host, "parameter 'sphere_table': fill fractions must "
+                return lb_block_fail(s->host, "parameter 'sphere_table': fill fractions must "
                                               "increase and omega^2 R / a be > 0");
             }
         }
@@ -131,7 +131,7 @@ static lb_status slosh_init(lb_block *b)
     w->x_cg = pr[P_XCG].v[0];
     w->rho = pr[P_RHO].v[0];
     w->nu = pr[P_NU].v[0];
-    w->zeta = lb__core_numel(&pr[P_DAMPING]) == 1 ? pr[P_DAMPING].v[0] : -1.0;
+    w->zeta = lb_param_numel(&pr[P_DAMPING]) == 1 ? pr[P_DAMPING].v[0] : -1.0;
     if (!b->restoring) {
         b->x[0] = pr[P_STATE0].v[0];
         b->x[1] = 0.0;

@@ -20,90 +20,11 @@
 
 /* Larger than any count a diagram can sensibly give, small enough that sums of widths stay far
  * from int overflow. */
-#define MAX_COUNT 1000000
-
-lb_status lb__core_fail(const lb_host *host, const char *fmt, ...)
-{
-    char msg[512];
-    va_list ap;
-    va_start(ap, fmt);
-    vsnprintf(msg, sizeof msg, fmt, ap);
-    va_end(ap);
-    host->log(host->data, LB_LOG_ERROR, "%s", msg);
-    return LB_ERROR;
-}
+#define MAX_COUNT LB_BLOCKUTIL_MAX_COUNT
 
 static const char *param_name(const lb_setup *s, int index)
 {
     return s->type->params[index].name;
-}
-
-lb_status lb__core_check_bcast(const lb_setup *s, int index, int width)
-{
-    int n = lb__core_numel(&s->params[index]);
-    if (n == 1 || (width > 0 && n == width) ||
-        (width == 0 && n > 1 && lb__core_is_vector(&s->params[index]))) {
-        return LB_OK;
-    }
-    if (width > 0) {
-        return lb__core_fail(
-            s->host, "parameter '%s' must be a scalar or have %d elements, got %d x %d",
-            param_name(s, index), width, s->params[index].rows, s->params[index].cols);
-    }
-    return lb__core_fail(s->host, "parameter '%s' must be a scalar or a vector, got %d x %d",
-                         param_name(s, index), s->params[index].rows, s->params[index].cols);
-}
-
-lb_status lb__core_check_vector(const lb_setup *s, int index)
-{
-    const lb_param *p = &s->params[index];
-    if (lb__core_is_vector(p)) {
-        return LB_OK;
-    }
-    return lb__core_fail(s->host, "parameter '%s' must be a non-empty vector, got %d x %d",
-                         param_name(s, index), p->rows, p->cols);
-}
-
-lb_status lb__core_int_param(const lb_setup *s, int index, int min, int *out)
-{
-    const lb_param *p = &s->params[index];
-    double v = lb__core_numel(p) == 1 ? p->v[0] : NAN;
-    if (!(v >= min && v <= MAX_COUNT && v == floor(v))) {
-        return lb__core_fail(s->host, "parameter '%s' must be an integer >= %d",
-                             param_name(s, index), min);
-    }
-    *out = (int)v;
-    return LB_OK;
-}
-
-lb_status lb__core_check_limits(const lb_setup *s, int lower, int upper, int width, int optional)
-{
-    const lb_param *lo = &s->params[lower], *up = &s->params[upper];
-    int nl = lb__core_numel(lo), nu = lb__core_numel(up);
-    int w = width > 0 ? width : (nl > nu ? nl : nu);
-    const int idx[2] = {lower, upper};
-
-    for (int k = 0; k < 2; k++) {
-        if (lb__core_numel(&s->params[idx[k]]) == 0) {
-            if (!optional) {
-                return lb__core_fail(s->host, "parameter '%s' must not be empty",
-                                     param_name(s, idx[k]));
-            }
-        } else if (lb__core_check_bcast(s, idx[k], w) != LB_OK) {
-            return LB_ERROR;
-        }
-    }
-    if (nl == 0 || nu == 0) {
-        return LB_OK;
-    }
-    for (int i = 0; i < w; i++) {
-        if (lb__core_bcast(lo, i) > lb__core_bcast(up, i)) {
-            return lb__core_fail(s->host, "parameter '%s' (%g) must not exceed '%s' (%g)",
-                                 param_name(s, lower), lb__core_bcast(lo, i), param_name(s, upper),
-                                 lb__core_bcast(up, i));
-        }
-    }
-    return LB_OK;
 }
 
 static int is_count(double v)
@@ -128,27 +49,6 @@ int lb__core_port_count(const lb_param *p)
     return n;
 }
 
-lb_status lb__core_check_increasing(const lb_setup *s, int index)
-{
-    const lb_param *p = &s->params[index];
-    int n = lb__core_numel(p);
-    if (lb__core_check_vector(s, index) != LB_OK) {
-        return LB_ERROR;
-    }
-    for (int k = 0; k < n; k++) {
-        if (!isfinite(p->v[k])) {
-            return lb__core_fail(s->host, "parameter '%s' must be finite (element %d is %g)",
-                                 param_name(s, index), k + 1, p->v[k]);
-        }
-        if (k > 0 && !(p->v[k] > p->v[k - 1])) {
-            return lb__core_fail(s->host,
-                                 "parameter '%s' must be strictly increasing (element %d = %g "
-                                 "follows %g)",
-                                 param_name(s, index), k + 1, p->v[k], p->v[k - 1]);
-        }
-    }
-    return LB_OK;
-}
 
 lb_status lb__core_sample_time(lb_setup *s, int index)
 {

@@ -63,47 +63,20 @@ extern const lb_block_type lb_block_DiscreteDelay;
 /* Every type above, namespace "core" (library.c). */
 extern const lb_library lb_core_library;
 
-/* ---- parameter access ---------------------------------------------------------------------- */
+/* ---- parameter access and setup-time checks --------------------------------------------
+ * The public helpers of limber/blockutil.h, under the names the core files use. */
+#include "limber/blockutil.h"
 
-static inline int lb__core_numel(const lb_param *p)
-{
-    return p->rows * p->cols;
-}
+#define lb__core_numel lb_param_numel
+#define lb__core_is_vector lb_param_is_vector
+#define lb__core_bcast lb_param_bcast
+#define lb__core_fail lb_block_fail
+#define lb__core_check_bcast lb_setup_check_bcast
+#define lb__core_check_vector lb_setup_check_vector
+#define lb__core_int_param lb_setup_int_param
+#define lb__core_check_increasing lb_setup_check_increasing
+#define lb__core_check_limits lb_setup_check_limits
 
-/* A row or a column (or a scalar); an empty matrix is not a vector. */
-static inline int lb__core_is_vector(const lb_param *p)
-{
-    return p->rows * p->cols > 0 && (p->rows == 1 || p->cols == 1);
-}
-
-/* Element i of a real parameter with scalar broadcast: a scalar gives its value for every i. */
-static inline double lb__core_bcast(const lb_param *p, int i)
-{
-    return p->rows * p->cols == 1 ? p->v[0] : p->v[i];
-}
-
-/* ---- setup-time checks (common.c) -----------------------------------------------------------
- * Each logs one error through the host naming the parameter (its descriptor name) and returns
- * LB_ERROR, or returns LB_OK. index is the parameter's position in the descriptor. */
-
-/* Log an error through host and return LB_ERROR, so callers write `return lb__core_fail(...)`. */
-lb_status lb__core_fail(const lb_host *host, const char *fmt, ...)
-#if defined(__GNUC__)
-    __attribute__((format(printf, 2, 3)))
-#endif
-    ;
-
-/* The parameter is a scalar or, when width > 0, has exactly width elements. */
-lb_status lb__core_check_bcast(const lb_setup *s, int index, int width);
-/* The parameter is a non-empty vector (a scalar counts). */
-lb_status lb__core_check_vector(const lb_setup *s, int index);
-/* The parameter is a scalar integer >= min; stores it in *out. */
-lb_status lb__core_int_param(const lb_setup *s, int index, int min, int *out);
-/* The parameter is a vector of finite, strictly increasing values. */
-lb_status lb__core_check_increasing(const lb_setup *s, int index);
-/* Limits lower and upper: each a scalar or width elements (width 0: not known yet, any common
- * length), optionally empty (no limit) when optional is set, and lower <= upper elementwise. */
-lb_status lb__core_check_limits(const lb_setup *s, int lower, int upper, int width, int optional);
 /* Ports of a Mux or Demux from its count parameter: a scalar count, or a vector of port widths
  * (integers >= 1, one per port). Returns the number of ports, 0 when the parameter is invalid. */
 int lb__core_port_count(const lb_param *p);

@@ -44,6 +44,9 @@ target_compile_definitions(limber_obj PRIVATE _POSIX_C_SOURCE=200809L)
 target_link_libraries(limber_obj PUBLIC
   SUNDIALS::cvode_shared SUNDIALS::arkode_shared
   SUNDIALS::nvecserial_shared SUNDIALS::sunmatrixdense_shared SUNDIALS::sunlinsoldense_shared
+  SUNDIALS::sunmatrixband_shared SUNDIALS::sunlinsolband_shared
+  SUNDIALS::sunmatrixsparse_shared SUNDIALS::sunlinsolklu_shared
+  SUNDIALS::sunnonlinsolfixedpoint_shared
   LibXml2::LibXml2 cjson ${LAPACKE_LIB} LAPACK::LAPACK ${MATH_LIB} ${CMAKE_DL_LIBS})
 
 add_library(limber_static STATIC $<TARGET_OBJECTS:limber_obj>)
@@ -56,6 +59,9 @@ add_library(limber_shared SHARED $<TARGET_OBJECTS:limber_obj>)
 target_link_libraries(limber_shared PRIVATE
   SUNDIALS::cvode_shared SUNDIALS::arkode_shared
   SUNDIALS::nvecserial_shared SUNDIALS::sunmatrixdense_shared SUNDIALS::sunlinsoldense_shared
+  SUNDIALS::sunmatrixband_shared SUNDIALS::sunlinsolband_shared
+  SUNDIALS::sunmatrixsparse_shared SUNDIALS::sunlinsolklu_shared
+  SUNDIALS::sunnonlinsolfixedpoint_shared
   LibXml2::LibXml2 cjson ${LAPACKE_LIB} LAPACK::LAPACK ${MATH_LIB} ${CMAKE_DL_LIBS})
 target_include_directories(limber_shared INTERFACE
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/engine/include>)

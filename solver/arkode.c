@@ -318,6 +318,7 @@ static void ark_stats(const lb_solver *s, lb_solver_stats *out)
     out->rejected = a->base.rejected_before + fails;
     out->rhs_evals = a->base.rhs_evals;
     out->root_evals = a->base.root_evals;
+    out->jac_evals = 0; /* explicit: no Jacobian */
 }
 
 static const char *ark_message(const lb_solver *s)

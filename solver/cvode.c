@@ -1,8 +1,15 @@
 /*
- * bdf and adams: CVODE with variable-order BDF (stiff) or Adams-Moulton (non-stiff, smooth)
- * formulas. Both use CVODE's default Newton iteration with a dense linear solver and a
- * difference-quotient Jacobian: Newton keeps Adams robust on mildly stiff parts of a flight
- * (fixed-point iteration would stall there), and n is small enough for dense algebra.
+ * bdf, bdf-dq, adams and adams-fixed: CVODE with variable-order BDF (stiff) or Adams-Moulton
+ * (non-stiff, smooth) formulas.
+ *
+ * bdf and adams iterate with Newton. When the engine supplies df/dx (lb_ode.jac, assembled from
+ * the blocks' own partial derivatives) the iteration matrix comes from it, in a dense, band or
+ * sparse (KLU) matrix chosen from its structure (lb__solver_pick_linear); otherwise CVODE forms
+ * a dense difference-quotient Jacobian, one rhs evaluation per state. bdf-dq always does the
+ * latter (the behaviour before block Jacobians: for comparison, or when a plugin's Jacobian is
+ * suspect). Newton keeps adams robust on mildly stiff parts of a flight; adams-fixed uses
+ * fixed-point (functional) iteration instead, no Jacobian and no linear algebra at all, the
+ * cheapest choice for runs that are not stiff.
  * One internal step per call, the stop time keeps steps inside t_limit, CVodeGetDky gives dense
  * output and CVODE's root finding locates zero crossings.
  */
@@ -12,8 +19,13 @@
 
 #include <cvode/cvode.h>
 #include <cvode/cvode_ls.h>
+#include <sunlinsol/sunlinsol_band.h>
 #include <sunlinsol/sunlinsol_dense.h>
+#include <sunlinsol/sunlinsol_klu.h>
+#include <sunmatrix/sunmatrix_band.h>
 #include <sunmatrix/sunmatrix_dense.h>
+#include <sunmatrix/sunmatrix_sparse.h>
+#include <sunnonlinsol/sunnonlinsol_fixedpoint.h>
 
 #include <stdio.h>
 #include <stdlib.h>
@@ -21,11 +33,22 @@
 /* Default for settings.max_steps == 0. */
 #define DEFAULT_MAX_STEPS 1000000L
 
+/* How a variant iterates. */
+typedef enum cv_iter {
+    CV_ITER_NEWTON,    /* Newton with the caller's Jacobian when given, else CVODE's DQ one */
+    CV_ITER_NEWTON_DQ, /* Newton with CVODE's dense difference-quotient Jacobian */
+    CV_ITER_FIXED      /* fixed-point iteration, no Jacobian */
+} cv_iter;
+
 typedef struct cv_solver {
-    lb__sun_base base;
+    lb__sun_base base; /* first: CVODE's user data points at it, and so at the solver */
     void *mem;
     SUNMatrix A;
     SUNLinearSolver LS;
+    SUNNonlinearSolver NLS; /* fixed-point iteration only */
+    lb_linear_solver linsol; /* with a caller's Jacobian: the matrix kind in use */
+    double *vals;            /* the pattern's values, scattered into a dense or band A */
+    long jac_evals;
 } cv_solver;
 
 static const lb__sun_flag cv_flags[] = {
@@ -70,8 +93,152 @@ static const cv_solver *cv_of_const(const lb_solver *s)
     return (const cv_solver *)s;
 }
 
+/* df/dx from the caller, written into the matrix CVODE hands over (the kind cv_set_iteration
+ * made). The pattern's diagonal is always present, so CVODE's I - gamma J keeps a sparse
+ * matrix's structure and KLU reuses its symbolic factorization. */
+static int cv_jac(sunrealtype t, N_Vector y, N_Vector fy, SUNMatrix J, void *data, N_Vector tmp1,
+                  N_Vector tmp2, N_Vector tmp3)
+{
+    cv_solver *c = data;
+    const lb_jac_pattern *p = c->base.ode.jac_pattern;
+    double *vals = c->linsol == LB_LINSOL_SPARSE ? SUNSparseMatrix_Data(J) : c->vals;
+    int rc;
+    (void)fy;
+    (void)tmp1;
+    (void)tmp2;
+    (void)tmp3;
+    c->jac_evals++;
+    if (c->linsol == LB_LINSOL_SPARSE) {
+        sunindextype *rp = SUNSparseMatrix_IndexPointers(J), *ci = SUNSparseMatrix_IndexValues(J);
+        for (int i = 0; i <= p->n; i++) {
+            rp[i] = p->row_ptr[i];
+        }
+        for (int k = 0; k < p->nnz; k++) {
+            ci[k] = p->col[k];
+        }
+    }
+    rc = c->base.ode.jac(c->base.ode.user, t, N_VGetArrayPointer(y), vals);
+    if (rc != 0 || c->linsol == LB_LINSOL_SPARSE) {
+        return rc;
+    }
+    SUNMatZero(J);
+    for (int i = 0; i < p->n; i++) {
+        for (int k = p->row_ptr[i]; k < p->row_ptr[i + 1]; k++) {
+            if (c->linsol == LB_LINSOL_BAND) {
+                SM_ELEMENT_B(J, i, p->col[k]) = vals[k];
+            } else {
+                SM_ELEMENT_D(J, i, p->col[k]) = vals[k];
+            }
+        }
+    }
+    return 0;
+}
+
+/* The pattern must describe the ODE: n rows, ascending columns in range, every diagonal. */
+static int pattern_ok(const lb_jac_pattern *p, int n)
+{
+    if (p == NULL || p->n != n || p->row_ptr == NULL || p->col == NULL || p->row_ptr[0] != 0 ||
+        p->row_ptr[n] != p->nnz) {
+        return 0;
+    }
+    for (int i = 0; i < n; i++) {
+        int diag = 0;
+        for (int k = p->row_ptr[i]; k < p->row_ptr[i + 1]; k++) {
+            if (p->col[k] < 0 || p->col[k] >= n || (k > p->row_ptr[i] && p->col[k] <= p->col[k - 1])) {
+                return 0;
+            }
+            diag |= p->col[k] == i;
+        }
+        if (!diag) {
+            return 0;
+        }
+    }
+    return 1;
+}
+
+/* Below this many states dense LU is as cheap as anything and has no setup of its own. */
+#define DENSE_BELOW 16
+
+lb_linear_solver lb__solver_pick_linear(const lb_jac_pattern *p, int *ml, int *mu)
+{
+    long lo = 0, up = 0, n = p->n;
+    for (int i = 0; i < p->n; i++) {
+        for (int k = p->row_ptr[i]; k < p->row_ptr[i + 1]; k++) {
+            lo = i - p->col[k] > lo ? i - p->col[k] : lo;
+            up = p->col[k] - i > up ? p->col[k] - i : up;
+        }
+    }
+    *ml = (int)lo;
+    *mu = (int)up;
+    if (n < DENSE_BELOW) {
+        return LB_LINSOL_DENSE;
+    }
+    /* Band LU with pivoting stores 2 ml + mu + 1 entries per column and costs about
+     * n ml (ml + mu) flops: it wins clearly once that band is a quarter of the matrix. */
+    if (4 * (2 * lo + up + 1) <= n) {
+        return LB_LINSOL_BAND;
+    }
+    /* Otherwise KLU when at most a tenth of the entries can be non-zero (its fill-reducing
+     * ordering finds structure a band cannot: blocks, arrows, permuted chains). */
+    if (10L * p->nnz <= n * n) {
+        return LB_LINSOL_SPARSE;
+    }
+    return LB_LINSOL_DENSE;
+}
+
+/* The nonlinear iteration and, for Newton, the matrix and linear solver. */
+static int cv_set_iteration(cv_solver *c, const lb_solver_settings *set, cv_iter iter)
+{
+    lb__sun_base *b = &c->base;
+    sunindextype n = b->n_sun;
+    int use_jac = iter == CV_ITER_NEWTON && b->ode.jac != NULL && b->ode.n > 0;
+    int ml = 0, mu = 0;
+    if (iter == CV_ITER_FIXED) {
+        c->NLS = SUNNonlinSol_FixedPoint(b->y, 0, b->ctx);
+        return c->NLS != NULL ? CVodeSetNonlinearSolver(c->mem, c->NLS) : CV_MEM_FAIL;
+    }
+    c->linsol = LB_LINSOL_DENSE;
+    if (use_jac) {
+        if (!pattern_ok(b->ode.jac_pattern, b->ode.n)) {
+            return CV_ILL_INPUT;
+        }
+        c->linsol = lb__solver_pick_linear(b->ode.jac_pattern, &ml, &mu);
+        if (set->linear_solver != LB_LINSOL_AUTO) {
+            c->linsol = set->linear_solver;
+        }
+        c->vals = calloc((size_t)b->ode.jac_pattern->nnz + 1, sizeof *c->vals);
+        if (c->vals == NULL) {
+            return CV_MEM_FAIL;
+        }
+    }
+    switch (c->linsol) {
+    case LB_LINSOL_BAND:
+        c->A = SUNBandMatrix(n, mu, ml, b->ctx);
+        c->LS = c->A != NULL ? SUNLinSol_Band(b->y, c->A, b->ctx) : NULL;
+        break;
+    case LB_LINSOL_SPARSE:
+        c->A = SUNSparseMatrix(n, n, b->ode.jac_pattern->nnz, CSR_MAT, b->ctx);
+        c->LS = c->A != NULL ? SUNLinSol_KLU(b->y, c->A, b->ctx) : NULL;
+        break;
+    default:
+        c->A = SUNDenseMatrix(n, n, b->ctx);
+        c->LS = c->A != NULL ? SUNLinSol_Dense(b->y, c->A, b->ctx) : NULL;
+        break;
+    }
+    if (c->LS == NULL) {
+        return CV_MEM_FAIL;
+    }
+    {
+        int rc = CVodeSetLinearSolver(c->mem, c->LS, c->A);
+        if (rc == CV_SUCCESS && use_jac) {
+            rc = CVodeSetJacFn(c->mem, cv_jac);
+        }
+        return rc;
+    }
+}
+
 /* Options set once after CVodeInit; CVodeReInit keeps them. */
-static int cv_configure(cv_solver *c, const lb_solver_settings *set)
+static int cv_configure(cv_solver *c, const lb_solver_settings *set, cv_iter iter)
 {
     lb__sun_base *b = &c->base;
     void *m = c->mem;
@@ -80,9 +247,7 @@ static int cv_configure(cv_solver *c, const lb_solver_settings *set)
         rc = CVodeSStolerances(m, b->rtol, b->atol);
     }
     if (rc == CV_SUCCESS) {
-        c->A = SUNDenseMatrix(b->n_sun, b->n_sun, b->ctx);
-        c->LS = c->A != NULL ? SUNLinSol_Dense(b->y, c->A, b->ctx) : NULL;
-        rc = c->LS != NULL ? CVodeSetLinearSolver(m, c->LS, c->A) : CV_MEM_FAIL;
+        rc = cv_set_iteration(c, set, iter);
     }
     if (rc == CV_SUCCESS) {
         rc = CVodeSetMaxNumSteps(m, set->max_steps > 0 ? set->max_steps : DEFAULT_MAX_STEPS);
@@ -117,11 +282,15 @@ static void cv_destroy(lb_solver *s)
     if (c->A != NULL) {
         SUNMatDestroy(c->A);
     }
+    if (c->NLS != NULL) {
+        SUNNonlinSolFree(c->NLS);
+    }
+    free(c->vals);
     lb__sun_base_free(&c->base);
     free(c);
 }
 
-static lb_solver *cv_create(int lmm, const char *name, const lb_ode *ode,
+static lb_solver *cv_create(int lmm, cv_iter iter, const char *name, const lb_ode *ode,
                             const lb_solver_settings *set, double t0, const double *x0, char *msg,
                             size_t msg_size)
 {
@@ -149,7 +318,7 @@ static lb_solver *cv_create(int lmm, const char *name, const lb_ode *ode,
         rc = CVodeInit(c->mem, lb__sun_rhs, t0, c->base.y);
     }
     if (rc == CV_SUCCESS) {
-        rc = cv_configure(c, set);
+        rc = cv_configure(c, set, iter);
     }
     if (rc != CV_SUCCESS) {
         lb__sun_fail(&c->base, cv_flags, rc, t0);
@@ -166,13 +335,25 @@ fail:
 static lb_solver *bdf_create(const lb_ode *ode, const lb_solver_settings *set, double t0,
                              const double *x0, char *msg, size_t msg_size)
 {
-    return cv_create(CV_BDF, "bdf", ode, set, t0, x0, msg, msg_size);
+    return cv_create(CV_BDF, CV_ITER_NEWTON, "bdf", ode, set, t0, x0, msg, msg_size);
+}
+
+static lb_solver *bdf_dq_create(const lb_ode *ode, const lb_solver_settings *set, double t0,
+                                const double *x0, char *msg, size_t msg_size)
+{
+    return cv_create(CV_BDF, CV_ITER_NEWTON_DQ, "bdf-dq", ode, set, t0, x0, msg, msg_size);
 }
 
 static lb_solver *adams_create(const lb_ode *ode, const lb_solver_settings *set, double t0,
                                const double *x0, char *msg, size_t msg_size)
 {
-    return cv_create(CV_ADAMS, "adams", ode, set, t0, x0, msg, msg_size);
+    return cv_create(CV_ADAMS, CV_ITER_NEWTON, "adams", ode, set, t0, x0, msg, msg_size);
+}
+
+static lb_solver *adams_fixed_create(const lb_ode *ode, const lb_solver_settings *set,
+                                     double t0, const double *x0, char *msg, size_t msg_size)
+{
+    return cv_create(CV_ADAMS, CV_ITER_FIXED, "adams-fixed", ode, set, t0, x0, msg, msg_size);
 }
 
 static int cv_reset(lb_solver *s, double t, const double *x);
@@ -293,6 +474,7 @@ static void cv_stats(const lb_solver *s, lb_solver_stats *out)
     out->rejected = c->base.rejected_before + fails;
     out->rhs_evals = c->base.rhs_evals; /* includes difference-quotient Jacobian columns */
     out->root_evals = c->base.root_evals;
+    out->jac_evals = c->jac_evals;
 }
 
 static const char *cv_message(const lb_solver *s)
@@ -300,30 +482,15 @@ static const char *cv_message(const lb_solver *s)
     return cv_of_const(s)->base.msg;
 }
 
-const lb_solver_ops lb__solver_bdf = {
-    .name = "bdf",
-    .variable_step = 1,
-    .create = bdf_create,
-    .step = cv_step,
-    .state = cv_state,
-    .dense = cv_dense,
-    .reset = cv_reset,
-    .roots_found = cv_roots_found,
-    .stats = cv_stats,
-    .message = cv_message,
-    .destroy = cv_destroy,
-};
+#define CV_OPS(create_fn, solver_name, jac)                                                       \
+    {                                                                                              \
+        .name = solver_name, .variable_step = 1, .wants_jacobian = jac, .create = create_fn,       \
+        .step = cv_step, .state = cv_state, .dense = cv_dense, .reset = cv_reset,                  \
+        .roots_found = cv_roots_found, .stats = cv_stats, .message = cv_message,                   \
+        .destroy = cv_destroy,                                                                     \
+    }
 
-const lb_solver_ops lb__solver_adams = {
-    .name = "adams",
-    .variable_step = 1,
-    .create = adams_create,
-    .step = cv_step,
-    .state = cv_state,
-    .dense = cv_dense,
-    .reset = cv_reset,
-    .roots_found = cv_roots_found,
-    .stats = cv_stats,
-    .message = cv_message,
-    .destroy = cv_destroy,
-};
+const lb_solver_ops lb__solver_bdf = CV_OPS(bdf_create, "bdf", 1);
+const lb_solver_ops lb__solver_bdf_dq = CV_OPS(bdf_dq_create, "bdf-dq", 0);
+const lb_solver_ops lb__solver_adams = CV_OPS(adams_create, "adams", 1);
+const lb_solver_ops lb__solver_adams_fixed = CV_OPS(adams_fixed_create, "adams-fixed", 0);

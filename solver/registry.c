@@ -9,7 +9,8 @@
 
 static const lb_solver_ops *const solver_table[] = {
     &lb__solver_euler, &lb__solver_heun, &lb__solver_rk4,
-    &lb__solver_dopri5, &lb__solver_bdf, &lb__solver_adams,
+    &lb__solver_dopri5, &lb__solver_bdf, &lb__solver_bdf_dq, &lb__solver_adams,
+    &lb__solver_adams_fixed,
 };
 
 const lb_solver_ops *lb__solver_find(const char *name)
@@ -29,5 +30,5 @@ const lb_solver_ops *lb__solver_find(const char *name)
 const char *lb__solver_names(void)
 {
     /* Kept in the order of solver_table; test_solver checks that the two agree. */
-    return "euler, heun, rk4, dopri5, bdf, adams";
+    return "euler, heun, rk4, dopri5, bdf, bdf-dq, adams, adams-fixed";
 }

@@ -17,6 +17,19 @@
 typedef int (*lb_rhs_fn)(void *user, double t, const double *x, double *dx);
 typedef int (*lb_root_fn)(void *user, double t, const double *x, double *g);
 
+/* The structure of df/dx in compressed sparse rows: row i has the entries
+ * col[row_ptr[i]] .. col[row_ptr[i+1]-1], columns ascending, the diagonal always present (an
+ * implicit solver forms I - gamma J). Fixed for the life of a solver. */
+typedef struct lb_jac_pattern {
+    int n, nnz;
+    const int *row_ptr; /* n + 1 */
+    const int *col;     /* nnz */
+} lb_jac_pattern;
+
+/* The Jacobian df/dx at (t, x): writes vals[k] = d f_i / d x_col[k] for the entries of the
+ * pattern, in its order. Returns like lb_rhs_fn (0, > 0 recoverable, < 0 unrecoverable). */
+typedef int (*lb_jac_fn)(void *user, double t, const double *x, double *vals);
+
 typedef struct lb_ode {
     int n;           /* states; may be 0 (the solver then only advances time) */
     int n_roots;     /* root functions; 0 for none */
@@ -27,7 +40,20 @@ typedef struct lb_ode {
      * A solver that builds its stage states in x_buf and takes stage derivatives from dx_buf
      * saves two copies per evaluation. The solver must not keep data in them across rhs calls. */
     double *x_buf, *dx_buf;
+    /* Optional (NULL: the solver makes its own difference-quotient Jacobian): df/dx with its
+     * structure, for the implicit solvers' Newton iteration. Both or neither. */
+    lb_jac_fn jac;
+    const lb_jac_pattern *jac_pattern;
 } lb_ode;
+
+/* The linear solver of the implicit solvers' Newton iteration. AUTO picks from the structure
+ * of the Jacobian (see lb__solver_pick_linear); the others force one (tests, benchmarks). */
+typedef enum lb_linear_solver {
+    LB_LINSOL_AUTO = 0,
+    LB_LINSOL_DENSE,
+    LB_LINSOL_BAND,
+    LB_LINSOL_SPARSE /* KLU */
+} lb_linear_solver;
 
 typedef struct lb_solver_settings {
     double h;        /* fixed step (fixed-step solvers), initial step hint otherwise (0 = auto) */
@@ -38,10 +64,12 @@ typedef struct lb_solver_settings {
      * resumed from a snapshot passes the original run's origin so it steps on the same grid;
      * NAN: start the grid at t0. */
     double grid_origin;
+    lb_linear_solver linear_solver; /* implicit solvers with a Jacobian; 0 = AUTO */
 } lb_solver_settings;
 
 typedef struct lb_solver_stats {
     long steps, rejected, rhs_evals, root_evals;
+    long jac_evals; /* Jacobians the caller's jac assembled (not counted in rhs_evals) */
 } lb_solver_stats;
 
 typedef enum lb_step_result {
@@ -55,6 +83,7 @@ typedef struct lb_solver lb_solver;
 typedef struct lb_solver_ops {
     const char *name;
     int variable_step; /* 1 for adaptive solvers */
+    int wants_jacobian; /* 1 when the solver uses lb_ode.jac if given (Newton iterations) */
     /* Create for the ODE at (t0, x0). Returns NULL with a message in msg on failure. */
     lb_solver *(*create)(const lb_ode *ode, const lb_solver_settings *set, double t0,
                          const double *x0, char *msg, size_t msg_size);
@@ -77,9 +106,14 @@ typedef struct lb_solver_ops {
     void (*destroy)(lb_solver *s);
 } lb_solver_ops;
 
-/* Look a solver up by name (euler, heun, rk4, dopri5, bdf, adams); NULL when unknown. */
+/* Look a solver up by name (euler, heun, rk4, dopri5, bdf, bdf-dq, adams, adams-fixed); NULL
+ * when unknown. */
 const lb_solver_ops *lb__solver_find(const char *name);
 /* Comma-separated list of solver names, for messages. */
 const char *lb__solver_names(void);
+
+/* The linear solver AUTO chooses for a Jacobian pattern, and its lower and upper bandwidths
+ * (see cvode.c for the rule). */
+lb_linear_solver lb__solver_pick_linear(const lb_jac_pattern *p, int *ml, int *mu);
 
 #endif /* LIMBER_SOLVER_H */

@@ -15,8 +15,11 @@ extern const lb_solver_ops lb__solver_rk4;
 /* ARKODE ERKStep with the Dormand-Prince 5(4) table (arkode.c). */
 extern const lb_solver_ops lb__solver_dopri5;
 
-/* CVODE BDF and Adams-Moulton with Newton iteration and a dense linear solver (cvode.c). */
+/* CVODE BDF and Adams-Moulton (cvode.c): Newton with the caller's Jacobian (dense, band or KLU)
+ * or a difference-quotient one (bdf-dq), or fixed-point iteration (adams-fixed). */
 extern const lb_solver_ops lb__solver_bdf;
+extern const lb_solver_ops lb__solver_bdf_dq;
 extern const lb_solver_ops lb__solver_adams;
+extern const lb_solver_ops lb__solver_adams_fixed;
 
 #endif /* LIMBER_SOLVER_OPS_H */

@@ -168,7 +168,7 @@ json_value blow/run_1.json status | grep -q 'is inf (the model diverges)' || bad
 # before any run begins is bad input (exit 2).
 expect 1 "limber mc: run 0: the --stats-at time 5 is outside the run's output rows (the last at t = 1)" \
     mc gain.xml --runs 2 --stats-at 5 -o late
-expect 2 "limber: error: unknown solver 'nosuch' (from the command line); choose one of euler, heun, rk4, dopri5, bdf, adams" \
+expect 2 "limber: error: unknown solver 'nosuch' (from the command line); choose one of euler, heun, rk4, dopri5, bdf, bdf-dq, adams, adams-fixed" \
     mc gain.xml --runs 1 --solver nosuch -o nosolver
 # Settings the engine refuses are refused before the first run, named and blamed on the
 # command line; a misspelt --set name is refused with a suggestion.

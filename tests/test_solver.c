@@ -161,7 +161,7 @@ static void test_registry(void)
 static double forced_error(const char *name, double h)
 {
     const lb_solver_ops *ops = find(name);
-    lb_ode ode = {1, 0, rhs_forced, NULL, NULL, NULL, NULL};
+    lb_ode ode = {1, 0, rhs_forced, NULL, NULL, NULL, NULL, NULL, NULL};
     double x0 = 2.0, err = HUGE_VAL;
     lb_solver *s = make(ops, &ode, settings(h, 0, 0), 0.0, &x0);
     if (s != NULL) {
@@ -193,7 +193,7 @@ static void test_convergence_order(void)
 static double rk4_midstep_error(double h, long *evals, long *steps)
 {
     const lb_solver_ops *ops = find("rk4");
-    lb_ode ode = {2, 0, rhs_osc, NULL, NULL, NULL, NULL};
+    lb_ode ode = {2, 0, rhs_osc, NULL, NULL, NULL, NULL, NULL, NULL};
     double x0[2] = {1.0, 0.0}, xm[2], t = 0.0, t_prev, worst = 0.0;
     lb_solver_stats st;
     lb_solver *s = make(ops, &ode, settings(h, 0, 0), 0.0, x0);
@@ -235,7 +235,7 @@ static void run_osc(const char *name, double rtol, double atol, double *end_err,
                     double *dense_err, double *final_err)
 {
     const lb_solver_ops *ops = find(name);
-    lb_ode ode = {2, 0, rhs_osc, NULL, NULL, NULL, NULL};
+    lb_ode ode = {2, 0, rhs_osc, NULL, NULL, NULL, NULL, NULL, NULL};
     double x0[2] = {1.0, 0.0}, xd[2], t = 0.0, t_prev, td;
     int k;
     lb_solver *s = make(ops, &ode, settings(0, rtol, atol), 0.0, x0);
@@ -288,7 +288,7 @@ static void test_variable_step_accuracy(void)
 static void test_robertson_bdf(void)
 {
     const lb_solver_ops *ops = find("bdf");
-    lb_ode ode = {3, 0, rhs_robertson, NULL, NULL, NULL, NULL};
+    lb_ode ode = {3, 0, rhs_robertson, NULL, NULL, NULL, NULL, NULL, NULL};
     double y0[3] = {1.0, 0.0, 0.0};
     const double *y;
     lb_solver_stats st;
@@ -311,7 +311,7 @@ static void test_robertson_bdf(void)
 static void test_fixed_grid(void)
 {
     const lb_solver_ops *ops = find("rk4");
-    lb_ode ode = {1, 0, rhs_forced, NULL, NULL, NULL, NULL};
+    lb_ode ode = {1, 0, rhs_forced, NULL, NULL, NULL, NULL, NULL, NULL};
     double x0 = 0.0, t = 0.0, sum = 0.0;
     int k;
     lb_solver *s = make(ops, &ode, settings(0.1, 0, 0), 0.0, &x0);
@@ -353,7 +353,7 @@ static void test_exact_stop(void)
     int i;
     for (i = 0; i < N_SOLVERS; i++) {
         const lb_solver_ops *ops = find(all_names[i]);
-        lb_ode ode = {2, 0, rhs_osc, NULL, NULL, NULL, NULL};
+        lb_ode ode = {2, 0, rhs_osc, NULL, NULL, NULL, NULL, NULL, NULL};
         double x0[2] = {1.0, 0.0}, t = 0.0;
         const double limit = 0.3; /* not a multiple of h in binary */
         const double tol = i == 0 ? 1e-2 : i == 1 ? 1e-3 : 1e-5;
@@ -380,7 +380,7 @@ static void test_reset(void)
     int i;
     for (i = 0; i < N_SOLVERS; i++) {
         const lb_solver_ops *ops = find(all_names[i]);
-        lb_ode ode = {2, 0, rhs_osc, NULL, NULL, NULL, NULL};
+        lb_ode ode = {2, 0, rhs_osc, NULL, NULL, NULL, NULL, NULL, NULL};
         double x0[2] = {1.0, 0.0}, x1[2] = {0.0, 1.0}, xd[2], t = 0.0;
         const double tol = i == 0 ? 1e-2 : i == 1 ? 1e-4 : 1e-5;
         lb_solver_stats before, after;
@@ -413,7 +413,7 @@ static void test_roots(void)
     int i;
     for (i = 0; i < 3; i++) {
         const lb_solver_ops *ops = find(names[i]);
-        lb_ode ode = {2, 1, rhs_ball, roots_height, NULL, NULL, NULL};
+        lb_ode ode = {2, 1, rhs_ball, roots_height, NULL, NULL, NULL, NULL, NULL};
         double x0[2] = {10.0, 0.0}, t = 0.0;
         int flags[1] = {7};
         lb_step_result r = LB_STEP_OK;
@@ -460,7 +460,7 @@ static void test_limit_after_root(void)
     int i;
     for (i = 0; i < 3; i++) {
         const lb_solver_ops *ops = find(names[i]);
-        lb_ode ode = {2, 1, rhs_ball, roots_height, NULL, NULL, NULL};
+        lb_ode ode = {2, 1, rhs_ball, roots_height, NULL, NULL, NULL, NULL, NULL};
         double x0[2] = {10.0, 0.0}, t = 0.0, xd[2];
         const double t_next = t_root + 1e-6;
         lb_step_result r = LB_STEP_OK;
@@ -492,7 +492,7 @@ static void test_failures(void)
     for (i = 0; i < N_SOLVERS; i++) {
         const lb_solver_ops *ops = find(all_names[i]);
         int fail_code = -1;
-        lb_ode ode = {1, 0, rhs_failing, NULL, &fail_code, NULL, NULL};
+        lb_ode ode = {1, 0, rhs_failing, NULL, &fail_code, NULL, NULL, NULL, NULL};
         double x0 = 1.0, t_fail;
         const char *msg, *at;
         lb_solver *s = make(ops, &ode, settings(0.1, 1e-6, 1e-9), 0.0, &x0);
@@ -520,7 +520,7 @@ static void test_failures(void)
         /* A fixed-step solver cannot shrink the step a block discarded. */
         const lb_solver_ops *ops = find("heun");
         int discard = 1;
-        lb_ode ode = {1, 0, rhs_failing, NULL, &discard, NULL, NULL};
+        lb_ode ode = {1, 0, rhs_failing, NULL, &discard, NULL, NULL, NULL, NULL};
         double x0 = 1.0;
         lb_solver *s = make(ops, &ode, settings(0.1, 0, 0), 0.0, &x0);
         if (s != NULL) {
@@ -539,7 +539,7 @@ static void test_recoverable(void)
     for (i = 3; i < N_SOLVERS; i++) {
         const lb_solver_ops *ops = find(all_names[i]);
         int left = 3;
-        lb_ode ode = {1, 0, rhs_discard_few, NULL, &left, NULL, NULL};
+        lb_ode ode = {1, 0, rhs_discard_few, NULL, &left, NULL, NULL, NULL, NULL};
         double x0 = 1.0;
         lb_solver *s = make(ops, &ode, settings(0, 1e-8, 1e-10), 0.0, &x0);
         if (s == NULL) {
@@ -561,7 +561,7 @@ static void test_no_states(void)
     int i;
     for (i = 0; i < N_SOLVERS; i++) {
         const lb_solver_ops *ops = find(all_names[i]);
-        lb_ode ode = {0, 0, NULL, NULL, NULL, NULL, NULL};
+        lb_ode ode = {0, 0, NULL, NULL, NULL, NULL, NULL, NULL, NULL};
         double t = 0.0, none[1];
         lb_solver *s = make(ops, &ode, settings(0.1, 0, 0), 0.0, NULL);
         if (s == NULL) {
@@ -578,7 +578,7 @@ static void test_no_states(void)
     }
     for (i = 3; i < N_SOLVERS; i++) {
         const lb_solver_ops *ops = find(all_names[i]);
-        lb_ode ode = {0, 1, NULL, roots_time, NULL, NULL, NULL};
+        lb_ode ode = {0, 1, NULL, roots_time, NULL, NULL, NULL, NULL, NULL};
         double t = 0.0;
         int flags[1] = {0};
         lb_step_result r = LB_STEP_OK;
@@ -599,7 +599,7 @@ static void test_no_states(void)
 
 static void test_bad_settings(void)
 {
-    lb_ode ode = {1, 0, rhs_forced, NULL, NULL, NULL, NULL};
+    lb_ode ode = {1, 0, rhs_forced, NULL, NULL, NULL, NULL, NULL, NULL};
     double x0 = 0.0;
     char msg[256] = "";
     lb_solver_settings set = settings(0, 0, 0);

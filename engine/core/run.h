@@ -107,6 +107,7 @@ typedef struct lb_run {
     /* The compiled schedule of right-hand-side evaluations (schedule.c); NULL: walk cont and
      * deriv instead (the schedule is an optimization, dropped when out of memory). */
     struct lb_schedule *sched;
+    struct lb_jac *jac; /* df/dx assembly for the implicit solvers (jacobian.c), or NULL */
 } run;
 
 
@@ -167,6 +168,13 @@ int lb__run_record_side(run *r, double t, int side);
 /* sim.c: report a failed callback and map the status for the solver (1 retry, -1 give up). */
 int lb__run_call_failed(run *r, int b, lb_status st, const char *what, double t);
 int lb__run_batch_failed(run *r, const call *c, lb_status st, double t);
+/* jacobian.c: df/dx from the blocks' partials. attach builds the structure for the run and points
+ * ode->jac / ode->jac_pattern at it (nothing when there are no states); lb__run_jacobian is the
+ * lb_jac_fn (user: the run); free is safe when nothing was attached. */
+lb_status lb__run_jacobian_attach(run *r, lb_ode *ode);
+int lb__run_jacobian(void *user, double t, const double *x, double *vals);
+long lb__run_jacobian_evals(const run *r);
+void lb__run_jacobian_free(run *r);
 
 /* sim.c: the pieces of a run the other files use. */
 lb_status lb__run_alloc(run *r);

@@ -61,6 +61,7 @@ void lb__run_free(run *r)
         lb__expr_prog_free(r->progs[p]);
     }
     lb__free(ctx, r->progs);
+    lb__run_jacobian_free(r);
     lb__free(ctx, r->arena); /* every array below lives in it */
 }
 
@@ -794,10 +795,13 @@ static lb_status loop(run *r, const plan *p, const lb_sink *sink, lb_sim_stats *
     int restart = 0, tev_here = 0;
     lb_status st;
     const lb_loc where = lb__run_loc(sys), *at = &where;
-    lb_ode ode = {(int)sys->n_x, 0, rhs, NULL, r, r->x, r->dx};
+    lb_ode ode = {(int)sys->n_x, 0, rhs, NULL, r, r->x, r->dx, NULL, NULL};
     if (r->roots_on) {
         ode.n_roots = (int)sys->n_zc;
         ode.roots = roots;
+    }
+    if (p->ops->wants_jacobian && (st = lb__run_jacobian_attach(r, &ode)) != LB_OK) {
+        return st;
     }
 
     for (int k = 0; k < sys->n_rates; k++) {

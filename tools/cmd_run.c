@@ -23,7 +23,7 @@ static void run_usage(FILE *f)
             "                        sidecar FILE.stats.json (FILE minus .csv) goes next to it\n"
             "  --stop-time T         simulation stop time\n"
             "  --start-time T        simulation start time\n"
-            "  --solver NAME         euler, heun, rk4, dopri5, bdf, adams\n"
+            "  --solver NAME         euler, heun, rk4, dopri5, bdf, bdf-dq, adams, adams-fixed\n"
             "  --step H              fixed step (euler, heun, rk4)\n"
             "  --rtol R, --atol A    tolerances of the variable-step solvers\n"
             "  --max-step H          largest step of the variable-step solvers\n"

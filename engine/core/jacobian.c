@@ -61,7 +61,6 @@ struct lb_jac {
     const double **fuptr;
     double **fyptr;
     int changed; /* a structure pass grew some pattern */
-    long evals;
 };
 
 static int active_block(const lb_system *sys, int b)
@@ -648,7 +647,6 @@ int lb__run_jacobian(void *user, double t, const double *x, double *vals)
     const lb_system *sys = r->sys;
     lb_status st;
     int rc;
-    J->evals++;
     /* The blocks' partials read their inputs: bring the signals to (t, x) first. */
     if (x != r->x) {
         memcpy(r->x, x, sys->n_x * sizeof *x);
@@ -671,9 +669,4 @@ int lb__run_jacobian(void *user, double t, const double *x, double *vals)
                   vals + J->row_ptr[row]);
     }
     return 0;
-}
-
-long lb__run_jacobian_evals(const run *r)
-{
-    return r->jac ? r->jac->evals : 0;
 }

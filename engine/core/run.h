@@ -173,7 +173,6 @@ int lb__run_batch_failed(run *r, const call *c, lb_status st, double t);
  * lb_jac_fn (user: the run); free is safe when nothing was attached. */
 lb_status lb__run_jacobian_attach(run *r, lb_ode *ode);
 int lb__run_jacobian(void *user, double t, const double *x, double *vals);
-long lb__run_jacobian_evals(const run *r);
 void lb__run_jacobian_free(run *r);
 
 /* sim.c: the pieces of a run the other files use. */

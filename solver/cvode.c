@@ -200,6 +200,9 @@ static int cv_set_iteration(cv_solver *c, const lb_solver_settings *set, cv_iter
     c->linsol = LB_LINSOL_DENSE;
     if (use_jac) {
         if (!pattern_ok(b->ode.jac_pattern, b->ode.n)) {
+            snprintf(b->sun_msg, sizeof b->sun_msg,
+                     "the Jacobian's structure is malformed (each row needs ascending columns "
+                     "in range and its diagonal)");
             return CV_ILL_INPUT;
         }
         c->linsol = lb__solver_pick_linear(b->ode.jac_pattern, &ml, &mu);

@@ -613,22 +613,32 @@ static void test_pick_rule(void)
     /* Small: dense whatever the structure. */
     p = (lb_jac_pattern){1, 1, (const int[]){0, 1}, (const int[]){0}};
     CHECK(lb__solver_pick_linear(&p, &ml, &mu) == LB_LINSOL_DENSE);
-    /* A pattern without its diagonal is refused with a message, not used. */
-    {
+    /* A malformed pattern is refused with a message, not used: columns out of order, then a
+     * row without its diagonal (an implicit solver adds to it). */
+    for (int bad = 0; bad < 2; bad++) {
         heat h;
         lb_ode ode = {HEAT_N, 0, heat_rhs, NULL, &h, NULL, NULL, heat_jac, NULL};
         lb_solver_settings set;
         double x0[HEAT_N] = {0};
         char msg[512] = "";
-        int save;
         heat_init(&h);
         ode.jac_pattern = &h.p;
-        save = h.col[1];
-        h.col[1] = 0; /* row 0: columns 0, 0: not ascending */
+        if (bad == 0) {
+            h.col[1] = 0; /* row 0: columns 0, 0 */
+        } else {
+            h.col[0] = 1; /* row 0: columns 1, 1: not ascending either, so drop one */
+            h.p.row_ptr = h.row_ptr;
+            for (int k = 1; k + 1 < h.p.nnz; k++) {
+                h.col[k] = h.col[k + 1];
+            }
+            for (int i = 1; i <= HEAT_N; i++) {
+                h.row_ptr[i]--;
+            }
+            h.p.nnz--; /* row 0 is now {1}: no diagonal */
+        }
         memset(&set, 0, sizeof set);
         CHECK(lb__solver_find("bdf")->create(&ode, &set, 0.0, x0, msg, sizeof msg) == NULL);
-        CHECK(strstr(msg, "bdf") != NULL);
-        h.col[1] = save;
+        CHECK(strstr(msg, "bdf") != NULL && strstr(msg, "structure is malformed") != NULL);
     }
 }
 

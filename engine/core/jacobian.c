@@ -244,7 +244,8 @@ static int block_partials(run *r, lb_jac *J, double t)
         const lb_inst *in = &sys->insts[b];
         lb_block *view = &r->views[b];
         lb_status st;
-        if (!J->active[b] || in->n_x + J->bm[b] == 0) {
+        /* Nothing to differentiate (a source), or nothing that depends on it (a sink). */
+        if (!J->active[b] || in->n_x + J->bm[b] == 0 || in->n_x + J->bp[b] == 0) {
             continue;
         }
         view->t = t;

@@ -221,7 +221,7 @@ done:
 /* Simulate to the instants (solver: bdf), then at each: restore a run from the snapshot and
  * compare there and at a point nearby off the trajectory. */
 static void check_jacobian(const char *what, const char *xml, const char *path,
-                           const double *times, int nt, int *n_states)
+                           const double *times, int nt, int live, int *n_states)
 {
     model md;
     snaps c = {{NULL}, 0};
@@ -261,6 +261,11 @@ static void check_jacobian(const char *what, const char *xml, const char *path,
         CHECK(lb__snapshot_restore(&r, c.s[k], &d) == LB_OK);
         CHECK(lb__run_init_blocks(&r, t, 1) == LB_OK);
         CHECK(lb__run_eval_major(&r, t) == 0);
+        if (live) {
+            /* Crossings not located: the rhs applies the mode functions at every point. */
+            CHECK(r.n_sel_trial > 0);
+            r.live = 1;
+        }
         memcpy(x0, r.x, (size_t)n * sizeof *x0);
         worst = fmax(worst, compare_at(&r, t, x0, what));
         /* Off the trajectory (the modes stay those of the instant, as within a step). */
@@ -268,6 +273,14 @@ static void check_jacobian(const char *what, const char *xml, const char *path,
             x0[i] += 1e-3 * fmax(1.0, fabs(x0[i])) * sin(1.7 * i + 0.3 * k);
         }
         worst = fmax(worst, compare_at(&r, t, x0, what));
+        if (live) {
+            /* Far across the saturation's limits from its committed mode: the live pieces. */
+            for (int dir = -1; dir <= 1; dir += 2) {
+                x0[0] += 1.5 * dir;
+                worst = fmax(worst, compare_at(&r, t, x0, what));
+                x0[0] -= 1.5 * dir;
+            }
+        }
         *n_states = n;
         lb__run_terminate(&r);
         lb__run_free(&r);
@@ -287,13 +300,14 @@ static void test_jacobian_vs_differences(void)
     static const double t_loop[] = {0.4, 1.1, 2.3, 3.7, 5.2};
     char *xml = chain_xml(6, 1.0, 3.0, 0.2);
     int n = 0;
-    check_jacobian("chain with feedback", xml, NULL, t_chain, 4, &n);
+    check_jacobian("chain with feedback", xml, NULL, t_chain, 4, 0, &n);
     CHECK(n == 12);
     check_jacobian("vehicle_pitch", NULL, LIMBER_SOURCE_DIR "/diagrams/vehicle_pitch.xml",
-                   t_vehicle, 4, &n);
+                   t_vehicle, 4, 0, &n);
     CHECK(n > 10);
-    check_jacobian("modes and algebraic loop", loop_xml, NULL, t_loop, 5, &n);
+    check_jacobian("modes and algebraic loop", loop_xml, NULL, t_loop, 5, 0, &n);
     CHECK(n == 2);
+    check_jacobian("same, crossings not located", loop_xml, NULL, t_loop, 5, 1, &n);
     free(xml);
 }
 

@@ -61,6 +61,10 @@ struct lb_jac {
     const double **fuptr;
     double **fyptr;
     int changed; /* a structure pass grew some pattern */
+    /* Crossings not located (r->live): the committed modes, kept while the blocks' partials are
+     * taken with the modes of the point, as the right-hand side there uses them. */
+    int *mode_keep;
+    unsigned char *inloop; /* loops' blocks keep their committed modes, as in the rhs */
 };
 
 static int active_block(const lb_system *sys, int b)
@@ -271,6 +275,26 @@ static int block_partials(run *r, lb_jac *J, double t)
     return 0;
 }
 
+/* Crossings not located: the right-hand side applies the blocks' continuous mode functions at
+ * every trial point (discont.c, on scratch modes). Do the same before taking the partials, from
+ * the inputs just computed at the point; the caller restores the committed modes. */
+static int live_modes(run *r, lb_jac *J, double t)
+{
+    const lb_system *sys = r->sys;
+    memcpy(J->mode_keep, r->mode, sys->n_mode * sizeof *r->mode);
+    for (int b = 0; b < sys->n_insts; b++) {
+        lb_block *view = &r->views[b];
+        if (!r->sel[b] || !r->sel_trial[b] || J->inloop[b] || !J->active[b]) {
+            continue;
+        }
+        view->t = t;
+        if (r->sel[b](view) != LB_OK) {
+            return lb__run_call_failed(r, b, LB_ERROR, "mode selection", t);
+        }
+    }
+    return 0;
+}
+
 /* ---- the walk ------------------------------------------------------------------------------ */
 
 /* Signal element (offset in the arena) driving element e of input i of in. */
@@ -463,7 +487,7 @@ void lb__run_jacobian_free(run *r)
     void *all[] = {J->row_ptr, J->col,  J->sstart, J->slen, J->spool, J->sval, J->boff,
                    J->bjac,    J->bm,   J->bp,     J->ext,  J->active, J->sloc, J->sloop,
                    J->lsig,    J->nl,   J->K,      J->B,    J->ipiv,  J->acc,  J->mark,
-                   J->touched, J->cpos, J->xblk, J->fx,     J->fv,   J->fy1,   J->fy2,  J->fd1,
+                   J->touched, J->cpos, J->xblk, J->mode_keep, J->inloop, J->fx,     J->fv,   J->fy1,   J->fy2,  J->fd1,
                    J->fd2,     J->fxs,  (void *)J->fuptr, J->fyptr};
     for (size_t i = 0; i < sizeof all / sizeof all[0]; i++) {
         lb__free(ctx, all[i]);
@@ -494,11 +518,13 @@ static lb_status jac_alloc(run *r, lb_jac *J)
     J->cpos = lb__alloc(ctx, (n + 1) * sizeof *J->cpos);
     J->row_ptr = lb__alloc(ctx, (n + 1) * sizeof *J->row_ptr);
     J->xblk = lb__alloc(ctx, (n + 1) * sizeof *J->xblk);
+    J->mode_keep = lb__alloc(ctx, (sys->n_mode + 1) * sizeof *J->mode_keep);
+    J->inloop = lb__alloc(ctx, nb + 1);
     J->lsig = lb__alloc(ctx, (size_t)(sys->n_loops + 1) * sizeof *J->lsig);
     J->nl = lb__alloc(ctx, (size_t)(sys->n_loops + 1) * sizeof *J->nl);
     if (!J->boff || !J->bm || !J->bp || !J->ext || !J->active || !J->sstart || !J->slen ||
         !J->sloc || !J->sloop || !J->acc || !J->mark || !J->touched || !J->cpos ||
-        !J->row_ptr || !J->xblk || !J->lsig || !J->nl) {
+        !J->row_ptr || !J->xblk || !J->mode_keep || !J->inloop || !J->lsig || !J->nl) {
         return LB_ERR_NOMEM;
     }
     for (size_t s = 0; s < ns; s++) {
@@ -544,6 +570,7 @@ static lb_status jac_alloc(run *r, lb_jac *J)
         }
         for (int j = 0; j < L->n_blocks; j++) {
             const lb_inst *in = &sys->insts[L->blocks[j]];
+            J->inloop[L->blocks[j]] = 1;
             for (int o = 0; o < in->n_out; o++) {
                 for (int e = 0; e < in->out_width[o]; e++) {
                     int s = (int)in->y_off[o] + e;
@@ -653,8 +680,14 @@ int lb__run_jacobian(void *user, double t, const double *x, double *vals)
         memcpy(r->x, x, sys->n_x * sizeof *x);
     }
     rc = lb__run_eval_minor(r, t);
+    if (rc == 0 && r->live) {
+        rc = live_modes(r, J, t);
+    }
     if (rc == 0) {
         rc = block_partials(r, J, t);
+    }
+    if (r->live) {
+        memcpy(r->mode, J->mode_keep, sys->n_mode * sizeof *r->mode);
     }
     if (rc != 0) {
         return rc;

@@ -8,8 +8,9 @@
  * a dense difference-quotient Jacobian, one rhs evaluation per state. bdf-dq always does the
  * latter (the behaviour before block Jacobians: for comparison, or when a plugin's Jacobian is
  * suspect). Newton keeps adams robust on mildly stiff parts of a flight; adams-fixed uses
- * fixed-point (functional) iteration instead, no Jacobian and no linear algebra at all, the
- * cheapest choice for runs that are not stiff.
+ * fixed-point (functional) iteration instead (SUNNonlinSol_FixedPoint, no acceleration): no
+ * Jacobian and no linear algebra, cheaper steps, but only steps short against the fastest
+ * dynamics converge, so it suits non-stiff runs whose Jacobian is costly.
  * One internal step per call, the stop time keeps steps inside t_limit, CVodeGetDky gives dense
  * output and CVODE's root finding locates zero crossings.
  */

@@ -21,6 +21,7 @@ if(LIMBER_WERROR)
 endif()
 
 # ---- dependencies: Debian 12 packages (tools/deps installs them) ----
+# SUNDIALS' KLU module (bdf's sparse linear solver) links SuiteSparse's KLU: libsuitesparse-dev.
 find_package(SUNDIALS 6 REQUIRED CONFIG)
 find_package(LibXml2 REQUIRED)
 find_package(cJSON REQUIRED CONFIG)

@@ -29,6 +29,11 @@ set(LIMBER_STATIC_DEPS
   "$<TARGET_LINKER_FILE:SUNDIALS::nvecserial_shared>"
   "$<TARGET_LINKER_FILE:SUNDIALS::sunmatrixdense_shared>"
   "$<TARGET_LINKER_FILE:SUNDIALS::sunlinsoldense_shared>"
+  "$<TARGET_LINKER_FILE:SUNDIALS::sunmatrixband_shared>"
+  "$<TARGET_LINKER_FILE:SUNDIALS::sunlinsolband_shared>"
+  "$<TARGET_LINKER_FILE:SUNDIALS::sunmatrixsparse_shared>"
+  "$<TARGET_LINKER_FILE:SUNDIALS::sunlinsolklu_shared>"
+  "$<TARGET_LINKER_FILE:SUNDIALS::sunnonlinsolfixedpoint_shared>"
   "${LIBXML2_LIBRARIES}" "$<TARGET_LINKER_FILE:cjson>" "${LAPACKE_LIB}" "${LAPACK_LIBRARIES}"
   "${MATH_LIB}" "${CMAKE_DL_LIBS}")
 list(JOIN LIMBER_STATIC_DEPS ";" LIMBER_STATIC_DEPS)

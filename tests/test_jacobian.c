@@ -9,6 +9,9 @@
  *    linear chain (matrix exponential of Van Loan's augmented matrix, lti's expm: no
  *    integrator involved), and bdf against bdf-dq and a tight dopri5 run on the vehicle and
  *    the loop diagram;
+ *  - diagrams whose structure picks the band solver (a chain) and KLU (a chain closed by
+ *    feedback, a hub feeding 30 sections and fed back by their sum): Jacobian against
+ *    differences, bdf and bdf-dq against a tight dopri5 run;
  *  - the linear solvers (dense, band, KLU) on a stiff tridiagonal ODE against its exact
  *    solution, the structure rule that picks among them, and a malformed pattern refused.
  */
@@ -24,21 +27,25 @@
 /* ---- diagrams ------------------------------------------------------------------------------ */
 
 /* Sections wn_i^2 / (s^2 + 2 zeta wn_i s + wn_i^2), wn_i = wn0 * ratio^i, in series behind a
- * unit step; with feedback, the first section sees 1 - kf * y_last (a Sum and a Gain). */
+ * unit step; with kf != 0 the first section sees 1 - kf * y_last (a Sum and a Gain). */
 static char *chain_xml(int n, double wn0, double ratio, double kf)
 {
     size_t cap = 4096 + (size_t)n * 512, len = 0;
     char *s = malloc(cap);
     len += (size_t)snprintf(s + len, cap - len,
                             "<diagram schema=\"1\" name=\"chain\">\n"
-                            "  <block name=\"input\" type=\"Step\"/>\n"
-                            "  <block name=\"sum\" type=\"Sum\"><param name=\"signs\" "
-                            "value=\"+-\"/></block>\n"
-                            "  <block name=\"fb\" type=\"Gain\"><param name=\"K\" "
-                            "value=\"%.17g\"/></block>\n"
-                            "  <connect from=\"input.y\" to=\"sum.u1\"/>\n"
-                            "  <connect from=\"fb.y\" to=\"sum.u2\"/>\n",
-                            kf);
+                            "  <block name=\"input\" type=\"Step\"/>\n");
+    if (kf != 0) {
+        len += (size_t)snprintf(s + len, cap - len,
+                                "  <block name=\"sum\" type=\"Sum\"><param name=\"signs\" "
+                                "value=\"+-\"/></block>\n"
+                                "  <block name=\"fb\" type=\"Gain\"><param name=\"K\" "
+                                "value=\"%.17g\"/></block>\n"
+                                "  <connect from=\"input.y\" to=\"sum.u1\"/>\n"
+                                "  <connect from=\"fb.y\" to=\"sum.u2\"/>\n"
+                                "  <connect from=\"s%d.y\" to=\"fb.u\"/>\n",
+                                kf, n - 1);
+    }
     for (int i = 0; i < n; i++) {
         double wn = wn0 * pow(ratio, i);
         len += (size_t)snprintf(s + len, cap - len,
@@ -47,17 +54,14 @@ static char *chain_xml(int n, double wn0, double ratio, double kf)
                                 "%.17g]\"/></block>\n",
                                 i, wn * wn, 2 * 0.5 * wn, wn * wn);
         if (i == 0) {
-            len += (size_t)snprintf(s + len, cap - len,
-                                    "  <connect from=\"sum.y\" to=\"s0.u\"/>\n");
+            len += (size_t)snprintf(s + len, cap - len, "  <connect from=\"%s.y\" to=\"s0.u\"/>\n",
+                                    kf != 0 ? "sum" : "input");
         } else {
             len += (size_t)snprintf(s + len, cap - len,
                                     "  <connect from=\"s%d.y\" to=\"s%d.u\"/>\n", i - 1, i);
         }
     }
-    snprintf(s + len, cap - len,
-             "  <connect from=\"s%d.y\" to=\"fb.u\"/>\n"
-             "  <log signal=\"s%d.y\" name=\"y\"/>\n</diagram>\n",
-             n - 1, n - 1);
+    snprintf(s + len, cap - len, "  <log signal=\"s%d.y\" name=\"y\"/>\n</diagram>\n", n - 1);
     return s;
 }
 
@@ -86,6 +90,48 @@ static const char *const loop_xml =
     "  <log signal=\"a.y\" name=\"a\"/>\n"
     "  <log signal=\"sat.y\" name=\"sat\"/>\n"
     "</diagram>\n";
+
+/* A hub: an Integrator drives n sections, and the sum of their outputs feeds it back,
+ * hub' = 1 - 0.05 sum(y_i). Its Jacobian is an arrow (the hub's row and column full), wide
+ * but sparse: the structure for KLU. */
+static char *hub_xml(int n)
+{
+    size_t cap = 4096 + (size_t)n * 400, len = 0;
+    char *s = malloc(cap);
+    len += (size_t)snprintf(s + len, cap - len,
+                            "<diagram schema=\"1\" name=\"hub\">\n"
+                            "  <block name=\"input\" type=\"Step\"/>\n"
+                            "  <block name=\"hub\" type=\"Integrator\"/>\n"
+                            "  <block name=\"err\" type=\"Sum\"><param name=\"signs\" "
+                            "value=\"+-\"/></block>\n"
+                            "  <block name=\"k\" type=\"Gain\"><param name=\"K\" "
+                            "value=\"0.05\"/></block>\n"
+                            "  <block name=\"total\" type=\"Sum\"><param name=\"signs\" "
+                            "value=\"");
+    for (int i = 0; i < n; i++) {
+        s[len++] = '+';
+    }
+    len += (size_t)snprintf(s + len, cap - len,
+                            "\"/></block>\n"
+                            "  <connect from=\"input.y\" to=\"err.u1\"/>\n"
+                            "  <connect from=\"total.y\" to=\"k.u\"/>\n"
+                            "  <connect from=\"k.y\" to=\"err.u2\"/>\n"
+                            "  <connect from=\"err.y\" to=\"hub.u\"/>\n");
+    for (int i = 0; i < n; i++) {
+        double wn = 1.0 + i;
+        len += (size_t)snprintf(s + len, cap - len,
+                                "  <block name=\"s%d\" type=\"TransferFcn\"><param name=\"num\" "
+                                "value=\"%.17g\"/><param name=\"den\" value=\"[1 %.17g "
+                                "%.17g]\"/></block>\n"
+                                "  <connect from=\"hub.y\" to=\"s%d.u\"/>\n"
+                                "  <connect from=\"s%d.y\" to=\"total.u%d\"/>\n",
+                                i, wn * wn, wn, wn * wn, i, i, i + 1);
+    }
+    snprintf(s + len, cap - len,
+             "  <log signal=\"hub.y\" name=\"hub\"/>\n  <log signal=\"total.y\" "
+             "name=\"total\"/>\n</diagram>\n");
+    return s;
+}
 
 typedef struct model {
     lb_context *ctx;
@@ -157,6 +203,8 @@ static int full_rhs(run *r, double t, const double *x, double *dx)
 
 /* Compare the assembled Jacobian at (t, x) with central differences; returns the largest
  * deviation relative to its row's scale. */
+static lb_linear_solver last_pick; /* what AUTO picks for the last structure compared */
+
 static double compare_at(run *r, double t, const double *x0, const char *what)
 {
     int n = (int)r->sys->n_x;
@@ -171,6 +219,10 @@ static double compare_at(run *r, double t, const double *x0, const char *what)
     CHECK(p != NULL && p->n == n && ode.jac == lb__run_jacobian);
     if (!p) {
         goto done;
+    }
+    {
+        int ml, mu;
+        last_pick = lb__solver_pick_linear(p, &ml, &mu);
     }
     vals = malloc((size_t)(p->nnz + 1) * sizeof *vals);
     CHECK(lb__run_jacobian(r, t, x0, vals) == 0);
@@ -302,6 +354,22 @@ static void test_jacobian_vs_differences(void)
     int n = 0;
     check_jacobian("chain with feedback", xml, NULL, t_chain, 4, 0, &n);
     CHECK(n == 12);
+    free(xml);
+    /* 40 sections: the feedback from the last to the first makes the band as wide as the
+     * matrix, but it stays sparse. */
+    xml = chain_xml(40, 1.0, 1.05, 0.2);
+    check_jacobian("chain of 40 with feedback", xml, NULL, t_chain, 4, 0, &n);
+    CHECK(n == 80);
+    CHECK(last_pick == LB_LINSOL_SPARSE);
+    free(xml);
+    xml = chain_xml(40, 1.0, 1.05, 0.0);
+    check_jacobian("chain of 40", xml, NULL, t_chain, 2, 0, &n);
+    CHECK(last_pick == LB_LINSOL_BAND);
+    free(xml);
+    xml = hub_xml(30);
+    check_jacobian("hub and 30 sections", xml, NULL, t_chain, 4, 0, &n);
+    CHECK(n == 61);
+    CHECK(last_pick == LB_LINSOL_SPARSE);
     check_jacobian("vehicle_pitch", NULL, LIMBER_SOURCE_DIR "/diagrams/vehicle_pitch.xml",
                    t_vehicle, 4, 0, &n);
     CHECK(n > 10);
@@ -462,6 +530,19 @@ static void test_solutions_diagrams(void)
     compare_runs("vehicle_pitch, rtol 1e-8", NULL, LIMBER_SOURCE_DIR "/diagrams/vehicle_pitch.xml",
                  4.0, 1e-5);
     compare_runs("modes and loop, rtol 1e-8", loop_xml, NULL, 6.0, 1e-5);
+    {
+        /* Solved through KLU (the structure check above) and the band solver. */
+        char *xml = hub_xml(30);
+        compare_runs("hub and 30 sections (KLU)", xml, NULL, 10.0, 1e-5);
+        free(xml);
+        /* 60 s: the step needs some 20 s to come through 40 sections. */
+        xml = chain_xml(40, 1.0, 1.05, 0.2);
+        compare_runs("chain of 40, feedback (KLU)", xml, NULL, 60.0, 1e-5);
+        free(xml);
+        xml = chain_xml(40, 1.0, 1.05, 0.0);
+        compare_runs("chain of 40 (band)", xml, NULL, 60.0, 1e-5);
+        free(xml);
+    }
 }
 
 /* ---- the linear solvers ------------------------------------------------------------------- */

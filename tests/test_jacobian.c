@@ -4,7 +4,8 @@
  *    own output and derivative calls) at several stored instants and at points off the
  *    trajectory, for a chain of TransferFcn/Gain/Sum blocks with feedback, the flexible test
  *    vehicle (diagrams/vehicle_pitch.xml: rate limiter, saturation, Fcn blocks without analytic
- *    partials) and a diagram with modes (Saturation) and an algebraic loop;
+ *    partials), the paper's Fig. 1 vehicle (blocks emitted twice in the sorted order) and a
+ *    diagram with modes (Saturation) and an algebraic loop, also with crossings not located;
  *  - bdf with block Jacobians, bdf-dq, adams and adams-fixed against the exact solution of a
  *    linear chain (matrix exponential of Van Loan's augmented matrix, lti's expm: no
  *    integrator involved), and bdf against bdf-dq and a tight dopri5 run on the vehicle and
@@ -373,6 +374,13 @@ static void test_jacobian_vs_differences(void)
     check_jacobian("vehicle_pitch", NULL, LIMBER_SOURCE_DIR "/diagrams/vehicle_pitch.xml",
                    t_vehicle, 4, 0, &n);
     CHECK(n > 10);
+    {
+        /* The paper's Fig. 1 vehicle: blocks emitted twice in the order, sensor noise. */
+        static const double t_fig1[] = {1.0, 2.0, 3.0};
+        check_jacobian("paper_fig1", NULL, LIMBER_SOURCE_DIR "/diagrams/paper_fig1.xml", t_fig1,
+                       3, 0, &n);
+        CHECK(n == 17);
+    }
     check_jacobian("modes and algebraic loop", loop_xml, NULL, t_loop, 5, 0, &n);
     CHECK(n == 2);
     check_jacobian("same, crossings not located", loop_xml, NULL, t_loop, 5, 1, &n);

@@ -80,9 +80,9 @@ for f in g.xml g.json; do
         run $f -o out.csv --start-time 0 --output-step 1e-12
     expect 2 "limber: error: output_step (the step: 0.01, from the command line) gives more than 1e10 rows from start_time (0, from the command line) to stop_time (1e+09, from the command line)" \
         run $f -o out.csv --start-time 0 --stop-time 1e9 --solver rk4 --step 0.01
-    expect 2 "limber: error: unknown solver 'rk5' $cl; choose one of euler, heun, rk4, dopri5, bdf, adams; did you mean 'rk4'?" \
+    expect 2 "limber: error: unknown solver 'rk5' $cl; choose one of euler, heun, rk4, dopri5, bdf, bdf-dq, adams, adams-fixed; did you mean 'rk4'?" \
         run $f -o out.csv --solver rk5
-    expect 2 "limber: error: unknown solver 'DOPRI5' $cl; choose one of euler, heun, rk4, dopri5, bdf, adams; did you mean 'dopri5'?" \
+    expect 2 "limber: error: unknown solver 'DOPRI5' $cl; choose one of euler, heun, rk4, dopri5, bdf, bdf-dq, adams, adams-fixed; did you mean 'dopri5'?" \
         run $f -o out.csv --solver DOPRI5
     expect 2 "limber run: --step needs a finite number of normal size, got '1e-310'" \
         run $f -o out.csv --step 1e-310

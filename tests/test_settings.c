@@ -93,7 +93,7 @@ static void test_caller_settings(lb_context *ctx)
     o.solver = "Euler";
     expect_refused(sys, &o,
                    "unknown solver 'Euler' (from the test); choose one of euler, heun, rk4, "
-                   "dopri5, bdf, adams; did you mean 'euler'?");
+                   "dopri5, bdf, bdf-dq, adams, adams-fixed; did you mean 'euler'?");
     o.solver = "euler";
     o.stop_time = 1e11; /* 2e11 rows of 0.5 */
     expect_refused(sys, &o,
@@ -136,7 +136,7 @@ static void test_file_settings(lb_context *ctx)
          "t.xml:2:29: error: setting 'output_step' must be positive, got -2"},
         {"loop_atol=\"-1\"", "t.xml:2:15: error: setting 'loop_atol' must be positive, got -1"},
         {"solver=\"bfd\"", "t.xml:2:15: error: unknown solver 'bfd'; choose one of euler, heun, "
-                           "rk4, dopri5, bdf, adams; did you mean 'bdf'?"},
+                           "rk4, dopri5, bdf, bdf-dq, adams, adams-fixed; did you mean 'bdf'?"},
     };
     for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
         char text[512], got[1024];

@@ -165,7 +165,8 @@ typedef struct lb_sim_options {
     size_t struct_size;
     double start_time;
     double stop_time;
-    const char *solver; /* euler, heun, rk4, dopri5, bdf, adams; NULL = diagram's */
+    /* euler, heun, rk4, dopri5, bdf, bdf-dq, adams, adams-fixed; NULL = diagram's */
+    const char *solver;
     double step;
     double rtol, atol;
     double max_step;

@@ -14,7 +14,8 @@
  *    feedback, a hub feeding 30 sections and fed back by their sum): Jacobian against
  *    differences, bdf and bdf-dq against a tight dopri5 run;
  *  - the linear solvers (dense, band, KLU) on a stiff tridiagonal ODE against its exact
- *    solution, the structure rule that picks among them, and a malformed pattern refused.
+ *    solution, the structure rule that picks among them, and a malformed pattern refused;
+ *  - building the structure fails cleanly at each of its allocations.
  */
 #include <math.h>
 #include <stdlib.h>
@@ -745,6 +746,109 @@ static void test_pick_rule(void)
     }
 }
 
+/* ---- out of memory ------------------------------------------------------------------------ */
+
+typedef struct failing {
+    long count, fail_at; /* fail the fail_at-th allocation (1-based); 0: never */
+} failing;
+
+static void *fail_malloc(void *user, size_t size)
+{
+    failing *f = user;
+    return ++f->count == f->fail_at ? NULL : malloc(size);
+}
+
+static void *fail_realloc(void *user, void *ptr, size_t size)
+{
+    failing *f = user;
+    return ++f->count == f->fail_at ? NULL : realloc(ptr, size);
+}
+
+static void fail_free(void *user, void *ptr)
+{
+    (void)user;
+    free(ptr);
+}
+
+/* Building the Jacobian's structure fails cleanly at every one of its allocations: an error,
+ * nothing attached, nothing leaked (the sanitizer build's LeakSanitizer checks that). */
+static void test_out_of_memory(void)
+{
+    static const double t[] = {1.1};
+    model md;
+    snaps c = {{NULL}, 0};
+    lb_sim_options o;
+    lb_diag d;
+    char *xml = hub_xml(20);
+    int ok_at = 0;
+    if (!model_open(&md, loop_xml, NULL)) {
+        free(xml);
+        return;
+    }
+    for (int which = 0; which < 2; which++) {
+        if (which == 1) {
+            model_close(&md);
+            if (!model_open(&md, xml, NULL)) {
+                break;
+            }
+        }
+        lb_sim_options_init(&o);
+        o.stop_time = t[0];
+        o.snapshot_times = t;
+        o.n_snapshot_times = 1;
+        o.on_snapshot = keep;
+        o.snapshot_user = &c;
+        c.n = 0;
+        lb_diag_clear(&d);
+        CHECK(lb_system_simulate(md.sys, &o, NULL, NULL, &d) == LB_OK && c.n == 1);
+        for (long k = 1; c.n == 1 && k < 1000; k++) {
+            run r;
+            lb_sim_stats stats;
+            lb_sim_options none;
+            lb_ode ode;
+            failing f = {0, k};
+            lb_allocator keep_alloc = md.ctx->alloc;
+            lb_status st;
+            memset(&r, 0, sizeof r);
+            memset(&stats, 0, sizeof stats);
+            memset(&ode, 0, sizeof ode);
+            lb_sim_options_init(&none);
+            r.sys = md.sys;
+            r.diag = &d;
+            r.stats = &stats;
+            r.opts = &none;
+            r.inject_blk = -1;
+            CHECK(lb__run_alloc(&r) == LB_OK);
+            lb__run_views(&r);
+            CHECK(lb__snapshot_restore(&r, c.s[0], &d) == LB_OK);
+            CHECK(lb__run_init_blocks(&r, t[0], 1) == LB_OK);
+            md.ctx->alloc = (lb_allocator){fail_malloc, fail_realloc, fail_free, &f};
+            st = lb__run_jacobian_attach(&r, &ode);
+            md.ctx->alloc = keep_alloc;
+            if (f.count < k) {
+                /* Every allocation succeeded: done, and it works. */
+                CHECK(st == LB_OK && ode.jac != NULL && r.jac != NULL);
+                ok_at = (int)k;
+            } else {
+                CHECK(st == LB_ERR_NOMEM && ode.jac == NULL && r.jac == NULL);
+            }
+            lb__run_terminate(&r);
+            lb__run_free(&r);
+            if (f.count < k) {
+                break;
+            }
+        }
+        CHECK(ok_at > 2); /* the arena, scratch pools and patterns: several allocations */
+        printf("attach out of memory (%s): a clean LB_ERR_NOMEM at each of its %d allocations\n",
+               which ? "hub" : "loop", ok_at - 1);
+        for (int i = 0; i < c.n; i++) {
+            lb_snapshot_destroy(c.s[i]);
+        }
+    }
+    model_close(&md);
+    free(xml);
+}
+
 int main(void)
 {
     test_jacobian_vs_differences();
@@ -752,5 +856,6 @@ int main(void)
     test_solutions_diagrams();
     test_linear_solvers();
     test_pick_rule();
+    test_out_of_memory();
     return lb_test_report("test_jacobian");
 }

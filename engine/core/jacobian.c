@@ -24,6 +24,7 @@
 #include <lapacke.h>
 #include <math.h>
 #include <stdlib.h>
+#include <stdint.h>
 #include <string.h>
 
 #include "engine/core/run.h"
@@ -32,6 +33,8 @@
 typedef struct lb_jac lb_jac;
 
 struct lb_jac {
+    void *mem, *pmem; /* the two allocations (see attach); mem holds this struct */
+    int scratch;      /* spool and col are still the structure pass's growing scratch */
     lb_jac_pattern pat; /* rows: states */
     int *row_ptr, *col;
     /* Signal rows over the signal arena: element s has columns spool[sstart[s] ..+ slen[s]]. */
@@ -47,8 +50,9 @@ struct lb_jac {
     unsigned char *active; /* continuous blocks whose partials are needed */
     /* Per signal element of a loop: its index among the loop's unknowns, else -1. */
     int *sloc, *sloop;
-    /* Loops: the unknown signal elements of each, and the scratch of the solve. */
-    int **lsig, *nl;
+    /* Loops: the unknown signal elements of each (loop k's start at lsig + lsig_off[k]), and
+     * the scratch of the solve. */
+    int *lsig, *lsig_off, *nl;
     double *K, *B;
     lapack_int *ipiv;
     /* Accumulating one row: a dense vector over the states, with the columns touched. */
@@ -375,7 +379,7 @@ static lb_status walk_block(lb_jac *J, const lb_system *sys, int b, int symbolic
 static lb_status walk_loop(lb_jac *J, const lb_system *sys, int k, int symbolic)
 {
     const lb_loop *L = &sys->loops[k];
-    int nl = J->nl[k], nu = 0, s0 = J->lsig[k][0];
+    int nl = J->nl[k], nu = 0, s0 = J->lsig[J->lsig_off[k]];
     const int *ucol = NULL;
     lb_status st = LB_OK;
     if (symbolic) {
@@ -389,11 +393,11 @@ static lb_status walk_loop(lb_jac *J, const lb_system *sys, int k, int symbolic)
             }
         }
         for (int q = 0; q < nl; q++) {
-            merge_old(J, J->lsig[k][q]);
+            merge_old(J, J->lsig[J->lsig_off[k] + q]);
         }
         acc_pattern(J);
         for (int q = 0; st == LB_OK && q < nl; q++) {
-            st = store_touched(J, sys->ctx, J->lsig[k][q]);
+            st = store_touched(J, sys->ctx, J->lsig[J->lsig_off[k] + q]);
         }
         return st;
     }
@@ -423,7 +427,7 @@ static lb_status walk_loop(lb_jac *J, const lb_system *sys, int k, int symbolic)
         return LB_DISCARD; /* the loop's linearization is singular here */
     }
     for (int q = 0; q < nl; q++) {
-        int s = J->lsig[k][q];
+        int s = J->lsig[J->lsig_off[k] + q];
         memcpy(J->sval + J->sstart[s], J->B + (size_t)q * (size_t)nu,
                (size_t)nu * sizeof *J->B);
     }
@@ -474,100 +478,122 @@ static void state_terms(lb_jac *J, const lb_system *sys, int b, int i, int symbo
 
 /* ---- building ------------------------------------------------------------------------------ */
 
-void lb__run_jacobian_free(run *r)
+/* Two allocations per run: the arena holding the struct and every array sized by the system
+ * (mem), and, once the structure is known, the patterns and their values (pmem). The structure
+ * pass grows its pattern pools in scratch memory, freed before the run starts. */
+
+typedef struct jac_sizes {
+    size_t total; /* doubles of all blocks' partials */
+    int big;      /* largest n_x + m + p of a block */
+    int ports;    /* most ports of a block */
+    int lmax;     /* most unknowns of a loop */
+    int lsig_n;   /* unknowns of all loops */
+} jac_sizes;
+
+static int packed_width(int n, const int *w)
 {
-    lb_jac *J = r->jac;
-    lb_context *ctx = r->sys->ctx;
-    if (!J) {
-        return;
+    int sum = 0;
+    for (int i = 0; i < n; i++) {
+        sum += w[i];
     }
-    for (int k = 0; J->lsig && k < r->sys->n_loops; k++) {
-        lb__free(ctx, J->lsig[k]);
-    }
-    void *all[] = {J->row_ptr, J->col,  J->sstart, J->slen, J->spool, J->sval, J->boff,
-                   J->bjac,    J->bm,   J->bp,     J->ext,  J->active, J->sloc, J->sloop,
-                   J->lsig,    J->nl,   J->K,      J->B,    J->ipiv,  J->acc,  J->mark,
-                   J->touched, J->cpos, J->xblk, J->mode_keep, J->inloop, J->fx,     J->fv,   J->fy1,   J->fy2,  J->fd1,
-                   J->fd2,     J->fxs,  (void *)J->fuptr, J->fyptr};
-    for (size_t i = 0; i < sizeof all / sizeof all[0]; i++) {
-        lb__free(ctx, all[i]);
-    }
-    lb__free(ctx, J);
-    r->jac = NULL;
+    return sum;
 }
 
-/* Sizes, interfaces and scratch. */
-static lb_status jac_alloc(run *r, lb_jac *J)
+static void jac_sizes_of(const lb_system *sys, jac_sizes *z)
 {
-    const lb_system *sys = r->sys;
-    lb_context *ctx = sys->ctx;
-    size_t n = sys->n_x, ns = sys->n_signals, nb = (size_t)sys->n_insts, total = 0;
-    int big = 1, ports = 1, lmax = 1;
-    J->boff = lb__alloc(ctx, (nb + 1) * sizeof *J->boff);
-    J->bm = lb__alloc(ctx, (nb + 1) * sizeof *J->bm);
-    J->bp = lb__alloc(ctx, (nb + 1) * sizeof *J->bp);
-    J->ext = lb__alloc(ctx, (nb + 1) * sizeof *J->ext);
-    J->active = lb__alloc(ctx, nb + 1);
-    J->sstart = lb__alloc(ctx, (ns + 1) * sizeof *J->sstart);
-    J->slen = lb__alloc(ctx, (ns + 1) * sizeof *J->slen);
-    J->sloc = lb__alloc(ctx, (ns + 1) * sizeof *J->sloc);
-    J->sloop = lb__alloc(ctx, (ns + 1) * sizeof *J->sloop);
-    J->acc = lb__alloc(ctx, (n + 1) * sizeof *J->acc);
-    J->mark = lb__alloc(ctx, (n + 1) * sizeof *J->mark);
-    J->touched = lb__alloc(ctx, (n + 1) * sizeof *J->touched);
-    J->cpos = lb__alloc(ctx, (n + 1) * sizeof *J->cpos);
-    J->row_ptr = lb__alloc(ctx, (n + 1) * sizeof *J->row_ptr);
-    J->xblk = lb__alloc(ctx, (n + 1) * sizeof *J->xblk);
-    J->mode_keep = lb__alloc(ctx, (sys->n_mode + 1) * sizeof *J->mode_keep);
-    J->inloop = lb__alloc(ctx, nb + 1);
-    J->lsig = lb__alloc(ctx, (size_t)(sys->n_loops + 1) * sizeof *J->lsig);
-    J->nl = lb__alloc(ctx, (size_t)(sys->n_loops + 1) * sizeof *J->nl);
-    if (!J->boff || !J->bm || !J->bp || !J->ext || !J->active || !J->sstart || !J->slen ||
-        !J->sloc || !J->sloop || !J->acc || !J->mark || !J->touched || !J->cpos ||
-        !J->row_ptr || !J->xblk || !J->mode_keep || !J->inloop || !J->lsig || !J->nl) {
-        return LB_ERR_NOMEM;
-    }
-    for (size_t s = 0; s < ns; s++) {
-        J->sloc[s] = J->sloop[s] = -1;
-    }
-    for (size_t b = 0; b < nb; b++) {
+    memset(z, 0, sizeof *z);
+    z->big = z->ports = z->lmax = 1;
+    for (int b = 0; b < sys->n_insts; b++) {
         const lb_inst *in = &sys->insts[b];
-        const lb_ext_jacobian *ext =
-            in->type->extension ? in->type->extension(LB_EXT_JACOBIAN) : NULL;
-        size_t nx = (size_t)in->n_x, m = 0, p = 0;
-        for (int i = 0; i < in->n_in; i++) {
-            m += (size_t)in->in_width[i];
+        size_t nx = (size_t)in->n_x, m = (size_t)packed_width(in->n_in, in->in_width);
+        size_t p = (size_t)packed_width(in->n_out, in->out_width);
+        if (!active_block(sys, b)) {
+            continue;
         }
-        for (int o = 0; o < in->n_out; o++) {
-            p += (size_t)in->out_width[o];
-        }
-        J->bm[b] = (int)m;
-        J->bp[b] = (int)p;
-        J->active[b] = (unsigned char)active_block(sys, (int)b);
-        J->ext[b] = ext && ext->struct_size >= sizeof *ext && ext->jacobian ? ext : NULL;
-        J->boff[b] = total;
-        for (size_t i = 0; i < nx; i++) {
-            J->xblk[in->x_off + i] = (int)b;
-        }
-        if (J->active[b]) {
-            total += (nx + p) * (nx + m);
-            if ((int)(nx + m + p) > big) {
-                big = (int)(nx + m + p);
-            }
-            ports = in->n_in > ports ? in->n_in : ports;
-            ports = in->n_out > ports ? in->n_out : ports;
-        }
+        z->total += (nx + p) * (nx + m);
+        z->big = (int)(nx + m + p) > z->big ? (int)(nx + m + p) : z->big;
+        z->ports = in->n_in > z->ports ? in->n_in : z->ports;
+        z->ports = in->n_out > z->ports ? in->n_out : z->ports;
     }
     for (int k = 0; k < sys->n_loops; k++) {
         const lb_loop *L = &sys->loops[k];
         int w = 0;
         for (int j = 0; j < L->n_blocks; j++) {
-            w += J->bp[L->blocks[j]];
+            const lb_inst *in = &sys->insts[L->blocks[j]];
+            w += packed_width(in->n_out, in->out_width);
         }
-        J->lsig[k] = lb__alloc(ctx, (size_t)(w + 1) * sizeof *J->lsig[k]);
-        if (!J->lsig[k]) {
-            return LB_ERR_NOMEM;
+        z->lsig_n += w;
+        z->lmax = w > z->lmax ? w : z->lmax;
+    }
+}
+
+/* Where the arrays sized by the system live in the arena; with c->base NULL it only measures. */
+static void jac_layout(lb_jac *J, lb_carve *c, const lb_system *sys, const jac_sizes *z)
+{
+    size_t n = sys->n_x, ns = sys->n_signals, nb = (size_t)sys->n_insts, nd = sizeof(double);
+    size_t lm = (size_t)z->lmax, big = (size_t)z->big, ports = (size_t)z->ports;
+    J->bjac = lb__carve(c, z->total, nd, 64);
+    J->acc = lb__carve(c, n, nd, 64);
+    J->K = lb__carve(c, lm * lm, nd, nd);
+    J->B = lb__carve(c, lm * (n + 1), nd, nd);
+    J->fx = lb__carve(c, big, nd, nd);
+    J->fv = lb__carve(c, big, nd, nd);
+    J->fy1 = lb__carve(c, big, nd, nd);
+    J->fy2 = lb__carve(c, big, nd, nd);
+    J->fd1 = lb__carve(c, big, nd, nd);
+    J->fd2 = lb__carve(c, big, nd, nd);
+    J->fxs = lb__carve(c, big, nd, nd);
+    J->boff = lb__carve(c, nb, sizeof *J->boff, sizeof *J->boff);
+    J->ext = lb__carve(c, nb, sizeof *J->ext, sizeof *J->ext);
+    J->fuptr = lb__carve(c, ports, sizeof *J->fuptr, sizeof *J->fuptr);
+    J->fyptr = lb__carve(c, ports, sizeof *J->fyptr, sizeof *J->fyptr);
+    J->ipiv = lb__carve(c, lm, sizeof *J->ipiv, sizeof *J->ipiv);
+    J->bm = lb__carve(c, nb, sizeof(int), sizeof(int));
+    J->bp = lb__carve(c, nb, sizeof(int), sizeof(int));
+    J->sstart = lb__carve(c, ns, sizeof(int), sizeof(int));
+    J->slen = lb__carve(c, ns, sizeof(int), sizeof(int));
+    J->sloc = lb__carve(c, ns, sizeof(int), sizeof(int));
+    J->sloop = lb__carve(c, ns, sizeof(int), sizeof(int));
+    J->mark = lb__carve(c, n, sizeof(int), sizeof(int));
+    J->touched = lb__carve(c, n, sizeof(int), sizeof(int));
+    J->cpos = lb__carve(c, n, sizeof(int), sizeof(int));
+    J->row_ptr = lb__carve(c, n, sizeof(int), sizeof(int));
+    J->xblk = lb__carve(c, n, sizeof(int), sizeof(int));
+    J->mode_keep = lb__carve(c, sys->n_mode, sizeof(int), sizeof(int));
+    J->lsig = lb__carve(c, (size_t)z->lsig_n, sizeof(int), sizeof(int));
+    J->lsig_off = lb__carve(c, (size_t)sys->n_loops, sizeof(int), sizeof(int));
+    J->nl = lb__carve(c, (size_t)sys->n_loops, sizeof(int), sizeof(int));
+    J->active = lb__carve(c, nb, 1, 1);
+    J->inloop = lb__carve(c, nb, 1, 1);
+}
+
+/* What each block and loop brings: widths, interfaces, where partials go, loop unknowns. */
+static void jac_fill(const lb_system *sys, lb_jac *J)
+{
+    size_t total = 0;
+    int used = 0;
+    for (size_t s = 0; s < sys->n_signals; s++) {
+        J->sloc[s] = J->sloop[s] = -1;
+    }
+    for (int b = 0; b < sys->n_insts; b++) {
+        const lb_inst *in = &sys->insts[b];
+        const lb_ext_jacobian *ext =
+            in->type->extension ? in->type->extension(LB_EXT_JACOBIAN) : NULL;
+        J->bm[b] = packed_width(in->n_in, in->in_width);
+        J->bp[b] = packed_width(in->n_out, in->out_width);
+        J->active[b] = (unsigned char)active_block(sys, b);
+        J->ext[b] = ext && ext->struct_size >= sizeof *ext && ext->jacobian ? ext : NULL;
+        J->boff[b] = total;
+        for (int i = 0; i < in->n_x; i++) {
+            J->xblk[in->x_off + (size_t)i] = b;
         }
+        if (J->active[b]) {
+            total += (size_t)(in->n_x + J->bp[b]) * (size_t)(in->n_x + J->bm[b]);
+        }
+    }
+    for (int k = 0; k < sys->n_loops; k++) {
+        const lb_loop *L = &sys->loops[k];
+        J->lsig_off[k] = used;
         for (int j = 0; j < L->n_blocks; j++) {
             const lb_inst *in = &sys->insts[L->blocks[j]];
             J->inloop[L->blocks[j]] = 1;
@@ -576,33 +602,31 @@ static lb_status jac_alloc(run *r, lb_jac *J)
                     int s = (int)in->y_off[o] + e;
                     J->sloc[s] = J->nl[k];
                     J->sloop[s] = k;
-                    J->lsig[k][J->nl[k]++] = s;
+                    J->lsig[used + J->nl[k]++] = s;
                 }
             }
         }
-        lmax = J->nl[k] > lmax ? J->nl[k] : lmax;
+        used += J->nl[k];
     }
-    J->bjac = lb__alloc(ctx, (total + 1) * sizeof *J->bjac);
-    J->K = lb__alloc(ctx, (size_t)lmax * (size_t)lmax * sizeof *J->K);
-    J->B = lb__alloc(ctx, (size_t)lmax * (n + 1) * sizeof *J->B);
-    J->ipiv = lb__alloc(ctx, (size_t)(lmax + 1) * sizeof *J->ipiv);
-    J->fx = lb__alloc(ctx, (size_t)big * sizeof(double));
-    J->fv = lb__alloc(ctx, (size_t)big * sizeof(double));
-    J->fy1 = lb__alloc(ctx, (size_t)big * sizeof(double));
-    J->fy2 = lb__alloc(ctx, (size_t)big * sizeof(double));
-    J->fd1 = lb__alloc(ctx, (size_t)big * sizeof(double));
-    J->fd2 = lb__alloc(ctx, (size_t)big * sizeof(double));
-    J->fxs = lb__alloc(ctx, (size_t)big * sizeof(double));
-    J->fuptr = lb__alloc(ctx, (size_t)ports * sizeof *J->fuptr);
-    J->fyptr = lb__alloc(ctx, (size_t)ports * sizeof *J->fyptr);
-    if (!J->bjac || !J->K || !J->B || !J->ipiv || !J->fx || !J->fv || !J->fy1 || !J->fy2 ||
-        !J->fd1 || !J->fd2 || !J->fxs || !J->fuptr || !J->fyptr) {
-        return LB_ERR_NOMEM;
-    }
-    return LB_OK;
 }
 
-/* The state rows' pattern (CSR) from the final signal patterns. */
+void lb__run_jacobian_free(run *r)
+{
+    lb_jac *J = r->jac;
+    lb_context *ctx = r->sys->ctx;
+    if (!J) {
+        return;
+    }
+    if (J->scratch) {
+        lb__free(ctx, J->spool);
+        lb__free(ctx, J->col);
+    }
+    lb__free(ctx, J->pmem);
+    r->jac = NULL;
+    lb__free(ctx, J->mem); /* J itself lives in it */
+}
+
+/* The state rows' pattern (CSR, into scratch col) from the final signal patterns. */
 static lb_status state_pattern(run *r, lb_jac *J)
 {
     const lb_system *sys = r->sys;
@@ -632,32 +656,84 @@ static lb_status state_pattern(run *r, lb_jac *J)
     J->pat.n = n;
     J->pat.nnz = nnz;
     J->pat.row_ptr = J->row_ptr;
-    J->pat.col = J->col;
+    return LB_OK;
+}
+
+/* Move the final patterns out of scratch into pmem (signal patterns compacted), with room for
+ * their values. */
+static lb_status keep_patterns(lb_context *ctx, const lb_system *sys, lb_jac *J)
+{
+    lb_carve c = {NULL, 0, 0};
+    size_t nsp = 0;
+    int *spool, *col, pos = 0;
+    for (size_t s = 0; s < sys->n_signals; s++) {
+        nsp += (size_t)J->slen[s];
+    }
+    for (int pass = 0; pass < 2; pass++) {
+        spool = lb__carve(&c, nsp, sizeof(int), sizeof(int));
+        col = lb__carve(&c, (size_t)J->pat.nnz, sizeof(int), sizeof(int));
+        J->sval = lb__carve(&c, nsp, sizeof(double), sizeof(double));
+        if (pass == 0) {
+            if (c.overflow || !(J->pmem = lb__alloc(ctx, c.used + 64))) {
+                return LB_ERR_NOMEM;
+            }
+            c.base = (unsigned char *)(((uintptr_t)J->pmem + 63) & ~(uintptr_t)63);
+            c.used = 0;
+        }
+    }
+    for (size_t s = 0; s < sys->n_signals; s++) {
+        memcpy(spool + pos, J->spool + J->sstart[s], (size_t)J->slen[s] * sizeof *spool);
+        J->sstart[s] = pos;
+        pos += J->slen[s];
+    }
+    memcpy(col, J->col, (size_t)J->pat.nnz * sizeof *col);
+    lb__free(ctx, J->spool);
+    lb__free(ctx, J->col);
+    J->spool = spool;
+    J->col = col;
+    J->pat.col = col;
+    J->scratch = 0;
     return LB_OK;
 }
 
 lb_status lb__run_jacobian_attach(run *r, lb_ode *ode)
 {
-    lb_context *ctx = r->sys->ctx;
-    lb_jac *J;
-    lb_status st;
-    if (r->sys->n_x == 0) {
+    const lb_system *sys = r->sys;
+    lb_context *ctx = sys->ctx;
+    const size_t head = (sizeof(lb_jac) + 63) & ~(size_t)63;
+    lb_carve c = {NULL, 0, 0};
+    lb_jac probe, *J;
+    jac_sizes z;
+    void *mem;
+    lb_status st = LB_OK;
+    if (sys->n_x == 0) {
         return LB_OK; /* nothing to iterate on */
     }
-    J = r->jac = lb__alloc(ctx, sizeof *J);
-    if (!J) {
+    jac_sizes_of(sys, &z);
+    memset(&probe, 0, sizeof probe);
+    jac_layout(&probe, &c, sys, &z);
+    mem = c.overflow ? NULL : lb__alloc(ctx, head + c.used + 64);
+    if (!mem) {
         return LB_ERR_NOMEM;
     }
-    st = jac_alloc(r, J);
+    J = r->jac = mem;
+    J->mem = mem;
+    J->scratch = 1;
+    c.base = (unsigned char *)(((uintptr_t)mem + head + 63) & ~(uintptr_t)63);
+    c.used = 0;
+    jac_layout(J, &c, sys, &z);
+    jac_fill(sys, J);
     /* Patterns grow monotonically: repeat the walk until it adds nothing (once more than the
      * first pass only when a block is emitted twice in the order). */
     for (int pass = 0; st == LB_OK && (pass == 0 || J->changed); pass++) {
         J->changed = 0;
-        st = walk_outputs(J, r->sys, 1);
+        st = walk_outputs(J, sys, 1);
     }
     if (st == LB_OK) {
-        J->sval = lb__alloc(ctx, (size_t)(J->spool_n + 1) * sizeof *J->sval);
-        st = J->sval ? state_pattern(r, J) : LB_ERR_NOMEM;
+        st = state_pattern(r, J);
+    }
+    if (st == LB_OK) {
+        st = keep_patterns(ctx, sys, J);
     }
     if (st != LB_OK) {
         lb__run_jacobian_free(r);

@@ -21,6 +21,7 @@ if(LIMBER_WERROR)
 endif()
 
 # ---- dependencies: Debian 12 packages (tools/deps installs them) ----
+# SUNDIALS' KLU module (bdf's sparse linear solver) links SuiteSparse's KLU: libsuitesparse-dev.
 find_package(SUNDIALS 6 REQUIRED CONFIG)
 find_package(LibXml2 REQUIRED)
 find_package(cJSON REQUIRED CONFIG)
@@ -44,6 +45,9 @@ target_compile_definitions(limber_obj PRIVATE _POSIX_C_SOURCE=200809L)
 target_link_libraries(limber_obj PUBLIC
   SUNDIALS::cvode_shared SUNDIALS::arkode_shared
   SUNDIALS::nvecserial_shared SUNDIALS::sunmatrixdense_shared SUNDIALS::sunlinsoldense_shared
+  SUNDIALS::sunmatrixband_shared SUNDIALS::sunlinsolband_shared
+  SUNDIALS::sunmatrixsparse_shared SUNDIALS::sunlinsolklu_shared
+  SUNDIALS::sunnonlinsolfixedpoint_shared
   LibXml2::LibXml2 cjson ${LAPACKE_LIB} LAPACK::LAPACK ${MATH_LIB} ${CMAKE_DL_LIBS})
 
 add_library(limber_static STATIC $<TARGET_OBJECTS:limber_obj>)
@@ -56,6 +60,9 @@ add_library(limber_shared SHARED $<TARGET_OBJECTS:limber_obj>)
 target_link_libraries(limber_shared PRIVATE
   SUNDIALS::cvode_shared SUNDIALS::arkode_shared
   SUNDIALS::nvecserial_shared SUNDIALS::sunmatrixdense_shared SUNDIALS::sunlinsoldense_shared
+  SUNDIALS::sunmatrixband_shared SUNDIALS::sunlinsolband_shared
+  SUNDIALS::sunmatrixsparse_shared SUNDIALS::sunlinsolklu_shared
+  SUNDIALS::sunnonlinsolfixedpoint_shared
   LibXml2::LibXml2 cjson ${LAPACKE_LIB} LAPACK::LAPACK ${MATH_LIB} ${CMAKE_DL_LIBS})
 target_include_directories(limber_shared INTERFACE
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/engine/include>)

@@ -126,12 +126,23 @@ static int stages_heun(fixed_solver *f, double hs)
     return 0;
 }
 
-/* acc = acc0 + 2 k and xs = x + a * k in one pass (acc may be acc0). */
-static void stage_pass(int n, double *acc, const double *acc0, const double *restrict k,
-                       const double *restrict x, double a, double *restrict xs)
+/* acc = acc0 + 2 k and xs = x + a * k in one pass; acc0 is a different buffer. */
+static void stage_pass(int n, double *restrict acc, const double *restrict acc0,
+                       const double *restrict k, const double *restrict x, double a,
+                       double *restrict xs)
 {
     for (int i = 0; i < n; i++) {
         acc[i] = acc0[i] + 2.0 * k[i];
+        xs[i] = x[i] + a * k[i];
+    }
+}
+
+/* acc += 2 k and xs = x + a * k in one pass. */
+static void stage_pass_acc(int n, double *restrict acc, const double *restrict k,
+                           const double *restrict x, double a, double *restrict xs)
+{
+    for (int i = 0; i < n; i++) {
+        acc[i] += 2.0 * k[i];
         xs[i] = x[i] + a * k[i];
     }
 }
@@ -152,7 +163,7 @@ static int stages_rk4(fixed_solver *f, double hs)
     if (rc != 0) {
         return rc;
     }
-    stage_pass(n, acc, acc, f->kb, f->x, hs, f->xs);
+    stage_pass_acc(n, acc, f->kb, f->x, hs, f->xs);
     rc = eval_rhs(f, t + hs, f->xs, f->kb);
     if (rc != 0) {
         return rc;

@@ -453,10 +453,18 @@ static int major_pass(run *r, double t, int with_events)
 
 static int eval_major(run *r, double t)
 {
-    int moved = 0;
+    int moved = 0, any_hit = 0;
     size_t nm = r->sys->n_mode;
     r->valid = 0;
     r->event_x_changed = 0;
+    for (int k = 0; k < r->sys->n_rates; k++) {
+        any_hit |= r->hit[k];
+    }
+    /* Without events and sample hits a major step's outputs are exactly a minor evaluation's
+     * (same blocks, same order, no modes to move): take the compiled schedule's path. */
+    if (r->n_event == 0 && !any_hit && !r->live) {
+        return lb__run_eval_minor(r, t);
+    }
     memcpy(r->mode_prev, r->mode, nm * sizeof *r->mode);
     if (major_pass(r, t, 1) != 0) {
         return -1;

@@ -724,6 +724,7 @@ lb_status lb_system_compile(lb_context *ctx, const lb_model *m, lb_system **out,
     *out = NULL;
     sys = lb__alloc(ctx, sizeof *sys);
     if (!sys) {
+        lb__diag_at(diag, LB_ERR_NOMEM, NULL, "", "%s", lb_status_str(LB_ERR_NOMEM));
         return LB_ERR_NOMEM;
     }
     sys->ctx = ctx;

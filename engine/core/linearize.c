@@ -777,6 +777,7 @@ lb_status lb_system_linearize(const lb_system *sys, const lb_lin_options *o, lb_
     free(L.outs);
     free(L.opened);
     if (st != LB_OK) {
+        lb__diag_at(diag, st, NULL, "", "%s", lb_status_str(st)); /* unless already said */
         lb_lti_set_destroy(set);
         return st;
     }

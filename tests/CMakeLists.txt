@@ -35,8 +35,8 @@ foreach(script ${LIMBER_TEST_PY})
 endforeach()
 
 # ---- plugins ---------------------------------------------------------------------------------
-# The conformance test counts allocations with the CLI's counter (tools/alloc_count.c).
-target_sources(test_conformance PRIVATE ${PROJECT_SOURCE_DIR}/tools/alloc_count.c)
+# The allocation-failure sweep's counting allocator (tests/alloc_test.c).
+target_sources(test_alloc_fail PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/alloc_test.c)
 # The CSV writer's number printer is the CLI's (tools/numfmt.c).
 target_sources(test_numfmt PRIVATE ${PROJECT_SOURCE_DIR}/tools/numfmt.c)
 

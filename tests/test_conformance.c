@@ -3,7 +3,7 @@
  * lb_context_create registers), plus a few extra parameter sets, and the suite's own test: block
  * types broken on purpose, each of which it must refuse for the right reason.
  *
- * Allocations are counted by tools/alloc_count.c, linked into this executable only.
+ * The suite counts the allocations a block makes through its host; a direct malloc is not seen.
  */
 #include <stdlib.h>
 #include <string.h>
@@ -12,7 +12,6 @@
 #include "limber/extensions.h"
 #include "limber/limber.h"
 #include "testlib.h"
-#include "tools/alloc_count.h"
 
 /* Values for the required parameters of core types (they have no defaults). An aero type with
  * required parameters gives its own through the "lb.example" extension. */
@@ -110,7 +109,6 @@ static lb_status run(const lb_block_type *t, const char *const *params, int n_pa
     o.plugin = plugin;
     o.params = params;
     o.n_params = n_pairs;
-    o.alloc_count = cli_alloc_count;
     o.report = on_line;
     o.report_user = c;
     memset(c, 0, sizeof *c);
@@ -147,9 +145,7 @@ static void test_builtins(void)
                          t->name, c.text);
         }
         CHECK(res.checks > 10);
-        /* Every core type must be checked in full (its values are in the table above); a
-         * skipped check only means that no allocation counter was given, which is not the
-         * case here. */
+        /* Every core type must be checked in full (its values are in the table above). */
         if (res.skipped != 0 && is_core(t)) {
             n_core_skipped++;
         }
@@ -216,16 +212,16 @@ static lb_status lying_setup(lb_setup *s)
     return LB_OK;
 }
 
-/* Allocates in output. */
+/* Allocates through its host in output: compiles an expression (the program stays with the
+ * host until the instance is released). */
 static lb_status allocating_output(lb_block *b)
 {
-    double *tmp = malloc(sizeof *tmp);
-    if (!tmp) {
+    static const char *const vars[1] = {"u"};
+    static const int widths[1] = {1};
+    if (!b->host->expr_compile(b->host->data, "2*u", vars, widths, 1)) {
         return LB_ERROR;
     }
-    *tmp = b->u[0][0];
-    b->y[0][0] = *tmp;
-    free(tmp);
+    b->y[0][0] = b->u[0][0];
     return LB_OK;
 }
 

@@ -1,7 +1,7 @@
 /*
  * limber test-block --plugin PATH.so [TYPE] [--param NAME=VALUE ...] [--verbose]: run the block
  * conformance suite (limber/conformance.h) over every type of the plugins, or over one type
- * (a built-in one too). Allocations are counted by tools/alloc_count.c.
+ * (a built-in one too). The suite counts the allocations a block makes through its host.
  *
  * Exit codes: 0 every check passed, 1 a check failed or could not be made, 2 bad usage or a
  * plugin was refused.
@@ -11,7 +11,6 @@
 
 #include "limber/conformance.h"
 #include "limber/plugin.h"
-#include "tools/alloc_count.h"
 #include "tools/cli.h"
 
 #define MAX_PARAMS 64
@@ -121,7 +120,6 @@ static int test_one(const lb_block_type *t, const tb_args *a, int plugin)
     o.plugin = plugin;
     o.params = a->pairs;
     o.n_params = a->n_pairs;
-    o.alloc_count = cli_alloc_count;
     o.report = print_line;
     o.verbose = a->verbose;
     printf("%s\n", t->name);

@@ -6,6 +6,14 @@
  * and the run loop (init, the pure callbacks, update, terminate). Everything it allocates is
  * made outside the windows in which allocations are counted, so the count sees only what the
  * block's own callbacks do.
+ *
+ * The allocation check counts the allocations a block makes through its host: a call of
+ * aux_resize or expr_compile, the host's only services that allocate (log, randn and expr_eval
+ * do not). The suite puts counting forwarders in front of the runner's two services. A block
+ * that calls malloc itself is not seen: the engine no longer replaces the C library's malloc
+ * (that hooked the whole process, every library included), and a hook that is both exact and
+ * clean does not exist in glibc since 2.34 removed __malloc_hook. The caller's alloc_count, when
+ * given, is added (for example a sanitizer's allocation hook, which sees every malloc).
  */
 #include <math.h>
 #include <stdarg.h>
@@ -38,6 +46,11 @@ typedef struct suite {
     const lb_conformance_options *o;
     lb_conformance_result *r;
     lb_runner R; /* the block, its host, parameters and buffers */
+    /* The runner's own allocating services, behind the counting forwarders of R.host. */
+    lb_expr_fn *(*inner_compile)(void *data, const char *text, const char *const *vars,
+                                 const int *widths, int n_vars);
+    void *(*inner_aux_resize)(void *data, size_t bytes);
+    unsigned long host_allocs; /* calls of the two since the suite began */
 } suite;
 
 /* ---- reporting --------------------------------------------------------------------------- */
@@ -110,9 +123,38 @@ static void skip(suite *S, const char *what, const char *fmt, ...)
     emit(S, "SKIP", what, msg);
 }
 
+/* The host's data is the runner, which lives inside the suite. */
+static suite *suite_of(void *data)
+{
+    return (suite *)(void *)((char *)data - offsetof(suite, R));
+}
+
+static lb_expr_fn *counting_compile(void *data, const char *text, const char *const *vars,
+                                    const int *widths, int n_vars)
+{
+    suite *S = suite_of(data);
+    S->host_allocs++;
+    return S->inner_compile(data, text, vars, widths, n_vars);
+}
+
+static void *counting_aux_resize(void *data, size_t bytes)
+{
+    suite *S = suite_of(data);
+    S->host_allocs++;
+    return S->inner_aux_resize(data, bytes);
+}
+
+static void count_host_allocs(suite *S)
+{
+    S->inner_compile = S->R.host.expr_compile;
+    S->inner_aux_resize = S->R.host.aux_resize;
+    S->R.host.expr_compile = counting_compile;
+    S->R.host.aux_resize = counting_aux_resize;
+}
+
 static unsigned long allocs(const suite *S)
 {
-    return S->o->alloc_count ? S->o->alloc_count(S->o->alloc_user) : 0;
+    return S->host_allocs + (S->o->alloc_count ? S->o->alloc_count(S->o->alloc_user) : 0);
 }
 
 /* ---- descriptor -------------------------------------------------------------------------- */
@@ -604,9 +646,6 @@ static int all_finite(const double *v, int n, int *bad)
 
 static void check_allocs(suite *S, const char *name, unsigned long before, unsigned long after)
 {
-    if (!S->o->alloc_count) {
-        return;
-    }
     check(S, after == before, "allocation", "%s made %lu allocations", name, after - before);
 }
 
@@ -882,9 +921,6 @@ static void check_update(suite *S)
 static void run_hot(suite *S)
 {
     const lb_block_type *t = S->t;
-    if (!S->o->alloc_count) {
-        skip(S, "allocation", "no allocation counter was given");
-    }
     if (t->output) {
         pure_call(S, "output", t->output, S->R.ybuf, S->R.n_y);
     }
@@ -932,6 +968,7 @@ lb_status lb_conformance_run(const lb_block_type *t, const lb_conformance_option
         suite_free(&S);
         return LB_ERR_NOMEM;
     }
+    count_host_allocs(&S);
     if (check_descriptor(&S) && eval_params(&S) && run_setup(&S)) {
         if (!alloc_instance(&S)) {
             st = LB_ERR_NOMEM;

@@ -24,7 +24,8 @@
  *  feedthrough  an output declared independent of an input does not change when that input
  *               changes;
  *  allocation   output, derivatives, zero_crossings, update and the Jacobian make no
- *               allocation (only when the caller gives an allocation counter);
+ *               allocation through the host (aux_resize, expr_compile; a direct malloc is not
+ *               seen unless the caller's alloc_count sees it);
  *  finite       every output, derivative and zero-crossing value written is finite;
  *  extensions   extension() returns NULL for an unknown name; an "lb.jacobian" extension
  *               agrees with central differences.
@@ -47,8 +48,9 @@ typedef struct lb_conformance_options {
      * params[2k+1] the value as written in a diagram. Names the type does not have fail. */
     const char *const *params;
     int n_params;
-    /* Allocations made by the process so far (any monotonic count). NULL: the allocation check
-     * is skipped and reported as skipped. */
+    /* Optional: allocations the suite cannot see, made so far (any monotonic count, e.g. a
+     * sanitizer's allocation hook counting the process), added to the allocations through the
+     * host that the suite always counts. NULL: the host's alone. */
     unsigned long (*alloc_count)(void *user);
     void *alloc_user;
     /* Where findings go, one line each without the newline; NULL: standard error. */
@@ -64,7 +66,7 @@ typedef struct lb_conformance_result {
     int skipped;  /* checks that could not be made (the reason is reported) */
 } lb_conformance_result;
 
-/* Defaults: not a plugin, no parameter values, no allocation counter, report to stderr. */
+/* Defaults: not a plugin, no parameter values, no extra allocation counter, report to stderr. */
 void lb_conformance_options_init(lb_conformance_options *o);
 
 /* Run the suite on t. opts may be NULL (the defaults); res may be NULL. Returns LB_OK when no

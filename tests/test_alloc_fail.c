@@ -13,6 +13,8 @@
  * the sanitizer build (LSan) checks that their failure paths, reached through the refused ones,
  * free them too.
  *
+ * Also the per-step allocation check: a run of ten times the steps makes no more allocations.
+ *
  * Options (for chasing one failure): --only K runs the pipeline once refusing allocation K.
  */
 #include <stdint.h>
@@ -345,6 +347,85 @@ static void test_sweep(void)
     }
 }
 
+/* Allocations made through the context's allocator by one run of a compiled system to stop
+ * with this solver (NULL: the diagram's); -1 when the run fails. */
+static long run_allocs(const lb_system *sys, lb_test_alloc *ta, const char *solver, double stop,
+                       long *steps)
+{
+    lb_sim_options so;
+    lb_sim_stats stats;
+    lb_diag d;
+    long before = ta->n_allocs;
+    lb_sim_options_init(&so);
+    so.stop_time = stop;
+    so.solver = solver;
+    memset(&stats, 0, sizeof stats);
+    lb_diag_clear(&d);
+    if (lb_system_simulate(sys, &so, NULL, &stats, &d) != LB_OK) {
+        fprintf(stderr, "run to %g with %s: %s\n", stop, solver ? solver : "the diagram's solver",
+                d.message);
+        return -1;
+    }
+    *steps = stats.steps;
+    return ta->n_allocs - before;
+}
+
+/* The per-step allocation check: a run allocates while it starts, never per step, so a run of
+ * several times the steps makes the same number of allocations through the context's
+ * allocator. A delay's history grows until it holds the delay's length, so both runs are longer
+ * than the longest delay (paper_fig1's gust filters keep 0.5 s). Allocations that bypass the
+ * allocator are not seen. */
+static void test_no_allocation_per_step(void)
+{
+    static const struct {
+        const char *file, *solver;
+        double stop, factor;
+    } cases[] = {
+        {"paper_fig1.xml", NULL, 0.6, 3},     /* rk4, aero blocks, noise, delay histories */
+        {"pitch_loop.xml", "dopri5", 0.5, 10}, /* variable step */
+        {"second_order.xml", "bdf", 0.5, 10},  /* implicit, the Jacobian from the blocks */
+        {"multirate.xml", NULL, 0.5, 10},      /* several sample rates */
+    };
+    for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
+        lb_test_alloc ta;
+        lb_context *ctx;
+        lb_model *m = NULL;
+        lb_system *sys = NULL;
+        lb_diag d;
+        char path[1024];
+        long short_run, long_run, steps1 = 0, steps_long = 0;
+        lb_test_alloc_init(&ta, 0);
+        ctx = lb_context_create(&ta.a);
+        CHECK(ctx != NULL);
+        if (!ctx) {
+            return;
+        }
+        lb_context_set_logger(ctx, quiet, NULL);
+        snprintf(path, sizeof path, "%s/diagrams/%s", LIMBER_SOURCE_DIR, cases[i].file);
+        lb_diag_clear(&d);
+        CHECK(lb_model_load(ctx, path, LB_FORMAT_AUTO, &m, &d) == LB_OK);
+        CHECK(m && lb_system_compile(ctx, m, &sys, &d) == LB_OK);
+        if (sys) {
+            short_run = run_allocs(sys, &ta, cases[i].solver, cases[i].stop, &steps1);
+            long_run = run_allocs(sys, &ta, cases[i].solver, cases[i].factor * cases[i].stop,
+                                  &steps_long);
+            CHECK(short_run > 0 && steps_long >= 2 * steps1);
+            if (long_run != short_run) {
+                lb_test_fail(__FILE__, __LINE__,
+                             "%s: %ld steps make %ld allocations, %ld steps %ld", cases[i].file,
+                             steps1, short_run, steps_long, long_run);
+            }
+            printf("%s: a run makes %ld allocations through the context's allocator, with %ld "
+                   "steps as with %ld\n",
+                   cases[i].file, short_run, steps1, steps_long);
+        }
+        lb_system_destroy(sys);
+        lb_model_destroy(m);
+        lb_context_destroy(ctx);
+        CHECK(all_freed(&ta));
+    }
+}
+
 static void run_only(long k)
 {
     lb_test_alloc ta;
@@ -363,6 +444,7 @@ int main(int argc, char **argv)
         run_only(atol(argv[2]));
         return 0;
     }
+    test_no_allocation_per_step();
     test_sweep();
     return lb_test_report("test_alloc_fail");
 }

@@ -9,11 +9,14 @@
  * Each refused allocation must give a clean error: a non-OK status (LB_ERR_NOMEM; a snapshot
  * copy that fails inside our own on_snapshot makes us abort the run, LB_ERR_ABORTED) with a
  * message in the diag, no crash, and, after destroying everything, no block of the allocator
- * still live. Allocations that do not go through the context's allocator are not refused here;
+ * still live. Or, when the refused allocation was an optimization's (the run's compiled schedule
+ * and fused kernels do without memory for them), the pipeline succeeds with bit-identical rows
+ * and linear model. Only allocation k is refused; the next ones succeed again. Allocations that do not go through the context's allocator are not refused here;
  * the sanitizer build (LSan) checks that their failure paths, reached through the refused ones,
  * free them too.
  *
- * Also the per-step allocation check: a run of ten times the steps makes no more allocations.
+ * Also the per-step allocation check: a run of several times the steps makes no more
+ * allocations through the context's allocator.
  *
  * Options (for chasing one failure): --only K runs the pipeline once refusing allocation K.
  */

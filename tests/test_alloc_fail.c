@@ -253,18 +253,6 @@ static int stage_of(const outcome *full, long k)
     return s;
 }
 
-/* A block's init that failed because a host service (expr_compile, aux_resize) ran out of
- * memory: the run reports "block 'p' (T): init failed" (or the block's own "out of memory ...")
- * as LB_ERR_MODEL, because the block can only answer LB_ERROR. Accepted for now, being a clean
- * error naming the block, and counted; the run should map it to LB_ERR_NOMEM, since its own
- * host service is what failed (engine/core/sim.c, lb__run_init_blocks). */
-static int init_as_model(const outcome *o)
-{
-    return o->status == LB_ERR_MODEL &&
-           (o->stage == ST_SIMULATE || o->stage == ST_RESUME || o->stage == ST_LINEARIZE) &&
-           strncmp(o->message, "block '", 7) == 0 &&
-           (strstr(o->message, "init failed") || strstr(o->message, "out of memory"));
-}
 
 /* Everything the allocator gave was given back, and only what it gave. */
 static int all_freed(const lb_test_alloc *ta)
@@ -277,7 +265,7 @@ static void test_sweep(void)
     lb_test_alloc ta;
     outcome full, o;
     long swept[N_STAGES] = {0}, errors[N_STAGES] = {0}, fallbacks[N_STAGES] = {0}, k;
-    int bad_reported = 0, n_init_as_model = 0;
+    int bad_reported = 0;
 
     /* The complete run: what every refused allocation is compared with. */
     lb_test_alloc_init(&ta, 0);
@@ -314,10 +302,6 @@ static void test_sweep(void)
         } else {
             ok = o.message[0] != 0 &&
                  (o.status == LB_ERR_NOMEM || (o.status == LB_ERR_ABORTED && o.aborted_by_us));
-            if (!ok && init_as_model(&o)) {
-                ok = 1;
-                n_init_as_model++;
-            }
             errors[s]++;
         }
         ok = ok && all_freed(&ta);
@@ -343,11 +327,6 @@ static void test_sweep(void)
         printf("  %-20s %6ld %6ld %9ld\n", stage_names[s], swept[s], errors[s], fallbacks[s]);
     }
     CHECK(k - 1 == full.starts[ST_COMPILE_JSON] + swept[ST_COMPILE_JSON]);
-    if (n_init_as_model) {
-        printf("  of the errors, %d are a block's init that failed for want of memory, reported "
-               "as an invalid model\n",
-               n_init_as_model);
-    }
 }
 
 /* Allocations made through the context's allocator by one run of a compiled system to stop

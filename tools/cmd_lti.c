@@ -39,20 +39,29 @@ static void lti_usage(FILE *f)
             "  --t-end T                     end of a time response (default from the poles)\n"
             "  --top K                       states listed per mode (default 3)\n"
             "  --all                         margins: list every crossing instead\n"
+            "  --worst                       margins: the worst instant of each margin instead\n"
+            "  --pm-min DEG, --gm-min DB     margins: requirements (|phase margin| >= DEG, upper\n"
+            "  --gm-low-max DB               gain margin >= DB, lower gain margin <= DB < 0) and\n"
+            "                                a stable closed loop; exit 3 when one fails\n"
+            "  --drift-max SIGMA             margins: closed-loop poles with re < SIGMA (1/s)\n"
+            "                                count as stable (default 0)\n"
             "  --q LIST, --r LIST            lqr weights: diagonals of Q and R (default 1)\n"
             "  --w LIST, --v LIST            kalman noise covariances: diagonals of W and V\n"
             "                                (a single value applies to every entry)\n"
             "  --order K                     reduce: states kept (Hankel singular values on\n"
             "                                standard error)\n"
             "  -o FILE                       write to FILE instead of standard output\n"
-            "Exit codes: 0 success, 1 numerical failure, 2 bad input or usage.\n");
+            "Exit codes: 0 success, 1 numerical failure, 2 bad input or usage, 3 a margin\n"
+            "requirement fails.\n");
 }
 
 typedef struct lti_args {
     const char *command, *file, *input, *output, *out_file;
     const char *weight[4]; /* --q, --r, --w, --v: diagonal weights as "a,b,..." */
     double at, w_min, w_max, t_end, points, top, order;
-    int has_at, all, has_order;
+    double pm_min, gm_min, gm_low_max, drift_max; /* margins: requirements */
+    int has_at, all, has_order, worst;
+    int has_req, has_pm_min, has_gm_min, has_gm_low_max;
 } lti_args;
 
 typedef struct lti_run {
@@ -276,56 +285,177 @@ done:
     return rc;
 }
 
+/* Exit code of `lti margins` when a requirement (--pm-min, --gm-min, --gm-low-max) fails: apart
+ * from 1 (a numerical failure) and 2 (bad input), so a script can tell a bad loop from a bad
+ * call. */
+enum { LTI_REQUIREMENT_FAILED = 3 };
+
+static void put_row(FILE *f, const double *row, int n)
+{
+    for (int i = 0; i < n; i++) {
+        fputs(i > 0 ? "," : "", f);
+        put_num(f, row[i]);
+    }
+}
+
+/* The loop at one instant passes the requirements that were given? Writes the failed ones,
+ * ';'-separated, into buf (empty when all pass or none was given). */
+static int check_requirements(const lti_args *a, const lb_lti_allmargins *mg, char *buf,
+                              size_t size)
+{
+    size_t used = 0;
+    buf[0] = '\0';
+    if (!a->has_req) {
+        return 1;
+    }
+    {
+        const char *names[4] = {"unstable", "pm", "gm", "gm_low"};
+        int failed[4] = {!(mg->max_re < a->drift_max),
+                         a->has_pm_min && !(fabs(mg->pm_deg) >= a->pm_min),
+                         a->has_gm_min && !(mg->gm_up_db >= a->gm_min),
+                         a->has_gm_low_max && !(mg->gm_low_db <= a->gm_low_max)};
+        for (int i = 0; i < 4; i++) {
+            if (failed[i] && used + 16 < size) {
+                used += (size_t)snprintf(buf + used, size - used, "%s%s", used > 0 ? ";" : "",
+                                         names[i]);
+            }
+        }
+    }
+    return used == 0;
+}
+
+/* The worst instant of a batch for each margin. */
+typedef struct worst {
+    int k[5];        /* model index per margin, -1 when no instant has one */
+    double v[5], w[5];
+} worst;
+
+static const char *const worst_names[5] = {"pm_deg", "gm_up_db", "gm_low_db", "delay_margin_s",
+                                           "max_re"};
+
+static void worst_update(worst *W, int k, const lb_lti_allmargins *mg)
+{
+    /* Smaller is worse except for the lower gain margin (closest to 0 dB from below) and the
+     * rightmost closed-loop pole. */
+    double v[5] = {fabs(mg->pm_deg), mg->gm_up_db, mg->gm_low_db, mg->delay_margin, mg->max_re};
+    double w[5] = {mg->w_pm, mg->w_gm_up, mg->w_gm_low, mg->w_dm, NAN};
+    int larger_worse[5] = {0, 0, 1, 0, 1};
+    for (int i = 0; i < 5; i++) {
+        int has = i == 4 ? mg->n_poles > 0 : !isnan(w[i]);
+        if (!has) {
+            continue;
+        }
+        if (W->k[i] < 0 || (larger_worse[i] ? v[i] > W->v[i] : v[i] < W->v[i])) {
+            W->k[i] = k;
+            W->v[i] = i == 0 ? mg->pm_deg : v[i];
+            W->w[i] = w[i];
+        }
+    }
+}
+
+static void worst_print(const lti_run *R, const worst *W, int csv, int n_models, int n_failed)
+{
+    FILE *f = csv ? R->f : stderr;
+    if (csv) {
+        fputs("margin,t,value,w\n", f);
+    } else {
+        fprintf(f, "limber lti margins: worst of %d instants:", n_models);
+    }
+    for (int i = 0; i < 5; i++) {
+        if (W->k[i] < 0) {
+            continue;
+        }
+        if (csv) {
+            double row[3] = {R->set->models[W->k[i]]->t, W->v[i], W->w[i]};
+            fprintf(f, "%s,", worst_names[i]);
+            put_row(f, row, 3);
+            fputc('\n', f);
+        } else {
+            fprintf(f, " %s %.6g at t = %g%s", worst_names[i], W->v[i],
+                    R->set->models[W->k[i]]->t, i < 4 ? ";" : "");
+        }
+    }
+    if (!csv) {
+        fputc('\n', f);
+    }
+    if (n_failed > 0) {
+        fprintf(stderr, "limber lti margins: requirements fail at %d of %d instants\n", n_failed,
+                n_models);
+    }
+}
+
 static int cmd_margins(const lti_run *R)
 {
-    int first, last;
+    const lti_args *a = R->a;
+    int first, last, n_failed = 0;
+    worst W;
+
+    for (int i = 0; i < 5; i++) {
+        W.k[i] = -1;
+        W.v[i] = W.w[i] = NAN;
+    }
     model_range(R, 0, &first, &last);
-    fprintf(R->f, R->a->all ? "t,kind,w,margin\n" : "t,gm,gm_db,w_pc,pm_deg,w_gc\n");
+    if (!a->worst) {
+        fputs(a->all ? "t,kind,w,margin,delay_margin_s\n"
+                     : "t,gm,gm_db,w_pc,pm_deg,w_gc,gm_low_db,w_gm_low,gm_up_db,w_gm_up,"
+                       "delay_margin_s,w_dm,max_re,stable,fail\n",
+              R->f);
+    }
     for (int k = first; k <= last; k++) {
         const lb_lti *md = R->set->models[k];
-        lb_lti_margins mg;
+        lb_lti_allmargins mg;
         lb_diag d;
+        char failed[64];
         int ii, oo;
         lb_diag_clear(&d);
         if (!pick(R, md, 1, 0, &ii) || !pick(R, md, 0, 0, &oo)) {
             return CLI_BAD_INPUT;
         }
-        if (lb_lti_margins_compute(md, ii, oo, R->a->w_min, R->a->w_max, &mg, &d) != LB_OK) {
+        if (lb_lti_allmargins_compute(md, ii, oo, a->w_min, a->w_max, &mg, &d) != LB_OK) {
             return fail_diag(&d);
         }
-        if (R->a->all) {
-            for (int i = 0; i < mg.n_phase_cross; i++) {
+        n_failed += !check_requirements(a, &mg, failed, sizeof failed);
+        worst_update(&W, k, &mg);
+        if (a->worst) {
+            /* only the summary below */
+        } else if (a->all) {
+            for (int i = 0; i < mg.n_cross; i++) {
+                const lb_lti_crossing *c = &mg.cross[i];
+                int phase = c->kind == LB_LTI_CROSS_PHASE;
+                double row[2] = {c->w, phase ? c->gm_db : c->pm_deg};
                 put_num(R->f, md->t);
-                fputs(",gain_margin_db,", R->f);
-                put_num(R->f, mg.phase_cross_w[i]);
+                fputs(phase ? ",gain_margin_db," : ",phase_margin_deg,", R->f);
+                put_row(R->f, row, 2);
                 fputc(',', R->f);
-                put_num(R->f, mg.phase_cross_gm_db[i]);
-                fputc('\n', R->f);
-            }
-            for (int i = 0; i < mg.n_gain_cross; i++) {
-                put_num(R->f, md->t);
-                fputs(",phase_margin_deg,", R->f);
-                put_num(R->f, mg.gain_cross_w[i]);
-                fputc(',', R->f);
-                put_num(R->f, mg.gain_cross_pm_deg[i]);
+                put_num(R->f, c->delay_margin);
                 fputc('\n', R->f);
             }
         } else {
-            double row[6] = {md->t,
-                             mg.gain_margin,
-                             mg.gain_margin_db,
-                             mg.w_phase_cross,
-                             mg.phase_margin_deg,
-                             mg.w_gain_cross};
-            for (int i = 0; i < 6; i++) {
-                fputs(i > 0 ? "," : "", R->f);
-                put_num(R->f, row[i]);
-            }
-            fputc('\n', R->f);
+            /* gm: the gain margin closest to 1 in log terms, either side (today's column). */
+            int low = !isnan(mg.w_gm_low) && !(fabs(mg.gm_low_db) >= fabs(mg.gm_up_db));
+            double row[14] = {md->t,
+                              low ? mg.gm_low : mg.gm_up,
+                              low ? mg.gm_low_db : mg.gm_up_db,
+                              low ? mg.w_gm_low : mg.w_gm_up,
+                              mg.pm_deg,
+                              mg.w_pm,
+                              mg.gm_low_db,
+                              mg.w_gm_low,
+                              mg.gm_up_db,
+                              mg.w_gm_up,
+                              mg.delay_margin,
+                              mg.w_dm,
+                              mg.max_re,
+                              mg.max_re < a->drift_max};
+            put_row(R->f, row, 14);
+            fprintf(R->f, ",%s\n", failed);
         }
-        lb_lti_margins_free(&mg);
+        lb_lti_allmargins_free(&mg);
     }
-    return CLI_OK;
+    if (a->worst || last > first || n_failed > 0) {
+        worst_print(R, &W, a->worst, last - first + 1, n_failed);
+    }
+    return n_failed > 0 ? LTI_REQUIREMENT_FAILED : CLI_OK;
 }
 
 /* The pairs a curve command shows: every (input, output) allowed by --input/--output. */
@@ -705,10 +835,12 @@ static int cmd_reduce(const lti_run *R)
 
 static double *number_slot(lti_args *a, const char *opt)
 {
-    static const char *const names[] = {"--at",    "--w-min",  "--w-max",
-                                        "--t-end", "--points", "--top",  "--order"};
-    double *slots[] = {&a->at,     &a->w_min, &a->w_max, &a->t_end,
-                       &a->points, &a->top,   &a->order};
+    static const char *const names[] = {"--at",     "--w-min",  "--w-max",      "--t-end",
+                                        "--points", "--top",    "--order",      "--pm-min",
+                                        "--gm-min", "--gm-low-max", "--drift-max"};
+    double *slots[] = {&a->at,     &a->w_min,  &a->w_max,      &a->t_end,
+                       &a->points, &a->top,    &a->order,      &a->pm_min,
+                       &a->gm_min, &a->gm_low_max, &a->drift_max};
     for (size_t i = 0; i < sizeof names / sizeof names[0]; i++) {
         if (strcmp(opt, names[i]) == 0) {
             return slots[i];
@@ -740,6 +872,9 @@ static int parse_args(int argc, char **argv, lti_args *a)
             }
             a->has_at |= strcmp(o, "--at") == 0;
             a->has_order |= strcmp(o, "--order") == 0;
+            a->has_pm_min |= strcmp(o, "--pm-min") == 0;
+            a->has_gm_min |= strcmp(o, "--gm-min") == 0;
+            a->has_gm_low_max |= strcmp(o, "--gm-low-max") == 0;
             i++;
         } else if (strcmp(o, "--input") == 0 || strcmp(o, "--output") == 0 ||
                    strcmp(o, "-o") == 0) {
@@ -756,6 +891,8 @@ static int parse_args(int argc, char **argv, lti_args *a)
             a->weight[weight_slot(o)] = argv[++i];
         } else if (strcmp(o, "--all") == 0) {
             a->all = 1;
+        } else if (strcmp(o, "--worst") == 0) {
+            a->worst = 1;
         } else if (o[0] == '-' && o[1] != '\0') {
             fprintf(stderr, "limber lti: unknown option '%s'\n", o);
             return 0;
@@ -770,6 +907,11 @@ static int parse_args(int argc, char **argv, lti_args *a)
     }
     if (a->command == NULL || a->file == NULL) {
         fprintf(stderr, "limber lti: needs a command and a lin.json file\n");
+        return 0;
+    }
+    a->has_req = a->has_pm_min || a->has_gm_min || a->has_gm_low_max;
+    if (a->all && a->worst) {
+        fprintf(stderr, "limber lti: margins takes --all or --worst, not both\n");
         return 0;
     }
     if ((a->points != 0.0 && (a->points < 2 || a->points > 1e7 || a->points != floor(a->points))) ||

@@ -364,17 +364,37 @@ static void pick_minimum(lb_lti_margins *mg)
     }
 }
 
-lb_status lb_lti_margins_compute(const lb_lti *model, int in, int out, double w_min, double w_max,
-                                 lb_lti_margins *mg, lb_diag *diag)
+/* The phase crossovers at the two ends of the axis, which no grid reaches: w = 0 when L(0) is
+ * finite and negative (a real model has a real L(0)), and w = INFINITY when d = L(inf) < 0.
+ * An L(0) that cannot be evaluated (a pole at s = 0, even an uncontrollable one) has none. */
+static int end_crossing(msearch *S, int at_dc)
 {
-    msearch S;
+    double complex g;
+    double v;
+    if (at_dc) {
+        if (!evaluate(&S->ev, 0.0, &g) || !isfinite(creal(g))) {
+            return 1;
+        }
+        v = creal(g);
+    } else {
+        v = S->ev.md->D[(size_t)S->ev.out * S->ev.md->m + S->ev.in];
+    }
+    if (!(v < 0.0)) {
+        return 1;
+    }
+    return crossings_add(&S->pc, at_dc ? 0.0 : INFINITY, 20.0 * log10(-1.0 / v));
+}
+
+/* Every crossing: the DC phase crossover, the grid search over [w_min, w_max], the
+ * high-frequency one. S->pc and S->gc receive them by increasing w. */
+static lb_status scan_crossings(const lb_lti *model, int in, int out, double w_min, double w_max,
+                                msearch *S, lb_diag *diag)
+{
     double fa = 0.0, pa = 0.0, wa = 0.0, ref;
     int have_a = 0, n_grid;
     lb_status st;
 
-    memset(mg, 0, sizeof *mg);
-    mg->gain_margin = mg->gain_margin_db = mg->phase_margin_deg = INFINITY;
-    mg->w_phase_cross = mg->w_gain_cross = NAN;
+    memset(S, 0, sizeof *S);
     st = lb__lti_check_pair(model, in, out, diag);
     if (st != LB_OK) {
         return st;
@@ -385,36 +405,60 @@ lb_status lb_lti_margins_compute(const lb_lti *model, int in, int out, double w_
     if (!(w_max > w_min) || !isfinite(w_max)) {
         return lb__lti_fail(diag, LB_ERR_USAGE, "frequency range [%g, %g] is empty", w_min, w_max);
     }
-    memset(&S, 0, sizeof S);
-    st = evaluator_init(&S.ev, model, in, out, diag);
+    st = evaluator_init(&S->ev, model, in, out, diag);
     if (st != LB_OK) {
         return st;
+    }
+    if (!end_crossing(S, 1)) {
+        st = lb__lti_fail(diag, LB_ERR_NOMEM, "out of memory");
     }
     n_grid = (int)ceil(100.0 * log10(w_max / w_min));
     n_grid = n_grid < 200 ? 200 : n_grid;
     ref = angle_reference(model, in, out, w_min);
     for (int i = 0; i <= n_grid && st == LB_OK; i++) {
         double w = w_min * pow(w_max / w_min, (double)i / n_grid), f, p;
-        if (!sample(&S, w, ref, &f, &p)) {
+        if (!sample(S, w, ref, &f, &p)) {
             have_a = 0; /* a pole on the axis: restart the scan past it */
             continue;
         }
-        if (have_a && !scan_interval(&S, wa, w, fa, f, pa, p)) {
+        if (have_a && !scan_interval(S, wa, w, fa, f, pa, p)) {
             st = lb__lti_fail(diag, LB_ERR_NOMEM, "out of memory");
         }
         wa = w, fa = f, pa = p, ref = p, have_a = 1;
     }
-    evaluator_free(&S.ev);
+    if (st == LB_OK && !end_crossing(S, 0)) {
+        st = lb__lti_fail(diag, LB_ERR_NOMEM, "out of memory");
+    }
+    evaluator_free(&S->ev);
+    if (st != LB_OK) {
+        free(S->pc.w);
+        free(S->pc.v);
+        free(S->gc.w);
+        free(S->gc.v);
+        memset(S, 0, sizeof *S);
+    }
+    return st;
+}
+
+lb_status lb_lti_margins_compute(const lb_lti *model, int in, int out, double w_min, double w_max,
+                                 lb_lti_margins *mg, lb_diag *diag)
+{
+    msearch S;
+    lb_status st;
+
+    memset(mg, 0, sizeof *mg);
+    mg->gain_margin = mg->gain_margin_db = mg->phase_margin_deg = INFINITY;
+    mg->w_phase_cross = mg->w_gain_cross = NAN;
+    st = scan_crossings(model, in, out, w_min, w_max, &S, diag);
+    if (st != LB_OK) {
+        return st;
+    }
     mg->n_phase_cross = S.pc.n;
     mg->phase_cross_w = S.pc.w;
     mg->phase_cross_gm_db = S.pc.v;
     mg->n_gain_cross = S.gc.n;
     mg->gain_cross_w = S.gc.w;
     mg->gain_cross_pm_deg = S.gc.v;
-    if (st != LB_OK) {
-        lb_lti_margins_free(mg);
-        return st;
-    }
     pick_minimum(mg);
     return LB_OK;
 }
@@ -430,4 +474,148 @@ void lb_lti_margins_free(lb_lti_margins *mg)
     free(mg->gain_cross_pm_deg);
     mg->phase_cross_w = mg->phase_cross_gm_db = mg->gain_cross_w = mg->gain_cross_pm_deg = NULL;
     mg->n_phase_cross = mg->n_gain_cross = 0;
+}
+
+/* ---- complete margins -------------------------------------------------------------------- */
+
+#define PI_ 3.14159265358979323846
+
+/* The smallest delay tau > 0 with w tau = pm (mod 2 pi): the lag that puts L(jw) on -1. */
+static double delay_margin(double w, double pm_deg)
+{
+    double pm = (pm_deg < 0.0 ? pm_deg + 360.0 : pm_deg) * PI_ / 180.0;
+    if (w == 0.0) {
+        return INFINITY; /* no delay moves the phase at DC */
+    }
+    return pm / w;
+}
+
+/* Closed-loop poles of u = -y: A - b (1 + d)^-1 c. */
+static lb_status closed_loop_poles(const lb_lti *md, int in, int out, lb_lti_allmargins *mg,
+                                   lb_diag *diag)
+{
+    int n = md->n;
+    double d = md->D[(size_t)out * md->m + in], den = 1.0 + d;
+    double *Acl;
+    lb_status st;
+
+    mg->max_re = -INFINITY;
+    if (!(fabs(den) > 1e-12 * fmax(1.0, fabs(d)))) {
+        return lb__lti_fail(diag, LB_ERR_MODEL,
+                            "the loop's feedthrough d = %g makes 1 + d = 0: the closed loop is "
+                            "not well posed",
+                            d);
+    }
+    if (n == 0) {
+        mg->stable = 1;
+        return LB_OK;
+    }
+    Acl = malloc((size_t)n * (size_t)n * sizeof *Acl);
+    mg->pole_re = malloc(2 * (size_t)n * sizeof *mg->pole_re);
+    if (Acl == NULL || mg->pole_re == NULL) {
+        free(Acl);
+        return lb__lti_fail(diag, LB_ERR_NOMEM, "out of memory");
+    }
+    mg->pole_im = mg->pole_re + n;
+    for (int i = 0; i < n; i++) {
+        for (int j = 0; j < n; j++) {
+            Acl[(size_t)i * n + j] = md->A[(size_t)i * n + j] -
+                                     md->B[(size_t)i * md->m + in] * md->C[(size_t)out * n + j] / den;
+        }
+    }
+    st = lb__lti_eig(n, Acl, mg->pole_re, mg->pole_im, diag);
+    free(Acl);
+    if (st != LB_OK) {
+        return st;
+    }
+    lb__lti_sort_roots(n, mg->pole_re, mg->pole_im, NULL);
+    mg->n_poles = n;
+    for (int k = 0; k < n; k++) {
+        mg->max_re = fmax(mg->max_re, mg->pole_re[k]);
+        mg->n_unstable += mg->pole_re[k] >= 0.0;
+    }
+    mg->stable = mg->n_unstable == 0;
+    return LB_OK;
+}
+
+/* Merge the phase and gain crossovers by frequency and pick the worst of each kind. */
+static int merge_crossings(const msearch *S, lb_lti_allmargins *mg)
+{
+    int ip = 0, ig = 0;
+    mg->cross = malloc(((size_t)S->pc.n + (size_t)S->gc.n + 1) * sizeof *mg->cross);
+    if (mg->cross == NULL) {
+        return 0;
+    }
+    while (ip < S->pc.n || ig < S->gc.n) {
+        lb_lti_crossing *c = &mg->cross[mg->n_cross++];
+        if (ig >= S->gc.n || (ip < S->pc.n && S->pc.w[ip] <= S->gc.w[ig])) {
+            c->kind = LB_LTI_CROSS_PHASE;
+            c->w = S->pc.w[ip];
+            c->gm_db = S->pc.v[ip++];
+            c->gm = pow(10.0, c->gm_db / 20.0);
+            c->pm_deg = c->delay_margin = NAN;
+            if (c->gm < 1.0 && (isnan(mg->w_gm_low) || c->gm > mg->gm_low)) {
+                mg->gm_low = c->gm, mg->gm_low_db = c->gm_db, mg->w_gm_low = c->w;
+            } else if (c->gm >= 1.0 && (isnan(mg->w_gm_up) || c->gm < mg->gm_up)) {
+                mg->gm_up = c->gm, mg->gm_up_db = c->gm_db, mg->w_gm_up = c->w;
+            }
+        } else {
+            c->kind = LB_LTI_CROSS_GAIN;
+            c->w = S->gc.w[ig];
+            c->pm_deg = S->gc.v[ig++];
+            c->gm = c->gm_db = NAN;
+            c->delay_margin = delay_margin(c->w, c->pm_deg);
+            if (isnan(mg->w_pm) || fabs(c->pm_deg) < fabs(mg->pm_deg)) {
+                mg->pm_deg = c->pm_deg, mg->w_pm = c->w;
+            }
+            if (isnan(mg->w_dm) || c->delay_margin < mg->delay_margin) {
+                mg->delay_margin = c->delay_margin, mg->w_dm = c->w;
+            }
+        }
+    }
+    return 1;
+}
+
+lb_status lb_lti_allmargins_compute(const lb_lti *model, int in, int out, double w_min,
+                                    double w_max, lb_lti_allmargins *mg, lb_diag *diag)
+{
+    msearch S;
+    lb_status st;
+
+    memset(mg, 0, sizeof *mg);
+    mg->gm_low = 0.0;
+    mg->gm_low_db = -INFINITY;
+    mg->gm_up = mg->gm_up_db = mg->pm_deg = mg->delay_margin = INFINITY;
+    mg->w_gm_low = mg->w_gm_up = mg->w_pm = mg->w_dm = NAN;
+    mg->max_re = -INFINITY;
+    st = scan_crossings(model, in, out, w_min, w_max, &S, diag);
+    if (st != LB_OK) {
+        return st;
+    }
+    if (!merge_crossings(&S, mg)) {
+        st = lb__lti_fail(diag, LB_ERR_NOMEM, "out of memory");
+    }
+    free(S.pc.w);
+    free(S.pc.v);
+    free(S.gc.w);
+    free(S.gc.v);
+    if (st == LB_OK) {
+        st = closed_loop_poles(model, in, out, mg, diag);
+    }
+    if (st != LB_OK) {
+        lb_lti_allmargins_free(mg);
+    }
+    return st;
+}
+
+void lb_lti_allmargins_free(lb_lti_allmargins *mg)
+{
+    if (mg == NULL) {
+        return;
+    }
+    free(mg->cross);
+    free(mg->pole_re);
+    mg->cross = NULL;
+    mg->pole_re = mg->pole_im = NULL;
+    mg->n_cross = mg->n_poles = 0;
 }

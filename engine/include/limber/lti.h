@@ -135,8 +135,9 @@ lb_status lb_lti_freqresp(const lb_lti *model, int in, int out, const double *w,
  * Phase crossovers are where the unwrapped phase of L equals -180 (mod 360); the gain margin
  * there is 1 / |L| (a factor; in dB: -20 log10 |L|). Gain crossovers are where |L| = 1; the phase
  * margin there is 180 + phase(L), reduced to (-180, 180]. All crossings are found on a log grid of
- * 100 points per decade over [w_min, w_max] and refined by bisection to 1e-12 relative in w.
- * The reported minimum margins are the crossing whose gain margin is closest to 1 in log terms,
+ * 100 points per decade over [w_min, w_max] and refined by bisection to 1e-12 relative in w;
+ * the phase crossovers at w = 0 and w = INFINITY of lb_lti_allmargins_compute are listed too
+ * (first and last). The reported minimum margins are the crossing whose gain margin is closest to 1 in log terms,
  * and the one with the smallest |phase margin|. Without crossings: margin INFINITY, frequency NAN.
  * The per-crossing arrays are owned by the struct; free with lb_lti_margins_free. */
 typedef struct lb_lti_margins {
@@ -156,6 +157,55 @@ typedef struct lb_lti_margins {
 lb_status lb_lti_margins_compute(const lb_lti *model, int in, int out, double w_min, double w_max,
                                  lb_lti_margins *out_margins, lb_diag *diag);
 void lb_lti_margins_free(lb_lti_margins *mg);
+
+/* ---- complete margins (lti_freq.c) ------------------------------------------------------
+ * Every crossing of the loop L (the pair in -> out, NEGATIVE unit feedback), as MATLAB's
+ * allmargin lists them, with the closed-loop poles that say whether the loop is stable.
+ *
+ * Phase crossovers (L(jw) real and negative) between w_min and w_max come from the grid search
+ * of lb_lti_margins_compute; two more are looked at whatever the range: w = 0, when L(0) is finite
+ * and negative (an aerodynamically unstable vehicle under a PD law: L(0) = -K/a, gain margin a/K
+ * below 1, the LOWER gain margin), and w = INFINITY, when the feedthrough d of L is negative.
+ * lb_lti_margins_compute lists those two as well. Since the closed loop with the gain scaled by k
+ * has a pole on the imaginary axis exactly when k = 1/|L(jw)| at a phase crossover (or, at
+ * w = INFINITY, when 1 + k d = 0), a loop that is stable at k = 1 stays stable for every k between
+ * the largest gain margin below 1 (gm_low) and the smallest above 1 (gm_up), and for no k beyond.
+ * Gain crossovers (|L| = 1) carry the phase margin and the delay margin: the smallest delay
+ * tau > 0 whose phase lag w tau brings L(jw) e^{-jw tau} onto -1, (pm + 360 [pm < 0]) / w with
+ * pm in radians.
+ * The closed-loop poles are the eigenvalues of A - b c / (1 + d) (dgeev): the loop is stable when
+ * every one has a negative real part. A pole on the axis (a rigid-body drift mode at 0) makes
+ * it unstable: the margins of an unstable loop are no promise of anything. */
+typedef enum lb_lti_crossing_kind { LB_LTI_CROSS_PHASE = 0, LB_LTI_CROSS_GAIN = 1 } lb_lti_crossing_kind;
+
+typedef struct lb_lti_crossing {
+    lb_lti_crossing_kind kind;
+    double w;            /* rad/s; 0 at DC, INFINITY for the high-frequency end */
+    double gm, gm_db;    /* phase crossover: 1 / |L| as a factor and in dB; NAN for gain */
+    double pm_deg;       /* gain crossover: 180 + arg L in (-180, 180]; NAN for phase */
+    double delay_margin; /* gain crossover: seconds (INFINITY at w = 0); NAN for phase */
+} lb_lti_crossing;
+
+typedef struct lb_lti_allmargins {
+    int n_cross;             /* every crossing, by increasing w (phase before gain at equal w) */
+    lb_lti_crossing *cross;  /* owned */
+    double gm_low, gm_low_db, w_gm_low; /* largest gm < 1; 0, -INFINITY, NAN when none */
+    double gm_up, gm_up_db, w_gm_up;    /* smallest gm > 1 (gm = 1 counts here); INFINITY,
+                                           INFINITY, NAN when none */
+    double pm_deg, w_pm;                /* smallest |pm| (signed); INFINITY, NAN when none */
+    double delay_margin, w_dm;          /* smallest delay margin; INFINITY, NAN when none */
+    int n_poles;                        /* closed-loop poles (n), sorted like lb_lti_poles */
+    double *pole_re, *pole_im;          /* owned */
+    double max_re;                      /* largest real part; -INFINITY when n = 0 */
+    int n_unstable;                     /* poles with re >= 0 */
+    int stable;                         /* n_unstable == 0 */
+} lb_lti_allmargins;
+
+/* w_min, w_max as for lb_lti_margins_compute. LB_ERR_MODEL when 1 + d = 0 (the closed loop is not
+ * well posed). Free with lb_lti_allmargins_free (also after a failure; freeing twice is safe). */
+lb_status lb_lti_allmargins_compute(const lb_lti *model, int in, int out, double w_min,
+                                    double w_max, lb_lti_allmargins *out_margins, lb_diag *diag);
+void lb_lti_allmargins_free(lb_lti_allmargins *mg);
 
 /* ---- time responses (lti_time.c) ------------------------------------------------------- */
 

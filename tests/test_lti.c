@@ -172,6 +172,206 @@ static void test_margins(void)
     }
 }
 
+/* The series connection g2 * g1 (g1 first) of two SISO models: x = (x1, x2). */
+static lb_lti *series(const lb_lti *g1, const lb_lti *g2)
+{
+    int n1 = g1->n, n2 = g2->n, n = n1 + n2;
+    lb_lti *md = lb_lti_model_create(n, 1, 1);
+    if (md == NULL) {
+        return NULL;
+    }
+    for (int i = 0; i < n1; i++) {
+        for (int j = 0; j < n1; j++) {
+            md->A[i * n + j] = g1->A[i * n1 + j];
+        }
+        md->B[i] = g1->B[i];
+    }
+    for (int i = 0; i < n2; i++) {
+        for (int j = 0; j < n2; j++) {
+            md->A[(n1 + i) * n + n1 + j] = g2->A[i * n2 + j];
+        }
+        for (int j = 0; j < n1; j++) {
+            md->A[(n1 + i) * n + j] = g2->B[i] * g1->C[j]; /* x2' gets B2 y1 */
+        }
+        md->B[n1 + i] = g2->B[i] * g1->D[0];
+        md->C[n1 + i] = g2->C[i];
+    }
+    for (int j = 0; j < n1; j++) {
+        md->C[j] = g2->D[0] * g1->C[j];
+    }
+    md->D[0] = g2->D[0] * g1->D[0];
+    return md;
+}
+
+/* A rigid, aerodynamically unstable vehicle under a PD law, L(s) = K (1 + Td s) / (s^2 - a):
+ * theta'' = a theta + delta with a > 0 (the static instability, A6 of the paper's notation) and
+ * delta = -K (theta + Td theta') (K = K1 K_theta). The closed loop s^2 + K Td s + (K - a) is
+ * stable iff K > a (and K Td > 0), so the loop gain may drop by the factor a / K before the
+ * vehicle diverges through s = 0: L(0) = -K / a is a phase crossover at w = 0 with gain margin
+ * a / K < 1. The actuator wa^2 / (s^2 + 2 za wa s + wa^2) and a first-order Pade delay
+ * (1 - s tau/2) / (1 + s tau/2) have unit DC gain, so they leave L(0) and the margin alone. */
+static lb_lti *rigid_pd(double a, double K, double Td)
+{
+    double A[4] = {0, 1, a, 0}, B[2] = {0, 1}, C[2] = {K, K * Td};
+    return siso(2, A, B, C, 0.0);
+}
+
+static void test_allmargins(void)
+{
+    lb_lti_allmargins mg;
+    lb_lti_margins old;
+    lb_diag d;
+    lb_lti *md;
+    lb_diag_clear(&d);
+
+    /* (1) The bare rigid PD loop, a = 2, K = 5, Td = 0.5. Lower GM a/K = 0.4 at w = 0. |L| = 1
+     * where K^2 (1 + Td^2 w^2) = (w^2 + a)^2, i.e. w^4 + (2a - K^2 Td^2) w^2 + a^2 - K^2 = 0, and
+     * arg L = -180 + atan(Td w) there (1 / (s^2 - a) is real negative on the axis), so
+     * PM = atan(Td w) and the delay margin is PM (rad) / w. Closed-loop poles: the roots of
+     * s^2 + 2.5 s + 3, -1.25 +- j sqrt(3 - 1.5625). */
+    {
+        const double a = 2, K = 5, Td = 0.5, p = 2 * a - K * K * Td * Td, q = a * a - K * K;
+        const double wc = sqrt((-p + sqrt(p * p - 4 * q)) / 2), pm = atan(Td * wc);
+        md = rigid_pd(a, K, Td);
+        CHECK(lb_lti_allmargins_compute(md, 0, 0, 0, 0, &mg, &d) == LB_OK);
+        CHECK(mg.n_cross == 2);
+        CHECK(mg.cross[0].kind == LB_LTI_CROSS_PHASE && mg.cross[0].w == 0.0);
+        CHECK_NEAR(mg.cross[0].gm, a / K, 1e-14);
+        CHECK_NEAR(mg.gm_low, a / K, 1e-14);
+        CHECK_NEAR(mg.gm_low_db, 20 * log10(a / K), 1e-12);
+        CHECK(mg.w_gm_low == 0.0);
+        CHECK(isinf(mg.gm_up) && isnan(mg.w_gm_up));
+        CHECK(mg.cross[1].kind == LB_LTI_CROSS_GAIN);
+        CHECK_NEAR(mg.w_pm, wc, 1e-10);
+        CHECK_NEAR(mg.pm_deg, pm * 180 / PI, 1e-8);
+        CHECK_NEAR(mg.delay_margin, pm / wc, 1e-10);
+        CHECK(mg.stable && mg.n_unstable == 0 && mg.n_poles == 2);
+        CHECK_NEAR(mg.pole_re[0], -1.25, 1e-12);
+        CHECK_NEAR(fabs(mg.pole_im[0]), sqrt(3 - 1.5625), 1e-12);
+        CHECK_NEAR(mg.max_re, -1.25, 1e-12);
+        lb_lti_allmargins_free(&mg);
+        lb_lti_allmargins_free(&mg); /* twice is safe */
+        /* The old interface lists the DC crossover first. */
+        CHECK(lb_lti_margins_compute(md, 0, 0, 0, 0, &old, &d) == LB_OK);
+        CHECK(old.n_phase_cross == 1 && old.phase_cross_w[0] == 0.0);
+        CHECK_NEAR(old.gain_margin, a / K, 1e-14);
+        lb_lti_margins_free(&old);
+        lb_lti_model_destroy(md);
+    }
+
+    /* (2) With the actuator and the Pade delay, at four "instants" of a flight (a and K vary):
+     * the lower gain margin is still a / K (to 1e-6 relative, the issue's requirement; it is
+     * evaluated at s = 0 directly, so it holds to rounding). */
+    {
+        const double as[4] = {0.8, 2.0, 3.5, 1.2}, Ks[4] = {2.4, 5.0, 6.0, 3.0};
+        const double wa = 50, za = 0.7, tau = 0.02;
+        double Aa[4] = {0, 1, -wa * wa, -2 * za * wa}, Ba[2] = {0, 1}, Ca[2] = {wa * wa, 0};
+        double Ap[1] = {-2 / tau}, Bp[1] = {1}, Cp[1] = {4 / tau}; /* -1 + (4/tau)/(s + 2/tau) */
+        lb_lti *act = siso(2, Aa, Ba, Ca, 0.0), *pade = siso(1, Ap, Bp, Cp, -1.0);
+        for (int k = 0; k < 4; k++) {
+            lb_lti *pd = rigid_pd(as[k], Ks[k], 0.6), *l1 = series(act, pade);
+            md = l1 != NULL && pd != NULL ? series(l1, pd) : NULL;
+            CHECK(md != NULL && md->n == 5);
+            CHECK(lb_lti_allmargins_compute(md, 0, 0, 0, 0, &mg, &d) == LB_OK);
+            CHECK(mg.w_gm_low == 0.0);
+            CHECK(fabs(mg.gm_low / (as[k] / Ks[k]) - 1) < 1e-6);
+            CHECK(mg.stable);
+            CHECK(isfinite(mg.gm_up) && mg.gm_up > 1); /* the actuator and delay lag */
+            /* Scaling the gain just inside and outside (gm_low, gm_up) moves the loop across
+             * the stability boundary: the closed-loop poles agree with the margins. */
+            for (int side = 0; side < 2; side++) {
+                double f = side == 0 ? mg.gm_low : mg.gm_up, kk[2] = {1.001, 0.999};
+                for (int j = 0; j < 2; j++) {
+                    lb_lti *sc = lb_lti_model_copy(md);
+                    lb_lti_allmargins m2;
+                    for (int i = 0; sc != NULL && i < sc->n; i++) {
+                        sc->C[i] *= f * kk[j];
+                    }
+                    CHECK(lb_lti_allmargins_compute(sc, 0, 0, 0, 0, &m2, &d) == LB_OK);
+                    CHECK(m2.stable == (side == 0 ? j == 0 : j == 1));
+                    lb_lti_allmargins_free(&m2);
+                    lb_lti_model_destroy(sc);
+                }
+            }
+            lb_lti_allmargins_free(&mg);
+            lb_lti_model_destroy(md);
+            lb_lti_model_destroy(pd);
+            lb_lti_model_destroy(l1);
+        }
+        lb_lti_model_destroy(act);
+        lb_lti_model_destroy(pade);
+    }
+
+    /* (3) Delay margin of K / s: |L| = 1 at w = K with PM = 90 deg, so the delay margin is
+     * (pi/2) / K (s + K e^{-s tau} has roots on the axis from tau = pi / (2K) on). With a
+     * first-order Pade delay, all-pass, the crossover stays at w = K and the phase loses
+     * 2 atan(K tau / 2): PM = 90 - 2 atan(K tau / 2) deg. */
+    {
+        const double K = 4, tau = 0.1;
+        double A0[1] = {0}, B0[1] = {1}, C0[1] = {K};
+        double Ap[2 * 2] = {0, 0, K, -2 / tau}, Bp[2] = {1, 0}, Cp[2] = {-K, 4 / tau};
+        md = siso(1, A0, B0, C0, 0.0);
+        CHECK(lb_lti_allmargins_compute(md, 0, 0, 0, 0, &mg, &d) == LB_OK);
+        CHECK(mg.n_cross == 1);
+        CHECK_NEAR(mg.w_dm, K, 1e-11);
+        CHECK_NEAR(mg.pm_deg, 90, 1e-9);
+        CHECK_NEAR(mg.delay_margin, PI / (2 * K), 1e-12);
+        CHECK(mg.stable);
+        lb_lti_allmargins_free(&mg);
+        lb_lti_model_destroy(md);
+        /* K/s then (-1 + (4/tau)/(s + 2/tau)): x1' = u, x2' = K x1 - (2/tau) x2,
+         * y = -K x1 + (4/tau) x2. */
+        md = siso(2, Ap, Bp, Cp, 0.0);
+        CHECK(lb_lti_allmargins_compute(md, 0, 0, 0, 0, &mg, &d) == LB_OK);
+        {
+            double pm = PI / 2 - 2 * atan(K * tau / 2);
+            CHECK_NEAR(mg.w_pm, K, 1e-10);
+            CHECK_NEAR(mg.pm_deg, pm * 180 / PI, 1e-8);
+            CHECK_NEAR(mg.delay_margin, pm / K, 1e-10);
+        }
+        lb_lti_allmargins_free(&mg);
+        lb_lti_model_destroy(md);
+    }
+
+    /* (4) The high-frequency end: L = -0.5 + 2 / (s + 1) has L(inf) = d = -0.5, a phase
+     * crossover at w = inf with GM 2. 1 + k L has its pole at -1 - 2k / (1 - 0.5 k), which runs
+     * to -inf as k -> 2 and comes back from +inf: unstable beyond k = 2. Closed loop at k = 1:
+     * -1 - 2 / 0.5 = -5. */
+    {
+        double A[1] = {-1}, B[1] = {1}, C[1] = {2};
+        md = siso(1, A, B, C, -0.5);
+        CHECK(lb_lti_allmargins_compute(md, 0, 0, 0, 0, &mg, &d) == LB_OK);
+        CHECK(mg.n_cross >= 1 && isinf(mg.cross[mg.n_cross - 1].w));
+        CHECK_NEAR(mg.gm_up, 2.0, 1e-14);
+        CHECK(isinf(mg.w_gm_up));
+        CHECK(mg.n_poles == 1 && mg.stable);
+        CHECK_NEAR(mg.pole_re[0], -5, 1e-13);
+        lb_lti_allmargins_free(&mg);
+        lb_lti_model_destroy(md);
+        /* d = -1: 1 + d = 0, no closed loop to speak of. */
+        md = siso(1, A, B, C, -1.0);
+        lb_diag_clear(&d);
+        CHECK(lb_lti_allmargins_compute(md, 0, 0, 0, 0, &mg, &d) == LB_ERR_MODEL);
+        CHECK(strstr(d.message, "not well posed") != NULL);
+        CHECK(mg.cross == NULL && mg.pole_re == NULL);
+        lb_lti_model_destroy(md);
+        lb_diag_clear(&d);
+    }
+
+    /* (5) An unstable loop is never called stable: K / (s (s+1)(s+2)) with K = 8 > 6 (Routh).
+     * Its only phase crossover (w = sqrt 2) has GM 6/8 < 1, a lower margin with nothing above:
+     * the closed loop s^3 + 3 s^2 + 2 s + 8 has two poles in the right half plane. */
+    {
+        md = loop_type1(8.0);
+        CHECK(lb_lti_allmargins_compute(md, 0, 0, 0, 0, &mg, &d) == LB_OK);
+        CHECK_NEAR(mg.gm_low, 0.75, 1e-9);
+        CHECK_NEAR(mg.w_gm_low, sqrt(2.0), 1e-9);
+        CHECK(!mg.stable && mg.n_unstable == 2 && mg.max_re > 0);
+        lb_lti_allmargins_free(&mg);
+        lb_lti_model_destroy(md);
+    }
+}
+
 static void test_unwrapped_phase(void)
 {
     /* 1 / s^3: phase -270 at every frequency (three integrators), not +90. */
@@ -631,6 +831,7 @@ int main(void)
     test_second_order();
     test_tf_feedthrough_and_zero();
     test_margins();
+    test_allmargins();
     test_unwrapped_phase();
     test_time();
     test_modes();

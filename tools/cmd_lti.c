@@ -327,7 +327,7 @@ static int check_requirements(const lti_args *a, const lb_lti_allmargins *mg, ch
 /* The worst instant of a batch for each margin. */
 typedef struct worst {
     int k[5];        /* model index per margin, -1 when no instant has one */
-    double v[5], w[5];
+    double v[5], show[5], w[5];
 } worst;
 
 static const char *const worst_names[5] = {"pm_deg", "gm_up_db", "gm_low_db", "delay_margin_s",
@@ -347,7 +347,8 @@ static void worst_update(worst *W, int k, const lb_lti_allmargins *mg)
         }
         if (W->k[i] < 0 || (larger_worse[i] ? v[i] > W->v[i] : v[i] < W->v[i])) {
             W->k[i] = k;
-            W->v[i] = i == 0 ? mg->pm_deg : v[i];
+            W->v[i] = v[i];
+            W->show[i] = i == 0 ? mg->pm_deg : v[i]; /* the signed phase margin */
             W->w[i] = w[i];
         }
     }
@@ -366,12 +367,12 @@ static void worst_print(const lti_run *R, const worst *W, int csv, int n_models,
             continue;
         }
         if (csv) {
-            double row[3] = {R->set->models[W->k[i]]->t, W->v[i], W->w[i]};
+            double row[3] = {R->set->models[W->k[i]]->t, W->show[i], W->w[i]};
             fprintf(f, "%s,", worst_names[i]);
             put_row(f, row, 3);
             fputc('\n', f);
         } else {
-            fprintf(f, " %s %.6g at t = %g%s", worst_names[i], W->v[i],
+            fprintf(f, " %s %.6g at t = %g%s", worst_names[i], W->show[i],
                     R->set->models[W->k[i]]->t, i < 4 ? ";" : "");
         }
     }
@@ -392,7 +393,7 @@ static int cmd_margins(const lti_run *R)
 
     for (int i = 0; i < 5; i++) {
         W.k[i] = -1;
-        W.v[i] = W.w[i] = NAN;
+        W.v[i] = W.show[i] = W.w[i] = NAN;
     }
     model_range(R, 0, &first, &last);
     if (!a->worst) {

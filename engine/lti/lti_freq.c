@@ -385,13 +385,90 @@ static int end_crossing(msearch *S, int at_dc)
     return crossings_add(&S->pc, at_dc ? 0.0 : INFINITY, 20.0 * log10(-1.0 / v));
 }
 
+static int cmp_double(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return (x > y) - (x < y);
+}
+
+/* Points per lightly damped pole or zero, and the half-angle they span (degrees). */
+#define LOCAL_POINTS 61
+#define LOCAL_SPAN 88.5
+
+/* The search grid: 100 points per decade over [w_min, w_max], plus, around every complex pole
+ * and zero sigma + j wd inside the range, points wd + |sigma| tan(theta) for theta uniform in
+ * (-88.5, 88.5) degrees, along which that root's own phase contribution moves by 3 degrees a
+ * step. A bending mode with zeta = 0.005 is 1% wide; without these points a resonance that pokes
+ * through 0 dB between two log points would hide both of its gain crossovers. Sorted, without
+ * duplicates; *w is allocated. */
+static int search_grid(const lb_lti *md, int in, int out, double w_min, double w_max, double **w,
+                       int *nw)
+{
+    int n = md->n, n_grid = (int)ceil(100.0 * log10(w_max / w_min)), nz = 0, count = 0;
+    double *roots = malloc(((size_t)n + 1) * 4 * sizeof *roots), *g;
+    lb_diag quiet;
+    size_t cap;
+
+    n_grid = n_grid < 200 ? 200 : n_grid;
+    if (roots == NULL) {
+        return 0;
+    }
+    lb_diag_clear(&quiet);
+    if (lb__lti_eig(n, md->A, roots, roots + n + 1, &quiet) != LB_OK) {
+        n = 0;
+    }
+    if (lb_lti_zeros(md, in, out, roots + 2 * (md->n + 1), roots + 3 * (md->n + 1), &nz, &quiet) !=
+        LB_OK) {
+        nz = 0;
+    }
+    cap = (size_t)n_grid + 1 + ((size_t)n + (size_t)nz) * LOCAL_POINTS;
+    g = malloc(cap * sizeof *g);
+    if (g == NULL) {
+        free(roots);
+        return 0;
+    }
+    for (int i = 0; i <= n_grid; i++) {
+        g[count++] = w_min * pow(w_max / w_min, (double)i / n_grid);
+    }
+    for (int r = 0; r < n + nz; r++) {
+        /* poles at roots[0..], roots[N + 1..]; zeros at roots[2 (N + 1)..], roots[3 (N + 1)..] */
+        size_t at = r < n ? (size_t)r : 2 * ((size_t)md->n + 1) + (size_t)(r - n);
+        double re = roots[at], im = roots[at + (size_t)md->n + 1];
+        double width = fmax(fabs(re), 1e-9 * im);
+        if (!(im > 0.0) || im < w_min || im > w_max) {
+            continue;
+        }
+        for (int k = 0; k < LOCAL_POINTS; k++) {
+            double th = (-LOCAL_SPAN + 2.0 * LOCAL_SPAN * k / (LOCAL_POINTS - 1)) / RAD2DEG;
+            double x = im + width * tan(th);
+            if (x > w_min && x < w_max) {
+                g[count++] = x;
+            }
+        }
+    }
+    free(roots);
+    qsort(g, (size_t)count, sizeof *g, cmp_double);
+    {
+        int m = 0;
+        for (int i = 0; i < count; i++) {
+            if (m == 0 || g[i] > g[m - 1] * (1.0 + 1e-14)) {
+                g[m++] = g[i];
+            }
+        }
+        count = m;
+    }
+    *w = g;
+    *nw = count;
+    return 1;
+}
+
 /* Every crossing: the DC phase crossover, the grid search over [w_min, w_max], the
  * high-frequency one. S->pc and S->gc receive them by increasing w. */
 static lb_status scan_crossings(const lb_lti *model, int in, int out, double w_min, double w_max,
                                 msearch *S, lb_diag *diag)
 {
-    double fa = 0.0, pa = 0.0, wa = 0.0, ref;
-    int have_a = 0, n_grid;
+    double fa = 0.0, pa = 0.0, wa = 0.0, ref, *grid = NULL;
+    int have_a = 0, n_grid = 0;
     lb_status st;
 
     memset(S, 0, sizeof *S);
@@ -412,11 +489,12 @@ static lb_status scan_crossings(const lb_lti *model, int in, int out, double w_m
     if (!end_crossing(S, 1)) {
         st = lb__lti_fail(diag, LB_ERR_NOMEM, "out of memory");
     }
-    n_grid = (int)ceil(100.0 * log10(w_max / w_min));
-    n_grid = n_grid < 200 ? 200 : n_grid;
+    if (st == LB_OK && !search_grid(model, in, out, w_min, w_max, &grid, &n_grid)) {
+        st = lb__lti_fail(diag, LB_ERR_NOMEM, "out of memory");
+    }
     ref = angle_reference(model, in, out, w_min);
-    for (int i = 0; i <= n_grid && st == LB_OK; i++) {
-        double w = w_min * pow(w_max / w_min, (double)i / n_grid), f, p;
+    for (int i = 0; i < n_grid && st == LB_OK; i++) {
+        double w = grid[i], f, p;
         if (!sample(S, w, ref, &f, &p)) {
             have_a = 0; /* a pole on the axis: restart the scan past it */
             continue;
@@ -429,6 +507,7 @@ static lb_status scan_crossings(const lb_lti *model, int in, int out, double w_m
     if (st == LB_OK && !end_crossing(S, 0)) {
         st = lb__lti_fail(diag, LB_ERR_NOMEM, "out of memory");
     }
+    free(grid);
     evaluator_free(&S->ev);
     if (st != LB_OK) {
         free(S->pc.w);

@@ -326,7 +326,7 @@ static int check_requirements(const lti_args *a, const lb_lti_allmargins *mg, ch
 
 /* The worst instant of a batch for each margin. */
 typedef struct worst {
-    int k[5];        /* model index per margin, -1 when no instant has one */
+    int k[5]; /* model index per margin, -1 when no instant has one */
     double v[5], show[5], w[5];
 } worst;
 
@@ -836,12 +836,11 @@ static int cmd_reduce(const lti_run *R)
 
 static double *number_slot(lti_args *a, const char *opt)
 {
-    static const char *const names[] = {"--at",     "--w-min",  "--w-max",      "--t-end",
-                                        "--points", "--top",    "--order",      "--pm-min",
+    static const char *const names[] = {"--at",     "--w-min",      "--w-max",    "--t-end",
+                                        "--points", "--top",        "--order",    "--pm-min",
                                         "--gm-min", "--gm-low-max", "--drift-max"};
-    double *slots[] = {&a->at,     &a->w_min,  &a->w_max,      &a->t_end,
-                       &a->points, &a->top,    &a->order,      &a->pm_min,
-                       &a->gm_min, &a->gm_low_max, &a->drift_max};
+    double *slots[] = {&a->at,    &a->w_min,  &a->w_max,  &a->t_end,      &a->points,   &a->top,
+                       &a->order, &a->pm_min, &a->gm_min, &a->gm_low_max, &a->drift_max};
     for (size_t i = 0; i < sizeof names / sizeof names[0]; i++) {
         if (strcmp(opt, names[i]) == 0) {
             return slots[i];

@@ -598,8 +598,9 @@ static lb_status closed_loop_poles(const lb_lti *md, int in, int out, lb_lti_all
     mg->pole_im = mg->pole_re + n;
     for (int i = 0; i < n; i++) {
         for (int j = 0; j < n; j++) {
-            Acl[(size_t)i * n + j] = md->A[(size_t)i * n + j] -
-                                     md->B[(size_t)i * md->m + in] * md->C[(size_t)out * n + j] / den;
+            Acl[(size_t)i * n + j] = md->A[(size_t)i * n + j] - md->B[(size_t)i * md->m + in] *
+                                                                    md->C[(size_t)out * n + j] /
+                                                                    den;
         }
     }
     st = lb__lti_eig(n, Acl, mg->pole_re, mg->pole_im, diag);

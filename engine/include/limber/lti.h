@@ -135,11 +135,13 @@ lb_status lb_lti_freqresp(const lb_lti *model, int in, int out, const double *w,
  * Phase crossovers are where the unwrapped phase of L equals -180 (mod 360); the gain margin
  * there is 1 / |L| (a factor; in dB: -20 log10 |L|). Gain crossovers are where |L| = 1; the phase
  * margin there is 180 + phase(L), reduced to (-180, 180]. All crossings are found on a log grid of
- * 100 points per decade over [w_min, w_max] and refined by bisection to 1e-12 relative in w;
+ * 100 points per decade over [w_min, w_max], plus 61 points across each complex pole and zero
+ * (wd + |sigma| tan(theta), theta uniform in +-88.5 degrees, so a lightly damped resonance is
+ * never stepped over), and refined by bisection to 1e-12 relative in w;
  * the phase crossovers at w = 0 and w = INFINITY of lb_lti_allmargins_compute are listed too
- * (first and last). The reported minimum margins are the crossing whose gain margin is closest to 1 in log terms,
- * and the one with the smallest |phase margin|. Without crossings: margin INFINITY, frequency NAN.
- * The per-crossing arrays are owned by the struct; free with lb_lti_margins_free. */
+ * (first and last). The reported minimum margins are the crossing whose gain margin is closest to 1
+ * in log terms, and the one with the smallest |phase margin|. Without crossings: margin INFINITY,
+ * frequency NAN. The per-crossing arrays are owned by the struct; free with lb_lti_margins_free. */
 typedef struct lb_lti_margins {
     double gain_margin;      /* factor (6 for L = 1/(s(s+1)(s+2))); INFINITY when none */
     double gain_margin_db;   /* 20 log10(gain_margin) */
@@ -176,7 +178,10 @@ void lb_lti_margins_free(lb_lti_margins *mg);
  * The closed-loop poles are the eigenvalues of A - b c / (1 + d) (dgeev): the loop is stable when
  * every one has a negative real part. A pole on the axis (a rigid-body drift mode at 0) makes
  * it unstable: the margins of an unstable loop are no promise of anything. */
-typedef enum lb_lti_crossing_kind { LB_LTI_CROSS_PHASE = 0, LB_LTI_CROSS_GAIN = 1 } lb_lti_crossing_kind;
+typedef enum lb_lti_crossing_kind {
+    LB_LTI_CROSS_PHASE = 0,
+    LB_LTI_CROSS_GAIN = 1
+} lb_lti_crossing_kind;
 
 typedef struct lb_lti_crossing {
     lb_lti_crossing_kind kind;
@@ -187,8 +192,8 @@ typedef struct lb_lti_crossing {
 } lb_lti_crossing;
 
 typedef struct lb_lti_allmargins {
-    int n_cross;             /* every crossing, by increasing w (phase before gain at equal w) */
-    lb_lti_crossing *cross;  /* owned */
+    int n_cross;            /* every crossing, by increasing w (phase before gain at equal w) */
+    lb_lti_crossing *cross; /* owned */
     double gm_low, gm_low_db, w_gm_low; /* largest gm < 1; 0, -INFINITY, NAN when none */
     double gm_up, gm_up_db, w_gm_up;    /* smallest gm > 1 (gm = 1 counts here); INFINITY,
                                            INFINITY, NAN when none */

@@ -12,7 +12,9 @@ the closed loop is stable when every eigenvalue of A - B C / (1 + D) has a negat
 
 Models: (1) a batch of four instants of a rigid, aerodynamically unstable vehicle under a PD law
 with an actuator, a first-order Pade delay and a lightly damped bending mode, built here by series
-connection (its lower gain margin is a/K, the closed form derived in tests/test_lti.c); (2) the
+connection (its lower gain margin is a/K, the closed form derived in tests/test_lti.c); (1b) the
+rigid PD loop with actuator and TransportDelay as a diagram, linearized by `limber linearize
+--loop law.y` at the same four (a, K), lower gain margin a/K to 1e-6 relative; (2) the
 paper's Fig. 1 vehicle, `limber linearize diagrams/paper_fig1.xml --loop law.y` at t = 2 and 5,
 as tools/bootstrap demo does it. Both go through `limber lti margins --all` and the summary, and
 the requirement flags and exit code 3 are checked on (1).
@@ -204,6 +206,7 @@ def compare(name, path, models, w_min, w_max):
 with tempfile.TemporaryDirectory() as tmp:
     # (1) The synthetic vehicle at four instants: a and K change along the flight.
     inst = [(10.0, 0.8, 2.4), (30.0, 2.0, 5.0), (50.0, 3.5, 6.0), (70.0, 1.2, 3.0)]
+    inst_pd = [(a, K) for _, a, K in inst]
     models = [(t, vehicle_loop(a, K, 0.6)) for t, a, K in inst]
     path = os.path.join(tmp, "rigid.lin.json")
     with open(path, "w") as f:
@@ -227,6 +230,51 @@ with tempfile.TemporaryDirectory() as tmp:
     rc, rows, err = lti("margins", path, "--w-min", "1e-3", "--w-max", "1e4", "--gm-low-max",
                         str(max(gl) + 0.1), "--pm-min", "1")
     check(rc == 0 and all(r["fail"] == "" for r in rows), f"passing requirements: exit {rc}")
+
+    # (1b) The same rigid PD loop as a diagram, through `limber linearize --loop`: a StateSpace
+    # body theta'' = a theta + delta with outputs (theta, theta'), the law delta = -K (theta +
+    # Td theta') as a matrix Gain, a second-order actuator and a TransportDelay (a Pade model of
+    # order 2 in the linearization; unit DC gain). Several flight conditions by --set a=.. K=..;
+    # the lower gain margin must be a / K (A6 / (K1 K_theta)) to 1e-6 relative, at w = 0.
+    xml = os.path.join(tmp, "rigid_pd.xml")
+    with open(xml, "w") as f:
+        f.write("""<diagram schema="1" name="rigid_pd">
+  <parameters>
+    <param name="a" value="2"/> <param name="K" value="5"/> <param name="Td" value="0.6"/>
+  </parameters>
+  <simulation stop_time="2" solver="rk4" step="1e-3"/>
+  <block name="body" type="StateSpace">
+    <param name="A" value="[0 1; a 0]"/><param name="B" value="[0; 1]"/>
+    <param name="C" value="[1 0; 0 1]"/><param name="D" value="0"/>
+  </block>
+  <block name="law" type="Gain">
+    <param name="K" value="[-K, -K*Td]"/><param name="multiplication" value="matrix"/>
+  </block>
+  <block name="actuator" type="TransferFcn">
+    <param name="num" value="2500"/><param name="den" value="[1 70 2500]"/>
+  </block>
+  <block name="lag" type="TransportDelay"><param name="delay" value="0.02"/></block>
+  <connect from="body.y" to="law.u"/>
+  <connect from="law.y" to="actuator.u"/>
+  <connect from="actuator.y" to="lag.u"/>
+  <connect from="lag.y" to="body.u"/>
+</diagram>
+""")
+    for a, K in inst_pd:
+        lj = os.path.join(tmp, f"pd_{a}_{K}.lin.json")
+        p = subprocess.run([limber, "linearize", xml, "--at", "1", "--loop", "law.y", "--set",
+                            f"a={a}", "--set", f"K={K}", "-o", lj], capture_output=True, text=True)
+        check(p.returncode == 0, f"linearize rigid_pd a={a} K={K}: {p.stderr}")
+        if p.returncode != 0:
+            continue
+        with open(lj) as f:
+            m = json.load(f)["models"][0]
+        s = compare(f"rigid_pd.xml a={a} K={K}", lj, [(m["t"], (m["A"], m["B"], m["C"], m["D"]))],
+                    1e-3, 1e4)[0]
+        check(float(s["w_gm_low"]) == 0 and
+              abs(10 ** (float(s["gm_low_db"]) / 20) / (a / K) - 1) < 1e-6 and s["stable"] == "1",
+              f"rigid_pd.xml a={a} K={K}: lower gain margin {s['gm_low_db']} dB at "
+              f"w={s['w_gm_low']}, closed form a/K = {a / K}")
 
     # (2) The paper's vehicle, as tools/bootstrap demo linearizes it.
     lbt = os.path.join(tmp, "fig1.lbt")

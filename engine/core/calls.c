@@ -64,8 +64,9 @@ static void make_batches(run *r, const lb_ext_output_derivatives *const *ext)
  * event runs after the whole pass, and the pass is repeated if it moved states. */
 static void find_late_events(run *r)
 {
+    lb_context *ctx = r->sys->ctx;
     const lb_system *sys = r->sys;
-    int *lastm = malloc((size_t)(sys->n_insts + 1) * sizeof *lastm);
+    int *lastm = lb__alloc(ctx, (size_t)(sys->n_insts + 1) * sizeof *lastm);
     if (!lastm) {
         return; /* keep every event early: the old behaviour, not wrong for feedthrough blocks */
     }
@@ -99,16 +100,18 @@ static void find_late_events(run *r)
             r->late[r->n_late++] = c->blk;
         }
     }
-    free(lastm);
+    lb__free(ctx, lastm);
 }
 
 void lb__run_build_calls(run *r)
 {
+    lb_context *ctx = r->sys->ctx;
     const lb_system *sys = r->sys;
-    int *last = malloc((size_t)(sys->n_insts + 1) * sizeof *last);
-    unsigned char *fused = calloc((size_t)(sys->n_insts + 1), 1);
-    const lb_ext_output_derivatives **ext = calloc((size_t)(sys->n_order + 1), sizeof *ext);
-    unsigned char *seen = calloc((size_t)(sys->n_insts + 1), 1);
+    int *last = lb__alloc(ctx, (size_t)(sys->n_insts + 1) * sizeof *last);
+    unsigned char *fused = lb__alloc(ctx, (size_t)(sys->n_insts + 1));
+    const lb_ext_output_derivatives **ext =
+        lb__alloc(ctx, (size_t)(sys->n_order + 1) * sizeof *ext);
+    unsigned char *seen = lb__alloc(ctx, (size_t)(sys->n_insts + 1));
     if (!seen) {
         /* Without it every output call would be preceded by the event: still correct. */
         seen = NULL;
@@ -196,9 +199,9 @@ void lb__run_build_calls(run *r)
                 (call){.fn = in->type->update, .v = &r->views[b], .blk = b, .rate = in->rate};
         }
     }
-    free(last);
-    free(fused);
-    free(ext);
-    free(seen);
+    lb__free(ctx, last);
+    lb__free(ctx, fused);
+    lb__free(ctx, ext);
+    lb__free(ctx, seen);
 }
 

@@ -155,12 +155,13 @@ typedef struct consumers {
 
 static lb_status consumers_build(const lb_system *sys, consumers *c)
 {
+    lb_context *ctx = sys->ctx;
     int n = sys->n_insts, m = 0, *fill;
-    c->off = calloc((size_t)(n + 2), sizeof(int));
+    c->off = lb__alloc(ctx, (size_t)(n + 2) * sizeof(int));
     c->blk = NULL;
-    fill = calloc((size_t)(n + 1), sizeof(int));
+    fill = lb__alloc(ctx, (size_t)(n + 1) * sizeof(int));
     if (!c->off || !fill) {
-        free(fill);
+        lb__free(ctx, fill);
         return LB_ERR_NOMEM;
     }
     for (int b = 0; b < n; b++) {
@@ -172,9 +173,9 @@ static lb_status consumers_build(const lb_system *sys, consumers *c)
     for (int b = 0; b < n; b++) {
         c->off[b + 1] += c->off[b];
     }
-    c->blk = malloc((size_t)(m + 1) * sizeof(int));
+    c->blk = lb__alloc(ctx, (size_t)(m + 1) * sizeof(int));
     if (!c->blk) {
-        free(fill);
+        lb__free(ctx, fill);
         return LB_ERR_NOMEM;
     }
     for (int b = 0; b < n; b++) {
@@ -183,14 +184,14 @@ static lb_status consumers_build(const lb_system *sys, consumers *c)
             c->blk[c->off[src] + fill[src]++] = b;
         }
     }
-    free(fill);
+    lb__free(ctx, fill);
     return LB_OK;
 }
 
-static void consumers_free(consumers *c)
+static void consumers_free(lb_context *ctx, consumers *c)
 {
-    free(c->off);
-    free(c->blk);
+    lb__free(ctx, c->off);
+    lb__free(ctx, c->blk);
 }
 
 /* A FIFO of blocks in which each block waits at most once. */
@@ -200,19 +201,19 @@ typedef struct worklist {
     int head, count, cap;
 } worklist;
 
-static lb_status worklist_init(worklist *w, int n)
+static lb_status worklist_init(lb_context *ctx, worklist *w, int n)
 {
     w->cap = n + 1;
     w->head = w->count = 0;
-    w->q = malloc((size_t)w->cap * sizeof(int));
-    w->queued = calloc((size_t)w->cap, 1);
+    w->q = lb__alloc(ctx, (size_t)w->cap * sizeof(int));
+    w->queued = lb__alloc(ctx, (size_t)w->cap);
     return w->q && w->queued ? LB_OK : LB_ERR_NOMEM;
 }
 
-static void worklist_free(worklist *w)
+static void worklist_free(lb_context *ctx, worklist *w)
 {
-    free(w->q);
-    free(w->queued);
+    lb__free(ctx, w->q);
+    lb__free(ctx, w->queued);
 }
 
 static void worklist_push(worklist *w, int b)
@@ -244,9 +245,10 @@ static void push_consumers(worklist *w, const consumers *c, int b)
 
 static lb_status propagate_widths(lb_system *sys, lb_diag *diag)
 {
+    lb_context *ctx = sys->ctx;
     int n = sys->n_insts, max_out = 1, b;
     long budget = 64;
-    unsigned char *forced = calloc((size_t)(n > 0 ? n : 1), 1);
+    unsigned char *forced = lb__alloc(ctx, (size_t)(n > 0 ? n : 1));
     int *saved;
     consumers c = {NULL, NULL};
     worklist w = {NULL, NULL, 0, 0, 0};
@@ -255,10 +257,10 @@ static lb_status propagate_widths(lb_system *sys, lb_diag *diag)
         max_out = sys->insts[b].n_out > max_out ? sys->insts[b].n_out : max_out;
         budget += 8L * (1 + sys->insts[b].n_in);
     }
-    saved = malloc((size_t)(max_out > 0 ? max_out : 1) * sizeof *saved);
+    saved = lb__alloc(ctx, (size_t)(max_out > 0 ? max_out : 1) * sizeof *saved);
     st = forced && saved ? consumers_build(sys, &c) : LB_ERR_NOMEM;
     if (st == LB_OK) {
-        st = worklist_init(&w, n);
+        st = worklist_init(ctx, &w, n);
     }
     for (b = 0; st == LB_OK && b < n; b++) {
         for (int i = 0; i < sys->insts[b].n_in; i++) {
@@ -311,10 +313,10 @@ static lb_status propagate_widths(lb_system *sys, lb_diag *diag)
             break; /* every width is known */
         }
     }
-    worklist_free(&w);
-    consumers_free(&c);
-    free(saved);
-    free(forced);
+    worklist_free(ctx, &w);
+    consumers_free(ctx, &c);
+    lb__free(ctx, saved);
+    lb__free(ctx, forced);
     return st;
 }
 
@@ -407,8 +409,9 @@ static int inherit(const lb_system *sys, const lb_inst *in, const unsigned char 
 
 static lb_status resolve_sample_times(lb_system *sys, lb_diag *diag)
 {
+    lb_context *ctx = sys->ctx;
     int n = sys->n_insts;
-    unsigned char *known = calloc((size_t)(n ? n : 1), 1);
+    unsigned char *known = lb__alloc(ctx, (size_t)(n ? n : 1));
     if (!known) {
         return LB_ERR_NOMEM;
     }
@@ -427,7 +430,7 @@ static lb_status resolve_sample_times(lb_system *sys, lb_diag *diag)
         lb_status st = consumers_build(sys, &c);
         int b;
         if (st == LB_OK) {
-            st = worklist_init(&w, n);
+            st = worklist_init(ctx, &w, n);
         }
         for (b = 0; st == LB_OK && b < n; b++) {
             worklist_push(&w, b);
@@ -448,10 +451,10 @@ static lb_status resolve_sample_times(lb_system *sys, lb_diag *diag)
                 }
             }
         }
-        worklist_free(&w);
-        consumers_free(&c);
+        worklist_free(ctx, &w);
+        consumers_free(ctx, &c);
         if (st != LB_OK) {
-            free(known);
+            lb__free(ctx, known);
             return st;
         }
     }
@@ -465,11 +468,11 @@ static lb_status resolve_sample_times(lb_system *sys, lb_diag *diag)
                            "block '%s' (%s) has discrete states but no discrete sample time: set "
                            "its sample_time parameter or drive it from a discrete block",
                            in->path, in->type->name);
-            free(known);
+            lb__free(ctx, known);
             return LB_ERR_MODEL;
         }
     }
-    free(known);
+    lb__free(ctx, known);
     return LB_OK;
 }
 
@@ -785,7 +788,7 @@ void lb_system_destroy(lb_system *sys)
     ctx = sys->ctx;
     for (int b = 0; b < sys->n_insts; b++) {
         lb_inst *in = &sys->insts[b];
-        free(in->path);
+        lb__free(ctx, in->path);
         for (int k = 0; in->pvals && k < in->type->n_params; k++) {
             lb__value_free(&in->pvals[k]);
         }
@@ -803,11 +806,11 @@ void lb_system_destroy(lb_system *sys)
     }
     lb__free(ctx, sys->scopes);
     for (int l = 0; l < sys->n_logs; l++) {
-        free(sys->logs[l].name);
+        lb__free(ctx, sys->logs[l].name);
     }
     lb__free(ctx, sys->logs);
     for (int a = 0; a < sys->n_aliases; a++) {
-        free(sys->aliases[a].name);
+        lb__free(ctx, sys->aliases[a].name);
     }
     lb__free(ctx, sys->aliases);
     for (int p = 0; p < sys->n_progs; p++) {
@@ -824,7 +827,7 @@ void lb_system_destroy(lb_system *sys)
         lb__free(ctx, L->step_blk);
         lb__free(ctx, L->tear);
         lb__free(ctx, L->tear_pos);
-        free(L->desc);
+        lb__free(ctx, L->desc);
     }
     lb__free(ctx, sys->loops);
     lb__free(ctx, sys->rates);

@@ -37,13 +37,25 @@ static void std_log(void *user, lb_log_level level, const char *message)
     fprintf(stderr, "limber: %s: %s\n", names[level], message);
 }
 
-void *lb__alloc(lb_context *ctx, size_t size)
+void *lb__alloc_with(const lb_allocator *a, size_t size)
 {
-    void *p = ctx->alloc.malloc(ctx->alloc.user, size ? size : 1);
+    void *p = a->malloc(a->user, size ? size : 1);
     if (p) {
         memset(p, 0, size ? size : 1);
     }
     return p;
+}
+
+void lb__free_with(const lb_allocator *a, void *p)
+{
+    if (p) {
+        a->free(a->user, p);
+    }
+}
+
+void *lb__alloc(lb_context *ctx, size_t size)
+{
+    return lb__alloc_with(&ctx->alloc, size);
 }
 
 void *lb__realloc(lb_context *ctx, void *p, size_t size)
@@ -56,6 +68,21 @@ void lb__free(lb_context *ctx, void *p)
     if (p) {
         ctx->alloc.free(ctx->alloc.user, p);
     }
+}
+
+char *lb__ctx_strdup(lb_context *ctx, const char *s)
+{
+    size_t n;
+    char *p;
+    if (!s) {
+        return NULL;
+    }
+    n = strlen(s) + 1;
+    p = ctx->alloc.malloc(ctx->alloc.user, n);
+    if (p) {
+        memcpy(p, s, n);
+    }
+    return p;
 }
 
 void lb__ctx_log(lb_context *ctx, lb_log_level level, const char *fmt, ...)

@@ -37,6 +37,11 @@ void lb__plugins_free(lb_context *ctx);
 void *lb__alloc(lb_context *ctx, size_t size);  /* zeroed; NULL when out of memory */
 void *lb__realloc(lb_context *ctx, void *p, size_t size);
 void lb__free(lb_context *ctx, void *p);
+/* The same with an allocator of its own (objects that may outlive their context: snapshots). */
+void *lb__alloc_with(const lb_allocator *a, size_t size); /* zeroed */
+void lb__free_with(const lb_allocator *a, void *p);
+/* A copy of s from the context's allocator (NULL when out of memory or s is NULL). */
+char *lb__ctx_strdup(lb_context *ctx, const char *s);
 void lb__ctx_log(lb_context *ctx, lb_log_level level, const char *fmt, ...)
 #if defined(__GNUC__)
     __attribute__((format(printf, 3, 4)))

@@ -77,10 +77,10 @@ static int valid_name(const char *s)
     return 1;
 }
 
-static char *join_path(const char *prefix, const char *name)
+static char *join_path(lb_context *ctx, const char *prefix, const char *name)
 {
     size_t a = strlen(prefix), b = strlen(name);
-    char *s = malloc(a + b + 2);
+    char *s = lb__alloc(ctx, a + b + 2);
     if (!s) {
         return NULL;
     }
@@ -170,9 +170,10 @@ static void port_list(const lb_inst *in, int input, char *buf, size_t size)
 static const char *port_suggest(const lb_inst *in, int input, const char *name, char *buf,
                                 size_t size)
 {
+    lb_context *ctx = in->sys->ctx;
     int count = input ? in->n_in : in->n_out;
-    char(*names)[64] = malloc((size_t)(count ? count : 1) * sizeof *names);
-    const char **cand = malloc((size_t)(count ? count : 1) * sizeof *cand);
+    char(*names)[64] = lb__alloc(ctx, (size_t)(count ? count : 1) * sizeof *names);
+    const char **cand = lb__alloc(ctx, (size_t)(count ? count : 1) * sizeof *cand);
     buf[0] = 0;
     if (names && cand) {
         for (int i = 0; i < count; i++) {
@@ -180,17 +181,17 @@ static const char *port_suggest(const lb_inst *in, int input, const char *name, 
         }
         lb__suggest_text(buf, size, name, cand, count);
     }
-    free(names);
-    free(cand);
+    lb__free(ctx, names);
+    lb__free(ctx, cand);
     return buf;
 }
 
 /* "a, b, c" (or "none") for declared ports, and the closest of them to name. */
-static void mport_list(const lb_mport *ports, int n, const char *name, char *list, size_t size,
-                       char *hint, size_t hsize)
+static void mport_list(lb_context *ctx, const lb_mport *ports, int n, const char *name, char *list,
+                       size_t size, char *hint, size_t hsize)
 {
     size_t len = 0;
-    const char **cand = malloc((size_t)(n ? n : 1) * sizeof *cand);
+    const char **cand = lb__alloc(ctx, (size_t)(n ? n : 1) * sizeof *cand);
     list[0] = 0;
     hint[0] = 0;
     for (int i = 0; i < n && len < size; i++) {
@@ -205,7 +206,7 @@ static void mport_list(const lb_mport *ports, int n, const char *name, char *lis
         }
         lb__suggest_text(hint, hsize, name, cand, n);
     }
-    free(cand);
+    lb__free(ctx, cand);
 }
 
 /* ---- block parameters ---------------------------------------------------------------- */
@@ -222,6 +223,7 @@ static const lb_mparam *given_param(const lb_mblock *mb, const char *name)
 
 static lb_status check_param_names(const lb_inst *in, lb_diag *diag)
 {
+    lb_context *ctx = in->sys->ctx;
     const lb_mblock *mb = in->mb;
     for (int i = 0; i < mb->n_params; i++) {
         int known = 0;
@@ -239,7 +241,7 @@ static lb_status check_param_names(const lb_inst *in, lb_diag *diag)
         if (!known) {
             char list[512] = "", hint[96] = "";
             size_t len = 0;
-            const char **cand = malloc((size_t)(in->type->n_params + 1) * sizeof *cand);
+            const char **cand = lb__alloc(ctx, (size_t)(in->type->n_params + 1) * sizeof *cand);
             for (int k = 0; k < in->type->n_params && len < sizeof list; k++) {
                 len += (size_t)snprintf(list + len, sizeof list - len, "%s%s", k ? ", " : "",
                                         in->type->params[k].name);
@@ -250,7 +252,7 @@ static lb_status check_param_names(const lb_inst *in, lb_diag *diag)
                 }
                 lb__suggest_text(hint, sizeof hint, mb->params[i].name, cand,
                                  in->type->n_params);
-                free(cand);
+                lb__free(ctx, cand);
             }
             lb__diag_at(diag, LB_ERR_MODEL, &mb->params[i].loc, in->path,
                         "block '%s' (%s) has no parameter '%s'; its parameters are: %s%s",
@@ -326,6 +328,7 @@ static lb_status add_scope(lb_system *sys, lb_scope *s)
 static int add_inst(flat *f, const lb_mblock *mb, const lb_block_type *t, lb_scope *scope,
                     char *path)
 {
+    lb_context *ctx = f->sys->ctx;
     lb_system *sys = f->sys;
     lb_inst *in;
     if (sys->n_insts == f->cap_insts) {
@@ -339,7 +342,7 @@ static int add_inst(flat *f, const lb_mblock *mb, const lb_block_type *t, lb_sco
             f->in_drv = d;
         }
         if (!a || !d) {
-            free(path);
+            lb__free(ctx, path);
             return -1;
         }
         f->cap_insts = cap;
@@ -361,10 +364,11 @@ static int add_inst(flat *f, const lb_mblock *mb, const lb_block_type *t, lb_sco
 static int add_vport(flat *f, const char *sub_path, const lb_mport *p, int is_out,
                      const lb_mblock *owner)
 {
+    lb_context *ctx = f->sys->ctx;
     vport *v;
     if (f->n_vports == f->cap_vports) {
         int cap = f->cap_vports ? 2 * f->cap_vports : 32;
-        vport *a = realloc(f->vports, (size_t)cap * sizeof *a);
+        vport *a = lb__realloc(ctx, f->vports, (size_t)cap * sizeof *a);
         if (!a) {
             return -1;
         }
@@ -373,7 +377,7 @@ static int add_vport(flat *f, const char *sub_path, const lb_mport *p, int is_ou
     }
     v = &f->vports[f->n_vports];
     memset(v, 0, sizeof *v);
-    v->name = join_path(sub_path, p->name);
+    v->name = join_path(ctx, sub_path, p->name);
     v->is_out = is_out;
     v->loc = &p->loc;
     v->owner = owner;
@@ -382,7 +386,7 @@ static int add_vport(flat *f, const char *sub_path, const lb_mport *p, int is_ou
     }
     /* Port names are unique in their subsystem and paths are unique, so is the full name. */
     if (lb__names_add(&f->vport_index, v->name, strlen(v->name), f->n_vports) == -2) {
-        free(v->name);
+        lb__free(ctx, v->name);
         return -1;
     }
     return f->n_vports++;
@@ -393,9 +397,10 @@ static int add_vport(flat *f, const char *sub_path, const lb_mport *p, int is_ou
 /* The virtual port called prefix.name (name alone at the root), or -1. */
 static int find_vport(const flat *f, const char *prefix, const char *name)
 {
+    lb_context *ctx = f->sys->ctx;
     char small[256];
     size_t a = strlen(prefix), b = strlen(name), len = a ? a + 1 + b : b;
-    char *key = len < sizeof small ? small : malloc(len + 1);
+    char *key = len < sizeof small ? small : lb__alloc(ctx, len + 1);
     int v;
     if (!key) {
         return -1;
@@ -409,18 +414,18 @@ static int find_vport(const flat *f, const char *prefix, const char *name)
     }
     v = lb__names_get(&f->vport_index, key, len);
     if (key != small) {
-        free(key);
+        lb__free(ctx, key);
     }
     return v;
 }
 
 /* "; did you mean 'X'?" for a block name of the scope, or "". name is name[0..len). */
-static const char *block_suggest(const scope_blocks *sb, const char *name, size_t len, char *buf,
-                                 size_t size)
+static const char *block_suggest(lb_context *ctx, const scope_blocks *sb, const char *name,
+                                 size_t len, char *buf, size_t size)
 {
     const lb_msys *ms = sb->ms;
-    const char **cand = malloc((size_t)(ms->n_blocks + 1) * sizeof *cand);
-    char *word = malloc(len + 1);
+    const char **cand = lb__alloc(ctx, (size_t)(ms->n_blocks + 1) * sizeof *cand);
+    char *word = lb__alloc(ctx, len + 1);
     buf[0] = 0;
     if (cand && word) {
         memcpy(word, name, len);
@@ -430,8 +435,8 @@ static const char *block_suggest(const scope_blocks *sb, const char *name, size_
         }
         lb__suggest_text(buf, size, word, cand, ms->n_blocks);
     }
-    free(cand);
-    free(word);
+    lb__free(ctx, cand);
+    lb__free(ctx, word);
     return buf;
 }
 
@@ -440,6 +445,7 @@ static lb_status resolve_end(flat *f, const scope_blocks *sb, const char *scope_
                              int vout, const char *text, int as_source, const lb_loc *loc,
                              end *out)
 {
+    lb_context *ctx = f->sys->ctx;
     const lb_msys *ms = sb->ms;
     const char *dot = strchr(text, '.');
     const char *where = scope_path[0] ? scope_path : "the diagram";
@@ -463,9 +469,10 @@ static lb_status resolve_end(flat *f, const scope_blocks *sb, const char *scope_
                         where, i >= 0 ? "read (used in 'from')" : "written (used in 'to')");
         } else {
             if (as_source) {
-                mport_list(ms->inports, ms->n_inports, text, list, sizeof list, hint, sizeof hint);
+                mport_list(ctx, ms->inports, ms->n_inports, text, list, sizeof list, hint,
+                           sizeof hint);
             } else {
-                mport_list(ms->outports, ms->n_outports, text, list, sizeof list, hint,
+                mport_list(ctx, ms->outports, ms->n_outports, text, list, sizeof list, hint,
                            sizeof hint);
             }
             lb__diag_at(f->diag, LB_ERR_MODEL, loc, scope_path,
@@ -484,7 +491,7 @@ static lb_status resolve_end(flat *f, const scope_blocks *sb, const char *scope_
         if (!l) {
             lb__diag_at(f->diag, LB_ERR_MODEL, loc, scope_path,
                         "unknown block '%.*s' in endpoint '%s'%s", (int)blen, text, text,
-                        block_suggest(sb, text, blen, hint, sizeof hint));
+                        block_suggest(ctx, sb, text, blen, hint, sizeof hint));
             return LB_ERR_MODEL;
         }
         if (l->inst < 0) {
@@ -507,10 +514,10 @@ static lb_status resolve_end(flat *f, const scope_blocks *sb, const char *scope_
                 return LB_ERR_MODEL;
             }
             if (as_source) {
-                mport_list(sub->outports, sub->n_outports, port, list, sizeof list, hint,
+                mport_list(ctx, sub->outports, sub->n_outports, port, list, sizeof list, hint,
                            sizeof hint);
             } else {
-                mport_list(sub->inports, sub->n_inports, port, list, sizeof list, hint,
+                mport_list(ctx, sub->inports, sub->n_inports, port, list, sizeof list, hint,
                            sizeof hint);
             }
             lb__diag_at(f->diag, LB_ERR_MODEL, loc, scope_path,
@@ -623,7 +630,7 @@ static lb_status check_names(flat *f, scope_blocks *sb, const char *path)
 /* The registered type called name, through an index of the registry built on first use. */
 static const lb_block_type *find_type(flat *f, const char *name)
 {
-    const lb_context *ctx = f->sys->ctx;
+    lb_context *ctx = f->sys->ctx;
     int i;
     if (f->type_index.n == 0) {
         for (int k = 0; k < ctx->n_types; k++) {
@@ -640,15 +647,15 @@ static const lb_block_type *find_type(flat *f, const char *name)
 /* "; did you mean 'X'?" for a misspelt block type, or "". */
 static const char *type_suggest(const flat *f, const char *name, char *buf, size_t size)
 {
-    const lb_context *ctx = f->sys->ctx;
-    const char **cand = malloc((size_t)(ctx->n_types + 1) * sizeof *cand);
+    lb_context *ctx = f->sys->ctx;
+    const char **cand = lb__alloc(ctx, (size_t)(ctx->n_types + 1) * sizeof *cand);
     buf[0] = 0;
     if (cand) {
         for (int k = 0; k < ctx->n_types; k++) {
             cand[k] = ctx->types[k].type->name;
         }
         lb__suggest_text(buf, size, name, cand, ctx->n_types);
-        free(cand);
+        lb__free(ctx, cand);
     }
     return buf;
 }
@@ -656,9 +663,10 @@ static const char *type_suggest(const flat *f, const char *name, char *buf, size
 static lb_status create_block(flat *f, const lb_mblock *mb, lb_scope *scope, const char *prefix,
                               int *inst_out)
 {
+    lb_context *ctx = f->sys->ctx;
     lb_system *sys = f->sys;
     const lb_block_type *t = find_type(f, mb->type);
-    char *path = join_path(prefix, mb->name);
+    char *path = join_path(ctx, prefix, mb->name);
     int idx;
     lb_status st;
     if (!path) {
@@ -669,7 +677,7 @@ static lb_status create_block(flat *f, const lb_mblock *mb, lb_scope *scope, con
         lb__diag_at(f->diag, LB_ERR_MODEL, &mb->loc, path,
                     "unknown block type '%s' (block '%s')%s", mb->type, path,
                     type_suggest(f, mb->type, hint, sizeof hint));
-        free(path);
+        lb__free(ctx, path);
         return LB_ERR_MODEL;
     }
     idx = add_inst(f, mb, t, scope, path);
@@ -694,6 +702,7 @@ static lb_status create_block(flat *f, const lb_mblock *mb, lb_scope *scope, con
 static lb_status walk(flat *f, const lb_msys *ms, lb_scope *scope, const char *prefix, int vin,
                       int vout, int depth)
 {
+    lb_context *ctx = f->sys->ctx;
     lb_system *sys = f->sys;
     scope_blocks sb;
     lb_status st;
@@ -703,7 +712,7 @@ static lb_status walk(flat *f, const lb_msys *ms, lb_scope *scope, const char *p
     }
     sb.ms = ms;
     lb__names_init(&sb.index, NULL);
-    sb.locs = calloc(ms->n_blocks > 0 ? (size_t)ms->n_blocks : 1, sizeof *sb.locs);
+    sb.locs = lb__alloc(ctx, (ms->n_blocks > 0 ? (size_t)ms->n_blocks : 1) * sizeof *sb.locs);
     st = sb.locs ? check_names(f, &sb, prefix) : LB_ERR_NOMEM;
     /* Subsystem scopes first, so a block's parameters can depend on nothing below it but its
      * own scope chain, and overrides are in place before anything is evaluated lazily. */
@@ -716,10 +725,10 @@ static lb_status walk(flat *f, const lb_msys *ms, lb_scope *scope, const char *p
             continue;
         }
         {
-            char *path = join_path(prefix, mb->name);
+            char *path = join_path(ctx, prefix, mb->name);
             lb_scope *child = path ? lb__scope_create(sys->ctx, scope, path, mb->sys) : NULL;
             if (!child) {
-                free(path);
+                lb__free(ctx, path);
                 st = LB_ERR_NOMEM;
                 break;
             }
@@ -736,7 +745,7 @@ static lb_status walk(flat *f, const lb_msys *ms, lb_scope *scope, const char *p
             for (int k = 0; k < mb->sys->n_outports && st == LB_OK; k++) {
                 st = add_vport(f, path, &mb->sys->outports[k], 1, mb) < 0 ? LB_ERR_NOMEM : LB_OK;
             }
-            free(path);
+            lb__free(ctx, path);
         }
     }
     for (int i = 0; i < ms->n_blocks && st == LB_OK; i++) {
@@ -751,14 +760,14 @@ static lb_status walk(flat *f, const lb_msys *ms, lb_scope *scope, const char *p
     for (int i = 0; i < ms->n_blocks && st == LB_OK; i++) {
         const lb_mblock *mb = &ms->blocks[i];
         if (mb->sys) {
-            char *path = join_path(prefix, mb->name);
+            char *path = join_path(ctx, prefix, mb->name);
             st = path ? walk(f, mb->sys, sb.locs[i].scope, path, sb.locs[i].vin, sb.locs[i].vout,
                              depth + 1)
                       : LB_ERR_NOMEM;
-            free(path);
+            lb__free(ctx, path);
         }
     }
-    free(sb.locs);
+    lb__free(ctx, sb.locs);
     return st;
 }
 
@@ -837,9 +846,10 @@ static end vport_source(const flat *f, int v)
  * "blk.port" with a misspelt block, the closest block with that port. */
 static const char *signal_suggest(const flat *f, const char *text, char *buf, size_t size)
 {
+    lb_context *ctx = f->sys->ctx;
     const lb_system *sys = f->sys;
     int n = sys->n_insts + f->n_vports;
-    const char **cand = malloc((size_t)(n + 1) * sizeof *cand);
+    const char **cand = lb__alloc(ctx, (size_t)(n + 1) * sizeof *cand);
     const char *dot = strrchr(text, '.');
     buf[0] = 0;
     if (!cand) {
@@ -855,10 +865,10 @@ static const char *signal_suggest(const flat *f, const char *text, char *buf, si
             }
         }
         pick = head ? lb__suggest(head, cand, m) : NULL;
-        free(head);
+        lb__free(ctx, head);
         if (pick) {
             snprintf(buf, size, "; did you mean '%s%s'?", pick, dot);
-            free(cand);
+            lb__free(ctx, cand);
             return buf;
         }
     }
@@ -869,7 +879,7 @@ static const char *signal_suggest(const flat *f, const char *text, char *buf, si
         cand[sys->n_insts + v] = f->vports[v].name;
     }
     lb__suggest_text(buf, size, text, cand, n);
-    free(cand);
+    lb__free(ctx, cand);
     return buf;
 }
 
@@ -930,10 +940,11 @@ static lb_status subsystem_signal(flat *f, const char *text, const lb_loc *loc, 
  * with the ports it has and return 1; 0 when text[0..len) is no subsystem. */
 static int subsystem_port_error(flat *f, const char *text, size_t len, const lb_loc *loc)
 {
+    lb_context *ctx = f->sys->ctx;
     size_t used = 0;
     int n = 0;
     char list[512] = "", hint[96] = "";
-    const char **cand = malloc((size_t)(f->n_vports + 1) * sizeof *cand);
+    const char **cand = lb__alloc(ctx, (size_t)(f->n_vports + 1) * sizeof *cand);
     for (int v = 0; v < f->n_vports; v++) {
         const char *name = f->vports[v].name;
         if (!f->vports[v].owner || strncmp(name, text, len) != 0 || name[len] != '.' ||
@@ -957,7 +968,7 @@ static int subsystem_port_error(flat *f, const char *text, size_t len, const lb_
                     "logged signal '%s': subsystem '%.*s' has no port '%s'; its ports are: %s%s",
                     text, (int)len, text, text + len + 1, list, hint);
     }
-    free(cand);
+    lb__free(ctx, cand);
     return n > 0;
 }
 
@@ -1030,6 +1041,7 @@ static lb_status resolve_signal(flat *f, const char *text, const lb_loc *loc, lb
 
 static lb_status resolve_logs(flat *f)
 {
+    lb_context *ctx = f->sys->ctx;
     lb_system *sys = f->sys;
     const lb_model *m = sys->model;
     int n = m->n_logs;
@@ -1050,9 +1062,9 @@ static lb_status resolve_logs(flat *f)
                 char pname[64];
                 lb_logsig *l = &sys->logs[sys->n_logs++];
                 l->src = (lb_src){b, o};
-                l->name = in->n_out == 1 ? lb__strdup(in->path)
-                                         : join_path(in->path, lb__port_name(in, 0, o, pname,
-                                                                             sizeof pname));
+                l->name = in->n_out == 1 ? lb__ctx_strdup(ctx, in->path)
+                                         : join_path(ctx, in->path,
+                                                     lb__port_name(in, 0, o, pname, sizeof pname));
                 if (!l->name) {
                     return LB_ERR_NOMEM;
                 }
@@ -1067,7 +1079,7 @@ static lb_status resolve_logs(flat *f)
         if (st != LB_OK) {
             return st;
         }
-        l->name = lb__strdup(ml->name ? ml->name : ml->signal);
+        l->name = lb__ctx_strdup(ctx, ml->name ? ml->name : ml->signal);
         if (!l->name) {
             return LB_ERR_NOMEM;
         }
@@ -1079,6 +1091,7 @@ static lb_status resolve_logs(flat *f)
 /* Remember what each connected subsystem port resolves to, for naming signals later. */
 static lb_status keep_aliases(flat *f)
 {
+    lb_context *ctx = f->sys->ctx;
     lb_system *sys = f->sys;
     sys->aliases = lb__alloc(sys->ctx, (size_t)(f->n_vports + 1) * sizeof *sys->aliases);
     if (!sys->aliases) {
@@ -1091,7 +1104,7 @@ static lb_status keep_aliases(flat *f)
         if (e.kind != END_OUT) {
             continue;
         }
-        a->name = lb__strdup(f->vports[v].name);
+        a->name = lb__ctx_strdup(ctx, f->vports[v].name);
         if (!a->name) {
             return LB_ERR_NOMEM;
         }
@@ -1146,6 +1159,7 @@ int lb__find_signal(const lb_system *sys, const char *name, lb_src *out)
 
 lb_status lb__flatten(lb_system *sys, lb_diag *diag)
 {
+    lb_context *ctx = sys->ctx;
     flat f;
     lb_scope *root;
     lb_status st;
@@ -1191,9 +1205,9 @@ lb_status lb__flatten(lb_system *sys, lb_diag *diag)
         st = keep_aliases(&f);
     }
     for (int v = 0; v < f.n_vports; v++) {
-        free(f.vports[v].name);
+        lb__free(ctx, f.vports[v].name);
     }
-    free(f.vports);
+    lb__free(ctx, f.vports);
     lb__names_free(&f.vport_index);
     lb__names_free(&f.type_index);
     for (int b = 0; b < sys->n_insts; b++) {

@@ -11,6 +11,7 @@
 
 #include "engine/core/engine.h"
 #include "engine/core/host.h"
+#include "engine/core/run.h"
 #include "limber/random.h"
 
 static void host_log(void *data, lb_log_level level, const char *fmt, ...)
@@ -75,6 +76,7 @@ static lb_expr_fn *host_expr_compile(void *data, const char *text, const char *c
         /* Compiled while running (a block's init): the run owns it, not the system. */
         if (lb__run_keep_prog(c->run, prog) != LB_OK) {
             lb__expr_prog_free(prog);
+            c->run->nomem = 1;
             return NULL;
         }
         return (lb_expr_fn *)prog;
@@ -113,11 +115,16 @@ static double host_randn(void *data, uint64_t stream, uint64_t index)
 static void *host_aux_resize(void *data, size_t bytes)
 {
     lb_hostctx *c = data;
+    void *p;
     if (!c->run) {
         host_log(data, LB_LOG_ERROR, "aux buffers can only be resized while running");
         return NULL;
     }
-    return lb__run_aux_resize(c->run, c->blk, bytes);
+    p = lb__run_aux_resize(c->run, c->blk, bytes);
+    if (!p) {
+        c->run->nomem = 1;
+    }
+    return p;
 }
 
 void lb__host_init(lb_host *h, lb_hostctx *c)

@@ -110,9 +110,10 @@ static int is_open(const lin *L, lb_src s)
 
 static lb_status choose_blocks(lin *L)
 {
+    lb_context *ctx = L->sys->ctx;
     const lb_system *sys = L->sys;
     const lb_lin_options *o = L->o;
-    L->in_set = calloc((size_t)sys->n_insts + 1, 1);
+    L->in_set = lb__alloc(ctx, (size_t)sys->n_insts + 1);
     if (!L->in_set) {
         return LB_ERR_NOMEM;
     }
@@ -154,11 +155,12 @@ static lb_status choose_blocks(lin *L)
 
 static lb_status choose_points(lin *L)
 {
+    lb_context *ctx = L->sys->ctx;
     const lb_lin_options *o = L->o;
     lb_status st = LB_OK;
-    L->ins = calloc((size_t)o->n_inputs + 1, sizeof *L->ins);
-    L->outs = calloc((size_t)o->n_outputs + 1, sizeof *L->outs);
-    L->opened = calloc((size_t)o->n_open + 1, sizeof *L->opened);
+    L->ins = lb__alloc(ctx, ((size_t)o->n_inputs + 1) * sizeof *L->ins);
+    L->outs = lb__alloc(ctx, ((size_t)o->n_outputs + 1) * sizeof *L->outs);
+    L->opened = lb__alloc(ctx, ((size_t)o->n_open + 1) * sizeof *L->opened);
     if (!L->ins || !L->outs || !L->opened) {
         return LB_ERR_NOMEM;
     }
@@ -185,12 +187,12 @@ static lb_status choose_points(lin *L)
 
 /* ---- one block's linear model ------------------------------------------------------------ */
 
-static void blin_free(blin *b)
+static void blin_free(lb_context *ctx, blin *b)
 {
-    free(b->A);
-    free(b->B);
-    free(b->C);
-    free(b->D);
+    lb__free(ctx, b->A);
+    lb__free(ctx, b->B);
+    lb__free(ctx, b->C);
+    lb__free(ctx, b->D);
 }
 
 /* Evaluate the block alone at (x, v) on a copy of its view: y and dx. */
@@ -225,14 +227,15 @@ static lb_status eval_block(lb_block *view, const double *x, const double *v, do
 /* Central differences of (dx, y) with respect to x and the packed inputs. */
 static lb_status numeric(lin *L, lb_block *view, blin *bl, const double *x0, const double *v0)
 {
+    lb_context *ctx = L->sys->ctx;
     int n = bl->n, m = bl->m, p = bl->p;
     size_t big = (size_t)(n + m + p + 4);
-    double *x = malloc(big * sizeof *x), *v = malloc(big * sizeof *v);
-    double *y1 = malloc(big * sizeof *y1), *y2 = malloc(big * sizeof *y2);
-    double *d1 = malloc(big * sizeof *d1), *d2 = malloc(big * sizeof *d2);
-    double *xs = malloc(big * sizeof *xs);
-    const double **uptr = malloc((size_t)(view->n_in + 1) * sizeof *uptr);
-    double **yptr = malloc((size_t)(view->n_out + 1) * sizeof *yptr);
+    double *x = lb__alloc(ctx, big * sizeof *x), *v = lb__alloc(ctx, big * sizeof *v);
+    double *y1 = lb__alloc(ctx, big * sizeof *y1), *y2 = lb__alloc(ctx, big * sizeof *y2);
+    double *d1 = lb__alloc(ctx, big * sizeof *d1), *d2 = lb__alloc(ctx, big * sizeof *d2);
+    double *xs = lb__alloc(ctx, big * sizeof *xs);
+    const double **uptr = lb__alloc(ctx, (size_t)(view->n_in + 1) * sizeof *uptr);
+    double **yptr = lb__alloc(ctx, (size_t)(view->n_out + 1) * sizeof *yptr);
     lb_status st = LB_OK;
     if (!x || !v || !y1 || !y2 || !d1 || !d2 || !xs || !uptr || !yptr) {
         st = LB_ERR_NOMEM;
@@ -272,21 +275,22 @@ static lb_status numeric(lin *L, lb_block *view, blin *bl, const double *x0, con
                     "block '%s' failed while being perturbed for the linearization", view->path);
     }
 done:
-    free(x);
-    free(v);
-    free(y1);
-    free(y2);
-    free(d1);
-    free(d2);
-    free(xs);
-    free(uptr);
-    free(yptr);
+    lb__free(ctx, x);
+    lb__free(ctx, v);
+    lb__free(ctx, y1);
+    lb__free(ctx, y2);
+    lb__free(ctx, d1);
+    lb__free(ctx, d2);
+    lb__free(ctx, xs);
+    lb__free(ctx, uptr);
+    lb__free(ctx, yptr);
     return st;
 }
 
 /* The linear model of block b at the operating point held by the run. */
 static lb_status block_model(lin *L, run *r, int b, blin *bl)
 {
+    lb_context *ctx = L->sys->ctx;
     lb_block *view = &r->views[b];
     const lb_block_type *t = view->type;
     const lb_ext_linear_model *lm =
@@ -309,13 +313,13 @@ static lb_status block_model(lin *L, run *r, int b, blin *bl)
     } else {
         bl->n = view->n_x;
     }
-    bl->A = calloc((size_t)(bl->n * bl->n) + 1, sizeof(double));
-    bl->B = calloc((size_t)(bl->n * bl->m) + 1, sizeof(double));
-    bl->C = calloc((size_t)(bl->p * bl->n) + 1, sizeof(double));
-    bl->D = calloc((size_t)(bl->p * bl->m) + 1, sizeof(double));
-    v0 = malloc((size_t)(bl->m + 1) * sizeof *v0);
+    bl->A = lb__alloc(ctx, ((size_t)(bl->n * bl->n) + 1) * sizeof(double));
+    bl->B = lb__alloc(ctx, ((size_t)(bl->n * bl->m) + 1) * sizeof(double));
+    bl->C = lb__alloc(ctx, ((size_t)(bl->p * bl->n) + 1) * sizeof(double));
+    bl->D = lb__alloc(ctx, ((size_t)(bl->p * bl->m) + 1) * sizeof(double));
+    v0 = lb__alloc(ctx, (size_t)(bl->m + 1) * sizeof *v0);
     if (!bl->A || !bl->B || !bl->C || !bl->D || !v0) {
-        free(v0);
+        lb__free(ctx, v0);
         return LB_ERR_NOMEM;
     }
     for (int i = 0, pos = 0; i < view->n_in; i++) {
@@ -333,7 +337,7 @@ static lb_status block_model(lin *L, run *r, int b, blin *bl)
         bl->method = "numeric";
         st = numeric(L, view, bl, view->x, v0);
     }
-    free(v0);
+    lb__free(ctx, v0);
     if (st != LB_OK && L->diag && L->diag->status == LB_OK) {
         lb__diag_at(L->diag, LB_ERR_SOLVER, NULL, view->path,
                     "block '%s' could not be linearized", view->path);
@@ -349,14 +353,14 @@ typedef struct mats {
     double *P, *R;                 /* M x N, M x U */
 } mats;
 
-static void mats_free(mats *m)
+static void mats_free(lb_context *ctx, mats *m)
 {
-    free(m->Abd);
-    free(m->Bbd);
-    free(m->Cbd);
-    free(m->Dbd);
-    free(m->P);
-    free(m->R);
+    lb__free(ctx, m->Abd);
+    lb__free(ctx, m->Bbd);
+    lb__free(ctx, m->Cbd);
+    lb__free(ctx, m->Dbd);
+    lb__free(ctx, m->P);
+    lb__free(ctx, m->R);
 }
 
 /* Position in s of a signal produced by an active block, or -1. */
@@ -377,6 +381,7 @@ static int signal_pos(const lb_system *sys, const blin *bl, int n_bl, const int 
 
 static lb_status assemble(lin *L, blin *bl, int n_bl, const int *act, lb_lti *model)
 {
+    lb_context *ctx = L->sys->ctx;
     const lb_system *sys = L->sys;
     mats m = {0, 0, 0, NULL, NULL, NULL, NULL, NULL, NULL};
     int U = L->U, Y = L->Y, N, X, M;
@@ -394,15 +399,15 @@ static lb_status assemble(lin *L, blin *bl, int n_bl, const int *act, lb_lti *mo
     N = m.N;
     X = m.X;
     M = m.M;
-    m.Abd = calloc((size_t)(X * X) + 1, sizeof(double));
-    m.Bbd = calloc((size_t)(X * M) + 1, sizeof(double));
-    m.Cbd = calloc((size_t)(N * X) + 1, sizeof(double));
-    m.Dbd = calloc((size_t)(N * M) + 1, sizeof(double));
-    m.P = calloc((size_t)(M * N) + 1, sizeof(double));
-    m.R = calloc((size_t)(M * U) + 1, sizeof(double));
-    K = calloc((size_t)(N * N) + 1, sizeof(double));
-    rhs = calloc((size_t)(N * (X + U)) + 1, sizeof(double));
-    ipiv = calloc((size_t)N + 1, sizeof *ipiv);
+    m.Abd = lb__alloc(ctx, ((size_t)(X * X) + 1) * sizeof(double));
+    m.Bbd = lb__alloc(ctx, ((size_t)(X * M) + 1) * sizeof(double));
+    m.Cbd = lb__alloc(ctx, ((size_t)(N * X) + 1) * sizeof(double));
+    m.Dbd = lb__alloc(ctx, ((size_t)(N * M) + 1) * sizeof(double));
+    m.P = lb__alloc(ctx, ((size_t)(M * N) + 1) * sizeof(double));
+    m.R = lb__alloc(ctx, ((size_t)(M * U) + 1) * sizeof(double));
+    K = lb__alloc(ctx, ((size_t)(N * N) + 1) * sizeof(double));
+    rhs = lb__alloc(ctx, ((size_t)(N * (X + U)) + 1) * sizeof(double));
+    ipiv = lb__alloc(ctx, ((size_t)N + 1) * sizeof *ipiv);
     if (!m.Abd || !m.Bbd || !m.Cbd || !m.Dbd || !m.P || !m.R || !K || !rhs || !ipiv) {
         goto done;
     }
@@ -518,10 +523,10 @@ static lb_status assemble(lin *L, blin *bl, int n_bl, const int *act, lb_lti *mo
     (void)Y;
     st = LB_OK;
 done:
-    mats_free(&m);
-    free(K);
-    free(rhs);
-    free(ipiv);
+    mats_free(ctx, &m);
+    lb__free(ctx, K);
+    lb__free(ctx, rhs);
+    lb__free(ctx, ipiv);
     return st;
 }
 
@@ -578,6 +583,7 @@ static lb_status name_model(lin *L, const blin *bl, int n_bl, const run *r, lb_l
 
 static lb_status at_instant(lin *L, const lb_snapshot *snap, lb_lti **out)
 {
+    lb_context *ctx = L->sys->ctx;
     const lb_system *sys = L->sys;
     run r;
     lb_sim_stats stats;
@@ -606,8 +612,8 @@ static lb_status at_instant(lin *L, const lb_snapshot *snap, lb_lti **out)
     if (st == LB_OK && lb__run_eval_major(&r, t) != 0) {
         st = LB_ERR_SOLVER;
     }
-    bl = calloc((size_t)sys->n_insts + 1, sizeof *bl);
-    act = malloc(((size_t)sys->n_insts + 1) * sizeof *act);
+    bl = lb__alloc(ctx, ((size_t)sys->n_insts + 1) * sizeof *bl);
+    act = lb__alloc(ctx, ((size_t)sys->n_insts + 1) * sizeof *act);
     if (st == LB_OK && (!bl || !act)) {
         st = LB_ERR_NOMEM;
     }
@@ -638,10 +644,10 @@ static lb_status at_instant(lin *L, const lb_snapshot *snap, lb_lti **out)
     lb__run_terminate(&r);
     lb__run_free(&r);
     for (int k = 0; k < n_bl; k++) {
-        blin_free(&bl[k]);
+        blin_free(ctx, &bl[k]);
     }
-    free(bl);
-    free(act);
+    lb__free(ctx, bl);
+    lb__free(ctx, act);
     if (st != LB_OK) {
         lb_lti_model_destroy(model);
         return st;
@@ -653,6 +659,7 @@ static lb_status at_instant(lin *L, const lb_snapshot *snap, lb_lti **out)
 /* ---- snapshots at the instants ------------------------------------------------------------ */
 
 typedef struct collect {
+    lb_context *ctx;
     lb_snapshot **snaps;
     int n, cap;
 } collect;
@@ -662,7 +669,7 @@ static int keep_snapshot(void *user, const lb_snapshot *s)
     collect *c = user;
     if (c->n == c->cap) {
         int cap = c->cap ? 2 * c->cap : 16;
-        lb_snapshot **a = realloc(c->snaps, (size_t)cap * sizeof *a);
+        lb_snapshot **a = lb__realloc(c->ctx, c->snaps, (size_t)cap * sizeof *a);
         if (!a) {
             return -1;
         }
@@ -725,8 +732,9 @@ static lb_status get_snapshots(lin *L, collect *c)
 lb_status lb_system_linearize(const lb_system *sys, const lb_lin_options *o, lb_lti_set **out,
                               lb_diag *diag)
 {
+    lb_context *ctx = sys->ctx;
     lin L;
-    collect c = {NULL, 0, 0};
+    collect c = {sys->ctx, NULL, 0, 0};
     lb_lti_set *set = NULL;
     char hash[32];
     lb_status st;
@@ -771,11 +779,11 @@ lb_status lb_system_linearize(const lb_system *sys, const lb_lin_options *o, lb_
     for (int i = 0; i < c.n; i++) {
         lb_snapshot_destroy(c.snaps[i]);
     }
-    free(c.snaps);
-    free(L.in_set);
-    free(L.ins);
-    free(L.outs);
-    free(L.opened);
+    lb__free(ctx, c.snaps);
+    lb__free(ctx, L.in_set);
+    lb__free(ctx, L.ins);
+    lb__free(ctx, L.outs);
+    lb__free(ctx, L.opened);
     if (st != LB_OK) {
         lb__diag_at(diag, st, NULL, "", "%s", lb_status_str(st)); /* unless already said */
         lb_lti_set_destroy(set);
@@ -788,6 +796,7 @@ lb_status lb_system_linearize(const lb_system *sys, const lb_lin_options *o, lb_
 /* ---- the nonlinear response, for comparing --------------------------------------------------- */
 
 typedef struct rows {
+    lb_context *ctx;
     double *v;
     int width, n, cap;
 } rows;
@@ -809,7 +818,7 @@ static int rows_add(void *user, double t, const double *v, int n)
     (void)t;
     if (r->n == r->cap) {
         int cap = r->cap ? 2 * r->cap : 64;
-        double *a = realloc(r->v, (size_t)cap * (size_t)(n ? n : 1) * sizeof *a);
+        double *a = lb__realloc(r->ctx, r->v, (size_t)cap * (size_t)(n ? n : 1) * sizeof *a);
         if (!a) {
             return -1;
         }
@@ -825,10 +834,11 @@ lb_status lb_system_step_deviation(const lb_system *sys, const lb_lin_options *o
                                    double duration, int n_points, double *dev, int *width,
                                    lb_diag *diag)
 {
+    lb_context *ctx = sys->ctx;
     lin L;
-    collect c = {NULL, 0, 0};
+    collect c = {sys->ctx, NULL, 0, 0};
     const lb_snapshot *snap;
-    rows base = {NULL, 0, 0, 0}, pert = {NULL, 0, 0, 0};
+    rows base = {sys->ctx, NULL, 0, 0, 0}, pert = {sys->ctx, NULL, 0, 0, 0};
     lb_status st;
     memset(&L, 0, sizeof L);
     L.sys = sys;
@@ -883,8 +893,8 @@ lb_status lb_system_step_deviation(const lb_system *sys, const lb_lin_options *o
     for (int i = 0; i < c.n; i++) {
         lb_snapshot_destroy(c.snaps[i]);
     }
-    free(c.snaps);
-    free(base.v);
-    free(pert.v);
+    lb__free(ctx, c.snaps);
+    lb__free(ctx, base.v);
+    lb__free(ctx, pert.v);
     return st;
 }

@@ -247,10 +247,12 @@ static lb_status find_solver(const checker *c, const lb_sim_options *o, plan *p)
     return s.caller ? LB_ERR_USAGE : LB_ERR_MODEL;
 }
 
-static lb_status make_stops(const lb_sim_options *o, plan *p, const lb_loc *at, lb_diag *diag);
+static lb_status make_stops(lb_context *ctx, const lb_sim_options *o, plan *p, const lb_loc *at,
+                            lb_diag *diag);
 
 lb_status lb__make_plan(const lb_system *sys, const lb_sim_options *o, plan *p, lb_diag *diag)
 {
+    lb_context *ctx = sys->ctx;
     const lb_settings *s = &sys->settings;
     checker c = {sys, lb__run_loc(sys), diag};
     setting t0, stop, step, rtol, atol, max_step, out;
@@ -349,16 +351,17 @@ lb_status lb__make_plan(const lb_system *sys, const lb_sim_options *o, plan *p, 
                     p->t0, p->stop);
         return LB_ERR_USAGE;
     }
-    return make_stops(o, p, &c.where, diag);
+    return make_stops(ctx, o, p, &c.where, diag);
 }
 
 lb_status lb__plan_check(const lb_system *sys, lb_diag *diag)
 {
+    lb_context *ctx = sys->ctx;
     plan p;
     lb_status st;
     memset(&p, 0, sizeof p);
     st = lb__make_plan(sys, NULL, &p, diag);
-    free(p.stops);
+    lb__free(ctx, p.stops);
     return st;
 }
 static int cmp_double(const void *a, const void *b)
@@ -368,7 +371,8 @@ static int cmp_double(const void *a, const void *b)
 }
 
 /* The snapshot instants of the run, sorted, without duplicates. */
-static lb_status make_stops(const lb_sim_options *o, plan *p, const lb_loc *at, lb_diag *diag)
+static lb_status make_stops(lb_context *ctx, const lb_sim_options *o, plan *p, const lb_loc *at,
+                            lb_diag *diag)
 {
     long every = 0;
     int n = 0;
@@ -381,7 +385,7 @@ static lb_status make_stops(const lb_sim_options *o, plan *p, const lb_loc *at, 
         }
         every = (long)count;
     }
-    p->stops = malloc((size_t)(o->n_snapshot_times + every + 1) * sizeof *p->stops);
+    p->stops = lb__alloc(ctx, (size_t)(o->n_snapshot_times + every + 1) * sizeof *p->stops);
     if (!p->stops) {
         return LB_ERR_NOMEM;
     }

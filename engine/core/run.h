@@ -57,6 +57,7 @@ typedef struct lb_run {
     int n_late;
     int check_dx; /* variable-step solvers: a non-finite derivative discards the step */
     uint64_t seed; /* of the noise sources in this run */
+    int nomem;     /* a host service ran out of memory: a block's failure is LB_ERR_NOMEM */
     int inject_blk; /* the block whose output gets inject_value added, -1 for none */
     int inject_port;
     double inject_value;

@@ -28,7 +28,7 @@ lb_scope *lb__scope_create(lb_context *ctx, lb_scope *parent, const char *path,
         return NULL;
     }
     s->parent = parent;
-    s->path = lb__strdup(path);
+    s->path = lb__ctx_strdup(ctx, path);
     s->n_defs = sys->n_defs;
     s->defs = lb__alloc(ctx, (size_t)(sys->n_defs ? sys->n_defs : 1) * sizeof *s->defs);
     if (!s->path || !s->defs) {
@@ -59,7 +59,7 @@ void lb__scope_destroy(lb_context *ctx, lb_scope *s)
     }
     lb__free(ctx, s->defs);
     lb__names_free(&s->index);
-    free(s->path);
+    lb__free(ctx, s->path);
     lb__free(ctx, s);
 }
 
@@ -71,13 +71,14 @@ static lb_pdef *find_local(lb_scope *s, const char *name)
 
 lb_status lb__scope_override(lb_scope *s, const lb_mblock *sub, lb_scope *outer, lb_diag *diag)
 {
+    lb_context *ctx = s->index.ctx;
     for (int i = 0; i < sub->n_params; i++) {
         const lb_mparam *p = &sub->params[i];
         lb_pdef *d = find_local(s, p->name);
         if (!d) {
             char list[512] = "", hint[96] = "";
             size_t len = 0;
-            const char **cand = malloc((size_t)(s->n_defs + 1) * sizeof *cand);
+            const char **cand = lb__alloc(ctx, (size_t)(s->n_defs + 1) * sizeof *cand);
             for (int k = 0; k < s->n_defs && len < sizeof list; k++) {
                 len += (size_t)snprintf(list + len, sizeof list - len, "%s%s", k ? ", " : "",
                                         s->defs[k].def->name);
@@ -87,7 +88,7 @@ lb_status lb__scope_override(lb_scope *s, const lb_mblock *sub, lb_scope *outer,
                     cand[k] = s->defs[k].def->name;
                 }
                 lb__suggest_text(hint, sizeof hint, p->name, cand, s->n_defs);
-                free(cand);
+                lb__free(ctx, cand);
             }
             lb__diag_at(diag, LB_ERR_MODEL, &p->loc, s->path,
                         "subsystem '%s' has no parameter '%s' to override; its parameters are: "
@@ -167,6 +168,7 @@ static int lookup_tracked(void *user, const char *name, const lb_value **out)
 static const char *name_suggest(const lb_scope *scope, const char *message, char *buf,
                                 size_t size)
 {
+    lb_context *ctx = scope->index.ctx;
     static const char prefix[] = "unknown name '";
     const char *q;
     char name[64];
@@ -185,7 +187,7 @@ static const char *name_suggest(const lb_scope *scope, const char *message, char
     for (const lb_scope *s = scope; s; s = s->parent) {
         n += s->n_defs;
     }
-    cand = malloc((size_t)(n + 1) * sizeof *cand);
+    cand = lb__alloc(ctx, (size_t)(n + 1) * sizeof *cand);
     if (!cand) {
         return buf;
     }
@@ -195,7 +197,7 @@ static const char *name_suggest(const lb_scope *scope, const char *message, char
         }
     }
     lb__suggest_text(buf, size, name, cand, k);
-    free(cand);
+    lb__free(ctx, cand);
     return buf;
 }
 

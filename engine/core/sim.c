@@ -599,9 +599,11 @@ lb_status lb__run_init_blocks(run *r, double t0, int restoring)
             return LB_ERR_NOMEM;
         }
         if (st != LB_OK) {
-            lb__inst_error(&sys->insts[b], r->diag, LB_ERR_MODEL, "block '%s' (%s): init failed",
-                           sys->insts[b].path, sys->insts[b].type->name);
-            return LB_ERR_MODEL;
+            lb_status why = r->nomem ? LB_ERR_NOMEM : LB_ERR_MODEL;
+            lb__inst_error(&sys->insts[b], r->diag, why, "block '%s' (%s): init failed%s",
+                           sys->insts[b].path, sys->insts[b].type->name,
+                           r->nomem ? ": out of memory" : "");
+            return why;
         }
     }
     /* Constant blocks and loops: once, in sorted order. */
@@ -1014,7 +1016,7 @@ lb_status lb_system_effective_options(const lb_system *sys, const lb_sim_options
     lb_status st;
     memset(&p, 0, sizeof p);
     st = lb__make_plan(sys, opts, &p, diag);
-    free(p.stops);
+    lb__free(sys->ctx, p.stops);
     if (st != LB_OK) {
         return st;
     }
@@ -1056,7 +1058,7 @@ lb_status lb_system_simulate(const lb_system *sys, const lb_sim_options *opts, c
     r.diag = diag;
     st = lb__make_plan(sys, opts, &p, diag);
     if (st != LB_OK) {
-        free(p.stops);
+        lb__free(sys->ctx, p.stops);
         return st;
     }
     r.roots_on = p.zero_crossings && p.ops->variable_step && sys->n_zc > 0;
@@ -1067,7 +1069,7 @@ lb_status lb_system_simulate(const lb_system *sys, const lb_sim_options *opts, c
             lb_loc where = lb__run_loc(sys);
             lb__diag_at(diag, LB_ERR_USAGE, &where, "", "'%s' names no signal of the diagram",
                         opts->inject_signal);
-            free(p.stops);
+            lb__free(sys->ctx, p.stops);
             return LB_ERR_USAGE;
         }
         r.inject_blk = src.blk;
@@ -1122,7 +1124,7 @@ lb_status lb_system_simulate(const lb_system *sys, const lb_sim_options *opts, c
         sink->end(sink->user, st);
     }
     lb__run_free(&r);
-    free(p.stops);
+    lb__free(sys->ctx, p.stops);
     stats->wall_time = now_seconds() - wall;
     return st;
 }

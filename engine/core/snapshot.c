@@ -22,6 +22,7 @@
 #define LBT_MAGIC "LBTRAJ02"
 
 struct lb_snapshot {
+    lb_allocator alloc; /* a copy: a snapshot may outlive the context it was taken in */
     double t;
     double grid_origin; /* fixed-step solvers' grid origin (NAN otherwise) */
     uint64_t hash;
@@ -45,21 +46,23 @@ static size_t loop_width(const lb_system *sys)
 
 void lb_snapshot_destroy(lb_snapshot *s)
 {
+    lb_allocator a;
     if (!s) {
         return;
     }
+    a = s->alloc;
     for (int b = 0; s->aux && b < s->n_blocks; b++) {
-        free(s->aux[b]);
+        lb__free_with(&a, s->aux[b]);
     }
-    free(s->aux);
-    free(s->aux_size);
-    free(s->sig);
-    free(s->x);
-    free(s->z);
-    free(s->loop_z);
-    free(s->mode);
-    free(s->workmem);
-    free(s);
+    lb__free_with(&a, s->aux);
+    lb__free_with(&a, s->aux_size);
+    lb__free_with(&a, s->sig);
+    lb__free_with(&a, s->x);
+    lb__free_with(&a, s->z);
+    lb__free_with(&a, s->loop_z);
+    lb__free_with(&a, s->mode);
+    lb__free_with(&a, s->workmem);
+    lb__free_with(&a, s);
 }
 
 double lb_snapshot_time(const lb_snapshot *s)
@@ -73,13 +76,14 @@ double lb__snapshot_grid_origin(const lb_snapshot *s)
 }
 
 /* An empty snapshot with arrays of the given sizes (zeroed). */
-static lb_snapshot *snap_alloc(uint64_t hash, size_t n_sig, size_t n_x, size_t n_z, size_t n_mode,
-                               size_t work, size_t n_loopz, int n_blocks)
+static lb_snapshot *snap_alloc(const lb_allocator *a, uint64_t hash, size_t n_sig, size_t n_x,
+                               size_t n_z, size_t n_mode, size_t work, size_t n_loopz, int n_blocks)
 {
-    lb_snapshot *s = calloc(1, sizeof *s);
+    lb_snapshot *s = lb__alloc_with(a, sizeof *s);
     if (!s) {
         return NULL;
     }
+    s->alloc = *a;
     s->hash = hash;
     s->n_sig = n_sig;
     s->n_x = n_x;
@@ -88,14 +92,14 @@ static lb_snapshot *snap_alloc(uint64_t hash, size_t n_sig, size_t n_x, size_t n
     s->work = work;
     s->n_loopz = n_loopz;
     s->n_blocks = n_blocks;
-    s->sig = calloc(n_sig + 1, sizeof *s->sig);
-    s->x = calloc(n_x + 1, sizeof *s->x);
-    s->z = calloc(n_z + 1, sizeof *s->z);
-    s->loop_z = calloc(n_loopz + 1, sizeof *s->loop_z);
-    s->mode = calloc(n_mode + 1, sizeof *s->mode);
-    s->workmem = calloc(work + 1, 1);
-    s->aux_size = calloc((size_t)n_blocks + 1, sizeof *s->aux_size);
-    s->aux = calloc((size_t)n_blocks + 1, sizeof *s->aux);
+    s->sig = lb__alloc_with(a, (n_sig + 1) * sizeof *s->sig);
+    s->x = lb__alloc_with(a, (n_x + 1) * sizeof *s->x);
+    s->z = lb__alloc_with(a, (n_z + 1) * sizeof *s->z);
+    s->loop_z = lb__alloc_with(a, (n_loopz + 1) * sizeof *s->loop_z);
+    s->mode = lb__alloc_with(a, (n_mode + 1) * sizeof *s->mode);
+    s->workmem = lb__alloc_with(a, work + 1);
+    s->aux_size = lb__alloc_with(a, ((size_t)n_blocks + 1) * sizeof *s->aux_size);
+    s->aux = lb__alloc_with(a, ((size_t)n_blocks + 1) * sizeof *s->aux);
     if (!s->sig || !s->x || !s->z || !s->loop_z || !s->mode || !s->workmem || !s->aux_size ||
         !s->aux) {
         lb_snapshot_destroy(s);
@@ -110,7 +114,7 @@ static int set_aux(lb_snapshot *s, int b, const void *data, size_t size)
     if (size == 0) {
         return 0;
     }
-    s->aux[b] = malloc(size);
+    s->aux[b] = lb__alloc_with(&s->alloc, size);
     if (!s->aux[b]) {
         return -1;
     }
@@ -120,7 +124,7 @@ static int set_aux(lb_snapshot *s, int b, const void *data, size_t size)
 
 lb_snapshot *lb_snapshot_copy(const lb_snapshot *s)
 {
-    lb_snapshot *c = snap_alloc(s->hash, s->n_sig, s->n_x, s->n_z, s->n_mode, s->work,
+    lb_snapshot *c = snap_alloc(&s->alloc, s->hash, s->n_sig, s->n_x, s->n_z, s->n_mode, s->work,
                                 s->n_loopz, s->n_blocks);
     if (!c) {
         return NULL;
@@ -145,8 +149,8 @@ lb_snapshot *lb_snapshot_copy(const lb_snapshot *s)
 lb_snapshot *lb__snapshot_take(const run *r, double t)
 {
     const lb_system *sys = r->sys;
-    lb_snapshot *s = snap_alloc(sys->hash, sys->n_signals, sys->n_x, sys->n_z, sys->n_mode,
-                                sys->work_bytes, loop_width(sys), sys->n_insts);
+    lb_snapshot *s = snap_alloc(&sys->ctx->alloc, sys->hash, sys->n_signals, sys->n_x, sys->n_z,
+                                sys->n_mode, sys->work_bytes, loop_width(sys), sys->n_insts);
     if (!s) {
         return NULL;
     }
@@ -200,6 +204,7 @@ lb_status lb__snapshot_restore(run *r, const lb_snapshot *s, lb_diag *diag)
 /* ---- the file ---------------------------------------------------------------------------- */
 
 struct lb_trajectory {
+    lb_context *ctx;
     FILE *f;
     char *path;
     uint64_t hash;
@@ -219,8 +224,9 @@ static int put_u64(FILE *f, uint64_t v)
  * the continuous-state names follow ("path.x1" ...). Text, so a reader needs no schema. */
 static char *layout_text(const lb_system *sys)
 {
+    lb_context *ctx = sys->ctx;
     size_t cap = 256, len = 0;
-    char *s = malloc(cap);
+    char *s = lb__alloc(ctx, cap);
     for (int b = 0; s && b < sys->n_insts; b++) {
         const lb_inst *in = &sys->insts[b];
         size_t need = strlen(in->path) + strlen(in->type->name) + 160;
@@ -229,9 +235,9 @@ static char *layout_text(const lb_system *sys)
             while (len + need >= cap) {
                 cap *= 2;
             }
-            t = realloc(s, cap);
+            t = lb__realloc(ctx, s, cap);
             if (!t) {
-                free(s);
+                lb__free(ctx, s);
                 return NULL;
             }
             s = t;
@@ -249,23 +255,25 @@ static char *layout_text(const lb_system *sys)
 lb_status lb_trajectory_create(const lb_system *sys, const char *path, lb_trajectory **out,
                                lb_diag *diag)
 {
-    lb_trajectory *tr = calloc(1, sizeof *tr);
+    lb_context *ctx = sys->ctx;
+    lb_trajectory *tr = lb__alloc(ctx, sizeof *tr);
     char *layout = layout_text(sys);
     char version[16] = {0};
     uint32_t endian = 0x01020304;
     int bad;
     *out = NULL;
     if (!tr || !layout) {
-        free(tr);
-        free(layout);
+        lb__free(ctx, tr);
+        lb__free(ctx, layout);
         return LB_ERR_NOMEM;
     }
+    tr->ctx = ctx;
     tr->f = fopen(path, "wb");
     if (!tr->f) {
         lb_loc loc = {path, 0, 0, NULL};
         lb__diag_at(diag, LB_ERR_IO, &loc, "", "cannot write the trajectory: %s", strerror(errno));
-        free(tr);
-        free(layout);
+        lb__free(ctx, tr);
+        lb__free(ctx, layout);
         return LB_ERR_IO;
     }
     tr->hash = sys->hash;
@@ -276,15 +284,20 @@ lb_status lb_trajectory_create(const lb_system *sys, const char *path, lb_trajec
           put_u64(tr->f, sys->work_bytes) || put_u64(tr->f, loop_width(sys)) ||
           put_u64(tr->f, (uint64_t)sys->n_insts) || put_u64(tr->f, strlen(layout)) ||
           put(tr->f, layout, strlen(layout)) || fflush(tr->f) != 0;
-    free(layout);
+    lb__free(ctx, layout);
     if (bad) {
         lb_loc loc = {path, 0, 0, NULL};
         lb__diag_at(diag, LB_ERR_IO, &loc, "", "cannot write the trajectory header");
         fclose(tr->f);
-        free(tr);
+        lb__free(ctx, tr);
         return LB_ERR_IO;
     }
-    tr->path = lb__strdup(path);
+    tr->path = lb__ctx_strdup(ctx, path);
+    if (!tr->path) {
+        fclose(tr->f);
+        lb__free(ctx, tr);
+        return LB_ERR_NOMEM;
+    }
     *out = tr;
     return LB_OK;
 }
@@ -312,17 +325,19 @@ lb_status lb_trajectory_append(lb_trajectory *tr, const lb_snapshot *s, lb_diag 
 lb_status lb_trajectory_close(lb_trajectory *tr, lb_diag *diag)
 {
     lb_status st = LB_OK;
+    lb_context *ctx;
     if (!tr) {
         return LB_OK;
     }
+    ctx = tr->ctx;
     if (fclose(tr->f) != 0) {
         lb_loc loc = {tr->path, 0, 0, NULL};
         lb__diag_at(diag, LB_ERR_IO, &loc, "", "cannot close the trajectory: %s",
                     strerror(errno));
         st = LB_ERR_IO;
     }
-    free(tr->path);
-    free(tr);
+    lb__free(ctx, tr->path);
+    lb__free(ctx, tr);
     return st;
 }
 
@@ -341,6 +356,7 @@ static lb_status read_fail(lb_diag *diag, const char *path, const char *what)
 lb_status lb_trajectory_load(const lb_system *sys, const char *path, lb_snapshot ***snaps,
                              int *n, lb_diag *diag)
 {
+    lb_context *ctx = sys->ctx;
     FILE *f = fopen(path, "rb");
     char magic[8], version[16];
     uint32_t endian;
@@ -391,7 +407,7 @@ lb_status lb_trajectory_load(const lb_system *sys, const char *path, lb_snapshot
             st = read_fail(diag, path, "a record does not start with SNAP");
             break;
         }
-        s = snap_alloc(sys->hash, sys->n_signals, sys->n_x, sys->n_z, sys->n_mode,
+        s = snap_alloc(&sys->ctx->alloc, sys->hash, sys->n_signals, sys->n_x, sys->n_z, sys->n_mode,
                        sys->work_bytes, loop_width(sys), sys->n_insts);
         if (!s) {
             st = LB_ERR_NOMEM;
@@ -407,7 +423,7 @@ lb_status lb_trajectory_load(const lb_system *sys, const char *path, lb_snapshot
             bad = get(f, &size, sizeof size) || size > ((uint64_t)1 << 40);
             if (!bad && size > 0) {
                 s->aux_size[b] = (size_t)size;
-                s->aux[b] = malloc((size_t)size);
+                s->aux[b] = lb__alloc_with(&s->alloc, (size_t)size);
                 bad = !s->aux[b] || get(f, s->aux[b], (size_t)size);
             }
         }
@@ -418,7 +434,7 @@ lb_status lb_trajectory_load(const lb_system *sys, const char *path, lb_snapshot
         if (count == cap) {
             lb_snapshot **a;
             cap = cap ? 2 * cap : 16;
-            a = realloc(list, (size_t)cap * sizeof *a);
+            a = lb__realloc(ctx, list, (size_t)cap * sizeof *a);
             if (!a) {
                 lb_snapshot_destroy(s);
                 st = LB_ERR_NOMEM;
@@ -433,7 +449,7 @@ lb_status lb_trajectory_load(const lb_system *sys, const char *path, lb_snapshot
         for (int i = 0; i < count; i++) {
             lb_snapshot_destroy(list[i]);
         }
-        free(list);
+        lb__free(ctx, list);
         return st;
     }
     *snaps = list;

@@ -28,22 +28,23 @@ typedef struct graph {
     int *adj_in;  /* input port of the target block that carries each edge */
 } graph;
 
-static void graph_free(graph *g)
+static void graph_free(lb_context *ctx, graph *g)
 {
-    free(g->base);
-    free(g->node_blk);
-    free(g->node_port);
-    free(g->adj_off);
-    free(g->adj);
-    free(g->adj_in);
+    lb__free(ctx, g->base);
+    lb__free(ctx, g->node_blk);
+    lb__free(ctx, g->node_port);
+    lb__free(ctx, g->adj_off);
+    lb__free(ctx, g->adj);
+    lb__free(ctx, g->adj_in);
 }
 
 static lb_status graph_build(const lb_system *sys, graph *g)
 {
+    lb_context *ctx = sys->ctx;
     int nb = sys->n_insts;
     int n = 0, m = 0, *fill;
     memset(g, 0, sizeof *g);
-    g->base = malloc((size_t)(nb + 1) * sizeof(int));
+    g->base = lb__alloc(ctx, (size_t)(nb + 1) * sizeof(int));
     if (!g->base) {
         return LB_ERR_NOMEM;
     }
@@ -53,9 +54,9 @@ static lb_status graph_build(const lb_system *sys, graph *g)
     }
     g->base[nb] = n;
     g->n = n;
-    g->node_blk = malloc((size_t)(n + 1) * sizeof(int));
-    g->node_port = malloc((size_t)(n + 1) * sizeof(int));
-    g->adj_off = calloc((size_t)(n + 1), sizeof(int));
+    g->node_blk = lb__alloc(ctx, (size_t)(n + 1) * sizeof(int));
+    g->node_port = lb__alloc(ctx, (size_t)(n + 1) * sizeof(int));
+    g->adj_off = lb__alloc(ctx, (size_t)(n + 1) * sizeof(int));
     if (!g->node_blk || !g->node_port || !g->adj_off) {
         return LB_ERR_NOMEM;
     }
@@ -67,7 +68,7 @@ static lb_status graph_build(const lb_system *sys, graph *g)
     }
     /* Count, then fill, the edges. */
     for (int pass = 0; pass < 2; pass++) {
-        fill = pass ? calloc((size_t)(n + 1), sizeof(int)) : NULL;
+        fill = pass ? lb__alloc(ctx, (size_t)(n + 1) * sizeof(int)) : NULL;
         if (pass && !fill) {
             return LB_ERR_NOMEM;
         }
@@ -94,13 +95,13 @@ static lb_status graph_build(const lb_system *sys, graph *g)
             for (int k = 0; k < n; k++) {
                 g->adj_off[k + 1] += g->adj_off[k];
             }
-            g->adj = malloc((size_t)(m + 1) * sizeof(int));
-            g->adj_in = malloc((size_t)(m + 1) * sizeof(int));
+            g->adj = lb__alloc(ctx, (size_t)(m + 1) * sizeof(int));
+            g->adj_in = lb__alloc(ctx, (size_t)(m + 1) * sizeof(int));
             if (!g->adj || !g->adj_in) {
                 return LB_ERR_NOMEM;
             }
         }
-        free(fill);
+        lb__free(ctx, fill);
     }
     return LB_OK;
 }
@@ -116,14 +117,14 @@ typedef struct scc_out {
 } scc_out;
 
 /* Member lists of the components, so that nothing below scans every node per component. */
-static lb_status scc_members(const graph *g, scc_out *r)
+static lb_status scc_members(lb_context *ctx, const graph *g, scc_out *r)
 {
     int *fill;
-    r->mem_off = calloc((size_t)(r->n_comp + 2), sizeof(int));
-    r->mem = malloc((size_t)(g->n + 1) * sizeof(int));
-    fill = calloc((size_t)(r->n_comp + 1), sizeof(int));
+    r->mem_off = lb__alloc(ctx, (size_t)(r->n_comp + 2) * sizeof(int));
+    r->mem = lb__alloc(ctx, (size_t)(g->n + 1) * sizeof(int));
+    fill = lb__alloc(ctx, (size_t)(r->n_comp + 1) * sizeof(int));
     if (!r->mem_off || !r->mem || !fill) {
-        free(fill);
+        lb__free(ctx, fill);
         return LB_ERR_NOMEM;
     }
     for (int v = 0; v < g->n; v++) {
@@ -136,30 +137,30 @@ static lb_status scc_members(const graph *g, scc_out *r)
         int c = r->comp[v];
         r->mem[r->mem_off[c] + fill[c]++] = v;
     }
-    free(fill);
+    lb__free(ctx, fill);
     return LB_OK;
 }
 
-static void scc_free(scc_out *r)
+static void scc_free(lb_context *ctx, scc_out *r)
 {
-    free(r->comp);
-    free(r->size);
-    free(r->mem_off);
-    free(r->mem);
+    lb__free(ctx, r->comp);
+    lb__free(ctx, r->size);
+    lb__free(ctx, r->mem_off);
+    lb__free(ctx, r->mem);
 }
 
-static lb_status tarjan(const graph *g, scc_out *r)
+static lb_status tarjan(lb_context *ctx, const graph *g, scc_out *r)
 {
     int n = g->n, index = 0, sp = 0, cp = 0;
-    int *idx = malloc((size_t)(n + 1) * sizeof(int));
-    int *low = malloc((size_t)(n + 1) * sizeof(int));
-    int *on = calloc((size_t)(n + 1), sizeof(int));
-    int *stack = malloc((size_t)(n + 1) * sizeof(int));
-    int *call = malloc((size_t)(n + 1) * sizeof(int));
-    int *edge = malloc((size_t)(n + 1) * sizeof(int));
+    int *idx = lb__alloc(ctx, (size_t)(n + 1) * sizeof(int));
+    int *low = lb__alloc(ctx, (size_t)(n + 1) * sizeof(int));
+    int *on = lb__alloc(ctx, (size_t)(n + 1) * sizeof(int));
+    int *stack = lb__alloc(ctx, (size_t)(n + 1) * sizeof(int));
+    int *call = lb__alloc(ctx, (size_t)(n + 1) * sizeof(int));
+    int *edge = lb__alloc(ctx, (size_t)(n + 1) * sizeof(int));
     lb_status st = LB_OK;
-    r->comp = malloc((size_t)(n + 1) * sizeof(int));
-    r->size = calloc((size_t)(n + 1), sizeof(int));
+    r->comp = lb__alloc(ctx, (size_t)(n + 1) * sizeof(int));
+    r->size = lb__alloc(ctx, (size_t)(n + 1) * sizeof(int));
     r->n_comp = 0;
     if (!idx || !low || !on || !stack || !call || !edge || !r->comp || !r->size) {
         st = LB_ERR_NOMEM;
@@ -209,12 +210,12 @@ static lb_status tarjan(const graph *g, scc_out *r)
         }
     }
 done:
-    free(idx);
-    free(low);
-    free(on);
-    free(stack);
-    free(call);
-    free(edge);
+    lb__free(ctx, idx);
+    lb__free(ctx, low);
+    lb__free(ctx, on);
+    lb__free(ctx, stack);
+    lb__free(ctx, call);
+    lb__free(ctx, edge);
     return st;
 }
 
@@ -279,9 +280,9 @@ static int keyed_cmp(const void *pa, const void *pb)
 }
 
 /* Sort node ids a[0..n) by their (distinct) keys; LB_ERR_NOMEM leaves a unchanged. */
-static lb_status sort_by_key(int *a, int n, const int *key)
+static lb_status sort_by_key(lb_context *ctx, int *a, int n, const int *key)
 {
-    keyed *t = malloc((size_t)(n + 1) * sizeof *t);
+    keyed *t = lb__alloc(ctx, (size_t)(n + 1) * sizeof *t);
     if (!t) {
         return LB_ERR_NOMEM;
     }
@@ -292,7 +293,7 @@ static lb_status sort_by_key(int *a, int n, const int *key)
     for (int i = 0; i < n; i++) {
         a[i] = t[i].id;
     }
-    free(t);
+    lb__free(ctx, t);
     return LB_OK;
 }
 
@@ -309,8 +310,9 @@ static int path_cmp(const void *pa, const void *pb)
 /* rank[b] = position of block b in path order (paths are unique, so the order is total). */
 static lb_status rank_blocks(const lb_system *sys, int *rank)
 {
+    lb_context *ctx = sys->ctx;
     int n = sys->n_insts;
-    path_ref *by = malloc((size_t)(n + 1) * sizeof *by);
+    path_ref *by = lb__alloc(ctx, (size_t)(n + 1) * sizeof *by);
     if (!by) {
         return LB_ERR_NOMEM;
     }
@@ -321,7 +323,7 @@ static lb_status rank_blocks(const lb_system *sys, int *rank)
     for (int i = 0; i < n; i++) {
         rank[by[i].blk] = i;
     }
-    free(by);
+    lb__free(ctx, by);
     return LB_OK;
 }
 
@@ -415,11 +417,12 @@ static int acyclic(const graph *g, const int *mem, int n, const unsigned char *t
 static lb_status build_loop(lb_system *sys, const graph *g, const scc_out *r, int c,
                             const int *key, lb_loop *L, lb_diag *diag)
 {
-    int n = r->size[c], *mem = malloc((size_t)n * sizeof(int));
-    unsigned char *flag = calloc((size_t)(g->n + 1), 1);
-    int *indeg = malloc((size_t)(g->n + 1) * sizeof(int));
-    int *queue = malloc((size_t)(g->n + 1) * sizeof(int));
-    int *ideg = calloc((size_t)(g->n + 1), sizeof(int));
+    lb_context *ctx = sys->ctx;
+    int n = r->size[c], *mem = lb__alloc(ctx, (size_t)n * sizeof(int));
+    unsigned char *flag = lb__alloc(ctx, (size_t)(g->n + 1));
+    int *indeg = lb__alloc(ctx, (size_t)(g->n + 1) * sizeof(int));
+    int *queue = lb__alloc(ctx, (size_t)(g->n + 1) * sizeof(int));
+    int *ideg = lb__alloc(ctx, (size_t)(g->n + 1) * sizeof(int));
     char msg[900];
     lb_status st = LB_ERR_NOMEM;
     int m = 0;
@@ -432,7 +435,7 @@ static lb_status build_loop(lb_system *sys, const graph *g, const scc_out *r, in
         flag[r->mem[k]] = 1;
     }
     /* Members in key (path) order, so every choice below is independent of the file order. */
-    if (sort_by_key(mem, n, key) != LB_OK) {
+    if (sort_by_key(ctx, mem, n, key) != LB_OK) {
         goto done;
     }
     /* A LoopGuess output is a tear, so the guess it carries is where the solver starts. */
@@ -542,7 +545,7 @@ static lb_status build_loop(lb_system *sys, const graph *g, const scc_out *r, in
     }
     L->rate = sys->insts[L->blocks[0]].rate;
     describe_loop(sys, g, r, c, msg, sizeof msg);
-    L->desc = lb__strdup(msg);
+    L->desc = lb__ctx_strdup(ctx, msg);
     if (!L->desc) {
         goto done;
     }
@@ -556,11 +559,11 @@ static lb_status build_loop(lb_system *sys, const graph *g, const scc_out *r, in
         }
     }
 done:
-    free(mem);
-    free(flag);
-    free(indeg);
-    free(queue);
-    free(ideg);
+    lb__free(ctx, mem);
+    lb__free(ctx, flag);
+    lb__free(ctx, indeg);
+    lb__free(ctx, queue);
+    lb__free(ctx, ideg);
     return st;
 }
 
@@ -615,14 +618,15 @@ static void emit_loop(emitter *em, const scc_out *r, int c, int k)
  * through states) condensed to one step. Blocks early in the data flow have large heights. */
 static lb_status block_heights(const lb_system *sys, int *height)
 {
+    lb_context *ctx = sys->ctx;
     int nb = sys->n_insts, m = 0, *fill = NULL, *ch = NULL;
     graph bg;
     scc_out br = {NULL, 0, NULL, NULL, NULL};
     lb_status st = LB_ERR_NOMEM;
     memset(&bg, 0, sizeof bg);
     bg.n = nb;
-    bg.adj_off = calloc((size_t)(nb + 2), sizeof(int));
-    fill = calloc((size_t)(nb + 1), sizeof(int));
+    bg.adj_off = lb__alloc(ctx, (size_t)(nb + 2) * sizeof(int));
+    fill = lb__alloc(ctx, (size_t)(nb + 1) * sizeof(int));
     if (!bg.adj_off || !fill) {
         goto done;
     }
@@ -635,7 +639,7 @@ static lb_status block_heights(const lb_system *sys, int *height)
     for (int b = 0; b < nb; b++) {
         bg.adj_off[b + 1] += bg.adj_off[b];
     }
-    bg.adj = malloc((size_t)(m + 1) * sizeof(int));
+    bg.adj = lb__alloc(ctx, (size_t)(m + 1) * sizeof(int));
     if (!bg.adj) {
         goto done;
     }
@@ -645,11 +649,11 @@ static lb_status block_heights(const lb_system *sys, int *height)
             bg.adj[bg.adj_off[s] + fill[s]++] = b;
         }
     }
-    st = tarjan(&bg, &br);
+    st = tarjan(ctx, &bg, &br);
     if (st == LB_OK) {
-        st = scc_members(&bg, &br);
+        st = scc_members(ctx, &bg, &br);
     }
-    ch = st == LB_OK ? calloc((size_t)(br.n_comp + 1), sizeof(int)) : NULL;
+    ch = st == LB_OK ? lb__alloc(ctx, (size_t)(br.n_comp + 1) * sizeof(int)) : NULL;
     if (st == LB_OK && !ch) {
         st = LB_ERR_NOMEM;
     }
@@ -673,10 +677,10 @@ static lb_status block_heights(const lb_system *sys, int *height)
         height[b] = ch[br.comp[b]];
     }
 done:
-    free(fill);
-    free(ch);
-    scc_free(&br);
-    graph_free(&bg);
+    lb__free(ctx, fill);
+    lb__free(ctx, ch);
+    scc_free(ctx, &br);
+    graph_free(ctx, &bg);
     return st;
 }
 
@@ -698,11 +702,12 @@ static int block_ref_cmp(const void *pa, const void *pb)
  * height, so the loop's choices are made in path order. */
 static lb_status node_keys(const lb_system *sys, const graph *g, int *key)
 {
+    lb_context *ctx = sys->ctx;
     int nb = sys->n_insts, acc = 0;
-    int *rank = malloc((size_t)(nb + 1) * sizeof(int));
-    int *height = malloc((size_t)(nb + 1) * sizeof(int));
-    int *rbase = malloc((size_t)(nb + 1) * sizeof(int));
-    block_ref *by = malloc((size_t)(nb + 1) * sizeof *by);
+    int *rank = lb__alloc(ctx, (size_t)(nb + 1) * sizeof(int));
+    int *height = lb__alloc(ctx, (size_t)(nb + 1) * sizeof(int));
+    int *rbase = lb__alloc(ctx, (size_t)(nb + 1) * sizeof(int));
+    block_ref *by = lb__alloc(ctx, (size_t)(nb + 1) * sizeof *by);
     lb_status st = rank && height && rbase && by ? rank_blocks(sys, rank) : LB_ERR_NOMEM;
     if (st == LB_OK) {
         st = block_heights(sys, height);
@@ -720,10 +725,10 @@ static lb_status node_keys(const lb_system *sys, const graph *g, int *key)
             key[v] = rbase[g->node_blk[v]] + g->node_port[v];
         }
     }
-    free(rank);
-    free(height);
-    free(rbase);
-    free(by);
+    lb__free(ctx, rank);
+    lb__free(ctx, height);
+    lb__free(ctx, rbase);
+    lb__free(ctx, by);
     return st;
 }
 
@@ -813,25 +818,26 @@ static int next_component(order *o, int last_type)
 static lb_status order_init(order *o, const lb_system *sys, const graph *g, const scc_out *r,
                             const int *ckey, const int *cfirst, const int *cloop)
 {
+    lb_context *ctx = sys->ctx;
     int nc = r->n_comp, n = g->n, m = 0, *fill = NULL, *tcount = NULL, *pool;
     lb_names types;
     lb_status st = LB_ERR_NOMEM;
-    int *tid = malloc((size_t)(sys->n_insts + 1) * sizeof(int));
+    int *tid = lb__alloc(ctx, (size_t)(sys->n_insts + 1) * sizeof(int));
     lb__names_init(&types, NULL);
     memset(o, 0, sizeof *o);
     o->sys = sys;
     o->g = g;
     o->r = r;
-    o->cdeg = calloc((size_t)(nc + 1), sizeof(int));
-    o->soft = calloc((size_t)(nc + 1), sizeof(int));
-    o->ctype = malloc((size_t)(nc + 1) * sizeof(int));
-    o->queued = calloc((size_t)(nc + 1), 1);
-    o->done = calloc((size_t)(nc + 1), 1);
-    o->cons_off = calloc((size_t)(n + 2), sizeof(int));
-    o->ready.a = malloc((size_t)(nc + 1) * sizeof(int));
-    o->blocked.a = malloc((size_t)(nc + 1) * sizeof(int));
+    o->cdeg = lb__alloc(ctx, (size_t)(nc + 1) * sizeof(int));
+    o->soft = lb__alloc(ctx, (size_t)(nc + 1) * sizeof(int));
+    o->ctype = lb__alloc(ctx, (size_t)(nc + 1) * sizeof(int));
+    o->queued = lb__alloc(ctx, (size_t)(nc + 1));
+    o->done = lb__alloc(ctx, (size_t)(nc + 1));
+    o->cons_off = lb__alloc(ctx, (size_t)(n + 2) * sizeof(int));
+    o->ready.a = lb__alloc(ctx, (size_t)(nc + 1) * sizeof(int));
+    o->blocked.a = lb__alloc(ctx, (size_t)(nc + 1) * sizeof(int));
     o->ready.key = o->blocked.key = ckey;
-    fill = calloc((size_t)(n + 1), sizeof(int));
+    fill = lb__alloc(ctx, (size_t)(n + 1) * sizeof(int));
     if (!tid || !o->cdeg || !o->soft || !o->ctype || !o->queued || !o->done || !o->cons_off ||
         !o->ready.a || !o->blocked.a || !fill) {
         goto done;
@@ -849,11 +855,11 @@ static lb_status order_init(order *o, const lb_system *sys, const graph *g, cons
         o->ctype[c] = cloop[c] >= 0 ? o->n_types : tid[g->node_blk[cfirst[c]]];
     }
     o->n_types++; /* the id of loops */
-    o->by_type = calloc((size_t)o->n_types, sizeof *o->by_type);
-    tcount = calloc((size_t)o->n_types + 1, sizeof(int));
-    pool = malloc((size_t)(nc + 1) * sizeof(int));
+    o->by_type = lb__alloc(ctx, ((size_t)o->n_types) * sizeof *o->by_type);
+    tcount = lb__alloc(ctx, ((size_t)o->n_types + 1) * sizeof(int));
+    pool = lb__alloc(ctx, (size_t)(nc + 1) * sizeof(int));
     if (!o->by_type || !tcount || !pool) {
-        free(pool);
+        lb__free(ctx, pool);
         goto done;
     }
     for (int c = 0; c < nc; c++) {
@@ -889,7 +895,7 @@ static lb_status order_init(order *o, const lb_system *sys, const graph *g, cons
     for (int v = 0; v < n; v++) {
         o->cons_off[v + 1] += o->cons_off[v];
     }
-    o->cons = malloc((size_t)(m + 1) * sizeof(int));
+    o->cons = lb__alloc(ctx, (size_t)(m + 1) * sizeof(int));
     if (!o->cons) {
         goto done;
     }
@@ -911,32 +917,33 @@ static lb_status order_init(order *o, const lb_system *sys, const graph *g, cons
     }
     st = LB_OK;
 done:
-    free(tid);
-    free(fill);
-    free(tcount);
+    lb__free(ctx, tid);
+    lb__free(ctx, fill);
+    lb__free(ctx, tcount);
     lb__names_free(&types);
     return st;
 }
 
-static void order_free(order *o)
+static void order_free(lb_context *ctx, order *o)
 {
-    free(o->cdeg);
-    free(o->soft);
-    free(o->ctype);
-    free(o->queued);
-    free(o->done);
-    free(o->cons_off);
-    free(o->cons);
-    free(o->ready.a);
-    free(o->blocked.a);
+    lb__free(ctx, o->cdeg);
+    lb__free(ctx, o->soft);
+    lb__free(ctx, o->ctype);
+    lb__free(ctx, o->queued);
+    lb__free(ctx, o->done);
+    lb__free(ctx, o->cons_off);
+    lb__free(ctx, o->cons);
+    lb__free(ctx, o->ready.a);
+    lb__free(ctx, o->blocked.a);
     if (o->by_type) {
-        free(o->by_type[0].a);
+        lb__free(ctx, o->by_type[0].a);
     }
-    free(o->by_type);
+    lb__free(ctx, o->by_type);
 }
 
 lb_status lb__sort(lb_system *sys, lb_diag *diag)
 {
+    lb_context *ctx = sys->ctx;
     graph g;
     scc_out r = {NULL, 0, NULL, NULL, NULL};
     int *key = NULL, *ckey = NULL, *cfirst = NULL, *cloop = NULL;
@@ -945,20 +952,20 @@ lb_status lb__sort(lb_system *sys, lb_diag *diag)
     lb_status st = graph_build(sys, &g);
     memset(&o, 0, sizeof o);
     if (st == LB_OK) {
-        st = tarjan(&g, &r);
+        st = tarjan(ctx, &g, &r);
     }
     if (st == LB_OK) {
-        st = scc_members(&g, &r);
+        st = scc_members(ctx, &g, &r);
     }
     if (st != LB_OK) {
         goto done;
     }
-    key = malloc((size_t)(g.n + 1) * sizeof(int));
-    ckey = malloc((size_t)(r.n_comp + 1) * sizeof(int));
-    cfirst = malloc((size_t)(r.n_comp + 1) * sizeof(int));
-    cloop = malloc((size_t)(r.n_comp + 1) * sizeof(int));
-    em.last = malloc((size_t)(sys->n_insts + 1) * sizeof(int));
-    em.ready = malloc((size_t)(g.n + 1) * sizeof(int));
+    key = lb__alloc(ctx, (size_t)(g.n + 1) * sizeof(int));
+    ckey = lb__alloc(ctx, (size_t)(r.n_comp + 1) * sizeof(int));
+    cfirst = lb__alloc(ctx, (size_t)(r.n_comp + 1) * sizeof(int));
+    cloop = lb__alloc(ctx, (size_t)(r.n_comp + 1) * sizeof(int));
+    em.last = lb__alloc(ctx, (size_t)(sys->n_insts + 1) * sizeof(int));
+    em.ready = lb__alloc(ctx, (size_t)(g.n + 1) * sizeof(int));
     sys->order = lb__alloc(sys->ctx, (size_t)(g.n + 1) * sizeof(int));
     if (!key || !ckey || !cfirst || !cloop || !em.last || !em.ready || !sys->order) {
         st = LB_ERR_NOMEM;
@@ -1027,14 +1034,14 @@ lb_status lb__sort(lb_system *sys, lb_diag *diag)
         release(&o, c);
     }
 done:
-    order_free(&o);
-    free(key);
-    free(ckey);
-    free(cfirst);
-    free(cloop);
-    free(em.last);
-    free(em.ready);
-    scc_free(&r);
-    graph_free(&g);
+    order_free(ctx, &o);
+    lb__free(ctx, key);
+    lb__free(ctx, ckey);
+    lb__free(ctx, cfirst);
+    lb__free(ctx, cloop);
+    lb__free(ctx, em.last);
+    lb__free(ctx, em.ready);
+    scc_free(ctx, &r);
+    graph_free(ctx, &g);
     return st;
 }

@@ -112,35 +112,38 @@ static int ark_configure(ark_solver *a, const lb_solver_settings *set)
 static void ark_destroy(lb_solver *s)
 {
     ark_solver *a = ark_of(s);
+    lb_allocator al;
     if (a == NULL) {
         return;
     }
+    al = a->base.alloc;
     if (a->mem != NULL) {
         ERKStepFree(&a->mem);
     }
     lb__sun_base_free(&a->base);
-    free(a->x_start);
-    free(a);
+    lb__solver_free(&al, a->x_start);
+    lb__solver_free(&al, a);
 }
 
 static lb_solver *ark_create(const lb_ode *ode, const lb_solver_settings *set, double t0,
                              const double *x0, char *msg, size_t msg_size)
 {
-    ark_solver *a = calloc(1, sizeof *a);
+    lb_allocator al = lb__solver_allocator(set ? set->alloc : NULL);
+    ark_solver *a = lb__solver_alloc(&al, sizeof *a);
     int rc;
     if (a == NULL) {
         snprintf(msg, msg_size, "dopri5: out of memory");
         return NULL;
     }
     if (lb__sun_base_init(&a->base, "dopri5", "ARKODE", ode, set, t0, x0, msg, msg_size) != 0) {
-        free(a);
+        lb__solver_free(&al, a);
         return NULL;
     }
     if (a->base.jump) {
         return (lb_solver *)a;
     }
     a->h_hint = set->h;
-    a->x_start = calloc((size_t)a->base.n_sun, sizeof *a->x_start);
+    a->x_start = lb__solver_alloc(&al, (size_t)a->base.n_sun * sizeof *a->x_start);
     if (a->x_start == NULL) {
         snprintf(msg, msg_size, "dopri5: out of memory");
         goto fail;

@@ -210,7 +210,8 @@ static int cv_set_iteration(cv_solver *c, const lb_solver_settings *set, cv_iter
         if (set->linear_solver != LB_LINSOL_AUTO) {
             c->linsol = set->linear_solver;
         }
-        c->vals = calloc((size_t)b->ode.jac_pattern->nnz + 1, sizeof *c->vals);
+        c->vals =
+            lb__solver_alloc(&b->alloc, ((size_t)b->ode.jac_pattern->nnz + 1) * sizeof *c->vals);
         if (c->vals == NULL) {
             return CV_MEM_FAIL;
         }
@@ -274,9 +275,11 @@ static int cv_configure(cv_solver *c, const lb_solver_settings *set, cv_iter ite
 static void cv_destroy(lb_solver *s)
 {
     cv_solver *c = cv_of(s);
+    lb_allocator al;
     if (c == NULL) {
         return;
     }
+    al = c->base.alloc;
     if (c->mem != NULL) {
         CVodeFree(&c->mem);
     }
@@ -289,23 +292,24 @@ static void cv_destroy(lb_solver *s)
     if (c->NLS != NULL) {
         SUNNonlinSolFree(c->NLS);
     }
-    free(c->vals);
+    lb__solver_free(&al, c->vals);
     lb__sun_base_free(&c->base);
-    free(c);
+    lb__solver_free(&al, c);
 }
 
 static lb_solver *cv_create(int lmm, cv_iter iter, const char *name, const lb_ode *ode,
                             const lb_solver_settings *set, double t0, const double *x0, char *msg,
                             size_t msg_size)
 {
-    cv_solver *c = calloc(1, sizeof *c);
+    lb_allocator al = lb__solver_allocator(set ? set->alloc : NULL);
+    cv_solver *c = lb__solver_alloc(&al, sizeof *c);
     int rc;
     if (c == NULL) {
         snprintf(msg, msg_size, "%s: out of memory", name);
         return NULL;
     }
     if (lb__sun_base_init(&c->base, name, "CVODE", ode, set, t0, x0, msg, msg_size) != 0) {
-        free(c);
+        lb__solver_free(&al, c);
         return NULL;
     }
     if (c->base.jump) {

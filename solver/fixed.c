@@ -27,6 +27,7 @@
 typedef enum fixed_method { METHOD_EULER, METHOD_HEUN, METHOD_RK4 } fixed_method;
 
 typedef struct fixed_solver {
+    lb_allocator alloc; /* of block and of the struct */
     fixed_method method;
     const char *name;
     lb_ode ode;
@@ -348,11 +349,13 @@ static const char *fixed_message(const lb_solver *s)
 static void fixed_destroy(lb_solver *s)
 {
     fixed_solver *f = fixed_of(s);
+    lb_allocator al;
     if (f == NULL) {
         return;
     }
-    free(f->block);
-    free(f);
+    al = f->alloc;
+    lb__solver_free(&al, f->block);
+    lb__solver_free(&al, f);
 }
 
 static lb_solver *fixed_create(fixed_method method, const char *name, const lb_ode *ode,
@@ -362,6 +365,7 @@ static lb_solver *fixed_create(fixed_method method, const char *name, const lb_o
     fixed_solver *f;
     double *b;
     size_t n;
+    lb_allocator al;
 
     if (ode == NULL || set == NULL || ode->n < 0 || ode->n_roots < 0 ||
         (ode->n > 0 && (ode->rhs == NULL || x0 == NULL))) {
@@ -373,15 +377,17 @@ static lb_solver *fixed_create(fixed_method method, const char *name, const lb_o
         return NULL;
     }
     n = (size_t)ode->n;
-    f = calloc(1, sizeof *f);
+    al = lb__solver_allocator(set->alloc);
+    f = lb__solver_alloc(&al, sizeof *f);
     /* Nine slices of n values; one spare value keeps the block non-empty when n == 0. */
-    b = calloc(9 * n + 1, sizeof *b);
+    b = lb__solver_alloc(&al, (9 * n + 1) * sizeof *b);
     if (f == NULL || b == NULL) {
-        free(f);
-        free(b);
+        lb__solver_free(&al, f);
+        lb__solver_free(&al, b);
         snprintf(msg, msg_size, "%s: out of memory", name);
         return NULL;
     }
+    f->alloc = al;
     f->block = b;
     f->x = b;
     f->x_prev = b + n;

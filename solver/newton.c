@@ -9,6 +9,7 @@
  * point, or for the best point so far those of the solve's guess.
  */
 #include "solver/newton.h"
+#include "solver/solver.h"
 
 #include <float.h>
 #include <lapacke.h>
@@ -17,6 +18,7 @@
 #include <string.h>
 
 struct lb_newton {
+    lb_allocator alloc; /* of every buffer here and of the struct */
     int n;
     int have_lu; /* J holds the LU factors of a Jacobian still worth using */
     double *J;   /* column-major n x n */
@@ -34,28 +36,30 @@ struct lb_newton {
     int dirty; /* the last call of f was a difference quotient's, not at nw->last */
 };
 
-lb_newton *lb__newton_create(int n)
+lb_newton *lb__newton_create(const lb_allocator *alloc, int n)
 {
-    lb_newton *nw = calloc(1, sizeof *nw);
+    lb_allocator al = lb__solver_allocator(alloc);
+    lb_newton *nw = lb__solver_alloc(&al, sizeof *nw);
     size_t m = (size_t)(n > 0 ? n : 1);
     if (!nw) {
         return NULL;
     }
+    nw->alloc = al;
     nw->n = n;
-    nw->J = malloc(m * m * sizeof(double));
-    nw->H = malloc(m * m * sizeof(double));
-    nw->F = malloc(m * sizeof(double));
-    nw->Ft = malloc(m * sizeof(double));
-    nw->zt = malloc(m * sizeof(double));
-    nw->d = malloc(m * sizeof(double));
-    nw->w = malloc(m * sizeof(double));
-    nw->g = malloc(m * sizeof(double));
-    nw->w0 = malloc(m * sizeof(double));
-    nw->D = malloc(m * sizeof(double));
-    nw->best = malloc(m * sizeof(double));
-    nw->bestF = malloc(m * sizeof(double));
-    nw->last = malloc(m * sizeof(double));
-    nw->ipiv = malloc(m * sizeof *nw->ipiv);
+    nw->J = lb__solver_alloc(&al, m * m * sizeof(double));
+    nw->H = lb__solver_alloc(&al, m * m * sizeof(double));
+    nw->F = lb__solver_alloc(&al, m * sizeof(double));
+    nw->Ft = lb__solver_alloc(&al, m * sizeof(double));
+    nw->zt = lb__solver_alloc(&al, m * sizeof(double));
+    nw->d = lb__solver_alloc(&al, m * sizeof(double));
+    nw->w = lb__solver_alloc(&al, m * sizeof(double));
+    nw->g = lb__solver_alloc(&al, m * sizeof(double));
+    nw->w0 = lb__solver_alloc(&al, m * sizeof(double));
+    nw->D = lb__solver_alloc(&al, m * sizeof(double));
+    nw->best = lb__solver_alloc(&al, m * sizeof(double));
+    nw->bestF = lb__solver_alloc(&al, m * sizeof(double));
+    nw->last = lb__solver_alloc(&al, m * sizeof(double));
+    nw->ipiv = lb__solver_alloc(&al, m * sizeof *nw->ipiv);
     if (!nw->J || !nw->H || !nw->F || !nw->Ft || !nw->zt || !nw->d || !nw->w || !nw->g || !nw->w0 || !nw->D ||
         !nw->best || !nw->bestF || !nw->last || !nw->ipiv) {
         lb__newton_destroy(nw);
@@ -66,24 +70,26 @@ lb_newton *lb__newton_create(int n)
 
 void lb__newton_destroy(lb_newton *nw)
 {
+    lb_allocator al;
     if (!nw) {
         return;
     }
-    free(nw->J);
-    free(nw->H);
-    free(nw->F);
-    free(nw->Ft);
-    free(nw->zt);
-    free(nw->d);
-    free(nw->w);
-    free(nw->g);
-    free(nw->w0);
-    free(nw->D);
-    free(nw->best);
-    free(nw->bestF);
-    free(nw->last);
-    free(nw->ipiv);
-    free(nw);
+    al = nw->alloc;
+    lb__solver_free(&al, nw->J);
+    lb__solver_free(&al, nw->H);
+    lb__solver_free(&al, nw->F);
+    lb__solver_free(&al, nw->Ft);
+    lb__solver_free(&al, nw->zt);
+    lb__solver_free(&al, nw->d);
+    lb__solver_free(&al, nw->w);
+    lb__solver_free(&al, nw->g);
+    lb__solver_free(&al, nw->w0);
+    lb__solver_free(&al, nw->D);
+    lb__solver_free(&al, nw->best);
+    lb__solver_free(&al, nw->bestF);
+    lb__solver_free(&al, nw->last);
+    lb__solver_free(&al, nw->ipiv);
+    lb__solver_free(&al, nw);
 }
 
 void lb__newton_reset(lb_newton *nw)

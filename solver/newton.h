@@ -13,12 +13,15 @@
 #ifndef LIMBER_SOLVER_NEWTON_H
 #define LIMBER_SOLVER_NEWTON_H
 
+#include "limber/limber.h"
+
 /* F = residual at z; return 0, or non-zero when it cannot be evaluated. */
 typedef int (*lb_resid_fn)(void *user, const double *z, double *F);
 
 typedef struct lb_newton lb_newton;
 
-lb_newton *lb__newton_create(int n);
+/* alloc: where its buffers come from (copied; must outlive it); NULL: the C library's. */
+lb_newton *lb__newton_create(const lb_allocator *alloc, int n);
 void lb__newton_destroy(lb_newton *nw);
 /* Forget the Jacobian (after a discontinuity). */
 void lb__newton_reset(lb_newton *nw);

@@ -12,6 +12,8 @@
 
 #include <stddef.h>
 
+#include "limber/limber.h"
+
 /* Right-hand side: return 0 on success, > 0 for a recoverable failure (retry a smaller step),
  * < 0 for an unrecoverable one. */
 typedef int (*lb_rhs_fn)(void *user, double t, const double *x, double *dx);
@@ -65,7 +67,15 @@ typedef struct lb_solver_settings {
      * NAN: start the grid at t0. */
     double grid_origin;
     lb_linear_solver linear_solver; /* implicit solvers with a Jacobian; 0 = AUTO */
+    /* Where the solver's own buffers come from (copied; must outlive the solver); NULL: the C
+     * library's. SUNDIALS' objects use SUNDIALS' allocator. */
+    const lb_allocator *alloc;
 } lb_solver_settings;
+
+/* alloc.c: *a, or the C library's allocator when a is NULL. */
+lb_allocator lb__solver_allocator(const lb_allocator *a);
+void *lb__solver_alloc(const lb_allocator *a, size_t size); /* zeroed; NULL when out of memory */
+void lb__solver_free(const lb_allocator *a, void *p);
 
 typedef struct lb_solver_stats {
     long steps, rejected, rhs_evals, root_evals;

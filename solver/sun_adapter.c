@@ -40,6 +40,7 @@ int lb__sun_base_init(lb__sun_base *b, const char *solver_name, const char *modu
     if (check_inputs(solver_name, ode, set, x0, msg, msg_size) != 0) {
         return -1;
     }
+    b->alloc = lb__solver_allocator(set->alloc);
     b->solver_name = solver_name;
     b->module = module;
     b->ode = *ode;
@@ -47,8 +48,9 @@ int lb__sun_base_init(lb__sun_base *b, const char *solver_name, const char *modu
     b->jump = ode->n == 0 && ode->n_roots == 0;
     b->rtol = set->rtol > 0.0 ? set->rtol : DEFAULT_RTOL;
     b->atol = set->atol > 0.0 ? set->atol : DEFAULT_ATOL;
-    b->x = calloc((size_t)b->n_sun, sizeof *b->x);
-    b->root_flags = calloc((size_t)(ode->n_roots > 0 ? ode->n_roots : 1), sizeof *b->root_flags);
+    b->x = lb__solver_alloc(&b->alloc, (size_t)b->n_sun * sizeof *b->x);
+    b->root_flags = lb__solver_alloc(&b->alloc, (size_t)(ode->n_roots > 0 ? ode->n_roots : 1) *
+                                                    sizeof *b->root_flags);
     if (b->x == NULL || b->root_flags == NULL) {
         goto nomem;
     }
@@ -83,8 +85,8 @@ void lb__sun_base_free(lb__sun_base *b)
     if (b->ctx != NULL) {
         SUNContext_Free(&b->ctx);
     }
-    free(b->x);
-    free(b->root_flags);
+    lb__solver_free(&b->alloc, b->x);
+    lb__solver_free(&b->alloc, b->root_flags);
     b->dky = b->y = NULL;
     b->x = NULL;
     b->root_flags = NULL;

@@ -35,6 +35,7 @@ typedef struct lb__sun_base {
     double t_prev; /* start of the last step */
     double *x;     /* n_sun values, wrapped by y */
     int *root_flags;
+    lb_allocator alloc; /* of x and root_flags (and the solver struct around the base) */
     SUNContext ctx;
     N_Vector y;   /* wraps x */
     N_Vector dky; /* array pointer re-aimed at the caller's buffer by dense output */

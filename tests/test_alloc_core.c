@@ -89,6 +89,7 @@ typedef struct sweep_case {
     const char *file;
     const char *input, *output; /* for the linearization */
     double stop, snap_at;
+    const char *solver; /* NULL: the diagram's */
 } sweep_case;
 
 /* One pass with the k-th allocation failing (0: none). Returns 1 when nothing failed, i.e. k
@@ -126,6 +127,7 @@ static int one_pass(const sweep_case *c, long k, long *rows_out, long *n_allocs)
         double at = c->snap_at;
         lb_sim_options_init(&o);
         o.stop_time = c->stop;
+        o.solver = c->solver;
         o.snapshot_times = &at;
         o.n_snapshot_times = 1;
         o.on_snapshot = keep_first;
@@ -140,6 +142,7 @@ static int one_pass(const sweep_case *c, long k, long *rows_out, long *n_allocs)
             lb_sink sink2 = {&tail, NULL, count_row, NULL};
             lb_sim_options_init(&o);
             o.stop_time = c->stop;
+            o.solver = c->solver;
             o.resume = kp.snap;
             lb_diag_clear(&d);
             st = lb_system_simulate(sys, &o, &sink2, NULL, &d);
@@ -203,16 +206,20 @@ static void sweep(const sweep_case *c)
             break; /* enough to go on */
         }
     }
-    printf("%s: compile, run, snapshot, resume and linearize: %ld allocations, each failed once, "
-           "%s\n",
-           c->file, n_allocs, lb_test_failures == failures_before ? "all clean" : "FAILURES");
+    printf("%s (%s): compile, run, snapshot, resume and linearize: %ld allocations, each failed "
+           "once, %s\n",
+           c->file, c->solver ? c->solver : "its solver", n_allocs,
+           lb_test_failures == failures_before ? "all clean" : "FAILURES");
 }
 
 int main(void)
 {
     static const sweep_case cases[] = {
-        {"diagrams/implicit_loop.xml", "src", "acc", 0.5, 0.2},
-        {"diagrams/paper_fig1.xml", "actuator.delta", "body.q", 0.02, 0.01},
+        {"diagrams/implicit_loop.xml", "src", "acc", 0.5, 0.2, NULL},
+        {"diagrams/implicit_loop.xml", "src", "acc", 0.5, 0.2, "bdf"},
+        {"diagrams/implicit_loop.xml", "src", "acc", 0.5, 0.2, "dopri5"},
+        {"diagrams/implicit_loop.xml", "src", "acc", 0.5, 0.2, "adams-fixed"},
+        {"diagrams/paper_fig1.xml", "actuator.delta", "body.q", 0.02, 0.01, NULL},
     };
     for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
         sweep(&cases[i]);

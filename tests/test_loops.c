@@ -308,7 +308,7 @@ static void test_solver_stages(void)
         {7, 2, {0, 0}, -1, "y1^2 + y2^2 + 1 = 0, y2 = y1 + y2"},
     };
     for (size_t c = 0; c < sizeof cases / sizeof cases[0]; c++) {
-        lb_newton *nw = lb__newton_create(cases[c].n);
+        lb_newton *nw = lb__newton_create(NULL, cases[c].n);
         probe p = {cases[c].which, {0, 0}};
         double z[2] = {0, 0};
         lb_newton_result res;

@@ -247,6 +247,29 @@ static lb_status find_solver(const checker *c, const lb_sim_options *o, plan *p)
     return s.caller ? LB_ERR_USAGE : LB_ERR_MODEL;
 }
 
+/* The solvers' allocator: the context's, noting failures. */
+static void *plan_malloc(void *user, size_t size)
+{
+    plan *p = user;
+    void *q = p->ctx_alloc->malloc(p->ctx_alloc->user, size);
+    p->nomem |= q == NULL;
+    return q;
+}
+
+static void *plan_realloc(void *user, void *ptr, size_t size)
+{
+    plan *p = user;
+    void *q = p->ctx_alloc->realloc(p->ctx_alloc->user, ptr, size);
+    p->nomem |= q == NULL;
+    return q;
+}
+
+static void plan_free(void *user, void *ptr)
+{
+    plan *p = user;
+    p->ctx_alloc->free(p->ctx_alloc->user, ptr);
+}
+
 static lb_status make_stops(lb_context *ctx, const lb_sim_options *o, plan *p, const lb_loc *at,
                             lb_diag *diag);
 
@@ -310,6 +333,10 @@ lb_status lb__make_plan(const lb_system *sys, const lb_sim_options *o, plan *p, 
     /* Not given: the fixed-step solvers' default step; the variable-step ones choose (0). */
     p->set.h = given(&step) ? step.value : p->ops->variable_step ? 0 : 1e-3;
     p->set.rtol = rtol.value;
+    p->ctx_alloc = &sys->ctx->alloc;
+    p->alloc = (lb_allocator){plan_malloc, plan_realloc, plan_free, p};
+    p->nomem = 0;
+    p->set.alloc = &p->alloc;
     p->set.atol = atol.value;
     p->set.max_step = given(&max_step) ? max_step.value : 0;
     /* Blocks may ask for a bound (a delay's length): the smallest one wins. */

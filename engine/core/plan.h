@@ -17,6 +17,11 @@ typedef struct plan {
     int zero_crossings;
     const lb_solver_ops *ops;
     lb_solver_settings set;
+    /* The solvers' allocator (set.alloc points here): the context's, noting a failure in nomem
+     * so that a solver that cannot start for want of memory is LB_ERR_NOMEM. */
+    lb_allocator alloc;
+    const lb_allocator *ctx_alloc;
+    int nomem;
 } plan;
 
 /* Merge and check the settings of a run. On failure diag says which setting is wrong; p->stops

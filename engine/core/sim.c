@@ -157,7 +157,7 @@ lb_status lb__run_alloc(run *r)
     for (int k = 0; k < sys->n_loops; k++) {
         r->loop_zoff[k] = zw;
         zw += sys->loops[k].width;
-        r->newton[k] = lb__newton_create(sys->loops[k].width);
+        r->newton[k] = lb__newton_create(&sys->ctx->alloc, sys->loops[k].width);
         if (!r->newton[k]) {
             return LB_ERR_NOMEM;
         }
@@ -869,9 +869,9 @@ static lb_status loop(run *r, const plan *p, const lb_sink *sink, lb_sim_stats *
     r->solver = solver;
     r->sops = p->ops;
     if (!solver) {
-        lb__diag_at(r->diag, LB_ERR_SOLVER, at, "", "cannot start solver %s: %s", p->ops->name,
-                    msg);
-        return LB_ERR_SOLVER;
+        lb_status why = p->nomem ? LB_ERR_NOMEM : LB_ERR_SOLVER;
+        lb__diag_at(r->diag, why, at, "", "cannot start solver %s: %s", p->ops->name, msg);
+        return why;
     }
     while (st == LB_OK && t < p->stop && !lb__same_time(t, p->stop)) {
         double t_new, limit = next_limit(r, p->stop);

@@ -100,7 +100,7 @@ lb_status lb__inst_setup(lb_system *sys, int idx, int final, lb_diag *diag)
     lb_setup s;
     lb_status st;
     in->hctx.in = in; /* the instance array may have moved since the last call */
-    st = lb__setup_call(t, &in->host, in->params, final, n_in, n_out,
+    st = lb__setup_call(&sys->ctx->alloc, t, &in->host, in->params, final, n_in, n_out,
                         probe ? NULL : in->in_width, probe ? NULL : in->out_width, &s);
     if (st == LB_ERR_NOMEM) {
         return st;
@@ -125,7 +125,7 @@ lb_status lb__inst_setup(lb_system *sys, int idx, int final, lb_diag *diag)
     if (st == LB_OK) {
         copy_setup(in, &s);
     }
-    lb__setup_free(&s);
+    lb__setup_free(&sys->ctx->alloc, &s);
     return st;
 }
 

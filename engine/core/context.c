@@ -37,6 +37,12 @@ static void std_log(void *user, lb_log_level level, const char *message)
     fprintf(stderr, "limber: %s: %s\n", names[level], message);
 }
 
+const lb_allocator *lb__std_allocator(void)
+{
+    static const lb_allocator std = {std_malloc, std_realloc, std_free, NULL};
+    return &std;
+}
+
 void *lb__alloc_with(const lb_allocator *a, size_t size)
 {
     void *p = a->malloc(a->user, size ? size : 1);

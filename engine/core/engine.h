@@ -39,6 +39,8 @@ void *lb__realloc(lb_context *ctx, void *p, size_t size);
 void lb__free(lb_context *ctx, void *p);
 /* The same with an allocator of its own (objects that may outlive their context: snapshots). */
 void *lb__alloc_with(const lb_allocator *a, size_t size); /* zeroed */
+/* The C library's allocator (for callers without a context: the single-block runner). */
+const lb_allocator *lb__std_allocator(void);
 void lb__free_with(const lb_allocator *a, void *p);
 /* A copy of s from the context's allocator (NULL when out of memory or s is NULL). */
 char *lb__ctx_strdup(lb_context *ctx, const char *s);
@@ -201,14 +203,14 @@ struct lb_system {
 };
 
 /* setup_call.c: call t->setup with scratch port arrays of n_in/n_out ports holding the widths
- * known so far (in_w/out_w NULL: all unknown), feedthrough pre-filled with 1, growing them when
+ * known so far (in_w/out_w NULL: all unknown; the arrays from alloc, NULL: the C library's), feedthrough pre-filled with 1, growing them when
  * the block asks for more ports. LB_OK: *s holds the answer and owns its arrays until
  * lb__setup_free. Otherwise the block's status, LB_ERR_NOMEM, or LB_ERR_USAGE when it keeps
  * asking for more ports (the arrays are then freed). */
-lb_status lb__setup_call(const lb_block_type *t, const lb_host *host, const lb_param *params,
-                         int final, int n_in, int n_out, const int *in_w, const int *out_w,
-                         lb_setup *s);
-void lb__setup_free(lb_setup *s);
+lb_status lb__setup_call(const lb_allocator *alloc, const lb_block_type *t, const lb_host *host,
+                         const lb_param *params, int final, int n_in, int n_out, const int *in_w,
+                         const int *out_w, lb_setup *s);
+void lb__setup_free(const lb_allocator *alloc, lb_setup *s);
 
 /* Call a block's setup. final == 0 is the probe (port counts from parameters alone, widths may
  * be unknown); results are copied into the instance. */

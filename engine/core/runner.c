@@ -239,7 +239,7 @@ static lb_status call_with(lb_runner *r, int final, int n_in, int n_out, const i
     lb_setup s;
     lb_status st;
     memset(out, 0, sizeof *out);
-    st = lb__setup_call(r->type, &r->host, r->params, final, n_in, n_out, in_w, out_w, &s);
+    st = lb__setup_call(NULL, r->type, &r->host, r->params, final, n_in, n_out, in_w, out_w, &s);
     if (st == LB_ERR_USAGE) {
         return LB_ERROR; /* keeps asking for more ports */
     }
@@ -252,7 +252,7 @@ static lb_status call_with(lb_runner *r, int final, int n_in, int n_out, const i
     } else {
         st = copy_shape(&s, out);
     }
-    lb__setup_free(&s);
+    lb__setup_free(NULL, &s);
     if (st != LB_OK) {
         lb__runner_shape_free(out);
     }

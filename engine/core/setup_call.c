@@ -4,36 +4,37 @@
  * arrays when the block asks for more ports than they hold. Shared by the compiler and the
  * conformance suite, so a block meets the same protocol in both.
  */
-#include <stdlib.h>
 #include <string.h>
 
 #include "engine/core/engine.h"
 
 #define SETUP_PORT_CAP 64
 
-void lb__setup_free(lb_setup *s)
+void lb__setup_free(const lb_allocator *alloc, lb_setup *s)
 {
-    free(s->in_width);
-    free(s->out_width);
-    free(s->feedthrough);
+    const lb_allocator *a = alloc ? alloc : lb__std_allocator();
+    lb__free_with(a, s->in_width);
+    lb__free_with(a, s->out_width);
+    lb__free_with(a, s->feedthrough);
     s->in_width = s->out_width = NULL;
     s->feedthrough = NULL;
 }
 
-lb_status lb__setup_call(const lb_block_type *t, const lb_host *host, const lb_param *params,
-                         int final, int n_in, int n_out, const int *in_w, const int *out_w,
-                         lb_setup *s)
+lb_status lb__setup_call(const lb_allocator *alloc, const lb_block_type *t, const lb_host *host,
+                         const lb_param *params, int final, int n_in, int n_out, const int *in_w,
+                         const int *out_w, lb_setup *s)
 {
+    const lb_allocator *a = alloc ? alloc : lb__std_allocator();
     int cap_in = n_in > SETUP_PORT_CAP ? n_in : SETUP_PORT_CAP;
     int cap_out = n_out > SETUP_PORT_CAP ? n_out : SETUP_PORT_CAP;
     for (int attempt = 0; attempt < 3; attempt++) {
         lb_status st;
         memset(s, 0, sizeof *s);
-        s->in_width = calloc((size_t)cap_in, sizeof *s->in_width);
-        s->out_width = calloc((size_t)cap_out, sizeof *s->out_width);
-        s->feedthrough = malloc((size_t)cap_in * (size_t)cap_out);
+        s->in_width = lb__alloc_with(a, (size_t)cap_in * sizeof *s->in_width);
+        s->out_width = lb__alloc_with(a, (size_t)cap_out * sizeof *s->out_width);
+        s->feedthrough = lb__alloc_with(a, (size_t)cap_in * (size_t)cap_out);
         if (!s->in_width || !s->out_width || !s->feedthrough) {
-            lb__setup_free(s);
+            lb__setup_free(a, s);
             return LB_ERR_NOMEM;
         }
         memset(s->feedthrough, 1, (size_t)cap_in * (size_t)cap_out);
@@ -56,7 +57,7 @@ lb_status lb__setup_call(const lb_block_type *t, const lb_host *host, const lb_p
         s->sample_time.kind = LB_SAMPLE_CONTINUOUS;
         st = t->setup(s);
         if (st != LB_OK) {
-            lb__setup_free(s);
+            lb__setup_free(a, s);
             return st;
         }
         if (s->n_in <= cap_in && s->n_out <= cap_out) {
@@ -67,7 +68,7 @@ lb_status lb__setup_call(const lb_block_type *t, const lb_host *host, const lb_p
         cap_out = s->n_out > cap_out ? s->n_out : cap_out;
         n_in = s->n_in;
         n_out = s->n_out;
-        lb__setup_free(s);
+        lb__setup_free(a, s);
     }
     return LB_ERR_USAGE;
 }

@@ -203,10 +203,10 @@ struct lb_system {
 };
 
 /* setup_call.c: call t->setup with scratch port arrays of n_in/n_out ports holding the widths
- * known so far (in_w/out_w NULL: all unknown; the arrays from alloc, NULL: the C library's), feedthrough pre-filled with 1, growing them when
- * the block asks for more ports. LB_OK: *s holds the answer and owns its arrays until
- * lb__setup_free. Otherwise the block's status, LB_ERR_NOMEM, or LB_ERR_USAGE when it keeps
- * asking for more ports (the arrays are then freed). */
+ * known so far (in_w/out_w NULL: all unknown; the arrays from alloc, NULL: the C library's),
+ * feedthrough pre-filled with 1, growing them when the block asks for more ports. LB_OK: *s holds
+ * the answer and owns its arrays until lb__setup_free. Otherwise the block's status, LB_ERR_NOMEM,
+ * or LB_ERR_USAGE when it keeps asking for more ports (the arrays are then freed). */
 lb_status lb__setup_call(const lb_allocator *alloc, const lb_block_type *t, const lb_host *host,
                          const lb_param *params, int final, int n_in, int n_out, const int *in_w,
                          const int *out_w, lb_setup *s);

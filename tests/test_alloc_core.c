@@ -62,6 +62,7 @@ static void f_free(void *user, void *ptr)
 
 typedef struct keep {
     lb_snapshot *snap;
+    int copy_failed; /* our callback aborted the run */
 } keep;
 
 static int keep_first(void *user, const lb_snapshot *s)
@@ -70,6 +71,7 @@ static int keep_first(void *user, const lb_snapshot *s)
     if (!k->snap) {
         k->snap = lb_snapshot_copy(s);
         if (!k->snap) {
+            k->copy_failed = 1;
             return 1; /* out of memory: abort the run */
         }
     }
@@ -104,7 +106,7 @@ static int one_pass(const sweep_case *c, long k, long *rows_out, long *n_allocs)
     lb_lti_set *set = NULL;
     lb_diag d;
     lb_status st;
-    keep kp = {NULL};
+    keep kp = {NULL, 0};
     long rows = 0;
     int clean = 1;
     char path[1024];
@@ -167,13 +169,15 @@ static int one_pass(const sweep_case *c, long k, long *rows_out, long *n_allocs)
     if (st != LB_OK) {
         clean = 0;
         /* Only an allocation failure may end a pass, and with the right status. */
-        if (st != LB_ERR_NOMEM && st != LB_ERR_ABORTED) {
+        int ours = st == LB_ERR_ABORTED && kp.copy_failed;
+        if ((st != LB_ERR_NOMEM && !ours) || !d.message[0]) {
             char msg[2048];
             lb_diag_format(&d, msg, sizeof msg);
             printf("%s: allocation %ld failed: status %d: %s\n", c->file, k, (int)st, msg);
         }
         CHECK(k > 0 && f.count >= k);
-        CHECK(st == LB_ERR_NOMEM || st == LB_ERR_ABORTED);
+        CHECK(st == LB_ERR_NOMEM || ours);
+        CHECK(d.message[0] != 0);
     } else if (k > 0 && f.count >= k) {
         clean = 0; /* an allocation failed and was absorbed (a fallback path): fine */
     }

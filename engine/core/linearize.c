@@ -662,7 +662,18 @@ typedef struct collect {
     lb_context *ctx;
     lb_snapshot **snaps;
     int n, cap;
+    int nomem; /* keeping a snapshot failed for want of memory (the run is then aborted) */
 } collect;
+
+/* A run our own callback aborted because it ran out of memory is LB_ERR_NOMEM. */
+static lb_status nomem_if(lb_status st, int nomem, lb_diag *diag)
+{
+    if (st == LB_ERR_ABORTED && nomem) {
+        lb__diag_at(diag, LB_ERR_NOMEM, NULL, "", "out of memory");
+        return LB_ERR_NOMEM;
+    }
+    return st;
+}
 
 static int keep_snapshot(void *user, const lb_snapshot *s)
 {
@@ -671,13 +682,19 @@ static int keep_snapshot(void *user, const lb_snapshot *s)
         int cap = c->cap ? 2 * c->cap : 16;
         lb_snapshot **a = lb__realloc(c->ctx, c->snaps, (size_t)cap * sizeof *a);
         if (!a) {
+            c->nomem = 1;
             return -1;
         }
         c->snaps = a;
         c->cap = cap;
     }
     c->snaps[c->n] = lb_snapshot_copy(s);
-    return c->snaps[c->n++] ? 0 : -1;
+    if (!c->snaps[c->n]) {
+        c->nomem = 1;
+        return -1;
+    }
+    c->n++;
+    return 0;
 }
 
 static const lb_snapshot *snapshot_at(const collect *c, double t)
@@ -725,7 +742,8 @@ static lb_status get_snapshots(lin *L, collect *c)
         so.snapshot_user = c;
         so.output_step = so.stop_time - (isnan(so.start_time) ? L->sys->settings.start_time
                                                               : so.start_time);
-        return lb_system_simulate(L->sys, &so, NULL, NULL, L->diag);
+        lb_status st = lb_system_simulate(L->sys, &so, NULL, NULL, L->diag);
+        return nomem_if(st, c->nomem, L->diag); /* after the run: it sets c->nomem */
     }
 }
 
@@ -734,7 +752,7 @@ lb_status lb_system_linearize(const lb_system *sys, const lb_lin_options *o, lb_
 {
     lb_context *ctx = sys->ctx;
     lin L;
-    collect c = {sys->ctx, NULL, 0, 0};
+    collect c = {sys->ctx, NULL, 0, 0, 0};
     lb_lti_set *set = NULL;
     char hash[32];
     lb_status st;
@@ -799,6 +817,7 @@ typedef struct rows {
     lb_context *ctx;
     double *v;
     int width, n, cap;
+    int nomem;
 } rows;
 
 static int rows_begin(void *user, int n, const char *const *names, const int *widths)
@@ -820,6 +839,7 @@ static int rows_add(void *user, double t, const double *v, int n)
         int cap = r->cap ? 2 * r->cap : 64;
         double *a = lb__realloc(r->ctx, r->v, (size_t)cap * (size_t)(n ? n : 1) * sizeof *a);
         if (!a) {
+            r->nomem = 1;
             return -1;
         }
         r->v = a;
@@ -836,9 +856,9 @@ lb_status lb_system_step_deviation(const lb_system *sys, const lb_lin_options *o
 {
     lb_context *ctx = sys->ctx;
     lin L;
-    collect c = {sys->ctx, NULL, 0, 0};
+    collect c = {sys->ctx, NULL, 0, 0, 0};
     const lb_snapshot *snap;
-    rows base = {sys->ctx, NULL, 0, 0, 0}, pert = {sys->ctx, NULL, 0, 0, 0};
+    rows base = {sys->ctx, NULL, 0, 0, 0, 0}, pert = {sys->ctx, NULL, 0, 0, 0, 0};
     lb_status st;
     memset(&L, 0, sizeof L);
     L.sys = sys;
@@ -875,6 +895,7 @@ lb_status lb_system_step_deviation(const lb_system *sys, const lb_lin_options *o
         so.inject_signal = pass ? o->inputs[0] : NULL;
         so.inject_value = amplitude;
         st = lb_system_simulate(sys, &so, &sink, NULL, diag);
+        st = nomem_if(st, pass ? pert.nomem : base.nomem, diag);
     }
     if (st == LB_OK && (base.n < n_points || pert.n < n_points || base.width != pert.width)) {
         lb__diag_at(diag, LB_ERR_SOLVER, NULL, "", "the step response runs gave %d and %d rows, "

@@ -414,6 +414,7 @@ static lb_status make_stops(lb_context *ctx, const lb_sim_options *o, plan *p, c
     }
     p->stops = lb__alloc(ctx, (size_t)(o->n_snapshot_times + every + 1) * sizeof *p->stops);
     if (!p->stops) {
+        lb__diag_at(diag, LB_ERR_NOMEM, at, "", "out of memory for the snapshot instants");
         return LB_ERR_NOMEM;
     }
     for (int i = 0; i < o->n_snapshot_times; i++) {

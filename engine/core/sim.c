@@ -765,6 +765,7 @@ static lb_status maybe_snapshot(run *r, double t)
     }
     snap = lb__snapshot_take(r, t);
     if (!snap) {
+        lb__diag_at(r->diag, LB_ERR_NOMEM, NULL, "", "out of memory for the snapshot at t = %g", t);
         return LB_ERR_NOMEM;
     }
     rc = r->opts->on_snapshot(r->opts->snapshot_user, snap);

@@ -247,10 +247,35 @@ static lb_status find_solver(const checker *c, const lb_sim_options *o, plan *p)
     return s.caller ? LB_ERR_USAGE : LB_ERR_MODEL;
 }
 
-static lb_status make_stops(const lb_sim_options *o, plan *p, const lb_loc *at, lb_diag *diag);
+/* The solvers' allocator: the context's, noting failures. */
+static void *plan_malloc(void *user, size_t size)
+{
+    plan *p = user;
+    void *q = p->ctx_alloc->malloc(p->ctx_alloc->user, size);
+    p->nomem |= q == NULL;
+    return q;
+}
+
+static void *plan_realloc(void *user, void *ptr, size_t size)
+{
+    plan *p = user;
+    void *q = p->ctx_alloc->realloc(p->ctx_alloc->user, ptr, size);
+    p->nomem |= q == NULL;
+    return q;
+}
+
+static void plan_free(void *user, void *ptr)
+{
+    plan *p = user;
+    p->ctx_alloc->free(p->ctx_alloc->user, ptr);
+}
+
+static lb_status make_stops(lb_context *ctx, const lb_sim_options *o, plan *p, const lb_loc *at,
+                            lb_diag *diag);
 
 lb_status lb__make_plan(const lb_system *sys, const lb_sim_options *o, plan *p, lb_diag *diag)
 {
+    lb_context *ctx = sys->ctx;
     const lb_settings *s = &sys->settings;
     checker c = {sys, lb__run_loc(sys), diag};
     setting t0, stop, step, rtol, atol, max_step, out;
@@ -308,6 +333,10 @@ lb_status lb__make_plan(const lb_system *sys, const lb_sim_options *o, plan *p, 
     /* Not given: the fixed-step solvers' default step; the variable-step ones choose (0). */
     p->set.h = given(&step) ? step.value : p->ops->variable_step ? 0 : 1e-3;
     p->set.rtol = rtol.value;
+    p->ctx_alloc = &sys->ctx->alloc;
+    p->alloc = (lb_allocator){plan_malloc, plan_realloc, plan_free, p};
+    p->nomem = 0;
+    p->set.alloc = &p->alloc;
     p->set.atol = atol.value;
     p->set.max_step = given(&max_step) ? max_step.value : 0;
     /* Blocks may ask for a bound (a delay's length): the smallest one wins. */
@@ -349,16 +378,17 @@ lb_status lb__make_plan(const lb_system *sys, const lb_sim_options *o, plan *p, 
                     p->t0, p->stop);
         return LB_ERR_USAGE;
     }
-    return make_stops(o, p, &c.where, diag);
+    return make_stops(ctx, o, p, &c.where, diag);
 }
 
 lb_status lb__plan_check(const lb_system *sys, lb_diag *diag)
 {
+    lb_context *ctx = sys->ctx;
     plan p;
     lb_status st;
     memset(&p, 0, sizeof p);
     st = lb__make_plan(sys, NULL, &p, diag);
-    free(p.stops);
+    lb__free(ctx, p.stops);
     return st;
 }
 static int cmp_double(const void *a, const void *b)
@@ -368,7 +398,8 @@ static int cmp_double(const void *a, const void *b)
 }
 
 /* The snapshot instants of the run, sorted, without duplicates. */
-static lb_status make_stops(const lb_sim_options *o, plan *p, const lb_loc *at, lb_diag *diag)
+static lb_status make_stops(lb_context *ctx, const lb_sim_options *o, plan *p, const lb_loc *at,
+                            lb_diag *diag)
 {
     long every = 0;
     int n = 0;
@@ -381,8 +412,9 @@ static lb_status make_stops(const lb_sim_options *o, plan *p, const lb_loc *at, 
         }
         every = (long)count;
     }
-    p->stops = malloc((size_t)(o->n_snapshot_times + every + 1) * sizeof *p->stops);
+    p->stops = lb__alloc(ctx, (size_t)(o->n_snapshot_times + every + 1) * sizeof *p->stops);
     if (!p->stops) {
+        lb__diag_at(diag, LB_ERR_NOMEM, at, "", "out of memory for the snapshot instants");
         return LB_ERR_NOMEM;
     }
     for (int i = 0; i < o->n_snapshot_times; i++) {

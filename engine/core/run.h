@@ -89,7 +89,6 @@ typedef struct lb_run {
     int row_width;
     int initialized; /* blocks [0, initialized) have had init called */
     double t_fail;
-    int oom; /* a host service (aux buffer, expression program) ran out of memory */
     lb_expr_prog **progs; /* expression programs compiled by blocks while this run goes */
     int n_progs, cap_progs;
     /* Discontinuities (discont.c). */

@@ -230,7 +230,7 @@ lb_status lb__run_keep_prog(struct lb_run *r, lb_expr_prog *prog)
         int cap = r->cap_progs ? 2 * r->cap_progs : 8;
         lb_expr_prog **a = lb__realloc(r->sys->ctx, r->progs, (size_t)cap * sizeof *a);
         if (!a) {
-            r->oom = 1;
+            r->nomem = 1;
             return LB_ERR_NOMEM;
         }
         r->progs = a;
@@ -245,7 +245,7 @@ void *lb__run_aux_resize(struct lb_run *r, int blk, size_t bytes)
     lb_block *v = &r->views[blk];
     unsigned char *p = lb__realloc(r->sys->ctx, v->aux, bytes ? bytes : 1);
     if (!p) {
-        r->oom = 1;
+        r->nomem = 1;
         return NULL;
     }
     if (bytes > v->aux_size) {
@@ -586,7 +586,7 @@ lb_status lb__run_init_blocks(run *r, double t0, int restoring)
         v->restoring = restoring;
         r->initialized = b + 1; /* terminate is called even after a failed init */
         st = sys->insts[b].type->init ? sys->insts[b].type->init(v) : LB_OK;
-        if (st != LB_OK && r->oom) {
+        if (st != LB_OK && r->nomem) {
             /* The engine's own service ran out of memory under the block (an aux buffer, an
              * expression program): not a model error. The block's message, if any, stays. */
             if (r->diag && r->diag->status != LB_OK) {

@@ -32,9 +32,9 @@ static double d_a[] = {2}, d_b[] = {3}, d_K[] = {1, 2, 3}, d_A[] = {1, 2, 3, 4},
               d_empty[] = {0};
 
 static const entry base_entries[] = {
-    {"a", {1, 1, d_a}},       {"b", {1, 1, d_b}},     {"K", {1, 3, d_K}},
-    {"A", {2, 2, d_A}},       {"B", {2, 2, d_B}},     {"col", {3, 1, d_col}},
-    {"M23", {2, 3, d_M23}},   {"E", {0, 0, d_empty}},
+    {"a", {1, 1, d_a, NULL}},       {"b", {1, 1, d_b, NULL}},     {"K", {1, 3, d_K, NULL}},
+    {"A", {2, 2, d_A, NULL}},       {"B", {2, 2, d_B, NULL}},     {"col", {3, 1, d_col, NULL}},
+    {"M23", {2, 3, d_M23, NULL}},   {"E", {0, 0, d_empty, NULL}},
 };
 static const table base = {base_entries, (int)(sizeof base_entries / sizeof base_entries[0])};
 
@@ -64,7 +64,7 @@ static lb_status eval_text(int line, const table *tb, const char *text, lb_value
     lb_expr *e = NULL;
     lb_expr_error err;
     char buf[400];
-    lb_status rc = lb__expr_parse(text, &e, &err);
+    lb_status rc = lb__expr_parse(NULL, text, &e, &err);
     out->rows = out->cols = 0;
     out->v = NULL;
     if (rc == LB_OK) {
@@ -129,9 +129,9 @@ static void check_error(int line, const char *text, lb_status want, int offset, 
 {
     lb_expr *e = NULL;
     lb_expr_error err;
-    lb_value v = {0, 0, NULL};
+    lb_value v = {0, 0, NULL, NULL};
     char buf[600];
-    lb_status rc = lb__expr_parse(text, &e, &err);
+    lb_status rc = lb__expr_parse(NULL, text, &e, &err);
     lb_test_checks++;
     if (rc == LB_OK) {
         rc = lb__expr_eval(e, lookup, (void *)&base, &v, &err);
@@ -381,7 +381,7 @@ static void test_shadowing(void)
 {
     static double five[] = {5}, three[] = {3}, vec[] = {4, 5, 6};
     static const entry shadow_entries[] = {
-        {"e", {1, 1, five}}, {"pi", {1, 1, three}}, {"max", {1, 3, vec}}, {"sin", {1, 1, five}}};
+        {"e", {1, 1, five, NULL}}, {"pi", {1, 1, three, NULL}}, {"max", {1, 3, vec, NULL}}, {"sin", {1, 1, five, NULL}}};
     static const table shadow = {shadow_entries, 4};
     check_scalar(__LINE__, &shadow, "e", 5.0);
     check_scalar(__LINE__, &shadow, "2*pi", 6.0);
@@ -456,7 +456,7 @@ static void test_misc(void)
     /* A number longer than any fixed buffer still converts exactly. */
     SCALAR("000000000000000000000000000000000000000000000000000000000000000000000000001.25", 1.25);
     SCALAR("1.000000000000000000000000000000000000000000000000000000000000000000000000000", 1.0);
-    CHECK(lb__expr_parse(NULL, &e, &err) == LB_ERR_USAGE && e == NULL);
+    CHECK(lb__expr_parse(NULL, NULL, &e, &err) == LB_ERR_USAGE && e == NULL);
     CHECK(lb__expr_eval(NULL, NULL, NULL, &v, &err) == LB_ERR_USAGE);
     CHECK(lb__expr_name_count(NULL) == 0);
     CHECK(isnan(lb__expr_prog_eval(NULL, 0.0, NULL)));
@@ -464,7 +464,7 @@ static void test_misc(void)
     lb__expr_prog_free(NULL);
     lb__value_free(NULL);
     /* NULL lookup: only constants resolve. */
-    CHECK(lb__expr_parse("2*pi + e", &e, &err) == LB_OK);
+    CHECK(lb__expr_parse(NULL, "2*pi + e", &e, &err) == LB_OK);
     CHECK(lb__expr_eval(e, NULL, NULL, &v, &err) == LB_OK &&
           v.v[0] == 2 * 3.14159265358979323846 + 2.71828182845904523536);
     lb__value_free(&v);
@@ -486,23 +486,23 @@ static void test_limits(void)
     /* 100000 '(' fail at the nesting limit, without recursing 100000 deep. */
     memset(s, '(', n);
     s[n] = '\0';
-    rc = lb__expr_parse(s, &e, &err);
+    rc = lb__expr_parse(NULL, s, &e, &err);
     CHECK(rc == LB_ERR_PARSE && e == NULL);
     CHECK(err.offset == 200);
     CHECK(strcmp(err.message, "expression nested too deeply (more than 200 levels)") == 0);
     /* The same for prefix operators and brackets. */
     memset(s, '-', n);
-    rc = lb__expr_parse(s, &e, &err);
+    rc = lb__expr_parse(NULL, s, &e, &err);
     CHECK(rc == LB_ERR_PARSE && err.offset == 200);
     memset(s, '[', n);
-    rc = lb__expr_parse(s, &e, &err);
+    rc = lb__expr_parse(NULL, s, &e, &err);
     CHECK(rc == LB_ERR_PARSE && err.offset == 200);
     /* 200 levels are fine. */
     memset(s, '(', 200);
     s[200] = '1';
     memset(s + 201, ')', 200);
     s[401] = '\0';
-    rc = lb__expr_parse(s, &e, &err);
+    rc = lb__expr_parse(NULL, s, &e, &err);
     CHECK(rc == LB_OK);
     lb__expr_free(e);
     /* A chain a+b+... is as tall as it is long: refused beyond the height limit. */
@@ -511,11 +511,11 @@ static void test_limits(void)
         s[2 * i + 1] = '+';
     }
     s[2 * n - 1] = '\0';
-    rc = lb__expr_parse(s, &e, &err);
+    rc = lb__expr_parse(NULL, s, &e, &err);
     CHECK(rc == LB_ERR_PARSE);
     CHECK(strstr(err.message, "too complex") != NULL);
     s[2 * 999 - 1] = '\0'; /* 999 terms: 998 additions */
-    rc = lb__expr_parse(s, &e, &err);
+    rc = lb__expr_parse(NULL, s, &e, &err);
     CHECK(rc == LB_OK);
     if (rc == LB_OK) {
         rc = lb__expr_eval(e, NULL, NULL, &v, &err);
@@ -531,7 +531,7 @@ static void test_limits(void)
     }
     s[1 + 2 * n] = ']';
     s[2 + 2 * n] = '\0';
-    rc = lb__expr_parse(s, &e, &err);
+    rc = lb__expr_parse(NULL, s, &e, &err);
     CHECK(rc == LB_OK);
     if (rc == LB_OK) {
         rc = lb__expr_eval(e, NULL, NULL, &v, &err);
@@ -548,7 +548,7 @@ static void check_names(int line, const char *text, int n, const char *const *wa
     lb_expr_error err;
     int i;
     lb_test_checks++;
-    if (lb__expr_parse(text, &e, &err) != LB_OK) {
+    if (lb__expr_parse(NULL, text, &e, &err) != LB_OK) {
         fail_at(line, text, err.message);
         return;
     }
@@ -588,7 +588,7 @@ static lb_expr_prog *compile_text(const char *text, lb_expr_error *err, lb_statu
 {
     lb_expr *e = NULL;
     lb_expr_prog *p = NULL;
-    *rc = lb__expr_parse(text, &e, err);
+    *rc = lb__expr_parse(NULL, text, &e, err);
     if (*rc == LB_OK) {
         *rc = lb__expr_compile_scalar(e, prog_vars, prog_widths, 3, lookup, (void *)&base, &p,
                                       err);
@@ -777,8 +777,8 @@ static void test_compile_vs_tree(void)
 {
     static double x[1], y[1], u[3], t[1];
     static const entry run_entries[] = {
-        {"x", {1, 1, x}},       {"y", {1, 1, y}},   {"u", {3, 1, u}},   {"t", {1, 1, t}},
-        {"a", {1, 1, d_a}},     {"K", {1, 3, d_K}}, {"A", {2, 2, d_A}},
+        {"x", {1, 1, x, NULL}},       {"y", {1, 1, y, NULL}},   {"u", {3, 1, u, NULL}},   {"t", {1, 1, t, NULL}},
+        {"a", {1, 1, d_a, NULL}},     {"K", {1, 3, d_K, NULL}}, {"A", {2, 2, d_A, NULL}},
     };
     static const table run = {run_entries, 7};
     char text[2048];
@@ -791,7 +791,7 @@ static void test_compile_vs_tree(void)
         int trial;
         text[0] = '\0';
         gen(text, sizeof text, 1 + (int)rnd(6));
-        if (lb__expr_parse(text, &e, &err) != LB_OK) {
+        if (lb__expr_parse(NULL, text, &e, &err) != LB_OK) {
             fail_at(__LINE__, text, err.message);
             continue;
         }
@@ -839,7 +839,7 @@ static void check_garbage(const char *text, size_t len)
     lb_expr_prog *p = NULL;
     lb_expr_error err;
     lb_value v;
-    lb_status rc = lb__expr_parse(text, &e, &err);
+    lb_status rc = lb__expr_parse(NULL, text, &e, &err);
     if (rc != LB_OK) {
         if (rc != LB_ERR_PARSE || err.offset < 0 || (size_t)err.offset > len ||
             err.message[0] == '\0') {

@@ -589,7 +589,7 @@ static lb_status read_settings(lb_system *sys, lb_diag *diag)
             continue;
         }
         if (strcmp(p->name, "seed") == 0) {
-            lb_value v = {0, 0, NULL};
+            lb_value v = {0, 0, NULL, NULL};
             lb_status st = lb__scope_eval_text(sys->scopes[0], p->value, &p->loc, "",
                                                "setting 'seed'", &v, diag);
             if (st != LB_OK) {
@@ -605,7 +605,7 @@ static lb_status read_settings(lb_system *sys, lb_diag *diag)
             continue;
         }
         for (size_t k = 0; k < sizeof num / sizeof num[0]; k++) {
-            lb_value v = {0, 0, NULL};
+            lb_value v = {0, 0, NULL, NULL};
             char what[64];
             lb_status st;
             if (strcmp(p->name, num[k].name) != 0) {
@@ -627,7 +627,7 @@ static lb_status read_settings(lb_system *sys, lb_diag *diag)
             done = 1;
         }
         if (!done && strcmp(p->name, "loop_max_iter") == 0) {
-            lb_value v = {0, 0, NULL};
+            lb_value v = {0, 0, NULL, NULL};
             lb_status st = lb__scope_eval_text(sys->scopes[0], p->value, &p->loc, "",
                                                "setting 'loop_max_iter'", &v, diag);
             if (st != LB_OK) {

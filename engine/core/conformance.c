@@ -219,13 +219,13 @@ static void check_ports(suite *S, const lb_port_decl *p, int n, const char *what
 static void check_default(suite *S, const lb_param_decl *p)
 {
     lb_expr *e = NULL;
-    lb_value v = {0, 0, NULL};
+    lb_value v = {0, 0, NULL, NULL};
     lb_expr_error err = {0, ""};
     lb_status st;
     if (p->kind != LB_PARAM_REAL || !p->default_value || !p->default_value[0]) {
         return;
     }
-    st = lb__expr_parse(p->default_value, &e, &err);
+    st = lb__expr_parse(NULL, p->default_value, &e, &err);
     if (st == LB_OK) {
         st = lb__expr_eval(e, NULL, NULL, &v, &err);
     }

@@ -33,14 +33,15 @@ static void host_log(void *data, lb_log_level level, const char *fmt, ...)
     lb__ctx_log(sys->ctx, level, "block '%s' (%s): %s", in->path, in->type->name, msg);
 }
 
-lb_expr_prog *lb__host_expr_compile(const char *text, const char *const *vars, const int *widths,
-                                    int n_vars, lb_expr_lookup lookup, void *scope, char *msg,
+lb_expr_prog *lb__host_expr_compile(const lb_allocator *alloc, const char *text,
+                                    const char *const *vars, const int *widths, int n_vars,
+                                    lb_expr_lookup lookup, void *scope, char *msg,
                                     size_t msg_size)
 {
     lb_expr *e = NULL;
     lb_expr_prog *prog = NULL;
     lb_expr_error err = {0, ""};
-    lb_status st = lb__expr_parse(text, &e, &err);
+    lb_status st = lb__expr_parse(alloc, text, &e, &err);
     if (st == LB_OK) {
         st = lb__expr_compile_scalar(e, vars, widths, n_vars, lookup, scope, &prog, &err);
     }
@@ -65,8 +66,8 @@ static lb_expr_fn *host_expr_compile(void *data, const char *text, const char *c
     lb_inst *in = c->in;
     lb_system *sys = in->sys;
     char msg[700];
-    lb_expr_prog *prog = lb__host_expr_compile(text, vars, widths, n_vars, lb__scope_lookup,
-                                               in->scope, msg, sizeof msg);
+    lb_expr_prog *prog = lb__host_expr_compile(&sys->ctx->alloc, text, vars, widths, n_vars,
+                                               lb__scope_lookup, in->scope, msg, sizeof msg);
     if (!prog) {
         host_log(data, LB_LOG_ERROR, "%s", msg);
         return NULL;

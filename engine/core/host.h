@@ -18,9 +18,10 @@ double lb__host_randn(uint64_t seed, const char *path, uint64_t stream, uint64_t
 /* lb_host.expr_compile's work: parse text and compile it over the variables, names resolved by
  * lookup in scope (both may be NULL: no names beyond the variables). On failure NULL, with the
  * message the host logs ("bad expression '...': ... at offset N") in msg. */
-lb_expr_prog *lb__host_expr_compile(const char *text, const char *const *vars, const int *widths,
-                                    int n_vars, lb_expr_lookup lookup, void *scope,
-                                    char *msg, size_t msg_size);
+lb_expr_prog *lb__host_expr_compile(const lb_allocator *alloc, const char *text,
+                                    const char *const *vars, const int *widths, int n_vars,
+                                    lb_expr_lookup lookup, void *scope, char *msg,
+                                    size_t msg_size);
 
 /* lb_host.expr_eval. */
 double lb__host_expr_eval(const lb_expr_fn *fn, double t, const double *vars);

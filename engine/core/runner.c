@@ -52,7 +52,7 @@ static lb_expr_fn *host_compile(void *data, const char *text, const char *const 
         r->cap_progs = cap;
     }
     /* Outside a diagram there are no other names than the variables. */
-    prog = lb__host_expr_compile(text, vars, widths, n_vars, NULL, NULL, msg, sizeof msg);
+    prog = lb__host_expr_compile(NULL, text, vars, widths, n_vars, NULL, NULL, msg, sizeof msg);
     if (!prog) {
         host_log(r, LB_LOG_ERROR, "%s", msg);
         return NULL;
@@ -137,7 +137,7 @@ lb_status lb__runner_param(lb_runner *r, int k, const char *text, int given, cha
     if (!given && !text[0]) {
         return LB_OK; /* optional and not given: the empty matrix */
     }
-    st = lb__expr_parse(text, &e, &err);
+    st = lb__expr_parse(NULL, text, &e, &err);
     if (st == LB_OK) {
         st = lb__expr_eval(e, NULL, NULL, &r->vals[k], &err);
     }

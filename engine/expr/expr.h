@@ -12,6 +12,11 @@
  * for names, or compiled into an allocation-free scalar program for run-time use (Fcn).
  * Errors carry the byte offset inside the text. All functions are re-entrant.
  *
+ * Memory: lb__expr_parse takes the allocator everything derived from the expression uses (the
+ * tree, every value an evaluation returns, a compiled program); NULL means the C library's. An
+ * engine caller passes its context's, so an allocation-failure test reaches the expressions
+ * too. Every failure to allocate is a clean LB_ERR_NOMEM that frees what was allocated.
+ *
  * Details a caller may rely on (the private syntax tree is in expr_ast.h):
  *  - Precedence is MATLAB's: -2^2 == -4, 2^-1 == 0.5, ^ is left-associative (2^3^2 == 64), and
  *    ! (also ~) binds tighter than the binary operators. & and | are elementwise, && and ||
@@ -32,11 +37,14 @@
 #define LIMBER_EXPR_H
 
 #include "limber/block.h"
+#include "limber/limber.h" /* lb_allocator */
 
-/* A matrix value, row-major. A scalar is 1 x 1; an empty matrix is 0 x 0. Owns v. */
+/* A matrix value, row-major. A scalar is 1 x 1; an empty matrix is 0 x 0. Owns v, allocated
+ * with alloc (NULL: the C library's), so lb__value_free needs no allocator argument. */
 typedef struct lb_value {
     int rows, cols;
     double *v;
+    const lb_allocator *alloc;
 } lb_value;
 
 typedef struct lb_expr_error {
@@ -47,8 +55,10 @@ typedef struct lb_expr_error {
 typedef struct lb_expr lb_expr;
 
 /* Parse text. On failure returns LB_ERR_PARSE and fills err (offset and message such as
- * "expected ')'"). */
-lb_status lb__expr_parse(const char *text, lb_expr **out, lb_expr_error *err);
+ * "expected ')'"), LB_ERR_NOMEM when out of memory. alloc (borrowed: it must outlive the
+ * expression, its values and its programs) may be NULL for the C library's allocator. */
+lb_status lb__expr_parse(const lb_allocator *alloc, const char *text, lb_expr **out,
+                         lb_expr_error *err);
 void lb__expr_free(lb_expr *e);
 
 /* Free variables the expression refers to, each once, in order of first appearance. The strings
@@ -72,9 +82,9 @@ typedef int (*lb_expr_lookup)(void *user, const char *name, const lb_value **out
 lb_status lb__expr_eval(const lb_expr *e, lb_expr_lookup lookup, void *user, lb_value *out,
                         lb_expr_error *err);
 
-/* Value helpers. */
-lb_status lb__value_alloc(lb_value *v, int rows, int cols); /* zero-filled */
-lb_status lb__value_copy(lb_value *dst, const lb_value *src);
+/* Value helpers. alloc may be NULL (the C library's); the value remembers it. */
+lb_status lb__value_alloc(lb_value *v, const lb_allocator *alloc, int rows, int cols); /* zeroed */
+lb_status lb__value_copy(lb_value *dst, const lb_allocator *alloc, const lb_value *src);
 void lb__value_free(lb_value *v);
 
 /* Scalar programs for the run-time hot path. Variables are vars[i] with widths[i] values each,
@@ -92,6 +102,7 @@ typedef struct lb_expr_prog lb_expr_prog;
 lb_status lb__expr_compile_scalar(const lb_expr *e, const char *const *vars, const int *widths,
                                   int n_vars, lb_expr_lookup lookup, void *user,
                                   lb_expr_prog **out, lb_expr_error *err);
+/* The program is allocated with the expression's allocator and remembers it. */
 /* Allocation-free evaluation; p NULL gives NaN. */
 double lb__expr_prog_eval(const lb_expr_prog *p, double t, const double *vars);
 void lb__expr_prog_free(lb_expr_prog *p);

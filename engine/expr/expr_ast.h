@@ -78,6 +78,7 @@ typedef struct lb_expr_node {
 } lb_expr_node;
 
 struct lb_expr {
+    const lb_allocator *alloc; /* NULL: the C library's */
     lb_expr_node *nodes;
     int n_nodes, cap_nodes;
     char *strs; /* NUL-terminated names, back to back */
@@ -129,13 +130,20 @@ typedef struct lb_expr_tok {
     double num;         /* LB_TOK_NUM */
 } lb_expr_tok;
 
-/* Split text into tokens ending with LB_TOK_END. *out is malloc'ed (caller frees) on LB_OK. */
-lb_status lb__expr_lex(const char *text, lb_expr_tok **out, int *n_out, lb_expr_error *err);
+/* Split text into tokens ending with LB_TOK_END. *out is allocated with alloc (the caller frees
+ * it with lb__expr_mfree) on LB_OK. */
+lb_status lb__expr_lex(const lb_allocator *alloc, const char *text, lb_expr_tok **out,
+                       int *n_out, lb_expr_error *err);
 
 /* Fill e->free_names from the finished tree (expr_names.c). */
 lb_status lb__expr_collect_names(lb_expr *e);
 
 /* ---- shared helpers --------------------------------------------------------------------- */
+
+/* Memory through an allocator, or the C library's when a is NULL (value.c). */
+void *lb__expr_malloc(const lb_allocator *a, size_t size);
+void *lb__expr_realloc(const lb_allocator *a, void *p, size_t size);
+void lb__expr_mfree(const lb_allocator *a, void *p);
 
 /* Fill err (may be NULL) with an offset and a printf-style message. */
 void lb__expr_set_error(lb_expr_error *err, int offset, const char *fmt, ...)
@@ -186,22 +194,23 @@ double lb__expr_scalar_binop(int op, double a, double b);
 double lb__expr_scalar_unop(int op, double a);
 const char *lb__expr_op_text(int op);
 
-/* ---- matrix helpers (expr_matrix.c); they own nothing but out ------------------------- */
+/* ---- matrix helpers (expr_matrix.c); they own nothing but out (allocated with alloc) ---- */
 
 /* out = a op b elementwise, a scalar operand broadcast; err names op at offset on mismatch. */
-lb_status lb__expr_elementwise(int op, const lb_value *a, const lb_value *b, lb_value *out,
-                               int offset, lb_expr_error *err);
-lb_status lb__expr_matmul(const lb_value *a, const lb_value *b, lb_value *out, int offset,
-                          lb_expr_error *err);
-lb_status lb__expr_mpower(const lb_value *a, const lb_value *b, lb_value *out, int offset,
-                          lb_expr_error *err);
-lb_status lb__expr_transpose(const lb_value *a, lb_value *out);
+lb_status lb__expr_elementwise(const lb_allocator *alloc, int op, const lb_value *a,
+                               const lb_value *b, lb_value *out, int offset, lb_expr_error *err);
+lb_status lb__expr_matmul(const lb_allocator *alloc, const lb_value *a, const lb_value *b,
+                          lb_value *out, int offset, lb_expr_error *err);
+lb_status lb__expr_mpower(const lb_allocator *alloc, const lb_value *a, const lb_value *b,
+                          lb_value *out, int offset, lb_expr_error *err);
+lb_status lb__expr_transpose(const lb_allocator *alloc, const lb_value *a, lb_value *out);
 /* Horizontal (dim 2) or vertical (dim 1) concatenation of n parts; empty parts are skipped.
  * offsets[i] locates part i in the text for the error. */
-lb_status lb__expr_concat(int dim, const lb_value *parts, const int *offsets, int n,
-                          lb_value *out, lb_expr_error *err);
+lb_status lb__expr_concat(const lb_allocator *alloc, int dim, const lb_value *parts,
+                          const int *offsets, int n, lb_value *out, lb_expr_error *err);
 /* Allocate a user-sized matrix, with a clear error when it is too large. */
-lb_status lb__expr_value_new(lb_value *v, int rows, int cols, int offset, lb_expr_error *err);
+lb_status lb__expr_value_new(lb_value *v, const lb_allocator *alloc, int rows, int cols,
+                             int offset, lb_expr_error *err);
 
 /* ---- evaluation (expr_eval.c, expr_call.c) --------------------------------------------- */
 

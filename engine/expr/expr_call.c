@@ -53,7 +53,7 @@ static lb_status eval_indexing(const lb_expr_ctx *c, const lb_expr_node *n, cons
     double i, j;
     lb_status rc;
     if (n->n_child == 0) {
-        return lb__value_copy(out, x);
+        return lb__value_copy(out, c->e->alloc, x);
     }
     if (n->n_child > 2) {
         lb__expr_set_error(c->err, n->offset, "too many indices for '%s' (%d, at most 2)", name,
@@ -76,7 +76,7 @@ static lb_status eval_indexing(const lb_expr_ctx *c, const lb_expr_node *n, cons
             return LB_ERR_MODEL;
         }
         k = (int)i - 1;
-        rc = lb__value_alloc(out, 1, 1);
+        rc = lb__value_alloc(out, c->e->alloc, 1, 1);
         if (rc == LB_OK) {
             out->v[0] = x->v[(k % x->rows) * x->cols + k / x->rows];
         }
@@ -88,7 +88,7 @@ static lb_status eval_indexing(const lb_expr_ctx *c, const lb_expr_node *n, cons
                            x->rows, x->cols);
         return LB_ERR_MODEL;
     }
-    rc = lb__value_alloc(out, 1, 1);
+    rc = lb__value_alloc(out, c->e->alloc, 1, 1);
     if (rc == LB_OK) {
         out->v[0] = x->v[((int)i - 1) * x->cols + (int)j - 1];
     }
@@ -97,16 +97,17 @@ static lb_status eval_indexing(const lb_expr_ctx *c, const lb_expr_node *n, cons
 
 /* min or max of one argument: a vector reduces to a scalar, a matrix to the row of its column
  * extremes (MATLAB). NaN is skipped (fmin/fmax) as MATLAB does. */
-static lb_status reduce(int op, const lb_value *x, lb_value *out, int offset, lb_expr_error *err)
+static lb_status reduce(const lb_allocator *alloc, int op, const lb_value *x, lb_value *out,
+                        int offset, lb_expr_error *err)
 {
     int vec = is_vector(x), len, count, i, k;
     lb_status rc;
     if (numel(x) == 0) {
-        return lb__value_alloc(out, 0, 0);
+        return lb__value_alloc(out, alloc, 0, 0);
     }
     count = vec ? 1 : x->cols;
     len = vec ? numel(x) : x->rows;
-    rc = lb__expr_value_new(out, 1, count, offset, err);
+    rc = lb__expr_value_new(out, alloc, 1, count, offset, err);
     if (rc != LB_OK) {
         return rc;
     }
@@ -147,7 +148,7 @@ static lb_status fill_matrix(const lb_expr_ctx *c, const lb_expr_node *n, const 
     lb_status rc = LB_OK;
     if (n->n_child == 1 && numel(&args[0]) == 2) {
         /* zeros([m n]) */
-        lb_value m = {1, 1, args[0].v}, k = {1, 1, args[0].v + 1};
+        lb_value m = {1, 1, args[0].v, NULL}, k = {1, 1, args[0].v + 1, NULL}; /* borrowed */
         rc = size_arg(c, a0, &m, &rows);
         if (rc == LB_OK) {
             rc = size_arg(c, a0, &k, &cols);
@@ -160,7 +161,7 @@ static lb_status fill_matrix(const lb_expr_ctx *c, const lb_expr_node *n, const 
         }
     }
     if (rc == LB_OK) {
-        rc = lb__expr_value_new(out, rows, cols, n->offset, c->err);
+        rc = lb__expr_value_new(out, c->e->alloc, rows, cols, n->offset, c->err);
     }
     if (rc != LB_OK) {
         return rc;
@@ -177,18 +178,18 @@ static lb_status diag(const lb_expr_ctx *c, const lb_expr_node *n, const lb_valu
     int i, len;
     lb_status rc;
     if (numel(x) == 0) {
-        return lb__value_alloc(out, 0, 0);
+        return lb__value_alloc(out, c->e->alloc, 0, 0);
     }
     if (is_vector(x)) {
         len = numel(x);
-        rc = lb__expr_value_new(out, len, len, n->offset, c->err);
+        rc = lb__expr_value_new(out, c->e->alloc, len, len, n->offset, c->err);
         for (i = 0; rc == LB_OK && i < len; i++) {
             out->v[i * len + i] = x->v[i];
         }
         return rc;
     }
     len = x->rows < x->cols ? x->rows : x->cols;
-    rc = lb__expr_value_new(out, len, 1, n->offset, c->err);
+    rc = lb__expr_value_new(out, c->e->alloc, len, 1, n->offset, c->err);
     for (i = 0; rc == LB_OK && i < len; i++) {
         out->v[i] = x->v[i * x->cols + i];
     }
@@ -206,13 +207,13 @@ static lb_status size_of(const lb_expr_ctx *c, const lb_expr_node *n, const lb_v
                                "dimension argument of size must be a positive integer");
             return LB_ERR_MODEL;
         }
-        rc = lb__value_alloc(out, 1, 1);
+        rc = lb__value_alloc(out, c->e->alloc, 1, 1);
         if (rc == LB_OK) {
             out->v[0] = d == 1.0 ? args[0].rows : d == 2.0 ? args[0].cols : 1;
         }
         return rc;
     }
-    rc = lb__value_alloc(out, 1, 2);
+    rc = lb__value_alloc(out, c->e->alloc, 1, 2);
     if (rc == LB_OK) {
         out->v[0] = args[0].rows;
         out->v[1] = args[0].cols;
@@ -228,6 +229,7 @@ static lb_status apply_builtin(const lb_expr_ctx *c, const lb_expr_node *n, lb_v
     if (fn <= LB_FN_ROUND) {
         *out = args[0]; /* take ownership and map in place */
         args[0].v = NULL;
+        args[0].alloc = NULL;
         args[0].rows = args[0].cols = 0;
         for (i = 0; i < numel(out); i++) {
             out->v[i] = lb__expr_fn1(fn, out->v[i]);
@@ -236,17 +238,17 @@ static lb_status apply_builtin(const lb_expr_ctx *c, const lb_expr_node *n, lb_v
     }
     switch (fn) {
     case LB_FN_ATAN2:
-        return lb__expr_elementwise(LB_OP_ATAN2, &args[0], &args[1], out, n->offset, c->err);
+        return lb__expr_elementwise(c->e->alloc, LB_OP_ATAN2, &args[0], &args[1], out, n->offset, c->err);
     case LB_FN_MIN:
     case LB_FN_MAX: {
         int op = fn == LB_FN_MIN ? LB_OP_MIN : LB_OP_MAX;
         if (n->n_child == 2) {
-            return lb__expr_elementwise(op, &args[0], &args[1], out, n->offset, c->err);
+            return lb__expr_elementwise(c->e->alloc, op, &args[0], &args[1], out, n->offset, c->err);
         }
-        return reduce(op, &args[0], out, n->offset, c->err);
+        return reduce(c->e->alloc, op, &args[0], out, n->offset, c->err);
     }
     case LB_FN_NUMEL:
-        rc = lb__value_alloc(out, 1, 1);
+        rc = lb__value_alloc(out, c->e->alloc, 1, 1);
         if (rc == LB_OK) {
             out->v[0] = numel(&args[0]);
         }

@@ -13,6 +13,7 @@ static void value_clear(lb_value *v)
 {
     v->rows = v->cols = 0;
     v->v = NULL;
+    v->alloc = NULL;
 }
 
 static int numel(const lb_value *v)
@@ -29,6 +30,7 @@ int lb__expr_resolve(const lb_expr_ctx *c, const char *name, const lb_value **fo
     if (lb__expr_constant(name, tmp_storage)) {
         tmp->rows = tmp->cols = 1;
         tmp->v = tmp_storage;
+        tmp->alloc = NULL; /* borrowed storage: never freed */
         *found = tmp;
         return 1;
     }
@@ -46,7 +48,7 @@ static lb_status eval_name(const lb_expr_ctx *c, const lb_expr_node *n, lb_value
         lb__expr_set_error(c->err, n->offset, "unknown name '%s'", name);
         return LB_ERR_MODEL;
     }
-    rc = lb__value_copy(out, v);
+    rc = lb__value_copy(out, c->e->alloc, v);
     if (rc != LB_OK) {
         lb__expr_set_error(c->err, n->offset, "out of memory");
     }
@@ -71,9 +73,9 @@ static lb_status apply_binary(const lb_expr_ctx *c, const lb_expr_node *n, const
 {
     switch (n->op) {
     case LB_OP_MUL:
-        return lb__expr_matmul(a, b, out, n->offset, c->err);
+        return lb__expr_matmul(c->e->alloc, a, b, out, n->offset, c->err);
     case LB_OP_POW:
-        return lb__expr_mpower(a, b, out, n->offset, c->err);
+        return lb__expr_mpower(c->e->alloc, a, b, out, n->offset, c->err);
     case LB_OP_DIV:
         if (numel(b) != 1) {
             lb__expr_set_error(c->err, n->offset,
@@ -82,7 +84,7 @@ static lb_status apply_binary(const lb_expr_ctx *c, const lb_expr_node *n, const
                                a->rows, a->cols, b->rows, b->cols);
             return LB_ERR_MODEL;
         }
-        return lb__expr_elementwise(n->op, a, b, out, n->offset, c->err);
+        return lb__expr_elementwise(c->e->alloc, n->op, a, b, out, n->offset, c->err);
     case LB_OP_AND:
     case LB_OP_OR:
         if (numel(a) != 1 || numel(b) != 1) {
@@ -91,9 +93,9 @@ static lb_status apply_binary(const lb_expr_ctx *c, const lb_expr_node *n, const
                                lb__expr_op_text(n->op), bad->rows, bad->cols);
             return LB_ERR_MODEL;
         }
-        return lb__expr_elementwise(n->op, a, b, out, n->offset, c->err);
+        return lb__expr_elementwise(c->e->alloc, n->op, a, b, out, n->offset, c->err);
     default:
-        return lb__expr_elementwise(n->op, a, b, out, n->offset, c->err);
+        return lb__expr_elementwise(c->e->alloc, n->op, a, b, out, n->offset, c->err);
     }
 }
 
@@ -120,7 +122,7 @@ static lb_status eval_transpose(const lb_expr_ctx *c, const lb_expr_node *n, lb_
     if (rc != LB_OK) {
         return rc;
     }
-    rc = lb__expr_transpose(&a, out);
+    rc = lb__expr_transpose(c->e->alloc, &a, out);
     if (rc != LB_OK) {
         lb__expr_set_error(c->err, n->offset, "out of memory");
     }
@@ -133,14 +135,15 @@ static lb_status eval_transpose(const lb_expr_ctx *c, const lb_expr_node *n, lb_
 static lb_status eval_concat(const lb_expr_ctx *c, const lb_expr_node *n, int dim, lb_value *out)
 {
     int count = n->n_child, i = 0, k;
-    lb_value *parts = calloc((size_t)count + 1, sizeof *parts);
-    int *offsets = malloc(((size_t)count + 1) * sizeof *offsets);
+    lb_value *parts = lb__expr_malloc(c->e->alloc, ((size_t)count + 1) * sizeof *parts);
+    int *offsets = lb__expr_malloc(c->e->alloc, ((size_t)count + 1) * sizeof *offsets);
     lb_status rc = LB_OK;
     if (!parts || !offsets) {
         lb__expr_set_error(c->err, n->offset, "out of memory");
         rc = LB_ERR_NOMEM;
         goto done;
     }
+    memset(parts, 0, ((size_t)count + 1) * sizeof *parts);
     for (k = n->child; k >= 0; k = c->e->nodes[k].next, i++) {
         offsets[i] = c->e->nodes[k].offset;
         rc = lb__expr_eval_node(c, k, &parts[i]);
@@ -148,15 +151,15 @@ static lb_status eval_concat(const lb_expr_ctx *c, const lb_expr_node *n, int di
             goto done;
         }
     }
-    rc = lb__expr_concat(dim, parts, offsets, count, out, c->err);
+    rc = lb__expr_concat(c->e->alloc, dim, parts, offsets, count, out, c->err);
 done:
     if (parts) {
         for (k = 0; k < i; k++) {
             lb__value_free(&parts[k]);
         }
     }
-    free(parts);
-    free(offsets);
+    lb__expr_mfree(c->e->alloc, parts);
+    lb__expr_mfree(c->e->alloc, offsets);
     return rc;
 }
 
@@ -166,7 +169,7 @@ lb_status lb__expr_eval_node(const lb_expr_ctx *c, int node, lb_value *out)
     value_clear(out);
     switch (n->kind) {
     case LB_EXPR_NUM: {
-        lb_status rc = lb__value_alloc(out, 1, 1);
+        lb_status rc = lb__value_alloc(out, c->e->alloc, 1, 1);
         if (rc != LB_OK) {
             lb__expr_set_error(c->err, n->offset, "out of memory");
             return rc;

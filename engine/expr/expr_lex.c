@@ -9,6 +9,7 @@
 #include "engine/expr/expr_ast.h"
 
 typedef struct lexer {
+    const lb_allocator *alloc;
     const char *text;
     int pos;
     lb_expr_tok *toks;
@@ -34,7 +35,7 @@ static lb_status push(lexer *lx, lb_expr_tok tok)
 {
     if (lx->n == lx->cap) {
         int cap = lx->cap ? 2 * lx->cap : 32;
-        lb_expr_tok *t = realloc(lx->toks, (size_t)cap * sizeof *t);
+        lb_expr_tok *t = lb__expr_realloc(lx->alloc, lx->toks, (size_t)cap * sizeof *t);
         if (!t) {
             return LB_ERR_NOMEM;
         }
@@ -83,7 +84,7 @@ static lb_status lex_number(lexer *lx, lb_expr_tok *tok)
     /* strtod needs a terminated copy: the number may be followed by anything, even hex-looking
      * letters strtod would swallow. */
     if (len >= (int)sizeof small) {
-        buf = malloc((size_t)len + 1);
+        buf = lb__expr_malloc(lx->alloc, (size_t)len + 1);
         if (!buf) {
             return LB_ERR_NOMEM;
         }
@@ -94,7 +95,7 @@ static lb_status lex_number(lexer *lx, lb_expr_tok *tok)
     tok->num = strtod(buf, NULL);
     tok->len = len;
     if (buf != small) {
-        free(buf);
+        lb__expr_mfree(lx->alloc, buf);
     }
     return LB_OK;
 }
@@ -157,9 +158,10 @@ static lb_status lex_one(lexer *lx, lb_expr_tok *tok, lb_expr_error *err)
     return LB_ERR_PARSE;
 }
 
-lb_status lb__expr_lex(const char *text, lb_expr_tok **out, int *n_out, lb_expr_error *err)
+lb_status lb__expr_lex(const lb_allocator *alloc, const char *text, lb_expr_tok **out,
+                       int *n_out, lb_expr_error *err)
 {
-    lexer lx = {text, 0, NULL, 0, 0};
+    lexer lx = {alloc, text, 0, NULL, 0, 0};
     lb_status rc = LB_OK;
     for (;;) {
         lb_expr_tok tok;
@@ -195,7 +197,7 @@ lb_status lb__expr_lex(const char *text, lb_expr_tok **out, int *n_out, lb_expr_
         if (rc == LB_ERR_NOMEM) {
             lb__expr_set_error(err, lx.pos, "out of memory");
         }
-        free(lx.toks);
+        lb__expr_mfree(alloc, lx.toks);
         return rc;
     }
     *out = lx.toks;

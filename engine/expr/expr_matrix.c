@@ -19,8 +19,8 @@ static int is_scalar(const lb_value *v)
     return v->rows == 1 && v->cols == 1;
 }
 
-lb_status lb__expr_elementwise(int op, const lb_value *a, const lb_value *b, lb_value *out,
-                               int offset, lb_expr_error *err)
+lb_status lb__expr_elementwise(const lb_allocator *alloc, int op, const lb_value *a,
+                               const lb_value *b, lb_value *out, int offset, lb_expr_error *err)
 {
     const lb_value *shape = is_scalar(a) ? b : a;
     int i, n, sa, sb;
@@ -32,7 +32,7 @@ lb_status lb__expr_elementwise(int op, const lb_value *a, const lb_value *b, lb_
                            lb__expr_op_text(op), a->rows, a->cols, b->rows, b->cols);
         return LB_ERR_MODEL;
     }
-    rc = lb__expr_value_new(out, shape->rows, shape->cols, offset, err);
+    rc = lb__expr_value_new(out, alloc, shape->rows, shape->cols, offset, err);
     if (rc != LB_OK) {
         return rc;
     }
@@ -60,12 +60,12 @@ static void mul_raw(const double *a, const double *b, double *c, int n, int k, i
     }
 }
 
-lb_status lb__expr_matmul(const lb_value *a, const lb_value *b, lb_value *out, int offset,
-                          lb_expr_error *err)
+lb_status lb__expr_matmul(const lb_allocator *alloc, const lb_value *a, const lb_value *b,
+                          lb_value *out, int offset, lb_expr_error *err)
 {
     lb_status rc;
     if (is_scalar(a) || is_scalar(b)) {
-        return lb__expr_elementwise(LB_OP_MUL, a, b, out, offset, err);
+        return lb__expr_elementwise(alloc, LB_OP_MUL, a, b, out, offset, err);
     }
     if (a->cols != b->rows) {
         out->rows = out->cols = 0;
@@ -74,7 +74,7 @@ lb_status lb__expr_matmul(const lb_value *a, const lb_value *b, lb_value *out, i
                            a->rows, a->cols, b->rows, b->cols);
         return LB_ERR_MODEL;
     }
-    rc = lb__expr_value_new(out, a->rows, b->cols, offset, err);
+    rc = lb__expr_value_new(out, alloc, a->rows, b->cols, offset, err);
     if (rc != LB_OK) {
         return rc;
     }
@@ -84,9 +84,9 @@ lb_status lb__expr_matmul(const lb_value *a, const lb_value *b, lb_value *out, i
 
 /* Invert the n x n matrix m in place by Gauss-Jordan elimination with partial pivoting. A
  * singular matrix gives Inf everywhere: a domain problem, like 1/0, not an error. */
-static lb_status invert(double *m, int n)
+static lb_status invert(const lb_allocator *alloc, double *m, int n)
 {
-    double *w = malloc((size_t)n * (size_t)(2 * n) * sizeof *w + 1);
+    double *w = lb__expr_malloc(alloc, (size_t)n * (size_t)(2 * n) * sizeof *w + 1);
     int i, j, r, c;
     if (!w) {
         return LB_ERR_NOMEM;
@@ -109,7 +109,7 @@ static lb_status invert(double *m, int n)
             for (i = 0; i < n * n; i++) {
                 m[i] = INFINITY;
             }
-            free(w);
+            lb__expr_mfree(alloc, w);
             return LB_OK;
         }
         for (j = 0; j < 2 * n; j++) {
@@ -134,20 +134,21 @@ static lb_status invert(double *m, int n)
     for (i = 0; i < n; i++) {
         memcpy(m + i * n, w + i * 2 * n + n, (size_t)n * sizeof *m);
     }
-    free(w);
+    lb__expr_mfree(alloc, w);
     return LB_OK;
 }
 
 /* out = base^p for a square n x n base and an integer p >= 0, by repeated squaring. */
-static lb_status power_raw(const double *base_in, int n, double p, double *out)
+static lb_status power_raw(const lb_allocator *alloc, const double *base_in, int n, double p,
+                           double *out)
 {
     size_t nn = (size_t)n * (size_t)n;
-    double *base = malloc(nn * sizeof *base + 1);
-    double *tmp = malloc(nn * sizeof *tmp + 1);
+    double *base = lb__expr_malloc(alloc, nn * sizeof *base + 1);
+    double *tmp = lb__expr_malloc(alloc, nn * sizeof *tmp + 1);
     int i;
     if (!base || !tmp) {
-        free(base);
-        free(tmp);
+        lb__expr_mfree(alloc, base);
+        lb__expr_mfree(alloc, tmp);
         return LB_ERR_NOMEM;
     }
     memcpy(base, base_in, nn * sizeof *base);
@@ -166,8 +167,8 @@ static lb_status power_raw(const double *base_in, int n, double p, double *out)
             memcpy(base, tmp, nn * sizeof *base);
         }
     }
-    free(base);
-    free(tmp);
+    lb__expr_mfree(alloc, base);
+    lb__expr_mfree(alloc, tmp);
     return LB_OK;
 }
 
@@ -181,13 +182,13 @@ static lb_status mpower_error(lb_value *out, lb_expr_error *err, int offset, con
     return LB_ERR_MODEL;
 }
 
-lb_status lb__expr_mpower(const lb_value *a, const lb_value *b, lb_value *out, int offset,
-                          lb_expr_error *err)
+lb_status lb__expr_mpower(const lb_allocator *alloc, const lb_value *a, const lb_value *b,
+                          lb_value *out, int offset, lb_expr_error *err)
 {
     double p;
     lb_status rc;
     if (is_scalar(a) && is_scalar(b)) {
-        return lb__expr_elementwise(LB_OP_POW, a, b, out, offset, err);
+        return lb__expr_elementwise(alloc, LB_OP_POW, a, b, out, offset, err);
     }
     if (!is_scalar(b)) {
         return mpower_error(out, err, offset, "the exponent of ^ must be a scalar; use .^", a, b);
@@ -199,12 +200,12 @@ lb_status lb__expr_mpower(const lb_value *a, const lb_value *b, lb_value *out, i
     if (!isfinite(p) || p != floor(p)) {
         return mpower_error(out, err, offset, "^ of a matrix needs an integer exponent", a, b);
     }
-    rc = lb__expr_value_new(out, a->rows, a->cols, offset, err);
+    rc = lb__expr_value_new(out, alloc, a->rows, a->cols, offset, err);
     if (rc == LB_OK) {
-        rc = power_raw(a->v, a->rows, fabs(p), out->v);
+        rc = power_raw(alloc, a->v, a->rows, fabs(p), out->v);
     }
     if (rc == LB_OK && p < 0) {
-        rc = invert(out->v, a->rows);
+        rc = invert(alloc, out->v, a->rows);
     }
     if (rc != LB_OK) {
         lb__value_free(out);
@@ -213,10 +214,10 @@ lb_status lb__expr_mpower(const lb_value *a, const lb_value *b, lb_value *out, i
     return rc;
 }
 
-lb_status lb__expr_transpose(const lb_value *a, lb_value *out)
+lb_status lb__expr_transpose(const lb_allocator *alloc, const lb_value *a, lb_value *out)
 {
     int i, j;
-    lb_status rc = lb__value_alloc(out, a->cols, a->rows);
+    lb_status rc = lb__value_alloc(out, alloc, a->cols, a->rows);
     if (rc != LB_OK) {
         return rc;
     }
@@ -258,8 +259,8 @@ static int first_nonempty(const lb_value *parts, int n)
     return i;
 }
 
-lb_status lb__expr_concat(int dim, const lb_value *parts, const int *offsets, int n,
-                          lb_value *out, lb_expr_error *err)
+lb_status lb__expr_concat(const lb_allocator *alloc, int dim, const lb_value *parts,
+                          const int *offsets, int n, lb_value *out, lb_expr_error *err)
 {
     int across, i, pos = 0;
     double along;
@@ -281,15 +282,15 @@ lb_status lb__expr_concat(int dim, const lb_value *parts, const int *offsets, in
         return LB_ERR_MODEL;
     }
     if (across < 0) {
-        return lb__value_alloc(out, 0, 0);
+        return lb__value_alloc(out, alloc, 0, 0);
     }
     if (along * across > LB_EXPR_MAX_ELEMENTS) {
         lb__expr_set_error(err, offsets[0], "matrix too large (at most %d elements)",
                            LB_EXPR_MAX_ELEMENTS);
         return LB_ERR_MODEL;
     }
-    rc = dim == 2 ? lb__expr_value_new(out, across, (int)along, offsets[0], err)
-                  : lb__expr_value_new(out, (int)along, across, offsets[0], err);
+    rc = dim == 2 ? lb__expr_value_new(out, alloc, across, (int)along, offsets[0], err)
+                  : lb__expr_value_new(out, alloc, (int)along, across, offsets[0], err);
     if (rc != LB_OK) {
         return rc;
     }

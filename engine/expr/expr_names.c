@@ -42,10 +42,10 @@ lb_status lb__expr_collect_names(lb_expr *e)
         cap *= 2;
     }
     mask = cap - 1;
-    set = malloc(cap * sizeof *set);
-    e->free_names = malloc((size_t)n_cand * sizeof *e->free_names);
+    set = lb__expr_malloc(e->alloc, cap * sizeof *set);
+    e->free_names = lb__expr_malloc(e->alloc, (size_t)n_cand * sizeof *e->free_names);
     if (!set || !e->free_names) {
-        free(set);
+        lb__expr_mfree(e->alloc, set); /* free_names goes with e */
         return LB_ERR_NOMEM;
     }
     memset(set, -1, cap * sizeof *set);
@@ -65,7 +65,7 @@ lb_status lb__expr_collect_names(lb_expr *e)
             e->free_names[e->n_free++] = e->nodes[i].name;
         }
     }
-    free(set);
+    lb__expr_mfree(e->alloc, set);
     return LB_OK;
 }
 

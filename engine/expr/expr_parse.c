@@ -101,7 +101,7 @@ static int new_node(parser *p, int kind, int offset)
     lb_expr_node *n;
     if (e->n_nodes == e->cap_nodes) {
         int cap = e->cap_nodes ? 2 * e->cap_nodes : 32;
-        lb_expr_node *nodes = realloc(e->nodes, (size_t)cap * sizeof *nodes);
+        lb_expr_node *nodes = lb__expr_realloc(e->alloc, e->nodes, (size_t)cap * sizeof *nodes);
         if (!nodes) {
             return fail_nomem(p);
         }
@@ -168,7 +168,7 @@ static int add_string(parser *p, const char *s, int len)
         while (cap < e->n_strs + (size_t)len + 1) {
             cap *= 2;
         }
-        strs = realloc(e->strs, cap);
+        strs = lb__expr_realloc(e->alloc, e->strs, cap);
         if (!strs) {
             return fail_nomem(p);
         }
@@ -490,13 +490,14 @@ void lb__expr_free(lb_expr *e)
     if (!e) {
         return;
     }
-    free(e->nodes);
-    free(e->strs);
-    free(e->free_names);
-    free(e);
+    lb__expr_mfree(e->alloc, e->nodes);
+    lb__expr_mfree(e->alloc, e->strs);
+    lb__expr_mfree(e->alloc, e->free_names);
+    lb__expr_mfree(e->alloc, e);
 }
 
-lb_status lb__expr_parse(const char *text, lb_expr **out, lb_expr_error *err)
+lb_status lb__expr_parse(const lb_allocator *alloc, const char *text, lb_expr **out,
+                         lb_expr_error *err)
 {
     parser p;
     lb_expr_tok *toks = NULL;
@@ -511,7 +512,7 @@ lb_status lb__expr_parse(const char *text, lb_expr **out, lb_expr_error *err)
         lb__expr_set_error(err, 0, "no expression");
         return LB_ERR_USAGE;
     }
-    rc = lb__expr_lex(text, &toks, &n_toks, err);
+    rc = lb__expr_lex(alloc, text, &toks, &n_toks, err);
     if (rc != LB_OK) {
         return rc;
     }
@@ -520,17 +521,19 @@ lb_status lb__expr_parse(const char *text, lb_expr **out, lb_expr_error *err)
     p.toks = toks;
     p.err = err;
     p.rc = LB_OK;
-    p.e = calloc(1, sizeof *p.e);
+    p.e = lb__expr_malloc(alloc, sizeof *p.e);
     if (!p.e) {
-        free(toks);
+        lb__expr_mfree(alloc, toks);
         lb__expr_set_error(err, 0, "out of memory");
         return LB_ERR_NOMEM;
     }
+    memset(p.e, 0, sizeof *p.e);
+    p.e->alloc = alloc;
     p.e->root = parse_expr(&p);
     if (p.rc == LB_OK && peek(&p)->kind != LB_TOK_END) {
         fail_unexpected(&p);
     }
-    free(toks);
+    lb__expr_mfree(alloc, toks);
     if (p.rc == LB_OK && lb__expr_collect_names(p.e) != LB_OK) {
         lb__expr_set_error(err, 0, "out of memory");
         p.rc = LB_ERR_NOMEM;

@@ -40,6 +40,7 @@ typedef struct prog_op {
 } prog_op;
 
 struct lb_expr_prog {
+    const lb_allocator *alloc; /* the expression's: frees the program */
     int n_ops;
     int stack_size;
     prog_op ops[];
@@ -125,7 +126,7 @@ static int push_op(compiler *c, int code, int arg, double value)
 {
     if (c->n_ops == c->cap_ops) {
         int cap = c->cap_ops ? 2 * c->cap_ops : 16;
-        prog_op *ops = realloc(c->ops, (size_t)cap * sizeof *ops);
+        prog_op *ops = lb__expr_realloc(c->e->alloc, c->ops, (size_t)cap * sizeof *ops);
         if (!ops) {
             lb__expr_set_error(c->ctx.err, 0, "out of memory");
             return LB_ERR_NOMEM;
@@ -344,7 +345,7 @@ static int emit(compiler *c, int node)
 static int setup_vars(compiler *c, const int *widths, int n_vars)
 {
     int i;
-    c->var_offset = malloc(((size_t)n_vars + 1) * sizeof *c->var_offset);
+    c->var_offset = lb__expr_malloc(c->e->alloc, ((size_t)n_vars + 1) * sizeof *c->var_offset);
     if (!c->var_offset) {
         return error(c, 0, LB_ERR_NOMEM, "out of memory");
     }
@@ -372,10 +373,11 @@ static lb_status finish(compiler *c, lb_expr_prog **out)
                                 "values, at most %d)",
                                 c->max_depth, LB_EXPR_PROG_MAX_STACK);
     }
-    p = malloc(sizeof *p + (size_t)c->n_ops * sizeof p->ops[0]);
+    p = lb__expr_malloc(c->e->alloc, sizeof *p + (size_t)c->n_ops * sizeof p->ops[0]);
     if (!p) {
         return (lb_status)error(c, 0, LB_ERR_NOMEM, "out of memory");
     }
+    p->alloc = c->e->alloc;
     p->n_ops = c->n_ops;
     p->stack_size = c->max_depth;
     memcpy(p->ops, c->ops, (size_t)c->n_ops * sizeof p->ops[0]);
@@ -408,7 +410,7 @@ lb_status lb__expr_compile_scalar(const lb_expr *e, const char *const *vars, con
     c.ctx.err = err;
     rc = setup_vars(&c, widths, n_vars);
     if (rc == LB_OK) {
-        c.runtime = malloc((size_t)e->n_nodes + 1);
+        c.runtime = lb__expr_malloc(e->alloc, (size_t)e->n_nodes + 1);
         rc = c.runtime ? LB_OK : error(&c, 0, LB_ERR_NOMEM, "out of memory");
     }
     if (rc == LB_OK) {
@@ -418,9 +420,9 @@ lb_status lb__expr_compile_scalar(const lb_expr *e, const char *const *vars, con
     if (rc == LB_OK) {
         rc = finish(&c, out);
     }
-    free(c.var_offset);
-    free(c.runtime);
-    free(c.ops);
+    lb__expr_mfree(e->alloc, c.var_offset);
+    lb__expr_mfree(e->alloc, c.runtime);
+    lb__expr_mfree(e->alloc, c.ops);
     if (rc != LB_OK && rc != LB_ERR_NOMEM && rc != LB_ERR_USAGE) {
         rc = LB_ERR_MODEL;
     }
@@ -482,5 +484,7 @@ double lb__expr_prog_eval(const lb_expr_prog *p, double t, const double *vars)
 
 void lb__expr_prog_free(lb_expr_prog *p)
 {
-    free(p);
+    if (p) {
+        lb__expr_mfree(p->alloc, p);
+    }
 }

@@ -66,8 +66,8 @@ static int dumps_equal(const lb_model *a, const lb_model *b)
         fprintf(stderr, "--- dump a ---\n%s--- dump b ---\n%s", da ? da : "(null)",
                 db ? db : "(null)");
     }
-    free(da);
-    free(db);
+    lb_free(NULL, da); /* the models here are loaded without a context */
+    lb_free(NULL, db);
     return same;
 }
 
@@ -143,8 +143,8 @@ static void round_trip(const char *path)
             t2 = write_text(back, fmts[i]);
             CHECK(t2 != NULL && strcmp(t1, t2) == 0);
         }
-        free(t1);
-        free(t2);
+        lb_free(NULL, t1);
+        lb_free(NULL, t2);
         lb_model_destroy(back);
     }
     lb_model_destroy(m);
@@ -211,13 +211,13 @@ static void test_written_forms(void)
     if (s != NULL && strcmp(s, want_xml) != 0) {
         fprintf(stderr, "%s", s);
     }
-    free(s);
+    lb_free(NULL, s);
     s = write_text(m, LB_FORMAT_JSON);
     CHECK(s != NULL && strcmp(s, want_json) == 0);
     if (s != NULL && strcmp(s, want_json) != 0) {
         fprintf(stderr, "%s", s);
     }
-    free(s);
+    lb_free(NULL, s);
     lb_model_destroy(m);
 }
 

@@ -174,12 +174,12 @@ static void run_diagram(const char *text, lb_format fmt, const char *name)
         CHECK(out && lb_model_load_string(ctx, out, strlen(out), wf, "back", &back, &d) == LB_OK);
         d2 = back ? lb_model_dump(back) : NULL;
         CHECK(d1 && d2 && strcmp(d1, d2) == 0);
-        free(d2);
-        free(out);
+        lb_free(ctx, d2);
+        lb_free(ctx, out);
         lb_model_destroy(back);
         back = NULL;
     }
-    free(d1);
+    lb_free(ctx, d1);
     lb_system_destroy(sys);
     lb_model_destroy(m);
     lb_context_destroy(ctx);

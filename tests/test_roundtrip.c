@@ -44,7 +44,7 @@ static char *dump_converted(lb_context *ctx, const char *path, lb_format fmt)
         lb_diag_format(&d, buf, sizeof buf);
         fprintf(stderr, "%s: %s\n", path, buf);
     }
-    free(text);
+    lb_free(ctx, text);
     lb_model_destroy(m);
     lb_model_destroy(back);
     return s;
@@ -88,10 +88,10 @@ static int check_dir(lb_context *ctx, const char *dir)
         if (!same(orig, other)) {
             lb_test_fail(__FILE__, __LINE__, "%s and its twin %s differ", path, twin);
         }
-        free(orig);
-        free(via_json);
-        free(via_xml);
-        free(other);
+        lb_free(ctx, orig);
+        lb_free(ctx, via_json);
+        lb_free(ctx, via_xml);
+        lb_free(ctx, other);
     }
     closedir(dp);
     return files;

@@ -58,6 +58,15 @@ void lb__free(lb_context *ctx, void *p)
     }
 }
 
+void lb_free(lb_context *ctx, void *p)
+{
+    if (ctx == NULL) {
+        free(p);
+    } else {
+        lb__free(ctx, p);
+    }
+}
+
 void lb__ctx_log(lb_context *ctx, lb_log_level level, const char *fmt, ...)
 {
     char buf[1024];

@@ -654,7 +654,7 @@ char *lb_model_dump(const lb_model *m)
         free(text);
         return NULL;
     }
-    return text;
+    return lb__model_string(m->ctx, text, len);
 }
 
 int lb_model_has_param(const lb_model *m, const char *name)

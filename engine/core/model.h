@@ -127,6 +127,11 @@ void lb__diag_at(lb_diag *d, lb_status st, const lb_loc *loc, const char *path, 
 
 /* ---- added by the io module ----------------------------------------------------------- */
 
+/* A string the API returns: text (len bytes from a stdio memory stream, the C library's) copied
+ * into ctx's memory, so the caller frees it with lb_free(ctx, p). text is freed either way;
+ * NULL when text is NULL or out of memory. (engine/io/load.c) */
+char *lb__model_string(lb_context *ctx, char *text, size_t len);
+
 /* lb__model_free frees the whole model including m (NULL is a no-op); lb__msys_free frees what
  * s holds but not s itself (the root scope is embedded in the model). */
 

@@ -18,6 +18,20 @@
 #define LB_IO_MAX_DEPTH 64                 /* subsystem nesting, inline and through files */
 #define LB_IO_MAX_INCLUDE 64               /* files open at once along one src= chain */
 
+/* ---- memory ---------------------------------------------------------------------------- */
+
+/* limber's own buffers in this folder (file texts, paths, JSON pointers and position tables,
+ * writer scratch) come from the context's allocator; a NULL ctx (a model loaded without a
+ * context, lin.json which has none) means the C library's. The diagram tree itself is made
+ * with model.c's helpers, and libxml2 and cJSON allocate with their own allocators inside
+ * (cJSON_InitHooks is process-global, so it is left alone). (load.c) */
+void *lb__io_alloc(lb_context *ctx, size_t size); /* zeroed */
+void *lb__io_realloc(lb_context *ctx, void *p, size_t size);
+void lb__io_free(lb_context *ctx, void *p);
+char *lb__io_strdup(lb_context *ctx, const char *s);
+/* lb__array_push with ctx's allocator. */
+void *lb__io_array_push(lb_context *ctx, void *arrayp, int *count, size_t elem_size);
+
 /* State of one load, shared by every file it reads. */
 typedef struct lb_io_load {
     lb_model *m;
@@ -54,11 +68,15 @@ lb_status lb__json_write(const lb_model *m, FILE *f, lb_diag *diag);
 
 /* ---- JSON positions (json_pos.c) ------------------------------------------------------- */
 
-/* A growable JSON pointer ("/blocks/ctrl/params/num"). */
+/* A growable JSON pointer ("/blocks/ctrl/params/num"), in ctx's memory. */
 typedef struct lb_jptr {
+    lb_context *ctx;
     char *s;
     size_t len, cap;
 } lb_jptr;
+
+/* Start as the empty pointer (the root); return 0 when out of memory. */
+int lb__jptr_init(lb_jptr *p, lb_context *ctx);
 
 /* Append one reference token (escaped as RFC 6901 says); return 0 when out of memory. */
 int lb__jptr_push_key(lb_jptr *p, const char *key);
@@ -75,14 +93,15 @@ typedef struct lb_jpos {
 } lb_jpos;
 
 typedef struct lb_jtable {
+    lb_context *ctx; /* whose memory v and its pointers are */
     lb_jpos *v;
     int n;
 } lb_jtable;
 
 /* Check the syntax of a JSON text and record the position of every value. Syntax errors and
  * duplicate keys are reported with line:col and pointer (LB_ERR_PARSE). */
-lb_status lb__json_scan(const char *text, size_t len, const char *file, lb_jtable *t,
-                        lb_diag *diag);
+lb_status lb__json_scan(lb_context *ctx, const char *text, size_t len, const char *file,
+                        lb_jtable *t, lb_diag *diag);
 /* Position of ptr, or of its nearest recorded ancestor; NULL only for an empty table. */
 const lb_jpos *lb__json_find(const lb_jtable *t, const char *ptr);
 void lb__json_table_free(lb_jtable *t);

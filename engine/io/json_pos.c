@@ -28,7 +28,7 @@ static int jptr_reserve(lb_jptr *p, size_t extra)
     if (need < 2 * p->cap) {
         need = 2 * p->cap;
     }
-    s = realloc(p->s, need);
+    s = lb__io_realloc(p->ctx, p->s, need);
     if (s == NULL) {
         return 0;
     }
@@ -80,9 +80,20 @@ void lb__jptr_pop(lb_jptr *p, size_t len)
     }
 }
 
+int lb__jptr_init(lb_jptr *p, lb_context *ctx)
+{
+    memset(p, 0, sizeof *p);
+    p->ctx = ctx;
+    if (!jptr_reserve(p, 0)) {
+        return 0;
+    }
+    p->s[0] = '\0';
+    return 1;
+}
+
 void lb__jptr_free(lb_jptr *p)
 {
-    free(p->s);
+    lb__io_free(p->ctx, p->s);
     memset(p, 0, sizeof *p);
 }
 
@@ -257,7 +268,7 @@ static lb_status scan_string(scan *S, char **out)
         while (end < S->len && S->s[end] != '"') {
             end += S->s[end] == '\\' ? 2 : 1;
         }
-        buf = malloc((end < S->len ? end : S->len) - S->pos + 1);
+        buf = lb__io_realloc(S->t->ctx, NULL, (end < S->len ? end : S->len) - S->pos + 1);
         if (buf == NULL) {
             return fail_nomem(S);
         }
@@ -267,7 +278,7 @@ static lb_status scan_string(scan *S, char **out)
         size_t esc;
         unsigned cp = 0;
         if (S->pos >= S->len) {
-            free(buf);
+            lb__io_free(S->t->ctx, buf);
             return fail_at(S, LB_ERR_PARSE, start, "unterminated string");
         }
         c = (unsigned char)S->s[S->pos];
@@ -276,7 +287,7 @@ static lb_status scan_string(scan *S, char **out)
             break;
         }
         if (c < 0x20) {
-            free(buf);
+            lb__io_free(S->t->ctx, buf);
             return fail_at(S, LB_ERR_PARSE, S->pos, "control character in a string");
         }
         if (c != '\\') {
@@ -314,12 +325,12 @@ static lb_status scan_string(scan *S, char **out)
         case 'u':
             rc = scan_unicode(S, esc, &cp);
             if (rc != LB_OK) {
-                free(buf);
+                lb__io_free(S->t->ctx, buf);
                 return rc;
             }
             break;
         default:
-            free(buf);
+            lb__io_free(S->t->ctx, buf);
             return fail_at(S, LB_ERR_PARSE, esc, "invalid escape in a string");
         }
         if (buf != NULL) {
@@ -397,11 +408,11 @@ static lb_status scan_literal(scan *S, const char *word)
 
 static lb_status record(scan *S, int kline, int kcol)
 {
-    lb_jpos *e = lb__array_push(&S->t->v, &S->t->n, sizeof *S->t->v);
+    lb_jpos *e = lb__io_array_push(S->t->ctx, &S->t->v, &S->t->n, sizeof *S->t->v);
     if (e == NULL) {
         return fail_nomem(S);
     }
-    e->ptr = lb__strdup(S->ptr.s != NULL ? S->ptr.s : "");
+    e->ptr = lb__io_strdup(S->t->ctx, S->ptr.s != NULL ? S->ptr.s : "");
     if (e->ptr == NULL) {
         S->t->n--;
         return fail_nomem(S);
@@ -415,13 +426,13 @@ static lb_status record(scan *S, int kline, int kcol)
 
 static lb_status scan_value(scan *S, int kline, int kcol);
 
-static void free_keys(char **keys, int n)
+static void free_keys(lb_context *ctx, char **keys, int n)
 {
     int i;
     for (i = 0; i < n; i++) {
-        free(keys[i]);
+        lb__io_free(ctx, keys[i]);
     }
-    free(keys);
+    lb__io_free(ctx, keys);
 }
 
 /* One "key": value member; the key is kept in keys (and index) to find duplicates. */
@@ -440,19 +451,19 @@ static lb_status scan_member(scan *S, char ***keys, int *n_keys, lb_names *index
         return rc;
     }
     if (!lb__jptr_push_key(&S->ptr, key)) {
-        free(key);
+        lb__io_free(S->t->ctx, key);
         return fail_nomem(S);
     }
     i = lb__names_add(index, key, strlen(key), *n_keys);
     if (i >= 0) {
         rc = fail_at(S, LB_ERR_PARSE, kstart, "duplicate key '%s'", key);
-        free(key);
+        lb__io_free(S->t->ctx, key);
         return rc;
     }
-    slot = i == -1 ? lb__array_push(keys, n_keys, sizeof *slot) : NULL;
+    slot = i == -1 ? lb__io_array_push(S->t->ctx, keys, n_keys, sizeof *slot) : NULL;
     if (slot == NULL) {
         lb__names_free(index); /* it may hold key */
-        free(key);
+        lb__io_free(S->t->ctx, key);
         return fail_nomem(S);
     }
     *slot = key;
@@ -474,7 +485,7 @@ static lb_status scan_object(scan *S)
     lb_names index;
     lb_status rc = LB_OK;
 
-    lb__names_init(&index, NULL);
+    lb__names_init(&index, S->t->ctx);
     S->pos++;
     skip_ws(S);
     if (S->pos < S->len && S->s[S->pos] == '}') {
@@ -500,7 +511,7 @@ static lb_status scan_object(scan *S)
         break;
     }
     lb__names_free(&index);
-    free_keys(keys, n_keys);
+    free_keys(S->t->ctx, keys, n_keys);
     return rc;
 }
 
@@ -582,7 +593,8 @@ static int cmp_pos(const void *a, const void *b)
     return strcmp(((const lb_jpos *)a)->ptr, ((const lb_jpos *)b)->ptr);
 }
 
-lb_status lb__json_scan(const char *text, size_t len, const char *file, lb_jtable *t, lb_diag *diag)
+lb_status lb__json_scan(lb_context *ctx, const char *text, size_t len, const char *file,
+                        lb_jtable *t, lb_diag *diag)
 {
     scan S;
     lb_status rc;
@@ -594,12 +606,12 @@ lb_status lb__json_scan(const char *text, size_t len, const char *file, lb_jtabl
     S.file = file;
     S.t = t;
     S.diag = diag;
+    t->ctx = ctx;
     t->v = NULL;
     t->n = 0;
-    if (!jptr_reserve(&S.ptr, 0)) {
+    if (!lb__jptr_init(&S.ptr, ctx)) {
         return fail_nomem(&S);
     }
-    S.ptr.s[0] = '\0';
     skip_ws(&S);
     rc = scan_value(&S, 0, 0);
     if (rc == LB_OK) {
@@ -628,7 +640,7 @@ const lb_jpos *lb__json_find(const lb_jtable *t, const char *ptr)
     if (t == NULL || t->n == 0 || ptr == NULL) {
         return NULL;
     }
-    probe = lb__strdup(ptr);
+    probe = lb__io_strdup(t->ctx, ptr);
     if (probe == NULL) {
         return &t->v[0];
     }
@@ -646,7 +658,7 @@ const lb_jpos *lb__json_find(const lb_jtable *t, const char *ptr)
         }
         probe[n > 0 ? n - 1 : 0] = '\0';
     }
-    free(probe);
+    lb__io_free(t->ctx, probe);
     return hit != NULL ? hit : &t->v[0];
 }
 
@@ -654,9 +666,9 @@ void lb__json_table_free(lb_jtable *t)
 {
     int i;
     for (i = 0; i < t->n; i++) {
-        free(t->v[i].ptr);
+        lb__io_free(t->ctx, t->v[i].ptr);
     }
-    free(t->v);
+    lb__io_free(t->ctx, t->v);
     t->v = NULL;
     t->n = 0;
 }

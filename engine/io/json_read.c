@@ -837,14 +837,12 @@ lb_status lb__json_read(lb_io_load *L, const char *text, size_t len, const char 
         text += 3;
         len -= 3;
     }
-    rc = lb__json_scan(text, len, file, &J.t, L->diag);
+    rc = lb__json_scan(L->m->ctx, text, len, file, &J.t, L->diag);
     if (rc != LB_OK) {
         return rc;
     }
     /* The root's pointer is the empty string. */
-    J.p.s = lb__strdup("");
-    J.p.cap = 1;
-    if (J.p.s == NULL) {
+    if (!lb__jptr_init(&J.p, L->m->ctx)) {
         rc = nomem(&J);
         goto done;
     }

@@ -449,12 +449,11 @@ lb_status lb_lti_load_string(const char *text, size_t len, const char *name, lb_
         text += 3;
         len -= 3;
     }
-    st = lb__json_scan(text, len, R.file, &R.t, diag);
+    st = lb__json_scan(NULL, text, len, R.file, &R.t, diag); /* lti has no context yet */
     if (st != LB_OK) {
         return st;
     }
-    R.p.s = lb__strdup("");
-    R.p.cap = 1;
+    lb__jptr_init(&R.p, NULL); /* R.p.s NULL when out of memory */
     set = lb_lti_set_create(NULL, NULL, "");
     root = cJSON_ParseWithLength(text, len);
     if (R.p.s == NULL || set == NULL) {

@@ -5,18 +5,85 @@
  */
 #include <errno.h>
 #include <limits.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <strings.h>
 #include <sys/stat.h>
 
+#include "engine/core/engine.h"
 #include "engine/io/io.h"
 #include "engine/plugin/plugin.h"
 
+/* ---- memory ---------------------------------------------------------------------------- */
+
+void *lb__io_alloc(lb_context *ctx, size_t size)
+{
+    return ctx != NULL ? lb__alloc(ctx, size) : calloc(1, size ? size : 1);
+}
+
+void *lb__io_realloc(lb_context *ctx, void *p, size_t size)
+{
+    return ctx != NULL ? lb__realloc(ctx, p, size) : realloc(p, size ? size : 1);
+}
+
+void lb__io_free(lb_context *ctx, void *p)
+{
+    lb_free(ctx, p);
+}
+
+char *lb__io_strdup(lb_context *ctx, const char *s)
+{
+    size_t n = strlen(s) + 1;
+    char *r = lb__io_realloc(ctx, NULL, n);
+    if (r != NULL) {
+        memcpy(r, s, n);
+    }
+    return r;
+}
+
+void *lb__io_array_push(lb_context *ctx, void *arrayp, int *count, size_t elem_size)
+{
+    void **slot = arrayp;
+    size_t n = (size_t)*count;
+    char *grown;
+
+    if (*count < 0 || *count == INT_MAX || elem_size == 0) {
+        return NULL;
+    }
+    /* Grow at powers of two, as lb__array_push does: count tells the capacity. */
+    if ((n & (n - 1)) == 0) {
+        size_t cap = n == 0 ? 1 : 2 * n;
+        if (cap > SIZE_MAX / elem_size) {
+            return NULL;
+        }
+        grown = lb__io_realloc(ctx, *slot, cap * elem_size);
+        if (grown == NULL) {
+            return NULL;
+        }
+        *slot = grown;
+    }
+    grown = (char *)*slot + n * elem_size;
+    memset(grown, 0, elem_size);
+    (*count)++;
+    return grown;
+}
+
+char *lb__model_string(lb_context *ctx, char *text, size_t len)
+{
+    char *r = text != NULL ? lb__io_realloc(ctx, NULL, len + 1) : NULL;
+    if (r != NULL) {
+        memcpy(r, text, len);
+        r[len] = '\0';
+    }
+    free(text);
+    return r;
+}
+
 /* ---- files and formats ----------------------------------------------------------------- */
 
-static lb_status read_file(const char *path, char **text, size_t *len, lb_diag *diag,
+static lb_status read_file(lb_context *ctx, const char *path, char **text, size_t *len, lb_diag *diag,
                            const lb_loc *at)
 {
     size_t cap = 4096, n = 0;
@@ -33,7 +100,7 @@ static lb_status read_file(const char *path, char **text, size_t *len, lb_diag *
         size_t got;
         if (n + 1 >= cap || buf == NULL) {
             cap = buf == NULL ? cap : 2 * cap;
-            grown = realloc(buf, cap);
+            grown = lb__io_realloc(ctx, buf, cap);
             if (grown == NULL) {
                 lb__diag_at(diag, LB_ERR_NOMEM, at, NULL, "out of memory reading '%s'", path);
                 goto fail;
@@ -62,7 +129,7 @@ static lb_status read_file(const char *path, char **text, size_t *len, lb_diag *
     return LB_OK;
 fail:
     fclose(f);
-    free(buf);
+    lb__io_free(ctx, buf);
     return diag != NULL && diag->status != LB_OK ? diag->status : LB_ERR_IO;
 }
 
@@ -124,18 +191,18 @@ static lb_status read_text(lb_io_load *L, const char *text, size_t len, lb_forma
 /* ---- includes -------------------------------------------------------------------------- */
 
 /* src relative to the folder of from (absolute src and a NULL from leave it as written). */
-static char *resolve(const char *from, const char *src)
+static char *resolve(lb_context *ctx, const char *from, const char *src)
 {
     const char *slash = from != NULL ? strrchr(from, '/') : NULL;
     size_t dir, n;
     char *path;
 
     if (src[0] == '/' || slash == NULL) {
-        return lb__strdup(src);
+        return lb__io_strdup(ctx, src);
     }
     dir = (size_t)(slash - from) + 1;
     n = strlen(src);
-    path = malloc(dir + n + 1);
+    path = lb__io_realloc(ctx, NULL, dir + n + 1);
     if (path != NULL) {
         memcpy(path, from, dir);
         memcpy(path + dir, src, n + 1);
@@ -198,7 +265,8 @@ static void chain_pop(lb_io_load *L)
 lb_status lb__io_include(lb_io_load *L, const char *from_file, const char *src, const lb_loc *at,
                          lb_msys *sys)
 {
-    char *path = resolve(from_file, src), *text = NULL;
+    lb_context *ctx = L->m->ctx;
+    char *path = resolve(ctx, from_file, src), *text = NULL;
     struct lb_io_file_id id;
     const char *stored;
     size_t len = 0;
@@ -222,7 +290,7 @@ lb_status lb__io_include(lb_io_load *L, const char *from_file, const char *src, 
             goto done;
         }
     }
-    rc = read_file(path, &text, &len, L->diag, at);
+    rc = read_file(ctx, path, &text, &len, L->diag, at);
     if (rc != LB_OK) {
         goto done;
     }
@@ -236,8 +304,8 @@ lb_status lb__io_include(lb_io_load *L, const char *from_file, const char *src, 
     rc = read_text(L, text, len, detect(path, text, len), stored, at, sys, 0);
     chain_pop(L);
 done:
-    free(text);
-    free(path);
+    lb__io_free(ctx, text);
+    lb__io_free(ctx, path);
     return rc;
 }
 
@@ -313,12 +381,12 @@ lb_status lb_model_load(lb_context *ctx, const char *path, lb_format fmt, lb_mod
         lb__diag_at(diag, LB_ERR_USAGE, NULL, NULL, "lb_model_load: NULL argument");
         return LB_ERR_USAGE;
     }
-    rc = read_file(path, &text, &len, diag, NULL);
+    rc = read_file(ctx, path, &text, &len, diag, NULL);
     if (rc != LB_OK) {
         return rc;
     }
     rc = load_text(ctx, text, len, fmt, path, out, diag);
-    free(text);
+    lb__io_free(ctx, text);
     return rc;
 }
 
@@ -377,6 +445,7 @@ lb_status lb_model_save(const lb_model *m, const char *path, lb_format fmt, lb_d
 
 lb_status lb_model_write_string(const lb_model *m, lb_format fmt, char **out, lb_diag *diag)
 {
+    char *text = NULL;
     size_t len = 0;
     lb_status rc;
     FILE *f;
@@ -389,7 +458,9 @@ lb_status lb_model_write_string(const lb_model *m, lb_format fmt, char **out, lb
         lb__diag_at(diag, LB_ERR_USAGE, NULL, NULL, "lb_model_write_string: NULL argument");
         return LB_ERR_USAGE;
     }
-    f = open_memstream(out, &len);
+    /* stdio's memory stream grows with the C library's allocator; the caller gets a copy in the
+     * model's context memory (lb_free). */
+    f = open_memstream(&text, &len);
     if (f == NULL) {
         lb__diag_at(diag, LB_ERR_NOMEM, NULL, NULL, "out of memory");
         return LB_ERR_NOMEM;
@@ -401,8 +472,13 @@ lb_status lb_model_write_string(const lb_model *m, lb_format fmt, char **out, lb
         rc = LB_ERR_NOMEM;
     }
     if (rc != LB_OK) {
-        free(*out);
-        *out = NULL;
+        free(text);
+        return rc;
     }
-    return rc;
+    *out = lb__model_string(m->ctx, text, len);
+    if (*out == NULL) {
+        lb__diag_at(diag, LB_ERR_NOMEM, NULL, NULL, "out of memory");
+        return LB_ERR_NOMEM;
+    }
+    return LB_OK;
 }

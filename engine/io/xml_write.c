@@ -13,6 +13,7 @@
 #include "engine/io/io.h"
 
 typedef struct xw {
+    lb_context *ctx; /* the model's: scratch memory */
     FILE *f;
     lb_diag *diag;
     lb_status rc;
@@ -97,7 +98,7 @@ static void put_connect(xw *W, int depth, const lb_mconn *c)
     for (i = 0; i < c->n_to; i++) {
         n += strlen(c->to[i]) + 1;
     }
-    to = malloc(n + 1);
+    to = lb__io_alloc(W->ctx, n + 1);
     if (to == NULL) {
         if (W->rc == LB_OK) {
             lb__diag_at(W->diag, LB_ERR_NOMEM, NULL, NULL, "out of memory");
@@ -117,7 +118,7 @@ static void put_connect(xw *W, int depth, const lb_mconn *c)
     put_attr(W, "from", c->from);
     put_attr(W, "to", to);
     fputs("/>\n", W->f);
-    free(to);
+    lb__io_free(W->ctx, to);
 }
 
 static void put_scope(xw *W, int depth, const lb_msys *s);
@@ -191,7 +192,7 @@ static void put_scope(xw *W, int depth, const lb_msys *s)
 
 lb_status lb__xml_write(const lb_model *m, FILE *f, lb_diag *diag)
 {
-    xw W = {f, diag, LB_OK};
+    xw W = {m->ctx, f, diag, LB_OK};
     int i;
 
     fprintf(f, "<diagram schema=\"%d\"", m->schema > 0 ? m->schema : LB_SCHEMA_VERSION);

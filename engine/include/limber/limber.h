@@ -60,6 +60,10 @@ typedef struct lb_context lb_context;
  * library's allocator is used); the allocator is copied. Returns NULL when out of memory. */
 lb_context *lb_context_create(const lb_allocator *alloc);
 void lb_context_destroy(lb_context *ctx);
+/* Free a string or buffer the API returned (lb_model_write_string, lb_model_dump) with ctx's
+ * allocator: the context of the model it came from, NULL for a model loaded without a context
+ * (then it is the C library's free). NULL p is a no-op. */
+void lb_free(lb_context *ctx, void *p);
 /* Route messages (warnings, block logs) to fn; NULL silences them. Default: stderr. */
 void lb_context_set_logger(lb_context *ctx, lb_log_fn fn, void *user);
 /* Register a block library. The library is borrowed: it must outlive the context. Refuses an
@@ -86,9 +90,11 @@ lb_status lb_model_load_string(lb_context *ctx, const char *text, size_t len, lb
                                const char *name, lb_model **out, lb_diag *diag);
 /* Write a model to a file in the given format (not AUTO: taken from the extension). */
 lb_status lb_model_save(const lb_model *m, const char *path, lb_format fmt, lb_diag *diag);
-/* Write a model into a newly allocated string (free with free()). */
+/* Write a model into a newly allocated string, allocated with the model's context allocator:
+ * free with lb_free(ctx, p), ctx the context the model was loaded with. */
 lb_status lb_model_write_string(const lb_model *m, lb_format fmt, char **out, lb_diag *diag);
-/* A canonical text dump of the model (for comparing two models); free with free(). */
+/* A canonical text dump of the model (for comparing two models); free with lb_free(ctx, p),
+ * ctx the context the model was loaded with. NULL when out of memory. */
 char *lb_model_dump(const lb_model *m);
 void lb_model_destroy(lb_model *m);
 /* Set a top-level parameter to an expression; a name the diagram lacks is added. */

@@ -58,15 +58,6 @@ void lb__free(lb_context *ctx, void *p)
     }
 }
 
-void lb_free(lb_context *ctx, void *p)
-{
-    if (ctx == NULL) {
-        free(p);
-    } else {
-        lb__free(ctx, p);
-    }
-}
-
 void lb__ctx_log(lb_context *ctx, lb_log_level level, const char *fmt, ...)
 {
     char buf[1024];
@@ -212,4 +203,15 @@ const lb_block_type *lb_context_type_at(const lb_context *ctx, int index)
         return NULL;
     }
     return ctx->types[index].type;
+}
+
+/* The API's returned strings (lb_model_write_string, lb_model_dump); NULL ctx: a model loaded
+ * without a context, whose strings come from the C library. */
+void lb_free(lb_context *ctx, void *p)
+{
+    if (ctx == NULL) {
+        free(p);
+    } else {
+        lb__free(ctx, p);
+    }
 }

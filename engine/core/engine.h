@@ -58,7 +58,6 @@ typedef struct lb_pdef {
 } lb_pdef;
 
 struct lb_scope {
-    lb_context *ctx; /* its allocator makes the parameter values */
     lb_scope *parent;
     char *path; /* "" for the root, "airframe" for a subsystem */
     lb_pdef *defs;

@@ -27,7 +27,6 @@ lb_scope *lb__scope_create(lb_context *ctx, lb_scope *parent, const char *path,
     if (!s) {
         return NULL;
     }
-    s->ctx = ctx;
     s->parent = parent;
     s->path = lb__strdup(path);
     s->n_defs = sys->n_defs;
@@ -206,7 +205,7 @@ static lb_status eval_in(lb_scope *scope, lb_pdef *self, const char *text, const
     lb_expr *e = NULL;
     lb_expr_error err = {0, ""};
     eval_ctx ec = {scope, self, diag, 0};
-    lb_status st = lb__expr_parse(&scope->ctx->alloc, text, &e, &err);
+    lb_status st = lb__expr_parse(&scope->index.ctx->alloc, text, &e, &err);
     if (st != LB_OK) {
         lb__diag_at(diag, LB_ERR_MODEL, loc, path, "bad expression for %s: %s at offset %d in '%s'",
                     what, err.message, err.offset, text);

@@ -122,7 +122,8 @@ static const char json_text[] =
     "    \"inner\": {\"type\": \"subsystem\", \"parameters\": {\"h\": 0.5},\n"
     "      \"inports\": [\"u\"], \"outports\": [\"y\"],\n"
     "      \"blocks\": {\"G\": {\"type\": \"Gain\", \"params\": {\"gain\": \"h\"}}},\n"
-    "      \"connections\": [{\"from\": \"u\", \"to\": \"G.u\"}, {\"from\": \"G.y\", \"to\": \"y\"}]}\n"
+    "      \"connections\": [{\"from\": \"u\", \"to\": \"G.u\"}, {\"from\": \"G.y\", \"to\": "
+    "\"y\"}]}\n"
     "  },\n"
     "  \"connections\": [{\"from\": \"src.y\", \"to\": [\"amp.u\", \"inner.u\"]}],\n"
     "  \"log\": [{\"signal\": \"amp.y\", \"name\": \"out\"}, {\"signal\": \"inner.y\"}]\n"
@@ -206,8 +207,10 @@ static void sweep_job(const job *j)
         if (rc == LB_OK) {
             /* The failure was absorbed (a fallback); the result must still be right. */
             if (got == NULL || strcmp(got, want) != 0) {
-                lb_test_fail(__FILE__, __LINE__, "%s: allocation %ld failed and the result "
-                             "differs", j->what, k);
+                lb_test_fail(__FILE__, __LINE__,
+                             "%s: allocation %ld failed and the result "
+                             "differs",
+                             j->what, k);
             }
         } else if (rc != LB_ERR_NOMEM) {
             lb_test_fail(__FILE__, __LINE__, "%s: allocation %ld failed: status %d, not NOMEM",
@@ -303,8 +306,8 @@ static void sweep_eval(const char *text)
         }
         lb__value_free(&got);
         if (F.live != 0) {
-            lb_test_fail(__FILE__, __LINE__, "'%s': allocation %ld failed: %ld blocks leaked",
-                         text, k, F.live);
+            lb_test_fail(__FILE__, __LINE__, "'%s': allocation %ld failed: %ld blocks leaked", text,
+                         k, F.live);
             F.live = 0;
         }
     }
@@ -361,8 +364,8 @@ static void sweep_compile(const char *text, double want)
                          (int)rc);
         }
         if (F.live != 0) {
-            lb_test_fail(__FILE__, __LINE__, "'%s': allocation %ld failed: %ld blocks leaked",
-                         text, k, F.live);
+            lb_test_fail(__FILE__, __LINE__, "'%s': allocation %ld failed: %ld blocks leaked", text,
+                         k, F.live);
             F.live = 0;
         }
     }

@@ -11,6 +11,7 @@
 
 #include "engine/core/engine.h"
 #include "engine/core/host.h"
+#include "engine/core/run.h"
 #include "limber/random.h"
 
 static void host_log(void *data, lb_log_level level, const char *fmt, ...)
@@ -35,8 +36,8 @@ static void host_log(void *data, lb_log_level level, const char *fmt, ...)
 
 lb_expr_prog *lb__host_expr_compile(const lb_allocator *alloc, const char *text,
                                     const char *const *vars, const int *widths, int n_vars,
-                                    lb_expr_lookup lookup, void *scope, char *msg,
-                                    size_t msg_size)
+                                    lb_expr_lookup lookup, void *scope, char *msg, size_t msg_size,
+                                    lb_status *status)
 {
     lb_expr *e = NULL;
     lb_expr_prog *prog = NULL;
@@ -46,6 +47,9 @@ lb_expr_prog *lb__host_expr_compile(const lb_allocator *alloc, const char *text,
         st = lb__expr_compile_scalar(e, vars, widths, n_vars, lookup, scope, &prog, &err);
     }
     lb__expr_free(e);
+    if (status) {
+        *status = st;
+    }
     if (st != LB_OK) {
         snprintf(msg, msg_size, "bad expression '%s': %s at offset %d", text, err.message,
                  err.offset);
@@ -66,9 +70,13 @@ static lb_expr_fn *host_expr_compile(void *data, const char *text, const char *c
     lb_inst *in = c->in;
     lb_system *sys = in->sys;
     char msg[700];
+    lb_status st = LB_OK;
     lb_expr_prog *prog = lb__host_expr_compile(&sys->ctx->alloc, text, vars, widths, n_vars,
-                                               lb__scope_lookup, in->scope, msg, sizeof msg);
+                                               lb__scope_lookup, in->scope, msg, sizeof msg, &st);
     if (!prog) {
+        if (st == LB_ERR_NOMEM && c->run) {
+            c->run->oom = 1; /* the engine's memory, not the block's expression */
+        }
         host_log(data, LB_LOG_ERROR, "%s", msg);
         return NULL;
     }

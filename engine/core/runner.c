@@ -52,7 +52,8 @@ static lb_expr_fn *host_compile(void *data, const char *text, const char *const 
         r->cap_progs = cap;
     }
     /* Outside a diagram there are no other names than the variables. */
-    prog = lb__host_expr_compile(NULL, text, vars, widths, n_vars, NULL, NULL, msg, sizeof msg);
+    prog =
+        lb__host_expr_compile(NULL, text, vars, widths, n_vars, NULL, NULL, msg, sizeof msg, NULL);
     if (!prog) {
         host_log(r, LB_LOG_ERROR, "%s", msg);
         return NULL;

@@ -207,19 +207,24 @@ static lb_status eval_in(lb_scope *scope, lb_pdef *self, const char *text, const
     eval_ctx ec = {scope, self, diag, 0};
     lb_status st = lb__expr_parse(&scope->index.ctx->alloc, text, &e, &err);
     if (st != LB_OK) {
-        lb__diag_at(diag, LB_ERR_MODEL, loc, path, "bad expression for %s: %s at offset %d in '%s'",
-                    what, err.message, err.offset, text);
-        return LB_ERR_MODEL;
+        /* Out of memory is no fault of the diagram: it keeps its status. */
+        st = st == LB_ERR_NOMEM ? LB_ERR_NOMEM : LB_ERR_MODEL;
+        lb__diag_at(diag, st, loc, path, "bad expression for %s: %s at offset %d in '%s'", what,
+                    err.message, err.offset, text);
+        return st;
     }
     st = lb__expr_eval(e, lookup_tracked, &ec, out, &err);
     lb__expr_free(e);
     if (st != LB_OK) {
         if (!ec.failed) {
             char hint[96];
-            lb__diag_at(diag, LB_ERR_MODEL, loc, path, "cannot evaluate %s '%s': %s%s", what, text,
+            st = st == LB_ERR_NOMEM ? LB_ERR_NOMEM : LB_ERR_MODEL;
+            lb__diag_at(diag, st, loc, path, "cannot evaluate %s '%s': %s%s", what, text,
                         err.message, name_suggest(scope, err.message, hint, sizeof hint));
+            return st;
         }
-        return LB_ERR_MODEL;
+        /* A definition it refers to failed and said why (its status is in diag). */
+        return diag && diag->status == LB_ERR_NOMEM ? LB_ERR_NOMEM : LB_ERR_MODEL;
     }
     for (int i = 0; i < out->rows * out->cols; i++) {
         if (out->v[i] != out->v[i] || out->v[i] - out->v[i] != 0.0) {

@@ -237,3 +237,14 @@ const lb_block_type *lb_context_type_at(const lb_context *ctx, int index)
     }
     return ctx->types[index].type;
 }
+
+/* The API's returned strings (lb_model_write_string, lb_model_dump); NULL ctx: a model loaded
+ * without a context, whose strings come from the C library. */
+void lb_free(lb_context *ctx, void *p)
+{
+    if (ctx == NULL) {
+        free(p);
+    } else {
+        lb__free(ctx, p);
+    }
+}

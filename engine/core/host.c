@@ -75,7 +75,7 @@ static lb_expr_fn *host_expr_compile(void *data, const char *text, const char *c
                                                lb__scope_lookup, in->scope, msg, sizeof msg, &st);
     if (!prog) {
         if (st == LB_ERR_NOMEM && c->run) {
-            c->run->oom = 1; /* the engine's memory, not the block's expression */
+            c->run->nomem = 1; /* the engine's memory, not the block's expression */
         }
         host_log(data, LB_LOG_ERROR, "%s", msg);
         return NULL;

@@ -108,10 +108,11 @@ int lb__run_event_at(const run *r, double t)
     return 0;
 }
 
-/* The minor-step walk of lb__run_eval_minor, with each mode function called before its
- * block's output: all of them at a row, the continuous ones at a trial point. Loops are solved
- * as usual (their blocks keep their committed modes). */
-static int walk_live(run *r, double t, int row)
+/* The minor-step walk over the call list (what lb__run_eval_minor does when no compiled
+ * schedule exists), with each mode function called before its block's output as sel asks: 0
+ * none, 1 those of blocks with a continuous output (trial points), 2 all (an output row). Loops
+ * are solved as usual (their blocks keep their committed modes). */
+int lb__run_walk_cont(run *r, double t, int sel)
 {
     const call *c = r->cont, *end = r->cont + r->n_cont;
     for (; c < end; c++) {
@@ -131,7 +132,7 @@ static int walk_live(run *r, double t, int row)
             continue;
         }
         c->v->t = t;
-        if (r->sel[c->blk] && (row || r->sel_trial[c->blk])) {
+        if (sel && r->sel[c->blk] && (sel == 2 || r->sel_trial[c->blk])) {
             st = r->sel[c->blk](c->v);
             if (st != LB_OK) {
                 return lb__run_call_failed(r, c->blk, st, "mode selection", t);
@@ -154,7 +155,7 @@ static int eval_live(run *r, double t, int row)
     int rc;
     r->valid = 0;
     memcpy(r->mode_save, r->mode, nm);
-    rc = walk_live(r, t, row);
+    rc = lb__run_walk_cont(r, t, row ? 2 : 1);
     memcpy(r->mode, r->mode_save, nm);
     return rc;
 }

@@ -162,6 +162,8 @@ int lb__run_event_at(const run *r, double t);
 /* Minor-step outputs with the mode functions applied on scratch modes (the committed modes are
  * left as they were); at an output row: that when any block has a mode function. */
 int lb__run_eval_live(run *r, double t);
+/* The outputs of the call list at t, mode functions as sel says (0 none, 1 trial, 2 row). */
+int lb__run_walk_cont(run *r, double t, int sel);
 int lb__run_eval_row(run *r, double t);
 /* Evaluate at t and hand the inputs of every delay line to its record(side). 0 or -1. */
 int lb__run_record_side(run *r, double t, int side);

@@ -309,8 +309,6 @@ int lb__run_batch_failed(run *r, const call *c, lb_status st, double t)
 
 int lb__run_eval_minor(run *r, double t)
 {
-    /* Locals: the callbacks could, for all the compiler knows, change *r. */
-    const call *c = r->cont, *end = r->cont + r->n_cont;
     if (r->live) {
         return lb__run_eval_live(r, t); /* mode functions at every trial point (discont.c) */
     }
@@ -318,32 +316,7 @@ int lb__run_eval_minor(run *r, double t)
     if (r->sched) {
         return lb__schedule_minor(r, t);
     }
-    for (; c < end; c++) {
-        lb_status st;
-        if (c->loop1) {
-            int rc = lb__run_solve_loop(r, c->loop1 - 1, t);
-            if (rc != 0) {
-                return rc;
-            }
-            continue;
-        }
-        if (c->fn_n) {
-            st = c->fn_n(c->batch, c->n_batch, t);
-            if (st != LB_OK) {
-                return batch_failed(r, c, st, t);
-            }
-            continue;
-        }
-        c->v->t = t;
-        st = c->fn(c->v);
-        if (st != LB_OK) {
-            return call_failed(r, c->blk, st, "outputs", t);
-        }
-        if (c->inject) {
-            lb__run_add_injection(r);
-        }
-    }
-    return 0;
+    return lb__run_walk_cont(r, t, 0);
 }
 
 static int rhs(void *user, double t, const double *x, double *dx)

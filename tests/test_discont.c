@@ -278,14 +278,16 @@ static void test_mode_blocks(void)
 {
     static const mode_case cases[] = {
         {"Saturation", "<block name=\"m\" type=\"Saturation\"/>", K_SAT},
-        {"DeadZone", "<block name=\"m\" type=\"DeadZone\"><param name=\"lower\" value=\"-0.5\"/>"
-                     "<param name=\"upper\" value=\"0.5\"/></block>",
+        {"DeadZone",
+         "<block name=\"m\" type=\"DeadZone\"><param name=\"lower\" value=\"-0.5\"/>"
+         "<param name=\"upper\" value=\"0.5\"/></block>",
          K_DEAD},
         {"Abs", "<block name=\"m\" type=\"Abs\"/>", K_ABS},
         {"Sign", "<block name=\"m\" type=\"Sign\"/>", K_SIGN},
         {"Switch", "<block name=\"m\" type=\"Switch\"/>", K_SWITCH},
-        {"MinMax", "<block name=\"m\" type=\"MinMax\"><param name=\"function\" value=\"min\"/>"
-                   "<param name=\"inputs\" value=\"2\"/></block>",
+        {"MinMax",
+         "<block name=\"m\" type=\"MinMax\"><param name=\"function\" value=\"min\"/>"
+         "<param name=\"inputs\" value=\"2\"/></block>",
          K_MIN},
         {"Relay", "<block name=\"m\" type=\"Relay\"/>", K_RELAY},
         {"Backlash", "<block name=\"m\" type=\"Backlash\"/>", K_BACKLASH},
@@ -298,8 +300,8 @@ static void test_mode_blocks(void)
             cases[c].kind == K_SWITCH
                 ? "<connect from=\"u.y\" to=\"m.u1\"/><connect from=\"c.y\" to=\"m.u2\"/>"
                   "<connect from=\"k.y\" to=\"m.u3\"/>"
-                : two ? "<connect from=\"u.y\" to=\"m.u1\"/><connect from=\"c.y\" to=\"m.u2\"/>"
-                      : "<connect from=\"u.y\" to=\"m.u\"/>";
+            : two ? "<connect from=\"u.y\" to=\"m.u1\"/><connect from=\"c.y\" to=\"m.u2\"/>"
+                  : "<connect from=\"u.y\" to=\"m.u\"/>";
         snprintf(xml, sizeof xml,
                  "<diagram schema=\"1\" name=\"modes\">\n"
                  "  <simulation stop_time=\"6\" output_step=\"0.013\"/>\n"
@@ -331,8 +333,8 @@ static void test_mode_blocks(void)
                     double want = true_value(cases[c].kind, u, cv, y);
                     /* Exactly at a switching point either piece is right. */
                     if (isnan(want) || fabs(want - y) > 1e-9) {
-                        int tie = (cases[c].kind == K_SIGN || cases[c].kind == K_ABS) &&
-                                  fabs(u) < 1e-9;
+                        int tie =
+                            (cases[c].kind == K_SIGN || cases[c].kind == K_ABS) && fabs(u) < 1e-9;
                         tie |= cases[c].kind == K_SWITCH && fabs(cv) < 1e-9;
                         tie |= cases[c].kind == K_MIN && fabs(u - cv) < 1e-9;
                         if (!tie) {
@@ -344,8 +346,7 @@ static void test_mode_blocks(void)
                 if (bad > 0) {
                     printf("%s with %s, location %s: %d of %d rows off its function (worst "
                            "%.3g)\n",
-                           cases[c].name, mode_solvers[s], zc ? "on" : "off", bad, tb.rows,
-                           worst);
+                           cases[c].name, mode_solvers[s], zc ? "on" : "off", bad, tb.rows, worst);
                 }
                 CHECK(bad == 0);
                 CHECK(tb.rows == 463);

@@ -146,7 +146,10 @@ static lb_status check_duration(const checker *c, const setting *s, double t0, d
 static const char *describe(const setting *s, char *buf, size_t size)
 {
     snprintf(buf, size, "%g%s%s", s->value,
-             s->caller ? ", from " : given(s) ? "" : ", the default", s->caller ? s->caller : "");
+             s->caller  ? ", from "
+             : given(s) ? ""
+                        : ", the default",
+             s->caller ? s->caller : "");
     return buf;
 }
 
@@ -162,8 +165,7 @@ static lb_status check_times(const checker *c, const setting *t0, const setting 
     if (!(stop->value > t0->value)) {
         /* Blame the caller's value when one of the two came from there, else the one the file
          * gave (stop_time first); each value says where it came from. */
-        const setting *s = (t0->caller && !stop->caller) || (!given(stop) && given(t0)) ? t0
-                                                                                        : stop;
+        const setting *s = (t0->caller && !stop->caller) || (!given(stop) && given(t0)) ? t0 : stop;
         char a[160], b[160];
         return refuse(c, s->caller ? NULL : s, "stop_time (%s) must be after start_time (%s)",
                       describe(stop, a, sizeof a), describe(t0, b, sizeof b));
@@ -197,10 +199,10 @@ static lb_status check_tolerances(const checker *c, const setting *rtol, const s
 static lb_status check_loop_settings(const checker *c)
 {
     const lb_settings *s = &c->sys->settings;
-    setting r = {"loop_rtol", s->loop_rtol, NULL, NULL}, a = {"loop_atol", s->loop_atol, NULL,
-                                                               NULL};
-    const lb_mparam *pr = file_setting(c->sys, "loop_rtol"), *pa = file_setting(c->sys,
-                                                                                "loop_atol");
+    setting r = {"loop_rtol", s->loop_rtol, NULL, NULL},
+            a = {"loop_atol", s->loop_atol, NULL, NULL};
+    const lb_mparam *pr = file_setting(c->sys, "loop_rtol"),
+                    *pa = file_setting(c->sys, "loop_atol");
     r.loc = pr ? &pr->loc : NULL;
     a.loc = pa ? &pa->loc : NULL;
     if (!(r.value > 0) || !isfinite(r.value)) {
@@ -241,8 +243,10 @@ static lb_status find_solver(const checker *c, const lb_sim_options *o, plan *p)
         snprintf(from, sizeof from, " (from %s)", s.caller);
     }
     lb__diag_at(c->diag, s.caller ? LB_ERR_USAGE : LB_ERR_MODEL,
-                s.caller ? NULL : s.loc ? s.loc : &c->where, "",
-                "unknown solver '%s'%s; choose one of %s%s", name, from, lb__solver_names(),
+                s.caller ? NULL
+                : s.loc  ? s.loc
+                         : &c->where,
+                "", "unknown solver '%s'%s; choose one of %s%s", name, from, lb__solver_names(),
                 hint);
     return s.caller ? LB_ERR_USAGE : LB_ERR_MODEL;
 }
@@ -420,8 +424,8 @@ static lb_status make_stops(lb_context *ctx, const lb_sim_options *o, plan *p, c
     for (int i = 0; i < o->n_snapshot_times; i++) {
         double t = o->snapshot_times[i];
         if (!(t >= p->t0 && t <= p->stop)) {
-            lb__diag_at(diag, LB_ERR_USAGE, at, "",
-                        "snapshot time %g is outside the run [%g, %g]", t, p->t0, p->stop);
+            lb__diag_at(diag, LB_ERR_USAGE, at, "", "snapshot time %g is outside the run [%g, %g]",
+                        t, p->t0, p->stop);
             return LB_ERR_USAGE;
         }
         p->stops[n++] = t;
@@ -442,4 +446,3 @@ static lb_status make_stops(lb_context *ctx, const lb_sim_options *o, plan *p, c
     }
     return LB_OK;
 }
-

@@ -170,7 +170,7 @@ static void test_trajectory_file(void)
     for (int i = 0; i < n; i++) {
         lb_snapshot_destroy(snaps[i]);
     }
-    free(snaps);
+    lb_free(md.ctx, snaps);
     /* Another model refuses the file, and a snapshot of it. */
     CHECK(open_file(&other, "diagrams/pi_loop.xml"));
     lb_diag_clear(&d);

@@ -259,12 +259,12 @@ static const lb_snapshot *pick_snapshot(const lb_snapshot *const *snaps, int n, 
     return NULL;
 }
 
-static void free_snapshots(lb_snapshot **snaps, int n)
+static void free_snapshots(lb_context *ctx, lb_snapshot **snaps, int n)
 {
     for (int i = 0; i < n; i++) {
         lb_snapshot_destroy(snaps[i]);
     }
-    free(snaps);
+    lb_free(ctx, snaps);
 }
 
 /* Load --resume's file (refused when written for another model) and point opts.resume at the
@@ -668,7 +668,7 @@ static int simulate(lb_context *ctx, lb_model *m, run_args *a)
         lb_trajectory_close(w.tr, NULL);
         remove_created(a->traj);
     }
-    free_snapshots(snaps, n_snaps);
+    free_snapshots(ctx, snaps, n_snaps);
     lb_system_destroy(sys);
     return rc;
 }

@@ -254,8 +254,10 @@ lb_status lb_trajectory_create(const lb_system *sys, const char *path, lb_trajec
 lb_status lb_trajectory_append(lb_trajectory *tr, const lb_snapshot *snap, lb_diag *diag);
 lb_status lb_trajectory_close(lb_trajectory *tr, lb_diag *diag);
 /* Read every snapshot of a file written for sys; refuses a file of another model or version.
- * *snaps is an array of *n snapshots owned by the caller (lb_snapshot_destroy each, free the
- * array). */
+ * *snaps is an array of *n snapshots owned by the caller: lb_snapshot_destroy each, and free the
+ * array with lb_free(ctx, *snaps), ctx being the context sys was compiled in (the array comes
+ * from its allocator). A snapshot keeps a copy of that allocator, so the allocator's user data
+ * must outlive the snapshots. */
 lb_status lb_trajectory_load(const lb_system *sys, const char *path, lb_snapshot ***snaps,
                              int *n, lb_diag *diag);
 

@@ -23,45 +23,12 @@
 #include <sunmatrix/sunmatrix_dense.h>
 #include <time.h>
 
+#include "benchlib.h"
 #include "limber/limber.h"
 
-#define WN 10.0
-#define ZETA 0.2
+#define WN BENCH_WN
+#define ZETA BENCH_ZETA
 #define T_END 100.0
-
-static double now(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
-
-static char *chain_xml(int n)
-{
-    size_t cap = 4096 + (size_t)n * 400, len = 0;
-    char *s = malloc(cap);
-    if (!s) {
-        return NULL;
-    }
-    len += (size_t)snprintf(s + len, cap - len,
-                            "<diagram schema=\"1\" name=\"chain\">\n"
-                            "  <parameters><param name=\"wn\" value=\"%g\"/>"
-                            "<param name=\"zeta\" value=\"%g\"/></parameters>\n"
-                            "  <block name=\"input\" type=\"Step\"/>\n",
-                            WN, ZETA);
-    for (int i = 0; i < n; i++) {
-        char from[32];
-        snprintf(from, sizeof from, i ? "s%d.y" : "input.y", i - 1);
-        len += (size_t)snprintf(s + len, cap - len,
-                                "  <block name=\"s%d\" type=\"TransferFcn\"><param name=\"num\" "
-                                "value=\"wn^2\"/><param name=\"den\" value=\"[1 2*zeta*wn "
-                                "wn^2]\"/></block>\n"
-                                "  <connect from=\"%s\" to=\"s%d.u\"/>\n",
-                                i, from, i);
-    }
-    snprintf(s + len, cap - len, "  <log signal=\"s%d.y\" name=\"y\"/>\n</diagram>\n", n - 1);
-    return s;
-}
 
 typedef struct result {
     double time, y_end, peak;
@@ -94,14 +61,14 @@ static result engine_run(lb_system *sys, const char *solver)
     o.atol = 1e-9;
     o.output_step = 1.0;
     lb_diag_clear(&d);
-    t0 = now();
+    t0 = bench_now();
     if (lb_system_simulate(sys, &o, &sink, &st, &d) != LB_OK) {
         char buf[2048];
         lb_diag_format(&d, buf, sizeof buf);
         fprintf(stderr, "%s\n", buf);
         exit(1);
     }
-    r.time = now() - t0;
+    r.time = bench_now() - t0;
     r.rhs = st.rhs_evals;
     r.steps = st.steps;
     return r;
@@ -167,7 +134,7 @@ static result hand_run(int n, int band_jac)
     SUNContext_Create(NULL, &sun);
     y = N_VNew_Serial(2 * n, sun);
     N_VConst(0.0, y);
-    t0 = now();
+    t0 = bench_now();
     mem = CVodeCreate(CV_BDF, sun);
     CVodeInit(mem, hand_rhs, 0.0, y);
     CVodeSStolerances(mem, 1e-6, 1e-9);
@@ -189,7 +156,7 @@ static result hand_run(int n, int band_jac)
     }
     CVodeGetNumSteps(mem, &r.steps);
     CVodeFree(&mem);
-    r.time = now() - t0;
+    r.time = bench_now() - t0;
     r.rhs = h.rhs;
     r.y_end = WN * WN * N_VGetArrayPointer(y)[2 * n - 2];
     SUNLinSolFree(LS);
@@ -216,7 +183,7 @@ int main(int argc, char **argv)
 {
     int n = argc > 1 ? atoi(argv[1]) : 50;
     int reps = argc > 2 ? atoi(argv[2]) : 3;
-    char *xml = chain_xml(n);
+    char *xml = bench_chain_xml(n, 0, 0);
     lb_context *ctx = lb_context_create(NULL);
     lb_model *m = NULL;
     lb_system *sys = NULL;

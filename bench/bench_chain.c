@@ -26,72 +26,15 @@
 #include <sunmatrix/sunmatrix_dense.h>
 #include <time.h>
 
+#include "benchlib.h"
 #include "limber/limber.h"
 
-#define WN 10.0
-#define ZETA 0.2
+#define WN BENCH_WN
+#define ZETA BENCH_ZETA
 #define T_END 100.0
 #define H 1e-3
 
-static double now(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
-
 /* ---- the diagram ------------------------------------------------------------------------ */
-
-/* with_loop: the step goes through an algebraic loop first, y0 = u - 0.5 y0, so the chain
- * sees 2/3; the engine solves it at every evaluation. reversed: section i (in data-flow order)
- * is named s(n-1-i), so the names sort against the data flow. */
-static char *chain_xml(int n, int with_loop, int reversed)
-{
-    size_t cap = 8192 + (size_t)n * 400, len = 0;
-    char *s = malloc(cap);
-    if (!s) {
-        return NULL;
-    }
-    len += (size_t)snprintf(s + len, cap - len,
-                            "<diagram schema=\"1\" name=\"chain\">\n"
-                            "  <parameters><param name=\"wn\" value=\"%g\"/>"
-                            "<param name=\"zeta\" value=\"%g\"/></parameters>\n"
-                            "  <block name=\"input\" type=\"Step\"/>\n",
-                            WN, ZETA);
-    for (int i = 0; i < n; i++) {
-        int me = reversed ? n - 1 - i : i, prev = reversed ? n - i : i - 1;
-        len += (size_t)snprintf(s + len, cap - len,
-                                "  <block name=\"s%d\" type=\"TransferFcn\"><param name=\"num\" "
-                                "value=\"wn^2\"/><param name=\"den\" value=\"[1 2*zeta*wn "
-                                "wn^2]\"/></block>\n"
-                                "  <connect from=\"%s%d.y\" to=\"s%d.u\"/>\n",
-                                me, i ? "s" : "input", i ? prev : 0, me);
-    }
-    /* The first connection reads "input0.y": fix it to "input.y". */
-    {
-        char *p = strstr(s, "input0.y");
-        if (p) {
-            memmove(p + 5, p + 6, strlen(p + 6) + 1);
-        }
-    }
-    if (with_loop) {
-        /* Route the step through the loop: input.y -> sum.u1, sum.y -> s0.u and half.u. */
-        char *p = strstr(s, "<connect from=\"input.y\" to=\"s0.u\"/>");
-        const char *loop = "<block name=\"sum\" type=\"Sum\"><param name=\"signs\" value=\"+-\"/>"
-                           "</block><block name=\"half\" type=\"Gain\"><param name=\"K\" "
-                           "value=\"0.5\"/></block><connect from=\"input.y\" to=\"sum.u1\"/>"
-                           "<connect from=\"half.y\" to=\"sum.u2\"/>"
-                           "<connect from=\"sum.y\" to=\"s0.u half.u\"/>";
-        if (p) {
-            size_t old = strlen("<connect from=\"input.y\" to=\"s0.u\"/>"), add = strlen(loop);
-            memmove(p + add, p + old, strlen(p + old) + 1);
-            memcpy(p, loop, add);
-        }
-    }
-    snprintf(s + strlen(s), cap - strlen(s), "  <log signal=\"s%d.y\" name=\"y\"/>\n</diagram>\n",
-             reversed ? 0 : n - 1);
-    return s;
-}
 
 typedef struct last_row {
     double y, peak;
@@ -123,7 +66,7 @@ static double engine_run(lb_system *sys, const char *solver, double *y_end, doub
     o.atol = 1e-9;
     o.output_step = 1.0; /* a handful of rows: the benchmark measures integration */
     lb_diag_clear(&d);
-    t0 = now();
+    t0 = bench_now();
     if (lb_system_simulate(sys, &o, &sink, NULL, &d) != LB_OK) {
         char buf[2048];
         lb_diag_format(&d, buf, sizeof buf);
@@ -132,24 +75,10 @@ static double engine_run(lb_system *sys, const char *solver, double *y_end, doub
     }
     *y_end = last.y;
     *peak = last.peak;
-    return now() - t0;
+    return bench_now() - t0;
 }
 
 /* ---- hand-written reference ------------------------------------------------------------ */
-
-/* Section i: z1' = z2, z2' = -wn^2 z1 - 2 zeta wn z2 + u_i, y_i = wn^2 z1, u_0 = 1 (t >= 0),
- * u_i = y_{i-1}: the controllable canonical form the TransferFcn block uses. */
-static void chain_rhs(int n, const double *x, double *dx)
-{
-    const double a0 = WN * WN, a1 = 2 * ZETA * WN;
-    double u = 1.0;
-    for (int i = 0; i < n; i++) {
-        const double z1 = x[2 * i], z2 = x[2 * i + 1];
-        dx[2 * i] = z2;
-        dx[2 * i + 1] = -a0 * z1 - a1 * z2 + u;
-        u = a0 * z1;
-    }
-}
 
 static double hand_rk4(int n, double *y_end)
 {
@@ -157,26 +86,26 @@ static double hand_rk4(int n, double *y_end)
     double *x = calloc((size_t)m, sizeof *x), *k = calloc((size_t)(5 * m), sizeof *k);
     double *k1 = k, *k2 = k + m, *k3 = k + 2 * m, *k4 = k + 3 * m, *tmp = k + 4 * m;
     long steps = (long)llround(T_END / H);
-    double t0 = now();
+    double t0 = bench_now();
     for (long s = 0; s < steps; s++) {
-        chain_rhs(n, x, k1);
+        bench_chain_rhs(n, x, k1);
         for (int i = 0; i < m; i++) {
             tmp[i] = x[i] + 0.5 * H * k1[i];
         }
-        chain_rhs(n, tmp, k2);
+        bench_chain_rhs(n, tmp, k2);
         for (int i = 0; i < m; i++) {
             tmp[i] = x[i] + 0.5 * H * k2[i];
         }
-        chain_rhs(n, tmp, k3);
+        bench_chain_rhs(n, tmp, k3);
         for (int i = 0; i < m; i++) {
             tmp[i] = x[i] + H * k3[i];
         }
-        chain_rhs(n, tmp, k4);
+        bench_chain_rhs(n, tmp, k4);
         for (int i = 0; i < m; i++) {
             x[i] += H / 6 * (k1[i] + 2 * k2[i] + 2 * k3[i] + k4[i]);
         }
     }
-    t0 = now() - t0;
+    t0 = bench_now() - t0;
     *y_end = WN * WN * x[m - 2];
     free(x);
     free(k);
@@ -186,7 +115,7 @@ static double hand_rk4(int n, double *y_end)
 static int sun_rhs(sunrealtype t, N_Vector y, N_Vector ydot, void *user)
 {
     (void)t;
-    chain_rhs(*(int *)user, N_VGetArrayPointer(y), N_VGetArrayPointer(ydot));
+    bench_chain_rhs(*(int *)user, N_VGetArrayPointer(y), N_VGetArrayPointer(ydot));
     return 0;
 }
 
@@ -202,7 +131,7 @@ static double hand_sundials(int n, int bdf, double *y_end)
     SUNContext_Create(NULL, &sun);
     y = N_VNew_Serial(2 * n, sun);
     N_VConst(0.0, y);
-    t0 = now();
+    t0 = bench_now();
     if (bdf) {
         mem = CVodeCreate(CV_BDF, sun);
         CVodeInit(mem, sun_rhs, 0.0, y);
@@ -227,7 +156,7 @@ static double hand_sundials(int n, int bdf, double *y_end)
         }
         ERKStepFree(&mem);
     }
-    t0 = now() - t0;
+    t0 = bench_now() - t0;
     *y_end = WN * WN * N_VGetArrayPointer(y)[2 * n - 2];
     SUNLinSolFree(LS);
     SUNMatDestroy(A);
@@ -261,25 +190,13 @@ static lb_system *compile_xml(lb_context *ctx, const char *xml, const char *file
 /* Everything the engine does for one run of a diagram: load, compile, simulate, destroy. */
 static double whole_run(lb_context *ctx, const char *xml, const char *solver, double *y_end)
 {
-    double t0 = now(), peak;
+    double t0 = bench_now(), peak;
     lb_model *m = NULL;
     lb_system *sys = compile_xml(ctx, xml, "chain.xml", &m);
     engine_run(sys, solver, y_end, &peak);
     lb_system_destroy(sys);
     lb_model_destroy(m);
-    return now() - t0;
-}
-
-static int cmp_double(const void *a, const void *b)
-{
-    double x = *(const double *)a, y = *(const double *)b;
-    return (x > y) - (x < y);
-}
-
-static double median(double *v, int n)
-{
-    qsort(v, (size_t)n, sizeof *v, cmp_double);
-    return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+    return bench_now() - t0;
 }
 
 /* ---- one large StateSpace ------------------------------------------------------------- */
@@ -367,7 +284,7 @@ static double hand_ss_rk4(int n, const double *A, int diagonal, double *y_end)
     double *x = calloc((size_t)n, sizeof *x), *k = calloc((size_t)(5 * n), sizeof *k);
     double *k1 = k, *k2 = k + n, *k3 = k + 2 * n, *k4 = k + 3 * n, *tmp = k + 4 * n, y = 0;
     long steps = (long)llround(SS_T_END / H);
-    double t0 = now();
+    double t0 = bench_now();
     for (long s = 0; s < steps; s++) {
         ss_rhs(n, A, diagonal, x, k1);
         for (int i = 0; i < n; i++) {
@@ -386,7 +303,7 @@ static double hand_ss_rk4(int n, const double *A, int diagonal, double *y_end)
             x[i] += H / 6 * (k1[i] + 2 * k2[i] + 2 * k3[i] + k4[i]);
         }
     }
-    t0 = now() - t0;
+    t0 = bench_now() - t0;
     for (int i = 0; i < n; i++) {
         y += x[i] / n;
     }
@@ -409,12 +326,12 @@ static double ss_engine_run(lb_system *sys, double *y_end)
     o.step = H;
     o.output_step = SS_T_END;
     lb_diag_clear(&d);
-    t0 = now();
+    t0 = bench_now();
     if (lb_system_simulate(sys, &o, &sink, NULL, &d) != LB_OK) {
         fail_diag(&d);
     }
     *y_end = last.y;
-    return now() - t0;
+    return bench_now() - t0;
 }
 
 /* One StateSpace of n states, dense and diagonal A, against the hand loops (median of reps). */
@@ -442,7 +359,7 @@ static void bench_state_space(lb_context *ctx, int n, int reps)
             th[r] = hand_ss_rk4(n, A, diagonal, &y_h);
         }
         {
-            double me = median(te, nr), mh = median(th, nr);
+            double me = bench_median(te, nr), mh = bench_median(th, nr);
             printf("%-10s %12.4f %12.4f %8.2f %14.10g %14.10g\n", diagonal ? "diagonal" : "dense",
                    me, mh, me / mh, y_e, y_h);
         }
@@ -460,7 +377,7 @@ int main(int argc, char **argv)
     int n = argc > 1 ? atoi(argv[1]) : 50;
     int reps = argc > 2 ? atoi(argv[2]) : 5;
     const char *only = argc > 3 ? argv[3] : NULL; /* run one part only (for profiling) */
-    char *xml = chain_xml(n, 0, 0), *rxml = chain_xml(n, 0, 1);
+    char *xml = bench_chain_xml(n, 0, 0), *rxml = bench_chain_xml(n, 0, 1);
     lb_context *ctx = lb_context_create(NULL);
     lb_model *m = NULL;
     lb_system *sys = NULL;
@@ -469,9 +386,9 @@ int main(int argc, char **argv)
     if (!xml || !rxml || !ctx) {
         return 1;
     }
-    t_load = now();
+    t_load = bench_now();
     sys = compile_xml(ctx, xml, "chain.xml", &m);
-    t_load = now() - t_load;
+    t_load = bench_now() - t_load;
     printf("chain of %d second-order TransferFcn sections (%d states), 0..%g s\n", n, 2 * n,
            T_END);
     printf("load + compile: %.3f ms\n", 1e3 * t_load);
@@ -485,7 +402,7 @@ int main(int argc, char **argv)
             th[r] = hand_rk4(n, &y_h);
         }
         {
-            double mf = median(tf, nr), mr = median(tr, nr), mh = median(th, nr);
+            double mf = bench_median(tf, nr), mr = bench_median(tr, nr), mh = bench_median(th, nr);
             printf("rk4, whole runs (load + compile + simulate), median of %d:\n", nr);
             printf("  engine, names along the data flow    %.4f s  %.2f x hand  y(100) = %.17g\n",
                    mf, mf / mh, y_e);
@@ -511,7 +428,7 @@ int main(int argc, char **argv)
     }
     if (!only || strcmp(only, "loop") == 0) {
         /* The same chain behind a scalar algebraic loop (issue 3: at most 2x the loop-free). */
-        char *lxml = chain_xml(n, 1, 0);
+        char *lxml = bench_chain_xml(n, 1, 0);
         lb_model *lm = NULL;
         lb_system *lsys = compile_xml(ctx, lxml, "chain_loop.xml", &lm);
         double t_plain = INFINITY, t_loop = INFINITY, y_loop = 0, pk;

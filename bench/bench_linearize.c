@@ -10,14 +10,8 @@
 #include <string.h>
 #include <time.h>
 
+#include "benchlib.h"
 #include "limber/linearize.h"
-
-static double now(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
 
 static char *diagram(int n)
 {
@@ -86,14 +80,14 @@ int main(int argc, char **argv)
     o.n_inputs = 1;
     o.outputs = outs;
     o.n_outputs = 1;
-    t0 = now();
+    t0 = bench_now();
     if (lb_system_linearize(sys, &o, &set, &d) != LB_OK) {
         char buf[2048];
         lb_diag_format(&d, buf, sizeof buf);
         fprintf(stderr, "%s\n", buf);
         return 1;
     }
-    t0 = now() - t0;
+    t0 = bench_now() - t0;
     printf("linearized a %d-state diagram (%d blocks) at %d instants in one call: %.3f s "
            "(floor: 2 s), %.2f ms per instant including the simulation to them\n",
            set->models[0]->n, lb_system_block_count(sys), set->n, t0, 1e3 * t0 / set->n);

@@ -21,68 +21,19 @@
 #include <time.h>
 #include <unistd.h>
 
+#include "benchlib.h"
 #include "limber/limber.h"
 #include "tools/cli.h"
 #include "tools/numfmt.h"
 
 #define N_SECTIONS 50
-#define WN 10.0
-#define ZETA 0.2
+#define WN BENCH_WN
+#define ZETA BENCH_ZETA
 #define T_END 100.0
 #define H 1e-3
 #define MAX_REPS 15
 
-static double now(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
-
-static int by_value(const void *a, const void *b)
-{
-    double x = *(const double *)a, y = *(const double *)b;
-    return (x > y) - (x < y);
-}
-
-static double median(double *v, int n)
-{
-    qsort(v, (size_t)n, sizeof *v, by_value);
-    return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
-
 /* ---- the diagram: bench_chain's loop-free chain ------------------------------------------ */
-
-static char *chain_xml(int n)
-{
-    size_t cap = 8192 + (size_t)n * 400, len = 0;
-    char *s = malloc(cap);
-    if (!s) {
-        return NULL;
-    }
-    len += (size_t)snprintf(s + len, cap - len,
-                            "<diagram schema=\"1\" name=\"chain\">\n"
-                            "  <parameters><param name=\"wn\" value=\"%g\"/>"
-                            "<param name=\"zeta\" value=\"%g\"/></parameters>\n"
-                            "  <block name=\"input\" type=\"Step\"/>\n",
-                            WN, ZETA);
-    for (int i = 0; i < n; i++) {
-        len += (size_t)snprintf(s + len, cap - len,
-                                "  <block name=\"s%d\" type=\"TransferFcn\"><param name=\"num\" "
-                                "value=\"wn^2\"/><param name=\"den\" value=\"[1 2*zeta*wn "
-                                "wn^2]\"/></block>\n",
-                                i);
-        if (i == 0) {
-            len += (size_t)snprintf(s + len, cap - len,
-                                    "  <connect from=\"input.y\" to=\"s0.u\"/>\n");
-        } else {
-            len += (size_t)snprintf(s + len, cap - len,
-                                    "  <connect from=\"s%d.y\" to=\"s%d.u\"/>\n", i - 1, i);
-        }
-    }
-    snprintf(s + len, cap - len, "  <log signal=\"s%d.y\" name=\"y\"/>\n</diagram>\n", n - 1);
-    return s;
-}
 
 /* ---- the engine through the CLI's writer -------------------------------------------------- */
 
@@ -106,12 +57,12 @@ static double engine_csv(lb_system *sys, double output_step, const char *path)
     o.step = H;
     o.output_step = output_step;
     lb_diag_clear(&d);
-    t0 = now();
+    t0 = bench_now();
     cli_csv_sink(&csv, f, &sink);
     bad = lb_system_simulate(sys, &o, &sink, NULL, &d) != LB_OK;
     bad = cli_csv_flush(&csv) != 0 || bad;
     bad = fclose(f) != 0 || bad;
-    t0 = now() - t0;
+    t0 = bench_now() - t0;
     cli_csv_free(&csv);
     if (bad) {
         char buf[2048];
@@ -144,28 +95,14 @@ static double engine_drop(lb_system *sys)
     o.step = H;
     o.output_step = H;
     lb_diag_clear(&d);
-    t0 = now();
+    t0 = bench_now();
     if (lb_system_simulate(sys, &o, &sink, NULL, &d) != LB_OK) {
         return -1;
     }
-    return now() - t0;
+    return bench_now() - t0;
 }
 
 /* ---- hand-written reference ---------------------------------------------------------------- */
-
-/* Section i: z1' = z2, z2' = -wn^2 z1 - 2 zeta wn z2 + u_i, y_i = wn^2 z1, u_0 = 1,
- * u_i = y_{i-1}: the controllable canonical form the TransferFcn block uses. */
-static void chain_rhs(int n, const double *x, double *dx)
-{
-    const double a0 = WN * WN, a1 = 2 * ZETA * WN;
-    double u = 1.0;
-    for (int i = 0; i < n; i++) {
-        const double z1 = x[2 * i], z2 = x[2 * i + 1];
-        dx[2 * i] = z2;
-        dx[2 * i + 1] = -a0 * z1 - a1 * z2 + u;
-        u = a0 * z1;
-    }
-}
 
 /* RK4 over the chain; with out, a row "t,y" per step (and at t = 0) by fprintf %.17g. */
 static double hand_rk4(int n, FILE *out, double *y_end)
@@ -174,24 +111,24 @@ static double hand_rk4(int n, FILE *out, double *y_end)
     double *x = calloc((size_t)m, sizeof *x), *k = calloc((size_t)(5 * m), sizeof *k);
     double *k1 = k, *k2 = k + m, *k3 = k + 2 * m, *k4 = k + 3 * m, *tmp = k + 4 * m;
     long steps = (long)llround(T_END / H);
-    double t0 = now();
+    double t0 = bench_now();
     if (out) {
         fprintf(out, "time,y\n%.17g,%.17g\n", 0.0, 0.0);
     }
     for (long s = 0; s < steps; s++) {
-        chain_rhs(n, x, k1);
+        bench_chain_rhs(n, x, k1);
         for (int i = 0; i < m; i++) {
             tmp[i] = x[i] + 0.5 * H * k1[i];
         }
-        chain_rhs(n, tmp, k2);
+        bench_chain_rhs(n, tmp, k2);
         for (int i = 0; i < m; i++) {
             tmp[i] = x[i] + 0.5 * H * k2[i];
         }
-        chain_rhs(n, tmp, k3);
+        bench_chain_rhs(n, tmp, k3);
         for (int i = 0; i < m; i++) {
             tmp[i] = x[i] + H * k3[i];
         }
-        chain_rhs(n, tmp, k4);
+        bench_chain_rhs(n, tmp, k4);
         for (int i = 0; i < m; i++) {
             x[i] += H / 6 * (k1[i] + 2 * k2[i] + 2 * k3[i] + k4[i]);
         }
@@ -202,7 +139,7 @@ static double hand_rk4(int n, FILE *out, double *y_end)
     if (out) {
         fflush(out);
     }
-    t0 = now() - t0;
+    t0 = bench_now() - t0;
     *y_end = WN * WN * x[m - 2];
     free(x);
     free(k);
@@ -254,26 +191,26 @@ static void time_printers(const double *v, int n)
     double t;
     printf("\nnumber printers on the %d values of the row-per-step run (y and t), ns per number:\n",
            n);
-    t = now();
+    t = bench_now();
     for (int i = 0; i < n; i++) {
         sink += (size_t)snprintf(buf, sizeof buf, "%.17g", v[i]);
     }
     printf("  snprintf %%.17g (round-trips, not shortest)  %7.1f   %5.2f bytes\n",
-           1e9 * (now() - t) / n, (double)sink / n);
+           1e9 * (bench_now() - t) / n, (double)sink / n);
     sink = 0;
-    t = now();
+    t = bench_now();
     for (int i = 0; i < n; i++) {
         sink += (size_t)ladder(buf, v[i]);
     }
     printf("  %%.15g/%%.16g/%%.17g + strtod check          %7.1f   %5.2f bytes\n",
-           1e9 * (now() - t) / n, (double)sink / n);
+           1e9 * (bench_now() - t) / n, (double)sink / n);
     sink = 0;
-    t = now();
+    t = bench_now();
     for (int i = 0; i < n; i++) {
         sink += cli_num_format(buf, v[i]);
     }
     printf("  cli_num_format (shortest, Ryu)             %7.1f   %5.2f bytes\n",
-           1e9 * (now() - t) / n, (double)sink / n);
+           1e9 * (bench_now() - t) / n, (double)sink / n);
 }
 
 /* ---- main -------------------------------------------------------------------------------- */
@@ -281,7 +218,7 @@ static void time_printers(const double *v, int n)
 int main(int argc, char **argv)
 {
     int reps = argc > 1 ? atoi(argv[1]) : 5;
-    char *xml = chain_xml(N_SECTIONS);
+    char *xml = bench_chain_xml(N_SECTIONS, 0, 0);
     const char *dir = getenv("TMPDIR") ? getenv("TMPDIR") : "/tmp";
     char two_path[512], step_path[530], hand_path[530];
     double t_two[MAX_REPS], t_step[MAX_REPS], t_hand[MAX_REPS], t_hand_out[MAX_REPS];
@@ -335,9 +272,9 @@ int main(int argc, char **argv)
     rows_two = csv_rows(two_path, &y_two);
     rows_step = csv_rows(step_path, &y_step);
     {
-        double two = median(t_two, reps), step = median(t_step, reps);
-        double hand = median(t_hand, reps), hand_out = median(t_hand_out, reps);
-        double drop = median(t_drop, reps);
+        double two = bench_median(t_two, reps), step = bench_median(t_step, reps);
+        double hand = bench_median(t_hand, reps), hand_out = bench_median(t_hand_out, reps);
+        double drop = bench_median(t_drop, reps);
         printf("chain of %d TransferFcn sections, rk4 h = %g, 0..%g s, CSV through the CLI's "
                "writer, median of %d\n",
                N_SECTIONS, H, T_END, reps);

@@ -53,7 +53,7 @@ expect 2 "$plugins/duplicate.so: error: block type 'test.Gain' is defined twice:
     "$limber" run --plugin "$plugins/good.so" --plugin "$plugins/duplicate.so" "$tmp/plain.xml"
 expect 2 "$tmp/nothing.so: error: cannot load plugin: $tmp/nothing.so: cannot open shared object file: No such file or directory" \
     "$limber" blocks --plugin "$tmp/nothing.so"
-expect 2 "limber run: --plugin needs a shared object file" "$limber" run "$tmp/plain.xml" --plugin
+expect 2 "limber run: --plugin needs a value" "$limber" run "$tmp/plain.xml" --plugin
 
 # A built-in block's own file built unchanged as a plugin (tests/plugins/aero_atmosphere.c):
 # the plugin's aerotest.Atmosphere gives the built-in Atmosphere's CSV byte for byte.

@@ -271,7 +271,8 @@ fi
 expect 2 "limber run: cannot write '$tmp/no/such/dir.csv': No such file or directory" \
     "$d/pitch_loop.xml" -o "$tmp/no/such/dir.csv"
 expect 2 "limber run: unknown option '--bogus'" "$d/pitch_loop.xml" --bogus
-expect 2 "limber run: unknown option '--snapshot'" "$d/pitch_loop.xml" --snapshot 1
+expect 2 "limber run: option '--snapshot' is ambiguous: --snapshot-every or --snapshot-at?" \
+    "$d/pitch_loop.xml" --snapshot 1
 expect 2 "limber run: --trajectory needs --snapshot-every or --snapshot-at" \
     "$d/pitch_loop.xml" --trajectory "$tmp/x.lbt"
 expect 2 "limber run: --snapshot-every and --snapshot-at need --trajectory FILE" \
@@ -297,6 +298,22 @@ expect 2 "limber run: --set needs NAME=EXPR, got 'Kp'" "$d/pitch_loop.xml" --set
 expect 2 "limber run: more than one diagram file ('$d/pitch_loop.xml' and 'x.xml')" \
     "$d/pitch_loop.xml" x.xml
 [ ! -e "$tmp/x.lbt" ] || bad "a usage error left a trajectory file"
+
+# ---- option conventions (tools/opts.h): --opt=value, prefixes, suggestions, "--" ------------
+expect 2 "limber run: unknown option '--stpo-time'; did you mean '--stop-time'?" \
+    "$d/pitch_loop.xml" --stpo-time 2
+expect 2 "limber run: --stats takes no value" "$d/pitch_loop.xml" --stats=yes
+expect 2 "limber run: unknown option '-x'" "$d/pitch_loop.xml" -x
+expect 2 "limber run: no diagram file given" --stop-time 1
+expect 2 "limber run: --stop-time needs a number, got 'soon'" "$d/pitch_loop.xml" --stop-time=soon
+"$limber" run "$d/pitch_loop.xml" --stop-time 2 -o "$tmp/sep.csv" || bad "--stop-time 2"
+"$limber" run --stop-time=2 --output="$tmp/eq.csv" "$d/pitch_loop.xml" || bad "--stop-time=2"
+"$limber" run --stop-t 2 -o"$tmp/pre.csv" -- "$d/pitch_loop.xml" || bad "--stop-t 2 (a prefix)"
+cmp -s "$tmp/sep.csv" "$tmp/eq.csv" || bad "--opt=value differs from --opt value"
+cmp -s "$tmp/sep.csv" "$tmp/pre.csv" || bad "a unique prefix differs from the whole name"
+[ "$(tail -n 1 "$tmp/sep.csv" | cut -d, -f1)" = 2 ] || bad "--stop-time 2 did not stop at 2"
+"$limber" run --help | grep -q '^  --stop-time T         simulation stop time$' ||
+    bad "--help lacks the --stop-time line"
 
 [ "$fail" = 0 ] && echo "cli_run: all checks passed"
 exit $fail

@@ -11,6 +11,7 @@
 #include <stdio.h>
 
 #include "limber/limber.h"
+#include "tools/opts.h"
 
 enum { CLI_OK = 0, CLI_SIM_FAILED = 1, CLI_BAD_INPUT = 2 };
 
@@ -27,30 +28,28 @@ int cmd_mc(int argc, char **argv); /* and cmd_mc_merge: both in cmd_mc.c */
 int cmd_mc_merge(int argc, char **argv);
 int cmd_plot(int argc, char **argv);
 
+/* The option tables of the commands (tools/opts.h), for --help, completion and man pages. */
+extern const cli_command cli_cmd_run, cli_cmd_check, cli_cmd_blocks, cli_cmd_test_block, cli_cmd_mc,
+    cli_cmd_mc_merge;
+
 /* Print a diagnostic GCC-style to stderr. */
 void cli_print_diag(const lb_diag *d);
 /* Parse a number option value; prints an error and returns 0 when it is not a number. */
 int cli_number(const char *cmd, const char *opt, const char *text, double *out);
 /* Create a context with the logger on stderr; NULL (and a message) when out of memory. */
 lb_context *cli_context(void);
-/* Plugins named with --plugin PATH.so (repeatable) by run, check, blocks and test-block. */
-#define CLI_MAX_PLUGINS 64
-typedef struct cli_plugins {
-    const char *path[CLI_MAX_PLUGINS];
-    int n;
-} cli_plugins;
-/* When argv[*i] is --plugin, store its value, step *i past it and return 1; return 0 for any
- * other argument and -1 (message printed) when the value is missing or there are too many. */
-int cli_plugin_option(const char *cmd, int argc, char **argv, int *i, cli_plugins *p);
-/* cli_context, then load every plugin in order (the search path comes from
- * LIMBER_PLUGIN_PATH). NULL, with the diagnostic printed, when one is refused: exit code 2. */
-lb_context *cli_context_with(const cli_plugins *p);
+/* cli_context, then load every plugin of the list (--plugin, cli_opts_plugin) in order (the
+ * search path comes from LIMBER_PLUGIN_PATH). NULL, with the diagnostic printed, when one is
+ * refused: exit code 2. */
+lb_context *cli_context_with(const cli_list *plugins);
 /* Append the times of a list "1,2.5,10" given to option opt to (*v, *n) (realloc'ed); prints
  * "limber CMD: OPT needs times ..." and returns CLI_BAD_INPUT on a bad list. */
 int cli_parse_times(const char *cmd, const char *opt, const char *text, double **v, int *n);
-/* Apply a --set NAME=EXPR (opt "--set") or a --log SIGNAL[=NAME] (opt "--log") to a model,
- * printing errors as "limber CMD: ...". Returns CLI_OK or CLI_BAD_INPUT. */
+/* Apply a --set NAME=EXPR (opt "set" or "--set") or a --log SIGNAL[=NAME] (opt "log") to a
+ * model, printing errors as "limber CMD: ...". Returns CLI_OK or CLI_BAD_INPUT. */
 int cli_model_edit(const char *cmd, lb_model *m, const char *opt, const char *val);
+/* Apply every --set and --log of the list (cli_common.edits) in order. */
+int cli_model_edits(const char *cmd, lb_model *m, const cli_list *edits);
 /* Load a diagram file, printing the diagnostic on failure. Returns NULL on failure. */
 lb_model *cli_load(lb_context *ctx, const char *path);
 

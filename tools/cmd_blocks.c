@@ -3,6 +3,7 @@
  * parameters with defaults and docs), or print the whole block reference as Markdown (this is
  * how docs/blocks.md is generated; a test checks that it is current).
  */
+#include <stddef.h>
 #include <string.h>
 
 #include "tools/cli.h"
@@ -68,34 +69,43 @@ static void describe(const lb_block_type *t, FILE *f, int md)
     fputc('\n', f);
 }
 
+typedef struct blocks_args {
+    int markdown;
+} blocks_args;
+
+static const cli_opt blocks_opts[] = {
+    {.name = "markdown", .kind = CLI_FLAG, .offset = offsetof(blocks_args, markdown),
+     .help = "the reference as Markdown (docs/blocks.md is this output)"},
+    {.kind = CLI_INCLUDE, .include = cli_opts_plugin},
+    {0}};
+
+const cli_command cli_cmd_blocks = {
+    .name = "blocks",
+    .synopsis = "[TYPE] [--markdown] [--plugin PATH.so ...]",
+    .summary = "list block types, or describe one",
+    .opts = blocks_opts,
+    .pos_name = "block type",
+    .min_pos = 0,
+    .max_pos = 1};
+
 int cmd_blocks(int argc, char **argv)
 {
     lb_context *ctx;
-    const char *type = NULL;
-    int md = 0, rc = CLI_OK;
-    cli_plugins plugins = {{NULL}, 0};
-    for (int i = 1; i < argc; i++) {
-        int plugin = cli_plugin_option("blocks", argc, argv, &i, &plugins);
-        if (plugin < 0) {
-            return CLI_BAD_INPUT;
-        }
-        if (plugin > 0) {
-            continue;
-        }
-        if (strcmp(argv[i], "--markdown") == 0) {
-            md = 1;
-        } else if (strcmp(argv[i], "--help") == 0) {
-            printf("usage: limber blocks [TYPE] [--markdown] [--plugin PATH.so ...]\n");
-            return CLI_OK;
-        } else if (argv[i][0] == '-' || type) {
-            fprintf(stderr, "usage: limber blocks [TYPE] [--markdown] [--plugin PATH.so ...]\n");
-            return CLI_BAD_INPUT;
-        } else {
-            type = argv[i];
-        }
+    const char *type;
+    blocks_args a = {0};
+    cli_common c;
+    int md, rc;
+    cli_common_init(&c);
+    rc = cli_opts_parse(&cli_cmd_blocks, argc, argv, &a, &c);
+    if (rc != CLI_OK) {
+        cli_common_free(&c);
+        return rc == CLI_HELP_SHOWN ? CLI_OK : rc;
     }
-    ctx = cli_context_with(&plugins);
+    md = a.markdown;
+    type = c.args.n ? c.args.val[0] : NULL;
+    ctx = cli_context_with(&c.plugins);
     if (!ctx) {
+        cli_common_free(&c);
         return CLI_BAD_INPUT;
     }
     if (type) {
@@ -119,5 +129,6 @@ int cmd_blocks(int argc, char **argv)
         }
     }
     lb_context_destroy(ctx);
+    cli_common_free(&c);
     return rc;
 }

@@ -80,52 +80,45 @@ static void print_system(const char *file, const lb_system *sys)
     print_loops(sys);
 }
 
+static const cli_opt check_opts[] = {{.kind = CLI_INCLUDE, .include = cli_opts_plugin}, {0}};
+
+const cli_command cli_cmd_check = {
+    .name = "check",
+    .synopsis = "FILE [--plugin PATH.so ...]",
+    .summary = "validate a diagram and show blocks, states, order",
+    .opts = check_opts,
+    .pos_name = "diagram file",
+    .min_pos = 1,
+    .max_pos = 1};
+
 int cmd_check(int argc, char **argv)
 {
-    lb_context *ctx;
-    lb_model *m;
+    lb_context *ctx = NULL;
+    lb_model *m = NULL;
     lb_system *sys = NULL;
     lb_diag d;
-    cli_plugins plugins = {{NULL}, 0};
-    const char *file = NULL;
-    int rc = CLI_OK;
-    for (int i = 1; i < argc; i++) {
-        int plugin = cli_plugin_option("check", argc, argv, &i, &plugins);
-        if (plugin < 0) {
-            return CLI_BAD_INPUT;
-        }
-        if (plugin == 0 && strcmp(argv[i], "--help") == 0) {
-            printf("usage: limber check FILE [--plugin PATH.so ...]\n");
-            return CLI_OK;
-        }
-        if (plugin == 0 && (argv[i][0] == '-' || file)) {
-            fprintf(stderr, "usage: limber check FILE [--plugin PATH.so ...]\n");
-            return CLI_BAD_INPUT;
-        }
-        if (plugin == 0) {
-            file = argv[i];
-        }
+    cli_common c;
+    int rc;
+    cli_common_init(&c);
+    rc = cli_opts_parse(&cli_cmd_check, argc, argv, NULL, &c);
+    if (rc == CLI_OK) {
+        ctx = cli_context_with(&c.plugins);
+        rc = ctx ? CLI_OK : CLI_BAD_INPUT;
     }
-    if (!file) {
-        fprintf(stderr, "usage: limber check FILE [--plugin PATH.so ...]\n");
-        return CLI_BAD_INPUT;
+    if (rc == CLI_OK) {
+        m = cli_load(ctx, c.args.val[0]);
+        rc = m ? CLI_OK : CLI_BAD_INPUT;
     }
-    ctx = cli_context_with(&plugins);
-    if (!ctx) {
-        return CLI_BAD_INPUT;
-    }
-    m = cli_load(ctx, file);
     lb_diag_clear(&d);
-    if (!m) {
-        rc = CLI_BAD_INPUT;
-    } else if (lb_system_compile(ctx, m, &sys, &d) != LB_OK) {
+    if (rc == CLI_OK && lb_system_compile(ctx, m, &sys, &d) != LB_OK) {
         cli_print_diag(&d);
         rc = CLI_BAD_INPUT;
-    } else {
-        print_system(file, sys);
+    } else if (rc == CLI_OK) {
+        print_system(c.args.val[0], sys);
     }
     lb_system_destroy(sys);
     lb_model_destroy(m);
     lb_context_destroy(ctx);
-    return rc;
+    cli_common_free(&c);
+    return rc == CLI_HELP_SHOWN ? CLI_OK : rc;
 }

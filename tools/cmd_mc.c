@@ -13,6 +13,7 @@
 #include <errno.h>
 #include <math.h>
 #include <pthread.h>
+#include <stddef.h>
 #include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
@@ -20,29 +21,6 @@
 
 #include "limber/random.h"
 #include "tools/cli.h"
-
-static void mc_usage(FILE *f)
-{
-    fprintf(f, "usage: limber mc FILE --runs N [options]\n"
-               "  --runs N              number of runs of the campaign (run i for 0 <= i < N)\n"
-               "  --seed S              campaign seed (default 1): run i uses noise seed S + i\n"
-               "  --vary NAME=DIST      draw the top-level parameter NAME in every run; DIST is\n"
-               "                        normal(mu,sigma), uniform(a,b) or list(v1,v2,...) (run i\n"
-               "                        takes the value i mod n of the list); repeatable\n"
-               "  --shard I/K           run only the runs with i mod K = I (default 0/1)\n"
-               "  --jobs J              run J runs at a time, in threads (default 1)\n"
-               "  -o, --output DIR      output folder (default mc), created when missing:\n"
-               "                        run_<i>.csv, run_<i>.json, summary_<I>of<K>.csv\n"
-               "  --log SIGNAL[=NAME]   log a signal; repeatable\n"
-               "  --stats-at T1,T2,...  summary instants (default: each run's last row);\n"
-               "                        repeatable\n"
-               "  --set NAME=EXPR       override a top-level parameter in every run; repeatable\n"
-               "  --stop-time T, --start-time T, --solver NAME, --step H, --rtol R, --atol A,\n"
-               "  --max-step H, --output-step H   as for limber run\n"
-               "  --plugin PATH.so      load a block plugin; repeatable\n"
-               "usage: limber mc-merge DIR [-o FILE]\n"
-               "  merge every DIR/summary_<I>of<K>.csv into DIR/summary.csv (or FILE)\n");
-}
 
 /* ---- exact sums ---------------------------------------------------------------------------- */
 
@@ -472,61 +450,19 @@ typedef struct mc_args {
     double seed;
     long shard, n_shards;
     long jobs;
-    lb_sim_options opts; /* the command line's settings: NAN or NULL where not given */
-    cli_plugins plugins;
-    const char **edits; /* --set and --log in command-line order: option, value, ... */
-    int n_edits;
+    cli_common c; /* c.sim: the command line's settings (NAN or NULL where not given); c.edits:
+                   * --set and --log in command-line order; c.plugins */
+    lb_sim_options opts; /* c.sim, as every run starts from it */
     mc_vary *vary;
     int n_vary;
     double *at; /* every --stats-at list, joined */
     int n_at;
 } mc_args;
 
-static double *number_slot(mc_args *a, const char *opt)
+static int parse_seed(const char *cmd, const char *opt, const char *text, void *dst)
 {
-    static const char *const names[] = {"--stop-time", "--start-time", "--step",       "--rtol",
-                                        "--atol",      "--max-step",   "--output-step"};
-    double *slots[] = {&a->opts.stop_time, &a->opts.start_time, &a->opts.step,       &a->opts.rtol,
-                       &a->opts.atol,      &a->opts.max_step,   &a->opts.output_step};
-    for (size_t i = 0; i < sizeof names / sizeof names[0]; i++) {
-        if (strcmp(opt, names[i]) == 0) {
-            return slots[i];
-        }
-    }
-    return NULL;
-}
-
-static int takes_value(const char *opt)
-{
-    static const char *const names[] = {"-o",     "--output", "--runs",    "--seed",
-                                        "--vary", "--jobs",   "--shard",   "--log",
-                                        "--set",  "--solver", "--stats-at"};
-    for (size_t i = 0; i < sizeof names / sizeof names[0]; i++) {
-        if (strcmp(opt, names[i]) == 0) {
-            return 1;
-        }
-    }
-    return 0;
-}
-
-static int parse_whole(const char *opt, const char *text, long lo, long hi, long *out)
-{
-    char *end = NULL;
-    long v;
-    errno = 0;
-    v = strtol(text, &end, 10);
-    if (end == text || *end != 0 || errno != 0 || v < lo || v > hi) {
-        fprintf(stderr, "limber mc: %s needs a whole number from %ld to %ld, got '%s'\n", opt, lo,
-                hi, text);
-        return CLI_BAD_INPUT;
-    }
-    *out = v;
-    return CLI_OK;
-}
-
-static int parse_seed(mc_args *a, const char *text)
-{
-    if (!cli_number("mc", "--seed", text, &a->seed)) {
+    mc_args *a = dst;
+    if (!cli_number(cmd, opt, text, &a->seed)) {
         return CLI_BAD_INPUT;
     }
     if (!(a->seed >= 0 && a->seed <= 9007199254740992.0 && a->seed == floor(a->seed))) {
@@ -536,10 +472,13 @@ static int parse_seed(mc_args *a, const char *text)
     return CLI_OK;
 }
 
-static int parse_shard(mc_args *a, const char *text)
+static int parse_shard(const char *cmd, const char *opt, const char *text, void *dst)
 {
+    mc_args *a = dst;
     char *end = NULL;
     const char *k;
+    (void)cmd;
+    (void)opt;
     errno = 0;
     a->shard = strtol(text, &end, 10);
     if (end == text || *end != '/' || errno != 0) {
@@ -559,16 +498,19 @@ bad:
 }
 
 /* Append the times of one --stats-at list ("1,2.5,10"). */
-static int parse_times(mc_args *a, const char *text)
+static int parse_times(const char *cmd, const char *opt, const char *text, void *dst)
 {
-    return cli_parse_times("mc", "--stats-at", text, &a->at, &a->n_at);
+    mc_args *a = dst;
+    return cli_parse_times(cmd, opt, text, &a->at, &a->n_at);
 }
 
-static int add_vary(mc_args *a, const char *text)
+static int add_vary(const char *cmd, const char *opt, const char *text, void *dst)
 {
+    mc_args *a = dst;
     mc_vary *grown = realloc(a->vary, (size_t)(a->n_vary + 1) * sizeof *grown);
+    (void)opt;
     if (!grown) {
-        fprintf(stderr, "limber mc: out of memory\n");
+        fprintf(stderr, "limber %s: out of memory\n", cmd);
         return CLI_BAD_INPUT;
     }
     a->vary = grown;
@@ -576,35 +518,47 @@ static int add_vary(mc_args *a, const char *text)
     return parse_vary(&a->vary[a->n_vary++], text);
 }
 
-static int parse_value(mc_args *a, const char *opt, const char *val)
-{
-    double *slot = number_slot(a, opt);
-    if (slot) {
-        return cli_number("mc", opt, val, slot) ? CLI_OK : CLI_BAD_INPUT;
-    }
-    if (strcmp(opt, "-o") == 0 || strcmp(opt, "--output") == 0) {
-        a->dir = val;
-    } else if (strcmp(opt, "--runs") == 0) {
-        return parse_whole(opt, val, 1, 1000000000L, &a->runs);
-    } else if (strcmp(opt, "--jobs") == 0) {
-        return parse_whole(opt, val, 1, 256, &a->jobs);
-    } else if (strcmp(opt, "--seed") == 0) {
-        return parse_seed(a, val);
-    } else if (strcmp(opt, "--shard") == 0) {
-        return parse_shard(a, val);
-    } else if (strcmp(opt, "--vary") == 0) {
-        return add_vary(a, val);
-    } else if (strcmp(opt, "--stats-at") == 0) {
-        return parse_times(a, val);
-    } else if (strcmp(opt, "--solver") == 0) {
-        a->opts.solver = val;
-    } else {
-        /* --log and --set: applied to each model once it is loaded, in command-line order. */
-        a->edits[a->n_edits++] = opt;
-        a->edits[a->n_edits++] = val;
-    }
-    return CLI_OK;
-}
+#define MC(field) offsetof(mc_args, field)
+
+static const cli_opt mc_opts[] = {
+    {.name = "runs", .kind = CLI_WHOLE, .metavar = "N", .offset = MC(runs), .min = 1,
+     .max = 1000000000L, .help = "number of runs of the campaign (run i for 0 <= i < N)"},
+    {.name = "seed", .kind = CLI_CUSTOM, .metavar = "S", .parse = parse_seed,
+     .help = "campaign seed (default 1): run i uses noise seed S + i"},
+    {.name = "vary", .kind = CLI_CUSTOM, .metavar = "NAME=DIST", .parse = add_vary,
+     .help = "draw the top-level parameter NAME in every run; DIST is\n"
+             "normal(mu,sigma), uniform(a,b) or list(v1,v2,...) (run i\n"
+             "takes the value i mod n of the list); repeatable"},
+    {.name = "shard", .kind = CLI_CUSTOM, .metavar = "I/K", .parse = parse_shard,
+     .help = "run only the runs with i mod K = I (default 0/1)"},
+    {.name = "jobs", .kind = CLI_WHOLE, .metavar = "J", .offset = MC(jobs), .min = 1, .max = 256,
+     .help = "run J runs at a time, in threads (default 1)"},
+    {.name = "output", .letter = 'o', .kind = CLI_STRING, .metavar = "DIR", .offset = MC(dir),
+     .help = "output folder (default mc), created when missing:\n"
+             "run_<i>.csv, run_<i>.json, summary_<I>of<K>.csv"},
+    {.kind = CLI_INCLUDE, .include = cli_opts_log},
+    {.name = "stats-at", .kind = CLI_CUSTOM, .metavar = "T1,T2,...", .parse = parse_times,
+     .help = "summary instants (default: each run's last row);\nrepeatable"},
+    {.name = "set", .kind = CLI_LIST, .metavar = "NAME=EXPR", .common = 1,
+     .offset = offsetof(cli_common, edits),
+     .help = "override a top-level parameter in every run; repeatable"},
+    {.kind = CLI_INCLUDE, .include = cli_opts_times},
+    {.kind = CLI_INCLUDE, .include = cli_opts_solver},
+    {.kind = CLI_INCLUDE, .include = cli_opts_plugin},
+    {0}};
+
+#undef MC
+
+const cli_command cli_cmd_mc = {
+    .name = "mc",
+    .synopsis = "FILE --runs N [options]",
+    .summary = "Monte Carlo runs, shardable across machines",
+    .opts = mc_opts,
+    .epilog = "The solver and time options are as for limber run. limber mc-merge DIR merges\n"
+              "the shard summaries.\n",
+    .pos_name = "diagram file",
+    .min_pos = 1,
+    .max_pos = 1};
 
 /* A name given twice, or both fixed by --set and drawn by --vary, is a mistake. */
 static int check_names(const mc_args *a)
@@ -618,9 +572,10 @@ static int check_names(const mc_args *a)
                 return CLI_BAD_INPUT;
             }
         }
-        for (int e = 0; e < a->n_edits; e += 2) {
-            if (strcmp(a->edits[e], "--set") == 0 && strncmp(a->edits[e + 1], name, len) == 0 &&
-                a->edits[e + 1][len] == '=') {
+        for (int e = 0; e < a->c.edits.n; e++) {
+            const char *val = a->c.edits.val[e];
+            if (strcmp(a->c.edits.opt[e], "set") == 0 && strncmp(val, name, len) == 0 &&
+                val[len] == '=') {
                 fprintf(stderr, "limber mc: %s is given by both --set and --vary\n", name);
                 return CLI_BAD_INPUT;
             }
@@ -631,37 +586,12 @@ static int check_names(const mc_args *a)
 
 static int parse_args(int argc, char **argv, mc_args *a)
 {
-    for (int i = 1; i < argc; i++) {
-        const char *opt = argv[i];
-        int plugin = cli_plugin_option("mc", argc, argv, &i, &a->plugins);
-        if (plugin != 0) {
-            if (plugin < 0) {
-                return CLI_BAD_INPUT;
-            }
-        } else if (number_slot(a, opt) || takes_value(opt)) {
-            if (i + 1 >= argc) {
-                fprintf(stderr, "limber mc: %s needs a value\n", opt);
-                return CLI_BAD_INPUT;
-            }
-            if (parse_value(a, opt, argv[++i]) != CLI_OK) {
-                return CLI_BAD_INPUT;
-            }
-        } else if (opt[0] == '-' && opt[1] != 0) {
-            fprintf(stderr, "limber mc: unknown option '%s'\n", opt);
-            mc_usage(stderr);
-            return CLI_BAD_INPUT;
-        } else if (a->file) {
-            fprintf(stderr, "limber mc: more than one diagram file ('%s' and '%s')\n", a->file,
-                    opt);
-            return CLI_BAD_INPUT;
-        } else {
-            a->file = opt;
-        }
+    int rc = cli_opts_parse(&cli_cmd_mc, argc, argv, a, &a->c);
+    if (rc != CLI_OK) {
+        return rc;
     }
-    if (!a->file) {
-        mc_usage(stderr);
-        return CLI_BAD_INPUT;
-    }
+    a->file = a->c.args.val[0];
+    a->opts = a->c.sim;
     if (a->runs == 0) {
         fprintf(stderr, "limber mc: --runs N is required\n");
         return CLI_BAD_INPUT;
@@ -676,20 +606,13 @@ static int parse_args(int argc, char **argv, mc_args *a)
 
 /* ---- the model --------------------------------------------------------------------------- */
 
-static int apply_edit(lb_model *m, const char *opt, const char *val)
-{
-    return cli_model_edit("mc", m, opt, val);
-}
-
 /* The diagram with --set and --log applied; NULL (message printed) on failure. */
 static lb_model *load_model(lb_context *ctx, const mc_args *a)
 {
     lb_model *m = cli_load(ctx, a->file);
-    for (int i = 0; m && i < a->n_edits; i += 2) {
-        if (apply_edit(m, a->edits[i], a->edits[i + 1]) != CLI_OK) {
-            lb_model_destroy(m);
-            m = NULL;
-        }
+    if (m && cli_model_edits("mc", m, &a->c.edits) != CLI_OK) {
+        lb_model_destroy(m);
+        m = NULL;
     }
     return m;
 }
@@ -712,7 +635,7 @@ static int check_vary_names(const lb_model *m, const mc_args *a)
  * thread first also initializes the XML reader before threads use it. */
 static int validate(const mc_args *a)
 {
-    lb_context *ctx = cli_context_with(&a->plugins);
+    lb_context *ctx = cli_context_with(&a->c.plugins);
     lb_model *m = ctx ? load_model(ctx, a) : NULL;
     lb_system *sys = NULL;
     int rc = m ? CLI_OK : CLI_BAD_INPUT;
@@ -1049,10 +972,10 @@ static void json_run(FILE *f, const mc_args *a, long i, const double *params, co
         cli_json_string(f, a->vary[k].dist);
     }
     fputs("},\n  \"set\": [", f);
-    for (int e = 0, first = 1; e < a->n_edits; e += 2) {
-        if (strcmp(a->edits[e], "--set") == 0) {
+    for (int e = 0, first = 1; e < a->c.edits.n; e++) {
+        if (strcmp(a->c.edits.opt[e], "set") == 0) {
             fputs(first ? "" : ", ", f);
-            cli_json_string(f, a->edits[e + 1]);
+            cli_json_string(f, a->c.edits.val[e]);
             first = 0;
         }
     }
@@ -1209,7 +1132,7 @@ static long next_run(mc_campaign *c)
 static void *worker_main(void *arg)
 {
     mc_campaign *c = arg;
-    lb_context *ctx = cli_context_with(&c->a->plugins);
+    lb_context *ctx = cli_context_with(&c->a->c.plugins);
     lb_model *m = ctx ? load_model(ctx, c->a) : NULL;
     double *params = malloc((size_t)c->a->n_vary * sizeof *params + 1);
     if (m && params) {
@@ -1341,7 +1264,7 @@ static int campaign(const mc_args *a)
     {
         /* One compiled system for the whole campaign when no parameter varies. A compile error
          * is left to the runs, which report it as before. */
-        lb_context *ctx = a->n_vary == 0 && c.n_runs > 0 ? cli_context_with(&a->plugins) : NULL;
+        lb_context *ctx = a->n_vary == 0 && c.n_runs > 0 ? cli_context_with(&a->c.plugins) : NULL;
         lb_model *m = ctx ? load_model(ctx, a) : NULL;
         lb_system *sys = NULL;
         lb_diag d;
@@ -1372,39 +1295,19 @@ static void free_args(mc_args *a)
     }
     free(a->vary);
     free(a->at);
-    free(a->edits);
-}
-
-static int wants_help(int argc, char **argv)
-{
-    for (int i = 1; i < argc; i++) {
-        if (strcmp(argv[i], "--help") == 0 || strcmp(argv[i], "-h") == 0) {
-            return 1;
-        }
-    }
-    return 0;
+    cli_common_free(&a->c);
 }
 
 int cmd_mc(int argc, char **argv)
 {
     mc_args a;
     int rc;
-    if (wants_help(argc, argv)) {
-        mc_usage(stdout);
-        return CLI_OK;
-    }
     memset(&a, 0, sizeof a);
-    lb_sim_options_init(&a.opts);
-    a.opts.origin = "the command line";
+    cli_common_init(&a.c);
     a.dir = "mc";
     a.seed = 1;
     a.n_shards = 1;
     a.jobs = 1;
-    a.edits = malloc((size_t)argc * sizeof *a.edits);
-    if (!a.edits) {
-        fprintf(stderr, "limber mc: out of memory\n");
-        return CLI_BAD_INPUT;
-    }
     rc = parse_args(argc, argv, &a);
     if (rc == CLI_OK) {
         rc = validate(&a);
@@ -1416,7 +1319,7 @@ int cmd_mc(int argc, char **argv)
         rc = campaign(&a);
     }
     free_args(&a);
-    return rc;
+    return rc == CLI_HELP_SHOWN ? CLI_OK : rc;
 }
 
 /* ---- limber mc-merge ---------------------------------------------------------------------------
@@ -1698,44 +1601,48 @@ static int merge_shards(const char *dir, const shard_id *ids, long n, long k, co
     return rc;
 }
 
+typedef struct merge_args {
+    const char *out;
+} merge_args;
+
+static const cli_opt merge_opts[] = {
+    {.name = "output", .letter = 'o', .kind = CLI_STRING, .metavar = "FILE",
+     .offset = offsetof(merge_args, out), .help = "the merged summary (default DIR/summary.csv)"},
+    {0}};
+
+const cli_command cli_cmd_mc_merge = {
+    .name = "mc-merge",
+    .synopsis = "DIR [-o FILE]",
+    .summary = "merge the shard summaries of an mc campaign",
+    .opts = merge_opts,
+    .epilog = "Merges every DIR/summary_<I>of<K>.csv into DIR/summary.csv (or FILE).\n",
+    .pos_name = "folder",
+    .min_pos = 1,
+    .max_pos = 1};
+
 int cmd_mc_merge(int argc, char **argv)
 {
-    const char *dir = NULL, *out = NULL;
+    const char *dir, *out;
     char *def = NULL;
     shard_id *ids = NULL;
     long n = 0, k = 0;
+    merge_args a = {NULL};
+    cli_common c;
     int rc;
-    if (wants_help(argc, argv)) {
-        mc_usage(stdout);
-        return CLI_OK;
+    cli_common_init(&c);
+    rc = cli_opts_parse(&cli_cmd_mc_merge, argc, argv, &a, &c);
+    if (rc != CLI_OK) {
+        cli_common_free(&c);
+        return rc == CLI_HELP_SHOWN ? CLI_OK : rc;
     }
-    for (int i = 1; i < argc; i++) {
-        if (strcmp(argv[i], "-o") == 0 || strcmp(argv[i], "--output") == 0) {
-            if (i + 1 >= argc) {
-                fprintf(stderr, "limber mc-merge: %s needs a value\n", argv[i]);
-                return CLI_BAD_INPUT;
-            }
-            out = argv[++i];
-        } else if (argv[i][0] == '-' && argv[i][1] != 0) {
-            fprintf(stderr, "limber mc-merge: unknown option '%s'\n", argv[i]);
-            return CLI_BAD_INPUT;
-        } else if (dir) {
-            fprintf(stderr, "limber mc-merge: more than one folder ('%s' and '%s')\n", dir,
-                    argv[i]);
-            return CLI_BAD_INPUT;
-        } else {
-            dir = argv[i];
-        }
-    }
-    if (!dir) {
-        fprintf(stderr, "usage: limber mc-merge DIR [-o FILE]\n");
-        return CLI_BAD_INPUT;
-    }
+    dir = c.args.val[0];
+    out = a.out;
     if (!out) {
         size_t len = strlen(dir) + sizeof "/summary.csv";
         def = malloc(len);
         if (!def) {
             fprintf(stderr, "limber mc-merge: out of memory\n");
+            cli_common_free(&c);
             return CLI_BAD_INPUT;
         }
         snprintf(def, len, "%s/summary.csv", dir);
@@ -1750,5 +1657,6 @@ int cmd_mc_merge(int argc, char **argv)
     }
     free(ids);
     free(def);
+    cli_common_free(&c);
     return rc;
 }

@@ -9,48 +9,21 @@
  */
 #include <errno.h>
 #include <math.h>
+#include <stddef.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
 
 #include "tools/cli.h"
 
-static void run_usage(FILE *f)
-{
-    fprintf(f,
-            "usage: limber run FILE [options]\n"
-            "  -o, --output FILE     write CSV to FILE (default: standard output); a JSON\n"
-            "                        sidecar FILE.stats.json (FILE minus .csv) goes next to it\n"
-            "  --stop-time T         simulation stop time\n"
-            "  --start-time T        simulation start time\n"
-            "  --solver NAME         euler, heun, rk4, dopri5, bdf, bdf-dq, adams, adams-fixed\n"
-            "  --step H              fixed step (euler, heun, rk4)\n"
-            "  --rtol R, --atol A    tolerances of the variable-step solvers\n"
-            "  --max-step H          largest step of the variable-step solvers\n"
-            "  --output-step H       spacing of the output rows\n"
-            "  --zero-crossings on|off  locate zero crossings (variable-step solvers)\n"
-            "  --log SIGNAL[=NAME]   log a signal (block.port or block path); repeatable\n"
-            "  --set NAME=EXPR       override a top-level parameter; repeatable\n"
-            "  --stats               print run statistics to standard error\n"
-            "  --trajectory FILE     store snapshots in FILE; needs one or both of:\n"
-            "    --snapshot-every H  a snapshot at every multiple of H from the start time\n"
-            "    --snapshot-at T1,T2,...  snapshots at these times; repeatable\n"
-            "  --resume FILE --at T  start from the snapshot at time T of trajectory FILE\n"
-            "  --plugin PATH.so      load a block plugin; repeatable (a diagram's <use library>\n"
-            "                        is looked up on LIMBER_PLUGIN_PATH)\n"
-            "Options override the diagram's <simulation> settings.\n");
-}
-
 typedef struct run_args {
     const char *file, *out;
-    lb_sim_options opts; /* the command line's settings: NAN, NULL or -1 where not given */
+    cli_common c;  /* c.sim: the command line's settings (NAN, NULL or -1 where not given);
+                    * c.edits: --set and --log in command-line order; c.plugins */
+    lb_sim_options opts; /* c.sim with the trajectory's settings, handed to the engine */
     int stats;
-    cli_plugins plugins;
-    const char **edits; /* --set and --log in command-line order: option, value, option, ... */
-    int n_edits;
-    const char *traj; /* --trajectory */
-    double *snap_at;  /* every --snapshot-at list, joined */
-    int n_snap_at;
+    const char *traj;    /* --trajectory */
+    cli_times snap_at;   /* every --snapshot-at list, joined */
     double snap_every;   /* 0 when not given */
     const char *resume;  /* --resume */
     double at;           /* --at; NAN when not given */
@@ -59,91 +32,63 @@ typedef struct run_args {
 
 /* ---- options ----------------------------------------------------------------------------- */
 
-/* Options that take a number and go straight into lb_sim_options. */
-static double *number_slot(run_args *a, const char *opt)
+static int positive_interval(const char *cmd, const char *opt, const char *val, void *dst)
 {
-    static const char *const names[] = {"--stop-time", "--start-time", "--step",       "--rtol",
-                                        "--atol",      "--max-step",   "--output-step"};
-    double *slots[] = {&a->opts.stop_time, &a->opts.start_time, &a->opts.step,       &a->opts.rtol,
-                       &a->opts.atol,      &a->opts.max_step,   &a->opts.output_step};
-    for (size_t i = 0; i < sizeof names / sizeof names[0]; i++) {
-        if (strcmp(opt, names[i]) == 0) {
-            return slots[i];
-        }
+    if (!cli_number(cmd, opt, val, dst)) {
+        return CLI_BAD_INPUT;
     }
-    return NULL;
-}
-
-static int takes_value(const char *opt)
-{
-    static const char *const names[] = {
-        "-o",       "--output",     "--solver",        "--log",
-        "--set",    "--trajectory", "--snapshot-at",   "--snapshot-every",
-        "--resume", "--at",         "--zero-crossings"};
-    for (size_t i = 0; i < sizeof names / sizeof names[0]; i++) {
-        if (strcmp(opt, names[i]) == 0) {
-            return 1;
-        }
-    }
-    return 0;
-}
-
-/* Append the times of one --snapshot-at list ("1,2.5,10"). */
-static int parse_times(run_args *a, const char *text)
-{
-    return cli_parse_times("run", "--snapshot-at", text, &a->snap_at, &a->n_snap_at);
-}
-
-/* Store the value of one option that takes a value. */
-static int parse_value(run_args *a, const char *opt, const char *val)
-{
-    double *slot = number_slot(a, opt);
-    if (slot) {
-        return cli_number("run", opt, val, slot) ? CLI_OK : CLI_BAD_INPUT;
-    }
-    if (strcmp(opt, "-o") == 0 || strcmp(opt, "--output") == 0) {
-        a->out = val;
-    } else if (strcmp(opt, "--solver") == 0) {
-        a->opts.solver = val;
-    } else if (strcmp(opt, "--log") == 0 || strcmp(opt, "--set") == 0) {
-        /* Applied to the model once it is loaded, in command-line order. */
-        a->edits[a->n_edits++] = opt;
-        a->edits[a->n_edits++] = val;
-    } else if (strcmp(opt, "--trajectory") == 0) {
-        a->traj = val;
-    } else if (strcmp(opt, "--resume") == 0) {
-        a->resume = val;
-    } else if (strcmp(opt, "--snapshot-at") == 0) {
-        return parse_times(a, val);
-    } else if (strcmp(opt, "--snapshot-every") == 0) {
-        if (!cli_number("run", opt, val, &a->snap_every)) {
-            return CLI_BAD_INPUT;
-        }
-        if (!(a->snap_every > 0)) {
-            fprintf(stderr, "limber run: --snapshot-every needs a positive interval, got '%s'\n",
-                    val);
-            return CLI_BAD_INPUT;
-        }
-    } else if (strcmp(opt, "--at") == 0) {
-        a->at_text = val;
-        return cli_number("run", opt, val, &a->at) ? CLI_OK : CLI_BAD_INPUT;
-    } else if (strcmp(opt, "--zero-crossings") == 0) {
-        if (strcmp(val, "on") != 0 && strcmp(val, "off") != 0) {
-            fprintf(stderr, "limber run: --zero-crossings needs 'on' or 'off', got '%s'\n", val);
-            return CLI_BAD_INPUT;
-        }
-        a->opts.zero_crossings = strcmp(val, "on") == 0;
+    if (!(*(double *)dst > 0)) {
+        fprintf(stderr, "limber %s: %s needs a positive interval, got '%s'\n", cmd, opt, val);
+        return CLI_BAD_INPUT;
     }
     return CLI_OK;
 }
+
+#define RUN(field) offsetof(run_args, field)
+
+static const cli_opt run_opts[] = {
+    {.name = "output", .letter = 'o', .kind = CLI_STRING, .metavar = "FILE", .offset = RUN(out),
+     .help = "write CSV to FILE (default: standard output); a JSON\n"
+             "sidecar FILE.stats.json (FILE minus .csv) goes next to it"},
+    {.kind = CLI_INCLUDE, .include = cli_opts_times},
+    {.kind = CLI_INCLUDE, .include = cli_opts_solver},
+    {.kind = CLI_INCLUDE, .include = cli_opts_log},
+    {.kind = CLI_INCLUDE, .include = cli_opts_set},
+    {.name = "stats", .kind = CLI_FLAG, .offset = RUN(stats),
+     .help = "print run statistics to standard error"},
+    {.name = "trajectory", .kind = CLI_STRING, .metavar = "FILE", .offset = RUN(traj),
+     .help = "store snapshots in FILE; needs --snapshot-every,\n--snapshot-at or both"},
+    {.name = "snapshot-every", .kind = CLI_CUSTOM, .metavar = "H", .offset = RUN(snap_every),
+     .parse = positive_interval,
+     .help = "a snapshot at every multiple of H from the start time"},
+    {.name = "snapshot-at", .kind = CLI_TIMES, .metavar = "T1,T2,...", .offset = RUN(snap_at),
+     .help = "snapshots at these times; repeatable"},
+    {.name = "resume", .kind = CLI_STRING, .metavar = "FILE", .offset = RUN(resume),
+     .help = "start from the snapshot at time --at T of trajectory FILE"},
+    {.name = "at", .kind = CLI_STRING, .metavar = "T", .offset = RUN(at_text),
+     .help = "the time of the snapshot --resume starts from"},
+    {.kind = CLI_INCLUDE, .include = cli_opts_plugin},
+    {0}};
+
+#undef RUN
+
+const cli_command cli_cmd_run = {
+    .name = "run",
+    .synopsis = "FILE [options]",
+    .summary = "simulate a diagram, write CSV",
+    .opts = run_opts,
+    .epilog = "Options override the diagram's <simulation> settings.\n",
+    .pos_name = "diagram file",
+    .min_pos = 1,
+    .max_pos = 1};
 
 /* Options that only make sense together. */
 static int check_combinations(const run_args *a)
 {
     const char *msg = NULL;
-    if (a->traj && a->snap_every == 0 && a->n_snap_at == 0) {
+    if (a->traj && a->snap_every == 0 && a->snap_at.n == 0) {
         msg = "--trajectory needs --snapshot-every or --snapshot-at";
-    } else if (!a->traj && (a->snap_every > 0 || a->n_snap_at > 0)) {
+    } else if (!a->traj && (a->snap_every > 0 || a->snap_at.n > 0)) {
         msg = "--snapshot-every and --snapshot-at need --trajectory FILE";
     } else if (a->resume && isnan(a->at)) {
         msg = "--resume needs --at T, the time of the snapshot to start from";
@@ -159,45 +104,16 @@ static int check_combinations(const run_args *a)
 
 static int parse_args(int argc, char **argv, run_args *a)
 {
-    for (int i = 1; i < argc; i++) {
-        const char *opt = argv[i];
-        int plugin = cli_plugin_option("run", argc, argv, &i, &a->plugins);
-        if (plugin != 0) {
-            if (plugin < 0) {
-                return CLI_BAD_INPUT;
-            }
-        } else if (number_slot(a, opt) || takes_value(opt)) {
-            if (i + 1 >= argc) {
-                fprintf(stderr, "limber run: %s needs a value\n", opt);
-                return CLI_BAD_INPUT;
-            }
-            if (parse_value(a, opt, argv[++i]) != CLI_OK) {
-                return CLI_BAD_INPUT;
-            }
-        } else if (strcmp(opt, "--stats") == 0) {
-            a->stats = 1;
-        } else if (opt[0] == '-' && opt[1] != 0) {
-            fprintf(stderr, "limber run: unknown option '%s'\n", opt);
-            run_usage(stderr);
-            return CLI_BAD_INPUT;
-        } else if (a->file) {
-            fprintf(stderr, "limber run: more than one diagram file ('%s' and '%s')\n", a->file,
-                    opt);
-            return CLI_BAD_INPUT;
-        } else {
-            a->file = opt;
-        }
+    int rc = cli_opts_parse(&cli_cmd_run, argc, argv, a, &a->c);
+    if (rc != CLI_OK) {
+        return rc;
     }
-    if (!a->file) {
-        run_usage(stderr);
+    a->file = a->c.args.val[0];
+    a->opts = a->c.sim;
+    if (a->at_text && !cli_number("run", "--at", a->at_text, &a->at)) {
         return CLI_BAD_INPUT;
     }
     return check_combinations(a);
-}
-
-static int apply_edit(lb_model *m, const char *opt, const char *val)
-{
-    return cli_model_edit("run", m, opt, val);
 }
 
 /* ---- snapshots ----------------------------------------------------------------------------- */
@@ -301,8 +217,8 @@ static int open_trajectory(const lb_system *sys, run_args *a, snap_writer *w)
  * engine's). A resumed run needs no others: the snapshot carries the fixed-step grid. */
 static int plan_stops(run_args *a)
 {
-    a->opts.snapshot_times = a->snap_at;
-    a->opts.n_snapshot_times = a->n_snap_at;
+    a->opts.snapshot_times = a->snap_at.v;
+    a->opts.n_snapshot_times = a->snap_at.n;
     return CLI_OK;
 }
 
@@ -402,10 +318,10 @@ static void json_edits(FILE *f, const run_args *a, const char *opt)
 {
     int first = 1;
     fputc('[', f);
-    for (int i = 0; i < a->n_edits; i += 2) {
-        if (strcmp(a->edits[i], opt) == 0) {
+    for (int i = 0; i < a->c.edits.n; i++) {
+        if (strcmp(a->c.edits.opt[i], opt) == 0) {
             fputs(first ? "" : ", ", f);
-            cli_json_string(f, a->edits[i + 1]);
+            cli_json_string(f, a->c.edits.val[i]);
             first = 0;
         }
     }
@@ -449,9 +365,9 @@ static void json_snapshots(FILE *f, const run_args *a)
         fputs(", \"snapshot_every\": ", f);
         json_number(f, a->snap_every > 0 ? a->snap_every : NAN);
         fputs(", \"snapshot_at\": [", f);
-        for (int i = 0; i < a->n_snap_at; i++) {
+        for (int i = 0; i < a->snap_at.n; i++) {
             fputs(i ? ", " : "", f);
-            json_number(f, a->snap_at[i]);
+            json_number(f, a->snap_at.v[i]);
         }
         fputs("]}", f);
     } else {
@@ -518,9 +434,9 @@ static void write_sidecar(const run_args *a, run_result *r)
         json_settings(f, r->have_used ? &r->used : &none);
     }
     fputs("  \"set\": ", f);
-    json_edits(f, a, "--set");
+    json_edits(f, a, "set");
     fputs(",\n  \"log\": ", f);
-    json_edits(f, a, "--log");
+    json_edits(f, a, "log");
     fputs(",\n", f);
     json_snapshots(f, a);
     json_stats(f, r);
@@ -679,39 +595,27 @@ int cmd_run(int argc, char **argv)
     lb_context *ctx = NULL;
     lb_model *m = NULL;
     int rc;
-    for (int i = 1; i < argc; i++) {
-        if (strcmp(argv[i], "--help") == 0 || strcmp(argv[i], "-h") == 0) {
-            run_usage(stdout);
-            return CLI_OK;
-        }
-    }
     memset(&a, 0, sizeof a);
-    lb_sim_options_init(&a.opts);
-    a.opts.origin = "the command line";
+    cli_common_init(&a.c);
     a.at = NAN;
-    a.edits = malloc((size_t)argc * sizeof *a.edits);
-    if (!a.edits) {
-        fprintf(stderr, "limber run: out of memory\n");
-        return CLI_BAD_INPUT;
-    }
     rc = parse_args(argc, argv, &a);
     if (rc == CLI_OK) {
-        ctx = cli_context_with(&a.plugins);
+        ctx = cli_context_with(&a.c.plugins);
         rc = ctx ? CLI_OK : CLI_BAD_INPUT;
     }
     if (rc == CLI_OK) {
         m = cli_load(ctx, a.file);
         rc = m ? CLI_OK : CLI_BAD_INPUT;
     }
-    for (int i = 0; rc == CLI_OK && i < a.n_edits; i += 2) {
-        rc = apply_edit(m, a.edits[i], a.edits[i + 1]);
+    if (rc == CLI_OK) {
+        rc = cli_model_edits("run", m, &a.c.edits);
     }
     if (rc == CLI_OK) {
         rc = simulate(ctx, m, &a);
     }
     lb_model_destroy(m);
     lb_context_destroy(ctx);
-    free(a.edits);
-    free(a.snap_at);
-    return rc;
+    cli_common_free(&a.c);
+    free(a.snap_at.v);
+    return rc == CLI_HELP_SHOWN ? CLI_OK : rc;
 }

@@ -6,6 +6,7 @@
  * Exit codes: 0 every check passed, 1 a check failed or could not be made, 2 bad usage or a
  * plugin was refused.
  */
+#include <stddef.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -15,18 +16,8 @@
 
 #define MAX_PARAMS 64
 
-static void usage(FILE *f)
-{
-    fprintf(f, "usage: limber test-block [--plugin PATH.so ...] [TYPE] [options]\n"
-               "  --plugin PATH.so     load a plugin; without TYPE all its types are tested\n"
-               "  --param NAME=VALUE   a parameter value instead of the default; repeatable\n"
-               "  --verbose            also print how many checks of each kind passed\n"
-               "TYPE may be a built-in type. Exit 0 when every check passes, 1 when one fails or\n"
-               "could not be made (a required parameter without a value: give --param).\n");
-}
-
 typedef struct tb_args {
-    cli_plugins plugins;
+    cli_common c; /* c.plugins: --plugin; c.args: TYPE */
     const char *type;
     const char *pairs[2 * MAX_PARAMS];
     char *owned[MAX_PARAMS];
@@ -39,6 +30,7 @@ static void args_free(tb_args *a)
     for (int k = 0; k < a->n_pairs; k++) {
         free(a->owned[k]);
     }
+    cli_common_free(&a->c);
 }
 
 static int add_param(tb_args *a, const char *text)
@@ -62,35 +54,44 @@ static int add_param(tb_args *a, const char *text)
     return 1;
 }
 
+static int param_option(const char *cmd, const char *opt, const char *val, void *dst)
+{
+    (void)cmd;
+    (void)opt;
+    return add_param(dst, val) ? CLI_OK : CLI_BAD_INPUT;
+}
+
+static const cli_opt tb_opts[] = {
+    {.name = "plugin", .kind = CLI_LIST, .metavar = "PATH.so", .common = 1,
+     .offset = offsetof(cli_common, plugins),
+     .help = "load a plugin; without TYPE all its types are tested"},
+    {.name = "param", .kind = CLI_CUSTOM, .metavar = "NAME=VALUE", .offset = 0,
+     .parse = param_option, .help = "a parameter value instead of the default; repeatable"},
+    {.name = "verbose", .kind = CLI_FLAG, .offset = offsetof(tb_args, verbose),
+     .help = "also print how many checks of each kind passed"},
+    {0}};
+
+const cli_command cli_cmd_test_block = {
+    .name = "test-block",
+    .synopsis = "[--plugin PATH.so ...] [TYPE] [options]",
+    .summary = "run the block conformance suite on a plugin",
+    .opts = tb_opts,
+    .epilog = "TYPE may be a built-in type. Exit 0 when every check passes, 1 when one fails or\n"
+              "could not be made (a required parameter without a value: give --param).\n",
+    .pos_name = "block type",
+    .min_pos = 0,
+    .max_pos = 1};
+
 static int parse(int argc, char **argv, tb_args *a)
 {
-    for (int i = 1; i < argc; i++) {
-        int plugin = cli_plugin_option("test-block", argc, argv, &i, &a->plugins);
-        if (plugin < 0) {
-            return CLI_BAD_INPUT;
-        }
-        if (plugin > 0) {
-            continue;
-        }
-        if (strcmp(argv[i], "--help") == 0 || strcmp(argv[i], "-h") == 0) {
-            usage(stdout);
-            return -1;
-        }
-        if (strcmp(argv[i], "--verbose") == 0) {
-            a->verbose = 1;
-        } else if (strcmp(argv[i], "--param") == 0) {
-            if (i + 1 >= argc || !add_param(a, argv[++i])) {
-                return CLI_BAD_INPUT;
-            }
-        } else if (argv[i][0] == '-' || a->type) {
-            usage(stderr);
-            return CLI_BAD_INPUT;
-        } else {
-            a->type = argv[i];
-        }
+    int rc = cli_opts_parse(&cli_cmd_test_block, argc, argv, a, &a->c);
+    if (rc != CLI_OK) {
+        return rc;
     }
-    if (a->plugins.n == 0 && !a->type) {
-        usage(stderr);
+    a->type = a->c.args.n ? a->c.args.val[0] : NULL;
+    if (a->c.plugins.n == 0 && !a->type) {
+        fprintf(stderr, "limber test-block: give --plugin PATH.so, a block TYPE or both\n");
+        fprintf(stderr, "usage: limber test-block %s\n", cli_cmd_test_block.synopsis);
         return CLI_BAD_INPUT;
     }
     return CLI_OK;
@@ -142,14 +143,14 @@ static int run_tests(lb_context *ctx, const lb_library *const *libs, const tb_ar
             fprintf(stderr, "limber test-block: unknown block type '%s'\n", a->type);
             return CLI_BAD_INPUT;
         }
-        for (int k = 0; k < a->plugins.n; k++) {
+        for (int k = 0; k < a->c.plugins.n; k++) {
             for (int i = 0; i < libs[k]->n_types; i++) {
                 plugin |= libs[k]->types[i] == t;
             }
         }
         return test_one(t, a, plugin) ? CLI_OK : CLI_SIM_FAILED;
     }
-    for (int k = 0; k < a->plugins.n; k++) {
+    for (int k = 0; k < a->c.plugins.n; k++) {
         for (int i = 0; i < libs[k]->n_types; i++) {
             failed += !test_one(libs[k]->types[i], a, 1);
             tested++;
@@ -161,29 +162,33 @@ static int run_tests(lb_context *ctx, const lb_library *const *libs, const tb_ar
 
 int cmd_test_block(int argc, char **argv)
 {
-    const lb_library *libs[CLI_MAX_PLUGINS];
+    const lb_library **libs;
     lb_context *ctx;
     tb_args a;
     int rc;
     memset(&a, 0, sizeof a);
+    cli_common_init(&a.c);
     rc = parse(argc, argv, &a);
     if (rc != CLI_OK) {
         args_free(&a);
-        return rc < 0 ? CLI_OK : rc;
+        return rc == CLI_HELP_SHOWN ? CLI_OK : rc;
     }
-    ctx = cli_context();
-    for (int k = 0; ctx && k < a.plugins.n; k++) {
+    libs = calloc((size_t)a.c.plugins.n + 1, sizeof *libs);
+    ctx = libs ? cli_context() : NULL;
+    for (int k = 0; ctx && k < a.c.plugins.n; k++) {
         lb_diag d;
         lb_diag_clear(&d);
-        if (lb_context_load_plugin(ctx, a.plugins.path[k], &libs[k], &d) != LB_OK) {
+        if (lb_context_load_plugin(ctx, a.c.plugins.val[k], &libs[k], &d) != LB_OK) {
             cli_print_diag(&d);
             lb_context_destroy(ctx);
+            free(libs);
             args_free(&a);
             return CLI_BAD_INPUT;
         }
     }
     rc = ctx ? run_tests(ctx, libs, &a) : CLI_BAD_INPUT;
     lb_context_destroy(ctx);
+    free(libs);
     args_free(&a);
     return rc;
 }

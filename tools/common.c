@@ -49,30 +49,13 @@ lb_context *cli_context(void)
     return ctx;
 }
 
-int cli_plugin_option(const char *cmd, int argc, char **argv, int *i, cli_plugins *p)
-{
-    if (strcmp(argv[*i], "--plugin") != 0) {
-        return 0;
-    }
-    if (*i + 1 >= argc) {
-        fprintf(stderr, "limber %s: --plugin needs a shared object file\n", cmd);
-        return -1;
-    }
-    if (p->n == CLI_MAX_PLUGINS) {
-        fprintf(stderr, "limber %s: more than %d --plugin options\n", cmd, CLI_MAX_PLUGINS);
-        return -1;
-    }
-    p->path[p->n++] = argv[++*i];
-    return 1;
-}
-
-lb_context *cli_context_with(const cli_plugins *p)
+lb_context *cli_context_with(const cli_list *p)
 {
     lb_context *ctx = cli_context();
     for (int k = 0; ctx && p && k < p->n; k++) {
         lb_diag d;
         lb_diag_clear(&d);
-        if (lb_context_load_plugin(ctx, p->path[k], NULL, &d) != LB_OK) {
+        if (lb_context_load_plugin(ctx, p->val[k], NULL, &d) != LB_OK) {
             cli_print_diag(&d);
             lb_context_destroy(ctx);
             return NULL;
@@ -118,12 +101,15 @@ int cli_model_edit(const char *cmd, lb_model *m, const char *opt, const char *va
     lb_status st;
     char *copy = strdup(val);
     char *eq = copy ? strchr(copy, '=') : NULL;
+    int set;
     lb_diag_clear(&d);
+    opt += strspn(opt, "-"); /* "--set" or "set" */
+    set = strcmp(opt, "set") == 0;
     if (!copy) {
         fprintf(stderr, "limber %s: out of memory\n", cmd);
         return CLI_BAD_INPUT;
     }
-    if (strcmp(opt, "--set") == 0) {
+    if (set) {
         if (!eq || eq == copy) {
             fprintf(stderr, "limber %s: --set needs NAME=EXPR, got '%s'\n", cmd, val);
             free(copy);
@@ -140,12 +126,22 @@ int cli_model_edit(const char *cmd, lb_model *m, const char *opt, const char *va
     free(copy);
     if (st != LB_OK && d.file[0] == 0) {
         /* Not about a file: say which option it was. */
-        fprintf(stderr, "limber %s: %s %s: %s\n", cmd, opt, val, d.message);
+        fprintf(stderr, "limber %s: --%s %s: %s\n", cmd, opt, val, d.message);
         return CLI_BAD_INPUT;
     }
     if (st != LB_OK) {
         cli_print_diag(&d);
         return CLI_BAD_INPUT;
+    }
+    return CLI_OK;
+}
+
+int cli_model_edits(const char *cmd, lb_model *m, const cli_list *edits)
+{
+    for (int i = 0; i < edits->n; i++) {
+        if (cli_model_edit(cmd, m, edits->opt[i], edits->val[i]) != CLI_OK) {
+            return CLI_BAD_INPUT;
+        }
     }
     return CLI_OK;
 }

@@ -86,6 +86,11 @@ target_compile_definitions(limber PRIVATE _POSIX_C_SOURCE=200809L)
 # limber mc runs its runs in threads (--jobs).
 find_package(Threads REQUIRED)
 target_link_libraries(limber PRIVATE limber_static Threads::Threads)
+# MAT files (-o out.mat) are written by libmatio (Debian libmatio-dev; docs/design.md says why):
+# only the CLI links it, the engine library does not.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(MATIO REQUIRED IMPORTED_TARGET matio)
+target_link_libraries(limber PRIVATE PkgConfig::MATIO)
 
 include(cmake/install.cmake)
 

@@ -8,6 +8,7 @@
 
 #include "limber/linearize.h"
 #include "tools/cli.h"
+#include "tools/mat.h"
 
 static void lin_usage(FILE *f)
 {
@@ -21,7 +22,8 @@ static void lin_usage(FILE *f)
             "  --trajectory FILE     take the instants from a stored trajectory (limber run\n"
             "                        --trajectory) instead of simulating to them\n"
             "  -o, --output-file F   write there (default: standard output)\n"
-            "  --format json|m       lin.json (default) or an Octave/MATLAB script\n"
+            "  --format json|m|mat|mat73|mat5  lin.json (default), an Octave/MATLAB script,\n"
+            "                        or a MAT file v7.3 (mat) or v5; -o NAME.mat means mat\n"
             "  --rel-step R          central-difference step relative to max(|v|, 1) (1e-5)\n"
             "  --pade-order N        order of the delays' Pade approximants (2)\n"
             "  --solver, --step, --rtol, --atol, --max-step, --set NAME=EXPR\n"
@@ -113,6 +115,20 @@ typedef struct lin_args {
     lb_sim_options so;
 } lin_args;
 
+/* 1 when the models go to a MAT file: --format mat, mat73 or mat5, or no --format and -o NAME.mat
+ * (v, when not NULL, gets the version). */
+static int mat_output(const lin_args *a, cli_mat_version *v)
+{
+    cli_mat_version ver;
+    int is_mat = a->format && (strcmp(a->format, "json") == 0 || strcmp(a->format, "m") == 0)
+                     ? 0
+                     : cli_mat_format(a->format, a->out, &ver) > 0;
+    if (v) {
+        *v = ver;
+    }
+    return is_mat;
+}
+
 static int parse(lin_args *a, int argc, char **argv)
 {
     for (int i = 1; i < argc; i++) {
@@ -193,8 +209,14 @@ static int parse(lin_args *a, int argc, char **argv)
         fprintf(stderr, "limber linearize: give at least one --input and one --output (or --loop)\n");
         return CLI_BAD_INPUT;
     }
-    if (a->format && strcmp(a->format, "json") != 0 && strcmp(a->format, "m") != 0) {
-        fprintf(stderr, "limber linearize: --format is json or m, not '%s'\n", a->format);
+    if (a->format && strcmp(a->format, "json") != 0 && strcmp(a->format, "m") != 0 &&
+        !mat_output(a, NULL)) {
+        fprintf(stderr, "limber linearize: --format is json, m, mat, mat73 or mat5, not '%s'\n",
+                a->format);
+        return CLI_BAD_INPUT;
+    }
+    if (mat_output(a, NULL) && !a->out) {
+        fprintf(stderr, "limber linearize: a MAT file needs -o FILE\n");
         return CLI_BAD_INPUT;
     }
     if (a->subsystem && a->blocks.n > 0) {
@@ -232,6 +254,17 @@ static int emit(const lin_args *a, lb_lti_set *set)
             for (int i = 0; i < m->p * m->m; i++) {
                 m->D[i] = m->D[i] != 0 ? -m->D[i] : 0.0;
             }
+        }
+    }
+    {
+        cli_mat_version v;
+        if (mat_output(a, &v)) {
+            char err[1024];
+            if (cli_mat_write_lti(a->out, v, set, a->file, err, sizeof err) != 0) {
+                fprintf(stderr, "limber linearize: %s\n", err);
+                return CLI_SIM_FAILED;
+            }
+            return CLI_OK;
         }
     }
     if (a->format && strcmp(a->format, "m") == 0) {

@@ -15,9 +15,11 @@
 #include <sys/stat.h>
 
 #include "tools/cli.h"
+#include "tools/mat.h"
 
 typedef struct run_args {
     const char *file, *out;
+    int format; /* --format: an index into formats; -1 when not given (-o's extension decides) */
     cli_common c;  /* c.sim: the command line's settings (NAN, NULL or -1 where not given);
                     * c.edits: --set and --log in command-line order; c.plugins */
     lb_sim_options opts; /* c.sim with the trajectory's settings, handed to the engine */
@@ -44,12 +46,19 @@ static int positive_interval(const char *cmd, const char *opt, const char *val, 
     return CLI_OK;
 }
 
+/* The formats of -o's file (tools/mat.h). */
+static const char *const formats[] = {"csv", "mat", "mat73", "mat5", NULL};
+
 #define RUN(field) offsetof(run_args, field)
 
 static const cli_opt run_opts[] = {
     {.name = "output", .letter = 'o', .kind = CLI_STRING, .metavar = "FILE", .offset = RUN(out),
      .help = "write CSV to FILE (default: standard output); a JSON\n"
              "sidecar FILE.stats.json (FILE minus .csv) goes next to it"},
+    {.name = "format", .kind = CLI_ENUM, .offset = RUN(format), .choices = formats,
+     .help = "the format of -o's file: CSV, or a MAT file v7.3 (HDF5;\n"
+             "mat is mat73) or v5; default: mat73 for a name ending\n"
+             "in .mat, else CSV"},
     {.kind = CLI_INCLUDE, .include = cli_opts_times},
     {.kind = CLI_INCLUDE, .include = cli_opts_solver},
     {.kind = CLI_INCLUDE, .include = cli_opts_log},
@@ -111,6 +120,10 @@ static int parse_args(int argc, char **argv, run_args *a)
     a->file = a->c.args.val[0];
     a->opts = a->c.sim;
     if (a->at_text && !cli_number("run", "--at", a->at_text, &a->at)) {
+        return CLI_BAD_INPUT;
+    }
+    if (!a->out && a->format >= 0 && strcmp(formats[a->format], "csv") != 0) {
+        fprintf(stderr, "limber run: a MAT file needs -o FILE (--format %s)\n", formats[a->format]);
         return CLI_BAD_INPUT;
     }
     return check_combinations(a);
@@ -278,7 +291,7 @@ static void print_stats(const lb_sim_stats *s)
             s->loop_iters_max, s->events, s->sample_hits, s->output_rows, s->wall_time);
 }
 
-/* out.csv gives out.stats.json; a name without .csv gets .stats.json appended. */
+/* out.csv (or out.mat) gives out.stats.json; another name gets .stats.json appended. */
 static char *sidecar_path(const char *out)
 {
     size_t len = strlen(out);
@@ -287,7 +300,7 @@ static char *sidecar_path(const char *out)
         return NULL;
     }
     memcpy(p, out, len + 1);
-    if (len > 4 && strcmp(out + len - 4, ".csv") == 0) {
+    if (len > 4 && (strcmp(out + len - 4, ".csv") == 0 || strcmp(out + len - 4, ".mat") == 0)) {
         p[len - 4] = 0;
     }
     strcat(p, ".stats.json");
@@ -471,12 +484,24 @@ static void remove_created(const char *path)
     }
 }
 
-/* Open -o's file. Only a regular file gets a sidecar: /dev/null or /dev/full get none. */
-static int open_output(const run_args *a, FILE **f, int *sidecar)
+/* Open -o's file: a CSV stream in *f, or a MAT writer in *mat (*f then NULL). Only a regular
+ * file gets a sidecar: /dev/null or /dev/full get none. */
+static int open_output(const run_args *a, FILE **f, cli_mat *mat, int *sidecar)
 {
+    cli_mat_version v;
     *f = stdout;
     *sidecar = 0;
     if (!a->out) {
+        return CLI_OK;
+    }
+    if (cli_mat_format(a->format >= 0 ? formats[a->format] : NULL, a->out, &v) > 0) {
+        char err[1024];
+        *f = NULL;
+        if (cli_mat_open(mat, a->out, v, err, sizeof err) != 0) {
+            fprintf(stderr, "limber run: %s\n", err);
+            return CLI_BAD_INPUT;
+        }
+        *sidecar = is_regular(a->out);
         return CLI_OK;
     }
     *f = fopen(a->out, "w");
@@ -491,9 +516,14 @@ static int open_output(const run_args *a, FILE **f, int *sidecar)
 /* The first error of the run: a CSV or trajectory write that failed comes before the engine's
  * "aborted by the caller", which it caused. */
 static void report_failure(run_result *r, const run_args *a, const cli_csv *csv,
-                           const snap_writer *w, lb_status st, const lb_diag *d)
+                           const cli_mat *mat, const snap_writer *w, lb_status st,
+                           const lb_diag *d)
 {
-    if (csv->failed) {
+    if (mat && mat->failed) {
+        char buf[512];
+        snprintf(buf, sizeof buf, "limber run: %s", mat->why);
+        fail(r, CLI_SIM_FAILED, buf);
+    } else if (csv->failed) {
         fail_write(r, a->out, csv->err);
     } else if (w->failed) {
         fail_diag(r, CLI_SIM_FAILED, &w->diag);
@@ -506,7 +536,26 @@ static void report_failure(run_result *r, const run_args *a, const cli_csv *csv,
  * sidecar. When the engine refused the options before the run began (no header was asked for),
  * the run never started: the files it created are removed, as for any error found up front.
  * Returns the exit code. */
-static int run_and_report(lb_system *sys, const run_args *a, FILE *f, snap_writer *w, int sidecar)
+/* The MAT file is written once the run is over: its rows, then what the run was. */
+static void finish_mat(run_result *r, const run_args *a, cli_mat *mat, int complete)
+{
+    cli_mat_meta meta;
+    char err[1024];
+    memset(&meta, 0, sizeof meta);
+    meta.diagram = a->file;
+    meta.used = r->have_used ? &r->used : NULL;
+    meta.model_hash = r->hash;
+    meta.complete = complete;
+    meta.status = r->status;
+    if (cli_mat_finish(mat, &meta, err, sizeof err) != 0) {
+        char buf[1100];
+        snprintf(buf, sizeof buf, "limber run: %s", err);
+        fail(r, CLI_SIM_FAILED, buf);
+    }
+}
+
+static int run_and_report(lb_system *sys, const run_args *a, FILE *f, cli_mat *mat, snap_writer *w,
+                          int sidecar)
 {
     run_result r;
     cli_csv csv;
@@ -520,20 +569,33 @@ static int run_and_report(lb_system *sys, const run_args *a, FILE *f, snap_write
     lb_diag_clear(&d);
     r.have_used = lb_system_effective_options(sys, &a->opts, &r.used, &d) == LB_OK;
     lb_diag_clear(&d);
-    cli_csv_sink(&csv, f, &sink);
+    memset(&csv, 0, sizeof csv);
+    if (mat) {
+        cli_mat_sink(mat, &sink);
+    } else {
+        cli_csv_sink(&csv, f, &sink);
+    }
     st = lb_system_simulate(sys, &a->opts, &sink, &r.stats, &d);
-    cli_csv_flush(&csv); /* the rows still buffered; a failure sets csv.failed */
-    started = csv.begun;
+    if (!mat) {
+        cli_csv_flush(&csv); /* the rows still buffered; a failure sets csv.failed */
+    }
+    started = mat ? mat->begun : csv.begun;
     r.snapshots = w->count;
     if (a->stats && started) {
         print_stats(&r.stats);
     }
-    report_failure(&r, a, &csv, w, st, &d);
+    report_failure(&r, a, &csv, mat, w, st, &d);
     errno = 0;
-    if ((a->out ? fclose(f) : fflush(f)) != 0 && !csv.failed) {
+    if (mat && started) {
+        finish_mat(&r, a, mat, st == LB_OK && !mat->failed);
+    } else if (mat) {
+        cli_mat_discard(mat);
+    } else if ((a->out ? fclose(f) : fflush(f)) != 0 && !csv.failed) {
         fail_write(&r, a->out, errno != 0 ? errno : EIO);
     }
-    cli_csv_free(&csv);
+    if (!mat) {
+        cli_csv_free(&csv);
+    }
     lb_diag_clear(&d);
     if (w->tr && lb_trajectory_close(w->tr, &d) != LB_OK) {
         fail_diag(&r, CLI_SIM_FAILED, &d);
@@ -557,8 +619,10 @@ static int simulate(lb_context *ctx, lb_model *m, run_args *a)
     int n_snaps = 0, sidecar = 0, rc = CLI_OK;
     snap_writer w;
     FILE *f = NULL;
+    cli_mat mat;
     lb_diag d;
     memset(&w, 0, sizeof w);
+    memset(&mat, 0, sizeof mat);
     lb_diag_clear(&d);
     if (lb_system_compile(ctx, m, &sys, &d) != LB_OK) {
         cli_print_diag(&d);
@@ -574,10 +638,10 @@ static int simulate(lb_context *ctx, lb_model *m, run_args *a)
         rc = open_trajectory(sys, a, &w);
     }
     if (rc == CLI_OK) {
-        rc = open_output(a, &f, &sidecar);
+        rc = open_output(a, &f, &mat, &sidecar);
     }
     if (rc == CLI_OK) {
-        rc = run_and_report(sys, a, f, &w, sidecar);
+        rc = run_and_report(sys, a, f, f ? NULL : &mat, &w, sidecar);
     }
     if (w.tr) {
         /* The CSV could not be opened: the trajectory holds only a header, so it goes. */
@@ -598,6 +662,7 @@ int cmd_run(int argc, char **argv)
     memset(&a, 0, sizeof a);
     cli_common_init(&a.c);
     a.at = NAN;
+    a.format = -1;
     rc = parse_args(argc, argv, &a);
     if (rc == CLI_OK) {
         ctx = cli_context_with(&a.c.plugins);

@@ -93,6 +93,9 @@ pkg_check_modules(MATIO REQUIRED IMPORTED_TARGET matio)
 target_link_libraries(limber PRIVATE PkgConfig::MATIO)
 
 include(cmake/install.cmake)
+# The schemas for editors (limber schema --xsd / --json; docs/format.md, "Editor support").
+install(FILES schemas/limber.xsd schemas/limber.schema.json
+        DESTINATION ${CMAKE_INSTALL_DATADIR}/limber/schemas)
 
 if(LIMBER_TESTS)
   enable_testing()

@@ -27,6 +27,7 @@ int cmd_test_block(int argc, char **argv);
 int cmd_mc(int argc, char **argv); /* and cmd_mc_merge: both in cmd_mc.c */
 int cmd_mc_merge(int argc, char **argv);
 int cmd_plot(int argc, char **argv);
+int cmd_schema(int argc, char **argv);
 
 /* The option tables of the commands (tools/opts.h), for --help, completion and man pages. */
 extern const cli_command cli_cmd_run, cli_cmd_check, cli_cmd_blocks, cli_cmd_test_block, cli_cmd_mc,

@@ -22,6 +22,7 @@ static void usage(FILE *f)
                "  mc FILE --runs N ...   Monte Carlo runs, shardable across machines\n"
                "  mc-merge DIR           merge the shard summaries of an mc campaign\n"
                "  plot CSV [-o OUT.png]  draw the signals of a run's CSV as a PNG line chart\n"
+               "  schema --xsd|--json    the diagram format as an XML Schema or a JSON Schema\n"
                "\n"
                "limber COMMAND --help shows the options of a command. Version " LB_VERSION_STRING
                ".\n");
@@ -36,7 +37,8 @@ int main(int argc, char **argv)
                 {"blocks", cmd_blocks},     {"convert", cmd_convert},
                 {"linearize", cmd_linearize}, {"lti", cmd_lti},
                 {"new-block", cmd_new_block}, {"test-block", cmd_test_block},
-                {"mc", cmd_mc},             {"mc-merge", cmd_mc_merge}, {"plot", cmd_plot}};
+                {"mc", cmd_mc},             {"mc-merge", cmd_mc_merge}, {"plot", cmd_plot},
+                {"schema", cmd_schema}};
     if (argc < 2) {
         usage(stderr);
         return CLI_BAD_INPUT;

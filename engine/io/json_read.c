@@ -792,6 +792,9 @@ static lb_status read_root(jr *J, const cJSON *root, lb_msys *sys, int is_root)
         }
         if (strcmp(k, "schema") == 0) {
             /* read above */
+        } else if (strcmp(k, "$schema") == 0) {
+            /* The JSON Schema an editor checks the file against (limber schema --json). */
+            rc = expect(J, cJSON_IsString(v), "$schema", "a string");
         } else if (strcmp(k, "name") == 0) {
             rc = expect(J, cJSON_IsString(v), "name", "a string");
             if (rc == LB_OK && is_root && (m->name = lb__strdup(v->valuestring)) == NULL) {

@@ -29,7 +29,7 @@ is_v73 "$tmp/c.out" || bad "--format mat gives v7.3 whatever the name"
 head -n 1 "$tmp/d.mat" | grep -q '^time,theta,delta$' || bad "--format csv writes CSV whatever the name"
 
 out=$("$limber" run "$d/pitch_loop.xml" -o "$tmp/e.mat" --format hdf 2>&1)
-[ $? = 2 ] && echo "$out" | grep -q "format is csv, mat, mat73 or mat5, not 'hdf'" || bad "bad --format: $out"
+[ $? = 2 ] && echo "$out" | grep -q "limber run: --format needs 'csv', 'mat', 'mat73' or 'mat5', got 'hdf'" || bad "bad --format: $out"
 [ ! -e "$tmp/e.mat" ] || bad "a bad --format left a file"
 out=$("$limber" run "$d/pitch_loop.xml" --format mat5 2>&1 >/dev/null)
 [ $? = 2 ] && echo "$out" | grep -q "a MAT file needs -o FILE" || bad "MAT on stdout: $out"

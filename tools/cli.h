@@ -32,6 +32,7 @@ int cmd_schema(int argc, char **argv);
 /* The option tables of the commands (tools/opts.h), for --help, completion and man pages. */
 extern const cli_command cli_cmd_run, cli_cmd_check, cli_cmd_blocks, cli_cmd_test_block, cli_cmd_mc,
     cli_cmd_mc_merge;
+extern const cli_command cli_cmd_schema;
 
 /* Print a diagnostic GCC-style to stderr. */
 void cli_print_diag(const lb_diag *d);

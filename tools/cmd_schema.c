@@ -12,6 +12,7 @@
  * parameter names of all types together: a name no type has is refused, a name of another type
  * is not. The JSON Schema checks each block's parameters against its own type (if/then).
  */
+#include <stddef.h>
 #include <string.h>
 
 #include "tools/cli.h"
@@ -629,58 +630,56 @@ static void emit_json(FILE *f, lb_context *ctx)
 
 /* ---- the command -------------------------------------------------------------------------- */
 
-static void schema_usage(FILE *f)
-{
-    fprintf(f, "usage: limber schema --xsd|--json [--plugin PATH.so ...]\n"
-               "  --xsd     an XML Schema (XSD 1.0) for diagrams in XML\n"
-               "  --json    a JSON Schema (draft 2020-12) for diagrams in JSON\n"
-               "  --plugin  include the block types of a plugin; repeatable\n"
-               "The schemas for the built-in blocks are installed as share/limber/schemas/.\n");
-}
+typedef struct schema_args {
+    int xsd, json;
+} schema_args;
+
+static const cli_opt schema_opts[] = {
+    {.name = "xsd", .kind = CLI_FLAG, .offset = offsetof(schema_args, xsd),
+     .help = "an XML Schema (XSD 1.0) for diagrams in XML"},
+    {.name = "json", .kind = CLI_FLAG, .offset = offsetof(schema_args, json),
+     .help = "a JSON Schema (draft 2020-12) for diagrams in JSON"},
+    {.kind = CLI_INCLUDE, .include = cli_opts_plugin},
+    {0}};
+
+const cli_command cli_cmd_schema = {
+    .name = "schema",
+    .synopsis = "--xsd|--json [--plugin PATH.so ...]",
+    .summary = "the diagram format as an XML Schema or a JSON Schema, for editors",
+    .opts = schema_opts,
+    .epilog = "The schemas of the built-in blocks are installed in share/limber/schemas/;\n"
+              "--plugin adds a plugin's block types.\n",
+    .min_pos = 0,
+    .max_pos = 0};
 
 int cmd_schema(int argc, char **argv)
 {
-    cli_plugins plugins = {{NULL}, 0};
+    schema_args a = {0};
+    cli_common c;
     lb_context *ctx;
-    int which = 0; /* 1 xsd, 2 json */
-    for (int i = 1; i < argc; i++) {
-        int plugin = cli_plugin_option("schema", argc, argv, &i, &plugins);
-        if (plugin < 0) {
-            return CLI_BAD_INPUT;
-        }
-        if (plugin > 0) {
-            continue;
-        }
-        if (strcmp(argv[i], "--help") == 0 || strcmp(argv[i], "-h") == 0) {
-            schema_usage(stdout);
-            return CLI_OK;
-        }
-        if ((strcmp(argv[i], "--xsd") == 0 || strcmp(argv[i], "--json") == 0) && which == 0) {
-            which = argv[i][2] == 'x' ? 1 : 2;
+    int rc;
+    cli_common_init(&c);
+    rc = cli_opts_parse(&cli_cmd_schema, argc, argv, &a, &c);
+    if (rc == CLI_OK && a.xsd + a.json != 1) {
+        fprintf(stderr, "limber schema: give one of --xsd and --json\n");
+        rc = CLI_BAD_INPUT;
+    }
+    ctx = rc == CLI_OK ? cli_context_with(&c.plugins) : NULL;
+    if (rc == CLI_OK && !ctx) {
+        rc = CLI_BAD_INPUT;
+    }
+    if (rc == CLI_OK) {
+        if (a.xsd) {
+            emit_xsd(stdout, ctx);
         } else {
-            fprintf(stderr, "limber schema: unexpected argument '%s'\n", argv[i]);
-            schema_usage(stderr);
-            return CLI_BAD_INPUT;
+            emit_json(stdout, ctx);
         }
-    }
-    if (which == 0) {
-        fprintf(stderr, "limber schema: give --xsd or --json\n");
-        schema_usage(stderr);
-        return CLI_BAD_INPUT;
-    }
-    ctx = cli_context_with(&plugins);
-    if (!ctx) {
-        return CLI_BAD_INPUT;
-    }
-    if (which == 1) {
-        emit_xsd(stdout, ctx);
-    } else {
-        emit_json(stdout, ctx);
+        if (fflush(stdout) != 0 || ferror(stdout)) {
+            perror("limber schema: standard output");
+            rc = CLI_SIM_FAILED;
+        }
     }
     lb_context_destroy(ctx);
-    if (fflush(stdout) != 0 || ferror(stdout)) {
-        perror("limber schema: standard output");
-        return CLI_SIM_FAILED;
-    }
-    return CLI_OK;
+    cli_common_free(&c);
+    return rc == CLI_HELP_SHOWN ? CLI_OK : rc;
 }

@@ -30,7 +30,7 @@ typedef struct setting {
     const char *doc;
 } setting;
 
-static const char *const solvers[] = {"euler", "heun",  "rk4",         "dopri5", "bdf",
+static const char *const solvers[] = {"euler",  "heun",  "rk4",         "dopri5", "bdf",
                                       "bdf-dq", "adams", "adams-fixed", NULL};
 static const char *const on_off[] = {"on", "off", NULL};
 static const char *const loop_modes[] = {"solve", "error", NULL};
@@ -420,7 +420,8 @@ static void json_block_type(FILE *f, const lb_block_type *t)
         json_text(f, p->name);
         fputs("\": {", f);
         json_desc(f, doc_or_empty(p->doc));
-        fputs(p->kind == LB_PARAM_STRING ? ", \"type\": \"string\"" : ", \"$ref\": \"#/$defs/value\"",
+        fputs(p->kind == LB_PARAM_STRING ? ", \"type\": \"string\""
+                                         : ", \"$ref\": \"#/$defs/value\"",
               f);
         if (p->default_value && p->default_value[0]) {
             fputs(", \"default\": \"", f);
@@ -635,9 +636,13 @@ typedef struct schema_args {
 } schema_args;
 
 static const cli_opt schema_opts[] = {
-    {.name = "xsd", .kind = CLI_FLAG, .offset = offsetof(schema_args, xsd),
+    {.name = "xsd",
+     .kind = CLI_FLAG,
+     .offset = offsetof(schema_args, xsd),
      .help = "an XML Schema (XSD 1.0) for diagrams in XML"},
-    {.name = "json", .kind = CLI_FLAG, .offset = offsetof(schema_args, json),
+    {.name = "json",
+     .kind = CLI_FLAG,
+     .offset = offsetof(schema_args, json),
      .help = "a JSON Schema (draft 2020-12) for diagrams in JSON"},
     {.kind = CLI_INCLUDE, .include = cli_opts_plugin},
     {0}};

@@ -117,7 +117,8 @@ static matvar_t *new_struct(const char *name, const char *const *fields, matvar_
 {
     size_t dims[2] = {1, 1};
     /* libmatio copies the field names; its prototype lacks the const. */
-    matvar_t *st = Mat_VarCreateStruct(name, 2, dims, (const char **)(uintptr_t)fields, (unsigned)n);
+    matvar_t *st =
+        Mat_VarCreateStruct(name, 2, dims, (const char **)(uintptr_t)fields, (unsigned)n);
     int ok = st != NULL;
     for (int i = 0; i < n; i++) {
         if (!vals[i]) {
@@ -181,11 +182,10 @@ static mat_t *create(const char *path, cli_mat_version v, char *err, size_t errs
 
 static int is_keyword(const char *s)
 {
-    static const char *const kw[] = {
-        "break",  "case",     "catch",    "classdef", "continue", "else",
-        "elseif", "end",      "for",      "function", "global",   "if",
-        "otherwise", "parfor", "persistent", "return",  "spmd",     "switch",
-        "try",    "while"};
+    static const char *const kw[] = {"break",  "case",   "catch",     "classdef", "continue",
+                                     "else",   "elseif", "end",       "for",      "function",
+                                     "global", "if",     "otherwise", "parfor",   "persistent",
+                                     "return", "spmd",   "switch",    "try",      "while"};
     for (size_t i = 0; i < sizeof kw / sizeof kw[0]; i++) {
         if (strcmp(s, kw[i]) == 0) {
             return 1;
@@ -373,10 +373,9 @@ static void gather(const cli_mat *w, int k, int wd, double *out)
 
 static matvar_t *settings_struct(const lb_sim_options *o)
 {
-    static const char *const fields[] = {"solver",    "start_time",  "stop_time",
-                                         "step",      "rtol",        "atol",
-                                         "max_step",  "output_step", "zero_crossings",
-                                         "seed"};
+    static const char *const fields[] = {"solver",         "start_time", "stop_time", "step",
+                                         "rtol",           "atol",       "max_step",  "output_step",
+                                         "zero_crossings", "seed"};
     lb_sim_options none;
     matvar_t *vals[10];
     if (!o) {
@@ -400,9 +399,9 @@ static matvar_t *settings_struct(const lb_sim_options *o)
 static matvar_t *meta_struct(const cli_mat *w, char (*var)[NAME_MAX_LEN + 1],
                              const cli_mat_meta *meta)
 {
-    static const char *const fields[] = {"version",   "diagram",  "model_hash", "complete",
-                                         "status",    "signals",  "variables",  "widths",
-                                         "units",     "settings"};
+    static const char *const fields[] = {"version", "diagram", "model_hash", "complete",
+                                         "status",  "signals", "variables",  "widths",
+                                         "units",   "settings"};
     int n = w->n_signals;
     const char **vars = calloc((size_t)(n > 0 ? n : 1), sizeof *vars);
     const char **units = calloc((size_t)(n > 0 ? n : 1), sizeof *units);
@@ -444,8 +443,8 @@ static matvar_t *meta_struct(const cli_mat *w, char (*var)[NAME_MAX_LEN + 1],
 int cli_mat_finish(cli_mat *w, const cli_mat_meta *meta, char *err, size_t errsize)
 {
     size_t n = w->n_rows;
-    char (*var)[NAME_MAX_LEN + 1] = calloc((size_t)(w->n_signals > 0 ? w->n_signals : 1),
-                                           sizeof *var);
+    char(*var)[NAME_MAX_LEN + 1] =
+        calloc((size_t)(w->n_signals > 0 ? w->n_signals : 1), sizeof *var);
     int maxw = 1, rc = 0;
     double *col = NULL;
     for (int i = 0; i < w->n_signals; i++) {
@@ -588,21 +587,19 @@ int cli_mat_write_lti(const char *path, cli_mat_version v, const lb_lti_set *set
         for (int k = 0; t && k < set->n; k++) {
             t[k] = set->models[k]->t;
         }
-        rc = put(mat, t ? Mat_VarCreate("t", MAT_C_DOUBLE, MAT_T_DOUBLE, 2, dims, t, 0) : NULL,
-                 err, errsize);
+        rc = put(mat, t ? Mat_VarCreate("t", MAT_C_DOUBLE, MAT_T_DOUBLE, 2, dims, t, 0) : NULL, err,
+                 errsize);
         free(t);
     }
     if (rc == 0) {
-        rc = put(mat, new_cellstr("states", (const char *const *)m0->states, m0->n), err,
-                 errsize);
+        rc = put(mat, new_cellstr("states", (const char *const *)m0->states, m0->n), err, errsize);
     }
     if (rc == 0) {
-        rc = put(mat, new_cellstr("inputs", (const char *const *)m0->inputs, m0->m), err,
-                 errsize);
+        rc = put(mat, new_cellstr("inputs", (const char *const *)m0->inputs, m0->m), err, errsize);
     }
     if (rc == 0) {
-        rc = put(mat, new_cellstr("outputs", (const char *const *)m0->outputs, m0->p), err,
-                 errsize);
+        rc =
+            put(mat, new_cellstr("outputs", (const char *const *)m0->outputs, m0->p), err, errsize);
     }
     if (rc == 0) {
         matvar_t *vals[4];

@@ -37,21 +37,21 @@ typedef struct cli_mat {
     int n_signals;
     char **names; /* the signals' names as the run gave them */
     int *widths;
-    int width;      /* values per row, time excluded */
-    double *rows;   /* n_rows rows of 1 + width values: t, then the signals */
+    int width;    /* values per row, time excluded */
+    double *rows; /* n_rows rows of 1 + width values: t, then the signals */
     size_t n_rows, cap_rows;
-    int begun;      /* the run got past its checks and started */
-    int failed;     /* the sink stopped the run: too many rows, or out of memory */
-    char why[256];  /* the reason, when failed */
+    int begun;     /* the run got past its checks and started */
+    int failed;    /* the sink stopped the run: too many rows, or out of memory */
+    char why[256]; /* the reason, when failed */
 } cli_mat;
 
 /* Everything the file records about the run besides its rows. */
 typedef struct cli_mat_meta {
-    const char *diagram;          /* the diagram's path as given */
-    const lb_sim_options *used;   /* the settings the run used, or NULL when unknown */
+    const char *diagram;        /* the diagram's path as given */
+    const lb_sim_options *used; /* the settings the run used, or NULL when unknown */
     unsigned long long model_hash;
-    int complete;                 /* 1 when the run reached its stop time */
-    const char *status;           /* "ok", or the first error */
+    int complete;       /* 1 when the run reached its stop time */
+    const char *status; /* "ok", or the first error */
 } cli_mat_meta;
 
 /* Create the file now (so a path that cannot be written is refused before the run). 0, or -1

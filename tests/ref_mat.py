@@ -73,7 +73,10 @@ def h5_value(f, node):
     cls = node.attrs.get("MATLAB_class", b"").decode()
     data = node[()]
     if node.attrs.get("MATLAB_empty", 0):
-        return "" if cls == "char" else np.zeros(tuple(int(d) for d in data[::-1]))
+        # an empty array holds its MATLAB dimensions, in MATLAB's order
+        if cls == "char":
+            return ""
+        return [] if cls == "cell" else np.zeros(tuple(int(d) for d in data))
     if cls == "char":
         return "".join(chr(c) for c in np.asarray(data).T.flatten())
     if cls == "cell":
@@ -199,9 +202,9 @@ def part_runs(tmp):
 # ---- 3. linear models ------------------------------------------------------------------------
 
 
-def check_lin(tmp, label, at):
-    pitch = os.path.join(SRC, "diagrams", "pitch_loop.xml")
-    common = ["linearize", pitch, "--at", at, "--input", "ctrl.y", "--output", "airframe.theta,ctrl.y"]
+def check_lin(tmp, label, at, diagram=None, inputs="ctrl.y", outputs="airframe.theta,ctrl.y"):
+    diagram = diagram or os.path.join(SRC, "diagrams", "pitch_loop.xml")
+    common = ["linearize", diagram, "--at", at, "--input", inputs, "--output", outputs]
     js = os.path.join(tmp, label + ".json")
     run(*common, "-o", js)
     with open(js) as f:
@@ -215,13 +218,15 @@ def check_lin(tmp, label, at):
         tag = f"{label} ({version})"
         for q in "ABCD":
             got = np.asarray(m[q], dtype=float)
-            want = np.stack([np.array(mod[q], dtype=float) for mod in models], axis=2)
+            rows = len(models[0]["states"] if q in "AB" else models[0]["outputs"])
+            cols = len(models[0]["states"] if q in "AC" else models[0]["inputs"])
+            want = np.stack([np.array(mod[q], dtype=float).reshape(rows, cols) for mod in models], axis=2)
             if K == 1:
                 want = want[:, :, 0]
             check(got.ndim == (3 if K > 1 else 2), f"{tag}: {q} has {got.ndim} dimensions")
             check(same(got, want), f"{tag}: {q} differs from lin.json")
         for q in ("x0", "u0", "y0"):
-            want = np.array([mod[q] for mod in models], dtype=float).T
+            want = np.array([mod[q] for mod in models], dtype=float).reshape(K, -1).T
             check(same(m[q], want), f"{tag}: {q} differs from lin.json")
         check(same(m["t"], np.array([[mod["t"]] for mod in models])), f"{tag}: t differs")
         for q in ("states", "inputs", "outputs"):
@@ -231,11 +236,25 @@ def check_lin(tmp, label, at):
     return K
 
 
+GAIN = """<diagram schema="1" name="gain">
+  <block name="s" type="Sine"/>
+  <block name="g" type="Gain"><param name="K" value="3"/></block>
+  <connect from="s.y" to="g.u"/>
+</diagram>
+"""
+
+
 def part_lin(tmp):
     k = check_lin(tmp, "lin_batch", "1,2.5,5")
     check(k == 3, f"batch of {k}")
     check_lin(tmp, "lin_one", "5")
-    print("ref_mat: linearize: a batch of 3 instants and a single one, v7.3 and v5, equal lin.json")
+    # A model without states: A, B, C and x0 are empty (0 x 0 x K, ...), D holds the gain.
+    gain = os.path.join(tmp, "gain.xml")
+    with open(gain, "w") as f:
+        f.write(GAIN)
+    check_lin(tmp, "lin_gain", "1,2", gain, "s.y", "g.y")
+    check_lin(tmp, "lin_gain1", "1", gain, "s.y", "g.y")
+    print("ref_mat: linearize: batches and single instants, with and without states, v7.3 and v5, equal lin.json")
 
 
 # ---- 4. Octave -----------------------------------------------------------------------------

@@ -523,7 +523,8 @@ static matvar_t *stack_point(const lb_lti_set *set, int which, const char *name)
     if (!data) {
         return NULL;
     }
-    for (size_t k = 0; k < K; k++) {
+    for (size_t k = 0; len > 0 && k < K; k++) {
+        /* A model without states has no x0 array at all. */
         const lb_lti *m = set->models[k];
         const double *src = which == 0 ? m->x0 : which == 1 ? m->u0 : m->y0;
         memcpy(data + k * len, src, len * sizeof *data);

@@ -65,3 +65,7 @@ target_include_directories(test_plugin_aero_atmosphere PRIVATE ${PROJECT_SOURCE_
 
 # One compiled system run by several threads at once (tests/test_threads.c).
 target_link_libraries(test_threads PRIVATE Threads::Threads)
+
+# The MAT sink of the CLI (tools/mat.c) and libmatio, which it writes through.
+target_sources(test_mat PRIVATE ${PROJECT_SOURCE_DIR}/tools/mat.c)
+target_link_libraries(test_mat PRIVATE PkgConfig::MATIO)

@@ -283,15 +283,15 @@ static int mat_row(void *user, double t, const double *v, int n)
     if (w->n_rows == w->cap_rows) {
         size_t cap = w->cap_rows ? 2 * w->cap_rows : 1024;
         double *p;
-        if (cap * per * sizeof(double) > CLI_MAT_MAX_BYTES) {
-            cap = CLI_MAT_MAX_BYTES / (per * sizeof(double));
+        if (cap * per * sizeof(double) > w->max_bytes) {
+            cap = w->max_bytes / (per * sizeof(double));
         }
         if (cap <= w->n_rows) {
             w->failed = 1;
             snprintf(w->why, sizeof w->why,
                      "a MAT file holds at most %zu MiB of rows in memory (%zu rows of %zu "
                      "values here); write CSV (-o FILE.csv), which streams, for a run this long",
-                     CLI_MAT_MAX_BYTES >> 20, w->n_rows, per);
+                     w->max_bytes >> 20, w->n_rows, per);
             return -1;
         }
         p = realloc(w->rows, cap * per * sizeof *p);
@@ -317,6 +317,7 @@ int cli_mat_open(cli_mat *w, const char *path, cli_mat_version v, char *err, siz
 {
     memset(w, 0, sizeof *w);
     w->version = v;
+    w->max_bytes = CLI_MAT_MAX_BYTES;
     w->path = strdup(path);
     if (!w->path) {
         say(err, errsize, "out of memory");

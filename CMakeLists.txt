@@ -86,8 +86,16 @@ target_compile_definitions(limber PRIVATE _POSIX_C_SOURCE=200809L)
 # limber mc runs its runs in threads (--jobs).
 find_package(Threads REQUIRED)
 target_link_libraries(limber PRIVATE limber_static Threads::Threads)
+# MAT files (-o out.mat) are written by libmatio (Debian libmatio-dev; docs/design.md says why):
+# only the CLI links it, the engine library does not.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(MATIO REQUIRED IMPORTED_TARGET matio)
+target_link_libraries(limber PRIVATE PkgConfig::MATIO)
 
 include(cmake/install.cmake)
+# The schemas for editors (limber schema --xsd / --json; docs/format.md, "Editor support").
+install(FILES schemas/limber.xsd schemas/limber.schema.json
+        DESTINATION ${CMAKE_INSTALL_DATADIR}/limber/schemas)
 
 if(LIMBER_TESTS)
   enable_testing()

@@ -11,7 +11,8 @@
  * fprintf("%.17g,%.17g\n") per step on a default stdio buffer. Issue 10's target: the row per
  * step run costs at most 1.6 x the two-row run. Each variant runs `repetitions` times,
  * interleaved, and the median is shown. Then the number printers are timed alone on the run's
- * own values (docs/numbers.md). Run: build/bench/bench_output [repetitions (5)]
+ * own values (docs/numbers.md). Run: build/bench/bench_output [repetitions (5)] [two|step|drop]
+ * (with a last argument, that variant alone, once per repetition, for a profiler).
  */
 #include <math.h>
 #include <stdint.h>
@@ -218,6 +219,7 @@ static void time_printers(const double *v, int n)
 int main(int argc, char **argv)
 {
     int reps = argc > 1 ? atoi(argv[1]) : 5;
+    const char *only = argc > 2 ? argv[2] : NULL;
     char *xml = bench_chain_xml(N_SECTIONS, 0, 0);
     const char *dir = getenv("TMPDIR") ? getenv("TMPDIR") : "/tmp";
     char two_path[512], step_path[530], hand_path[530];
@@ -252,6 +254,24 @@ int main(int argc, char **argv)
         lb_diag_format(&d, buf, sizeof buf);
         fprintf(stderr, "%s\n", buf);
         return 1;
+    }
+    if (only) {
+        /* One variant alone, for callgrind or perf: no hand-written runs, no checks. */
+        for (int r = 0; r < reps; r++) {
+            double t = strcmp(only, "two") == 0    ? engine_csv(sys, T_END, two_path)
+                       : strcmp(only, "step") == 0 ? engine_csv(sys, H, step_path)
+                       : strcmp(only, "drop") == 0 ? engine_drop(sys)
+                                                   : -2;
+            if (t == -2) {
+                fprintf(stderr, "bench_output: the variant is two, step or drop\n");
+                return 2;
+            }
+            printf("%s %.4f s\n", only, t);
+        }
+        remove(two_path);
+        remove(step_path);
+        remove(hand_path);
+        return 0;
     }
     for (int r = 0; r < reps; r++) {
         FILE *hf = fopen(hand_path, "w");

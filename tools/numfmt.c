@@ -161,19 +161,37 @@ static decimal shortest(uint64_t ieee_mantissa, uint32_t ieee_exponent)
         }
         d.digits = vr + ((vr == vm && (!accept_bounds || !vm_exact)) || last >= 5);
     } else {
+        /* The common case: no end is exact, so only the leading dropped digit decides the
+         * rounding. Dropping k digits at once while vp / 10^k > vm / 10^k drops exactly the
+         * digits the one-at-a-time loop would (floor(a / 10^k) > floor(b / 10^k) implies the
+         * same for every smaller k), and the leading dropped digit is >= 5 exactly when the
+         * dropped part is >= 5 * 10^(k-1). Short texts (the times of a run: 0.001, 12.345)
+         * drop ten or more digits; here that costs three or four rounds, not ten. */
         int round_up = 0;
-        if (vp / 100 > vm / 100) {
-            round_up = vr % 100 >= 50;
-            vr /= 100;
-            vp /= 100;
-            vm /= 100;
+        while (vp / 100000000u > vm / 100000000u) {
+            round_up = vr % 100000000u >= 50000000u;
+            vr /= 100000000u;
+            vp /= 100000000u;
+            vm /= 100000000u;
+            removed += 8;
+        }
+        if (vp / 10000u > vm / 10000u) {
+            round_up = vr % 10000u >= 5000u;
+            vr /= 10000u;
+            vp /= 10000u;
+            vm /= 10000u;
+            removed += 4;
+        }
+        if (vp / 100u > vm / 100u) {
+            round_up = vr % 100u >= 50u;
+            vr /= 100u;
+            vp /= 100u;
+            vm /= 100u;
             removed += 2;
         }
-        while (vp / 10 > vm / 10) {
-            round_up = vr % 10 >= 5;
-            vr /= 10;
-            vp /= 10;
-            vm /= 10;
+        if (vp / 10u > vm / 10u) {
+            round_up = vr % 10u >= 5u;
+            vr /= 10u;
             removed++;
         }
         d.digits = vr + (vr == vm || round_up);
@@ -182,14 +200,31 @@ static decimal shortest(uint64_t ieee_mantissa, uint32_t ieee_exponent)
     return d;
 }
 
+static const uint64_t pow10_table[18] = {1u,
+                                         10u,
+                                         100u,
+                                         1000u,
+                                         10000u,
+                                         100000u,
+                                         1000000u,
+                                         10000000u,
+                                         100000000u,
+                                         1000000000u,
+                                         10000000000u,
+                                         100000000000u,
+                                         1000000000000u,
+                                         10000000000000u,
+                                         100000000000000u,
+                                         1000000000000000u,
+                                         10000000000000000u,
+                                         100000000000000000u};
+
+/* The number of decimal digits of 0 < v < 10^17 (the shortest text has at most 17): the bit
+ * length times log10(2) (1233 / 4096 is just above it) is the digit count or one more. */
 static int decimal_length(uint64_t v)
 {
-    int n = 1;
-    while (v >= 10) {
-        v /= 10;
-        n++;
-    }
-    return n;
+    int t = ((64 - __builtin_clzll(v)) * 1233) >> 12;
+    return t + 1 - (v < pow10_table[t]);
 }
 
 static const char two_digits[201] = "00010203040506070809101112131415161718192021222324252627282930"
@@ -197,17 +232,35 @@ static const char two_digits[201] = "0001020304050607080910111213141516171819202
                                     "62636465666768697071727374757677787980818283848586878889909192"
                                     "93949596979899";
 
-/* The n digits of v into p[0..n). */
+/* The four digits of w < 10000 into p[0..4). */
+static void put4(char *p, uint32_t w)
+{
+    memcpy(p, two_digits + 2 * (w / 100u), 2);
+    memcpy(p + 2, two_digits + 2 * (w % 100u), 2);
+}
+
+/* The n digits of v into p[0..n): eight at a time (a 64-bit division, the rest in 32 bits),
+ * then two at a time. */
 static void put_digits(char *p, uint64_t v, int n)
 {
-    while (n >= 2) {
-        uint64_t r = v % 100;
-        v /= 100;
-        n -= 2;
-        memcpy(p + n, two_digits + 2 * r, 2);
+    while (n > 8) {
+        uint32_t lo = (uint32_t)(v % 100000000u);
+        v /= 100000000u;
+        n -= 8;
+        put4(p + n, lo / 10000u);
+        put4(p + n + 4, lo % 10000u);
     }
-    if (n == 1) {
-        p[0] = (char)('0' + v);
+    {
+        uint32_t w = (uint32_t)v;
+        while (n >= 2) {
+            uint32_t r = w % 100u;
+            w /= 100u;
+            n -= 2;
+            memcpy(p + n, two_digits + 2 * r, 2);
+        }
+        if (n == 1) {
+            p[0] = (char)('0' + w);
+        }
     }
 }
 
@@ -225,13 +278,16 @@ static size_t put_exponent(char *p, int32_t x)
     return len + 2;
 }
 
+/* The text is laid out with copies of fixed size (a few moves, not a call or a rep movs):
+ * they may write past the text, never past buf[CLI_NUM_MAX - 1], and the bytes past the
+ * text's NUL mean nothing (numfmt.h). The longest text is 24 bytes. */
 size_t cli_num_format(char *buf, double v)
 {
     uint64_t bits, mant;
     uint32_t exp;
     size_t len = 0;
     decimal d;
-    char dig[20];
+    char dig[40] = {0}; /* the n digits, then zeros that fixed-size copies may read */
     int n;
     int32_t x;
     memcpy(&bits, &v, sizeof bits);
@@ -257,29 +313,33 @@ size_t cli_num_format(char *buf, double v)
     put_digits(dig, d.digits, n);
     x = d.exp + n - 1; /* the exponent of the leading digit */
     if (x >= 16 || x < -4) {
-        buf[len++] = dig[0];
-        if (n > 1) {
-            buf[len++] = '.';
-            memcpy(buf + len, dig + 1, (size_t)n - 1);
-            len += (size_t)n - 1;
-        }
+        /* d.ddd (at most 1 + 1 + 16) then e-XXX: at most 24 bytes with the sign */
+        buf[len] = dig[0];
+        buf[len + 1] = '.';
+        memcpy(buf + len + 2, dig + 1, 16);
+        len += n > 1 ? (size_t)n + 1 : 1;
         len += put_exponent(buf + len, x);
     } else if (x < 0) {
-        memcpy(buf + len, "0.0000", (size_t)(1 - x));
+        /* 0.000ddd: at most 1 + 5 + 17 bytes */
+        memcpy(buf + len, "0.0000", 6);
         len += (size_t)(1 - x);
-        memcpy(buf + len, dig, (size_t)n);
+        memcpy(buf + len, dig, 24);
         len += (size_t)n;
     } else if (x + 1 >= n) {
-        memcpy(buf + len, dig, (size_t)n);
-        len += (size_t)n;
-        memset(buf + len, '0', (size_t)(x + 1 - n));
-        len += (size_t)(x + 1 - n);
-    } else {
-        memcpy(buf + len, dig, (size_t)x + 1);
+        /* an integer of x + 1 <= 16 digits */
+        memcpy(buf + len, dig, 16);
+        memset(buf + len + n, '0', (size_t)(x + 1 - n));
         len += (size_t)x + 1;
-        buf[len++] = '.';
-        memcpy(buf + len, dig + x + 1, (size_t)(n - x - 1));
-        len += (size_t)(n - x - 1);
+    } else {
+        /* ddd.ddd: x + 1 <= 16 digits, the point, n - x - 1 <= 16 digits */
+        memcpy(buf + len, dig, 16);
+        buf[len + (size_t)x + 1] = '.';
+        if (x <= 13) {
+            memcpy(buf + len + (size_t)x + 2, dig + x + 1, 16);
+        } else {
+            memcpy(buf + len + (size_t)x + 2, dig + x + 1, 2); /* n <= 17: 2 digits at most */
+        }
+        len += (size_t)n + 1;
     }
     buf[len] = 0;
     return len;

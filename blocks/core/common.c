@@ -562,6 +562,37 @@ static void tf2_out(const lb_packed *p)
     }
 }
 
+#if defined(LB_CORE_TF_AVX2)
+/* Derivatives only, of sections on contiguous states whose inputs are contiguous too (u[k] is
+ * section k's): four sections per iteration, the scalar operations in their order, so the
+ * same bits (as tf2_chain_avx2). */
+__attribute__((target("avx2"))) static void tf2_der_avx2(int N, const double *a0,
+                                                        const double *a1, const double *x,
+                                                        const double *u, double *dx)
+{
+    int k = 0;
+    for (; k + 4 <= N; k += 4) {
+        const __m256d xa = _mm256_loadu_pd(x + 2 * k), xb = _mm256_loadu_pd(x + 2 * k + 4);
+        const __m256d x0 = _mm256_permute4x64_pd(_mm256_unpacklo_pd(xa, xb), 0xD8);
+        const __m256d x1 = _mm256_permute4x64_pd(_mm256_unpackhi_pd(xa, xb), 0xD8);
+        const __m256d d0 = _mm256_sub_pd(
+            _mm256_sub_pd(_mm256_loadu_pd(u + k), _mm256_mul_pd(_mm256_loadu_pd(a0 + k), x0)),
+            _mm256_mul_pd(_mm256_loadu_pd(a1 + k), x1));
+        const __m256d lo = _mm256_unpacklo_pd(d0, x0), hi = _mm256_unpackhi_pd(d0, x0);
+        _mm256_storeu_pd(dx + 2 * k, _mm256_permute2f128_pd(lo, hi, 0x20));
+        _mm256_storeu_pd(dx + 2 * k + 4, _mm256_permute2f128_pd(lo, hi, 0x31));
+    }
+    for (; k < N; k++) {
+        const double x0 = x[2 * k], x1 = x[2 * k + 1];
+        dx[2 * k] = u[k] - a0[k] * x0 - a1[k] * x1;
+        dx[2 * k + 1] = x0;
+    }
+}
+#endif
+
+/* Derivatives only. This is what a step after a major-step output costs (the outputs are
+ * reused, schedule.c), so on contiguous states it goes without offsets: for sections in
+ * series (each reads the one before, outputs contiguous) the inputs are contiguous as well. */
 static void tf2_der(const lb_packed *p)
 {
     const int N = p->n;
@@ -569,6 +600,30 @@ static void tf2_der(const lb_packed *p)
     const int *xo = p->x_off, *uo = p->u_off;
     const double *x = p->x, *sig = p->sig;
     double *dx = p->dx;
+    if (p->x_step == 2 && N > 0) {
+        const double *xc = x + xo[0];
+        double *dxc = dx + xo[0];
+        int k = 0;
+        if (p->u_chain && p->y_step == 1 && N > 1) {
+            /* section 0 reads its own source; section k >= 1 reads y[k-1] */
+            const double x0 = xc[0], x1 = xc[1];
+            dxc[0] = sig[uo[0]] - a0[0] * x0 - a1[0] * x1;
+            dxc[1] = x0;
+#if defined(LB_CORE_TF_AVX2)
+            if (N >= 9 && have_avx2()) {
+                tf2_der_avx2(N - 1, a0 + 1, a1 + 1, xc + 2, sig + p->y_off[0], dxc + 2);
+                return;
+            }
+#endif
+            k = 1;
+        }
+        for (; k < N; k++) {
+            const double x0 = xc[2 * k], x1 = xc[2 * k + 1];
+            dxc[2 * k] = sig[uo[k]] - a0[k] * x0 - a1[k] * x1;
+            dxc[2 * k + 1] = x0;
+        }
+        return;
+    }
     for (int k = 0; k < N; k++) {
         const double x0 = x[xo[k]], x1 = x[xo[k] + 1];
         dx[xo[k]] = sig[uo[k]] - a0[k] * x0 - a1[k] * x1;

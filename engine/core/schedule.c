@@ -22,6 +22,7 @@
  * same order, as the blocks' own callbacks.
  */
 #include <limits.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "engine/core/run.h"
@@ -601,6 +602,12 @@ static int order_minor(run *r, struct lb_schedule *s, build *bd,
     return 0;
 }
 
+static int by_index(const void *a, const void *b)
+{
+    int x = *(const int *)a, y = *(const int *)b;
+    return (x > y) - (x < y);
+}
+
 /* Derivatives: after the output pass (those it left), and all of them (when the outputs are
  * those of the last major step): one op per kernel over every packed block with states. */
 static int order_derivs(run *r, struct lb_schedule *s, build *bd)
@@ -629,6 +636,10 @@ static int order_derivs(run *r, struct lb_schedule *s, build *bd)
                 bd->list[n++] = r->cont[j].blk;
             }
         }
+        /* Each block's derivatives read only its states and the signals, so the order is
+         * free: the blocks' own (their states' and outputs' layout, compile.c), so that a
+         * kernel finds the states contiguous whatever order the names gave the sort. */
+        qsort(bd->list, (size_t)n, sizeof *bd->list, by_index);
         op = &s->deriv_all[s->n_deriv_all++];
         if (packed_op(r, s, op, &bd->key[k], bd->list, n, NULL) != 0) {
             return -1;

@@ -59,8 +59,10 @@ lb_model *cli_load(lb_context *ctx, const char *path);
  * numbers in their shortest round-trip text (tools/numfmt.h). Rows are buffered and written
  * whole with write(2): when 64 KiB are waiting, when a second has passed since the last write,
  * at cli_csv_flush, and on SIGINT, SIGTERM or SIGHUP (the handler writes the complete rows, then
- * the signal ends the process as it would have). A run that fails or is interrupted therefore
- * leaves a valid prefix: complete rows only. Several sinks may run at once in threads. */
+ * the signal ends the process as it would have; see cli_csv_stop_on_signal). A run that fails
+ * or is interrupted therefore leaves a valid prefix: complete rows only (a write that fails
+ * part-way is cut back to the last row). Names with a comma, quote, CR or LF are quoted (RFC
+ * 4180). Several sinks may run at once in threads. */
 typedef struct cli_csv {
     int fd;
     char *buf;
@@ -73,7 +75,14 @@ typedef struct cli_csv {
     int failed; /* a write failed (or a line could not be allocated): the run was aborted */
     int err;    /* errno of that failure, so the caller can say why (ENOSPC for a full disk) */
     int begun;  /* the header was asked for: the run got past its checks and started */
+    double last_t; /* the time of the last row (NAN before the first) */
 } cli_csv;
+/* From now on SIGINT, SIGTERM and SIGHUP do not end the process: the next row is written and
+ * the sink then refuses to go on (the run stops with LB_ERR_ABORTED); cli_csv_signal says
+ * which signal came. For a command that flushes, records and exits by itself (limber run). */
+void cli_csv_stop_on_signal(void);
+/* The signal that came (SIGINT, SIGTERM, SIGHUP), or 0. */
+int cli_csv_signal(void);
 /* Point sink at a new CSV writer on f (flushed first; its file descriptor is written from then
  * on). */
 void cli_csv_sink(cli_csv *c, FILE *f, lb_sink *sink);

@@ -21,6 +21,7 @@
 
 #include "limber/random.h"
 #include "tools/cli.h"
+#include "tools/sidecar.h"
 
 /* ---- exact sums ---------------------------------------------------------------------------- */
 
@@ -989,9 +990,10 @@ static void json_run(FILE *f, const mc_args *a, long i, const double *params, co
 static void write_json(const mc_args *a, long i, const double *params, run_outcome *r)
 {
     char *path = run_path(a->dir, i, "json");
-    char csv_name[48];
-    FILE *f = path ? fopen(path, "w") : NULL;
-    int bad;
+    char csv_name[48], *tmp = NULL;
+    /* Whole or not at all (tools/sidecar.h): no cut run_<i>.json on a full disk. */
+    FILE *f = path ? cli_atomic_open(path, &tmp) : NULL;
+    int err;
     snprintf(csv_name, sizeof csv_name, "run_%ld.csv", i);
     if (!f) {
         run_fail_write(r, path ? path : "run_<i>.json", path ? errno : ENOMEM);
@@ -999,12 +1001,10 @@ static void write_json(const mc_args *a, long i, const double *params, run_outco
         return;
     }
     json_run(f, a, i, params, r, csv_name);
-    errno = 0;
-    bad = fflush(f) != 0 || ferror(f);
-    bad = fclose(f) != 0 || bad;
-    if (bad) {
-        /* The file says "ok" but is not whole: the run counts as failed. */
-        run_fail_write(r, path, errno ? errno : EIO);
+    err = cli_atomic_commit(f, tmp, path);
+    if (err != 0) {
+        /* The file could not be written whole: the run counts as failed. */
+        run_fail_write(r, path, err);
     }
     free(path);
 }

@@ -9,6 +9,7 @@
  */
 #include <errno.h>
 #include <math.h>
+#include <signal.h>
 #include <stddef.h>
 #include <stdlib.h>
 #include <string.h>
@@ -16,6 +17,8 @@
 
 #include "tools/cli.h"
 #include "tools/mat.h"
+#include "tools/numfmt.h"
+#include "tools/sidecar.h"
 
 typedef struct run_args {
     const char *file, *out;
@@ -424,9 +427,10 @@ static void json_stats(FILE *f, const run_result *r)
 
 static void write_sidecar(const run_args *a, run_result *r)
 {
-    char *path = sidecar_path(a->out);
-    FILE *f = path ? fopen(path, "w") : NULL;
-    int bad;
+    char *path = sidecar_path(a->out), *tmp = NULL;
+    /* Written whole or not at all: a full disk leaves no empty or cut sidecar. */
+    FILE *f = path ? cli_atomic_open(path, &tmp) : NULL;
+    int err;
     if (!f) {
         fail_write(r, path ? path : "the sidecar", path ? errno : ENOMEM);
         free(path);
@@ -438,7 +442,10 @@ static void write_sidecar(const run_args *a, run_result *r)
     cli_json_string(f, a->file);
     fprintf(f, ",\n  \"model_hash\": \"%016llx\",\n  \"status\": ", r->hash);
     cli_json_string(f, r->status);
-    fprintf(f, ",\n  \"exit_code\": %d,\n  \"csv\": ", r->code);
+    fprintf(f, ",\n  \"exit_code\": %d,\n  \"complete\": %s,\n  \"reason\": ", r->code,
+            r->code == CLI_OK ? "true" : "false");
+    json_string_or_null(f, r->code == CLI_OK ? NULL : r->status);
+    fputs(",\n  \"csv\": ", f);
     cli_json_string(f, a->out);
     fputs(",\n", f);
     {
@@ -454,11 +461,9 @@ static void write_sidecar(const run_args *a, run_result *r)
     json_snapshots(f, a);
     json_stats(f, r);
     fputs("}\n", f);
-    errno = 0;
-    bad = fflush(f) != 0 || ferror(f);
-    bad = fclose(f) != 0 || bad;
-    if (bad) {
-        fail_write(r, path, errno != 0 ? errno : EIO);
+    err = cli_atomic_commit(f, tmp, path);
+    if (err != 0) {
+        fail_write(r, path, err);
     }
     free(path);
 }
@@ -519,10 +524,23 @@ static void report_failure(run_result *r, const run_args *a, const cli_csv *csv,
                            const cli_mat *mat, const snap_writer *w, lb_status st,
                            const lb_diag *d)
 {
+    int sig = mat ? 0 : cli_csv_signal();
     if (mat && mat->failed) {
         char buf[512];
         snprintf(buf, sizeof buf, "limber run: %s", mat->why);
         fail(r, CLI_SIM_FAILED, buf);
+    } else if (sig != 0 && !csv->failed) {
+        /* The sink stopped the run at the first row after the signal (cli_csv_stop_on_signal). */
+        char buf[256], t[CLI_NUM_MAX];
+        const char *name = sig == SIGINT ? "SIGINT" : sig == SIGTERM ? "SIGTERM" : "SIGHUP";
+        if (csv->begun && !isnan(csv->last_t)) {
+            cli_num_format(t, csv->last_t);
+            snprintf(buf, sizeof buf, "limber run: interrupted by %s at t = %s; the output "
+                     "holds the rows up to there", name, t);
+        } else {
+            snprintf(buf, sizeof buf, "limber run: interrupted by %s before the first row", name);
+        }
+        fail(r, 128 + sig, buf);
     } else if (csv->failed) {
         fail_write(r, a->out, csv->err);
     } else if (w->failed) {
@@ -573,6 +591,7 @@ static int run_and_report(lb_system *sys, const run_args *a, FILE *f, cli_mat *m
     if (mat) {
         cli_mat_sink(mat, &sink);
     } else {
+        cli_csv_stop_on_signal(); /* a signal ends the run at its next row, with a sidecar */
         cli_csv_sink(&csv, f, &sink);
     }
     st = lb_system_simulate(sys, &a->opts, &sink, &r.stats, &d);
@@ -653,6 +672,20 @@ static int simulate(lb_context *ctx, lb_model *m, run_args *a)
     return rc;
 }
 
+/* No output may overwrite the diagram, the trajectory resumed from, or another output. */
+static int check_paths(const run_args *a)
+{
+    char *side = a->out ? sidecar_path(a->out) : NULL;
+    const cli_path paths[] = {{"-o", a->out, 1},
+                              {"--trajectory", a->traj, 1},
+                              {"the sidecar", side, 1},
+                              {"the diagram", a->file, 0},
+                              {"--resume", a->resume, 0}};
+    int rc = cli_check_paths("run", paths, (int)(sizeof paths / sizeof paths[0]));
+    free(side);
+    return rc;
+}
+
 int cmd_run(int argc, char **argv)
 {
     run_args a;
@@ -664,6 +697,9 @@ int cmd_run(int argc, char **argv)
     a.at = NAN;
     a.format = -1;
     rc = parse_args(argc, argv, &a);
+    if (rc == CLI_OK) {
+        rc = check_paths(&a);
+    }
     if (rc == CLI_OK) {
         ctx = cli_context_with(&a.c.plugins);
         rc = ctx ? CLI_OK : CLI_BAD_INPUT;

@@ -15,9 +15,21 @@
  * first takes `busy`. The handler takes `busy` too, or, when it finds a sink busy (the handler
  * interrupted that very write, or the write runs in another thread), leaves that sink to finish
  * its write and end the process itself (after_unlock). Everything the handler calls is
- * async-signal-safe: atomics, write(2), signal(), raise().
+ * async-signal-safe: atomics, write(2), lseek(2), ftruncate(2), signal(), raise().
+ *
+ * After cli_csv_stop_on_signal (limber run) the handler only records the signal: the next row
+ * is written, then the sink refuses to go on, so the run stops at that output instant and the
+ * command flushes, writes its sidecar and says why (cli_csv_signal). A second signal ends the
+ * process at once (the handler is reset on entry).
+ *
+ * Whole rows only: when a write fails part-way (a full disk, a file size limit), the file is
+ * cut back to the end of its last complete row (ftruncate), so it still parses.
+ *
+ * Header fields are quoted as RFC 4180 says when a name holds a comma, a double quote, CR or
+ * LF (the quote doubled), so a name cannot forge columns or rows.
  */
 #include <errno.h>
+#include <math.h>
 #include <pthread.h>
 #include <signal.h>
 #include <stdatomic.h>
@@ -37,6 +49,7 @@
 static _Atomic(cli_csv *) live[MAX_LIVE];
 static atomic_int handlers_running;
 static atomic_int pending_signal;
+static atomic_int graceful; /* cli_csv_stop_on_signal: record the signal, do not end */
 static pthread_once_t install_once = PTHREAD_ONCE_INIT;
 
 static long long now_ns(void)
@@ -71,17 +84,38 @@ static void unlock(cli_csv *c)
     atomic_store(&c->busy, 0);
 }
 
+/* After a write failed part-way: cut the file back to the end of the last complete row. buf[0,
+ * done) has been written, and the write began at start, a row boundary. Only a regular file
+ * can be cut (lseek fails on a pipe, and then nothing is done). */
+static void cut_partial_row(const cli_csv *c, size_t start, size_t done)
+{
+    size_t keep = done;
+    off_t end;
+    while (keep > start && c->buf[keep - 1] != '\n') {
+        keep--;
+    }
+    if (keep == done) {
+        return;
+    }
+    end = lseek(c->fd, 0, SEEK_CUR);
+    if (end >= (off_t)(done - keep)) {
+        (void)ftruncate(c->fd, end - (off_t)(done - keep));
+    }
+}
+
 /* Write buf[done, ready) with busy held. 0, or the errno of the failure. */
 static int write_out(cli_csv *c)
 {
-    size_t done = atomic_load(&c->done), ready = atomic_load(&c->ready);
+    size_t done = atomic_load(&c->done), ready = atomic_load(&c->ready), start = done;
     while (done < ready) {
         ssize_t w = write(c->fd, c->buf + done, ready - done);
         if (w < 0 && errno == EINTR) {
             continue;
         }
         if (w <= 0) {
-            return w < 0 ? errno : EIO;
+            int err = w < 0 ? errno : EIO;
+            cut_partial_row(c, start, done);
+            return err;
         }
         done += (size_t)w;
         atomic_store(&c->done, done);
@@ -119,6 +153,12 @@ static void die_by(int sig)
 static void on_signal(int sig)
 {
     int saved = errno, all;
+    if (atomic_load(&graceful)) {
+        int none = 0;
+        atomic_compare_exchange_strong(&pending_signal, &none, sig);
+        errno = saved;
+        return;
+    }
     atomic_fetch_add(&handlers_running, 1);
     atomic_store(&pending_signal, sig);
     all = flush_live();
@@ -134,7 +174,7 @@ static void on_signal(int sig)
 static void after_unlock(void)
 {
     int sig = atomic_load(&pending_signal);
-    if (sig != 0 && flush_live()) {
+    if (sig != 0 && !atomic_load(&graceful) && flush_live()) {
         die_by(sig);
     }
 }
@@ -256,6 +296,33 @@ static int commit(cli_csv *c, const char *end)
     return 0;
 }
 
+/* One header field, quoted (RFC 4180) when it holds a comma, a quote, CR or LF; k > 0 appends
+ * "[k]". Needs 2 * strlen(name) + 16 bytes. */
+static char *put_name(char *p, const char *name, int k)
+{
+    int quote = strpbrk(name, ",\"\r\n") != NULL;
+    if (quote) {
+        *p++ = '"';
+        for (const char *q = name; *q; q++) {
+            if (*q == '"') {
+                *p++ = '"';
+            }
+            *p++ = *q;
+        }
+    } else {
+        size_t len = strlen(name);
+        memcpy(p, name, len);
+        p += len;
+    }
+    if (k > 0) {
+        p += sprintf(p, "[%d]", k);
+    }
+    if (quote) {
+        *p++ = '"';
+    }
+    return p;
+}
+
 static int csv_begin(void *user, int n, const char *const *names, const int *widths)
 {
     cli_csv *c = user;
@@ -263,7 +330,7 @@ static int csv_begin(void *user, int n, const char *const *names, const int *wid
     char *p;
     c->begun = 1;
     for (int i = 0; i < n; i++) {
-        need += (strlen(names[i]) + 16) * (size_t)widths[i];
+        need += (2 * strlen(names[i]) + 16) * (size_t)widths[i];
     }
     if (reserve(c, need) != 0) {
         return -1;
@@ -272,12 +339,9 @@ static int csv_begin(void *user, int n, const char *const *names, const int *wid
     memcpy(p, "time", 4);
     p += 4;
     for (int i = 0; i < n; i++) {
-        if (widths[i] == 1) {
-            p += sprintf(p, ",%s", names[i]);
-            continue;
-        }
         for (int k = 0; k < widths[i]; k++) {
-            p += sprintf(p, ",%s[%d]", names[i], k + 1);
+            *p++ = ',';
+            p = put_name(p, names[i], widths[i] == 1 ? 0 : k + 1);
         }
     }
     *p++ = '\n';
@@ -298,7 +362,26 @@ static int csv_row(void *user, double t, const double *v, int n)
         p += cli_num_format(p, v[i]);
     }
     *p++ = '\n';
-    return commit(c, p);
+    c->last_t = t;
+    if (commit(c, p) != 0) {
+        return -1;
+    }
+    /* Interrupted (cli_csv_stop_on_signal): this row was the last; the run stops here. */
+    return atomic_load_explicit(&pending_signal, memory_order_relaxed) != 0 &&
+                   atomic_load_explicit(&graceful, memory_order_relaxed)
+               ? -1
+               : 0;
+}
+
+void cli_csv_stop_on_signal(void)
+{
+    atomic_store(&graceful, 1);
+    pthread_once(&install_once, install);
+}
+
+int cli_csv_signal(void)
+{
+    return atomic_load(&pending_signal);
 }
 
 void cli_csv_sink(cli_csv *c, FILE *f, lb_sink *sink)
@@ -311,6 +394,7 @@ void cli_csv_sink(cli_csv *c, FILE *f, lb_sink *sink)
     fflush(f);
     c->fd = fileno(f);
     c->last_write = now_ns();
+    c->last_t = NAN;
     enlist(c);
     memset(sink, 0, sizeof *sink);
     sink->user = c;

@@ -38,8 +38,9 @@
 
 /* ---- the engine through the CLI's writer -------------------------------------------------- */
 
-/* One run into path with the CLI's CSV sink; the time, or a negative number on failure. */
-static double engine_csv(lb_system *sys, double output_step, const char *path)
+/* One run into path with the CLI's CSV sink; the time, or a negative number on failure; the
+ * thread's CPU time of it in *cpu. */
+static double engine_csv(lb_system *sys, double output_step, const char *path, double *cpu)
 {
     lb_sim_options o;
     lb_diag d;
@@ -58,12 +59,14 @@ static double engine_csv(lb_system *sys, double output_step, const char *path)
     o.step = H;
     o.output_step = output_step;
     lb_diag_clear(&d);
+    *cpu = bench_cpu_now();
     t0 = bench_now();
     cli_csv_sink(&csv, f, &sink);
     bad = lb_system_simulate(sys, &o, &sink, NULL, &d) != LB_OK;
     bad = cli_csv_flush(&csv) != 0 || bad;
     bad = fclose(f) != 0 || bad;
     t0 = bench_now() - t0;
+    *cpu = bench_cpu_now() - *cpu;
     cli_csv_free(&csv);
     if (bad) {
         char buf[2048];
@@ -224,7 +227,7 @@ int main(int argc, char **argv)
     const char *dir = getenv("TMPDIR") ? getenv("TMPDIR") : "/tmp";
     char two_path[512], step_path[530], hand_path[530];
     double t_two[MAX_REPS], t_step[MAX_REPS], t_hand[MAX_REPS], t_hand_out[MAX_REPS];
-    double t_drop[MAX_REPS];
+    double t_drop[MAX_REPS], c_two[MAX_REPS], c_step[MAX_REPS];
     double y_two = 0, y_step = 0, y_hand = 0, y_hand_out = 0;
     long rows_two, rows_step;
     lb_context *ctx = lb_context_create(NULL);
@@ -258,8 +261,9 @@ int main(int argc, char **argv)
     if (only) {
         /* One variant alone, for callgrind or perf: no hand-written runs, no checks. */
         for (int r = 0; r < reps; r++) {
-            double t = strcmp(only, "two") == 0    ? engine_csv(sys, T_END, two_path)
-                       : strcmp(only, "step") == 0 ? engine_csv(sys, H, step_path)
+            double cpu = 0;
+            double t = strcmp(only, "two") == 0    ? engine_csv(sys, T_END, two_path, &cpu)
+                       : strcmp(only, "step") == 0 ? engine_csv(sys, H, step_path, &cpu)
                        : strcmp(only, "drop") == 0 ? engine_drop(sys)
                                                    : -2;
             if (t == -2) {
@@ -279,8 +283,8 @@ int main(int argc, char **argv)
             perror(hand_path);
             return 1;
         }
-        t_two[r] = engine_csv(sys, T_END, two_path);
-        t_step[r] = engine_csv(sys, H, step_path);
+        t_two[r] = engine_csv(sys, T_END, two_path, &c_two[r]);
+        t_step[r] = engine_csv(sys, H, step_path, &c_step[r]);
         t_drop[r] = engine_drop(sys);
         t_hand[r] = hand_rk4(N_SECTIONS, NULL, &y_hand);
         t_hand_out[r] = hand_rk4(N_SECTIONS, hf, &y_hand_out);
@@ -308,6 +312,9 @@ int main(int argc, char **argv)
         printf("%-34s %10.4f %8ld %12.2f\n", "engine, one row per step", step, rows_step,
                step / hand);
         printf("one row per step / two rows: %.2f (issue 10: at most 1.6)\n", step / two);
+        /* The same from the thread's CPU time, which a loaded machine disturbs less. */
+        printf("the same by CPU time: %.2f\n",
+               bench_median(c_step, reps) / bench_median(c_two, reps));
         printf("y(100): two rows %.17g, row per step %.17g, hand %.17g\n", y_two, y_step, y_hand);
         if (rows_two != 2 || rows_step != (long)llround(T_END / H) + 1 || y_two != y_step ||
             fabs(y_step - y_hand) > 1e-9 * fmax(1.0, fabs(y_hand))) {

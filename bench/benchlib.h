@@ -13,6 +13,10 @@
 /* Monotonic wall-clock time, seconds. */
 double bench_now(void);
 
+/* CPU time of the calling thread, seconds: on a loaded machine it leaves out the time the
+ * thread waited for a core, which wall-clock ratios between runs of one process suffer from. */
+double bench_cpu_now(void);
+
 /* The median of n values (sorts v). */
 double bench_median(double *v, int n);
 

@@ -409,7 +409,7 @@ static double chain_exact(int n, double wn0, double ratio, double t)
             M[v * N + 2 * (i - 1)] = wn0 * pow(ratio, i - 1) * wn0 * pow(ratio, i - 1) * t;
         }
     }
-    CHECK(lb__lti_expm(N, M, E, NULL) == LB_OK);
+    CHECK(lb__lti_expm(NULL, N, M, E, NULL) == LB_OK);
     {
         double wl = wn0 * pow(ratio, n - 1);
         y = wl * wl * E[(2 * (n - 1)) * N + 2 * n]; /* y = wn^2 z of the last section */
@@ -628,7 +628,7 @@ static void test_linear_solvers(void)
             }
         }
         M[0 * N + HEAT_N] = 1.0;
-        CHECK(lb__lti_expm(N, M, E, NULL) == LB_OK);
+        CHECK(lb__lti_expm(NULL, N, M, E, NULL) == LB_OK);
         for (int i = 0; i < HEAT_N; i++) {
             xe[i] = E[i * N + HEAT_N];
         }

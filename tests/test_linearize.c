@@ -134,7 +134,7 @@ static void test_linear_loop(void)
     /* Eigenvalues against the hand-assembled closed loop x = [lag, plant1, plant2]:
      * lag' = -lag + K (r - plant1), plant1' = plant2, plant2' = -2 plant1 - 3 plant2 + lag. */
     {
-        lb_lti *h = lb_lti_model_create(3, 1, 1);
+        lb_lti *h = lb_lti_model_create(NULL, 3, 1, 1);
         const double A[9] = {-1, -K, 0, 0, 0, 1, 1, -2, -3};
         memcpy(h->A, A, sizeof A);
         CHECK(lb_lti_poles(h, re, im, &d) == LB_OK);

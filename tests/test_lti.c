@@ -15,7 +15,7 @@
 /* A SISO model from row-major matrices. */
 static lb_lti *siso(int n, const double *A, const double *B, const double *C, double D)
 {
-    lb_lti *md = lb_lti_model_create(n, 1, 1);
+    lb_lti *md = lb_lti_model_create(NULL, n, 1, 1);
     if (md == NULL) {
         return NULL;
     }
@@ -176,7 +176,7 @@ static void test_margins(void)
 static lb_lti *series(const lb_lti *g1, const lb_lti *g2)
 {
     int n1 = g1->n, n2 = g2->n, n = n1 + n2;
-    lb_lti *md = lb_lti_model_create(n, 1, 1);
+    lb_lti *md = lb_lti_model_create(NULL, n, 1, 1);
     if (md == NULL) {
         return NULL;
     }
@@ -453,7 +453,7 @@ static void test_modes(void)
     double tr = k1 + k2 + 2 * kc, det = (k1 + kc) * (k2 + kc) - kc * kc;
     double w1 = sqrt((tr - sqrt(tr * tr - 4 * det)) / 2),
            w2 = sqrt((tr + sqrt(tr * tr - 4 * det)) / 2);
-    lb_lti *md = lb_lti_model_create(4, 1, 1);
+    lb_lti *md = lb_lti_model_create(NULL, 4, 1, 1);
     lb_lti_mode *modes = NULL;
     int nm = 0;
     lb_diag d;
@@ -481,7 +481,7 @@ static void test_modes(void)
                        modes[0].participation[2] + modes[0].participation[3],
                    1.0, 1e-12);
     }
-    lb_lti_modes_free(modes, nm);
+    lb_lti_modes_free(NULL, modes, nm);
     lb_lti_model_destroy(md);
 
     /* Damping of the second order system is zeta (definition of the standard form). */
@@ -492,15 +492,15 @@ static void test_modes(void)
         CHECK_NEAR(modes[0].wn, 2.0, 1e-12);
         CHECK_NEAR(modes[0].zeta, 0.3, 1e-12);
     }
-    lb_lti_modes_free(modes, nm);
+    lb_lti_modes_free(NULL, modes, nm);
     lb_lti_model_destroy(md);
 }
 
 static lb_lti_set *sample_set(void)
 {
-    lb_lti_set *s = lb_lti_set_create("pitch \"loop\"", "0123abcd", NULL);
+    lb_lti_set *s = lb_lti_set_create(NULL, "pitch \"loop\"", "0123abcd", NULL);
     for (int k = 0; k < 2; k++) {
-        lb_lti *md = lb_lti_model_create(2, 1, 2);
+        lb_lti *md = lb_lti_model_create(NULL, 2, 1, 2);
         double v[] = {0.1, 1.0 / 3.0, -0.0, 1e-300, 2.5e17, -7, PI, 1e-5};
         md->t = 2.5 * k;
         for (int i = 0; i < 4; i++) {
@@ -561,7 +561,7 @@ static void test_roundtrip(void)
     lb_diag d;
     lb_diag_clear(&d);
     CHECK(lb_lti_write_string(s, &text, &d) == LB_OK);
-    CHECK(text != NULL && lb_lti_load_string(text, strlen(text), "mem", &back, &d) == LB_OK);
+    CHECK(text != NULL && lb_lti_load_string(NULL, text, strlen(text), "mem", &back, &d) == LB_OK);
     CHECK(back != NULL && back->n == 2);
     if (back != NULL && back->n == 2) {
         CHECK(same_model(s->models[0], back->models[0]));
@@ -575,7 +575,7 @@ static void test_roundtrip(void)
         CHECK(text2 != NULL && strcmp(text, text2) == 0);
     }
     CHECK(lb_lti_save(s, path, &d) == LB_OK);
-    CHECK(lb_lti_load(path, &back2, &d) == LB_OK);
+    CHECK(lb_lti_load(NULL, path, &back2, &d) == LB_OK);
     CHECK(back2 != NULL && back2->n == 2 && same_model(s->models[1], back2->models[1]));
     remove(path);
     {
@@ -585,12 +585,12 @@ static void test_roundtrip(void)
     }
     /* Non-finite entries are refused on write. */
     s->models[1]->C[2] = NAN;
-    free(text2);
+    lb_free(NULL, text2);
     text2 = NULL;
     CHECK(lb_lti_write_string(s, &text2, &d) == LB_ERR_MODEL);
     CHECK(strstr(d.message, "C[1][0]") != NULL);
-    free(text);
-    free(text2);
+    lb_free(NULL, text);
+    lb_free(NULL, text2);
     lb_lti_set_destroy(s);
     lb_lti_set_destroy(back);
     lb_lti_set_destroy(back2);
@@ -602,7 +602,7 @@ static lb_status load_bad(const char *text, lb_diag *d)
     lb_lti_set *s = NULL;
     lb_status st;
     lb_diag_clear(d);
-    st = lb_lti_load_string(text, strlen(text), "bad.lin.json", &s, d);
+    st = lb_lti_load_string(NULL, text, strlen(text), "bad.lin.json", &s, d);
     CHECK(s == NULL);
     lb_lti_set_destroy(s);
     return st;
@@ -648,7 +648,7 @@ static void test_bad_input(void)
     CHECK(strstr(d.message, "missing \"states\"") != NULL);
     CHECK(strcmp(d.pointer, "/models/0") == 0);
     lb_diag_clear(&d);
-    CHECK(lb_lti_load("/nonexistent/dir/x.lin.json", &s, &d) == LB_ERR_IO);
+    CHECK(lb_lti_load(NULL, "/nonexistent/dir/x.lin.json", &s, &d) == LB_ERR_IO);
     CHECK(strstr(d.message, "/nonexistent/dir/x.lin.json") != NULL);
     /* A static gain (no states) is a valid model. */
     {
@@ -656,7 +656,7 @@ static void test_bad_input(void)
                            "[\"y\"], \"A\": [], \"B\": [], \"C\": [], \"D\": [[2]]}]}";
         double num[1], den[1];
         lb_diag_clear(&d);
-        CHECK(lb_lti_load_string(gain, strlen(gain), "gain", &s, &d) == LB_OK);
+        CHECK(lb_lti_load_string(NULL, gain, strlen(gain), "gain", &s, &d) == LB_OK);
         CHECK(s != NULL && lb_lti_tf(s->models[0], 0, 0, num, den, &d) == LB_OK);
         CHECK(num[0] == 2.0 && den[0] == 1.0);
         lb_lti_set_destroy(s);

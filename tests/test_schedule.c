@@ -363,7 +363,7 @@ static void test_chain(lb_context *ctx, int n, int taps)
 
 static void test_state_space(lb_context *ctx, int n, int diagonal)
 {
-    lb_lti *model = lb_lti_model_create(n, 1, 1);
+    lb_lti *model = lb_lti_model_create(NULL, n, 1, 1);
     size_t cap = (size_t)n * (size_t)n * 28 + 4096, len = 0;
     char *xml = malloc(cap);
     double *y = calloc(201, sizeof *y);

@@ -294,7 +294,7 @@ static int emit(const lin_args *a, lb_lti_set *set)
             return CLI_SIM_FAILED;
         }
         fputs(text, stdout);
-        free(text);
+        lb_free(set->ctx, text);
     }
     return CLI_OK;
 }

@@ -684,7 +684,7 @@ static int cmd_modes(const lti_run *R)
             }
             fputc('\n', R->f);
         }
-        lb_lti_modes_free(modes, nm);
+        lb_lti_modes_free(md->ctx, modes, nm);
     }
     return CLI_OK;
 }
@@ -797,7 +797,7 @@ static int cmd_reduce(const lti_run *R)
         fprintf(stderr, "limber lti: reduce needs --order K (a whole number >= 0)\n");
         return CLI_BAD_INPUT;
     }
-    out = lb_lti_set_create(R->set->model, R->set->model_hash, NULL);
+    out = lb_lti_set_create(R->set->ctx, R->set->model, R->set->model_hash, NULL);
     if (out == NULL) {
         fprintf(stderr, "limber lti: out of memory\n");
         return CLI_BAD_INPUT;
@@ -827,7 +827,7 @@ static int cmd_reduce(const lti_run *R)
     if (rc == CLI_OK) {
         fputs(text, R->f);
     }
-    free(text);
+    lb_free(out->ctx, text);
     lb_lti_set_destroy(out);
     return rc;
 }
@@ -1008,7 +1008,7 @@ int cmd_lti(int argc, char **argv)
     memset(&R, 0, sizeof R);
     R.a = &a;
     lb_diag_clear(&d);
-    if (lb_lti_load(a.file, &R.set, &d) != LB_OK) {
+    if (lb_lti_load(NULL, a.file, &R.set, &d) != LB_OK) {
         cli_print_diag(&d);
         return CLI_BAD_INPUT;
     }

@@ -112,7 +112,7 @@ int cmd_lti_compare(int argc, char **argv)
         return CLI_BAD_INPUT;
     }
     lb_diag_clear(&d);
-    if (lb_lti_load(a.lin, &set, &d) != LB_OK) {
+    if (lb_lti_load(NULL, a.lin, &set, &d) != LB_OK) {
         cli_print_diag(&d);
         return CLI_BAD_INPUT;
     }

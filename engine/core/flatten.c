@@ -856,7 +856,7 @@ static const char *signal_suggest(const flat *f, const char *text, char *buf, si
         return buf;
     }
     if (dot) {
-        char *head = lb__strndup(text, (size_t)(dot - text));
+        char *head = lb__strndup(ctx, text, (size_t)(dot - text));
         int m = 0;
         const char *pick;
         for (int b = 0; head && b < sys->n_insts; b++) {

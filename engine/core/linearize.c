@@ -629,7 +629,7 @@ static lb_status at_instant(lin *L, const lb_snapshot *snap, lb_lti **out)
         n_bl++;
     }
     if (st == LB_OK) {
-        model = lb_lti_model_create(X, L->U, L->Y);
+        model = lb_lti_model_create(L->sys->ctx, X, L->U, L->Y);
         if (!model) {
             st = LB_ERR_NOMEM;
         }
@@ -774,7 +774,7 @@ lb_status lb_system_linearize(const lb_system *sys, const lb_lin_options *o, lb_
     }
     snprintf(hash, sizeof hash, "%016llx", (unsigned long long)sys->hash);
     if (st == LB_OK) {
-        set = lb_lti_set_create(sys->model->name ? sys->model->name : "", hash, NULL);
+        set = lb_lti_set_create(sys->ctx, sys->model->name ? sys->model->name : "", hash, NULL);
         if (!set) {
             st = LB_ERR_NOMEM;
         }

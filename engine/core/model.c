@@ -9,23 +9,53 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "engine/core/engine.h"
 #include "engine/core/model.h"
 #include "engine/core/suggest.h"
 
 /* ---- allocation helpers ------------------------------------------------------------------ */
 
-char *lb__strdup(const char *s)
+/* The tree lives in its context's memory; a NULL context (a model or lin.json set made without
+ * one) means the C library's, the one place in the engine that calls it directly. */
+void *lb__mem_alloc(lb_context *ctx, size_t size)
 {
-    return s != NULL ? lb__strndup(s, strlen(s)) : NULL;
+    return ctx != NULL ? lb__alloc(ctx, size) : calloc(1, size ? size : 1);
 }
 
-char *lb__strndup(const char *s, size_t n)
+void *lb__mem_realloc(lb_context *ctx, void *p, size_t size)
+{
+    return ctx != NULL ? lb__realloc(ctx, p, size) : realloc(p, size ? size : 1);
+}
+
+void *lb__mem_calloc(lb_context *ctx, size_t count, size_t size)
+{
+    if (size != 0 && count > SIZE_MAX / size) {
+        return NULL;
+    }
+    return lb__mem_alloc(ctx, count * size);
+}
+
+void lb__mem_free(lb_context *ctx, void *p)
+{
+    if (ctx != NULL) {
+        lb__free(ctx, p);
+    } else {
+        free(p);
+    }
+}
+
+char *lb__strdup(lb_context *ctx, const char *s)
+{
+    return s != NULL ? lb__strndup(ctx, s, strlen(s)) : NULL;
+}
+
+char *lb__strndup(lb_context *ctx, const char *s, size_t n)
 {
     char *r;
     if (s == NULL || n == SIZE_MAX) {
         return NULL;
     }
-    r = malloc(n + 1);
+    r = lb__mem_realloc(ctx, NULL, n + 1);
     if (r != NULL) {
         memcpy(r, s, n);
         r[n] = '\0';
@@ -33,7 +63,7 @@ char *lb__strndup(const char *s, size_t n)
     return r;
 }
 
-void *lb__array_push(void *arrayp, int *count, size_t elem_size)
+void *lb__array_push(lb_context *ctx, void *arrayp, int *count, size_t elem_size)
 {
     void **slot = arrayp;
     size_t n = (size_t)*count;
@@ -48,7 +78,7 @@ void *lb__array_push(void *arrayp, int *count, size_t elem_size)
         if (cap > SIZE_MAX / elem_size) {
             return NULL;
         }
-        grown = realloc(*slot, cap * elem_size);
+        grown = lb__mem_realloc(ctx, *slot, cap * elem_size);
         if (grown == NULL) {
             return NULL;
         }
@@ -58,6 +88,23 @@ void *lb__array_push(void *arrayp, int *count, size_t elem_size)
     memset(grown, 0, elem_size);
     (*count)++;
     return grown;
+}
+
+void lb__msys_init(lb_msys *s, lb_context *ctx)
+{
+    memset(s, 0, sizeof *s);
+    lb__names_init(&s->block_names, ctx);
+    lb__names_init(&s->def_names, ctx);
+    lb__names_init(&s->port_names, ctx);
+}
+
+lb_msys *lb__msys_new(lb_context *ctx)
+{
+    lb_msys *s = lb__mem_alloc(ctx, sizeof *s);
+    if (s != NULL) {
+        lb__msys_init(s, ctx);
+    }
+    return s;
 }
 
 const char *lb__model_add_file(lb_model *m, const char *path)
@@ -73,11 +120,11 @@ const char *lb__model_add_file(lb_model *m, const char *path)
             return m->files[i];
         }
     }
-    slot = lb__array_push(&m->files, &m->n_files, sizeof *m->files);
+    slot = lb__array_push(m->ctx, &m->files, &m->n_files, sizeof *m->files);
     if (slot == NULL) {
         return NULL;
     }
-    *slot = lb__strdup(path);
+    *slot = lb__strdup(m->ctx, path);
     if (*slot == NULL) {
         m->n_files--;
         return NULL;
@@ -87,76 +134,76 @@ const char *lb__model_add_file(lb_model *m, const char *path)
 
 /* ---- freeing ----------------------------------------------------------------------------- */
 
-void lb__loc_free(lb_loc *loc)
+void lb__loc_free(lb_context *ctx, lb_loc *loc)
 {
     if (loc != NULL) {
-        free(loc->pointer);
+        lb__mem_free(ctx, loc->pointer);
         memset(loc, 0, sizeof *loc);
     }
 }
 
-static void mparams_free(lb_mparam *p, int n)
+static void mparams_free(lb_context *ctx, lb_mparam *p, int n)
 {
     int i;
     for (i = 0; i < n; i++) {
-        free(p[i].name);
-        free(p[i].value);
-        lb__loc_free(&p[i].loc);
+        lb__mem_free(ctx, p[i].name);
+        lb__mem_free(ctx, p[i].value);
+        lb__loc_free(ctx, &p[i].loc);
     }
-    free(p);
+    lb__mem_free(ctx, p);
 }
 
-static void mports_free(lb_mport *p, int n)
+static void mports_free(lb_context *ctx, lb_mport *p, int n)
 {
     int i;
     for (i = 0; i < n; i++) {
-        free(p[i].name);
-        lb__loc_free(&p[i].loc);
+        lb__mem_free(ctx, p[i].name);
+        lb__loc_free(ctx, &p[i].loc);
     }
-    free(p);
+    lb__mem_free(ctx, p);
 }
 
-static void mconns_free(lb_mconn *c, int n)
+static void mconns_free(lb_context *ctx, lb_mconn *c, int n)
 {
     int i, j;
     for (i = 0; i < n; i++) {
-        free(c[i].from);
+        lb__mem_free(ctx, c[i].from);
         for (j = 0; j < c[i].n_to; j++) {
-            free(c[i].to[j]);
+            lb__mem_free(ctx, c[i].to[j]);
         }
-        free(c[i].to);
-        lb__loc_free(&c[i].loc);
+        lb__mem_free(ctx, c[i].to);
+        lb__loc_free(ctx, &c[i].loc);
     }
-    free(c);
+    lb__mem_free(ctx, c);
 }
 
-static void mblock_free(lb_mblock *b)
+static void mblock_free(lb_context *ctx, lb_mblock *b)
 {
-    free(b->name);
-    free(b->type);
-    mparams_free(b->params, b->n_params);
-    lb__loc_free(&b->loc);
+    lb__mem_free(ctx, b->name);
+    lb__mem_free(ctx, b->type);
+    mparams_free(ctx, b->params, b->n_params);
+    lb__loc_free(ctx, &b->loc);
     if (b->sys != NULL) {
-        lb__msys_free(b->sys);
-        free(b->sys);
+        lb__msys_free(ctx, b->sys);
+        lb__mem_free(ctx, b->sys);
     }
-    free(b->src);
+    lb__mem_free(ctx, b->src);
 }
 
-void lb__msys_free(lb_msys *s)
+void lb__msys_free(lb_context *ctx, lb_msys *s)
 {
     int i;
     if (s == NULL) {
         return;
     }
-    mparams_free(s->defs, s->n_defs);
-    mports_free(s->inports, s->n_inports);
-    mports_free(s->outports, s->n_outports);
+    mparams_free(ctx, s->defs, s->n_defs);
+    mports_free(ctx, s->inports, s->n_inports);
+    mports_free(ctx, s->outports, s->n_outports);
     for (i = 0; i < s->n_blocks; i++) {
-        mblock_free(&s->blocks[i]);
+        mblock_free(ctx, &s->blocks[i]);
     }
-    free(s->blocks);
-    mconns_free(s->conns, s->n_conns);
+    lb__mem_free(ctx, s->blocks);
+    mconns_free(ctx, s->conns, s->n_conns);
     lb__names_free(&s->block_names);
     lb__names_free(&s->def_names);
     lb__names_free(&s->port_names);
@@ -165,31 +212,33 @@ void lb__msys_free(lb_msys *s)
 
 void lb__model_free(lb_model *m)
 {
+    lb_context *ctx;
     int i;
     if (m == NULL) {
         return;
     }
-    free(m->name);
-    lb__loc_free(&m->loc);
-    lb__msys_free(&m->root);
-    mparams_free(m->settings, m->n_settings);
-    lb__loc_free(&m->settings_loc);
+    ctx = m->ctx;
+    lb__mem_free(ctx, m->name);
+    lb__loc_free(ctx, &m->loc);
+    lb__msys_free(ctx, &m->root);
+    mparams_free(ctx, m->settings, m->n_settings);
+    lb__loc_free(ctx, &m->settings_loc);
     for (i = 0; i < m->n_logs; i++) {
-        free(m->logs[i].signal);
-        free(m->logs[i].name);
-        lb__loc_free(&m->logs[i].loc);
+        lb__mem_free(ctx, m->logs[i].signal);
+        lb__mem_free(ctx, m->logs[i].name);
+        lb__loc_free(ctx, &m->logs[i].loc);
     }
-    free(m->logs);
+    lb__mem_free(ctx, m->logs);
     for (i = 0; i < m->n_uses; i++) {
-        free(m->uses[i].library);
-        lb__loc_free(&m->uses[i].loc);
+        lb__mem_free(ctx, m->uses[i].library);
+        lb__loc_free(ctx, &m->uses[i].loc);
     }
-    free(m->uses);
+    lb__mem_free(ctx, m->uses);
     for (i = 0; i < m->n_files; i++) {
-        free(m->files[i]);
+        lb__mem_free(ctx, m->files[i]);
     }
-    free(m->files);
-    free(m);
+    lb__mem_free(ctx, m->files);
+    lb__mem_free(ctx, m);
 }
 
 void lb_model_destroy(lb_model *m)
@@ -199,11 +248,12 @@ void lb_model_destroy(lb_model *m)
 
 lb_status lb__model_add_use(lb_model *m, const char *library, const lb_loc *loc, int included)
 {
-    lb_muse *slot = lb__array_push(&m->uses, &m->n_uses, sizeof *m->uses);
+    lb_context *ctx = m->ctx;
+    lb_muse *slot = lb__array_push(ctx, &m->uses, &m->n_uses, sizeof *m->uses);
     if (slot == NULL) {
         return LB_ERR_NOMEM;
     }
-    slot->library = lb__strdup(library);
+    slot->library = lb__strdup(ctx, library);
     if (slot->library == NULL) {
         m->n_uses--;
         return LB_ERR_NOMEM;
@@ -407,9 +457,10 @@ static int is_identifier(const char *s)
 
 /* Replace the value of p[name], or append name = value; the location of a replaced entry is
  * cleared because the value no longer comes from the file. */
-static lb_status mparam_set(lb_mparam **p, int *n, const char *name, const char *value)
+static lb_status mparam_set(lb_context *ctx, lb_mparam **p, int *n, const char *name,
+                            const char *value)
 {
-    char *v = lb__strdup(value);
+    char *v = lb__strdup(ctx, value);
     lb_mparam *slot;
     int i;
 
@@ -418,20 +469,20 @@ static lb_status mparam_set(lb_mparam **p, int *n, const char *name, const char 
     }
     i = lb__mparam_find(*p, *n, name);
     if (i >= 0) {
-        free((*p)[i].value);
+        lb__mem_free(ctx, (*p)[i].value);
         (*p)[i].value = v;
-        lb__loc_free(&(*p)[i].loc);
+        lb__loc_free(ctx, &(*p)[i].loc);
         return LB_OK;
     }
-    slot = lb__array_push(p, n, sizeof **p);
+    slot = lb__array_push(ctx, p, n, sizeof **p);
     if (slot == NULL) {
-        free(v);
+        lb__mem_free(ctx, v);
         return LB_ERR_NOMEM;
     }
-    slot->name = lb__strdup(name);
+    slot->name = lb__strdup(ctx, name);
     slot->value = v;
     if (slot->name == NULL) {
-        free(v);
+        lb__mem_free(ctx, v);
         (*n)--;
         return LB_ERR_NOMEM;
     }
@@ -451,7 +502,7 @@ lb_status lb_model_set_param(lb_model *m, const char *name, const char *expr, lb
         lb__diag_at(diag, LB_ERR_USAGE, NULL, NULL, "invalid parameter name '%s'", name);
         return LB_ERR_USAGE;
     }
-    rc = mparam_set(&m->root.defs, &m->root.n_defs, name, expr);
+    rc = mparam_set(m->ctx, &m->root.defs, &m->root.n_defs, name, expr);
     if (rc != LB_OK) {
         lb__diag_at(diag, rc, NULL, NULL, "out of memory");
     }
@@ -463,14 +514,14 @@ lb_status lb_model_override_param(lb_model *m, const char *name, const char *exp
 {
     lb_diag_clear(diag);
     if (m && name && expr && lb__mparam_find(m->root.defs, m->root.n_defs, name) < 0) {
-        const char **names = malloc((size_t)(m->root.n_defs + 1) * sizeof *names);
+        const char **names = lb__mem_alloc(m->ctx, (size_t)(m->root.n_defs + 1) * sizeof *names);
         char hint[128] = "";
         if (names) {
             for (int i = 0; i < m->root.n_defs; i++) {
                 names[i] = m->root.defs[i].name;
             }
             lb__suggest_text(hint, sizeof hint, name, names, m->root.n_defs);
-            free(names);
+            lb__mem_free(m->ctx, names);
         }
         lb__diag_at(diag, LB_ERR_USAGE, NULL, NULL,
                     "the diagram defines no top-level parameter '%s'%s", name, hint);
@@ -495,7 +546,7 @@ lb_status lb_model_set_setting(lb_model *m, const char *name, const char *value,
                     lb__setting_suggest(hint, sizeof hint, name));
         return LB_ERR_USAGE;
     }
-    rc = mparam_set(&m->settings, &m->n_settings, name, value);
+    rc = mparam_set(m->ctx, &m->settings, &m->n_settings, name, value);
     if (rc != LB_OK) {
         lb__diag_at(diag, rc, NULL, NULL, "out of memory");
     }
@@ -504,6 +555,7 @@ lb_status lb_model_set_setting(lb_model *m, const char *name, const char *value,
 
 lb_status lb_model_add_log(lb_model *m, const char *signal, const char *name, lb_diag *diag)
 {
+    lb_context *ctx;
     lb_mlog *slot;
 
     lb_diag_clear(diag);
@@ -511,16 +563,17 @@ lb_status lb_model_add_log(lb_model *m, const char *signal, const char *name, lb
         lb__diag_at(diag, LB_ERR_USAGE, NULL, NULL, "lb_model_add_log: no signal given");
         return LB_ERR_USAGE;
     }
-    slot = lb__array_push(&m->logs, &m->n_logs, sizeof *m->logs);
+    ctx = m->ctx;
+    slot = lb__array_push(ctx, &m->logs, &m->n_logs, sizeof *m->logs);
     if (slot == NULL) {
         lb__diag_at(diag, LB_ERR_NOMEM, NULL, NULL, "out of memory");
         return LB_ERR_NOMEM;
     }
-    slot->signal = lb__strdup(signal);
-    slot->name = name != NULL ? lb__strdup(name) : NULL;
+    slot->signal = lb__strdup(ctx, signal);
+    slot->name = name != NULL ? lb__strdup(ctx, name) : NULL;
     if (slot->signal == NULL || (name != NULL && slot->name == NULL)) {
-        free(slot->signal);
-        free(slot->name);
+        lb__mem_free(ctx, slot->signal);
+        lb__mem_free(ctx, slot->name);
         m->n_logs--;
         lb__diag_at(diag, LB_ERR_NOMEM, NULL, NULL, "out of memory");
         return LB_ERR_NOMEM;
@@ -664,12 +717,13 @@ int lb_model_has_param(const lb_model *m, const char *name)
 
 void lb_model_clear_logs(lb_model *m)
 {
+    lb_context *ctx = m->ctx;
     for (int i = 0; i < m->n_logs; i++) {
-        free(m->logs[i].signal);
-        free(m->logs[i].name);
-        lb__loc_free(&m->logs[i].loc);
+        lb__mem_free(ctx, m->logs[i].signal);
+        lb__mem_free(ctx, m->logs[i].name);
+        lb__loc_free(ctx, &m->logs[i].loc);
     }
-    free(m->logs);
+    lb__mem_free(ctx, m->logs);
     m->logs = NULL;
     m->n_logs = 0;
 }

@@ -5,6 +5,11 @@
  * everything as written: parameter values are expression text (a JSON number becomes its text,
  * a JSON array "[a, b; c, d]"), and every element carries its source location so errors can
  * point at it. All strings are owned by the tree and freed by lb__model_free.
+ *
+ * Memory: the whole tree (strings, arrays, locations, the name indices) comes from the model's
+ * context allocator (m->ctx), so the readers, the CLI's edits and lb__model_free all pass that
+ * context to the helpers below; a NULL context means the C library's allocator (a model loaded
+ * without a context, a lin.json set made without one).
  */
 #ifndef LIMBER_CORE_MODEL_H
 #define LIMBER_CORE_MODEL_H
@@ -108,15 +113,26 @@ struct lb_model {
     int n_uses;
 };
 
-/* Allocation helpers shared by the readers (libc allocator; the tree is small). */
-char *lb__strdup(const char *s);
-char *lb__strndup(const char *s, size_t n);
-/* Append an element to a growable array; returns a pointer to the new zeroed slot or NULL. */
-void *lb__array_push(void *arrayp, int *count, size_t elem_size);
-/* Record a file name in the model and return the stored copy. */
+/* Memory of ctx, or of the C library when ctx is NULL: lb__mem_alloc's and lb__mem_calloc's
+ * are zeroed; all return NULL when out of memory (lb__mem_free of NULL is a no-op). */
+void *lb__mem_alloc(lb_context *ctx, size_t size);
+void *lb__mem_realloc(lb_context *ctx, void *p, size_t size);
+void *lb__mem_calloc(lb_context *ctx, size_t count, size_t size); /* count * size checked */
+void lb__mem_free(lb_context *ctx, void *p);
+/* Copies in ctx's memory; NULL when s is NULL or out of memory. */
+char *lb__strdup(lb_context *ctx, const char *s);
+char *lb__strndup(lb_context *ctx, const char *s, size_t n);
+/* Append an element to a growable array in ctx's memory; returns a pointer to the new zeroed
+ * slot or NULL (the array is unchanged then). */
+void *lb__array_push(lb_context *ctx, void *arrayp, int *count, size_t elem_size);
+/* An empty scope whose name indices use ctx's memory (lb__msys_init for one embedded in
+ * another object, lb__msys_new for a subsystem's own; NULL when out of memory). */
+void lb__msys_init(lb_msys *s, lb_context *ctx);
+lb_msys *lb__msys_new(lb_context *ctx);
+/* Record a file name in the model and return the stored copy (NULL when out of memory). */
 const char *lb__model_add_file(lb_model *m, const char *path);
 void lb__model_free(lb_model *m);
-void lb__msys_free(lb_msys *s);
+void lb__msys_free(lb_context *ctx, lb_msys *s);
 /* Fill a diagnostic from a location. */
 void lb__diag_at(lb_diag *d, lb_status st, const lb_loc *loc, const char *path, const char *fmt,
                  ...)
@@ -151,7 +167,7 @@ int lb__mdef_find(lb_msys *s, const char *name);
 /* 1 when s has an inport or an outport called name (they share one namespace), else 0. */
 int lb__mport_taken(lb_msys *s, const char *name);
 /* Free the strings a location owns (the pointer) and clear it. */
-void lb__loc_free(lb_loc *loc);
+void lb__loc_free(lb_context *ctx, lb_loc *loc);
 
 /* Simulation settings a diagram may set, as one line for messages ("stop_time, start_time,
  * ..."), and a check of one name against it. */

@@ -21,16 +21,14 @@
 /* ---- memory ---------------------------------------------------------------------------- */
 
 /* limber's own buffers in this folder (file texts, paths, JSON pointers and position tables,
- * writer scratch) come from the context's allocator; a NULL ctx (a model loaded without a
- * context, lin.json which has none) means the C library's. The diagram tree itself is made
- * with model.c's helpers, and libxml2 and cJSON allocate with their own allocators inside
- * (cJSON_InitHooks is process-global, so it is left alone). (load.c) */
+ * writer scratch) come from the context's allocator, as the diagram tree does (model.h's
+ * lb__mem_*, which these are); a NULL ctx (a model loaded without a context, a lin.json set made
+ * without one) means the C library's. libxml2 and cJSON allocate with their own allocators
+ * inside (cJSON_InitHooks and xmlMemSetup are process-global, so they are left alone).
+ * (load.c) */
 void *lb__io_alloc(lb_context *ctx, size_t size); /* zeroed */
 void *lb__io_realloc(lb_context *ctx, void *p, size_t size);
 void lb__io_free(lb_context *ctx, void *p);
-char *lb__io_strdup(lb_context *ctx, const char *s);
-/* lb__array_push with ctx's allocator. */
-void *lb__io_array_push(lb_context *ctx, void *arrayp, int *count, size_t elem_size);
 
 /* State of one load, shared by every file it reads. */
 typedef struct lb_io_load {

@@ -408,11 +408,11 @@ static lb_status scan_literal(scan *S, const char *word)
 
 static lb_status record(scan *S, int kline, int kcol)
 {
-    lb_jpos *e = lb__io_array_push(S->t->ctx, &S->t->v, &S->t->n, sizeof *S->t->v);
+    lb_jpos *e = lb__array_push(S->t->ctx, &S->t->v, &S->t->n, sizeof *S->t->v);
     if (e == NULL) {
         return fail_nomem(S);
     }
-    e->ptr = lb__io_strdup(S->t->ctx, S->ptr.s != NULL ? S->ptr.s : "");
+    e->ptr = lb__strdup(S->t->ctx, S->ptr.s != NULL ? S->ptr.s : "");
     if (e->ptr == NULL) {
         S->t->n--;
         return fail_nomem(S);
@@ -460,7 +460,7 @@ static lb_status scan_member(scan *S, char ***keys, int *n_keys, lb_names *index
         lb__io_free(S->t->ctx, key);
         return rc;
     }
-    slot = i == -1 ? lb__io_array_push(S->t->ctx, keys, n_keys, sizeof *slot) : NULL;
+    slot = i == -1 ? lb__array_push(S->t->ctx, keys, n_keys, sizeof *slot) : NULL;
     if (slot == NULL) {
         lb__names_free(index); /* it may hold key */
         lb__io_free(S->t->ctx, key);
@@ -640,7 +640,7 @@ const lb_jpos *lb__json_find(const lb_jtable *t, const char *ptr)
     if (t == NULL || t->n == 0 || ptr == NULL) {
         return NULL;
     }
-    probe = lb__io_strdup(t->ctx, ptr);
+    probe = lb__strdup(t->ctx, ptr);
     if (probe == NULL) {
         return &t->v[0];
     }

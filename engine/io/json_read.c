@@ -14,6 +14,7 @@
 
 typedef struct jr {
     lb_io_load *L;
+    lb_context *ctx; /* the model's: the tree is made in its memory */
     const char *file;
     lb_jtable t;
     lb_jptr p;
@@ -60,7 +61,7 @@ static lb_status nomem(jr *J)
 static lb_status own_loc(jr *J, int at_value, lb_loc *out)
 {
     *out = cur_loc(J, at_value);
-    out->pointer = lb__strdup(J->p.s);
+    out->pointer = lb__strdup(J->ctx, J->p.s);
     return out->pointer != NULL ? LB_OK : nomem(J);
 }
 
@@ -166,23 +167,25 @@ static lb_status array_text(jr *J, const cJSON *v, FILE *f)
     return LB_OK;
 }
 
-/* The expression text of a parameter value at the current pointer. */
+/* The expression text of a parameter value at the current pointer, in the context's memory
+ * (an array is printed into a stdio memory stream, then copied). */
 static lb_status value_text(jr *J, const cJSON *v, char **out)
 {
+    char *text = NULL;
     size_t len = 0;
     FILE *f;
     lb_status rc = LB_OK;
 
     *out = NULL;
     if (cJSON_IsString(v)) {
-        *out = lb__strdup(v->valuestring);
+        *out = lb__strdup(J->ctx, v->valuestring);
         return *out != NULL ? LB_OK : nomem(J);
     }
     if (!is_scalar(v) && !cJSON_IsArray(v)) {
         return fail(J, LB_ERR_MODEL, 1,
                     "a parameter value must be a number, string, boolean or array");
     }
-    f = open_memstream(out, &len);
+    f = open_memstream(&text, &len);
     if (f == NULL) {
         return nomem(J);
     }
@@ -195,10 +198,11 @@ static lb_status value_text(jr *J, const cJSON *v, char **out)
         rc = nomem(J);
     }
     if (rc != LB_OK) {
-        free(*out);
-        *out = NULL;
+        free(text); /* the stream's, from the C library */
+        return rc;
     }
-    return rc;
+    *out = lb__model_string(J->ctx, text, len);
+    return *out != NULL ? LB_OK : nomem(J);
 }
 
 /* ---- elements -------------------------------------------------------------------------- */
@@ -223,11 +227,11 @@ static lb_status read_params(jr *J, const cJSON *obj, const char *what, lb_mpara
         if (rc != LB_OK) {
             break;
         }
-        slot = lb__array_push(p, n, sizeof **p);
+        slot = lb__array_push(J->ctx, p, n, sizeof **p);
         if (slot == NULL) {
             return nomem(J);
         }
-        slot->name = lb__strdup(v->string);
+        slot->name = lb__strdup(J->ctx, v->string);
         if (slot->name == NULL) {
             return nomem(J);
         }
@@ -292,9 +296,9 @@ static lb_status read_ports(jr *J, const cJSON *arr, const char *what, lb_msys *
             rc = fail(J, LB_ERR_MODEL, 1, "duplicate port name '%s'", v->valuestring);
         }
         if (rc == LB_OK) {
-            slot = is_out ? lb__array_push(&sys->outports, &sys->n_outports, sizeof *slot)
-                          : lb__array_push(&sys->inports, &sys->n_inports, sizeof *slot);
-            if (slot == NULL || (slot->name = lb__strdup(v->valuestring)) == NULL) {
+            slot = is_out ? lb__array_push(J->ctx, &sys->outports, &sys->n_outports, sizeof *slot)
+                          : lb__array_push(J->ctx, &sys->inports, &sys->n_inports, sizeof *slot);
+            if (slot == NULL || (slot->name = lb__strdup(J->ctx, v->valuestring)) == NULL) {
                 return nomem(J);
             }
             rc = own_loc(J, 1, &slot->loc);
@@ -312,11 +316,11 @@ static lb_status add_endpoint(jr *J, const char *text, lb_mconn *c)
     if (strpbrk(text, " \t\n\r,") != NULL) {
         return fail(J, LB_ERR_MODEL, 1, "endpoint '%s' must not contain blanks or commas", text);
     }
-    slot = lb__array_push(&c->to, &c->n_to, sizeof *slot);
+    slot = lb__array_push(J->ctx, &c->to, &c->n_to, sizeof *slot);
     if (slot == NULL) {
         return nomem(J);
     }
-    *slot = lb__strdup(text);
+    *slot = lb__strdup(J->ctx, text);
     if (*slot == NULL) {
         c->n_to--;
         return nomem(J);
@@ -392,8 +396,8 @@ static lb_status read_conn(jr *J, const cJSON *obj, lb_msys *sys)
     if (rc != LB_OK) {
         return rc;
     }
-    c = lb__array_push(&sys->conns, &sys->n_conns, sizeof *c);
-    if (c == NULL || (c->from = lb__strdup(from->valuestring)) == NULL) {
+    c = lb__array_push(J->ctx, &sys->conns, &sys->n_conns, sizeof *c);
+    if (c == NULL || (c->from = lb__strdup(J->ctx, from->valuestring)) == NULL) {
         return nomem(J);
     }
     rc = own_loc(J, 1, &c->loc);
@@ -460,11 +464,11 @@ static lb_status read_log(jr *J, const cJSON *obj, lb_model *m)
     if (rc != LB_OK) {
         return rc;
     }
-    slot = lb__array_push(&m->logs, &m->n_logs, sizeof *slot);
-    if (slot == NULL || (slot->signal = lb__strdup(signal->valuestring)) == NULL) {
+    slot = lb__array_push(J->ctx, &m->logs, &m->n_logs, sizeof *slot);
+    if (slot == NULL || (slot->signal = lb__strdup(J->ctx, signal->valuestring)) == NULL) {
         return nomem(J);
     }
-    if (name != NULL && (slot->name = lb__strdup(name->valuestring)) == NULL) {
+    if (name != NULL && (slot->name = lb__strdup(J->ctx, name->valuestring)) == NULL) {
         return nomem(J);
     }
     return own_loc(J, 1, &slot->loc);
@@ -513,7 +517,7 @@ static lb_status read_uses(jr *J, const cJSON *arr, int included)
             rc = own_loc(J, 1, &loc);
         }
         if (rc == LB_OK && lb__model_add_use(J->L->m, v->valuestring, &loc, included) != LB_OK) {
-            lb__loc_free(&loc);
+            lb__loc_free(J->ctx, &loc);
             rc = nomem(J);
         }
         lb__jptr_pop(&J->p, saved);
@@ -559,7 +563,7 @@ static lb_status read_subsystem(jr *J, const cJSON *obj, lb_mblock *b)
     if (J->L->depth >= LB_IO_MAX_DEPTH) {
         return fail(J, LB_ERR_MODEL, 0, "subsystems nested deeper than %d levels", LB_IO_MAX_DEPTH);
     }
-    b->sys = calloc(1, sizeof *b->sys);
+    b->sys = lb__msys_new(J->ctx);
     if (b->sys == NULL) {
         return nomem(J);
     }
@@ -583,7 +587,7 @@ static lb_status read_subsystem(jr *J, const cJSON *obj, lb_mblock *b)
             rc = expect(J, cJSON_IsString(v) && v->valuestring[0] != '\0', "src",
                         "a non-empty file name");
             if (rc == LB_OK) {
-                b->src = lb__strdup(v->valuestring);
+                b->src = lb__strdup(J->ctx, v->valuestring);
                 rc = b->src != NULL ? LB_OK : nomem(J);
             }
         } else if (strcmp(k, "params") == 0) {
@@ -671,9 +675,9 @@ static lb_status read_block(jr *J, const cJSON *obj, lb_msys *sys)
         lb__jptr_pop(&J->p, saved);
         return rc;
     }
-    b = lb__array_push(&sys->blocks, &sys->n_blocks, sizeof *b);
-    if (b == NULL || (b->name = lb__strdup(obj->string)) == NULL ||
-        (b->type = lb__strdup(type->valuestring)) == NULL) {
+    b = lb__array_push(J->ctx, &sys->blocks, &sys->n_blocks, sizeof *b);
+    if (b == NULL || (b->name = lb__strdup(J->ctx, obj->string)) == NULL ||
+        (b->type = lb__strdup(J->ctx, type->valuestring)) == NULL) {
         return nomem(J);
     }
     rc = own_loc(J, 0, &b->loc);
@@ -797,7 +801,7 @@ static lb_status read_root(jr *J, const cJSON *root, lb_msys *sys, int is_root)
             rc = expect(J, cJSON_IsString(v), "$schema", "a string");
         } else if (strcmp(k, "name") == 0) {
             rc = expect(J, cJSON_IsString(v), "name", "a string");
-            if (rc == LB_OK && is_root && (m->name = lb__strdup(v->valuestring)) == NULL) {
+            if (rc == LB_OK && is_root && (m->name = lb__strdup(J->ctx, v->valuestring)) == NULL) {
                 rc = nomem(J);
             }
         } else if (strcmp(k, "simulation") == 0) {
@@ -829,6 +833,7 @@ lb_status lb__json_read(lb_io_load *L, const char *text, size_t len, const char 
 
     memset(&J, 0, sizeof J);
     J.L = L;
+    J.ctx = L->m->ctx;
     J.file = file;
     if (len > LB_IO_MAX_BYTES) {
         lb_loc loc = {file, 0, 0, NULL};

@@ -23,6 +23,7 @@
 /* ---- reading ----------------------------------------------------------------------------- */
 
 typedef struct lr {
+    lb_context *ctx; /* the set's memory (NULL: the C library's) */
     const char *file;
     lb_diag *diag;
     lb_jtable t;
@@ -93,11 +94,11 @@ static lb_status read_string_member(lr *R, const cJSON *obj, const char *key, ch
         st = fail(R, LB_ERR_MODEL, "\"%s\" must be a string", key);
     }
     if (st == LB_OK) {
-        copy = lb__strdup(v->valuestring);
+        copy = lb__strdup(R->ctx, v->valuestring);
         if (copy == NULL) {
             st = nomem(R);
         } else {
-            free(*dst);
+            lb__mem_free(R->ctx, *dst);
             *dst = copy;
         }
     }
@@ -331,7 +332,7 @@ static lb_status read_model(lr *R, const cJSON *obj, lb_lti **out)
     if (st != LB_OK) {
         return st;
     }
-    md = lb_lti_model_create(n, m, p);
+    md = lb_lti_model_create(R->ctx, n, m, p);
     if (md == NULL) {
         return nomem(R);
     }
@@ -433,8 +434,8 @@ static lb_status read_root(lr *R, const cJSON *root, lb_lti_set *set)
     return st;
 }
 
-lb_status lb_lti_load_string(const char *text, size_t len, const char *name, lb_lti_set **out,
-                             lb_diag *diag)
+lb_status lb_lti_load_string(lb_context *ctx, const char *text, size_t len, const char *name,
+                             lb_lti_set **out, lb_diag *diag)
 {
     lr R;
     cJSON *root = NULL;
@@ -443,18 +444,19 @@ lb_status lb_lti_load_string(const char *text, size_t len, const char *name, lb_
 
     *out = NULL;
     memset(&R, 0, sizeof R);
+    R.ctx = ctx;
     R.file = name != NULL ? name : "";
     R.diag = diag;
     if (len >= 3 && memcmp(text, "\xef\xbb\xbf", 3) == 0) {
         text += 3;
         len -= 3;
     }
-    st = lb__json_scan(NULL, text, len, R.file, &R.t, diag); /* lti has no context yet */
+    st = lb__json_scan(ctx, text, len, R.file, &R.t, diag);
     if (st != LB_OK) {
         return st;
     }
-    lb__jptr_init(&R.p, NULL); /* R.p.s NULL when out of memory */
-    set = lb_lti_set_create(NULL, NULL, "");
+    lb__jptr_init(&R.p, ctx); /* R.p.s NULL when out of memory */
+    set = lb_lti_set_create(ctx, NULL, NULL, "");
     root = cJSON_ParseWithLength(text, len);
     if (R.p.s == NULL || set == NULL) {
         st = nomem(&R);
@@ -474,7 +476,8 @@ lb_status lb_lti_load_string(const char *text, size_t len, const char *name, lb_
     return LB_OK;
 }
 
-static lb_status read_all(const char *path, char **text, size_t *len, lb_diag *diag)
+static lb_status read_all(lb_context *ctx, const char *path, char **text, size_t *len,
+                          lb_diag *diag)
 {
     lb_loc loc = {path, 0, 0, NULL};
     size_t cap = 4096, n = 0;
@@ -488,7 +491,7 @@ static lb_status read_all(const char *path, char **text, size_t *len, lb_diag *d
     for (;;) {
         size_t got;
         if (buf == NULL || n + 1 >= cap) {
-            char *grown = realloc(buf, buf == NULL ? cap : (cap *= 2));
+            char *grown = lb__mem_realloc(ctx, buf, buf == NULL ? cap : (cap *= 2));
             if (grown == NULL) {
                 lb__diag_at(diag, LB_ERR_NOMEM, &loc, NULL, "out of memory");
                 break;
@@ -515,23 +518,23 @@ static lb_status read_all(const char *path, char **text, size_t *len, lb_diag *d
         }
     }
     fclose(f);
-    free(buf);
+    lb__mem_free(ctx, buf);
     return diag != NULL && diag->status != LB_OK ? diag->status : LB_ERR_IO;
 }
 
-lb_status lb_lti_load(const char *path, lb_lti_set **out, lb_diag *diag)
+lb_status lb_lti_load(lb_context *ctx, const char *path, lb_lti_set **out, lb_diag *diag)
 {
     char *text = NULL;
     size_t len = 0;
     lb_status st;
 
     *out = NULL;
-    st = read_all(path, &text, &len, diag);
+    st = read_all(ctx, path, &text, &len, diag);
     if (st != LB_OK) {
         return st;
     }
-    st = lb_lti_load_string(text, len, path, out, diag);
-    free(text);
+    st = lb_lti_load_string(ctx, text, len, path, out, diag);
+    lb__mem_free(ctx, text);
     return st;
 }
 
@@ -703,10 +706,15 @@ lb_status lb_lti_write_string(const lb_lti_set *set, char **out, lb_diag *diag)
     }
     put_set(f, set);
     if (fclose(f) != 0 || buf == NULL) {
-        free(buf);
+        free(buf); /* the stream's, from the C library */
         lb__diag_at(diag, LB_ERR_NOMEM, NULL, NULL, "out of memory");
         return LB_ERR_NOMEM;
     }
-    *out = buf;
+    /* The caller frees with lb_free(set->ctx, p): a copy in the set's memory. */
+    *out = lb__model_string(set->ctx, buf, size);
+    if (*out == NULL) {
+        lb__diag_at(diag, LB_ERR_NOMEM, NULL, NULL, "out of memory");
+        return LB_ERR_NOMEM;
+    }
     return LB_OK;
 }

@@ -20,54 +20,17 @@
 
 void *lb__io_alloc(lb_context *ctx, size_t size)
 {
-    return ctx != NULL ? lb__alloc(ctx, size) : calloc(1, size ? size : 1);
+    return lb__mem_alloc(ctx, size);
 }
 
 void *lb__io_realloc(lb_context *ctx, void *p, size_t size)
 {
-    return ctx != NULL ? lb__realloc(ctx, p, size) : realloc(p, size ? size : 1);
+    return lb__mem_realloc(ctx, p, size);
 }
 
 void lb__io_free(lb_context *ctx, void *p)
 {
-    lb_free(ctx, p);
-}
-
-char *lb__io_strdup(lb_context *ctx, const char *s)
-{
-    size_t n = strlen(s) + 1;
-    char *r = lb__io_realloc(ctx, NULL, n);
-    if (r != NULL) {
-        memcpy(r, s, n);
-    }
-    return r;
-}
-
-void *lb__io_array_push(lb_context *ctx, void *arrayp, int *count, size_t elem_size)
-{
-    void **slot = arrayp;
-    size_t n = (size_t)*count;
-    char *grown;
-
-    if (*count < 0 || *count == INT_MAX || elem_size == 0) {
-        return NULL;
-    }
-    /* Grow at powers of two, as lb__array_push does: count tells the capacity. */
-    if ((n & (n - 1)) == 0) {
-        size_t cap = n == 0 ? 1 : 2 * n;
-        if (cap > SIZE_MAX / elem_size) {
-            return NULL;
-        }
-        grown = lb__io_realloc(ctx, *slot, cap * elem_size);
-        if (grown == NULL) {
-            return NULL;
-        }
-        *slot = grown;
-    }
-    grown = (char *)*slot + n * elem_size;
-    memset(grown, 0, elem_size);
-    (*count)++;
-    return grown;
+    lb__mem_free(ctx, p);
 }
 
 char *lb__model_string(lb_context *ctx, char *text, size_t len)
@@ -198,7 +161,7 @@ static char *resolve(lb_context *ctx, const char *from, const char *src)
     char *path;
 
     if (src[0] == '/' || slash == NULL) {
-        return lb__io_strdup(ctx, src);
+        return lb__strdup(ctx, src);
     }
     dir = (size_t)(slash - from) + 1;
     n = strlen(src);
@@ -329,7 +292,7 @@ static lb_status load_text(lb_context *ctx, const char *text, size_t len, lb_for
                            const char *name, lb_model **out, lb_diag *diag)
 {
     lb_io_load L;
-    lb_model *m = calloc(1, sizeof *m);
+    lb_model *m = lb__mem_alloc(ctx, sizeof *m);
     const char *stored = NULL;
     lb_status rc;
 
@@ -338,6 +301,7 @@ static lb_status load_text(lb_context *ctx, const char *text, size_t len, lb_for
         return LB_ERR_NOMEM;
     }
     m->ctx = ctx;
+    lb__msys_init(&m->root, ctx);
     memset(&L, 0, sizeof L);
     L.m = m;
     L.diag = diag;

@@ -23,6 +23,7 @@ typedef enum scope_kind { SCOPE_ROOT, SCOPE_INCLUDE, SCOPE_SUBSYSTEM } scope_kin
 
 typedef struct xr {
     lb_io_load *L;
+    lb_context *ctx; /* the model's: the tree is made in its memory */
     const char *file;
     const char *text;
     size_t len;
@@ -216,7 +217,7 @@ static lb_status get_attr(xr *X, const elem *e, const char *name, int required, 
         xmlFree(v);
         return fail(X, LB_ERR_MODEL, &loc, "<%s> '%s' must not be empty", e->name, name);
     }
-    *out = lb__strdup((const char *)v);
+    *out = lb__strdup(X->ctx, (const char *)v);
     xmlFree(v);
     return *out != NULL ? LB_OK : nomem(X, e);
 }
@@ -292,7 +293,7 @@ static lb_status read_param(xr *X, const elem *e, lb_mparam **p, int *n, lb_msys
         rc = fail(X, LB_ERR_MODEL, &e->loc, "duplicate parameter '%s'", name);
     }
     if (rc == LB_OK) {
-        slot = lb__array_push(p, n, sizeof **p);
+        slot = lb__array_push(X->ctx, p, n, sizeof **p);
         if (slot == NULL) {
             rc = nomem(X, e);
         } else {
@@ -302,8 +303,8 @@ static lb_status read_param(xr *X, const elem *e, lb_mparam **p, int *n, lb_msys
             return LB_OK;
         }
     }
-    free(name);
-    free(value);
+    lb__mem_free(X->ctx, name);
+    lb__mem_free(X->ctx, value);
     return rc;
 }
 
@@ -354,14 +355,14 @@ static lb_status read_simulation(xr *X, const elem *e, lb_model *m)
         if (rc != LB_OK) {
             return rc;
         }
-        slot = lb__array_push(&m->settings, &m->n_settings, sizeof *m->settings);
+        slot = lb__array_push(X->ctx, &m->settings, &m->n_settings, sizeof *m->settings);
         if (slot == NULL) {
-            free(value);
+            lb__mem_free(X->ctx, value);
             return nomem(X, e);
         }
         slot->value = value;
         slot->loc = loc;
-        slot->name = lb__strdup(name);
+        slot->name = lb__strdup(X->ctx, name);
         if (slot->name == NULL) {
             return nomem(X, e);
         }
@@ -392,13 +393,13 @@ static lb_status read_port(xr *X, const elem *e, lb_msys *sys, int is_out)
         rc = fail(X, LB_ERR_MODEL, &e->loc, "duplicate port name '%s'", name);
     }
     if (rc != LB_OK) {
-        free(name);
+        lb__mem_free(X->ctx, name);
         return rc;
     }
-    slot = is_out ? lb__array_push(&sys->outports, &sys->n_outports, sizeof *slot)
-                  : lb__array_push(&sys->inports, &sys->n_inports, sizeof *slot);
+    slot = is_out ? lb__array_push(X->ctx, &sys->outports, &sys->n_outports, sizeof *slot)
+                  : lb__array_push(X->ctx, &sys->inports, &sys->n_inports, sizeof *slot);
     if (slot == NULL) {
-        free(name);
+        lb__mem_free(X->ctx, name);
         return nomem(X, e);
     }
     slot->name = name;
@@ -412,12 +413,12 @@ static lb_status new_block(xr *X, const elem *e, lb_msys *sys, char *name, lb_mb
     lb_mblock *b;
     if (lb__mblock_find(sys, name) >= 0) {
         lb_status rc = fail(X, LB_ERR_MODEL, &e->loc, "duplicate block name '%s'", name);
-        free(name);
+        lb__mem_free(X->ctx, name);
         return rc;
     }
-    b = lb__array_push(&sys->blocks, &sys->n_blocks, sizeof *b);
+    b = lb__array_push(X->ctx, &sys->blocks, &sys->n_blocks, sizeof *b);
     if (b == NULL) {
-        free(name);
+        lb__mem_free(X->ctx, name);
         return nomem(X, e);
     }
     b->name = name;
@@ -485,11 +486,11 @@ static lb_status split_to(xr *X, const elem *e, const char *list, lb_mconn *c)
         while (*s != '\0' && *s != ' ' && *s != '\t' && *s != '\n' && *s != '\r' && *s != ',') {
             s++;
         }
-        slot = lb__array_push(&c->to, &c->n_to, sizeof *slot);
+        slot = lb__array_push(X->ctx, &c->to, &c->n_to, sizeof *slot);
         if (slot == NULL) {
             return nomem(X, e);
         }
-        *slot = lb__strndup(start, (size_t)(s - start));
+        *slot = lb__strndup(X->ctx, start, (size_t)(s - start));
         if (*slot == NULL) {
             c->n_to--;
             return nomem(X, e);
@@ -520,20 +521,20 @@ static lb_status read_connect(xr *X, const elem *e, lb_msys *sys)
         rc = get_attr(X, e, "to", 1, &to);
     }
     if (rc != LB_OK) {
-        free(from);
-        free(to);
+        lb__mem_free(X->ctx, from);
+        lb__mem_free(X->ctx, to);
         return rc;
     }
-    c = lb__array_push(&sys->conns, &sys->n_conns, sizeof *c);
+    c = lb__array_push(X->ctx, &sys->conns, &sys->n_conns, sizeof *c);
     if (c == NULL) {
-        free(from);
-        free(to);
+        lb__mem_free(X->ctx, from);
+        lb__mem_free(X->ctx, to);
         return nomem(X, e);
     }
     c->from = from;
     c->loc = e->loc;
     rc = split_to(X, e, to, c);
-    free(to);
+    lb__mem_free(X->ctx, to);
     return rc;
 }
 
@@ -555,7 +556,7 @@ static lb_status read_log(xr *X, const elem *e, lb_model *m)
         rc = get_attr(X, e, "name", 0, &name);
     }
     if (rc == LB_OK) {
-        slot = lb__array_push(&m->logs, &m->n_logs, sizeof *slot);
+        slot = lb__array_push(X->ctx, &m->logs, &m->n_logs, sizeof *slot);
         if (slot != NULL) {
             slot->signal = signal;
             slot->name = name;
@@ -564,8 +565,8 @@ static lb_status read_log(xr *X, const elem *e, lb_model *m)
         }
         rc = nomem(X, e);
     }
-    free(signal);
-    free(name);
+    lb__mem_free(X->ctx, signal);
+    lb__mem_free(X->ctx, name);
     return rc;
 }
 
@@ -586,7 +587,7 @@ static lb_status read_use(xr *X, const elem *e, int included)
     if (rc == LB_OK && lb__model_add_use(X->L->m, library, &e->loc, included) != LB_OK) {
         rc = nomem(X, e);
     }
-    free(library);
+    lb__mem_free(X->ctx, library);
     return rc;
 }
 
@@ -638,8 +639,8 @@ static lb_status read_subsystem(xr *X, const elem *e, lb_msys *sys)
         return fail(X, LB_ERR_MODEL, &e->loc, "subsystems nested deeper than %d levels",
                     LB_IO_MAX_DEPTH);
     }
-    b->type = lb__strdup("subsystem");
-    b->sys = calloc(1, sizeof *b->sys);
+    b->type = lb__strdup(X->ctx, "subsystem");
+    b->sys = lb__msys_new(X->ctx);
     if (b->type == NULL || b->sys == NULL) {
         return nomem(X, e);
     }
@@ -761,7 +762,7 @@ static lb_status read_schema(xr *X, const elem *e, int *schema)
     } else {
         *schema = atoi(text);
     }
-    free(text);
+    lb__mem_free(X->ctx, text);
     return rc;
 }
 
@@ -862,6 +863,7 @@ lb_status lb__xml_read(lb_io_load *L, const char *text, size_t len, const char *
 
     memset(&X, 0, sizeof X);
     X.L = L;
+    X.ctx = L->m->ctx;
     X.file = file;
     X.text = text;
     X.len = len;

@@ -27,6 +27,7 @@ typedef struct evaluator {
 
 static lb_status evaluator_init(evaluator *ev, const lb_lti *md, int in, int out, lb_diag *diag)
 {
+    lb_context *ctx = md->ctx;
     size_t n = (size_t)md->n;
     memset(ev, 0, sizeof *ev);
     ev->md = md;
@@ -35,11 +36,11 @@ static lb_status evaluator_init(evaluator *ev, const lb_lti *md, int in, int out
     if (n == 0) {
         return LB_OK;
     }
-    ev->M = malloc((n * n + n) * sizeof *ev->M);
-    ev->ipiv = malloc(n * sizeof *ev->ipiv);
+    ev->M = lb__mem_realloc(ctx, NULL, (n * n + n) * sizeof *ev->M);
+    ev->ipiv = lb__mem_realloc(ctx, NULL, n * sizeof *ev->ipiv);
     if (ev->M == NULL || ev->ipiv == NULL) {
-        free(ev->M);
-        free(ev->ipiv);
+        lb__mem_free(ctx, ev->M);
+        lb__mem_free(ctx, ev->ipiv);
         return lb__lti_fail(diag, LB_ERR_NOMEM, "out of memory");
     }
     ev->x = ev->M + n * n;
@@ -48,8 +49,9 @@ static lb_status evaluator_init(evaluator *ev, const lb_lti *md, int in, int out
 
 static void evaluator_free(evaluator *ev)
 {
-    free(ev->M);
-    free(ev->ipiv);
+    lb_context *ctx = ev->md->ctx;
+    lb__mem_free(ctx, ev->M);
+    lb__mem_free(ctx, ev->ipiv);
 }
 
 /* G(s); returns 0 when s is a pole (sI - A singular). */
@@ -109,31 +111,35 @@ static double phase_near(double complex g, double ref)
     return raw + 360.0 * nearbyint((ref - raw) / 360.0);
 }
 
-/* Sum of the pole and zero angles at jw (degrees): continuous in w, a reference for choosing the
- * branch of the first phase. Falls back to 0 when the zeros cannot be computed. */
-static double angle_reference(const lb_lti *md, int in, int out, double w)
+/* Sum of the pole and zero angles at jw (degrees) into *ref: continuous in w, a reference for
+ * choosing the branch of the first phase. Leaves out poles or zeros LAPACK cannot compute; out
+ * of memory is an error (0), not a silently different branch. */
+static int angle_reference(const lb_lti *md, int in, int out, double w, double *ref)
 {
+    lb_context *ctx = md->ctx;
     int n = md->n, nz = 0;
-    double *buf = malloc(((size_t)n + 1) * 4 * sizeof *buf);
+    double *buf = lb__mem_realloc(ctx, NULL, ((size_t)n + 1) * 4 * sizeof *buf);
     double sum = 0.0;
-    lb_diag quiet;
+    lb_diag quiet, quiet2; /* first error kept: one each */
 
     if (buf == NULL) {
-        return 0.0;
+        return 0;
     }
     lb_diag_clear(&quiet);
-    if (lb__lti_eig(n, md->A, buf, buf + n + 1, &quiet) == LB_OK) {
+    lb_diag_clear(&quiet2);
+    if (lb__lti_eig(md->ctx, n, md->A, buf, buf + n + 1, &quiet) == LB_OK) {
         for (int k = 0; k < n; k++) {
             sum -= carg(CMPLX(-buf[k], w - buf[n + 1 + k])) * RAD2DEG;
         }
     }
-    if (lb_lti_zeros(md, in, out, buf + 2 * (n + 1), buf + 3 * (n + 1), &nz, &quiet) == LB_OK) {
+    if (lb_lti_zeros(md, in, out, buf + 2 * (n + 1), buf + 3 * (n + 1), &nz, &quiet2) == LB_OK) {
         for (int k = 0; k < nz; k++) {
             sum += carg(CMPLX(-buf[2 * (n + 1) + k], w - buf[3 * (n + 1) + k])) * RAD2DEG;
         }
     }
-    free(buf);
-    return sum;
+    lb__mem_free(ctx, buf);
+    *ref = sum;
+    return quiet.status != LB_ERR_NOMEM && quiet2.status != LB_ERR_NOMEM;
 }
 
 lb_status lb_lti_freqresp(const lb_lti *model, int in, int out, const double *w, int nw,
@@ -156,7 +162,11 @@ lb_status lb_lti_freqresp(const lb_lti *model, int in, int out, const double *w,
     if (st != LB_OK) {
         return st;
     }
-    ref = nw > 0 ? angle_reference(model, in, out, w[0]) : 0.0;
+    ref = 0.0;
+    if (nw > 0 && !angle_reference(model, in, out, w[0], &ref)) {
+        evaluator_free(&ev);
+        return lb__lti_fail(diag, LB_ERR_NOMEM, "out of memory");
+    }
     for (int i = 0; i < nw; i++) {
         double complex g;
         if (!evaluate(&ev, CMPLX(0.0, w[i]), &g)) {
@@ -175,21 +185,23 @@ lb_status lb_lti_freqresp(const lb_lti *model, int in, int out, const double *w,
 /* ---- margins ----------------------------------------------------------------------------- */
 
 typedef struct crossings {
+    lb_context *ctx; /* the model's */
     int n, cap;
     double *w, *v;
 } crossings;
 
 static int crossings_add(crossings *c, double w, double v)
 {
+    lb_context *ctx = c->ctx;
     if (c->n == c->cap) {
         int cap = c->cap > 0 ? 2 * c->cap : 8;
-        double *nw = realloc(c->w, (size_t)cap * sizeof *nw);
+        double *nw = lb__mem_realloc(ctx, c->w, (size_t)cap * sizeof *nw);
         double *nv;
         if (nw == NULL) {
             return 0;
         }
         c->w = nw;
-        nv = realloc(c->v, (size_t)cap * sizeof *nv);
+        nv = lb__mem_realloc(ctx, c->v, (size_t)cap * sizeof *nv);
         if (nv == NULL) {
             return 0;
         }
@@ -202,16 +214,21 @@ static int crossings_add(crossings *c, double w, double v)
     return 1;
 }
 
-/* Range from the pole and zero moduli: three decades beyond both ends. */
-static void auto_range(const lb_lti *md, int in, int out, double *w_min, double *w_max)
+/* Range from the pole and zero moduli: three decades beyond both ends. 0 when out of memory. */
+static int auto_range(const lb_lti *md, int in, int out, double *w_min, double *w_max)
 {
+    lb_context *ctx = md->ctx;
     int n = md->n, nz = 0;
     double lo = INFINITY, hi = 0.0;
-    double *buf = malloc(((size_t)n + 1) * 2 * sizeof *buf);
-    lb_diag quiet;
+    double *buf = lb__mem_realloc(ctx, NULL, ((size_t)n + 1) * 2 * sizeof *buf);
+    lb_diag quiet, quiet2; /* first error kept: one each */
 
     lb_diag_clear(&quiet);
-    if (buf != NULL && lb__lti_eig(n, md->A, buf, buf + n + 1, &quiet) == LB_OK) {
+    lb_diag_clear(&quiet2);
+    if (buf == NULL) {
+        return 0;
+    }
+    if (lb__lti_eig(md->ctx, n, md->A, buf, buf + n + 1, &quiet) == LB_OK) {
         for (int k = 0; k < n; k++) {
             double r = hypot(buf[k], buf[n + 1 + k]);
             if (r > 0.0) {
@@ -220,7 +237,7 @@ static void auto_range(const lb_lti *md, int in, int out, double *w_min, double 
             }
         }
     }
-    if (buf != NULL && lb_lti_zeros(md, in, out, buf, buf + n + 1, &nz, &quiet) == LB_OK) {
+    if (lb_lti_zeros(md, in, out, buf, buf + n + 1, &nz, &quiet2) == LB_OK) {
         for (int k = 0; k < nz; k++) {
             double r = hypot(buf[k], buf[n + 1 + k]);
             if (r > 0.0) {
@@ -229,12 +246,13 @@ static void auto_range(const lb_lti *md, int in, int out, double *w_min, double 
             }
         }
     }
-    free(buf);
+    lb__mem_free(ctx, buf);
     if (!(hi > 0.0)) {
         lo = hi = 1.0;
     }
     *w_min = lo * 1e-3;
     *w_max = hi * 1e3;
+    return quiet.status != LB_ERR_NOMEM && quiet2.status != LB_ERR_NOMEM;
 }
 
 /* State of the margin search along the grid. */
@@ -404,9 +422,10 @@ static int cmp_double(const void *a, const void *b)
 static int search_grid(const lb_lti *md, int in, int out, double w_min, double w_max, double **w,
                        int *nw)
 {
+    lb_context *ctx = md->ctx;
     int n = md->n, n_grid = (int)ceil(100.0 * log10(w_max / w_min)), nz = 0, count = 0;
-    double *roots = malloc(((size_t)n + 1) * 4 * sizeof *roots), *g;
-    lb_diag quiet;
+    double *roots = lb__mem_realloc(ctx, NULL, ((size_t)n + 1) * 4 * sizeof *roots), *g;
+    lb_diag quiet, quiet2;
     size_t cap;
 
     n_grid = n_grid < 200 ? 200 : n_grid;
@@ -414,17 +433,23 @@ static int search_grid(const lb_lti *md, int in, int out, double w_min, double w
         return 0;
     }
     lb_diag_clear(&quiet);
-    if (lb__lti_eig(n, md->A, roots, roots + n + 1, &quiet) != LB_OK) {
+    lb_diag_clear(&quiet2);
+    if (lb__lti_eig(md->ctx, n, md->A, roots, roots + n + 1, &quiet) != LB_OK) {
         n = 0;
     }
-    if (lb_lti_zeros(md, in, out, roots + 2 * (md->n + 1), roots + 3 * (md->n + 1), &nz, &quiet) !=
+    if (lb_lti_zeros(md, in, out, roots + 2 * (md->n + 1), roots + 3 * (md->n + 1), &nz, &quiet2) !=
         LB_OK) {
         nz = 0;
     }
+    /* Without the poles and zeros a resonance could be stepped over: out of memory is an error. */
+    if (quiet.status == LB_ERR_NOMEM || quiet2.status == LB_ERR_NOMEM) {
+        lb__mem_free(ctx, roots);
+        return 0;
+    }
     cap = (size_t)n_grid + 1 + ((size_t)n + (size_t)nz) * LOCAL_POINTS;
-    g = malloc(cap * sizeof *g);
+    g = lb__mem_realloc(ctx, NULL, cap * sizeof *g);
     if (g == NULL) {
-        free(roots);
+        lb__mem_free(ctx, roots);
         return 0;
     }
     for (int i = 0; i <= n_grid; i++) {
@@ -446,7 +471,7 @@ static int search_grid(const lb_lti *md, int in, int out, double w_min, double w
             }
         }
     }
-    free(roots);
+    lb__mem_free(ctx, roots);
     qsort(g, (size_t)count, sizeof *g, cmp_double);
     {
         int m = 0;
@@ -467,7 +492,8 @@ static int search_grid(const lb_lti *md, int in, int out, double w_min, double w
 static lb_status scan_crossings(const lb_lti *model, int in, int out, double w_min, double w_max,
                                 msearch *S, lb_diag *diag)
 {
-    double fa = 0.0, pa = 0.0, wa = 0.0, ref, *grid = NULL;
+    lb_context *ctx = model != NULL ? model->ctx : NULL;
+    double fa = 0.0, pa = 0.0, wa = 0.0, ref = 0.0, *grid = NULL;
     int have_a = 0, n_grid = 0;
     lb_status st;
 
@@ -476,8 +502,9 @@ static lb_status scan_crossings(const lb_lti *model, int in, int out, double w_m
     if (st != LB_OK) {
         return st;
     }
-    if (!(w_min > 0.0) || !(w_max > 0.0)) {
-        auto_range(model, in, out, &w_min, &w_max);
+    S->pc.ctx = S->gc.ctx = ctx;
+    if ((!(w_min > 0.0) || !(w_max > 0.0)) && !auto_range(model, in, out, &w_min, &w_max)) {
+        return lb__lti_fail(diag, LB_ERR_NOMEM, "out of memory");
     }
     if (!(w_max > w_min) || !isfinite(w_max)) {
         return lb__lti_fail(diag, LB_ERR_USAGE, "frequency range [%g, %g] is empty", w_min, w_max);
@@ -492,7 +519,9 @@ static lb_status scan_crossings(const lb_lti *model, int in, int out, double w_m
     if (st == LB_OK && !search_grid(model, in, out, w_min, w_max, &grid, &n_grid)) {
         st = lb__lti_fail(diag, LB_ERR_NOMEM, "out of memory");
     }
-    ref = angle_reference(model, in, out, w_min);
+    if (st == LB_OK && !angle_reference(model, in, out, w_min, &ref)) {
+        st = lb__lti_fail(diag, LB_ERR_NOMEM, "out of memory");
+    }
     for (int i = 0; i < n_grid && st == LB_OK; i++) {
         double w = grid[i], f, p;
         if (!sample(S, w, ref, &f, &p)) {
@@ -507,13 +536,13 @@ static lb_status scan_crossings(const lb_lti *model, int in, int out, double w_m
     if (st == LB_OK && !end_crossing(S, 0)) {
         st = lb__lti_fail(diag, LB_ERR_NOMEM, "out of memory");
     }
-    free(grid);
+    lb__mem_free(ctx, grid);
     evaluator_free(&S->ev);
     if (st != LB_OK) {
-        free(S->pc.w);
-        free(S->pc.v);
-        free(S->gc.w);
-        free(S->gc.v);
+        lb__mem_free(ctx, S->pc.w);
+        lb__mem_free(ctx, S->pc.v);
+        lb__mem_free(ctx, S->gc.w);
+        lb__mem_free(ctx, S->gc.v);
         memset(S, 0, sizeof *S);
     }
     return st;
@@ -526,6 +555,7 @@ lb_status lb_lti_margins_compute(const lb_lti *model, int in, int out, double w_
     lb_status st;
 
     memset(mg, 0, sizeof *mg);
+    mg->ctx = model != NULL ? model->ctx : NULL;
     mg->gain_margin = mg->gain_margin_db = mg->phase_margin_deg = INFINITY;
     mg->w_phase_cross = mg->w_gain_cross = NAN;
     st = scan_crossings(model, in, out, w_min, w_max, &S, diag);
@@ -544,13 +574,14 @@ lb_status lb_lti_margins_compute(const lb_lti *model, int in, int out, double w_
 
 void lb_lti_margins_free(lb_lti_margins *mg)
 {
+    lb_context *ctx = mg != NULL ? mg->ctx : NULL;
     if (mg == NULL) {
         return;
     }
-    free(mg->phase_cross_w);
-    free(mg->phase_cross_gm_db);
-    free(mg->gain_cross_w);
-    free(mg->gain_cross_pm_deg);
+    lb__mem_free(ctx, mg->phase_cross_w);
+    lb__mem_free(ctx, mg->phase_cross_gm_db);
+    lb__mem_free(ctx, mg->gain_cross_w);
+    lb__mem_free(ctx, mg->gain_cross_pm_deg);
     mg->phase_cross_w = mg->phase_cross_gm_db = mg->gain_cross_w = mg->gain_cross_pm_deg = NULL;
     mg->n_phase_cross = mg->n_gain_cross = 0;
 }
@@ -573,6 +604,7 @@ static double delay_margin(double w, double pm_deg)
 static lb_status closed_loop_poles(const lb_lti *md, int in, int out, lb_lti_allmargins *mg,
                                    lb_diag *diag)
 {
+    lb_context *ctx = md->ctx;
     int n = md->n;
     double d = md->D[(size_t)out * md->m + in], den = 1.0 + d;
     double *Acl;
@@ -589,10 +621,10 @@ static lb_status closed_loop_poles(const lb_lti *md, int in, int out, lb_lti_all
         mg->stable = 1;
         return LB_OK;
     }
-    Acl = malloc((size_t)n * (size_t)n * sizeof *Acl);
-    mg->pole_re = malloc(2 * (size_t)n * sizeof *mg->pole_re);
+    Acl = lb__mem_realloc(ctx, NULL, (size_t)n * (size_t)n * sizeof *Acl);
+    mg->pole_re = lb__mem_realloc(ctx, NULL, 2 * (size_t)n * sizeof *mg->pole_re);
     if (Acl == NULL || mg->pole_re == NULL) {
-        free(Acl);
+        lb__mem_free(ctx, Acl);
         return lb__lti_fail(diag, LB_ERR_NOMEM, "out of memory");
     }
     mg->pole_im = mg->pole_re + n;
@@ -603,8 +635,8 @@ static lb_status closed_loop_poles(const lb_lti *md, int in, int out, lb_lti_all
                                                                     den;
         }
     }
-    st = lb__lti_eig(n, Acl, mg->pole_re, mg->pole_im, diag);
-    free(Acl);
+    st = lb__lti_eig(md->ctx, n, Acl, mg->pole_re, mg->pole_im, diag);
+    lb__mem_free(ctx, Acl);
     if (st != LB_OK) {
         return st;
     }
@@ -621,8 +653,9 @@ static lb_status closed_loop_poles(const lb_lti *md, int in, int out, lb_lti_all
 /* Merge the phase and gain crossovers by frequency and pick the worst of each kind. */
 static int merge_crossings(const msearch *S, lb_lti_allmargins *mg)
 {
+    lb_context *ctx = mg->ctx;
     int ip = 0, ig = 0;
-    mg->cross = malloc(((size_t)S->pc.n + (size_t)S->gc.n + 1) * sizeof *mg->cross);
+    mg->cross = lb__mem_realloc(ctx, NULL, ((size_t)S->pc.n + (size_t)S->gc.n + 1) * sizeof *mg->cross);
     if (mg->cross == NULL) {
         return 0;
     }
@@ -659,10 +692,12 @@ static int merge_crossings(const msearch *S, lb_lti_allmargins *mg)
 lb_status lb_lti_allmargins_compute(const lb_lti *model, int in, int out, double w_min,
                                     double w_max, lb_lti_allmargins *mg, lb_diag *diag)
 {
+    lb_context *ctx = model != NULL ? model->ctx : NULL;
     msearch S;
     lb_status st;
 
     memset(mg, 0, sizeof *mg);
+    mg->ctx = ctx;
     mg->gm_low = 0.0;
     mg->gm_low_db = -INFINITY;
     mg->gm_up = mg->gm_up_db = mg->pm_deg = mg->delay_margin = INFINITY;
@@ -675,10 +710,10 @@ lb_status lb_lti_allmargins_compute(const lb_lti *model, int in, int out, double
     if (!merge_crossings(&S, mg)) {
         st = lb__lti_fail(diag, LB_ERR_NOMEM, "out of memory");
     }
-    free(S.pc.w);
-    free(S.pc.v);
-    free(S.gc.w);
-    free(S.gc.v);
+    lb__mem_free(ctx, S.pc.w);
+    lb__mem_free(ctx, S.pc.v);
+    lb__mem_free(ctx, S.gc.w);
+    lb__mem_free(ctx, S.gc.v);
     if (st == LB_OK) {
         st = closed_loop_poles(model, in, out, mg, diag);
     }
@@ -690,11 +725,12 @@ lb_status lb_lti_allmargins_compute(const lb_lti *model, int in, int out, double
 
 void lb_lti_allmargins_free(lb_lti_allmargins *mg)
 {
+    lb_context *ctx = mg != NULL ? mg->ctx : NULL;
     if (mg == NULL) {
         return;
     }
-    free(mg->cross);
-    free(mg->pole_re);
+    lb__mem_free(ctx, mg->cross);
+    lb__mem_free(ctx, mg->pole_re);
     mg->cross = NULL;
     mg->pole_re = mg->pole_im = NULL;
     mg->n_cross = mg->n_poles = 0;

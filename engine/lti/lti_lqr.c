@@ -18,13 +18,13 @@ static lapack_logical stable_first(const double *re, const double *im)
 }
 
 /* Solve A'X + XA - X G X + Q = 0 with G = B R^-1 B' (n x n, given), all row-major. */
-static lb_status care(int n, const double *A, const double *G, const double *Q, double *X,
+static lb_status care(lb_context *ctx, int n, const double *A, const double *G, const double *Q, double *X,
                       lb_diag *diag)
 {
     size_t N = 2 * (size_t)n;
-    double *H = malloc((2 * N * N + 2 * N + 2 * (size_t)n * n) * sizeof *H);
+    double *H = lb__mem_realloc(ctx, NULL, (2 * N * N + 2 * N + 2 * (size_t)n * n) * sizeof *H);
     double *U, *wr, *wi, *U11t, *U21t;
-    lapack_int sdim = 0, info, *ipiv = malloc((size_t)n * sizeof *ipiv);
+    lapack_int sdim = 0, info, *ipiv = lb__mem_realloc(ctx, NULL, (size_t)n * sizeof *ipiv);
     lb_status st = LB_OK;
 
     if (H == NULL || ipiv == NULL) {
@@ -67,19 +67,19 @@ static lb_status care(int n, const double *A, const double *G, const double *Q, 
         }
     }
 done:
-    free(H);
-    free(ipiv);
+    lb__mem_free(ctx, H);
+    lb__mem_free(ctx, ipiv);
     return st;
 }
 
 /* The shared body: gain K (k x n) = Rinv B' X for A (n x n), B (n x k), R (k x k). */
-static lb_status regulator(int n, int k, const double *A, const double *B, const double *Q,
+static lb_status regulator(lb_context *ctx, int n, int k, const double *A, const double *B, const double *Q,
                            const double *R, double *K, double *X, lb_diag *diag)
 {
     size_t nn = (size_t)n * n, nk = (size_t)n * k;
-    double *buf = malloc((2 * nn + 2 * nk + (size_t)k * k) * sizeof *buf);
+    double *buf = lb__mem_realloc(ctx, NULL, (2 * nn + 2 * nk + (size_t)k * k) * sizeof *buf);
     double *G, *Xw, *RiBt, *Rc;
-    lapack_int *ipiv = malloc(((size_t)k + 1) * sizeof *ipiv), info;
+    lapack_int *ipiv = lb__mem_realloc(ctx, NULL, ((size_t)k + 1) * sizeof *ipiv), info;
     lb_status st = LB_OK;
 
     if (buf == NULL || ipiv == NULL) {
@@ -108,7 +108,7 @@ static lb_status regulator(int n, int k, const double *A, const double *B, const
             G[(size_t)i * n + j] = s;
         }
     }
-    st = care(n, A, G, Q, Xw, diag);
+    st = care(ctx, n, A, G, Q, Xw, diag);
     if (st != LB_OK) {
         goto done;
     }
@@ -125,8 +125,8 @@ static lb_status regulator(int n, int k, const double *A, const double *B, const
         memcpy(X, Xw, nn * sizeof *X);
     }
 done:
-    free(buf);
-    free(ipiv);
+    lb__mem_free(ctx, buf);
+    lb__mem_free(ctx, ipiv);
     return st;
 }
 
@@ -136,12 +136,13 @@ lb_status lb_lti_lqr(const lb_lti *model, const double *Q, const double *R, doub
     if (model == NULL || model->n == 0 || model->m == 0) {
         return lb__lti_fail(diag, LB_ERR_USAGE, "LQR needs states and inputs");
     }
-    return regulator(model->n, model->m, model->A, model->B, Q, R, K, X, diag);
+    return regulator(model->ctx, model->n, model->m, model->A, model->B, Q, R, K, X, diag);
 }
 
 lb_status lb_lti_kalman(const lb_lti *model, const double *W, const double *V, double *L, double *P,
                         lb_diag *diag)
 {
+    lb_context *ctx = model != NULL ? model->ctx : NULL;
     int n, p;
     double *At, *Ct, *Lt;
     lb_status st;
@@ -151,7 +152,7 @@ lb_status lb_lti_kalman(const lb_lti *model, const double *W, const double *V, d
     }
     n = model->n, p = model->p;
     /* calloc: GCC cannot see that the loops below fill every entry it reads. */
-    At = calloc(2 * (size_t)n * n + 2 * (size_t)n * p, sizeof *At);
+    At = lb__mem_calloc(ctx, 2 * (size_t)n * n + 2 * (size_t)n * p, sizeof *At);
     if (At == NULL) {
         return lb__lti_fail(diag, LB_ERR_NOMEM, "out of memory");
     }
@@ -165,7 +166,7 @@ lb_status lb_lti_kalman(const lb_lti *model, const double *W, const double *V, d
         }
     }
     /* Dual problem: gain L' (p x n) of (A', C') with weights W, V. */
-    st = regulator(n, p, At, Ct, W, V, Lt, P, diag);
+    st = regulator(ctx, n, p, At, Ct, W, V, Lt, P, diag);
     if (st == LB_OK) {
         for (int i = 0; i < n; i++) {
             for (int j = 0; j < p; j++) {
@@ -173,6 +174,6 @@ lb_status lb_lti_kalman(const lb_lti *model, const double *W, const double *V, d
             }
         }
     }
-    free(At);
+    lb__mem_free(ctx, At);
     return st;
 }

@@ -41,23 +41,23 @@ lb_status lb__lti_check_pair(const lb_lti *model, int in, int out, lb_diag *diag
 }
 
 /* calloc that returns a valid "empty" NULL for zero elements and tells it apart from failure. */
-static int alloc_zero(void **p, size_t count, size_t size)
+static int alloc_zero(lb_context *ctx, void **p, size_t count, size_t size)
 {
     *p = NULL;
     if (count == 0) {
         return 1;
     }
-    *p = calloc(count, size);
+    *p = lb__mem_calloc(ctx, count, size);
     return *p != NULL;
 }
 
-static int alloc_names(char ***names, int count)
+static int alloc_names(lb_context *ctx, char ***names, int count)
 {
-    if (!alloc_zero((void **)names, (size_t)count, sizeof **names)) {
+    if (!alloc_zero(ctx, (void **)names, (size_t)count, sizeof **names)) {
         return 0;
     }
     for (int i = 0; i < count; i++) {
-        (*names)[i] = lb__strdup("");
+        (*names)[i] = lb__strdup(ctx, "");
         if ((*names)[i] == NULL) {
             return 0;
         }
@@ -65,18 +65,18 @@ static int alloc_names(char ***names, int count)
     return 1;
 }
 
-static void free_names(char **names, int count)
+static void free_names(lb_context *ctx, char **names, int count)
 {
     if (names == NULL) {
         return;
     }
     for (int i = 0; i < count; i++) {
-        free(names[i]);
+        lb__mem_free(ctx, names[i]);
     }
-    free(names);
+    lb__mem_free(ctx, names);
 }
 
-lb_lti *lb_lti_model_create(int n, int m, int p)
+lb_lti *lb_lti_model_create(lb_context *ctx, int n, int m, int p)
 {
     lb_lti *md;
     size_t un = (size_t)n, um = (size_t)m, up = (size_t)p;
@@ -85,21 +85,22 @@ lb_lti *lb_lti_model_create(int n, int m, int p)
     if (n < 0 || m < 0 || p < 0) {
         return NULL;
     }
-    md = calloc(1, sizeof *md);
+    md = lb__mem_calloc(ctx, 1, sizeof *md);
     if (md == NULL) {
         return NULL;
     }
+    md->ctx = ctx;
     md->n = n;
     md->m = m;
     md->p = p;
-    ok = alloc_zero((void **)&md->A, un * un, sizeof(double)) &&
-         alloc_zero((void **)&md->B, un * um, sizeof(double)) &&
-         alloc_zero((void **)&md->C, up * un, sizeof(double)) &&
-         alloc_zero((void **)&md->D, up * um, sizeof(double)) &&
-         alloc_zero((void **)&md->x0, un, sizeof(double)) &&
-         alloc_zero((void **)&md->u0, um, sizeof(double)) &&
-         alloc_zero((void **)&md->y0, up, sizeof(double)) && alloc_names(&md->states, n) &&
-         alloc_names(&md->inputs, m) && alloc_names(&md->outputs, p);
+    ok = alloc_zero(ctx, (void **)&md->A, un * un, sizeof(double)) &&
+         alloc_zero(ctx, (void **)&md->B, un * um, sizeof(double)) &&
+         alloc_zero(ctx, (void **)&md->C, up * un, sizeof(double)) &&
+         alloc_zero(ctx, (void **)&md->D, up * um, sizeof(double)) &&
+         alloc_zero(ctx, (void **)&md->x0, un, sizeof(double)) &&
+         alloc_zero(ctx, (void **)&md->u0, um, sizeof(double)) &&
+         alloc_zero(ctx, (void **)&md->y0, up, sizeof(double)) && alloc_names(ctx, &md->states, n) &&
+         alloc_names(ctx, &md->inputs, m) && alloc_names(ctx, &md->outputs, p);
     if (!ok) {
         lb_lti_model_destroy(md);
         return NULL;
@@ -109,22 +110,24 @@ lb_lti *lb_lti_model_create(int n, int m, int p)
 
 void lb_lti_model_destroy(lb_lti *model)
 {
+    lb_context *ctx;
     if (model == NULL) {
         return;
     }
-    free(model->A);
-    free(model->B);
-    free(model->C);
-    free(model->D);
-    free(model->x0);
-    free(model->u0);
-    free(model->y0);
-    free_names(model->states, model->n);
-    free_names(model->inputs, model->m);
-    free_names(model->outputs, model->p);
-    free_names(model->method_blocks, model->n_methods);
-    free_names(model->method_names, model->n_methods);
-    free(model);
+    ctx = model->ctx;
+    lb__mem_free(ctx, model->A);
+    lb__mem_free(ctx, model->B);
+    lb__mem_free(ctx, model->C);
+    lb__mem_free(ctx, model->D);
+    lb__mem_free(ctx, model->x0);
+    lb__mem_free(ctx, model->u0);
+    lb__mem_free(ctx, model->y0);
+    free_names(ctx, model->states, model->n);
+    free_names(ctx, model->inputs, model->m);
+    free_names(ctx, model->outputs, model->p);
+    free_names(ctx, model->method_blocks, model->n_methods);
+    free_names(ctx, model->method_names, model->n_methods);
+    lb__mem_free(ctx, model);
 }
 
 static void copy_doubles(double *dst, const double *src, size_t count)
@@ -143,7 +146,7 @@ lb_lti *lb_lti_model_copy(const lb_lti *model)
     if (model == NULL) {
         return NULL;
     }
-    c = lb_lti_model_create(model->n, model->m, model->p);
+    c = lb_lti_model_create(model->ctx, model->n, model->m, model->p);
     if (c == NULL) {
         return NULL;
     }
@@ -193,17 +196,18 @@ lb_status lb_lti_model_set_name(lb_lti *model, lb_lti_kind kind, int index, cons
     if (index < 0 || index >= count) {
         return LB_ERR_USAGE;
     }
-    copy = lb__strdup(name != NULL ? name : "");
+    copy = lb__strdup(model->ctx, name != NULL ? name : "");
     if (copy == NULL) {
         return LB_ERR_NOMEM;
     }
-    free(names[index]);
+    lb__mem_free(model->ctx, names[index]);
     names[index] = copy;
     return LB_OK;
 }
 
 lb_status lb_lti_model_add_method(lb_lti *model, const char *block, const char *method)
 {
+    lb_context *ctx;
     size_t k;
     char **b, **mth;
     char *bs, *ms;
@@ -211,17 +215,18 @@ lb_status lb_lti_model_add_method(lb_lti *model, const char *block, const char *
     if (model == NULL) {
         return LB_ERR_USAGE;
     }
+    ctx = model->ctx;
     k = (size_t)model->n_methods + 1;
-    bs = lb__strdup(block != NULL ? block : "");
-    ms = lb__strdup(method != NULL ? method : "");
-    b = bs != NULL && ms != NULL ? realloc(model->method_blocks, k * sizeof *b) : NULL;
+    bs = lb__strdup(ctx, block != NULL ? block : "");
+    ms = lb__strdup(ctx, method != NULL ? method : "");
+    b = bs != NULL && ms != NULL ? lb__mem_realloc(ctx, model->method_blocks, k * sizeof *b) : NULL;
     if (b != NULL) {
         model->method_blocks = b;
     }
-    mth = b != NULL ? realloc(model->method_names, k * sizeof *mth) : NULL;
+    mth = b != NULL ? lb__mem_realloc(ctx, model->method_names, k * sizeof *mth) : NULL;
     if (mth == NULL) {
-        free(bs);
-        free(ms);
+        lb__mem_free(ctx, bs);
+        lb__mem_free(ctx, ms);
         return LB_ERR_NOMEM;
     }
     model->method_names = mth;
@@ -303,16 +308,17 @@ lb_status lb_lti_model_check(const lb_lti *model, lb_diag *diag)
 
 /* ---- sets -------------------------------------------------------------------------------- */
 
-lb_lti_set *lb_lti_set_create(const char *model_name, const char *model_hash,
+lb_lti_set *lb_lti_set_create(lb_context *ctx, const char *model_name, const char *model_hash,
                               const char *limber_version)
 {
-    lb_lti_set *s = calloc(1, sizeof *s);
+    lb_lti_set *s = lb__mem_calloc(ctx, 1, sizeof *s);
     if (s == NULL) {
         return NULL;
     }
-    s->limber_version = lb__strdup(limber_version != NULL ? limber_version : LB_VERSION_STRING);
-    s->model = lb__strdup(model_name != NULL ? model_name : "");
-    s->model_hash = lb__strdup(model_hash != NULL ? model_hash : "");
+    s->ctx = ctx;
+    s->limber_version = lb__strdup(ctx, limber_version != NULL ? limber_version : LB_VERSION_STRING);
+    s->model = lb__strdup(ctx, model_name != NULL ? model_name : "");
+    s->model_hash = lb__strdup(ctx, model_hash != NULL ? model_hash : "");
     if (s->limber_version == NULL || s->model == NULL || s->model_hash == NULL) {
         lb_lti_set_destroy(s);
         return NULL;
@@ -327,7 +333,7 @@ lb_status lb_lti_set_append(lb_lti_set *set, lb_lti *model)
         lb_lti_model_destroy(model);
         return LB_ERR_USAGE;
     }
-    grown = realloc(set->models, ((size_t)set->n + 1) * sizeof *grown);
+    grown = lb__mem_realloc(set->ctx, set->models, ((size_t)set->n + 1) * sizeof *grown);
     if (grown == NULL) {
         lb_lti_model_destroy(model);
         return LB_ERR_NOMEM;
@@ -339,15 +345,17 @@ lb_status lb_lti_set_append(lb_lti_set *set, lb_lti *model)
 
 void lb_lti_set_destroy(lb_lti_set *set)
 {
+    lb_context *ctx;
     if (set == NULL) {
         return;
     }
+    ctx = set->ctx;
     for (int i = 0; i < set->n; i++) {
         lb_lti_model_destroy(set->models[i]);
     }
-    free(set->models);
-    free(set->limber_version);
-    free(set->model);
-    free(set->model_hash);
-    free(set);
+    lb__mem_free(ctx, set->models);
+    lb__mem_free(ctx, set->limber_version);
+    lb__mem_free(ctx, set->model);
+    lb__mem_free(ctx, set->model_hash);
+    lb__mem_free(ctx, set);
 }

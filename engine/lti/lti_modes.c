@@ -51,29 +51,29 @@ static void fill_mode(lb_lti_mode *md, int n, const double *vl, const double *vr
     md->zeta = md->wn > 0.0 ? -md->re / md->wn : -1.0;
 }
 
-void lb_lti_modes_free(lb_lti_mode *modes, int n_modes)
+void lb_lti_modes_free(lb_context *ctx, lb_lti_mode *modes, int n_modes)
 {
     if (modes == NULL) {
         return;
     }
     for (int i = 0; i < n_modes; i++) {
-        free(modes[i].participation);
-        free(modes[i].shape);
-        free(modes[i].order);
+        lb__mem_free(ctx, modes[i].participation);
+        lb__mem_free(ctx, modes[i].shape);
+        lb__mem_free(ctx, modes[i].order);
     }
-    free(modes);
+    lb__mem_free(ctx, modes);
 }
 
 /* Put the modes in root order (modulus, then real part). */
-static lb_status sort_modes(lb_lti_mode *modes, int count)
+static lb_status sort_modes(lb_context *ctx, lb_lti_mode *modes, int count)
 {
-    double *re = malloc(2 * (size_t)count * sizeof *re);
-    int *perm = malloc((size_t)count * sizeof *perm);
-    lb_lti_mode *tmp = malloc((size_t)count * sizeof *tmp);
+    double *re = lb__mem_realloc(ctx, NULL, 2 * (size_t)count * sizeof *re);
+    int *perm = lb__mem_realloc(ctx, NULL, (size_t)count * sizeof *perm);
+    lb_lti_mode *tmp = lb__mem_realloc(ctx, NULL, (size_t)count * sizeof *tmp);
     if (re == NULL || perm == NULL || tmp == NULL) {
-        free(re);
-        free(perm);
-        free(tmp);
+        lb__mem_free(ctx, re);
+        lb__mem_free(ctx, perm);
+        lb__mem_free(ctx, tmp);
         return LB_ERR_NOMEM;
     }
     for (int i = 0; i < count; i++) {
@@ -85,14 +85,15 @@ static lb_status sort_modes(lb_lti_mode *modes, int count)
         tmp[i] = modes[perm[i]];
     }
     memcpy(modes, tmp, (size_t)count * sizeof *tmp);
-    free(re);
-    free(perm);
-    free(tmp);
+    lb__mem_free(ctx, re);
+    lb__mem_free(ctx, perm);
+    lb__mem_free(ctx, tmp);
     return LB_OK;
 }
 
 lb_status lb_lti_modes(const lb_lti *model, lb_lti_mode **modes, int *n_modes, lb_diag *diag)
 {
+    lb_context *ctx = model != NULL ? model->ctx : NULL;
     int n, count = 0;
     size_t nn;
     double *a = NULL, *vl = NULL, *vr = NULL, *wr = NULL, *wi = NULL;
@@ -110,8 +111,8 @@ lb_status lb_lti_modes(const lb_lti *model, lb_lti_mode **modes, int *n_modes, l
         return LB_OK;
     }
     nn = (size_t)n * (size_t)n;
-    a = malloc((3 * nn + 2 * (size_t)n) * sizeof *a);
-    out = calloc((size_t)n, sizeof *out);
+    a = lb__mem_realloc(ctx, NULL, (3 * nn + 2 * (size_t)n) * sizeof *a);
+    out = lb__mem_calloc(ctx, (size_t)n, sizeof *out);
     if (a == NULL || out == NULL) {
         st = lb__lti_fail(diag, LB_ERR_NOMEM, "out of memory");
         goto fail;
@@ -128,9 +129,9 @@ lb_status lb_lti_modes(const lb_lti *model, lb_lti_mode **modes, int *n_modes, l
         lb_lti_mode *md = &out[count++];
         md->re = wr[j];
         md->im = fabs(wi[j]);
-        md->participation = malloc((size_t)n * sizeof(double));
-        md->shape = malloc((size_t)n * sizeof(double));
-        md->order = malloc((size_t)n * sizeof(int));
+        md->participation = lb__mem_realloc(ctx, NULL, (size_t)n * sizeof(double));
+        md->shape = lb__mem_realloc(ctx, NULL, (size_t)n * sizeof(double));
+        md->order = lb__mem_realloc(ctx, NULL, (size_t)n * sizeof(int));
         if (md->participation == NULL || md->shape == NULL || md->order == NULL) {
             st = lb__lti_fail(diag, LB_ERR_NOMEM, "out of memory");
             goto fail;
@@ -140,16 +141,16 @@ lb_status lb_lti_modes(const lb_lti *model, lb_lti_mode **modes, int *n_modes, l
             j++; /* the conjugate has the same frequency, damping and participation */
         }
     }
-    if (sort_modes(out, count) != LB_OK) {
+    if (sort_modes(ctx, out, count) != LB_OK) {
         st = lb__lti_fail(diag, LB_ERR_NOMEM, "out of memory");
         goto fail;
     }
-    free(a);
+    lb__mem_free(ctx, a);
     *modes = out;
     *n_modes = count;
     return LB_OK;
 fail:
-    free(a);
-    lb_lti_modes_free(out, count);
+    lb__mem_free(ctx, a);
+    lb_lti_modes_free(ctx, out, count);
     return st;
 }

@@ -11,7 +11,7 @@
 
 #include "engine/lti/lti_internal.h"
 
-lb_status lb__lti_eig(int n, const double *a, double *re, double *im, lb_diag *diag)
+lb_status lb__lti_eig(lb_context *ctx, int n, const double *a, double *re, double *im, lb_diag *diag)
 {
     double *work;
     lapack_int info;
@@ -19,14 +19,14 @@ lb_status lb__lti_eig(int n, const double *a, double *re, double *im, lb_diag *d
     if (n == 0) {
         return LB_OK;
     }
-    work = malloc((size_t)n * (size_t)n * sizeof *work);
+    work = lb__mem_realloc(ctx, NULL, (size_t)n * (size_t)n * sizeof *work);
     if (work == NULL) {
         return lb__lti_fail(diag, LB_ERR_NOMEM, "out of memory");
     }
     memcpy(work, a, (size_t)n * (size_t)n * sizeof *work);
     /* dgeev balances (permutes and scales) the matrix itself before the QR iteration. */
     info = LAPACKE_dgeev(LAPACK_ROW_MAJOR, 'N', 'N', n, work, n, re, im, NULL, 1, NULL, 1);
-    free(work);
+    lb__mem_free(ctx, work);
     if (info != 0) {
         return lb__lti_fail(diag, LB_ERR_SOLVER, "eigenvalue computation failed (dgeev info %d)",
                             (int)info);
@@ -34,21 +34,14 @@ lb_status lb__lti_eig(int n, const double *a, double *re, double *im, lb_diag *d
     return LB_OK;
 }
 
-void lb__lti_poly_from_roots(int n, const double *re, const double *im, double *coef)
+lb_status lb__lti_poly_from_roots(lb_context *ctx, int n, const double *re, const double *im,
+                                  double *coef, lb_diag *diag)
 {
     /* Multiply out in complex arithmetic: the roots come in conjugate pairs, so the imaginary
      * parts of the coefficients are rounding noise and are dropped at the end. */
-    double complex *c = malloc(((size_t)n + 1) * sizeof *c);
+    double complex *c = lb__mem_realloc(ctx, NULL, ((size_t)n + 1) * sizeof *c);
     if (c == NULL) {
-        /* Fall back to the real-only product (exact when every root is real). */
-        memset(coef, 0, ((size_t)n + 1) * sizeof *coef);
-        coef[0] = 1.0;
-        for (int k = 0; k < n; k++) {
-            for (int j = k + 1; j >= 1; j--) {
-                coef[j] -= re[k] * coef[j - 1];
-            }
-        }
-        return;
+        return lb__lti_fail(diag, LB_ERR_NOMEM, "out of memory");
     }
     c[0] = 1.0;
     for (int k = 1; k <= n; k++) {
@@ -63,7 +56,8 @@ void lb__lti_poly_from_roots(int n, const double *re, const double *im, double *
     for (int k = 0; k <= n; k++) {
         coef[k] = creal(c[k]);
     }
-    free(c);
+    lb__mem_free(ctx, c);
+    return LB_OK;
 }
 
 /* Root order: modulus, then real part, then imaginary part. Conjugates have equal modulus and
@@ -114,7 +108,7 @@ lb_status lb_lti_poles(const lb_lti *model, double *re, double *im, lb_diag *dia
     if (model == NULL) {
         return lb__lti_fail(diag, LB_ERR_USAGE, "no model");
     }
-    st = lb__lti_eig(model->n, model->A, re, im, diag);
+    st = lb__lti_eig(model->ctx, model->n, model->A, re, im, diag);
     if (st == LB_OK) {
         lb__lti_sort_roots(model->n, re, im, NULL);
     }
@@ -160,6 +154,7 @@ static double frobenius(const double *a, size_t count)
 lb_status lb_lti_zeros(const lb_lti *model, int in, int out, double *re, double *im, int *n_zeros,
                        lb_diag *diag)
 {
+    lb_context *ctx = model != NULL ? model->ctx : NULL;
     double *M = NULL, *E = NULL, *ar = NULL, *ai = NULL, *be = NULL, limit;
     lapack_int info;
     lb_status st = LB_OK;
@@ -188,9 +183,9 @@ lb_status lb_lti_zeros(const lb_lti *model, int in, int out, double *re, double 
         return LB_OK; /* a static gain has no finite zeros */
     }
     N = model->n + k;
-    M = malloc((size_t)N * (size_t)N * sizeof *M);
-    E = malloc((size_t)N * (size_t)N * sizeof *E);
-    ar = malloc((size_t)N * 3 * sizeof *ar);
+    M = lb__mem_realloc(ctx, NULL, (size_t)N * (size_t)N * sizeof *M);
+    E = lb__mem_realloc(ctx, NULL, (size_t)N * (size_t)N * sizeof *E);
+    ar = lb__mem_realloc(ctx, NULL, (size_t)N * 3 * sizeof *ar);
     if (M == NULL || E == NULL || ar == NULL) {
         st = lb__lti_fail(diag, LB_ERR_NOMEM, "out of memory");
         goto done;
@@ -216,8 +211,8 @@ lb_status lb_lti_zeros(const lb_lti *model, int in, int out, double *re, double 
     lb__lti_sort_roots(nz, re, im, NULL);
     *n_zeros = nz;
 done:
-    free(M);
-    free(E);
-    free(ar);
+    lb__mem_free(ctx, M);
+    lb__mem_free(ctx, E);
+    lb__mem_free(ctx, ar);
     return st;
 }

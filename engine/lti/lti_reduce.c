@@ -55,11 +55,11 @@ static lapack_logical no_select(const double *re, const double *im)
 /* Solve A X + X A' = -W (dual = 0) or A' X + X A = -W (dual = 1) for X, given the real Schur
  * form A = U T U'. In Schur coordinates Xt = U' X U the equation is quasi-triangular and dtrsyl
  * solves it directly (Bartels and Stewart 1972). */
-static lb_status lyap(int n, const double *T, const double *U, const double *W, int dual,
+static lb_status lyap(lb_context *ctx, int n, const double *T, const double *U, const double *W, int dual,
                       double *X, lb_diag *diag)
 {
     size_t nn = (size_t)n * n;
-    double *tmp = malloc(2 * nn * sizeof *tmp), *Xt, scale = 1.0;
+    double *tmp = lb__mem_realloc(ctx, NULL, 2 * nn * sizeof *tmp), *Xt, scale = 1.0;
     lapack_int info;
 
     if (tmp == NULL) {
@@ -74,7 +74,7 @@ static lb_status lyap(int n, const double *T, const double *U, const double *W, 
     info = LAPACKE_dtrsyl(LAPACK_ROW_MAJOR, dual ? 'T' : 'N', dual ? 'N' : 'T', 1, n, n, T, n, T,
                           n, Xt, n, &scale);
     if (info < 0 || scale == 0.0) {
-        free(tmp);
+        lb__mem_free(ctx, tmp);
         return lb__lti_fail(diag, LB_ERR_SOLVER, "Lyapunov solve failed (dtrsyl info %d)",
                             (int)info);
     }
@@ -86,14 +86,14 @@ static lb_status lyap(int n, const double *T, const double *U, const double *W, 
         X[i] /= scale;
     }
     symmetrize(n, X);
-    free(tmp);
+    lb__mem_free(ctx, tmp);
     return LB_OK;
 }
 
 /* A factor L with X = L L'. Cholesky when X is positive definite; otherwise (a semidefinite
  * Gramian: an uncontrollable or unobservable mode) from the symmetric eigendecomposition
  * X = V diag(w) V', L = V diag(sqrt(max(w, 0))), which exists for every semidefinite X. */
-static lb_status factor(int n, const double *X, double *L, lb_diag *diag)
+static lb_status factor(lb_context *ctx, int n, const double *X, double *L, lb_diag *diag)
 {
     size_t nn = (size_t)n * n;
     double *w;
@@ -109,14 +109,14 @@ static lb_status factor(int n, const double *X, double *L, lb_diag *diag)
         }
         return LB_OK;
     }
-    w = malloc((size_t)n * sizeof *w);
+    w = lb__mem_realloc(ctx, NULL, (size_t)n * sizeof *w);
     if (w == NULL) {
         return lb__lti_fail(diag, LB_ERR_NOMEM, "out of memory");
     }
     memcpy(L, X, nn * sizeof *L);
     info = LAPACKE_dsyev(LAPACK_ROW_MAJOR, 'V', 'L', n, L, n, w);
     if (info != 0) {
-        free(w);
+        lb__mem_free(ctx, w);
         return lb__lti_fail(diag, LB_ERR_SOLVER, "Gramian eigendecomposition failed (dsyev %d)",
                             (int)info);
     }
@@ -126,21 +126,22 @@ static lb_status factor(int n, const double *X, double *L, lb_diag *diag)
             L[(size_t)i * n + j] *= r;
         }
     }
-    free(w);
+    lb__mem_free(ctx, w);
     return LB_OK;
 }
 
 /* Refuse a model with a pole on or right of the imaginary axis: its Gramians do not exist. */
 static lb_status check_stable(const lb_lti *model, lb_diag *diag)
 {
+    lb_context *ctx = model->ctx;
     int n = model->n;
-    double *re = malloc(2 * (size_t)n * sizeof *re);
+    double *re = lb__mem_realloc(ctx, NULL, 2 * (size_t)n * sizeof *re);
     lb_status st;
 
     if (re == NULL) {
         return lb__lti_fail(diag, LB_ERR_NOMEM, "out of memory");
     }
-    st = lb__lti_eig(n, model->A, re, re + n, diag);
+    st = lb__lti_eig(model->ctx, n, model->A, re, re + n, diag);
     for (int i = 0; i < n && st == LB_OK; i++) {
         if (!(re[i] < 0.0)) {
             st = lb__lti_fail(diag, LB_ERR_MODEL,
@@ -149,14 +150,14 @@ static lb_status check_stable(const lb_lti *model, lb_diag *diag)
                               re[i], re[n + i] == 0.0 ? 0.0 : re[n + i]); /* no "-0j" */
         }
     }
-    free(re);
+    lb__mem_free(ctx, re);
     return st;
 }
 
 /* The reduced model's frame: sizes, D, operating point, names and methods. */
 static lb_status reduced_frame(const lb_lti *model, int k, lb_lti **out, lb_diag *diag)
 {
-    lb_lti *r = lb_lti_model_create(k, model->m, model->p);
+    lb_lti *r = lb_lti_model_create(model->ctx, k, model->m, model->p);
     lb_status st = r == NULL ? LB_ERR_NOMEM : LB_OK;
     char name[32];
 
@@ -193,9 +194,10 @@ static lb_status reduced_frame(const lb_lti *model, int k, lb_lti **out, lb_diag
 /* Gramian factors Lp, Lq of the stable model (n x n each). */
 static lb_status gramian_factors(const lb_lti *md, double *Lp, double *Lq, lb_diag *diag)
 {
+    lb_context *ctx = md->ctx;
     int n = md->n;
     size_t nn = (size_t)n * n;
-    double *buf = malloc((3 * nn + 2 * (size_t)n) * sizeof *buf);
+    double *buf = lb__mem_realloc(ctx, NULL, (3 * nn + 2 * (size_t)n) * sizeof *buf);
     double *T, *U, *W, *wr;
     lapack_int sdim = 0, info;
     lb_status st;
@@ -207,24 +209,24 @@ static lb_status gramian_factors(const lb_lti *md, double *Lp, double *Lq, lb_di
     memcpy(T, md->A, nn * sizeof *T);
     info = LAPACKE_dgees(LAPACK_ROW_MAJOR, 'V', 'N', no_select, n, T, n, &sdim, wr, wr + n, U, n);
     if (info != 0) {
-        free(buf);
+        lb__mem_free(ctx, buf);
         return lb__lti_fail(diag, LB_ERR_SOLVER, "Schur form of A failed (dgees info %d)",
                             (int)info);
     }
     /* P from A P + P A' + B B' = 0, then Q from A' Q + Q A + C' C = 0 (Lq holds P, Q on the way). */
     mul(n, n, md->m, md->B, 0, md->B, 1, W);
-    st = lyap(n, T, U, W, 0, Lq, diag);
+    st = lyap(ctx, n, T, U, W, 0, Lq, diag);
     if (st == LB_OK) {
-        st = factor(n, Lq, Lp, diag);
+        st = factor(ctx, n, Lq, Lp, diag);
     }
     if (st == LB_OK) {
         mul(n, n, md->p, md->C, 1, md->C, 0, W);
-        st = lyap(n, T, U, W, 1, W, diag);
+        st = lyap(ctx, n, T, U, W, 1, W, diag);
     }
     if (st == LB_OK) {
-        st = factor(n, W, Lq, diag);
+        st = factor(ctx, n, W, Lq, diag);
     }
-    free(buf);
+    lb__mem_free(ctx, buf);
     return st;
 }
 
@@ -232,8 +234,9 @@ static lb_status gramian_factors(const lb_lti *md, double *Lp, double *Lq, lb_di
 static lb_status project(const lb_lti *md, const double *Lp, const double *Lq, const double *Us,
                          const double *VT, const double *s, lb_lti *r, lb_diag *diag)
 {
+    lb_context *ctx = md->ctx;
     int n = md->n, k = r->n;
-    double *Tl = malloc((3 * (size_t)k * n + 1) * sizeof *Tl), *Tr, *tmp;
+    double *Tl = lb__mem_realloc(ctx, NULL, (3 * (size_t)k * n + 1) * sizeof *Tl), *Tr, *tmp;
 
     if (Tl == NULL) {
         return lb__lti_fail(diag, LB_ERR_NOMEM, "out of memory");
@@ -255,15 +258,15 @@ static lb_status project(const lb_lti *md, const double *Lp, const double *Lq, c
     mul(k, k, n, tmp, 0, Tr, 0, r->A);
     mul(k, md->m, n, Tl, 0, md->B, 0, r->B);
     mul(md->p, k, n, md->C, 0, Tr, 0, r->C);
-    free(Tl);
+    lb__mem_free(ctx, Tl);
     return LB_OK;
 }
 
 /* Hankel singular values s (descending) and the SVD Lq' Lp = Us diag(s) VT. */
-static lb_status hankel_svd(int n, const double *Lp, const double *Lq, double *Us, double *s,
+static lb_status hankel_svd(lb_context *ctx, int n, const double *Lp, const double *Lq, double *Us, double *s,
                             double *VT, lb_diag *diag)
 {
-    double *M = malloc((size_t)n * (n + 1) * sizeof *M);
+    double *M = lb__mem_realloc(ctx, NULL, (size_t)n * (n + 1) * sizeof *M);
     lapack_int info;
 
     if (M == NULL) {
@@ -271,7 +274,7 @@ static lb_status hankel_svd(int n, const double *Lp, const double *Lq, double *U
     }
     mul(n, n, n, Lq, 1, Lp, 0, M);
     info = LAPACKE_dgesvd(LAPACK_ROW_MAJOR, 'A', 'A', n, n, M, n, s, Us, n, VT, n, M + (size_t)n * n);
-    free(M);
+    lb__mem_free(ctx, M);
     if (info != 0) {
         return lb__lti_fail(diag, LB_ERR_SOLVER, "SVD of the Gramian factors failed (dgesvd %d)",
                             (int)info);
@@ -281,6 +284,7 @@ static lb_status hankel_svd(int n, const double *Lp, const double *Lq, double *U
 
 lb_status lb_lti_reduce(const lb_lti *model, int order, lb_lti **out, double *hsv, lb_diag *diag)
 {
+    lb_context *ctx = model != NULL ? model->ctx : NULL;
     int n;
     size_t nn;
     double *buf = NULL, *Lp, *Lq, *Us, *VT, *s;
@@ -302,14 +306,14 @@ lb_status lb_lti_reduce(const lb_lti *model, int order, lb_lti **out, double *hs
     if (st != LB_OK) {
         return st;
     }
-    buf = malloc((4 * nn + (size_t)n + 1) * sizeof *buf);
+    buf = lb__mem_realloc(ctx, NULL, (4 * nn + (size_t)n + 1) * sizeof *buf);
     if (buf == NULL) {
         return lb__lti_fail(diag, LB_ERR_NOMEM, "out of memory");
     }
     Lp = buf, Lq = Lp + nn, Us = Lq + nn, VT = Us + nn, s = VT + nn;
     st = n > 0 ? gramian_factors(model, Lp, Lq, diag) : LB_OK;
     if (st == LB_OK && n > 0) {
-        st = hankel_svd(n, Lp, Lq, Us, s, VT, diag);
+        st = hankel_svd(ctx, n, Lp, Lq, Us, s, VT, diag);
     }
     if (st != LB_OK) {
         goto fail;
@@ -332,11 +336,11 @@ lb_status lb_lti_reduce(const lb_lti *model, int order, lb_lti **out, double *hs
     if (hsv != NULL && n > 0) {
         memcpy(hsv, s, (size_t)n * sizeof *hsv);
     }
-    free(buf);
+    lb__mem_free(ctx, buf);
     *out = r;
     return LB_OK;
 fail:
     lb_lti_model_destroy(r);
-    free(buf);
+    lb__mem_free(ctx, buf);
     return st;
 }

@@ -31,14 +31,17 @@ static void abs_poly(int n, const double *re, const double *im, double *coef)
 }
 
 /* Characteristic polynomial of a (n x n) into poly[n + 1] and its error bound into bound. */
-static lb_status charpoly(int n, const double *a, double *poly, double *bound, double *re,
-                          double *im, lb_diag *diag)
+static lb_status charpoly(lb_context *ctx, int n, const double *a, double *poly, double *bound,
+                          double *re, double *im, lb_diag *diag)
 {
-    lb_status st = lb__lti_eig(n, a, re, im, diag);
+    lb_status st = lb__lti_eig(ctx, n, a, re, im, diag);
     if (st != LB_OK) {
         return st;
     }
-    lb__lti_poly_from_roots(n, re, im, poly);
+    st = lb__lti_poly_from_roots(ctx, n, re, im, poly, diag);
+    if (st != LB_OK) {
+        return st;
+    }
     abs_poly(n, re, im, bound);
     return LB_OK;
 }
@@ -54,6 +57,7 @@ static double norm2(const double *v, int count, int stride)
 
 lb_status lb_lti_tf(const lb_lti *model, int in, int out, double *num, double *den, lb_diag *diag)
 {
+    lb_context *ctx = model != NULL ? model->ctx : NULL;
     const double noise = 100.0 * DBL_EPSILON;
     double *work = NULL, *a2, *den2, *bd, *bd2, *re, *im;
     double d, nb, nc, na, alpha;
@@ -65,7 +69,7 @@ lb_status lb_lti_tf(const lb_lti *model, int in, int out, double *num, double *d
     }
     n = model->n;
     d = model->D[(size_t)out * model->m + in];
-    work = malloc(((size_t)n * n + 3 * ((size_t)n + 1) + 2 * (size_t)n + 1) * sizeof *work);
+    work = lb__mem_realloc(ctx, NULL, ((size_t)n * n + 3 * ((size_t)n + 1) + 2 * (size_t)n + 1) * sizeof *work);
     if (work == NULL) {
         return lb__lti_fail(diag, LB_ERR_NOMEM, "out of memory");
     }
@@ -75,7 +79,7 @@ lb_status lb_lti_tf(const lb_lti *model, int in, int out, double *num, double *d
     bd2 = bd + n + 1;
     re = bd2 + n + 1;
     im = re + n;
-    st = charpoly(n, model->A, den, bd, re, im, diag);
+    st = charpoly(model->ctx, n, model->A, den, bd, re, im, diag);
     if (st != LB_OK) {
         goto done;
     }
@@ -99,7 +103,7 @@ lb_status lb_lti_tf(const lb_lti *model, int in, int out, double *num, double *d
                 alpha * model->B[(size_t)i * model->m + in] * model->C[(size_t)out * n + j];
         }
     }
-    st = charpoly(n, a2, den2, bd2, re, im, diag);
+    st = charpoly(model->ctx, n, a2, den2, bd2, re, im, diag);
     if (st != LB_OK) {
         goto done;
     }
@@ -112,6 +116,6 @@ lb_status lb_lti_tf(const lb_lti *model, int in, int out, double *num, double *d
         num[k] += diff / alpha;
     }
 done:
-    free(work);
+    lb__mem_free(ctx, work);
     return st;
 }

@@ -44,7 +44,7 @@ static double norm_inf(int n, const double *a)
 
 /* Golub & Van Loan, Matrix Computations (3rd ed.), Algorithm 11.3.1 with q = 6: scale so that
  * |A / 2^s| <= 1/2, where the [6/6] Pade approximant is accurate to about 1e-16, then square. */
-lb_status lb__lti_expm(int n, const double *a, double *e, lb_diag *diag)
+lb_status lb__lti_expm(lb_context *ctx, int n, const double *a, double *e, lb_diag *diag)
 {
     const int q = 6;
     size_t nn = (size_t)n * (size_t)n;
@@ -55,18 +55,18 @@ lb_status lb__lti_expm(int n, const double *a, double *e, lb_diag *diag)
     if (n == 0) {
         return LB_OK;
     }
-    buf = malloc(5 * nn * sizeof *buf);
-    ipiv = malloc((size_t)n * sizeof *ipiv);
+    buf = lb__mem_realloc(ctx, NULL, 5 * nn * sizeof *buf);
+    ipiv = lb__mem_realloc(ctx, NULL, (size_t)n * sizeof *ipiv);
     if (buf == NULL || ipiv == NULL) {
-        free(buf);
-        free(ipiv);
+        lb__mem_free(ctx, buf);
+        lb__mem_free(ctx, ipiv);
         return lb__lti_fail(diag, LB_ERR_NOMEM, "out of memory");
     }
     A = buf, X = A + nn, T = X + nn, N = T + nn, D = N + nn;
     nrm = norm_inf(n, a);
     if (!isfinite(nrm)) {
-        free(buf);
-        free(ipiv);
+        lb__mem_free(ctx, buf);
+        lb__mem_free(ctx, ipiv);
         return lb__lti_fail(diag, LB_ERR_MODEL, "matrix exponential of a non-finite matrix");
     }
     if (nrm > 0.5) {
@@ -95,8 +95,8 @@ lb_status lb__lti_expm(int n, const double *a, double *e, lb_diag *diag)
     /* F = D^-1 N, then square s times. */
     info = LAPACKE_dgesv(LAPACK_ROW_MAJOR, n, n, D, n, ipiv, N, n);
     if (info != 0) {
-        free(buf);
-        free(ipiv);
+        lb__mem_free(ctx, buf);
+        lb__mem_free(ctx, ipiv);
         return lb__lti_fail(diag, LB_ERR_SOLVER, "matrix exponential: singular Pade denominator");
     }
     for (int k = 0; k < s; k++) {
@@ -104,8 +104,8 @@ lb_status lb__lti_expm(int n, const double *a, double *e, lb_diag *diag)
         memcpy(N, T, nn * sizeof *N);
     }
     memcpy(e, N, nn * sizeof *e);
-    free(buf);
-    free(ipiv);
+    lb__mem_free(ctx, buf);
+    lb__mem_free(ctx, ipiv);
     return LB_OK;
 }
 
@@ -113,6 +113,7 @@ lb_status lb__lti_expm(int n, const double *a, double *e, lb_diag *diag)
 static lb_status response(const lb_lti *md, int in, double t_end, int n_points, double *y,
                           int impulse, lb_diag *diag)
 {
+    lb_context *ctx = md != NULL ? md->ctx : NULL;
     int n, m, p, N;
     double h, *buf, *M, *E, *x, *xn;
     lb_status st;
@@ -125,7 +126,7 @@ static lb_status response(const lb_lti *md, int in, double t_end, int n_points, 
     }
     n = md->n, m = md->m, p = md->p, N = n + 1;
     h = t_end / (n_points - 1);
-    buf = malloc((2 * (size_t)N * N + 2 * (size_t)n + 2) * sizeof *buf);
+    buf = lb__mem_realloc(ctx, NULL, (2 * (size_t)N * N + 2 * (size_t)n + 2) * sizeof *buf);
     if (buf == NULL) {
         return lb__lti_fail(diag, LB_ERR_NOMEM, "out of memory");
     }
@@ -137,9 +138,9 @@ static lb_status response(const lb_lti *md, int in, double t_end, int n_points, 
         }
         M[(size_t)i * N + n] = md->B[(size_t)i * m + in] * h;
     }
-    st = lb__lti_expm(N, M, E, diag);
+    st = lb__lti_expm(ctx, N, M, E, diag);
     if (st != LB_OK) {
-        free(buf);
+        lb__mem_free(ctx, buf);
         return st;
     }
     /* Step: x_0 = 0, u = 1. Impulse: x(0+) = b, u = 0. */
@@ -165,7 +166,7 @@ static lb_status response(const lb_lti *md, int in, double t_end, int n_points, 
             memcpy(x, xn, (size_t)n * sizeof *x);
         }
     }
-    free(buf);
+    lb__mem_free(ctx, buf);
     return LB_OK;
 }
 
@@ -183,19 +184,20 @@ lb_status lb_lti_impulse(const lb_lti *model, int in, double t_end, int n_points
 
 double lb_lti_default_t_end(const lb_lti *model)
 {
+    lb_context *ctx = model != NULL ? model->ctx : NULL;
     double *re, *im, t = 0.0;
     lb_diag quiet;
 
     if (model == NULL || model->n == 0) {
         return 10.0;
     }
-    re = malloc(2 * (size_t)model->n * sizeof *re);
+    re = lb__mem_realloc(ctx, NULL, 2 * (size_t)model->n * sizeof *re);
     if (re == NULL) {
         return 10.0;
     }
     im = re + model->n;
     lb_diag_clear(&quiet);
-    if (lb__lti_eig(model->n, model->A, re, im, &quiet) == LB_OK) {
+    if (lb__lti_eig(model->ctx, model->n, model->A, re, im, &quiet) == LB_OK) {
         for (int k = 0; k < model->n; k++) {
             if (re[k] < 0.0) {
                 t = fmax(t, 8.0 / -re[k]);
@@ -205,7 +207,7 @@ double lb_lti_default_t_end(const lb_lti *model)
             }
         }
     }
-    free(re);
+    lb__mem_free(ctx, re);
     if (!(t > 0.0)) {
         return 10.0;
     }

@@ -15,6 +15,10 @@
  *
  * Ownership: lb_lti_model_create / lb_lti_model_destroy and lb_lti_set_create /
  * lb_lti_set_destroy pair up; destroying NULL is a no-op; a set owns the models appended to it.
+ * Memory: a model and a set live in the memory of the context they were made with (the ctx
+ * field; NULL means the C library's allocator), and so does everything the analyses allocate
+ * for a model, their scratch included, so an allocation-failing lb_allocator reaches all of it.
+ * Returned strings are freed with lb_free(ctx, p), returned arrays with their _free function.
  * Functions that fill caller buffers say how large they must be. Every function that can fail
  * returns an lb_status and, when given one, fills the caller-owned lb_diag with the message (and
  * for files, the file name, line, column and JSON pointer). There is no global state: all
@@ -44,13 +48,15 @@ typedef struct lb_lti {
     int n_methods;         /* how each block was linearized: block path and method */
     char **method_blocks;  /* ("plant", "exact"), ("fcn", "numeric"), ... owned */
     char **method_names;
+    lb_context *ctx;       /* whose memory the model is in (NULL: the C library's); not owned */
 } lb_lti;
 
-/* Create a model with all matrices and the operating point zero and every name "". Returns NULL
- * when out of memory or when a size is negative. */
-lb_lti *lb_lti_model_create(int n, int m, int p);
+/* Create a model in ctx's memory (NULL: the C library's; ctx must outlive the model) with all
+ * matrices and the operating point zero and every name "". Returns NULL when out of memory or
+ * when a size is negative. */
+lb_lti *lb_lti_model_create(lb_context *ctx, int n, int m, int p);
 void lb_lti_model_destroy(lb_lti *model);
-/* A deep copy; NULL when out of memory. */
+/* A deep copy, in the same context's memory as model; NULL when out of memory. */
 lb_lti *lb_lti_model_copy(const lb_lti *model);
 
 typedef enum lb_lti_kind { LB_LTI_STATE = 0, LB_LTI_INPUT, LB_LTI_OUTPUT } lb_lti_kind;
@@ -73,28 +79,32 @@ typedef struct lb_lti_set {
     char *model_hash;     /* hex hash of the compiled model */
     int n;                /* models */
     lb_lti **models;      /* owned */
+    lb_context *ctx;      /* whose memory the set is in (NULL: the C library's); not owned */
 } lb_lti_set;
 
-/* An empty set; any string argument may be NULL (stored as ""). limber_version defaults to
- * LB_VERSION_STRING when NULL. Returns NULL when out of memory. */
-lb_lti_set *lb_lti_set_create(const char *model_name, const char *model_hash,
+/* An empty set in ctx's memory (NULL: the C library's; ctx must outlive the set); any string
+ * argument may be NULL (stored as ""). limber_version defaults to LB_VERSION_STRING when NULL.
+ * Returns NULL when out of memory. */
+lb_lti_set *lb_lti_set_create(lb_context *ctx, const char *model_name, const char *model_hash,
                               const char *limber_version);
-/* Append a model; the set takes ownership (also on failure, when the model is destroyed). */
+/* Append a model (best made in the set's context); the set takes ownership (also on failure,
+ * when the model is destroyed). */
 lb_status lb_lti_set_append(lb_lti_set *set, lb_lti *model);
 void lb_lti_set_destroy(lb_lti_set *set);
 
 /* ---- lin.json (engine/io/lin_json.c) ---------------------------------------------------- */
 
-/* Read a lin.json file. On failure *out is NULL and diag names the file, line, column and JSON
- * pointer of the offending value (LB_ERR_IO, LB_ERR_PARSE or LB_ERR_MODEL). */
-lb_status lb_lti_load(const char *path, lb_lti_set **out, lb_diag *diag);
+/* Read a lin.json file into a set in ctx's memory (NULL: the C library's). On failure *out is
+ * NULL and diag names the file, line, column and JSON pointer of the offending value
+ * (LB_ERR_IO, LB_ERR_PARSE, LB_ERR_MODEL, or LB_ERR_NOMEM when out of memory). */
+lb_status lb_lti_load(lb_context *ctx, const char *path, lb_lti_set **out, lb_diag *diag);
 /* The same from a string; name is used in messages (may be NULL). */
-lb_status lb_lti_load_string(const char *text, size_t len, const char *name, lb_lti_set **out,
-                             lb_diag *diag);
+lb_status lb_lti_load_string(lb_context *ctx, const char *text, size_t len, const char *name,
+                             lb_lti_set **out, lb_diag *diag);
 /* Write a set as lin.json. Numbers are written with the fewest digits that read back to the same
  * double, so a save/load round trip is exact. Non-finite entries are refused (LB_ERR_MODEL). */
 lb_status lb_lti_save(const lb_lti_set *set, const char *path, lb_diag *diag);
-/* Write into a newly allocated string (free with free()). */
+/* Write into a newly allocated string in the set's memory: free with lb_free(set->ctx, p). */
 lb_status lb_lti_write_string(const lb_lti_set *set, char **out, lb_diag *diag);
 
 /* ---- transfer functions, poles, zeros (lti_tf.c, lti_poles.c) -------------------------- */
@@ -141,7 +151,8 @@ lb_status lb_lti_freqresp(const lb_lti *model, int in, int out, const double *w,
  * the phase crossovers at w = 0 and w = INFINITY of lb_lti_allmargins_compute are listed too
  * (first and last). The reported minimum margins are the crossing whose gain margin is closest to 1
  * in log terms, and the one with the smallest |phase margin|. Without crossings: margin INFINITY,
- * frequency NAN. The per-crossing arrays are owned by the struct; free with lb_lti_margins_free. */
+ * frequency NAN. The per-crossing arrays are owned by the struct (in the model's memory, ctx);
+ * free with lb_lti_margins_free. */
 typedef struct lb_lti_margins {
     double gain_margin;      /* factor (6 for L = 1/(s(s+1)(s+2))); INFINITY when none */
     double gain_margin_db;   /* 20 log10(gain_margin) */
@@ -152,6 +163,7 @@ typedef struct lb_lti_margins {
     double *phase_cross_w, *phase_cross_gm_db;
     int n_gain_cross;
     double *gain_cross_w, *gain_cross_pm_deg;
+    lb_context *ctx; /* the model's: whose memory the arrays are in */
 } lb_lti_margins;
 
 /* w_min, w_max <= 0 choose the range from the poles and zeros: three decades below the smallest
@@ -204,6 +216,7 @@ typedef struct lb_lti_allmargins {
     double max_re;                      /* largest real part; -INFINITY when n = 0 */
     int n_unstable;                     /* poles with re >= 0 */
     int stable;                         /* n_unstable == 0 */
+    lb_context *ctx;                    /* the model's: whose memory the arrays are in */
 } lb_lti_allmargins;
 
 /* w_min, w_max as for lb_lti_margins_compute. LB_ERR_MODEL when 1 + d = 0 (the closed loop is not
@@ -243,9 +256,10 @@ typedef struct lb_lti_mode {
     int *order;            /* n state indices */
 } lb_lti_mode;
 
-/* Modes sorted like poles (one per pair). *modes is allocated; free with lb_lti_modes_free. */
+/* Modes sorted like poles (one per pair). *modes is allocated in the model's memory; free with
+ * lb_lti_modes_free(model->ctx, *modes, *n_modes). */
 lb_status lb_lti_modes(const lb_lti *model, lb_lti_mode **modes, int *n_modes, lb_diag *diag);
-void lb_lti_modes_free(lb_lti_mode *modes, int n_modes);
+void lb_lti_modes_free(lb_context *ctx, lb_lti_mode *modes, int n_modes);
 
 /* ---- synthesis (lti_lqr.c) --------------------------------------------------------------- */
 
@@ -274,7 +288,8 @@ lb_status lb_lti_kalman(const lb_lti *model, const double *W, const double *V, d
  * NULL) receives all n of them, descending. The reduced model keeps D, t, u0, y0 and the input
  * and output names; its states are "red1".."redK" with x0 = 0, and ("reduced", "balanced
  * truncation") is appended to the methods. The H-infinity error is at most twice the sum of
- * the discarded values. *out is a new model (destroy with lb_lti_model_destroy), NULL on failure.
+ * the discarded values. *out is a new model in the same context's memory as model (destroy with
+ * lb_lti_model_destroy), NULL on failure.
  * LB_ERR_MODEL for an unstable A (naming the pole) or when a kept Hankel singular value is
  * numerically zero; LB_ERR_USAGE for an order out of range. */
 lb_status lb_lti_reduce(const lb_lti *model, int order, lb_lti **out, double *hsv, lb_diag *diag);

@@ -4,6 +4,7 @@
  * pointer of each element as it goes so every element and error gets a line:col and pointer.
  */
 #include <cjson/cJSON.h>
+#include <math.h>
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -732,6 +733,12 @@ static lb_status read_blocks(jr *J, const cJSON *obj, lb_msys *sys)
 
 /* ---- the document ---------------------------------------------------------------------- */
 
+/* A finite whole number (any size: compare it as a double, cast only once it is in range). */
+static int is_integral(double x)
+{
+    return isfinite(x) && floor(x) == x;
+}
+
 static lb_status read_schema(jr *J, const cJSON *root, int *schema)
 {
     const cJSON *v = member(root, "schema");
@@ -743,8 +750,9 @@ static lb_status read_schema(jr *J, const cJSON *root, int *schema)
         return fail(J, LB_ERR_MODEL, 1, "the diagram needs a 'schema' key");
     }
     rc = push_key(J, "schema");
-    if (rc == LB_OK &&
-        (!cJSON_IsNumber(v) || v->valuedouble != (double)(long long)v->valuedouble)) {
+    /* Checked as a double before any cast: 1e400 (infinite) or 1e300 do not fit an integer
+     * type, and converting them would be undefined behaviour. */
+    if (rc == LB_OK && (!cJSON_IsNumber(v) || !is_integral(v->valuedouble))) {
         rc = fail(J, LB_ERR_MODEL, 1, "'schema' must be an integer");
     }
     if (rc == LB_OK) {

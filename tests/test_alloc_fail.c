@@ -1,10 +1,13 @@
 /*
- * The allocation-failure sweep: the whole life of a representative diagram (diagrams/
- * paper_fig1.xml: aero blocks, a subsystem file, noise, Fcn expressions, 30-odd states) runs
- * with a counting allocator given to the context that refuses allocation number k, for every k
- * from 1 until a run no longer reaches k (then the whole pipeline succeeded). Stages: create the
- * context, load the XML, compile, simulate with a snapshot kept (copied in on_snapshot), resume
- * from the snapshot, linearize at an instant, then load and compile the JSON twin.
+ * The allocation-failure sweep: the whole life of a representative diagram (tests/alloc/
+ * sweep.xml: parameters and an override, an inline subsystem, a subsystem file in the other
+ * format, a Fcn inside an algebraic loop, a transport delay, a feedback loop) runs with a
+ * counting allocator given to the context that refuses allocation number k, for every k from 1
+ * until a run no longer reaches k (then the whole pipeline succeeded). Stages: create the
+ * context, load the XML (the diagram tree, file texts, JSON positions of the subsystem file),
+ * compile, simulate with a snapshot kept (copied in on_snapshot), resume from the snapshot,
+ * linearize at an instant, the linear analysis of its result (lin.json written to a string and
+ * read back into the context, all margins, modes), then load and compile the JSON twin.
  *
  * Each refused allocation must give a clean error: a non-OK status (LB_ERR_NOMEM; a snapshot
  * copy that fails inside our own on_snapshot makes us abort the run, LB_ERR_ABORTED) with a
@@ -37,6 +40,7 @@ enum {
     ST_SIMULATE,
     ST_RESUME,
     ST_LINEARIZE,
+    ST_LTI,
     ST_LOAD_JSON,
     ST_COMPILE_JSON,
     N_STAGES
@@ -44,11 +48,13 @@ enum {
 
 static const char *const stage_names[N_STAGES] = {
     "context",  "load XML",  "compile",   "simulate + snapshot",
-    "resume",   "linearize", "load JSON", "compile JSON"};
+    "resume",   "linearize", "lti",       "load JSON", "compile JSON"};
 
 /* A short run: the sweep repeats it thousands of times. */
 #define T_SNAP 0.02
 #define T_STOP 0.04
+#define SWEEP_XML LIMBER_SOURCE_DIR "/tests/alloc/sweep.xml"
+#define SWEEP_JSON LIMBER_SOURCE_DIR "/tests/alloc/sweep.json"
 
 typedef struct outcome {
     int stage;         /* the stage that failed; N_STAGES when all succeeded */
@@ -59,6 +65,7 @@ typedef struct outcome {
     long rows[2];          /* rows of the run and of the resumed run */
     uint64_t hash;         /* of every row value and of the linear model */
     int n_models;          /* models the linearizer gave */
+    int n_cross, n_modes;  /* crossings and modes of its analysis */
 } outcome;
 
 /* FNV-1a over the bytes of n doubles: runs that fall back on a slower path (a refused
@@ -128,7 +135,11 @@ static void pipeline(lb_test_alloc *ta, outcome *o)
     lb_context *ctx = NULL;
     lb_model *m = NULL, *mj = NULL;
     lb_system *sys = NULL, *sysj = NULL;
-    lb_lti_set *set = NULL;
+    lb_lti_set *set = NULL, *back = NULL;
+    lb_lti_allmargins mg;
+    lb_lti_mode *modes = NULL;
+    int n_modes = 0;
+    char *text = NULL;
     keeper kp = {NULL, 0};
     lb_sim_options so;
     lb_lin_options lo;
@@ -137,8 +148,9 @@ static void pipeline(lb_test_alloc *ta, outcome *o)
     lb_diag d;
     lb_status st;
     const double t_snap[1] = {T_SNAP};
-    const char *ins[1] = {"law.y"}, *outs[1] = {"body.theta"};
+    const char *ins[1] = {"ref.y"}, *outs[1] = {"plant.y"};
 
+    memset(&mg, 0, sizeof mg);
     memset(o, 0, sizeof *o);
     o->stage = N_STAGES;
     o->hash = 14695981039346656037ull;
@@ -156,7 +168,7 @@ static void pipeline(lb_test_alloc *ta, outcome *o)
     lb_context_set_logger(ctx, quiet, NULL);
 
     o->starts[ST_LOAD_XML] = ta->n_allocs;
-    st = lb_model_load(ctx, LIMBER_SOURCE_DIR "/diagrams/paper_fig1.xml", LB_FORMAT_AUTO, &m, &d);
+    st = lb_model_load(ctx, SWEEP_XML, LB_FORMAT_AUTO, &m, &d);
     if (failed(o, ST_LOAD_XML, st, &d)) {
         goto done;
     }
@@ -222,9 +234,33 @@ static void pipeline(lb_test_alloc *ta, outcome *o)
         hash_doubles(&o->hash, lm->D, lm->p * lm->m);
     }
 
+    /* What `limber lti` does with the linearizer's result, in the same context's memory. */
+    o->starts[ST_LTI] = ta->n_allocs;
+    st = lb_lti_write_string(set, &text, &d);
+    if (st == LB_OK) {
+        st = lb_lti_load_string(ctx, text, strlen(text), "sweep.lin.json", &back, &d);
+    }
+    if (st == LB_OK) {
+        st = lb_lti_allmargins_compute(back->models[0], 0, 0, 0.0, 0.0, &mg, &d);
+    }
+    if (st == LB_OK) {
+        st = lb_lti_modes(back->models[0], &modes, &n_modes, &d);
+    }
+    if (failed(o, ST_LTI, st, &d)) {
+        goto done;
+    }
+    hash_doubles(&o->hash, &mg.gm_up, 1);
+    hash_doubles(&o->hash, &mg.pm_deg, 1);
+    hash_doubles(&o->hash, mg.pole_re, mg.n_poles);
+    for (int i = 0; i < n_modes; i++) {
+        hash_doubles(&o->hash, &modes[i].wn, 1);
+        hash_doubles(&o->hash, modes[i].participation, back->models[0]->n);
+    }
+    o->n_cross = mg.n_cross;
+    o->n_modes = n_modes;
+
     o->starts[ST_LOAD_JSON] = ta->n_allocs;
-    st = lb_model_load(ctx, LIMBER_SOURCE_DIR "/diagrams/paper_fig1.json", LB_FORMAT_AUTO, &mj,
-                       &d);
+    st = lb_model_load(ctx, SWEEP_JSON, LB_FORMAT_AUTO, &mj, &d);
     if (failed(o, ST_LOAD_JSON, st, &d)) {
         goto done;
     }
@@ -234,6 +270,10 @@ static void pipeline(lb_test_alloc *ta, outcome *o)
     failed(o, ST_COMPILE_JSON, st, &d);
 
 done:
+    lb_lti_modes_free(ctx, modes, n_modes);
+    lb_lti_allmargins_free(&mg);
+    lb_lti_set_destroy(back);
+    lb_free(ctx, text);
     lb_system_destroy(sysj);
     lb_model_destroy(mj);
     lb_lti_set_destroy(set);
@@ -277,7 +317,7 @@ static void test_sweep(void)
         return;
     }
     CHECK(all_freed(&ta));
-    CHECK(full.rows[0] > 2 && full.rows[1] > 1 && full.n_models == 1);
+    CHECK(full.rows[0] > 2 && full.rows[1] > 1 && full.n_models == 1 && full.n_modes > 0);
     printf("a complete run makes %ld allocations through the context's allocator\n",
            ta.n_allocs);
 
@@ -297,7 +337,8 @@ static void test_sweep(void)
             /* The refused allocation was an optimization's (the compiled schedule, fused
              * kernels): the run went the slower way and must give the same numbers. */
             ok = o.hash == full.hash && o.rows[0] == full.rows[0] &&
-                 o.rows[1] == full.rows[1] && o.n_models == full.n_models;
+                 o.rows[1] == full.rows[1] && o.n_models == full.n_models &&
+                 o.n_cross == full.n_cross && o.n_modes == full.n_modes;
             fallbacks[s]++;
         } else {
             ok = o.message[0] != 0 &&

@@ -53,6 +53,23 @@ typedef struct suite {
     unsigned long host_allocs; /* calls of the two since the suite began */
 } suite;
 
+/* ---- memory ------------------------------------------------------------------------------ */
+
+/* The suite's own scratch (snapshots, Jacobians, widths), zeroed, from the runner's allocator:
+ * the C library's, since the suite runs outside any context. */
+static void *scratch(size_t count, size_t size)
+{
+    if (size != 0 && count > SIZE_MAX / size) {
+        return NULL;
+    }
+    return lb__alloc_with(lb__std_allocator(), count * size);
+}
+
+static void scratch_free(void *p)
+{
+    lb__free_with(lb__std_allocator(), p);
+}
+
 /* ---- reporting --------------------------------------------------------------------------- */
 
 static void emit(suite *S, const char *kind, const char *check, const char *msg)
@@ -416,7 +433,7 @@ static lb_status final_with(suite *S, const shape *probe, int w, shape *fin)
     shape cur = *probe;
     lb_status st = LB_OK;
     int own = 0;
-    int *widths = malloc((size_t)probe->n_in * sizeof(int) + 1);
+    int *widths = scratch(1, (size_t)probe->n_in * sizeof(int) + 1);
     if (!widths) {
         return LB_ERR_NOMEM;
     }
@@ -433,7 +450,7 @@ static lb_status final_with(suite *S, const shape *probe, int w, shape *fin)
         if (own) {
             lb__runner_shape_free(&cur);
         } else {
-            free(widths);
+            scratch_free(widths);
         }
         cur = *fin;
         own = 1;
@@ -441,7 +458,7 @@ static lb_status final_with(suite *S, const shape *probe, int w, shape *fin)
     if (own) {
         lb__runner_shape_free(&cur);
     } else {
-        free(widths);
+        scratch_free(widths);
     }
     if (st != LB_OK) {
         lb__runner_shape_free(fin);
@@ -541,11 +558,11 @@ typedef struct snap {
 
 static int snap_take(const suite *S, snap *p)
 {
-    p->x = malloc((size_t)S->R.sh.nx * sizeof(double) + 1);
-    p->z = malloc((size_t)S->R.sh.nz * sizeof(double) + 1);
-    p->mode = malloc((size_t)S->R.sh.nmode * sizeof(int) + 1);
-    p->work = malloc(S->R.sh.work + 1);
-    p->aux = malloc(S->R.aux_size + 1);
+    p->x = scratch(1, (size_t)S->R.sh.nx * sizeof(double) + 1);
+    p->z = scratch(1, (size_t)S->R.sh.nz * sizeof(double) + 1);
+    p->mode = scratch(1, (size_t)S->R.sh.nmode * sizeof(int) + 1);
+    p->work = scratch(1, S->R.sh.work + 1);
+    p->aux = scratch(1, S->R.aux_size + 1);
     p->aux_size = S->R.aux_size;
     if (!p->x || !p->z || !p->mode || !p->work || !p->aux) {
         return 0;
@@ -562,11 +579,11 @@ static int snap_take(const suite *S, snap *p)
 
 static void snap_free(snap *p)
 {
-    free(p->x);
-    free(p->z);
-    free(p->mode);
-    free(p->work);
-    free(p->aux);
+    scratch_free(p->x);
+    scratch_free(p->z);
+    scratch_free(p->mode);
+    scratch_free(p->work);
+    scratch_free(p->aux);
 }
 
 /* Name of the first part of the state that differs from the snapshot, or NULL; restores it. */
@@ -652,14 +669,14 @@ static void check_allocs(suite *S, const char *name, unsigned long before, unsig
 /* Call a pure callback twice on the same state; its results are out[0..n). */
 static void pure_call(suite *S, const char *name, lb_block_fn fn, double *out, int n)
 {
-    double *first = malloc((size_t)n * sizeof(double) + 1);
+    double *first = scratch(1, (size_t)n * sizeof(double) + 1);
     const char *changed;
     unsigned long a0, a1;
     lb_status st1, st2;
     snap p;
     int bad = 0;
     if (!first || !snap_take(S, &p)) {
-        free(first);
+        scratch_free(first);
         snap_free(&p);
         return;
     }
@@ -683,18 +700,18 @@ static void pure_call(suite *S, const char *name, lb_block_fn fn, double *out, i
           n > 0 ? first[bad] : 0.0);
     check_allocs(S, name, a0, a1);
     snap_free(&p);
-    free(first);
+    scratch_free(first);
 }
 
 /* An output declared independent of an input must not move when only that input moves. */
 static void check_feedthrough(suite *S)
 {
     const shape *sh = &S->R.sh;
-    double *base = malloc((size_t)S->R.n_y * sizeof(double) + 1);
-    double *saved = malloc((size_t)S->R.n_u * sizeof(double) + 1);
+    double *base = scratch(1, (size_t)S->R.n_y * sizeof(double) + 1);
+    double *saved = scratch(1, (size_t)S->R.n_u * sizeof(double) + 1);
     if (!base || !saved || !S->t->output) {
-        free(base);
-        free(saved);
+        scratch_free(base);
+        scratch_free(saved);
         return;
     }
     S->t->output(&S->R.b);
@@ -722,8 +739,8 @@ static void check_feedthrough(suite *S)
         }
     }
     S->t->output(&S->R.b);
-    free(base);
-    free(saved);
+    scratch_free(base);
+    scratch_free(saved);
 }
 
 /* ---- the Jacobian extension -------------------------------------------------------------- */
@@ -735,14 +752,14 @@ typedef struct jac {
 
 static void jac_free(jac *J)
 {
-    free(J->fx);
-    free(J->fu);
-    free(J->yx);
-    free(J->yu);
-    free(J->dp);
-    free(J->dm);
-    free(J->yp);
-    free(J->ym);
+    scratch_free(J->fx);
+    scratch_free(J->fu);
+    scratch_free(J->yx);
+    scratch_free(J->yu);
+    scratch_free(J->dp);
+    scratch_free(J->dm);
+    scratch_free(J->yp);
+    scratch_free(J->ym);
 }
 
 /* Evaluate derivatives and outputs into d and y (either may be skipped when absent). */
@@ -798,14 +815,14 @@ static void check_jacobian(suite *S, const lb_ext_jacobian *ext)
                ext->struct_size)) {
         return;
     }
-    J.fx = calloc((size_t)(n * n) + 1, sizeof(double));
-    J.fu = calloc((size_t)(n * m) + 1, sizeof(double));
-    J.yx = calloc((size_t)(p * n) + 1, sizeof(double));
-    J.yu = calloc((size_t)(p * m) + 1, sizeof(double));
-    J.dp = calloc((size_t)n + 1, sizeof(double));
-    J.dm = calloc((size_t)n + 1, sizeof(double));
-    J.yp = calloc((size_t)p + 1, sizeof(double));
-    J.ym = calloc((size_t)p + 1, sizeof(double));
+    J.fx = scratch((size_t)(n * n) + 1, sizeof(double));
+    J.fu = scratch((size_t)(n * m) + 1, sizeof(double));
+    J.yx = scratch((size_t)(p * n) + 1, sizeof(double));
+    J.yu = scratch((size_t)(p * m) + 1, sizeof(double));
+    J.dp = scratch((size_t)n + 1, sizeof(double));
+    J.dm = scratch((size_t)n + 1, sizeof(double));
+    J.yp = scratch((size_t)p + 1, sizeof(double));
+    J.ym = scratch((size_t)p + 1, sizeof(double));
     if (!J.fx || !J.fu || !J.yx || !J.yu || !J.dp || !J.dm || !J.yp || !J.ym ||
         !snap_take(S, &sp)) {
         jac_free(&J);
@@ -832,16 +849,16 @@ static void check_jacobian(suite *S, const lb_ext_jacobian *ext)
 /* "lb.output_derivatives" (block.h) must give what output() then derivatives() give. */
 static void check_fused(suite *S, const lb_ext_output_derivatives *ext)
 {
-    double *y = malloc((size_t)S->R.n_y * sizeof(double) + 1);
-    double *d = malloc((size_t)S->R.sh.nx * sizeof(double) + 1);
+    double *y = scratch(1, (size_t)S->R.n_y * sizeof(double) + 1);
+    double *d = scratch(1, (size_t)S->R.sh.nx * sizeof(double) + 1);
     lb_block *one = &S->R.b;
     unsigned long a0, a1;
     const char *changed;
     lb_status st;
     snap p;
     if (!y || !d || !snap_take(S, &p)) {
-        free(y);
-        free(d);
+        scratch_free(y);
+        scratch_free(d);
         snap_free(&p);
         return;
     }
@@ -869,8 +886,8 @@ static void check_fused(suite *S, const lb_ext_output_derivatives *ext)
         check_allocs(S, "lb.output_derivatives", a0, a1);
     }
     snap_free(&p);
-    free(y);
-    free(d);
+    scratch_free(y);
+    scratch_free(d);
 }
 
 static void check_extensions(suite *S)

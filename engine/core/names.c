@@ -21,16 +21,12 @@ static uint32_t hash_of(const char *key, size_t len)
 
 static void *table_alloc(lb_context *ctx, size_t size)
 {
-    return ctx ? lb__alloc(ctx, size) : calloc(1, size);
+    return lb__mem_alloc(ctx, size); /* NULL ctx: the C library's (model.h) */
 }
 
 static void table_free(lb_context *ctx, void *p)
 {
-    if (ctx) {
-        lb__free(ctx, p);
-    } else {
-        free(p);
-    }
+    lb__mem_free(ctx, p);
 }
 
 void lb__names_init(lb_names *t, lb_context *ctx)

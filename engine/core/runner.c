@@ -11,6 +11,16 @@
 #include "engine/core/host.h"
 #include "engine/core/runner.h"
 
+/* ---- memory: the runner's allocator (r->alloc, the C library's from lb__runner_begin) ------- */
+
+static void *zalloc(const lb_allocator *a, size_t count, size_t size)
+{
+    if (size != 0 && count > SIZE_MAX / size) {
+        return NULL;
+    }
+    return lb__alloc_with(a, count * size);
+}
+
 /* ---- the host: the engine's services, the programs and the auxiliary buffer kept here ------ */
 
 static void host_log(void *data, lb_log_level level, const char *fmt, ...)
@@ -44,7 +54,7 @@ static lb_expr_fn *host_compile(void *data, const char *text, const char *const 
     }
     if (r->n_progs == r->cap_progs) {
         int cap = r->cap_progs ? 2 * r->cap_progs : 8;
-        lb_expr_prog **a = realloc(r->progs, (size_t)cap * sizeof *a);
+        lb_expr_prog **a = r->alloc->realloc(r->alloc->user, r->progs, (size_t)cap * sizeof *a);
         if (!a) {
             return NULL;
         }
@@ -53,7 +63,7 @@ static lb_expr_fn *host_compile(void *data, const char *text, const char *const 
     }
     /* Outside a diagram there are no other names than the variables. */
     prog =
-        lb__host_expr_compile(NULL, text, vars, widths, n_vars, NULL, NULL, msg, sizeof msg, NULL);
+        lb__host_expr_compile(r->alloc, text, vars, widths, n_vars, NULL, NULL, msg, sizeof msg, NULL);
     if (!prog) {
         host_log(r, LB_LOG_ERROR, "%s", msg);
         return NULL;
@@ -72,7 +82,7 @@ static double host_randn(void *data, uint64_t stream, uint64_t index)
 static void *host_aux_resize(void *data, size_t bytes)
 {
     lb_runner *r = data;
-    unsigned char *p = realloc(r->aux, bytes ? bytes : 1);
+    unsigned char *p = r->alloc->realloc(r->alloc->user, r->aux, bytes ? bytes : 1);
     if (!p) {
         return NULL;
     }
@@ -90,6 +100,7 @@ lb_status lb__runner_begin(lb_runner *r, const lb_block_type *t, const char *pat
 {
     int n = t && t->n_params > 0 ? t->n_params : 0;
     memset(r, 0, sizeof *r);
+    r->alloc = lb__std_allocator();
     r->type = t;
     r->path = path ? path : "block";
     r->host.struct_size = sizeof r->host;
@@ -99,8 +110,8 @@ lb_status lb__runner_begin(lb_runner *r, const lb_block_type *t, const char *pat
     r->host.expr_eval = lb__host_expr_eval;
     r->host.randn = host_randn;
     r->host.aux_resize = host_aux_resize;
-    r->params = calloc((size_t)n + 1, sizeof *r->params);
-    r->vals = calloc((size_t)n + 1, sizeof *r->vals);
+    r->params = zalloc(r->alloc, (size_t)n + 1, sizeof *r->params);
+    r->vals = zalloc(r->alloc, (size_t)n + 1, sizeof *r->vals);
     if (!r->params || !r->vals) {
         return LB_ERR_NOMEM;
     }
@@ -189,9 +200,13 @@ int lb__runner_param_index(const lb_runner *r, const char *name)
 
 void lb__runner_shape_free(lb_runner_shape *sh)
 {
-    free(sh->in_w);
-    free(sh->out_w);
-    free(sh->ft);
+    if (sh->alloc == NULL) {
+        memset(sh, 0, sizeof *sh); /* never filled */
+        return;
+    }
+    lb__free_with(sh->alloc, sh->in_w);
+    lb__free_with(sh->alloc, sh->out_w);
+    lb__free_with(sh->alloc, sh->ft);
     memset(sh, 0, sizeof *sh);
 }
 
@@ -206,13 +221,14 @@ int lb__runner_shape_equal(const lb_runner_shape *a, const lb_runner_shape *b)
            memcmp(a->ft, b->ft, (size_t)a->n_in * (size_t)a->n_out) == 0;
 }
 
-static lb_status copy_shape(const lb_setup *s, lb_runner_shape *out)
+static lb_status copy_shape(const lb_allocator *a, const lb_setup *s, lb_runner_shape *out)
 {
+    out->alloc = a;
     out->n_in = s->n_in;
     out->n_out = s->n_out;
-    out->in_w = calloc((size_t)s->n_in + 1, sizeof(int));
-    out->out_w = calloc((size_t)s->n_out + 1, sizeof(int));
-    out->ft = calloc((size_t)s->n_in * (size_t)s->n_out + 1, 1);
+    out->in_w = zalloc(a, (size_t)s->n_in + 1, sizeof(int));
+    out->out_w = zalloc(a, (size_t)s->n_out + 1, sizeof(int));
+    out->ft = zalloc(a, (size_t)s->n_in * (size_t)s->n_out + 1, 1);
     if (!out->in_w || !out->out_w || !out->ft) {
         return LB_ERR_NOMEM;
     }
@@ -240,7 +256,7 @@ static lb_status call_with(lb_runner *r, int final, int n_in, int n_out, const i
     lb_setup s;
     lb_status st;
     memset(out, 0, sizeof *out);
-    st = lb__setup_call(NULL, r->type, &r->host, r->params, final, n_in, n_out, in_w, out_w, &s);
+    st = lb__setup_call(r->alloc, r->type, &r->host, r->params, final, n_in, n_out, in_w, out_w, &s);
     if (st == LB_ERR_USAGE) {
         return LB_ERROR; /* keeps asking for more ports */
     }
@@ -251,9 +267,9 @@ static lb_status call_with(lb_runner *r, int final, int n_in, int n_out, const i
         st = LB_ERROR;
         snprintf(r->log, sizeof r->log, "negative port counts %d, %d", s.n_in, s.n_out);
     } else {
-        st = copy_shape(&s, out);
+        st = copy_shape(r->alloc, &s, out);
     }
-    lb__setup_free(NULL, &s);
+    lb__setup_free(r->alloc, &s);
     if (st != LB_OK) {
         lb__runner_shape_free(out);
     }
@@ -275,7 +291,7 @@ lb_status lb__runner_setup(lb_runner *r, int final, int n, const int *widths)
     const lb_block_type *t = r->type;
     int n_in = t->n_inputs == LB_PORTS_VARIADIC ? n : t->n_inputs;
     int n_out = t->n_outputs == LB_PORTS_VARIADIC ? 1 : t->n_outputs;
-    int *w = calloc((size_t)(n_in > 0 ? n_in : 0) + 1, sizeof *w);
+    int *w = zalloc(r->alloc, (size_t)(n_in > 0 ? n_in : 0) + 1, sizeof *w);
     lb_runner_shape sh;
     lb_status st;
     if (!w) {
@@ -286,7 +302,7 @@ lb_status lb__runner_setup(lb_runner *r, int final, int n, const int *widths)
     }
     r->log[0] = 0;
     st = call_with(r, final, n_in, n_out, w, NULL, &sh);
-    free(w);
+    lb__free_with(r->alloc, w);
     if (st != LB_OK) {
         return st;
     }
@@ -299,18 +315,18 @@ lb_status lb__runner_setup(lb_runner *r, int final, int n, const int *widths)
 
 static void free_buffers(lb_runner *r)
 {
-    free(r->ubuf);
-    free(r->ybuf);
-    free(r->u);
-    free(r->y);
-    free(r->x);
-    free(r->dx);
-    free(r->z);
-    free(r->zc);
-    free(r->mode);
-    free(r->zc_dir);
-    free(r->work);
-    free(r->aux);
+    lb__free_with(r->alloc, r->ubuf);
+    lb__free_with(r->alloc, r->ybuf);
+    lb__free_with(r->alloc, r->u);
+    lb__free_with(r->alloc, r->y);
+    lb__free_with(r->alloc, r->x);
+    lb__free_with(r->alloc, r->dx);
+    lb__free_with(r->alloc, r->z);
+    lb__free_with(r->alloc, r->zc);
+    lb__free_with(r->alloc, r->mode);
+    lb__free_with(r->alloc, r->zc_dir);
+    lb__free_with(r->alloc, r->work);
+    lb__free_with(r->alloc, r->aux);
     r->ubuf = r->ybuf = r->x = r->dx = r->z = r->zc = NULL;
     r->u = r->y = NULL;
     r->mode = r->zc_dir = NULL;
@@ -340,17 +356,17 @@ lb_status lb__runner_alloc(lb_runner *r)
     for (int o = 0; o < sh->n_out; o++) {
         r->n_y += sh->out_w[o];
     }
-    r->ubuf = calloc((size_t)r->n_u + 1, sizeof(double));
-    r->ybuf = calloc((size_t)r->n_y + 1, sizeof(double));
-    r->u = calloc((size_t)sh->n_in + 1, sizeof *r->u);
-    r->y = calloc((size_t)sh->n_out + 1, sizeof *r->y);
-    r->x = calloc((size_t)sh->nx + 1, sizeof(double));
-    r->dx = calloc((size_t)sh->nx + 1, sizeof(double));
-    r->z = calloc((size_t)sh->nz + 1, sizeof(double));
-    r->zc = calloc((size_t)sh->nzc + 1, sizeof(double));
-    r->mode = calloc((size_t)sh->nmode + 1, sizeof(int));
-    r->zc_dir = calloc((size_t)sh->nzc + 1, sizeof(int));
-    r->work = calloc(sh->work + 1, 1);
+    r->ubuf = zalloc(r->alloc, (size_t)r->n_u + 1, sizeof(double));
+    r->ybuf = zalloc(r->alloc, (size_t)r->n_y + 1, sizeof(double));
+    r->u = zalloc(r->alloc, (size_t)sh->n_in + 1, sizeof *r->u);
+    r->y = zalloc(r->alloc, (size_t)sh->n_out + 1, sizeof *r->y);
+    r->x = zalloc(r->alloc, (size_t)sh->nx + 1, sizeof(double));
+    r->dx = zalloc(r->alloc, (size_t)sh->nx + 1, sizeof(double));
+    r->z = zalloc(r->alloc, (size_t)sh->nz + 1, sizeof(double));
+    r->zc = zalloc(r->alloc, (size_t)sh->nzc + 1, sizeof(double));
+    r->mode = zalloc(r->alloc, (size_t)sh->nmode + 1, sizeof(int));
+    r->zc_dir = zalloc(r->alloc, (size_t)sh->nzc + 1, sizeof(int));
+    r->work = zalloc(r->alloc, sh->work + 1, 1);
     if (!r->ubuf || !r->ybuf || !r->u || !r->y || !r->x || !r->dx || !r->z || !r->zc ||
         !r->mode || !r->zc_dir || !r->work) {
         return LB_ERR_NOMEM;
@@ -399,7 +415,7 @@ void lb__runner_zero(lb_runner *r)
     memset(r->z, 0, (size_t)r->sh.nz * sizeof(double));
     memset(r->mode, 0, (size_t)r->sh.nmode * sizeof(int));
     memset(r->work, 0, r->sh.work);
-    free(r->aux);
+    lb__free_with(r->alloc, r->aux);
     r->aux = NULL;
     r->aux_size = 0;
     r->b.aux = NULL;
@@ -416,7 +432,7 @@ static void free_progs(lb_runner *r)
     for (int k = 0; k < r->n_progs; k++) {
         lb__expr_prog_free(r->progs[k]);
     }
-    free(r->progs);
+    lb__free_with(r->alloc, r->progs);
     r->progs = NULL;
     r->n_progs = r->cap_progs = 0;
 }
@@ -434,8 +450,8 @@ void lb__runner_free(lb_runner *r)
     for (int k = 0; r->vals && r->type && k < r->type->n_params; k++) {
         lb__value_free(&r->vals[k]);
     }
-    free(r->vals);
-    free(r->params);
+    lb__free_with(r->alloc, r->vals);
+    lb__free_with(r->alloc, r->params);
     r->vals = NULL;
     r->params = NULL;
 }

@@ -12,9 +12,11 @@
 
 #include "engine/expr/expr.h"
 #include "limber/block.h"
+#include "limber/limber.h"
 
 /* What a setup call fixed. Feedthrough is compact: ft[o * n_in + i]. */
 typedef struct lb_runner_shape {
+    const lb_allocator *alloc; /* whose memory the arrays are (NULL: never filled) */
     int n_in, n_out;
     int *in_w, *out_w;
     unsigned char *ft;
@@ -25,6 +27,8 @@ typedef struct lb_runner_shape {
 } lb_runner_shape;
 
 typedef struct lb_runner {
+    const lb_allocator *alloc; /* its memory: the C library's (lb__runner_begin), or a caller's
+                                  set right after lb__runner_begin and before anything else */
     const lb_block_type *type;
     const char *path; /* the block's path: in r->b, and the noise's key */
     lb_host host;

@@ -1058,8 +1058,8 @@ lb_status lb_system_simulate(const lb_system *sys, const lb_sim_options *opts, c
     /* Crossings not located: mode blocks evaluate their true function at trial points. */
     r.live = !r.roots_on && r.n_sel_trial > 0;
     if (st == LB_OK) {
-        const char **names = malloc((size_t)(sys->n_logs + 1) * sizeof *names);
-        int *widths = malloc((size_t)(sys->n_logs + 1) * sizeof *widths);
+        const char **names = lb__alloc(sys->ctx, (size_t)(sys->n_logs + 1) * sizeof *names);
+        int *widths = lb__alloc(sys->ctx, (size_t)(sys->n_logs + 1) * sizeof *widths);
         lb__run_views(&r);
         if (!names || !widths) {
             st = LB_ERR_NOMEM;
@@ -1072,8 +1072,8 @@ lb_status lb_system_simulate(const lb_system *sys, const lb_sim_options *opts, c
             sink->begin(sink->user, sys->n_logs, names, widths) != 0) {
             st = LB_ERR_ABORTED;
         }
-        free(names);
-        free(widths);
+        lb__free(sys->ctx, (void *)names);
+        lb__free(sys->ctx, widths);
     }
     if (st == LB_OK && r.opts->resume) {
         st = lb__snapshot_restore(&r, r.opts->resume, diag);

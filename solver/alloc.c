@@ -3,33 +3,15 @@
  * lb_solver_settings.alloc and to lb__newton_create), so allocation-failure tests reach them.
  * SUNDIALS' objects stay with SUNDIALS' allocator.
  */
-#include <stdlib.h>
 #include <string.h>
 
+#include "engine/core/engine.h"
 #include "solver/solver.h"
 
-static void *std_malloc(void *user, size_t size)
-{
-    (void)user;
-    return malloc(size);
-}
-
-static void *std_realloc(void *user, void *p, size_t size)
-{
-    (void)user;
-    return realloc(p, size);
-}
-
-static void std_free(void *user, void *p)
-{
-    (void)user;
-    free(p);
-}
-
+/* NULL: the C library's, the engine's one wrapper of it (engine/core/context.c). */
 lb_allocator lb__solver_allocator(const lb_allocator *a)
 {
-    lb_allocator std = {std_malloc, std_realloc, std_free, NULL};
-    return a ? *a : std;
+    return a ? *a : *lb__std_allocator();
 }
 
 void *lb__solver_alloc(const lb_allocator *a, size_t size)

@@ -242,9 +242,5 @@ const lb_block_type *lb_context_type_at(const lb_context *ctx, int index)
  * without a context, whose strings come from the C library. */
 void lb_free(lb_context *ctx, void *p)
 {
-    if (ctx == NULL) {
-        free(p);
-    } else {
-        lb__free(ctx, p);
-    }
+    lb__free_with(ctx != NULL ? &ctx->alloc : lb__std_allocator(), p);
 }

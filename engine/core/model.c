@@ -16,15 +16,21 @@
 /* ---- allocation helpers ------------------------------------------------------------------ */
 
 /* The tree lives in its context's memory; a NULL context (a model or lin.json set made without
- * one) means the C library's, the one place in the engine that calls it directly. */
+ * one) means the C library's, through the engine's one wrapper of it (context.c). */
+static const lb_allocator *mem_of(lb_context *ctx)
+{
+    return ctx != NULL ? &ctx->alloc : lb__std_allocator();
+}
+
 void *lb__mem_alloc(lb_context *ctx, size_t size)
 {
-    return ctx != NULL ? lb__alloc(ctx, size) : calloc(1, size ? size : 1);
+    return lb__alloc_with(mem_of(ctx), size);
 }
 
 void *lb__mem_realloc(lb_context *ctx, void *p, size_t size)
 {
-    return ctx != NULL ? lb__realloc(ctx, p, size) : realloc(p, size ? size : 1);
+    const lb_allocator *a = mem_of(ctx);
+    return a->realloc(a->user, p, size ? size : 1);
 }
 
 void *lb__mem_calloc(lb_context *ctx, size_t count, size_t size)
@@ -37,11 +43,7 @@ void *lb__mem_calloc(lb_context *ctx, size_t count, size_t size)
 
 void lb__mem_free(lb_context *ctx, void *p)
 {
-    if (ctx != NULL) {
-        lb__free(ctx, p);
-    } else {
-        free(p);
-    }
+    lb__free_with(mem_of(ctx), p);
 }
 
 char *lb__strdup(lb_context *ctx, const char *s)
@@ -700,11 +702,11 @@ char *lb_model_dump(const lb_model *m)
     }
     if (ferror(f)) {
         fclose(f);
-        free(text);
+        free(text); /* the stdio memory stream's, from the C library */
         return NULL;
     }
     if (fclose(f) != 0) {
-        free(text);
+        free(text); /* the stream's */
         return NULL;
     }
     return lb__model_string(m->ctx, text, len);

@@ -6,16 +6,20 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "engine/core/engine.h"
 #include "engine/expr/expr_ast.h"
 
+/* NULL a: the C library's, through the engine's one wrapper of it (engine/core/context.c). */
 void *lb__expr_malloc(const lb_allocator *a, size_t size)
 {
-    return a ? a->malloc(a->user, size ? size : 1) : malloc(size ? size : 1);
+    a = a ? a : lb__std_allocator();
+    return a->malloc(a->user, size ? size : 1);
 }
 
 void *lb__expr_realloc(const lb_allocator *a, void *p, size_t size)
 {
-    return a ? a->realloc(a->user, p, size ? size : 1) : realloc(p, size ? size : 1);
+    a = a ? a : lb__std_allocator();
+    return a->realloc(a->user, p, size ? size : 1);
 }
 
 void lb__expr_mfree(const lb_allocator *a, void *p)
@@ -23,11 +27,8 @@ void lb__expr_mfree(const lb_allocator *a, void *p)
     if (!p) {
         return;
     }
-    if (a) {
-        a->free(a->user, p);
-    } else {
-        free(p);
-    }
+    a = a ? a : lb__std_allocator();
+    a->free(a->user, p);
 }
 
 lb_status lb__value_alloc(lb_value *v, const lb_allocator *alloc, int rows, int cols)

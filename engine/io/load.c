@@ -40,7 +40,7 @@ char *lb__model_string(lb_context *ctx, char *text, size_t len)
         memcpy(r, text, len);
         r[len] = '\0';
     }
-    free(text);
+    free(text); /* the stdio memory stream's, from the C library */
     return r;
 }
 
@@ -436,7 +436,7 @@ lb_status lb_model_write_string(const lb_model *m, lb_format fmt, char **out, lb
         rc = LB_ERR_NOMEM;
     }
     if (rc != LB_OK) {
-        free(text);
+        free(text); /* the stream's */
         return rc;
     }
     *out = lb__model_string(m->ctx, text, len);

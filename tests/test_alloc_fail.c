@@ -363,9 +363,13 @@ static void test_sweep(void)
         }
     }
     printf("refused each of the %ld allocations in turn:\n", k - 1);
-    printf("  %-20s %6s %6s %9s\n", "stage", "swept", "errors", "fallbacks");
+    printf("  %-20s %13s %6s %6s %9s\n", "stage", "k", "swept", "errors", "fallbacks");
     for (int s = 0; s < N_STAGES; s++) {
-        printf("  %-20s %6ld %6ld %9ld\n", stage_names[s], swept[s], errors[s], fallbacks[s]);
+        char range[32];
+        long first = full.starts[s] + 1, last = s + 1 < N_STAGES ? full.starts[s + 1] : k - 1;
+        snprintf(range, sizeof range, "%ld..%ld", first, last);
+        printf("  %-20s %13s %6ld %6ld %9ld\n", stage_names[s], range, swept[s], errors[s],
+               fallbacks[s]);
     }
     CHECK(k - 1 == full.starts[ST_COMPILE_JSON] + swept[ST_COMPILE_JSON]);
 }

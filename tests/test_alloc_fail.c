@@ -365,7 +365,7 @@ static void test_sweep(void)
     printf("refused each of the %ld allocations in turn:\n", k - 1);
     printf("  %-20s %13s %6s %6s %9s\n", "stage", "k", "swept", "errors", "fallbacks");
     for (int s = 0; s < N_STAGES; s++) {
-        char range[32];
+        char range[48];
         long first = full.starts[s] + 1, last = s + 1 < N_STAGES ? full.starts[s + 1] : k - 1;
         snprintf(range, sizeof range, "%ld..%ld", first, last);
         printf("  %-20s %13s %6ld %6ld %9ld\n", stage_names[s], range, swept[s], errors[s],

@@ -81,7 +81,7 @@ bad_case "matrix sizes" "sizes.lin.json:2:7: error: A has 1 rows, expected 2 (th
     poles sizes.lin.json
 bad_case "missing file" "cannot open 'none.lin.json'" poles none.lin.json
 bad_case "unknown command" "unknown command 'frob'" frob batch.lin.json
-bad_case "bad number" "--points needs a number" bode batch.lin.json --points x
+bad_case "bad number" "--points needs a whole number from 2 to" bode batch.lin.json --points x
 
 echo "cli_lti: done"
 exit $fail

@@ -49,5 +49,5 @@ is_v5 "$tmp/lin5" || bad "linearize --format mat5 gives v5"
 out=$("$limber" "${lin[@]}" --format mat 2>&1 >/dev/null)
 [ $? = 2 ] && echo "$out" | grep -q "a MAT file needs -o FILE" || bad "linearize MAT on stdout: $out"
 out=$("$limber" "${lin[@]}" --format csv -o "$tmp/x" 2>&1)
-[ $? = 2 ] && echo "$out" | grep -q "format is json, m, mat, mat73 or mat5, not 'csv'" || bad "linearize --format csv: $out"
+[ $? = 2 ] && echo "$out" | grep -q "limber linearize: --format needs 'json', 'm', 'mat', 'mat73' or 'mat5', got 'csv'" || bad "linearize --format csv: $out"
 exit $fail

@@ -29,10 +29,26 @@ int cmd_mc_merge(int argc, char **argv);
 int cmd_plot(int argc, char **argv);
 int cmd_schema(int argc, char **argv);
 
+int cmd_completion(int argc, char **argv); /* tools/completion.c */
+int cmd_man(int argc, char **argv);        /* tools/man.c */
+
 /* The option tables of the commands (tools/opts.h), for --help, completion and man pages. */
-extern const cli_command cli_cmd_run, cli_cmd_check, cli_cmd_blocks, cli_cmd_test_block, cli_cmd_mc,
-    cli_cmd_mc_merge;
-extern const cli_command cli_cmd_schema;
+extern const cli_command cli_cmd_run, cli_cmd_check, cli_cmd_blocks, cli_cmd_convert,
+    cli_cmd_linearize, cli_cmd_lti, cli_cmd_lti_compare, cli_cmd_new_block, cli_cmd_test_block,
+    cli_cmd_mc, cli_cmd_mc_merge, cli_cmd_completion, cli_cmd_man, cli_cmd_schema;
+extern const cli_command cli_cmd_lti_sub[];         /* lti tf, lti poles, ...; name NULL ends */
+extern const cli_command *const cli_cmd_lti_all[]; /* those and lti compare; NULL ends */
+
+/* The commands of limber (tools/main.c), in the order the help lists them; name NULL ends. */
+typedef struct cli_entry {
+    const char *name;
+    int (*fn)(int argc, char **argv);
+    const cli_command *spec;         /* its options; NULL when it parses its own (plot) */
+    const cli_command *const *subs; /* its subcommands (lti), NULL-terminated; or NULL */
+    const char *brief;               /* "run FILE [options]" for the command list */
+    const char *summary;             /* when spec is NULL */
+} cli_entry;
+extern const cli_entry cli_commands[];
 
 /* Print a diagnostic GCC-style to stderr. */
 void cli_print_diag(const lb_diag *d);

@@ -3,34 +3,13 @@
  * linear models of a diagram (or part of it) at instants of a run, as lin.json or an
  * Octave/MATLAB script.
  */
+#include <stddef.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "limber/linearize.h"
 #include "tools/cli.h"
 #include "tools/mat.h"
-
-static void lin_usage(FILE *f)
-{
-    fprintf(f,
-            "usage: limber linearize FILE --at T[,T2,...] --input SIG[,...] --output SIG[,...]\n"
-            "  --blocks PATH,...     the subgraph: these blocks (default: the whole diagram)\n"
-            "  --subsystem PATH      the subgraph: every block under this subsystem\n"
-            "  --open SIG[,...]      break these signals (their consumers see a constant)\n"
-            "  --loop SIG            loop transfer L(s) at SIG for negative feedback: input,\n"
-            "                        output and opening at SIG, sign changed\n"
-            "  --trajectory FILE     take the instants from a stored trajectory (limber run\n"
-            "                        --trajectory) instead of simulating to them\n"
-            "  -o, --output-file F   write there (default: standard output)\n"
-            "  --format json|m|mat|mat73|mat5  lin.json (default), an Octave/MATLAB script,\n"
-            "                        or a MAT file v7.3 (mat) or v5; -o NAME.mat means mat\n"
-            "  --rel-step R          central-difference step relative to max(|v|, 1) (1e-5)\n"
-            "  --pade-order N        order of the delays' Pade approximants (2)\n"
-            "  --solver, --step, --rtol, --atol, --max-step, --set NAME=EXPR\n"
-            "                        settings of the simulation to the instants\n"
-            "Signals are block.port, a block with one output, or a subsystem port; for\n"
-            "--input and --output, an input port (block.u) means the signal that drives it.\n");
-}
 
 /* A list of names given as "a,b,c", possibly over several options; each name owned. */
 typedef struct list {
@@ -109,20 +88,86 @@ static void write_m(FILE *f, const lb_lti_set *set)
 }
 
 typedef struct lin_args {
-    const char *file, *out, *format, *subsystem, *trajectory, *loop;
-    list times, inputs, outputs, blocks, open;
+    const char *file, *out, *subsystem, *trajectory, *loop;
+    int format; /* an index into formats; -1 when not given (-o's extension decides) */
+    cli_times times;
+    list inputs, outputs, blocks, open;
     lb_lin_options lo;
-    lb_sim_options so;
+    long pade_order; /* 0: lb_lin_options' default */
+    cli_common c;    /* c.sim: the solver settings; c.edits: --set; c.plugins */
 } lin_args;
+
+/* --input, --output, --blocks and --open: names separated by commas, repeatable. */
+static int list_option(const char *cmd, const char *opt, const char *val, void *dst)
+{
+    if (add_list(dst, val) != 0) {
+        fprintf(stderr, "limber %s: %s: out of memory\n", cmd, opt);
+        return CLI_BAD_INPUT;
+    }
+    return CLI_OK;
+}
+
+/* --format's choices; LIN_JSON and LIN_M are the first two, the rest are tools/mat.h's. */
+static const char *const formats[] = {"json", "m", "mat", "mat73", "mat5", NULL};
+enum { LIN_JSON = 0, LIN_M = 1 };
+
+#define LIN(field) offsetof(lin_args, field)
+
+static const cli_opt lin_opts[] = {
+    {.name = "at", .kind = CLI_TIMES, .metavar = "T[,T2,...]", .offset = LIN(times),
+     .help = "the instants of the run to linearize at; repeatable"},
+    {.name = "input", .kind = CLI_CUSTOM, .metavar = "SIG[,...]", .offset = LIN(inputs),
+     .parse = list_option, .help = "the inputs of the model; repeatable"},
+    {.name = "output", .kind = CLI_CUSTOM, .metavar = "SIG[,...]", .offset = LIN(outputs),
+     .parse = list_option, .help = "the outputs of the model; repeatable"},
+    {.name = "blocks", .kind = CLI_CUSTOM, .metavar = "PATH,...", .offset = LIN(blocks),
+     .parse = list_option, .help = "the subgraph: these blocks (default: the whole diagram)"},
+    {.name = "subsystem", .kind = CLI_STRING, .metavar = "PATH", .offset = LIN(subsystem),
+     .help = "the subgraph: every block under this subsystem"},
+    {.name = "open", .kind = CLI_CUSTOM, .metavar = "SIG[,...]", .offset = LIN(open),
+     .parse = list_option, .help = "break these signals (their consumers see a constant)"},
+    {.name = "loop", .kind = CLI_STRING, .metavar = "SIG", .offset = LIN(loop),
+     .help = "loop transfer L(s) at SIG for negative feedback: input,\n"
+             "output and opening at SIG, sign changed"},
+    {.name = "trajectory", .kind = CLI_STRING, .metavar = "FILE", .offset = LIN(trajectory),
+     .help = "take the instants from a stored trajectory (limber run\n"
+             "--trajectory) instead of simulating to them"},
+    {.name = "output-file", .letter = 'o', .kind = CLI_STRING, .metavar = "FILE",
+     .offset = LIN(out), .help = "write there (default: standard output)"},
+    {.name = "format", .kind = CLI_ENUM, .offset = LIN(format), .choices = formats,
+     .help = "lin.json (default), an Octave/MATLAB script, or a MAT\n"
+             "file v7.3 (mat) or v5; -o NAME.mat means mat"},
+    {.name = "rel-step", .kind = CLI_NUMBER, .metavar = "R", .offset = LIN(lo.rel_step),
+     .help = "central-difference step relative to max(|v|, 1) (1e-5)"},
+    {.name = "pade-order", .kind = CLI_WHOLE, .metavar = "N", .offset = LIN(pade_order),
+     .min = 1, .max = 10, .help = "order of the delays' Pade approximants (2)"},
+    {.kind = CLI_INCLUDE, .include = cli_opts_solver},
+    {.kind = CLI_INCLUDE, .include = cli_opts_set},
+    {.kind = CLI_INCLUDE, .include = cli_opts_plugin},
+    {0}};
+
+#undef LIN
+
+const cli_command cli_cmd_linearize = {
+    .name = "linearize",
+    .synopsis = "FILE --at T[,T2,...] --input SIG[,...] --output SIG[,...] [options]",
+    .summary = "linear models of a diagram at instants of a run",
+    .opts = lin_opts,
+    .epilog = "The solver options and --set are the settings of the simulation to the instants.\n"
+              "Signals are block.port, a block with one output, or a subsystem port; for\n"
+              "--input and --output, an input port (block.u) means the signal that drives it.\n",
+    .pos_name = "diagram file",
+    .min_pos = 1,
+    .max_pos = 1};
 
 /* 1 when the models go to a MAT file: --format mat, mat73 or mat5, or no --format and -o NAME.mat
  * (v, when not NULL, gets the version). */
 static int mat_output(const lin_args *a, cli_mat_version *v)
 {
-    cli_mat_version ver;
-    int is_mat = a->format && (strcmp(a->format, "json") == 0 || strcmp(a->format, "m") == 0)
+    cli_mat_version ver = CLI_MAT_V73;
+    int is_mat = a->format == LIN_JSON || a->format == LIN_M
                      ? 0
-                     : cli_mat_format(a->format, a->out, &ver) > 0;
+                     : cli_mat_format(a->format >= 0 ? formats[a->format] : NULL, a->out, &ver) > 0;
     if (v) {
         *v = ver;
     }
@@ -131,88 +176,27 @@ static int mat_output(const lin_args *a, cli_mat_version *v)
 
 static int parse(lin_args *a, int argc, char **argv)
 {
-    for (int i = 1; i < argc; i++) {
-        const char *opt = argv[i], *val = i + 1 < argc ? argv[i + 1] : NULL;
-        list *l = strcmp(opt, "--at") == 0       ? &a->times
-                  : strcmp(opt, "--input") == 0  ? &a->inputs
-                  : strcmp(opt, "--output") == 0 ? &a->outputs
-                  : strcmp(opt, "--blocks") == 0 ? &a->blocks
-                  : strcmp(opt, "--open") == 0   ? &a->open
-                                                 : NULL;
-        double *num = strcmp(opt, "--rel-step") == 0 ? &a->lo.rel_step
-                      : strcmp(opt, "--step") == 0   ? &a->so.step
-                      : strcmp(opt, "--rtol") == 0   ? &a->so.rtol
-                      : strcmp(opt, "--atol") == 0   ? &a->so.atol
-                      : strcmp(opt, "--max-step") == 0 ? &a->so.max_step
-                                                       : NULL;
-        const char **str = strcmp(opt, "-o") == 0 || strcmp(opt, "--output-file") == 0
-                               ? &a->out
-                           : strcmp(opt, "--format") == 0     ? &a->format
-                           : strcmp(opt, "--subsystem") == 0  ? &a->subsystem
-                           : strcmp(opt, "--trajectory") == 0 ? &a->trajectory
-                           : strcmp(opt, "--loop") == 0       ? &a->loop
-                           : strcmp(opt, "--solver") == 0     ? &a->so.solver
-                                                              : NULL;
-        if (strcmp(opt, "--help") == 0 || strcmp(opt, "-h") == 0) {
-            lin_usage(stdout);
-            return -1;
-        }
-        if (l || num || str || strcmp(opt, "--pade-order") == 0 || strcmp(opt, "--set") == 0) {
-            if (!val) {
-                fprintf(stderr, "limber linearize: %s needs a value\n", opt);
-                return CLI_BAD_INPUT;
-            }
-            i++;
-        }
-        if (l) {
-            if (add_list(l, val) != 0) {
-                return CLI_BAD_INPUT;
-            }
-        } else if (num) {
-            if (!cli_number("linearize", opt, val, num)) {
-                return CLI_BAD_INPUT;
-            }
-        } else if (str) {
-            *str = val;
-        } else if (strcmp(opt, "--pade-order") == 0) {
-            double v;
-            if (!cli_number("linearize", opt, val, &v) || v < 1 || v > 10 || v != (int)v) {
-                fprintf(stderr, "limber linearize: --pade-order needs a whole number 1..10\n");
-                return CLI_BAD_INPUT;
-            }
-            a->lo.pade_order = (int)v;
-        } else if (strcmp(opt, "--set") == 0) {
-            /* applied to the model after loading */
-        } else if (opt[0] == '-') {
-            fprintf(stderr, "limber linearize: unknown option '%s'\n", opt);
-            lin_usage(stderr);
-            return CLI_BAD_INPUT;
-        } else if (a->file) {
-            fprintf(stderr, "limber linearize: more than one diagram file\n");
-            return CLI_BAD_INPUT;
-        } else {
-            a->file = opt;
-        }
+    int rc = cli_opts_parse(&cli_cmd_linearize, argc, argv, a, &a->c);
+    if (rc != CLI_OK) {
+        return rc;
     }
-    if (!a->file || a->times.n == 0) {
-        fprintf(stderr, "limber linearize: %s\n", !a->file ? "no diagram file" : "no --at instants");
-        lin_usage(stderr);
+    a->file = a->c.args.val[0];
+    if (a->pade_order > 0) {
+        a->lo.pade_order = (int)a->pade_order;
+    }
+    if (a->times.n == 0) {
+        fprintf(stderr, "limber linearize: no --at instants\n");
         return CLI_BAD_INPUT;
     }
     if (a->loop) {
         if (add_list(&a->inputs, a->loop) || add_list(&a->outputs, a->loop) ||
             add_list(&a->open, a->loop)) {
+            fprintf(stderr, "limber linearize: out of memory\n");
             return CLI_BAD_INPUT;
         }
     }
     if (a->inputs.n == 0 || a->outputs.n == 0) {
         fprintf(stderr, "limber linearize: give at least one --input and one --output (or --loop)\n");
-        return CLI_BAD_INPUT;
-    }
-    if (a->format && strcmp(a->format, "json") != 0 && strcmp(a->format, "m") != 0 &&
-        !mat_output(a, NULL)) {
-        fprintf(stderr, "limber linearize: --format is json, m, mat, mat73 or mat5, not '%s'\n",
-                a->format);
         return CLI_BAD_INPUT;
     }
     if (mat_output(a, NULL) && !a->out) {
@@ -222,19 +206,6 @@ static int parse(lin_args *a, int argc, char **argv)
     if (a->subsystem && a->blocks.n > 0) {
         fprintf(stderr, "limber linearize: give --blocks or --subsystem, not both\n");
         return CLI_BAD_INPUT;
-    }
-    return CLI_OK;
-}
-
-static int apply_sets(lb_model *m, int argc, char **argv)
-{
-    for (int i = 1; i + 1 < argc; i++) {
-        if (strcmp(argv[i], "--set") == 0) {
-            if (cli_model_edit("linearize", m, "--set", argv[i + 1]) != CLI_OK) {
-                return CLI_BAD_INPUT;
-            }
-            i++;
-        }
     }
     return CLI_OK;
 }
@@ -267,7 +238,7 @@ static int emit(const lin_args *a, lb_lti_set *set)
             return CLI_OK;
         }
     }
-    if (a->format && strcmp(a->format, "m") == 0) {
+    if (a->format == LIN_M) {
         FILE *f = a->out ? fopen(a->out, "w") : stdout;
         if (!f) {
             perror(a->out);
@@ -306,31 +277,20 @@ int cmd_linearize(int argc, char **argv)
     lb_model *m = NULL;
     lb_system *sys = NULL;
     lb_lti_set *set = NULL;
-    double *times = NULL;
     lb_diag d;
     int rc;
     memset(&a, 0, sizeof a);
+    a.format = -1;
     lb_lin_options_init(&a.lo);
-    lb_sim_options_init(&a.so);
-    a.so.origin = "the command line";
+    cli_common_init(&a.c);
     rc = parse(&a, argc, argv);
-    if (rc < 0) {
-        rc = CLI_OK; /* --help */
-        goto done;
-    }
     if (rc != CLI_OK) {
+        rc = rc == CLI_HELP_SHOWN ? CLI_OK : rc;
         goto done;
     }
-    times = malloc((size_t)a.times.n * sizeof *times);
-    for (int i = 0; times && i < a.times.n; i++) {
-        if (!cli_number("linearize", "--at", a.times.v[i], &times[i])) {
-            rc = CLI_BAD_INPUT;
-            goto done;
-        }
-    }
-    ctx = cli_context();
+    ctx = cli_context_with(&a.c.plugins);
     m = ctx ? cli_load(ctx, a.file) : NULL;
-    if (!m || apply_sets(m, argc, argv) != CLI_OK) {
+    if (!m || cli_model_edits("linearize", m, &a.c.edits) != CLI_OK) {
         rc = CLI_BAD_INPUT;
         goto done;
     }
@@ -340,7 +300,7 @@ int cmd_linearize(int argc, char **argv)
         rc = CLI_BAD_INPUT;
         goto done;
     }
-    a.lo.times = times;
+    a.lo.times = a.times.v;
     a.lo.n_times = a.times.n;
     a.lo.inputs = (const char *const *)a.inputs.v;
     a.lo.n_inputs = a.inputs.n;
@@ -352,7 +312,7 @@ int cmd_linearize(int argc, char **argv)
     a.lo.n_open = a.open.n;
     a.lo.subsystem = a.subsystem;
     a.lo.trajectory = a.trajectory;
-    a.lo.sim = &a.so;
+    a.lo.sim = &a.c.sim;
     {
         lb_status st = lb_system_linearize(sys, &a.lo, &set, &d);
         if (st != LB_OK) {
@@ -367,11 +327,11 @@ done:
     lb_system_destroy(sys);
     lb_model_destroy(m);
     lb_context_destroy(ctx);
-    free(times);
-    list_free(&a.times);
+    free(a.times.v);
     list_free(&a.inputs);
     list_free(&a.outputs);
     list_free(&a.blocks);
     list_free(&a.open);
+    cli_common_free(&a.c);
     return rc;
 }

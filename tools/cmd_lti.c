@@ -7,59 +7,18 @@
  */
 #include <math.h>
 #include <stdlib.h>
+#include <stddef.h>
 #include <string.h>
 
 #include "limber/lti.h"
 #include "tools/cli.h"
 
-static void lti_usage(FILE *f)
-{
-    fprintf(f,
-            "usage: limber lti COMMAND LIN.json [options]\n"
-            "commands:\n"
-            "  tf        numerator and denominator of each input/output pair\n"
-            "  poles     eigenvalues of A, one row per model: t,re1,im1,...\n"
-            "  zeros     transmission zeros of a pair, one row per model\n"
-            "  bode      frequency response: w,mag_db,phase_deg (phase unwrapped)\n"
-            "  margins   gain and phase margins of a loop transfer (negative feedback)\n"
-            "  step      unit step response: t,y\n"
-            "  impulse   unit impulse response: t,y\n"
-            "  modes     natural frequency, damping and dominant states of each mode\n"
-            "  compare   the model against its diagram: limber lti compare LIN.json DIAGRAM\n"
-            "  lqr       LQR state-feedback gain K (u = -K x), one row per input\n"
-            "  kalman    steady-state Kalman gain L, one row per state\n"
-            "  reduce    balanced truncation to --order K states: writes lin.json\n"
-            "options:\n"
-            "  --input NAME, --output NAME   pick the pair (default: the first; tf, bode,\n"
-            "                                step and impulse: every pair)\n"
-            "  --at T                        use the model nearest time T (default: all for\n"
-            "                                tf/poles/zeros/margins/modes, the first for curves)\n"
-            "  --w-min W, --w-max W          frequency range in rad/s (bode, margins)\n"
-            "  --points N                    number of points (bode 400, step/impulse 1001)\n"
-            "  --t-end T                     end of a time response (default from the poles)\n"
-            "  --top K                       states listed per mode (default 3)\n"
-            "  --all                         margins: list every crossing instead\n"
-            "  --worst                       margins: the worst instant of each margin instead\n"
-            "  --pm-min DEG, --gm-min DB     margins: requirements (|phase margin| >= DEG, upper\n"
-            "  --gm-low-max DB               gain margin >= DB, lower gain margin <= DB < 0) and\n"
-            "                                a stable closed loop; exit 3 when one fails\n"
-            "  --drift-max SIGMA             margins: closed-loop poles with re < SIGMA (1/s)\n"
-            "                                count as stable (default 0)\n"
-            "  --q LIST, --r LIST            lqr weights: diagonals of Q and R (default 1)\n"
-            "  --w LIST, --v LIST            kalman noise covariances: diagonals of W and V\n"
-            "                                (a single value applies to every entry)\n"
-            "  --order K                     reduce: states kept (Hankel singular values on\n"
-            "                                standard error)\n"
-            "  -o FILE                       write to FILE instead of standard output\n"
-            "Exit codes: 0 success, 1 numerical failure, 2 bad input or usage, 3 a margin\n"
-            "requirement fails.\n");
-}
-
 typedef struct lti_args {
     const char *command, *file, *input, *output, *out_file;
     const char *weight[4]; /* --q, --r, --w, --v: diagonal weights as "a,b,..." */
-    double at, w_min, w_max, t_end, points, top, order;
-    double pm_min, gm_min, gm_low_max, drift_max; /* margins: requirements */
+    double at, w_min, w_max, t_end;                /* at: NAN when not given, others 0 */
+    long points, top, order;                       /* 0 (order -1) when not given */
+    double pm_min, gm_min, gm_low_max, drift_max; /* margins: requirements (NAN, drift 0) */
     int has_at, all, has_order, worst;
     int has_req, has_pm_min, has_gm_min, has_gm_low_max;
 } lti_args;
@@ -793,7 +752,7 @@ static int cmd_reduce(const lti_run *R)
     char *text = NULL;
     lb_diag d;
 
-    if (!a->has_order || a->order < 0 || a->order != floor(a->order) || a->order > 1e6) {
+    if (!a->has_order) {
         fprintf(stderr, "limber lti: reduce needs --order K (a whole number >= 0)\n");
         return CLI_BAD_INPUT;
     }
@@ -834,92 +793,193 @@ static int cmd_reduce(const lti_run *R)
 
 /* ---- arguments ------------------------------------------------------------------------------ */
 
-static double *number_slot(lti_args *a, const char *opt)
+#define LTI(field) offsetof(lti_args, field)
+
+/* Every command: the file's models and the pair. */
+static const cli_opt lti_opts_all[] = {
+    {.name = "input", .kind = CLI_STRING, .metavar = "NAME", .offset = LTI(input),
+     .help = "the input of the pair (default: the first; tf, bode, step\n"
+             "and impulse: every pair)"},
+    {.name = "output", .kind = CLI_STRING, .metavar = "NAME", .offset = LTI(output),
+     .help = "the output of the pair (default as for --input)"},
+    {.name = "at", .kind = CLI_NUMBER, .metavar = "T", .offset = LTI(at),
+     .help = "use the model nearest time T (default: all for\n"
+             "tf/poles/zeros/margins/modes, the first for curves)"},
+    {.name = "output-file", .letter = 'o', .kind = CLI_STRING, .metavar = "FILE",
+     .offset = LTI(out_file), .help = "write to FILE instead of standard output"},
+    {0}};
+
+static const cli_opt lti_opts_w[] = {
+    {.name = "w-min", .kind = CLI_NUMBER, .metavar = "W", .offset = LTI(w_min),
+     .help = "lowest frequency in rad/s"},
+    {.name = "w-max", .kind = CLI_NUMBER, .metavar = "W", .offset = LTI(w_max),
+     .help = "highest frequency in rad/s"},
+    {0}};
+
+static const cli_opt lti_opts_points[] = {
+    {.name = "points", .kind = CLI_WHOLE, .metavar = "N", .offset = LTI(points), .min = 2,
+     .max = 10000000L, .help = "number of points (bode 400, step/impulse 1001)"},
+    {0}};
+
+static const cli_opt lti_opts_curve[] = {
+    {.name = "t-end", .kind = CLI_NUMBER, .metavar = "T", .offset = LTI(t_end),
+     .help = "end of the time response (default from the poles)"},
+    {0}};
+
+static const cli_opt lti_tf_opts[] = {{.kind = CLI_INCLUDE, .include = lti_opts_all}, {0}};
+
+static const cli_opt lti_bode_opts[] = {{.kind = CLI_INCLUDE, .include = lti_opts_all},
+                                        {.kind = CLI_INCLUDE, .include = lti_opts_w},
+                                        {.kind = CLI_INCLUDE, .include = lti_opts_points},
+                                        {0}};
+
+static const cli_opt lti_time_opts[] = {{.kind = CLI_INCLUDE, .include = lti_opts_all},
+                                        {.kind = CLI_INCLUDE, .include = lti_opts_curve},
+                                        {.kind = CLI_INCLUDE, .include = lti_opts_points},
+                                        {0}};
+
+static const cli_opt lti_margins_opts[] = {
+    {.kind = CLI_INCLUDE, .include = lti_opts_all},
+    {.kind = CLI_INCLUDE, .include = lti_opts_w},
+    {.name = "all", .kind = CLI_FLAG, .offset = LTI(all),
+     .help = "list every crossing instead of the margins"},
+    {.name = "worst", .kind = CLI_FLAG, .offset = LTI(worst),
+     .help = "the worst instant of each margin instead"},
+    {.name = "pm-min", .kind = CLI_NUMBER, .metavar = "DEG", .offset = LTI(pm_min),
+     .help = "requirement |phase margin| >= DEG; exit 3 when it fails"},
+    {.name = "gm-min", .kind = CLI_NUMBER, .metavar = "DB", .offset = LTI(gm_min),
+     .help = "requirement upper gain margin >= DB; exit 3 when it fails"},
+    {.name = "gm-low-max", .kind = CLI_NUMBER, .metavar = "DB", .offset = LTI(gm_low_max),
+     .help = "requirement lower gain margin <= DB < 0; exit 3 when it\n"
+             "fails (any requirement also needs a stable closed loop)"},
+    {.name = "drift-max", .kind = CLI_NUMBER, .metavar = "SIGMA", .offset = LTI(drift_max),
+     .help = "closed-loop poles with re < SIGMA (1/s) count as stable\n(default 0)"},
+    {0}};
+
+static const cli_opt lti_modes_opts[] = {
+    {.kind = CLI_INCLUDE, .include = lti_opts_all},
+    {.name = "top", .kind = CLI_WHOLE, .metavar = "K", .offset = LTI(top), .min = 1,
+     .max = 1000000L, .help = "states listed per mode (default 3)"},
+    {0}};
+
+static const cli_opt lti_lqr_opts[] = {
+    {.kind = CLI_INCLUDE, .include = lti_opts_all},
+    {.name = "q", .kind = CLI_STRING, .metavar = "LIST", .offset = LTI(weight[0]),
+     .help = "diagonal of Q (default 1; one value applies to every entry)"},
+    {.name = "r", .kind = CLI_STRING, .metavar = "LIST", .offset = LTI(weight[1]),
+     .help = "diagonal of R (default 1)"},
+    {0}};
+
+static const cli_opt lti_kalman_opts[] = {
+    {.kind = CLI_INCLUDE, .include = lti_opts_all},
+    {.name = "w", .kind = CLI_STRING, .metavar = "LIST", .offset = LTI(weight[2]),
+     .help = "diagonal of the process noise covariance W (default 1)"},
+    {.name = "v", .kind = CLI_STRING, .metavar = "LIST", .offset = LTI(weight[3]),
+     .help = "diagonal of the measurement noise covariance V (default 1)"},
+    {0}};
+
+static const cli_opt lti_reduce_opts[] = {
+    {.kind = CLI_INCLUDE, .include = lti_opts_all},
+    {.name = "order", .kind = CLI_WHOLE, .metavar = "K", .offset = LTI(order), .min = 0,
+     .max = 1000000L, .help = "states kept (Hankel singular values on standard error)"},
+    {0}};
+
+#undef LTI
+
+#define LTI_EXIT "Exit codes: 0 success, 1 numerical failure, 2 bad input or usage.\n"
+
+/* Every command takes one lin.json file. */
+#define LTI_FILE .pos_name = "lin.json file", .min_pos = 1, .max_pos = 1
+
+const cli_command cli_cmd_lti_sub[] = {
+    {.name = "lti tf", .synopsis = "LIN.json [options]",
+     .summary = "numerator and denominator of each input/output pair", .opts = lti_tf_opts, LTI_FILE},
+    {.name = "lti poles", .synopsis = "LIN.json [options]",
+     .summary = "eigenvalues of A, one row per model: t,re1,im1,...", .opts = lti_tf_opts, LTI_FILE},
+    {.name = "lti zeros", .synopsis = "LIN.json [options]",
+     .summary = "transmission zeros of a pair, one row per model", .opts = lti_tf_opts, LTI_FILE},
+    {.name = "lti bode", .synopsis = "LIN.json [options]",
+     .summary = "frequency response: w,mag_db,phase_deg (phase unwrapped)",
+     .opts = lti_bode_opts, LTI_FILE},
+    {.name = "lti margins", .synopsis = "LIN.json [options]",
+     .summary = "gain and phase margins of a loop transfer (negative feedback)",
+     .opts = lti_margins_opts, LTI_FILE,
+     .epilog = "Exit codes: 0 success, 1 numerical failure, 2 bad input or usage, 3 a margin\n"
+               "requirement fails.\n"},
+    {.name = "lti step", .synopsis = "LIN.json [options]", .summary = "unit step response: t,y",
+     .opts = lti_time_opts, LTI_FILE},
+    {.name = "lti impulse", .synopsis = "LIN.json [options]",
+     .summary = "unit impulse response: t,y", .opts = lti_time_opts, LTI_FILE},
+    {.name = "lti modes", .synopsis = "LIN.json [options]",
+     .summary = "natural frequency, damping and dominant states of each mode",
+     .opts = lti_modes_opts, LTI_FILE},
+    {.name = "lti lqr", .synopsis = "LIN.json [options]",
+     .summary = "LQR state-feedback gain K (u = -K x), one row per input", .opts = lti_lqr_opts, LTI_FILE},
+    {.name = "lti kalman", .synopsis = "LIN.json [options]",
+     .summary = "steady-state Kalman gain L, one row per state", .opts = lti_kalman_opts, LTI_FILE},
+    {.name = "lti reduce", .synopsis = "LIN.json --order K [options]",
+     .summary = "balanced truncation to --order K states: writes lin.json",
+     .opts = lti_reduce_opts, LTI_FILE},
+    {0}};
+
+/* The subcommands, compare last, NULL-terminated: for the overview and completion. */
+const cli_command *const cli_cmd_lti_all[] = {
+    &cli_cmd_lti_sub[0], &cli_cmd_lti_sub[1], &cli_cmd_lti_sub[2],  &cli_cmd_lti_sub[3],
+    &cli_cmd_lti_sub[4], &cli_cmd_lti_sub[5], &cli_cmd_lti_sub[6],  &cli_cmd_lti_sub[7],
+    &cli_cmd_lti_sub[8], &cli_cmd_lti_sub[9], &cli_cmd_lti_sub[10], &cli_cmd_lti_compare,
+    NULL};
+
+static const cli_opt lti_opts_none[] = {{0}};
+
+const cli_command cli_cmd_lti = {
+    .name = "lti",
+    .synopsis = "COMMAND LIN.json [options]",
+    .summary = "linear analysis: tf, poles, zeros, bode, margins, ...",
+    .opts = lti_opts_none};
+
+/* limber lti --help: the commands; each has its own --help. */
+static void lti_overview(FILE *f)
 {
-    static const char *const names[] = {"--at",     "--w-min",      "--w-max",    "--t-end",
-                                        "--points", "--top",        "--order",    "--pm-min",
-                                        "--gm-min", "--gm-low-max", "--drift-max"};
-    double *slots[] = {&a->at,    &a->w_min,  &a->w_max,  &a->t_end,      &a->points,   &a->top,
-                       &a->order, &a->pm_min, &a->gm_min, &a->gm_low_max, &a->drift_max};
-    for (size_t i = 0; i < sizeof names / sizeof names[0]; i++) {
-        if (strcmp(opt, names[i]) == 0) {
-            return slots[i];
-        }
+    fprintf(f, "usage: limber lti COMMAND LIN.json [options]\ncommands:\n");
+    for (int i = 0; cli_cmd_lti_all[i]; i++) {
+        fprintf(f, "  %-10s%s\n", cli_cmd_lti_all[i]->name + 4, cli_cmd_lti_all[i]->summary);
     }
-    return NULL;
+    fprintf(f, "limber lti COMMAND --help shows the options of a command.\n" LTI_EXIT);
 }
 
-static int weight_slot(const char *opt)
+static void finish_args(lti_args *a)
 {
-    static const char *const names[] = {"--q", "--r", "--w", "--v"};
-    for (int i = 0; i < 4; i++) {
-        if (strcmp(opt, names[i]) == 0) {
-            return i;
-        }
-    }
-    return -1;
-}
-
-static int parse_args(int argc, char **argv, lti_args *a)
-{
-    memset(a, 0, sizeof *a);
-    for (int i = 1; i < argc; i++) {
-        const char *o = argv[i];
-        double *slot = number_slot(a, o);
-        if (slot != NULL) {
-            if (!cli_number("lti", o, i + 1 < argc ? argv[i + 1] : NULL, slot)) {
-                return 0;
-            }
-            a->has_at |= strcmp(o, "--at") == 0;
-            a->has_order |= strcmp(o, "--order") == 0;
-            a->has_pm_min |= strcmp(o, "--pm-min") == 0;
-            a->has_gm_min |= strcmp(o, "--gm-min") == 0;
-            a->has_gm_low_max |= strcmp(o, "--gm-low-max") == 0;
-            i++;
-        } else if (strcmp(o, "--input") == 0 || strcmp(o, "--output") == 0 ||
-                   strcmp(o, "-o") == 0) {
-            if (i + 1 >= argc) {
-                fprintf(stderr, "limber lti: %s needs a value\n", o);
-                return 0;
-            }
-            *(o[2] == 'i' ? &a->input : o[2] == 'o' ? &a->output : &a->out_file) = argv[++i];
-        } else if (weight_slot(o) >= 0) {
-            if (i + 1 >= argc) {
-                fprintf(stderr, "limber lti: %s needs a value\n", o);
-                return 0;
-            }
-            a->weight[weight_slot(o)] = argv[++i];
-        } else if (strcmp(o, "--all") == 0) {
-            a->all = 1;
-        } else if (strcmp(o, "--worst") == 0) {
-            a->worst = 1;
-        } else if (o[0] == '-' && o[1] != '\0') {
-            fprintf(stderr, "limber lti: unknown option '%s'\n", o);
-            return 0;
-        } else if (a->command == NULL) {
-            a->command = o;
-        } else if (a->file == NULL) {
-            a->file = o;
-        } else {
-            fprintf(stderr, "limber lti: unexpected argument '%s'\n", o);
-            return 0;
-        }
-    }
-    if (a->command == NULL || a->file == NULL) {
-        fprintf(stderr, "limber lti: needs a command and a lin.json file\n");
-        return 0;
-    }
+    a->has_at = !isnan(a->at);
+    a->has_order = a->order >= 0;
+    a->has_pm_min = !isnan(a->pm_min);
+    a->has_gm_min = !isnan(a->gm_min);
+    a->has_gm_low_max = !isnan(a->gm_low_max);
     a->has_req = a->has_pm_min || a->has_gm_min || a->has_gm_low_max;
+}
+
+static int parse_args(const cli_command *cmd, int argc, char **argv, lti_args *a)
+{
+    cli_common c;
+    int rc;
+    memset(a, 0, sizeof *a);
+    a->at = a->pm_min = a->gm_min = a->gm_low_max = NAN;
+    a->order = -1;
+    cli_common_init(&c);
+    rc = cli_opts_parse(cmd, argc, argv, a, &c);
+    if (rc == CLI_OK) {
+        a->file = c.args.val[0];
+    }
+    cli_common_free(&c);
+    if (rc != CLI_OK) {
+        return rc;
+    }
+    a->command = cmd->name + 4;
+    finish_args(a);
     if (a->all && a->worst) {
         fprintf(stderr, "limber lti: margins takes --all or --worst, not both\n");
-        return 0;
+        return CLI_BAD_INPUT;
     }
-    if ((a->points != 0.0 && (a->points < 2 || a->points > 1e7 || a->points != floor(a->points))) ||
-        (a->top != 0.0 && (a->top < 1 || a->top != floor(a->top) || a->top > 1e6))) {
-        fprintf(stderr, "limber lti: --points and --top need whole numbers (points >= 2)\n");
-        return 0;
-    }
-    return 1;
+    return CLI_OK;
 }
 
 /* Resolve --input/--output (and, for commands about a pair, that there is one) in every model
@@ -968,20 +1028,9 @@ static int dispatch(const lti_run *R)
     return cmd_modes(R);
 }
 
-static int known_command(const char *c)
-{
-    static const char *const names[] = {"tf",   "poles",   "zeros", "bode", "margins",
-                                        "step", "impulse", "modes", "lqr",  "kalman", "reduce"};
-    for (size_t i = 0; i < sizeof names / sizeof names[0]; i++) {
-        if (strcmp(c, names[i]) == 0) {
-            return 1;
-        }
-    }
-    return 0;
-}
-
 int cmd_lti(int argc, char **argv)
 {
+    const cli_command *cmd = NULL;
     lti_args a;
     lti_run R;
     lb_diag d;
@@ -990,20 +1039,35 @@ int cmd_lti(int argc, char **argv)
     if (argc > 1 && strcmp(argv[1], "compare") == 0) {
         return cmd_lti_compare(argc - 1, argv + 1);
     }
-    for (int i = 1; i < argc; i++) {
-        if (strcmp(argv[i], "--help") == 0 || strcmp(argv[i], "-h") == 0) {
-            lti_usage(stdout);
-            return CLI_OK;
+    if (argc > 1 && (strcmp(argv[1], "--help") == 0 || strcmp(argv[1], "-h") == 0)) {
+        lti_overview(stdout);
+        return CLI_OK;
+    }
+    if (argc < 2 || argv[1][0] == '-') {
+        fprintf(stderr, "limber lti: the command comes first: limber lti COMMAND LIN.json "
+                        "[options]\n");
+        lti_overview(stderr);
+        return CLI_BAD_INPUT;
+    }
+    for (const cli_command *c = cli_cmd_lti_sub; c->name; c++) {
+        cmd = strcmp(c->name + 4, argv[1]) == 0 ? c : cmd;
+    }
+    if (!cmd) {
+        const char *names[16];
+        const char *s;
+        int n = 0;
+        for (; cli_cmd_lti_all[n] && n < 16; n++) {
+            names[n] = cli_cmd_lti_all[n]->name + 4;
         }
-    }
-    if (!parse_args(argc, argv, &a)) {
-        lti_usage(stderr);
+        s = cli_suggest(argv[1], names, n);
+        fprintf(stderr, "limber lti: unknown command '%s'", argv[1]);
+        fprintf(stderr, s ? "; did you mean '%s'?\n" : "\n", s);
+        lti_overview(stderr);
         return CLI_BAD_INPUT;
     }
-    if (!known_command(a.command)) {
-        fprintf(stderr, "limber lti: unknown command '%s'\n", a.command);
-        lti_usage(stderr);
-        return CLI_BAD_INPUT;
+    rc = parse_args(cmd, argc - 1, argv + 1, &a);
+    if (rc != CLI_OK) {
+        return rc == CLI_HELP_SHOWN ? CLI_OK : rc;
     }
     memset(&R, 0, sizeof R);
     R.a = &a;

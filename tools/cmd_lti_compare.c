@@ -3,79 +3,72 @@
  * from: the response of both to a small step on the model's input at the model's instant.
  */
 #include <math.h>
+#include <stddef.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "limber/linearize.h"
 #include "tools/cli.h"
 
-static void compare_usage(FILE *f)
-{
-    fprintf(f, "usage: limber lti compare LIN.json DIAGRAM [options]\n"
-               "  --at T            the model nearest T (default: the first)\n"
-               "  --input NAME      the model input to step (default: the first)\n"
-               "  --output NAME     the model output to compare (default: the first)\n"
-               "  --amplitude A     step size on the diagram (default 1e-4 max(|u0|, 1))\n"
-               "  --t-end D         duration (default: from the model's slowest pole)\n"
-               "  --points N        rows (default 201)\n"
-               "  --trajectory F    resume the diagram from this trajectory instead of running to T\n"
-               "Prints CSV: t, linear, nonlinear (both per unit of step) and the largest\n"
-               "difference on standard error.\n");
-}
-
 typedef struct cmp_args {
     const char *lin, *diagram, *input, *output, *trajectory;
-    double at, amplitude, t_end, points;
+    double at, amplitude, t_end; /* at: NAN when not given */
+    long points;
     int have_at;
 } cmp_args;
 
+#define CMP(field) offsetof(cmp_args, field)
+
+static const cli_opt compare_opts[] = {
+    {.name = "at", .kind = CLI_NUMBER, .metavar = "T", .offset = CMP(at),
+     .help = "the model nearest T (default: the first)"},
+    {.name = "input", .kind = CLI_STRING, .metavar = "NAME", .offset = CMP(input),
+     .help = "the model input to step (default: the first)"},
+    {.name = "output", .kind = CLI_STRING, .metavar = "NAME", .offset = CMP(output),
+     .help = "the model output to compare (default: the first)"},
+    {.name = "amplitude", .kind = CLI_NUMBER, .metavar = "A", .offset = CMP(amplitude),
+     .help = "step size on the diagram (default 1e-4 max(|u0|, 1))"},
+    {.name = "t-end", .kind = CLI_NUMBER, .metavar = "D", .offset = CMP(t_end),
+     .help = "duration (default: from the model's slowest pole)"},
+    {.name = "points", .kind = CLI_WHOLE, .metavar = "N", .offset = CMP(points), .min = 2,
+     .max = 1000000L, .help = "rows (default 201)"},
+    {.name = "trajectory", .kind = CLI_STRING, .metavar = "FILE", .offset = CMP(trajectory),
+     .help = "resume the diagram from this trajectory instead of\nrunning to T"},
+    {0}};
+
+#undef CMP
+
+const cli_command cli_cmd_lti_compare = {
+    .name = "lti compare",
+    .synopsis = "LIN.json DIAGRAM [options]",
+    .summary = "the model against its diagram: the step response of both",
+    .opts = compare_opts,
+    .epilog = "Prints CSV: t, linear, nonlinear (both per unit of step) and the largest\n"
+              "difference on standard error.\n",
+    .pos_name = "file",
+    .min_pos = 0,
+    .max_pos = 2};
+
+/* Returns CLI_OK, CLI_HELP_SHOWN or CLI_BAD_INPUT (message printed). */
 static int parse(cmp_args *a, int argc, char **argv)
 {
-    for (int i = 1; i < argc; i++) {
-        const char *o = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
-        double *num = strcmp(o, "--at") == 0          ? &a->at
-                      : strcmp(o, "--amplitude") == 0 ? &a->amplitude
-                      : strcmp(o, "--t-end") == 0     ? &a->t_end
-                      : strcmp(o, "--points") == 0    ? &a->points
-                                                      : NULL;
-        const char **str = strcmp(o, "--input") == 0        ? &a->input
-                           : strcmp(o, "--output") == 0     ? &a->output
-                           : strcmp(o, "--trajectory") == 0 ? &a->trajectory
-                                                            : NULL;
-        if (num) {
-            if (!cli_number("lti compare", o, v, num)) {
-                return 0;
-            }
-            a->have_at |= num == &a->at;
-            i++;
-        } else if (str) {
-            if (!v) {
-                fprintf(stderr, "limber lti compare: %s needs a value\n", o);
-                return 0;
-            }
-            *str = v;
-            i++;
-        } else if (o[0] == '-') {
-            fprintf(stderr, "limber lti compare: unknown option '%s'\n", o);
-            return 0;
-        } else if (!a->lin) {
-            a->lin = o;
-        } else if (!a->diagram) {
-            a->diagram = o;
-        } else {
-            fprintf(stderr, "limber lti compare: too many files\n");
-            return 0;
-        }
-    }
-    if (!a->lin || !a->diagram) {
+    cli_common c;
+    int rc;
+    a->at = NAN;
+    cli_common_init(&c);
+    rc = cli_opts_parse(&cli_cmd_lti_compare, argc, argv, a, &c);
+    if (rc == CLI_OK && c.args.n < 2) {
         fprintf(stderr, "limber lti compare: give a lin.json file and its diagram\n");
-        return 0;
+        fprintf(stderr, "usage: limber lti compare %s\n", cli_cmd_lti_compare.synopsis);
+        rc = CLI_BAD_INPUT;
     }
-    if (a->points != 0 && (a->points < 2 || a->points > 1e6 || a->points != floor(a->points))) {
-        fprintf(stderr, "limber lti compare: --points needs a whole number from 2 to 1e6\n");
-        return 0;
+    if (rc == CLI_OK) {
+        a->lin = c.args.val[0];
+        a->diagram = c.args.val[1];
+        a->have_at = !isnan(a->at);
     }
-    return 1;
+    cli_common_free(&c);
+    return rc;
 }
 
 static const lb_lti *pick_model(const lb_lti_set *set, const cmp_args *a)
@@ -101,16 +94,11 @@ int cmd_lti_compare(int argc, char **argv)
     int rc = CLI_BAD_INPUT, in, out, n, width = 0, col = 0;
     const lb_lti *model;
     memset(&a, 0, sizeof a);
-    for (int i = 1; i < argc; i++) {
-        if (strcmp(argv[i], "--help") == 0) {
-            compare_usage(stdout);
-            return CLI_OK;
-        }
+    rc = parse(&a, argc, argv);
+    if (rc != CLI_OK) {
+        return rc == CLI_HELP_SHOWN ? CLI_OK : rc;
     }
-    if (!parse(&a, argc, argv)) {
-        compare_usage(stderr);
-        return CLI_BAD_INPUT;
-    }
+    rc = CLI_BAD_INPUT; /* until the comparison is printed */
     lb_diag_clear(&d);
     if (lb_lti_load(NULL, a.lin, &set, &d) != LB_OK) {
         cli_print_diag(&d);

@@ -5,6 +5,7 @@
  */
 #include <ctype.h>
 #include <errno.h>
+#include <stddef.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
@@ -15,15 +16,6 @@
 typedef struct nb_names {
     char ns[64], type[64], name[130], lib[130], type_file[64], target[130];
 } nb_names;
-
-static void usage(FILE *f)
-{
-    fprintf(f,
-            "usage: limber new-block NAMESPACE.TYPE [--dir DIR]\n"
-            "  creates DIR (default: the library name, e.g. acme.widget) with the block source,\n"
-            "  CMakeLists.txt (find_package(limber)), README.md, test/type.xml (the type in\n"
-            "  lower case) and a conformance test.\n");
-}
 
 static int is_ident(const char *s, size_t n)
 {
@@ -162,35 +154,50 @@ static int create_project(const char *dir, const nb_names *nm)
     return CLI_OK;
 }
 
+typedef struct nb_args {
+    const char *dir;
+} nb_args;
+
+static const cli_opt nb_opts[] = {
+    {.name = "dir", .kind = CLI_STRING, .metavar = "DIR", .offset = offsetof(nb_args, dir),
+     .help = "the project folder (default: the library name, e.g.\nacme.widget)"},
+    {0}};
+
+const cli_command cli_cmd_new_block = {
+    .name = "new-block",
+    .synopsis = "NAMESPACE.TYPE [--dir DIR]",
+    .summary = "create a block plugin project",
+    .opts = nb_opts,
+    .epilog = "Creates DIR with the block source, CMakeLists.txt (find_package(limber)),\n"
+              "README.md, test/type.xml (the type in lower case) and a conformance test.\n",
+    .pos_name = "block name",
+    .min_pos = 1,
+    .max_pos = 1};
+
 int cmd_new_block(int argc, char **argv)
 {
-    const char *name = NULL, *dir = NULL;
+    const char *name;
+    nb_args a = {NULL};
     nb_names nm;
-    for (int i = 1; i < argc; i++) {
-        if (strcmp(argv[i], "--help") == 0 || strcmp(argv[i], "-h") == 0) {
-            usage(stdout);
-            return CLI_OK;
-        }
-        if (strcmp(argv[i], "--dir") == 0 && i + 1 < argc) {
-            dir = argv[++i];
-        } else if (argv[i][0] == '-' || name) {
-            usage(stderr);
-            return CLI_BAD_INPUT;
-        } else {
-            name = argv[i];
-        }
+    cli_common c;
+    int rc;
+    cli_common_init(&c);
+    rc = cli_opts_parse(&cli_cmd_new_block, argc, argv, &a, &c);
+    if (rc != CLI_OK) {
+        cli_common_free(&c);
+        return rc == CLI_HELP_SHOWN ? CLI_OK : rc;
     }
+    name = c.args.val[0];
     memset(&nm, 0, sizeof nm);
-    if (!name) {
-        usage(stderr);
-        return CLI_BAD_INPUT;
-    }
     if (!make_names(name, &nm)) {
         fprintf(stderr,
                 "limber new-block: '%s' is not NAMESPACE.TYPE (two identifiers joined by one "
                 "dot, e.g. acme.Widget)\n",
                 name);
+        cli_common_free(&c);
         return CLI_BAD_INPUT;
     }
-    return create_project(dir ? dir : nm.lib, &nm);
+    rc = create_project(a.dir ? a.dir : nm.lib, &nm);
+    cli_common_free(&c);
+    return rc;
 }

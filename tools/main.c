@@ -1,44 +1,45 @@
 /*
- * limber: the headless command-line tool. Dispatches to one command per file.
+ * limber: the headless command-line tool. Dispatches to one command per file; the registry of
+ * commands (cli_commands) also drives the command list, the completion and the man pages.
  */
 #include <stdio.h>
 #include <string.h>
 
 #include "tools/cli.h"
 
+const cli_entry cli_commands[] = {
+    {"run", cmd_run, &cli_cmd_run, NULL, "run FILE [options]", NULL},
+    {"check", cmd_check, &cli_cmd_check, NULL, "check FILE", NULL},
+    {"blocks", cmd_blocks, &cli_cmd_blocks, NULL, "blocks [TYPE]", NULL},
+    {"convert", cmd_convert, &cli_cmd_convert, NULL, "convert IN OUT", NULL},
+    {"linearize", cmd_linearize, &cli_cmd_linearize, NULL, "linearize FILE ...", NULL},
+    {"lti", cmd_lti, &cli_cmd_lti, cli_cmd_lti_all, "lti COMMAND LIN.json", NULL},
+    {"new-block", cmd_new_block, &cli_cmd_new_block, NULL, "new-block NAME", NULL},
+    {"test-block", cmd_test_block, &cli_cmd_test_block, NULL, "test-block --plugin P", NULL},
+    {"mc", cmd_mc, &cli_cmd_mc, NULL, "mc FILE --runs N ...", NULL},
+    {"mc-merge", cmd_mc_merge, &cli_cmd_mc_merge, NULL, "mc-merge DIR", NULL},
+    {"plot", cmd_plot, NULL, NULL, "plot CSV [-o OUT.png]",
+     "draw the signals of a run's CSV as a PNG line chart"},
+    {"schema", cmd_schema, &cli_cmd_schema, NULL, "schema --xsd|--json", NULL},
+    {"completion", cmd_completion, &cli_cmd_completion, NULL, "completion bash", NULL},
+    {"man", cmd_man, &cli_cmd_man, NULL, "man --dir DIR", NULL},
+    {NULL, NULL, NULL, NULL, NULL, NULL}};
+
 static void usage(FILE *f)
 {
-    fprintf(f, "usage: limber COMMAND [ARGS]\n"
-               "\n"
-               "commands:\n"
-               "  run FILE [options]     simulate a diagram, write CSV\n"
-               "  check FILE             validate a diagram and show blocks, states, order\n"
-               "  blocks [TYPE]          list block types, or describe one\n"
-               "  convert IN OUT         convert between XML and JSON diagrams\n"
-               "  linearize FILE ...     linear models of a diagram at instants of a run\n"
-               "  lti COMMAND LIN.json   linear analysis: tf, poles, zeros, bode, margins, ...\n"
-               "  new-block NAME         create a block plugin project\n"
-               "  test-block --plugin P  run the block conformance suite on a plugin\n"
-               "  mc FILE --runs N ...   Monte Carlo runs, shardable across machines\n"
-               "  mc-merge DIR           merge the shard summaries of an mc campaign\n"
-               "  plot CSV [-o OUT.png]  draw the signals of a run's CSV as a PNG line chart\n"
-               "  schema --xsd|--json    the diagram format as an XML Schema or a JSON Schema\n"
-               "\n"
-               "limber COMMAND --help shows the options of a command. Version " LB_VERSION_STRING
+    fprintf(f, "usage: limber COMMAND [ARGS]\n\ncommands:\n");
+    for (const cli_entry *e = cli_commands; e->name; e++) {
+        fprintf(f, "  %-22s %s\n", e->brief, e->spec ? e->spec->summary : e->summary);
+    }
+    fprintf(f, "\nlimber COMMAND --help shows the options of a command. Version " LB_VERSION_STRING
                ".\n");
 }
 
 int main(int argc, char **argv)
 {
-    static const struct {
-        const char *name;
-        int (*fn)(int, char **);
-    } cmds[] = {{"run", cmd_run},           {"check", cmd_check},
-                {"blocks", cmd_blocks},     {"convert", cmd_convert},
-                {"linearize", cmd_linearize}, {"lti", cmd_lti},
-                {"new-block", cmd_new_block}, {"test-block", cmd_test_block},
-                {"mc", cmd_mc},             {"mc-merge", cmd_mc_merge}, {"plot", cmd_plot},
-                {"schema", cmd_schema}};
+    const char *names[32];
+    const char *s;
+    int n = 0;
     if (argc < 2) {
         usage(stderr);
         return CLI_BAD_INPUT;
@@ -52,12 +53,17 @@ int main(int argc, char **argv)
         printf("limber %s\n", LB_VERSION_STRING);
         return CLI_OK;
     }
-    for (size_t i = 0; i < sizeof cmds / sizeof cmds[0]; i++) {
-        if (strcmp(argv[1], cmds[i].name) == 0) {
-            return cmds[i].fn(argc - 1, argv + 1);
+    for (const cli_entry *e = cli_commands; e->name; e++) {
+        if (strcmp(argv[1], e->name) == 0) {
+            return e->fn(argc - 1, argv + 1);
+        }
+        if (n < 32) {
+            names[n++] = e->name;
         }
     }
-    fprintf(stderr, "limber: unknown command '%s'\n", argv[1]);
-    usage(stderr);
+    s = cli_suggest(argv[1], names, n);
+    fprintf(stderr, "limber: unknown command '%s'", argv[1]);
+    fprintf(stderr, s ? "; did you mean '%s'?\n" : "\n", s);
+    fprintf(stderr, "limber --help lists the commands\n");
     return CLI_BAD_INPUT;
 }

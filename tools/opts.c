@@ -164,29 +164,33 @@ const char *cli_opt_metavar(const cli_opt *o, char *buf, size_t size)
 
 /* ---- suggestions ----------------------------------------------------------------------------- */
 
-/* Levenshtein distance of two short strings (longer ones count as far apart). */
+/* Edit distance of two short strings, a swap of neighbours counting as one edit (optimal string
+ * alignment: "rnu" is one edit from "run"). Longer strings count as far apart. */
 static int distance(const char *a, const char *b)
 {
-    int row[64], la = (int)strlen(a), lb = (int)strlen(b);
+    int d[64][64], la = (int)strlen(a), lb = (int)strlen(b);
     if (la >= 63 || lb >= 63) {
         return 1000;
     }
+    for (int i = 0; i <= la; i++) {
+        d[i][0] = i;
+    }
     for (int j = 0; j <= lb; j++) {
-        row[j] = j;
+        d[0][j] = j;
     }
     for (int i = 1; i <= la; i++) {
-        int diag = row[0];
-        row[0] = i;
         for (int j = 1; j <= lb; j++) {
-            int up = row[j];
-            int best = diag + (a[i - 1] != b[j - 1]);
-            best = up + 1 < best ? up + 1 : best;
-            best = row[j - 1] + 1 < best ? row[j - 1] + 1 : best;
-            row[j] = best;
-            diag = up;
+            int best = d[i - 1][j - 1] + (a[i - 1] != b[j - 1]);
+            best = d[i - 1][j] + 1 < best ? d[i - 1][j] + 1 : best;
+            best = d[i][j - 1] + 1 < best ? d[i][j - 1] + 1 : best;
+            if (i > 1 && j > 1 && a[i - 1] == b[j - 2] && a[i - 2] == b[j - 1] &&
+                d[i - 2][j - 2] + 1 < best) {
+                best = d[i - 2][j - 2] + 1;
+            }
+            d[i][j] = best;
         }
     }
-    return row[lb];
+    return d[la][lb];
 }
 
 const char *cli_suggest(const char *word, const char *const *names, int n)

@@ -91,12 +91,16 @@ for p in limber limber-run limber-mc limber-linearize limber-lti limber-lti-bode
     limber-lti-compare limber-plot limber-completion; do
     [ -s "man/$p.1" ] || bad "no man page $p.1"
 done
-for f in man/*.1; do
-    warn=$(groff -man -Tutf8 -ww -z "$f" 2>&1)
-    [ -z "$warn" ] || bad "$f: groff: $warn"
-done
-groff -man -Tascii -P-cbou man/limber-run.1 2>/dev/null | grep -q -- '--stop-time T' ||
-    bad "limber-run.1 does not list --stop-time T"
+if command -v groff >/dev/null; then
+    for f in man/*.1; do
+        warn=$(groff -man -Tutf8 -ww -z "$f" 2>&1)
+        [ -z "$warn" ] || bad "$f: groff: $warn"
+    done
+    groff -man -Tascii -P-cbou man/limber-run.1 2>/dev/null | grep -q -- '--stop-time T' ||
+        bad "limber-run.1 does not list --stop-time T"
+else
+    echo "cli_options: groff is not installed; the man pages are not formatted"
+fi
 "$limber" man run | cmp -s - man/limber-run.1 || bad "limber man run differs from limber-run.1"
 
 echo "cli_options: $(echo $cmds | wc -w) commands' help and errors, completion, $(ls man | wc -l) man pages"

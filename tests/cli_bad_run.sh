@@ -6,8 +6,11 @@ set -u
 limber=$1
 src=$2
 cd "$src/tests/bad_run" || exit 1
-out=$(mktemp)
-trap 'rm -f "$out"' EXIT
+# A folder of our own: the run also writes its sidecar (out.stats.json) next to the CSV, and
+# removing the folder removes both.
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+out=$tmp/out.csv
 fail=0
 for f in *.xml; do
     want_rc=$(head -n 1 "$f.err")
@@ -32,6 +35,11 @@ for f in *.xml; do
         echo "FAIL: $f: the CSV has rows of different lengths"
         fail=1
     fi
+    if ! grep -q "\"exit_code\": $want_rc," "$tmp/out.stats.json"; then
+        echo "FAIL: $f: the sidecar does not record exit code $want_rc"
+        fail=1
+    fi
     echo "$f: exit $got_rc, $(($(wc -l <"$out") - 1)) rows before the failure"
+    rm -f "$out" "$tmp/out.stats.json"
 done
 exit $fail

@@ -107,6 +107,33 @@ int cli_csv_flush(cli_csv *c);
 /* Forget the writer (after cli_csv_flush; rows still buffered are dropped). */
 void cli_csv_free(cli_csv *c);
 
+/* The progress line (tools/progress.c) of run, mc and linearize: on standard error, a few times
+ * a second, only when it is a terminal and --quiet was not given; erased by cli_progress_clear
+ * (call it before printing anything else on standard error, and at the end). */
+typedef struct cli_progress {
+    const char *cmd;
+    int on;      /* standard error is a terminal, no --quiet */
+    int shown;   /* a line is on the terminal */
+    int ticking; /* the ticker thread runs */
+    long long t0, last; /* CLOCK_MONOTONIC ns: the start, the last update */
+} cli_progress;
+void cli_progress_start(cli_progress *p, const char *cmd, int quiet);
+/* A simulation at time t of [start, stop]: rate in simulated seconds per second, time left. */
+void cli_progress_sim(cli_progress *p, double t, double start, double stop);
+/* A campaign with done of total runs finished, failed of them failed. Not thread-safe: call it
+ * under the caller's lock. */
+void cli_progress_runs(cli_progress *p, long done, long failed, long total);
+void cli_progress_clear(cli_progress *p);
+/* For work that reports no progress (linearize's simulation): "what, 3.2 s" from a thread of
+ * its own until cli_progress_ticker_stop (which clears the line). One ticker at a time. */
+int cli_progress_ticker_start(cli_progress *p, const char *what);
+void cli_progress_ticker_stop(cli_progress *p);
+/* The lines, as text (returns what snprintf returns), for tests and for the functions above. */
+int cli_progress_format_sim(char *buf, size_t size, const char *cmd, double t, double start,
+                            double stop, double elapsed);
+int cli_progress_format_runs(char *buf, size_t size, const char *cmd, long done, long failed,
+                             long total, double elapsed);
+
 /* Write s to f as a JSON string literal: quoted, with \" \\ and control characters escaped
  * (\uXXXX), other bytes (UTF-8) copied as they are. Tools write JSON with fprintf, not cJSON. */
 void cli_json_string(FILE *f, const char *s);

@@ -144,6 +144,7 @@ static const cli_opt lin_opts[] = {
     {.kind = CLI_INCLUDE, .include = cli_opts_solver},
     {.kind = CLI_INCLUDE, .include = cli_opts_set},
     {.kind = CLI_INCLUDE, .include = cli_opts_plugin},
+    {.kind = CLI_INCLUDE, .include = cli_opts_quiet},
     {0}};
 
 #undef LIN
@@ -314,7 +315,17 @@ int cmd_linearize(int argc, char **argv)
     a.lo.trajectory = a.trajectory;
     a.lo.sim = &a.c.sim;
     {
-        lb_status st = lb_system_linearize(sys, &a.lo, &set, &d);
+        /* The engine reports no progress while it simulates to the instants: the line shows
+         * what it does and for how long (on a terminal). */
+        cli_progress p;
+        lb_status st;
+        char what[96];
+        snprintf(what, sizeof what, "%s %d instant%s", a.trajectory ? "linearizing at" :
+                 "simulating to and linearizing at", a.times.n, a.times.n == 1 ? "" : "s");
+        cli_progress_start(&p, "linearize", a.c.quiet);
+        cli_progress_ticker_start(&p, what);
+        st = lb_system_linearize(sys, &a.lo, &set, &d);
+        cli_progress_ticker_stop(&p);
         if (st != LB_OK) {
             cli_print_diag(&d);
             rc = st == LB_ERR_SOLVER || st == LB_ERR_NOMEM ? CLI_SIM_FAILED : CLI_BAD_INPUT;

@@ -546,6 +546,7 @@ static const cli_opt mc_opts[] = {
     {.kind = CLI_INCLUDE, .include = cli_opts_times},
     {.kind = CLI_INCLUDE, .include = cli_opts_solver},
     {.kind = CLI_INCLUDE, .include = cli_opts_plugin},
+    {.kind = CLI_INCLUDE, .include = cli_opts_quiet},
     {0}};
 
 #undef MC
@@ -806,6 +807,7 @@ typedef struct mc_campaign {
      * system is immutable, so threads may run it at once). */
     const lb_system *shared;
     long n_compiles;
+    cli_progress progress; /* runs done, on a terminal */
 } mc_campaign;
 
 typedef struct run_outcome {
@@ -1045,6 +1047,7 @@ static void record(mc_campaign *c, long i, mc_sink *s, const run_outcome *r)
     if (r->code != CLI_OK) {
         c->n_failed++;
         c->n_refused += !r->started;
+        cli_progress_clear(&c->progress);
         fprintf(stderr, "limber mc: run %ld: %s\n", i, r->status);
     } else {
         c->n_ok++;
@@ -1060,6 +1063,7 @@ static void record(mc_campaign *c, long i, mc_sink *s, const run_outcome *r)
             c->end_time = s->prev_t;
         }
     }
+    cli_progress_runs(&c->progress, c->n_ok + c->n_failed, c->n_failed, c->n_runs);
     pthread_mutex_unlock(&c->lock);
 }
 
@@ -1273,7 +1277,9 @@ static int campaign(const mc_args *a)
             c.shared = sys;
             c.n_compiles = 1;
         }
+        cli_progress_start(&c.progress, "mc", a->c.quiet);
         rc = run_workers(&c);
+        cli_progress_clear(&c.progress);
         if (rc == CLI_OK) {
             rc = finish(&c);
         }

@@ -80,6 +80,7 @@ static const cli_opt run_opts[] = {
     {.name = "at", .kind = CLI_STRING, .metavar = "T", .offset = RUN(at_text),
      .help = "the time of the snapshot --resume starts from"},
     {.kind = CLI_INCLUDE, .include = cli_opts_plugin},
+    {.kind = CLI_INCLUDE, .include = cli_opts_quiet},
     {0}};
 
 #undef RUN
@@ -550,6 +551,50 @@ static void report_failure(run_result *r, const run_args *a, const cli_csv *csv,
     }
 }
 
+/* The progress line (on a terminal): a sink in front of the CSV's that passes every call on and
+ * reports the time of each row. */
+typedef struct progress_sink {
+    lb_sink inner;
+    cli_progress p;
+    double start, stop;
+} progress_sink;
+
+static int progress_begin(void *user, int n, const char *const *names, const int *widths)
+{
+    progress_sink *ps = user;
+    return ps->inner.begin ? ps->inner.begin(ps->inner.user, n, names, widths) : 0;
+}
+
+static int progress_row(void *user, double t, const double *v, int n)
+{
+    progress_sink *ps = user;
+    cli_progress_sim(&ps->p, t, ps->start, ps->stop);
+    return ps->inner.row ? ps->inner.row(ps->inner.user, t, v, n) : 0;
+}
+
+static int progress_end(void *user, lb_status st)
+{
+    progress_sink *ps = user;
+    cli_progress_clear(&ps->p);
+    return ps->inner.end ? ps->inner.end(ps->inner.user, st) : 0;
+}
+
+/* Put the progress sink in front of *sink when standard error is a terminal. */
+static void progress_wrap(progress_sink *ps, const run_args *a, const run_result *r, lb_sink *sink)
+{
+    cli_progress_start(&ps->p, "run", a->c.quiet);
+    if (!ps->p.on || !r->have_used) {
+        return;
+    }
+    ps->inner = *sink;
+    ps->start = a->opts.resume ? lb_snapshot_time(a->opts.resume) : r->used.start_time;
+    ps->stop = r->used.stop_time;
+    sink->user = ps;
+    sink->begin = progress_begin;
+    sink->row = progress_row;
+    sink->end = progress_end;
+}
+
 /* Simulate into f, close the CSV and the trajectory, print the statistics and errors, write the
  * sidecar. When the engine refused the options before the run began (no header was asked for),
  * the run never started: the files it created are removed, as for any error found up front.
@@ -577,6 +622,7 @@ static int run_and_report(lb_system *sys, const run_args *a, FILE *f, cli_mat *m
 {
     run_result r;
     cli_csv csv;
+    progress_sink ps;
     lb_sink sink;
     lb_diag d;
     lb_status st;
@@ -594,7 +640,9 @@ static int run_and_report(lb_system *sys, const run_args *a, FILE *f, cli_mat *m
         cli_csv_stop_on_signal(); /* a signal ends the run at its next row, with a sidecar */
         cli_csv_sink(&csv, f, &sink);
     }
+    progress_wrap(&ps, a, &r, &sink);
     st = lb_system_simulate(sys, &a->opts, &sink, &r.stats, &d);
+    cli_progress_clear(&ps.p);
     if (!mat) {
         cli_csv_flush(&csv); /* the rows still buffered; a failure sets csv.failed */
     }

@@ -36,9 +36,10 @@ tty_run "$tmp/run.tty" run "${long[@]}" -o "$tmp/b.csv" || bad "limber run on a 
 cmp -s "$tmp/a.csv" "$tmp/b.csv" || bad "the CSV written on a terminal differs"
 lines=$(tr '\r' '\n' <"$tmp/run.tty" | grep -c '^limber run: t = .* of 600 (.*%), .* simulated s/s, .* left')
 [ "$lines" -ge 2 ] || bad "limber run showed $lines progress lines: $(head -c 300 "$tmp/run.tty" | od -c | head)"
-# The percentage is the simulated time over the span, and the time grows from line to line.
+# The percentage is the simulated time over the span, rounded down (t itself is printed to 6
+# digits, hence the tolerance of one), and the time grows from line to line.
 tr '\r' '\n' <"$tmp/run.tty" | sed -n 's/^limber run: t = \([0-9.e+]*\) of 600 (\([0-9]*\)%).*/\1 \2/p' |
-    awk '{ want = int(100 * $1 / 600 + 0.5); if ($2 != want) { print "t = " $1 ": " $2 "%, expected " want; bad = 1 }
+    awk '{ want = 100 * $1 / 600; if ($2 > want || $2 < want - 1) { print "t = " $1 ": " $2 "%, expected " want " rounded down"; bad = 1 }
            if (NR > 1 && $1 <= prev) { print "t went back: " prev " then " $1; bad = 1 }; prev = $1 }
          END { exit bad }' || bad "the progress lines' numbers"
 # The line is erased at the end: the last thing written is "\r\033[K".

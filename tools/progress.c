@@ -58,8 +58,9 @@ int cli_progress_format_sim(char *buf, size_t size, const char *cmd, double t, d
     double rate = elapsed > 0 ? done / elapsed : 0; /* simulated seconds per second */
     char left[32];
     format_duration(left, sizeof left, rate > 0 ? (stop - t) / rate : NAN);
-    return snprintf(buf, size, "limber %s: t = %.6g of %.6g (%.0f%%), %.3g simulated s/s, %s left",
-                    cmd, t, stop, 100 * frac, rate, left);
+    /* The percentage is rounded down: 99.7% done is not "100%". */
+    return snprintf(buf, size, "limber %s: t = %.6g of %.6g (%d%%), %.3g simulated s/s, %s left",
+                    cmd, t, stop, (int)floor(100 * frac), rate, left);
 }
 
 int cli_progress_format_runs(char *buf, size_t size, const char *cmd, long done, long failed,
@@ -71,9 +72,8 @@ int cli_progress_format_runs(char *buf, size_t size, const char *cmd, long done,
     if (failed > 0) {
         snprintf(fails, sizeof fails, ", %ld failed", failed);
     }
-    return snprintf(buf, size, "limber %s: %ld of %ld runs (%.0f%%)%s, %.3g runs/s, %s left", cmd,
-                    done, total, total > 0 ? 100.0 * (double)done / (double)total : 100.0, fails,
-                    rate, left);
+    return snprintf(buf, size, "limber %s: %ld of %ld runs (%ld%%)%s, %.3g runs/s, %s left", cmd,
+                    done, total, total > 0 ? 100 * done / total : 100, fails, rate, left);
 }
 
 /* Write the line over the previous one, cut to the terminal's width. */

@@ -9,6 +9,7 @@
 #   lib/pkgconfig/limber.pc            pkg-config --cflags --libs limber
 #   share/man/man1/limber*.1           the man pages, written by `limber man` from the tables
 #   share/bash-completion/completions/limber   written by `limber completion bash`
+#   share/limber/schemas/              the diagram schemas (installed by CMakeLists.txt)
 #   share/limber/diagrams/             the example diagrams (diagrams/)
 #   share/limber/examples/plugin/      the example plugin project (docs/examples/plugin)
 #   share/doc/limber/                  README.md, LICENSE and docs/*.md

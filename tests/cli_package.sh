@@ -35,7 +35,8 @@ for f in bin/limber lib/liblimber.so lib/liblimber.a include/limber/limber.h inc
     lib/cmake/limber/limberConfig.cmake lib/pkgconfig/limber.pc share/man/man1/limber.1 \
     share/man/man1/limber-run.1 share/man/man1/limber-lti-bode.1 \
     share/bash-completion/completions/limber share/limber/diagrams/pitch_loop.xml \
-    share/limber/examples/plugin/CMakeLists.txt share/doc/limber/README.md; do
+    share/limber/examples/plugin/CMakeLists.txt share/limber/schemas/limber.xsd \
+    share/limber/schemas/limber.schema.json share/doc/limber/README.md; do
     [ -e "$usr/$f" ] || die "not in the package: /usr/$f"
 done
 

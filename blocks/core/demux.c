@@ -1,6 +1,8 @@
 /* Demux: splits its input vector into several outputs. */
 #include "blocks/core/core.h"
 
+#include <limits.h>
+#include <stddef.h>
 #include <string.h>
 
 enum { P_OUTPUTS = 0 };
@@ -18,13 +20,18 @@ static lb_status demux_setup(lb_setup *s)
         return LB_OK; /* the engine grows the port arrays and calls again */
     }
     if (lb__core_numel(p) > 1) {
-        int total = 0;
+        size_t total = 0; /* n widths of at most INT_MAX each: a size_t sum cannot wrap */
         for (int o = 0; o < n; o++) {
             s->out_width[o] = (int)p->v[o];
-            total += s->out_width[o];
+            total += (size_t)s->out_width[o];
         }
-        if (s->final && width != total) {
-            s->in_width[0] = total;
+        if (total > (size_t)INT_MAX) {
+            return lb__core_fail(s->host, "the outputs are %.4g values together: a signal holds "
+                                          "at most %d",
+                                 (double)total, INT_MAX);
+        }
+        if (s->final && (size_t)width != total) {
+            s->in_width[0] = (int)total;
         }
     } else if (width > 0) {
         if (width % n != 0) {

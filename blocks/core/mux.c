@@ -1,6 +1,8 @@
 /* Mux: concatenates its inputs into one vector. */
 #include "blocks/core/core.h"
 
+#include <limits.h>
+#include <stddef.h>
 #include <string.h>
 
 enum { P_INPUTS = 0 };
@@ -8,7 +10,8 @@ enum { P_INPUTS = 0 };
 static lb_status mux_setup(lb_setup *s)
 {
     const lb_param *p = &s->params[P_INPUTS];
-    int n = lb__core_port_count(p), total = 0;
+    int n = lb__core_port_count(p), unknown = 0;
+    size_t total = 0; /* n widths of at most INT_MAX each: a size_t sum cannot wrap */
     if (n == 0) {
         return lb__core_fail(s->host, "parameter 'inputs' must be a count >= 1 or a vector of "
                                       "input widths (integers >= 1)");
@@ -25,13 +28,18 @@ static lb_status mux_setup(lb_setup *s)
                 s->in_width[i] = w;
             }
         }
-        if (w == 0) {
-            total = -1;
-        } else if (total >= 0) {
-            total += w;
+        if (w <= 0) {
+            unknown = 1;
+        } else {
+            total += (size_t)w;
         }
     }
-    s->out_width[0] = total > 0 ? total : 0;
+    if (!unknown && total > (size_t)INT_MAX) {
+        return lb__core_fail(s->host, "the inputs are %.4g values together: a signal holds at "
+                                      "most %d",
+                             (double)total, INT_MAX);
+    }
+    s->out_width[0] = unknown ? 0 : (int)total;
     s->sample_time.kind = LB_SAMPLE_INHERITED;
     return LB_OK;
 }

@@ -9,8 +9,10 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "engine/core/budget.h"
 #include "engine/core/engine.h"
 #include "engine/core/plan.h"
+#include "engine/core/size.h"
 #include "solver/solver.h"
 
 #define PORT_CAP 64
@@ -525,24 +527,75 @@ static lb_status layout(lb_system *sys)
         if (!in->y_off) {
             return LB_ERR_NOMEM;
         }
+        /* Checked sums: a diagram may ask for any widths; an overflow leaves SIZE_MAX, which
+         * check_memory refuses. */
         for (int o = 0; o < in->n_out; o++) {
             in->y_off[o] = sys->n_signals;
-            sys->n_signals += (size_t)in->out_width[o];
+            lb__size_add(sys->n_signals, (size_t)in->out_width[o], &sys->n_signals);
         }
         in->x_off = sys->n_x;
-        sys->n_x += (size_t)in->n_x;
+        lb__size_add(sys->n_x, (size_t)in->n_x, &sys->n_x);
         in->z_off = sys->n_z;
-        sys->n_z += (size_t)in->n_z;
+        lb__size_add(sys->n_z, (size_t)in->n_z, &sys->n_z);
         in->zc_off = sys->n_zc;
-        sys->n_zc += (size_t)in->n_zc;
+        lb__size_add(sys->n_zc, (size_t)in->n_zc, &sys->n_zc);
         in->mode_off = sys->n_mode;
-        sys->n_mode += (size_t)in->n_mode;
+        lb__size_add(sys->n_mode, (size_t)in->n_mode, &sys->n_mode);
         in->work_off = sys->work_bytes;
-        sys->work_bytes += align16(in->work_size);
+        lb__size_add(sys->work_bytes, align16(in->work_size), &sys->work_bytes);
     }
     for (int l = 0; l < sys->n_logs; l++) {
         lb_logsig *g = &sys->logs[l];
         g->width = sys->insts[g->src.blk].out_width[g->src.port];
+    }
+    return LB_OK;
+}
+
+/* The values of one output row, or SIZE_MAX when the sum does not fit a size. */
+static size_t row_values(const lb_system *sys)
+{
+    size_t w = 0;
+    for (int l = 0; l < sys->n_logs; l++) {
+        if (lb__size_add(w, (size_t)sys->logs[l].width, &w) != 0) {
+            return SIZE_MAX;
+        }
+    }
+    return w;
+}
+
+/* The buffers of one run (every signal, state, derivative, surface, mode, the work memory and
+ * the output row, in bytes) and the parameter values together against the memory limit, and
+ * the output row against what lb_sink can carry: a few hundred bytes of diagram can ask for
+ * terabytes (a Mux of 500 inputs of 4M values, one signal logged a thousand times). */
+static lb_status check_memory(lb_system *sys, const lb_budget *b, lb_diag *diag)
+{
+    size_t row = row_values(sys), doubles = 0, bytes = 0, limit = lb__limit_size(b->lim.memory);
+    int row_int;
+    char what[400];
+    lb_loc at = lb__run_loc(sys);
+    int over = lb__size_add(doubles, sys->n_signals, &doubles) != 0 ||
+               lb__size_add_mul(&doubles, sys->n_x, 2) != 0 ||
+               lb__size_add(doubles, sys->n_z, &doubles) != 0 ||
+               lb__size_add(doubles, sys->n_zc, &doubles) != 0 ||
+               lb__size_add(doubles, sys->n_mode, &doubles) != 0 ||
+               lb__size_add(doubles, row, &doubles) != 0 ||
+               lb__size_add_mul(&bytes, doubles, sizeof(double)) != 0 ||
+               lb__size_add(bytes, sys->work_bytes, &bytes) != 0 ||
+               lb__size_add(bytes, b->param_bytes, &bytes) != 0;
+    if (over || bytes > limit) {
+        snprintf(what, sizeof what,
+                 "the run would need %s%.4g bytes (%.4g signal values, %.4g states, an output "
+                 "row of %.4g values, %.4g bytes of work memory and %.4g bytes of parameters)",
+                 over ? "more than " : "", (double)bytes, (double)sys->n_signals,
+                 (double)sys->n_x + (double)sys->n_z, (double)row, (double)sys->work_bytes,
+                 (double)b->param_bytes);
+        return lb__budget_refuse(diag, &at, "", "memory", b->lim.memory, what);
+    }
+    if (lb__size_to_int(row, &row_int) != 0) {
+        lb__diag_at(diag, LB_ERR_MODEL, &at, "",
+                    "the logged signals are %.4g values wide: an output row holds at most %d",
+                    (double)row, INT_MAX);
+        return LB_ERR_MODEL;
     }
     return LB_OK;
 }
@@ -723,6 +776,7 @@ static lb_status list_sorted(lb_system *sys)
 lb_status lb_system_compile(lb_context *ctx, const lb_model *m, lb_system **out, lb_diag *diag)
 {
     lb_system *sys;
+    lb_budget budget;
     lb_status st;
     *out = NULL;
     sys = lb__alloc(ctx, sizeof *sys);
@@ -733,6 +787,7 @@ lb_status lb_system_compile(lb_context *ctx, const lb_model *m, lb_system **out,
     sys->ctx = ctx;
     sys->model = m;
     sys->diag = diag;
+    lb__budget_open(ctx, &budget);
     st = lb__flatten(sys, diag);
     for (int b = 0; st == LB_OK && b < sys->n_insts; b++) {
         lb_inst *in = &sys->insts[b]; /* the instance array moved while it grew */
@@ -763,6 +818,10 @@ lb_status lb_system_compile(lb_context *ctx, const lb_model *m, lb_system **out,
     if (st == LB_OK) {
         st = layout(sys);
     }
+    if (st == LB_OK) {
+        st = check_memory(sys, &budget, diag);
+    }
+    lb__budget_close(ctx);
     sys->diag = NULL;
     if (st == LB_OK) {
         sys->hash = hash_system(sys);
@@ -905,10 +964,8 @@ int lb_system_loop_tear(const lb_system *sys, int k, int i, char *buf, size_t si
 
 int lb_system_logged_width(const lb_system *sys)
 {
-    int w = 0;
-    for (int l = 0; l < sys->n_logs; l++) {
-        w += sys->logs[l].width;
-    }
+    int w;
+    lb__size_to_int(row_values(sys), &w); /* the compiler refused a row that does not fit */
     return w;
 }
 

@@ -29,6 +29,8 @@ struct lb_context {
     lb_type_entry *types;
     int n_types, cap_types;
     struct lb_plugins *plugins; /* NULL until a plugin is loaded */
+    lb_limits limits;           /* struct_size 0: the defaults (budget.c) */
+    struct lb_budget *budget;   /* the compile going on in this context, else NULL */
 };
 
 /* engine/plugin/loader.c: unload every plugin (after the registry no longer needs them). */

@@ -11,6 +11,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "engine/core/budget.h"
 #include "engine/core/engine.h"
 #include "engine/core/suggest.h"
 
@@ -677,6 +678,17 @@ static lb_status create_block(flat *f, const lb_mblock *mb, lb_scope *scope, con
         lb__diag_at(f->diag, LB_ERR_MODEL, &mb->loc, path,
                     "unknown block type '%s' (block '%s')%s", mb->type, path,
                     type_suggest(f, mb->type, hint, sizeof hint));
+        lb__free(ctx, path);
+        return LB_ERR_MODEL;
+    }
+    if (ctx->budget && ctx->budget->lim.blocks > 0 &&
+        (double)sys->n_insts + 1 > ctx->budget->lim.blocks) {
+        /* Subsystems that include a file twice double the blocks per level: a few small files
+         * would otherwise take hours and gigabytes before anything else is checked. */
+        char what[160];
+        snprintf(what, sizeof what, "the diagram instantiates more than %d blocks (at '%s')",
+                 sys->n_insts, path);
+        lb__budget_refuse(f->diag, &mb->loc, "", "blocks", ctx->budget->lim.blocks, what);
         lb__free(ctx, path);
         return LB_ERR_MODEL;
     }

@@ -8,6 +8,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "engine/core/budget.h"
 #include "engine/core/engine.h"
 #include "engine/core/suggest.h"
 
@@ -215,7 +216,8 @@ static lb_status eval_in(lb_scope *scope, lb_pdef *self, const char *text, const
                     err.message, err.offset, text);
         return st;
     }
-    st = lb__expr_eval(e, lookup_tracked, &ec, out, &err);
+    st = lb__expr_eval_budget(e, lookup_tracked, &ec, lb__budget_expr(scope->index.ctx), out,
+                              &err);
     lb__expr_free(e);
     if (st != LB_OK) {
         if (!ec.failed) {

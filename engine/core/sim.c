@@ -17,6 +17,7 @@
 #include <string.h>
 #include <time.h>
 
+#include "engine/core/size.h"
 #include "engine/core/engine.h"
 #include "engine/core/plan.h"
 #include "engine/core/run.h"
@@ -124,7 +125,7 @@ lb_status lb__run_alloc(run *r)
 {
     const lb_system *sys = r->sys;
     lb_context *ctx = sys->ctx;
-    size_t n_ports_in = 0, n_ports_out = 0, width = 0;
+    size_t n_ports_in = 0, n_ports_out = 0, width = 0, loop_w = 0;
     int zw = 0;
     lb_carve c = {NULL, 0, 0};
     for (int b = 0; b < sys->n_insts; b++) {
@@ -132,14 +133,15 @@ lb_status lb__run_alloc(run *r)
         n_ports_out += (size_t)sys->insts[b].n_out;
     }
     for (int l = 0; l < sys->n_logs; l++) {
-        width += (size_t)sys->logs[l].width;
+        lb__size_add(width, (size_t)sys->logs[l].width, &width);
     }
-    if (width > (size_t)INT_MAX) {
-        return LB_ERR_NOMEM; /* a row wider than any buffer could hold */
-    }
-    r->row_width = (int)width;
     for (int k = 0; k < sys->n_loops; k++) {
-        zw += sys->loops[k].width;
+        lb__size_add(loop_w, (size_t)sys->loops[k].width, &loop_w);
+    }
+    /* The compiler refused rows and loops wider than an int (check_memory); this guards the
+     * arena against a system built some other way. */
+    if (lb__size_to_int(width, &r->row_width) != 0 || lb__size_to_int(loop_w, &zw) != 0) {
+        return LB_ERR_NOMEM;
     }
     run_layout(r, &c, n_ports_in, n_ports_out, zw);
     if (c.overflow) {

@@ -82,6 +82,25 @@ typedef int (*lb_expr_lookup)(void *user, const char *name, const lb_value **out
 lb_status lb__expr_eval(const lb_expr *e, lb_expr_lookup lookup, void *user, lb_value *out,
                         lb_expr_error *err);
 
+/* The work and memory an evaluation may take (engine/core/budget.c fills it from lb_limits):
+ * work is counted in arithmetic operations, estimated before each matrix product or power (n*k*m
+ * for a product, that times the number of products for ^) and counted as one per element of
+ * every intermediate value; memory is the bytes of the values evaluations return (what their
+ * callers keep). A refusal is LB_ERR_MODEL whose message names the limit (expr_flops,
+ * expr_flops_total or memory), its value and "--limit NAME=N". */
+typedef struct lb_expr_budget {
+    double flops;       /* one evaluation; <= 0: no limit */
+    double flops_total; /* every evaluation counted in *total; <= 0: no limit */
+    double *total;      /* running count of the work, may be NULL */
+    size_t bytes_limit; /* SIZE_MAX: no limit */
+    size_t *bytes;      /* running count of the bytes returned, may be NULL */
+    size_t bytes_base;  /* bytes already spent elsewhere under the same limit */
+} lb_expr_budget;
+
+/* lb__expr_eval within a budget (NULL: none). */
+lb_status lb__expr_eval_budget(const lb_expr *e, lb_expr_lookup lookup, void *user,
+                               lb_expr_budget *budget, lb_value *out, lb_expr_error *err);
+
 /* Value helpers. alloc may be NULL (the C library's); the value remembers it. */
 lb_status lb__value_alloc(lb_value *v, const lb_allocator *alloc, int rows, int cols); /* zeroed */
 lb_status lb__value_copy(lb_value *dst, const lb_allocator *alloc, const lb_value *src);

@@ -204,6 +204,10 @@ lb_status lb__expr_matmul(const lb_allocator *alloc, const lb_value *a, const lb
 lb_status lb__expr_mpower(const lb_allocator *alloc, const lb_value *a, const lb_value *b,
                           lb_value *out, int offset, lb_expr_error *err);
 lb_status lb__expr_transpose(const lb_allocator *alloc, const lb_value *a, lb_value *out);
+/* The operations lb__expr_matmul and lb__expr_mpower will do on these operands (0 for the cases
+ * they refuse or hand to the elementwise code, which the result's size pays for). */
+double lb__expr_matmul_cost(const lb_value *a, const lb_value *b);
+double lb__expr_mpower_cost(const lb_value *a, const lb_value *b);
 /* Horizontal (dim 2) or vertical (dim 1) concatenation of n parts; empty parts are skipped.
  * offsets[i] locates part i in the text for the error. */
 lb_status lb__expr_concat(const lb_allocator *alloc, int dim, const lb_value *parts,
@@ -219,7 +223,13 @@ typedef struct lb_expr_ctx {
     lb_expr_lookup lookup;
     void *user;
     lb_expr_error *err;
+    lb_expr_budget *budget; /* NULL: no limits */
+    double *work;           /* operations of this evaluation so far */
 } lb_expr_ctx;
+
+/* Count ops operations of the node at offset against the budget (before doing them, where they
+ * can be known): LB_OK, or LB_ERR_MODEL with the limit named in c->err. */
+lb_status lb__expr_charge(const lb_expr_ctx *c, double ops, int offset);
 
 /* Evaluate the subtree at node into out (initialized by the callee, empty on failure). */
 lb_status lb__expr_eval_node(const lb_expr_ctx *c, int node, lb_value *out);

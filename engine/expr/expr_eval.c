@@ -7,6 +7,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "engine/core/size.h"
 #include "engine/expr/expr_ast.h"
 
 static void value_clear(lb_value *v)
@@ -73,8 +74,16 @@ static lb_status apply_binary(const lb_expr_ctx *c, const lb_expr_node *n, const
 {
     switch (n->op) {
     case LB_OP_MUL:
+        if (lb__expr_charge(c, lb__expr_matmul_cost(a, b), n->offset) != LB_OK) {
+            value_clear(out);
+            return LB_ERR_MODEL;
+        }
         return lb__expr_matmul(c->e->alloc, a, b, out, n->offset, c->err);
     case LB_OP_POW:
+        if (lb__expr_charge(c, lb__expr_mpower_cost(a, b), n->offset) != LB_OK) {
+            value_clear(out);
+            return LB_ERR_MODEL;
+        }
         return lb__expr_mpower(c->e->alloc, a, b, out, n->offset, c->err);
     case LB_OP_DIV:
         if (numel(b) != 1) {
@@ -163,7 +172,51 @@ done:
     return rc;
 }
 
+lb_status lb__expr_charge(const lb_expr_ctx *c, double ops, int offset)
+{
+    lb_expr_budget *b = c->budget;
+    if (!b) {
+        return LB_OK;
+    }
+    *c->work += ops;
+    if (b->total) {
+        *b->total += ops;
+    }
+    if (b->flops > 0 && *c->work > b->flops) {
+        lb__expr_set_error(c->err, offset,
+                           "evaluating it takes more than the limit expr_flops = %.4g "
+                           "operations (raise it with --limit expr_flops=N)",
+                           b->flops);
+        return LB_ERR_MODEL;
+    }
+    if (b->flops_total > 0 && b->total && *b->total > b->flops_total) {
+        lb__expr_set_error(c->err, offset,
+                           "the diagram's expressions together take more than the limit "
+                           "expr_flops_total = %.4g operations (raise it with --limit "
+                           "expr_flops_total=N)",
+                           b->flops_total);
+        return LB_ERR_MODEL;
+    }
+    return LB_OK;
+}
+
+static lb_status eval_node(const lb_expr_ctx *c, int node, lb_value *out);
+
+/* Every value a node makes costs one operation per element (and the products and powers say
+ * beforehand what they will cost, in expr_matrix.c's terms, through apply_binary). */
 lb_status lb__expr_eval_node(const lb_expr_ctx *c, int node, lb_value *out)
+{
+    lb_status rc = eval_node(c, node, out);
+    if (rc == LB_OK && c->budget) {
+        rc = lb__expr_charge(c, (double)numel(out), c->e->nodes[node].offset);
+        if (rc != LB_OK) {
+            lb__value_free(out);
+        }
+    }
+    return rc;
+}
+
+static lb_status eval_node(const lb_expr_ctx *c, int node, lb_value *out)
 {
     const lb_expr_node *n = &c->e->nodes[node];
     value_clear(out);
@@ -200,8 +253,35 @@ lb_status lb__expr_eval_node(const lb_expr_ctx *c, int node, lb_value *out)
 lb_status lb__expr_eval(const lb_expr *e, lb_expr_lookup lookup, void *user, lb_value *out,
                         lb_expr_error *err)
 {
+    return lb__expr_eval_budget(e, lookup, user, NULL, out, err);
+}
+
+/* The bytes of a returned value against the memory limit: what the caller keeps. */
+static lb_status charge_bytes(lb_expr_budget *b, lb_value *out, lb_expr_error *err)
+{
+    size_t bytes, sum;
+    if (!b || !b->bytes) {
+        return LB_OK;
+    }
+    bytes = (size_t)numel(out) * sizeof(double);
+    if (lb__size_add(*b->bytes, bytes, b->bytes) != 0 ||
+        lb__size_add(*b->bytes, b->bytes_base, &sum) != 0 || sum > b->bytes_limit) {
+        lb__expr_set_error(err, 0,
+                           "its value (%dx%d) brings the parameters past the limit memory = "
+                           "%.4g bytes (raise it with --limit memory=N)",
+                           out->rows, out->cols, (double)b->bytes_limit);
+        lb__value_free(out);
+        return LB_ERR_MODEL;
+    }
+    return LB_OK;
+}
+
+lb_status lb__expr_eval_budget(const lb_expr *e, lb_expr_lookup lookup, void *user,
+                               lb_expr_budget *budget, lb_value *out, lb_expr_error *err)
+{
     lb_expr_ctx c;
     lb_status rc;
+    double work = 0;
     if (err) {
         err->offset = 0;
         err->message[0] = '\0';
@@ -215,7 +295,12 @@ lb_status lb__expr_eval(const lb_expr *e, lb_expr_lookup lookup, void *user, lb_
     c.lookup = lookup;
     c.user = user;
     c.err = err;
+    c.budget = budget;
+    c.work = &work;
     rc = lb__expr_eval_node(&c, e->root, out);
+    if (rc == LB_OK) {
+        rc = charge_bytes(budget, out, err);
+    }
     /* Out of memory is reported as such; everything else the user wrote is a model error. */
     if (rc != LB_OK && rc != LB_ERR_NOMEM) {
         rc = LB_ERR_MODEL;

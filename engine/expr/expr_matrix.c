@@ -60,6 +60,29 @@ static void mul_raw(const double *a, const double *b, double *c, int n, int k, i
     }
 }
 
+double lb__expr_matmul_cost(const lb_value *a, const lb_value *b)
+{
+    if (is_scalar(a) || is_scalar(b) || a->cols != b->rows) {
+        return 0;
+    }
+    return (double)a->rows * (double)a->cols * (double)b->cols;
+}
+
+/* Repeated squaring: a product per bit of |p| and one per set bit, and an inversion (about
+ * 2 n^3) for a negative p. */
+double lb__expr_mpower_cost(const lb_value *a, const lb_value *b)
+{
+    double n = a->rows, p, products = 0;
+    if (is_scalar(a) || !is_scalar(b) || a->rows != a->cols || !isfinite(b->v[0])) {
+        return 0;
+    }
+    p = fabs(b->v[0]);
+    if (p >= 1) {
+        products = 2.0 * (floor(log2(p)) + 1.0);
+    }
+    return n * n * n * (products + (b->v[0] < 0 ? 2.0 : 0.0));
+}
+
 lb_status lb__expr_matmul(const lb_allocator *alloc, const lb_value *a, const lb_value *b,
                           lb_value *out, int offset, lb_expr_error *err)
 {

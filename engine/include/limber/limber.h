@@ -75,6 +75,33 @@ const lb_block_type *lb_context_find_type(const lb_context *ctx, const char *nam
 /* Iterate over registered types in registration order; NULL past the end. */
 const lb_block_type *lb_context_type_at(const lb_context *ctx, int index);
 
+/* ---- limits (budgets against hostile or mistaken diagrams; docs/limits.md) ------------- */
+
+/* What one diagram may cost. A diagram is untrusted input: a small file can ask for an
+ * exponential number of blocks (subsystems that include a file twice), hours of expression work
+ * (ones(2048)*ones(2048)) or gigabytes of parameters and buffers. Each limit is checked before the
+ * work it bounds where that can be predicted, and a refusal is LB_ERR_MODEL (exit 2 in the CLI)
+ * naming the limit, its value and how to raise it. A value <= 0 or infinite means no limit. */
+typedef struct lb_limits {
+    size_t struct_size;
+    double blocks;           /* blocks one compiled diagram instantiates */
+    double expr_flops;       /* arithmetic operations of one expression's evaluation */
+    double expr_flops_total; /* ... of all expressions of one compile together */
+    double memory;           /* bytes: parameter values plus the buffers of one run */
+    double output_bytes;     /* bytes of one run's output file, estimated before the run */
+} lb_limits;
+
+/* The defaults (docs/limits.md). */
+void lb_limits_init(lb_limits *l);
+/* Set one limit from "NAME=VALUE" (the CLI's --limit): NAME one of blocks, expr_flops,
+ * expr_flops_total, memory, output_bytes; VALUE a number, "none" for no limit. LB_ERR_USAGE with
+ * a message naming the valid names or the bad value. */
+lb_status lb_limits_parse(lb_limits *l, const char *assignment, lb_diag *diag);
+/* The limits compiles and runs in ctx obey (copied; a short struct_size keeps the defaults of
+ * the fields it lacks). Until it is called, the defaults. */
+void lb_context_set_limits(lb_context *ctx, const lb_limits *l);
+void lb_context_get_limits(const lb_context *ctx, lb_limits *out);
+
 /* ---- models (the format-neutral diagram tree) ------------------------------------------ */
 
 typedef struct lb_model lb_model;
@@ -135,7 +162,8 @@ lb_status lb_system_block_info(const lb_system *sys, int index, lb_block_info *i
  * more than once when port-level feedthrough needs it). Returns -1 past the end. */
 int lb_system_sorted_at(const lb_system *sys, int i);
 int lb_system_state_count(const lb_system *sys);
-/* The number of values in one output row (the logged signals' widths summed). */
+/* The number of values in one output row (the logged signals' widths summed). A compiled
+ * system's row always fits an int: the compiler refuses wider ones. */
 int lb_system_logged_width(const lb_system *sys);
 
 /* Algebraic loops (solved by Newton on their tear signals at every evaluation). */
@@ -201,6 +229,11 @@ typedef struct lb_sim_options {
      * like the file's (finite; positive steps, tolerances and output step; max_step >= 0; stop
      * after start) and refused with its name, its value and this origin. */
     const char *origin;
+    /* Growth watchdog: stop the run (LB_ERR_SOLVER, naming the block, the state or output and
+     * the time) when a continuous or discrete state or a block output exceeds max_abs in
+     * magnitude at a major step. NAN: the diagram's setting max_abs, else none (only non-finite
+     * values stop a run). */
+    double max_abs;
 } lb_sim_options;
 
 void lb_sim_options_init(lb_sim_options *o);
@@ -228,6 +261,13 @@ typedef struct lb_sim_stats {
  * variable-step solvers). For records of a run. Returns an error for settings a run refuses. */
 lb_status lb_system_effective_options(const lb_system *sys, const lb_sim_options *opts,
                                       lb_sim_options *out, lb_diag *diag);
+
+/* Refuse a run whose output would exceed the context's output_bytes limit, estimated as rows x
+ * (logged values + 1 for the time) x bytes_per_value (the longest a number can be written in the
+ * caller's format, with its separator). LB_OK, LB_ERR_MODEL/LB_ERR_USAGE for settings a run
+ * refuses (as lb_system_effective_options), or LB_ERR_MODEL naming the limit. */
+lb_status lb_system_check_output(const lb_system *sys, const lb_sim_options *opts,
+                                 double bytes_per_value, lb_diag *diag);
 
 /* Run the compiled system from start to stop time, streaming rows to sink. On a solver failure
  * returns LB_ERR_SOLVER with the time and reason in diag; rows already delivered stay valid.

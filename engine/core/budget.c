@@ -1,0 +1,182 @@
+/*
+ * Budgets: the limits of lb_limits, their defaults, their names on the command line, and the
+ * checks that are not made where the work happens (the output estimate). See budget.h and
+ * docs/limits.md, whose table these defaults must match.
+ */
+#include <math.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "engine/core/budget.h"
+#include "engine/core/plan.h"
+#include "engine/core/size.h"
+
+/* The defaults: far above every diagram of the tree and its tests, far below what takes a
+ * machine down. A 16-file include chain (each file including the next twice) instantiates
+ * 65,536 blocks; ones(2048)*ones(2048) is 8.6e9 operations; 200 zeros(2048) are 6.7 GB. */
+#define DEFAULT_BLOCKS 50000.0
+#define DEFAULT_EXPR_FLOPS 1e8
+#define DEFAULT_EXPR_FLOPS_TOTAL 1e9
+#define DEFAULT_MEMORY 1073741824.0 /* 1 GiB */
+#define DEFAULT_OUTPUT_BYTES 1e10
+
+typedef struct limit_name {
+    const char *name;
+    size_t offset;
+} limit_name;
+
+static const limit_name names[] = {
+    {"blocks", offsetof(lb_limits, blocks)},
+    {"expr_flops", offsetof(lb_limits, expr_flops)},
+    {"expr_flops_total", offsetof(lb_limits, expr_flops_total)},
+    {"memory", offsetof(lb_limits, memory)},
+    {"output_bytes", offsetof(lb_limits, output_bytes)},
+};
+
+void lb_limits_init(lb_limits *l)
+{
+    memset(l, 0, sizeof *l);
+    l->struct_size = sizeof *l;
+    l->blocks = DEFAULT_BLOCKS;
+    l->expr_flops = DEFAULT_EXPR_FLOPS;
+    l->expr_flops_total = DEFAULT_EXPR_FLOPS_TOTAL;
+    l->memory = DEFAULT_MEMORY;
+    l->output_bytes = DEFAULT_OUTPUT_BYTES;
+}
+
+lb_status lb_limits_parse(lb_limits *l, const char *assignment, lb_diag *diag)
+{
+    const char *eq = strchr(assignment, '=');
+    size_t len = eq ? (size_t)(eq - assignment) : strlen(assignment);
+    char *end = NULL;
+    double v;
+    for (size_t k = 0; k < sizeof names / sizeof names[0]; k++) {
+        if (strlen(names[k].name) != len || strncmp(assignment, names[k].name, len) != 0) {
+            continue;
+        }
+        if (!eq) {
+            break;
+        }
+        if (strcmp(eq + 1, "none") == 0) {
+            v = INFINITY;
+        } else {
+            v = strtod(eq + 1, &end);
+            if (end == eq + 1 || *end != '\0' || !(v > 0)) {
+                lb__diag_at(diag, LB_ERR_USAGE, NULL, "",
+                            "limit '%s' needs a positive number or 'none', got '%s'",
+                            names[k].name, eq + 1);
+                return LB_ERR_USAGE;
+            }
+        }
+        *(double *)((char *)l + names[k].offset) = v;
+        return LB_OK;
+    }
+    lb__diag_at(diag, LB_ERR_USAGE, NULL, "",
+                "'%s' is not NAME=VALUE with NAME one of blocks, expr_flops, expr_flops_total, "
+                "memory, output_bytes",
+                assignment);
+    return LB_ERR_USAGE;
+}
+
+void lb__limits_of(const lb_context *ctx, lb_limits *out)
+{
+    lb_limits_init(out);
+    if (ctx->limits.struct_size > 0) {
+        /* A caller built against a shorter struct keeps the defaults of what it lacks. */
+        size_t n = ctx->limits.struct_size < sizeof *out ? ctx->limits.struct_size : sizeof *out;
+        memcpy((char *)out + sizeof out->struct_size,
+               (const char *)&ctx->limits + sizeof out->struct_size, n - sizeof out->struct_size);
+        out->struct_size = sizeof *out;
+    }
+}
+
+void lb_context_set_limits(lb_context *ctx, const lb_limits *l)
+{
+    lb_limits_init(&ctx->limits);
+    if (l && l->struct_size > sizeof l->struct_size) {
+        size_t n = l->struct_size < sizeof *l ? l->struct_size : sizeof *l;
+        memcpy((char *)&ctx->limits + sizeof l->struct_size, (const char *)l + sizeof l->struct_size,
+               n - sizeof l->struct_size);
+    }
+}
+
+void lb_context_get_limits(const lb_context *ctx, lb_limits *out)
+{
+    lb__limits_of(ctx, out);
+}
+
+size_t lb__limit_size(double limit)
+{
+    if (!(limit > 0) || !(limit < 18446744073709551616.0) || limit >= (double)SIZE_MAX) {
+        return SIZE_MAX;
+    }
+    return (size_t)limit;
+}
+
+void lb__budget_open(lb_context *ctx, lb_budget *b)
+{
+    memset(b, 0, sizeof *b);
+    lb__limits_of(ctx, &b->lim);
+    b->expr.flops = isfinite(b->lim.expr_flops) ? b->lim.expr_flops : 0;
+    b->expr.flops_total = isfinite(b->lim.expr_flops_total) ? b->lim.expr_flops_total : 0;
+    b->expr.total = &b->expr_total;
+    b->expr.bytes_limit = lb__limit_size(b->lim.memory);
+    b->expr.bytes = &b->param_bytes;
+    ctx->budget = b;
+}
+
+void lb__budget_close(lb_context *ctx)
+{
+    ctx->budget = NULL;
+}
+
+lb_expr_budget *lb__budget_expr(lb_context *ctx)
+{
+    return ctx && ctx->budget ? &ctx->budget->expr : NULL;
+}
+
+lb_status lb__budget_refuse(lb_diag *diag, const lb_loc *loc, const char *path, const char *name,
+                            double value, const char *what)
+{
+    lb__diag_at(diag, LB_ERR_MODEL, loc, path,
+                "%s: that exceeds the limit %s = %.4g (raise it with --limit %s=N)", what, name,
+                value, name);
+    return LB_ERR_MODEL;
+}
+
+/* ---- the output estimate ------------------------------------------------------------------- */
+
+lb_status lb_system_check_output(const lb_system *sys, const lb_sim_options *opts,
+                                 double bytes_per_value, lb_diag *diag)
+{
+    lb_limits lim;
+    plan p;
+    lb_status st;
+    double rows, bytes;
+    char what[256];
+    memset(&p, 0, sizeof p);
+    st = lb__make_plan(sys, opts, &p, diag);
+    lb__free(sys->ctx, p.stops);
+    if (st != LB_OK) {
+        return st;
+    }
+    lb__limits_of(sys->ctx, &lim);
+    if (!(lim.output_bytes > 0) || !isfinite(lim.output_bytes)) {
+        return LB_OK;
+    }
+    /* A row at every output instant and at the stop time (events add a few more). */
+    rows = floor((p.stop - p.t_begin) / p.dt_out) + 2;
+    bytes = rows * ((double)lb_system_logged_width(sys) + 1) * bytes_per_value;
+    if (bytes > lim.output_bytes) {
+        lb_loc at = lb__run_loc(sys);
+        snprintf(what, sizeof what,
+                 "the output would take about %.3g bytes (%.4g rows of %d values at up to %g "
+                 "bytes each)",
+                 bytes, rows, lb_system_logged_width(sys) + 1, bytes_per_value);
+        return lb__budget_refuse(diag, &at, "", "output_bytes", lim.output_bytes, what);
+    }
+    return LB_OK;
+}

@@ -55,6 +55,36 @@ int cli_model_edits(const char *cmd, lb_model *m, const cli_list *edits);
 /* Load a diagram file, printing the diagnostic on failure. Returns NULL on failure. */
 lb_model *cli_load(lb_context *ctx, const char *path);
 
+/* Budgets (tools/cli_limits.c): --limit NAME=VALUE, repeatable, on every command that compiles
+ * a diagram, and --max-abs X on those that simulate. */
+typedef struct cli_limits {
+    lb_limits lim;
+    double max_abs; /* NAN: not given */
+} cli_limits;
+/* The longest a number is in the CSV (shortest round-trip text, sign, exponent) with its comma:
+ * what the output estimate counts per value. */
+#define CLI_CSV_VALUE_BYTES 25.0
+void cli_limits_init(cli_limits *l);
+/* CLI_CUSTOM parsers: --limit into an lb_limits, --max-abs into a double (positive). */
+int cli_limit_parse(const char *cmd, const char *opt, const char *val, void *dst);
+int cli_max_abs_parse(const char *cmd, const char *opt, const char *val, void *dst);
+/* The option table entries; field is the cli_limits member of the command's struct S. */
+#define CLI_LIMIT_OPT(S, field)                                                                   \
+    {.name = "limit", .kind = CLI_CUSTOM, .metavar = "NAME=VALUE",                                 \
+     .offset = offsetof(S, field.lim), .parse = cli_limit_parse,                                   \
+     .help = "raise or lower a budget: blocks, expr_flops,\nexpr_flops_total, memory, "              \
+             "output_bytes ('none': no\nlimit; docs/limits.md); repeatable"}
+#define CLI_MAX_ABS_OPT(S, field)                                                                 \
+    {.name = "max-abs", .kind = CLI_CUSTOM, .metavar = "X", .offset = offsetof(S, field.max_abs), \
+     .parse = cli_max_abs_parse,                                                                   \
+     .help = "stop when a state or block output exceeds X in\nmagnitude (the growth watchdog)"}
+/* The limits into a context (NULL: nothing). */
+void cli_limits_apply(lb_context *ctx, const cli_limits *l);
+/* For a command not yet on the option tables (linearize): when argv[*i] is --limit (or
+ * --max-abs, when max_abs), parse its value, step *i past it and return 1; 0 for any other
+ * argument; -1 (message printed) for a bad or missing value. */
+int cli_limit_option(const char *cmd, int argc, char **argv, int *i, cli_limits *l, int max_abs);
+
 /* A CSV results sink (tools/csv.c): header "time,name,...", vectors as name[1],name[2],...,
  * numbers in their shortest round-trip text (tools/numfmt.h). Rows are buffered and written
  * whole with write(2): when 64 KiB are waiting, when a second has passed since the last write,

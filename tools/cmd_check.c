@@ -80,11 +80,18 @@ static void print_system(const char *file, const lb_system *sys)
     print_loops(sys);
 }
 
-static const cli_opt check_opts[] = {{.kind = CLI_INCLUDE, .include = cli_opts_plugin}, {0}};
+/* check's own options: the budgets. */
+typedef struct cli_limits_holder {
+    cli_limits limits;
+} cli_limits_holder;
+
+static const cli_opt check_opts[] = {{.kind = CLI_INCLUDE, .include = cli_opts_plugin},
+                                     CLI_LIMIT_OPT(cli_limits_holder, limits),
+                                     {0}};
 
 const cli_command cli_cmd_check = {
     .name = "check",
-    .synopsis = "FILE [--plugin PATH.so ...]",
+    .synopsis = "FILE [--plugin PATH.so ...] [--limit NAME=VALUE ...]",
     .summary = "validate a diagram and show blocks, states, order",
     .opts = check_opts,
     .pos_name = "diagram file",
@@ -98,11 +105,14 @@ int cmd_check(int argc, char **argv)
     lb_system *sys = NULL;
     lb_diag d;
     cli_common c;
+    cli_limits_holder own;
     int rc;
     cli_common_init(&c);
-    rc = cli_opts_parse(&cli_cmd_check, argc, argv, NULL, &c);
+    cli_limits_init(&own.limits);
+    rc = cli_opts_parse(&cli_cmd_check, argc, argv, &own, &c);
     if (rc == CLI_OK) {
         ctx = cli_context_with(&c.plugins);
+        cli_limits_apply(ctx, &own.limits);
         rc = ctx ? CLI_OK : CLI_BAD_INPUT;
     }
     if (rc == CLI_OK) {
@@ -110,7 +120,10 @@ int cmd_check(int argc, char **argv)
         rc = m ? CLI_OK : CLI_BAD_INPUT;
     }
     lb_diag_clear(&d);
-    if (rc == CLI_OK && lb_system_compile(ctx, m, &sys, &d) != LB_OK) {
+    if (rc == CLI_OK && (lb_system_compile(ctx, m, &sys, &d) != LB_OK ||
+                         lb_system_check_output(sys, NULL, CLI_CSV_VALUE_BYTES, &d) != LB_OK)) {
+        /* What run refuses before it starts, check refuses too: the output estimate of a run
+         * with the diagram's settings is the one check can make. */
         cli_print_diag(&d);
         rc = CLI_BAD_INPUT;
     } else if (rc == CLI_OK) {

@@ -28,6 +28,7 @@ static void lin_usage(FILE *f)
             "  --pade-order N        order of the delays' Pade approximants (2)\n"
             "  --solver, --step, --rtol, --atol, --max-step, --set NAME=EXPR\n"
             "                        settings of the simulation to the instants\n"
+            "  --limit NAME=VALUE, --max-abs X   budgets and the growth watchdog, as for run\n"
             "Signals are block.port, a block with one output, or a subsystem port; for\n"
             "--input and --output, an input port (block.u) means the signal that drives it.\n");
 }
@@ -113,6 +114,7 @@ typedef struct lin_args {
     list times, inputs, outputs, blocks, open;
     lb_lin_options lo;
     lb_sim_options so;
+    cli_limits limits; /* --limit, --max-abs */
 } lin_args;
 
 /* 1 when the models go to a MAT file: --format mat, mat73 or mat5, or no --format and -o NAME.mat
@@ -153,6 +155,13 @@ static int parse(lin_args *a, int argc, char **argv)
                            : strcmp(opt, "--loop") == 0       ? &a->loop
                            : strcmp(opt, "--solver") == 0     ? &a->so.solver
                                                               : NULL;
+        int lim = cli_limit_option("linearize", argc, argv, &i, &a->limits, 1);
+        if (lim != 0) {
+            if (lim < 0) {
+                return CLI_BAD_INPUT;
+            }
+            continue;
+        }
         if (strcmp(opt, "--help") == 0 || strcmp(opt, "-h") == 0) {
             lin_usage(stdout);
             return -1;
@@ -313,7 +322,9 @@ int cmd_linearize(int argc, char **argv)
     lb_lin_options_init(&a.lo);
     lb_sim_options_init(&a.so);
     a.so.origin = "the command line";
+    cli_limits_init(&a.limits);
     rc = parse(&a, argc, argv);
+    a.so.max_abs = a.limits.max_abs;
     if (rc < 0) {
         rc = CLI_OK; /* --help */
         goto done;
@@ -329,6 +340,7 @@ int cmd_linearize(int argc, char **argv)
         }
     }
     ctx = cli_context();
+    cli_limits_apply(ctx, &a.limits);
     m = ctx ? cli_load(ctx, a.file) : NULL;
     if (!m || apply_sets(m, argc, argv) != CLI_OK) {
         rc = CLI_BAD_INPUT;

@@ -458,6 +458,7 @@ typedef struct mc_args {
     int n_vary;
     double *at; /* every --stats-at list, joined */
     int n_at;
+    cli_limits limits; /* --limit, --max-abs (the output limit is per run's CSV) */
 } mc_args;
 
 static int parse_seed(const char *cmd, const char *opt, const char *text, void *dst)
@@ -546,6 +547,8 @@ static const cli_opt mc_opts[] = {
     {.kind = CLI_INCLUDE, .include = cli_opts_times},
     {.kind = CLI_INCLUDE, .include = cli_opts_solver},
     {.kind = CLI_INCLUDE, .include = cli_opts_plugin},
+    CLI_LIMIT_OPT(mc_args, limits),
+    CLI_MAX_ABS_OPT(mc_args, limits),
     {0}};
 
 #undef MC
@@ -593,6 +596,7 @@ static int parse_args(int argc, char **argv, mc_args *a)
     }
     a->file = a->c.args.val[0];
     a->opts = a->c.sim;
+    a->opts.max_abs = a->limits.max_abs;
     if (a->runs == 0) {
         fprintf(stderr, "limber mc: --runs N is required\n");
         return CLI_BAD_INPUT;
@@ -606,6 +610,14 @@ static int parse_args(int argc, char **argv, mc_args *a)
 }
 
 /* ---- the model --------------------------------------------------------------------------- */
+
+/* A context with the plugins and the limits of the command line. */
+static lb_context *mc_context(const mc_args *a)
+{
+    lb_context *ctx = cli_context_with(&a->c.plugins);
+    cli_limits_apply(ctx, &a->limits);
+    return ctx;
+}
 
 /* The diagram with --set and --log applied; NULL (message printed) on failure. */
 static lb_model *load_model(lb_context *ctx, const mc_args *a)
@@ -636,7 +648,7 @@ static int check_vary_names(const lb_model *m, const mc_args *a)
  * thread first also initializes the XML reader before threads use it. */
 static int validate(const mc_args *a)
 {
-    lb_context *ctx = cli_context_with(&a->c.plugins);
+    lb_context *ctx = mc_context(a);
     lb_model *m = ctx ? load_model(ctx, a) : NULL;
     lb_system *sys = NULL;
     int rc = m ? CLI_OK : CLI_BAD_INPUT;
@@ -647,9 +659,9 @@ static int validate(const mc_args *a)
         rc = CLI_BAD_INPUT;
     }
     if (rc == CLI_OK) {
-        /* The command line's settings over the file's, checked as every run will. */
-        lb_sim_options used;
-        if (lb_system_effective_options(sys, &a->opts, &used, &d) != LB_OK) {
+        /* The command line's settings over the file's, checked as every run will, and the
+         * size of one run's CSV. */
+        if (lb_system_check_output(sys, &a->opts, CLI_CSV_VALUE_BYTES, &d) != LB_OK) {
             cli_print_diag(&d);
             rc = CLI_BAD_INPUT;
         }
@@ -1132,7 +1144,7 @@ static long next_run(mc_campaign *c)
 static void *worker_main(void *arg)
 {
     mc_campaign *c = arg;
-    lb_context *ctx = cli_context_with(&c->a->c.plugins);
+    lb_context *ctx = mc_context(c->a);
     lb_model *m = ctx ? load_model(ctx, c->a) : NULL;
     double *params = malloc((size_t)c->a->n_vary * sizeof *params + 1);
     if (m && params) {
@@ -1264,7 +1276,7 @@ static int campaign(const mc_args *a)
     {
         /* One compiled system for the whole campaign when no parameter varies. A compile error
          * is left to the runs, which report it as before. */
-        lb_context *ctx = a->n_vary == 0 && c.n_runs > 0 ? cli_context_with(&a->c.plugins) : NULL;
+        lb_context *ctx = a->n_vary == 0 && c.n_runs > 0 ? mc_context(a) : NULL;
         lb_model *m = ctx ? load_model(ctx, a) : NULL;
         lb_system *sys = NULL;
         lb_diag d;
@@ -1308,6 +1320,7 @@ int cmd_mc(int argc, char **argv)
     a.seed = 1;
     a.n_shards = 1;
     a.jobs = 1;
+    cli_limits_init(&a.limits);
     rc = parse_args(argc, argv, &a);
     if (rc == CLI_OK) {
         rc = validate(&a);

@@ -33,6 +33,7 @@ typedef struct run_args {
     const char *resume;  /* --resume */
     double at;           /* --at; NAN when not given */
     const char *at_text; /* --at as typed, for messages */
+    cli_limits limits;   /* --limit, --max-abs */
 } run_args;
 
 /* ---- options ----------------------------------------------------------------------------- */
@@ -80,6 +81,8 @@ static const cli_opt run_opts[] = {
     {.name = "at", .kind = CLI_STRING, .metavar = "T", .offset = RUN(at_text),
      .help = "the time of the snapshot --resume starts from"},
     {.kind = CLI_INCLUDE, .include = cli_opts_plugin},
+    CLI_LIMIT_OPT(run_args, limits),
+    CLI_MAX_ABS_OPT(run_args, limits),
     {0}};
 
 #undef RUN
@@ -122,6 +125,7 @@ static int parse_args(int argc, char **argv, run_args *a)
     }
     a->file = a->c.args.val[0];
     a->opts = a->c.sim;
+    a->opts.max_abs = a->limits.max_abs;
     if (a->at_text && !cli_number("run", "--at", a->at_text, &a->at)) {
         return CLI_BAD_INPUT;
     }
@@ -653,6 +657,11 @@ static int simulate(lb_context *ctx, lb_model *m, run_args *a)
     if (rc == CLI_OK) {
         rc = plan_stops(a);
     }
+    if (rc == CLI_OK &&
+        lb_system_check_output(sys, &a->opts, CLI_CSV_VALUE_BYTES, &d) != LB_OK) {
+        cli_print_diag(&d);
+        rc = CLI_BAD_INPUT;
+    }
     if (rc == CLI_OK && a->traj) {
         rc = open_trajectory(sys, a, &w);
     }
@@ -696,12 +705,14 @@ int cmd_run(int argc, char **argv)
     cli_common_init(&a.c);
     a.at = NAN;
     a.format = -1;
+    cli_limits_init(&a.limits);
     rc = parse_args(argc, argv, &a);
     if (rc == CLI_OK) {
         rc = check_paths(&a);
     }
     if (rc == CLI_OK) {
         ctx = cli_context_with(&a.c.plugins);
+        cli_limits_apply(ctx, &a.limits);
         rc = ctx ? CLI_OK : CLI_BAD_INPUT;
     }
     if (rc == CLI_OK) {

@@ -66,7 +66,7 @@ lb_status lb_limits_parse(lb_limits *l, const char *assignment, lb_diag *diag)
             v = strtod(eq + 1, &end);
             if (end == eq + 1 || *end != '\0' || !(v > 0)) {
                 lb__diag_at(diag, LB_ERR_USAGE, NULL, "",
-                            "limit '%s' needs a positive number or 'none', got '%s'",
+                            "--limit %s needs a positive number or 'none', got '%s'",
                             names[k].name, eq + 1);
                 return LB_ERR_USAGE;
             }
@@ -75,7 +75,7 @@ lb_status lb_limits_parse(lb_limits *l, const char *assignment, lb_diag *diag)
         return LB_OK;
     }
     lb__diag_at(diag, LB_ERR_USAGE, NULL, "",
-                "'%s' is not NAME=VALUE with NAME one of blocks, expr_flops, expr_flops_total, "
+                "--limit '%s' is not NAME=VALUE with NAME one of blocks, expr_flops, expr_flops_total, "
                 "memory, output_bytes",
                 assignment);
     return LB_ERR_USAGE;

@@ -44,6 +44,7 @@ void lb_sim_options_init(lb_sim_options *o)
     o->output_step = NAN;
     o->zero_crossings = -1;
     o->seed = -1;
+    o->max_abs = NAN;
 }
 
 /* ---- setting up a run ------------------------------------------------------------------- */

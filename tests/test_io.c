@@ -375,8 +375,8 @@ static void test_xml_errors(void)
                  X, "t.xml", LB_ERR_MODEL,
                  "t.xml:2:29: error: unknown attribute 'stoptime' on <simulation> (known: "
                  "stop_time, start_time, solver, step, rtol, atol, max_step, output_step, "
-                 "algebraic_loops, loop_rtol, loop_atol, loop_max_iter, zero_crossings, seed); "
-                 "did you mean 'stop_time'?");
+                 "algebraic_loops, loop_rtol, loop_atol, loop_max_iter, zero_crossings, seed, "
+                 "max_abs); did you mean 'stop_time'?");
     EXPECT_ERROR("<?xml version=\"1.0\"?>\n<!-- c -->\n<!DOCTYPE diagram [\n"
                  "  <!ENTITY a \"aaaaaaaaaa\"><!ENTITY b \"&a;&a;&a;&a;&a;&a;\">\n]>\n"
                  "<diagram schema=\"1\" name=\"&b;\"/>",
@@ -459,7 +459,7 @@ static void test_json_errors(void)
         "{\"schema\": 1, \"simulation\": {\"stop\": 3}}", J, "t.json", LB_ERR_MODEL,
         "t.json:1:30: error: unknown key 'stop' in simulation (known: stop_time, "
         "start_time, solver, step, rtol, atol, max_step, output_step, algebraic_loops, "
-        "loop_rtol, loop_atol, loop_max_iter, zero_crossings, seed); did you mean "
+        "loop_rtol, loop_atol, loop_max_iter, zero_crossings, seed, max_abs); did you mean "
         "'stop_time'? (at /simulation/stop)");
     EXPECT_ERROR("{\"schema\": 1, \"parameters\": {\"k\": null}}", J, "t.json", LB_ERR_MODEL,
                  "t.json:1:35: error: a parameter value must be a number, string, boolean or "

@@ -21,7 +21,7 @@
 #define DEFAULT_EXPR_FLOPS 1e8
 #define DEFAULT_EXPR_FLOPS_TOTAL 1e9
 #define DEFAULT_MEMORY 1073741824.0 /* 1 GiB */
-#define DEFAULT_OUTPUT_BYTES 1e10
+#define DEFAULT_OUTPUT_BYTES 1e11
 
 typedef struct limit_name {
     const char *name;
@@ -75,8 +75,8 @@ lb_status lb_limits_parse(lb_limits *l, const char *assignment, lb_diag *diag)
         return LB_OK;
     }
     lb__diag_at(diag, LB_ERR_USAGE, NULL, "",
-                "--limit '%s' is not NAME=VALUE with NAME one of blocks, expr_flops, expr_flops_total, "
-                "memory, output_bytes",
+                "--limit '%s' is not NAME=VALUE with NAME one of blocks, expr_flops, "
+                "expr_flops_total, memory, output_bytes",
                 assignment);
     return LB_ERR_USAGE;
 }

@@ -626,7 +626,7 @@ static lb_status read_settings(lb_system *sys, lb_diag *diag)
                    {"step", &s->step},             {"rtol", &s->rtol},
                    {"atol", &s->atol},             {"max_step", &s->max_step},
                    {"output_step", &s->output_step}, {"loop_rtol", &s->loop_rtol},
-                   {"loop_atol", &s->loop_atol}};
+                   {"loop_atol", &s->loop_atol},     {"max_abs", &s->max_abs}};
         int done = 0;
         if (strcmp(p->name, "solver") == 0) {
             /* Checked with the other settings (lb__plan_check). */

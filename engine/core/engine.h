@@ -173,6 +173,7 @@ typedef struct lb_settings {
     double loop_rtol, loop_atol;
     int loop_max_iter;
     double seed; /* the noise sources' seed (a whole number) */
+    double max_abs; /* the growth watchdog's bound; 0: none */
 } lb_settings;
 
 struct lb_system {

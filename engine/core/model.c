@@ -339,13 +339,13 @@ int lb__mport_taken(lb_msys *s, const char *name)
 static const char *const setting_names[] = {
     "stop_time",      "start_time",  "solver",          "step",      "rtol",      "atol",
     "max_step",       "output_step", "algebraic_loops", "loop_rtol", "loop_atol", "loop_max_iter",
-    "zero_crossings", "seed",
+    "zero_crossings", "seed",        "max_abs",
 };
 
 const char *lb__setting_names(void)
 {
     return "stop_time, start_time, solver, step, rtol, atol, max_step, output_step, "
-           "algebraic_loops, loop_rtol, loop_atol, loop_max_iter, zero_crossings, seed";
+           "algebraic_loops, loop_rtol, loop_atol, loop_max_iter, zero_crossings, seed, max_abs";
 }
 
 const char *lb__setting_suggest(char *buf, size_t size, const char *name)

@@ -11,6 +11,7 @@
 #include <float.h>
 #include <math.h>
 #include <stdarg.h>
+#include <stddef.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -153,6 +154,22 @@ static const char *describe(const setting *s, char *buf, size_t size)
     return buf;
 }
 
+/* Beyond this magnitude time cannot resolve the steps a solver needs (its resolution there,
+ * 4 ulp, is 0.44): an adaptive solver starting at 1e100 fails its first error test because no
+ * step it may take moves t. Predictable, so a settings error rather than a solver failure. */
+#define MAX_TIME 1e15
+
+static lb_status check_magnitude(const checker *c, const setting *s)
+{
+    if (fabs(s->value) > MAX_TIME) {
+        return refuse(c, s,
+                      "setting '%s' (%g) is beyond +-%g: time there resolves only steps of %.3g "
+                      "or more",
+                      s->name, s->value, MAX_TIME, time_resolution(s->value, s->value));
+    }
+    return LB_OK;
+}
+
 static lb_status check_times(const checker *c, const setting *t0, const setting *stop)
 {
     lb_status st = check_finite(c, t0);
@@ -175,7 +192,8 @@ static lb_status check_times(const checker *c, const setting *t0, const setting 
         return refuse(c, s, "the run from start_time %g to stop_time %g is too long to represent",
                       t0->value, stop->value);
     }
-    return LB_OK;
+    st = check_magnitude(c, t0);
+    return st == LB_OK ? check_magnitude(c, stop) : st;
 }
 
 /* Relative tolerances below a double's precision cannot be met; 1 or more means no accuracy. */
@@ -282,7 +300,7 @@ lb_status lb__make_plan(const lb_system *sys, const lb_sim_options *o, plan *p, 
     lb_context *ctx = sys->ctx;
     const lb_settings *s = &sys->settings;
     checker c = {sys, lb__run_loc(sys), diag};
-    setting t0, stop, step, rtol, atol, max_step, out;
+    setting t0, stop, step, rtol, atol, max_step, out, max_abs;
     lb_sim_options none;
     lb_status st;
     lb_sim_options_init(&none);
@@ -303,6 +321,12 @@ lb_status lb__make_plan(const lb_system *sys, const lb_sim_options *o, plan *p, 
     atol = pick(&c, o, "atol", o->atol, s->atol);
     max_step = pick(&c, o, "max_step", o->max_step, s->max_step);
     out = pick(&c, o, "output_step", o->output_step, s->output_step);
+    /* A caller built before max_abs existed has a shorter struct: not given. */
+    max_abs = pick(&c, o, "max_abs",
+                   o->struct_size >= offsetof(lb_sim_options, max_abs) + sizeof o->max_abs
+                       ? o->max_abs
+                       : NAN,
+                   s->max_abs);
     st = check_times(&c, &t0, &stop);
     if (st == LB_OK && given(&step)) {
         st = check_finite(&c, &step);
@@ -326,10 +350,17 @@ lb_status lb__make_plan(const lb_system *sys, const lb_sim_options *o, plan *p, 
         st = check_finite(&c, &out);
         st = st == LB_OK ? check_duration(&c, &out, t0.value, stop.value) : st;
     }
+    if (st == LB_OK && given(&max_abs)) {
+        st = check_finite(&c, &max_abs);
+        if (st == LB_OK && !(max_abs.value > 0)) {
+            st = refuse(&c, &max_abs, "setting 'max_abs' must be positive, got %g", max_abs.value);
+        }
+    }
     if (st != LB_OK) {
         return st;
     }
     p->zero_crossings = o->zero_crossings >= 0 ? o->zero_crossings != 0 : s->zero_crossings;
+    p->max_abs = given(&max_abs) ? max_abs.value : 0;
     p->t0 = t0.value;
     p->stop = stop.value;
     memset(&p->set, 0, sizeof p->set);

@@ -15,6 +15,7 @@ typedef struct plan {
     double *stops;  /* snapshot instants, sorted, in (t_begin, stop] plus t_begin itself */
     int n_stops;
     int zero_crossings;
+    double max_abs; /* the growth watchdog's bound (states and outputs); 0: none */
     const lb_solver_ops *ops;
     lb_solver_settings set;
     /* The solvers' allocator (set.alloc points here): the context's, noting a failure in nomem

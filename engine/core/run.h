@@ -56,6 +56,10 @@ typedef struct lb_run {
     int *late;   /* blocks whose event must wait for inputs computed later in the order */
     int n_late;
     int check_dx; /* variable-step solvers: a non-finite derivative discards the step */
+    /* The first non-finite derivative since the last accepted step (bad_blk -1: none): what a
+     * variable-step solver's failure is blamed on. */
+    int bad_blk, bad_state;
+    double bad_t, bad_value;
     uint64_t seed; /* of the noise sources in this run */
     int nomem;     /* a host service ran out of memory: a block's failure is LB_ERR_NOMEM */
     int inject_blk; /* the block whose output gets inject_value added, -1 for none */

@@ -322,6 +322,28 @@ int lb__run_eval_minor(run *r, double t)
     return lb__run_walk_cont(r, t, 0);
 }
 
+/* Remember the first non-finite derivative (block, state, time) of the step being tried. */
+static void note_nonfinite(run *r, double t)
+{
+    const lb_system *sys = r->sys;
+    if (r->bad_blk >= 0) {
+        return;
+    }
+    for (int b = 0; b < sys->n_insts; b++) {
+        const lb_inst *in = &sys->insts[b];
+        for (int k = 0; k < in->n_x; k++) {
+            double v = r->dx[in->x_off + (size_t)k];
+            if (!isfinite(v)) {
+                r->bad_blk = b;
+                r->bad_state = k;
+                r->bad_t = t;
+                r->bad_value = v;
+                return;
+            }
+        }
+    }
+}
+
 static int rhs(void *user, double t, const double *x, double *dx)
 {
     run *r = user;
@@ -371,6 +393,7 @@ static int rhs(void *user, double t, const double *x, double *dx)
             sum += r->dx[i];
         }
         if (!isfinite(sum)) {
+            note_nonfinite(r, t);
             return 1;
         }
     }
@@ -695,6 +718,9 @@ static int check_finite(run *r, double t)
     for (; i < n; i++) {
         s0 += r->x[i];
     }
+    for (i = 0; i < sys->n_z; i++) {
+        s1 += r->z[i];
+    }
     if (isfinite(s0 + s1 + s2 + s3)) {
         return 0;
     }
@@ -709,8 +735,105 @@ static int check_finite(run *r, double t)
                 return -1;
             }
         }
+        for (int k = 0; k < in->n_z; k++) {
+            if (!isfinite(r->z[in->z_off + (size_t)k])) {
+                lb__inst_error(in, r->diag, LB_ERR_SOLVER,
+                               "simulation failed at t = %.17g: discrete state %d of block '%s' "
+                               "(%s) is %g (the model diverges)",
+                               t, k + 1, in->path, in->type->name, r->z[in->z_off + (size_t)k]);
+                return -1;
+            }
+        }
     }
     /* Finite values whose sum overflows: large, but not a failure. */
+    return 0;
+}
+
+/* Steps that stopped advancing: name the largest state, which is where a divergence shows (a
+ * chattering switch has ordinary states and says so by its small values). */
+static void report_stalled(run *r, const lb_loc *at, double t)
+{
+    const lb_system *sys = r->sys;
+    int bb = -1, bk = 0;
+    double big = -1;
+    for (int b = 0; b < sys->n_insts; b++) {
+        const lb_inst *in = &sys->insts[b];
+        for (int k = 0; k < in->n_x; k++) {
+            double v = fabs(r->x[in->x_off + (size_t)k]);
+            if (v > big) {
+                big = v;
+                bb = b;
+                bk = k;
+            }
+        }
+    }
+    if (r->bad_blk >= 0) {
+        const lb_inst *in = &sys->insts[r->bad_blk];
+        lb__inst_error(in, r->diag, LB_ERR_SOLVER,
+                       "simulation failed at t = %.17g: the solver's steps stopped advancing: "
+                       "the derivative of state %d of block '%s' (%s) is %g at t = %.17g (the "
+                       "model diverges or leaves the domain of a function)",
+                       t, r->bad_state + 1, in->path, in->type->name, r->bad_value, r->bad_t);
+        return;
+    }
+    if (bb < 0) {
+        lb__diag_at(r->diag, LB_ERR_SOLVER, at, "",
+                    "simulation failed at t = %.17g: the solver's steps stopped advancing "
+                    "(the model diverges or switches without end)",
+                    t);
+        return;
+    }
+    lb__inst_error(&sys->insts[bb], r->diag, LB_ERR_SOLVER,
+                   "simulation failed at t = %.17g: the solver's steps stopped advancing (the "
+                   "model diverges or switches without end); the largest state is state %d of "
+                   "block '%s' (%s), %g",
+                   t, bk + 1, sys->insts[bb].path, sys->insts[bb].type->name,
+                   r->x[sys->insts[bb].x_off + (size_t)bk]);
+}
+
+/* The growth watchdog (max_abs): a model that blows up without overflowing (a fixed step too
+ * large for a stiff mode gives 1e66 and exits 0 otherwise) stops, naming what grew. */
+static int check_states_bound(run *r, const plan *p, double t)
+{
+    const lb_system *sys = r->sys;
+    for (int b = 0; b < sys->n_insts; b++) {
+        const lb_inst *in = &sys->insts[b];
+        for (int k = 0; k < in->n_x + in->n_z; k++) {
+            int cont = k < in->n_x;
+            double v = cont ? r->x[in->x_off + (size_t)k] : r->z[in->z_off + (size_t)(k - in->n_x)];
+            if (fabs(v) > p->max_abs) {
+                lb__inst_error(in, r->diag, LB_ERR_SOLVER,
+                               "simulation stopped at t = %.17g: %s state %d of block '%s' (%s) "
+                               "is %g, beyond max_abs = %g",
+                               t, cont ? "continuous" : "discrete", cont ? k + 1 : k - in->n_x + 1,
+                               in->path, in->type->name, v, p->max_abs);
+                return -1;
+            }
+        }
+    }
+    return 0;
+}
+
+static int check_outputs_bound(run *r, const plan *p, double t)
+{
+    const lb_system *sys = r->sys;
+    for (int b = 0; b < sys->n_insts; b++) {
+        const lb_inst *in = &sys->insts[b];
+        for (int o = 0; o < in->n_out; o++) {
+            const double *y = r->sig + in->y_off[o];
+            for (int e = 0; e < in->out_width[o]; e++) {
+                if (fabs(y[e]) > p->max_abs) {
+                    char port[64];
+                    lb__inst_error(in, r->diag, LB_ERR_SOLVER,
+                                   "simulation stopped at t = %.17g: output '%s' (element %d) of "
+                                   "block '%s' (%s) is %g, beyond max_abs = %g",
+                                   t, lb__port_name(in, 0, o, port, sizeof port), e + 1,
+                                   in->path, in->type->name, y[e], p->max_abs);
+                    return -1;
+                }
+            }
+        }
+    }
     return 0;
 }
 
@@ -855,7 +978,16 @@ static lb_status loop(run *r, const plan *p, const lb_sink *sink, lb_sim_stats *
         lb_step_result res = p->ops->step(solver, limit, &t_new);
         const double *xs;
         if (res == LB_STEP_FAIL) {
-            if (!r->loop_msg[0]) {
+            if (r->bad_blk >= 0 && !r->loop_msg[0]) {
+                /* The solver gave up shrinking a step whose derivatives were not finite: the
+                 * model diverges, and the block it shows in first is named. */
+                const lb_inst *in = &sys->insts[r->bad_blk];
+                lb__inst_error(in, r->diag, LB_ERR_SOLVER,
+                               "simulation failed at t = %.17g: the derivative of state %d of "
+                               "block '%s' (%s) is %g (the model diverges); the solver says: %s",
+                               r->bad_t, r->bad_state + 1, in->path, in->type->name,
+                               r->bad_value, p->ops->message(solver));
+            } else if (!r->loop_msg[0]) {
                 lb__diag_at(r->diag, LB_ERR_SOLVER, at, "", "simulation failed: %s",
                             p->ops->message(solver));
             }
@@ -898,18 +1030,18 @@ static lb_status loop(run *r, const plan *p, const lb_sink *sink, lb_sim_stats *
         r->loop_msg[0] = 0; /* loop failures at rejected trial points are forgotten */
         xs = p->ops->state(solver);
         memcpy(r->x, xs, sys->n_x * sizeof *xs);
-        if (check_finite(r, t) != 0) {
+        if (check_finite(r, t) != 0 || (p->max_abs > 0 && check_states_bound(r, p, t) != 0)) {
             st = LB_ERR_SOLVER;
             break;
         }
         /* Steps that no longer move time (a state racing to overflow, a chattering switch)
          * would go on for ever: stop after a long run of them. */
         tiny = t - t_prev <= 1e-13 * fmax(1.0, fabs(t)) ? tiny + 1 : 0;
+        if (tiny == 0) {
+            r->bad_blk = -1; /* time advanced: the trial points before are forgotten */
+        }
         if (tiny > 1000) {
-            lb__diag_at(r->diag, LB_ERR_SOLVER, at, "",
-                        "simulation failed at t = %.17g: the solver's steps stopped advancing "
-                        "(the model diverges or switches without end)",
-                        t);
+            report_stalled(r, at, t);
             st = LB_ERR_SOLVER;
             break;
         }
@@ -940,6 +1072,10 @@ static lb_status loop(run *r, const plan *p, const lb_sink *sink, lb_sim_stats *
                          !lb__same_time(p->t0 + (double)(k_out - 1) * p->dt_out, t);
             int row = at_out || at_end;
             st = major_step(r, t, row);
+            if (st == LB_OK && p->max_abs > 0 && r->evaluated &&
+                check_outputs_bound(r, p, t) != 0) {
+                st = LB_ERR_SOLVER;
+            }
             if (st != LB_OK) {
                 break;
             }
@@ -1054,6 +1190,7 @@ lb_status lb_system_simulate(const lb_system *sys, const lb_sim_options *opts, c
         r.inject_value = opts->inject_value;
     }
     r.check_dx = p.ops->variable_step;
+    r.bad_blk = -1;
     r.stats = stats;
     r.opts = opts ? opts : &none_opts;
     r.seed = (uint64_t)(r.opts->seed >= 0 ? r.opts->seed : sys->settings.seed);

@@ -1,0 +1,178 @@
+#!/usr/bin/env bash
+# Budgets and the growth watchdog from the command line (docs/limits.md): small files that ask
+# for huge widths, exponentially many blocks, hours of expression work or gigabytes of
+# parameters are refused with exit 2 and a message naming the limit and --limit NAME=N; the
+# limit can be raised or lowered; --max-abs stops a run that blows up without overflowing.
+# The diagrams are generated here (some are tens of kilobytes).
+set -u
+limber=$1
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+fail=0
+checks=0
+bad() {
+    echo "FAIL: $*"
+    fail=1
+}
+
+# expect RC PATTERN CMD...: the command exits with RC and its stderr matches the grep pattern.
+expect() {
+    local want_rc=$1 pattern=$2
+    shift 2
+    checks=$((checks + 1))
+    "$@" >"$tmp/out" 2>"$tmp/err"
+    local rc=$?
+    if [ "$rc" != "$want_rc" ]; then
+        bad "$* exited $rc, expected $want_rc: $(head -c 400 "$tmp/err")"
+    elif [ -n "$pattern" ] && ! grep -q -- "$pattern" "$tmp/err"; then
+        bad "$*: stderr does not match '$pattern': $(head -c 400 "$tmp/err")"
+    fi
+}
+
+cd "$tmp" || exit 1
+
+# 1. One 4M-wide signal logged 1025 times (33 KB): the row's width wrapped an int and the row
+#    copy wrote past its buffer (SIGSEGV in linearize). Now the memory limit refuses it.
+{
+    echo '<diagram schema="1" name="wide"><simulation stop_time="1" solver="rk4" step="0.5"/>'
+    echo '<block name="c" type="Constant"><param name="value" value="zeros(4194304,1)"/></block>'
+    for i in $(seq 1 1025); do echo "<log signal=\"c.y\" name=\"s$i\"/>"; done
+    echo '</diagram>'
+} >wide.xml
+for cmd in check run; do
+    expect 2 "exceeds the limit memory = 1.074e+09 (raise it with --limit memory=N)" \
+        "$limber" $cmd wide.xml
+done
+expect 2 "exceeds the limit memory" "$limber" linearize wide.xml --at 0.5 --input c.y --output c.y
+# Raising memory does not make the row fit an int: a plain error, still not a crash.
+expect 2 "an output row holds at most 2147483647" "$limber" check wide.xml --limit memory=none
+
+# 2. A Mux of 500 inputs of 4M values: 16 GB of buffers; of 512, a signal wider than an int.
+mux() {
+    echo '<diagram schema="1" name="mux"><simulation stop_time="1" solver="rk4" step="0.5"/>'
+    echo '<block name="c" type="Constant"><param name="value" value="zeros(4194304,1)"/></block>'
+    echo "<block name=\"m\" type=\"Mux\"><param name=\"inputs\" value=\"$1\"/></block>"
+    for i in $(seq 1 "$1"); do echo "<connect from=\"c.y\" to=\"m.u$i\"/>"; done
+    echo '<log signal="m.y"/></diagram>'
+}
+mux 500 >mux500.xml
+mux 512 >mux512.xml
+expect 2 "the run would need 3.36[0-9e+]* bytes.*exceeds the limit memory" "$limber" run mux500.xml
+expect 2 "block 'm' (Mux): the inputs are 2.147e+09 values together: a signal holds at most" \
+    "$limber" check mux512.xml --limit memory=none
+
+# 3. Subsystems that include the next file twice: 16 files give 65,536 blocks (the budget stops
+#    at 50,000); 10 files (1,535 blocks) pass, unless the limit is lowered.
+chain() {
+    local n=$1 i
+    printf '<diagram schema="1" name="top"><simulation stop_time="1" solver="rk4" step="0.5"/>
+<block name="c" type="Constant"/><subsystem name="a" src="f1.xml"/><subsystem name="b" src="f1.xml"/>
+<block name="s" type="Sum"><param name="signs" value="++"/></block>
+<connect from="c.y" to="a.u"/><connect from="c.y" to="b.u"/>
+<connect from="a.y" to="s.u1"/><connect from="b.y" to="s.u2"/><log signal="s.y"/></diagram>\n' >f0.xml
+    for i in $(seq 1 $((n - 1))); do
+        if [ "$i" -eq $((n - 1)) ]; then
+            printf '<diagram schema="1" name="f%d"><inport name="u"/><outport name="y"/>
+<block name="g" type="Gain"/><connect from="u" to="g.u"/><connect from="g.y" to="y"/></diagram>\n' \
+                "$i" >"f$i.xml"
+        else
+            printf '<diagram schema="1" name="f%d"><inport name="u"/><outport name="y"/>
+<subsystem name="a" src="f%d.xml"/><subsystem name="b" src="f%d.xml"/>
+<block name="s" type="Sum"><param name="signs" value="++"/></block>
+<connect from="u" to="a.u"/><connect from="u" to="b.u"/>
+<connect from="a.y" to="s.u1"/><connect from="b.y" to="s.u2"/><connect from="s.y" to="y"/></diagram>\n' \
+                "$i" $((i + 1)) $((i + 1)) >"f$i.xml"
+        fi
+    done
+}
+mkdir chain16 chain10
+(cd chain16 && chain 16)
+(cd chain10 && chain 10)
+expect 2 "the diagram instantiates more than 50000 blocks.*exceeds the limit blocks = 5e+04 (raise it with --limit blocks=N)" \
+    "$limber" check chain16/f0.xml
+expect 0 "" "$limber" check chain10/f0.xml
+expect 2 "exceeds the limit blocks = 1000" "$limber" check chain10/f0.xml --limit blocks=1000
+expect 2 "exceeds the limit blocks = 1000" "$limber" run chain10/f0.xml --limit blocks=1000
+expect 0 "" "$limber" run chain10/f0.xml --limit blocks=2000 -o chain.csv
+
+# 4. Expression work: per parameter and per diagram, raised and lowered (a product of two
+#    100 x 100 matrices counts 1e6, and each of its three values 1e4).
+par() {
+    echo '<diagram schema="1" name="p"><parameters>'
+    local i
+    for i in $(seq 1 "$1"); do echo "<param name=\"A$i\" value=\"$2\"/>"; done
+    echo '</parameters><simulation stop_time="1" solver="rk4" step="0.5"/>'
+    echo '<block name="c" type="Constant"/><log signal="c.y"/></diagram>'
+}
+par 1 'ones(100)*ones(100)' >flops1.xml
+par 10 'ones(100)*ones(100)' >flops10.xml
+expect 0 "" "$limber" check flops1.xml
+expect 2 "evaluating it takes more than the limit expr_flops = 1e+05 operations (raise it with --limit expr_flops=N)" \
+    "$limber" check flops1.xml --limit expr_flops=1e5
+expect 2 "parameter 'A7'.*the limit expr_flops_total = 7e+06 operations (raise it with --limit expr_flops_total=N)" \
+    "$limber" check flops10.xml --limit expr_flops_total=7e6
+expect 2 "evaluating it takes more than the limit expr_flops = 1e+08" "$limber" check \
+    "$(par 1 'ones(2048)*ones(2048)' >mm.xml; echo mm.xml)"
+expect 2 "evaluating it takes more than the limit expr_flops = 1e+08" "$limber" run \
+    "$(par 1 'eye(2048)^1e300' >mp.xml; echo mp.xml)"
+
+# 5. Memory of parameters: 200 zeros(2048) in 9 KB would take 6.7 GB; the default (1 GiB) stops
+#    at the 32nd, a lower limit earlier.
+par 200 'zeros(2048)' >zeros.xml
+expect 2 "parameter 'A32' 'zeros(2048)': its value (2048x2048) brings the parameters past the limit memory = 1.074e+09 bytes (raise it with --limit memory=N)" \
+    "$limber" check zeros.xml
+expect 2 "parameter 'A3' 'zeros(2048)': its value (2048x2048) brings the parameters past the limit memory = 1e+08 bytes" \
+    "$limber" check zeros.xml --limit memory=1e8
+
+# 6. Output bytes, estimated before the run: refused by run, check and mc alike, and raised.
+cat >out.xml <<'XML'
+<diagram schema="1" name="out"><simulation stop_time="10" solver="rk4" step="1e-3"/>
+<block name="c" type="Constant"/><log signal="c.y"/></diagram>
+XML
+for cmd in check run; do
+    expect 2 "the output would take about 5e+05 bytes (1e+04 rows of 2 values at up to 25 bytes each): that exceeds the limit output_bytes = 1e+05 (raise it with --limit output_bytes=N)" \
+        "$limber" $cmd out.xml --limit output_bytes=1e5
+done
+expect 2 "exceeds the limit output_bytes = 1e+05" "$limber" mc out.xml --runs 2 -o mcdir \
+    --limit output_bytes=1e5
+[ -e mcdir/run_0.csv ] && bad "mc wrote a run past the output limit"
+expect 0 "" "$limber" run out.xml --limit output_bytes=1e6 -o out.csv
+checks=$((checks + 1))
+[ "$(wc -l <out.csv)" = 10002 ] || bad "the run within the raised limit wrote $(wc -l <out.csv) lines"
+
+# 7. Bad --limit values are usage errors.
+expect 2 "--limit 'bogus=1' is not NAME=VALUE with NAME one of blocks, expr_flops" \
+    "$limber" check out.xml --limit bogus=1
+expect 2 "--limit memory needs a positive number or 'none', got '0'" \
+    "$limber" run out.xml --limit memory=0
+expect 2 "--limit needs a value" "$limber" mc out.xml --runs 1 --limit
+
+# 8. The growth watchdog: fixed-step rk4 at h = 0.01 on x' = -1000 x returns 8e73 with exit 0
+#    (documented: only non-finite values stop a run by themselves); --max-abs stops it.
+cat >stiff.xml <<'XML'
+<diagram schema="1" name="stiff"><simulation stop_time="0.3" solver="rk4" step="0.01"/>
+<block name="x" type="Integrator"><param name="x0" value="1"/></block>
+<block name="k" type="Gain"><param name="K" value="-1000"/></block>
+<connect from="x.y" to="k.u"/><connect from="k.y" to="x.u"/><log signal="x.y"/></diagram>
+XML
+expect 0 "" "$limber" run stiff.xml -o stiff.csv
+checks=$((checks + 1))
+tail -n 1 stiff.csv | grep -q '^0.3,8.25[0-9]*e+73$' || bad "stiff rk4 without watchdog: $(tail -n 1 stiff.csv)"
+expect 1 "simulation stopped at t = 0.02: output 'y' (element 1) of block 'k' (Gain) is -8.4681e+07, beyond max_abs = 1e+06" \
+    "$limber" run stiff.xml --max-abs 1e6 -o stiff.csv
+expect 1 "simulation stopped at t = 0.01: output 'y' (element 1) of block 'k' (Gain) is -291000, beyond max_abs = 10000" \
+    "$limber" run stiff.xml --max-abs 1e4 -o stiff.csv
+# x' = x from 1: the state passes 1e6 at t = ln(1e6) = 13.8, the first step after it names it.
+cat >grow.xml <<'XML'
+<diagram schema="1" name="grow"><simulation stop_time="30" solver="rk4" step="0.1"/>
+<block name="x" type="Integrator"><param name="x0" value="1"/></block>
+<connect from="x.y" to="x.u"/><log signal="x.y"/></diagram>
+XML
+expect 1 "simulation stopped at t = 13.9[0-9]*: continuous state 1 of block 'x' (Integrator) is 1.08[0-9e+]*, beyond max_abs = 1e+06" \
+    "$limber" run grow.xml --max-abs 1e6 -o grow.csv
+expect 2 "--max-abs needs a positive bound" "$limber" run stiff.xml --max-abs -1
+expect 1 "beyond max_abs = 1e+06" "$limber" mc stiff.xml --runs 1 -o mcstiff --max-abs 1e6
+expect 2 "--max-abs needs a finite number" "$limber" run stiff.xml --max-abs nan
+
+echo "cli_limits: $checks checks"
+exit $fail

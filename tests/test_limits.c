@@ -1,0 +1,259 @@
+/*
+ * Budgets, checked sizes and numerical faults through the public API (docs/limits.md): the
+ * defaults of lb_limits are the documented ones, a context's limits reach its compiles, each
+ * refusal is LB_ERR_MODEL naming the limit, a raised limit lets the same diagram through, the
+ * output estimate and the growth watchdog (lb_sim_options.max_abs) stop what they should, and
+ * the size helpers refuse what overflows.
+ */
+#include <math.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <string.h>
+
+#include "engine/core/size.h"
+#include "limber/limber.h"
+#include "testlib.h"
+
+static lb_status compile_text(lb_context *ctx, const char *xml, lb_system **sys, lb_model **m,
+                              lb_diag *d)
+{
+    lb_status st;
+    lb_diag_clear(d);
+    *sys = NULL;
+    st = lb_model_load_string(ctx, xml, strlen(xml), LB_FORMAT_XML, "t.xml", m, d);
+    if (st != LB_OK) {
+        return st;
+    }
+    return lb_system_compile(ctx, *m, sys, d);
+}
+
+/* Compile xml in a fresh context with limits l (NULL: the defaults); the status and message. */
+static lb_status try_compile(const lb_limits *l, const char *xml, lb_diag *d)
+{
+    lb_context *ctx = lb_context_create(NULL);
+    lb_model *m = NULL;
+    lb_system *sys = NULL;
+    lb_status st;
+    if (l) {
+        lb_context_set_limits(ctx, l);
+    }
+    st = compile_text(ctx, xml, &sys, &m, d);
+    lb_system_destroy(sys);
+    lb_model_destroy(m);
+    lb_context_destroy(ctx);
+    return st;
+}
+
+static void test_defaults(void)
+{
+    lb_limits l, got;
+    lb_context *ctx = lb_context_create(NULL);
+    lb_diag d;
+    lb_limits_init(&l);
+    /* The table of docs/limits.md. */
+    CHECK(l.struct_size == sizeof l);
+    CHECK(l.blocks == 50000);
+    CHECK(l.expr_flops == 1e8);
+    CHECK(l.expr_flops_total == 1e9);
+    CHECK(l.memory == 1073741824.0);
+    CHECK(l.output_bytes == 1e11);
+    lb_context_get_limits(ctx, &got);
+    CHECK(memcmp(&got, &l, sizeof l) == 0);
+    /* Parsing: names, 'none', refusals. */
+    lb_diag_clear(&d);
+    CHECK(lb_limits_parse(&l, "blocks=12", &d) == LB_OK && l.blocks == 12);
+    CHECK(lb_limits_parse(&l, "memory=none", &d) == LB_OK && isinf(l.memory));
+    CHECK(lb_limits_parse(&l, "output_bytes=2.5e9", &d) == LB_OK && l.output_bytes == 2.5e9);
+    CHECK(lb_limits_parse(&l, "expr_flops_total=1e3", &d) == LB_OK && l.expr_flops_total == 1e3);
+    CHECK(lb_limits_parse(&l, "expr_flop=1", &d) == LB_ERR_USAGE);
+    CHECK(strstr(d.message, "NAME one of blocks, expr_flops") != NULL);
+    CHECK(lb_limits_parse(&l, "blocks", &d) == LB_ERR_USAGE);
+    CHECK(lb_limits_parse(&l, "blocks=-1", &d) == LB_ERR_USAGE);
+    CHECK(lb_limits_parse(&l, "blocks=1x", &d) == LB_ERR_USAGE);
+    CHECK(l.blocks == 12); /* a refused value leaves the limit as it was */
+    /* A caller built against a shorter struct (only blocks) keeps the other defaults. */
+    {
+        lb_limits shortl;
+        lb_limits_init(&shortl);
+        shortl.blocks = 7;
+        shortl.memory = 1; /* past its struct_size: ignored */
+        shortl.struct_size = offsetof(lb_limits, blocks) + sizeof shortl.blocks;
+        lb_context_set_limits(ctx, &shortl);
+        lb_context_get_limits(ctx, &got);
+        CHECK(got.blocks == 7 && got.memory == 1073741824.0 && got.struct_size == sizeof got);
+    }
+    lb_context_destroy(ctx);
+}
+
+static void test_blocks(void)
+{
+    static const char xml[] = "<diagram schema=\"1\"><block name=\"a\" type=\"Constant\"/>"
+                              "<block name=\"b\" type=\"Gain\"/><block name=\"c\" type=\"Gain\"/>"
+                              "<connect from=\"a.y\" to=\"b.u\"/><connect from=\"b.y\" to=\"c.u\"/>"
+                              "</diagram>";
+    lb_limits l;
+    lb_diag d;
+    lb_limits_init(&l);
+    l.blocks = 2;
+    CHECK(try_compile(&l, xml, &d) == LB_ERR_MODEL);
+    CHECK(strstr(d.message, "the diagram instantiates more than 2 blocks (at 'c')") != NULL);
+    CHECK(strstr(d.message, "the limit blocks = 2 (raise it with --limit blocks=N)") != NULL);
+    CHECK(d.line == 1);
+    l.blocks = 3;
+    CHECK(try_compile(&l, xml, &d) == LB_OK);
+    CHECK(try_compile(NULL, xml, &d) == LB_OK);
+}
+
+static void test_expressions(void)
+{
+    lb_limits l;
+    lb_diag d;
+    char xml[512];
+    lb_limits_init(&l);
+    /* ones(2048)*ones(2048): refused before the 8.6e9 operations (this test would take a
+     * minute otherwise). */
+    snprintf(xml, sizeof xml,
+             "<diagram schema=\"1\"><parameters><param name=\"A\" value=\"%s\"/></parameters>"
+             "<block name=\"c\" type=\"Constant\"/></diagram>",
+             "ones(2048)*ones(2048)");
+    CHECK(try_compile(NULL, xml, &d) == LB_ERR_MODEL);
+    CHECK(strstr(d.message, "the limit expr_flops = 1e+08 operations") != NULL);
+    /* 200^3 = 8e6 fits the default, not a limit of 1e6; a scalar power costs its elements. */
+    snprintf(xml, sizeof xml,
+             "<diagram schema=\"1\"><parameters><param name=\"A\" value=\"%s\"/></parameters>"
+             "<block name=\"c\" type=\"Constant\"/></diagram>",
+             "ones(200)*ones(200)");
+    CHECK(try_compile(NULL, xml, &d) == LB_OK);
+    l.expr_flops = 1e6;
+    CHECK(try_compile(&l, xml, &d) == LB_ERR_MODEL);
+    /* eye(n)^p counts 2 (floor(log2 p) + 1) products of n^3: eye(100)^1e300 is 2e9. */
+    snprintf(xml, sizeof xml,
+             "<diagram schema=\"1\"><block name=\"c\" type=\"Constant\"><param name=\"value\" "
+             "value=\"%s\"/></block></diagram>",
+             "eye(100)^1e300");
+    CHECK(try_compile(NULL, xml, &d) == LB_ERR_MODEL);
+    CHECK(strstr(d.path, "c") != NULL || strstr(d.message, "'value'") != NULL);
+    /* eye(100)^(2^20): 42 products of 1e6, a few hundredths of a second. */
+    snprintf(xml, sizeof xml,
+             "<diagram schema=\"1\"><block name=\"c\" type=\"Constant\"><param name=\"value\" "
+             "value=\"%s\"/></block></diagram>",
+             "eye(100)^1048576");
+    CHECK(try_compile(NULL, xml, &d) == LB_OK); /* 4.2e7 <= 1e8 */
+    l.expr_flops = 4e7;
+    CHECK(try_compile(&l, xml, &d) == LB_ERR_MODEL);
+    l.expr_flops = 0; /* no limit */
+    CHECK(try_compile(&l, xml, &d) == LB_OK);
+}
+
+static void test_memory(void)
+{
+    lb_limits l;
+    lb_diag d;
+    char xml[1024];
+    lb_limits_init(&l);
+    /* Four parameters of 1000 x 1000 are 32 MB: past a limit of 20 MB at the third. */
+    snprintf(xml, sizeof xml,
+             "<diagram schema=\"1\"><parameters><param name=\"A\" value=\"zeros(1000)\"/>"
+             "<param name=\"B\" value=\"zeros(1000)\"/><param name=\"C\" value=\"zeros(1000)\"/>"
+             "<param name=\"D\" value=\"zeros(1000)\"/></parameters>"
+             "<block name=\"c\" type=\"Constant\"/></diagram>");
+    CHECK(try_compile(NULL, xml, &d) == LB_OK);
+    l.memory = 20e6;
+    CHECK(try_compile(&l, xml, &d) == LB_ERR_MODEL);
+    CHECK(strstr(d.message, "parameter 'C'") != NULL);
+    CHECK(strstr(d.message, "the limit memory = 2e+07 bytes (raise it with --limit memory=N)") !=
+          NULL);
+    /* Signal buffers: a 4M-wide constant logged 300 times is a 10 GB row. */
+    {
+        char big[16384];
+        size_t n = (size_t)snprintf(big, sizeof big,
+                                    "<diagram schema=\"1\"><block name=\"c\" type=\"Constant\">"
+                                    "<param name=\"value\" value=\"zeros(4194304,1)\"/></block>");
+        for (int i = 0; i < 300; i++) {
+            n += (size_t)snprintf(big + n, sizeof big - n, "<log signal=\"c.y\" name=\"s%d\"/>", i);
+        }
+        snprintf(big + n, sizeof big - n, "</diagram>");
+        CHECK(try_compile(NULL, big, &d) == LB_ERR_MODEL);
+        CHECK(strstr(d.message, "an output row of 1.258e+09 values") != NULL);
+        CHECK(strstr(d.message, "exceeds the limit memory = 1.074e+09") != NULL);
+    }
+}
+
+/* The output estimate and the watchdog, through a compiled system. */
+static void test_run_checks(void)
+{
+    static const char xml[] =
+        "<diagram schema=\"1\"><simulation stop_time=\"30\" solver=\"rk4\" step=\"0.1\"/>"
+        "<block name=\"x\" type=\"Integrator\"><param name=\"x0\" value=\"1\"/></block>"
+        "<connect from=\"x.y\" to=\"x.u\"/><log signal=\"x.y\"/></diagram>";
+    lb_context *ctx = lb_context_create(NULL);
+    lb_model *m = NULL;
+    lb_system *sys = NULL;
+    lb_sim_options o;
+    lb_sim_stats stats;
+    lb_limits l;
+    lb_diag d;
+    CHECK(compile_text(ctx, xml, &sys, &m, &d) == LB_OK);
+    lb_sim_options_init(&o);
+    CHECK(isnan(o.max_abs));
+    /* 301 rows (+1 for the stop) of 2 values at 25 bytes: 15,100 bytes. */
+    CHECK(lb_system_check_output(sys, NULL, 25, &d) == LB_OK);
+    lb_limits_init(&l);
+    l.output_bytes = 15000;
+    lb_context_set_limits(ctx, &l);
+    CHECK(lb_system_check_output(sys, NULL, 25, &d) == LB_ERR_MODEL);
+    CHECK(strstr(d.message, "about 1.51e+04 bytes (302 rows of 2 values") != NULL);
+    l.output_bytes = 15100;
+    lb_context_set_limits(ctx, &l);
+    CHECK(lb_system_check_output(sys, NULL, 25, &d) == LB_OK);
+    /* Settings a run refuses are refused here too. */
+    o.output_step = 0;
+    CHECK(lb_system_check_output(sys, &o, 25, &d) == LB_ERR_USAGE);
+    o.output_step = NAN;
+    /* Without the watchdog x = e^t (rk4: (1 + h + h^2/2 + h^3/6 + h^4/24)^300) runs to the end;
+     * with it the run stops at the first step past the bound, naming the state. */
+    lb_diag_clear(&d);
+    CHECK(lb_system_simulate(sys, &o, NULL, &stats, &d) == LB_OK);
+    o.max_abs = 1e6;
+    lb_diag_clear(&d);
+    CHECK(lb_system_simulate(sys, &o, NULL, &stats, &d) == LB_ERR_SOLVER);
+    CHECK(strstr(d.message, "simulation stopped at t = 13.9") != NULL);
+    CHECK(strstr(d.message, "continuous state 1 of block 'x' (Integrator)") != NULL);
+    CHECK(strcmp(d.path, "x") == 0);
+    o.max_abs = -1;
+    lb_diag_clear(&d);
+    CHECK(lb_system_simulate(sys, &o, NULL, &stats, &d) == LB_ERR_USAGE);
+    CHECK(strstr(d.message, "setting 'max_abs' must be positive") != NULL);
+    lb_system_destroy(sys);
+    lb_model_destroy(m);
+    lb_context_destroy(ctx);
+}
+
+static void test_sizes(void)
+{
+    size_t r = 0;
+    int i = 0;
+    CHECK(lb__size_add(1, 2, &r) == 0 && r == 3);
+    CHECK(lb__size_add(SIZE_MAX, 1, &r) == -1 && r == SIZE_MAX);
+    CHECK(lb__size_mul(SIZE_MAX / 2, 2, &r) == 0 && r == SIZE_MAX - 1);
+    CHECK(lb__size_mul(SIZE_MAX / 2, 3, &r) == -1 && r == SIZE_MAX);
+    CHECK(lb__size_mul(0, SIZE_MAX, &r) == 0 && r == 0);
+    r = 10;
+    CHECK(lb__size_add_mul(&r, 4, 8) == 0 && r == 42);
+    CHECK(lb__size_add_mul(&r, SIZE_MAX, 2) == -1 && r == SIZE_MAX);
+    /* The 4M-wide signal logged 1025 times: 4,299,161,600 values wrap an int. */
+    CHECK(lb__size_add_mul(&(size_t){0}, 4194304, 1025) == 0);
+    CHECK(lb__size_to_int((size_t)4194304 * 1025, &i) == -1 && i == INT32_MAX);
+    CHECK(lb__size_to_int(2147483647, &i) == 0 && i == 2147483647);
+}
+
+int main(void)
+{
+    test_defaults();
+    test_blocks();
+    test_expressions();
+    test_memory();
+    test_run_checks();
+    test_sizes();
+    return lb_test_report("test_limits");
+}

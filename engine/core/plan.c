@@ -155,7 +155,7 @@ static const char *describe(const setting *s, char *buf, size_t size)
 }
 
 /* Beyond this magnitude time cannot resolve the steps a solver needs (its resolution there,
- * 4 ulp, is 0.44): an adaptive solver starting at 1e100 fails its first error test because no
+ * 4 ulp, is 0.89): an adaptive solver starting at 1e100 fails its first error test because no
  * step it may take moves t. Predictable, so a settings error rather than a solver failure. */
 #define MAX_TIME 1e15
 

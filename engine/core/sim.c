@@ -1148,6 +1148,7 @@ lb_status lb_system_effective_options(const lb_system *sys, const lb_sim_options
     out->output_step = p.dt_out;
     out->zero_crossings = p.zero_crossings;
     out->seed = opts && opts->seed >= 0 ? opts->seed : sys->settings.seed;
+    out->max_abs = p.max_abs > 0 ? p.max_abs : NAN;
     return LB_OK;
 }
 

@@ -66,8 +66,8 @@ lb_status lb_limits_parse(lb_limits *l, const char *assignment, lb_diag *diag)
             v = strtod(eq + 1, &end);
             if (end == eq + 1 || *end != '\0' || !(v > 0)) {
                 lb__diag_at(diag, LB_ERR_USAGE, NULL, "",
-                            "--limit %s needs a positive number or 'none', got '%s'",
-                            names[k].name, eq + 1);
+                            "--limit %s needs a positive number or 'none', got '%s'", names[k].name,
+                            eq + 1);
                 return LB_ERR_USAGE;
             }
         }
@@ -98,8 +98,8 @@ void lb_context_set_limits(lb_context *ctx, const lb_limits *l)
     lb_limits_init(&ctx->limits);
     if (l && l->struct_size > sizeof l->struct_size) {
         size_t n = l->struct_size < sizeof *l ? l->struct_size : sizeof *l;
-        memcpy((char *)&ctx->limits + sizeof l->struct_size, (const char *)l + sizeof l->struct_size,
-               n - sizeof l->struct_size);
+        memcpy((char *)&ctx->limits + sizeof l->struct_size,
+               (const char *)l + sizeof l->struct_size, n - sizeof l->struct_size);
     }
 }
 

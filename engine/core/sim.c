@@ -17,10 +17,10 @@
 #include <string.h>
 #include <time.h>
 
-#include "engine/core/size.h"
 #include "engine/core/engine.h"
 #include "engine/core/plan.h"
 #include "engine/core/run.h"
+#include "engine/core/size.h"
 #include "solver/newton.h"
 #include "solver/solver.h"
 

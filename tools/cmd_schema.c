@@ -57,6 +57,9 @@ static const setting settings[] = {
     {"loop_max_iter", NULL, "Iteration limit per loop solve, 1 to 1e6. Default 50."},
     {"zero_crossings", on_off, "on (default) or off: locate zero crossings."},
     {"seed", NULL, "Seed of the noise sources, a whole number from 0 to 2^53. Default 1."},
+    {"max_abs", NULL,
+     "Growth watchdog: stop the run when a state or block output exceeds it in magnitude, "
+     "positive. Default: none (docs/limits.md)."},
 };
 #define N_SETTINGS ((int)(sizeof settings / sizeof settings[0]))
 

@@ -95,6 +95,7 @@ typedef struct lin_args {
     lb_lin_options lo;
     long pade_order; /* 0: lb_lin_options' default */
     cli_common c;    /* c.sim: the solver settings; c.edits: --set; c.plugins */
+    cli_limits limits; /* --limit, --max-abs */
 } lin_args;
 
 /* --input, --output, --blocks and --open: names separated by commas, repeatable. */
@@ -145,6 +146,8 @@ static const cli_opt lin_opts[] = {
     {.kind = CLI_INCLUDE, .include = cli_opts_set},
     {.kind = CLI_INCLUDE, .include = cli_opts_plugin},
     {.kind = CLI_INCLUDE, .include = cli_opts_quiet},
+    CLI_LIMIT_OPT(lin_args, limits),
+    CLI_MAX_ABS_OPT(lin_args, limits),
     {0}};
 
 #undef LIN
@@ -283,13 +286,16 @@ int cmd_linearize(int argc, char **argv)
     memset(&a, 0, sizeof a);
     a.format = -1;
     lb_lin_options_init(&a.lo);
+    cli_limits_init(&a.limits);
     cli_common_init(&a.c);
     rc = parse(&a, argc, argv);
+    a.c.sim.max_abs = a.limits.max_abs;
     if (rc != CLI_OK) {
         rc = rc == CLI_HELP_SHOWN ? CLI_OK : rc;
         goto done;
     }
     ctx = cli_context_with(&a.c.plugins);
+    cli_limits_apply(ctx, &a.limits);
     m = ctx ? cli_load(ctx, a.file) : NULL;
     if (!m || cli_model_edits("linearize", m, &a.c.edits) != CLI_OK) {
         rc = CLI_BAD_INPUT;

@@ -29,6 +29,8 @@ struct lb_context {
     lb_type_entry *types;
     int n_types, cap_types;
     struct lb_plugins *plugins; /* NULL until a plugin is loaded */
+    lb_limits limits;           /* struct_size 0: the defaults (budget.c) */
+    struct lb_budget *budget;   /* the compile going on in this context, else NULL */
 };
 
 /* engine/plugin/loader.c: unload every plugin (after the registry no longer needs them). */
@@ -171,6 +173,7 @@ typedef struct lb_settings {
     double loop_rtol, loop_atol;
     int loop_max_iter;
     double seed; /* the noise sources' seed (a whole number) */
+    double max_abs; /* the growth watchdog's bound; 0: none */
 } lb_settings;
 
 struct lb_system {

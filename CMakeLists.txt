@@ -91,6 +91,12 @@ target_link_libraries(limber PRIVATE limber_static Threads::Threads)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(MATIO REQUIRED IMPORTED_TARGET matio)
 target_link_libraries(limber PRIVATE PkgConfig::MATIO)
+# limber plot draws with PLplot (its cairo drivers for PNG and PDF, its svg driver for SVG),
+# the APNG frames are compressed by zlib, limber draw lays diagrams out with Graphviz
+# (docs/cli.md says why these).
+pkg_check_modules(PLPLOT REQUIRED IMPORTED_TARGET plplot)
+find_package(ZLIB REQUIRED)
+target_link_libraries(limber PRIVATE PkgConfig::PLPLOT ZLIB::ZLIB)
 
 include(cmake/install.cmake)
 # The schemas for editors (limber schema --xsd / --json; docs/format.md, "Editor support").

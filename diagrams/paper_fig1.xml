@@ -205,17 +205,18 @@
   <connect from="kd.y" to="law.u2"/>
   <connect from="law.y" to="actuator.u"/>
 
-  <log signal="body.theta" name="theta"/>
-  <log signal="body.alpha" name="alpha"/>
-  <log signal="body.q" name="q"/>
-  <log signal="actuator.delta" name="delta"/>
-  <log signal="gyro.y" name="q_gyro"/>
-  <log signal="beam.eta" name="eta"/>
-  <log signal="slosh.state" name="slosh"/>
-  <log signal="att_gyro.y" name="theta_gyro"/>
-  <log signal="gust.W" name="W"/>
-  <log signal="aero.My" name="My_aero"/>
-  <log signal="engine.My" name="My_engine"/>
-  <log signal="slosh.My" name="My_slosh"/>
-  <log signal="beam.w" name="w"/>
+  <log signal="body.theta" name="theta" unit="rad"/>
+  <log signal="body.alpha" name="alpha" unit="rad"/>
+  <log signal="body.q" name="q" unit="rad/s"/>
+  <log signal="actuator.delta" name="delta" unit="rad"/>
+  <log signal="gyro.y" name="q_gyro" unit="rad/s"/>
+  <log signal="beam.eta" name="eta" unit="kg^0.5 m"/>
+  <log signal="slosh.state" name="slosh" unit="rad, rad/s"/>
+  <log signal="att_gyro.y" name="theta_gyro" unit="rad"/>
+  <log signal="gust.W" name="W" unit="m/s"/>
+  <log signal="aero.My" name="My_aero" unit="N m"/>
+  <log signal="engine.My" name="My_engine" unit="N m"/>
+  <log signal="slosh.My" name="My_slosh" unit="N m"/>
+  <log signal="beam.w" name="w" unit="m"/>
+  <log signal="beam.w_s" name="w_sensor" unit="m"/>
 </diagram>

@@ -1,8 +1,9 @@
 /*
- * limber plot CSV [-o out.png] [options]: draw the signals of a `limber run` CSV against time as
- * a line chart and write it as a PNG, with no plotting or image library: the canvas, the font
- * and the PNG encoder are ours (canvas.c, font.c, png.c). With --animate, one vector signal is
- * drawn against its stations instead, one frame per chosen row, as an animated PNG
+ * limber plot CSV [-o out.png|.svg|.pdf] [options]: draw the signals of a `limber run` CSV
+ * against time, drawn by PLplot (plot_chart.c): panels stacked on one time axis, one per unit
+ * by default, each with its axis label and unit and a legend; stairs for discrete signals. The
+ * units and sample times come from the run's diagram (plot_meta.c). With --animate, one vector
+ * signal is drawn against its stations instead, one frame per chosen row, as an animated PNG
  * (plot_anim.c); this file only picks the columns, stations and rows for it.
  *
  * Every error (usage, a file that cannot be read, a malformed CSV, an unknown signal) exits with
@@ -13,24 +14,37 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "tools/canvas.h"
 #include "tools/cli.h"
 #include "tools/plot_anim.h"
-#include "tools/plot_axis.h"
-#include "tools/png.h"
+#include "tools/plot_chart.h"
+#include "tools/plot_meta.h"
 
-enum { PLOT_MIN_SIZE = 160, PLOT_MAX_SIZE = 16384 };
+enum { PLOT_MIN_SIZE = 160, PLOT_MAX_SIZE = 16384, PLOT_MAX_PANELS = 16 };
+/* The longest y label (names and units) that fits along a panel of the default height. */
+enum { LABEL_MAX = 18 };
 
 static void plot_usage(FILE *f)
 {
     fprintf(f, "usage: limber plot CSV [options]\n"
-               "  -o, --output FILE     write the PNG to FILE (default: CSV with .csv replaced\n"
-               "                        by .png)\n"
+               "  -o, --output FILE     write the chart to FILE: .png, .svg or .pdf (default:\n"
+               "                        CSV with .csv replaced by .png)\n"
                "  --signals A,B,...     columns to draw (default: all); a vector's name\n"
-               "                        selects all its elements (x gives x[1], x[2], ...)\n"
-               "  --width W, --height H image size in pixels (default 800 x 500, at least 160)\n"
+               "                        selects all its elements (x gives x[1], x[2], ...);\n"
+               "                        one panel per unit\n"
+               "  --panels A,B;C        the panels, top to bottom: ';' between panels, ','\n"
+               "                        between the signals of one (instead of --signals)\n"
+               "  --width W, --height H image size in pixels (default 800 x 500, taller for\n"
+               "                        more panels; at least 160)\n"
                "  --title T             title above the chart (default: the CSV file name;\n"
                "                        an empty T draws none)\n"
+               "  --xrange LO:HI        the time axis (default: the whole run)\n"
+               "  --yrange LO:HI        every panel's y axis (default: its data, with margins)\n"
+               "  --logx, --logy        logarithmic axes (values <= 0 are left out, and said)\n"
+               "  --stairs A,B,...      draw these signals as stairs (signals of discrete\n"
+               "                        blocks are drawn so anyway)\n"
+               "  --diagram FILE        the run's diagram, for units (<log unit=...>) and\n"
+               "                        sample times (default: the one the run's sidecar\n"
+               "                        CSV minus .csv plus .stats.json names, if any)\n"
                "  --animate SIGNAL      write an animated PNG of the vector SIGNAL drawn\n"
                "                        against its stations, one frame per chosen row\n"
                "  --stations x1,x2,...  the station coordinates of SIGNAL's elements\n"
@@ -42,8 +56,10 @@ static void plot_usage(FILE *f)
 }
 
 typedef struct plot_args {
-    const char *csv, *out, *signals, *title;
-    int w, h;
+    const char *csv, *out, *signals, *title, *panels, *stairs, *diagram;
+    int w, h;                       /* h 0: from the number of panels */
+    double xlo, xhi, ylo, yhi;      /* lo >= hi: not given */
+    int logx, logy;
     const char *animate, *stations; /* --animate and its options */
     int frames, every;              /* 0 when not given */
     double scale;
@@ -99,6 +115,22 @@ static int parse_count(const char *opt, const char *val, int *out)
     return CLI_OK;
 }
 
+/* LO:HI with LO < HI, both finite. */
+static int parse_range(const char *opt, const char *val, double *lo, double *hi)
+{
+    const char *colon = strchr(val, ':');
+    char buf[64];
+    if (colon && (size_t)(colon - val) < sizeof buf) {
+        snprintf(buf, sizeof buf, "%.*s", (int)(colon - val), val);
+        if (cli_number("plot", opt, buf, lo) && cli_number("plot", opt, colon + 1, hi) &&
+            isfinite(*lo) && isfinite(*hi) && *lo < *hi) {
+            return CLI_OK;
+        }
+    }
+    fprintf(stderr, "limber plot: %s needs LO:HI with LO < HI, got '%s'\n", opt, val);
+    return CLI_BAD_INPUT;
+}
+
 static int parse_anim_value(plot_args *a, const char *opt, const char *val)
 {
     a->anim_opt = 1;
@@ -133,6 +165,16 @@ static int parse_value(plot_args *a, const char *opt, const char *val)
         a->signals = val;
     } else if (strcmp(opt, "--title") == 0) {
         a->title = val;
+    } else if (strcmp(opt, "--panels") == 0) {
+        a->panels = val;
+    } else if (strcmp(opt, "--stairs") == 0) {
+        a->stairs = val;
+    } else if (strcmp(opt, "--diagram") == 0) {
+        a->diagram = val;
+    } else if (strcmp(opt, "--xrange") == 0) {
+        return parse_range(opt, val, &a->xlo, &a->xhi);
+    } else if (strcmp(opt, "--yrange") == 0) {
+        return parse_range(opt, val, &a->ylo, &a->yhi);
     } else if (strcmp(opt, "--width") == 0) {
         return parse_size(opt, val, &a->w);
     } else if (strcmp(opt, "--height") == 0) {
@@ -160,6 +202,16 @@ static int check_anim_args(const plot_args *a)
         fprintf(stderr, "limber plot: give --frames or --every, not both\n");
         return CLI_BAD_INPUT;
     }
+    if (a->panels && a->signals) {
+        fprintf(stderr, "limber plot: give --signals or --panels, not both\n");
+        return CLI_BAD_INPUT;
+    }
+    if (a->animate && (a->panels || a->stairs || a->logx || a->logy || a->xlo < a->xhi ||
+                       a->ylo < a->yhi)) {
+        fprintf(stderr, "limber plot: --animate draws its own axes: it cannot take --panels, "
+                        "--stairs, --xrange, --yrange, --logx or --logy\n");
+        return CLI_BAD_INPUT;
+    }
     return CLI_OK;
 }
 
@@ -167,7 +219,9 @@ static int parse_args(int argc, char **argv, plot_args *a)
 {
     for (int i = 1; i < argc; i++) {
         const char *opt = argv[i];
-        if (opt[0] == '-' && opt[1] != 0) {
+        if (strcmp(opt, "--logx") == 0 || strcmp(opt, "--logy") == 0) {
+            *(opt[5] == 'x' ? &a->logx : &a->logy) = 1;
+        } else if (opt[0] == '-' && opt[1] != 0) {
             if (i + 1 >= argc) {
                 fprintf(stderr, "limber plot: %s needs a value\n", opt);
                 return CLI_BAD_INPUT;
@@ -420,218 +474,268 @@ static int select_columns(const table *t, const plot_args *a, int **cols, int *n
     }
 }
 
-/* ---- axes -------------------------------------------------------------------------------- */
+/* ---- panels and curves ------------------------------------------------------------------- */
 
-typedef struct range {
-    double lo, hi;
-} range;
-
-/* Widen a range that is a single value, then add the 5% margins on both sides. */
-static range with_margins(double lo, double hi)
+/* The signal name of a column: x[2] belongs to x. */
+static size_t base_len(const char *col)
 {
-    range r;
-    if (hi == lo) {
-        double d = lo != 0 ? fabs(lo) * 0.1 : 1;
-        lo -= d;
-        hi += d;
-    }
-    r.lo = lo - 0.05 * (hi - lo);
-    r.hi = hi + 0.05 * (hi - lo);
-    return r;
+    const char *b = strchr(col, '[');
+    return b ? (size_t)(b - col) : strlen(col);
 }
 
-/* The ranges of time and of the chosen signals over the finite samples. */
-static int data_ranges(const table *t, const int *cols, int n, range *x, range *y)
+static int same_unit(const char *a, const char *b)
 {
-    double xlo = INFINITY, xhi = -INFINITY, ylo = INFINITY, yhi = -INFINITY;
-    for (size_t r = 0; r < t->nrow; r++) {
-        const double *row = t->v + r * (size_t)t->ncol;
-        if (!isfinite(row[0])) {
-            continue;
+    return (!a && !b) || (a && b && strcmp(a, b) == 0);
+}
+
+/* The columns that the comma list p[0..len) names, appended to cols[*n..]. */
+static int select_list(const table *t, const char *p, size_t len, const char *csv, int *cols,
+                       int *n)
+{
+    const char *end = p + len;
+    for (;;) {
+        const char *comma = memchr(p, ',', (size_t)(end - p));
+        size_t l = comma ? (size_t)(comma - p) : (size_t)(end - p);
+        int added = l ? select_name(t, p, l, cols, *n) : 0;
+        if (added == 0) {
+            no_signal(t, p, l, csv);
+            return CLI_BAD_INPUT;
         }
-        for (int k = 0; k < n; k++) {
-            double v = row[cols[k]];
-            if (isfinite(v)) {
-                xlo = fmin(xlo, row[0]);
-                xhi = fmax(xhi, row[0]);
-                ylo = fmin(ylo, v);
-                yhi = fmax(yhi, v);
+        *n += added;
+        if (!comma) {
+            return CLI_OK;
+        }
+        p = comma + 1;
+    }
+}
+
+typedef struct chart_plan {
+    cli_curve *curves;
+    cli_panel *panels;
+    char **ylabels;
+    int n_curves, n_panels;
+} chart_plan;
+
+static void plan_free(chart_plan *p)
+{
+    for (int k = 0; p->ylabels && k < p->n_panels; k++) {
+        free(p->ylabels[k]);
+    }
+    free(p->ylabels);
+    free(p->curves);
+    free(p->panels);
+}
+
+/* "theta, theta_gyro (rad)": the signals of the panel and their unit (or units). malloc'ed. */
+static char *panel_label(const table *t, const cli_plot_meta *m, const int *cols, int n)
+{
+    char names[160] = "", units[96] = "", *out;
+    int n_units = 0, first_unit = 1;
+    for (int k = 0; k < n; k++) {
+        const char *nm = t->names[cols[k]];
+        size_t len = base_len(nm), used = strlen(names);
+        const char *u = cli_plot_meta_unit(m, nm);
+        int seen = 0, unit_seen = 0;
+        for (int j = 0; j < k; j++) {
+            const char *o = t->names[cols[j]];
+            seen |= base_len(o) == len && strncmp(o, nm, len) == 0;
+            unit_seen |= same_unit(cli_plot_meta_unit(m, o), u);
+        }
+        if (!seen && used + len + 8 < sizeof names) {
+            snprintf(names + used, sizeof names - used, "%s%.*s", used ? ", " : "", (int)len, nm);
+        } else if (!seen && !strstr(names, ", ...")) {
+            snprintf(names + used, sizeof names - used, ", ...");
+        }
+        if (u && !unit_seen) {
+            size_t uu = strlen(units);
+            snprintf(units + uu, sizeof units - uu, "%s%s", first_unit ? "" : ", ", u);
+            first_unit = 0;
+            n_units++;
+        }
+    }
+    /* A label longer than a panel is high names the first signal only, or else the unit. */
+    if (n_units && strlen(names) + strlen(units) > LABEL_MAX) {
+        char *comma = strchr(names, ',');
+        if (comma && (size_t)(comma - names) + strlen(units) + 5 <= LABEL_MAX) {
+            strcpy(comma, ", ...");
+        } else {
+            names[0] = 0;
+        }
+    }
+    out = malloc(strlen(names) + strlen(units) + 4);
+    if (out) {
+        sprintf(out, !n_units ? "%s" : names[0] ? "%s (%s)" : "%s%s", names, units);
+    }
+    return out;
+}
+
+/* Order the chosen columns into panels: the --panels groups as given, or else one panel per
+ * unit in the order the units first appear (signals without a unit share one). */
+static int group_columns(const table *t, const plot_args *a, const cli_plot_meta *m, int *cols,
+                         int *starts, int *n_panels, int *n)
+{
+    *n = 0;
+    *n_panels = 0;
+    if (a->panels) {
+        const char *p = a->panels;
+        for (;;) {
+            const char *semi = strchr(p, ';');
+            size_t len = semi ? (size_t)(semi - p) : strlen(p);
+            if (*n_panels == PLOT_MAX_PANELS) {
+                fprintf(stderr, "limber plot: --panels gives more than %d panels\n",
+                        PLOT_MAX_PANELS);
+                return CLI_BAD_INPUT;
+            }
+            starts[(*n_panels)++] = *n;
+            if (select_list(t, p, len, a->csv, cols, n) != CLI_OK) {
+                return CLI_BAD_INPUT;
+            }
+            if (!semi) {
+                break;
+            }
+            p = semi + 1;
+        }
+        starts[*n_panels] = *n;
+        return CLI_OK;
+    }
+    {
+        int *chosen = NULL, n_chosen = 0, *done;
+        int rc = select_columns(t, a, &chosen, &n_chosen);
+        done = calloc((size_t)n_chosen + 1, sizeof *done);
+        if (rc != CLI_OK || !done) {
+            free(chosen);
+            free(done);
+            return CLI_BAD_INPUT;
+        }
+        for (int k = 0; k < n_chosen; k++) {
+            const char *u;
+            if (done[k]) {
+                continue;
+            }
+            if (*n_panels == PLOT_MAX_PANELS) {
+                fprintf(stderr, "limber plot: the signals have more than %d units: choose with "
+                                "--signals or --panels\n", PLOT_MAX_PANELS);
+                free(chosen);
+                free(done);
+                return CLI_BAD_INPUT;
+            }
+            starts[(*n_panels)++] = *n;
+            u = cli_plot_meta_unit(m, t->names[chosen[k]]);
+            for (int j = k; j < n_chosen; j++) {
+                if (!done[j] && same_unit(u, cli_plot_meta_unit(m, t->names[chosen[j]]))) {
+                    cols[(*n)++] = chosen[j];
+                    done[j] = 1;
+                }
             }
         }
-    }
-    if (!(xlo <= xhi)) {
-        fprintf(stderr, "limber plot: the chosen signals have no finite value to draw\n");
-        return CLI_BAD_INPUT;
-    }
-    *x = with_margins(xlo, xhi);
-    *y = with_margins(ylo, yhi);
-    if (!isfinite(x->hi - x->lo) || !isfinite(y->hi - y->lo)) {
-        fprintf(stderr, "limber plot: the values span too wide a range to draw\n");
-        return CLI_BAD_INPUT;
+        starts[*n_panels] = *n;
+        free(chosen);
+        free(done);
     }
     return CLI_OK;
 }
 
-/* ---- drawing ----------------------------------------------------------------------------- */
-
-typedef struct chart {
-    cli_canvas c;
-    int x0, y0, x1, y1; /* the plot area, inclusive */
-    range x, y;
-    double xstep, ystep;
-} chart;
-
-static const cli_rgb black = {0, 0, 0}, white = {255, 255, 255}, grid = {225, 225, 225},
-                     gray = {120, 120, 120};
-
-/* Tableau 10, the matplotlib default cycle: distinct on white and for most colour vision. */
-static cli_rgb palette(int k)
+/* The columns --stairs names (flags[col] = 1). */
+static int stairs_columns(const table *t, const plot_args *a, int *flags)
 {
-    static const cli_rgb p[] = {{31, 119, 180}, {255, 127, 14}, {44, 160, 44},  {214, 39, 40},
-                                {148, 103, 189}, {140, 86, 75}, {227, 119, 194}, {127, 127, 127},
-                                {188, 189, 34}, {23, 190, 207}};
-    return p[k % 10];
-}
-
-static int to_pixel(double v, range r, int p0, int p1)
-{
-    double p = p0 + (v - r.lo) / (r.hi - r.lo) * (p1 - p0);
-    return (int)lround(fmax(-1e6, fmin(1e6, p)));
-}
-
-static int px(const chart *ch, double t)
-{
-    return to_pixel(t, ch->x, ch->x0, ch->x1);
-}
-
-static int py(const chart *ch, double v)
-{
-    return to_pixel(v, ch->y, ch->y1, ch->y0); /* screen y grows downwards */
-}
-
-/* The widest y tick label, to size the left margin. */
-static int ylabel_width(const chart *ch)
-{
-    int w = 0;
-    char buf[64];
-    for (double v = ceil(ch->y.lo / ch->ystep) * ch->ystep; v <= ch->y.hi; v += ch->ystep) {
-        int lw;
-        cli_tick_label(buf, sizeof buf, v, ch->ystep);
-        lw = cli_text_width(buf, 1);
-        w = lw > w ? lw : w;
-    }
-    return w;
-}
-
-static void layout(chart *ch, int w, int h, const char *title)
-{
-    int top = title && *title ? 38 : 14;
-    ch->xstep = cli_tick_step(ch->x.lo, ch->x.hi, w / 110 > 2 ? w / 110 : 2);
-    ch->ystep = cli_tick_step(ch->y.lo, ch->y.hi, h / 70 > 2 ? h / 70 : 2);
-    ch->x0 = 10 + ylabel_width(ch) + 4 + 5;
-    ch->x1 = w - 20;
-    ch->y0 = top;
-    ch->y1 = h - 40;
-}
-
-static void draw_xaxis(chart *ch)
-{
-    char buf[64];
-    for (double t = ceil(ch->x.lo / ch->xstep) * ch->xstep; t <= ch->x.hi; t += ch->xstep) {
-        int x = px(ch, t);
-        cli_canvas_line(&ch->c, x, ch->y0 + 1, x, ch->y1 - 1, 1, grid);
-        cli_canvas_line(&ch->c, x, ch->y1, x, ch->y1 + 5, 1, black);
-        cli_tick_label(buf, sizeof buf, t, ch->xstep);
-        cli_canvas_text(&ch->c, x - cli_text_width(buf, 1) / 2, ch->y1 + 9, buf, 1, black);
-    }
-    cli_canvas_text(&ch->c, (ch->x0 + ch->x1 - cli_text_width("time", 1)) / 2, ch->y1 + 24,
-                    "time", 1, black);
-}
-
-static void draw_yaxis(chart *ch)
-{
-    char buf[64];
-    for (double v = ceil(ch->y.lo / ch->ystep) * ch->ystep; v <= ch->y.hi; v += ch->ystep) {
-        int y = py(ch, v);
-        cli_canvas_line(&ch->c, ch->x0 + 1, y, ch->x1 - 1, y, 1, grid);
-        cli_canvas_line(&ch->c, ch->x0 - 5, y, ch->x0, y, 1, black);
-        cli_tick_label(buf, sizeof buf, v, ch->ystep);
-        cli_canvas_text(&ch->c, ch->x0 - 9 - cli_text_width(buf, 1), y - 3, buf, 1, black);
-    }
-}
-
-static void draw_frame(chart *ch)
-{
-    cli_canvas_line(&ch->c, ch->x0, ch->y0, ch->x1, ch->y0, 1, black);
-    cli_canvas_line(&ch->c, ch->x0, ch->y1, ch->x1, ch->y1, 1, black);
-    cli_canvas_line(&ch->c, ch->x0, ch->y0, ch->x0, ch->y1, 1, black);
-    cli_canvas_line(&ch->c, ch->x1, ch->y0, ch->x1, ch->y1, 1, black);
-}
-
-/* One signal: a line between each pair of consecutive finite samples; a sample whose
- * predecessor is not finite (the first one, or after a nan) is drawn as a dot. */
-static void draw_curve(chart *ch, const table *t, int col, cli_rgb colour)
-{
-    int have = 0, lx = 0, ly = 0;
-    cli_canvas_clip(&ch->c, ch->x0 + 1, ch->y0 + 1, ch->x1 - 1, ch->y1 - 1);
-    for (size_t r = 0; r < t->nrow; r++) {
-        const double *row = t->v + r * (size_t)t->ncol;
-        int x, y;
-        if (!isfinite(row[0]) || !isfinite(row[col])) {
-            have = 0;
-            continue;
-        }
-        x = px(ch, row[0]);
-        y = py(ch, row[col]);
-        cli_canvas_line(&ch->c, have ? lx : x, have ? ly : y, x, y, 2, colour);
-        lx = x;
-        ly = y;
-        have = 1;
-    }
-    cli_canvas_unclip(&ch->c);
-}
-
-/* The legend, top right inside the plot area: a stroke and the name, both in the colour. */
-static void draw_legend(chart *ch, const table *t, const int *cols, int n)
-{
-    int tw = 0, bw, bh = n * 12 + 8, bx, by = ch->y0 + 8;
-    for (int k = 0; k < n; k++) {
-        int w = cli_text_width(t->names[cols[k]], 1);
-        tw = w > tw ? w : tw;
-    }
-    bw = tw + 36;
-    bx = ch->x1 - 8 - bw;
-    cli_canvas_fill(&ch->c, bx, by, bx + bw, by + bh, white);
-    cli_canvas_line(&ch->c, bx, by, bx + bw, by, 1, gray);
-    cli_canvas_line(&ch->c, bx, by + bh, bx + bw, by + bh, 1, gray);
-    cli_canvas_line(&ch->c, bx, by, bx, by + bh, 1, gray);
-    cli_canvas_line(&ch->c, bx + bw, by, bx + bw, by + bh, 1, gray);
-    for (int k = 0; k < n; k++) {
-        int y = by + 6 + 12 * k;
-        cli_canvas_line(&ch->c, bx + 6, y + 3, bx + 24, y + 3, 2, palette(k));
-        cli_canvas_text(&ch->c, bx + 30, y, t->names[cols[k]], 1, palette(k));
-    }
-}
-
-static int draw(chart *ch, const table *t, const int *cols, int n, const plot_args *a)
-{
-    if (cli_canvas_init(&ch->c, a->w, a->h, white) != 0) {
+    int *cols = malloc((size_t)t->ncol * sizeof *cols), n = 0;
+    const char *p = a->stairs;
+    if (!cols) {
         fprintf(stderr, "limber plot: out of memory\n");
         return CLI_BAD_INPUT;
     }
-    layout(ch, a->w, a->h, a->title);
-    draw_xaxis(ch);
-    draw_yaxis(ch);
-    for (int k = 0; k < n; k++) {
-        draw_curve(ch, t, cols[k], palette(k));
+    while (p) {
+        const char *comma = strchr(p, ',');
+        size_t len = comma ? (size_t)(comma - p) : strlen(p);
+        n = len ? select_name(t, p, len, cols, 0) : 0;
+        if (n == 0) {
+            fprintf(stderr, "limber plot: --stairs: ");
+            no_signal(t, p, len, a->csv);
+            free(cols);
+            return CLI_BAD_INPUT;
+        }
+        for (int k = 0; k < n; k++) {
+            flags[cols[k]] = 1;
+        }
+        p = comma ? comma + 1 : NULL;
     }
-    draw_frame(ch);
-    draw_legend(ch, t, cols, n);
-    if (a->title && *a->title) {
-        int w = cli_text_width(a->title, 2);
-        cli_canvas_text(&ch->c, (ch->x0 + ch->x1 - w) / 2, 12, a->title, 2, black);
-    }
+    free(cols);
     return CLI_OK;
+}
+
+static int make_plan(const table *t, const plot_args *a, const cli_plot_meta *m, chart_plan *pl)
+{
+    size_t most = (size_t)t->ncol * (strlen(a->panels ? a->panels : a->signals ? a->signals : "")
+                                     + 1);
+    int *cols = malloc(most * sizeof *cols), starts[PLOT_MAX_PANELS + 1], n = 0;
+    int *stairs = calloc((size_t)t->ncol, sizeof *stairs);
+    int rc = cols && stairs ? CLI_OK : CLI_BAD_INPUT;
+    if (rc != CLI_OK) {
+        fprintf(stderr, "limber plot: out of memory\n");
+    }
+    if (rc == CLI_OK) {
+        rc = group_columns(t, a, m, cols, starts, &pl->n_panels, &n);
+    }
+    if (rc == CLI_OK) {
+        rc = stairs_columns(t, a, stairs);
+    }
+    if (rc == CLI_OK) {
+        pl->curves = calloc((size_t)n, sizeof *pl->curves);
+        pl->panels = calloc((size_t)pl->n_panels, sizeof *pl->panels);
+        pl->ylabels = calloc((size_t)pl->n_panels, sizeof *pl->ylabels);
+        rc = pl->curves && pl->panels && pl->ylabels ? CLI_OK : CLI_BAD_INPUT;
+    }
+    for (int k = 0; rc == CLI_OK && k < n; k++) {
+        cli_curve *c = &pl->curves[k];
+        c->label = t->names[cols[k]];
+        c->x = t->v;
+        c->y = t->v + cols[k];
+        c->n = t->nrow;
+        c->stride = (size_t)t->ncol;
+        c->stairs = stairs[cols[k]] || cli_plot_meta_discrete(m, t->names[cols[k]]);
+    }
+    for (int k = 0; rc == CLI_OK && k < pl->n_panels; k++) {
+        cli_panel *p = &pl->panels[k];
+        p->first = starts[k];
+        p->n = starts[k + 1] - starts[k];
+        p->ylo = a->ylo;
+        p->yhi = a->yhi;
+        pl->ylabels[k] = panel_label(t, m, cols + p->first, p->n);
+        p->ylabel = pl->ylabels[k];
+        rc = p->ylabel ? CLI_OK : CLI_BAD_INPUT;
+    }
+    pl->n_curves = n;
+    free(cols);
+    free(stairs);
+    return rc;
+}
+
+static int draw_chart(const table *t, const plot_args *a, const cli_plot_meta *m,
+                      const char *out)
+{
+    chart_plan pl;
+    cli_chart c;
+    int rc;
+    memset(&pl, 0, sizeof pl);
+    rc = make_plan(t, a, m, &pl);
+    if (rc == CLI_OK) {
+        memset(&c, 0, sizeof c);
+        c.path = out;
+        c.w = a->w;
+        c.h = a->h ? a->h : pl.n_panels == 1 ? 500 : 100 + 150 * pl.n_panels;
+        c.title = a->title;
+        c.xlabel = "time (s)";
+        c.xlo = a->xlo;
+        c.xhi = a->xhi;
+        c.logx = a->logx;
+        c.logy = a->logy;
+        c.curves = pl.curves;
+        c.panels = pl.panels;
+        c.n_panels = pl.n_panels;
+        rc = cli_chart_write("plot", &c);
+    }
+    plan_free(&pl);
+    return rc;
 }
 
 /* ---- output ------------------------------------------------------------------------------ */
@@ -653,12 +757,6 @@ static char *default_output(const char *csv)
 }
 
 typedef int (*emit_fn)(FILE *f, const void *ctx);
-
-static int emit_still(FILE *f, const void *ctx)
-{
-    const cli_canvas *c = ctx;
-    return cli_png_write(f, c->px, c->w, c->h);
-}
 
 static int emit_anim(FILE *f, const void *ctx)
 {
@@ -795,7 +893,7 @@ static int anim_rows(const table *t, const plot_args *a, size_t **rows, int *fra
     return CLI_OK;
 }
 
-static int animate(const table *t, const plot_args *a, const char *out)
+static int animate(const table *t, const plot_args *a, const cli_plot_meta *m, const char *out)
 {
     cli_anim an;
     int *cols = NULL;
@@ -811,6 +909,14 @@ static int animate(const table *t, const plot_args *a, const char *out)
         rc = anim_rows(t, a, &rows, &an.frames);
     }
     if (rc == CLI_OK) {
+        size_t n = strlen(out);
+        if (n < 4 || strcmp(out + n - 4, ".png") != 0) {
+            fprintf(stderr, "limber plot: --animate writes an animated PNG: name it .png, not "
+                            "'%s'\n", out);
+            rc = CLI_BAD_INPUT;
+        }
+    }
+    if (rc == CLI_OK) {
         an.v = t->v;
         an.ncol = (size_t)t->ncol;
         an.rows = rows;
@@ -818,9 +924,10 @@ static int animate(const table *t, const plot_args *a, const char *out)
         an.stations = st;
         an.scale = a->scale;
         an.w = a->w;
-        an.h = a->h;
+        an.h = a->h ? a->h : 500;
         an.title = a->title;
         an.signal = a->animate;
+        an.unit = cli_plot_meta_unit(m, t->names[cols[0]]);
         rc = write_image(out, emit_anim, &an);
     }
     free(rows);
@@ -836,13 +943,43 @@ static const char *base_name(const char *path)
     return slash ? slash + 1 : path;
 }
 
+/* Units and sample times: from --diagram (an error if it cannot be read), or else from the
+ * diagram the run's sidecar names (a note if it cannot be read: the chart is drawn without). */
+static int load_meta(const plot_args *a, cli_plot_meta *m)
+{
+    char *diagram;
+    FILE *f;
+    if (a->diagram) {
+        return cli_plot_meta_load(a->diagram, m);
+    }
+    diagram = cli_plot_meta_sidecar_diagram(a->csv);
+    if (!diagram) {
+        return CLI_OK;
+    }
+    f = fopen(diagram, "r");
+    if (!f) {
+        fprintf(stderr, "limber plot: note: the run's diagram '%s' (from its sidecar) cannot be "
+                        "read (%s): no units; give --diagram\n", diagram, strerror(errno));
+    } else {
+        fclose(f);
+        if (cli_plot_meta_load(diagram, m) != CLI_OK) {
+            fprintf(stderr, "limber plot: note: drawn without units: the run's diagram '%s' "
+                            "did not load\n", diagram);
+            cli_plot_meta_free(m);
+        }
+    }
+    free(diagram);
+    return CLI_OK;
+}
+
 int cmd_plot(int argc, char **argv)
 {
     plot_args a;
     table t;
-    chart ch;
-    int *cols = NULL, n = 0, rc;
+    cli_plot_meta m;
+    int rc;
     char *out = NULL;
+    const char *path;
     for (int i = 1; i < argc; i++) {
         if (strcmp(argv[i], "--help") == 0 || strcmp(argv[i], "-h") == 0) {
             plot_usage(stdout);
@@ -851,39 +988,32 @@ int cmd_plot(int argc, char **argv)
     }
     memset(&a, 0, sizeof a);
     memset(&t, 0, sizeof t);
-    memset(&ch, 0, sizeof ch);
+    memset(&m, 0, sizeof m);
     a.w = 800;
-    a.h = 500;
     a.scale = 1;
     rc = parse_args(argc, argv, &a);
     if (rc == CLI_OK) {
         a.title = a.title ? a.title : base_name(a.csv);
-        rc = read_csv(a.csv, &t);
-    }
-    if (rc == CLI_OK) {
         out = a.out ? NULL : default_output(a.csv);
         rc = a.out || out ? CLI_OK : CLI_BAD_INPUT;
     }
-    if (rc == CLI_OK && a.animate) {
-        rc = animate(&t, &a, a.out ? a.out : out);
-        goto done;
+    path = a.out ? a.out : out;
+    if (rc == CLI_OK && !a.animate && !cli_chart_device(path)) {
+        fprintf(stderr, "limber plot: cannot tell the format of '%s': name it .png, .svg or "
+                        ".pdf\n", path);
+        rc = CLI_BAD_INPUT;
     }
     if (rc == CLI_OK) {
-        rc = select_columns(&t, &a, &cols, &n);
+        rc = read_csv(a.csv, &t);
     }
     if (rc == CLI_OK) {
-        rc = data_ranges(&t, cols, n, &ch.x, &ch.y);
+        rc = load_meta(&a, &m);
     }
     if (rc == CLI_OK) {
-        rc = draw(&ch, &t, cols, n, &a);
+        rc = a.animate ? animate(&t, &a, &m, path) : draw_chart(&t, &a, &m, path);
     }
-    if (rc == CLI_OK) {
-        rc = write_image(a.out ? a.out : out, emit_still, &ch.c);
-    }
-done:
     free(out);
-    free(cols);
-    cli_canvas_free(&ch.c);
+    cli_plot_meta_free(&m);
     table_free(&t);
     return rc;
 }

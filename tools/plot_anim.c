@@ -1,32 +1,27 @@
 /*
- * The frames of limber plot --animate. Each frame is drawn from scratch on one canvas: grid and
- * ticks, the undeformed axis (zero), the deflected line through the stations with a circle at
- * each mass point, and the frame's time in the top-left corner of the plot area.
+ * The frames of limber plot --animate, each drawn from scratch by PLplot into memory (its
+ * memcairo driver): grid and ticks, the undeformed axis (zero), the deflected line through the
+ * stations with a circle at each mass point, and the frame's time in the top-left corner of the
+ * plot area. The frames become an APNG (plot_apng.c).
  */
 #include <errno.h>
 #include <math.h>
 #include <stdio.h>
 
-#include "tools/canvas.h"
-#include "tools/plot_anim.h"
-#include "tools/plot_axis.h"
-#include "tools/png.h"
+#include <plplot.h>
+#include <stdlib.h>
+#include <string.h>
 
-enum { FPS = 25, MARKER_R = 4 };
+#include "tools/plot_anim.h"
+#include "tools/plot_apng.h"
+
+enum { FPS = 25 };
+/* Margins in pixels, as the still charts' (plot_chart.c). */
+enum { LEFT_PX = 96, RIGHT_PX = 24, TOP_PX = 34, TOP_NOTITLE_PX = 14, BOTTOM_PX = 56 };
 
 typedef struct span {
     double lo, hi;
 } span;
-
-typedef struct frame {
-    cli_canvas c;
-    int x0, y0, x1, y1; /* the plot area, inclusive */
-    span x, y;
-    double xstep, ystep;
-} frame;
-
-static const cli_rgb black = {0, 0, 0}, white = {255, 255, 255}, grid = {225, 225, 225},
-                     gray = {120, 120, 120}, blue = {31, 119, 180};
 
 /* Widen a single value, then add 5% on both sides; with no finite value at all, [-1, 1]. */
 static span with_margins(double lo, double hi)
@@ -72,167 +67,143 @@ static void ranges(const cli_anim *a, span *x, span *y)
     *y = with_margins(ylo, yhi);
 }
 
-static int to_pixel(double v, span s, int p0, int p1)
+/* Colour map 0: background, frame and text, grid, the undeformed axis, the line. */
+enum { COL_BG = 0, COL_FG = 1, COL_GRID = 2, COL_AXIS = 3, COL_LINE = 4 };
+
+static void set_colours(void)
 {
-    double p = p0 + (v - s.lo) / (s.hi - s.lo) * (p1 - p0);
-    return (int)lround(fmax(-1e6, fmin(1e6, p)));
+    plscol0(COL_BG, 255, 255, 255);
+    plscol0(COL_FG, 0, 0, 0);
+    plscol0(COL_GRID, 215, 215, 215);
+    plscol0(COL_AXIS, 120, 120, 120);
+    plscol0(COL_LINE, 31, 119, 180);
 }
 
-static int ylabel_width(const frame *fr)
+/* PLplot reads '#' as its escape character: double it so names are drawn as written. */
+static void escape_text(const char *s, char *buf, size_t n)
 {
-    int w = 0;
-    char buf[64];
-    for (double v = ceil(fr->y.lo / fr->ystep) * fr->ystep; v <= fr->y.hi; v += fr->ystep) {
-        int lw;
-        cli_tick_label(buf, sizeof buf, v, fr->ystep);
-        lw = cli_text_width(buf, 1);
-        w = lw > w ? lw : w;
-    }
-    return w;
-}
-
-static void layout(frame *fr, const cli_anim *a)
-{
-    int top = a->title && *a->title ? 50 : 26; /* room for the axis name above the plot */
-    fr->xstep = cli_tick_step(fr->x.lo, fr->x.hi, a->w / 110 > 2 ? a->w / 110 : 2);
-    fr->ystep = cli_tick_step(fr->y.lo, fr->y.hi, a->h / 70 > 2 ? a->h / 70 : 2);
-    fr->x0 = 10 + ylabel_width(fr) + 4 + 5;
-    fr->x1 = a->w - 20;
-    fr->y0 = top;
-    fr->y1 = a->h - 40;
-}
-
-static void draw_axes(frame *fr)
-{
-    char buf[64];
-    for (double s = ceil(fr->x.lo / fr->xstep) * fr->xstep; s <= fr->x.hi; s += fr->xstep) {
-        int x = to_pixel(s, fr->x, fr->x0, fr->x1);
-        cli_canvas_line(&fr->c, x, fr->y0 + 1, x, fr->y1 - 1, 1, grid);
-        cli_canvas_line(&fr->c, x, fr->y1, x, fr->y1 + 5, 1, black);
-        cli_tick_label(buf, sizeof buf, s, fr->xstep);
-        cli_canvas_text(&fr->c, x - cli_text_width(buf, 1) / 2, fr->y1 + 9, buf, 1, black);
-    }
-    for (double v = ceil(fr->y.lo / fr->ystep) * fr->ystep; v <= fr->y.hi; v += fr->ystep) {
-        int y = to_pixel(v, fr->y, fr->y1, fr->y0);
-        cli_canvas_line(&fr->c, fr->x0 + 1, y, fr->x1 - 1, y, 1, grid);
-        cli_canvas_line(&fr->c, fr->x0 - 5, y, fr->x0, y, 1, black);
-        cli_tick_label(buf, sizeof buf, v, fr->ystep);
-        cli_canvas_text(&fr->c, fr->x0 - 9 - cli_text_width(buf, 1), y - 3, buf, 1, black);
-    }
-}
-
-static void draw_labels(frame *fr, const cli_anim *a)
-{
-    char buf[160];
-    const char *xname = "station";
-    cli_canvas_text(&fr->c, (fr->x0 + fr->x1 - cli_text_width(xname, 1)) / 2, fr->y1 + 24, xname,
-                    1, black);
-    if (a->scale != 1) {
-        snprintf(buf, sizeof buf, "%s x %g", a->signal, a->scale);
-    } else {
-        snprintf(buf, sizeof buf, "%s", a->signal);
-    }
-    cli_canvas_text(&fr->c, fr->x0, fr->y0 - 14, buf, 1, black);
-    if (a->title && *a->title) {
-        int w = cli_text_width(a->title, 2);
-        cli_canvas_text(&fr->c, (fr->x0 + fr->x1 - w) / 2, 12, a->title, 2, black);
-    }
-    cli_canvas_line(&fr->c, fr->x0, fr->y0, fr->x1, fr->y0, 1, black);
-    cli_canvas_line(&fr->c, fr->x0, fr->y1, fr->x1, fr->y1, 1, black);
-    cli_canvas_line(&fr->c, fr->x0, fr->y0, fr->x0, fr->y1, 1, black);
-    cli_canvas_line(&fr->c, fr->x1, fr->y0, fr->x1, fr->y1, 1, black);
-}
-
-/* An open circle: a white disc with a ring of the line's colour, for a mass point. */
-static void draw_marker(cli_canvas *c, int cx, int cy, cli_rgb col)
-{
-    int r2 = MARKER_R * MARKER_R, in2 = (MARKER_R - 1) * (MARKER_R - 1);
-    for (int dy = -MARKER_R - 1; dy <= MARKER_R + 1; dy++) {
-        for (int dx = -MARKER_R - 1; dx <= MARKER_R + 1; dx++) {
-            int d2 = dx * dx + dy * dy;
-            if (d2 <= r2 + MARKER_R) {
-                cli_canvas_pixel(c, cx + dx, cy + dy, d2 < in2 ? white : col);
-            }
+    size_t k = 0;
+    for (; *s && k + 2 < n; s++) {
+        if (*s == '#') {
+            buf[k++] = '#';
         }
+        buf[k++] = *s;
+    }
+    buf[k] = 0;
+}
+
+static void draw_labels(const cli_anim *a)
+{
+    char name[160], buf[200];
+    escape_text(a->signal, name, sizeof name);
+    if (a->scale != 1) {
+        snprintf(buf, sizeof buf, "%s \xc3\x97 %g%s%s%s", name, a->scale, a->unit ? " (" : "",
+                 a->unit ? a->unit : "", a->unit ? ")" : "");
+    } else {
+        snprintf(buf, sizeof buf, "%s%s%s%s", name, a->unit ? " (" : "", a->unit ? a->unit : "",
+                 a->unit ? ")" : "");
+    }
+    plmtex("l", 6.2, 0.5, 0.5, buf);
+    plmtex("b", 2.8, 0.5, 0.5, "station");
+    if (a->title && *a->title) {
+        escape_text(a->title, buf, sizeof buf);
+        plschr(0, 1.1);
+        plmtex("t", 1.0, 0.5, 0.5, buf);
+        plschr(0, 0.9);
     }
 }
 
-/* The deflected line: segments between consecutive finite points, then the markers on top. */
-static void draw_line(frame *fr, const cli_anim *a, int f)
+/* The deflected line through the stations (a gap at a value that is not finite), an open
+ * circle at each mass point, over the undeformed axis. */
+static void draw_line(const cli_anim *a, int f, const span *x, PLFLT *px, PLFLT *py)
 {
-    int have = 0, lx = 0, ly = 0;
-    cli_canvas_clip(&fr->c, fr->x0 + 1, fr->y0 + 1, fr->x1 - 1, fr->y1 - 1);
-    {
-        int zero = to_pixel(0, fr->y, fr->y1, fr->y0);
-        cli_canvas_line(&fr->c, fr->x0 + 1, zero, fr->x1 - 1, zero, 1, gray);
-    }
-    for (int k = 0; k < a->n; k++) {
-        double v = value(a, f, k);
-        int x = to_pixel(a->stations[k], fr->x, fr->x0, fr->x1);
-        int y = to_pixel(v, fr->y, fr->y1, fr->y0);
-        if (!isfinite(v) || !isfinite(a->stations[k])) {
-            have = 0;
+    PLFLT zx[2] = {x->lo, x->hi}, zy[2] = {0, 0};
+    PLINT m = 0;
+    plcol0(COL_AXIS);
+    plline(2, zx, zy);
+    plcol0(COL_LINE);
+    plwidth(2);
+    for (int k = 0; k <= a->n; k++) {
+        double v = k < a->n ? value(a, f, k) : NAN;
+        if (k == a->n || !isfinite(v) || !isfinite(a->stations[k])) {
+            if (m > 1) {
+                plline(m, px, py);
+            }
+            if (m > 0) {
+                plssym(0, 1.4);
+                plpoin(m, px, py, 4); /* Hershey circle */
+            }
+            m = 0;
             continue;
         }
-        if (have) {
-            cli_canvas_line(&fr->c, lx, ly, x, y, 2, blue);
-        }
-        lx = x;
-        ly = y;
-        have = 1;
+        px[m] = a->stations[k];
+        py[m] = v;
+        m++;
     }
-    for (int k = 0; k < a->n; k++) {
-        double v = value(a, f, k);
-        if (isfinite(v) && isfinite(a->stations[k])) {
-            draw_marker(&fr->c, to_pixel(a->stations[k], fr->x, fr->x0, fr->x1),
-                        to_pixel(v, fr->y, fr->y1, fr->y0), blue);
-        }
-    }
-    cli_canvas_unclip(&fr->c);
+    plwidth(1);
 }
 
-static void draw_time(frame *fr, const cli_anim *a, int f)
+/* One frame into rgb (w x h RGB), drawn by PLplot's memory driver on cairo. */
+static void draw_frame(unsigned char *rgb, const cli_anim *a, int f, const span *x,
+                       const span *y, PLFLT *px, PLFLT *py)
 {
     char buf[64];
+    memset(rgb, 255, (size_t)a->w * (size_t)a->h * 3);
+    plsdev("memcairo");
+    plsmem(a->w, a->h, rgb);
+    set_colours();
+    plinit();
+    pladv(0);
+    plschr(0, 0.9);
+    plvpor(LEFT_PX / (double)a->w, 1 - RIGHT_PX / (double)a->w, BOTTOM_PX / (double)a->h,
+           1 - (a->title && *a->title ? TOP_PX : TOP_NOTITLE_PX) / (double)a->h);
+    plwind(x->lo, x->hi, y->lo, y->hi);
+    plcol0(COL_GRID);
+    plwidth(0.5);
+    plbox("g", 0, 0, "g", 0, 0);
+    plwidth(1);
+    plcol0(COL_FG);
+    plbox("bcnst", 0, 0, "bcnstv", 0, 0);
+    draw_labels(a);
+    draw_line(a, f, x, px, py);
+    plcol0(COL_FG);
     snprintf(buf, sizeof buf, "t = %.4g s", a->v[a->rows[f] * a->ncol]);
-    cli_canvas_text(&fr->c, fr->x0 + 8, fr->y0 + 8, buf, 2, black);
-}
-
-static void draw_frame(frame *fr, const cli_anim *a, int f)
-{
-    cli_canvas_fill(&fr->c, 0, 0, a->w - 1, a->h - 1, white);
-    draw_axes(fr);
-    draw_line(fr, a, f);
-    draw_labels(fr, a);
-    draw_time(fr, a, f);
+    plschr(0, 1.2);
+    plmtex("t", -1.6, 0.03, 0, buf);
+    plend();
 }
 
 int cli_plot_animate(FILE *f, const cli_anim *a)
 {
-    frame fr;
+    span x, y;
     cli_apng *png;
+    unsigned char *rgb = malloc((size_t)a->w * (size_t)a->h * 3);
+    PLFLT *px = malloc(((size_t)a->n + 1) * sizeof *px), *py = malloc(((size_t)a->n + 1) * sizeof *py);
     int rc = 0;
-    ranges(a, &fr.x, &fr.y);
-    layout(&fr, a);
-    if (cli_canvas_init(&fr.c, a->w, a->h, white) != 0) {
+    if (!rgb || !px || !py) {
+        free(rgb);
+        free(px);
+        free(py);
+        errno = ENOMEM;
         return -1;
     }
+    ranges(a, &x, &y);
     png = cli_apng_begin(f, a->w, a->h, a->frames, 1, FPS);
+    for (int k = 0; png && k < a->frames && rc == 0; k++) {
+        draw_frame(rgb, a, k, &x, &y, px, py);
+        rc = cli_apng_frame(png, rgb);
+    }
     if (!png) {
-        cli_canvas_free(&fr.c);
-        return -1;
-    }
-    for (int k = 0; k < a->frames && rc == 0; k++) {
-        draw_frame(&fr, a, k);
-        rc = cli_apng_frame(png, fr.c.px);
-    }
-    if (rc != 0) {
+        rc = -1;
+    } else if (rc != 0) {
         int e = errno; /* the frame's failure, not that too few frames were written */
         cli_apng_end(png);
         errno = e;
     } else {
         rc = cli_apng_end(png);
     }
-    cli_canvas_free(&fr.c);
+    free(rgb);
+    free(px);
+    free(py);
     return rc;
 }

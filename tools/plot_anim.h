@@ -21,6 +21,7 @@ typedef struct cli_anim {
     int w, h;               /* image size */
     const char *title;      /* above the chart; NULL or "" for none */
     const char *signal;     /* the signal's name, for the vertical axis */
+    const char *unit;       /* its unit, NULL for none */
 } cli_anim;
 
 /* Draw the frames and write them to f (borrowed) as an APNG at 25 frames per second. All

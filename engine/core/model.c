@@ -228,6 +228,7 @@ void lb__model_free(lb_model *m)
     for (i = 0; i < m->n_logs; i++) {
         lb__mem_free(ctx, m->logs[i].signal);
         lb__mem_free(ctx, m->logs[i].name);
+        lb__mem_free(ctx, m->logs[i].unit);
         lb__loc_free(ctx, &m->logs[i].loc);
     }
     lb__mem_free(ctx, m->logs);
@@ -723,6 +724,7 @@ void lb_model_clear_logs(lb_model *m)
     for (int i = 0; i < m->n_logs; i++) {
         lb__mem_free(ctx, m->logs[i].signal);
         lb__mem_free(ctx, m->logs[i].name);
+        lb__mem_free(ctx, m->logs[i].unit);
         lb__loc_free(ctx, &m->logs[i].loc);
     }
     lb__mem_free(ctx, m->logs);

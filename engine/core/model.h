@@ -93,6 +93,7 @@ typedef struct lb_muse {
 typedef struct lb_mlog {
     char *signal;
     char *name; /* NULL: the signal text is the name */
+    char *unit; /* NULL: none given (a label for plots, "rad", "m/s"; never converted) */
     lb_loc loc;
 } lb_mlog;
 

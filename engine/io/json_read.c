@@ -435,7 +435,7 @@ static lb_status read_conns(jr *J, const cJSON *arr, lb_msys *sys)
 
 static lb_status read_log(jr *J, const cJSON *obj, lb_model *m)
 {
-    const cJSON *v, *signal = NULL, *name = NULL;
+    const cJSON *v, *signal = NULL, *name = NULL, *unit = NULL;
     lb_mlog *slot;
     lb_status rc = expect(J, cJSON_IsObject(obj), "a log entry", "an object");
 
@@ -449,11 +449,12 @@ static lb_status read_log(jr *J, const cJSON *obj, lb_model *m)
         if (rc != LB_OK) {
             break;
         }
-        if (strcmp(v->string, "signal") == 0 || strcmp(v->string, "name") == 0) {
+        if (strcmp(v->string, "signal") == 0 || strcmp(v->string, "name") == 0 ||
+            strcmp(v->string, "unit") == 0) {
             if (!cJSON_IsString(v) || v->valuestring[0] == '\0') {
                 rc = fail(J, LB_ERR_MODEL, 1, "'%s' must be a non-empty string", v->string);
             }
-            *(v->string[0] == 's' ? &signal : &name) = v;
+            *(v->string[0] == 's' ? &signal : v->string[0] == 'n' ? &name : &unit) = v;
         } else {
             rc = unknown_key(J, v->string, "a log entry");
         }
@@ -470,6 +471,9 @@ static lb_status read_log(jr *J, const cJSON *obj, lb_model *m)
         return nomem(J);
     }
     if (name != NULL && (slot->name = lb__strdup(J->ctx, name->valuestring)) == NULL) {
+        return nomem(J);
+    }
+    if (unit != NULL && (slot->unit = lb__strdup(J->ctx, unit->valuestring)) == NULL) {
         return nomem(J);
     }
     return own_loc(J, 1, &slot->loc);

@@ -171,6 +171,9 @@ static cJSON *log_node(const lb_mlog *l)
     if (ok && l->name != NULL) {
         ok = add(obj, "name", cJSON_CreateString(l->name));
     }
+    if (ok && l->unit != NULL) {
+        ok = add(obj, "unit", cJSON_CreateString(l->unit));
+    }
     if (!ok) {
         cJSON_Delete(obj);
         return NULL;

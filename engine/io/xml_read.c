@@ -540,8 +540,8 @@ static lb_status read_connect(xr *X, const elem *e, lb_msys *sys)
 
 static lb_status read_log(xr *X, const elem *e, lb_model *m)
 {
-    static const char *const attrs[] = {"signal", "name", NULL};
-    char *signal = NULL, *name = NULL;
+    static const char *const attrs[] = {"signal", "name", "unit", NULL};
+    char *signal = NULL, *name = NULL, *unit = NULL;
     lb_mlog *slot;
     lb_status rc;
 
@@ -556,10 +556,14 @@ static lb_status read_log(xr *X, const elem *e, lb_model *m)
         rc = get_attr(X, e, "name", 0, &name);
     }
     if (rc == LB_OK) {
+        rc = get_attr(X, e, "unit", 0, &unit);
+    }
+    if (rc == LB_OK) {
         slot = lb__array_push(X->ctx, &m->logs, &m->n_logs, sizeof *slot);
         if (slot != NULL) {
             slot->signal = signal;
             slot->name = name;
+            slot->unit = unit;
             slot->loc = e->loc;
             return LB_OK;
         }
@@ -567,6 +571,7 @@ static lb_status read_log(xr *X, const elem *e, lb_model *m)
     }
     lb__mem_free(X->ctx, signal);
     lb__mem_free(X->ctx, name);
+    lb__mem_free(X->ctx, unit);
     return rc;
 }
 

@@ -225,6 +225,9 @@ lb_status lb__xml_write(const lb_model *m, FILE *f, lb_diag *diag)
         if (m->logs[i].name != NULL) {
             put_attr(&W, "name", m->logs[i].name);
         }
+        if (m->logs[i].unit != NULL) {
+            put_attr(&W, "unit", m->logs[i].unit);
+        }
         fputs("/>\n", f);
     }
     fputs("</diagram>\n", f);

@@ -1,0 +1,384 @@
+/*
+ * PLplot line charts (plot_chart.h). PLplot draws the axes, ticks, labels, legend and text
+ * (through cairo and fontconfig's fonts for PNG and PDF); this file only lays the panels out,
+ * works out the ranges and turns each curve into the polylines PLplot draws: pieces between
+ * gaps, steps for discrete signals, log10 values for log axes.
+ */
+#include <errno.h>
+#include <math.h>
+#include <plplot.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "tools/cli.h"
+#include "tools/plot_chart.h"
+
+/* Colour map 0: the background, the frame and text, the grid, then the curves. */
+enum { COL_BG = 0, COL_FG = 1, COL_GRID = 2, COL_CURVE = 3, N_PALETTE = 10 };
+
+/* Tableau 10, the matplotlib default cycle: distinct on white and for most colour vision. */
+static const unsigned char palette[N_PALETTE][3] = {
+    {31, 119, 180}, {255, 127, 14}, {44, 160, 44},  {214, 39, 40},  {148, 103, 189},
+    {140, 86, 75},  {227, 119, 194}, {127, 127, 127}, {188, 189, 34}, {23, 190, 207}};
+
+/* Margins in pixels: room for the y tick labels and the axis name on the left, the legend on
+ * the right, the title on top and the x tick labels and name at the bottom. */
+enum { LEFT_PX = 92, LEGEND_PX = 150, TOP_PX = 34, TOP_NOTITLE_PX = 14, BOTTOM_PX = 56,
+       GAP_PX = 16 };
+/* Text height as a fraction of PLplot's default (about 13 px on an 800 px wide PNG). */
+#define TEXT_SCALE 0.72
+/* The height of one legend line at that size, in pixels. */
+#define LEGEND_ROW_PX 16.5
+
+const char *cli_chart_device(const char *path)
+{
+    size_t n = strlen(path);
+    if (n > 4 && strcmp(path + n - 4, ".png") == 0) {
+        return "pngcairo";
+    }
+    if (n > 4 && strcmp(path + n - 4, ".svg") == 0) {
+        return "svg"; /* PLplot's own: labels stay text (svgcairo turns them into outlines) */
+    }
+    if (n > 4 && strcmp(path + n - 4, ".pdf") == 0) {
+        return "pdfcairo";
+    }
+    return NULL;
+}
+
+/* ---- ranges ------------------------------------------------------------------------------ */
+
+/* A value as drawn on an axis: log10 on a log axis, where values <= 0 have no place (NAN). */
+static double axis_value(double v, int log_axis)
+{
+    if (!isfinite(v)) {
+        return NAN;
+    }
+    return log_axis ? (v > 0 ? log10(v) : NAN) : v;
+}
+
+static double cx(const cli_curve *c, size_t i, int logx)
+{
+    return axis_value(c->x[i * c->stride], logx);
+}
+
+static double cy(const cli_curve *c, size_t i, int logy)
+{
+    return axis_value(c->y[i * c->stride], logy);
+}
+
+/* Widen a range that is a single value, then add margins of frac on both sides. */
+static void with_margins(double *lo, double *hi, double frac)
+{
+    if (*hi == *lo) {
+        double d = *lo != 0 ? fabs(*lo) * 0.1 : 1;
+        *lo -= d;
+        *hi += d;
+    }
+    *lo -= frac * (*hi - *lo);
+    *hi += frac * (*hi - *lo);
+}
+
+/* The x range over every curve's drawable points, in axis values. 0 when there is none. */
+static int x_range(const cli_chart *c, int n_curves, double *lo, double *hi)
+{
+    *lo = INFINITY;
+    *hi = -INFINITY;
+    if (c->xlo < c->xhi) {
+        *lo = axis_value(c->xlo, c->logx);
+        *hi = axis_value(c->xhi, c->logx);
+        return isfinite(*lo) && isfinite(*hi);
+    }
+    for (int k = 0; k < n_curves; k++) {
+        const cli_curve *cu = &c->curves[k];
+        for (size_t i = 0; i < cu->n; i++) {
+            double x = cx(cu, i, c->logx), y = cy(cu, i, c->logy);
+            if (isfinite(x) && isfinite(y)) {
+                *lo = fmin(*lo, x);
+                *hi = fmax(*hi, x);
+            }
+        }
+    }
+    if (!(*lo <= *hi)) {
+        return 0;
+    }
+    if (*lo == *hi) {
+        with_margins(lo, hi, 0);
+    }
+    return 1;
+}
+
+/* A panel's y range over the points inside the x range, in axis values; 5% margins. */
+static int y_range(const cli_chart *c, const cli_panel *p, double xlo, double xhi, double *lo,
+                   double *hi)
+{
+    *lo = INFINITY;
+    *hi = -INFINITY;
+    if (p->ylo < p->yhi) {
+        *lo = axis_value(p->ylo, c->logy);
+        *hi = axis_value(p->yhi, c->logy);
+        return isfinite(*lo) && isfinite(*hi);
+    }
+    for (int k = p->first; k < p->first + p->n; k++) {
+        const cli_curve *cu = &c->curves[k];
+        for (size_t i = 0; i < cu->n; i++) {
+            double x = cx(cu, i, c->logx), y = cy(cu, i, c->logy);
+            if (isfinite(x) && isfinite(y) && x >= xlo && x <= xhi) {
+                *lo = fmin(*lo, y);
+                *hi = fmax(*hi, y);
+            }
+        }
+    }
+    if (!(*lo <= *hi)) {
+        *lo = c->logy ? 0 : -1; /* nothing to draw in this panel: an empty axis */
+        *hi = 1;
+    }
+    with_margins(lo, hi, 0.05);
+    return isfinite(*hi - *lo);
+}
+
+/* ---- drawing ----------------------------------------------------------------------------- */
+
+/* PLplot reads '#' as its escape character: double it so names are drawn as written. */
+static void escape_text(const char *s, char *buf, size_t n)
+{
+    size_t k = 0;
+    for (; *s && k + 2 < n; s++) {
+        if (*s == '#') {
+            buf[k++] = '#';
+        }
+        buf[k++] = *s;
+    }
+    buf[k] = 0;
+}
+
+/* One curve as polylines: a piece ends at a gap (a value that cannot be drawn); a discrete
+ * signal holds its value to the next sample, then steps. Two samples at one instant (the rows
+ * before and after an event) make a vertical segment at that instant in both cases. */
+static int draw_curve(const cli_chart *c, const cli_curve *cu, PLFLT *px, PLFLT *py)
+{
+    PLINT m = 0;
+    for (size_t i = 0; i <= cu->n; i++) {
+        double x = i < cu->n ? cx(cu, i, c->logx) : NAN;
+        double y = i < cu->n ? cy(cu, i, c->logy) : NAN;
+        if (!isfinite(x) || !isfinite(y)) {
+            if (m > 1) {
+                plline(m, px, py);
+            } else if (m == 1) {
+                plpoin(1, px, py, 1); /* an isolated sample: a dot */
+            }
+            m = 0;
+            continue;
+        }
+        if (cu->stairs && m > 0) {
+            px[m] = x;
+            py[m] = py[m - 1];
+            m++;
+        }
+        px[m] = x;
+        py[m] = y;
+        m++;
+    }
+    return 0;
+}
+
+/* The legend to the right of the panel. Entries that would not fit beside it are summed up in
+ * a last line, "+ 5 more". */
+static void draw_legend(const cli_chart *c, const cli_panel *p, double panel_px)
+{
+    enum { MAX_ROWS = 64 };
+    PLINT opt[MAX_ROWS], colours[MAX_ROWS], styles[MAX_ROWS];
+    PLFLT widths[MAX_ROWS], lw, lh;
+    char text[MAX_ROWS][96];
+    const char *ptrs[MAX_ROWS];
+    int fit = (int)(panel_px / LEGEND_ROW_PX) - 2, n = p->n;
+    fit = fit < 2 ? 2 : fit > MAX_ROWS ? MAX_ROWS : fit;
+    if (n > fit) {
+        n = fit;
+    }
+    for (int k = 0; k < n; k++) {
+        opt[k] = PL_LEGEND_LINE;
+        colours[k] = COL_CURVE + (p->first + k) % N_PALETTE;
+        styles[k] = 1;
+        widths[k] = 1.5;
+        escape_text(c->curves[p->first + k].label, text[k], sizeof text[k]);
+        ptrs[k] = text[k];
+    }
+    if (n < p->n) {
+        opt[n - 1] = PL_LEGEND_NONE;
+        colours[n - 1] = COL_FG;
+        snprintf(text[n - 1], sizeof text[n - 1], "+ %d more", p->n - n + 1);
+    }
+    /* Placed from the panel's top-left corner and moved past its right edge (x is a fraction
+     * of the panel's width). */
+    plschr(0, TEXT_SCALE);
+    pllegend(&lw, &lh, PL_LEGEND_BACKGROUND, PL_POSITION_LEFT | PL_POSITION_TOP |
+             PL_POSITION_INSIDE | PL_POSITION_VIEWPORT, 1.005, 0, 0.045, COL_BG, COL_FG, 1, 0, 0,
+             n, opt, 0.5, 0.8, 1.7, 0, colours, ptrs, NULL, NULL, NULL, NULL, colours, styles,
+             widths, NULL, NULL, NULL, NULL);
+}
+
+/* The panel's frame, grid and tick labels; numbers on the x axis only at the bottom. */
+static void draw_axes(const cli_chart *c, const cli_panel *p, int bottom)
+{
+    char xopt[16], yopt[16], label[256];
+    plcol0(COL_GRID);
+    plwidth(0.5);
+    plbox(c->logx ? "gl" : "g", 0, 0, c->logy ? "gl" : "g", 0, 0);
+    plcol0(COL_FG);
+    plwidth(1);
+    snprintf(xopt, sizeof xopt, "bcst%s%s", c->logx ? "l" : "", bottom ? "n" : "");
+    snprintf(yopt, sizeof yopt, "bcnstv%s", c->logy ? "l" : "");
+    plbox(xopt, 0, 0, yopt, 0, 0);
+    if (p->ylabel) {
+        escape_text(p->ylabel, label, sizeof label);
+        plmtex("l", 5.4, 0.5, 0.5, label);
+    }
+    if (bottom && c->xlabel) {
+        escape_text(c->xlabel, label, sizeof label);
+        plmtex("b", 3.2, 0.5, 0.5, label);
+    }
+}
+
+static void set_colours(void)
+{
+    plscol0(COL_BG, 255, 255, 255);
+    plscol0(COL_FG, 0, 0, 0);
+    plscol0(COL_GRID, 215, 215, 215);
+    for (int k = 0; k < N_PALETTE; k++) {
+        plscol0(COL_CURVE + k, palette[k][0], palette[k][1], palette[k][2]);
+    }
+}
+
+static const char *chart_cmd = "plot";
+
+/* PLplot ends the process after a fatal error of its own (it cannot go on): say it our way. */
+static int plplot_exit(const char *message)
+{
+    fprintf(stderr, "limber %s: PLplot: %s\n", chart_cmd, message);
+    return CLI_BAD_INPUT;
+}
+
+static void draw_panels(const cli_chart *c, double xlo, double xhi, const double *ylo,
+                        const double *yhi, PLFLT *px, PLFLT *py)
+{
+    double top = (c->title && *c->title ? TOP_PX : TOP_NOTITLE_PX) / (double)c->h;
+    double bottom = BOTTOM_PX / (double)c->h, gap = GAP_PX / (double)c->h;
+    double each = (1 - top - bottom - gap * (c->n_panels - 1)) / c->n_panels;
+    double left = LEFT_PX / (double)c->w, right = 1 - LEGEND_PX / (double)c->w;
+    char title[256];
+    for (int k = 0; k < c->n_panels; k++) {
+        const cli_panel *p = &c->panels[k];
+        double y1 = 1 - top - k * (each + gap);
+        plvpor(left, right, y1 - each, y1);
+        plwind(xlo, xhi, ylo[k], yhi[k]);
+        draw_axes(c, p, k == c->n_panels - 1);
+        if (k == 0 && c->title && *c->title) {
+            escape_text(c->title, title, sizeof title);
+            plschr(0, 1.25 * TEXT_SCALE);
+            plmtex("t", 0.8, 0.5, 0.5, title);
+            plschr(0, TEXT_SCALE);
+        }
+        plwidth(1.1);
+        for (int i = p->first; i < p->first + p->n; i++) {
+            plcol0(COL_CURVE + i % N_PALETTE);
+            draw_curve(c, &c->curves[i], px, py);
+        }
+        plwidth(1);
+        plcol0(COL_FG);
+        draw_legend(c, p, each * c->h);
+    }
+}
+
+/* Points on log axes that are not > 0 are not drawn: say how many, so none vanish unseen. */
+static void count_left_out(const cli_chart *c, int n_curves)
+{
+    for (int k = 0; k < n_curves; k++) {
+        const cli_curve *cu = &c->curves[k];
+        size_t out = 0;
+        for (size_t i = 0; i < cu->n; i++) {
+            double x = cu->x[i * cu->stride], y = cu->y[i * cu->stride];
+            out += (c->logx && isfinite(x) && x <= 0) || (c->logy && isfinite(y) && y <= 0);
+        }
+        if (out) {
+            fprintf(stderr, "limber %s: %zu values of %s are not > 0 and are left out of the log "
+                            "axis\n", chart_cmd, out, cu->label);
+        }
+    }
+}
+
+int cli_chart_write(const char *cmd, const cli_chart *c)
+{
+    const char *dev = cli_chart_device(c->path);
+    int n_curves = 0;
+    size_t most = 1;
+    double xlo, xhi, *ylo = NULL, *yhi = NULL;
+    PLFLT *px = NULL, *py = NULL;
+    FILE *probe;
+    chart_cmd = cmd;
+    for (int k = 0; k < c->n_panels; k++) {
+        int end = c->panels[k].first + c->panels[k].n;
+        n_curves = end > n_curves ? end : n_curves;
+    }
+    for (int k = 0; k < n_curves; k++) {
+        most = c->curves[k].n > most ? c->curves[k].n : most;
+    }
+    if (!dev) {
+        fprintf(stderr, "limber %s: cannot tell the format of '%s': name it .png, .svg or .pdf\n",
+                cmd, c->path);
+        return CLI_BAD_INPUT;
+    }
+    if (!x_range(c, n_curves, &xlo, &xhi)) {
+        fprintf(stderr, "limber %s: the chosen signals have no %svalue to draw\n", cmd,
+                c->logx || c->logy ? "positive finite " : "finite ");
+        return CLI_BAD_INPUT;
+    }
+    ylo = malloc((size_t)c->n_panels * sizeof *ylo);
+    yhi = malloc((size_t)c->n_panels * sizeof *yhi);
+    px = malloc(2 * most * sizeof *px);
+    py = malloc(2 * most * sizeof *py);
+    if (!ylo || !yhi || !px || !py) {
+        fprintf(stderr, "limber %s: out of memory\n", cmd);
+        goto fail;
+    }
+    for (int k = 0; k < c->n_panels; k++) {
+        if (!y_range(c, &c->panels[k], xlo, xhi, &ylo[k], &yhi[k])) {
+            fprintf(stderr, "limber %s: the values span too wide a range to draw\n", cmd);
+            goto fail;
+        }
+    }
+    /* PLplot cannot report a file it fails to open other than by ending the process: find out
+     * first, so an unwritable path is an ordinary error. */
+    probe = fopen(c->path, "wb");
+    if (!probe) {
+        fprintf(stderr, "limber %s: cannot write '%s': %s\n", cmd, c->path, strerror(errno));
+        goto fail;
+    }
+    fclose(probe);
+    count_left_out(c, n_curves);
+    plsexit(plplot_exit);
+    plsdev(dev);
+    plsfnam(c->path);
+    plspage(0, 0, c->w, c->h, 0, 0);
+    set_colours();
+    plinit();
+    pladv(0);
+    plschr(0, TEXT_SCALE);
+    /* Tick labels written out (0.005) rather than scaled by an exponent over the axis, which
+     * would sit in the panel above. */
+    plsyax(8, 0);
+    plsxax(8, 0);
+    draw_panels(c, xlo, xhi, ylo, yhi, px, py);
+    plend();
+    free(ylo);
+    free(yhi);
+    free(px);
+    free(py);
+    return CLI_OK;
+fail:
+    free(ylo);
+    free(yhi);
+    free(px);
+    free(py);
+    return CLI_BAD_INPUT;
+}

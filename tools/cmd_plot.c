@@ -432,13 +432,19 @@ static int select_name(const table *t, const char *name, size_t len, int *cols, 
     return added;
 }
 
-static void no_signal(const table *t, const char *name, size_t len, const char *csv)
+static void no_signal_for(const char *what, const table *t, const char *name, size_t len,
+                          const char *csv)
 {
-    fprintf(stderr, "limber plot: no signal '%.*s' in %s (columns:", (int)len, name, csv);
+    fprintf(stderr, "limber plot: %sno signal '%.*s' in %s (columns:", what, (int)len, name, csv);
     for (int i = 1; i < t->ncol; i++) {
         fprintf(stderr, " %s", t->names[i]);
     }
     fprintf(stderr, ")\n");
+}
+
+static void no_signal(const table *t, const char *name, size_t len, const char *csv)
+{
+    no_signal_for("", t, name, len, csv);
 }
 
 /* The columns to draw, in --signals order (or all). *cols is malloc'ed. */
@@ -649,8 +655,7 @@ static int stairs_columns(const table *t, const plot_args *a, int *flags)
         size_t len = comma ? (size_t)(comma - p) : strlen(p);
         n = len ? select_name(t, p, len, cols, 0) : 0;
         if (n == 0) {
-            fprintf(stderr, "limber plot: --stairs: ");
-            no_signal(t, p, len, a->csv);
+            no_signal_for("--stairs: ", t, p, len, a->csv);
             free(cols);
             return CLI_BAD_INPUT;
         }

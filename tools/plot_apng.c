@@ -30,7 +30,9 @@ static int write_chunk(FILE *f, const char *type, const unsigned char *data, siz
     put_be32(head, (uint32_t)n);
     memcpy(head + 4, type, 4);
     crc = crc32(crc, head + 4, 4);
-    crc = crc32(crc, n ? data : Z_NULL, (uInt)n);
+    if (n > 0) {
+        crc = crc32(crc, data, (uInt)n); /* (Z_NULL would restart the CRC) */
+    }
     put_be32(tail, (uint32_t)crc);
     if (fwrite(head, 1, 8, f) != 8 || (n > 0 && fwrite(data, 1, n, f) != n) ||
         fwrite(tail, 1, 4, f) != 4) {

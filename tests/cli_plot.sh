@@ -236,6 +236,18 @@ check "all signals: a long legend is cut short" \
     -o "$dir/u.svg"
 check "same unit: one panel" [ "$(svg_query "$dir/u.svg" labels)" = "theta, delta (rad)" ]
 
+# limber run --plot: the run's CSV drawn with its diagram's units.
+"$limber" run "$src/diagrams/paper_fig1.xml" -o "$dir/rp.csv" --plot "$dir/rp.svg"
+check "run --plot exits 0" [ $? -eq 0 ]
+check "run --plot: one panel per unit" [ "$(svg_query "$dir/rp.svg" labels | wc -l)" = 7 ]
+got=$("$limber" run "$src/diagrams/paper_fig1.xml" --plot "$dir/rp2.svg" 2>&1 >/dev/null)
+check "run --plot without -o: exit 2" [ $? -eq 2 ]
+check "run --plot without -o: the message" \
+    [ "$got" = "limber run: --plot draws the CSV the run writes: it needs -o FILE" ]
+got=$("$limber" run "$src/diagrams/paper_fig1.xml" -o "$dir/rp3.csv" --plot "$dir/rp.gif" 2>&1)
+check "run --plot FILE.gif: exit 2 before the run" [ $? -eq 2 ] && [ ! -e "$dir/rp3.csv" ]
+check "run --plot FILE.gif: the message" [ "$got" = "limber run: --plot FILE: name it .png, .svg or .pdf" ]
+
 # ---- errors: exit 2 with the message, and no image -------------------------------------------
 expect_error() { # expect_error MESSAGE ARGS...
     local want=$1 got rc

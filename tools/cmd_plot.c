@@ -1022,3 +1022,14 @@ int cmd_plot(int argc, char **argv)
     table_free(&t);
     return rc;
 }
+
+int cli_plot_csv(const char *csv, const char *out, const char *diagram)
+{
+    char *argv[] = {"plot", (char *)csv, "-o", (char *)out, "--diagram", (char *)diagram, NULL};
+    return cmd_plot(6, argv);
+}
+
+int cli_plot_format_ok(const char *out)
+{
+    return cli_chart_device(out) != NULL;
+}

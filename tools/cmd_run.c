@@ -33,6 +33,7 @@ typedef struct run_args {
     const char *resume;  /* --resume */
     double at;           /* --at; NAN when not given */
     const char *at_text; /* --at as typed, for messages */
+    const char *plot;    /* --plot */
 } run_args;
 
 /* ---- options ----------------------------------------------------------------------------- */
@@ -80,6 +81,8 @@ static const cli_opt run_opts[] = {
     {.name = "at", .kind = CLI_STRING, .metavar = "T", .offset = RUN(at_text),
      .help = "the time of the snapshot --resume starts from"},
     {.kind = CLI_INCLUDE, .include = cli_opts_plugin},
+    {.name = "plot", .kind = CLI_STRING, .metavar = "FILE", .offset = RUN(plot),
+     .help = "after the run, draw the CSV (needs -o) as limber plot\ndoes: FILE.png, .svg or .pdf"},
     {0}};
 
 #undef RUN
@@ -106,6 +109,10 @@ static int check_combinations(const run_args *a)
         msg = "--resume needs --at T, the time of the snapshot to start from";
     } else if (!a->resume && !isnan(a->at)) {
         msg = "--at needs --resume FILE";
+    } else if (a->plot && !a->out) {
+        msg = "--plot draws the CSV the run writes: it needs -o FILE";
+    } else if (a->plot && !cli_plot_format_ok(a->plot)) {
+        msg = "--plot FILE: name it .png, .svg or .pdf";
     }
     if (msg) {
         fprintf(stderr, "limber run: %s\n", msg);
@@ -713,6 +720,9 @@ int cmd_run(int argc, char **argv)
     }
     if (rc == CLI_OK) {
         rc = simulate(ctx, m, &a);
+    }
+    if (rc == CLI_OK && a.plot) {
+        rc = cli_plot_csv(a.out, a.plot, a.file);
     }
     lb_model_destroy(m);
     lb_context_destroy(ctx);

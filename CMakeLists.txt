@@ -95,8 +95,9 @@ target_link_libraries(limber PRIVATE PkgConfig::MATIO)
 # the APNG frames are compressed by zlib, limber draw lays diagrams out with Graphviz
 # (docs/cli.md says why these).
 pkg_check_modules(PLPLOT REQUIRED IMPORTED_TARGET plplot)
+pkg_check_modules(GVC REQUIRED IMPORTED_TARGET libgvc)
 find_package(ZLIB REQUIRED)
-target_link_libraries(limber PRIVATE PkgConfig::PLPLOT ZLIB::ZLIB)
+target_link_libraries(limber PRIVATE PkgConfig::PLPLOT PkgConfig::GVC ZLIB::ZLIB)
 
 include(cmake/install.cmake)
 # The schemas for editors (limber schema --xsd / --json; docs/format.md, "Editor support").

@@ -245,7 +245,8 @@ check "run --plot without -o: exit 2" [ $? -eq 2 ]
 check "run --plot without -o: the message" \
     [ "$got" = "limber run: --plot draws the CSV the run writes: it needs -o FILE" ]
 got=$("$limber" run "$src/diagrams/paper_fig1.xml" -o "$dir/rp3.csv" --plot "$dir/rp.gif" 2>&1)
-check "run --plot FILE.gif: exit 2 before the run" [ $? -eq 2 ] && [ ! -e "$dir/rp3.csv" ]
+check "run --plot FILE.gif: exit 2" [ $? -eq 2 ]
+check "run --plot FILE.gif: refused before the run" [ ! -e "$dir/rp3.csv" ]
 check "run --plot FILE.gif: the message" [ "$got" = "limber run: --plot FILE: name it .png, .svg or .pdf" ]
 
 # ---- errors: exit 2 with the message, and no image -------------------------------------------

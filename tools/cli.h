@@ -28,6 +28,7 @@ int cmd_mc(int argc, char **argv); /* and cmd_mc_merge: both in cmd_mc.c */
 int cmd_mc_merge(int argc, char **argv);
 int cmd_plot(int argc, char **argv);
 int cmd_schema(int argc, char **argv);
+int cmd_draw(int argc, char **argv);
 /* limber run --plot: draw csv into out (.png, .svg, .pdf) as limber plot does, with the units and
  * sample times of diagram. Returns CLI_OK or CLI_BAD_INPUT (message printed). */
 int cli_plot_csv(const char *csv, const char *out, const char *diagram);

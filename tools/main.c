@@ -21,7 +21,8 @@ static void usage(FILE *f)
                "  test-block --plugin P  run the block conformance suite on a plugin\n"
                "  mc FILE --runs N ...   Monte Carlo runs, shardable across machines\n"
                "  mc-merge DIR           merge the shard summaries of an mc campaign\n"
-               "  plot CSV [-o OUT.png]  draw the signals of a run's CSV as a PNG line chart\n"
+               "  plot CSV [-o OUT.png]  draw the signals of a run's CSV (PNG, SVG, PDF)\n"
+               "  draw FILE [-o OUT.svg] draw the block diagram (SVG, PNG, PDF)\n"
                "  schema --xsd|--json    the diagram format as an XML Schema or a JSON Schema\n"
                "\n"
                "limber COMMAND --help shows the options of a command. Version " LB_VERSION_STRING
@@ -38,7 +39,7 @@ int main(int argc, char **argv)
                 {"linearize", cmd_linearize}, {"lti", cmd_lti},
                 {"new-block", cmd_new_block}, {"test-block", cmd_test_block},
                 {"mc", cmd_mc},             {"mc-merge", cmd_mc_merge}, {"plot", cmd_plot},
-                {"schema", cmd_schema}};
+                {"schema", cmd_schema}, {"draw", cmd_draw}};
     if (argc < 2) {
         usage(stderr);
         return CLI_BAD_INPUT;

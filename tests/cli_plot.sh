@@ -226,6 +226,14 @@ for t in theta theta_gyro delta 'w_sensor[1]' 'w_sensor[2]' 'slosh[1]' 'slosh[2]
     "Fig. 1 run"; do
     check "Fig. 1 SVG: text '$t'" has_line "$dir/f1.svg" texts "$t"
 done
+# From another folder the sidecar's relative path does not resolve: a note, no units, one panel.
+msg=$(cd "$dir" && "$limber" plot "$dir/f1.csv" --signals theta,W -o "$dir/nounits.svg" 2>&1)
+check "sidecar diagram not found: still drawn" [ -s "$dir/nounits.svg" ]
+check "sidecar diagram not found: the note" [ "$msg" = "limber plot: note: the run's diagram \
+'diagrams/paper_fig1.xml' (from its sidecar) cannot be read (No such file or directory): no \
+units; give --diagram" ]
+check "sidecar diagram not found: one panel without units" \
+    [ "$(svg_query "$dir/nounits.svg" labels)" = "theta, W" ]
 # Every signal, one panel per unit: rad, rad/s, kg^0.5 m, "rad, rad/s", m/s, N m, m.
 "$limber" plot "$dir/f1.csv" --diagram "$src/diagrams/paper_fig1.xml" -o "$dir/all.svg"
 check "all signals: 7 panels, one per unit" [ "$(svg_query "$dir/all.svg" labels | wc -l)" = 7 ]
@@ -304,7 +312,8 @@ check "unwritable path: the message" \
 # acTL (12 + 8) at offset 33, then the first fcTL (12 + 26) at 53 with sequence number 0, the
 # first frame in IDAT and the others in fdAT chunks.
 st=0,3,6,9,12,15,18,21,24,27,30
-"$limber" plot "$dir/f1.csv" --animate w --stations $st --frames 12 --scale 100 -o "$dir/w.png"
+f1d="--diagram $src/diagrams/paper_fig1.xml" # (the sidecar's path is relative to $src)
+"$limber" plot "$dir/f1.csv" $f1d --animate w --stations $st --frames 12 --scale 100 -o "$dir/w.png"
 check "animate exits 0" [ $? -eq 0 ]
 check "APNG signature" [ "$(bytes "$dir/w.png" 0 8)" = "89 50 4e 47 0d 0a 1a 0a" ]
 check "APNG IHDR first" [ "$(bytes "$dir/w.png" 8 8)" = "00 00 00 0d 49 48 44 52" ]
@@ -349,14 +358,14 @@ for raw in raws:
     assert b"\x1f\x77\xb4" in raw
 assert len(set(raws)) == len(raws), "identical frames"
 PY
-"$limber" plot "$dir/f1.csv" --animate w --every 500 -o "$dir/w5.png"
+"$limber" plot "$dir/f1.csv" $f1d --animate w --every 500 -o "$dir/w5.png"
 check "--every 500 of 2001 rows: 5 frames (default stations)" [ "$(be32 "$dir/w5.png" 41)" = 5 ]
 expect_error "limber plot: --animate needs a vector signal, and 'theta' is a single column" \
-    "$dir/f1.csv" --animate theta
+    "$dir/f1.csv" $f1d --animate theta
 expect_error "limber plot: --stations gives 3 values, but 'w' has 11 elements" \
-    "$dir/f1.csv" --animate w --stations 0,1,2
+    "$dir/f1.csv" $f1d --animate w --stations 0,1,2
 expect_error "limber plot: --frames 5000 is more than the 2001 rows of $dir/f1.csv" \
-    "$dir/f1.csv" --animate w --frames 5000
+    "$dir/f1.csv" $f1d --animate w --frames 5000
 expect_error "limber plot: --stations, --frames, --every and --scale need --animate" \
-    "$dir/f1.csv" --scale 10
+    "$dir/f1.csv" $f1d --scale 10
 exit $fail

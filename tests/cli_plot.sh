@@ -5,8 +5,8 @@
 # palette's colours, the labels and legends its text. The Fig. 1 run is drawn as the README
 # shows it, under 150 kB. Errors exit with 2 and leave no image.
 set -u
-limber=$1
-src=$2
+limber=$(cd "$(dirname "$1")" && pwd)/$(basename "$1") # absolute: some checks run elsewhere
+src=$(cd "$2" && pwd)
 dir=$(mktemp -d)
 trap 'rm -rf "$dir"' EXIT
 fail=0
@@ -256,6 +256,36 @@ got=$("$limber" run "$src/diagrams/paper_fig1.xml" -o "$dir/rp3.csv" --plot "$di
 check "run --plot FILE.gif: exit 2" [ $? -eq 2 ]
 check "run --plot FILE.gif: refused before the run" [ ! -e "$dir/rp3.csv" ]
 check "run --plot FILE.gif: the message" [ "$got" = "limber run: --plot FILE: name it .png, .svg or .pdf" ]
+
+# ---- limber lti ... --plot: the Fig. 1 loop at two instants --------------------------------------
+"$limber" linearize "$src/diagrams/paper_fig1.xml" --at 2,8 --loop law.y -o "$dir/loop.json" \
+    2>/dev/null || fail=1
+"$limber" lti bode "$dir/loop.json" --at 8 >"$dir/bode.csv" 2>/dev/null
+"$limber" lti bode "$dir/loop.json" --at 8 --plot "$dir/bode.svg" >"$dir/bode2.csv" 2>/dev/null
+check "lti bode --plot exits 0" [ $? -eq 0 ]
+check "lti bode --plot: the table unchanged on stdout" cmp -s "$dir/bode.csv" "$dir/bode2.csv"
+check "lti bode --plot: magnitude and phase panels" \
+    [ "$(svg_query "$dir/bode.svg" labels | tr '\n' '|')" = "magnitude (dB)|phase (deg)|" ]
+check "lti bode --plot: frequency axis" has_line "$dir/bode.svg" texts "frequency (rad/s)"
+check "lti bode --plot: two curves" [ "$(svg_query "$dir/bode.svg" curves)" = 2 ]
+"$limber" lti nichols "$dir/loop.json" --at 8 --plot "$dir/nichols.svg" >"$dir/nichols.csv" 2>/dev/null
+check "lti nichols: the bode table" cmp -s "$dir/bode.csv" "$dir/nichols.csv"
+check "lti nichols --plot: magnitude against phase" \
+    [ "$(svg_query "$dir/nichols.svg" labels)" = "magnitude (dB)" ]
+check "lti nichols --plot: phase axis" has_line "$dir/nichols.svg" texts "phase (deg)"
+"$limber" lti poles "$dir/loop.json" --plot "$dir/poles.svg" >/dev/null
+check "lti poles --plot: the complex plane" has_line "$dir/poles.svg" texts "Re (1/s)"
+check "lti poles --plot: each instant in the legend" \
+    [ "$(svg_query "$dir/poles.svg" texts | grep -c '^t = [28] s$')" = 2 ]
+"$limber" lti step "$dir/loop.json" --at 8 --t-end 5 --plot "$dir/step.png" >/dev/null
+check "lti step --plot: a PNG" [ "$(bytes "$dir/step.png" 0 8)" = "89 50 4e 47 0d 0a 1a 0a" ]
+got=$("$limber" lti tf "$dir/loop.json" --plot "$dir/tf.svg" 2>&1 >/dev/null)
+check "lti tf --plot: exit 2" [ $? -eq 2 ]
+check "lti tf --plot: the message" \
+    [ "$got" = "limber lti: --plot draws bode, nichols, poles, step and impulse, not 'tf'" ]
+got=$("$limber" lti bode "$dir/loop.json" --plot "$dir/b.gif" 2>&1 >/dev/null)
+check "lti bode --plot FILE.gif: exit 2, no file" [ $? -eq 2 ]
+check "lti bode --plot FILE.gif: no file" [ ! -e "$dir/b.gif" ]
 
 # ---- errors: exit 2 with the message, and no image -------------------------------------------
 expect_error() { # expect_error MESSAGE ARGS...

@@ -21,6 +21,7 @@ static void lti_usage(FILE *f)
             "  poles     eigenvalues of A, one row per model: t,re1,im1,...\n"
             "  zeros     transmission zeros of a pair, one row per model\n"
             "  bode      frequency response: w,mag_db,phase_deg (phase unwrapped)\n"
+            "  nichols   the same table as bode, drawn (--plot) as magnitude against phase\n"
             "  margins   gain and phase margins of a loop transfer (negative feedback)\n"
             "  step      unit step response: t,y\n"
             "  impulse   unit impulse response: t,y\n"
@@ -51,12 +52,14 @@ static void lti_usage(FILE *f)
             "  --order K                     reduce: states kept (Hankel singular values on\n"
             "                                standard error)\n"
             "  -o FILE                       write to FILE instead of standard output\n"
+            "  --plot FILE                   bode, nichols, poles, step, impulse: also draw\n"
+            "                                the table as FILE.png, .svg or .pdf\n"
             "Exit codes: 0 success, 1 numerical failure, 2 bad input or usage, 3 a margin\n"
             "requirement fails.\n");
 }
 
 typedef struct lti_args {
-    const char *command, *file, *input, *output, *out_file;
+    const char *command, *file, *input, *output, *out_file, *plot;
     const char *weight[4]; /* --q, --r, --w, --v: diagonal weights as "a,b,..." */
     double at, w_min, w_max, t_end, points, top, order;
     double pm_min, gm_min, gm_low_max, drift_max; /* margins: requirements */
@@ -889,6 +892,12 @@ static int parse_args(int argc, char **argv, lti_args *a)
                 return 0;
             }
             a->weight[weight_slot(o)] = argv[++i];
+        } else if (strcmp(o, "--plot") == 0) {
+            if (i + 1 >= argc) {
+                fprintf(stderr, "limber lti: %s needs a value\n", o);
+                return 0;
+            }
+            a->plot = argv[++i];
         } else if (strcmp(o, "--all") == 0) {
             a->all = 1;
         } else if (strcmp(o, "--worst") == 0) {
@@ -950,7 +959,7 @@ static int dispatch(const lti_run *R)
     if (strcmp(c, "poles") == 0 || strcmp(c, "zeros") == 0) {
         return print_roots(R, c[0] == 'z');
     }
-    if (strcmp(c, "bode") == 0) {
+    if (strcmp(c, "bode") == 0 || strcmp(c, "nichols") == 0) {
         return cmd_bode(R);
     }
     if (strcmp(c, "margins") == 0) {
@@ -968,10 +977,37 @@ static int dispatch(const lti_run *R)
     return cmd_modes(R);
 }
 
+/* --plot: the table goes to memory, then to its usual place and to the picture. */
+static int lti_plot(lti_run *R)
+{
+    char *text = NULL;
+    size_t len = 0;
+    FILE *to = R->f, *mem = open_memstream(&text, &len);
+    int rc;
+    if (!mem) {
+        fprintf(stderr, "limber lti: out of memory\n");
+        return CLI_BAD_INPUT;
+    }
+    R->f = mem;
+    rc = dispatch(R);
+    R->f = to;
+    if (fclose(mem) != 0 && rc == CLI_OK) {
+        fprintf(stderr, "limber lti: out of memory\n");
+        rc = CLI_BAD_INPUT;
+    }
+    if (rc == CLI_OK) {
+        fwrite(text, 1, len, to);
+        rc = cli_plot_lti(R->a->command, text, R->a->plot, R->a->file);
+    }
+    free(text);
+    return rc;
+}
+
 static int known_command(const char *c)
 {
-    static const char *const names[] = {"tf",   "poles",   "zeros", "bode", "margins",
-                                        "step", "impulse", "modes", "lqr",  "kalman", "reduce"};
+    static const char *const names[] = {"tf",    "poles",  "zeros",  "bode",
+                                        "margins", "step", "impulse", "modes",
+                                        "lqr",   "kalman", "reduce", "nichols"};
     for (size_t i = 0; i < sizeof names / sizeof names[0]; i++) {
         if (strcmp(c, names[i]) == 0) {
             return 1;
@@ -1005,6 +1041,9 @@ int cmd_lti(int argc, char **argv)
         lti_usage(stderr);
         return CLI_BAD_INPUT;
     }
+    if (a.plot && !cli_plot_lti_ok(a.command, a.plot)) {
+        return CLI_BAD_INPUT;
+    }
     memset(&R, 0, sizeof R);
     R.a = &a;
     lb_diag_clear(&d);
@@ -1021,7 +1060,11 @@ int cmd_lti(int argc, char **argv)
             return CLI_BAD_INPUT;
         }
     }
-    rc = dispatch(&R);
+    if (a.plot) {
+        rc = lti_plot(&R);
+    } else {
+        rc = dispatch(&R);
+    }
     if (R.f != stdout && fclose(R.f) != 0 && rc == CLI_OK) {
         fprintf(stderr, "limber lti: cannot write '%s'\n", a.out_file);
         rc = CLI_BAD_INPUT;

@@ -102,9 +102,9 @@ static int x_range(const cli_chart *c, int n_curves, double *lo, double *hi)
     if (!(*lo <= *hi)) {
         return 0;
     }
-    if (*lo == *hi) {
-        with_margins(lo, hi, 0);
-    }
+    /* A time or frequency axis spans the data exactly; a map of points gets margins, so the
+     * outermost points are not drawn on the frame. */
+    with_margins(lo, hi, n_curves > 0 && c->curves[0].points ? 0.05 : 0);
     return 1;
 }
 
@@ -139,6 +139,12 @@ static int y_range(const cli_chart *c, const cli_panel *p, double xlo, double xh
 
 /* ---- drawing ----------------------------------------------------------------------------- */
 
+/* The colour map entry of curve k: its own (after the palette) when it has an rgb. */
+static PLINT curve_colour(const cli_chart *c, int k)
+{
+    return c->curves[k].has_rgb ? COL_CURVE + N_PALETTE + k : COL_CURVE + k % N_PALETTE;
+}
+
 /* PLplot reads '#' as its escape character: double it so names are drawn as written. */
 static void escape_text(const char *s, char *buf, size_t n)
 {
@@ -155,9 +161,22 @@ static void escape_text(const char *s, char *buf, size_t n)
 /* One curve as polylines: a piece ends at a gap (a value that cannot be drawn); a discrete
  * signal holds its value to the next sample, then steps. Two samples at one instant (the rows
  * before and after an event) make a vertical segment at that instant in both cases. */
-static int draw_curve(const cli_chart *c, const cli_curve *cu, PLFLT *px, PLFLT *py)
+static void draw_curve(const cli_chart *c, const cli_curve *cu, PLFLT *px, PLFLT *py)
 {
     PLINT m = 0;
+    if (cu->points) {
+        for (size_t i = 0; i < cu->n; i++) {
+            double x = cx(cu, i, c->logx), y = cy(cu, i, c->logy);
+            if (isfinite(x) && isfinite(y)) {
+                px[m] = x;
+                py[m] = y;
+                m++;
+            }
+        }
+        plssym(0, 0.7);
+        plpoin(m, px, py, 5); /* Hershey x */
+        return;
+    }
     for (size_t i = 0; i <= cu->n; i++) {
         double x = i < cu->n ? cx(cu, i, c->logx) : NAN;
         double y = i < cu->n ? cy(cu, i, c->logy) : NAN;
@@ -179,7 +198,6 @@ static int draw_curve(const cli_chart *c, const cli_curve *cu, PLFLT *px, PLFLT 
         py[m] = y;
         m++;
     }
-    return 0;
 }
 
 /* The legend to the right of the panel. Entries that would not fit beside it are summed up in
@@ -188,7 +206,9 @@ static void draw_legend(const cli_chart *c, const cli_panel *p, double panel_px)
 {
     enum { MAX_ROWS = 64 };
     PLINT opt[MAX_ROWS], colours[MAX_ROWS], styles[MAX_ROWS];
-    PLFLT widths[MAX_ROWS], lw, lh;
+    PLFLT widths[MAX_ROWS], sym_scales[MAX_ROWS], lw, lh;
+    PLINT sym_numbers[MAX_ROWS];
+    const char *symbols[MAX_ROWS];
     char text[MAX_ROWS][96];
     const char *ptrs[MAX_ROWS];
     int fit = (int)(panel_px / LEGEND_ROW_PX) - 2, n = p->n;
@@ -197,10 +217,13 @@ static void draw_legend(const cli_chart *c, const cli_panel *p, double panel_px)
         n = fit;
     }
     for (int k = 0; k < n; k++) {
-        opt[k] = PL_LEGEND_LINE;
-        colours[k] = COL_CURVE + (p->first + k) % N_PALETTE;
+        opt[k] = c->curves[p->first + k].points ? PL_LEGEND_SYMBOL : PL_LEGEND_LINE;
+        colours[k] = curve_colour(c, p->first + k);
         styles[k] = 1;
         widths[k] = 1.5;
+        sym_scales[k] = 0.7;
+        sym_numbers[k] = 1;
+        symbols[k] = "\xc3\x97"; /* U+00D7, the x that plpoin(5) draws */
         escape_text(c->curves[p->first + k].label, text[k], sizeof text[k]);
         ptrs[k] = text[k];
     }
@@ -215,7 +238,7 @@ static void draw_legend(const cli_chart *c, const cli_panel *p, double panel_px)
     pllegend(&lw, &lh, PL_LEGEND_BACKGROUND, PL_POSITION_LEFT | PL_POSITION_TOP |
              PL_POSITION_INSIDE | PL_POSITION_VIEWPORT, 1.005, 0, 0.045, COL_BG, COL_FG, 1, 0, 0,
              n, opt, 0.5, 0.8, 1.7, 0, colours, ptrs, NULL, NULL, NULL, NULL, colours, styles,
-             widths, NULL, NULL, NULL, NULL);
+             widths, colours, sym_scales, sym_numbers, symbols);
 }
 
 /* The panel's frame, grid and tick labels; numbers on the x axis only at the bottom. */
@@ -240,8 +263,14 @@ static void draw_axes(const cli_chart *c, const cli_panel *p, int bottom)
     }
 }
 
-static void set_colours(void)
+static void set_colours(const cli_chart *c, int n_curves)
 {
+    plscmap0n(COL_CURVE + N_PALETTE + n_curves);
+    for (int k = 0; k < n_curves; k++) {
+        unsigned v = c->curves[k].rgb;
+        plscol0(COL_CURVE + N_PALETTE + k, (PLINT)(v >> 16 & 255), (PLINT)(v >> 8 & 255),
+                (PLINT)(v & 255));
+    }
     plscol0(COL_BG, 255, 255, 255);
     plscol0(COL_FG, 0, 0, 0);
     plscol0(COL_GRID, 215, 215, 215);
@@ -281,7 +310,7 @@ static void draw_panels(const cli_chart *c, double xlo, double xhi, const double
         }
         plwidth(1.1);
         for (int i = p->first; i < p->first + p->n; i++) {
-            plcol0(COL_CURVE + i % N_PALETTE);
+            plcol0(curve_colour(c, i));
             draw_curve(c, &c->curves[i], px, py);
         }
         plwidth(1);
@@ -360,7 +389,7 @@ int cli_chart_write(const char *cmd, const cli_chart *c)
     plsdev(dev);
     plsfnam(c->path);
     plspage(0, 0, c->w, c->h, 0, 0);
-    set_colours();
+    set_colours(c, n_curves);
     plinit();
     pladv(0);
     plschr(0, TEXT_SCALE);

@@ -16,6 +16,9 @@ typedef struct cli_curve {
     const double *x, *y;
     size_t n, stride;
     int stairs;             /* hold each value until the next sample (a discrete signal) */
+    int points;             /* a marker at each point, no line (a pole map) */
+    int has_rgb;            /* drawn in rgb (0xRRGGBB) instead of the palette's colour */
+    unsigned rgb;
 } cli_curve;
 
 typedef struct cli_panel {

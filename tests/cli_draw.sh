@@ -137,7 +137,7 @@ expect_error() { # expect_error MESSAGE ARGS...
 expect_error "limber draw: cannot tell the format of '$dir/x.gif': name it .svg, .png or .pdf" \
     "$f1" -o "$dir/x.gif"
 check "no file for an unknown format" [ ! -e "$dir/x.gif" ]
-expect_error "limber draw: --depth needs a whole number of levels, at least 0, got '1.5'" \
+expect_error "limber draw: --depth needs a whole number from 0 to 1000, got '1.5'" \
     "$f1" --depth 1.5
 expect_error "limber draw: cannot write '$dir/no/x.svg': No such file or directory" \
     "$f1" -o "$dir/no/x.svg"

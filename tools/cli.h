@@ -41,6 +41,7 @@ int cli_plot_lti(const char *command, const char *text, const char *out, const c
 
 /* The option tables of the commands (tools/opts.h), for --help, completion and man pages. */
 extern const cli_command cli_cmd_run, cli_cmd_check, cli_cmd_blocks, cli_cmd_test_block, cli_cmd_mc,
+    cli_cmd_plot, cli_cmd_draw,
     cli_cmd_mc_merge;
 extern const cli_command cli_cmd_schema;
 

@@ -13,6 +13,7 @@
  */
 #include <cjson/cJSON.h>
 #include <errno.h>
+#include <stddef.h>
 #include <graphviz/cgraph.h>
 #include <graphviz/gvc.h>
 #include <stdio.h>
@@ -20,17 +21,9 @@
 #include <string.h>
 
 #include "tools/cli.h"
+#include "tools/opts.h"
 
 enum { DRAW_MAX_PORTS = 256, DRAW_ID_MAX = 512 };
-
-static void draw_usage(FILE *f)
-{
-    fprintf(f, "usage: limber draw FILE [options]\n"
-               "  -o, --output FILE     write the drawing to FILE: .svg, .png or .pdf (default:\n"
-               "                        FILE with its extension replaced by .svg)\n"
-               "  --depth N             draw subsystems N levels deep as clusters of their\n"
-               "                        blocks; deeper ones as one block (default: all)\n");
-}
 
 /* One name of a scope: a block, a subsystem (drawn open as a cluster or closed as a record), or
  * one of the scope's own ports. */
@@ -701,49 +694,30 @@ static char *default_output(const char *file)
     return out;
 }
 
-static int parse_args(int argc, char **argv, const char **file, const char **out, int *depth)
-{
-    for (int i = 1; i < argc; i++) {
-        const char *opt = argv[i];
-        if (strcmp(opt, "-o") == 0 || strcmp(opt, "--output") == 0 ||
-            strcmp(opt, "--depth") == 0) {
-            double v;
-            if (i + 1 >= argc) {
-                fprintf(stderr, "limber draw: %s needs a value\n", opt);
-                return CLI_BAD_INPUT;
-            }
-            if (opt[1] != '-' || opt[2] == 'o') {
-                *out = argv[++i];
-                continue;
-            }
-            if (!cli_number("draw", opt, argv[++i], &v)) {
-                return CLI_BAD_INPUT;
-            }
-            if (v != (int)v || v < 0 || v > 1000) {
-                fprintf(stderr, "limber draw: --depth needs a whole number of levels, at least 0, "
-                                "got '%s'\n", argv[i]);
-                return CLI_BAD_INPUT;
-            }
-            *depth = (int)v;
-        } else if (opt[0] == '-' && opt[1] != 0) {
-            fprintf(stderr, "limber draw: unknown option '%s'\n", opt);
-            draw_usage(stderr);
-            return CLI_BAD_INPUT;
-        } else if (*file) {
-            fprintf(stderr, "limber draw: more than one diagram file ('%s' and '%s')\n", *file,
-                    opt);
-            return CLI_BAD_INPUT;
-        } else {
-            *file = opt;
-        }
-    }
-    if (!*file) {
-        fprintf(stderr, "limber draw: no diagram file given\n");
-        draw_usage(stderr);
-        return CLI_BAD_INPUT;
-    }
-    return CLI_OK;
-}
+typedef struct draw_args {
+    const char *out;
+    long depth;
+} draw_args;
+
+static const cli_opt draw_opts[] = {
+    {.name = "output", .letter = 'o', .kind = CLI_STRING, .metavar = "FILE",
+     .offset = offsetof(draw_args, out),
+     .help = "write the drawing to FILE: .svg, .png or .pdf (default:\n"
+             "FILE with its extension replaced by .svg)"},
+    {.name = "depth", .kind = CLI_WHOLE, .metavar = "N", .offset = offsetof(draw_args, depth),
+     .min = 0, .max = 1000,
+     .help = "draw subsystems N levels deep as clusters of their\n"
+             "blocks; deeper ones as one block (default: all)"},
+    {0}};
+
+const cli_command cli_cmd_draw = {
+    .name = "draw",
+    .synopsis = "FILE [options]",
+    .summary = "draw the block diagram (SVG, PNG, PDF)",
+    .opts = draw_opts,
+    .pos_name = "diagram file",
+    .min_pos = 1,
+    .max_pos = 1};
 
 static void graph_style(Agraph_t *g, const char *title)
 {
@@ -858,23 +832,24 @@ static int draw_model(drawer *D, const lb_model *m, const char *file, const char
 
 int cmd_draw(int argc, char **argv)
 {
-    const char *file = NULL, *out = NULL, *fmt;
+    const char *file = NULL, *out = NULL, *fmt = NULL;
     char *def = NULL;
+    draw_args a = {NULL, 1000};
+    cli_common c;
     drawer D;
     lb_model *m = NULL;
     int rc;
-    for (int i = 1; i < argc; i++) {
-        if (strcmp(argv[i], "--help") == 0 || strcmp(argv[i], "-h") == 0) {
-            draw_usage(stdout);
-            return CLI_OK;
-        }
-    }
     memset(&D, 0, sizeof D);
-    D.depth = 1000;
-    rc = parse_args(argc, argv, &file, &out, &D.depth);
-    if (rc == CLI_OK && !out) {
-        out = def = default_output(file);
-        rc = def ? CLI_OK : CLI_BAD_INPUT;
+    cli_common_init(&c);
+    rc = cli_opts_parse(&cli_cmd_draw, argc, argv, &a, &c);
+    if (rc == CLI_OK) {
+        file = c.args.val[0];
+        D.depth = (int)a.depth;
+        out = a.out;
+        if (!out) {
+            out = def = default_output(file);
+            rc = def ? CLI_OK : CLI_BAD_INPUT;
+        }
     }
     fmt = rc == CLI_OK ? render_format(out) : NULL;
     if (rc == CLI_OK && !fmt) {
@@ -902,5 +877,6 @@ int cmd_draw(int argc, char **argv)
         lb_context_destroy(D.ctx);
     }
     free(def);
-    return rc;
+    cli_common_free(&c);
+    return rc == CLI_HELP_SHOWN ? CLI_OK : rc;
 }

@@ -11,10 +11,12 @@
  */
 #include <errno.h>
 #include <math.h>
+#include <stddef.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "tools/cli.h"
+#include "tools/opts.h"
 #include "tools/plot_anim.h"
 #include "tools/plot_chart.h"
 #include "tools/plot_meta.h"
@@ -23,47 +25,19 @@ enum { PLOT_MIN_SIZE = 160, PLOT_MAX_SIZE = 16384, PLOT_MAX_PANELS = 16 };
 /* The longest y label (names and units) that fits along a panel of the default height. */
 enum { LABEL_MAX = 18 };
 
-static void plot_usage(FILE *f)
-{
-    fprintf(f, "usage: limber plot CSV [options]\n"
-               "  -o, --output FILE     write the chart to FILE: .png, .svg or .pdf (default:\n"
-               "                        CSV with .csv replaced by .png)\n"
-               "  --signals A,B,...     columns to draw (default: all); a vector's name\n"
-               "                        selects all its elements (x gives x[1], x[2], ...);\n"
-               "                        one panel per unit\n"
-               "  --panels A,B;C        the panels, top to bottom: ';' between panels, ','\n"
-               "                        between the signals of one (instead of --signals)\n"
-               "  --width W, --height H image size in pixels (default 800 x 500, taller for\n"
-               "                        more panels; at least 160)\n"
-               "  --title T             title above the chart (default: the CSV file name;\n"
-               "                        an empty T draws none)\n"
-               "  --xrange LO:HI        the time axis (default: the whole run)\n"
-               "  --yrange LO:HI        every panel's y axis (default: its data, with margins)\n"
-               "  --logx, --logy        logarithmic axes (values <= 0 are left out, and said)\n"
-               "  --stairs A,B,...      draw these signals as stairs (signals of discrete\n"
-               "                        blocks are drawn so anyway)\n"
-               "  --diagram FILE        the run's diagram, for units (<log unit=...>) and\n"
-               "                        sample times (default: the one the run's sidecar\n"
-               "                        CSV minus .csv plus .stats.json names, if any)\n"
-               "  --animate SIGNAL      write an animated PNG of the vector SIGNAL drawn\n"
-               "                        against its stations, one frame per chosen row\n"
-               "  --stations x1,x2,...  the station coordinates of SIGNAL's elements\n"
-               "                        (default 1, 2, ..., n)\n"
-               "  --frames N            N frames evenly spread over the run (default: every\n"
-               "                        row, at most 100)\n"
-               "  --every K             a frame every K rows instead\n"
-               "  --scale S             draw the values multiplied by S (default 1)\n");
-}
+typedef struct range {
+    double lo, hi; /* lo >= hi: not given */
+} range;
 
 typedef struct plot_args {
+    cli_common c;
     const char *csv, *out, *signals, *title, *panels, *stairs, *diagram;
     int w, h;                       /* h 0: from the number of panels */
-    double xlo, xhi, ylo, yhi;      /* lo >= hi: not given */
+    range x, y;
     int logx, logy;
     const char *animate, *stations; /* --animate and its options */
     int frames, every;              /* 0 when not given */
-    double scale;
-    int anim_opt;                   /* an animation option was given */
+    double scale;                   /* NAN when not given */
 } plot_args;
 
 /* The CSV: column 0 is time, rows are stored row-major. */
@@ -85,131 +59,143 @@ static void table_free(table *t)
 
 /* ---- options ----------------------------------------------------------------------------- */
 
-static int parse_size(const char *opt, const char *val, int *out)
+static int parse_size(const char *cmd, const char *opt, const char *val, void *dst)
 {
     double v;
-    if (!cli_number("plot", opt, val, &v)) {
+    if (!cli_number(cmd, opt, val, &v)) {
         return CLI_BAD_INPUT;
     }
     if (v != floor(v) || v < PLOT_MIN_SIZE || v > PLOT_MAX_SIZE) {
-        fprintf(stderr, "limber plot: %s needs a whole number of pixels from %d to %d, got '%s'\n",
-                opt, PLOT_MIN_SIZE, PLOT_MAX_SIZE, val);
+        fprintf(stderr, "limber %s: %s needs a whole number of pixels from %d to %d, got '%s'\n",
+                cmd, opt, PLOT_MIN_SIZE, PLOT_MAX_SIZE, val);
         return CLI_BAD_INPUT;
     }
-    *out = (int)v;
+    *(int *)dst = (int)v;
     return CLI_OK;
 }
 
 /* A whole number of at least 1 for --frames or --every. */
-static int parse_count(const char *opt, const char *val, int *out)
+static int parse_count(const char *cmd, const char *opt, const char *val, void *dst)
 {
     double v;
-    if (!cli_number("plot", opt, val, &v)) {
+    if (!cli_number(cmd, opt, val, &v)) {
         return CLI_BAD_INPUT;
     }
     if (v != floor(v) || v < 1 || v > 1e9) {
-        fprintf(stderr, "limber plot: %s needs a whole number of at least 1, got '%s'\n", opt, val);
+        fprintf(stderr, "limber %s: %s needs a whole number of at least 1, got '%s'\n", cmd, opt,
+                val);
         return CLI_BAD_INPUT;
     }
-    *out = (int)v;
+    *(int *)dst = (int)v;
     return CLI_OK;
 }
 
 /* LO:HI with LO < HI, both finite. */
-static int parse_range(const char *opt, const char *val, double *lo, double *hi)
+static int parse_range(const char *cmd, const char *opt, const char *val, void *dst)
 {
+    range *r = dst;
     const char *colon = strchr(val, ':');
     char buf[64];
     if (colon && (size_t)(colon - val) < sizeof buf) {
         snprintf(buf, sizeof buf, "%.*s", (int)(colon - val), val);
-        if (cli_number("plot", opt, buf, lo) && cli_number("plot", opt, colon + 1, hi) &&
-            isfinite(*lo) && isfinite(*hi) && *lo < *hi) {
+        if (cli_number(cmd, opt, buf, &r->lo) && cli_number(cmd, opt, colon + 1, &r->hi) &&
+            isfinite(r->lo) && isfinite(r->hi) && r->lo < r->hi) {
             return CLI_OK;
         }
     }
-    fprintf(stderr, "limber plot: %s needs LO:HI with LO < HI, got '%s'\n", opt, val);
+    r->lo = r->hi = 0;
+    fprintf(stderr, "limber %s: %s needs LO:HI with LO < HI, got '%s'\n", cmd, opt, val);
     return CLI_BAD_INPUT;
 }
 
-static int parse_anim_value(plot_args *a, const char *opt, const char *val)
+static int parse_scale(const char *cmd, const char *opt, const char *val, void *dst)
 {
-    a->anim_opt = 1;
-    if (strcmp(opt, "--stations") == 0) {
-        a->stations = val;
-    } else if (strcmp(opt, "--frames") == 0) {
-        return parse_count(opt, val, &a->frames);
-    } else if (strcmp(opt, "--every") == 0) {
-        return parse_count(opt, val, &a->every);
-    } else {
-        if (!cli_number("plot", opt, val, &a->scale)) {
-            return CLI_BAD_INPUT;
-        }
-        if (a->scale == 0) {
-            fprintf(stderr, "limber plot: --scale must not be 0\n");
-            return CLI_BAD_INPUT;
-        }
+    if (!cli_number(cmd, opt, val, dst)) {
+        return CLI_BAD_INPUT;
     }
-    return CLI_OK;
-}
-
-static int parse_value(plot_args *a, const char *opt, const char *val)
-{
-    if (strcmp(opt, "--stations") == 0 || strcmp(opt, "--frames") == 0 ||
-        strcmp(opt, "--every") == 0 || strcmp(opt, "--scale") == 0) {
-        return parse_anim_value(a, opt, val);
-    } else if (strcmp(opt, "--animate") == 0) {
-        a->animate = val;
-    } else if (strcmp(opt, "-o") == 0 || strcmp(opt, "--output") == 0) {
-        a->out = val;
-    } else if (strcmp(opt, "--signals") == 0) {
-        a->signals = val;
-    } else if (strcmp(opt, "--title") == 0) {
-        a->title = val;
-    } else if (strcmp(opt, "--panels") == 0) {
-        a->panels = val;
-    } else if (strcmp(opt, "--stairs") == 0) {
-        a->stairs = val;
-    } else if (strcmp(opt, "--diagram") == 0) {
-        a->diagram = val;
-    } else if (strcmp(opt, "--xrange") == 0) {
-        return parse_range(opt, val, &a->xlo, &a->xhi);
-    } else if (strcmp(opt, "--yrange") == 0) {
-        return parse_range(opt, val, &a->ylo, &a->yhi);
-    } else if (strcmp(opt, "--width") == 0) {
-        return parse_size(opt, val, &a->w);
-    } else if (strcmp(opt, "--height") == 0) {
-        return parse_size(opt, val, &a->h);
-    } else {
-        fprintf(stderr, "limber plot: unknown option '%s'\n", opt);
-        plot_usage(stderr);
+    if (*(double *)dst == 0) {
+        fprintf(stderr, "limber %s: --scale must not be 0\n", cmd);
         return CLI_BAD_INPUT;
     }
     return CLI_OK;
 }
+
+#define PLOT(field) offsetof(plot_args, field)
+
+static const cli_opt plot_opts[] = {
+    {.name = "output", .letter = 'o', .kind = CLI_STRING, .metavar = "FILE", .offset = PLOT(out),
+     .help = "write the chart to FILE: .png, .svg or .pdf (default:\n"
+             "CSV with .csv replaced by .png)"},
+    {.name = "signals", .kind = CLI_STRING, .metavar = "A,B,...", .offset = PLOT(signals),
+     .help = "columns to draw (default: all); a vector's name\n"
+             "selects all its elements (x gives x[1], x[2], ...);\none panel per unit"},
+    {.name = "panels", .kind = CLI_STRING, .metavar = "A,B;C", .offset = PLOT(panels),
+     .help = "the panels, top to bottom: ';' between panels, ','\n"
+             "between the signals of one (instead of --signals)"},
+    {.name = "width", .kind = CLI_CUSTOM, .metavar = "W", .offset = PLOT(w), .parse = parse_size,
+     .help = "image width in pixels (default 800, at least 160)"},
+    {.name = "height", .kind = CLI_CUSTOM, .metavar = "H", .offset = PLOT(h), .parse = parse_size,
+     .help = "image height (default 500, taller for more panels)"},
+    {.name = "title", .kind = CLI_STRING, .metavar = "T", .offset = PLOT(title),
+     .help = "title above the chart (default: the CSV file name;\nan empty T draws none)"},
+    {.name = "xrange", .kind = CLI_CUSTOM, .metavar = "LO:HI", .offset = PLOT(x),
+     .parse = parse_range, .help = "the time axis (default: the whole run)"},
+    {.name = "yrange", .kind = CLI_CUSTOM, .metavar = "LO:HI", .offset = PLOT(y),
+     .parse = parse_range, .help = "every panel's y axis (default: its data, with margins)"},
+    {.name = "logx", .kind = CLI_FLAG, .offset = PLOT(logx), .help = "logarithmic time axis"},
+    {.name = "logy", .kind = CLI_FLAG, .offset = PLOT(logy),
+     .help = "logarithmic y axes (values <= 0 are left out, and said)"},
+    {.name = "stairs", .kind = CLI_STRING, .metavar = "A,B,...", .offset = PLOT(stairs),
+     .help = "draw these signals as stairs (signals of discrete\nblocks are drawn so anyway)"},
+    {.name = "diagram", .kind = CLI_STRING, .metavar = "FILE", .offset = PLOT(diagram),
+     .help = "the run's diagram, for units (<log unit=...>) and\n"
+             "sample times (default: the one the run's sidecar\n"
+             "CSV minus .csv plus .stats.json names, if any)"},
+    {.name = "animate", .kind = CLI_STRING, .metavar = "SIGNAL", .offset = PLOT(animate),
+     .help = "write an animated PNG of the vector SIGNAL drawn\n"
+             "against its stations, one frame per chosen row"},
+    {.name = "stations", .kind = CLI_STRING, .metavar = "x1,x2,...", .offset = PLOT(stations),
+     .help = "the station coordinates of SIGNAL's elements\n(default 1, 2, ..., n)"},
+    {.name = "frames", .kind = CLI_CUSTOM, .metavar = "N", .offset = PLOT(frames),
+     .parse = parse_count,
+     .help = "N frames evenly spread over the run (default: every\nrow, at most 100)"},
+    {.name = "every", .kind = CLI_CUSTOM, .metavar = "K", .offset = PLOT(every),
+     .parse = parse_count, .help = "a frame every K rows instead"},
+    {.name = "scale", .kind = CLI_CUSTOM, .metavar = "S", .offset = PLOT(scale),
+     .parse = parse_scale, .help = "draw the values multiplied by S (default 1)"},
+    {0}};
+
+#undef PLOT
+
+const cli_command cli_cmd_plot = {
+    .name = "plot",
+    .synopsis = "CSV [options]",
+    .summary = "draw the signals of a run's CSV (PNG, SVG, PDF)",
+    .opts = plot_opts,
+    .pos_name = "CSV file",
+    .min_pos = 1,
+    .max_pos = 1};
 
 /* The animation options only make sense together, and --animate replaces --signals. */
-static int check_anim_args(const plot_args *a)
+static int check_args(const plot_args *a)
 {
-    if (a->anim_opt && !a->animate) {
-        fprintf(stderr, "limber plot: --stations, --frames, --every and --scale need --animate\n");
-        return CLI_BAD_INPUT;
+    const char *msg = NULL;
+    int anim_opt = a->stations || a->frames || a->every || !isnan(a->scale);
+    if (anim_opt && !a->animate) {
+        msg = "--stations, --frames, --every and --scale need --animate";
+    } else if (a->animate && a->signals) {
+        msg = "--animate draws one signal; it cannot take --signals";
+    } else if (a->frames && a->every) {
+        msg = "give --frames or --every, not both";
+    } else if (a->panels && a->signals) {
+        msg = "give --signals or --panels, not both";
+    } else if (a->animate && (a->panels || a->stairs || a->logx || a->logy ||
+                              a->x.lo < a->x.hi || a->y.lo < a->y.hi)) {
+        msg = "--animate draws its own axes: it cannot take --panels, --stairs, --xrange, "
+              "--yrange, --logx or --logy";
     }
-    if (a->animate && a->signals) {
-        fprintf(stderr, "limber plot: --animate draws one signal; it cannot take --signals\n");
-        return CLI_BAD_INPUT;
-    }
-    if (a->frames && a->every) {
-        fprintf(stderr, "limber plot: give --frames or --every, not both\n");
-        return CLI_BAD_INPUT;
-    }
-    if (a->panels && a->signals) {
-        fprintf(stderr, "limber plot: give --signals or --panels, not both\n");
-        return CLI_BAD_INPUT;
-    }
-    if (a->animate && (a->panels || a->stairs || a->logx || a->logy || a->xlo < a->xhi ||
-                       a->ylo < a->yhi)) {
-        fprintf(stderr, "limber plot: --animate draws its own axes: it cannot take --panels, "
-                        "--stairs, --xrange, --yrange, --logx or --logy\n");
+    if (msg) {
+        fprintf(stderr, "limber plot: %s\n", msg);
         return CLI_BAD_INPUT;
     }
     return CLI_OK;
@@ -217,31 +203,14 @@ static int check_anim_args(const plot_args *a)
 
 static int parse_args(int argc, char **argv, plot_args *a)
 {
-    for (int i = 1; i < argc; i++) {
-        const char *opt = argv[i];
-        if (strcmp(opt, "--logx") == 0 || strcmp(opt, "--logy") == 0) {
-            *(opt[5] == 'x' ? &a->logx : &a->logy) = 1;
-        } else if (opt[0] == '-' && opt[1] != 0) {
-            if (i + 1 >= argc) {
-                fprintf(stderr, "limber plot: %s needs a value\n", opt);
-                return CLI_BAD_INPUT;
-            }
-            if (parse_value(a, opt, argv[++i]) != CLI_OK) {
-                return CLI_BAD_INPUT;
-            }
-        } else if (a->csv) {
-            fprintf(stderr, "limber plot: more than one CSV file ('%s' and '%s')\n", a->csv, opt);
-            return CLI_BAD_INPUT;
-        } else {
-            a->csv = opt;
-        }
+    int rc = cli_opts_parse(&cli_cmd_plot, argc, argv, a, &a->c);
+    if (rc != CLI_OK) {
+        return rc;
     }
-    if (!a->csv) {
-        fprintf(stderr, "limber plot: no CSV file given\n");
-        plot_usage(stderr);
-        return CLI_BAD_INPUT;
-    }
-    return check_anim_args(a);
+    a->csv = a->c.args.val[0];
+    rc = check_args(a);
+    a->scale = isnan(a->scale) ? 1 : a->scale;
+    return rc;
 }
 
 /* ---- reading the CSV --------------------------------------------------------------------- */
@@ -703,8 +672,8 @@ static int make_plan(const table *t, const plot_args *a, const cli_plot_meta *m,
         cli_panel *p = &pl->panels[k];
         p->first = starts[k];
         p->n = starts[k + 1] - starts[k];
-        p->ylo = a->ylo;
-        p->yhi = a->yhi;
+        p->ylo = a->y.lo;
+        p->yhi = a->y.hi;
         pl->ylabels[k] = panel_label(t, m, cols + p->first, p->n);
         p->ylabel = pl->ylabels[k];
         rc = p->ylabel ? CLI_OK : CLI_BAD_INPUT;
@@ -730,8 +699,8 @@ static int draw_chart(const table *t, const plot_args *a, const cli_plot_meta *m
         c.h = a->h ? a->h : pl.n_panels == 1 ? 500 : 100 + 150 * pl.n_panels;
         c.title = a->title;
         c.xlabel = "time (s)";
-        c.xlo = a->xlo;
-        c.xhi = a->xhi;
+        c.xlo = a->x.lo;
+        c.xhi = a->x.hi;
         c.logx = a->logx;
         c.logy = a->logy;
         c.curves = pl.curves;
@@ -984,25 +953,22 @@ int cmd_plot(int argc, char **argv)
     cli_plot_meta m;
     int rc;
     char *out = NULL;
-    const char *path;
-    for (int i = 1; i < argc; i++) {
-        if (strcmp(argv[i], "--help") == 0 || strcmp(argv[i], "-h") == 0) {
-            plot_usage(stdout);
-            return CLI_OK;
-        }
-    }
+    const char *path = NULL;
     memset(&a, 0, sizeof a);
     memset(&t, 0, sizeof t);
     memset(&m, 0, sizeof m);
+    cli_common_init(&a.c);
     a.w = 800;
-    a.scale = 1;
+    a.scale = NAN;
     rc = parse_args(argc, argv, &a);
     if (rc == CLI_OK) {
         a.title = a.title ? a.title : base_name(a.csv);
         out = a.out ? NULL : default_output(a.csv);
         rc = a.out || out ? CLI_OK : CLI_BAD_INPUT;
     }
-    path = a.out ? a.out : out;
+    if (rc == CLI_OK) {
+        path = a.out ? a.out : out;
+    }
     if (rc == CLI_OK && !a.animate && !cli_chart_device(path)) {
         fprintf(stderr, "limber plot: cannot tell the format of '%s': name it .png, .svg or "
                         ".pdf\n", path);
@@ -1020,7 +986,8 @@ int cmd_plot(int argc, char **argv)
     free(out);
     cli_plot_meta_free(&m);
     table_free(&t);
-    return rc;
+    cli_common_free(&a.c);
+    return rc == CLI_HELP_SHOWN ? CLI_OK : rc;
 }
 
 int cli_plot_csv(const char *csv, const char *out, const char *diagram)

@@ -6,9 +6,11 @@
 # algebraic loops and logged signals marked, PNG and PDF by extension, errors with exit 2.
 set -u
 limber=$1
-src=$2
+src=$(cd "$2" && pwd)
 dir=$(mktemp -d)
 trap 'rm -rf "$dir"' EXIT
+# Under the sanitizer build: the graphics libraries' own lifetime caches are not limber's leaks.
+export LSAN_OPTIONS="suppressions=$src/tests/lsan-graphics.supp:print_suppressions=0${LSAN_OPTIONS:+:$LSAN_OPTIONS}"
 fail=0
 py=/usr/bin/python3
 [ -x "$py" ] || py=python3

@@ -9,6 +9,8 @@ limber=$(cd "$(dirname "$1")" && pwd)/$(basename "$1") # absolute: some checks r
 src=$(cd "$2" && pwd)
 dir=$(mktemp -d)
 trap 'rm -rf "$dir"' EXIT
+# Under the sanitizer build: the graphics libraries' own lifetime caches are not limber's leaks.
+export LSAN_OPTIONS="suppressions=$src/tests/lsan-graphics.supp:print_suppressions=0${LSAN_OPTIONS:+:$LSAN_OPTIONS}"
 fail=0
 py=/usr/bin/python3
 [ -x "$py" ] || py=python3

@@ -352,9 +352,10 @@ static void emit_xsd(FILE *f, lb_context *ctx)
           f);
     xsd_doc(f, 4,
             "A logged signal, a path from the top of the diagram; name is its column (default: "
-            "the signal).");
+            "the signal); unit labels its plots (never converted).");
     fputs("    <xs:attribute name=\"signal\" type=\"nonEmpty\" use=\"required\"/>\n"
           "    <xs:attribute name=\"name\" type=\"nonEmpty\"/>\n"
+          "    <xs:attribute name=\"unit\" type=\"nonEmpty\"/>\n"
           "  </xs:complexType>\n"
           "  <xs:complexType name=\"use\">\n",
           f);
@@ -582,7 +583,8 @@ static void emit_json(FILE *f, lb_context *ctx)
           "      \"items\": {\n"
           "        \"type\": \"object\",\n"
           "        \"properties\": {\"signal\": {\"type\": \"string\", \"minLength\": 1}, "
-          "\"name\": {\"type\": \"string\", \"minLength\": 1}},\n"
+          "\"name\": {\"type\": \"string\", \"minLength\": 1}, "
+          "\"unit\": {\"type\": \"string\", \"minLength\": 1}},\n"
           "        \"required\": [\"signal\"],\n"
           "        \"additionalProperties\": false\n"
           "      }\n"

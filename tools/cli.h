@@ -28,6 +28,16 @@ int cmd_mc(int argc, char **argv); /* and cmd_mc_merge: both in cmd_mc.c */
 int cmd_mc_merge(int argc, char **argv);
 int cmd_plot(int argc, char **argv);
 int cmd_schema(int argc, char **argv);
+int cmd_draw(int argc, char **argv);
+/* limber run --plot: draw csv into out (.png, .svg, .pdf) as limber plot does, with the units and
+ * sample times of diagram. Returns CLI_OK or CLI_BAD_INPUT (message printed). */
+int cli_plot_csv(const char *csv, const char *out, const char *diagram);
+/* 1 when out names a format limber plot writes. */
+int cli_plot_format_ok(const char *out);
+/* limber lti COMMAND --plot OUT: 1 when the command has a picture and out a format (else a
+ * message and 0); cli_plot_lti draws the command's CSV text (tools/plot_lti.c). */
+int cli_plot_lti_ok(const char *command, const char *out);
+int cli_plot_lti(const char *command, const char *text, const char *out, const char *lin);
 
 int cmd_completion(int argc, char **argv); /* tools/completion.c */
 int cmd_man(int argc, char **argv);        /* tools/man.c */
@@ -35,7 +45,8 @@ int cmd_man(int argc, char **argv);        /* tools/man.c */
 /* The option tables of the commands (tools/opts.h), for --help, completion and man pages. */
 extern const cli_command cli_cmd_run, cli_cmd_check, cli_cmd_blocks, cli_cmd_convert,
     cli_cmd_linearize, cli_cmd_lti, cli_cmd_lti_compare, cli_cmd_new_block, cli_cmd_test_block,
-    cli_cmd_mc, cli_cmd_mc_merge, cli_cmd_completion, cli_cmd_man, cli_cmd_schema;
+    cli_cmd_mc, cli_cmd_mc_merge, cli_cmd_completion, cli_cmd_man, cli_cmd_schema, cli_cmd_plot,
+    cli_cmd_draw;
 extern const cli_command cli_cmd_lti_sub[];         /* lti tf, lti poles, ...; name NULL ends */
 extern const cli_command *const cli_cmd_lti_all[]; /* those and lti compare; NULL ends */
 

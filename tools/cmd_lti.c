@@ -14,7 +14,7 @@
 #include "tools/cli.h"
 
 typedef struct lti_args {
-    const char *command, *file, *input, *output, *out_file;
+    const char *command, *file, *input, *output, *out_file, *plot;
     const char *weight[4]; /* --q, --r, --w, --v: diagonal weights as "a,b,..." */
     double at, w_min, w_max, t_end;                /* at: NAN when not given, others 0 */
     long points, top, order;                       /* 0 (order -1) when not given */
@@ -828,14 +828,25 @@ static const cli_opt lti_opts_curve[] = {
 
 static const cli_opt lti_tf_opts[] = {{.kind = CLI_INCLUDE, .include = lti_opts_all}, {0}};
 
+static const cli_opt lti_opts_plot[] = {
+    {.name = "plot", .kind = CLI_STRING, .metavar = "FILE", .offset = LTI(plot),
+     .help = "also draw the table as FILE.png, .svg or .pdf"},
+    {0}};
+
+static const cli_opt lti_poles_opts[] = {{.kind = CLI_INCLUDE, .include = lti_opts_all},
+                                         {.kind = CLI_INCLUDE, .include = lti_opts_plot},
+                                         {0}};
+
 static const cli_opt lti_bode_opts[] = {{.kind = CLI_INCLUDE, .include = lti_opts_all},
                                         {.kind = CLI_INCLUDE, .include = lti_opts_w},
                                         {.kind = CLI_INCLUDE, .include = lti_opts_points},
+                                        {.kind = CLI_INCLUDE, .include = lti_opts_plot},
                                         {0}};
 
 static const cli_opt lti_time_opts[] = {{.kind = CLI_INCLUDE, .include = lti_opts_all},
                                         {.kind = CLI_INCLUDE, .include = lti_opts_curve},
                                         {.kind = CLI_INCLUDE, .include = lti_opts_points},
+                                        {.kind = CLI_INCLUDE, .include = lti_opts_plot},
                                         {0}};
 
 static const cli_opt lti_margins_opts[] = {
@@ -895,11 +906,15 @@ const cli_command cli_cmd_lti_sub[] = {
     {.name = "lti tf", .synopsis = "LIN.json [options]",
      .summary = "numerator and denominator of each input/output pair", .opts = lti_tf_opts, LTI_FILE},
     {.name = "lti poles", .synopsis = "LIN.json [options]",
-     .summary = "eigenvalues of A, one row per model: t,re1,im1,...", .opts = lti_tf_opts, LTI_FILE},
+     .summary = "eigenvalues of A, one row per model: t,re1,im1,...", .opts = lti_poles_opts,
+     LTI_FILE},
     {.name = "lti zeros", .synopsis = "LIN.json [options]",
      .summary = "transmission zeros of a pair, one row per model", .opts = lti_tf_opts, LTI_FILE},
     {.name = "lti bode", .synopsis = "LIN.json [options]",
      .summary = "frequency response: w,mag_db,phase_deg (phase unwrapped)",
+     .opts = lti_bode_opts, LTI_FILE},
+    {.name = "lti nichols", .synopsis = "LIN.json [options]",
+     .summary = "the same table as bode, drawn (--plot) as magnitude against phase",
      .opts = lti_bode_opts, LTI_FILE},
     {.name = "lti margins", .synopsis = "LIN.json [options]",
      .summary = "gain and phase margins of a loop transfer (negative feedback)",
@@ -926,8 +941,8 @@ const cli_command cli_cmd_lti_sub[] = {
 const cli_command *const cli_cmd_lti_all[] = {
     &cli_cmd_lti_sub[0], &cli_cmd_lti_sub[1], &cli_cmd_lti_sub[2],  &cli_cmd_lti_sub[3],
     &cli_cmd_lti_sub[4], &cli_cmd_lti_sub[5], &cli_cmd_lti_sub[6],  &cli_cmd_lti_sub[7],
-    &cli_cmd_lti_sub[8], &cli_cmd_lti_sub[9], &cli_cmd_lti_sub[10], &cli_cmd_lti_compare,
-    NULL};
+    &cli_cmd_lti_sub[8], &cli_cmd_lti_sub[9], &cli_cmd_lti_sub[10], &cli_cmd_lti_sub[11],
+    &cli_cmd_lti_compare, NULL};
 
 static const cli_opt lti_opts_none[] = {{0}};
 
@@ -1010,7 +1025,7 @@ static int dispatch(const lti_run *R)
     if (strcmp(c, "poles") == 0 || strcmp(c, "zeros") == 0) {
         return print_roots(R, c[0] == 'z');
     }
-    if (strcmp(c, "bode") == 0) {
+    if (strcmp(c, "bode") == 0 || strcmp(c, "nichols") == 0) {
         return cmd_bode(R);
     }
     if (strcmp(c, "margins") == 0) {
@@ -1026,6 +1041,32 @@ static int dispatch(const lti_run *R)
         return cmd_reduce(R);
     }
     return cmd_modes(R);
+}
+
+/* --plot: the table goes to memory, then to its usual place and to the picture. */
+static int lti_plot(lti_run *R)
+{
+    char *text = NULL;
+    size_t len = 0;
+    FILE *to = R->f, *mem = open_memstream(&text, &len);
+    int rc;
+    if (!mem) {
+        fprintf(stderr, "limber lti: out of memory\n");
+        return CLI_BAD_INPUT;
+    }
+    R->f = mem;
+    rc = dispatch(R);
+    R->f = to;
+    if (fclose(mem) != 0 && rc == CLI_OK) {
+        fprintf(stderr, "limber lti: out of memory\n");
+        rc = CLI_BAD_INPUT;
+    }
+    if (rc == CLI_OK) {
+        fwrite(text, 1, len, to);
+        rc = cli_plot_lti(R->a->command, text, R->a->plot, R->a->file);
+    }
+    free(text);
+    return rc;
 }
 
 int cmd_lti(int argc, char **argv)
@@ -1069,6 +1110,9 @@ int cmd_lti(int argc, char **argv)
     if (rc != CLI_OK) {
         return rc == CLI_HELP_SHOWN ? CLI_OK : rc;
     }
+    if (a.plot && !cli_plot_lti_ok(a.command, a.plot)) {
+        return CLI_BAD_INPUT;
+    }
     memset(&R, 0, sizeof R);
     R.a = &a;
     lb_diag_clear(&d);
@@ -1085,7 +1129,11 @@ int cmd_lti(int argc, char **argv)
             return CLI_BAD_INPUT;
         }
     }
-    rc = dispatch(&R);
+    if (a.plot) {
+        rc = lti_plot(&R);
+    } else {
+        rc = dispatch(&R);
+    }
     if (R.f != stdout && fclose(R.f) != 0 && rc == CLI_OK) {
         fprintf(stderr, "limber lti: cannot write '%s'\n", a.out_file);
         rc = CLI_BAD_INPUT;

@@ -1,8 +1,9 @@
 /*
- * limber plot CSV [-o out.png] [options]: draw the signals of a `limber run` CSV against time as
- * a line chart and write it as a PNG, with no plotting or image library: the canvas, the font
- * and the PNG encoder are ours (canvas.c, font.c, png.c). With --animate, one vector signal is
- * drawn against its stations instead, one frame per chosen row, as an animated PNG
+ * limber plot CSV [-o out.png|.svg|.pdf] [options]: draw the signals of a `limber run` CSV
+ * against time, drawn by PLplot (plot_chart.c): panels stacked on one time axis, one per unit
+ * by default, each with its axis label and unit and a legend; stairs for discrete signals. The
+ * units and sample times come from the run's diagram (plot_meta.c). With --animate, one vector
+ * signal is drawn against its stations instead, one frame per chosen row, as an animated PNG
  * (plot_anim.c); this file only picks the columns, stations and rows for it.
  *
  * Every error (usage, a file that cannot be read, a malformed CSV, an unknown signal) exits with
@@ -10,44 +11,33 @@
  */
 #include <errno.h>
 #include <math.h>
+#include <stddef.h>
 #include <stdlib.h>
 #include <string.h>
 
-#include "tools/canvas.h"
 #include "tools/cli.h"
+#include "tools/opts.h"
 #include "tools/plot_anim.h"
-#include "tools/plot_axis.h"
-#include "tools/png.h"
+#include "tools/plot_chart.h"
+#include "tools/plot_meta.h"
 
-enum { PLOT_MIN_SIZE = 160, PLOT_MAX_SIZE = 16384 };
+enum { PLOT_MIN_SIZE = 160, PLOT_MAX_SIZE = 16384, PLOT_MAX_PANELS = 16 };
+/* The longest y label (names and units) that fits along a panel of the default height. */
+enum { LABEL_MAX = 18 };
 
-static void plot_usage(FILE *f)
-{
-    fprintf(f, "usage: limber plot CSV [options]\n"
-               "  -o, --output FILE     write the PNG to FILE (default: CSV with .csv replaced\n"
-               "                        by .png)\n"
-               "  --signals A,B,...     columns to draw (default: all); a vector's name\n"
-               "                        selects all its elements (x gives x[1], x[2], ...)\n"
-               "  --width W, --height H image size in pixels (default 800 x 500, at least 160)\n"
-               "  --title T             title above the chart (default: the CSV file name;\n"
-               "                        an empty T draws none)\n"
-               "  --animate SIGNAL      write an animated PNG of the vector SIGNAL drawn\n"
-               "                        against its stations, one frame per chosen row\n"
-               "  --stations x1,x2,...  the station coordinates of SIGNAL's elements\n"
-               "                        (default 1, 2, ..., n)\n"
-               "  --frames N            N frames evenly spread over the run (default: every\n"
-               "                        row, at most 100)\n"
-               "  --every K             a frame every K rows instead\n"
-               "  --scale S             draw the values multiplied by S (default 1)\n");
-}
+typedef struct range {
+    double lo, hi; /* lo >= hi: not given */
+} range;
 
 typedef struct plot_args {
-    const char *csv, *out, *signals, *title;
-    int w, h;
+    cli_common c;
+    const char *csv, *out, *signals, *title, *panels, *stairs, *diagram;
+    int w, h;                       /* h 0: from the number of panels */
+    range x, y;
+    int logx, logy;
     const char *animate, *stations; /* --animate and its options */
     int frames, every;              /* 0 when not given */
-    double scale;
-    int anim_opt;                   /* an animation option was given */
+    double scale;                   /* NAN when not given */
 } plot_args;
 
 /* The CSV: column 0 is time, rows are stored row-major. */
@@ -69,95 +59,143 @@ static void table_free(table *t)
 
 /* ---- options ----------------------------------------------------------------------------- */
 
-static int parse_size(const char *opt, const char *val, int *out)
+static int parse_size(const char *cmd, const char *opt, const char *val, void *dst)
 {
     double v;
-    if (!cli_number("plot", opt, val, &v)) {
+    if (!cli_number(cmd, opt, val, &v)) {
         return CLI_BAD_INPUT;
     }
     if (v != floor(v) || v < PLOT_MIN_SIZE || v > PLOT_MAX_SIZE) {
-        fprintf(stderr, "limber plot: %s needs a whole number of pixels from %d to %d, got '%s'\n",
-                opt, PLOT_MIN_SIZE, PLOT_MAX_SIZE, val);
+        fprintf(stderr, "limber %s: %s needs a whole number of pixels from %d to %d, got '%s'\n",
+                cmd, opt, PLOT_MIN_SIZE, PLOT_MAX_SIZE, val);
         return CLI_BAD_INPUT;
     }
-    *out = (int)v;
+    *(int *)dst = (int)v;
     return CLI_OK;
 }
 
 /* A whole number of at least 1 for --frames or --every. */
-static int parse_count(const char *opt, const char *val, int *out)
+static int parse_count(const char *cmd, const char *opt, const char *val, void *dst)
 {
     double v;
-    if (!cli_number("plot", opt, val, &v)) {
+    if (!cli_number(cmd, opt, val, &v)) {
         return CLI_BAD_INPUT;
     }
     if (v != floor(v) || v < 1 || v > 1e9) {
-        fprintf(stderr, "limber plot: %s needs a whole number of at least 1, got '%s'\n", opt, val);
+        fprintf(stderr, "limber %s: %s needs a whole number of at least 1, got '%s'\n", cmd, opt,
+                val);
         return CLI_BAD_INPUT;
     }
-    *out = (int)v;
+    *(int *)dst = (int)v;
     return CLI_OK;
 }
 
-static int parse_anim_value(plot_args *a, const char *opt, const char *val)
+/* LO:HI with LO < HI, both finite. */
+static int parse_range(const char *cmd, const char *opt, const char *val, void *dst)
 {
-    a->anim_opt = 1;
-    if (strcmp(opt, "--stations") == 0) {
-        a->stations = val;
-    } else if (strcmp(opt, "--frames") == 0) {
-        return parse_count(opt, val, &a->frames);
-    } else if (strcmp(opt, "--every") == 0) {
-        return parse_count(opt, val, &a->every);
-    } else {
-        if (!cli_number("plot", opt, val, &a->scale)) {
-            return CLI_BAD_INPUT;
-        }
-        if (a->scale == 0) {
-            fprintf(stderr, "limber plot: --scale must not be 0\n");
-            return CLI_BAD_INPUT;
+    range *r = dst;
+    const char *colon = strchr(val, ':');
+    char buf[64];
+    if (colon && (size_t)(colon - val) < sizeof buf) {
+        snprintf(buf, sizeof buf, "%.*s", (int)(colon - val), val);
+        if (cli_number(cmd, opt, buf, &r->lo) && cli_number(cmd, opt, colon + 1, &r->hi) &&
+            isfinite(r->lo) && isfinite(r->hi) && r->lo < r->hi) {
+            return CLI_OK;
         }
     }
-    return CLI_OK;
+    r->lo = r->hi = 0;
+    fprintf(stderr, "limber %s: %s needs LO:HI with LO < HI, got '%s'\n", cmd, opt, val);
+    return CLI_BAD_INPUT;
 }
 
-static int parse_value(plot_args *a, const char *opt, const char *val)
+static int parse_scale(const char *cmd, const char *opt, const char *val, void *dst)
 {
-    if (strcmp(opt, "--stations") == 0 || strcmp(opt, "--frames") == 0 ||
-        strcmp(opt, "--every") == 0 || strcmp(opt, "--scale") == 0) {
-        return parse_anim_value(a, opt, val);
-    } else if (strcmp(opt, "--animate") == 0) {
-        a->animate = val;
-    } else if (strcmp(opt, "-o") == 0 || strcmp(opt, "--output") == 0) {
-        a->out = val;
-    } else if (strcmp(opt, "--signals") == 0) {
-        a->signals = val;
-    } else if (strcmp(opt, "--title") == 0) {
-        a->title = val;
-    } else if (strcmp(opt, "--width") == 0) {
-        return parse_size(opt, val, &a->w);
-    } else if (strcmp(opt, "--height") == 0) {
-        return parse_size(opt, val, &a->h);
-    } else {
-        fprintf(stderr, "limber plot: unknown option '%s'\n", opt);
-        plot_usage(stderr);
+    if (!cli_number(cmd, opt, val, dst)) {
+        return CLI_BAD_INPUT;
+    }
+    if (*(double *)dst == 0) {
+        fprintf(stderr, "limber %s: --scale must not be 0\n", cmd);
         return CLI_BAD_INPUT;
     }
     return CLI_OK;
 }
+
+#define PLOT(field) offsetof(plot_args, field)
+
+static const cli_opt plot_opts[] = {
+    {.name = "output", .letter = 'o', .kind = CLI_STRING, .metavar = "FILE", .offset = PLOT(out),
+     .help = "write the chart to FILE: .png, .svg or .pdf (default:\n"
+             "CSV with .csv replaced by .png)"},
+    {.name = "signals", .kind = CLI_STRING, .metavar = "A,B,...", .offset = PLOT(signals),
+     .help = "columns to draw (default: all); a vector's name\n"
+             "selects all its elements (x gives x[1], x[2], ...);\none panel per unit"},
+    {.name = "panels", .kind = CLI_STRING, .metavar = "A,B;C", .offset = PLOT(panels),
+     .help = "the panels, top to bottom: ';' between panels, ','\n"
+             "between the signals of one (instead of --signals)"},
+    {.name = "width", .kind = CLI_CUSTOM, .metavar = "W", .offset = PLOT(w), .parse = parse_size,
+     .help = "image width in pixels (default 800, at least 160)"},
+    {.name = "height", .kind = CLI_CUSTOM, .metavar = "H", .offset = PLOT(h), .parse = parse_size,
+     .help = "image height (default 500, taller for more panels)"},
+    {.name = "title", .kind = CLI_STRING, .metavar = "T", .offset = PLOT(title),
+     .help = "title above the chart (default: the CSV file name;\nan empty T draws none)"},
+    {.name = "xrange", .kind = CLI_CUSTOM, .metavar = "LO:HI", .offset = PLOT(x),
+     .parse = parse_range, .help = "the time axis (default: the whole run)"},
+    {.name = "yrange", .kind = CLI_CUSTOM, .metavar = "LO:HI", .offset = PLOT(y),
+     .parse = parse_range, .help = "every panel's y axis (default: its data, with margins)"},
+    {.name = "logx", .kind = CLI_FLAG, .offset = PLOT(logx), .help = "logarithmic time axis"},
+    {.name = "logy", .kind = CLI_FLAG, .offset = PLOT(logy),
+     .help = "logarithmic y axes (values <= 0 are left out, and said)"},
+    {.name = "stairs", .kind = CLI_STRING, .metavar = "A,B,...", .offset = PLOT(stairs),
+     .help = "draw these signals as stairs (signals of discrete\nblocks are drawn so anyway)"},
+    {.name = "diagram", .kind = CLI_STRING, .metavar = "FILE", .offset = PLOT(diagram),
+     .help = "the run's diagram, for units (<log unit=...>) and\n"
+             "sample times (default: the one the run's sidecar\n"
+             "CSV minus .csv plus .stats.json names, if any)"},
+    {.name = "animate", .kind = CLI_STRING, .metavar = "SIGNAL", .offset = PLOT(animate),
+     .help = "write an animated PNG of the vector SIGNAL drawn\n"
+             "against its stations, one frame per chosen row"},
+    {.name = "stations", .kind = CLI_STRING, .metavar = "x1,x2,...", .offset = PLOT(stations),
+     .help = "the station coordinates of SIGNAL's elements\n(default 1, 2, ..., n)"},
+    {.name = "frames", .kind = CLI_CUSTOM, .metavar = "N", .offset = PLOT(frames),
+     .parse = parse_count,
+     .help = "N frames evenly spread over the run (default: every\nrow, at most 100)"},
+    {.name = "every", .kind = CLI_CUSTOM, .metavar = "K", .offset = PLOT(every),
+     .parse = parse_count, .help = "a frame every K rows instead"},
+    {.name = "scale", .kind = CLI_CUSTOM, .metavar = "S", .offset = PLOT(scale),
+     .parse = parse_scale, .help = "draw the values multiplied by S (default 1)"},
+    {0}};
+
+#undef PLOT
+
+const cli_command cli_cmd_plot = {
+    .name = "plot",
+    .synopsis = "CSV [options]",
+    .summary = "draw the signals of a run's CSV (PNG, SVG, PDF)",
+    .opts = plot_opts,
+    .pos_name = "CSV file",
+    .min_pos = 1,
+    .max_pos = 1};
 
 /* The animation options only make sense together, and --animate replaces --signals. */
-static int check_anim_args(const plot_args *a)
+static int check_args(const plot_args *a)
 {
-    if (a->anim_opt && !a->animate) {
-        fprintf(stderr, "limber plot: --stations, --frames, --every and --scale need --animate\n");
-        return CLI_BAD_INPUT;
+    const char *msg = NULL;
+    int anim_opt = a->stations || a->frames || a->every || !isnan(a->scale);
+    if (anim_opt && !a->animate) {
+        msg = "--stations, --frames, --every and --scale need --animate";
+    } else if (a->animate && a->signals) {
+        msg = "--animate draws one signal; it cannot take --signals";
+    } else if (a->frames && a->every) {
+        msg = "give --frames or --every, not both";
+    } else if (a->panels && a->signals) {
+        msg = "give --signals or --panels, not both";
+    } else if (a->animate && (a->panels || a->stairs || a->logx || a->logy ||
+                              a->x.lo < a->x.hi || a->y.lo < a->y.hi)) {
+        msg = "--animate draws its own axes: it cannot take --panels, --stairs, --xrange, "
+              "--yrange, --logx or --logy";
     }
-    if (a->animate && a->signals) {
-        fprintf(stderr, "limber plot: --animate draws one signal; it cannot take --signals\n");
-        return CLI_BAD_INPUT;
-    }
-    if (a->frames && a->every) {
-        fprintf(stderr, "limber plot: give --frames or --every, not both\n");
+    if (msg) {
+        fprintf(stderr, "limber plot: %s\n", msg);
         return CLI_BAD_INPUT;
     }
     return CLI_OK;
@@ -165,29 +203,14 @@ static int check_anim_args(const plot_args *a)
 
 static int parse_args(int argc, char **argv, plot_args *a)
 {
-    for (int i = 1; i < argc; i++) {
-        const char *opt = argv[i];
-        if (opt[0] == '-' && opt[1] != 0) {
-            if (i + 1 >= argc) {
-                fprintf(stderr, "limber plot: %s needs a value\n", opt);
-                return CLI_BAD_INPUT;
-            }
-            if (parse_value(a, opt, argv[++i]) != CLI_OK) {
-                return CLI_BAD_INPUT;
-            }
-        } else if (a->csv) {
-            fprintf(stderr, "limber plot: more than one CSV file ('%s' and '%s')\n", a->csv, opt);
-            return CLI_BAD_INPUT;
-        } else {
-            a->csv = opt;
-        }
+    int rc = cli_opts_parse(&cli_cmd_plot, argc, argv, a, &a->c);
+    if (rc != CLI_OK) {
+        return rc;
     }
-    if (!a->csv) {
-        fprintf(stderr, "limber plot: no CSV file given\n");
-        plot_usage(stderr);
-        return CLI_BAD_INPUT;
-    }
-    return check_anim_args(a);
+    a->csv = a->c.args.val[0];
+    rc = check_args(a);
+    a->scale = isnan(a->scale) ? 1 : a->scale;
+    return rc;
 }
 
 /* ---- reading the CSV --------------------------------------------------------------------- */
@@ -378,13 +401,19 @@ static int select_name(const table *t, const char *name, size_t len, int *cols, 
     return added;
 }
 
-static void no_signal(const table *t, const char *name, size_t len, const char *csv)
+static void no_signal_for(const char *what, const table *t, const char *name, size_t len,
+                          const char *csv)
 {
-    fprintf(stderr, "limber plot: no signal '%.*s' in %s (columns:", (int)len, name, csv);
+    fprintf(stderr, "limber plot: %sno signal '%.*s' in %s (columns:", what, (int)len, name, csv);
     for (int i = 1; i < t->ncol; i++) {
         fprintf(stderr, " %s", t->names[i]);
     }
     fprintf(stderr, ")\n");
+}
+
+static void no_signal(const table *t, const char *name, size_t len, const char *csv)
+{
+    no_signal_for("", t, name, len, csv);
 }
 
 /* The columns to draw, in --signals order (or all). *cols is malloc'ed. */
@@ -420,218 +449,267 @@ static int select_columns(const table *t, const plot_args *a, int **cols, int *n
     }
 }
 
-/* ---- axes -------------------------------------------------------------------------------- */
+/* ---- panels and curves ------------------------------------------------------------------- */
 
-typedef struct range {
-    double lo, hi;
-} range;
-
-/* Widen a range that is a single value, then add the 5% margins on both sides. */
-static range with_margins(double lo, double hi)
+/* The signal name of a column: x[2] belongs to x. */
+static size_t base_len(const char *col)
 {
-    range r;
-    if (hi == lo) {
-        double d = lo != 0 ? fabs(lo) * 0.1 : 1;
-        lo -= d;
-        hi += d;
-    }
-    r.lo = lo - 0.05 * (hi - lo);
-    r.hi = hi + 0.05 * (hi - lo);
-    return r;
+    const char *b = strchr(col, '[');
+    return b ? (size_t)(b - col) : strlen(col);
 }
 
-/* The ranges of time and of the chosen signals over the finite samples. */
-static int data_ranges(const table *t, const int *cols, int n, range *x, range *y)
+static int same_unit(const char *a, const char *b)
 {
-    double xlo = INFINITY, xhi = -INFINITY, ylo = INFINITY, yhi = -INFINITY;
-    for (size_t r = 0; r < t->nrow; r++) {
-        const double *row = t->v + r * (size_t)t->ncol;
-        if (!isfinite(row[0])) {
-            continue;
+    return (!a && !b) || (a && b && strcmp(a, b) == 0);
+}
+
+/* The columns that the comma list p[0..len) names, appended to cols[*n..]. */
+static int select_list(const table *t, const char *p, size_t len, const char *csv, int *cols,
+                       int *n)
+{
+    const char *end = p + len;
+    for (;;) {
+        const char *comma = memchr(p, ',', (size_t)(end - p));
+        size_t l = comma ? (size_t)(comma - p) : (size_t)(end - p);
+        int added = l ? select_name(t, p, l, cols, *n) : 0;
+        if (added == 0) {
+            no_signal(t, p, l, csv);
+            return CLI_BAD_INPUT;
         }
-        for (int k = 0; k < n; k++) {
-            double v = row[cols[k]];
-            if (isfinite(v)) {
-                xlo = fmin(xlo, row[0]);
-                xhi = fmax(xhi, row[0]);
-                ylo = fmin(ylo, v);
-                yhi = fmax(yhi, v);
+        *n += added;
+        if (!comma) {
+            return CLI_OK;
+        }
+        p = comma + 1;
+    }
+}
+
+typedef struct chart_plan {
+    cli_curve *curves;
+    cli_panel *panels;
+    char **ylabels;
+    int n_curves, n_panels;
+} chart_plan;
+
+static void plan_free(chart_plan *p)
+{
+    for (int k = 0; p->ylabels && k < p->n_panels; k++) {
+        free(p->ylabels[k]);
+    }
+    free(p->ylabels);
+    free(p->curves);
+    free(p->panels);
+}
+
+/* "theta, theta_gyro (rad)": the signals of the panel and their unit (or units). malloc'ed. */
+static char *panel_label(const table *t, const cli_plot_meta *m, const int *cols, int n)
+{
+    char names[160] = "", units[96] = "", *out;
+    int n_units = 0, first_unit = 1;
+    for (int k = 0; k < n; k++) {
+        const char *nm = t->names[cols[k]];
+        size_t len = base_len(nm), used = strlen(names);
+        const char *u = cli_plot_meta_unit(m, nm);
+        int seen = 0, unit_seen = 0;
+        for (int j = 0; j < k; j++) {
+            const char *o = t->names[cols[j]];
+            seen |= base_len(o) == len && strncmp(o, nm, len) == 0;
+            unit_seen |= same_unit(cli_plot_meta_unit(m, o), u);
+        }
+        if (!seen && used + len + 8 < sizeof names) {
+            snprintf(names + used, sizeof names - used, "%s%.*s", used ? ", " : "", (int)len, nm);
+        } else if (!seen && !strstr(names, ", ...")) {
+            snprintf(names + used, sizeof names - used, ", ...");
+        }
+        if (u && !unit_seen) {
+            size_t uu = strlen(units);
+            snprintf(units + uu, sizeof units - uu, "%s%s", first_unit ? "" : ", ", u);
+            first_unit = 0;
+            n_units++;
+        }
+    }
+    /* A label longer than a panel is high names the first signal only, or else the unit. */
+    if (n_units && strlen(names) + strlen(units) > LABEL_MAX) {
+        char *comma = strchr(names, ',');
+        if (comma && (size_t)(comma - names) + strlen(units) + 5 <= LABEL_MAX) {
+            strcpy(comma, ", ...");
+        } else {
+            names[0] = 0;
+        }
+    }
+    out = malloc(strlen(names) + strlen(units) + 4);
+    if (out) {
+        sprintf(out, !n_units ? "%s" : names[0] ? "%s (%s)" : "%s%s", names, units);
+    }
+    return out;
+}
+
+/* Order the chosen columns into panels: the --panels groups as given, or else one panel per
+ * unit in the order the units first appear (signals without a unit share one). */
+static int group_columns(const table *t, const plot_args *a, const cli_plot_meta *m, int *cols,
+                         int *starts, int *n_panels, int *n)
+{
+    *n = 0;
+    *n_panels = 0;
+    if (a->panels) {
+        const char *p = a->panels;
+        for (;;) {
+            const char *semi = strchr(p, ';');
+            size_t len = semi ? (size_t)(semi - p) : strlen(p);
+            if (*n_panels == PLOT_MAX_PANELS) {
+                fprintf(stderr, "limber plot: --panels gives more than %d panels\n",
+                        PLOT_MAX_PANELS);
+                return CLI_BAD_INPUT;
+            }
+            starts[(*n_panels)++] = *n;
+            if (select_list(t, p, len, a->csv, cols, n) != CLI_OK) {
+                return CLI_BAD_INPUT;
+            }
+            if (!semi) {
+                break;
+            }
+            p = semi + 1;
+        }
+        starts[*n_panels] = *n;
+        return CLI_OK;
+    }
+    {
+        int *chosen = NULL, n_chosen = 0, *done;
+        int rc = select_columns(t, a, &chosen, &n_chosen);
+        done = calloc((size_t)n_chosen + 1, sizeof *done);
+        if (rc != CLI_OK || !done) {
+            free(chosen);
+            free(done);
+            return CLI_BAD_INPUT;
+        }
+        for (int k = 0; k < n_chosen; k++) {
+            const char *u;
+            if (done[k]) {
+                continue;
+            }
+            if (*n_panels == PLOT_MAX_PANELS) {
+                fprintf(stderr, "limber plot: the signals have more than %d units: choose with "
+                                "--signals or --panels\n", PLOT_MAX_PANELS);
+                free(chosen);
+                free(done);
+                return CLI_BAD_INPUT;
+            }
+            starts[(*n_panels)++] = *n;
+            u = cli_plot_meta_unit(m, t->names[chosen[k]]);
+            for (int j = k; j < n_chosen; j++) {
+                if (!done[j] && same_unit(u, cli_plot_meta_unit(m, t->names[chosen[j]]))) {
+                    cols[(*n)++] = chosen[j];
+                    done[j] = 1;
+                }
             }
         }
-    }
-    if (!(xlo <= xhi)) {
-        fprintf(stderr, "limber plot: the chosen signals have no finite value to draw\n");
-        return CLI_BAD_INPUT;
-    }
-    *x = with_margins(xlo, xhi);
-    *y = with_margins(ylo, yhi);
-    if (!isfinite(x->hi - x->lo) || !isfinite(y->hi - y->lo)) {
-        fprintf(stderr, "limber plot: the values span too wide a range to draw\n");
-        return CLI_BAD_INPUT;
+        starts[*n_panels] = *n;
+        free(chosen);
+        free(done);
     }
     return CLI_OK;
 }
 
-/* ---- drawing ----------------------------------------------------------------------------- */
-
-typedef struct chart {
-    cli_canvas c;
-    int x0, y0, x1, y1; /* the plot area, inclusive */
-    range x, y;
-    double xstep, ystep;
-} chart;
-
-static const cli_rgb black = {0, 0, 0}, white = {255, 255, 255}, grid = {225, 225, 225},
-                     gray = {120, 120, 120};
-
-/* Tableau 10, the matplotlib default cycle: distinct on white and for most colour vision. */
-static cli_rgb palette(int k)
+/* The columns --stairs names (flags[col] = 1). */
+static int stairs_columns(const table *t, const plot_args *a, int *flags)
 {
-    static const cli_rgb p[] = {{31, 119, 180}, {255, 127, 14}, {44, 160, 44},  {214, 39, 40},
-                                {148, 103, 189}, {140, 86, 75}, {227, 119, 194}, {127, 127, 127},
-                                {188, 189, 34}, {23, 190, 207}};
-    return p[k % 10];
-}
-
-static int to_pixel(double v, range r, int p0, int p1)
-{
-    double p = p0 + (v - r.lo) / (r.hi - r.lo) * (p1 - p0);
-    return (int)lround(fmax(-1e6, fmin(1e6, p)));
-}
-
-static int px(const chart *ch, double t)
-{
-    return to_pixel(t, ch->x, ch->x0, ch->x1);
-}
-
-static int py(const chart *ch, double v)
-{
-    return to_pixel(v, ch->y, ch->y1, ch->y0); /* screen y grows downwards */
-}
-
-/* The widest y tick label, to size the left margin. */
-static int ylabel_width(const chart *ch)
-{
-    int w = 0;
-    char buf[64];
-    for (double v = ceil(ch->y.lo / ch->ystep) * ch->ystep; v <= ch->y.hi; v += ch->ystep) {
-        int lw;
-        cli_tick_label(buf, sizeof buf, v, ch->ystep);
-        lw = cli_text_width(buf, 1);
-        w = lw > w ? lw : w;
-    }
-    return w;
-}
-
-static void layout(chart *ch, int w, int h, const char *title)
-{
-    int top = title && *title ? 38 : 14;
-    ch->xstep = cli_tick_step(ch->x.lo, ch->x.hi, w / 110 > 2 ? w / 110 : 2);
-    ch->ystep = cli_tick_step(ch->y.lo, ch->y.hi, h / 70 > 2 ? h / 70 : 2);
-    ch->x0 = 10 + ylabel_width(ch) + 4 + 5;
-    ch->x1 = w - 20;
-    ch->y0 = top;
-    ch->y1 = h - 40;
-}
-
-static void draw_xaxis(chart *ch)
-{
-    char buf[64];
-    for (double t = ceil(ch->x.lo / ch->xstep) * ch->xstep; t <= ch->x.hi; t += ch->xstep) {
-        int x = px(ch, t);
-        cli_canvas_line(&ch->c, x, ch->y0 + 1, x, ch->y1 - 1, 1, grid);
-        cli_canvas_line(&ch->c, x, ch->y1, x, ch->y1 + 5, 1, black);
-        cli_tick_label(buf, sizeof buf, t, ch->xstep);
-        cli_canvas_text(&ch->c, x - cli_text_width(buf, 1) / 2, ch->y1 + 9, buf, 1, black);
-    }
-    cli_canvas_text(&ch->c, (ch->x0 + ch->x1 - cli_text_width("time", 1)) / 2, ch->y1 + 24,
-                    "time", 1, black);
-}
-
-static void draw_yaxis(chart *ch)
-{
-    char buf[64];
-    for (double v = ceil(ch->y.lo / ch->ystep) * ch->ystep; v <= ch->y.hi; v += ch->ystep) {
-        int y = py(ch, v);
-        cli_canvas_line(&ch->c, ch->x0 + 1, y, ch->x1 - 1, y, 1, grid);
-        cli_canvas_line(&ch->c, ch->x0 - 5, y, ch->x0, y, 1, black);
-        cli_tick_label(buf, sizeof buf, v, ch->ystep);
-        cli_canvas_text(&ch->c, ch->x0 - 9 - cli_text_width(buf, 1), y - 3, buf, 1, black);
-    }
-}
-
-static void draw_frame(chart *ch)
-{
-    cli_canvas_line(&ch->c, ch->x0, ch->y0, ch->x1, ch->y0, 1, black);
-    cli_canvas_line(&ch->c, ch->x0, ch->y1, ch->x1, ch->y1, 1, black);
-    cli_canvas_line(&ch->c, ch->x0, ch->y0, ch->x0, ch->y1, 1, black);
-    cli_canvas_line(&ch->c, ch->x1, ch->y0, ch->x1, ch->y1, 1, black);
-}
-
-/* One signal: a line between each pair of consecutive finite samples; a sample whose
- * predecessor is not finite (the first one, or after a nan) is drawn as a dot. */
-static void draw_curve(chart *ch, const table *t, int col, cli_rgb colour)
-{
-    int have = 0, lx = 0, ly = 0;
-    cli_canvas_clip(&ch->c, ch->x0 + 1, ch->y0 + 1, ch->x1 - 1, ch->y1 - 1);
-    for (size_t r = 0; r < t->nrow; r++) {
-        const double *row = t->v + r * (size_t)t->ncol;
-        int x, y;
-        if (!isfinite(row[0]) || !isfinite(row[col])) {
-            have = 0;
-            continue;
-        }
-        x = px(ch, row[0]);
-        y = py(ch, row[col]);
-        cli_canvas_line(&ch->c, have ? lx : x, have ? ly : y, x, y, 2, colour);
-        lx = x;
-        ly = y;
-        have = 1;
-    }
-    cli_canvas_unclip(&ch->c);
-}
-
-/* The legend, top right inside the plot area: a stroke and the name, both in the colour. */
-static void draw_legend(chart *ch, const table *t, const int *cols, int n)
-{
-    int tw = 0, bw, bh = n * 12 + 8, bx, by = ch->y0 + 8;
-    for (int k = 0; k < n; k++) {
-        int w = cli_text_width(t->names[cols[k]], 1);
-        tw = w > tw ? w : tw;
-    }
-    bw = tw + 36;
-    bx = ch->x1 - 8 - bw;
-    cli_canvas_fill(&ch->c, bx, by, bx + bw, by + bh, white);
-    cli_canvas_line(&ch->c, bx, by, bx + bw, by, 1, gray);
-    cli_canvas_line(&ch->c, bx, by + bh, bx + bw, by + bh, 1, gray);
-    cli_canvas_line(&ch->c, bx, by, bx, by + bh, 1, gray);
-    cli_canvas_line(&ch->c, bx + bw, by, bx + bw, by + bh, 1, gray);
-    for (int k = 0; k < n; k++) {
-        int y = by + 6 + 12 * k;
-        cli_canvas_line(&ch->c, bx + 6, y + 3, bx + 24, y + 3, 2, palette(k));
-        cli_canvas_text(&ch->c, bx + 30, y, t->names[cols[k]], 1, palette(k));
-    }
-}
-
-static int draw(chart *ch, const table *t, const int *cols, int n, const plot_args *a)
-{
-    if (cli_canvas_init(&ch->c, a->w, a->h, white) != 0) {
+    int *cols = malloc((size_t)t->ncol * sizeof *cols), n = 0;
+    const char *p = a->stairs;
+    if (!cols) {
         fprintf(stderr, "limber plot: out of memory\n");
         return CLI_BAD_INPUT;
     }
-    layout(ch, a->w, a->h, a->title);
-    draw_xaxis(ch);
-    draw_yaxis(ch);
-    for (int k = 0; k < n; k++) {
-        draw_curve(ch, t, cols[k], palette(k));
+    while (p) {
+        const char *comma = strchr(p, ',');
+        size_t len = comma ? (size_t)(comma - p) : strlen(p);
+        n = len ? select_name(t, p, len, cols, 0) : 0;
+        if (n == 0) {
+            no_signal_for("--stairs: ", t, p, len, a->csv);
+            free(cols);
+            return CLI_BAD_INPUT;
+        }
+        for (int k = 0; k < n; k++) {
+            flags[cols[k]] = 1;
+        }
+        p = comma ? comma + 1 : NULL;
     }
-    draw_frame(ch);
-    draw_legend(ch, t, cols, n);
-    if (a->title && *a->title) {
-        int w = cli_text_width(a->title, 2);
-        cli_canvas_text(&ch->c, (ch->x0 + ch->x1 - w) / 2, 12, a->title, 2, black);
-    }
+    free(cols);
     return CLI_OK;
+}
+
+static int make_plan(const table *t, const plot_args *a, const cli_plot_meta *m, chart_plan *pl)
+{
+    size_t most = (size_t)t->ncol * (strlen(a->panels ? a->panels : a->signals ? a->signals : "")
+                                     + 1);
+    int *cols = malloc(most * sizeof *cols), starts[PLOT_MAX_PANELS + 1], n = 0;
+    int *stairs = calloc((size_t)t->ncol, sizeof *stairs);
+    int rc = cols && stairs ? CLI_OK : CLI_BAD_INPUT;
+    if (rc != CLI_OK) {
+        fprintf(stderr, "limber plot: out of memory\n");
+    }
+    if (rc == CLI_OK) {
+        rc = group_columns(t, a, m, cols, starts, &pl->n_panels, &n);
+    }
+    if (rc == CLI_OK) {
+        rc = stairs_columns(t, a, stairs);
+    }
+    if (rc == CLI_OK) {
+        pl->curves = calloc((size_t)n, sizeof *pl->curves);
+        pl->panels = calloc((size_t)pl->n_panels, sizeof *pl->panels);
+        pl->ylabels = calloc((size_t)pl->n_panels, sizeof *pl->ylabels);
+        rc = pl->curves && pl->panels && pl->ylabels ? CLI_OK : CLI_BAD_INPUT;
+    }
+    for (int k = 0; rc == CLI_OK && k < n; k++) {
+        cli_curve *c = &pl->curves[k];
+        c->label = t->names[cols[k]];
+        c->x = t->v;
+        c->y = t->v + cols[k];
+        c->n = t->nrow;
+        c->stride = (size_t)t->ncol;
+        c->stairs = stairs[cols[k]] || cli_plot_meta_discrete(m, t->names[cols[k]]);
+    }
+    for (int k = 0; rc == CLI_OK && k < pl->n_panels; k++) {
+        cli_panel *p = &pl->panels[k];
+        p->first = starts[k];
+        p->n = starts[k + 1] - starts[k];
+        p->ylo = a->y.lo;
+        p->yhi = a->y.hi;
+        pl->ylabels[k] = panel_label(t, m, cols + p->first, p->n);
+        p->ylabel = pl->ylabels[k];
+        rc = p->ylabel ? CLI_OK : CLI_BAD_INPUT;
+    }
+    pl->n_curves = n;
+    free(cols);
+    free(stairs);
+    return rc;
+}
+
+static int draw_chart(const table *t, const plot_args *a, const cli_plot_meta *m,
+                      const char *out)
+{
+    chart_plan pl;
+    cli_chart c;
+    int rc;
+    memset(&pl, 0, sizeof pl);
+    rc = make_plan(t, a, m, &pl);
+    if (rc == CLI_OK) {
+        memset(&c, 0, sizeof c);
+        c.path = out;
+        c.w = a->w;
+        c.h = a->h ? a->h : pl.n_panels == 1 ? 500 : 100 + 150 * pl.n_panels;
+        c.title = a->title;
+        c.xlabel = "time (s)";
+        c.xlo = a->x.lo;
+        c.xhi = a->x.hi;
+        c.logx = a->logx;
+        c.logy = a->logy;
+        c.curves = pl.curves;
+        c.panels = pl.panels;
+        c.n_panels = pl.n_panels;
+        rc = cli_chart_write("plot", &c);
+    }
+    plan_free(&pl);
+    return rc;
 }
 
 /* ---- output ------------------------------------------------------------------------------ */
@@ -653,12 +731,6 @@ static char *default_output(const char *csv)
 }
 
 typedef int (*emit_fn)(FILE *f, const void *ctx);
-
-static int emit_still(FILE *f, const void *ctx)
-{
-    const cli_canvas *c = ctx;
-    return cli_png_write(f, c->px, c->w, c->h);
-}
 
 static int emit_anim(FILE *f, const void *ctx)
 {
@@ -795,7 +867,7 @@ static int anim_rows(const table *t, const plot_args *a, size_t **rows, int *fra
     return CLI_OK;
 }
 
-static int animate(const table *t, const plot_args *a, const char *out)
+static int animate(const table *t, const plot_args *a, const cli_plot_meta *m, const char *out)
 {
     cli_anim an;
     int *cols = NULL;
@@ -811,6 +883,14 @@ static int animate(const table *t, const plot_args *a, const char *out)
         rc = anim_rows(t, a, &rows, &an.frames);
     }
     if (rc == CLI_OK) {
+        size_t n = strlen(out);
+        if (n < 4 || strcmp(out + n - 4, ".png") != 0) {
+            fprintf(stderr, "limber plot: --animate writes an animated PNG: name it .png, not "
+                            "'%s'\n", out);
+            rc = CLI_BAD_INPUT;
+        }
+    }
+    if (rc == CLI_OK) {
         an.v = t->v;
         an.ncol = (size_t)t->ncol;
         an.rows = rows;
@@ -818,9 +898,10 @@ static int animate(const table *t, const plot_args *a, const char *out)
         an.stations = st;
         an.scale = a->scale;
         an.w = a->w;
-        an.h = a->h;
+        an.h = a->h ? a->h : 500;
         an.title = a->title;
         an.signal = a->animate;
+        an.unit = cli_plot_meta_unit(m, t->names[cols[0]]);
         rc = write_image(out, emit_anim, &an);
     }
     free(rows);
@@ -836,54 +917,86 @@ static const char *base_name(const char *path)
     return slash ? slash + 1 : path;
 }
 
+/* Units and sample times: from --diagram (an error if it cannot be read), or else from the
+ * diagram the run's sidecar names (a note if it cannot be read: the chart is drawn without). */
+static int load_meta(const plot_args *a, cli_plot_meta *m)
+{
+    char *diagram;
+    FILE *f;
+    if (a->diagram) {
+        return cli_plot_meta_load(a->diagram, m);
+    }
+    diagram = cli_plot_meta_sidecar_diagram(a->csv);
+    if (!diagram) {
+        return CLI_OK;
+    }
+    f = fopen(diagram, "r");
+    if (!f) {
+        fprintf(stderr, "limber plot: note: the run's diagram '%s' (from its sidecar) cannot be "
+                        "read (%s): no units; give --diagram\n", diagram, strerror(errno));
+    } else {
+        fclose(f);
+        if (cli_plot_meta_load(diagram, m) != CLI_OK) {
+            fprintf(stderr, "limber plot: note: drawn without units: the run's diagram '%s' "
+                            "did not load\n", diagram);
+            cli_plot_meta_free(m);
+        }
+    }
+    free(diagram);
+    return CLI_OK;
+}
+
 int cmd_plot(int argc, char **argv)
 {
     plot_args a;
     table t;
-    chart ch;
-    int *cols = NULL, n = 0, rc;
+    cli_plot_meta m;
+    int rc;
     char *out = NULL;
-    for (int i = 1; i < argc; i++) {
-        if (strcmp(argv[i], "--help") == 0 || strcmp(argv[i], "-h") == 0) {
-            plot_usage(stdout);
-            return CLI_OK;
-        }
-    }
+    const char *path = NULL;
     memset(&a, 0, sizeof a);
     memset(&t, 0, sizeof t);
-    memset(&ch, 0, sizeof ch);
+    memset(&m, 0, sizeof m);
+    cli_common_init(&a.c);
     a.w = 800;
-    a.h = 500;
-    a.scale = 1;
+    a.scale = NAN;
     rc = parse_args(argc, argv, &a);
     if (rc == CLI_OK) {
         a.title = a.title ? a.title : base_name(a.csv);
-        rc = read_csv(a.csv, &t);
-    }
-    if (rc == CLI_OK) {
         out = a.out ? NULL : default_output(a.csv);
         rc = a.out || out ? CLI_OK : CLI_BAD_INPUT;
     }
-    if (rc == CLI_OK && a.animate) {
-        rc = animate(&t, &a, a.out ? a.out : out);
-        goto done;
+    if (rc == CLI_OK) {
+        path = a.out ? a.out : out;
+    }
+    if (rc == CLI_OK && !a.animate && !cli_chart_device(path)) {
+        fprintf(stderr, "limber plot: cannot tell the format of '%s': name it .png, .svg or "
+                        ".pdf\n", path);
+        rc = CLI_BAD_INPUT;
     }
     if (rc == CLI_OK) {
-        rc = select_columns(&t, &a, &cols, &n);
+        rc = read_csv(a.csv, &t);
     }
     if (rc == CLI_OK) {
-        rc = data_ranges(&t, cols, n, &ch.x, &ch.y);
+        rc = load_meta(&a, &m);
     }
     if (rc == CLI_OK) {
-        rc = draw(&ch, &t, cols, n, &a);
+        rc = a.animate ? animate(&t, &a, &m, path) : draw_chart(&t, &a, &m, path);
     }
-    if (rc == CLI_OK) {
-        rc = write_image(a.out ? a.out : out, emit_still, &ch.c);
-    }
-done:
     free(out);
-    free(cols);
-    cli_canvas_free(&ch.c);
+    cli_plot_meta_free(&m);
     table_free(&t);
-    return rc;
+    cli_common_free(&a.c);
+    return rc == CLI_HELP_SHOWN ? CLI_OK : rc;
+}
+
+int cli_plot_csv(const char *csv, const char *out, const char *diagram)
+{
+    char *argv[] = {"plot", (char *)csv, "-o", (char *)out, "--diagram", (char *)diagram, NULL};
+    return cmd_plot(6, argv);
+}
+
+int cli_plot_format_ok(const char *out)
+{
+    return cli_chart_device(out) != NULL;
 }

@@ -45,7 +45,7 @@ target_compile_definitions(limber_obj PRIVATE _POSIX_C_SOURCE=200809L)
 # The fixed-step stage loops (axpy over every state, four times a step) are the hot path of
 # rk4: let GCC vectorize them in every build type that optimizes (at -O2 its "very cheap" cost
 # model refuses loops of unknown length). Measured in bench_chain (docs/benchmarks.md).
-if(NOT CMAKE_BUILD_TYPE STREQUAL "Debug")
+if(NOT CMAKE_BUILD_TYPE STREQUAL "Debug" AND CMAKE_C_COMPILER_ID STREQUAL "GNU")
   set_source_files_properties(solver/fixed.c PROPERTIES COMPILE_OPTIONS "-ftree-vectorize;-fvect-cost-model=dynamic")
 endif()
 target_link_libraries(limber_obj PUBLIC

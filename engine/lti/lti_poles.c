@@ -3,6 +3,10 @@
  * with the small root utilities the other analysis files share.
  */
 #include <complex.h>
+/* glibc defines CMPLX only for GCC >= 4.7; clang (which reports GCC 4.2) has the same builtin. */
+#if !defined(CMPLX) && defined(__clang__)
+#define CMPLX(x, y) __builtin_complex((double)(x), (double)(y))
+#endif
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>

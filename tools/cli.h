@@ -56,7 +56,8 @@ void cli_print_diag(const lb_diag *d);
 int cli_number(const char *cmd, const char *opt, const char *text, double *out);
 /* Create a context with the logger on stderr; NULL (and a message) when out of memory. */
 lb_context *cli_context(void);
-/* cli_context, then load every plugin of the list (--plugin, cli_opts_plugin) in order (the
+/* cli_context, then load every plugin of the list (--plugin, cli_opts_plugin) in order, and
+ * allow the folders of --allow-path given in the same list for src= files (the
  * search path comes from LIMBER_PLUGIN_PATH). NULL, with the diagnostic printed, when one is
  * refused: exit code 2. */
 lb_context *cli_context_with(const cli_list *plugins);

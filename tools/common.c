@@ -55,6 +55,14 @@ lb_context *cli_context_with(const cli_list *p)
     for (int k = 0; ctx && p && k < p->n; k++) {
         lb_diag d;
         lb_diag_clear(&d);
+        if (p->opt[k] != NULL && strcmp(p->opt[k], "allow-path") == 0) {
+            if (lb_context_allow_path(ctx, p->val[k]) != LB_OK) {
+                fprintf(stderr, "limber: error: --allow-path '%s': not a folder\n", p->val[k]);
+                lb_context_destroy(ctx);
+                return NULL;
+            }
+            continue;
+        }
         if (lb_context_load_plugin(ctx, p->val[k], NULL, &d) != LB_OK) {
             cli_print_diag(&d);
             lb_context_destroy(ctx);

@@ -67,6 +67,11 @@ const cli_opt cli_opts_plugin[] = {
      .offset = offsetof(cli_common, plugins),
      .help = "load a block plugin; repeatable (a diagram's <use library>\n"
              "is looked up on LIMBER_PLUGIN_PATH)"},
+    /* The same list as --plugin: cli_context_with tells them apart by the option's name. */
+    {.name = "allow-path", .kind = CLI_LIST, .metavar = "DIR", .common = 1,
+     .offset = offsetof(cli_common, plugins),
+     .help = "let the diagram's src= files come from DIR too (by default only\n"
+             "from the diagram's own folder tree); repeatable"},
     {0}};
 
 const cli_opt cli_opts_quiet[] = {

@@ -3,7 +3,9 @@
  * resolving subsystem src= files relative to the file that names them, and refusing include
  * cycles (reported with the whole chain) and runaway include depth.
  */
+#define _XOPEN_SOURCE 700 /* realpath */
 #include <errno.h>
+#include <fcntl.h>
 #include <limits.h>
 #include <stdint.h>
 #include <stdio.h>
@@ -11,6 +13,7 @@
 #include <string.h>
 #include <strings.h>
 #include <sys/stat.h>
+#include <unistd.h>
 
 #include "engine/core/engine.h"
 #include "engine/io/io.h"
@@ -46,18 +49,209 @@ char *lb__model_string(lb_context *ctx, char *text, size_t len)
 
 /* ---- files and formats ----------------------------------------------------------------- */
 
-static lb_status read_file(lb_context *ctx, const char *path, char **text, size_t *len, lb_diag *diag,
-                           const lb_loc *at)
+/* ---- reading a file, confined ----------------------------------------------------------
+ *
+ * The root diagram is the file the user named; the files its src= attributes name are chosen by
+ * the diagram, which may be a stranger's. Those are read only when they lie inside the folder
+ * tree of the root diagram or a folder the user allowed (lb_context_allow_path, the CLI's
+ * --allow-path), and every file read must be a regular file (a FIFO or /dev/stdin would block,
+ * a directory has no text). docs/security.md states the model.
+ *
+ * No answer may tell a diagram whether a file outside exists: a path that lies outside by its
+ * text alone is refused before anything is looked up, and a path that leaves the tree through a
+ * symbolic link gets the answer of a missing file, the same whether or not the target exists.
+ */
+
+/* path made absolute against the working directory and normalised by its text alone, without
+ * looking at the file system: empty and "." components dropped, ".." removes the one before.
+ * A new string (ctx's allocator) or NULL when out of memory or the working directory is gone. */
+static char *lexical_abs(lb_context *ctx, const char *path)
+{
+    char cwd[PATH_MAX];
+    size_t n = strlen(path), base = 0, out = 0;
+    char *buf;
+
+    if (path[0] != '/') {
+        if (getcwd(cwd, sizeof cwd) == NULL) {
+            return NULL;
+        }
+        base = strlen(cwd);
+    }
+    buf = lb__io_realloc(ctx, NULL, base + n + 3);
+    if (buf == NULL) {
+        return NULL;
+    }
+    memcpy(buf, cwd, base);
+    buf[base] = '/';
+    memcpy(buf + base + 1, path, n + 1);
+    /* Rewrite buf in place, component by component. */
+    for (size_t i = 0; buf[i] != '\0';) {
+        size_t j, len;
+        while (buf[i] == '/') {
+            i++;
+        }
+        for (j = i; buf[j] != '\0' && buf[j] != '/'; j++) {
+        }
+        len = j - i;
+        if (len == 0 || (len == 1 && buf[i] == '.')) {
+            /* nothing */
+        } else if (len == 2 && buf[i] == '.' && buf[i + 1] == '.') {
+            while (out > 0 && buf[out - 1] != '/') {
+                out--;
+            }
+            if (out > 0) {
+                out--; /* the slash before the removed component */
+            }
+        } else {
+            buf[out++] = '/';
+            memmove(buf + out, buf + i, len);
+            out += len;
+        }
+        i = j;
+    }
+    if (out == 0) {
+        buf[out++] = '/';
+    }
+    buf[out] = '\0';
+    return buf;
+}
+
+/* Is path (absolute, normalised) dir itself or inside it? */
+static int inside(const char *dir, const char *path)
+{
+    size_t n = strlen(dir);
+    if (n == 1 && dir[0] == '/') {
+        return path[0] == '/';
+    }
+    return strncmp(dir, path, n) == 0 && (path[n] == '/' || path[n] == '\0');
+}
+
+/* Does path lie in the folder dir, judged by text (real == 0) or by the file system (real == 1:
+ * both sides with their symbolic links resolved; path already is)? 1 or 0; -1 out of memory. */
+static int inside_dir(lb_context *ctx, const char *dir, size_t len, const char *path, int real)
+{
+    char *d = lb__io_realloc(ctx, NULL, len + 1), *norm = NULL, *resolved = NULL;
+    int in = -1;
+    if (d == NULL) {
+        return -1;
+    }
+    memcpy(d, dir, len);
+    d[len] = '\0';
+    norm = lexical_abs(ctx, d);
+    if (norm != NULL) {
+        resolved = real ? realpath(norm, NULL) : NULL;
+        in = inside(resolved != NULL ? resolved : norm, path);
+    }
+    free(resolved);
+    lb__io_free(ctx, norm);
+    lb__io_free(ctx, d);
+    return in;
+}
+
+/* Is path inside the folder of the root diagram (the working directory when it has no name) or
+ * one of the folders the user allowed? 1 or 0; -1 out of memory. */
+static int allowed(lb_context *ctx, const char *root_file, const char *path, int real)
+{
+    const char *slash = root_file != NULL ? strrchr(root_file, '/') : NULL;
+    const char *dirs = lb__trusted_dirs(ctx);
+    int in;
+
+    if (slash == NULL) {
+        in = inside_dir(ctx, ".", 1, path, real);
+    } else {
+        in = inside_dir(ctx, root_file, slash == root_file ? 1 : (size_t)(slash - root_file), path,
+                        real);
+    }
+    while (in == 0 && dirs != NULL && *dirs != '\0') {
+        const char *end = strchr(dirs, ':');
+        size_t n = end != NULL ? (size_t)(end - dirs) : strlen(dirs);
+        if (n > 0 && dirs[0] == '/') {
+            in = inside_dir(ctx, dirs, n, path, real);
+        }
+        dirs = end != NULL ? end + 1 : NULL;
+    }
+    return in;
+}
+
+/* Open path for reading, refusing anything but a regular file. O_NONBLOCK: opening a FIFO for
+ * reading must not wait for a writer (the file type is checked right after). */
+static FILE *open_regular(const char *path, const char *shown, lb_diag *diag, const lb_loc *at)
+{
+    struct stat st;
+    FILE *f;
+    int fd = open(path, O_RDONLY | O_NONBLOCK | O_CLOEXEC);
+
+    if (fd < 0) {
+        lb__diag_at(diag, LB_ERR_IO, at, NULL, "cannot open '%s': %s", shown, strerror(errno));
+        return NULL;
+    }
+    if (fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
+        lb__diag_at(diag, LB_ERR_IO, at, NULL,
+                    "cannot read '%s': not a regular file (a diagram is read from a file)", shown);
+        close(fd);
+        return NULL;
+    }
+    f = fdopen(fd, "rb");
+    if (f == NULL) {
+        lb__diag_at(diag, LB_ERR_IO, at, NULL, "cannot open '%s': %s", shown, strerror(errno));
+        close(fd);
+    }
+    return f;
+}
+
+/* Open a file a diagram named (src=): refused when outside the allowed folders, see above. */
+static FILE *open_confined(lb_context *ctx, const char *path, const char *root_file,
+                           lb_diag *diag, const lb_loc *at)
+{
+    char *lex = lexical_abs(ctx, path), *real;
+    FILE *f = NULL;
+    int in = lex != NULL ? allowed(ctx, root_file, lex, 0) : -1;
+
+    if (in < 0) {
+        lb__diag_at(diag, LB_ERR_NOMEM, at, NULL, "out of memory");
+        lb__io_free(ctx, lex);
+        return NULL;
+    }
+    if (in == 0) {
+        lb__diag_at(diag, LB_ERR_IO, at, NULL,
+                    "'%s' is outside the diagram's folder: limber reads subsystem files only "
+                    "inside the folder of the diagram it was given (--allow-path DIR adds one)",
+                    path);
+        lb__io_free(ctx, lex);
+        return NULL;
+    }
+    lb__io_free(ctx, lex);
+    real = realpath(path, NULL);
+    in = real != NULL ? allowed(ctx, root_file, real, 1) : 0;
+    if (in < 0) {
+        lb__diag_at(diag, LB_ERR_NOMEM, at, NULL, "out of memory");
+    } else if (in == 0) {
+        /* Missing, or a symbolic link out of the tree: one answer for both. */
+        lb__diag_at(diag, LB_ERR_IO, at, NULL, "cannot open '%s': %s", path, strerror(ENOENT));
+    } else {
+        f = open_regular(real, path, diag, at);
+    }
+    free(real);
+    return f;
+}
+
+/* Read a whole file into a new NUL-terminated buffer. root_file NULL: the file the user named
+ * (only the regular-file rule); otherwise a src= of the diagram whose root file that is (its
+ * name as given, NULL inside when the root text had no name: then the working directory). */
+static lb_status read_file(lb_context *ctx, const char *path, int confined, const char *root_file,
+                           char **text, size_t *len, lb_diag *diag, const lb_loc *at)
 {
     size_t cap = 4096, n = 0;
     char *buf = NULL, *grown;
-    FILE *f = fopen(path, "rb");
+    FILE *f;
 
     *text = NULL;
     *len = 0;
+    errno = 0;
+    f = confined ? open_confined(ctx, path, root_file, diag, at)
+                 : open_regular(path, path, diag, at);
     if (f == NULL) {
-        lb__diag_at(diag, LB_ERR_IO, at, NULL, "cannot open '%s': %s", path, strerror(errno));
-        return LB_ERR_IO;
+        return diag != NULL && diag->status != LB_OK ? diag->status : LB_ERR_IO;
     }
     for (;;) {
         size_t got;
@@ -253,7 +447,7 @@ lb_status lb__io_include(lb_io_load *L, const char *from_file, const char *src, 
             goto done;
         }
     }
-    rc = read_file(ctx, path, &text, &len, L->diag, at);
+    rc = read_file(ctx, path, 1, L->chain[0], &text, &len, L->diag, at);
     if (rc != LB_OK) {
         goto done;
     }
@@ -345,7 +539,7 @@ lb_status lb_model_load(lb_context *ctx, const char *path, lb_format fmt, lb_mod
         lb__diag_at(diag, LB_ERR_USAGE, NULL, NULL, "lb_model_load: NULL argument");
         return LB_ERR_USAGE;
     }
-    rc = read_file(ctx, path, &text, &len, diag, NULL);
+    rc = read_file(ctx, path, 0, NULL, &text, &len, diag, NULL);
     if (rc != LB_OK) {
         return rc;
     }

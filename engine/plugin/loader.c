@@ -11,6 +11,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include "engine/plugin/plugin.h"
@@ -51,6 +52,7 @@ void lb__plugins_free(lb_context *ctx)
     }
     lb__free(ctx, p->v);
     lb__free(ctx, p->search_path);
+    lb__free(ctx, p->allowed_dirs);
     lb__free(ctx, p);
     ctx->plugins = NULL;
 }
@@ -218,6 +220,7 @@ static lb_status load_file(lb_context *ctx, const char *path, const lb_library *
 {
     const lb_plugin *known;
     const lb_library *lib;
+    const char *why = NULL;
     lb_status st;
     void *handle;
     char *local = NULL;
@@ -232,10 +235,22 @@ static lb_status load_file(lb_context *ctx, const char *path, const lb_library *
         memcpy(local, "./", 2);
         memcpy(local + 2, path, n + 1);
     }
+    /* Before dlopen, which runs the file's constructors: a file that is not a limber plugin
+     * never runs code (elf_check.c). */
+    st = lb__plugin_elf_check(local ? local : path, &why);
+    if (st == LB_ERR_IO) {
+        lb__free(ctx, local);
+        return refuse(diag, path, st, "cannot load plugin: %s: cannot open shared object file: %s",
+                      path, why);
+    }
+    if (st != LB_OK) {
+        lb__free(ctx, local);
+        return refuse(diag, path, st, "not a limber plugin: %s", why);
+    }
     handle = dlopen(local ? local : path, RTLD_NOW | RTLD_LOCAL);
     lb__free(ctx, local);
     if (!handle) {
-        const char *why = dlerror();
+        why = dlerror();
         return refuse(diag, path, LB_ERR_IO, "cannot load plugin: %s", why ? why : "unknown error");
     }
     known = find_handle(ctx->plugins, handle);
@@ -304,6 +319,47 @@ lb_status lb_context_set_plugin_path(lb_context *ctx, const char *dirs)
     return LB_OK;
 }
 
+lb_status lb_context_allow_path(lb_context *ctx, const char *dir)
+{
+    struct lb_plugins *p = ctx != NULL ? plugins_of(ctx) : NULL;
+    char cwd[4096];
+    size_t old, n, base = 0;
+    struct stat st;
+    char *grown;
+    if (p == NULL) {
+        return ctx == NULL ? LB_ERR_USAGE : LB_ERR_NOMEM;
+    }
+    if (dir == NULL || strchr(dir, ':') != NULL || stat(dir, &st) != 0 || !S_ISDIR(st.st_mode)) {
+        return LB_ERR_USAGE;
+    }
+    /* A relative folder is taken against the working directory now, not at each load. */
+    if (dir[0] != '/') {
+        if (getcwd(cwd, sizeof cwd) == NULL) {
+            return LB_ERR_USAGE;
+        }
+        base = strlen(cwd) + 1;
+        cwd[base - 1] = '/';
+    }
+    old = p->allowed_dirs != NULL ? strlen(p->allowed_dirs) : 0;
+    n = strlen(dir);
+    grown = lb__realloc(ctx, p->allowed_dirs, old + base + n + 2);
+    if (grown == NULL) {
+        return LB_ERR_NOMEM;
+    }
+    if (old > 0) {
+        grown[old++] = ':';
+    }
+    memcpy(grown + old, cwd, base);
+    memcpy(grown + old + base, dir, n + 1);
+    p->allowed_dirs = grown;
+    return LB_OK;
+}
+
+const char *lb__trusted_dirs(const lb_context *ctx)
+{
+    return ctx != NULL && ctx->plugins != NULL ? ctx->plugins->allowed_dirs : NULL;
+}
+
 /* ---- the search path --------------------------------------------------------------------- */
 
 /* A library name is a file stem, never a path: a diagram must not pick a file by itself. */
@@ -333,8 +389,8 @@ static const lb_plugin *find_loaded(const struct lb_plugins *p, const char *name
     return NULL;
 }
 
-/* Look for DIR/NAME.so along the path; *found gets a new string, or NULL. searched collects
- * the directories for the error message. */
+/* Look for DIR/NAME.so along the path, in its absolute directories only; *found gets a new
+ * string, or NULL. searched collects the directories for the error message. */
 static lb_status search(lb_context *ctx, const char *dirs, const char *name, char **found,
                         char *searched, size_t size)
 {
@@ -345,7 +401,14 @@ static lb_status search(lb_context *ctx, const char *dirs, const char *name, cha
     while (d && *d) {
         const char *end = strchr(d, ':');
         size_t n = end ? (size_t)(end - d) : strlen(d);
-        if (n > 0) {
+        if (n > 0 && d[0] != '/') {
+            /* A relative entry would resolve against the working directory, which is often the
+             * folder of a stranger's diagram: ignored, and said so when nothing is found. */
+            if (used + n + 24 < size) {
+                used += (size_t)snprintf(searched + used, size - used, "%s%.*s (ignored: not absolute)",
+                                         used ? ", " : "", (int)n, d);
+            }
+        } else if (n > 0) {
             size_t len = n + 1 + strlen(name) + 4;
             char *cand = lb__alloc(ctx, len);
             if (!cand) {

@@ -74,7 +74,12 @@ target_link_libraries(limber_shared PRIVATE
 target_include_directories(limber_shared INTERFACE
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/engine/include>)
 target_link_options(limber_shared PRIVATE
-  -Wl,--version-script=${CMAKE_CURRENT_SOURCE_DIR}/cmake/limber.map -Wl,--no-undefined)
+  -Wl,--version-script=${CMAKE_CURRENT_SOURCE_DIR}/cmake/limber.map)
+# clang links its sanitizer runtimes into executables only: a sanitized liblimber.so leaves
+# those symbols to the program that loads it.
+if(NOT (CMAKE_C_COMPILER_ID MATCHES "Clang" AND CMAKE_C_FLAGS MATCHES "-fsanitize"))
+  target_link_options(limber_shared PRIVATE -Wl,--no-undefined)
+endif()
 set_target_properties(limber_shared PROPERTIES OUTPUT_NAME limber VERSION ${PROJECT_VERSION}
   SOVERSION ${PROJECT_VERSION_MAJOR}
   LINK_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cmake/limber.map)

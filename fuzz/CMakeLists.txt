@@ -19,3 +19,12 @@ limber_fuzz_target(fuzz_json diagram.c FUZZ_FORMAT=LB_FORMAT_JSON)
 limber_fuzz_target(fuzz_expr expr.c)
 limber_fuzz_target(fuzz_lin_json lin_json.c)
 limber_fuzz_target(fuzz_trajectory trajectory.c)
+
+# Inputs the fuzzers once found (fuzz/regressions/TARGET/*), replayed by ctest in this build:
+# each must now pass every oracle.
+foreach(t xml json expr lin_json trajectory)
+  file(GLOB inputs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/regressions/${t}/*)
+  if(inputs)
+    add_test(NAME fuzz_${t}_regressions COMMAND fuzz_${t} ${inputs})
+  endif()
+endforeach()

@@ -1,10 +1,17 @@
 /*
  * Plugin loading through the public API: the refusals (each naming the file), the search path,
  * a diagram's <use library> in XML and JSON with its round trip, and a run through a plugin
- * type. The plugins are built from the C files in tests/plugins into LIMBER_TEST_PLUGIN_DIR.
+ * type; and trust: a file that is not a limber plugin never runs code (its dynamic symbol table
+ * is read before dlopen), relative search-path entries are ignored, files that are not regular
+ * files are refused without blocking. The plugins are built from the C files in tests/plugins
+ * into LIMBER_TEST_PLUGIN_DIR.
  */
+#include <dlfcn.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 #include "limber/conformance.h"
 #include "limber/limber.h"
@@ -230,6 +237,74 @@ static void test_plugin_conformance(void)
     lb_context_destroy(ctx);
 }
 
+/* ---- trust -------------------------------------------------------------------------------- */
+
+static int exists(const char *path)
+{
+    struct stat st;
+    return stat(path, &st) == 0;
+}
+
+static void test_trust(void)
+{
+    lb_context *ctx = quiet_context();
+    char dir[] = "/tmp/limber-test-plugin-XXXXXX", marker[64], fifo[64], text[64], cwd[4096];
+    lb_diag d;
+    FILE *f;
+    void *h;
+
+    CHECK(mkdtemp(dir) != NULL);
+    snprintf(marker, sizeof marker, "%s/marker", dir);
+    snprintf(fifo, sizeof fifo, "%s/fifo.so", dir);
+    snprintf(text, sizeof text, "%s/text.so", dir);
+    CHECK(setenv("LIMBER_EVIL_MARKER", marker, 1) == 0);
+
+    /* evil.so has a constructor that writes the marker and no limber_library: refused by file
+     * and by name from the search path, and the constructor never ran. */
+    expect_refused(ctx, PLUGIN("evil"), LB_ERR_MODEL,
+                   "not a limber plugin: it exports no 'limber_library' symbol");
+    CHECK(lb_context_set_plugin_path(ctx, LIMBER_TEST_PLUGIN_DIR) == LB_OK);
+    lb_diag_clear(&d);
+    CHECK(lb_context_use_library(ctx, "evil", NULL, &d) == LB_ERR_MODEL);
+    CHECK(strstr(d.message, "not a limber plugin") != NULL);
+    CHECK(!exists(marker));
+
+    /* A FIFO must not block the loader; a directory and a text file are not plugins. */
+    CHECK(mkfifo(fifo, 0600) == 0);
+    expect_refused(ctx, fifo, LB_ERR_MODEL, "not a limber plugin: it is not a regular file");
+    expect_refused(ctx, dir, LB_ERR_MODEL, "not a limber plugin: it is not a regular file");
+    f = fopen(text, "w");
+    CHECK(f != NULL && fputs("INPUT(-lc)\n", f) >= 0 && fclose(f) == 0);
+    expect_refused(ctx, text, LB_ERR_MODEL, "not a limber plugin: it is not an ELF file");
+
+    /* A relative search-path entry is ignored, even where it would name the plugin folder. */
+    CHECK(getcwd(cwd, sizeof cwd) != NULL);
+    CHECK(chdir(LIMBER_TEST_PLUGIN_DIR "/..") == 0);
+    CHECK(lb_context_set_plugin_path(ctx, "plugins") == LB_OK);
+    lb_diag_clear(&d);
+    CHECK(lb_context_use_library(ctx, "good", NULL, &d) == LB_ERR_MODEL);
+    CHECK(strstr(d.message, "no good.so in plugins (ignored: not absolute)") != NULL);
+    CHECK(lb_context_find_type(ctx, "test.Gain") == NULL);
+    CHECK(chdir(cwd) == 0);
+
+    /* Folders for src= files must exist. */
+    CHECK(lb_context_allow_path(ctx, "/no/such/folder") == LB_ERR_USAGE);
+    CHECK(lb_context_allow_path(ctx, marker) == LB_ERR_USAGE);
+    CHECK(lb_context_allow_path(ctx, dir) == LB_OK);
+    lb_context_destroy(ctx);
+
+    /* The control: loading evil.so does run its constructor, so the checks above could fail. */
+    h = dlopen(PLUGIN("evil"), RTLD_NOW | RTLD_LOCAL);
+    CHECK(h != NULL && exists(marker));
+    if (h != NULL) {
+        dlclose(h);
+    }
+    unlink(marker);
+    unlink(fifo);
+    unlink(text);
+    rmdir(dir);
+}
+
 int main(void)
 {
     test_refusals();
@@ -238,5 +313,6 @@ int main(void)
     run_diagram(json_diagram, LB_FORMAT_JSON, "uses.json");
     test_use_missing();
     test_plugin_conformance();
+    test_trust();
     return lb_test_report("plugin");
 }

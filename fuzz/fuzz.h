@@ -1,7 +1,7 @@
 /*
- * Shared helpers of the libFuzzer targets (fuzz/*.c): a finding is an abort with the reason on
- * stderr, so libFuzzer saves the input; a quiet context so the error messages of a million bad
- * inputs do not flood the terminal.
+ * Shared helpers of the libFuzzer targets (the .c files of fuzz/): a finding is an abort with
+ * the reason on stderr, so libFuzzer saves the input; a quiet logger, so the messages of a
+ * million bad inputs do not flood the terminal.
  */
 #ifndef LIMBER_FUZZ_H
 #define LIMBER_FUZZ_H

@@ -16,6 +16,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 
 #include "engine/core/run.h"
 
@@ -346,6 +347,18 @@ static int get(FILE *f, void *p, size_t n)
     return n == 0 || fread(p, 1, n, f) == n ? 0 : -1;
 }
 
+/* Bytes of f after the current position: a size field read from the file can be no larger, so
+ * a forged one cannot make the reader allocate (and zero) more than the file holds. */
+static uint64_t remaining(FILE *f)
+{
+    struct stat st;
+    long pos = ftell(f);
+    if (fstat(fileno(f), &st) != 0 || pos < 0 || (uint64_t)st.st_size < (uint64_t)pos) {
+        return 0;
+    }
+    return (uint64_t)st.st_size - (uint64_t)pos;
+}
+
 static lb_status read_fail(lb_diag *diag, const char *path, const char *what)
 {
     lb_loc loc = {path, 0, 0, NULL};
@@ -420,7 +433,7 @@ lb_status lb_trajectory_load(const lb_system *sys, const char *path, lb_snapshot
               get(f, s->loop_z, s->n_loopz * sizeof *s->loop_z);
         for (int b = 0; !bad && b < s->n_blocks; b++) {
             uint64_t size;
-            bad = get(f, &size, sizeof size) || size > ((uint64_t)1 << 40);
+            bad = get(f, &size, sizeof size) || size > ((uint64_t)1 << 40) || size > remaining(f);
             if (!bad && size > 0) {
                 s->aux_size[b] = (size_t)size;
                 s->aux[b] = lb__alloc_with(&s->alloc, (size_t)size);

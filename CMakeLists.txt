@@ -9,6 +9,7 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
 option(LIMBER_WERROR "Treat warnings as errors" ON)
 option(LIMBER_TESTS "Build the test suite" ON)
+option(LIMBER_FUZZ "Build the libFuzzer targets of fuzz/ (clang; the asan-clang and fuzz presets)" OFF)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "Build type" FORCE)
@@ -45,7 +46,7 @@ target_compile_definitions(limber_obj PRIVATE _POSIX_C_SOURCE=200809L)
 # The fixed-step stage loops (axpy over every state, four times a step) are the hot path of
 # rk4: let GCC vectorize them in every build type that optimizes (at -O2 its "very cheap" cost
 # model refuses loops of unknown length). Measured in bench_chain (docs/benchmarks.md).
-if(NOT CMAKE_BUILD_TYPE STREQUAL "Debug")
+if(NOT CMAKE_BUILD_TYPE STREQUAL "Debug" AND CMAKE_C_COMPILER_ID STREQUAL "GNU")
   set_source_files_properties(solver/fixed.c PROPERTIES COMPILE_OPTIONS "-ftree-vectorize;-fvect-cost-model=dynamic")
 endif()
 target_link_libraries(limber_obj PUBLIC
@@ -73,7 +74,12 @@ target_link_libraries(limber_shared PRIVATE
 target_include_directories(limber_shared INTERFACE
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/engine/include>)
 target_link_options(limber_shared PRIVATE
-  -Wl,--version-script=${CMAKE_CURRENT_SOURCE_DIR}/cmake/limber.map -Wl,--no-undefined)
+  -Wl,--version-script=${CMAKE_CURRENT_SOURCE_DIR}/cmake/limber.map)
+# clang links its sanitizer runtimes into executables only: a sanitized liblimber.so leaves
+# those symbols to the program that loads it.
+if(NOT (CMAKE_C_COMPILER_ID MATCHES "Clang" AND CMAKE_C_FLAGS MATCHES "-fsanitize"))
+  target_link_options(limber_shared PRIVATE -Wl,--no-undefined)
+endif()
 set_target_properties(limber_shared PROPERTIES OUTPUT_NAME limber VERSION ${PROJECT_VERSION}
   SOVERSION ${PROJECT_VERSION_MAJOR}
   LINK_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cmake/limber.map)
@@ -109,3 +115,6 @@ if(LIMBER_TESTS)
   add_subdirectory(tests)
 endif()
 add_subdirectory(bench)
+if(LIMBER_FUZZ)
+  add_subdirectory(fuzz)
+endif()

@@ -45,7 +45,7 @@ refused() {
     expect 2 "$msg" "$limber" test-block --plugin "$so"
 }
 
-refused abi_major "the plugin library was built for block ABI 2.0, this limber has ABI 1.1: rebuild it against this limber's headers"
+refused abi_major "the plugin library was built for block ABI 2.0, this limber has ABI 1.2: rebuild it against this limber's headers"
 refused no_symbol "not a limber plugin: it exports no 'limber_library' symbol (a const lb_library)"
 refused short_size "block type 'test.Short' of library 'short' has struct_size 152, less than the 160 bytes of block ABI 1.0"
 refused no_namespace "block type 'Gain2' of library 'bare' has no namespace: plugin types are named 'namespace.Type' (for example 'bare.Gain2')"

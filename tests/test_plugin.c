@@ -64,7 +64,7 @@ static void test_refusals(void)
              PLUGIN("good"), PLUGIN("duplicate"));
     expect_refused(ctx, PLUGIN("duplicate"), LB_ERR_MODEL, want);
     expect_refused(ctx, PLUGIN("abi_major"), LB_ERR_MODEL,
-                   "the plugin library was built for block ABI 2.0, this limber has ABI 1.1");
+                   "the plugin library was built for block ABI 2.0, this limber has ABI 1.2");
     expect_refused(ctx, PLUGIN("no_symbol"), LB_ERR_MODEL,
                    "not a limber plugin: it exports no 'limber_library' symbol");
     expect_refused(ctx, PLUGIN("short_size"), LB_ERR_MODEL,

@@ -11,6 +11,7 @@
 
 extern const lb_library lb_core_library;
 extern const lb_library lb_aero_library;
+extern const lb_library lb_control_library;
 
 static void *std_malloc(void *user, size_t size)
 {
@@ -119,7 +120,8 @@ lb_context *lb_context_create(const lb_allocator *alloc)
     ctx->alloc = a;
     ctx->log = std_log;
     if (lb_context_register(ctx, &lb_core_library, "built-in", NULL) != LB_OK ||
-        lb_context_register(ctx, &lb_aero_library, "built-in", NULL) != LB_OK) {
+        lb_context_register(ctx, &lb_aero_library, "built-in", NULL) != LB_OK ||
+        lb_context_register(ctx, &lb_control_library, "built-in", NULL) != LB_OK) {
         lb_context_destroy(ctx);
         return NULL;
     }

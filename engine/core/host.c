@@ -135,6 +135,21 @@ static void *host_aux_resize(void *data, size_t bytes)
     return p;
 }
 
+const char *lb__host_resolve_path(const char *from, const char *name, char *buf, size_t size)
+{
+    const char *slash = from != NULL ? strrchr(from, '/') : NULL;
+    size_t dir = name[0] == '/' || slash == NULL ? 0 : (size_t)(slash - from) + 1;
+    int n = snprintf(buf, size, "%.*s%s", (int)dir, dir ? from : "", name);
+    return n >= 0 && (size_t)n < size ? buf : NULL;
+}
+
+static const char *host_resolve_path(void *data, const char *name, char *buf, size_t size)
+{
+    const lb_hostctx *c = data;
+    const lb_mblock *mb = c->in->mb;
+    return lb__host_resolve_path(mb != NULL ? mb->loc.file : NULL, name, buf, size);
+}
+
 void lb__host_init(lb_host *h, lb_hostctx *c)
 {
     h->struct_size = sizeof *h;
@@ -144,4 +159,5 @@ void lb__host_init(lb_host *h, lb_hostctx *c)
     h->expr_eval = lb__host_expr_eval;
     h->randn = host_randn;
     h->aux_resize = host_aux_resize;
+    h->resolve_path = host_resolve_path;
 }

@@ -24,6 +24,10 @@ lb_expr_prog *lb__host_expr_compile(const lb_allocator *alloc, const char *text,
                                     lb_expr_lookup lookup, void *scope, char *msg, size_t msg_size,
                                     lb_status *status);
 
+/* lb_host.resolve_path's work: name relative to the folder of the file from (NULL or without
+ * a folder: name as it is), into buf; NULL when it does not fit. */
+const char *lb__host_resolve_path(const char *from, const char *name, char *buf, size_t size);
+
 /* lb_host.expr_eval. */
 double lb__host_expr_eval(const lb_expr_fn *fn, double t, const double *vars);
 

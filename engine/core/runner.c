@@ -79,6 +79,13 @@ static double host_randn(void *data, uint64_t stream, uint64_t index)
     return lb__host_randn(1, r->path, stream, index);
 }
 
+/* No diagram file: relative to the current directory. */
+static const char *host_resolve_path(void *data, const char *name, char *buf, size_t size)
+{
+    (void)data;
+    return lb__host_resolve_path(NULL, name, buf, size);
+}
+
 static void *host_aux_resize(void *data, size_t bytes)
 {
     lb_runner *r = data;
@@ -110,6 +117,7 @@ lb_status lb__runner_begin(lb_runner *r, const lb_block_type *t, const char *pat
     r->host.expr_eval = lb__host_expr_eval;
     r->host.randn = host_randn;
     r->host.aux_resize = host_aux_resize;
+    r->host.resolve_path = host_resolve_path;
     r->params = zalloc(r->alloc, (size_t)n + 1, sizeof *r->params);
     r->vals = zalloc(r->alloc, (size_t)n + 1, sizeof *r->vals);
     if (!r->params || !r->vals) {

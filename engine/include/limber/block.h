@@ -40,7 +40,7 @@ extern "C" {
 #endif
 
 #define LB_ABI_VERSION_MAJOR 1
-#define LB_ABI_VERSION_MINOR 1
+#define LB_ABI_VERSION_MINOR 2
 #define LB_ABI_VERSION ((uint32_t)((LB_ABI_VERSION_MAJOR << 16) | LB_ABI_VERSION_MINOR))
 #define LB_ABI_MAJOR(v) ((uint32_t)(v) >> 16)
 
@@ -147,6 +147,13 @@ typedef struct lb_host {
      * pointer (also stored in lb_block.aux), or NULL when out of memory (the old buffer stays).
      * The buffer is part of the run's state: snapshots include it. */
     void *(*aux_resize)(void *data, size_t bytes);
+    /* ABI 1.2: the path of a file named in the block's parameters (a table file). A relative
+     * name is taken relative to the folder of the diagram file that holds the block, as a
+     * subsystem's src= is; an absolute name is kept. Writes the path into buf (size bytes) and
+     * returns buf, or NULL when it does not fit. Outside any diagram file (a diagram given as
+     * text, the conformance suite) a relative name stays relative to the current directory.
+     * For setup and init; a block reads the file itself. Check struct_size before calling. */
+    const char *(*resolve_path)(void *data, const char *name, char *buf, size_t size);
 } lb_host;
 
 /* The setup record: the engine fills the inputs (evaluated parameters, connected input widths),

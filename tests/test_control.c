@@ -696,6 +696,372 @@ static void test_lookup2d(void)
     lb__runner_free(&r);
 }
 
+/* ---- scheduled blocks ---------------------------------------------------------------------- */
+
+/* ScheduledGain on an input, alone: at every breakpoint exactly the row's gain (the fixed Gain's
+ * response K u to the bit), linear in between, clamped beyond the ends, continuous across a
+ * breakpoint (the gap at +-1e-9 is the slope times 1e-9); on time, the same in t. */
+static void test_scheduled_gain(void)
+{
+    const double bp[3] = {0.0, 1.0, 2.5}, K[3] = {1.0, 3.0, -2.0}, u = 0.7;
+    const char *kv[] = {"breakpoints", "[0 1 2.5]", "gains", "[1 3 -2]", "schedule", "input"};
+    int w[2] = {1, 1};
+    lb_runner r;
+    if (rb_open(&r, &lb_block_ScheduledGain, kv, 3, 2, w)) {
+        r.u[0][0] = u;
+        for (int k = 0; k < 3; k++) {
+            double slope_left = k > 0 ? (K[k] - K[k - 1]) / (bp[k] - bp[k - 1]) : 0.0;
+            double slope_right = k < 2 ? (K[k + 1] - K[k]) / (bp[k + 1] - bp[k]) : 0.0;
+            r.u[1][0] = bp[k];
+            CHECK(rb_out(&r, 0.0) == K[k] * u); /* the fixed Gain's product, to the bit */
+            r.u[1][0] = bp[k] - 1e-9;
+            CHECK_NEAR(rb_out(&r, 0.0), K[k] * u - slope_left * 1e-9 * u, 1e-15);
+            r.u[1][0] = bp[k] + 1e-9;
+            CHECK_NEAR(rb_out(&r, 0.0), K[k] * u + slope_right * 1e-9 * u, 1e-15);
+        }
+        r.u[1][0] = 0.25; /* a quarter into the first segment */
+        CHECK_NEAR(rb_out(&r, 0.0), (1.0 + 0.25 * 2.0) * u, 1e-15);
+        r.u[1][0] = -5.0;
+        CHECK(rb_out(&r, 0.0) == K[0] * u);
+        r.u[1][0] = 9.0;
+        CHECK(rb_out(&r, 0.0) == K[2] * u);
+    }
+    lb__runner_free(&r);
+    {
+        const char *kt[] = {"breakpoints", "[0 1 2.5]", "gains", "[1 3 -2]"};
+        int w1 = 1;
+        if (rb_open(&r, &lb_block_ScheduledGain, kt, 2, 1, &w1)) {
+            r.u[0][0] = u;
+            for (int k = 0; k < 3; k++) {
+                CHECK(rb_out(&r, bp[k]) == K[k] * u);
+            }
+            CHECK_NEAR(rb_out(&r, 1.75), (3.0 + 0.5 * (-5.0)) * u, 1e-15);
+        }
+        lb__runner_free(&r);
+    }
+}
+
+/* The rows of the scheduled transfer functions below: second order, the last with
+ * feedthrough. */
+#define STF_BP "[0 1 2]"
+#define STF_NUM "[0 1 4; 0.5 1 9; 1 0 16]"
+#define STF_DEN "[1 0.8 4; 1 1.2 9; 1 2 16]"
+static const double stf_bp[3] = {0, 1, 2};
+static const double stf_num[3][3] = {{0, 1, 4}, {0.5, 1, 9}, {1, 0, 16}};
+static const double stf_den[3][3] = {{1, 0.8, 4}, {1, 1.2, 9}, {1, 2, 16}};
+
+/* At each design point (the scheduling input a constant equal to a breakpoint) the scheduled
+ * transfer function's response to a sine is TransferFcn's with that row, to 1e-12. */
+static void test_scheduled_tf_design_points(void)
+{
+    char xml[8192];
+    for (int k = 0; k < 3; k++) {
+        lb_test_table tb;
+        double worst = 0;
+        diagram(xml, sizeof xml,
+                "stop_time=\"6\" solver=\"dopri5\" rtol=\"1e-10\" atol=\"1e-12\" output_step=\"0.01\"",
+                "<block name=\"u\" type=\"Sine\"><param name=\"frequency\" value=\"2.3\"/></block>"
+                "<block name=\"s\" type=\"Constant\"><param name=\"value\" value=\"%g\"/></block>"
+                "<block name=\"h\" type=\"ScheduledTransferFcn\">"
+                "<param name=\"breakpoints\" value=\"" STF_BP "\"/>"
+                "<param name=\"num\" value=\"" STF_NUM "\"/><param name=\"den\" value=\"" STF_DEN "\"/>"
+                "<param name=\"schedule\" value=\"input\"/></block>"
+                "<block name=\"f\" type=\"TransferFcn\"><param name=\"num\" value=\"[%g %g %g]\"/>"
+                "<param name=\"den\" value=\"[%g %g %g]\"/></block>"
+                "<connect from=\"u.y\" to=\"h.u1\"/><connect from=\"s.y\" to=\"h.u2\"/>"
+                "<connect from=\"u.y\" to=\"f.u\"/>"
+                "<log signal=\"h.y\" name=\"ys\"/><log signal=\"f.y\" name=\"yf\"/>",
+                stf_bp[k], stf_num[k][0], stf_num[k][1], stf_num[k][2], stf_den[k][0],
+                stf_den[k][1], stf_den[k][2]);
+        if (!run(xml, &tb)) {
+            continue;
+        }
+        for (int r = 0; r < tb.rows; r++) {
+            worst = fmax(worst, fabs(lb_test_at(&tb, r, col(&tb, "ys")) -
+                                     lb_test_at(&tb, r, col(&tb, "yf"))));
+        }
+        fprintf(stderr, "  scheduled TF at breakpoint %g: max |y - TransferFcn| = %.3g\n",
+                stf_bp[k], worst);
+        CHECK(worst <= 1e-12);
+        lb_test_table_free(&tb);
+    }
+}
+
+/* Scheduled on time, linearized at t: the transfer function with the rows interpolated at t,
+ * num(t)/den(t) (at a breakpoint, that row), at several s. */
+static void test_scheduled_tf_linearized(void)
+{
+    char xml[8192];
+    model md;
+    const double times[5] = {0.0, 0.5, 1.0, 1.7, 3.0};
+    lb_lti_set *set;
+    diagram(xml, sizeof xml, "stop_time=\"3\"",
+            "<block name=\"u\" type=\"Constant\"><param name=\"value\" value=\"0\"/></block>"
+            "<block name=\"h\" type=\"ScheduledTransferFcn\">"
+            "<param name=\"breakpoints\" value=\"" STF_BP "\"/>"
+            "<param name=\"num\" value=\"" STF_NUM "\"/><param name=\"den\" value=\"" STF_DEN "\"/>"
+            "</block><connect from=\"u.y\" to=\"h.u\"/>");
+    if (!open_xml(&md, xml, NULL)) {
+        return;
+    }
+    set = linearize(&md, times, 5, "u.y", "h.y");
+    for (int i = 0; set && i < 5; i++) {
+        double t = times[i], num[3], den[3];
+        int k = t >= 2 ? 2 : (int)floor(t);
+        double f = t >= 2 ? 0.0 : t - k;
+        for (int j = 0; j < 3; j++) {
+            num[j] = stf_num[k][j] + (f > 0 ? f * (stf_num[k + 1][j] - stf_num[k][j]) : 0.0);
+            den[j] = stf_den[k][j] + (f > 0 ? f * (stf_den[k + 1][j] - stf_den[k][j]) : 0.0);
+        }
+        for (int q = 0; q < 4; q++) {
+            double gap = tf_gap(set->models[i], -0.2 * q, 0.4 + 2.5 * q, num, 3, den, 3);
+            if (!(gap < 1e-12)) {
+                lb_test_fail(__FILE__, __LINE__, "t = %g: |H_lin - H(t)| = %.3g", t, gap);
+            }
+        }
+    }
+    lb_lti_set_destroy(set);
+    close_model(&md);
+}
+
+/* ScheduledPID: at a design point (constant scheduling input) the fixed PID's response; scheduled
+ * on time and linearized between breakpoints, the PID with the interpolated gains. */
+static void test_scheduled_pid(void)
+{
+    char xml[8192];
+    const double bp[2] = {0, 2}, P[2] = {1, 3}, I[2] = {0.5, 2}, D[2] = {0.1, 0.3}, N = 25;
+    for (int k = 0; k < 2; k++) {
+        lb_test_table tb;
+        double worst = 0;
+        diagram(xml, sizeof xml,
+                "stop_time=\"3\" solver=\"dopri5\" rtol=\"1e-10\" atol=\"1e-12\" output_step=\"0.01\"",
+                "<block name=\"e\" type=\"Sine\"/>"
+                "<block name=\"s\" type=\"Constant\"><param name=\"value\" value=\"%g\"/></block>"
+                "<block name=\"c\" type=\"ScheduledPID\"><param name=\"breakpoints\" value=\"[0 2]\"/>"
+                "<param name=\"P\" value=\"[1 3]\"/><param name=\"I\" value=\"[0.5 2]\"/>"
+                "<param name=\"D\" value=\"[0.1 0.3]\"/><param name=\"N\" value=\"25\"/>"
+                "<param name=\"schedule\" value=\"input\"/><param name=\"form\" value=\"ideal\"/>"
+                "</block>"
+                "<block name=\"f\" type=\"PID\"><param name=\"P\" value=\"%g\"/>"
+                "<param name=\"I\" value=\"%g\"/><param name=\"D\" value=\"%g\"/>"
+                "<param name=\"N\" value=\"%g\"/><param name=\"form\" value=\"ideal\"/></block>"
+                "<connect from=\"e.y\" to=\"c.u1\"/><connect from=\"s.y\" to=\"c.u2\"/>"
+                "<connect from=\"e.y\" to=\"f.u\"/>"
+                "<log signal=\"c.y\" name=\"ys\"/><log signal=\"f.y\" name=\"yf\"/>",
+                bp[k], P[k], I[k], D[k], N);
+        if (!run(xml, &tb)) {
+            continue;
+        }
+        for (int r = 0; r < tb.rows; r++) {
+            worst = fmax(worst, fabs(lb_test_at(&tb, r, col(&tb, "ys")) -
+                                     lb_test_at(&tb, r, col(&tb, "yf"))));
+        }
+        CHECK(worst <= 1e-12);
+        lb_test_table_free(&tb);
+    }
+    {
+        model md;
+        double t = 0.5, f = 0.25, p = P[0] + f * (P[1] - P[0]), i = I[0] + f * (I[1] - I[0]);
+        double d = D[0] + f * (D[1] - D[0]), kp = p, ki = p * i, kd = p * d;
+        double num[3] = {kp + kd * N, kp * N + ki, ki * N}, den[3] = {1, N, 0};
+        lb_lti_set *set;
+        diagram(xml, sizeof xml, "stop_time=\"1\"",
+                "<block name=\"e\" type=\"Constant\"><param name=\"value\" value=\"0\"/></block>"
+                "<block name=\"c\" type=\"ScheduledPID\"><param name=\"breakpoints\" value=\"[0 2]\"/>"
+                "<param name=\"P\" value=\"[1 3]\"/><param name=\"I\" value=\"[0.5 2]\"/>"
+                "<param name=\"D\" value=\"[0.1 0.3]\"/><param name=\"N\" value=\"25\"/>"
+                "<param name=\"form\" value=\"ideal\"/></block><connect from=\"e.y\" to=\"c.u\"/>");
+        if (open_xml(&md, xml, NULL)) {
+            set = linearize(&md, &t, 1, "e.y", "c.y");
+            for (int q = 0; set && q < 4; q++) {
+                CHECK(tf_gap(set->models[0], 0.1 * q, 0.3 + 4.0 * q, num, 3, den, 3) < 1e-12);
+            }
+            lb_lti_set_destroy(set);
+            close_model(&md);
+        }
+    }
+}
+
+/* ---- schedules from CSV files --------------------------------------------------------------- */
+
+static int write_file(const char *path, const char *text)
+{
+    FILE *f = fopen(path, "w");
+    if (!f) {
+        return 0;
+    }
+    fputs(text, f);
+    return fclose(f) == 0;
+}
+
+/* A diagram in a folder of its own names its schedule by a relative file name: the file next to
+ * the diagram is read (whatever the current directory), and gives the same run as the schedule
+ * written in the diagram. Then the refusals: a missing file, a folder, a bad field, breakpoints
+ * out of order, both forms at once. */
+static void test_csv_schedules(void)
+{
+    char dir[] = "/tmp/limber_ctl_XXXXXX", path[512], csv[512], xml[8192];
+    const char *blocks =
+        "<block name=\"u\" type=\"Sine\"/>"
+        "<block name=\"g\" type=\"ScheduledGain\"><param name=\"table_file\" value=\"%s\"/></block>"
+        "<block name=\"h\" type=\"ScheduledGain\"><param name=\"breakpoints\" value=\"[0 0.5 2]\"/>"
+        "<param name=\"gains\" value=\"[1 4 -1]\"/></block>"
+        "<block name=\"c\" type=\"ScheduledPID\"><param name=\"table_file\" value=\"%s\"/></block>"
+        "<block name=\"d\" type=\"ScheduledPID\"><param name=\"breakpoints\" value=\"[0 0.5 2]\"/>"
+        "<param name=\"P\" value=\"[1 2 3]\"/><param name=\"I\" value=\"[0 1 0.5]\"/>"
+        "<param name=\"D\" value=\"[0.1 0 0.2]\"/></block>"
+        "<connect from=\"u.y\" to=\"g.u\"/><connect from=\"u.y\" to=\"h.u\"/>"
+        "<connect from=\"u.y\" to=\"c.u\"/><connect from=\"u.y\" to=\"d.u\"/>"
+        "<log signal=\"g.y\" name=\"g\"/><log signal=\"h.y\" name=\"h\"/>"
+        "<log signal=\"c.y\" name=\"c\"/><log signal=\"d.y\" name=\"d\"/>";
+    char body[4096];
+    lb_test_table tb;
+    if (!mkdtemp(dir)) {
+        lb_test_fail(__FILE__, __LINE__, "mkdtemp failed");
+        return;
+    }
+    snprintf(csv, sizeof csv, "%s/gains.csv", dir);
+    CHECK(write_file(csv, "t,K\n0,1\n# the max-q point\n0.5, 4\n\n2,-1\n"));
+    snprintf(csv, sizeof csv, "%s/pid.csv", dir);
+    CHECK(write_file(csv, "t,P,I,D\n0,1,0,0.1\n0.5,2,1,0\n2,3,0.5,0.2\n"));
+    snprintf(body, sizeof body, blocks, "gains.csv", "pid.csv");
+    diagram(xml, sizeof xml,
+            "stop_time=\"3\" solver=\"dopri5\" rtol=\"1e-10\" atol=\"1e-12\" output_step=\"0.05\"",
+            "%s", body);
+    snprintf(path, sizeof path, "%s/sched.xml", dir);
+    CHECK(write_file(path, xml));
+    memset(&tb, 0, sizeof tb);
+    if (lb_test_run(NULL, path, NULL, &tb, NULL, NULL) == LB_OK) {
+        double worst = 0;
+        for (int r = 0; r < tb.rows; r++) {
+            worst = fmax(worst, fabs(lb_test_at(&tb, r, col(&tb, "g")) - lb_test_at(&tb, r, col(&tb, "h"))));
+            worst = fmax(worst, fabs(lb_test_at(&tb, r, col(&tb, "c")) - lb_test_at(&tb, r, col(&tb, "d"))));
+        }
+        CHECK(tb.rows == 61);
+        CHECK(worst == 0.0);
+        lb_test_table_free(&tb);
+    } else {
+        lb_test_fail(__FILE__, __LINE__, "the diagram with schedule files did not run");
+    }
+    /* Refusals, each with the file named. */
+    {
+        struct {
+            const char *content, *words;
+        } bad[] = {
+            {NULL, "cannot open table file"},
+            {"t,K\n0,1\n0.5,x\n", "bad1.csv:3: field 2 is not a finite number"},
+            {"0,1\n0.5,2\n0.4,3\n", "bad2.csv:3: breakpoint 0.4 does not follow 0.5"},
+            {"0,1\n0.5,2,3\n", "bad3.csv:2: 2 values after the breakpoint, expected 1"},
+            {"t,K\n", "has no rows"},
+        };
+        for (size_t k = 0; k < sizeof bad / sizeof bad[0]; k++) {
+            char name[64], one[4096];
+            snprintf(name, sizeof name, "bad%zu.csv", k);
+            snprintf(csv, sizeof csv, "%s/%s", dir, name);
+            if (bad[k].content) {
+                CHECK(write_file(csv, bad[k].content));
+            }
+            diagram(xml, sizeof xml, "stop_time=\"1\"",
+                    "<block name=\"u\" type=\"Sine\"/><block name=\"g\" type=\"ScheduledGain\">"
+                    "<param name=\"table_file\" value=\"%s\"/></block>"
+                    "<connect from=\"u.y\" to=\"g.u\"/>", name);
+            snprintf(path, sizeof path, "%s/bad.xml", dir);
+            CHECK(write_file(path, xml));
+            {
+                lb_context *ctx = lb_context_create(NULL);
+                lb_model *m = NULL;
+                lb_system *sys = NULL;
+                lb_diag d;
+                lb_diag_clear(&d);
+                if (lb_model_load(ctx, path, LB_FORMAT_AUTO, &m, &d) == LB_OK) {
+                    lb_system_compile(ctx, m, &sys, &d);
+                }
+                lb_diag_format(&d, one, sizeof one);
+                if (d.status == LB_OK || !strstr(one, bad[k].words) || !strstr(one, "bad.xml:")) {
+                    lb_test_fail(__FILE__, __LINE__, "expected '%s' at bad.xml, got '%s'",
+                                 bad[k].words, one);
+                }
+                lb_system_destroy(sys);
+                lb_model_destroy(m);
+                lb_context_destroy(ctx);
+            }
+            remove(csv);
+        }
+        /* A folder is not a table. */
+        diagram(xml, sizeof xml, "stop_time=\"1\"",
+                "<block name=\"u\" type=\"Sine\"/><block name=\"g\" type=\"ScheduledGain\">"
+                "<param name=\"table_file\" value=\"/tmp\"/></block><connect from=\"u.y\" to=\"g.u\"/>");
+        CHECK(compile_error(xml, "table file '/tmp' is not a regular file"));
+        diagram(xml, sizeof xml, "stop_time=\"1\"",
+                "<block name=\"u\" type=\"Sine\"/><block name=\"g\" type=\"ScheduledGain\">"
+                "<param name=\"table_file\" value=\"/tmp/x.csv\"/>"
+                "<param name=\"gains\" value=\"[1 2]\"/></block><connect from=\"u.y\" to=\"g.u\"/>");
+        CHECK(compile_error(xml, "not both"));
+    }
+    snprintf(csv, sizeof csv, "%s/gains.csv", dir);
+    remove(csv);
+    snprintf(csv, sizeof csv, "%s/pid.csv", dir);
+    remove(csv);
+    snprintf(path, sizeof path, "%s/sched.xml", dir);
+    remove(path);
+    snprintf(path, sizeof path, "%s/bad.xml", dir);
+    remove(path);
+    rmdir(dir);
+}
+
+/* ---- conformance over the parameter sets the defaults do not reach -------------------------- */
+
+typedef struct cset {
+    const lb_block_type *type;
+    const char *const *kv;
+    int n;
+} cset;
+
+static void test_conformance_sets(void)
+{
+    static const char *const pid_disc[] = {"D", "0.2", "sample_time", "0.05", "method",
+                                           "trapezoidal", "upper", "1", "lower", "-1",
+                                           "anti_windup", "back-calculation"};
+    static const char *const pid_clamp[] = {"D", "0.2", "form", "ideal", "upper", "0.4",
+                                            "lower", "-1", "anti_windup", "clamping", "reset",
+                                            "rising", "tracking", "1"};
+    static const char *const pid_back[] = {"D", "0.3", "upper", "5", "lower", "-5",
+                                           "anti_windup", "back-calculation", "tracking", "1",
+                                           "xi0", "0.2"};
+    static const char *const spid_in[] = {"schedule", "input", "D", "[0.1 0.4]", "N", "[20 40]",
+                                          "breakpoints", "[0 1]", "form", "ideal"};
+    static const char *const spid_disc[] = {"schedule", "input", "D", "[0.1 0.4]",
+                                            "sample_time", "0.1", "method", "backward"};
+    static const char *const di_trap[] = {"method", "trapezoidal", "x0", "[0.1 0.2]", "upper",
+                                          "1", "reset", "rising"};
+    static const char *const di_back[] = {"method", "backward", "lower", "-1", "upper", "0.3"};
+    static const char *const sg_in[] = {"schedule", "input", "gains", "[1 2 3; 4 5 6]",
+                                        "breakpoints", "[0 1]"};
+    static const char *const stf_in[] = {"schedule", "input", "breakpoints", "[0 0.5 1]", "num",
+                                         "[1 2 3; 2 1 5; 0 1 1]", "den",
+                                         "[1 3 2; 2 4 8; 1 1 4]"};
+    static const char *const q_vec[] = {"q", "0.25"};
+    static const cset sets[] = {
+        {&lb_block_PID, pid_disc, 6},          {&lb_block_PID, pid_clamp, 7},
+        {&lb_block_PID, pid_back, 6},          {&lb_block_ScheduledPID, spid_in, 5},
+        {&lb_block_ScheduledPID, spid_disc, 4}, {&lb_block_DiscreteIntegrator, di_trap, 4},
+        {&lb_block_DiscreteIntegrator, di_back, 3}, {&lb_block_ScheduledGain, sg_in, 3},
+        {&lb_block_ScheduledTransferFcn, stf_in, 4}, {&lb_block_Quantizer, q_vec, 1},
+    };
+    for (size_t k = 0; k < sizeof sets / sizeof sets[0]; k++) {
+        lb_conformance_options o;
+        lb_conformance_result res;
+        lb_conformance_options_init(&o);
+        o.params = sets[k].kv;
+        o.n_params = sets[k].n;
+        if (lb_conformance_run(sets[k].type, &o, &res) != LB_OK) {
+            lb_test_fail(__FILE__, __LINE__, "%s (set %zu) fails the conformance suite",
+                         sets[k].type->name, k);
+        }
+        CHECK(res.skipped == 0 && res.checks > 10);
+    }
+}
+
 int main(void)
 {
     test_pid_closed_form();
@@ -711,5 +1077,11 @@ int main(void)
     test_chirp();
     test_quantizer();
     test_lookup2d();
+    test_scheduled_gain();
+    test_scheduled_tf_design_points();
+    test_scheduled_tf_linearized();
+    test_scheduled_pid();
+    test_csv_schedules();
+    test_conformance_sets();
     return lb_test_report("control");
 }

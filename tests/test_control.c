@@ -450,6 +450,11 @@ static void test_pid_refusals(void)
             "<block name=\"e\" type=\"Constant\"/><block name=\"c\" type=\"PID\">"
             "<param name=\"sample_time\" value=\"-1\"/></block><connect from=\"e.y\" to=\"c.u\"/>");
     CHECK(compile_error(xml, "the discrete form needs its period"));
+    diagram(xml, sizeof xml, "stop_time=\"1\"",
+            "<block name=\"e\" type=\"Constant\"/><block name=\"c\" type=\"PID\">"
+            "<param name=\"D\" value=\"0.1\"/><param name=\"sample_time\" value=\"0.1\"/>"
+            "</block><connect from=\"e.y\" to=\"c.u\"/>");
+    CHECK(compile_error(xml, "unstable for N Ts >= 2 (N Ts = 10 at row 1)"));
 }
 
 /* ---- DiscreteIntegrator -------------------------------------------------------------------- */
@@ -674,6 +679,30 @@ static void test_quantizer(void)
         }
     }
     lb__runner_free(&r);
+    /* Through a diagram, on a ramp u = t with q = 0.5: the level changes at the located crossings
+     * t = 0.25, 0.75, 1.25, so the integral of y over [0, 1.3] is 0.5 (0.75 - 0.25) + 1.0
+     * (1.25 - 0.75) + 1.5 (1.3 - 1.25) = 0.825 exactly, and every row away from a switch is
+     * q round(t/q). */
+    {
+        char xml[4096];
+        lb_test_table tb;
+        diagram(xml, sizeof xml, "stop_time=\"1.3\" solver=\"dopri5\" rtol=\"1e-10\" "
+                "atol=\"1e-12\" output_step=\"0.01\"",
+                "<block name=\"u\" type=\"Ramp\"/><block name=\"q\" type=\"Quantizer\"/>"
+                "<block name=\"i\" type=\"Integrator\"/>"
+                "<connect from=\"u.y\" to=\"q.u\"/><connect from=\"q.y\" to=\"i.u\"/>"
+                "<log signal=\"q.y\" name=\"y\"/><log signal=\"i.y\" name=\"area\"/>");
+        if (run(xml, &tb)) {
+            CHECK_NEAR(lb_test_at(&tb, tb.rows - 1, col(&tb, "area")), 0.825, 1e-10);
+            for (int k = 0; k < tb.rows; k++) {
+                double t = tb.t[k], frac = fmod(t, 0.5);
+                if (fabs(frac - 0.25) > 1e-6) {
+                    CHECK(lb_test_at(&tb, k, col(&tb, "y")) == 0.5 * round(t / 0.5));
+                }
+            }
+            lb_test_table_free(&tb);
+        }
+    }
 }
 
 /* Bilinear in the cell, clamped outside. Table over x = [0 1 3], y = [0 2]: z(x, y) = x + 10 y

@@ -294,6 +294,16 @@ static lb_status check_table(const lb_setup *s, const double *t, int rows)
         if (!isfinite(row[1]) || !isfinite(row[2]) || !isfinite(row[3])) {
             return lb__core_fail(s->host, "the gains must be finite (row %d)", r + 1);
         }
+        /* The forward-Euler filter's pole is 1 - N Ts: outside the unit circle from N Ts = 2. */
+        if (row[3] != 0.0 && s->sample_time.kind == LB_SAMPLE_DISCRETE &&
+            strcmp(s->params[P_METHOD].str, "forward") == 0 &&
+            !(row[4] * s->sample_time.period < 2.0)) {
+            return lb__core_fail(s->host,
+                                 "the forward-Euler derivative filter is unstable for N Ts >= 2 "
+                                 "(N Ts = %g at row %d): use method=\"backward\" or "
+                                 "\"trapezoidal\", a smaller N or a shorter sample time",
+                                 row[4] * s->sample_time.period, r + 1);
+        }
     }
     return LB_OK;
 }

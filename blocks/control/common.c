@@ -133,7 +133,7 @@ lb_status lb__ctl_read_csv(const lb_host *host, const char *name, int *rows, int
     const char *full = NULL;
     struct stat st;
     FILE *f;
-    int row = 0, lineno = 0, want = *cols, first_data = 1;
+    int row = 0, lineno = 0, want = *cols, header = 0;
     double prev = 0.0;
     lb_status rc = LB_OK;
 
@@ -172,10 +172,10 @@ lb_status lb__ctl_read_csv(const lb_host *host, const char *name, int *rows, int
             continue;
         }
         n = parse_row(line, v, MAX_COLS, &bad);
-        if (n < 0 && first_data && row == 0 && lineno == 1) {
-            continue; /* a header line */
+        if (n < 0 && row == 0 && !header) {
+            header = 1; /* the column names, before the first row of numbers */
+            continue;
         }
-        first_data = 0;
         if (n < 0) {
             rc = lb_block_fail(host, "%s:%d: field %d is not a finite number", full, lineno, bad);
             break;

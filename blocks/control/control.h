@@ -51,9 +51,9 @@ lb__ctl_point lb__ctl_locate(const double *table, int rows, int cols, double s);
 double lb__ctl_value(const double *table, int cols, const lb__ctl_point *p, int j, double *slope);
 
 /* Read a schedule from a CSV file: one row per breakpoint, comma-separated numbers, the first
- * the breakpoint, then cols values (cols = 0: whatever the first row has, all rows alike). An
- * optional first line that does not start with a number is a header and skipped; blank lines
- * and lines starting with '#' are skipped. The name is resolved relative to the block's diagram
+ * the breakpoint, then cols values (cols = 0: whatever the first row has, all rows alike). One
+ * line that is not numbers before the first row is a header (column names) and skipped; blank
+ * lines and lines starting with '#' are skipped. The name is resolved relative to the block's diagram
  * file (lb_host.resolve_path). Only regular files up to LB_CTL_MAX_FILE bytes are read. With
  * out NULL only counts: *rows and *cols. Errors are logged through host and return LB_ERROR. */
 #define LB_CTL_MAX_FILE (4u << 20)

@@ -205,7 +205,8 @@ const lb_block_type lb_block_DiscreteIntegrator = {
            "1, 1/2: y[k] = clamp(x[k] + a K Ts u[k]), x[k+1] = clamp(y[k] + (1 - a) K Ts u[k]), "
            "so a state at a limit does not wind up. A rising reset (second input from <= 0 to "
            "> 0) restarts from x0 at that sample. The output depends directly on u except with "
-           "forward Euler. See docs/control-blocks.md.",
+           "forward Euler. Inputs: u (u1 with a reset, the reset signal u2). See "
+           "docs/control-blocks.md.",
     .inputs = discrete_integrator_in,
     .n_inputs = LB_PORTS_VARIADIC,
     .outputs = discrete_integrator_out,

@@ -817,6 +817,9 @@ const lb_block_type lb_block_PID = {
            "integral is kept in output units, xi' = Ki e (+ Kb (y - v)) (+ Kt (tr - y)). States: "
            "the integral (when used) and the filter (when D is nonzero). The continuous form "
            "has the saturation's modes and surfaces (like Saturation) and an exact Jacobian. "
+           "Inputs: u1 the error e, then, each only when enabled and in this order, the "
+           "scheduling variable (ScheduledPID, schedule=\"input\"), the reset and the "
+           "tracking signal tr; with e alone the port is u. "
            "See docs/control-blocks.md.",
     .inputs = pid_in,
     .n_inputs = LB_PORTS_VARIADIC,
@@ -845,7 +848,11 @@ const lb_block_type lb_block_ScheduledPID = {
            "integral is kept in output units, so a change of gains never makes the output jump. "
            "Linearized at an instant of a time schedule it is the fixed PID with the "
            "interpolated gains; scheduled on an input, the Jacobian also has the gains' slope "
-           "times the signals (the true linearization). See docs/control-blocks.md.",
+           "times the signals (the true linearization). "
+           "Inputs: u1 the error e, then, each only when enabled and in this order, the "
+           "scheduling variable (ScheduledPID, schedule=\"input\"), the reset and the "
+           "tracking signal tr; with e alone the port is u. "
+           "See docs/control-blocks.md.",
     .inputs = pid_in,
     .n_inputs = LB_PORTS_VARIADIC,
     .outputs = pid_out,

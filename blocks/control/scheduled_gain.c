@@ -202,7 +202,8 @@ const lb_block_type lb_block_ScheduledGain = {
            "interpolated linearly between breakpoints and held beyond the ends. At a breakpoint "
            "it is the fixed Gain of that row. The schedule is given in the diagram or read from "
            "a CSV table_file. Scheduled on time the breakpoints are time events; the Jacobian "
-           "is the frozen gain (plus K'(s) u for the scheduling input). See "
+           "is the frozen gain (plus K'(s) u for the scheduling input). Inputs: u (with "
+           "schedule=\"input\": u1 the signal, u2 the scheduling variable). See "
            "docs/control-blocks.md.",
     .inputs = scheduled_gain_in,
     .n_inputs = LB_PORTS_VARIADIC,

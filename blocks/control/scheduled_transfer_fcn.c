@@ -280,7 +280,8 @@ const lb_block_type lb_block_ScheduledTransferFcn = {
            "coefficients change, so the state is continuous and at a breakpoint the block is "
            "exactly TransferFcn with that row. Order at most 32. Linearized at an instant of a "
            "time schedule it is the frozen transfer function; scheduled on an input the "
-           "Jacobian also has the coefficients' slope. See docs/control-blocks.md.",
+           "Jacobian also has the coefficients' slope. Inputs: u (with schedule=\"input\": u1 "
+           "the signal, u2 the scheduling variable). See docs/control-blocks.md.",
     .inputs = scheduled_tf_in,
     .n_inputs = LB_PORTS_VARIADIC,
     .outputs = scheduled_tf_out,

@@ -429,6 +429,29 @@ static void test_reset_tracking(void)
     }
 }
 
+/* The initial integral xi0 is the output of a controller with no gains, continuous and
+ * discrete: y = 0.7 throughout. */
+static void test_pid_initial_integral(void)
+{
+    char xml[4096];
+    for (int disc = 0; disc < 2; disc++) {
+        lb_test_table tb;
+        diagram(xml, sizeof xml, "stop_time=\"1\" output_step=\"0.1\"",
+                "<block name=\"e\" type=\"Sine\"/><block name=\"c\" type=\"PID\">"
+                "<param name=\"P\" value=\"0\"/><param name=\"I\" value=\"0\"/>"
+                "<param name=\"xi0\" value=\"0.7\"/><param name=\"sample_time\" value=\"%s\"/>"
+                "</block><connect from=\"e.y\" to=\"c.u\"/><log signal=\"c.y\" name=\"y\"/>",
+                disc ? "0.1" : "0");
+        if (run(xml, &tb)) {
+            for (int r = 0; r < tb.rows; r++) {
+                CHECK_NEAR(lb_test_at(&tb, r, col(&tb, "y")), 0.7, 1e-15); /* dense output */
+            }
+            CHECK(tb.rows == 11);
+            lb_test_table_free(&tb);
+        }
+    }
+}
+
 static void test_pid_refusals(void)
 {
     char xml[4096];
@@ -655,6 +678,38 @@ static void test_chirp(void)
             } else {
                 worst1 = fmax(worst1, fabs(y - want));
             }
+        }
+        if (!lg) {
+            /* The instantaneous frequency measured on the block's own output: its zeros found by
+             * bisection (bracketed a quarter period around the closed-form ones); phi is
+             * quadratic, so the mean frequency between neighbouring zeros, 1/(2 dt), is exactly
+             * f at their midpoint, f0 + (f1 - f0) t_mid/T. */
+            double prev = NAN, worstf = 0;
+            for (int m = 1; m < 100; m++) {
+                double tm = (-f0 + sqrt(f0 * f0 + m * (f1 - f0) / T)) * T / (f1 - f0);
+                double fq = f0 + (f1 - f0) * tm / T, lo = tm - 0.25 / fq, hi = tm + 0.25 / fq;
+                double ylo = rb_out(&r, lo);
+                if (hi > T) {
+                    break;
+                }
+                for (int it = 0; it < 200 && hi - lo > 1e-15 * (1 + tm); it++) {
+                    double mid = 0.5 * (lo + hi), ym = rb_out(&r, mid);
+                    if ((ym > 0) == (ylo > 0)) {
+                        lo = mid;
+                        ylo = ym;
+                    } else {
+                        hi = mid;
+                    }
+                }
+                if (!isnan(prev)) {
+                    double fmeas = 1.0 / (2.0 * (lo - prev)), tmid = 0.5 * (lo + prev);
+                    worstf = fmax(worstf, fabs(fmeas - (f0 + (f1 - f0) * tmid / T)));
+                }
+                prev = lo;
+            }
+            fprintf(stderr, "  chirp linear: instantaneous frequency from the zeros within %.3g Hz\n",
+                    worstf);
+            CHECK(worstf < 1e-9);
         }
         fprintf(stderr, "  chirp %s: |y| at the zeros <= %.3g, |y -+ A| at the peaks <= %.3g\n",
                 lg ? "log" : "linear", worst0, worst1);
@@ -1099,6 +1154,7 @@ int main(void)
     test_antiwindup();
     test_antiwindup_example();
     test_reset_tracking();
+    test_pid_initial_integral();
     test_pid_refusals();
     test_discrete_integrator();
     test_notch();

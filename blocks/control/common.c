@@ -20,8 +20,11 @@ int lb__ctl_choice(const lb_setup *s, int index, const char *const *choices, int
         if (v != NULL && strcmp(v, choices[k]) == 0) {
             return k;
         }
-        len += (size_t)snprintf(list + len, len < sizeof list ? sizeof list - len : 0, "%s\"%s\"",
-                                k == 0 ? "" : (k == n - 1 ? " or " : ", "), choices[k]);
+        if (len < sizeof list) {
+            int w = snprintf(list + len, sizeof list - len, "%s\"%s\"",
+                             k == 0 ? "" : (k == n - 1 ? " or " : ", "), choices[k]);
+            len += w > 0 ? (size_t)w : 0;
+        }
     }
     lb__core_fail(s->host, "parameter '%s' must be %s, got \"%s\"",
                   s->type->params[index].name, list, v != NULL ? v : "");

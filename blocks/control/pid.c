@@ -371,7 +371,7 @@ static lb_status pid_init(lb_block *b)
     pid_work *w = b->work;
     int sched = is_sched(b->type);
     int rows = w->rows, file = sched && b->params[P_FILE].str[0] != '\0';
-    double *st = w->discrete ? b->z : b->x;
+    double *st;
     int file_cols = 0;
     if (file) {
         int r2 = 0;
@@ -392,6 +392,7 @@ static lb_status pid_init(lb_block *b)
         table_from_params(b->params, sched, rows, w->table);
     }
     layout(b->params, sched, w->table, rows, w);
+    st = w->discrete ? b->z : b->x; /* known once the layout is */
     if (!b->restoring) {
         if (w->ix >= 0) {
             st[w->ix] = w->xi0;

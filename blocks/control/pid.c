@@ -566,7 +566,8 @@ static lb_status discrete_jacobian(const lb_block *b, const pid_work *w, double 
 }
 
 /* Exact first derivatives, columns: the states, then the inputs in port order. */
-static lb_status pid_jacobian(lb_block *b, double *dfdx, double *dfdu, double *dydx, double *dydu)
+static lb_status continuous_jacobian(lb_block *b, double *dfdx, double *dfdu, double *dydx,
+                                     double *dydu)
 {
     enum { MAXV = 8 };
     const pid_work *w = b->work;
@@ -576,9 +577,6 @@ static lb_status pid_jacobian(lb_block *b, double *dfdx, double *dfdu, double *d
     const int inside = m == LB__CORE_INSIDE;
     double dv[MAXV] = {0}, dy[MAXV], dxi[MAXV] = {0}, dxf[MAXV] = {0}, kie = n.g.Ki * n.e;
     const int ce = nx, cs = w->in_s >= 0 ? nx + w->in_s : -1, ctr = w->in_tr >= 0 ? nx + w->in_tr : -1;
-    if (w->discrete) {
-        return discrete_jacobian(b, w, dydu);
-    }
     dv[ce] = n.g.Kp + (w->has_d ? n.g.Kd * n.g.N : 0.0);
     if (w->ix >= 0) {
         dv[w->ix] = 1.0;
@@ -721,6 +719,14 @@ static double pid_next_event(const lb_block *b, double t)
         }
     }
     return best;
+}
+
+static lb_status pid_jacobian(lb_block *b, double *dfdx, double *dfdu, double *dydx, double *dydu)
+{
+    const pid_work *w = b->work;
+    /* The discrete form has no continuous states to read. */
+    return w->discrete ? discrete_jacobian(b, w, dydu)
+                       : continuous_jacobian(b, dfdx, dfdu, dydx, dydu);
 }
 
 static const lb_ext_jacobian pid_jac = {sizeof pid_jac, pid_jacobian};

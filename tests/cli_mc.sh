@@ -180,16 +180,16 @@ expect 2 "limber mc: --set k=3: the diagram defines no top-level parameter 'k'; 
     mc gain.xml --runs 2 --set k=3 -o setk
 
 # ---- bad input: exit 2 ---------------------------------------------------------------------
-dists="use normal(mu,sigma), uniform(a,b) or list(v1,v2,...)"
+dists="normal(mu,sigma), uniform(a,b), list(v1,v2,...), truncnormal(mu,sigma,a,b), lognormal(mu,sigma) or discrete(v1,v2,...)"
 expect 2 "limber mc: --vary needs NAME=DIST (for example K=normal(2,0.5)), got 'K'" \
     mc gain.xml --runs 2 --vary K
 expect 2 "limber mc: --vary needs NAME=DIST (for example K=normal(2,0.5)), got '1K=normal(1,2)'" \
     mc gain.xml --runs 2 --vary '1K=normal(1,2)'
-expect 2 "limber mc: --vary K: unknown distribution 'gauss'; $dists" \
+expect 2 "limber mc: --vary K: unknown distribution 'gauss'; use $dists" \
     mc gain.xml --runs 2 --vary 'K=gauss(1,2)'
-expect 2 "limber mc: --vary K: expected normal(mu,sigma), uniform(a,b) or list(v1,v2,...), got 'normal(1,2'" \
+expect 2 "limber mc: --vary K: expected $dists, got 'normal(1,2'" \
     mc gain.xml --runs 2 --vary 'K=normal(1,2'
-expect 2 "limber mc: --vary K: expected normal(mu,sigma), uniform(a,b) or list(v1,v2,...), got 'normal(1,2)x'" \
+expect 2 "limber mc: --vary K: expected $dists, got 'normal(1,2)x'" \
     mc gain.xml --runs 2 --vary 'K=normal(1,2)x'
 expect 2 "limber mc: --vary K: normal(mu,sigma) needs 2 numbers, got 1 in 'normal(1)'" \
     mc gain.xml --runs 2 --vary 'K=normal(1)'

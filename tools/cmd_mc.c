@@ -19,8 +19,8 @@
 #include <string.h>
 #include <sys/stat.h>
 
-#include "limber/random.h"
 #include "tools/cli.h"
+#include "tools/mc_dist.h"
 #include "tools/sidecar.h"
 
 /* ---- exact sums ---------------------------------------------------------------------------- */
@@ -270,17 +270,7 @@ static int write_summary(const char *cmd, const char *path, const summary_row *r
     return CLI_OK;
 }
 
-/* ---- distributions --------------------------------------------------------------------------- */
-
-typedef enum vary_kind { VARY_NORMAL, VARY_UNIFORM, VARY_LIST } vary_kind;
-
-typedef struct mc_vary {
-    char *name;
-    const char *dist; /* the text after '=', as given */
-    vary_kind kind;
-    double *v; /* normal: mu, sigma; uniform: a, b; list: its values */
-    int n;
-} mc_vary;
+/* ---- --vary: a distribution's text (tools/mc_dist.h draws it) -------------------------------- */
 
 static int is_name(const char *s, const char *end)
 {
@@ -304,8 +294,8 @@ static const char *skip_spaces(const char *s)
     return s;
 }
 
-/* Parse the comma-separated numbers of [s, end) into p->v. */
-static int parse_numbers(mc_vary *p, const char *s, const char *end)
+/* Parse the comma-separated numbers of [s, end) into p->d.v. */
+static int parse_numbers(mc_param *p, const char *s, const char *end)
 {
     if (*skip_spaces(s) == ')') {
         return CLI_OK; /* no numbers at all */
@@ -323,16 +313,16 @@ static int parse_numbers(mc_vary *p, const char *s, const char *end)
         x = strtod(buf, &tail);
         if (too_long || tail == buf || *skip_spaces(tail) != 0 || errno != 0 || !isfinite(x)) {
             fprintf(stderr, "limber mc: --vary %s: '%.*s' is not a number (in '%s')\n", p->name,
-                    (int)len, s, p->dist);
+                    (int)len, s, p->text);
             return CLI_BAD_INPUT;
         }
-        grown = realloc(p->v, (size_t)(p->n + 1) * sizeof *grown);
+        grown = realloc(p->d.v, (size_t)(p->d.n + 1) * sizeof *grown);
         if (!grown) {
             fprintf(stderr, "limber mc: out of memory\n");
             return CLI_BAD_INPUT;
         }
-        p->v = grown;
-        p->v[p->n++] = x;
+        p->d.v = grown;
+        p->d.v[p->d.n++] = x;
         if (!comma) {
             return CLI_OK;
         }
@@ -340,62 +330,39 @@ static int parse_numbers(mc_vary *p, const char *s, const char *end)
     }
 }
 
-/* The distribution's name and the number of numbers it takes (-1: at least one). */
-static int find_kind(mc_vary *p, const char *s, const char *end)
+/* The distribution's name. */
+static int find_kind(mc_param *p, const char *s, const char *end)
 {
-    static const struct {
-        const char *name;
-        vary_kind kind;
-    } kinds[] = {{"normal", VARY_NORMAL}, {"uniform", VARY_UNIFORM}, {"list", VARY_LIST}};
     s = skip_spaces(s);
     while (end > s && (end[-1] == ' ' || end[-1] == '\t')) {
         end--;
     }
-    for (size_t k = 0; k < sizeof kinds / sizeof kinds[0]; k++) {
-        if ((size_t)(end - s) == strlen(kinds[k].name) &&
-            memcmp(s, kinds[k].name, (size_t)(end - s)) == 0) {
-            p->kind = kinds[k].kind;
-            return CLI_OK;
-        }
+    if (mc_dist_kind_of(s, (size_t)(end - s), &p->d.kind)) {
+        return CLI_OK;
     }
-    fprintf(stderr,
-            "limber mc: --vary %s: unknown distribution '%.*s'; use normal(mu,sigma), "
-            "uniform(a,b) or list(v1,v2,...)\n",
-            p->name, (int)(end - s), s);
+    fprintf(stderr, "limber mc: --vary %s: unknown distribution '%.*s'; use %s\n", p->name,
+            (int)(end - s), s, mc_dist_forms());
     return CLI_BAD_INPUT;
 }
 
 /* The numbers make sense for the distribution. */
-static int check_vary(const mc_vary *p)
+static int check_vary(const mc_param *p)
 {
-    if (p->kind == VARY_LIST) {
-        if (p->n == 0) {
-            fprintf(stderr, "limber mc: --vary %s: list needs at least one number\n", p->name);
-            return CLI_BAD_INPUT;
+    char err[512];
+    int bad = mc_dist_check(&p->d, err, sizeof err);
+    if (bad) {
+        fprintf(stderr, "limber mc: --vary %s: %s", p->name, err);
+        if (bad == 2 && p->d.kind != MC_DIST_LIST && p->d.kind != MC_DIST_DISCRETE) {
+            fprintf(stderr, " in '%s'", p->text);
         }
-        return CLI_OK;
-    }
-    if (p->n != 2) {
-        fprintf(stderr, "limber mc: --vary %s: %s needs 2 numbers, got %d in '%s'\n", p->name,
-                p->kind == VARY_NORMAL ? "normal(mu,sigma)" : "uniform(a,b)", p->n, p->dist);
-        return CLI_BAD_INPUT;
-    }
-    if (p->kind == VARY_NORMAL && p->v[1] < 0) {
-        fprintf(stderr, "limber mc: --vary %s: sigma must not be negative, got %.17g\n", p->name,
-                p->v[1]);
-        return CLI_BAD_INPUT;
-    }
-    if (p->kind == VARY_UNIFORM && p->v[0] > p->v[1]) {
-        fprintf(stderr,
-                "limber mc: --vary %s: uniform(a,b) needs a <= b, got a = %.17g, b = %.17g\n",
-                p->name, p->v[0], p->v[1]);
+        fputc('\n', stderr);
         return CLI_BAD_INPUT;
     }
     return CLI_OK;
 }
 
 /* NAME=KIND(NUMBER,NUMBER,...), spaces allowed around the numbers. */
-static int parse_vary(mc_vary *p, const char *text)
+static int parse_vary(mc_param *p, const char *text)
 {
     const char *eq = strchr(text, '='), *open, *close;
     if (!eq || !is_name(text, eq)) {
@@ -409,38 +376,18 @@ static int parse_vary(mc_vary *p, const char *text)
         fprintf(stderr, "limber mc: out of memory\n");
         return CLI_BAD_INPUT;
     }
-    p->dist = eq + 1;
-    open = strchr(p->dist, '(');
-    close = strrchr(p->dist, ')');
+    p->text = eq + 1;
+    open = strchr(p->text, '(');
+    close = strrchr(p->text, ')');
     if (!open || !close || close < open || *skip_spaces(close + 1) != 0) {
-        fprintf(stderr,
-                "limber mc: --vary %s: expected normal(mu,sigma), uniform(a,b) or "
-                "list(v1,v2,...), got '%s'\n",
-                p->name, p->dist);
+        fprintf(stderr, "limber mc: --vary %s: expected %s, got '%s'\n", p->name, mc_dist_forms(),
+                p->text);
         return CLI_BAD_INPUT;
     }
-    if (find_kind(p, p->dist, open) != CLI_OK || parse_numbers(p, open + 1, close) != CLI_OK) {
+    if (find_kind(p, p->text, open) != CLI_OK || parse_numbers(p, open + 1, close) != CLI_OK) {
         return CLI_BAD_INPUT;
     }
     return check_vary(p);
-}
-
-/* The value of p in run i of the campaign with seed S. A counter-based draw: a hash of
- * (S, i, name), with no generator state, so no run depends on which runs came before it. */
-static double vary_sample(const mc_vary *p, uint64_t seed, uint64_t run)
-{
-    uint64_t k = lb_random_mix(lb_random_mix(seed) ^
-                               lb_random_mix(run ^ lb_random_mix(lb_random_hash(p->name))));
-    switch (p->kind) {
-    case VARY_NORMAL:
-        /* Box-Muller, as the engine's noise sources (limber/random.h). */
-        return p->v[0] + p->v[1] * lb_random_normal(k);
-    case VARY_UNIFORM:
-        return p->v[0] + (p->v[1] - p->v[0]) * lb_random_uniform(k);
-    case VARY_LIST:
-        break;
-    }
-    return p->v[run % (uint64_t)p->n];
 }
 
 /* ---- options --------------------------------------------------------------------------------- */
@@ -454,8 +401,9 @@ typedef struct mc_args {
     cli_common c; /* c.sim: the command line's settings (NAN or NULL where not given); c.edits:
                    * --set and --log in command-line order; c.plugins */
     lb_sim_options opts; /* c.sim, as every run starts from it */
-    mc_vary *vary;
+    mc_param *vary; /* the dispersed parameters */
     int n_vary;
+    mc_corr corr; /* corr.n = 0: none correlated */
     double *at; /* every --stats-at list, joined */
     int n_at;
 } mc_args;
@@ -508,7 +456,7 @@ static int parse_times(const char *cmd, const char *opt, const char *text, void 
 static int add_vary(const char *cmd, const char *opt, const char *text, void *dst)
 {
     mc_args *a = dst;
-    mc_vary *grown = realloc(a->vary, (size_t)(a->n_vary + 1) * sizeof *grown);
+    mc_param *grown = realloc(a->vary, (size_t)(a->n_vary + 1) * sizeof *grown);
     (void)opt;
     if (!grown) {
         fprintf(stderr, "limber %s: out of memory\n", cmd);
@@ -528,8 +476,10 @@ static const cli_opt mc_opts[] = {
      .help = "campaign seed (default 1): run i uses noise seed S + i"},
     {.name = "vary", .kind = CLI_CUSTOM, .metavar = "NAME=DIST", .parse = add_vary,
      .help = "draw the top-level parameter NAME in every run; DIST is\n"
-             "normal(mu,sigma), uniform(a,b) or list(v1,v2,...) (run i\n"
-             "takes the value i mod n of the list); repeatable"},
+             "normal(mu,sigma), uniform(a,b), list(v1,v2,...) (run i\n"
+             "takes the value i mod n of the list), truncnormal(mu,sigma,a,b),\n"
+             "lognormal(mu,sigma) or discrete(v1,v2,...) (drawn, equally\n"
+             "likely); repeatable"},
     {.name = "shard", .kind = CLI_CUSTOM, .metavar = "I/K", .parse = parse_shard,
      .help = "run only the runs with i mod K = I (default 0/1)"},
     {.name = "jobs", .kind = CLI_WHOLE, .metavar = "J", .offset = MC(jobs), .min = 1, .max = 256,
@@ -854,10 +804,11 @@ static char *run_path(const char *dir, long i, const char *ext)
 /* Draw this run's parameters and set them on the model (replacing the last run's). */
 static void set_params(lb_model *m, const mc_args *a, long i, double *params, run_outcome *r)
 {
+    mc_draw_run(a->vary, a->n_vary, a->corr.n > 0 ? &a->corr : NULL, (uint64_t)a->seed,
+                (uint64_t)i, params);
     for (int k = 0; k < a->n_vary && r->code == CLI_OK; k++) {
         char text[40];
         lb_diag d;
-        params[k] = vary_sample(&a->vary[k], (uint64_t)a->seed, (uint64_t)i);
         snprintf(text, sizeof text, "%.17g", params[k]);
         if (lb_model_set_param(m, a->vary[k].name, text, &d) != LB_OK) {
             run_fail_diag(r, CLI_BAD_INPUT, &d);
@@ -972,7 +923,7 @@ static void json_run(FILE *f, const mc_args *a, long i, const double *params, co
         fputs(k ? ", " : "", f);
         cli_json_string(f, a->vary[k].name);
         fputs(": ", f);
-        cli_json_string(f, a->vary[k].dist);
+        cli_json_string(f, a->vary[k].text);
     }
     fputs("},\n  \"set\": [", f);
     for (int e = 0, first = 1; e < a->c.edits.n; e++) {
@@ -1297,9 +1248,11 @@ static void free_args(mc_args *a)
 {
     for (int k = 0; k < a->n_vary; k++) {
         free(a->vary[k].name);
-        free(a->vary[k].v);
+        mc_dist_free(&a->vary[k].d);
     }
     free(a->vary);
+    free(a->corr.idx);
+    free(a->corr.L);
     free(a->at);
     cli_common_free(&a->c);
 }

@@ -36,7 +36,7 @@ static double sample[N];
 
 static void draw(const mc_dist *d, const char *name, uint64_t seed)
 {
-    mc_param p = {(char *)name, "", *d};
+    mc_param p = {(char *)name, "", *d, NULL};
     for (long i = 0; i < N; i++) {
         mc_draw_run(&p, 1, NULL, seed, (uint64_t)i, &sample[i]);
     }
@@ -254,9 +254,9 @@ static void test_discrete(void)
 static void test_pinned(void)
 {
     double vn[2] = {2, 0.2}, vu[2] = {2.8, 3.4}, vl[3] = {1, 4, 9}, out[3];
-    mc_param p[3] = {{"Kp", "", dist(MC_DIST_NORMAL, 2, vn)},
-                     {"wn", "", dist(MC_DIST_UNIFORM, 2, vu)},
-                     {"x0", "", dist(MC_DIST_LIST, 3, vl)}};
+    mc_param p[3] = {{"Kp", "", dist(MC_DIST_NORMAL, 2, vn), NULL},
+                     {"wn", "", dist(MC_DIST_UNIFORM, 2, vu), NULL},
+                     {"x0", "", dist(MC_DIST_LIST, 3, vl), NULL}};
     mc_draw_run(p, 3, NULL, 1, 7, out);
     CHECK(out[0] == 1.7259649953740512);
     CHECK(out[1] == 3.0998197442674202);
@@ -269,9 +269,9 @@ static void test_correlation(void)
     double L[9], vn[2] = {10, 2}, vl[2] = {0.1, 0.5}, vm[2] = {-1, 0.1}, x[3];
     static double y[3][N];
     int idx[3] = {0, 1, 2};
-    mc_param p[3] = {{"m", "", dist(MC_DIST_NORMAL, 2, vn)},
-                     {"Iyy", "", dist(MC_DIST_LOGNORMAL, 2, vl)},
-                     {"x_cg", "", dist(MC_DIST_NORMAL, 2, vm)}};
+    mc_param p[3] = {{"m", "", dist(MC_DIST_NORMAL, 2, vn), NULL},
+                     {"Iyy", "", dist(MC_DIST_LOGNORMAL, 2, vl), NULL},
+                     {"x_cg", "", dist(MC_DIST_NORMAL, 2, vm), NULL}};
     mc_corr corr = {3, idx, L};
     char err[512];
     CHECK(mc_corr_factor(3, c, L, err, sizeof err) == 0);

@@ -20,6 +20,7 @@
 #include <sys/stat.h>
 
 #include "tools/cli.h"
+#include "tools/mc_campaign.h"
 #include "tools/mc_dist.h"
 #include "tools/sidecar.h"
 
@@ -404,6 +405,8 @@ typedef struct mc_args {
     mc_param *vary; /* the dispersed parameters */
     int n_vary;
     mc_corr corr; /* corr.n = 0: none correlated */
+    const char *campaign; /* --campaign FILE */
+    mc_campaign_file cf;  /* its contents (what the runs use is moved or pointed to) */
     double *at; /* every --stats-at list, joined */
     int n_at;
 } mc_args;
@@ -480,6 +483,9 @@ static const cli_opt mc_opts[] = {
              "takes the value i mod n of the list), truncnormal(mu,sigma,a,b),\n"
              "lognormal(mu,sigma) or discrete(v1,v2,...) (drawn, equally\n"
              "likely); repeatable"},
+    {.name = "campaign", .kind = CLI_STRING, .metavar = "FILE.xml", .offset = MC(campaign),
+     .help = "read the runs, seed, dispersions, correlation and settings\n"
+             "from a campaign file; the command line overrides it"},
     {.name = "shard", .kind = CLI_CUSTOM, .metavar = "I/K", .parse = parse_shard,
      .help = "run only the runs with i mod K = I (default 0/1)"},
     {.name = "jobs", .kind = CLI_WHOLE, .metavar = "J", .offset = MC(jobs), .min = 1, .max = 256,
@@ -536,6 +542,184 @@ static int check_names(const mc_args *a)
     return CLI_OK;
 }
 
+/* ---- the campaign file, under the command line ------------------------------------------------ */
+
+static int cli_sets(const mc_args *a, const char *name)
+{
+    size_t len = strlen(name);
+    for (int e = 0; e < a->c.edits.n; e++) {
+        const char *val = a->c.edits.val[e];
+        if (strcmp(a->c.edits.opt[e], "set") == 0 && strncmp(val, name, len) == 0 &&
+            val[len] == '=') {
+            return 1;
+        }
+    }
+    return 0;
+}
+
+static int find_vary(const mc_param *p, int n, const char *name)
+{
+    for (int k = 0; k < n; k++) {
+        if (strcmp(p[k].name, name) == 0) {
+            return k;
+        }
+    }
+    return -1;
+}
+
+/* The file's --set and --log first, then the command line's (so a --set wins); a file <set> of
+ * a name the command line disperses is dropped. */
+static int merge_edits(mc_args *a, int n_cli_vary)
+{
+    const mc_campaign_file *f = &a->cf;
+    int n = f->n_edits + a->c.edits.n, m = 0;
+    const char **val = malloc((size_t)n * sizeof *val + 1), **opt = malloc((size_t)n * sizeof *opt + 1);
+    if (!val || !opt) {
+        free(val);
+        free(opt);
+        fprintf(stderr, "limber mc: out of memory\n");
+        return CLI_BAD_INPUT;
+    }
+    for (int e = 0; e < f->n_edits; e++) {
+        const char *v = f->edit_val[e];
+        if (strcmp(f->edit_opt[e], "set") == 0) {
+            size_t len = strcspn(v, "=");
+            int k, dropped = 0;
+            for (k = 0; k < n_cli_vary; k++) {
+                dropped |= strlen(a->vary[k].name) == len && strncmp(a->vary[k].name, v, len) == 0;
+            }
+            for (k = 0; k < f->n_vary; k++) {
+                if (f->vary[k].name && strlen(f->vary[k].name) == len &&
+                    strncmp(f->vary[k].name, v, len) == 0) {
+                    fprintf(stderr, "%s: error: '%s' is both dispersed and fixed by a <set>\n",
+                            f->vary[k].where, f->vary[k].name);
+                    free(val);
+                    free(opt);
+                    return CLI_BAD_INPUT;
+                }
+            }
+            if (dropped) {
+                continue;
+            }
+        }
+        val[m] = v;
+        opt[m++] = f->edit_opt[e];
+    }
+    for (int e = 0; e < a->c.edits.n; e++) {
+        val[m] = a->c.edits.val[e];
+        opt[m++] = a->c.edits.opt[e];
+    }
+    cli_list_free(&a->c.edits);
+    a->c.edits.val = val;
+    a->c.edits.opt = opt;
+    a->c.edits.n = m;
+    return CLI_OK;
+}
+
+/* The file's correlated parameters that are still dispersed, by the file or by a --vary of
+ * the normal family; a --set drops one (what is left, a principal submatrix of a positive
+ * definite matrix, is positive definite). */
+static int merge_correlation(mc_args *a)
+{
+    const mc_campaign_file *f = &a->cf;
+    int n = 0, *keep = malloc((size_t)f->n_corr * sizeof *keep + 1);
+    char err[512];
+    if (!keep) {
+        fprintf(stderr, "limber mc: out of memory\n");
+        return CLI_BAD_INPUT;
+    }
+    for (int k = 0; k < f->n_corr; k++) {
+        int j = find_vary(a->vary, a->n_vary, f->corr_names[k]);
+        if (j < 0) {
+            continue;
+        }
+        if (!mc_dist_is_normal_family(a->vary[j].d.kind)) {
+            fprintf(stderr,
+                    "limber mc: --vary %s: %s is correlated (%s); a correlation mixes normal and "
+                    "lognormal parameters only\n",
+                    a->vary[j].name, a->vary[j].name, f->corr_where);
+            free(keep);
+            return CLI_BAD_INPUT;
+        }
+        keep[n++] = k;
+    }
+    a->corr.idx = malloc((size_t)n * sizeof *a->corr.idx + 1);
+    a->corr.L = malloc((size_t)n * (size_t)n * sizeof *a->corr.L + 1);
+    if (!a->corr.idx || !a->corr.L) {
+        free(keep);
+        fprintf(stderr, "limber mc: out of memory\n");
+        return CLI_BAD_INPUT;
+    }
+    for (int r = 0; r < n; r++) {
+        a->corr.idx[r] = find_vary(a->vary, a->n_vary, f->corr_names[keep[r]]);
+        for (int c = 0; c < n; c++) {
+            a->corr.L[r * n + c] = f->corr[keep[r] * f->n_corr + keep[c]];
+        }
+    }
+    free(keep);
+    if (n > 0 && mc_corr_factor(n, a->corr.L, a->corr.L, err, sizeof err) != 0) {
+        fprintf(stderr, "%s: error: %s\n", f->corr_where, err);
+        return CLI_BAD_INPUT;
+    }
+    a->corr.n = n;
+    return CLI_OK;
+}
+
+/* Whatever the command line leaves unset comes from the campaign file. */
+static int merge_campaign(mc_args *a)
+{
+    mc_campaign_file *f = &a->cf;
+    lb_sim_options *s = &a->c.sim;
+    int n_cli_vary = a->n_vary, rc;
+    a->runs = a->runs ? a->runs : f->runs;
+    a->seed = isnan(a->seed) ? f->seed : a->seed;
+    a->jobs = a->jobs ? a->jobs : f->jobs;
+    a->dir = a->dir ? a->dir : f->dir;
+    if (a->n_at == 0 && f->n_at > 0) {
+        a->at = malloc((size_t)f->n_at * sizeof *a->at);
+        if (!a->at) {
+            fprintf(stderr, "limber mc: out of memory\n");
+            return CLI_BAD_INPUT;
+        }
+        memcpy(a->at, f->at, (size_t)f->n_at * sizeof *a->at);
+        a->n_at = f->n_at;
+    }
+#define TAKE(field)                                                                                \
+    if (isnan(s->field)) {                                                                         \
+        s->field = f->sim.field;                                                                   \
+    }
+    TAKE(start_time)
+    TAKE(stop_time)
+    TAKE(step)
+    TAKE(rtol)
+    TAKE(atol)
+    TAKE(max_step)
+    TAKE(output_step)
+#undef TAKE
+    s->solver = s->solver ? s->solver : f->sim.solver;
+    s->zero_crossings = s->zero_crossings >= 0 ? s->zero_crossings : f->sim.zero_crossings;
+    rc = merge_edits(a, n_cli_vary);
+    if (rc != CLI_OK) {
+        return rc;
+    }
+    /* The file's dispersions after the command line's, except those it replaces or fixes. */
+    for (int k = 0; k < f->n_vary; k++) {
+        mc_param *grown;
+        if (find_vary(a->vary, n_cli_vary, f->vary[k].name) >= 0 || cli_sets(a, f->vary[k].name)) {
+            continue;
+        }
+        grown = realloc(a->vary, (size_t)(a->n_vary + 1) * sizeof *grown);
+        if (!grown) {
+            fprintf(stderr, "limber mc: out of memory\n");
+            return CLI_BAD_INPUT;
+        }
+        a->vary = grown;
+        a->vary[a->n_vary++] = f->vary[k];
+        memset(&f->vary[k], 0, sizeof f->vary[k]); /* a->vary owns it now */
+    }
+    return f->n_corr > 0 ? merge_correlation(a) : CLI_OK;
+}
+
 static int parse_args(int argc, char **argv, mc_args *a)
 {
     int rc = cli_opts_parse(&cli_cmd_mc, argc, argv, a, &a->c);
@@ -543,6 +727,17 @@ static int parse_args(int argc, char **argv, mc_args *a)
         return rc;
     }
     a->file = a->c.args.val[0];
+    rc = check_names(a); /* the command line's own, before the file's are added */
+    if (rc == CLI_OK && a->campaign) {
+        rc = mc_campaign_read(a->campaign, &a->cf);
+        rc = rc == CLI_OK ? merge_campaign(a) : rc;
+    }
+    if (rc != CLI_OK) {
+        return rc;
+    }
+    a->dir = a->dir ? a->dir : "mc";
+    a->seed = isnan(a->seed) ? 1 : a->seed;
+    a->jobs = a->jobs ? a->jobs : 1;
     a->opts = a->c.sim;
     if (a->runs == 0) {
         fprintf(stderr, "limber mc: --runs N is required\n");
@@ -553,7 +748,7 @@ static int parse_args(int argc, char **argv, mc_args *a)
                 a->seed, a->runs);
         return CLI_BAD_INPUT;
     }
-    return check_names(a);
+    return CLI_OK;
 }
 
 /* ---- the model --------------------------------------------------------------------------- */
@@ -573,6 +768,11 @@ static lb_model *load_model(lb_context *ctx, const mc_args *a)
 static int check_vary_names(const lb_model *m, const mc_args *a)
 {
     for (int k = 0; k < a->n_vary; k++) {
+        if (!lb_model_has_param(m, a->vary[k].name) && a->vary[k].where) {
+            fprintf(stderr, "%s: error: the diagram has no top-level parameter '%s'\n",
+                    a->vary[k].where, a->vary[k].name);
+            return CLI_BAD_INPUT;
+        }
         if (!lb_model_has_param(m, a->vary[k].name)) {
             fprintf(stderr, "limber mc: --vary %s: the diagram has no top-level parameter '%s'\n",
                     a->vary[k].name, a->vary[k].name);
@@ -1248,6 +1448,7 @@ static void free_args(mc_args *a)
 {
     for (int k = 0; k < a->n_vary; k++) {
         free(a->vary[k].name);
+        free(a->vary[k].where);
         mc_dist_free(&a->vary[k].d);
     }
     free(a->vary);
@@ -1255,6 +1456,7 @@ static void free_args(mc_args *a)
     free(a->corr.L);
     free(a->at);
     cli_common_free(&a->c);
+    mc_campaign_free(&a->cf);
 }
 
 int cmd_mc(int argc, char **argv)
@@ -1263,10 +1465,8 @@ int cmd_mc(int argc, char **argv)
     int rc;
     memset(&a, 0, sizeof a);
     cli_common_init(&a.c);
-    a.dir = "mc";
-    a.seed = 1;
+    a.seed = NAN; /* NAN, NULL and 0: not given (the campaign file may give them) */
     a.n_shards = 1;
-    a.jobs = 1;
     rc = parse_args(argc, argv, &a);
     if (rc == CLI_OK) {
         rc = validate(&a);

@@ -39,6 +39,8 @@ typedef struct mc_param {
     char *name;
     const char *text; /* the distribution as given ("normal(2,0.5)"), for run_<i>.json */
     mc_dist d;
+    char *where; /* "FILE:LINE:COL" of a campaign file's declaration, NULL for the command
+                  * line; when set, text lies in the same allocation (freeing where frees it) */
 } mc_param;
 
 /* Parameters drawn together: idx[0..n-1] index the campaign's mc_param array, and L (n x n,

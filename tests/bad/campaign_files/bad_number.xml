@@ -1,0 +1,3 @@
+<campaign schema="1" runs="4">
+  <vary name="K" dist="uniform" a="1" b="2x"/>
+</campaign>

@@ -1,0 +1,2 @@
+<campaign schema="1" runs="2.5">
+</campaign>

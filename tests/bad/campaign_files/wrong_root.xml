@@ -1,0 +1,1 @@
+<diagram schema="1" runs="4"/>

@@ -1,0 +1,758 @@
+/*
+ * The campaign file of limber mc, read by libxml2 (tools/mc_campaign.h; docs/montecarlo.md).
+ *
+ * libxml2 nodes carry the line where a start tag ends but no column, so, as the diagram reader
+ * does, positions are found in the text itself: an element's is its '<', an attribute's its
+ * name, searched from the element's '<'.
+ */
+#include <errno.h>
+#include <libxml/parser.h>
+#include <libxml/tree.h>
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "tools/cli.h"
+#include "tools/mc_campaign.h"
+
+#define MAX_BYTES (16u << 20)
+
+typedef struct reader {
+    const char *file;
+    char *text;
+    size_t len;
+    int have_err, err_line, err_col;
+    char err_msg[512];
+} reader;
+
+/* ---- positions ------------------------------------------------------------------------------ */
+
+static size_t line_start(const reader *R, int line)
+{
+    size_t off = 0;
+    for (int l = 1; l < line && off < R->len; off++) {
+        l += R->text[off] == '\n';
+    }
+    return off;
+}
+
+static void linecol(const reader *R, size_t off, int *line, int *col)
+{
+    size_t start = 0;
+    *line = 1;
+    for (size_t k = 0; k < off && k < R->len; k++) {
+        if (R->text[k] == '\n') {
+            (*line)++;
+            start = k + 1;
+        }
+    }
+    *col = (int)(off - start) + 1;
+}
+
+/* The offset of node's '<': the last "<name" that begins at or before the end of its line. */
+static size_t node_offset(const reader *R, xmlNodePtr n)
+{
+    size_t end = line_start(R, (int)xmlGetLineNo(n) + 1), nl = strlen((const char *)n->name);
+    for (size_t k = end; k-- > 0;) {
+        if (R->text[k] == '<' && k + 1 + nl <= R->len &&
+            memcmp(R->text + k + 1, n->name, nl) == 0) {
+            return k;
+        }
+    }
+    return 0;
+}
+
+static size_t attr_offset(const reader *R, xmlNodePtr n, const char *attr)
+{
+    size_t from = node_offset(R, n), al = strlen(attr);
+    for (size_t k = from; k + al < R->len && R->text[k] != '>'; k++) {
+        if ((R->text[k] == ' ' || R->text[k] == '\t' || R->text[k] == '\n' ||
+             R->text[k] == '\r') &&
+            memcmp(R->text + k + 1, attr, al) == 0 &&
+            (R->text[k + 1 + al] == '=' || R->text[k + 1 + al] == ' ')) {
+            return k + 1;
+        }
+    }
+    return from;
+}
+
+static void where(const reader *R, xmlNodePtr n, const char *attr, char *buf, size_t size)
+{
+    int line, col;
+    linecol(R, attr ? attr_offset(R, n, attr) : node_offset(R, n), &line, &col);
+    snprintf(buf, size, "%s:%d:%d", R->file, line, col);
+}
+
+static int fail(const reader *R, xmlNodePtr n, const char *attr, const char *fmt, ...)
+#if defined(__GNUC__)
+    __attribute__((format(printf, 4, 5)))
+#endif
+    ;
+static int fail(const reader *R, xmlNodePtr n, const char *attr, const char *fmt, ...)
+{
+    char loc[1200];
+    va_list ap;
+    where(R, n, attr, loc, sizeof loc);
+    fprintf(stderr, "%s: error: ", loc);
+    va_start(ap, fmt);
+    vfprintf(stderr, fmt, ap);
+    va_end(ap);
+    fputc('\n', stderr);
+    return CLI_BAD_INPUT;
+}
+
+/* ---- values --------------------------------------------------------------------------------- */
+
+/* Only the attributes in allowed (NULL-terminated) may appear on n. */
+static int check_attrs(const reader *R, xmlNodePtr n, const char *const *allowed)
+{
+    for (xmlAttrPtr a = n->properties; a; a = a->next) {
+        const char *name = (const char *)a->name, *hint;
+        int k, count = 0;
+        for (k = 0; allowed[k]; k++) {
+            if (strcmp(allowed[k], name) == 0) {
+                break;
+            }
+        }
+        if (allowed[k]) {
+            continue;
+        }
+        while (allowed[count]) {
+            count++;
+        }
+        hint = cli_suggest(name, allowed, count);
+        if (hint) {
+            return fail(R, n, name, "<%s> has no attribute '%s'; did you mean '%s'?", n->name,
+                        name, hint);
+        }
+        return fail(R, n, name, "<%s> has no attribute '%s'", n->name, name);
+    }
+    return CLI_OK;
+}
+
+static char *attr(xmlNodePtr n, const char *name)
+{
+    return (char *)xmlGetProp(n, (const xmlChar *)name);
+}
+
+/* A finite number in attribute name of n into *x; 1 when absent and optional. */
+static int number_attr(const reader *R, xmlNodePtr n, const char *name, double *x, int required)
+{
+    char *s = attr(n, name), *end = NULL;
+    int rc = CLI_OK;
+    if (!s) {
+        return required ? fail(R, n, NULL, "<%s> needs the attribute '%s'", n->name, name) : 1;
+    }
+    errno = 0;
+    *x = strtod(s, &end);
+    while (end && (*end == ' ' || *end == '\t')) {
+        end++;
+    }
+    if (end == s || *end != 0 || errno != 0 || !isfinite(*x)) {
+        rc = fail(R, n, name, "%s must be a finite number, got '%s'", name, s);
+    }
+    xmlFree(s);
+    return rc;
+}
+
+static int whole_attr(const reader *R, xmlNodePtr n, const char *name, double lo, double hi,
+                      double *x)
+{
+    int rc = number_attr(R, n, name, x, 0);
+    if (rc == CLI_OK && !(*x >= lo && *x <= hi && *x == floor(*x))) {
+        return fail(R, n, name, "%s must be a whole number from %.17g to %.17g, got %.17g", name,
+                    lo, hi, *x);
+    }
+    return rc;
+}
+
+/* Numbers separated by spaces or commas. */
+static int numbers_attr(const reader *R, xmlNodePtr n, const char *name, double **v, int *count)
+{
+    char *s = attr(n, name), *p;
+    int rc = CLI_OK;
+    if (!s) {
+        return fail(R, n, NULL, "<%s> needs the attribute '%s'", n->name, name);
+    }
+    *count = 0;
+    for (p = s; rc == CLI_OK;) {
+        char *end = NULL;
+        double x, *grown;
+        while (*p == ' ' || *p == '\t' || *p == '\n' || *p == ',') {
+            p++;
+        }
+        if (!*p) {
+            break;
+        }
+        errno = 0;
+        x = strtod(p, &end);
+        if (end == p || errno != 0 || !isfinite(x) ||
+            !(*end == 0 || *end == ' ' || *end == ',' || *end == '\t' || *end == '\n')) {
+            rc = fail(R, n, name, "%s: '%s' is not a list of finite numbers", name, s);
+            break;
+        }
+        grown = realloc(*v, (size_t)(*count + 1) * sizeof *grown);
+        if (!grown) {
+            rc = fail(R, n, NULL, "out of memory");
+            break;
+        }
+        *v = grown;
+        (*v)[(*count)++] = x;
+        p = end;
+    }
+    xmlFree(s);
+    return rc;
+}
+
+static int string_attr(const reader *R, xmlNodePtr n, const char *name, char **out)
+{
+    char *s = attr(n, name);
+    if (!s) {
+        return fail(R, n, NULL, "<%s> needs the attribute '%s'", n->name, name);
+    }
+    *out = strdup(s);
+    xmlFree(s);
+    return *out ? CLI_OK : fail(R, n, NULL, "out of memory");
+}
+
+/* ---- elements ------------------------------------------------------------------------------- */
+
+static int is_name(const char *s)
+{
+    if (!((*s >= 'A' && *s <= 'Z') || (*s >= 'a' && *s <= 'z') || *s == '_')) {
+        return 0;
+    }
+    for (; *s; s++) {
+        if (!((*s >= 'A' && *s <= 'Z') || (*s >= 'a' && *s <= 'z') || (*s >= '0' && *s <= '9') ||
+              *s == '_')) {
+            return 0;
+        }
+    }
+    return 1;
+}
+
+/* The distribution's text as --vary would take it, for run_<i>.json. */
+static void dist_text(const mc_dist *d, const char *kind, char *buf, size_t size)
+{
+    size_t len = (size_t)snprintf(buf, size, "%s(", kind);
+    for (int k = 0; k < d->n && len < size; k++) {
+        len += (size_t)snprintf(buf + len, size - len, "%s%.17g", k ? "," : "", d->v[k]);
+    }
+    if (d->w) {
+        for (int k = 0; k < d->n && len < size; k++) {
+            len += (size_t)snprintf(buf + len, size - len, "%s%.17g", k ? "," : "; weights ",
+                                    d->w[k]);
+        }
+    }
+    if (len < size) {
+        snprintf(buf + len, size - len, ")");
+    }
+}
+
+static int read_vary(const reader *R, xmlNodePtr n, mc_campaign_file *f)
+{
+    static const char *const kinds[] = {"normal",      "uniform",   "list",
+                                        "truncnormal", "lognormal", "discrete", NULL};
+    static const char *const a_mu_sigma[] = {"name", "dist", "mu", "sigma", NULL};
+    static const char *const a_ab[] = {"name", "dist", "a", "b", NULL};
+    static const char *const a_trunc[] = {"name", "dist", "mu", "sigma", "a", "b", NULL};
+    static const char *const a_list[] = {"name", "dist", "values", NULL};
+    static const char *const a_discrete[] = {"name", "dist", "values", "weights", NULL};
+    mc_param *p, *grown = realloc(f->vary, (size_t)(f->n_vary + 1) * sizeof *grown);
+    char *kind = NULL, err[512], text[4096], loc[1200];
+    int rc, bad;
+    if (!grown) {
+        return fail(R, n, NULL, "out of memory");
+    }
+    f->vary = grown;
+    p = &f->vary[f->n_vary++];
+    memset(p, 0, sizeof *p);
+    rc = string_attr(R, n, "name", &p->name);
+    if (rc == CLI_OK && !is_name(p->name)) {
+        rc = fail(R, n, "name", "'%s' is not a parameter name", p->name);
+    }
+    for (int k = 0; rc == CLI_OK && k < f->n_vary - 1; k++) {
+        if (strcmp(f->vary[k].name, p->name) == 0) {
+            rc = fail(R, n, "name", "'%s' is dispersed twice (first at %s)", p->name,
+                      f->vary[k].where);
+        }
+    }
+    if (rc == CLI_OK) {
+        rc = string_attr(R, n, "dist", &kind);
+    }
+    if (rc == CLI_OK && !mc_dist_kind_of(kind, strlen(kind), &p->d.kind)) {
+        const char *hint = cli_suggest(kind, kinds, 6);
+        rc = fail(R, n, "dist", "unknown distribution '%s'%s%s%s; use normal, uniform, list, "
+                                "truncnormal, lognormal or discrete",
+                  kind, hint ? " (did you mean '" : "", hint ? hint : "", hint ? "'?)" : "");
+    }
+    if (rc == CLI_OK) {
+        switch (p->d.kind) {
+        case MC_DIST_NORMAL:
+        case MC_DIST_LOGNORMAL:
+            p->d.v = calloc(2, sizeof *p->d.v);
+            p->d.n = 2;
+            rc = check_attrs(R, n, a_mu_sigma);
+            rc = rc ? rc : number_attr(R, n, "mu", &p->d.v[0], 1);
+            rc = rc ? rc : number_attr(R, n, "sigma", &p->d.v[1], 1);
+            break;
+        case MC_DIST_UNIFORM:
+            p->d.v = calloc(2, sizeof *p->d.v);
+            p->d.n = 2;
+            rc = check_attrs(R, n, a_ab);
+            rc = rc ? rc : number_attr(R, n, "a", &p->d.v[0], 1);
+            rc = rc ? rc : number_attr(R, n, "b", &p->d.v[1], 1);
+            break;
+        case MC_DIST_TRUNCNORMAL:
+            p->d.v = calloc(4, sizeof *p->d.v);
+            p->d.n = 4;
+            rc = check_attrs(R, n, a_trunc);
+            rc = rc ? rc : number_attr(R, n, "mu", &p->d.v[0], 1);
+            rc = rc ? rc : number_attr(R, n, "sigma", &p->d.v[1], 1);
+            rc = rc ? rc : number_attr(R, n, "a", &p->d.v[2], 1);
+            rc = rc ? rc : number_attr(R, n, "b", &p->d.v[3], 1);
+            break;
+        case MC_DIST_LIST:
+            rc = check_attrs(R, n, a_list);
+            rc = rc ? rc : numbers_attr(R, n, "values", &p->d.v, &p->d.n);
+            break;
+        case MC_DIST_DISCRETE: {
+            char *w = attr(n, "weights");
+            rc = check_attrs(R, n, a_discrete);
+            rc = rc ? rc : numbers_attr(R, n, "values", &p->d.v, &p->d.n);
+            if (rc == CLI_OK && w) {
+                int nw = 0;
+                rc = numbers_attr(R, n, "weights", &p->d.w, &nw);
+                if (rc == CLI_OK && nw != p->d.n) {
+                    rc = fail(R, n, "weights", "%d weights for %d values", nw, p->d.n);
+                }
+            }
+            xmlFree(w);
+            break;
+        }
+        }
+        if (rc == CLI_OK && (p->d.n > 0 && !p->d.v)) {
+            rc = fail(R, n, NULL, "out of memory");
+        }
+    }
+    if (rc == CLI_OK && (bad = mc_dist_check(&p->d, err, sizeof err)) != 0) {
+        rc = fail(R, n, NULL, "%s: %s", p->name, err);
+    }
+    if (rc == CLI_OK) {
+        size_t ll, tl;
+        where(R, n, NULL, loc, sizeof loc);
+        dist_text(&p->d, kind, text, sizeof text);
+        ll = strlen(loc);
+        tl = strlen(text);
+        p->where = malloc(ll + tl + 2);
+        if (!p->where) {
+            rc = fail(R, n, NULL, "out of memory");
+        } else {
+            memcpy(p->where, loc, ll + 1);
+            memcpy(p->where + ll + 1, text, tl + 1);
+            p->text = p->where + ll + 1;
+        }
+    }
+    xmlFree(kind);
+    return rc;
+}
+
+/* <correlation names="A B C"> with one <row> of numbers per name. */
+static int read_correlation(const reader *R, xmlNodePtr n, mc_campaign_file *f)
+{
+    static const char *const allowed[] = {"names", NULL};
+    char *names = NULL, loc[1200];
+    int rc = check_attrs(R, n, allowed), rows = 0;
+    if (f->corr_names) {
+        return fail(R, n, NULL, "a campaign has one <correlation> (put every correlated "
+                                "parameter in it)");
+    }
+    rc = rc ? rc : string_attr(R, n, "names", &names);
+    for (char *tok = rc == CLI_OK ? strtok(names, " \t\n,") : NULL; tok && rc == CLI_OK;
+         tok = strtok(NULL, " \t\n,")) {
+        char **grown = realloc(f->corr_names, (size_t)(f->n_corr + 1) * sizeof *grown);
+        if (!grown) {
+            rc = fail(R, n, NULL, "out of memory");
+            break;
+        }
+        f->corr_names = grown;
+        for (int k = 0; k < f->n_corr; k++) {
+            if (strcmp(f->corr_names[k], tok) == 0) {
+                rc = fail(R, n, "names", "'%s' is named twice", tok);
+            }
+        }
+        f->corr_names[f->n_corr] = strdup(tok);
+        if (!f->corr_names[f->n_corr++]) {
+            rc = fail(R, n, NULL, "out of memory");
+        }
+    }
+    free(names);
+    if (rc != CLI_OK) {
+        return rc;
+    }
+    if (f->n_corr < 2 || f->n_corr > MC_CORR_MAX) {
+        return fail(R, n, "names", "a correlation needs 2 to %d parameter names, got %d",
+                    MC_CORR_MAX, f->n_corr);
+    }
+    f->corr = calloc((size_t)f->n_corr * (size_t)f->n_corr, sizeof *f->corr);
+    if (!f->corr) {
+        return fail(R, n, NULL, "out of memory");
+    }
+    for (xmlNodePtr c = n->children; c && rc == CLI_OK; c = c->next) {
+        double *v = NULL;
+        int count = 0;
+        char *s, *p, *end = NULL;
+        if (c->type != XML_ELEMENT_NODE) {
+            continue;
+        }
+        if (strcmp((const char *)c->name, "row") != 0) {
+            return fail(R, c, NULL, "<correlation> holds <row> elements, not <%s>", c->name);
+        }
+        if (rows == f->n_corr) {
+            return fail(R, c, NULL, "more rows than the %d names", f->n_corr);
+        }
+        s = (char *)xmlNodeGetContent(c);
+        for (p = s; p && rc == CLI_OK;) {
+            double x, *grown;
+            while (*p == ' ' || *p == '\t' || *p == '\n' || *p == '\r' || *p == ',') {
+                p++;
+            }
+            if (!*p) {
+                break;
+            }
+            errno = 0;
+            x = strtod(p, &end);
+            if (end == p || errno != 0 || !isfinite(x)) {
+                rc = fail(R, c, NULL, "'%s' is not a row of numbers", s);
+                break;
+            }
+            grown = realloc(v, (size_t)(count + 1) * sizeof *grown);
+            if (!grown) {
+                rc = fail(R, c, NULL, "out of memory");
+                break;
+            }
+            v = grown;
+            v[count++] = x;
+            p = end;
+        }
+        if (rc == CLI_OK && count != f->n_corr) {
+            rc = fail(R, c, NULL, "row %d has %d number%s; the correlation names %d parameters",
+                      rows + 1, count, count == 1 ? "" : "s", f->n_corr);
+        }
+        if (rc == CLI_OK) {
+            memcpy(f->corr + (size_t)rows * (size_t)f->n_corr, v, (size_t)count * sizeof *v);
+            rows++;
+        }
+        free(v);
+        xmlFree(s);
+    }
+    if (rc == CLI_OK && rows != f->n_corr) {
+        return fail(R, n, NULL, "%d rows for %d names", rows, f->n_corr);
+    }
+    where(R, n, NULL, loc, sizeof loc);
+    f->corr_where = strdup(loc);
+    return rc == CLI_OK && !f->corr_where ? fail(R, n, NULL, "out of memory") : rc;
+}
+
+static int add_edit(const reader *R, xmlNodePtr n, mc_campaign_file *f, const char *opt,
+                    const char *a, const char *b)
+{
+    const char **go = realloc(f->edit_opt, (size_t)(f->n_edits + 1) * sizeof *go);
+    char **gv;
+    size_t len = strlen(a) + (b ? strlen(b) : 0) + 2;
+    if (go) {
+        f->edit_opt = go;
+    }
+    gv = go ? realloc(f->edit_val, (size_t)(f->n_edits + 1) * sizeof *gv) : NULL;
+    if (!gv) {
+        return fail(R, n, NULL, "out of memory");
+    }
+    f->edit_val = gv;
+    f->edit_val[f->n_edits] = malloc(len);
+    if (!f->edit_val[f->n_edits]) {
+        return fail(R, n, NULL, "out of memory");
+    }
+    snprintf(f->edit_val[f->n_edits], len, "%s%s%s", a, b ? "=" : "", b ? b : "");
+    f->edit_opt[f->n_edits++] = opt;
+    return CLI_OK;
+}
+
+static int read_edit(const reader *R, xmlNodePtr n, mc_campaign_file *f, int is_set)
+{
+    static const char *const set_attrs[] = {"name", "value", NULL};
+    static const char *const log_attrs[] = {"signal", "name", NULL};
+    char *a = NULL, *b = NULL;
+    int rc = check_attrs(R, n, is_set ? set_attrs : log_attrs);
+    rc = rc ? rc : string_attr(R, n, is_set ? "name" : "signal", &a);
+    if (rc == CLI_OK && is_set) {
+        rc = string_attr(R, n, "value", &b);
+    } else if (rc == CLI_OK) {
+        char *s = attr(n, "name");
+        b = s ? strdup(s) : NULL;
+        xmlFree(s);
+    }
+    rc = rc ? rc : add_edit(R, n, f, is_set ? "set" : "log", a, b);
+    free(a);
+    free(b);
+    return rc;
+}
+
+static int read_simulation(const reader *R, xmlNodePtr n, mc_campaign_file *f)
+{
+    static const char *const allowed[] = {"start_time", "stop_time", "solver",        "step",
+                                          "rtol",       "atol",      "max_step",      "output_step",
+                                          "zero_crossings", NULL};
+    struct {
+        const char *name;
+        double *dst;
+    } nums[] = {{"start_time", &f->sim.start_time}, {"stop_time", &f->sim.stop_time},
+                {"step", &f->sim.step},             {"rtol", &f->sim.rtol},
+                {"atol", &f->sim.atol},             {"max_step", &f->sim.max_step},
+                {"output_step", &f->sim.output_step}};
+    char *zc;
+    int rc = check_attrs(R, n, allowed);
+    for (size_t k = 0; rc == CLI_OK && k < sizeof nums / sizeof nums[0]; k++) {
+        double x;
+        int got = number_attr(R, n, nums[k].name, &x, 0);
+        if (got == CLI_OK) {
+            *nums[k].dst = x;
+        } else if (got != 1) {
+            rc = got;
+        }
+    }
+    if (rc == CLI_OK && xmlHasProp(n, (const xmlChar *)"solver")) {
+        rc = string_attr(R, n, "solver", &f->solver);
+        f->sim.solver = f->solver;
+    }
+    zc = rc == CLI_OK ? attr(n, "zero_crossings") : NULL;
+    if (zc) {
+        if (strcmp(zc, "on") == 0 || strcmp(zc, "true") == 0) {
+            f->sim.zero_crossings = 1;
+        } else if (strcmp(zc, "off") == 0 || strcmp(zc, "false") == 0) {
+            f->sim.zero_crossings = 0;
+        } else {
+            rc = fail(R, n, "zero_crossings", "zero_crossings must be on or off, got '%s'", zc);
+        }
+        xmlFree(zc);
+    }
+    return rc;
+}
+
+static int read_root(const reader *R, xmlNodePtr root, mc_campaign_file *f)
+{
+    static const char *const allowed[] = {"schema", "runs", "seed", "jobs", "output", "stats_at",
+                                          NULL};
+    static const char *const children[] = {"vary", "correlation", "set", "log", "simulation",
+                                           NULL};
+    double x;
+    char *s;
+    int rc, got;
+    if (strcmp((const char *)root->name, "campaign") != 0) {
+        return fail(R, root, NULL, "a campaign file's root element is <campaign>, not <%s>",
+                    root->name);
+    }
+    rc = check_attrs(R, root, allowed);
+    s = rc == CLI_OK ? attr(root, "schema") : NULL;
+    if (s && strcmp(s, "1") != 0) {
+        rc = fail(R, root, "schema", "unknown campaign schema '%s' (this limber reads 1)", s);
+    }
+    xmlFree(s);
+    if (rc == CLI_OK && (got = whole_attr(R, root, "runs", 1, 1e9, &x)) != 1) {
+        rc = got;
+        f->runs = (long)x;
+    }
+    if (rc == CLI_OK && (got = whole_attr(R, root, "seed", 0, 9007199254740992.0, &x)) != 1) {
+        rc = got;
+        f->seed = x;
+    }
+    if (rc == CLI_OK && (got = whole_attr(R, root, "jobs", 1, 256, &x)) != 1) {
+        rc = got;
+        f->jobs = (long)x;
+    }
+    if (rc == CLI_OK && xmlHasProp(root, (const xmlChar *)"output")) {
+        rc = string_attr(R, root, "output", &f->dir);
+    }
+    if (rc == CLI_OK && xmlHasProp(root, (const xmlChar *)"stats_at")) {
+        rc = numbers_attr(R, root, "stats_at", &f->at, &f->n_at);
+        if (rc == CLI_OK && f->n_at == 0) {
+            rc = fail(R, root, "stats_at", "stats_at needs at least one time");
+        }
+    }
+    for (xmlNodePtr c = root->children; c && rc == CLI_OK; c = c->next) {
+        const char *name = (const char *)c->name, *hint;
+        if (c->type == XML_TEXT_NODE) {
+            for (const xmlChar *t = c->content; t && *t; t++) {
+                if (*t != ' ' && *t != '\t' && *t != '\n' && *t != '\r') {
+                    return fail(R, root, NULL, "<campaign> holds elements, not text");
+                }
+            }
+            continue;
+        }
+        if (c->type != XML_ELEMENT_NODE) {
+            continue;
+        }
+        if (strcmp(name, "vary") == 0) {
+            rc = read_vary(R, c, f);
+        } else if (strcmp(name, "correlation") == 0) {
+            rc = read_correlation(R, c, f);
+        } else if (strcmp(name, "set") == 0 || strcmp(name, "log") == 0) {
+            rc = read_edit(R, c, f, name[0] == 's');
+        } else if (strcmp(name, "simulation") == 0) {
+            rc = read_simulation(R, c, f);
+        } else {
+            hint = cli_suggest(name, children, 5);
+            rc = fail(R, c, NULL, "unknown element <%s> in <campaign>%s%s%s; it holds <vary>, "
+                                  "<correlation>, <set>, <log> and <simulation>",
+                      name, hint ? " (did you mean <" : "", hint ? hint : "", hint ? ">?)" : "");
+        }
+    }
+    /* Every correlated name must be dispersed, by a normal or a log-normal. */
+    for (int k = 0; rc == CLI_OK && k < f->n_corr; k++) {
+        int j;
+        for (j = 0; j < f->n_vary && strcmp(f->vary[j].name, f->corr_names[k]) != 0; j++) {
+        }
+        if (j == f->n_vary) {
+            fprintf(stderr, "%s: error: the correlation names '%s', which no <vary> disperses\n",
+                    f->corr_where, f->corr_names[k]);
+            rc = CLI_BAD_INPUT;
+        } else if (!mc_dist_is_normal_family(f->vary[j].d.kind)) {
+            fprintf(stderr,
+                    "%s: error: '%s' is correlated but drawn from %s; a correlation mixes normal "
+                    "and lognormal parameters only\n",
+                    f->corr_where, f->corr_names[k], mc_dist_form(f->vary[j].d.kind));
+            rc = CLI_BAD_INPUT;
+        }
+    }
+    if (rc == CLI_OK && f->n_corr > 0) {
+        char err[512];
+        double *L = malloc((size_t)f->n_corr * (size_t)f->n_corr * sizeof *L);
+        if (!L || mc_corr_factor(f->n_corr, f->corr, L, err, sizeof err) != 0) {
+            fprintf(stderr, "%s: error: %s\n", f->corr_where, L ? err : "out of memory");
+            rc = CLI_BAD_INPUT;
+        }
+        free(L);
+    }
+    return rc;
+}
+
+/* libxml2 reports through the parser context's structured-error hook (nothing global). */
+static void on_xml_error(void *data, xmlErrorPtr err)
+{
+    xmlParserCtxtPtr ctxt = data;
+    reader *R = ctxt ? ctxt->_private : NULL;
+    size_t n;
+    if (!R || !err || err->level < XML_ERR_ERROR || R->have_err) {
+        return;
+    }
+    R->have_err = 1;
+    R->err_line = err->line;
+    R->err_col = err->int2;
+    snprintf(R->err_msg, sizeof R->err_msg, "%s", err->message ? err->message : "?");
+    n = strlen(R->err_msg);
+    while (n > 0 && (R->err_msg[n - 1] == '\n' || R->err_msg[n - 1] == ' ')) {
+        R->err_msg[--n] = 0;
+    }
+}
+
+static int read_text(reader *R)
+{
+    FILE *fp = fopen(R->file, "rb");
+    size_t cap = 0;
+    if (!fp) {
+        fprintf(stderr, "limber mc: cannot read the campaign file '%s': %s\n", R->file,
+                strerror(errno));
+        return CLI_BAD_INPUT;
+    }
+    for (;;) {
+        char *grown;
+        size_t got;
+        if (R->len + 4096 + 1 > cap) {
+            cap = 2 * cap + 4096 + 1;
+            grown = realloc(R->text, cap);
+            if (!grown || cap > MAX_BYTES + 8192) {
+                fclose(fp);
+                fprintf(stderr, "limber mc: the campaign file '%s' is too large\n", R->file);
+                return CLI_BAD_INPUT;
+            }
+            R->text = grown;
+        }
+        got = fread(R->text + R->len, 1, cap - R->len - 1, fp);
+        R->len += got;
+        if (got == 0) {
+            break;
+        }
+    }
+    fclose(fp);
+    R->text[R->len] = 0;
+    return CLI_OK;
+}
+
+int mc_campaign_read(const char *path, mc_campaign_file *f)
+{
+    const int options = XML_PARSE_NONET | XML_PARSE_NOERROR | XML_PARSE_NOWARNING |
+                        XML_PARSE_BIG_LINES | XML_PARSE_NOCDATA;
+    reader R;
+    xmlParserCtxtPtr ctxt;
+    xmlDocPtr doc = NULL;
+    int rc;
+    memset(f, 0, sizeof *f);
+    memset(&R, 0, sizeof R);
+    f->seed = NAN;
+    lb_sim_options_init(&f->sim);
+    f->sim.seed = -1;
+    R.file = path;
+    rc = read_text(&R);
+    if (rc == CLI_OK && strstr(R.text, "<!DOCTYPE")) {
+        int line, col;
+        linecol(&R, (size_t)(strstr(R.text, "<!DOCTYPE") - R.text), &line, &col);
+        fprintf(stderr, "%s:%d:%d: error: DTDs are not allowed\n", path, line, col);
+        rc = CLI_BAD_INPUT;
+    }
+    ctxt = rc == CLI_OK ? xmlNewParserCtxt() : NULL;
+    if (ctxt) {
+        ctxt->_private = &R;
+        ctxt->sax->serror = on_xml_error;
+        doc = xmlCtxtReadMemory(ctxt, R.text, (int)R.len, path, NULL, options);
+        if (R.have_err || !doc) {
+            fprintf(stderr, "%s:%d:%d: error: %s\n", path, R.err_line, R.err_col,
+                    R.have_err ? R.err_msg : "cannot parse the XML");
+            rc = CLI_BAD_INPUT;
+        } else {
+            rc = read_root(&R, xmlDocGetRootElement(doc), f);
+        }
+        xmlFreeParserCtxt(ctxt);
+        xmlFreeDoc(doc);
+    } else if (rc == CLI_OK) {
+        fprintf(stderr, "limber mc: out of memory\n");
+        rc = CLI_BAD_INPUT;
+    }
+    free(R.text);
+    return rc;
+}
+
+void mc_campaign_free(mc_campaign_file *f)
+{
+    for (int k = 0; k < f->n_vary; k++) {
+        free(f->vary[k].name);
+        free(f->vary[k].where);
+        mc_dist_free(&f->vary[k].d);
+    }
+    free(f->vary);
+    for (int k = 0; k < f->n_corr; k++) {
+        free(f->corr_names[k]);
+    }
+    free(f->corr_names);
+    free(f->corr);
+    free(f->corr_where);
+    for (int k = 0; k < f->n_edits; k++) {
+        free(f->edit_val[k]);
+    }
+    free(f->edit_val);
+    free(f->edit_opt);
+    free(f->dir);
+    free(f->at);
+    free(f->solver);
+    memset(f, 0, sizeof *f);
+}

@@ -1,0 +1,25 @@
+<!-- A dispersed Fig. 1 campaign (docs/montecarlo.md, "Campaign files"): the vehicle of
+     diagrams/paper_fig1.xml with its mass, pitch inertia, centre of mass, thrust and wind
+     dispersed; mass and inertia correlated (a heavier vehicle is a longer-loaded one).
+     How to run it: docs/montecarlo.md.
+     The dispersions are illustrative (about 1-3 % on the structure, 2 % on thrust), not a
+     vehicle's data. -->
+<campaign schema="1" runs="200" seed="2026" jobs="2" output="fig1_mc" stats_at="5 10 20">
+  <!-- 33 t nominal (M0 = 11 m_st), 1 % sd -->
+  <vary name="M0" dist="normal" mu="33000" sigma="330"/>
+  <!-- 2.97e6 kg m^2 nominal (the diagram's Iyy, e^14.904), log-normal: always positive, 3 % sd -->
+  <vary name="Iyy" dist="lognormal" mu="14.904072510778882" sigma="0.03"/>
+  <correlation names="M0 Iyy">
+    <row>1   0.7</row>
+    <row>0.7 1</row>
+  </correlation>
+  <!-- centre of mass 15 m from the nose, within +-0.3 m -->
+  <vary name="x_cg" dist="truncnormal" mu="15" sigma="0.15" a="14.7" b="15.3"/>
+  <!-- thrust 600 kN, 2 % sd -->
+  <vary name="T" dist="normal" mu="6e5" sigma="12000"/>
+  <!-- the steady wind component, anywhere from 0 to 10 m/s -->
+  <vary name="W_const" dist="uniform" a="0" b="10"/>
+  <!-- the gust intensity: one of three turbulence levels, the middle one most likely -->
+  <vary name="sigma_v" dist="discrete" values="1.5 3 6" weights="1 2 1"/>
+  <simulation stop_time="20"/>
+</campaign>

@@ -113,7 +113,7 @@ got=$("$limber" mc det.xml --campaign nosuch.xml -o x 2>&1 >/dev/null)
     bad "a missing campaign file: $got"
 
 # ---- the dispersed Fig. 1 campaign of docs/montecarlo.md runs (2 short runs) -------------------
-msg=$("$limber" mc "$src/diagrams/paper_fig1.xml" --campaign "$src/docs/examples/paper_fig1_campaign.xml" \
+msg=$("$limber" mc "$src/diagrams/paper_fig1.xml" --campaign "$src/docs/campaigns/paper_fig1.xml" \
     --runs 2 --jobs 1 --stop-time 1 --stats-at 1 -o fig1 2>&1 >/dev/null)
 echo "$msg" | grep -q '^limber mc: shard 0/1: 2 runs, 2 ok, 0 failed, 2 compiled systems; ' ||
     bad "the Fig. 1 campaign: $msg"

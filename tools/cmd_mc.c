@@ -19,8 +19,9 @@
 #include <string.h>
 #include <sys/stat.h>
 
-#include "limber/random.h"
 #include "tools/cli.h"
+#include "tools/mc_campaign.h"
+#include "tools/mc_dist.h"
 #include "tools/sidecar.h"
 
 /* ---- exact sums ---------------------------------------------------------------------------- */
@@ -270,17 +271,7 @@ static int write_summary(const char *cmd, const char *path, const summary_row *r
     return CLI_OK;
 }
 
-/* ---- distributions --------------------------------------------------------------------------- */
-
-typedef enum vary_kind { VARY_NORMAL, VARY_UNIFORM, VARY_LIST } vary_kind;
-
-typedef struct mc_vary {
-    char *name;
-    const char *dist; /* the text after '=', as given */
-    vary_kind kind;
-    double *v; /* normal: mu, sigma; uniform: a, b; list: its values */
-    int n;
-} mc_vary;
+/* ---- --vary: a distribution's text (tools/mc_dist.h draws it) -------------------------------- */
 
 static int is_name(const char *s, const char *end)
 {
@@ -304,8 +295,8 @@ static const char *skip_spaces(const char *s)
     return s;
 }
 
-/* Parse the comma-separated numbers of [s, end) into p->v. */
-static int parse_numbers(mc_vary *p, const char *s, const char *end)
+/* Parse the comma-separated numbers of [s, end) into p->d.v. */
+static int parse_numbers(mc_param *p, const char *s, const char *end)
 {
     if (*skip_spaces(s) == ')') {
         return CLI_OK; /* no numbers at all */
@@ -323,16 +314,16 @@ static int parse_numbers(mc_vary *p, const char *s, const char *end)
         x = strtod(buf, &tail);
         if (too_long || tail == buf || *skip_spaces(tail) != 0 || errno != 0 || !isfinite(x)) {
             fprintf(stderr, "limber mc: --vary %s: '%.*s' is not a number (in '%s')\n", p->name,
-                    (int)len, s, p->dist);
+                    (int)len, s, p->text);
             return CLI_BAD_INPUT;
         }
-        grown = realloc(p->v, (size_t)(p->n + 1) * sizeof *grown);
+        grown = realloc(p->d.v, (size_t)(p->d.n + 1) * sizeof *grown);
         if (!grown) {
             fprintf(stderr, "limber mc: out of memory\n");
             return CLI_BAD_INPUT;
         }
-        p->v = grown;
-        p->v[p->n++] = x;
+        p->d.v = grown;
+        p->d.v[p->d.n++] = x;
         if (!comma) {
             return CLI_OK;
         }
@@ -340,62 +331,39 @@ static int parse_numbers(mc_vary *p, const char *s, const char *end)
     }
 }
 
-/* The distribution's name and the number of numbers it takes (-1: at least one). */
-static int find_kind(mc_vary *p, const char *s, const char *end)
+/* The distribution's name. */
+static int find_kind(mc_param *p, const char *s, const char *end)
 {
-    static const struct {
-        const char *name;
-        vary_kind kind;
-    } kinds[] = {{"normal", VARY_NORMAL}, {"uniform", VARY_UNIFORM}, {"list", VARY_LIST}};
     s = skip_spaces(s);
     while (end > s && (end[-1] == ' ' || end[-1] == '\t')) {
         end--;
     }
-    for (size_t k = 0; k < sizeof kinds / sizeof kinds[0]; k++) {
-        if ((size_t)(end - s) == strlen(kinds[k].name) &&
-            memcmp(s, kinds[k].name, (size_t)(end - s)) == 0) {
-            p->kind = kinds[k].kind;
-            return CLI_OK;
-        }
+    if (mc_dist_kind_of(s, (size_t)(end - s), &p->d.kind)) {
+        return CLI_OK;
     }
-    fprintf(stderr,
-            "limber mc: --vary %s: unknown distribution '%.*s'; use normal(mu,sigma), "
-            "uniform(a,b) or list(v1,v2,...)\n",
-            p->name, (int)(end - s), s);
+    fprintf(stderr, "limber mc: --vary %s: unknown distribution '%.*s'; use %s\n", p->name,
+            (int)(end - s), s, mc_dist_forms());
     return CLI_BAD_INPUT;
 }
 
 /* The numbers make sense for the distribution. */
-static int check_vary(const mc_vary *p)
+static int check_vary(const mc_param *p)
 {
-    if (p->kind == VARY_LIST) {
-        if (p->n == 0) {
-            fprintf(stderr, "limber mc: --vary %s: list needs at least one number\n", p->name);
-            return CLI_BAD_INPUT;
+    char err[512];
+    int bad = mc_dist_check(&p->d, err, sizeof err);
+    if (bad) {
+        fprintf(stderr, "limber mc: --vary %s: %s", p->name, err);
+        if (bad == 2 && p->d.kind != MC_DIST_LIST && p->d.kind != MC_DIST_DISCRETE) {
+            fprintf(stderr, " in '%s'", p->text);
         }
-        return CLI_OK;
-    }
-    if (p->n != 2) {
-        fprintf(stderr, "limber mc: --vary %s: %s needs 2 numbers, got %d in '%s'\n", p->name,
-                p->kind == VARY_NORMAL ? "normal(mu,sigma)" : "uniform(a,b)", p->n, p->dist);
-        return CLI_BAD_INPUT;
-    }
-    if (p->kind == VARY_NORMAL && p->v[1] < 0) {
-        fprintf(stderr, "limber mc: --vary %s: sigma must not be negative, got %.17g\n", p->name,
-                p->v[1]);
-        return CLI_BAD_INPUT;
-    }
-    if (p->kind == VARY_UNIFORM && p->v[0] > p->v[1]) {
-        fprintf(stderr,
-                "limber mc: --vary %s: uniform(a,b) needs a <= b, got a = %.17g, b = %.17g\n",
-                p->name, p->v[0], p->v[1]);
+        fputc('\n', stderr);
         return CLI_BAD_INPUT;
     }
     return CLI_OK;
 }
 
 /* NAME=KIND(NUMBER,NUMBER,...), spaces allowed around the numbers. */
-static int parse_vary(mc_vary *p, const char *text)
+static int parse_vary(mc_param *p, const char *text)
 {
     const char *eq = strchr(text, '='), *open, *close;
     if (!eq || !is_name(text, eq)) {
@@ -409,38 +377,18 @@ static int parse_vary(mc_vary *p, const char *text)
         fprintf(stderr, "limber mc: out of memory\n");
         return CLI_BAD_INPUT;
     }
-    p->dist = eq + 1;
-    open = strchr(p->dist, '(');
-    close = strrchr(p->dist, ')');
+    p->text = eq + 1;
+    open = strchr(p->text, '(');
+    close = strrchr(p->text, ')');
     if (!open || !close || close < open || *skip_spaces(close + 1) != 0) {
-        fprintf(stderr,
-                "limber mc: --vary %s: expected normal(mu,sigma), uniform(a,b) or "
-                "list(v1,v2,...), got '%s'\n",
-                p->name, p->dist);
+        fprintf(stderr, "limber mc: --vary %s: expected %s, got '%s'\n", p->name, mc_dist_forms(),
+                p->text);
         return CLI_BAD_INPUT;
     }
-    if (find_kind(p, p->dist, open) != CLI_OK || parse_numbers(p, open + 1, close) != CLI_OK) {
+    if (find_kind(p, p->text, open) != CLI_OK || parse_numbers(p, open + 1, close) != CLI_OK) {
         return CLI_BAD_INPUT;
     }
     return check_vary(p);
-}
-
-/* The value of p in run i of the campaign with seed S. A counter-based draw: a hash of
- * (S, i, name), with no generator state, so no run depends on which runs came before it. */
-static double vary_sample(const mc_vary *p, uint64_t seed, uint64_t run)
-{
-    uint64_t k = lb_random_mix(lb_random_mix(seed) ^
-                               lb_random_mix(run ^ lb_random_mix(lb_random_hash(p->name))));
-    switch (p->kind) {
-    case VARY_NORMAL:
-        /* Box-Muller, as the engine's noise sources (limber/random.h). */
-        return p->v[0] + p->v[1] * lb_random_normal(k);
-    case VARY_UNIFORM:
-        return p->v[0] + (p->v[1] - p->v[0]) * lb_random_uniform(k);
-    case VARY_LIST:
-        break;
-    }
-    return p->v[run % (uint64_t)p->n];
 }
 
 /* ---- options --------------------------------------------------------------------------------- */
@@ -454,8 +402,11 @@ typedef struct mc_args {
     cli_common c; /* c.sim: the command line's settings (NAN or NULL where not given); c.edits:
                    * --set and --log in command-line order; c.plugins */
     lb_sim_options opts; /* c.sim, as every run starts from it */
-    mc_vary *vary;
+    mc_param *vary; /* the dispersed parameters */
     int n_vary;
+    mc_corr corr; /* corr.n = 0: none correlated */
+    const char *campaign; /* --campaign FILE */
+    mc_campaign_file cf;  /* its contents (what the runs use is moved or pointed to) */
     double *at; /* every --stats-at list, joined */
     int n_at;
     cli_limits limits; /* --limit, --max-abs (the output limit is per run's CSV) */
@@ -509,7 +460,7 @@ static int parse_times(const char *cmd, const char *opt, const char *text, void 
 static int add_vary(const char *cmd, const char *opt, const char *text, void *dst)
 {
     mc_args *a = dst;
-    mc_vary *grown = realloc(a->vary, (size_t)(a->n_vary + 1) * sizeof *grown);
+    mc_param *grown = realloc(a->vary, (size_t)(a->n_vary + 1) * sizeof *grown);
     (void)opt;
     if (!grown) {
         fprintf(stderr, "limber %s: out of memory\n", cmd);
@@ -529,8 +480,13 @@ static const cli_opt mc_opts[] = {
      .help = "campaign seed (default 1): run i uses noise seed S + i"},
     {.name = "vary", .kind = CLI_CUSTOM, .metavar = "NAME=DIST", .parse = add_vary,
      .help = "draw the top-level parameter NAME in every run; DIST is\n"
-             "normal(mu,sigma), uniform(a,b) or list(v1,v2,...) (run i\n"
-             "takes the value i mod n of the list); repeatable"},
+             "normal(mu,sigma), uniform(a,b), list(v1,v2,...) (run i\n"
+             "takes the value i mod n of the list), truncnormal(mu,sigma,a,b),\n"
+             "lognormal(mu,sigma) or discrete(v1,v2,...) (drawn, equally\n"
+             "likely); repeatable"},
+    {.name = "campaign", .kind = CLI_STRING, .metavar = "FILE.xml", .offset = MC(campaign),
+     .help = "read the runs, seed, dispersions, correlation and settings\n"
+             "from a campaign file; the command line overrides it"},
     {.name = "shard", .kind = CLI_CUSTOM, .metavar = "I/K", .parse = parse_shard,
      .help = "run only the runs with i mod K = I (default 0/1)"},
     {.name = "jobs", .kind = CLI_WHOLE, .metavar = "J", .offset = MC(jobs), .min = 1, .max = 256,
@@ -589,6 +545,184 @@ static int check_names(const mc_args *a)
     return CLI_OK;
 }
 
+/* ---- the campaign file, under the command line ------------------------------------------------ */
+
+static int cli_sets(const mc_args *a, const char *name)
+{
+    size_t len = strlen(name);
+    for (int e = 0; e < a->c.edits.n; e++) {
+        const char *val = a->c.edits.val[e];
+        if (strcmp(a->c.edits.opt[e], "set") == 0 && strncmp(val, name, len) == 0 &&
+            val[len] == '=') {
+            return 1;
+        }
+    }
+    return 0;
+}
+
+static int find_vary(const mc_param *p, int n, const char *name)
+{
+    for (int k = 0; k < n; k++) {
+        if (strcmp(p[k].name, name) == 0) {
+            return k;
+        }
+    }
+    return -1;
+}
+
+/* The file's --set and --log first, then the command line's (so a --set wins); a file <set> of
+ * a name the command line disperses is dropped. */
+static int merge_edits(mc_args *a, int n_cli_vary)
+{
+    const mc_campaign_file *f = &a->cf;
+    int n = f->n_edits + a->c.edits.n, m = 0;
+    const char **val = malloc((size_t)n * sizeof *val + 1), **opt = malloc((size_t)n * sizeof *opt + 1);
+    if (!val || !opt) {
+        free(val);
+        free(opt);
+        fprintf(stderr, "limber mc: out of memory\n");
+        return CLI_BAD_INPUT;
+    }
+    for (int e = 0; e < f->n_edits; e++) {
+        const char *v = f->edit_val[e];
+        if (strcmp(f->edit_opt[e], "set") == 0) {
+            size_t len = strcspn(v, "=");
+            int k, dropped = 0;
+            for (k = 0; k < n_cli_vary; k++) {
+                dropped |= strlen(a->vary[k].name) == len && strncmp(a->vary[k].name, v, len) == 0;
+            }
+            for (k = 0; k < f->n_vary; k++) {
+                if (f->vary[k].name && strlen(f->vary[k].name) == len &&
+                    strncmp(f->vary[k].name, v, len) == 0) {
+                    fprintf(stderr, "%s: error: '%s' is both dispersed and fixed by a <set>\n",
+                            f->vary[k].where, f->vary[k].name);
+                    free(val);
+                    free(opt);
+                    return CLI_BAD_INPUT;
+                }
+            }
+            if (dropped) {
+                continue;
+            }
+        }
+        val[m] = v;
+        opt[m++] = f->edit_opt[e];
+    }
+    for (int e = 0; e < a->c.edits.n; e++) {
+        val[m] = a->c.edits.val[e];
+        opt[m++] = a->c.edits.opt[e];
+    }
+    cli_list_free(&a->c.edits);
+    a->c.edits.val = val;
+    a->c.edits.opt = opt;
+    a->c.edits.n = m;
+    return CLI_OK;
+}
+
+/* The file's correlated parameters that are still dispersed, by the file or by a --vary of
+ * the normal family; a --set drops one (what is left, a principal submatrix of a positive
+ * definite matrix, is positive definite). */
+static int merge_correlation(mc_args *a)
+{
+    const mc_campaign_file *f = &a->cf;
+    int n = 0, *keep = malloc((size_t)f->n_corr * sizeof *keep + 1);
+    char err[512];
+    if (!keep) {
+        fprintf(stderr, "limber mc: out of memory\n");
+        return CLI_BAD_INPUT;
+    }
+    for (int k = 0; k < f->n_corr; k++) {
+        int j = find_vary(a->vary, a->n_vary, f->corr_names[k]);
+        if (j < 0) {
+            continue;
+        }
+        if (!mc_dist_is_normal_family(a->vary[j].d.kind)) {
+            fprintf(stderr,
+                    "limber mc: --vary %s: %s is correlated (%s); a correlation mixes normal and "
+                    "lognormal parameters only\n",
+                    a->vary[j].name, a->vary[j].name, f->corr_where);
+            free(keep);
+            return CLI_BAD_INPUT;
+        }
+        keep[n++] = k;
+    }
+    a->corr.idx = malloc((size_t)n * sizeof *a->corr.idx + 1);
+    a->corr.L = malloc((size_t)n * (size_t)n * sizeof *a->corr.L + 1);
+    if (!a->corr.idx || !a->corr.L) {
+        free(keep);
+        fprintf(stderr, "limber mc: out of memory\n");
+        return CLI_BAD_INPUT;
+    }
+    for (int r = 0; r < n; r++) {
+        a->corr.idx[r] = find_vary(a->vary, a->n_vary, f->corr_names[keep[r]]);
+        for (int c = 0; c < n; c++) {
+            a->corr.L[r * n + c] = f->corr[keep[r] * f->n_corr + keep[c]];
+        }
+    }
+    free(keep);
+    if (n > 0 && mc_corr_factor(n, a->corr.L, a->corr.L, err, sizeof err) != 0) {
+        fprintf(stderr, "%s: error: %s\n", f->corr_where, err);
+        return CLI_BAD_INPUT;
+    }
+    a->corr.n = n;
+    return CLI_OK;
+}
+
+/* Whatever the command line leaves unset comes from the campaign file. */
+static int merge_campaign(mc_args *a)
+{
+    mc_campaign_file *f = &a->cf;
+    lb_sim_options *s = &a->c.sim;
+    int n_cli_vary = a->n_vary, rc;
+    a->runs = a->runs ? a->runs : f->runs;
+    a->seed = isnan(a->seed) ? f->seed : a->seed;
+    a->jobs = a->jobs ? a->jobs : f->jobs;
+    a->dir = a->dir ? a->dir : f->dir;
+    if (a->n_at == 0 && f->n_at > 0) {
+        a->at = malloc((size_t)f->n_at * sizeof *a->at);
+        if (!a->at) {
+            fprintf(stderr, "limber mc: out of memory\n");
+            return CLI_BAD_INPUT;
+        }
+        memcpy(a->at, f->at, (size_t)f->n_at * sizeof *a->at);
+        a->n_at = f->n_at;
+    }
+#define TAKE(field)                                                                                \
+    if (isnan(s->field)) {                                                                         \
+        s->field = f->sim.field;                                                                   \
+    }
+    TAKE(start_time)
+    TAKE(stop_time)
+    TAKE(step)
+    TAKE(rtol)
+    TAKE(atol)
+    TAKE(max_step)
+    TAKE(output_step)
+#undef TAKE
+    s->solver = s->solver ? s->solver : f->sim.solver;
+    s->zero_crossings = s->zero_crossings >= 0 ? s->zero_crossings : f->sim.zero_crossings;
+    rc = merge_edits(a, n_cli_vary);
+    if (rc != CLI_OK) {
+        return rc;
+    }
+    /* The file's dispersions after the command line's, except those it replaces or fixes. */
+    for (int k = 0; k < f->n_vary; k++) {
+        mc_param *grown;
+        if (find_vary(a->vary, n_cli_vary, f->vary[k].name) >= 0 || cli_sets(a, f->vary[k].name)) {
+            continue;
+        }
+        grown = realloc(a->vary, (size_t)(a->n_vary + 1) * sizeof *grown);
+        if (!grown) {
+            fprintf(stderr, "limber mc: out of memory\n");
+            return CLI_BAD_INPUT;
+        }
+        a->vary = grown;
+        a->vary[a->n_vary++] = f->vary[k];
+        memset(&f->vary[k], 0, sizeof f->vary[k]); /* a->vary owns it now */
+    }
+    return f->n_corr > 0 ? merge_correlation(a) : CLI_OK;
+}
+
 static int parse_args(int argc, char **argv, mc_args *a)
 {
     int rc = cli_opts_parse(&cli_cmd_mc, argc, argv, a, &a->c);
@@ -596,6 +730,17 @@ static int parse_args(int argc, char **argv, mc_args *a)
         return rc;
     }
     a->file = a->c.args.val[0];
+    rc = check_names(a); /* the command line's own, before the file's are added */
+    if (rc == CLI_OK && a->campaign) {
+        rc = mc_campaign_read(a->campaign, &a->cf);
+        rc = rc == CLI_OK ? merge_campaign(a) : rc;
+    }
+    if (rc != CLI_OK) {
+        return rc;
+    }
+    a->dir = a->dir ? a->dir : "mc";
+    a->seed = isnan(a->seed) ? 1 : a->seed;
+    a->jobs = a->jobs ? a->jobs : 1;
     a->opts = a->c.sim;
     a->opts.max_abs = a->limits.max_abs;
     if (a->runs == 0) {
@@ -607,7 +752,7 @@ static int parse_args(int argc, char **argv, mc_args *a)
                 a->seed, a->runs);
         return CLI_BAD_INPUT;
     }
-    return check_names(a);
+    return CLI_OK;
 }
 
 /* ---- the model --------------------------------------------------------------------------- */
@@ -635,6 +780,11 @@ static lb_model *load_model(lb_context *ctx, const mc_args *a)
 static int check_vary_names(const lb_model *m, const mc_args *a)
 {
     for (int k = 0; k < a->n_vary; k++) {
+        if (!lb_model_has_param(m, a->vary[k].name) && a->vary[k].where) {
+            fprintf(stderr, "%s: error: the diagram has no top-level parameter '%s'\n",
+                    a->vary[k].where, a->vary[k].name);
+            return CLI_BAD_INPUT;
+        }
         if (!lb_model_has_param(m, a->vary[k].name)) {
             fprintf(stderr, "limber mc: --vary %s: the diagram has no top-level parameter '%s'\n",
                     a->vary[k].name, a->vary[k].name);
@@ -866,10 +1016,11 @@ static char *run_path(const char *dir, long i, const char *ext)
 /* Draw this run's parameters and set them on the model (replacing the last run's). */
 static void set_params(lb_model *m, const mc_args *a, long i, double *params, run_outcome *r)
 {
+    mc_draw_run(a->vary, a->n_vary, a->corr.n > 0 ? &a->corr : NULL, (uint64_t)a->seed,
+                (uint64_t)i, params);
     for (int k = 0; k < a->n_vary && r->code == CLI_OK; k++) {
         char text[40];
         lb_diag d;
-        params[k] = vary_sample(&a->vary[k], (uint64_t)a->seed, (uint64_t)i);
         snprintf(text, sizeof text, "%.17g", params[k]);
         if (lb_model_set_param(m, a->vary[k].name, text, &d) != LB_OK) {
             run_fail_diag(r, CLI_BAD_INPUT, &d);
@@ -984,7 +1135,7 @@ static void json_run(FILE *f, const mc_args *a, long i, const double *params, co
         fputs(k ? ", " : "", f);
         cli_json_string(f, a->vary[k].name);
         fputs(": ", f);
-        cli_json_string(f, a->vary[k].dist);
+        cli_json_string(f, a->vary[k].text);
     }
     fputs("},\n  \"set\": [", f);
     for (int e = 0, first = 1; e < a->c.edits.n; e++) {
@@ -1309,11 +1460,15 @@ static void free_args(mc_args *a)
 {
     for (int k = 0; k < a->n_vary; k++) {
         free(a->vary[k].name);
-        free(a->vary[k].v);
+        free(a->vary[k].where);
+        mc_dist_free(&a->vary[k].d);
     }
     free(a->vary);
+    free(a->corr.idx);
+    free(a->corr.L);
     free(a->at);
     cli_common_free(&a->c);
+    mc_campaign_free(&a->cf);
 }
 
 int cmd_mc(int argc, char **argv)
@@ -1322,10 +1477,8 @@ int cmd_mc(int argc, char **argv)
     int rc;
     memset(&a, 0, sizeof a);
     cli_common_init(&a.c);
-    a.dir = "mc";
-    a.seed = 1;
+    a.seed = NAN; /* NAN, NULL and 0: not given (the campaign file may give them) */
     a.n_shards = 1;
-    a.jobs = 1;
     cli_limits_init(&a.limits);
     rc = parse_args(argc, argv, &a);
     if (rc == CLI_OK) {

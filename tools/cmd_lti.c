@@ -12,9 +12,10 @@
 
 #include "limber/lti.h"
 #include "tools/cli.h"
+#include "tools/lti_block.h"
 
 typedef struct lti_args {
-    const char *command, *file, *input, *output, *out_file, *plot;
+    const char *command, *file, *input, *output, *out_file, *plot, *block;
     const char *weight[4]; /* --q, --r, --w, --v: diagonal weights as "a,b,..." */
     double at, w_min, w_max, t_end;                /* at: NAN when not given, others 0 */
     long points, top, order;                       /* 0 (order -1) when not given */
@@ -686,12 +687,276 @@ static double *diagonal(const char *opt, const char *text, int size)
     return M;
 }
 
+/* ---- design to diagram (--block) ---------------------------------------------------------- */
+
+/* Names of one port's elements, for the note on standard error: "[a, b]". */
+static void port_note(char *buf, size_t size, char **names, int count)
+{
+    char list[400];
+    list_names(names, count, list, sizeof list);
+    snprintf(buf, size, "[%s]", list);
+}
+
+/* Write the linear model md (deviations from u0, y0) as a diagram for src=: its inputs split
+ * into n_in inports of the given names and widths, its outputs one outport. */
+static int write_block(const lti_run *R, const lb_lti *md, int n_in, const char *const *in_names,
+                       const int *widths, const char *out_name)
+{
+    lti_block b;
+    int at = 0, rc;
+    char note[2][512];
+    memset(&b, 0, sizeof b);
+    b.name = R->a->command;
+    b.n = md->n, b.m = md->m, b.p = md->p;
+    b.A = md->A, b.B = md->B, b.C = md->C, b.D = md->D;
+    b.n_in = n_in;
+    for (int i = 0; i < n_in; i++) {
+        b.in[i].name = in_names[i];
+        b.in[i].width = widths[i];
+        b.in[i].offset = md->u0 == NULL ? NULL : md->u0 + at;
+        at += widths[i];
+    }
+    b.out.name = out_name;
+    b.out.width = md->p;
+    b.out.offset = md->y0;
+    rc = lti_block_write(R->a->block, &b);
+    if (rc == CLI_OK) {
+        port_note(note[0], sizeof note[0], md->inputs, md->m);
+        port_note(note[1], sizeof note[1], md->outputs, md->p);
+        fprintf(stderr, "limber lti: wrote %s (t = %g, %d states): in %s", R->a->block, md->t,
+                md->n, in_names[0]);
+        for (int i = 1; i < n_in; i++) {
+            fprintf(stderr, ", %s", in_names[i]);
+        }
+        fprintf(stderr, " = %s; out %s = %s\n", note[0], out_name, note[1]);
+    }
+    return rc;
+}
+
+/* The LQR gain K (m x n) and/or the Kalman gain L (n x p) of a plant with the weights given. */
+static int design_gains(const lti_run *R, const lb_lti *md, double *K, double *L)
+{
+    static const char *const opts[] = {"--q", "--r", "--w", "--v"};
+    int rc = CLI_OK;
+    for (int kalman = 0; kalman < 2 && rc == CLI_OK; kalman++) {
+        double *G = kalman ? L : K, *W1, *W2;
+        lb_diag d;
+        if (G == NULL) {
+            continue;
+        }
+        W1 = diagonal(opts[kalman ? 2 : 0], R->a->weight[kalman ? 2 : 0], md->n);
+        W2 = diagonal(opts[kalman ? 3 : 1], R->a->weight[kalman ? 3 : 1], kalman ? md->p : md->m);
+        lb_diag_clear(&d);
+        if (W1 == NULL || W2 == NULL) {
+            rc = CLI_BAD_INPUT;
+        } else if ((kalman ? lb_lti_kalman(md, W1, W2, G, NULL, &d)
+                           : lb_lti_lqr(md, W1, W2, G, NULL, &d)) != LB_OK) {
+            rc = fail_diag(&d);
+        }
+        free(W1);
+        free(W2);
+    }
+    return rc;
+}
+
+static int name_all(lb_lti *out, lb_lti_kind kind, char **names, int count, const char *prefix)
+{
+    char buf[512];
+    for (int i = 0; i < count; i++) {
+        snprintf(buf, sizeof buf, "%s%s", prefix, names[i]);
+        if (lb_lti_model_set_name(out, kind, i, buf) != LB_OK) {
+            return 0;
+        }
+    }
+    return 1;
+}
+
+/* The design as a linear model, so that one writer (write_block) and lin.json serve all:
+ *   lqr:    no states; in x (deviation from x0), out u = u0 - K (x - x0)
+ *   kalman: xhat' = (A - L C) xhat + (B - L D) du + L dy; in [u; y], out xhat (+ x0)
+ *   lqg:    xhat' = (A - B K - L C + L D K) xhat + L dy, u = u0 - K xhat; in y, out u
+ * Returns NULL after printing a message. */
+static lb_lti *design_model(const lti_run *R, const lb_lti *md, const char *kind)
+{
+    int n = md->n, m = md->m, p = md->p;
+    int lqr = strcmp(kind, "lqr") == 0, kalman = strcmp(kind, "kalman") == 0;
+    double *K = malloc(((size_t)m * n + 1) * sizeof *K), *L = malloc(((size_t)n * p + 1) * sizeof *L);
+    lb_lti *out = NULL;
+    int ok = 0;
+
+    if (K == NULL || L == NULL) {
+        fprintf(stderr, "limber lti: out of memory\n");
+        goto done;
+    }
+    if (design_gains(R, md, kalman ? NULL : K, lqr ? NULL : L) != CLI_OK) {
+        goto done;
+    }
+    out = lqr      ? lb_lti_model_create(NULL, 0, n, m)
+          : kalman ? lb_lti_model_create(NULL, n, m + p, n)
+                   : lb_lti_model_create(NULL, n, p, m);
+    if (out == NULL) {
+        fprintf(stderr, "limber lti: out of memory\n");
+        goto done;
+    }
+    out->t = md->t;
+    if (lqr) {
+        for (size_t i = 0; i < (size_t)m * n; i++) {
+            out->D[i] = -K[i];
+        }
+        memcpy(out->u0, md->x0, (size_t)n * sizeof *md->x0);
+        memcpy(out->y0, md->u0, (size_t)m * sizeof *md->u0);
+        ok = name_all(out, LB_LTI_INPUT, md->states, n, "") &&
+             name_all(out, LB_LTI_OUTPUT, md->inputs, m, "");
+    } else {
+        /* LC[i][j] = (L C)_ij and LD = L D, used by both. */
+        for (int i = 0; i < n; i++) {
+            for (int j = 0; j < n; j++) {
+                double a = md->A[(size_t)i * n + j];
+                for (int k = 0; k < p; k++) {
+                    a -= L[(size_t)i * p + k] * md->C[(size_t)k * n + j];
+                }
+                if (!kalman) {
+                    for (int k = 0; k < m; k++) {
+                        double bk = md->B[(size_t)i * m + k];
+                        for (int q = 0; q < p; q++) {
+                            bk -= L[(size_t)i * p + q] * md->D[(size_t)q * m + k];
+                        }
+                        a -= bk * K[(size_t)k * n + j];
+                    }
+                }
+                out->A[(size_t)i * n + j] = a;
+            }
+        }
+        if (kalman) {
+            for (int i = 0; i < n; i++) {
+                for (int k = 0; k < m; k++) {
+                    double bk = md->B[(size_t)i * m + k];
+                    for (int q = 0; q < p; q++) {
+                        bk -= L[(size_t)i * p + q] * md->D[(size_t)q * m + k];
+                    }
+                    out->B[(size_t)i * (m + p) + k] = bk;
+                }
+                for (int q = 0; q < p; q++) {
+                    out->B[(size_t)i * (m + p) + m + q] = L[(size_t)i * p + q];
+                }
+                out->C[(size_t)i * n + i] = 1.0;
+            }
+            memcpy(out->u0, md->u0, (size_t)m * sizeof *md->u0);
+            memcpy(out->u0 + m, md->y0, (size_t)p * sizeof *md->y0);
+            memcpy(out->y0, md->x0, (size_t)n * sizeof *md->x0);
+            ok = name_all(out, LB_LTI_STATE, md->states, n, "xhat.") &&
+                 name_all(out, LB_LTI_INPUT, md->inputs, m, "") &&
+                 name_all(out, LB_LTI_OUTPUT, md->states, n, "");
+            for (int q = 0; ok && q < p; q++) {
+                ok = lb_lti_model_set_name(out, LB_LTI_INPUT, m + q, md->outputs[q]) == LB_OK;
+            }
+        } else {
+            memcpy(out->B, L, (size_t)n * p * sizeof *L);
+            for (size_t i = 0; i < (size_t)m * n; i++) {
+                out->C[i] = -K[i];
+            }
+            memcpy(out->u0, md->y0, (size_t)p * sizeof *md->y0);
+            memcpy(out->y0, md->u0, (size_t)m * sizeof *md->u0);
+            ok = name_all(out, LB_LTI_STATE, md->states, n, "xhat.") &&
+                 name_all(out, LB_LTI_INPUT, md->outputs, p, "") &&
+                 name_all(out, LB_LTI_OUTPUT, md->inputs, m, "");
+        }
+    }
+    ok = ok && lb_lti_model_add_method(out, "regulator", kind) == LB_OK;
+    if (!ok) {
+        fprintf(stderr, "limber lti: out of memory\n");
+    }
+done:
+    free(K);
+    free(L);
+    if (!ok) {
+        lb_lti_model_destroy(out);
+        return NULL;
+    }
+    return out;
+}
+
+/* lqr and kalman --block: the design at one instant as a diagram. */
+static int gain_block(const lti_run *R, int kalman)
+{
+    int first, last;
+    const lb_lti *md = R->set->models[model_range(R, 1, &first, &last)];
+    lb_lti *des = design_model(R, md, kalman ? "kalman" : "lqr");
+    int rc;
+    if (des == NULL) {
+        return CLI_BAD_INPUT;
+    }
+    if (kalman) {
+        static const char *const names[] = {"u", "y"};
+        int widths[2] = {md->m, md->p};
+        rc = write_block(R, des, 2, names, widths, "xhat");
+    } else {
+        static const char *const names[] = {"x"};
+        rc = write_block(R, des, 1, names, &md->n, "u");
+    }
+    lb_lti_model_destroy(des);
+    return rc;
+}
+
+/* lqg: the regulator of every model (or the one at --at) as a lin.json; with --block, the
+ * regulator of one model as a diagram too. */
+static int cmd_lqg(const lti_run *R)
+{
+    int first, last, rc = CLI_OK;
+    lb_lti_set *out = lb_lti_set_create(NULL, R->set->model, R->set->model_hash, NULL);
+    char *text = NULL;
+    lb_diag d;
+
+    if (out == NULL) {
+        fprintf(stderr, "limber lti: out of memory\n");
+        return CLI_BAD_INPUT;
+    }
+    lb_diag_clear(&d);
+    model_range(R, R->a->block != NULL, &first, &last);
+    for (int k = first; k <= last && rc == CLI_OK; k++) {
+        lb_lti *reg = design_model(R, R->set->models[k], "lqg");
+        if (reg == NULL) {
+            rc = CLI_BAD_INPUT;
+        } else if (lb_lti_set_append(out, reg) != LB_OK) {
+            fprintf(stderr, "limber lti: out of memory\n");
+            rc = CLI_BAD_INPUT;
+        }
+    }
+    if (rc == CLI_OK && R->a->block != NULL) {
+        static const char *const names[] = {"y"};
+        rc = write_block(R, out->models[0], 1, names, &out->models[0]->m, "u");
+    }
+    if (rc == CLI_OK && lb_lti_write_string(out, &text, &d) != LB_OK) {
+        rc = fail_diag(&d);
+    }
+    if (rc == CLI_OK) {
+        fputs(text, R->f);
+    }
+    lb_free(out->ctx, text);
+    lb_lti_set_destroy(out);
+    return rc;
+}
+
+/* reduce --block: a reduced regulator (its methods name "regulator") keeps the regulator's
+ * ports, measurements y in and commands u out; any other model is a plant, u in and y out. */
+static int reduce_block(const lti_run *R, const lb_lti *red)
+{
+    int regulator = 0;
+    const char *in_name, *out_name;
+    for (int i = 0; i < red->n_methods; i++) {
+        regulator |= strcmp(red->method_blocks[i], "regulator") == 0;
+    }
+    in_name = regulator ? "y" : "u";
+    out_name = regulator ? "u" : "y";
+    return write_block(R, red, 1, &in_name, &red->m, out_name);
+}
+
 /* lqr: rows "t,input,k[state]..." ; kalman: rows "t,state,l[output]...". */
 static int cmd_gain(const lti_run *R, int kalman)
 {
     static const char *const opts[] = {"--q", "--r", "--w", "--v"};
     int first, last, rc = CLI_OK;
-    model_range(R, 0, &first, &last);
+    model_range(R, R->a->block != NULL, &first, &last);
     for (int k = first; k <= last && rc == CLI_OK; k++) {
         const lb_lti *md = R->set->models[k];
         int rows = kalman ? md->n : md->m, cols = kalman ? md->p : md->n;
@@ -729,6 +994,9 @@ static int cmd_gain(const lti_run *R, int kalman)
         free(W2);
         free(G);
     }
+    if (rc == CLI_OK && R->a->block != NULL) {
+        rc = gain_block(R, kalman);
+    }
     return rc;
 }
 
@@ -762,7 +1030,7 @@ static int cmd_reduce(const lti_run *R)
         return CLI_BAD_INPUT;
     }
     lb_diag_clear(&d);
-    model_range(R, 0, &first, &last);
+    model_range(R, a->block != NULL, &first, &last);
     for (int k = first; k <= last && rc == CLI_OK; k++) {
         const lb_lti *md = R->set->models[k];
         double *hsv = malloc(((size_t)md->n + 1) * sizeof *hsv);
@@ -779,6 +1047,9 @@ static int cmd_reduce(const lti_run *R)
             print_hsv(md, hsv, (int)a->order);
         }
         free(hsv);
+    }
+    if (rc == CLI_OK && a->block != NULL) {
+        rc = reduce_block(R, out->models[0]);
     }
     if (rc == CLI_OK && lb_lti_write_string(out, &text, &d) != LB_OK) {
         rc = fail_diag(&d);
@@ -873,8 +1144,16 @@ static const cli_opt lti_modes_opts[] = {
      .max = 1000000L, .help = "states listed per mode (default 3)"},
     {0}};
 
+/* lqr, kalman, lqg and reduce: the design as a diagram (docs/lti.md "Design to diagram"). */
+static const cli_opt lti_opts_block[] = {
+    {.name = "block", .kind = CLI_STRING, .metavar = "FILE", .offset = LTI(block),
+     .help = "also write the design, at one instant (--at), as a\n"
+             "diagram FILE.xml or FILE.json for <subsystem src=\"FILE\"/>"},
+    {0}};
+
 static const cli_opt lti_lqr_opts[] = {
     {.kind = CLI_INCLUDE, .include = lti_opts_all},
+    {.kind = CLI_INCLUDE, .include = lti_opts_block},
     {.name = "q", .kind = CLI_STRING, .metavar = "LIST", .offset = LTI(weight[0]),
      .help = "diagonal of Q (default 1; one value applies to every entry)"},
     {.name = "r", .kind = CLI_STRING, .metavar = "LIST", .offset = LTI(weight[1]),
@@ -883,14 +1162,22 @@ static const cli_opt lti_lqr_opts[] = {
 
 static const cli_opt lti_kalman_opts[] = {
     {.kind = CLI_INCLUDE, .include = lti_opts_all},
+    {.kind = CLI_INCLUDE, .include = lti_opts_block},
     {.name = "w", .kind = CLI_STRING, .metavar = "LIST", .offset = LTI(weight[2]),
      .help = "diagonal of the process noise covariance W (default 1)"},
     {.name = "v", .kind = CLI_STRING, .metavar = "LIST", .offset = LTI(weight[3]),
      .help = "diagonal of the measurement noise covariance V (default 1)"},
     {0}};
 
+/* lqg: both designs' weights (the Kalman table's entries after its own includes). */
+static const cli_opt lti_lqg_opts[] = {
+    {.kind = CLI_INCLUDE, .include = lti_lqr_opts},
+    {.kind = CLI_INCLUDE, .include = lti_kalman_opts + 2},
+    {0}};
+
 static const cli_opt lti_reduce_opts[] = {
     {.kind = CLI_INCLUDE, .include = lti_opts_all},
+    {.kind = CLI_INCLUDE, .include = lti_opts_block},
     {.name = "order", .kind = CLI_WHOLE, .metavar = "K", .offset = LTI(order), .min = 0,
      .max = 1000000L, .help = "states kept (Hankel singular values on standard error)"},
     {0}};
@@ -932,6 +1219,9 @@ const cli_command cli_cmd_lti_sub[] = {
      .summary = "LQR state-feedback gain K (u = -K x), one row per input", .opts = lti_lqr_opts, LTI_FILE},
     {.name = "lti kalman", .synopsis = "LIN.json [options]",
      .summary = "steady-state Kalman gain L, one row per state", .opts = lti_kalman_opts, LTI_FILE},
+    {.name = "lti lqg", .synopsis = "LIN.json [options]",
+     .summary = "LQG regulator (Kalman estimator + LQR gain): writes its lin.json",
+     .opts = lti_lqg_opts, LTI_FILE},
     {.name = "lti reduce", .synopsis = "LIN.json --order K [options]",
      .summary = "balanced truncation to --order K states: writes lin.json",
      .opts = lti_reduce_opts, LTI_FILE},
@@ -942,7 +1232,7 @@ const cli_command *const cli_cmd_lti_all[] = {
     &cli_cmd_lti_sub[0], &cli_cmd_lti_sub[1], &cli_cmd_lti_sub[2],  &cli_cmd_lti_sub[3],
     &cli_cmd_lti_sub[4], &cli_cmd_lti_sub[5], &cli_cmd_lti_sub[6],  &cli_cmd_lti_sub[7],
     &cli_cmd_lti_sub[8], &cli_cmd_lti_sub[9], &cli_cmd_lti_sub[10], &cli_cmd_lti_sub[11],
-    &cli_cmd_lti_compare, NULL};
+    &cli_cmd_lti_sub[12], &cli_cmd_lti_compare, NULL};
 
 static const cli_opt lti_opts_none[] = {{0}};
 
@@ -1036,6 +1326,9 @@ static int dispatch(const lti_run *R)
     }
     if (strcmp(c, "lqr") == 0 || strcmp(c, "kalman") == 0) {
         return cmd_gain(R, c[0] == 'k');
+    }
+    if (strcmp(c, "lqg") == 0) {
+        return cmd_lqg(R);
     }
     if (strcmp(c, "reduce") == 0) {
         return cmd_reduce(R);

@@ -733,6 +733,53 @@ static int write_block(const lti_run *R, const lb_lti *md, int n_in, const char 
     return rc;
 }
 
+/* The Riccati solver finds a solution whenever the Hamiltonian has n stable eigenvalues, which
+ * it also has for an unstabilizable pair whose unstable mode the input cannot reach (B = 0):
+ * check that A - B K (kalman: A - L C) is stable, so such a gain is never written. */
+static int check_stabilizes(const lb_lti *md, const double *G, int kalman)
+{
+    int n = md->n, m = md->m, p = md->p, rc = CLI_OK;
+    lb_lti *cl = lb_lti_model_create(NULL, n, 0, 0);
+    double *re = malloc(((size_t)n + 1) * sizeof *re), *im = malloc(((size_t)n + 1) * sizeof *im);
+    lb_diag d;
+    lb_diag_clear(&d);
+    if (cl == NULL || re == NULL || im == NULL) {
+        fprintf(stderr, "limber lti: out of memory\n");
+        rc = CLI_BAD_INPUT;
+        goto done;
+    }
+    for (int i = 0; i < n; i++) {
+        for (int j = 0; j < n; j++) {
+            double a = md->A[(size_t)i * n + j];
+            for (int k = 0; k < (kalman ? p : m); k++) {
+                a -= kalman ? G[(size_t)i * p + k] * md->C[(size_t)k * n + j]
+                            : md->B[(size_t)i * m + k] * G[(size_t)k * n + j];
+            }
+            cl->A[(size_t)i * n + j] = a;
+        }
+    }
+    if (lb_lti_poles(cl, re, im, &d) != LB_OK) {
+        rc = fail_diag(&d);
+        goto done;
+    }
+    for (int i = 0; i < n; i++) {
+        if (!(re[i] < 0.0)) {
+            fprintf(stderr,
+                    "limber lti: t = %g: the %s gain leaves a pole at %g%+gi of %s unstable: is "
+                    "the pair %s?\n",
+                    md->t, kalman ? "Kalman" : "LQR", re[i], im[i], kalman ? "A - L C" : "A - B K",
+                    kalman ? "(A, C) detectable" : "(A, B) stabilizable");
+            rc = CLI_BAD_INPUT;
+            break;
+        }
+    }
+done:
+    lb_lti_model_destroy(cl);
+    free(re);
+    free(im);
+    return rc;
+}
+
 /* The LQR gain K (m x n) and/or the Kalman gain L (n x p) of a plant with the weights given. */
 static int design_gains(const lti_run *R, const lb_lti *md, double *K, double *L)
 {
@@ -752,6 +799,8 @@ static int design_gains(const lti_run *R, const lb_lti *md, double *K, double *L
         } else if ((kalman ? lb_lti_kalman(md, W1, W2, G, NULL, &d)
                            : lb_lti_lqr(md, W1, W2, G, NULL, &d)) != LB_OK) {
             rc = fail_diag(&d);
+        } else {
+            rc = check_stabilizes(md, G, kalman);
         }
         free(W1);
         free(W2);

@@ -24,6 +24,7 @@ import io
 import json
 import os
 import re
+import shutil
 import subprocess
 import sys
 import tempfile
@@ -72,7 +73,8 @@ plant = {"model": "ref_design_plant", "models": [{
     "x0": x0.tolist(), "u0": u0.tolist(), "y0": y0.tolist()}]}
 with open("plant.lin.json", "w") as f:
     json.dump(plant, f)
-weights = ["--q", "1,2,3", "--r", "0.5,1", "--w", "1", "--v", "0.1,0.2"]
+lqr_w, kalman_w = ["--q", "1,2,3", "--r", "0.5,1"], ["--w", "1", "--v", "0.1,0.2"]
+weights = {"lqr": lqr_w, "kalman": kalman_w, "lqg": lqr_w + kalman_w}
 
 
 def lim(*args):
@@ -158,7 +160,7 @@ def block_response(sysm, t, u):
 # 1 + 2: the three designs, in both formats.
 for kind, ext in (("lqr", "json"), ("kalman", "xml"), ("lqg", "xml"), ("lqg", "json")):
     name = "%s_block.%s" % (kind, ext)
-    r = lim("lti", kind, "plant.lin.json", *weights, "--block", name, "-o", kind + ".out")
+    r = lim("lti", kind, "plant.lin.json", *weights[kind], "--block", name, "-o", kind + ".out")
     got = matrices(name)
     rf = ref[kind]
     core = "gain" if kind == "lqr" else "ss"
@@ -193,7 +195,7 @@ for kind, ext in (("lqr", "json"), ("kalman", "xml"), ("lqg", "xml"), ("lqg", "j
           err < 1e-8 and np.abs(yr - rf["yout"]).max() > 1e-2)
 
 # 3: reduce the regulator.
-lim("lti", "lqg", "plant.lin.json", *weights, "-o", "reg.lin.json")
+lim("lti", "lqg", "plant.lin.json", *weights["lqg"], "-o", "reg.lin.json")
 for ext in ("xml", "json"):
     name = "red.%s" % ext
     r = lim("lti", "reduce", "reg.lin.json", "--order", "2", "--block", name, "-o", "red.lin.json")
@@ -210,10 +212,12 @@ for ext in ("xml", "json"):
 
 # Bad input: a --block name without .xml/.json, and --block on a command that has no design.
 for args, what in ((["lti", "lqr", "plant.lin.json", "--block", "k.txt"], ".xml or .json"),
-                   (["lti", "poles", "plant.lin.json", "--block", "k.xml"], "--block is for")):
+                   (["lti", "poles", "plant.lin.json", "--block", "k.xml"], "unknown option '--block'")):
     r = subprocess.run([limber, *args], capture_output=True, text=True)
     check("%s: exit 2 with a message" % " ".join(args),
           r.returncode == 2 and what in r.stderr, r.stderr)
 
+os.chdir("/")
+shutil.rmtree(work)
 print("ref_design: %d checks, %d failures" % (checks, failures))
 sys.exit(1 if failures else 0)

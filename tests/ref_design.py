@@ -16,7 +16,9 @@ Checks:
      piecewise-constant input is integrated exactly by the zero-order-hold map
      expm([A B; 0 0] h) (scipy.linalg.expm), to 1e-8;
   3. `lti reduce --order 2 --block` of the regulator: the block reproduces the reduced lin.json's
-     own exact response, keeps the regulator's ports (y in, u out), and both .xml and .json work.
+     own exact response, keeps the regulator's ports (y in, u out), and both .xml and .json work;
+  4. `lti lqg --block --ts 0.05`: the DiscreteStateSpace equals scipy.signal.cont2discrete
+     (zoh) to 1e-9, and its run equals the continuous block's exact response at the samples.
 Run as: python3 ref_design.py LIMBER SOURCE_DIR (Debian's python3, for numpy and scipy).
 """
 import csv
@@ -210,8 +212,35 @@ for ext in ("xml", "json"):
     check("%s run by limber reproduces the reduced model's exact response (max err %.2e)"
           % (name, err), err < 1e-8 and np.abs(yr - u0).max() > 1e-2)
 
+# 4: --ts: the lqg regulator as a DiscreteStateSpace, against scipy.signal.cont2discrete (zoh);
+# run by limber with steps on the sample grid, at the sample instants it equals the continuous
+# block's exact response (the input is held over each period either way).
+from scipy import signal
+h = 0.05
+ad, bd, cd, dd, _ = signal.cont2discrete((ref["lqg"]["A"], ref["lqg"]["B"], ref["lqg"]["C"],
+                                          ref["lqg"]["D"]), h, method="zoh")
+r = lim("lti", "lqg", "plant.lin.json", *weights["lqg"], "--block", "dlqg.xml", "--ts", str(h),
+        "-o", "dlqg.out")
+got = matrices("dlqg.xml")
+for k, v in (("A", ad), ("B", bd), ("C", cd), ("D", dd)):
+    g = got.get(("ss", k))
+    check("dlqg.xml %s equals scipy's zoh discretization" % k,
+          g is not None and g.shape == v.shape and np.allclose(g, v, rtol=1e-9, atol=1e-12),
+          "\n%s\nvs\n%s" % (g, v))
+check("dlqg.xml is a DiscreteStateSpace with sample_time 0.05",
+      'type="DiscreteStateSpace"' in open("dlqg.xml").read()
+      and '<param name="sample_time" value="0.05"/>' in open("dlqg.xml").read())
+t, u, y = run_harness("dlqg.xml", ["y"], [(0.25, y0, y0 + np.array([0.3, -0.2]))], "u")
+yr = block_response(ref["lqg"], t, u)
+on_grid = np.abs(t / h - np.round(t / h)) < 1e-9
+err = np.abs(y[on_grid] - yr[on_grid]).max()
+check("dlqg.xml run by limber equals the exact response at the sample instants (max err %.2e)"
+      % err, err < 1e-9 and on_grid.sum() > 50)
+
 # Bad input: a --block name without .xml/.json, and --block on a command that has no design.
 for args, what in ((["lti", "lqr", "plant.lin.json", "--block", "k.txt"], ".xml or .json"),
+                   (["lti", "lqr", "plant.lin.json", "--ts", "0.1"], "--ts needs"),
+                   (["lti", "lqr", "plant.lin.json", "--block", "k.xml", "--ts", "-1"], "--ts needs"),
                    (["lti", "poles", "plant.lin.json", "--block", "k.xml"], "unknown option '--block'")):
     r = subprocess.run([limber, *args], capture_output=True, text=True)
     check("%s: exit 2 with a message" % " ".join(args),

@@ -16,6 +16,7 @@
 
 typedef struct lti_args {
     const char *command, *file, *input, *output, *out_file, *plot, *block;
+    double ts; /* --ts: the block's sample period, 0 for a continuous block */
     const char *weight[4]; /* --q, --r, --w, --v: diagonal weights as "a,b,..." */
     double at, w_min, w_max, t_end;                /* at: NAN when not given, others 0 */
     long points, top, order;                       /* 0 (order -1) when not given */
@@ -697,15 +698,75 @@ static void port_note(char *buf, size_t size, char **names, int count)
     snprintf(buf, size, "[%s]", list);
 }
 
+/* The zero-order-hold discretization of a model with period h: Ad = e^{Ah}, Bd = the integral of
+ * e^{As} B over [0, h], Cd = C, Dd = D; exact for inputs held over each period. Both come from
+ * the exact time responses of lti.h (one expm of [A B; 0 0] h): column i of e^{Ah} is the
+ * impulse response at t = h of (A, I, I), column i of Bd the step response of (A, B, I). */
+static int discretize(const lb_lti *md, double h, lb_lti **out)
+{
+    int n = md->n, m = md->m, rc = CLI_OK;
+    lb_lti *dz = lb_lti_model_copy(md), *imp = lb_lti_model_create(NULL, n, n, n),
+           *stp = lb_lti_model_create(NULL, n, m, n);
+    double *y = malloc(2 * ((size_t)n + 1) * sizeof *y);
+    lb_diag d;
+    lb_diag_clear(&d);
+    *out = NULL;
+    if (dz == NULL || imp == NULL || stp == NULL || y == NULL) {
+        fprintf(stderr, "limber lti: out of memory\n");
+        rc = CLI_BAD_INPUT;
+        goto done;
+    }
+    memcpy(imp->A, md->A, (size_t)n * n * sizeof *y);
+    memcpy(stp->A, md->A, (size_t)n * n * sizeof *y);
+    memcpy(stp->B, md->B, (size_t)n * m * sizeof *y);
+    for (int i = 0; i < n; i++) {
+        imp->B[(size_t)i * n + i] = imp->C[(size_t)i * n + i] = stp->C[(size_t)i * n + i] = 1.0;
+    }
+    for (int i = 0; i < n + m && rc == CLI_OK; i++) {
+        lb_status st = i < n ? lb_lti_impulse(imp, i, h, 2, y, &d)
+                             : lb_lti_step(stp, i - n, h, 2, y, &d);
+        if (st != LB_OK) {
+            rc = fail_diag(&d);
+            break;
+        }
+        for (int r = 0; r < n; r++) {
+            if (i < n) {
+                dz->A[(size_t)r * n + i] = y[n + r];
+            } else {
+                dz->B[(size_t)r * m + (i - n)] = y[n + r];
+            }
+        }
+    }
+done:
+    lb_lti_model_destroy(imp);
+    lb_lti_model_destroy(stp);
+    free(y);
+    if (rc != CLI_OK) {
+        lb_lti_model_destroy(dz);
+        return rc;
+    }
+    *out = dz;
+    return CLI_OK;
+}
+
 /* Write the linear model md (deviations from u0, y0) as a diagram for src=: its inputs split
  * into n_in inports of the given names and widths, its outputs one outport. */
 static int write_block(const lti_run *R, const lb_lti *md, int n_in, const char *const *in_names,
                        const int *widths, const char *out_name)
 {
     lti_block b;
+    lb_lti *dz = NULL;
     int at = 0, rc;
     char note[2][512];
     memset(&b, 0, sizeof b);
+    if (R->a->ts > 0.0 && md->n > 0) {
+        rc = discretize(md, R->a->ts, &dz);
+        if (rc != CLI_OK) {
+            return rc;
+        }
+        md = dz;
+        b.ts = R->a->ts;
+    }
     b.name = R->a->command;
     b.n = md->n, b.m = md->m, b.p = md->p;
     b.A = md->A, b.B = md->B, b.C = md->C, b.D = md->D;
@@ -721,6 +782,10 @@ static int write_block(const lti_run *R, const lb_lti *md, int n_in, const char 
     b.out.offset = md->y0;
     rc = lti_block_write(R->a->block, &b);
     if (rc == CLI_OK) {
+        if (b.ts > 0.0) {
+            fprintf(stderr, "limber lti: %s: zero-order hold, sample period %g s\n", R->a->block,
+                    b.ts);
+        }
         port_note(note[0], sizeof note[0], md->inputs, md->m);
         port_note(note[1], sizeof note[1], md->outputs, md->p);
         fprintf(stderr, "limber lti: wrote %s (t = %g, %d states): in %s", R->a->block, md->t,
@@ -730,6 +795,7 @@ static int write_block(const lti_run *R, const lb_lti *md, int n_in, const char 
         }
         fprintf(stderr, " = %s; out %s = %s\n", note[0], out_name, note[1]);
     }
+    lb_lti_model_destroy(dz);
     return rc;
 }
 
@@ -1198,6 +1264,9 @@ static const cli_opt lti_opts_block[] = {
     {.name = "block", .kind = CLI_STRING, .metavar = "FILE", .offset = LTI(block),
      .help = "also write the design, at one instant (--at), as a\n"
              "diagram FILE.xml or FILE.json for <subsystem src=\"FILE\"/>"},
+    {.name = "ts", .kind = CLI_NUMBER, .metavar = "T", .offset = LTI(ts),
+     .help = "--block: a DiscreteStateSpace with sample period T, the\n"
+             "zero-order-hold discretization (default: continuous)"},
     {0}};
 
 static const cli_opt lti_lqr_opts[] = {
@@ -1316,7 +1385,7 @@ static int parse_args(const cli_command *cmd, int argc, char **argv, lti_args *a
     cli_common c;
     int rc;
     memset(a, 0, sizeof *a);
-    a->at = a->pm_min = a->gm_min = a->gm_low_max = NAN;
+    a->at = a->pm_min = a->gm_min = a->gm_low_max = a->ts = NAN;
     a->order = -1;
     cli_common_init(&c);
     rc = cli_opts_parse(cmd, argc, argv, a, &c);
@@ -1333,6 +1402,12 @@ static int parse_args(const cli_command *cmd, int argc, char **argv, lti_args *a
         fprintf(stderr, "limber lti: margins takes --all or --worst, not both\n");
         return CLI_BAD_INPUT;
     }
+    if (!isnan(a->ts) && !(a->ts > 0.0 && a->block != NULL)) {
+        fprintf(stderr, "limber lti: --ts needs a sample period > 0 and --block, got %g%s\n",
+                a->ts, a->block == NULL ? " without --block" : "");
+        return CLI_BAD_INPUT;
+    }
+    a->ts = isnan(a->ts) ? 0.0 : a->ts;
     return CLI_OK;
 }
 

@@ -12,7 +12,7 @@ set -u
 limber=$(cd "$(dirname "$1")" && pwd)/$(basename "$1")
 src=$2
 fail=0
-dir=$(mktemp -d cli_design.XXXXXX)
+dir=$(mktemp -d "$PWD/cli_design.XXXXXX")
 trap 'rm -rf "$dir"' EXIT
 cp "$src"/tests/design/pitch_plant.xml "$src"/tests/design/pitch_lqg.xml "$dir"/ || exit 1
 cd "$dir" || exit 1

@@ -5,7 +5,7 @@
 set -u
 limber=$1
 fail=0
-dir=$(mktemp -d cli_lti.XXXXXX)
+dir=$(mktemp -d "${TMPDIR:-/tmp}/cli_lti.XXXXXX")
 trap 'rm -rf "$dir"' EXIT
 cd "$dir" || exit 1
 

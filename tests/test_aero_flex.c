@@ -17,6 +17,22 @@
 #include "aero_run.h"
 #include "testlib.h"
 
+/* The model functions take their scratch from a block's host: here a host of the C library's. */
+static void *test_alloc(void *data, size_t size)
+{
+    (void)data;
+    return calloc(1, size ? size : 1);
+}
+
+static void test_free(void *data, void *p)
+{
+    (void)data;
+    free(p);
+}
+
+static const lb_host test_host = {.struct_size = sizeof(lb_host), .alloc = test_alloc,
+                                  .free = test_free};
+
 static void uniform_stations(int N, double *s)
 {
     for (int i = 0; i < N; i++) {
@@ -40,9 +56,9 @@ static void beam_errors(int N, int clamped, double err[4])
     lb__aero_beam_lump(N, s, mu, m);
     lb__aero_beam_clamped(N, s, mu, C); /* EI = 1 too */
     if (!clamped) {
-        CHECK(lb__aero_beam_relieve(N, s, m, C, C) == LB_OK);
+        CHECK(lb__aero_beam_relieve(&test_host, N, s, m, C, C) == LB_OK);
     }
-    CHECK(lb__aero_beam_modes(N, m, C, 4, omega, phi, &n_el) == LB_OK);
+    CHECK(lb__aero_beam_modes(&test_host, N, m, C, 4, omega, phi, &n_el) == LB_OK);
     /* free–free keeps N - 2 elastic modes (heave and pitch excluded); a cantilever N - 1 (the
      * mass at the clamp cannot move). */
     CHECK(n_el == (clamped ? N - 1 : N - 2));

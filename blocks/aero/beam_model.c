@@ -3,6 +3,7 @@
  * See beam_model.h for the contract and docs/physics/flex-beam.md for the derivations.
  */
 #include "blocks/aero/beam_model.h"
+#include "limber/blockutil.h"
 
 #include <lapacke.h>
 #include <math.h>
@@ -56,16 +57,16 @@ void lb__aero_beam_clamped(int n, const double *s, const double *EI, double *C)
     }
 }
 
-lb_status lb__aero_beam_relieve(int n, const double *s, const double *m, const double *C,
-                                double *G)
+lb_status lb__aero_beam_relieve(const lb_host *host, int n, const double *s, const double *m,
+                                const double *C, double *G)
 {
     /* R^T M R = [sum m, sum m s; sum m s, sum m s^2]; A = I - R (R^T M R)^-1 R^T M. */
     double a = 0, b = 0, c = 0, det;
-    double *A = malloc((size_t)n * (size_t)n * sizeof *A);
-    double *T = malloc((size_t)n * (size_t)n * sizeof *T);
+    double *A = lb_host_alloc(host, (size_t)n * (size_t)n * sizeof *A);
+    double *T = lb_host_alloc(host, (size_t)n * (size_t)n * sizeof *T);
     if (!A || !T) {
-        free(A);
-        free(T);
+        lb_host_free(host, A);
+        lb_host_free(host, T);
         return LB_ERR_NOMEM;
     }
     for (int i = 0; i < n; i++) {
@@ -108,21 +109,21 @@ lb_status lb__aero_beam_relieve(int n, const double *s, const double *m, const d
             G[j * n + i] = v;
         }
     }
-    free(A);
-    free(T);
+    lb_host_free(host, A);
+    lb_host_free(host, T);
     return LB_OK;
 }
 
-lb_status lb__aero_beam_modes(int n, const double *m, const double *G, int n_max, double *omega,
-                              double *phi, int *n_elastic)
+lb_status lb__aero_beam_modes(const lb_host *host, int n, const double *m, const double *G,
+                              int n_max, double *omega, double *phi, int *n_elastic)
 {
-    double *S = malloc((size_t)n * (size_t)n * sizeof *S);
-    double *lam = malloc((size_t)n * sizeof *lam);
+    double *S = lb_host_alloc(host, (size_t)n * (size_t)n * sizeof *S);
+    double *lam = lb_host_alloc(host, (size_t)n * sizeof *lam);
     lapack_int info;
     int count = 0;
     if (!S || !lam) {
-        free(S);
-        free(lam);
+        lb_host_free(host, S);
+        lb_host_free(host, lam);
         return LB_ERR_NOMEM;
     }
     for (int i = 0; i < n; i++) {
@@ -132,8 +133,8 @@ lb_status lb__aero_beam_modes(int n, const double *m, const double *G, int n_max
     }
     info = LAPACKE_dsyev(LAPACK_ROW_MAJOR, 'V', 'U', n, S, n, lam);
     if (info != 0) {
-        free(S);
-        free(lam);
+        lb_host_free(host, S);
+        lb_host_free(host, lam);
         return LB_ERROR;
     }
     /* Ascending lambda = 1 / omega^2: the elastic modes are the largest, lowest mode last. */
@@ -153,19 +154,20 @@ lb_status lb__aero_beam_modes(int n, const double *m, const double *G, int n_max
         count++;
     }
     *n_elastic = count;
-    free(S);
-    free(lam);
+    lb_host_free(host, S);
+    lb_host_free(host, lam);
     return LB_OK;
 }
 
 /* Second derivatives of the cubic spline (the tridiagonal system, Thomas algorithm). */
-static lb_status spline_moments(int n, const double *s, const double *y, int clamped, double *M)
+static lb_status spline_moments(const lb_host *host, int n, const double *s, const double *y,
+                                int clamped, double *M)
 {
-    double *c = malloc((size_t)n * sizeof *c);
-    double *d = malloc((size_t)n * sizeof *d);
+    double *c = lb_host_alloc(host, (size_t)n * sizeof *c);
+    double *d = lb_host_alloc(host, (size_t)n * sizeof *d);
     if (!c || !d) {
-        free(c);
-        free(d);
+        lb_host_free(host, c);
+        lb_host_free(host, d);
         return LB_ERR_NOMEM;
     }
     /* Row 0: natural M_0 = 0, or zero slope: 2 h0 M0 + h0 M1 = 6 (y1 - y0) / h0. */
@@ -188,17 +190,18 @@ static lb_status spline_moments(int n, const double *s, const double *y, int cla
     for (int i = n - 2; i >= 0; i--) {
         M[i] = d[i] - c[i] * M[i + 1];
     }
-    free(c);
-    free(d);
+    lb_host_free(host, c);
+    lb_host_free(host, d);
     return LB_OK;
 }
 
-lb_status lb__aero_beam_spline(int n, const double *s, const double *y, int clamped, int n_x,
-                               const double *x, double *value, double *slope)
+lb_status lb__aero_beam_spline(const lb_host *host, int n, const double *s, const double *y,
+                               int clamped, int n_x, const double *x, double *value,
+                               double *slope)
 {
-    double *M = malloc((size_t)n * sizeof *M);
-    if (!M || spline_moments(n, s, y, clamped, M) != LB_OK) {
-        free(M);
+    double *M = lb_host_alloc(host, (size_t)n * sizeof *M);
+    if (!M || spline_moments(host, n, s, y, clamped, M) != LB_OK) {
+        lb_host_free(host, M);
         return LB_ERR_NOMEM;
     }
     for (int p = 0; p < n_x; p++) {
@@ -215,7 +218,7 @@ lb_status lb__aero_beam_spline(int n, const double *s, const double *y, int clam
             slope[p] = (-M[k] * a * a + M[k + 1] * b * b) / (2.0 * h) - ca + cb;
         }
     }
-    free(M);
+    lb_host_free(host, M);
     return LB_OK;
 }
 

@@ -7,6 +7,9 @@
  *
  * Matrices are dense, row-major, n x n (n = number of stations). Stations are strictly
  * increasing, measured from the nose, positive aft (docs/physics/conventions.md).
+ *
+ * Scratch comes from the block's host (lb_host_alloc: the context's allocator), so an
+ * out-of-memory test of the embedding program reaches it; LB_ERR_NOMEM when it refuses.
  */
 #ifndef LIMBER_BLOCKS_AERO_BEAM_MODEL_H
 #define LIMBER_BLOCKS_AERO_BEAM_MODEL_H
@@ -29,8 +32,8 @@ void lb__aero_beam_clamped(int n, const double *s, const double *EI, double *C);
  * a load is first balanced by the rigid-body inertia loads, and the deflection is measured from
  * the mean axes. Idempotent (projecting an already free–free G leaves it unchanged). C and G may
  * be the same array. Returns LB_ERR_NOMEM or LB_OK. */
-lb_status lb__aero_beam_relieve(int n, const double *s, const double *m, const double *C,
-                                double *G);
+lb_status lb__aero_beam_relieve(const lb_host *host, int n, const double *s, const double *m,
+                                const double *C, double *G);
 
 /* Elastic modes of G M phi = (1 / omega^2) phi (paper eq. 3 undamped, Delta = G): the eigenvalues
  * of the symmetric M^1/2 G M^1/2 by LAPACK dsyev. Eigenvalues at or below 1e-12 of the largest
@@ -39,15 +42,16 @@ lb_status lb__aero_beam_relieve(int n, const double *s, const double *m, const d
  * min(n_max, elastic) modes, mass-normalized (phi^T M phi = 1) with phi at the first station
  * made positive (or the first nonzero entry), and the number of elastic modes found in
  * *n_elastic (which may exceed n_max). Returns LB_ERROR when LAPACK fails. */
-lb_status lb__aero_beam_modes(int n, const double *m, const double *G, int n_max, double *omega,
-                              double *phi, int *n_elastic);
+lb_status lb__aero_beam_modes(const lb_host *host, int n, const double *m, const double *G,
+                              int n_max, double *omega, double *phi, int *n_elastic);
 
 /* Cubic spline through the nodal values y[0..n-1] at stations s: natural at both ends, or with
  * zero slope at s[0] when clamped is set. Evaluates the value and the slope d/ds at the n_x
  * points x (held to the end value/slope of the end cubic outside [s_0, s_{n-1}]: extrapolated by
  * the end cubic). Either output may be NULL. Returns LB_ERR_NOMEM or LB_OK. */
-lb_status lb__aero_beam_spline(int n, const double *s, const double *y, int clamped, int n_x,
-                               const double *x, double *value, double *slope);
+lb_status lb__aero_beam_spline(const lb_host *host, int n, const double *s, const double *y,
+                               int clamped, int n_x, const double *x, double *value,
+                               double *slope);
 
 /* Linear shape functions distributing a point load at station x onto the two stations around it:
  * returns k with weights (1 - frac) on k and frac on k + 1 (frac 0 at or beyond an end, or on a

@@ -278,7 +278,7 @@ static lb_status build_compliance(const lb_block *b, int N, double *m, double *G
     } else {
         lb__aero_beam_clamped(N, st, p[P_EI].v, G);
     }
-    return is_clamped(p) ? LB_OK : lb__aero_beam_relieve(N, st, m, G, G);
+    return is_clamped(p) ? LB_OK : lb__aero_beam_relieve(b->host, N, st, m, G, G);
 }
 
 static void set_damping(const lb_block *b, flex_arrays *a, int n)
@@ -299,7 +299,7 @@ static lb_status interpolate_modes(const lb_block *b, const flex_work *w, flex_a
 {
     const double *st = b->params[P_STATIONS].v, *xs = b->params[P_SENSOR_STATIONS].v;
     int N = w->N, S = w->S, n = w->n, clamped = is_clamped(b->params);
-    double *buf = malloc((size_t)(3 * N + 2 * S + 1) * sizeof *buf);
+    double *buf = lb_host_alloc(b->host, (size_t)(3 * N + 2 * S + 1) * sizeof *buf);
     lb_status st_rc = LB_OK;
     if (!buf) {
         return LB_ERR_NOMEM;
@@ -309,9 +309,9 @@ static lb_status interpolate_modes(const lb_block *b, const flex_work *w, flex_a
         for (int i = 0; i < N; i++) {
             y[i] = a->phi[i * n + k];
         }
-        st_rc = lb__aero_beam_spline(N, st, y, clamped, N, st, NULL, dy);
+        st_rc = lb__aero_beam_spline(b->host, N, st, y, clamped, N, st, NULL, dy);
         if (st_rc == LB_OK && S > 0) {
-            st_rc = lb__aero_beam_spline(N, st, y, clamped, S, xs, v, dv);
+            st_rc = lb__aero_beam_spline(b->host, N, st, y, clamped, S, xs, v, dv);
         }
         for (int i = 0; i < N; i++) {
             a->dphi[i * n + k] = dy[i];
@@ -321,7 +321,7 @@ static lb_status interpolate_modes(const lb_block *b, const flex_work *w, flex_a
             a->dphi_s[i * n + k] = dv[i];
         }
     }
-    free(buf);
+    lb_host_free(b->host, buf);
     return st_rc;
 }
 
@@ -353,7 +353,8 @@ static lb_status flex_init(lb_block *b)
     int N = numel(&b->params[P_STATIONS]), n = b->n_x / 2, n_el = 0;
     flex_arrays a;
     lb_status rc = LB_ERR_NOMEM;
-    double *m = malloc((size_t)N * sizeof *m), *G = malloc((size_t)N * (size_t)N * sizeof *G);
+    double *m = lb_host_alloc(b->host, (size_t)N * sizeof *m);
+    double *G = lb_host_alloc(b->host, (size_t)N * (size_t)N * sizeof *G);
     w->N = N;
     w->L = numel(&b->params[P_LOAD_STATIONS]);
     w->S = numel(&b->params[P_SENSOR_STATIONS]);
@@ -366,7 +367,7 @@ static lb_status flex_init(lb_block *b)
     if (rc != LB_OK) {
         goto fail;
     }
-    rc = lb__aero_beam_modes(N, m, G, n, a.omega, a.phi, &n_el);
+    rc = lb__aero_beam_modes(b->host, N, m, G, n, a.omega, a.phi, &n_el);
     if (rc == LB_OK && n_el < n) {
         b->host->log(b->host->data, LB_LOG_ERROR,
                      "the compliance has %d elastic modes, fewer than the %d required", n_el, n);
@@ -388,8 +389,8 @@ static lb_status flex_init(lb_block *b)
         }
     }
 fail:
-    free(m);
-    free(G);
+    lb_host_free(b->host, m);
+    lb_host_free(b->host, G);
     return rc == LB_OK ? LB_OK : LB_ERROR;
 }
 

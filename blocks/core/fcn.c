@@ -54,11 +54,11 @@ static lb_status fcn_init(lb_block *b)
 
     if (n > 1) {
         /* Names u1..un; init is not on the hot path, so it may allocate. */
-        names = malloc((size_t)n * sizeof *names);
-        text = malloc((size_t)n * 12);
+        names = lb_host_alloc(b->host, (size_t)n * sizeof *names);
+        text = lb_host_alloc(b->host, (size_t)n * 12);
         if (names == NULL || text == NULL) {
-            free(names);
-            free(text);
+            lb_host_free(b->host, names);
+            lb_host_free(b->host, text);
             return lb__core_fail(b->host, "out of memory compiling 'expr'");
         }
         for (int i = 0; i < n; i++) {
@@ -68,8 +68,8 @@ static lb_status fcn_init(lb_block *b)
         vars = names;
     }
     w->fn = b->host->expr_compile(b->host->data, b->params[P_EXPR].str, vars, b->in_width, n);
-    free(names);
-    free(text);
+    lb_host_free(b->host, names);
+    lb_host_free(b->host, text);
     return w->fn != NULL ? LB_OK : LB_ERROR;
 }
 

@@ -150,6 +150,24 @@ static const char *host_resolve_path(void *data, const char *name, char *buf, si
     return lb__host_resolve_path(mb != NULL ? mb->loc.file : NULL, name, buf, size);
 }
 
+/* The context's allocator, so a block's memory is the embedding program's too (and fails
+ * where it fails). A refusal while running makes the run's failure out of memory. */
+static void *host_alloc(void *data, size_t size)
+{
+    lb_hostctx *c = data;
+    void *p = lb__alloc(c->in->sys->ctx, size);
+    if (!p && c->run) {
+        c->run->nomem = 1;
+    }
+    return p;
+}
+
+static void host_free(void *data, void *p)
+{
+    const lb_hostctx *c = data;
+    lb__free(c->in->sys->ctx, p);
+}
+
 void lb__host_init(lb_host *h, lb_hostctx *c)
 {
     h->struct_size = sizeof *h;
@@ -160,4 +178,6 @@ void lb__host_init(lb_host *h, lb_hostctx *c)
     h->randn = host_randn;
     h->aux_resize = host_aux_resize;
     h->resolve_path = host_resolve_path;
+    h->alloc = host_alloc;
+    h->free = host_free;
 }

@@ -86,6 +86,19 @@ static const char *host_resolve_path(void *data, const char *name, char *buf, si
     return lb__host_resolve_path(NULL, name, buf, size);
 }
 
+/* The runner's allocator (the C library's), as the engine's host gives the context's. */
+static void *host_alloc(void *data, size_t size)
+{
+    lb_runner *r = data;
+    return lb__alloc_with(r->alloc, size);
+}
+
+static void host_free(void *data, void *p)
+{
+    lb_runner *r = data;
+    lb__free_with(r->alloc, p);
+}
+
 static void *host_aux_resize(void *data, size_t bytes)
 {
     lb_runner *r = data;
@@ -118,6 +131,8 @@ lb_status lb__runner_begin(lb_runner *r, const lb_block_type *t, const char *pat
     r->host.randn = host_randn;
     r->host.aux_resize = host_aux_resize;
     r->host.resolve_path = host_resolve_path;
+    r->host.alloc = host_alloc;
+    r->host.free = host_free;
     r->params = zalloc(r->alloc, (size_t)n + 1, sizeof *r->params);
     r->vals = zalloc(r->alloc, (size_t)n + 1, sizeof *r->vals);
     if (!r->params || !r->vals) {

@@ -154,6 +154,14 @@ typedef struct lb_host {
      * text, the conformance suite) a relative name stays relative to the current directory.
      * For setup and init; a block reads the file itself. Check struct_size before calling. */
     const char *(*resolve_path)(void *data, const char *name, char *buf, size_t size);
+    /* ABI 1.2: memory from the engine's allocator (the lb_allocator the context was created
+     * with), for a block's scratch and tables in setup and init, so the embedding program's
+     * allocator and its out-of-memory tests reach the blocks too. alloc returns size zeroed
+     * bytes, or NULL when out of memory (the block then fails: a run reports LB_ERR_NOMEM);
+     * free gives back what alloc gave (NULL is a no-op). Not for the hot path. Check
+     * struct_size before calling (lb_host_alloc in blockutil.h does). */
+    void *(*alloc)(void *data, size_t size);
+    void (*free)(void *data, void *p);
 } lb_host;
 
 /* The setup record: the engine fills the inputs (evaluated parameters, connected input widths),

@@ -7,7 +7,7 @@
  * Header-only: every function is static inline and calls nothing but the lb_host it is given,
  * so a plugin needs no symbol of liblimber (a plugin is a module loaded with dlopen, never
  * linked against the engine). All are pure apart from logging through the host, allocation-
- * free and re-entrant. Checks log one error through s->host naming the parameter (its
+ * free (but lb_host_alloc, the host's own allocator) and re-entrant. Checks log one error through s->host naming the parameter (its
  * descriptor name) and return LB_ERROR, or return LB_OK; index is the parameter's position in
  * the descriptor.
  */
@@ -16,6 +16,7 @@
 
 #include <math.h>
 #include <stdarg.h>
+#include <stddef.h>
 #include <stdio.h>
 
 #include "limber/block.h"
@@ -62,6 +63,29 @@ static inline lb_status lb_block_fail(const lb_host *host, const char *fmt, ...)
     va_end(ap);
     host->log(host->data, LB_LOG_ERROR, "%s", msg);
     return LB_ERROR;
+}
+
+/* Whether the host offers alloc and free (ABI 1.2). */
+static inline int lb_host_has_alloc(const lb_host *host)
+{
+    return host->struct_size >= offsetof(lb_host, free) + sizeof host->free &&
+           host->alloc != NULL && host->free != NULL;
+}
+
+/* size zeroed bytes from the engine's allocator, or NULL when out of memory or when the host is
+ * older than ABI 1.2: never the C library's malloc behind the embedding program's back (the
+ * block reports out of memory instead). */
+static inline void *lb_host_alloc(const lb_host *host, size_t size)
+{
+    return lb_host_has_alloc(host) ? host->alloc(host->data, size) : NULL;
+}
+
+/* Give back what lb_host_alloc gave (NULL is a no-op). */
+static inline void lb_host_free(const lb_host *host, void *p)
+{
+    if (p != NULL && lb_host_has_alloc(host)) {
+        host->free(host->data, p);
+    }
 }
 
 static inline const char *lb_setup_param_name(const lb_setup *s, int index)

@@ -18,6 +18,9 @@
  * the sanitizer build (LSan) checks that their failure paths, reached through the refused ones,
  * free them too.
  *
+ * The block sweep (tests/alloc/flex.xml) does the same over load, compile and a short run of a
+ * FlexBeam and a two-input Fcn, whose init memory comes from the host (lb_host.alloc).
+ *
  * Also the per-step allocation check: a run of several times the steps makes no more
  * allocations through the context's allocator.
  *
@@ -453,6 +456,110 @@ static void test_no_allocation_per_step(void)
     }
 }
 
+/* ---- the block sweep: allocations blocks make through their host (lb_host.alloc) ---------- */
+
+#define FLEX_XML LIMBER_SOURCE_DIR "/tests/alloc/flex.xml"
+
+/* Load, compile and run tests/alloc/flex.xml; the rows' hash in o->hash, the failing stage (of
+ * ST_CONTEXT, ST_LOAD_XML, ST_COMPILE, ST_SIMULATE) in o->stage, N_STAGES when all succeeded. */
+static void flex_pipeline(lb_test_alloc *ta, outcome *o)
+{
+    lb_context *ctx;
+    lb_model *m = NULL;
+    lb_system *sys = NULL;
+    lb_sim_options so;
+    lb_sink sink = {NULL, NULL, count_row, NULL};
+    rows rw;
+    lb_diag d;
+    memset(o, 0, sizeof *o);
+    o->stage = N_STAGES;
+    o->hash = 14695981039346656037ull;
+    lb_diag_clear(&d);
+    ctx = lb_context_create(&ta->a);
+    if (!ctx) {
+        o->stage = ST_CONTEXT;
+        o->status = LB_ERR_NOMEM;
+        snprintf(o->message, sizeof o->message, "lb_context_create returned NULL");
+        return;
+    }
+    lb_context_set_logger(ctx, quiet, NULL);
+    o->starts[ST_LOAD_XML] = ta->n_allocs;
+    if (!failed(o, ST_LOAD_XML, lb_model_load(ctx, FLEX_XML, LB_FORMAT_AUTO, &m, &d), &d)) {
+        o->starts[ST_COMPILE] = ta->n_allocs;
+        if (!failed(o, ST_COMPILE, lb_system_compile(ctx, m, &sys, &d), &d)) {
+            o->starts[ST_SIMULATE] = ta->n_allocs;
+            lb_sim_options_init(&so);
+            rw = (rows){&o->rows[0], &o->hash};
+            sink.user = &rw;
+            failed(o, ST_SIMULATE, lb_system_simulate(sys, &so, &sink, NULL, &d), &d);
+        }
+    }
+    lb_system_destroy(sys);
+    lb_model_destroy(m);
+    lb_context_destroy(ctx);
+}
+
+/* Refuse each allocation of flex_pipeline in turn: a clean LB_ERR_NOMEM with a message (or an
+ * optimization's fallback with the same rows), nothing left live. The FlexBeam's init scratch
+ * (compliance, inertia relief, modes, splines) and the Fcn's variable names come from the
+ * context's allocator now, so some refusals must name those blocks: at least the seven distinct
+ * FlexBeam init sites (masses, compliance, the relief's two matrices, the eigenproblem's two,
+ * the spline buffer) and the Fcn's two. */
+static void test_flex_sweep(void)
+{
+    lb_test_alloc ta;
+    outcome full, o;
+    long k, errors = 0, fallbacks = 0, beam = 0, fcn = 0;
+    int bad_reported = 0;
+    lb_test_alloc_init(&ta, 0);
+    flex_pipeline(&ta, &full);
+    CHECK(full.stage == N_STAGES && full.rows[0] > 2);
+    CHECK(all_freed(&ta));
+    if (full.stage != N_STAGES) {
+        fprintf(stderr, "the FlexBeam pipeline fails without any refused allocation: %s\n",
+                full.message);
+        return;
+    }
+    for (k = 1;; k++) {
+        int ok;
+        lb_test_alloc_init(&ta, k);
+        flex_pipeline(&ta, &o);
+        if (ta.n_failed == 0) {
+            CHECK(o.stage == N_STAGES && o.hash == full.hash && all_freed(&ta));
+            break;
+        }
+        if (o.stage == N_STAGES) {
+            ok = o.hash == full.hash && o.rows[0] == full.rows[0];
+            fallbacks++;
+        } else {
+            ok = o.message[0] != 0 && o.status == LB_ERR_NOMEM;
+            errors++;
+            beam += strstr(o.message, "block 'beam' (FlexBeam)") != NULL;
+            fcn += strstr(o.message, "block 'shape' (Fcn)") != NULL;
+        }
+        ok = ok && all_freed(&ta);
+        lb_test_checks++;
+        if (!ok) {
+            if (bad_reported++ < 30) {
+                lb_test_fail(__FILE__, __LINE__,
+                             "flex sweep, refusing allocation %ld: %s at '%s': '%s'; %ld blocks "
+                             "(%zu bytes) left live, %ld foreign frees",
+                             k, o.stage < N_STAGES ? lb_status_str(o.status) : "success",
+                             o.stage < N_STAGES ? stage_names[o.stage] : "-", o.message,
+                             ta.live_blocks, ta.live_bytes, ta.foreign_frees);
+            } else {
+                lb_test_failures++;
+            }
+        }
+    }
+    CHECK(beam >= 7 && fcn >= 2);
+    printf("flex sweep: refused each of the %ld allocations in turn (load %ld, compile %ld, run "
+           "%ld): %ld errors (%ld in FlexBeam's init, %ld in Fcn's), %ld fallbacks\n",
+           k - 1, full.starts[ST_COMPILE] - full.starts[ST_LOAD_XML],
+           full.starts[ST_SIMULATE] - full.starts[ST_COMPILE], k - 1 - full.starts[ST_SIMULATE],
+           errors, beam, fcn, fallbacks);
+}
+
 static void run_only(long k)
 {
     lb_test_alloc ta;
@@ -473,5 +580,6 @@ int main(int argc, char **argv)
     }
     test_no_allocation_per_step();
     test_sweep();
+    test_flex_sweep();
     return lb_test_report("test_alloc_fail");
 }

@@ -86,14 +86,14 @@ static lb_status table_from_file(const lb_host *host, const lb_param *p, int row
     int r2 = rows, c2 = cols;
     double *raw = t;
     if (cols == COLS - 1) {
-        raw = malloc((size_t)rows * (1 + (size_t)cols) * sizeof(double));
+        raw = lb_host_alloc(host, (size_t)rows * (1 + (size_t)cols) * sizeof(double));
         if (raw == NULL) {
             return lb_block_fail(host, "out of memory reading the table file");
         }
     }
     if (lb__ctl_read_csv(host, p[P_FILE].str, &r2, &c2, raw, rows) != LB_OK) {
         if (raw != t) {
-            free(raw);
+            lb_host_free(host, raw);
         }
         return LB_ERROR;
     }
@@ -103,7 +103,7 @@ static lb_status table_from_file(const lb_host *host, const lb_param *p, int row
                    (1 + (size_t)cols) * sizeof(double));
             t[(size_t)r * (1 + COLS) + COLS] = p[P_N].v[0];
         }
-        free(raw);
+        lb_host_free(host, raw);
     }
     return LB_OK;
 }
@@ -317,7 +317,7 @@ static lb_status pid_setup(lb_setup *s)
     if (check_params(s, sched, &rows, &file_cols) != LB_OK) {
         return LB_ERROR;
     }
-    t = malloc((size_t)rows * (1 + COLS) * sizeof(double));
+    t = lb_host_alloc(s->host, (size_t)rows * (1 + COLS) * sizeof(double));
     if (t == NULL) {
         return lb__core_fail(s->host, "out of memory");
     }
@@ -333,7 +333,7 @@ static lb_status pid_setup(lb_setup *s)
     if (rc == LB_OK) {
         layout(s->params, sched, t, rows, &w);
     }
-    free(t);
+    lb_host_free(s->host, t);
     if (rc != LB_OK) {
         return LB_ERROR;
     }

@@ -18,7 +18,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     char *first = NULL, *second = NULL;
     lb_diag d;
 
-    if (lb_lti_load_string((const char *)data, size, "fuzz.lin.json", &set, &d) != LB_OK) {
+    if (lb_lti_load_string(NULL, (const char *)data, size, "fuzz.lin.json", &set, &d) != LB_OK) {
         return 0;
     }
     if (lb_lti_write_string(set, &first, &d) != LB_OK) {
@@ -28,7 +28,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         lb_lti_set_destroy(set);
         return 0;
     }
-    if (lb_lti_load_string(first, strlen(first), "fuzz.lin.json", &back, &d) != LB_OK) {
+    if (lb_lti_load_string(NULL, first, strlen(first), "fuzz.lin.json", &back, &d) != LB_OK) {
         fuzz_fail("the written text does not read back", d.message, first);
     }
     if (lb_lti_write_string(back, &second, &d) != LB_OK) {
@@ -37,8 +37,8 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     if (strcmp(first, second) != 0) {
         fuzz_fail("write(load(write(x))) differs from write(x)", first, second);
     }
-    free(first);
-    free(second);
+    lb_free(NULL, first);
+    lb_free(NULL, second);
     lb_lti_set_destroy(back);
     lb_lti_set_destroy(set);
     return 0;

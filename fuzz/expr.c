@@ -4,6 +4,10 @@
  * K, a row v and the run-time variables u and t), and compiled into a scalar program over u
  * (width 3) and t, which is evaluated too.
  *
+ * The tree evaluator runs within the default budget of a diagram's parameters (lb_limits_init:
+ * expr_flops, memory), as `limber` evaluates them; a text the budget refuses
+ * (`ones(2048)*ones(2048)`) is a clean error, not a timeout.
+ *
  * Oracles: no crash, leak or undefined behaviour; a successful evaluation returns a value whose
  * shape fits its storage; and when both the program and the tree give a scalar, they give the
  * same number (expr.h: the two implementations keep one semantics), bit for bit, or both NaN.
@@ -12,6 +16,7 @@
 #include <string.h>
 
 #include "engine/expr/expr.h"
+#include "limber/limber.h"
 #include "fuzz/fuzz.h"
 
 enum { MAX_TEXT = 4096 };
@@ -51,6 +56,19 @@ static int lookup_all(void *user, const char *n, const lb_value **out)
     return lookup_params(user, n, out);
 }
 
+/* The budget limber gives one parameter's evaluation under the default limits. */
+static void limits_budget(lb_expr_budget *b, double *total, size_t *bytes)
+{
+    lb_limits lim;
+    lb_limits_init(&lim);
+    memset(b, 0, sizeof *b);
+    b->flops = lim.expr_flops;
+    b->flops_total = lim.expr_flops_total;
+    b->total = total;
+    b->bytes_limit = (size_t)lim.memory;
+    b->bytes = bytes;
+}
+
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 {
     static const char *const vars[] = {"u"};
@@ -61,6 +79,9 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     lb_expr_error err;
     lb_value val = {0, 0, NULL, NULL};
     int tree_ok;
+    lb_expr_budget budget;
+    double total = 0.0;
+    size_t bytes = 0;
 
     if (size > MAX_TEXT) {
         return 0;
@@ -75,11 +96,14 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
             fuzz_fail("a NULL name in the name list", text, NULL);
         }
     }
-    tree_ok = lb__expr_eval(e, lookup_all, NULL, &val, &err) == LB_OK;
+    limits_budget(&budget, &total, &bytes);
+    tree_ok = lb__expr_eval_budget(e, lookup_all, NULL, &budget, &val, &err) == LB_OK;
     if (tree_ok && (val.rows < 0 || val.cols < 0 || (val.rows * val.cols > 0 && val.v == NULL))) {
         fuzz_fail("an evaluation returned an impossible value", text, NULL);
     }
-    if (lb__expr_compile_scalar(e, vars, widths, 1, lookup_params, NULL, &p, &err) == LB_OK) {
+    limits_budget(&budget, &total, &bytes);
+    if (lb__expr_compile_scalar_budget(e, vars, widths, 1, lookup_params, NULL, &budget, &p,
+                                       &err) == LB_OK) {
         double r = lb__expr_prog_eval(p, t_v, u_v);
         if (tree_ok && val.rows == 1 && val.cols == 1) {
             double s = val.v[0];

@@ -5,6 +5,7 @@
  * suite and the block tests check a block against the compiler and the noise of a diagram.
  */
 #include <stdarg.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -36,15 +37,20 @@ static void host_log(void *data, lb_log_level level, const char *fmt, ...)
 
 lb_expr_prog *lb__host_expr_compile(const lb_allocator *alloc, const char *text,
                                     const char *const *vars, const int *widths, int n_vars,
-                                    lb_expr_lookup lookup, void *scope, char *msg, size_t msg_size,
-                                    lb_status *status)
+                                    lb_expr_lookup lookup, void *scope, double flops, char *msg,
+                                    size_t msg_size, lb_status *status)
 {
     lb_expr *e = NULL;
     lb_expr_prog *prog = NULL;
     lb_expr_error err = {0, ""};
+    lb_expr_budget budget;
     lb_status st = lb__expr_parse(alloc, text, &e, &err);
+    memset(&budget, 0, sizeof budget);
+    budget.flops = flops;
+    budget.bytes_limit = SIZE_MAX;
     if (st == LB_OK) {
-        st = lb__expr_compile_scalar(e, vars, widths, n_vars, lookup, scope, &prog, &err);
+        st = lb__expr_compile_scalar_budget(e, vars, widths, n_vars, lookup, scope, &budget,
+                                            &prog, &err);
     }
     lb__expr_free(e);
     if (status) {
@@ -71,8 +77,11 @@ static lb_expr_fn *host_expr_compile(void *data, const char *text, const char *c
     lb_system *sys = in->sys;
     char msg[700];
     lb_status st = LB_OK;
-    lb_expr_prog *prog = lb__host_expr_compile(&sys->ctx->alloc, text, vars, widths, n_vars,
-                                               lb__scope_lookup, in->scope, msg, sizeof msg, &st);
+    lb_limits lim;
+    lb_expr_prog *prog;
+    lb_context_get_limits(sys->ctx, &lim);
+    prog = lb__host_expr_compile(&sys->ctx->alloc, text, vars, widths, n_vars, lb__scope_lookup,
+                                 in->scope, lim.expr_flops, msg, sizeof msg, &st);
     if (!prog) {
         if (st == LB_ERR_NOMEM && c->run) {
             c->run->nomem = 1; /* the engine's memory, not the block's expression */

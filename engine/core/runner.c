@@ -42,6 +42,14 @@ static void host_log(void *data, lb_log_level level, const char *fmt, ...)
     va_end(ap);
 }
 
+/* Outside a context the default limit of one expression's work holds (budget.c). */
+static double runner_flops(void)
+{
+    lb_limits lim;
+    lb_limits_init(&lim);
+    return lim.expr_flops;
+}
+
 static lb_expr_fn *host_compile(void *data, const char *text, const char *const *vars,
                                 const int *widths, int n_vars)
 {
@@ -63,7 +71,8 @@ static lb_expr_fn *host_compile(void *data, const char *text, const char *const 
     }
     /* Outside a diagram there are no other names than the variables. */
     prog =
-        lb__host_expr_compile(r->alloc, text, vars, widths, n_vars, NULL, NULL, msg, sizeof msg, NULL);
+        lb__host_expr_compile(r->alloc, text, vars, widths, n_vars, NULL, NULL, runner_flops(), msg,
+                              sizeof msg, NULL);
     if (!prog) {
         host_log(r, LB_LOG_ERROR, "%s", msg);
         return NULL;

@@ -389,7 +389,16 @@ lb_status lb__expr_compile_scalar(const lb_expr *e, const char *const *vars, con
                                   int n_vars, lb_expr_lookup lookup, void *user,
                                   lb_expr_prog **out, lb_expr_error *err)
 {
+    return lb__expr_compile_scalar_budget(e, vars, widths, n_vars, lookup, user, NULL, out, err);
+}
+
+lb_status lb__expr_compile_scalar_budget(const lb_expr *e, const char *const *vars,
+                                         const int *widths, int n_vars, lb_expr_lookup lookup,
+                                         void *user, lb_expr_budget *budget, lb_expr_prog **out,
+                                         lb_expr_error *err)
+{
     compiler c;
+    double work = 0;
     int rc;
     *out = NULL;
     if (err) {
@@ -408,6 +417,8 @@ lb_status lb__expr_compile_scalar(const lb_expr *e, const char *const *vars, con
     c.ctx.lookup = lookup;
     c.ctx.user = user;
     c.ctx.err = err;
+    c.ctx.budget = budget;
+    c.ctx.work = &work;
     rc = setup_vars(&c, widths, n_vars);
     if (rc == LB_OK) {
         c.runtime = lb__expr_malloc(e->alloc, (size_t)e->n_nodes + 1);

@@ -1,0 +1,7 @@
+<!-- A Fcn block's constant part folded when it compiles: 2048^3 = 8.6e9 operations (minutes per
+     run before its compile was held to the limit expr_flops). -->
+<diagram schema="1" name="limit_expr_fcn">
+  <block name="s" type="Sine"/>
+  <block name="f" type="Fcn"><param name="expr" value="u + max(max(ones(2048)*ones(2048)))"/></block>
+  <connect from="s.y" to="f.u"/>
+</diagram>

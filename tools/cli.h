@@ -34,9 +34,10 @@ int cmd_draw(int argc, char **argv);
 int cli_plot_csv(const char *csv, const char *out, const char *diagram);
 /* 1 when out names a format limber plot writes. */
 int cli_plot_format_ok(const char *out);
-/* limber lti COMMAND --plot OUT: 1 when the command has a picture and out a format (else a
- * message and 0); cli_plot_lti draws the command's CSV text (tools/plot_lti.c). */
-int cli_plot_lti_ok(const char *command, const char *out);
+/* limber lti COMMAND --plot OUT: 1 when out names a format (else a message and 0); which
+ * commands take --plot is their option tables' to say (tools/cmd_lti.c). cli_plot_lti draws the
+ * command's CSV text (tools/plot_lti.c). */
+int cli_plot_lti_ok(const char *out);
 int cli_plot_lti(const char *command, const char *text, const char *out, const char *lin);
 
 int cmd_completion(int argc, char **argv); /* tools/completion.c */

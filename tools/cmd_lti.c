@@ -1527,7 +1527,7 @@ int cmd_lti(int argc, char **argv)
     if (rc != CLI_OK) {
         return rc == CLI_HELP_SHOWN ? CLI_OK : rc;
     }
-    if (a.plot && !cli_plot_lti_ok(a.command, a.plot)) {
+    if (a.plot && !cli_plot_lti_ok(a.plot)) {
         return CLI_BAD_INPUT;
     }
     memset(&R, 0, sizeof R);

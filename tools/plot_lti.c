@@ -174,18 +174,8 @@ static int draw(const char *command, const lti_table *t, const char *out, const 
     return rc;
 }
 
-int cli_plot_lti_ok(const char *command, const char *out)
+int cli_plot_lti_ok(const char *out)
 {
-    static const char *const names[] = {"bode", "nichols", "poles", "step", "impulse"};
-    int known = 0;
-    for (size_t i = 0; i < sizeof names / sizeof names[0]; i++) {
-        known |= strcmp(command, names[i]) == 0;
-    }
-    if (!known) {
-        fprintf(stderr, "limber lti: --plot draws bode, nichols, poles, step and impulse, not "
-                        "'%s'\n", command);
-        return 0;
-    }
     if (!cli_chart_device(out)) {
         fprintf(stderr, "limber lti: cannot tell the format of '%s': name it .png, .svg or "
                         ".pdf\n", out);

@@ -251,6 +251,25 @@ static void dist_text(const mc_dist *d, const char *kind, char *buf, size_t size
     }
 }
 
+/* The numbers of a distribution with fixed arguments: the attributes of names after "name" and
+ * "dist", each required, into d->v in that order. */
+static int fixed_numbers(const reader *R, xmlNodePtr n, const char *const *names, mc_dist *d)
+{
+    int k = 0, rc = check_attrs(R, n, names);
+    while (names[2 + k]) {
+        k++;
+    }
+    if (rc == CLI_OK) {
+        d->v = calloc((size_t)k, sizeof *d->v);
+        d->n = k;
+        rc = d->v ? CLI_OK : fail(R, n, NULL, "out of memory");
+    }
+    for (int i = 0; rc == CLI_OK && i < k; i++) {
+        rc = number_attr(R, n, names[2 + i], &d->v[i], 1);
+    }
+    return rc;
+}
+
 static int read_vary(const reader *R, xmlNodePtr n, mc_campaign_file *f)
 {
     static const char *const kinds[] = {"normal",      "uniform",   "list",
@@ -292,27 +311,13 @@ static int read_vary(const reader *R, xmlNodePtr n, mc_campaign_file *f)
         switch (p->d.kind) {
         case MC_DIST_NORMAL:
         case MC_DIST_LOGNORMAL:
-            p->d.v = calloc(2, sizeof *p->d.v);
-            p->d.n = 2;
-            rc = check_attrs(R, n, a_mu_sigma);
-            rc = rc ? rc : number_attr(R, n, "mu", &p->d.v[0], 1);
-            rc = rc ? rc : number_attr(R, n, "sigma", &p->d.v[1], 1);
+            rc = fixed_numbers(R, n, a_mu_sigma, &p->d);
             break;
         case MC_DIST_UNIFORM:
-            p->d.v = calloc(2, sizeof *p->d.v);
-            p->d.n = 2;
-            rc = check_attrs(R, n, a_ab);
-            rc = rc ? rc : number_attr(R, n, "a", &p->d.v[0], 1);
-            rc = rc ? rc : number_attr(R, n, "b", &p->d.v[1], 1);
+            rc = fixed_numbers(R, n, a_ab, &p->d);
             break;
         case MC_DIST_TRUNCNORMAL:
-            p->d.v = calloc(4, sizeof *p->d.v);
-            p->d.n = 4;
-            rc = check_attrs(R, n, a_trunc);
-            rc = rc ? rc : number_attr(R, n, "mu", &p->d.v[0], 1);
-            rc = rc ? rc : number_attr(R, n, "sigma", &p->d.v[1], 1);
-            rc = rc ? rc : number_attr(R, n, "a", &p->d.v[2], 1);
-            rc = rc ? rc : number_attr(R, n, "b", &p->d.v[3], 1);
+            rc = fixed_numbers(R, n, a_trunc, &p->d);
             break;
         case MC_DIST_LIST:
             rc = check_attrs(R, n, a_list);

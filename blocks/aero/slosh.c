@@ -9,95 +9,22 @@
 #include "limber/blockutil.h"
 
 #include <math.h>
-#include <string.h>
 
-enum { P_TANK = 0, P_MODEL, P_R, P_XTANK, P_XCG, P_RHO, P_DAMPING, P_NU, P_STATE0, P_TABLE };
+enum { P_STATE0 = LB__SLOSH_P_STATE0, P_TABLE = LB__SLOSH_P_TABLE };
 enum { U_H = 0, U_A, U_ALAT, U_QDOT };
 enum { Y_FX = 0, Y_FZ, Y_MY, Y_LOAD, Y_STATE, Y_INFO, N_OUT };
 
-typedef struct slosh_work {
-    int sphere;   /* 1: spherical tank */
-    int spring;   /* 1: spring-mass states (displacement), 0: pendulum (angle) */
-    double R, x_tank, x_cg, rho, nu;
-    double zeta;  /* given damping ratio, or < 0 for the empirical one */
-} slosh_work;
-
-/* The analog at the current fill and acceleration, with everything the equations need. */
-typedef struct slosh_now {
-    lb__aero_slosh_mode m;
-    double a;       /* axial acceleration, clamped at 0 (no settling: no restoring force) */
-    double w2;      /* omega_1^2 */
-    double zw2;     /* 2 zeta omega_1 */
-    double zeta;
-    double r_hinge; /* body-x of the hinge, x_cg - station (positive ahead of the CG) */
-    double r_mass;  /* body-x of the slosh mass */
-} slosh_now;
-
-static int tank_kind(const char *s)
-{
-    return strcmp(s, "cylinder") == 0 ? 0 : (strcmp(s, "sphere") == 0 ? 1 : -1);
-}
-
-static int model_kind(const char *s)
-{
-    return strcmp(s, "pendulum") == 0 ? 0 : (strcmp(s, "spring") == 0 ? 1 : -1);
-}
-
-static slosh_now slosh_eval(const slosh_work *w, const lb_param *table, double h, double a)
-{
-    slosh_now n;
-    n.a = a > 0.0 ? a : 0.0;
-    if (w->sphere) {
-        int cols = table->cols;
-        int given = lb_param_numel(table) > 0;
-        lb__aero_slosh_sphere(w->R, h, w->rho, given ? table->v : NULL,
-                              given ? table->v + cols : NULL, cols, &n.m);
-    } else {
-        lb__aero_slosh_cylinder(w->R, h, w->rho, &n.m);
-    }
-    n.w2 = n.m.lambda * n.a / w->R;
-    n.zeta = w->zeta >= 0.0 ? w->zeta : lb__aero_slosh_damping(w->R, n.a, w->nu);
-    n.zw2 = 2.0 * n.zeta * sqrt(n.w2);
-    n.r_hinge = w->x_cg - (w->x_tank - n.m.h_hinge);
-    n.r_mass = w->x_cg - (w->x_tank - n.m.h_mass);
-    return n;
-}
+typedef lb__aero_slosh_tank slosh_work;
+typedef lb__aero_slosh_now slosh_now;
 
 static lb_status slosh_setup(lb_setup *s)
 {
-    const lb_param *pr = s->params;
-    const int scalars[] = {P_R, P_XTANK, P_XCG, P_RHO, P_NU, P_STATE0};
-    if (tank_kind(pr[P_TANK].str) < 0 || model_kind(pr[P_MODEL].str) < 0) {
-        return lb_block_fail(s->host, "parameter 'tank' must be \"cylinder\" or \"sphere\" and "
-                                      "'model' \"pendulum\" or \"spring\"");
+    const lb_param *p0 = &s->params[P_STATE0];
+    if (lb__aero_slosh_check(s) != LB_OK) {
+        return LB_ERROR;
     }
-    for (size_t k = 0; k < sizeof scalars / sizeof scalars[0]; k++) {
-        const lb_param *p = &pr[scalars[k]];
-        if (lb_param_numel(p) != 1 || !isfinite(p->v[0])) {
-            return lb_block_fail(s->host, "parameter '%s' must be a finite scalar",
-                                 s->type->params[scalars[k]].name);
-        }
-    }
-    if (!(pr[P_R].v[0] > 0.0) || !(pr[P_RHO].v[0] > 0.0) || !(pr[P_NU].v[0] > 0.0)) {
-        return lb_block_fail(s->host, "parameters 'R', 'rho_liquid' and 'viscosity' must be > 0");
-    }
-    if (lb_param_numel(&pr[P_DAMPING]) > 1 ||
-        (lb_param_numel(&pr[P_DAMPING]) == 1 && !(pr[P_DAMPING].v[0] >= 0.0))) {
-        return lb_block_fail(s->host, "parameter 'damping' must be empty (empirical) or a "
-                                      "damping ratio >= 0");
-    }
-    if (lb_param_numel(&pr[P_TABLE]) > 0) {
-        const lb_param *t = &pr[P_TABLE];
-        if (t->rows != 2 || t->cols < 2) {
-            return lb_block_fail(s->host, "parameter 'sphere_table' must be 2 x n: fill "
-                                          "fractions h/(2R), then omega^2 R / a");
-        }
-        for (int k = 0; k < t->cols; k++) {
-            if (!(t->v[t->cols + k] > 0.0) || (k > 0 && !(t->v[k] > t->v[k - 1]))) {
-                return lb_block_fail(s->host, "parameter 'sphere_table': fill fractions must "
-                                              "increase and omega^2 R / a be > 0");
-            }
-        }
+    if (lb_param_numel(p0) != 1 || !isfinite(p0->v[0])) {
+        return lb_block_fail(s->host, "parameter 'state0' must be a finite scalar");
     }
     for (int i = 0; i < 4; i++) {
         if (s->final && s->in_width[i] != 1) {
@@ -124,14 +51,7 @@ static lb_status slosh_init(lb_block *b)
 {
     slosh_work *w = b->work;
     const lb_param *pr = b->params;
-    w->sphere = tank_kind(pr[P_TANK].str) == 1;
-    w->spring = model_kind(pr[P_MODEL].str) == 1;
-    w->R = pr[P_R].v[0];
-    w->x_tank = pr[P_XTANK].v[0];
-    w->x_cg = pr[P_XCG].v[0];
-    w->rho = pr[P_RHO].v[0];
-    w->nu = pr[P_NU].v[0];
-    w->zeta = lb_param_numel(&pr[P_DAMPING]) == 1 ? pr[P_DAMPING].v[0] : -1.0;
+    lb__aero_slosh_tank_init(pr, w);
     if (!b->restoring) {
         b->x[0] = pr[P_STATE0].v[0];
         b->x[1] = 0.0;
@@ -142,7 +62,7 @@ static lb_status slosh_init(lb_block *b)
 static lb_status slosh_outputs(lb_block *b)
 {
     const slosh_work *w = b->work;
-    slosh_now n = slosh_eval(w, &b->params[P_TABLE], b->u[U_H][0], b->u[U_A][0]);
+    slosh_now n = lb__aero_slosh_at(w, &b->params[P_TABLE], b->u[U_H][0], b->u[U_A][0]);
     double m1 = n.m.m1, Fk, Fc, My;
     if (w->spring) {
         /* Spring m1 w^2 y and dashpot at the slosh mass, plus the axial force -m1 a carried at
@@ -174,7 +94,7 @@ static lb_status slosh_outputs(lb_block *b)
 static lb_status slosh_derivatives(lb_block *b)
 {
     const slosh_work *w = b->work;
-    slosh_now n = slosh_eval(w, &b->params[P_TABLE], b->u[U_H][0], b->u[U_A][0]);
+    slosh_now n = lb__aero_slosh_at(w, &b->params[P_TABLE], b->u[U_H][0], b->u[U_A][0]);
     /* Lateral acceleration of the slosh mass's station: the tank station's plus the pitch
      * acceleration's share over the height h_mass (points ahead move along -z nose-up). */
     double a_mass = b->u[U_ALAT][0] - b->u[U_QDOT][0] * n.m.h_mass;

@@ -1,11 +1,13 @@
 /*
- * First-mode slosh analogs (docs/physics/slosh.md). Shared by the Slosh block and its tests; the
- * formulas and their sources are in slosh_model.h.
+ * First-mode slosh analogs (docs/physics/slosh.md). Shared by the Slosh and Slosh2Axis blocks;
+ * the formulas and their sources are in slosh_model.h.
  */
 #include "blocks/aero/slosh_model.h"
+#include "limber/blockutil.h"
 
 #include <math.h>
 #include <stddef.h>
+#include <string.h>
 
 #define PI 3.14159265358979323846
 
@@ -100,4 +102,91 @@ double lb__aero_slosh_damping(double R, double a, double nu)
         return 0.0;
     }
     return 0.83 * sqrt(nu / sqrt(a * R * R * R));
+}
+
+/* ---- Shared by the Slosh and Slosh2Axis blocks ------------------------------------------ */
+
+static int tank_kind(const char *s)
+{
+    return strcmp(s, "cylinder") == 0 ? 0 : (strcmp(s, "sphere") == 0 ? 1 : -1);
+}
+
+static int model_kind(const char *s)
+{
+    return strcmp(s, "pendulum") == 0 ? 0 : (strcmp(s, "spring") == 0 ? 1 : -1);
+}
+
+lb_status lb__aero_slosh_check(const lb_setup *s)
+{
+    const lb_param *pr = s->params;
+    const int scalars[] = {LB__SLOSH_P_R, LB__SLOSH_P_XTANK, LB__SLOSH_P_XCG, LB__SLOSH_P_RHO,
+                           LB__SLOSH_P_NU};
+    if (tank_kind(pr[LB__SLOSH_P_TANK].str) < 0 || model_kind(pr[LB__SLOSH_P_MODEL].str) < 0) {
+        return lb_block_fail(s->host, "parameter 'tank' must be \"cylinder\" or \"sphere\" and "
+                                      "'model' \"pendulum\" or \"spring\"");
+    }
+    for (size_t k = 0; k < sizeof scalars / sizeof scalars[0]; k++) {
+        const lb_param *p = &pr[scalars[k]];
+        if (lb_param_numel(p) != 1 || !isfinite(p->v[0])) {
+            return lb_block_fail(s->host, "parameter '%s' must be a finite scalar",
+                                 s->type->params[scalars[k]].name);
+        }
+    }
+    if (!(pr[LB__SLOSH_P_R].v[0] > 0.0) || !(pr[LB__SLOSH_P_RHO].v[0] > 0.0) ||
+        !(pr[LB__SLOSH_P_NU].v[0] > 0.0)) {
+        return lb_block_fail(s->host, "parameters 'R', 'rho_liquid' and 'viscosity' must be > 0");
+    }
+    if (lb_param_numel(&pr[LB__SLOSH_P_DAMPING]) > 1 ||
+        (lb_param_numel(&pr[LB__SLOSH_P_DAMPING]) == 1 &&
+         !(pr[LB__SLOSH_P_DAMPING].v[0] >= 0.0))) {
+        return lb_block_fail(s->host, "parameter 'damping' must be empty (empirical) or a "
+                                      "damping ratio >= 0");
+    }
+    if (lb_param_numel(&pr[LB__SLOSH_P_TABLE]) > 0) {
+        const lb_param *t = &pr[LB__SLOSH_P_TABLE];
+        if (t->rows != 2 || t->cols < 2) {
+            return lb_block_fail(s->host, "parameter 'sphere_table' must be 2 x n: fill "
+                                          "fractions h/(2R), then omega^2 R / a");
+        }
+        for (int k = 0; k < t->cols; k++) {
+            if (!(t->v[t->cols + k] > 0.0) || (k > 0 && !(t->v[k] > t->v[k - 1]))) {
+                return lb_block_fail(s->host, "parameter 'sphere_table': fill fractions must "
+                                              "increase and omega^2 R / a be > 0");
+            }
+        }
+    }
+    return LB_OK;
+}
+
+void lb__aero_slosh_tank_init(const lb_param *pr, lb__aero_slosh_tank *w)
+{
+    w->sphere = tank_kind(pr[LB__SLOSH_P_TANK].str) == 1;
+    w->spring = model_kind(pr[LB__SLOSH_P_MODEL].str) == 1;
+    w->R = pr[LB__SLOSH_P_R].v[0];
+    w->x_tank = pr[LB__SLOSH_P_XTANK].v[0];
+    w->x_cg = pr[LB__SLOSH_P_XCG].v[0];
+    w->rho = pr[LB__SLOSH_P_RHO].v[0];
+    w->nu = pr[LB__SLOSH_P_NU].v[0];
+    w->zeta = lb_param_numel(&pr[LB__SLOSH_P_DAMPING]) == 1 ? pr[LB__SLOSH_P_DAMPING].v[0] : -1.0;
+}
+
+lb__aero_slosh_now lb__aero_slosh_at(const lb__aero_slosh_tank *w, const lb_param *table,
+                                     double h, double a)
+{
+    lb__aero_slosh_now n;
+    n.a = a > 0.0 ? a : 0.0;
+    if (w->sphere) {
+        int cols = table->cols;
+        int given = lb_param_numel(table) > 0;
+        lb__aero_slosh_sphere(w->R, h, w->rho, given ? table->v : NULL,
+                              given ? table->v + cols : NULL, cols, &n.m);
+    } else {
+        lb__aero_slosh_cylinder(w->R, h, w->rho, &n.m);
+    }
+    n.w2 = n.m.lambda * n.a / w->R;
+    n.zeta = w->zeta >= 0.0 ? w->zeta : lb__aero_slosh_damping(w->R, n.a, w->nu);
+    n.zw2 = 2.0 * n.zeta * sqrt(n.w2);
+    n.r_hinge = w->x_cg - (w->x_tank - n.m.h_hinge);
+    n.r_mass = w->x_cg - (w->x_tank - n.m.h_mass);
+    return n;
 }

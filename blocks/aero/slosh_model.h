@@ -12,6 +12,8 @@
 #ifndef LIMBER_BLOCKS_AERO_SLOSH_MODEL_H
 #define LIMBER_BLOCKS_AERO_SLOSH_MODEL_H
 
+#include "limber/block.h"
+
 /* First root of J1'(x) = 0: the first antisymmetric slosh mode of an upright cylinder. */
 #define LB__AERO_XI1 1.8411837813406593
 
@@ -45,5 +47,50 @@ void lb__aero_slosh_sphere(double R, double h, double rho, const double *fill, c
  * 1962, in SP-106 ch. 4 and Dodge 2000 eq. 4.x): zeta = 0.83 sqrt(nu / sqrt(a R^3)), nu the
  * kinematic viscosity, a the axial acceleration. Returns 0 for a <= 0. */
 double lb__aero_slosh_damping(double R, double a, double nu);
+
+/* ---- What the Slosh and Slosh2Axis blocks share -------------------------------------------
+ * Both descriptors start with these parameters in this order (slosh.c, slosh_2axis.c). */
+enum {
+    LB__SLOSH_P_TANK = 0,
+    LB__SLOSH_P_MODEL,
+    LB__SLOSH_P_R,
+    LB__SLOSH_P_XTANK,
+    LB__SLOSH_P_XCG,
+    LB__SLOSH_P_RHO,
+    LB__SLOSH_P_DAMPING,
+    LB__SLOSH_P_NU,
+    LB__SLOSH_P_STATE0,
+    LB__SLOSH_P_TABLE,
+    LB__SLOSH_N_COMMON
+};
+
+/* The tank as the parameters describe it (work memory of both blocks). */
+typedef struct lb__aero_slosh_tank {
+    int sphere;  /* 1: spherical tank */
+    int spring;  /* 1: spring-mass states (displacement), 0: pendulum (angle) */
+    double R, x_tank, x_cg, rho, nu;
+    double zeta; /* given damping ratio, or < 0 for the empirical one */
+} lb__aero_slosh_tank;
+
+/* The analog at the current fill and acceleration, with everything the equations need. */
+typedef struct lb__aero_slosh_now {
+    lb__aero_slosh_mode m;
+    double a;       /* axial acceleration, clamped at 0 (no settling: no restoring force) */
+    double w2;      /* omega_1^2 */
+    double zw2;     /* 2 zeta omega_1 */
+    double zeta;
+    double r_hinge; /* body-x of the hinge, x_cg - station (positive ahead of the CG) */
+    double r_mass;  /* body-x of the slosh mass */
+} lb__aero_slosh_now;
+
+/* Check the shared parameters (all but state0, which each block checks): the message names the
+ * parameter. LB_OK or LB_ERROR (logged through s->host). */
+lb_status lb__aero_slosh_check(const lb_setup *s);
+/* The tank from checked parameters. */
+void lb__aero_slosh_tank_init(const lb_param *params, lb__aero_slosh_tank *w);
+/* The analog at fill depth h and axial acceleration a; table is the sphere_table parameter.
+ * Pure. */
+lb__aero_slosh_now lb__aero_slosh_at(const lb__aero_slosh_tank *w, const lb_param *table,
+                                     double h, double a);
 
 #endif

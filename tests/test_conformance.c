@@ -71,6 +71,8 @@ static const example required[] = {
     EX("ZeroPole", ex_zero_pole),
     EX("Slosh", ex_slosh),
     EX("GimbaledEngine", ex_gimbal),
+    EX("Slosh2Axis", ex_slosh),
+    EX("GimbaledEngine2Axis", ex_gimbal),
     EX("DistributedAero", ex_dist_aero),
 };
 

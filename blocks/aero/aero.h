@@ -51,8 +51,10 @@ int lb__aero_inv3(const double *A, double *inv);
 /* Part B types (slosh, engine, actuator, aerodynamics, atmosphere) are declared below. */
 /* Slosh (docs/physics/slosh.md) */
 extern const lb_block_type lb_block_Slosh;
+extern const lb_block_type lb_block_Slosh2Axis;
 /* Engine and actuator (docs/physics/engine.md, docs/physics/actuator.md) */
 extern const lb_block_type lb_block_GimbaledEngine;
+extern const lb_block_type lb_block_GimbaledEngine2Axis;
 extern const lb_block_type lb_block_Actuator;
 /* Aerodynamics and atmosphere (docs/physics/aerodynamics.md, docs/physics/atmosphere.md) */
 extern const lb_block_type lb_block_DistributedAero;

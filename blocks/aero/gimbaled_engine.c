@@ -5,22 +5,16 @@
  * Derivation, signs and the tail-wags-dog check: docs/physics/engine.md.
  */
 #include "blocks/aero/aero.h"
+#include "blocks/aero/engine_model.h"
 #include "limber/blockutil.h"
 
 #include <math.h>
 #include <string.h>
 
-enum { P_XG = 0, P_XCG, P_MD, P_LH, P_JD, P_SMALL, P_FORCE };
 enum { U_T = 0, U_DELTA, U_DDOT };
 enum { Y_FX = 0, Y_FZ, Y_MY, Y_LOAD };
 
-typedef struct engine_work {
-    double l_cg;     /* gimbal station - x_cg, m */
-    double mlh;      /* m_d l_h, kg m */
-    double I_hinge;  /* J_d + m_d l_h^2, kg m^2: the engine's inertia about the hinge */
-    int small_angle; /* 1: F_x = T, F_z = T delta, M_y = T l_cg delta */
-    int paper_force; /* 1: F_d = M_d / l_cg (paper eq. 11); 0: F_d = m_d l_h delta'' */
-} engine_work;
+typedef lb__aero_engine_arm engine_work;
 
 static int force_kind(const char *s)
 {
@@ -43,23 +37,42 @@ static lb_status scalar_param(const lb_setup *s, int index, int nonneg)
     return LB_OK;
 }
 
-static lb_status engine_setup(lb_setup *s)
+lb_status lb__aero_engine_check(const lb_setup *s)
 {
     const lb_param *pr = s->params;
-    for (int k = P_XG; k <= P_SMALL; k++) {
-        if (scalar_param(s, k, k >= P_MD) != LB_OK) {
+    for (int k = LB__ENGINE_P_XG; k <= LB__ENGINE_P_SMALL; k++) {
+        if (scalar_param(s, k, k >= LB__ENGINE_P_MD) != LB_OK) {
             return LB_ERROR;
         }
     }
-    if (force_kind(pr[P_FORCE].str) < 0) {
+    if (force_kind(pr[LB__ENGINE_P_FORCE].str) < 0) {
         return lb_block_fail(s->host,
                              "parameter 'force_model' must be \"momentum\" or \"paper\", got "
                              "\"%s\"",
-                             pr[P_FORCE].str);
+                             pr[LB__ENGINE_P_FORCE].str);
     }
-    if (force_kind(pr[P_FORCE].str) == 1 && pr[P_XG].v[0] - pr[P_XCG].v[0] == 0.0) {
+    if (force_kind(pr[LB__ENGINE_P_FORCE].str) == 1 &&
+        pr[LB__ENGINE_P_XG].v[0] - pr[LB__ENGINE_P_XCG].v[0] == 0.0) {
         return lb_block_fail(s->host, "force_model \"paper\" divides by l_CG = x_gimbal - x_cg, "
                                       "which is zero");
+    }
+    return LB_OK;
+}
+
+void lb__aero_engine_arm_init(const lb_param *pr, lb__aero_engine_arm *w)
+{
+    double md = pr[LB__ENGINE_P_MD].v[0], lh = pr[LB__ENGINE_P_LH].v[0];
+    w->l_cg = pr[LB__ENGINE_P_XG].v[0] - pr[LB__ENGINE_P_XCG].v[0];
+    w->mlh = md * lh;
+    w->I_hinge = pr[LB__ENGINE_P_JD].v[0] + md * lh * lh;
+    w->small_angle = pr[LB__ENGINE_P_SMALL].v[0] != 0.0;
+    w->paper_force = force_kind(pr[LB__ENGINE_P_FORCE].str) == 1;
+}
+
+static lb_status engine_setup(lb_setup *s)
+{
+    if (lb__aero_engine_check(s) != LB_OK) {
+        return LB_ERROR;
     }
     for (int i = 0; i < 3; i++) {
         if (s->final && s->in_width[i] != 1) {
@@ -78,14 +91,7 @@ static lb_status engine_setup(lb_setup *s)
 
 static lb_status engine_init(lb_block *b)
 {
-    engine_work *w = b->work;
-    const lb_param *pr = b->params;
-    double md = pr[P_MD].v[0], lh = pr[P_LH].v[0];
-    w->l_cg = pr[P_XG].v[0] - pr[P_XCG].v[0];
-    w->mlh = md * lh;
-    w->I_hinge = pr[P_JD].v[0] + md * lh * lh;
-    w->small_angle = pr[P_SMALL].v[0] != 0.0;
-    w->paper_force = force_kind(pr[P_FORCE].str) == 1;
+    lb__aero_engine_arm_init(b->params, b->work);
     return LB_OK;
 }
 

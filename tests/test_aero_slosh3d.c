@@ -12,6 +12,8 @@
  *  - a conical motion at 0.5 rad tilt: the closed-form conical pendulum rate
  *    Omega^2 = a / (L cos theta), the tilt held, and the energy and the angular momentum about
  *    the tank axis conserved; a general (non-conical) motion conserves both too;
+ *  - the linear model that the linearizer takes of the exact pendulum at rest equals the
+ *    small-angle model's, and both equal the closed-form A, B, C of Slosh's equations;
  *  - bad initial states and a pendulum swung past 90 degrees are errors, not numbers;
  *  - a symmetric vehicle (RigidBody6DOF, GimbaledEngine2Axis, Slosh2Axis): the yaw-plane
  *    response to a yaw gimbal step and yaw slosh equals the pitch-plane response turned by +90
@@ -20,6 +22,7 @@
 #include <math.h>
 
 #include "aero_sim.h"
+#include "limber/linearize.h"
 #include "testlib.h"
 
 static const double PI = 3.14159265358979323846;
@@ -354,6 +357,94 @@ static void test_conical(void)
     tbl_free(&tb);
 }
 
+/* Linearize the tank held still at rest (damping 0.02) from the lateral specific force along z
+ * (signal g.y, fed by a Step that stays 0: a signal of constant sample time is not perturbed) to
+ * load_z; extra selects the model. */
+static lb_lti_set *linearize_tank(const char *extra)
+{
+    char xml[4096];
+    lb_context *ctx = lb_context_create(NULL);
+    lb_model *m = NULL;
+    lb_system *sys = NULL;
+    lb_lti_set *set = NULL;
+    lb_diag d;
+    lb_lin_options o;
+    const char *ins[1] = {"g.y"}, *outs[1] = {"p.load_z"};
+    double t = 0.5;
+    snprintf(xml, sizeof xml,
+             "<diagram schema=\"1\" name=\"lin\"><simulation stop_time=\"1\" solver=\"rk4\" "
+             "step=\"1e-3\"/>"
+             "<block name=\"h\" type=\"Constant\"><param name=\"value\" value=\"1\"/></block>"
+             "<block name=\"a\" type=\"Constant\"><param name=\"value\" value=\"10\"/></block>"
+             "<block name=\"z\" type=\"Constant\"><param name=\"value\" value=\"0\"/></block>"
+             "<block name=\"z3\" type=\"Constant\"><param name=\"value\" value=\"[0; 0; 0]\"/>"
+             "</block><block name=\"src\" type=\"Step\"><param name=\"time\" value=\"100\"/>"
+             "</block><block name=\"g\" type=\"Gain\"/><block name=\"lat\" type=\"Mux\"/>"
+             "<block name=\"p\" type=\"Slosh2Axis\"><param name=\"R\" value=\"1\"/>"
+             "<param name=\"x_tank\" value=\"30\"/><param name=\"x_cg\" value=\"20\"/>"
+             "<param name=\"damping\" value=\"0.02\"/>%s</block>"
+             "<connect from=\"h.y\" to=\"p.h\"/><connect from=\"a.y\" to=\"p.a\"/>"
+             "<connect from=\"src.y\" to=\"g.u\"/><connect from=\"z.y\" to=\"lat.u1\"/><connect from=\"g.y\" to=\"lat.u2\"/>"
+             "<connect from=\"lat.y\" to=\"p.a_lat\"/><connect from=\"z3.y\" "
+             "to=\"p.omega_dot\"/></diagram>",
+             extra);
+    lb_diag_clear(&d);
+    lb_lin_options_init(&o);
+    o.times = &t;
+    o.n_times = 1;
+    o.inputs = ins;
+    o.n_inputs = 1;
+    o.outputs = outs;
+    o.n_outputs = 1;
+    if (lb_model_load_string(ctx, xml, strlen(xml), LB_FORMAT_XML, "lin.xml", &m, &d) != LB_OK ||
+        lb_system_compile(ctx, m, &sys, &d) != LB_OK ||
+        lb_system_linearize(sys, &o, &set, &d) != LB_OK) {
+        char buf[2048];
+        lb_diag_format(&d, buf, sizeof buf);
+        fprintf(stderr, "%s\n", buf);
+        set = NULL;
+    }
+    lb_system_destroy(sys);
+    lb_model_destroy(m);
+    lb_context_destroy(ctx);
+    return set;
+}
+
+static void test_linearization(void)
+{
+    lb_lti_set *exact = linearize_tank(""), *small;
+    small = linearize_tank("<param name=\"small_angle\" value=\"1\"/>");
+    CHECK(exact && small && exact->n == 1 && small->n == 1);
+    if (exact && small && exact->n == 1 && small->n == 1 && exact->models[0]->n == 4 &&
+        small->models[0]->n == 4) {
+        const lb_lti *e = exact->models[0], *s = small->models[0];
+        /* Closed form (Slosh's equations per axis, states [sy sz sy' sz']): R = h = 1, a = 10. */
+        double lam = XI * tanh(XI), L = 1 / lam, w2 = lam * 10, zw = 2 * 0.02 * sqrt(w2);
+        double mT = 1000 * PI, m1 = mT * 2 * tanh(XI) / (XI * (XI * XI - 1));
+        double A[16] = {0, 0, 1, 0, 0, 0, 0, 1, -w2, 0, -zw, 0, 0, -w2, 0, -zw};
+        double B[4] = {0, 0, 0, -1 / L}, C[4] = {0, m1 * 10, 0, m1 * zw * L};
+        double dA = 0, dB = 0, dC = 0;
+        for (int k = 0; k < 16; k++) {
+            dA = fmax(dA, fmax(fabs(e->A[k] - A[k]), fabs(s->A[k] - A[k])) / w2);
+        }
+        for (int k = 0; k < 4; k++) {
+            dB = fmax(dB, fmax(fabs(e->B[k] - B[k]), fabs(s->B[k] - B[k])) * L);
+            dC = fmax(dC, fmax(fabs(e->C[k] - C[k]), fabs(s->C[k] - C[k])) / (m1 * 10));
+        }
+        printf("linearized at rest: exact and small-angle pendulum against the closed form, "
+               "worst relative |dA| %.2g, |dB| %.2g, |dC| %.2g, D %g %g\n",
+               dA, dB, dC, e->D[0], s->D[0]);
+        /* The linearizer's Jacobians are exact for the small-angle model (linear in the
+         * states) and accurate to its finite differences for the exact one. */
+        CHECK(dA <= 1e-6 && dB <= 1e-6 && dC <= 1e-6);
+        CHECK(e->D[0] == 0 && s->D[0] == 0);
+    } else {
+        CHECK(0);
+    }
+    lb_lti_set_destroy(exact);
+    lb_lti_set_destroy(small);
+}
+
 static void test_errors(void)
 {
     table tb;
@@ -473,6 +564,7 @@ int main(void)
     test_frequency_any_direction();
     test_free_mass_skew();
     test_conical();
+    test_linearization();
     test_errors();
     test_symmetric_vehicle();
     return lb_test_report("aero_slosh3d");

@@ -359,11 +359,10 @@ static void test_conical(void)
 
 /* Linearize the tank held still at rest (damping 0.02) from the lateral specific force along z
  * (signal g.y, fed by a Step that stays 0: a signal of constant sample time is not perturbed) to
- * load_z; extra selects the model. */
-static lb_lti_set *linearize_tank(const char *extra)
+ * load_z; extra selects the model. The set lives in ctx's memory. */
+static lb_lti_set *linearize_tank(lb_context *ctx, const char *extra)
 {
     char xml[4096];
-    lb_context *ctx = lb_context_create(NULL);
     lb_model *m = NULL;
     lb_system *sys = NULL;
     lb_lti_set *set = NULL;
@@ -406,14 +405,14 @@ static lb_lti_set *linearize_tank(const char *extra)
     }
     lb_system_destroy(sys);
     lb_model_destroy(m);
-    lb_context_destroy(ctx);
     return set;
 }
 
 static void test_linearization(void)
 {
-    lb_lti_set *exact = linearize_tank(""), *small;
-    small = linearize_tank("<param name=\"small_angle\" value=\"1\"/>");
+    lb_context *ctx = lb_context_create(NULL);
+    lb_lti_set *exact = linearize_tank(ctx, ""), *small;
+    small = linearize_tank(ctx, "<param name=\"small_angle\" value=\"1\"/>");
     CHECK(exact && small && exact->n == 1 && small->n == 1);
     if (exact && small && exact->n == 1 && small->n == 1 && exact->models[0]->n == 4 &&
         small->models[0]->n == 4) {
@@ -443,6 +442,7 @@ static void test_linearization(void)
     }
     lb_lti_set_destroy(exact);
     lb_lti_set_destroy(small);
+    lb_context_destroy(ctx);
 }
 
 static void test_errors(void)

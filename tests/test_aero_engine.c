@@ -176,8 +176,8 @@ static void test_centre_of_percussion(void)
 }
 
 /* One evaluation of GimbaledEngine2Axis on constant inputs: F (3), M (3), load_y, load_z. */
-static int engine2_once(const char *params, double T, double dy, double dz, double ddy,
-                        double ddz, double out[8])
+static int engine2_once(const char *params, double T, double dy, double dz, double ddy, double ddz,
+                        double out[8])
 {
     table tb;
     int ok = run_xmlf(&tb,
@@ -231,7 +231,9 @@ static void test_2axis_single_plane(void)
 }
 
 /* Both angles, hinge off the axis: F = T d + F_d and M = r x T d + M_d by hand. */
-#define OFFAXIS GEOM INERTIA "<param name=\"y_gimbal\" value=\"0.4\"/><param name=\"z_gimbal\" value=\"-0.3\"/>"
+#define OFFAXIS                                                                                    \
+    GEOM INERTIA "<param name=\"y_gimbal\" value=\"0.4\"/><param name=\"z_gimbal\" "               \
+                 "value=\"-0.3\"/>"
 
 static void test_2axis_hand(void)
 {
@@ -250,9 +252,9 @@ static void test_2axis_hand(void)
         M[0] = r[1] * F[2] - r[2] * F[1];
         M[1] = r[2] * T * d[0] - r[0] * T * d[2] + Mdy;
         M[2] = r[0] * T * d[1] - r[1] * T * d[0] + Mdz;
-        CHECK(engine2_once(paper ? OFFAXIS "<param name=\"force_model\" value=\"paper\"/>"
-                                 : OFFAXIS,
-                           T, dy, dz, ddy, ddz, y));
+        CHECK(
+            engine2_once(paper ? OFFAXIS "<param name=\"force_model\" value=\"paper\"/>" : OFFAXIS,
+                         T, dy, dz, ddy, ddz, y));
         for (int k = 0; k < 3; k++) {
             CHECK_NEAR(y[k], F[k], 1e-12 * T);
             CHECK_NEAR(y[3 + k], M[k], 1e-12 * T * l);
@@ -283,11 +285,13 @@ static void test_2axis_rotated(void)
     for (int paper = 0; paper < 2; paper++) {
         char p1[512], p2[512];
         const char *fm = paper ? "<param name=\"force_model\" value=\"paper\"/>" : "";
-        snprintf(p1, sizeof p1, GEOM INERTIA "%s<param name=\"y_gimbal\" value=\"0.4\"/>"
-                                             "<param name=\"z_gimbal\" value=\"-0.3\"/>",
+        snprintf(p1, sizeof p1,
+                 GEOM INERTIA "%s<param name=\"y_gimbal\" value=\"0.4\"/>"
+                              "<param name=\"z_gimbal\" value=\"-0.3\"/>",
                  fm);
-        snprintf(p2, sizeof p2, GEOM INERTIA "%s<param name=\"y_gimbal\" value=\"0.3\"/>"
-                                             "<param name=\"z_gimbal\" value=\"0.4\"/>",
+        snprintf(p2, sizeof p2,
+                 GEOM INERTIA "%s<param name=\"y_gimbal\" value=\"0.3\"/>"
+                              "<param name=\"z_gimbal\" value=\"0.4\"/>",
                  fm);
         CHECK(engine2_once(p1, T, dy, dz, ddy, ddz, y));
         CHECK(engine2_once(p2, T, -dz, dy, -ddz, ddy, yr));
@@ -319,8 +323,10 @@ static void test_roll(void)
                    "</block><block name=\"cmd\" type=\"Constant\"><param name=\"value\" "
                    "value=\"%.17g\"/></block><block name=\"acc\" type=\"Constant\"><param "
                    "name=\"value\" value=\"%.17g\"/></block>"
-                   "<block name=\"mix\" type=\"Gain\"><param name=\"K\" value=\"[1; -1]\"/><param name=\"multiplication\" value=\"matrix\"/></block>"
-                   "<block name=\"mixa\" type=\"Gain\"><param name=\"K\" value=\"[1; -1]\"/><param name=\"multiplication\" value=\"matrix\"/></block>"
+                   "<block name=\"mix\" type=\"Gain\"><param name=\"K\" value=\"[1; -1]\"/><param "
+                   "name=\"multiplication\" value=\"matrix\"/></block>"
+                   "<block name=\"mixa\" type=\"Gain\"><param name=\"K\" value=\"[1; -1]\"/><param "
+                   "name=\"multiplication\" value=\"matrix\"/></block>"
                    "<block name=\"d\" type=\"Demux\"/><block name=\"da\" type=\"Demux\"/>"
                    "<block name=\"e1\" type=\"GimbaledEngine2Axis\">" GEOM INERTIA
                    "<param name=\"y_gimbal\" value=\"%g\"/></block>"
@@ -400,11 +406,13 @@ static void test_roll(void)
             } else {
                 /* Exact: sum r_i x T d_i with d_i = (1, -tan dz_i, tan dy_i) / norm. */
                 const double pos[4][2] = {{rho, 0}, {0, rho}, {-rho, 0}, {0, -rho}};
-                const double ang[4][2] = {{dp + dr, dyaw}, {dp, dyaw + dr}, {dp - dr, dyaw},
-                                          {dp, dyaw - dr}};
+                const double ang[4][2] = {
+                    {dp + dr, dyaw}, {dp, dyaw + dr}, {dp - dr, dyaw}, {dp, dyaw - dr}};
                 for (int e = 0; e < 4; e++) {
-                    double ty = tan(ang[e][0]), tz = tan(ang[e][1]), n = sqrt(1 + ty * ty + tz * tz);
-                    double f[3] = {T / n, -T * tz / n, T * ty / n}, rr[3] = {-l, pos[e][0], pos[e][1]};
+                    double ty = tan(ang[e][0]), tz = tan(ang[e][1]),
+                           n = sqrt(1 + ty * ty + tz * tz);
+                    double f[3] = {T / n, -T * tz / n, T * ty / n},
+                           rr[3] = {-l, pos[e][0], pos[e][1]};
                     for (int k = 0; k < 3; k++) {
                         Fh[k] += f[k];
                     }

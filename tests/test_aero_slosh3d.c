@@ -96,13 +96,13 @@ static void check_plane_limit(const char *what, const char *common, const char *
     if (tb.rows == 301 && tb.width == N_LIMIT_COLS) {
         /* [Slosh column, Slosh2Axis column, sign]: p1 in the same plane, p2 turned about x. */
         const int pairs[][3] = {
-            {S_FX, P1_F, 1},      {S_FZ, P1_F + 2, 1},   {S_MY, P1_M + 1, 1},
-            {S_X, P1_X + 1, 1},   {S_XD, P1_X + 3, 1},   {S_LOAD, P1_LOADZ, 1},
-            {S_FX, P2_F, 1},      {S_FZ, P2_F + 1, -1},  {S_MY, P2_M + 2, 1},
-            {S_X, P2_X, -1},      {S_XD, P2_X + 2, -1},  {S_LOAD, P2_LOADY, -1},
+            {S_FX, P1_F, 1},    {S_FZ, P1_F + 2, 1},  {S_MY, P1_M + 1, 1},
+            {S_X, P1_X + 1, 1}, {S_XD, P1_X + 3, 1},  {S_LOAD, P1_LOADZ, 1},
+            {S_FX, P2_F, 1},    {S_FZ, P2_F + 1, -1}, {S_MY, P2_M + 2, 1},
+            {S_X, P2_X, -1},    {S_XD, P2_X + 2, -1}, {S_LOAD, P2_LOADY, -1},
         };
         /* Columns that must stay zero: p1's y axis and roll, p2's z axis and roll. */
-        const int zeros[] = {P1_F + 1, P1_M, P1_M + 2, P1_X, P1_X + 2,
+        const int zeros[] = {P1_F + 1, P1_M, P1_M + 2, P1_X,     P1_X + 2,
                              P2_F + 2, P2_M, P2_M + 1, P2_X + 1, P2_X + 3};
         double worst = 0, scale, d;
         for (size_t k = 0; k < sizeof pairs / sizeof pairs[0]; k++) {
@@ -267,8 +267,7 @@ static void test_free_mass_skew(void)
             free(par);
             printf("%s on a free mass, toward 120 deg: omega = %.8f (formula %.8f, rel. error "
                    "%.2g), max |momentum| / scale = %.2g\n",
-                   k == 0 ? "pendulum" : "spring", w, w_ref, fabs(w - w_ref) / w_ref,
-                   pmax / scale);
+                   k == 0 ? "pendulum" : "spring", w, w_ref, fabs(w - w_ref) / w_ref, pmax / scale);
             CHECK_NEAR(w, w_ref, 1e-6 * w_ref);
             CHECK(pmax <= 1e-10 * scale);
             CHECK(fabs(w - sqrt(a / L)) > 0.1 * w_ref);
@@ -292,7 +291,7 @@ static void pendulum_invariants(const table *tb, int r, double L, double a, doub
 static void test_conical(void)
 {
     const double a = 10, theta = 0.5;
-    const double L = 1 / (XI * tanh(XI)); /* R / lambda, R = h = 1 */
+    const double L = 1 / (XI * tanh(XI));         /* R / lambda, R = h = 1 */
     const double Om = sqrt(a / (L * cos(theta))); /* the conical pendulum */
     char r0[64], s0[64];
     table tb;
@@ -319,8 +318,8 @@ static void test_conical(void)
             printf("conical pendulum at 0.5 rad: rate %.10f rad/s (closed form %.10f, rel. "
                    "error %.2g; the linear model would give %.6f), tilt error %.2g, energy "
                    "drift %.2g, axial angular momentum drift %.2g (relative)\n",
-                   Om_meas, Om, fabs(Om_meas - Om) / Om, sqrt(a / L), dtilt,
-                   dE / fabs(a * L), dL / fabs(L0));
+                   Om_meas, Om, fabs(Om_meas - Om) / Om, sqrt(a / L), dtilt, dE / fabs(a * L),
+                   dL / fabs(L0));
             CHECK_NEAR(Om_meas, Om, 1e-9 * Om);
             CHECK(dtilt <= 1e-9);
             CHECK(dE <= 1e-10 * fabs(a * L));
@@ -383,7 +382,8 @@ static lb_lti_set *linearize_tank(lb_context *ctx, const char *extra)
              "<param name=\"x_tank\" value=\"30\"/><param name=\"x_cg\" value=\"20\"/>"
              "<param name=\"damping\" value=\"0.02\"/>%s</block>"
              "<connect from=\"h.y\" to=\"p.h\"/><connect from=\"a.y\" to=\"p.a\"/>"
-             "<connect from=\"src.y\" to=\"g.u\"/><connect from=\"z.y\" to=\"lat.u1\"/><connect from=\"g.y\" to=\"lat.u2\"/>"
+             "<connect from=\"src.y\" to=\"g.u\"/><connect from=\"z.y\" to=\"lat.u1\"/><connect "
+             "from=\"g.y\" to=\"lat.u2\"/>"
              "<connect from=\"lat.y\" to=\"p.a_lat\"/><connect from=\"z3.y\" "
              "to=\"p.omega_dot\"/></diagram>",
              extra);
@@ -455,8 +455,8 @@ static void test_errors(void)
     CHECK(!run_fixed_tank("[0.5 0]", "[20 0]", "", 1, 1e-3, &tb));
     tbl_free(&tb);
     /* The same state is fine for the linearised model (it has no 90-degree limit). */
-    CHECK(run_fixed_tank("[0.5 0]", "[20 0]", "<param name=\"small_angle\" value=\"1\"/>", 1,
-                         1e-3, &tb));
+    CHECK(run_fixed_tank("[0.5 0]", "[20 0]", "<param name=\"small_angle\" value=\"1\"/>", 1, 1e-3,
+                         &tb));
     tbl_free(&tb);
     CHECK(!run_fixed_tank("[0 0 0]", "0", "", 1, 1e-3, &tb));
     tbl_free(&tb);
@@ -527,9 +527,8 @@ static void test_symmetric_vehicle(void)
          * column, sign] for V (0..2), omega (3..5), euler (6..8: the pitch angle becomes the
          * yaw angle), slosh state (9..12: [sy sz] -> [-sz sy]), engine M (13..15), slosh F
          * (16..18). */
-        const int map[][3] = {{0, 0, 1},    {2, 1, -1},   {4, 5, 1},  {7, 8, 1},
-                              {10, 9, -1},  {12, 11, -1}, {14, 15, 1}, {16, 16, 1},
-                              {18, 17, -1}};
+        const int map[][3] = {{0, 0, 1},    {2, 1, -1},  {4, 5, 1},   {7, 8, 1},   {10, 9, -1},
+                              {12, 11, -1}, {14, 15, 1}, {16, 16, 1}, {18, 17, -1}};
         const int zero_p[] = {1, 3, 5, 6, 8, 9, 11, 13, 15, 17};
         const int zero_y[] = {2, 3, 4, 6, 7, 10, 12, 13, 14, 18};
         double worst = 0;

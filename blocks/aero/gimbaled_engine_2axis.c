@@ -76,8 +76,9 @@ static lb_status engine2_outputs(lb_block *b)
         double cy = cos(dy), sy = sin(dy), cz = cos(dz), sz = sin(dz);
         double norm = sqrt(cy * cy + sy * sy * cz * cz);
         if (!(norm > 1e-12)) {
-            return lb_block_fail(b->host, "gimbal angles delta_y = %g and delta_z = %g rad leave "
-                                          "no thrust direction (both at 90 degrees)",
+            return lb_block_fail(b->host,
+                                 "gimbal angles delta_y = %g and delta_z = %g rad leave "
+                                 "no thrust direction (both at 90 degrees)",
                                  dy, dz);
         }
         d[0] = cy * cz / norm, d[1] = -cy * sz / norm, d[2] = sy * cz / norm;

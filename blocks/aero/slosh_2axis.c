@@ -11,8 +11,13 @@
 
 #include <math.h>
 
-enum { P_STATE0 = LB__SLOSH_P_STATE0, P_TABLE = LB__SLOSH_P_TABLE, P_RATE0 = LB__SLOSH_N_COMMON,
-       P_SMALL, N_PARAMS };
+enum {
+    P_STATE0 = LB__SLOSH_P_STATE0,
+    P_TABLE = LB__SLOSH_P_TABLE,
+    P_RATE0 = LB__SLOSH_N_COMMON,
+    P_SMALL,
+    N_PARAMS
+};
 enum { U_H = 0, U_A, U_ALAT, U_OMEGA_DOT, N_IN };
 enum { Y_F = 0, Y_M, Y_LOAD_Y, Y_LOAD_Z, Y_STATE, Y_INFO, N_OUT };
 
@@ -51,8 +56,9 @@ static lb_status slosh2_setup(lb_setup *s)
         const lb_param *p = &pr[vec[k]];
         int n = lb_param_numel(p);
         if ((n != 1 && n != 2) || !isfinite(p->v[0]) || !isfinite(p->v[n - 1])) {
-            return lb_block_fail(s->host, "parameter '%s' must be a finite scalar or a "
-                                          "[y z] pair",
+            return lb_block_fail(s->host,
+                                 "parameter '%s' must be a finite scalar or a "
+                                 "[y z] pair",
                                  s->type->params[vec[k]].name);
         }
     }
@@ -157,8 +163,8 @@ static lb_status pendulum_outputs(const lb_block *b, const lb__aero_slosh_now *n
 static lb_status slosh2_outputs(lb_block *b)
 {
     const slosh2_work *w = b->work;
-    lb__aero_slosh_now n = lb__aero_slosh_at(&w->tank, &b->params[P_TABLE], b->u[U_H][0],
-                                             b->u[U_A][0]);
+    lb__aero_slosh_now n =
+        lb__aero_slosh_at(&w->tank, &b->params[P_TABLE], b->u[U_H][0], b->u[U_A][0]);
     double m1 = n.m.m1, *F = b->y[Y_F], *M = b->y[Y_M];
     if (w->tank.spring || w->small_angle) {
         /* Two copies of Slosh's equations, one per lateral axis; the y axis is the z axis turned
@@ -205,8 +211,8 @@ static lb_status slosh2_outputs(lb_block *b)
 static lb_status slosh2_derivatives(lb_block *b)
 {
     const slosh2_work *w = b->work;
-    lb__aero_slosh_now n = lb__aero_slosh_at(&w->tank, &b->params[P_TABLE], b->u[U_H][0],
-                                             b->u[U_A][0]);
+    lb__aero_slosh_now n =
+        lb__aero_slosh_at(&w->tank, &b->params[P_TABLE], b->u[U_H][0], b->u[U_A][0]);
     const double *x = b->x, *wd = b->u[U_OMEGA_DOT];
     double L = n.m.L1, a_m[2];
     /* Lateral specific force at the slosh mass's station: the tank bottom's plus the angular
@@ -261,8 +267,9 @@ static const lb_port_decl slosh2_out[] = {
 };
 static const lb_param_decl slosh2_params[] = {
     {"tank", LB_PARAM_STRING, "cylinder", "\"cylinder\" (upright, flat bottom) or \"sphere\"."},
-    {"model", LB_PARAM_STRING, "pendulum", "\"pendulum\" (spherical pendulum) or \"spring\" "
-                                           "(two-axis spring-mass)."},
+    {"model", LB_PARAM_STRING, "pendulum",
+     "\"pendulum\" (spherical pendulum) or \"spring\" "
+     "(two-axis spring-mass)."},
     {"R", LB_PARAM_REAL, NULL, "Tank radius, m."},
     {"x_tank", LB_PARAM_REAL, NULL, "Station of the tank bottom (its aft end), m from the nose."},
     {"x_cg", LB_PARAM_REAL, NULL, "Station of the CG the moment is taken about, m."},

@@ -137,8 +137,7 @@ lb_status lb__aero_slosh_check(const lb_setup *s)
         return lb_block_fail(s->host, "parameters 'R', 'rho_liquid' and 'viscosity' must be > 0");
     }
     if (lb_param_numel(&pr[LB__SLOSH_P_DAMPING]) > 1 ||
-        (lb_param_numel(&pr[LB__SLOSH_P_DAMPING]) == 1 &&
-         !(pr[LB__SLOSH_P_DAMPING].v[0] >= 0.0))) {
+        (lb_param_numel(&pr[LB__SLOSH_P_DAMPING]) == 1 && !(pr[LB__SLOSH_P_DAMPING].v[0] >= 0.0))) {
         return lb_block_fail(s->host, "parameter 'damping' must be empty (empirical) or a "
                                       "damping ratio >= 0");
     }
@@ -170,8 +169,8 @@ void lb__aero_slosh_tank_init(const lb_param *pr, lb__aero_slosh_tank *w)
     w->zeta = lb_param_numel(&pr[LB__SLOSH_P_DAMPING]) == 1 ? pr[LB__SLOSH_P_DAMPING].v[0] : -1.0;
 }
 
-lb__aero_slosh_now lb__aero_slosh_at(const lb__aero_slosh_tank *w, const lb_param *table,
-                                     double h, double a)
+lb__aero_slosh_now lb__aero_slosh_at(const lb__aero_slosh_tank *w, const lb_param *table, double h,
+                                     double a)
 {
     lb__aero_slosh_now n;
     n.a = a > 0.0 ? a : 0.0;

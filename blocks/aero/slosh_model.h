@@ -66,8 +66,8 @@ enum {
 
 /* The tank as the parameters describe it (work memory of both blocks). */
 typedef struct lb__aero_slosh_tank {
-    int sphere;  /* 1: spherical tank */
-    int spring;  /* 1: spring-mass states (displacement), 0: pendulum (angle) */
+    int sphere; /* 1: spherical tank */
+    int spring; /* 1: spring-mass states (displacement), 0: pendulum (angle) */
     double R, x_tank, x_cg, rho, nu;
     double zeta; /* given damping ratio, or < 0 for the empirical one */
 } lb__aero_slosh_tank;
@@ -75,9 +75,9 @@ typedef struct lb__aero_slosh_tank {
 /* The analog at the current fill and acceleration, with everything the equations need. */
 typedef struct lb__aero_slosh_now {
     lb__aero_slosh_mode m;
-    double a;       /* axial acceleration, clamped at 0 (no settling: no restoring force) */
-    double w2;      /* omega_1^2 */
-    double zw2;     /* 2 zeta omega_1 */
+    double a;   /* axial acceleration, clamped at 0 (no settling: no restoring force) */
+    double w2;  /* omega_1^2 */
+    double zw2; /* 2 zeta omega_1 */
     double zeta;
     double r_hinge; /* body-x of the hinge, x_cg - station (positive ahead of the CG) */
     double r_mass;  /* body-x of the slosh mass */
@@ -90,7 +90,7 @@ lb_status lb__aero_slosh_check(const lb_setup *s);
 void lb__aero_slosh_tank_init(const lb_param *params, lb__aero_slosh_tank *w);
 /* The analog at fill depth h and axial acceleration a; table is the sphere_table parameter.
  * Pure. */
-lb__aero_slosh_now lb__aero_slosh_at(const lb__aero_slosh_tank *w, const lb_param *table,
-                                     double h, double a);
+lb__aero_slosh_now lb__aero_slosh_at(const lb__aero_slosh_tank *w, const lb_param *table, double h,
+                                     double a);
 
 #endif

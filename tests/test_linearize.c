@@ -7,7 +7,10 @@
  *  - a plant whose coefficient comes from a TimeTable: the frozen-time models at three
  *    instants (one simulation);
  *  - a loop transfer K/(s(s+1)(s+2)) through an opening: the gain margin 6/K at sqrt(2) rad/s;
- *  - a TransportDelay as a second-order Pade approximant.
+ *  - a TransportDelay as a second-order Pade approximant;
+ *  - an input point on a Constant's signal, through a Gain that runs at the constant rate
+ *    because its input is constant: B = K (it was silently 0), and C, D through the Gain as
+ *    an output point.
  */
 #include <math.h>
 #include <stdlib.h>
@@ -330,6 +333,47 @@ static void test_delay_pade(void)
     close_model(&md);
 }
 
+static void test_constant_rate_path(void)
+{
+    /* c (Constant) -> k (Gain 3, constant rate: its only input is constant) -> p = 1/(s+1).
+     * By hand: x' = -x + 3 u, y = x with u added to c.y, so A = -1, B = 3, C = 1, D = 0; and
+     * from u to k.y, C = 0, D = 3. */
+    const char *xml = "<diagram schema=\"1\" name=\"const\">\n"
+                      "  <simulation stop_time=\"1\" solver=\"dopri5\"/>\n"
+                      "  <block name=\"c\" type=\"Constant\"><param name=\"value\" "
+                      "value=\"2\"/></block>\n"
+                      "  <block name=\"k\" type=\"Gain\"><param name=\"K\" value=\"3\"/></block>\n"
+                      "  <block name=\"p\" type=\"TransferFcn\"><param name=\"num\" value=\"1\"/>"
+                      "<param name=\"den\" value=\"[1 1]\"/></block>\n"
+                      "  <connect from=\"c.y\" to=\"k.u\"/>\n"
+                      "  <connect from=\"k.y\" to=\"p.u\"/>\n"
+                      "</diagram>\n";
+    model md;
+    double t = 0.5;
+    lb_lti_set *set;
+    CHECK(open_xml(&md, xml));
+    set = linearize(&md, &t, 1, "c.y", "p.y", NULL, NULL);
+    CHECK(set != NULL);
+    if (set) {
+        const lb_lti *m = set->models[0];
+        CHECK(m->n == 1 && m->m == 1 && m->p == 1);
+        CHECK_NEAR(m->A[0], -1.0, 1e-12);
+        CHECK_NEAR(m->B[0], 3.0, 1e-12);
+        CHECK_NEAR(m->C[0], 1.0, 1e-12);
+        CHECK_NEAR(m->D[0], 0.0, 1e-12);
+        CHECK(strcmp(method_of(m, "k"), "exact") == 0);
+        lb_lti_set_destroy(set);
+    }
+    set = linearize(&md, &t, 1, "c.y", "k.y", NULL, NULL);
+    CHECK(set != NULL);
+    if (set) {
+        CHECK_NEAR(set->models[0]->D[0], 3.0, 1e-12);
+        CHECK_NEAR(set->models[0]->C[0], 0.0, 1e-12);
+        lb_lti_set_destroy(set);
+    }
+    close_model(&md);
+}
+
 int main(void)
 {
     test_linear_loop();
@@ -337,5 +381,6 @@ int main(void)
     test_time_varying();
     test_loop_margin();
     test_delay_pade();
+    test_constant_rate_path();
     return lb_test_report("test_linearize");
 }

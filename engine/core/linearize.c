@@ -532,6 +532,15 @@ done:
 
 /* ---- one instant --------------------------------------------------------------------------- */
 
+/* Whether a block of the subgraph is linearized. A discrete block is held. A block at the
+ * constant rate with inputs (a Gain fed by a Constant) is linearized like a continuous block
+ * without states: an input point upstream moves its inputs, and freezing it would cut the path
+ * (a zero column of B, silently). A constant source (no inputs) cannot move. */
+static int moves(const lb_inst *in)
+{
+    return in->rate == LB_RATE_CONT || (in->rate == LB_RATE_CONST && in->n_in > 0);
+}
+
 static lb_status name_model(lin *L, const blin *bl, int n_bl, const run *r, lb_lti *model)
 {
     const lb_system *sys = L->sys;
@@ -571,7 +580,7 @@ static lb_status name_model(lin *L, const blin *bl, int n_bl, const run *r, lb_l
     }
     for (int b = 0; b < sys->n_insts; b++) {
         const lb_inst *in = &sys->insts[b];
-        if (L->in_set[b] && in->rate != LB_RATE_CONT &&
+        if (L->in_set[b] && !moves(in) &&
             lb_lti_model_add_method(model, in->path,
                                     in->rate == LB_RATE_CONST ? "constant" : "held (discrete)") !=
                 LB_OK) {
@@ -620,7 +629,7 @@ static lb_status at_instant(lin *L, const lb_snapshot *snap, lb_lti **out)
     r.t_fail = t;
     for (int b = 0; st == LB_OK && b < sys->n_insts; b++) {
         act[b] = -1;
-        if (!L->in_set[b] || sys->insts[b].rate != LB_RATE_CONT) {
+        if (!L->in_set[b] || !moves(&sys->insts[b])) {
             continue;
         }
         act[b] = n_bl;

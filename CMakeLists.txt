@@ -104,6 +104,10 @@ pkg_check_modules(PLPLOT REQUIRED IMPORTED_TARGET plplot)
 pkg_check_modules(GVC REQUIRED IMPORTED_TARGET libgvc)
 find_package(ZLIB REQUIRED)
 target_link_libraries(limber PRIVATE PkgConfig::PLPLOT PkgConfig::GVC ZLIB::ZLIB)
+# limber tune searches the parameters with NLopt's COBYLA (Debian libnlopt-dev; docs/design.md
+# says why): only the CLI links it.
+pkg_check_modules(NLOPT REQUIRED IMPORTED_TARGET nlopt)
+target_link_libraries(limber PRIVATE PkgConfig::NLOPT)
 
 include(cmake/install.cmake)
 # The schemas for editors (limber schema --xsd / --json; docs/format.md, "Editor support").

@@ -14,6 +14,7 @@ const cli_entry cli_commands[] = {
     {"convert", cmd_convert, &cli_cmd_convert, NULL, "convert IN OUT", NULL},
     {"linearize", cmd_linearize, &cli_cmd_linearize, NULL, "linearize FILE ...", NULL},
     {"lti", cmd_lti, &cli_cmd_lti, cli_cmd_lti_all, "lti COMMAND LIN.json", NULL},
+    {"tune", cmd_tune, &cli_cmd_tune, NULL, "tune FILE --param ...", NULL},
     {"new-block", cmd_new_block, &cli_cmd_new_block, NULL, "new-block NAME", NULL},
     {"test-block", cmd_test_block, &cli_cmd_test_block, NULL, "test-block --plugin P", NULL},
     {"mc", cmd_mc, &cli_cmd_mc, NULL, "mc FILE --runs N ...", NULL},

@@ -39,7 +39,16 @@ int cli_plot_format_ok(const char *out);
  * commands take --plot is their option tables' to say (tools/cmd_lti.c). cli_plot_lti draws the
  * command's CSV text (tools/plot_lti.c). */
 int cli_plot_lti_ok(const char *out);
-int cli_plot_lti(const char *command, const char *text, const char *out, const char *lin);
+/* What the table was computed from, for the marks drawn over it: the margins on a Bode or
+ * Nichols plot of one pair, the modes labelled on a pole map. */
+typedef struct cli_plot_lti_src {
+    const struct lb_lti_set *set;
+    int has_at;
+    double at;
+    const char *input, *output; /* NULL: not given */
+} cli_plot_lti_src;
+int cli_plot_lti(const char *command, const char *text, const char *out, const char *lin,
+                 const cli_plot_lti_src *src);
 
 int cmd_completion(int argc, char **argv); /* tools/completion.c */
 int cmd_man(int argc, char **argv);        /* tools/man.c */

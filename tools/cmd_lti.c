@@ -1480,7 +1480,8 @@ static int lti_plot(lti_run *R)
     }
     if (rc == CLI_OK) {
         fwrite(text, 1, len, to);
-        rc = cli_plot_lti(R->a->command, text, R->a->plot, R->a->file);
+        cli_plot_lti_src src = {R->set, R->a->has_at, R->a->at, R->a->input, R->a->output};
+        rc = cli_plot_lti(R->a->command, text, R->a->plot, R->a->file, &src);
     }
     free(text);
     return rc;

@@ -295,7 +295,7 @@ static void draw_panels(const cli_chart *c, double xlo, double xhi, const double
     double bottom = BOTTOM_PX / (double)c->h, gap = GAP_PX / (double)c->h;
     double each = (1 - top - bottom - gap * (c->n_panels - 1)) / c->n_panels;
     double left = LEFT_PX / (double)c->w, right = 1 - LEGEND_PX / (double)c->w;
-    char title[256];
+    char title[256], label[256];
     for (int k = 0; k < c->n_panels; k++) {
         const cli_panel *p = &c->panels[k];
         double y1 = 1 - top - k * (each + gap);
@@ -315,6 +315,14 @@ static void draw_panels(const cli_chart *c, double xlo, double xhi, const double
         }
         plwidth(1);
         plcol0(COL_FG);
+        for (int i = 0; i < c->n_notes; i++) {
+            const cli_note *nt = &c->notes[i];
+            double x = axis_value(nt->x, c->logx), y = axis_value(nt->y, c->logy);
+            if (nt->panel == k && isfinite(x) && isfinite(y)) {
+                escape_text(nt->text, label, sizeof label);
+                plptex(x, y, 1, 0, nt->just, label);
+            }
+        }
         draw_legend(c, p, each * c->h);
     }
 }

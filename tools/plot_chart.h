@@ -27,6 +27,15 @@ typedef struct cli_panel {
     double ylo, yhi;        /* the y range; ylo >= yhi: from the data, with 5% margins */
 } cli_panel;
 
+/* A text in a panel at (x, y) in data units (a label next to a marked point): its left end
+ * there (just 0), its middle (0.5) or its right end (1). */
+typedef struct cli_note {
+    int panel;
+    double x, y;
+    const char *text;
+    double just;
+} cli_note;
+
 typedef struct cli_chart {
     const char *path;       /* the file; its extension (.png, .svg, .pdf) chooses the format */
     int w, h;               /* pixels (points for SVG and PDF) */
@@ -37,6 +46,8 @@ typedef struct cli_chart {
     const cli_curve *curves;
     const cli_panel *panels;
     int n_panels;
+    const cli_note *notes; /* drawn over the curves; NULL: none */
+    int n_notes;
 } cli_chart;
 
 /* The device for path's extension ("pngcairo", "svg", "pdfcairo"), NULL for any other. */

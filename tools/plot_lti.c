@@ -96,12 +96,13 @@ static int read_table(const char *text, lti_table *t)
     return t->nrow > 0 ? 0 : -1;
 }
 
-/* The curves of the pairs, in the chart's palette order (Tableau 10), given as colours of their
- * own so that the marks drawn among them do not shift them. */
-static unsigned pair_colour(int k)
+/* The table's curves in the chart's palette order (Tableau 10), as they were before any mark was
+ * drawn among them: given as colours of their own, so that the marks do not shift them. */
+static unsigned table_colour(int k)
 {
-    static const unsigned c[4] = {0x1f77b4, 0xff7f0e, 0x9467bd, 0x8c564b};
-    return c[k % 4];
+    static const unsigned c[10] = {0x1f77b4, 0xff7f0e, 0x2ca02c, 0xd62728, 0x9467bd,
+                                   0x8c564b, 0xe377c2, 0x7f7f7f, 0xbcbd22, 0x17becf};
+    return c[k % 10];
 }
 
 /* From blue (f = 0) to red (f = 1) through purple. */
@@ -332,7 +333,7 @@ static int draw(const char *command, const lti_table *t, const char *out, const 
         bode_marks(t, src, 0, M);
         for (int k = 0; 2 * k + 2 < t->ncol; k++) {
             cu[n_curves++] = (cli_curve){t->names[1 + 2 * k], t->v, t->v + 1 + 2 * k, t->nrow,
-                                         stride, 0, 0, 1, pair_colour(k)};
+                                         stride, 0, 0, 1, table_colour(k)};
         }
         for (int k = 0; k < M->n; k++) {
             if (M->panel[k] == 0) {
@@ -343,7 +344,7 @@ static int draw(const char *command, const lti_table *t, const char *out, const 
         first_phase = n_curves;
         for (int k = 0; 2 * k + 2 < t->ncol; k++) {
             cu[n_curves++] = (cli_curve){t->names[2 + 2 * k], t->v, t->v + 2 + 2 * k, t->nrow,
-                                         stride, 0, 0, 1, pair_colour(k)};
+                                         stride, 0, 0, 1, table_colour(nc / 2 + k)};
         }
         for (int k = 0; k < M->n; k++) {
             if (M->panel[k] == 1) {
@@ -361,7 +362,7 @@ static int draw(const char *command, const lti_table *t, const char *out, const 
         bode_marks(t, src, 1, M);
         for (int k = 0; 2 * k + 2 < t->ncol; k++) {
             cu[n_curves++] = (cli_curve){t->names[1 + 2 * k], t->v + 2 + 2 * k, t->v + 1 + 2 * k,
-                                         t->nrow, stride, 0, 0, 1, pair_colour(k)};
+                                         t->nrow, stride, 0, 0, 1, table_colour(k)};
         }
         for (int k = 0; k < M->n; k++) {
             cu[n_curves++] = (cli_curve){M->label[k], &M->xy[k][0], &M->xy[k][1], 2, 2, 0, 0, 1,

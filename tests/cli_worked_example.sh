@@ -159,6 +159,10 @@ check "tuned run: the gimbal peak $tuned_delta stays inside the 0.15 rad limits"
     "$(awk -v d="$tuned_delta" 'BEGIN { exit !(d < 0.15) }'; echo $?)"
 check "tuned run: the attitude peak $tuned_theta is at most 0.6 x the first guess's $start_theta" \
     "$(awk -v t="$tuned_theta" -v s="$start_theta" 'BEGIN { exit !(t <= 0.6 * s) }'; echo $?)"
+bend=$(awk -F, 'NR > 1 && $1 > 30 { v = $4 < 0 ? -$4 : $4; if (v > m) m = v } END { printf "%.6g", m }' \
+    maxq_tuned.csv)
+check "tuned run: the bending response after 30 s, $bend rad, stays below 2e-4 rad" \
+    "$(awk -v b="$bend" 'BEGIN { exit !(b < 2e-4) }'; echo $?)"
 # The numbers the text gives for the run (0.044, 0.081, 0.049 rad), to their 2 digits.
 for pair in "$tuned_theta 0.044" "$start_theta 0.081" "$tuned_delta 0.049"; do
     set -- $pair

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # limber tune on a deliberately detuned loop (tests/tune/detuned_pd.xml: a PD law on a
 # statically unstable vehicle whose instability peaks at max-q, with a derivative gain so low
-# that the phase margin is under 3 degrees at every instant):
+# that the phase margin is about 3 degrees, 2.6 to 3.2, at every instant):
 #  1. tune raises the worst phase margin above --pm-min 30 at all four instants, with the other
 #     two requirements holding too, and exits 0;
 #  2. limber linearize with the tuned --set lines and limber lti margins, run as separate

@@ -2,8 +2,8 @@
      vehicle whose instability a(t) and control effectiveness b(t) change along the flight,
      theta'' = a(t) theta + b(t) delta, behind a 30 rad/s actuator with limits and a 20 ms
      delay, under a PD law on the attitude error (derivative filtered at N = 40 rad/s). The
-     derivative gain KD is deliberately low: the loop is stable but its phase margin is under
-     3 degrees at every instant, and the step at t = 5 s rings. expr_gain is there for the test
+     derivative gain KD is deliberately low: the loop is stable but its phase margin is about
+     3 degrees (2.6 to 3.2) at the instants of the test, and the step at t = 5 s rings. expr_gain is there for the test
      that an expression is refused as a start value. -->
 <diagram schema="1" name="detuned_pd">
   <parameters>

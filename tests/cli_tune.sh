@@ -55,6 +55,33 @@ if ! diff <(tail -n +2 fresh.csv) <(grep '^after,' table.csv | cut -d, -f2-) > d
     fail=1
 fi
 
+# 2b. What was maximized: the worst normalized slack, min over instants of (|PM| - 30)/30,
+# (gm_up - 6)/6 and (-6 - gm_low)/6 (docs/lti.md, "Tuning"), computed here from lti margins'
+# columns. The tuned values are a local optimum: moving either parameter by 3 % either way
+# does not raise it (by more than the search's tolerance).
+worst() { # worst LIN.json: the worst slack of its loop
+    "$limber" lti margins "$1" 2> /dev/null | awk -F, 'NR > 1 {
+        pm = ($5 < 0 ? -$5 : $5); s[1] = (pm - 30) / 30; s[2] = ($9 - 6) / 6; s[3] = (-6 - $7) / 6
+        for (i = 1; i <= 3; i++) { v = s[i] > 10 ? 10 : s[i]; if (w == "" || v < w) w = v }
+        if ($14 != 1) w = -1 }
+        END { printf "%.9g", w }'
+}
+tuned_worst=$(worst fresh.lin.json)
+check "tune's worst slack is the one lti margins gives ($tuned_worst)" \
+    "$(grep -q "after: .*worst slack $(printf '%.4g' "$tuned_worst") " tune.err; echo $?)"
+kp=$(sed -n 's/^--set KP=//p' tuned.args)
+kd=$(sed -n 's/^--set KD=//p' tuned.args)
+for move in "1.03 1" "0.97 1" "1 1.03" "1 0.97"; do
+    set -- $move
+    p=$(awk -v a="$kp" -v f="$1" 'BEGIN { printf "%.17g", a * f }')
+    d=$(awk -v a="$kd" -v f="$2" 'BEGIN { printf "%.17g", a * f }')
+    "$limber" linearize "$diagram" --set KP="$p" --set KD="$d" --at $at --loop pd.y \
+        -o moved.lin.json
+    w=$(worst moved.lin.json)
+    check "KP x $1, KD x $2: worst slack $w is not above the tuned $tuned_worst" \
+        "$(awk -v w="$w" -v t="$tuned_worst" 'BEGIN { exit !(w <= t + 1e-3) }'; echo $?)"
+done
+
 # 3. The nonlinear runs: the tuned loop settles, the start values ring.
 rate() { # the largest |theta'| after t = 15 s, by differences of the rows (theta is column 2)
     awk -F, 'NR > 2 && $1 >= 15 { d = ($2 - p) / ($1 - pt); if (d < 0) d = -d; if (d > m) m = d }

@@ -18,6 +18,9 @@ src=$2
 py=/usr/bin/python3
 [ -x "$py" ] || py=python3
 fail=0
+# The pictures go through PLplot, cairo and fontconfig, whose process-lifetime caches a
+# sanitizer build reports as leaks (as in cli_plot.sh).
+export LSAN_OPTIONS="suppressions=$src/tests/lsan-graphics.supp:print_suppressions=0${LSAN_OPTIONS:+:$LSAN_OPTIONS}"
 dir=$(mktemp -d "${TMPDIR:-/tmp}/cli_worked_example.XXXXXX")
 trap 'rm -rf "$dir"' EXIT
 cd "$dir" || exit 1

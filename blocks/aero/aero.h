@@ -17,6 +17,8 @@
 extern const lb_block_type lb_block_RigidBody6DOF;
 extern const lb_block_type lb_block_RigidBody6DOFVariableMass;
 extern const lb_block_type lb_block_RigidBodyPitch;
+/* Mass properties over the flight (docs/physics/variable-mass.md) */
+extern const lb_block_type lb_block_MassProperties;
 /* Elastic line (docs/physics/flex-beam.md) */
 extern const lb_block_type lb_block_FlexBeam;
 /* Sensors (docs/physics/sensors.md) */
@@ -35,12 +37,19 @@ enum { LB__AERO_RB6_NX = 13, LB__AERO_RB6_N_OUT = 9, LB__AERO_RB6_N_IC = 5 };
 lb_status lb__aero_rb6_setup(lb_setup *s, int ic_base);
 /* Initial states from the parameters (Euler angles to quaternion). */
 lb_status lb__aero_rb6_init(lb_block *b, int ic_base);
+/* The mass properties of one evaluation: m, I and I^-1 (row-major), and optionally (F_add and
+ * M_add both set, or both NULL) a force and a moment about the CG added to the inputs F and M:
+ * the variable-mass terms (docs/physics/variable-mass.md). */
+typedef struct lb__aero_rb6_mass {
+    double m;
+    const double *I, *I_inv;
+    const double *F_add, *M_add;
+} lb__aero_rb6_mass;
 /* Derivatives (when dx is not NULL) and the accelerations for given mass properties. Pure. */
-void lb__aero_rb6_eval(const lb_block *b, int ic_base, double m, const double *I,
-                       const double *I_inv, double *dx, double *v_dot, double *omega_dot);
+void lb__aero_rb6_eval(const lb_block *b, int ic_base, const lb__aero_rb6_mass *mp, double *dx,
+                       double *v_dot, double *omega_dot);
 /* All outputs for given mass properties. Pure. */
-void lb__aero_rb6_outputs(lb_block *b, int ic_base, double m, const double *I,
-                          const double *I_inv);
+void lb__aero_rb6_outputs(lb_block *b, int ic_base, const lb__aero_rb6_mass *mp);
 /* Major-step renormalization of the quaternion when it drifted (sets x_changed). */
 lb_status lb__aero_rb6_update(lb_block *b);
 /* The output ports of both 6DOF types. */

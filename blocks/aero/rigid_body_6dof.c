@@ -131,20 +131,28 @@ lb_status lb__aero_rb6_init(lb_block *b, int ic_base)
     return LB_OK;
 }
 
-void lb__aero_rb6_eval(const lb_block *b, int ic_base, double m, const double *I,
-                       const double *I_inv, double *dx, double *v_dot, double *omega_dot)
+void lb__aero_rb6_eval(const lb_block *b, int ic_base, const lb__aero_rb6_mass *mp, double *dx,
+                       double *v_dot, double *omega_dot)
 {
     const double *x = b->x, *F = b->u[0], *M = b->u[1];
     const double *V = x + X_V, *W = x + X_W, *q = x + X_Q;
+    const double m = mp->m;
     double wxv[3], Iw[3], gyro[3], rhs[3];
     cross(W, V, wxv);
-    mat3_vec(I, W, Iw);
+    mat3_vec(mp->I, W, Iw);
     cross(W, Iw, gyro);
     for (int i = 0; i < 3; i++) {
         v_dot[i] = F[i] / m - wxv[i];  /* eq. (1) */
         rhs[i] = M[i] - gyro[i];       /* eq. (2) */
     }
-    mat3_vec(I_inv, rhs, omega_dot);
+    if (mp->F_add) {
+        /* Kept apart from eq. (1) so that the constant-mass type's arithmetic is unchanged. */
+        for (int i = 0; i < 3; i++) {
+            v_dot[i] += mp->F_add[i] / m;
+            rhs[i] += mp->M_add[i];
+        }
+    }
+    mat3_vec(mp->I_inv, rhs, omega_dot);
     if (!dx) {
         return;
     }
@@ -160,8 +168,7 @@ void lb__aero_rb6_eval(const lb_block *b, int ic_base, double m, const double *I
     quat_rotate(q, V, dx + X_P);
 }
 
-void lb__aero_rb6_outputs(lb_block *b, int ic_base, double m, const double *I,
-                          const double *I_inv)
+void lb__aero_rb6_outputs(lb_block *b, int ic_base, const lb__aero_rb6_mass *mp)
 {
     const double *x = b->x;
     memcpy(b->y[O_V], x + X_V, 3 * sizeof(double));
@@ -170,9 +177,14 @@ void lb__aero_rb6_outputs(lb_block *b, int ic_base, double m, const double *I,
     memcpy(b->y[O_POS], x + X_P, 3 * sizeof(double));
     quat_to_euler(x + X_Q, b->y[O_EULER]);
     quat_rotate(x + X_Q, x + X_V, b->y[O_VE]);
-    lb__aero_rb6_eval(b, ic_base, m, I, I_inv, NULL, b->y[O_VDOT], b->y[O_OMEGA_DOT]);
+    lb__aero_rb6_eval(b, ic_base, mp, NULL, b->y[O_VDOT], b->y[O_OMEGA_DOT]);
     for (int i = 0; i < 3; i++) {
-        b->y[O_A][i] = b->u[0][i] / m; /* = dV/dt + Omega x V, the CG acceleration */
+        b->y[O_A][i] = b->u[0][i] / mp->m; /* = dV/dt + Omega x V, the CG acceleration */
+    }
+    if (mp->F_add) {
+        for (int i = 0; i < 3; i++) {
+            b->y[O_A][i] += mp->F_add[i] / mp->m;
+        }
     }
 }
 
@@ -220,17 +232,24 @@ static lb_status rb6_init(lb_block *b)
     return lb__aero_rb6_init(b, P_IC);
 }
 
+static lb__aero_rb6_mass rb6_mass(const lb_block *b)
+{
+    lb__aero_rb6_mass mp = {b->params[P_MASS].v[0], b->params[P_INERTIA].v, b->work, NULL, NULL};
+    return mp;
+}
+
 static lb_status rb6_outputs(lb_block *b)
 {
-    lb__aero_rb6_outputs(b, P_IC, b->params[P_MASS].v[0], b->params[P_INERTIA].v, b->work);
+    lb__aero_rb6_mass mp = rb6_mass(b);
+    lb__aero_rb6_outputs(b, P_IC, &mp);
     return LB_OK;
 }
 
 static lb_status rb6_derivatives(lb_block *b)
 {
     double v_dot[3], w_dot[3];
-    lb__aero_rb6_eval(b, P_IC, b->params[P_MASS].v[0], b->params[P_INERTIA].v, b->work, b->dx,
-                      v_dot, w_dot);
+    lb__aero_rb6_mass mp = rb6_mass(b);
+    lb__aero_rb6_eval(b, P_IC, &mp, b->dx, v_dot, w_dot);
     return LB_OK;
 }
 

@@ -16,6 +16,9 @@
  *    the body left (the material view), so its rate stays q0 and, from rest, the CG moves
  *    through the structure at exactly x_cg' = mdot (s_e - x_cg)/m: the "full" terms reproduce
  *    both, "jet_damping" alone does not.
+ *  - MassPropertiesTable: a throttled burn given as a table of m over time (kinks off the RK4
+ *    grid, time events), thrust -mdot Isp g0: the rocket equation holds at every instant
+ *    whatever the flow history; the other columns against their linear interpolants.
  * tests/ref_varmass.py checks the full 3D equations and MassProperties against scipy.
  */
 #include <math.h>
@@ -316,6 +319,81 @@ static void test_moving_cg(const solver_case *sc)
     }
 }
 
+static void test_table(const solver_case *sc)
+{
+    static const double tt[4] = {0, 33.3, 70, 150}, mm[4] = {5000, 4300, 3800, 2000};
+    static const double xx[4] = {12, 11.6, 11.5, 10.2}, iyy[4] = {9e4, 8.5e4, 8e4, 6e4};
+    const double ve = 300 * G0;
+    char xml[4096];
+    table tb;
+    snprintf(xml, sizeof xml,
+             "<diagram schema=\"1\" name=\"tab\">"
+             "<simulation stop_time=\"160\" output_step=\"0.5\" %s/>"
+             "<block name=\"mp\" type=\"MassPropertiesTable\">"
+             "<param name=\"times\" value=\"[0 33.3 70 150]\"/>"
+             "<param name=\"m\" value=\"[5000 4300 3800 2000]\"/>"
+             "<param name=\"x_cg\" value=\"[12 11.6 11.5 10.2]\"/>"
+             "<param name=\"I\" value=\"[500 9e4 9.1e4; 450 8.5e4 8.6e4; 420 8e4 8.1e4; 300 6e4 6.1e4]\"/>"
+             "<param name=\"h\" value=\"[3 1; 2 0.8; 1.5 0.5; 0 0]\"/></block>"
+             "<block name=\"T\" type=\"Gain\"><param name=\"K\" value=\"-300*9.80665\"/></block>"
+             "<block name=\"zero\" type=\"Constant\"><param name=\"value\" value=\"0\"/></block>"
+             "<block name=\"F\" type=\"Mux\"><param name=\"inputs\" value=\"3\"/></block>"
+             "<block name=\"M\" type=\"Constant\"><param name=\"value\" value=\"[0 0 0]\"/></block>"
+             "<block name=\"body\" type=\"RigidBody6DOFVariableMass\">"
+             "<param name=\"terms\" value=\"jet_damping\"/><param name=\"x_exit\" value=\"22\"/></block>"
+             "<connect from=\"mp.mdot\" to=\"T.u\"/>"
+             "<connect from=\"T.y\" to=\"F.u1\"/><connect from=\"zero.y\" to=\"F.u2\"/>"
+             "<connect from=\"zero.y\" to=\"F.u3\"/>"
+             "<connect from=\"F.y\" to=\"body.F\"/><connect from=\"M.y\" to=\"body.M\"/>"
+             "<connect from=\"mp.m\" to=\"body.m\"/><connect from=\"mp.I\" to=\"body.I\"/>"
+             "<connect from=\"mp.mdot\" to=\"body.mdot\"/><connect from=\"mp.I_dot\" to=\"body.I_dot\"/>"
+             "<connect from=\"mp.x_cg\" to=\"body.x_cg\"/>"
+             "<connect from=\"mp.x_cg_dot\" to=\"body.x_cg_dot\"/>"
+             "<log signal=\"body.V\" name=\"V\"/><log signal=\"mp.m\" name=\"m\"/>"
+             "<log signal=\"mp.x_cg\" name=\"x\"/><log signal=\"mp.I\" name=\"I\"/>"
+             "<log signal=\"mp.I_dot\" name=\"Id\"/><log signal=\"mp.h\" name=\"h\"/>"
+             "</diagram>",
+             sc->sim);
+    CHECK(run_xml(xml, &tb));
+    CHECK(tb.rows == 321);
+    double worst = 0, worst_tab = 0;
+    for (int r = 0; r < tb.rows && tb.rows == 321; r++) {
+        double t = tb.t[r], m = mm[3], x = xx[3], I = iyy[3], slope = 0;
+        for (int k = 0; k < 3; k++) {
+            if (t >= tt[k] && t <= tt[k + 1]) {
+                double f = (t - tt[k]) / (tt[k + 1] - tt[k]);
+                m = mm[k] + f * (mm[k + 1] - mm[k]);
+                x = xx[k] + f * (xx[k + 1] - xx[k]);
+                I = iyy[k] + f * (iyy[k + 1] - iyy[k]);
+                slope = (iyy[k + 1] - iyy[k]) / (tt[k + 1] - tt[k]);
+                break;
+            }
+        }
+        worst = fmax(worst, fabs(at(&tb, r, 0) - ve * log(mm[0] / m)) / (ve * log(2.5)));
+        worst_tab = fmax(worst_tab, fabs(at(&tb, r, 3) / m - 1));
+        worst_tab = fmax(worst_tab, fabs(at(&tb, r, 4) / x - 1));
+        worst_tab = fmax(worst_tab, fabs(at(&tb, r, 5 + 4) / I - 1));
+        if (t != tt[1] && t != tt[2] && t != tt[3]) { /* the rate is one-sided at a kink */
+            worst_tab = fmax(worst_tab, fabs(at(&tb, r, 14 + 4) - slope) / 250.0);
+        }
+        CHECK(at(&tb, r, 5 + 1) == 0.0 && at(&tb, r, 14 + 1) == 0.0);
+    }
+    if (tb.rows == 321) {
+        CHECK_NEAR(at(&tb, 140, 23), 1.5, 1e-12); /* t = 70: a breakpoint */
+        CHECK_NEAR(at(&tb, 140, 24), 0.5, 1e-12);
+        CHECK_NEAR(at(&tb, 200, 23), 1.5 * (1 - 30.0 / 80), 1e-12); /* t = 100 */
+        CHECK_NEAR(at(&tb, 200, 24), 0.5 * (1 - 30.0 / 80), 1e-12);
+        CHECK(at(&tb, 320, 23) == 0.0 && at(&tb, 320, 24) == 0.0); /* held after the table */
+        CHECK_NEAR(at(&tb, 320, 0), ve * log(2.5), 1e-9 * ve * log(2.5)); /* held after 150 s */
+    }
+    printf("MassPropertiesTable (%s): rocket equation through the throttled burn, max rel. "
+           "error %.2e; table columns %.2e\n",
+           sc->name, worst, worst_tab);
+    CHECK(worst < sc->tol);
+    CHECK(worst_tab < 1e-12);
+    tbl_free(&tb);
+}
+
 /* Bad parameters are refused with an error, not run. */
 static void test_bad_input(void)
 {
@@ -352,6 +430,7 @@ int main(void)
         test_vertical_ascent(&solvers[s]);
         test_jet_damping(&solvers[s]);
         test_moving_cg(&solvers[s]);
+        test_table(&solvers[s]);
     }
     test_bad_input();
     return lb_test_report("aero_varmass");

@@ -19,6 +19,7 @@ extern const lb_block_type lb_block_RigidBody6DOFVariableMass;
 extern const lb_block_type lb_block_RigidBodyPitch;
 /* Mass properties over the flight (docs/physics/variable-mass.md) */
 extern const lb_block_type lb_block_MassProperties;
+extern const lb_block_type lb_block_MassPropertiesTable;
 /* Elastic line (docs/physics/flex-beam.md) */
 extern const lb_block_type lb_block_FlexBeam;
 /* Sensors (docs/physics/sensors.md) */

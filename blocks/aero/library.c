@@ -10,6 +10,7 @@ static const lb_block_type *const aero_types[] = {
     &lb_block_RigidBody6DOFVariableMass,
     &lb_block_RigidBodyPitch,
     &lb_block_MassProperties,
+    &lb_block_MassPropertiesTable,
     &lb_block_FlexBeam,
     &lb_block_RateGyro,
     &lb_block_IntegratingGyro,

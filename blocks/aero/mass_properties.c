@@ -179,8 +179,7 @@ static lb_status mp_setup(lb_setup *s)
                              n, p[P_TANK].str);
     }
     if (lb_param_numel(&p[P_XTANK]) != n) {
-        return lb_block_fail(s->host, "parameter 'x_tank' must have one station per tank (%d)",
-                             n);
+        return lb_block_fail(s->host, "parameter 'x_tank' must have one station per tank (%d)", n);
     }
     if (lb_setup_check_bcast(s, P_RHO, n) != LB_OK || lb_setup_check_bcast(s, P_MP0, n) != LB_OK) {
         return LB_ERROR;
@@ -196,9 +195,8 @@ static lb_status mp_setup(lb_setup *s)
                                  k + 1);
         }
         if (!(m0 >= 0.0) || !isfinite(m0) || (sphere[k] && m0 > cap * (1.0 + 1e-12))) {
-            return lb_block_fail(s->host,
-                                 "tank %d: 'm_p0' must be finite, >= 0%s (got %g kg)", k + 1,
-                                 sphere[k] ? " and fit the sphere" : "", m0);
+            return lb_block_fail(s->host, "tank %d: 'm_p0' must be finite, >= 0%s (got %g kg)",
+                                 k + 1, sphere[k] ? " and fit the sphere" : "", m0);
         }
     }
     if (s->final && s->in_width[0] != n) {
@@ -327,8 +325,13 @@ static const lb_param_decl mp_params[] = {
 };
 
 static const char *const mp_example_params[] = {
-    "m_dry", "1000", "x_dry", "10", "I_dry", "[200 0 0; 0 9000 0; 0 0 9000]",
-    "tank", "cylinder sphere", "R", "[1 0.8]", "x_tank", "[14 8]", "m_p0", "[3000 1500]",
+    "m_dry",  "1000",
+    "x_dry",  "10",
+    "I_dry",  "[200 0 0; 0 9000 0; 0 0 9000]",
+    "tank",   "cylinder sphere",
+    "R",      "[1 0.8]",
+    "x_tank", "[14 8]",
+    "m_p0",   "[3000 1500]",
 };
 
 static const lb_ext_example mp_example = {sizeof(lb_ext_example), mp_example_params, 7};

@@ -1,7 +1,8 @@
 /*
  * MassPropertiesTable: mass, CG station, inertia (and tank fill depths) as tables over time,
- * linearly interpolated, with their rates, the slopes of the pieces (docs/physics/variable-mass.md).
- * The outputs carry the names of MassProperties', so either feeds RigidBody6DOFVariableMass.
+ * linearly interpolated, with their rates, the slopes of the pieces
+ * (docs/physics/variable-mass.md). The outputs carry the names of MassProperties', so either feeds
+ * RigidBody6DOFVariableMass.
  *
  * The breakpoints are time events: no solver step straddles a change of slope, and the piece of
  * a step comes from its start (t_major), so the rates are constant within every step and the
@@ -35,15 +36,16 @@ static lb_status mpt_setup(lb_setup *s)
     n = lb_param_numel(&p[P_TIMES]);
     for (int q = P_M; q <= P_XCG; q++) {
         if (!lb_param_is_vector(&p[q]) || lb_param_numel(&p[q]) != n) {
-            return lb_block_fail(s->host, "parameter '%s' must be a vector of %d values, one per "
+            return lb_block_fail(s->host,
+                                 "parameter '%s' must be a vector of %d values, one per "
                                  "time",
                                  lb_setup_param_name(s, q), n);
         }
     }
     for (int k = 0; k < n; k++) {
         if (!(p[P_M].v[k] > 0.0) || !isfinite(p[P_M].v[k]) || !isfinite(p[P_XCG].v[k])) {
-            return lb_block_fail(s->host,
-                                 "row %d: 'm' must be positive and finite, 'x_cg' finite", k + 1);
+            return lb_block_fail(s->host, "row %d: 'm' must be positive and finite, 'x_cg' finite",
+                                 k + 1);
         }
     }
     if (inertia_cols(&p[P_I], n) == 0) {
@@ -138,8 +140,8 @@ static double mpt_next_event(const lb_block *b, double t)
 static const lb_ext_time_events mpt_events = {sizeof mpt_events, mpt_next_event};
 
 static const char *const mpt_example_params[] = {
-    "times", "[0 10 20]", "m", "[5000 4000 3500]", "x_cg", "[12 11.5 11.2]",
-    "I", "[500 9e4 9e4; 450 8e4 8e4; 420 7.5e4 7.5e4]",
+    "times", "[0 10 20]",      "m", "[5000 4000 3500]",
+    "x_cg",  "[12 11.5 11.2]", "I", "[500 9e4 9e4; 450 8e4 8e4; 420 7.5e4 7.5e4]",
 };
 
 static const lb_ext_example mpt_example = {sizeof(lb_ext_example), mpt_example_params, 4};

@@ -240,9 +240,7 @@ static const lb_param_decl rb6v_params[] = {
 };
 
 static const char *const rb6v_example_params[] = {
-    "x_exit", "[12 12]",
-    "y_exit", "[0.5 -0.5]",
-    "omega0", "[0.1 0.2 -0.3]",
+    "x_exit", "[12 12]", "y_exit", "[0.5 -0.5]", "omega0", "[0.1 0.2 -0.3]",
 };
 
 static const lb_ext_example rb6v_example = {sizeof(lb_ext_example), rb6v_example_params, 3};

@@ -5,6 +5,9 @@
 #include "blocks/aero/aero.h"
 #include "limber/block.h"
 
+/* Flight program (docs/physics/flight-program.md) */
+extern const lb_block_type lb_block_FlightProgram;
+
 static const lb_block_type *const aero_types[] = {
     &lb_block_RigidBody6DOF,
     &lb_block_RigidBody6DOFVariableMass,
@@ -21,6 +24,7 @@ static const lb_block_type *const aero_types[] = {
     &lb_block_DistributedAero,
     &lb_block_Atmosphere,
     &lb_block_DynamicPressure,
+    &lb_block_FlightProgram,
 };
 
 const lb_library lb_aero_library = {

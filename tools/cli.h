@@ -29,6 +29,7 @@ int cmd_mc_merge(int argc, char **argv);
 int cmd_plot(int argc, char **argv);
 int cmd_schema(int argc, char **argv);
 int cmd_draw(int argc, char **argv);
+int cmd_vehicle(int argc, char **argv); /* tools/cmd_vehicle.c */
 /* limber run --plot: draw csv into out (.png, .svg, .pdf) as limber plot does, with the units and
  * sample times of diagram. Returns CLI_OK or CLI_BAD_INPUT (message printed). */
 int cli_plot_csv(const char *csv, const char *out, const char *diagram);
@@ -50,6 +51,8 @@ extern const cli_command cli_cmd_run, cli_cmd_check, cli_cmd_blocks, cli_cmd_con
     cli_cmd_draw;
 extern const cli_command cli_cmd_lti_sub[];         /* lti tf, lti poles, ...; name NULL ends */
 extern const cli_command *const cli_cmd_lti_all[]; /* those and lti compare; NULL ends */
+extern const cli_command cli_cmd_vehicle, cli_cmd_vehicle_sub[]; /* vehicle assemble */
+extern const cli_command *const cli_cmd_vehicle_all[];
 
 /* The commands of limber (tools/main.c), in the order the help lists them; name NULL ends. */
 typedef struct cli_entry {

@@ -20,6 +20,7 @@ const cli_entry cli_commands[] = {
     {"mc-merge", cmd_mc_merge, &cli_cmd_mc_merge, NULL, "mc-merge DIR", NULL},
     {"plot", cmd_plot, &cli_cmd_plot, NULL, "plot CSV [-o OUT.png]", NULL},
     {"draw", cmd_draw, &cli_cmd_draw, NULL, "draw FILE [-o OUT.svg]", NULL},
+    {"vehicle", cmd_vehicle, &cli_cmd_vehicle, cli_cmd_vehicle_all, "vehicle assemble FILE", NULL},
     {"schema", cmd_schema, &cli_cmd_schema, NULL, "schema --xsd|--json", NULL},
     {"completion", cmd_completion, &cli_cmd_completion, NULL, "completion bash", NULL},
     {"man", cmd_man, &cli_cmd_man, NULL, "man --dir DIR", NULL},

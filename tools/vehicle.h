@@ -64,8 +64,10 @@ typedef struct vehicle {
     int n_engines;
     vh_sensor sensors[VH_MAX_ITEMS];
     int n_sensors;
-    /* the flight condition (frozen: V, qbar held) */
-    double V, altitude, alpha;
+    /* the flight: frozen (V and qbar held, the axial equation balanced) or an ascent under
+     * uniform gravity from the initial attitude theta */
+    int ascent;
+    double V, altitude, alpha, theta, gravity;
     /* the flight program */
     int has_program;
     vh_variable prog_variable;

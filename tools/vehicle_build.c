@@ -157,6 +157,10 @@ static void parameters(vb *B, cJSON *p, const vehicle *v)
     put_num(B, p, "V0", v->V);
     put_num(B, p, "h0", v->altitude);
     put_num(B, p, "alpha0", v->alpha);
+    if (v->ascent) {
+        put_num(B, p, "theta0", v->theta);
+        put_num(B, p, "g0", v->gravity);
+    }
     /* structure and rigid-body mass properties */
     put_vec(B, p, "stations", &v->stations);
     put_vec(B, p, "masses", &v->masses);
@@ -271,6 +275,7 @@ static void plant(vb *B, cJSON *top, const vehicle *v)
     cJSON *bl, *cn, *p;
     int n_out = 0, ne = v->n_engines, nt = v->n_tanks, ns = v->n_sensors;
     char thrust_x[VH_NAME + 16], thrust[VH_NAME + 16];
+    const char *a_z = v->ascent ? "specific_z.y" : "body.a_z";
 
     for (int i = 0; i < n_traj; i++) {
         out[n_out++] = traj[i];
@@ -289,13 +294,34 @@ static void plant(vb *B, cJSON *top, const vehicle *v)
         put_str(B, p, "Iyy", "Iyy");
         put_str(B, p, "u0", "V0");
         put_str(B, p, "w0", "V0*tan(alpha0)");
+        if (v->ascent) {
+            put_str(B, p, "theta0", "theta0");
+        }
     }
     sum_block(B, bl, "Fx", ne + nt + 1);
-    /* the axial equation held at equilibrium (frozen flight condition): -T M0/(M0 + m_slosh) */
-    if ((p = block(B, bl, "axial_balance", "Gain")) != NULL) {
-        put_str(B, p, "K", "-M0/(M0 + m_slosh)");
+    if (!v->ascent) {
+        /* the axial equation held at equilibrium (frozen flight condition): -T M0/(M0 + m_slosh) */
+        if ((p = block(B, bl, "axial_balance", "Gain")) != NULL) {
+            put_str(B, p, "K", "-M0/(M0 + m_slosh)");
+        }
+    } else {
+        /* uniform gravity on the rigid mass in body axes (z_e down, theta nose-up from the
+         * horizontal); the slosh masses feel it through the specific forces they are given */
+        if ((p = block(B, bl, "gravity_x", "Fcn")) != NULL) {
+            put_str(B, p, "expr", "-M0*g0*sin(u)");
+        }
+        if ((p = block(B, bl, "gravity_z", "Fcn")) != NULL) {
+            put_str(B, p, "expr", "M0*g0*cos(u)");
+        }
+        /* accelerometers read the specific force: a_z less gravity's g0 cos(theta) */
+        if ((p = block(B, bl, "specific_z", "Fcn")) != NULL) {
+            put_str(B, p, "expr", "u(1) - g0*cos(u(2))");
+        }
+        if ((p = block(B, bl, "az_theta", "Mux")) != NULL) {
+            put_num(B, p, "inputs", 2);
+        }
     }
-    sum_block(B, bl, "Fz", ne + 1 + nt);
+    sum_block(B, bl, "Fz", ne + 1 + nt + v->ascent);
     sum_block(B, bl, "My", ne + 1 + nt);
 
     /* elastic line: loads at the stations (aero), then at the gimbals and the tanks */
@@ -389,7 +415,9 @@ static void plant(vb *B, cJSON *top, const vehicle *v)
         snprintf(thrust_x, sizeof thrust_x, "thrust_x.y");
     }
     if (ne > 1) {
-        sum_block(B, bl, "thrust_total", ne);
+        if (!v->ascent) {
+            sum_block(B, bl, "thrust_total", ne);
+        }
         if (nt > 0) {
             sum_block(B, bl, "thrust_x", ne);
         }
@@ -457,7 +485,17 @@ static void plant(vb *B, cJSON *top, const vehicle *v)
             connect(B, cn, fmt("%s.Fz", k).s, fmt("Fz.u%d", z++).s);
             connect(B, cn, fmt("%s.My", k).s, fmt("My.u%d", m++).s);
         }
-        connect(B, cn, "axial_balance.y", fmt("Fx.u%d", f++).s);
+        if (v->ascent) {
+            connect(B, cn, "body.theta", "gravity_x.u");
+            connect(B, cn, "body.theta", "gravity_z.u");
+            connect(B, cn, "gravity_x.y", fmt("Fx.u%d", f++).s);
+            connect(B, cn, "gravity_z.y", fmt("Fz.u%d", z++).s);
+            connect(B, cn, "body.a_z", "az_theta.u1");
+            connect(B, cn, "body.theta", "az_theta.u2");
+            connect(B, cn, "az_theta.y", "specific_z.u");
+        } else {
+            connect(B, cn, "axial_balance.y", fmt("Fx.u%d", f++).s);
+        }
         connect(B, cn, "Fx.y", "body.Fx");
         connect(B, cn, "Fz.y", "body.Fz");
         connect(B, cn, "My.y", "body.My");
@@ -491,13 +529,17 @@ static void plant(vb *B, cJSON *top, const vehicle *v)
         connect(B, cn, fmt("%s_actuator.delta", e).s, fmt("%s.delta", e).s);
         connect(B, cn, fmt("%s_actuator.delta_ddot", e).s, fmt("%s.delta_ddot", e).s);
         if (ne > 1) {
-            connect(B, cn, fmt("%s_thrust.y", e).s, fmt("thrust_total.u%d", i + 1).s);
+            if (!v->ascent) {
+                connect(B, cn, fmt("%s_thrust.y", e).s, fmt("thrust_total.u%d", i + 1).s);
+            }
             if (nt > 0) {
                 connect(B, cn, fmt("%s.Fx", e).s, fmt("thrust_x.u%d", i + 1).s);
             }
         }
     }
-    connect(B, cn, thrust, "axial_balance.u");
+    if (!v->ascent) {
+        connect(B, cn, thrust, "axial_balance.u");
+    }
     /* slosh */
     if (nt > 0) {
         connect(B, cn, thrust_x, "a_axial.u");
@@ -506,7 +548,7 @@ static void plant(vb *B, cJSON *top, const vehicle *v)
         const char *k = v->tanks[i].name;
         connect(B, cn, fmt("%s_fill.y", k).s, fmt("%s.h", k).s);
         connect(B, cn, "a_axial.y", fmt("%s.a", k).s);
-        connect(B, cn, "body.a_z", fmt("%s_acc.a_z", k).s);
+        connect(B, cn, a_z, fmt("%s_acc.a_z", k).s);
         connect(B, cn, "body.q_dot", fmt("%s_acc.q_dot", k).s);
         connect(B, cn, "body.q_dot", fmt("%s.q_dot", k).s);
         connect(B, cn, "beam.w_ddot_s", fmt("%s_acc.w_ddot", k).s);
@@ -522,7 +564,7 @@ static void plant(vb *B, cJSON *top, const vehicle *v)
             connect(B, cn, "body.theta", fmt("%s.theta", s->name).s);
             connect(B, cn, "beam.slope_s", fmt("%s.slope", s->name).s);
         } else {
-            connect(B, cn, "body.a_z", fmt("%s.a_z", s->name).s);
+            connect(B, cn, a_z, fmt("%s.a_z", s->name).s);
             connect(B, cn, "body.q_dot", fmt("%s.q_dot", s->name).s);
             connect(B, cn, "beam.w_ddot_s", fmt("%s.w_ddot", s->name).s);
         }
@@ -583,8 +625,8 @@ static void autopilot(vb *B, cJSON *top, cJSON *conns, const vehicle *v)
         put_str(B, p, "num", "w_f");
         put_str(B, p, "den", "[1 w_f]");
     }
-    if (integrate) {
-        block(B, bl, "attitude", "Integrator");
+    if (integrate && (p = block(B, bl, "attitude", "Integrator")) != NULL && v->ascent) {
+        put_str(B, p, "x0", "theta0"); /* the integrated rate starts from the launch attitude */
     }
     if ((p = block(B, bl, "att_error", "Sum")) != NULL) {
         put_str(B, p, "signs", "+-");

@@ -166,6 +166,12 @@ static lb_status vr_vector(vr *R, const cJSON *obj, const char *key, const char 
         return st;
     }
     if (cJSON_IsNumber(v) && scalar_ok && n > 0) {
+        if (v->valuedouble < lo || (lo_open && v->valuedouble == lo)) {
+            st = vr_fail(R, 1, "'%s' must be %s %g, got %g", key, lo_open ? ">" : ">=", lo,
+                         v->valuedouble);
+            lb__jptr_pop(&R->p, saved);
+            return st;
+        }
         out->v = calloc((size_t)n, sizeof(double));
         if (out->v == NULL) {
             return vr_nomem(R);
@@ -563,14 +569,21 @@ static lb_status read_sensor(vr *R, const cJSON *it, int i, vehicle *v)
 
 static lb_status read_flight(vr *R, const cJSON *root, vehicle *v)
 {
-    static const char *const keys[] = {"V", "altitude", "alpha", NULL};
+    static const char *const keys[] = {"mode", "V", "altitude", "alpha", "theta", "gravity",
+                                       NULL};
+    static const char *const modes[] = {"frozen", "ascent", NULL};
     const char *what = "'flight'";
     const cJSON *s;
     size_t saved;
+    int mode = 0, given = 0;
     lb_status st = vr_enter(R, root, "flight", "the vehicle", 1, &s, &saved);
     if (st == LB_OK) {
         st = vr_keys(R, s, what, keys);
     }
+    if (st == LB_OK) {
+        st = vr_choice(R, s, "mode", what, 0, modes, &mode);
+    }
+    v->ascent = mode == 1;
     if (st == LB_OK) {
         st = vr_number(R, s, "V", what, 1, VR_POS, &v->V, NULL);
     }
@@ -579,6 +592,20 @@ static lb_status read_flight(vr *R, const cJSON *root, vehicle *v)
     }
     if (st == LB_OK) {
         st = vr_number(R, s, "alpha", what, 0, -1.5, 0, 1.5, &v->alpha, NULL);
+    }
+    /* an ascent starts vertical unless told otherwise */
+    v->theta = v->ascent ? 1.5707963267948966 : 0.0;
+    v->gravity = 9.80665;
+    if (st == LB_OK) {
+        st = vr_number(R, s, "theta", what, 0, -3.2, 0, 3.2, &v->theta, &given);
+    }
+    if (st == LB_OK) {
+        st = vr_number(R, s, "gravity", what, 0, VR_NONNEG, &v->gravity, NULL);
+    }
+    if (st == LB_OK && !v->ascent && (given || cJSON_GetObjectItemCaseSensitive(s, "gravity"))) {
+        vr_push(R, given ? "theta" : "gravity");
+        st = vr_fail(R, 0, "'%s' is for mode 'ascent'; a frozen flight has no attitude or "
+                           "gravity of its own", given ? "theta" : "gravity");
     }
     lb__jptr_pop(&R->p, saved);
     return st;
@@ -765,6 +792,7 @@ static lb_status check_stations(vr *R, const vehicle *v)
     if (what) {
         vr_push(R, what);
         vr_push_index(R, idx);
+        vr_push(R, what[0] == 't' ? "bottom_station" : what[0] == 'e' ? "gimbal_station" : "station");
         return vr_fail(R, 1, "station %g lies off the structure (stations %g to %g)", s, lo, hi);
     }
     return LB_OK;
@@ -772,14 +800,19 @@ static lb_status check_stations(vr *R, const vehicle *v)
 
 static lb_status read_root(vr *R, const cJSON *root, vehicle *v)
 {
-    static const char *const keys[] = {"vehicle", "name", "description", "sources",
+    static const char *const keys[] = {"$schema", "vehicle", "name", "description", "sources",
                                        "stations", "structure", "mass", "aerodynamics",
                                        "tanks", "engines", "sensors", "flight", "program",
                                        "control", "simulation", NULL};
     double version = 0;
     lb_status st = vr_keys(R, root, "the vehicle", keys);
     if (st == LB_OK) {
-        st = vr_number(R, root, "vehicle", "the vehicle", 1, 1, 0, 1, &version, NULL);
+        st = vr_number(R, root, "vehicle", "the vehicle", 1, VR_ANY, &version, NULL);
+    }
+    if (st == LB_OK && version != 1) {
+        vr_push(R, "vehicle");
+        st = vr_fail(R, 1, "'vehicle' is the format version and must be 1, got %g", version);
+        lb__jptr_pop(&R->p, 0);
     }
     snprintf(v->name, sizeof v->name, "vehicle");
     if (st == LB_OK) {

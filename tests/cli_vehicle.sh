@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# limber vehicle assemble (docs/vehicle-file.md): every vehicle file in diagrams/vehicles/ is
+# limber vehicle assemble (docs/vehicle-file.md): every vehicle file in examples/vehicles/ is
 # assembled to XML and JSON, accepted by limber check and run; standard output gets the same
 # XML as -o; the golden bad files of tests/bad_vehicle/ (NAME.json with NAME.json.err: the exit
 # code, then the exact message) fail as recorded; usage errors exit 2.
@@ -23,7 +23,7 @@ expect_rc() { # want command...
 }
 
 count=0
-for v in "$src"/diagrams/vehicles/*.json; do
+for v in "$src"/examples/vehicles/*.json; do
     name=$(basename "$v" .json)
     expect_rc 0 "$limber" vehicle assemble "$v" -o "$tmp/$name.xml"
     expect_rc 0 "$limber" vehicle assemble "$v" -o "$tmp/$name.json"
@@ -42,7 +42,7 @@ for v in "$src"/diagrams/vehicles/*.json; do
     count=$((count + 1))
 done
 if [ "$count" -lt 2 ]; then
-    echo "FAIL: fewer than 2 vehicle files in diagrams/vehicles"
+    echo "FAIL: fewer than 2 vehicle files in examples/vehicles"
     fail=1
 fi
 
@@ -88,7 +88,7 @@ if [ "$nbad" -lt 10 ]; then
 fi
 
 # Usage.
-good="$src/diagrams/vehicles/test_vehicle.json"
+good="$src/examples/vehicles/test_vehicle.json"
 expect_rc 2 "$limber" vehicle
 expect_rc 2 "$limber" vehicle asemble "$good"
 grep -q "did you mean 'assemble'" "$tmp/err" || { echo "FAIL: no suggestion"; fail=1; }

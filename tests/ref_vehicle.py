@@ -1,11 +1,11 @@
 #!/usr/bin/env python3
 """limber vehicle assemble (docs/vehicle-file.md) against the references it must match.
 
-1. The test vehicle's data file diagrams/vehicles/test_vehicle.json, assembled to XML and to
+1. The test vehicle's data file examples/vehicles/test_vehicle.json, assembled to XML and to
    JSON, reproduces the hand-written diagrams/vehicle_pitch.xml (docs/physics/test-vehicle.md):
    every logged signal of the two runs agrees within 1e-9 (absolute, each signal scaled by its
    largest magnitude when that is above 1), and the XML and JSON assemblies run identically.
-2. schemas/vehicle.schema.json (hand-written) accepts every vehicle file in diagrams/vehicles/
+2. schemas/vehicle.schema.json (hand-written) accepts every vehicle file in examples/vehicles/
    and refuses each file of tests/bad_vehicle/ whose fault a schema can express (the others,
    listed below, are limber's own rules: lengths per station, stations on the structure,
    references between sections, names taken twice, JSON syntax).
@@ -53,7 +53,7 @@ SAME = {"theta": "theta", "alpha": "alpha", "q": "q", "delta": "engine_delta",
         "slosh[2]": "slosh_state[2]", "a_x": "a_x", "qbar": "qbar"}
 
 with tempfile.TemporaryDirectory() as tmp:
-    vfile = os.path.join(src, "diagrams", "vehicles", "test_vehicle.json")
+    vfile = os.path.join(src, "examples", "vehicles", "test_vehicle.json")
     runs = {}
     for ext in ("xml", "json"):
         out = os.path.join(tmp, "assembled." + ext)
@@ -85,9 +85,9 @@ with open(os.path.join(src, "schemas", "vehicle.schema.json")) as f:
     schema = json.load(f)
 jsonschema.Draft202012Validator.check_schema(schema)
 validator = jsonschema.Draft202012Validator(schema)
-good = sorted(glob.glob(os.path.join(src, "diagrams", "vehicles", "*.json")))
+good = sorted(glob.glob(os.path.join(src, "examples", "vehicles", "*.json")))
 if not good:
-    fail("no vehicle files in diagrams/vehicles")
+    fail("no vehicle files in examples/vehicles")
 for path in good:
     with open(path) as f:
         errors = list(validator.iter_errors(json.load(f)))

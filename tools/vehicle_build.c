@@ -70,6 +70,34 @@ static void put_vec(vb *B, cJSON *obj, const char *key, const vh_vec *v)
     }
 }
 
+/* The shortest decimal text that reads back as x. */
+static void shortest(char *buf, size_t size, double x)
+{
+    for (int prec = 15; prec <= 17; prec++) {
+        snprintf(buf, size, "%.*g", prec, x);
+        if (strtod(buf, NULL) == x) {
+            return;
+        }
+    }
+}
+
+/* A vector parameter, written "c*ones(1, n)" when every element is c (the file's one number
+ * for every station), so the diagram reads as the file does. */
+static void put_vec_or_uniform(vb *B, cJSON *obj, const char *key, const vh_vec *v)
+{
+    int uniform = v->n > 1;
+    for (int i = 1; i < v->n && uniform; i++) {
+        uniform = v->v[i] == v->v[0];
+    }
+    if (uniform) {
+        char num[40];
+        shortest(num, sizeof num, v->v[0]);
+        put_str(B, obj, key, fmt("%s*ones(1, %d)", num, v->n).s);
+    } else {
+        put_vec(B, obj, key, v);
+    }
+}
+
 /* A block of type in blocks; its params object (created on first use by the callers). */
 static cJSON *block(vb *B, cJSON *blocks, const char *name, const char *type)
 {
@@ -163,7 +191,7 @@ static void parameters(vb *B, cJSON *p, const vehicle *v)
     }
     /* structure and rigid-body mass properties */
     put_vec(B, p, "stations", &v->stations);
-    put_vec(B, p, "masses", &v->masses);
+    put_vec_or_uniform(B, p, "masses", &v->masses);
     if (v->has_mass) {
         put_num(B, p, "M0", v->mass);
     } else {
@@ -179,7 +207,7 @@ static void parameters(vb *B, cJSON *p, const vehicle *v)
     } else {
         put_str(B, p, "Iyy", "masses*((stations - x_cg).^2)'");
     }
-    put_vec(B, p, "EI", &v->EI);
+    put_vec_or_uniform(B, p, "EI", &v->EI);
     put_num(B, p, "zeta_bend", v->bend_damping);
     /* engines and their actuators */
     for (int i = 0; i < v->n_engines; i++) {

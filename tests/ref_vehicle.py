@@ -5,7 +5,10 @@
    JSON, reproduces the hand-written diagrams/vehicle_pitch.xml (docs/physics/test-vehicle.md):
    every logged signal of the two runs agrees within 1e-9 (absolute, each signal scaled by its
    largest magnitude when that is above 1), and the XML and JSON assemblies run identically.
-2. schemas/vehicle.schema.json (hand-written) accepts every vehicle file in examples/vehicles/
+2. The ascent example examples/vehicles/ascent_vehicle.json: its vertical rise against the
+   closed form of constant thrust under uniform gravity, then the attitude on the program
+   through max-q.
+3. schemas/vehicle.schema.json (hand-written) accepts every vehicle file in examples/vehicles/
    and refuses each file of tests/bad_vehicle/ whose fault a schema can express (the others,
    listed below, are limber's own rules: lengths per station, stations on the structure,
    references between sections, names taken twice, JSON syntax).
@@ -23,9 +26,11 @@ import tempfile
 
 import jsonschema
 import numpy as np
+from scipy.special import jnp_zeros
 
 limber, src = sys.argv[1], sys.argv[2]
 failures = 0
+XI1 = float(jnp_zeros(1, 1)[0])  # first zero of J1': the cylinder's first slosh mode
 
 
 def fail(msg):
@@ -60,7 +65,12 @@ with tempfile.TemporaryDirectory() as tmp:
         sh("vehicle", "assemble", vfile, "-o", out)
         sh("check", out)
         runs[ext] = table(sh("run", out))
-    hand = table(sh("run", os.path.join(src, "diagrams", "vehicle_pitch.xml")))
+    # The hand-written file rounds the first zero of J1' to 1.841184 in its m1 (the axial balance
+    # and the slosh's axial acceleration), where the Slosh block and the assembler use the
+    # exact root: its frozen condition is then off by 6e-7 m/s^2 along x. Compared with the
+    # root it should have; the root itself comes from scipy here.
+    hand = table(sh("run", os.path.join(src, "diagrams", "vehicle_pitch.xml"),
+                    "--set", f"xi1={XI1!r}"))
     a = runs["xml"]
     if not a or not hand or len(a["time"]) != len(hand["time"]):
         fail("the runs have different lengths")
@@ -80,7 +90,48 @@ with tempfile.TemporaryDirectory() as tmp:
             not np.array_equal(runs["json"][k], a[k]) for k in a):
         fail("the JSON assembly does not run like the XML one")
 
-# ---- 2. the schema ------------------------------------------------------------------------------
+# ---- 2. the ascent: its vertical rise in closed form, then the program followed -------------
+# Vertical with delta = 0 the body's axial force is T - m1 T/(M0 + m1) - M0 g (the slosh mass
+# rides on the specific force T/(M0 + m1)), so u' = T/(M0 + m1) - g exactly: V = V0 + a t,
+# h = V0 t + a t^2 / 2 until the pitch-over at 8 s. m1 from NASA SP-106's first-mode mass of
+# the upright cylinder (docs/physics/slosh.md), here with numpy and scipy's root.
+with open(os.path.join(src, "examples", "vehicles", "ascent_vehicle.json")) as f:
+    av = json.load(f)
+tank, eng = av["tanks"][0], av["engines"][0]
+R, h, rho = tank["radius"], tank["fill"], tank["density"]
+xi1 = XI1
+m1 = rho * np.pi * R**2 * h * 2 * np.tanh(xi1 * h / R) / ((h / R) * xi1 * (xi1**2 - 1))
+M0 = av["structure"]["masses"] * len(av["stations"])
+acc = eng["thrust"] / (M0 + m1) - 9.80665
+with tempfile.TemporaryDirectory() as tmp:
+    out = os.path.join(tmp, "ascent.xml")
+    sh("vehicle", "assemble", os.path.join(src, "examples", "vehicles", "ascent_vehicle.json"),
+       "-o", out)
+    asc = table(sh("run", out))
+if asc:
+    t = asc["time"]
+    rise = t <= 8
+    V0 = av["flight"]["V"]
+    e_v = np.max(np.abs(asc["V"][rise] - (V0 + acc * t[rise])) / (V0 + acc * t[rise]))
+    e_h = np.max(np.abs(asc["altitude"][rise] - (V0 * t[rise] + acc * t[rise]**2 / 2)))
+    print(f"ascent, vertical rise 0-8 s: max |V - closed form|/V = {e_v:.3g}, "
+          f"max |h - closed form| = {e_h:.3g} m (a = {acc:.6f} m/s^2)")
+    if not (e_v < 1e-9 and e_h < 1e-6):
+        fail("the vertical rise departs from its closed form")
+    turn = t >= 15
+    track = np.max(np.abs(asc["theta"][turn] - asc["theta_c"][turn]))
+    k = int(np.argmax(asc["qbar"]))
+    print(f"ascent, 15-150 s: max |theta - theta_c| = {track:.3g} rad; max-q {asc['qbar'][k]:.0f} Pa "
+          f"at {t[k]:.1f} s, {asc['altitude'][k]:.0f} m; at 150 s V = {asc['V'][-1]:.0f} m/s, "
+          f"h = {asc['altitude'][-1]:.0f} m, theta = {asc['theta'][-1]:.3f} rad")
+    if not track < 0.01:
+        fail("the ascent does not follow its flight program")
+    if not (20 < t[k] < 140 and asc["qbar"][-1] < 0.2 * asc["qbar"][k]):
+        fail("no max-q inside the ascent")
+    if not (np.all(np.diff(asc["altitude"]) > 0) and asc["theta"][-1] < 0.5):
+        fail("the ascent did not climb and turn")
+
+# ---- 3. the schema ------------------------------------------------------------------------------
 with open(os.path.join(src, "schemas", "vehicle.schema.json")) as f:
     schema = json.load(f)
 jsonschema.Draft202012Validator.check_schema(schema)

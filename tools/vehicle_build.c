@@ -225,7 +225,7 @@ static void parameters(vb *B, cJSON *p, const vehicle *v)
     /* tanks: the slosh mass of the first mode of an upright cylinder (NASA SP-106; the same
      * expression as the Slosh block's, docs/physics/slosh.md), for the axial balance */
     if (v->n_tanks > 0) {
-        put_num(B, p, "xi1", 1.841184);
+        put_num(B, p, "xi1", 1.8411837813406593); /* the first zero of J1', as Slosh uses */
     }
     for (int i = 0; i < v->n_tanks; i++) {
         const vh_tank *t = &v->tanks[i];

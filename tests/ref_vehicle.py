@@ -90,6 +90,34 @@ with tempfile.TemporaryDirectory() as tmp:
             not np.array_equal(runs["json"][k], a[k]) for k in a):
         fail("the JSON assembly does not run like the XML one")
 
+# ---- 1b. bending given as a compliance matrix instead of EI ------------------------------------
+# The cantilever (clamped at the first station) influence coefficients of a uniform beam,
+# C_ij = x_i^2 (3 x_j - x_i) / (6 EI) for x_i <= x_j (x measured from the clamp), written into
+# the vehicle file instead of EI: FlexBeam projects a given compliance onto the free-free body
+# as it does the one it integrates from EI, so both runs must agree.
+with open(os.path.join(src, "examples", "vehicles", "test_vehicle.json")) as f:
+    tv = json.load(f)
+x = np.array(tv["stations"], dtype=float) - tv["stations"][0]
+EI = tv["structure"].pop("EI")
+lo, hi = np.minimum.outer(x, x), np.maximum.outer(x, x)
+C = lo**2 * (3 * hi - lo) / (6 * EI)
+tv["structure"]["compliance"] = C.tolist()
+with tempfile.TemporaryDirectory() as tmp:
+    vfile = os.path.join(tmp, "compliance.json")
+    with open(vfile, "w") as f:
+        json.dump(tv, f)
+    out = os.path.join(tmp, "compliance.xml")
+    sh("vehicle", "assemble", vfile, "-o", out)
+    comp = table(sh("run", out))
+if comp and a:
+    worst = 0.0
+    for k in SAME.values():
+        scale = max(1.0, float(np.max(np.abs(a[k]))))
+        worst = max(worst, float(np.max(np.abs(comp[k] - a[k]))) / scale)
+    print(f"bending from a compliance matrix vs from EI: largest difference {worst:.3g}")
+    if not worst <= 1e-9:
+        fail("the compliance matrix and EI give different vehicles")
+
 # ---- 2. the ascent: its vertical rise in closed form, then the program followed -------------
 # Vertical with delta = 0 the body's axial force is T - m1 T/(M0 + m1) - M0 g (the slosh mass
 # rides on the specific force T/(M0 + m1)), so u' = T/(M0 + m1) - g exactly: V = V0 + a t,
@@ -146,7 +174,8 @@ for path in good:
         fail(f"{os.path.basename(path)}: the schema refuses it: {e.message}")
 # faults only limber's reader can see (no JSON Schema keyword expresses them)
 LIMBER_ONLY = {"syntax_error.json", "wrong_length.json", "off_structure.json",
-               "bad_sensor_ref.json", "duplicate_name.json", "stations_order.json"}
+               "bad_sensor_ref.json", "duplicate_name.json", "stations_order.json",
+               "unsymmetric_compliance.json"}
 bad = sorted(glob.glob(os.path.join(src, "tests", "bad_vehicle", "*.json")))
 for path in bad:
     name = os.path.basename(path)

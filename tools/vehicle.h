@@ -50,6 +50,7 @@ typedef struct vehicle {
     vh_vec stations;
     /* structure: lumped masses and bending stiffness per station (a scalar is broadcast) */
     vh_vec masses, EI;
+    vh_vec compliance; /* instead of EI: N x N, row-major (n = N * N), m/N */
     int modes;
     double bend_damping;
     /* rigid-body mass properties; each may be left to the structure's lumped masses */

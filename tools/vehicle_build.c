@@ -207,7 +207,24 @@ static void parameters(vb *B, cJSON *p, const vehicle *v)
     } else {
         put_str(B, p, "Iyy", "masses*((stations - x_cg).^2)'");
     }
-    put_vec_or_uniform(B, p, "EI", &v->EI);
+    if (v->compliance.n > 0) {
+        /* rows of the matrix: [a, b; c, d] */
+        int n2 = v->stations.n;
+        cJSON *m = ok(B, cJSON_CreateArray());
+        for (int i = 0; m != NULL && i < n2; i++) {
+            cJSON *row = ok(B, cJSON_CreateDoubleArray(v->compliance.v + i * n2, n2));
+            if (row != NULL && !cJSON_AddItemToArray(m, row)) {
+                cJSON_Delete(row);
+                B->nomem = 1;
+            }
+        }
+        if (m != NULL && !cJSON_AddItemToObject(p, "compliance", m)) {
+            cJSON_Delete(m);
+            B->nomem = 1;
+        }
+    } else {
+        put_vec_or_uniform(B, p, "EI", &v->EI);
+    }
     put_num(B, p, "zeta_bend", v->bend_damping);
     /* engines and their actuators */
     for (int i = 0; i < v->n_engines; i++) {
@@ -357,7 +374,8 @@ static void plant(vb *B, cJSON *top, const vehicle *v)
         int k = 0;
         put_str(B, p, "stations", "stations");
         put_str(B, p, "masses", "masses");
-        put_str(B, p, "EI", "EI");
+        put_str(B, p, v->compliance.n > 0 ? "compliance" : "EI",
+                v->compliance.n > 0 ? "compliance" : "EI");
         put_num(B, p, "modes", v->modes);
         put_str(B, p, "modal_damping", "zeta_bend");
         for (int i = 0; i < ne; i++) {

@@ -300,9 +300,63 @@ static lb_status vr_enter(vr *R, const cJSON *obj, const char *key, const char *
 
 /* ---- the sections ------------------------------------------------------------------------ */
 
+/* An N x N matrix at obj.key (an array of N rows of N numbers), finite and symmetric as
+ * FlexBeam requires (the same relative tolerance, 1e-9). */
+static lb_status vr_matrix(vr *R, const cJSON *obj, const char *key, int n, vh_vec *out)
+{
+    const cJSON *m = cJSON_GetObjectItemCaseSensitive(obj, key), *row, *x;
+    size_t saved = R->p.len;
+    lb_status st;
+    int i = 0;
+    if ((st = vr_push(R, key)) != LB_OK) {
+        return st;
+    }
+    if (!cJSON_IsArray(m) || cJSON_GetArraySize(m) != n) {
+        return vr_fail(R, 1, "'%s' must be an array of %d rows (one per station)", key, n);
+    }
+    out->v = calloc((size_t)n * (size_t)n, sizeof(double));
+    if (out->v == NULL) {
+        return vr_nomem(R);
+    }
+    out->n = n * n;
+    cJSON_ArrayForEach(row, m)
+    {
+        size_t at = R->p.len;
+        int j = 0;
+        if ((st = vr_push_index(R, i)) != LB_OK) {
+            return st;
+        }
+        if (!cJSON_IsArray(row) || cJSON_GetArraySize(row) != n) {
+            return vr_fail(R, 1, "row %d of '%s' must be an array of %d numbers", i + 1, key, n);
+        }
+        cJSON_ArrayForEach(x, row)
+        {
+            if (!cJSON_IsNumber(x) || !isfinite(x->valuedouble)) {
+                vr_push_index(R, j);
+                return vr_fail(R, 1, "element (%d, %d) of '%s' must be a number", i + 1, j + 1,
+                               key);
+            }
+            out->v[i * n + j++] = x->valuedouble;
+        }
+        lb__jptr_pop(&R->p, at);
+        i++;
+    }
+    for (i = 0; i < n; i++) {
+        for (int j = 0; j < n; j++) {
+            double a = out->v[i * n + j], b = out->v[j * n + i];
+            if (fabs(a - b) > 1e-9 * (fabs(a) + 1e-300)) {
+                return vr_fail(R, 1, "'%s' must be symmetric: element (%d, %d) is %g, (%d, %d) %g",
+                               key, i + 1, j + 1, a, j + 1, i + 1, b);
+            }
+        }
+    }
+    lb__jptr_pop(&R->p, saved);
+    return LB_OK;
+}
+
 static lb_status read_structure(vr *R, const cJSON *root, vehicle *v)
 {
-    static const char *const keys[] = {"masses", "EI", "modes", "damping", NULL};
+    static const char *const keys[] = {"masses", "EI", "compliance", "modes", "damping", NULL};
     const char *what = "'structure'";
     const cJSON *s;
     size_t saved;
@@ -316,7 +370,16 @@ static lb_status read_structure(vr *R, const cJSON *root, vehicle *v)
         st = vr_vector(R, s, "masses", what, 1, n, 1, 0.0, 1, &v->masses);
     }
     if (st == LB_OK) {
-        st = vr_vector(R, s, "EI", what, 1, n, 1, 0.0, 1, &v->EI);
+        int has_ei = cJSON_GetObjectItemCaseSensitive(s, "EI") != NULL;
+        int has_c = cJSON_GetObjectItemCaseSensitive(s, "compliance") != NULL;
+        if (has_ei == has_c) {
+            st = vr_fail(R, 1, "%s needs either 'EI' or 'compliance' (%s)", what,
+                         has_ei ? "not both" : "neither is given");
+        } else if (has_ei) {
+            st = vr_vector(R, s, "EI", what, 1, n, 1, 0.0, 1, &v->EI);
+        } else {
+            st = vr_matrix(R, s, "compliance", n, &v->compliance);
+        }
     }
     if (st == LB_OK) {
         st = vr_number(R, s, "modes", what, 0, 1, 0, n - 2 > 1 ? n - 2 : 1, &modes, NULL);
@@ -965,8 +1028,8 @@ lb_status vehicle_read(const char *path, vehicle *v, lb_diag *diag)
 
 void vehicle_free(vehicle *v)
 {
-    vh_vec *vecs[] = {&v->stations, &v->masses, &v->EI,        &v->cn,
-                      &v->prog_x,   &v->prog_pitch, &v->prog_yaw};
+    vh_vec *vecs[] = {&v->stations, &v->masses,     &v->EI,      &v->compliance,
+                      &v->cn,       &v->prog_x,     &v->prog_pitch, &v->prog_yaw};
     for (size_t i = 0; i < sizeof vecs / sizeof vecs[0]; i++) {
         free(vecs[i]->v);
         vecs[i]->v = NULL;

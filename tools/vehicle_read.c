@@ -475,9 +475,13 @@ static lb_status read_list(vr *R, const cJSON *root, const char *key, int requir
 static lb_status unique_name(vr *R, const cJSON *item, const vehicle *v, const char *name)
 {
     int count = 0;
-    static const char *const reserved[] = {"body", "beam", "loads", "aero", "atm", "qbar",
-                                           "altitude", "no_gust", "Fx", "Fz", "My",
-                                           "axial_balance", "thrust_total", "thrust_x", NULL};
+    /* the plant's own blocks and ports (vehicle_build.c) */
+    static const char *const reserved[] = {
+        "body",     "beam",      "loads",     "aero",       "atm",        "qbar",
+        "altitude", "no_gust",   "Fx",        "Fz",         "My",         "axial_balance",
+        "thrust_total", "thrust_x", "a_axial", "gravity_x", "gravity_z",  "specific_z",
+        "az_theta", "delta_c",   "theta",     "q",          "alpha",      "V",
+        "x_e",      "z_e",       "a_x",       "a_z",        NULL};
     for (int i = 0; i < v->n_tanks; i++) {
         count += strcmp(v->tanks[i].name, name) == 0;
     }

@@ -501,7 +501,7 @@ static lb_status unique_name(vr *R, const cJSON *item, const vehicle *v, const c
         if (st == LB_OK) {
             st = vr_fail(R, 1,
                          "the name '%s' is taken (tanks, engines and sensors need different "
-                         "names, and not those of the plant's own blocks)",
+                         "names, and not those of the plant's own blocks and ports)",
                          name);
         }
         lb__jptr_pop(&R->p, saved);

@@ -56,7 +56,8 @@ static void test_time_table(void)
         "<diagram schema=\"1\"><simulation stop_time=\"8\" solver=\"rk4\" step=\"0.01\" "
         "output_step=\"0.25\" start_time=\"-1\"/>"
         "<block name=\"clock\" type=\"Clock\"/>"
-        "<block name=\"prog\" type=\"FlightProgram\"><param name=\"breakpoints\" value=\"[0 2 6]\"/>"
+        "<block name=\"prog\" type=\"FlightProgram\"><param name=\"breakpoints\" value=\"[0 2 "
+        "6]\"/>"
         "<param name=\"pitch\" value=\"[1.5 1.4 1.0]\"/><param name=\"yaw\" value=\"[0 0.1 0.3]\"/>"
         "</block><connect from=\"clock.y\" to=\"prog.x prog.V\"/>"
         "<log signal=\"prog.theta_c\" name=\"theta\"/><log signal=\"prog.psi_c\" name=\"psi\"/>"
@@ -79,7 +80,8 @@ static void test_speed_table(void)
         "output_step=\"0.5\"/>"
         "<block name=\"V\" type=\"Ramp\"><param name=\"slope\" value=\"10\"/>"
         "<param name=\"initial\" value=\"50\"/></block>"
-        "<block name=\"prog\" type=\"FlightProgram\"><param name=\"breakpoints\" value=\"[60 100 140]\"/>"
+        "<block name=\"prog\" type=\"FlightProgram\"><param name=\"breakpoints\" value=\"[60 100 "
+        "140]\"/>"
         "<param name=\"pitch\" value=\"[1.5 1.3 0.9]\"/><param name=\"yaw\" value=\"0.2\"/></block>"
         "<connect from=\"V.y\" to=\"prog.x prog.V\"/>"
         "<log signal=\"prog.theta_c\" name=\"theta\"/><log signal=\"prog.psi_c\" name=\"psi\"/>"
@@ -89,9 +91,10 @@ static void test_speed_table(void)
     CHECK(tb.rows == 21);
     for (int r = 0; r < tb.rows; r++) {
         double v = 50 + 10 * tb.t[r];
-        double want = v <= 60 ? 1.5 : v <= 100 ? 1.5 - 0.2 * (v - 60) / 40
-                                  : v <= 140  ? 1.3 - 0.4 * (v - 100) / 40
-                                              : 0.9;
+        double want = v <= 60    ? 1.5
+                      : v <= 100 ? 1.5 - 0.2 * (v - 60) / 40
+                      : v <= 140 ? 1.3 - 0.4 * (v - 100) / 40
+                                 : 0.9;
         CHECK_NEAR(lb_test_at(&tb, r, 0), want, 1e-14);
         CHECK(lb_test_at(&tb, r, 1) == 0.2);
     }
@@ -139,8 +142,10 @@ static void test_turn_switch(void)
         "output_step=\"0.5\" rtol=\"1e-12\" atol=\"1e-12\"/>"
         "<block name=\"clock\" type=\"Clock\"/>"
         "<block name=\"V\" type=\"Fcn\"><param name=\"expr\" value=\"100 + 20*u\"/></block>"
-        "<block name=\"prog\" type=\"FlightProgram\"><param name=\"breakpoints\" value=\"[0 2 6]\"/>"
-        "<param name=\"pitch\" value=\"[1.5 1.4 1.0]\"/><param name=\"mode\" value=\"gravity_turn\"/>"
+        "<block name=\"prog\" type=\"FlightProgram\"><param name=\"breakpoints\" value=\"[0 2 "
+        "6]\"/>"
+        "<param name=\"pitch\" value=\"[1.5 1.4 1.0]\"/><param name=\"mode\" "
+        "value=\"gravity_turn\"/>"
         "<param name=\"t_turn\" value=\"3\"/></block>"
         "<connect from=\"clock.y\" to=\"prog.x V.u\"/><connect from=\"V.y\" to=\"prog.V\"/>"
         "<log signal=\"prog.theta_c\" name=\"theta\"/></diagram>";

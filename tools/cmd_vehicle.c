@@ -19,17 +19,24 @@ typedef struct vehicle_args {
 #define VA(f) offsetof(vehicle_args, f)
 
 static const cli_opt assemble_opts[] = {
-    {.name = "output", .letter = 'o', .kind = CLI_STRING, .metavar = "FILE", .offset = VA(out),
+    {.name = "output",
+     .letter = 'o',
+     .kind = CLI_STRING,
+     .metavar = "FILE",
+     .offset = VA(out),
      .help = "write the diagram to FILE (.xml or .json); default:\nXML on standard output"},
     {0}};
 
 const cli_command cli_cmd_vehicle_sub[] = {
-    {.name = "vehicle assemble", .synopsis = "VEHICLE.json [-o OUT.xml]",
+    {.name = "vehicle assemble",
+     .synopsis = "VEHICLE.json [-o OUT.xml]",
      .summary = "assemble a diagram of library blocks from a vehicle data file",
      .opts = assemble_opts,
      .epilog = "The vehicle file is described in docs/vehicle-file.md (schema:\n"
                "schemas/vehicle.schema.json). Exit codes: 0 success, 2 bad input or usage.\n",
-     .pos_name = "vehicle file", .min_pos = 1, .max_pos = 1},
+     .pos_name = "vehicle file",
+     .min_pos = 1,
+     .max_pos = 1},
     {0}};
 
 const cli_command *const cli_cmd_vehicle_all[] = {&cli_cmd_vehicle_sub[0], NULL};

@@ -35,7 +35,11 @@ typedef struct vh_engine {
     double wn, zeta, limit, rate_limit;
 } vh_engine;
 
-typedef enum vh_sensor_kind { VH_RATE_GYRO = 0, VH_INTEGRATING_GYRO, VH_ACCELEROMETER } vh_sensor_kind;
+typedef enum vh_sensor_kind {
+    VH_RATE_GYRO = 0,
+    VH_INTEGRATING_GYRO,
+    VH_ACCELEROMETER
+} vh_sensor_kind;
 
 typedef struct vh_sensor {
     char name[VH_NAME];

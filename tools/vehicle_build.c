@@ -309,11 +309,11 @@ static void plant(vb *B, cJSON *top, const vehicle *v)
 {
     const char *in[] = {"delta_c"};
     const char *out[8 + VH_MAX_ITEMS];
-    static const char *const traj[] = {"theta", "q", "alpha", "V", "altitude", "qbar",
-                                       "x_e", "z_e", "a_x", "a_z"};
-    static const char *const traj_from[] = {"body.theta", "body.q", "body.alpha", "body.V",
-                                            "altitude.y", "qbar.q", "body.x_e", "body.z_e",
-                                            "body.a_x", "body.a_z"};
+    static const char *const traj[] = {"theta", "q",   "alpha", "V",   "altitude",
+                                       "qbar",  "x_e", "z_e",   "a_x", "a_z"};
+    static const char *const traj_from[] = {"body.theta", "body.q",  "body.alpha", "body.V",
+                                            "altitude.y", "qbar.q",  "body.x_e",   "body.z_e",
+                                            "body.a_x",   "body.a_z"};
     const int n_traj = (int)(sizeof traj / sizeof traj[0]);
     const char *names[2 * VH_MAX_ITEMS];
     char list[2048];

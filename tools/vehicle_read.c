@@ -103,8 +103,8 @@ static lb_status vr_keys(vr *R, const cJSON *obj, const char *what, const char *
 }
 
 /* The member key of obj, or NULL; a required one that is missing is an error at obj. */
-static lb_status vr_member(vr *R, const cJSON *obj, const char *key, const char *what,
-                           int required, const cJSON **out)
+static lb_status vr_member(vr *R, const cJSON *obj, const char *key, const char *what, int required,
+                           const cJSON **out)
 {
     *out = cJSON_GetObjectItemCaseSensitive(obj, key);
     if (*out == NULL && required) {
@@ -115,9 +115,8 @@ static lb_status vr_member(vr *R, const cJSON *obj, const char *key, const char 
 
 /* A finite number at obj.key (left as it is when absent and not required); *given says
  * whether it was there. lo, hi: the accepted range ([lo, hi]; lo_open: (lo, hi]). */
-static lb_status vr_number(vr *R, const cJSON *obj, const char *key, const char *what,
-                           int required, double lo, int lo_open, double hi, double *out,
-                           int *given)
+static lb_status vr_number(vr *R, const cJSON *obj, const char *key, const char *what, int required,
+                           double lo, int lo_open, double hi, double *out, int *given)
 {
     const cJSON *v;
     size_t saved = R->p.len;
@@ -134,10 +133,10 @@ static lb_status vr_number(vr *R, const cJSON *obj, const char *key, const char 
     if (!cJSON_IsNumber(v) || !isfinite(v->valuedouble)) {
         st = vr_fail(R, 1, "'%s' must be a number", key);
     } else if (v->valuedouble < lo || (lo_open && v->valuedouble == lo) || v->valuedouble > hi) {
-        st = isinf(hi) ? vr_fail(R, 1, "'%s' must be %s %g, got %g", key, lo_open ? ">" : ">=",
-                                 lo, v->valuedouble)
-                       : vr_fail(R, 1, "'%s' must be in [%g, %g], got %g", key, lo, hi,
-                                 v->valuedouble);
+        st = isinf(hi)
+                 ? vr_fail(R, 1, "'%s' must be %s %g, got %g", key, lo_open ? ">" : ">=", lo,
+                           v->valuedouble)
+                 : vr_fail(R, 1, "'%s' must be in [%g, %g], got %g", key, lo, hi, v->valuedouble);
     } else {
         *out = v->valuedouble;
     }
@@ -151,9 +150,8 @@ static lb_status vr_number(vr *R, const cJSON *obj, const char *key, const char 
 
 /* A vector at obj.key: an array of n numbers (n 0: any length >= 1), or, with scalar_ok, one
  * number broadcast to n. Each element at least lo (strictly with lo_open). */
-static lb_status vr_vector(vr *R, const cJSON *obj, const char *key, const char *what,
-                           int required, int n, int scalar_ok, double lo, int lo_open,
-                           vh_vec *out)
+static lb_status vr_vector(vr *R, const cJSON *obj, const char *key, const char *what, int required,
+                           int n, int scalar_ok, double lo, int lo_open, vh_vec *out)
 {
     const cJSON *v, *x;
     size_t saved = R->p.len;
@@ -181,9 +179,10 @@ static lb_status vr_vector(vr *R, const cJSON *obj, const char *key, const char 
             out->v[i] = v->valuedouble;
         }
     } else if (!cJSON_IsArray(v) || cJSON_GetArraySize(v) == 0) {
-        st = vr_fail(R, 1, "'%s' must be %s%s", key,
-                     n > 0 ? "an array of numbers, one per station" : "a non-empty array of numbers",
-                     scalar_ok ? " (or one number)" : "");
+        st =
+            vr_fail(R, 1, "'%s' must be %s%s", key,
+                    n > 0 ? "an array of numbers, one per station" : "a non-empty array of numbers",
+                    scalar_ok ? " (or one number)" : "");
     } else if (n > 0 && cJSON_GetArraySize(v) != n) {
         st = vr_fail(R, 1, "'%s' must have %d elements (one per station), got %d", key, n,
                      cJSON_GetArraySize(v));
@@ -221,8 +220,8 @@ static lb_status vr_vector(vr *R, const cJSON *obj, const char *key, const char 
 }
 
 /* A name for the diagram: an identifier (it becomes a block name and a parameter prefix). */
-static lb_status vr_name(vr *R, const cJSON *obj, const char *key, const char *what,
-                         int required, char *out, size_t size)
+static lb_status vr_name(vr *R, const cJSON *obj, const char *key, const char *what, int required,
+                         char *out, size_t size)
 {
     const cJSON *v;
     size_t saved = R->p.len;
@@ -253,8 +252,8 @@ static lb_status vr_name(vr *R, const cJSON *obj, const char *key, const char *w
 }
 
 /* One of choices (NULL-ended) at obj.key, its index in *out. */
-static lb_status vr_choice(vr *R, const cJSON *obj, const char *key, const char *what,
-                           int required, const char *const *choices, int *out)
+static lb_status vr_choice(vr *R, const cJSON *obj, const char *key, const char *what, int required,
+                           const char *const *choices, int *out)
 {
     const cJSON *v;
     size_t saved = R->p.len;
@@ -287,8 +286,8 @@ static lb_status vr_choice(vr *R, const cJSON *obj, const char *key, const char 
 
 /* The object obj.key (NULL when absent and not required), the pointer pushed to it: the caller
  * pops back to saved. */
-static lb_status vr_enter(vr *R, const cJSON *obj, const char *key, const char *what,
-                          int required, const cJSON **out, size_t *saved)
+static lb_status vr_enter(vr *R, const cJSON *obj, const char *key, const char *what, int required,
+                          const cJSON **out, size_t *saved)
 {
     lb_status st = vr_member(R, obj, key, what, required, out);
     *saved = R->p.len;
@@ -453,7 +452,8 @@ static lb_status read_list(vr *R, const cJSON *root, const char *key, int requir
         return st;
     }
     if (!cJSON_IsArray(a) || (required && cJSON_GetArraySize(a) == 0)) {
-        st = vr_fail(R, 1, "'%s' must be %sarray of objects", key, required ? "a non-empty " : "an ");
+        st = vr_fail(R, 1, "'%s' must be %sarray of objects", key,
+                     required ? "a non-empty " : "an ");
     } else if (cJSON_GetArraySize(a) > max) {
         st = vr_fail(R, 1, "'%s' has %d entries; at most %d are supported", key,
                      cJSON_GetArraySize(a), max);
@@ -477,11 +477,11 @@ static lb_status unique_name(vr *R, const cJSON *item, const vehicle *v, const c
     int count = 0;
     /* the plant's own blocks and ports (vehicle_build.c) */
     static const char *const reserved[] = {
-        "body",     "beam",      "loads",     "aero",       "atm",        "qbar",
-        "altitude", "no_gust",   "Fx",        "Fz",         "My",         "axial_balance",
-        "thrust_total", "thrust_x", "a_axial", "gravity_x", "gravity_z",  "specific_z",
-        "az_theta", "delta_c",   "theta",     "q",          "alpha",      "V",
-        "x_e",      "z_e",       "a_x",       "a_z",        NULL};
+        "body",         "beam",     "loads",   "aero",      "atm",       "qbar",
+        "altitude",     "no_gust",  "Fx",      "Fz",        "My",        "axial_balance",
+        "thrust_total", "thrust_x", "a_axial", "gravity_x", "gravity_z", "specific_z",
+        "az_theta",     "delta_c",  "theta",   "q",         "alpha",     "V",
+        "x_e",          "z_e",      "a_x",     "a_z",       NULL};
     for (int i = 0; i < v->n_tanks; i++) {
         count += strcmp(v->tanks[i].name, name) == 0;
     }
@@ -512,8 +512,8 @@ static lb_status unique_name(vr *R, const cJSON *item, const vehicle *v, const c
 
 static lb_status read_tank(vr *R, const cJSON *it, int i, vehicle *v)
 {
-    static const char *const keys[] = {"name",    "shape",   "radius", "bottom_station",
-                                       "fill",    "density", "damping", NULL};
+    static const char *const keys[] = {"name", "shape",   "radius",  "bottom_station",
+                                       "fill", "density", "damping", NULL};
     static const char *const shapes[] = {"cylinder", NULL};
     const char *what = "a tank";
     vh_tank *t = &v->tanks[i];
@@ -550,8 +550,8 @@ static lb_status read_tank(vr *R, const cJSON *it, int i, vehicle *v)
 
 static lb_status read_engine(vr *R, const cJSON *it, int i, vehicle *v)
 {
-    static const char *const keys[] = {"name", "thrust", "gimbal_station", "mass", "l_h",
-                                       "inertia", "actuator", NULL};
+    static const char *const keys[] = {"name", "thrust",  "gimbal_station", "mass",
+                                       "l_h",  "inertia", "actuator",       NULL};
     static const char *const akeys[] = {"wn", "zeta", "limit", "rate_limit", NULL};
     const char *what = "an engine", *awhat = "'actuator'";
     vh_engine *e = &v->engines[i];
@@ -636,8 +636,7 @@ static lb_status read_sensor(vr *R, const cJSON *it, int i, vehicle *v)
 
 static lb_status read_flight(vr *R, const cJSON *root, vehicle *v)
 {
-    static const char *const keys[] = {"mode", "V", "altitude", "alpha", "theta", "gravity",
-                                       NULL};
+    static const char *const keys[] = {"mode", "V", "altitude", "alpha", "theta", "gravity", NULL};
     static const char *const modes[] = {"frozen", "ascent", NULL};
     const char *what = "'flight'";
     const cJSON *s;
@@ -671,8 +670,10 @@ static lb_status read_flight(vr *R, const cJSON *root, vehicle *v)
     }
     if (st == LB_OK && !v->ascent && (given || cJSON_GetObjectItemCaseSensitive(s, "gravity"))) {
         vr_push(R, given ? "theta" : "gravity");
-        st = vr_fail(R, 0, "'%s' is for mode 'ascent'; a frozen flight has no attitude or "
-                           "gravity of its own", given ? "theta" : "gravity");
+        st = vr_fail(R, 0,
+                     "'%s' is for mode 'ascent'; a frozen flight has no attitude or "
+                     "gravity of its own",
+                     given ? "theta" : "gravity");
     }
     lb__jptr_pop(&R->p, saved);
     return st;
@@ -680,8 +681,8 @@ static lb_status read_flight(vr *R, const cJSON *root, vehicle *v)
 
 static lb_status read_program(vr *R, const cJSON *root, vehicle *v)
 {
-    static const char *const keys[] = {"variable", "breakpoints", "pitch", "yaw",
-                                       "gravity_turn", NULL};
+    static const char *const keys[] = {"variable", "breakpoints",  "pitch",
+                                       "yaw",      "gravity_turn", NULL};
     static const char *const tkeys[] = {"t_turn", "gamma", NULL};
     static const char *const vars[] = {"time", "airspeed", "altitude", NULL};
     const char *what = "'program'";
@@ -704,8 +705,10 @@ static lb_status read_program(vr *R, const cJSON *root, vehicle *v)
     for (int k = 1; st == LB_OK && k < v->prog_x.n; k++) {
         if (!(v->prog_x.v[k] > v->prog_x.v[k - 1])) {
             vr_push(R, "breakpoints");
-            st = vr_fail(R, 1, "'breakpoints' must be strictly increasing (element %d = %g "
-                               "follows %g)", k + 1, v->prog_x.v[k], v->prog_x.v[k - 1]);
+            st = vr_fail(R, 1,
+                         "'breakpoints' must be strictly increasing (element %d = %g "
+                         "follows %g)",
+                         k + 1, v->prog_x.v[k], v->prog_x.v[k - 1]);
         }
     }
     if (st == LB_OK) {
@@ -723,8 +726,8 @@ static lb_status read_program(vr *R, const cJSON *root, vehicle *v)
                 st = vr_number(R, g, "t_turn", "'gravity_turn'", 1, VR_ANY, &v->t_turn, NULL);
             }
             if (st == LB_OK) {
-                st = vr_number(R, g, "gamma", "'gravity_turn'", 0, -1.6, 0, 1.6,
-                               &v->gamma_turn, &v->has_gamma_turn);
+                st = vr_number(R, g, "gamma", "'gravity_turn'", 0, -1.6, 0, 1.6, &v->gamma_turn,
+                               &v->has_gamma_turn);
             }
             lb__jptr_pop(&R->p, gsaved);
         }
@@ -767,8 +770,8 @@ static lb_status read_sensor_ref(vr *R, const cJSON *obj, const char *key, const
 
 static lb_status read_control(vr *R, const cJSON *root, vehicle *v)
 {
-    static const char *const keys[] = {"KP", "KD", "rate_filter", "rate_sensor",
-                                       "attitude_sensor", NULL};
+    static const char *const keys[] = {"KP", "KD", "rate_filter", "rate_sensor", "attitude_sensor",
+                                       NULL};
     const char *what = "'control'";
     const cJSON *s;
     size_t saved;
@@ -802,8 +805,8 @@ static lb_status read_control(vr *R, const cJSON *root, vehicle *v)
 /* Settings are copied as text for the diagram's <simulation>, which checks them. */
 static lb_status read_simulation(vr *R, const cJSON *root, vehicle *v)
 {
-    static const char *const keys[] = {"stop_time", "start_time", "solver", "step",
-                                       "output_step", "rtol", "atol", "max_step", NULL};
+    static const char *const keys[] = {"stop_time", "start_time", "solver",   "step", "output_step",
+                                       "rtol",      "atol",       "max_step", NULL};
     const cJSON *s, *m;
     size_t saved;
     lb_status st = vr_enter(R, root, "simulation", "the vehicle", 0, &s, &saved);
@@ -821,8 +824,7 @@ static lb_status read_simulation(vr *R, const cJSON *root, vehicle *v)
             snprintf(v->settings[v->n_settings][1], sizeof v->settings[0][1], "%.17g",
                      m->valuedouble);
         } else if (cJSON_IsString(m) && strlen(m->valuestring) < sizeof v->settings[0][1]) {
-            snprintf(v->settings[v->n_settings][1], sizeof v->settings[0][1], "%s",
-                     m->valuestring);
+            snprintf(v->settings[v->n_settings][1], sizeof v->settings[0][1], "%s", m->valuestring);
         } else {
             st = vr_fail(R, 1, "'%s' must be a number or a short string", m->string);
         }
@@ -859,7 +861,9 @@ static lb_status check_stations(vr *R, const vehicle *v)
     if (what) {
         vr_push(R, what);
         vr_push_index(R, idx);
-        vr_push(R, what[0] == 't' ? "bottom_station" : what[0] == 'e' ? "gimbal_station" : "station");
+        vr_push(R, what[0] == 't'   ? "bottom_station"
+                   : what[0] == 'e' ? "gimbal_station"
+                                    : "station");
         return vr_fail(R, 1, "station %g lies off the structure (stations %g to %g)", s, lo, hi);
     }
     return LB_OK;
@@ -867,10 +871,10 @@ static lb_status check_stations(vr *R, const vehicle *v)
 
 static lb_status read_root(vr *R, const cJSON *root, vehicle *v)
 {
-    static const char *const keys[] = {"$schema", "vehicle", "name", "description", "sources",
-                                       "stations", "structure", "mass", "aerodynamics",
-                                       "tanks", "engines", "sensors", "flight", "program",
-                                       "control", "simulation", NULL};
+    static const char *const keys[] = {
+        "$schema",   "vehicle", "name",         "description", "sources", "stations",
+        "structure", "mass",    "aerodynamics", "tanks",       "engines", "sensors",
+        "flight",    "program", "control",      "simulation",  NULL};
     double version = 0;
     lb_status st = vr_keys(R, root, "the vehicle", keys);
     if (st == LB_OK) {
@@ -903,8 +907,10 @@ static lb_status read_root(vr *R, const cJSON *root, vehicle *v)
     for (int k = 1; st == LB_OK && k < v->stations.n; k++) {
         if (!(v->stations.v[k] > v->stations.v[k - 1])) {
             vr_push(R, "stations");
-            st = vr_fail(R, 1, "'stations' must be strictly increasing (element %d = %g "
-                               "follows %g)", k + 1, v->stations.v[k], v->stations.v[k - 1]);
+            st = vr_fail(R, 1,
+                         "'stations' must be strictly increasing (element %d = %g "
+                         "follows %g)",
+                         k + 1, v->stations.v[k], v->stations.v[k - 1]);
         }
     }
     if (st == LB_OK) {
@@ -967,8 +973,8 @@ static char *slurp(const char *path, size_t *len, lb_diag *d)
                 fclose(f);
                 lb_diag_clear(d);
                 d->status = LB_ERR_IO;
-                snprintf(d->message, sizeof d->message, "'%s' is larger than %zu bytes or memory ran out",
-                         path, VH_MAX_BYTES);
+                snprintf(d->message, sizeof d->message,
+                         "'%s' is larger than %zu bytes or memory ran out", path, VH_MAX_BYTES);
                 return NULL;
             }
             buf = nb;
@@ -1032,8 +1038,8 @@ lb_status vehicle_read(const char *path, vehicle *v, lb_diag *diag)
 
 void vehicle_free(vehicle *v)
 {
-    vh_vec *vecs[] = {&v->stations, &v->masses,     &v->EI,      &v->compliance,
-                      &v->cn,       &v->prog_x,     &v->prog_pitch, &v->prog_yaw};
+    vh_vec *vecs[] = {&v->stations, &v->masses, &v->EI,         &v->compliance,
+                      &v->cn,       &v->prog_x, &v->prog_pitch, &v->prog_yaw};
     for (size_t i = 0; i < sizeof vecs / sizeof vecs[0]; i++) {
         free(vecs[i]->v);
         vecs[i]->v = NULL;

@@ -155,8 +155,8 @@ static double flight_program_next_event(const lb_block *b, double t)
 static const lb_ext_time_events flight_program_events = {sizeof flight_program_events,
                                                          flight_program_next_event};
 
-static const char *const flight_program_example_params[] = {"breakpoints", "[0 10 100]",
-                                                            "pitch", "[1.5708 1.5 0.8]"};
+static const char *const flight_program_example_params[] = {"breakpoints", "[0 10 100]", "pitch",
+                                                            "[1.5708 1.5 0.8]"};
 static const lb_ext_example flight_program_example = {sizeof flight_program_example,
                                                       flight_program_example_params, 2};
 

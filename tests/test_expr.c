@@ -431,13 +431,13 @@ static void test_errors(void)
     EVAL_ERROR("K(4)", 2, "index 4 out of bounds for 'K' (1x3)");
     EVAL_ERROR("K(0)", 2, "index must be a positive integer (got 0)");
     EVAL_ERROR("K(1.5)", 2, "index must be a positive integer (got 1.5)");
-    EVAL_ERROR("K([1 2])", 2, "index must be a scalar (got 1x2)");
     EVAL_ERROR("A(3,1)", 2, "index (3,1) out of bounds for 'A' (2x2)");
     EVAL_ERROR("A(1,2,3)", 0, "too many indices for 'A' (3, at most 2)");
     EVAL_ERROR("E(1)", 2, "index 1 out of bounds for 'E' (0x0)");
     EVAL_ERROR("sin(1, 2)", 0, "wrong number of arguments for 'sin' (expected 1, got 2)");
     EVAL_ERROR("atan2(1)", 0, "wrong number of arguments for 'atan2' (expected 2, got 1)");
-    EVAL_ERROR("max(1, 2, 3)", 0, "wrong number of arguments for 'max' (expected 1 or 2, got 3)");
+    EVAL_ERROR("max(1, 2, 3, 4)", 0,
+               "wrong number of arguments for 'max' (expected 1 to 3, got 4)");
     EVAL_ERROR("zeros(1, 2, 3)", 0,
                "wrong number of arguments for 'zeros' (expected 0 to 2, got 3)");
     EVAL_ERROR("zeros(1.5)", 6, "size argument must be an integer (got 1.5)");
@@ -540,6 +540,277 @@ static void test_limits(void)
         lb__expr_free(e);
     }
     free(s);
+}
+
+/* ---- ranges, 'end' and ':' indexing, reductions, constructors, interp1 (issue 15) ------------
+ * Expected values are MATLAB's, worked by hand from its documentation (colon, linspace, repmat,
+ * kron, diag, sum/prod/cumsum/min/max/any/all "along the first non-singleton dimension",
+ * interp1 'linear') and, for the colon, from MathWorks' colonop.m; tests/ref_expr.py checks the
+ * same operations against numpy through the limber binary. */
+
+static void test_ranges(void)
+{
+    lb_value v;
+    MATRIX("1:5", 1, 5, 1, 2, 3, 4, 5);
+    MATRIX("5:-1:1", 1, 5, 5, 4, 3, 2, 1);
+    MATRIX("1:2:6", 1, 3, 1, 3, 5);       /* stops before passing b */
+    MATRIX("10:-3:1", 1, 4, 10, 7, 4, 1); /* integer step, downwards */
+    MATRIX("1:2.5", 1, 2, 1, 2);
+    MATRIX("0:0.25:1", 1, 5, 0, 0.25, 0.5, 0.75, 1);
+    MATRIX("-1:-0.5:-2", 1, 3, -1, -1.5, -2);
+    MATRIX("1:0", 1, 0, 0); /* empty: b < a with a positive step */
+    MATRIX("1:-1:2", 1, 0, 0);
+    MATRIX("1:0:5", 1, 0, 0); /* a zero step is empty, as in MATLAB */
+    MATRIX("1:[]", 1, 0, 0);
+    MATRIX("3:3", 1, 1, 3);
+    /* Precedence: ':' is below + - and above comparisons. */
+    MATRIX("1:2+1", 1, 3, 1, 2, 3);
+    MATRIX("2*1:3", 1, 2, 2, 3);
+    MATRIX("-1:1", 1, 3, -1, 0, 1);
+    MATRIX("1:3 == 1:3", 1, 3, 1, 1, 1);
+    MATRIX("(1:3)'", 3, 1, 1, 2, 3);
+    MATRIX("[0 1:3 9]", 1, 5, 0, 1, 2, 3, 9);
+    MATRIX("[1:2; 3:4]", 2, 2, 1, 2, 3, 4);
+    MATRIX("a:b", 1, 2, 2, 3);
+    SCALAR("sum(1:100)", 5050.0);
+    /* MATLAB's count: (0.3 - 0) / 0.1 is 2.9999999999999996, so a bare floor would give three
+     * elements; colonop's tolerance gives four, and the last is 0.3 itself. */
+    SCALAR("numel(0:0.1:0.3)", 4.0);
+    SCALAR("numel(0:0.1:1)", 11.0);
+    SCALAR("numel(1:0.2:2)", 6.0);
+    SCALAR("numel(0:1/3:1)", 4.0);
+    /* The values come from both ends (colonop.m): element 4 of 0:0.1:1 is 3 * 0.1, the famous
+     * 0.30000000000000004, element 8 is 1 - 3 * 0.1, which is the double 0.7, element 6 is the
+     * midpoint (0 + 1) / 2, and the last is exactly 1. */
+    if (eval_text(__LINE__, &base, "0:0.1:1", &v) == LB_OK) {
+        double three = 3, tenth = 0.1;
+        CHECK(v.cols == 11 && v.v[3] == three * tenth && v.v[3] != 0.3);
+        CHECK(v.v[7] == 0.7 && v.v[5] == 0.5 && v.v[10] == 1.0 && v.v[0] == 0.0);
+        lb__value_free(&v);
+    }
+    if (eval_text(__LINE__, &base, "0:0.1:0.3", &v) == LB_OK) {
+        CHECK(v.cols == 4 && v.v[3] == 0.3 && v.v[1] == 0.1);
+        lb__value_free(&v);
+    }
+    EVAL_ERROR("1:K", 2, "the operands of ':' must be scalars (got 1x3)");
+    EVAL_ERROR("1:Inf", 1, "the operands of ':' must be finite (got 1:1:inf)");
+    EVAL_ERROR("NaN:1", 3, "the operands of ':' must be finite (got nan:1:1)");
+    /* No budget here: the element limit refuses it, before anything is allocated. */
+    EVAL_ERROR("1:1e12", 1,
+               "the range 1:1:1e+12 has 1000000000000 elements, more than the 4194304 of one "
+               "matrix");
+    EVAL_ERROR("0:1e-300:1", 1,
+               "the range 0:1e-300:1 has 1e+300 elements, more than the 4194304 of one matrix");
+    EVAL_ERROR("1:5e6", 1,
+               "the range 1:1:5e+06 has 5000000 elements, more than the 4194304 of one matrix");
+    PARSE_ERROR("1:2:3:4", 5, "unexpected ':'");
+    PARSE_ERROR("1:", 2, "unexpected end of expression");
+}
+
+static void test_index_slices(void)
+{
+    SCALAR("K(end)", 3.0);
+    SCALAR("K(end-1)", 2.0);
+    SCALAR("A(end)", 4.0); /* one index: end is numel */
+    SCALAR("A(end, 1)", 3.0);
+    SCALAR("M23(end, end)", 6.0);
+    SCALAR("a(end)", 2.0);
+    SCALAR("K(min(end, 5))", 3.0); /* end of K inside a function inside K's index */
+    SCALAR("K(col(end) - 1)", 2.0); /* the inner end is col's */
+    MATRIX("K(2:end)", 1, 2, 2, 3);
+    MATRIX("K(end:-1:1)", 1, 3, 3, 2, 1);
+    MATRIX("K([3 1])", 1, 2, 3, 1);
+    MATRIX("K([3; 1])", 1, 2, 3, 1); /* a vector keeps its orientation */
+    MATRIX("col([1 3])", 2, 1, 1, 3);
+    MATRIX("col(2:3)", 2, 1, 2, 3);
+    MATRIX("K(:)", 3, 1, 1, 2, 3);
+    MATRIX("A(:)", 4, 1, 1, 3, 2, 4); /* column-major */
+    MATRIX("A([1 4])", 1, 2, 1, 4);   /* a matrix indexed by a vector: the index's shape */
+    MATRIX("A([1; 2])", 2, 1, 1, 3);
+    MATRIX("A([1 2; 3 4])", 2, 2, 1, 3, 2, 4);
+    MATRIX("a([1 1 1])", 1, 3, 2, 2, 2);
+    MATRIX("A(2, :)", 1, 2, 3, 4);
+    MATRIX("A(:, 1)", 2, 1, 1, 3);
+    MATRIX("M23(:, 2:end)", 2, 2, 2, 3, 5, 6);
+    MATRIX("M23([2 1], [3 1])", 2, 2, 6, 4, 3, 1);
+    MATRIX("M23(:, :)", 2, 3, 1, 2, 3, 4, 5, 6);
+    MATRIX("K(2:1)", 1, 0, 0);
+    MATRIX("K([])", 0, 0, 0);
+    EVAL_ERROR("K(end+1)", 5, "index 4 out of bounds for 'K' (1x3)");
+    EVAL_ERROR("K([1 5 9])", 2, "index 5 out of bounds for 'K' (1x3)");
+    EVAL_ERROR("A(3, :)", 2, "row index 3 out of bounds for 'A' (2x2)");
+    EVAL_ERROR("A(:, [1 3])", 5, "column index 3 out of bounds for 'A' (2x2)");
+    EVAL_ERROR("K(0:1)", 3, "index must be a positive integer (got 0)");
+    EVAL_ERROR("K([1 2.5])", 2, "index must be a positive integer (got 2.5)");
+    EVAL_ERROR("sin(end)", 4, "'end' is only meaningful inside an index, as in v(end)");
+    EVAL_ERROR("sum(:)", 4, "a lone ':' is only meaningful as an index, as in A(:, 1)");
+    PARSE_ERROR("end", 0, "'end' is only meaningful inside an index, as in v(end)");
+    PARSE_ERROR("1 + end", 4, "'end' is only meaningful inside an index, as in v(end)");
+    PARSE_ERROR("K(:+1)", 2, "unexpected ':'");
+}
+
+static void test_reductions(void)
+{
+    SCALAR("sum(K)", 6.0);
+    SCALAR("sum(col)", 6.0);
+    SCALAR("sum(5)", 5.0);
+    SCALAR("sum(sum(A))", 10.0);
+    SCALAR("sum([])", 0.0); /* MATLAB's special case of the 0x0 matrix */
+    SCALAR("sum(zeros(1, 0))", 0.0);
+    SCALAR("prod(K)", 6.0);
+    SCALAR("prod([])", 1.0);
+    SCALAR("sum([1 NaN])", NAN);
+    MATRIX("sum(A)", 1, 2, 4, 6); /* columns: 1+3, 2+4 */
+    MATRIX("sum(M23)", 1, 3, 5, 7, 9);
+    MATRIX("sum(A, 2)", 2, 1, 3, 7);
+    MATRIX("sum(A, 1)", 1, 2, 4, 6);
+    MATRIX("sum(A, 3)", 2, 2, 1, 2, 3, 4); /* a singleton dimension: A itself */
+    MATRIX("sum(zeros(0, 3))", 1, 3, 0, 0, 0);
+    MATRIX("prod(A)", 1, 2, 3, 8);
+    MATRIX("prod(A, 2)", 2, 1, 2, 12);
+    MATRIX("cumsum(K)", 1, 3, 1, 3, 6);
+    MATRIX("cumsum(col)", 3, 1, 1, 3, 6);
+    MATRIX("cumsum(A)", 2, 2, 1, 2, 4, 6);
+    MATRIX("cumsum(A, 2)", 2, 2, 1, 3, 3, 7);
+    MATRIX("cumsum([])", 0, 0, 0);
+    MATRIX("max(A, [], 2)", 2, 1, 2, 4);
+    MATRIX("min(M23, [], 2)", 2, 1, 1, 4);
+    MATRIX("max(M23, [], 1)", 1, 3, 4, 5, 6);
+    MATRIX("min(A, [], 3)", 2, 2, 1, 2, 3, 4);
+    MATRIX("min(zeros(0, 3))", 0, 3, 0);
+    SCALAR("max([NaN NaN])", NAN); /* NaN only when every element is NaN */
+    SCALAR("min([NaN 2 1])", 1.0);
+    SCALAR("any(K > 2)", 1.0);
+    SCALAR("any([0 0])", 0.0);
+    SCALAR("all(K > 0)", 1.0);
+    SCALAR("all([1 0])", 0.0);
+    SCALAR("any([])", 0.0);
+    SCALAR("all([])", 1.0);
+    SCALAR("any(NaN)", 0.0); /* any ignores NaN */
+    SCALAR("all(NaN)", 1.0); /* NaN is not zero */
+    MATRIX("any(A > 3)", 1, 2, 0, 1);
+    MATRIX("all(A > 1)", 1, 2, 0, 1);
+    MATRIX("any(A > 3, 2)", 2, 1, 0, 1);
+    MATRIX("all(A, 3)", 2, 2, 1, 1, 1, 1);
+    SCALAR("length(M23)", 3.0);
+    SCALAR("length(col)", 3.0);
+    SCALAR("length([])", 0.0);
+    SCALAR("length(zeros(3, 0))", 0.0);
+    EVAL_ERROR("max(A, 1, 2)", 7, "the second argument of max(A, [], dim) must be []");
+    EVAL_ERROR("sum(A, 0)", 7, "the dimension argument of sum must be a positive integer");
+    EVAL_ERROR("cumsum(A, [1 2])", 10,
+               "the dimension argument of cumsum must be a positive integer");
+    EVAL_ERROR("sum(1, 2, 3)", 0, "wrong number of arguments for 'sum' (expected 1 or 2, got 3)");
+}
+
+static void test_constructors(void)
+{
+    MATRIX("linspace(0, 1, 5)", 1, 5, 0, 0.25, 0.5, 0.75, 1);
+    MATRIX("linspace(0, 1, 4)", 1, 4, 0, 1.0 / 3, 2.0 / 3, 1);
+    MATRIX("linspace(5, 1, 3)", 1, 3, 5, 3, 1);
+    MATRIX("linspace(0, 1, 3.7)", 1, 3, 0, 0.5, 1); /* floor(n), as MATLAB */
+    MATRIX("linspace(1, 2, 1)", 1, 1, 2);           /* one point: b */
+    MATRIX("linspace(1, 2, 0)", 1, 0, 0);
+    MATRIX("linspace(1, 2, -3)", 1, 0, 0);
+    SCALAR("numel(linspace(0, 1))", 100.0);
+    SCALAR("max(linspace(-1e308, 1e308, 5))", 1e308); /* b - a overflows: no Inf inside */
+    SCALAR("sum(linspace(-1e308, 1e308, 5) == 0)", 1.0);
+    EVAL_ERROR("linspace(0, K)", 12, "the arguments of linspace must be scalars (got 1x3)");
+    EVAL_ERROR("linspace(0, Inf)", 12, "the arguments of linspace must be finite (got inf)");
+    MATRIX("repmat(K, 2, 1)", 2, 3, 1, 2, 3, 1, 2, 3);
+    MATRIX("repmat(K, 1, 2)", 1, 6, 1, 2, 3, 1, 2, 3);
+    MATRIX("repmat(A, 2)", 4, 4, 1, 2, 1, 2, 3, 4, 3, 4, 1, 2, 1, 2, 3, 4, 3, 4);
+    MATRIX("repmat(7, [2 3])", 2, 3, 7, 7, 7, 7, 7, 7);
+    MATRIX("repmat(col, 1, 2)", 3, 2, 1, 1, 2, 2, 3, 3);
+    MATRIX("repmat(K, 0, 2)", 0, 6, 0);
+    MATRIX("repmat(K, -1, 1)", 0, 3, 0); /* negative counts are 0 */
+    EVAL_ERROR("repmat(K, 1.5)", 10,
+               "a replication factor of repmat must be an integer (got 1.5)");
+    EVAL_ERROR("repmat(K, 1e10, 1e10)", 0,
+               "matrix too large (10000000000x30000000000, at most 4194304 elements)");
+    MATRIX("kron(eye(2), A)", 4, 4, 1, 2, 0, 0, 3, 4, 0, 0, 0, 0, 1, 2, 0, 0, 3, 4);
+    MATRIX("kron(A, B)", 4, 4, 5, 6, 10, 12, 7, 8, 14, 16, 15, 18, 20, 24, 21, 24, 28, 32);
+    MATRIX("kron([1 2], [1; 1])", 2, 2, 1, 2, 1, 2);
+    MATRIX("kron(2, K)", 1, 3, 2, 4, 6);
+    MATRIX("kron(K, [])", 0, 0, 0);
+    MATRIX("diag(K, 1)", 4, 4, 0, 1, 0, 0, 0, 0, 2, 0, 0, 0, 0, 3, 0, 0, 0, 0);
+    MATRIX("diag(K, -1)", 4, 4, 0, 0, 0, 0, 1, 0, 0, 0, 0, 2, 0, 0, 0, 0, 3, 0);
+    MATRIX("diag(5, 1)", 2, 2, 0, 5, 0, 0);
+    MATRIX("diag(M23, 1)", 2, 1, 2, 6);
+    MATRIX("diag(M23, -1)", 1, 1, 4);
+    MATRIX("diag(A, -1)", 1, 1, 3);
+    MATRIX("diag(M23, 5)", 0, 1, 0);
+    MATRIX("diag(M23, -1e300)", 0, 1, 0);
+    MATRIX("diag(diag(A))", 2, 2, 1, 0, 0, 4);
+    EVAL_ERROR("diag(K, 0.5)", 8, "the diagonal number of diag must be an integer (got 0.5)");
+    EVAL_ERROR("diag(K, 1e300)", 0, "matrix too large (more than 4194304 elements)");
+}
+
+static void test_interp1(void)
+{
+    /* The table (0, 10), (1, 20), (3, 0): a rise of 10 per unit, then a fall of 10 per unit. */
+    SCALAR("interp1([0 1 3], [10 20 0], 0.5)", 15.0);
+    SCALAR("interp1([0 1 3], [10 20 0], 2)", 10.0);
+    SCALAR("interp1([0 1 3], [10 20 0], 0)", 10.0); /* the breakpoints themselves */
+    SCALAR("interp1([0 1 3], [10 20 0], 1)", 20.0);
+    SCALAR("interp1([0 1 3], [10 20 0], 3)", 0.0);
+    SCALAR("interp1([3 1 0], [0 20 10], 2)", 10.0); /* decreasing points, the same table */
+    SCALAR("interp1([10 20 40], 2.5)", 30.0);       /* x = 1:3 */
+    SCALAR("interp1([0 1], [0 1], NaN)", NAN);      /* MATLAB: a NaN query gives NaN */
+    SCALAR("interp1([0 0.1 0.3], [1 1 1], 0.2)", 1.0); /* a constant table stays exact */
+    MATRIX("interp1([0 1 3], [10 20 0], [0.5 2; 1 3])", 2, 2, 15, 10, 20, 0);
+    MATRIX("interp1([0 1 3]', [10 20 0]', [0.5 2])", 1, 2, 15, 10); /* the query's shape */
+    /* Columns of a matrix side by side: row q holds the q-th query. */
+    MATRIX("interp1([0 1], [1 2; 3 4], [0.5 0.25])", 2, 2, 2, 3, 1.5, 2.5);
+    MATRIX("interp1([0 1], [1 2; 3 4], [0.5; 0.25])", 2, 2, 2, 3, 1.5, 2.5);
+    EVAL_ERROR("interp1([0 1 3], [10 20 0], 4)", 28,
+               "interp1: the query 4 is outside the table [0, 3] (limber does not extrapolate; "
+               "clamp the query with min and max or extend the table)");
+    EVAL_ERROR("interp1([0 1 3], [10 20 0], -1e-9)", 28,
+               "interp1: the query -1.0000000000000001e-09 is outside the table [0, 3] (limber "
+               "does not extrapolate; clamp the query with min and max or extend the table)");
+    EVAL_ERROR("interp1([0 0 1], [1 2 3], 0.5)", 8,
+               "the sample points of interp1 must be strictly monotonic (element 2 = 0 follows "
+               "0)");
+    EVAL_ERROR("interp1([0 2 1], [1 2 3], 0.5)", 8,
+               "the sample points of interp1 must be strictly monotonic (element 3 = 1 follows "
+               "2)");
+    EVAL_ERROR("interp1([0 NaN], [1 2], 0.5)", 8,
+               "the sample points of interp1 must be finite (element 2 is nan)");
+    EVAL_ERROR("interp1([0 1], [1 2 3], 0.5)", 15,
+               "interp1 needs one value per sample point: 2 points, values 1x3");
+    EVAL_ERROR("interp1(1, 1, 1)", 8,
+               "interp1 needs a vector of at least 2 sample points (got 1x1)");
+    EVAL_ERROR("interp1(A, 1, 1)", 8,
+               "interp1 needs a vector of at least 2 sample points (got 2x2)");
+}
+
+/* Every new operation within a budget: refused before its work when the work is too large. */
+static void test_new_budgets(void)
+{
+    static const char *const big[] = {"1:1e12", "repmat(ones(1000), 1000, 1000)",
+                                      "kron(eye(2000), eye(2000))", "linspace(0, 1, 1e9)",
+                                      "K(ones(1, 4e6), ones(1, 4e6))",
+                                      "diag(1:4e6)"};
+    for (size_t i = 0; i < sizeof big / sizeof big[0]; i++) {
+        lb_expr *e = NULL;
+        lb_expr_error err;
+        lb_value v = {0, 0, NULL, NULL};
+        double total = 0;
+        lb_expr_budget b = {1e8, 1e9, &total, SIZE_MAX, NULL, 0};
+        lb_status rc = lb__expr_parse(NULL, big[i], &e, &err);
+        lb_test_checks++;
+        if (rc == LB_OK) {
+            rc = lb__expr_eval_budget(e, lookup, (void *)&base, &b, &v, &err);
+        }
+        if (rc != LB_ERR_MODEL ||
+            strstr(err.message, "the limit expr_flops = 1e+08 operations (raise it with --limit "
+                                "expr_flops=N)") == NULL) {
+            fail_at(__LINE__, big[i], err.message);
+        }
+        lb__value_free(&v);
+        lb__expr_free(e);
+    }
 }
 
 static void check_names(int line, const char *text, int n, const char *const *want)
@@ -911,6 +1182,12 @@ int main(void)
     test_errors();
     test_misc();
     test_limits();
+    test_ranges();
+    test_index_slices();
+    test_reductions();
+    test_constructors();
+    test_interp1();
+    test_new_budgets();
     test_names();
     test_compile();
     test_compile_vs_tree();

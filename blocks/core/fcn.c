@@ -13,6 +13,8 @@ typedef struct fcn_work {
     lb_expr_fn *fn;
 } fcn_work;
 
+static lb_expr_fn *fcn_compile(const lb_host *host, const char *text, const int *width, int n);
+
 static lb_status fcn_setup(lb_setup *s)
 {
     int n, total = 0;
@@ -40,37 +42,50 @@ static lb_status fcn_setup(lb_setup *s)
                              total, FCN_STACK_VARS);
     }
     s->sample_time.kind = LB_SAMPLE_INHERITED;
+    /* Compiled once while the diagram compiles, so that its constant parts are folded within
+     * the diagram's budget (expr_flops_total too) and `limber check` sees a bad expression;
+     * init compiles it again for the run (the engine keeps and frees both). */
+    if (s->final && fcn_compile(s->host, s->params[P_EXPR].str, s->in_width, n) == NULL) {
+        return LB_ERROR;
+    }
     return LB_OK;
 }
 
 static lb_status fcn_init(lb_block *b)
 {
     fcn_work *w = b->work;
+    w->fn = fcn_compile(b->host, b->params[P_EXPR].str, b->in_width, b->n_in);
+    return w->fn != NULL ? LB_OK : LB_ERROR;
+}
+
+static lb_expr_fn *fcn_compile(const lb_host *host, const char *text, const int *width, int n)
+{
+    lb_expr_fn *fn;
     static const char *const single[] = {"u"};
     const char *const *vars = single;
     const char **names = NULL;
-    char *text = NULL;
-    int n = b->n_in;
+    char *buf = NULL;
 
     if (n > 1) {
-        /* Names u1..un; init is not on the hot path, so it may allocate. */
-        names = lb_host_alloc(b->host, (size_t)n * sizeof *names);
-        text = lb_host_alloc(b->host, (size_t)n * 12);
-        if (names == NULL || text == NULL) {
-            lb_host_free(b->host, names);
-            lb_host_free(b->host, text);
-            return lb__core_fail(b->host, "out of memory compiling 'expr'");
+        /* Names u1..un; setup and init are not on the hot path, so they may allocate. */
+        names = lb_host_alloc(host, (size_t)n * sizeof *names);
+        buf = lb_host_alloc(host, (size_t)n * 12);
+        if (names == NULL || buf == NULL) {
+            lb_host_free(host, names);
+            lb_host_free(host, buf);
+            lb__core_fail(host, "out of memory compiling 'expr'");
+            return NULL;
         }
         for (int i = 0; i < n; i++) {
-            snprintf(text + 12 * i, 12, "u%d", i + 1);
-            names[i] = text + 12 * i;
+            snprintf(buf + 12 * i, 12, "u%d", i + 1);
+            names[i] = buf + 12 * i;
         }
         vars = names;
     }
-    w->fn = b->host->expr_compile(b->host->data, b->params[P_EXPR].str, vars, b->in_width, n);
-    lb_host_free(b->host, names);
-    lb_host_free(b->host, text);
-    return w->fn != NULL ? LB_OK : LB_ERROR;
+    fn = host->expr_compile(host->data, text, vars, width, n);
+    lb_host_free(host, names);
+    lb_host_free(host, buf);
+    return fn;
 }
 
 static lb_status fcn_outputs(lb_block *b)

@@ -133,6 +133,13 @@ void lb__budget_close(lb_context *ctx)
     ctx->budget = NULL;
 }
 
+void lb__expr_budget_one(lb_expr_budget *b, double flops)
+{
+    memset(b, 0, sizeof *b);
+    b->flops = isfinite(flops) ? flops : 0;
+    b->bytes_limit = SIZE_MAX;
+}
+
 lb_expr_budget *lb__budget_expr(lb_context *ctx)
 {
     return ctx && ctx->budget ? &ctx->budget->expr : NULL;

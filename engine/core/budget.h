@@ -25,6 +25,9 @@ void lb__budget_open(lb_context *ctx, lb_budget *b);
 void lb__budget_close(lb_context *ctx);
 /* What an expression evaluation in ctx obeys: NULL outside a compile. */
 lb_expr_budget *lb__budget_expr(lb_context *ctx);
+/* The budget of one expression outside a compile (a block compiling its expression in init,
+ * the single-block runner): flops operations (<= 0 or infinite: none), no total, no memory. */
+void lb__expr_budget_one(lb_expr_budget *b, double flops);
 /* A limit as a number for the size computations: SIZE_MAX for none. */
 size_t lb__limit_size(double limit);
 /* The refusal: "NAME (VALUE)" and the flag that raises it, after what. */

@@ -104,8 +104,8 @@ lb_status lb__inst_setup(lb_system *sys, int idx, int final, lb_diag *diag)
     in->hctx.in = in; /* the instance array may have moved since the last call */
     st = lb__setup_call(&sys->ctx->alloc, t, &in->host, in->params, final, n_in, n_out,
                         probe ? NULL : in->in_width, probe ? NULL : in->out_width, &s);
-    if (st == LB_ERR_NOMEM) {
-        return st;
+    if (st == LB_ERR_NOMEM || (st != LB_OK && diag && diag->status == LB_ERR_NOMEM)) {
+        return LB_ERR_NOMEM; /* the block failed because a host service ran out of memory */
     }
     if (st != LB_OK) {
         lb__inst_error(in, diag, LB_ERR_MODEL,

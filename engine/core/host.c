@@ -10,6 +10,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "engine/core/budget.h"
 #include "engine/core/engine.h"
 #include "engine/core/host.h"
 #include "engine/core/run.h"
@@ -37,19 +38,15 @@ static void host_log(void *data, lb_log_level level, const char *fmt, ...)
 
 lb_expr_prog *lb__host_expr_compile(const lb_allocator *alloc, const char *text,
                                     const char *const *vars, const int *widths, int n_vars,
-                                    lb_expr_lookup lookup, void *scope, double flops, char *msg,
-                                    size_t msg_size, lb_status *status)
+                                    lb_expr_lookup lookup, void *scope, lb_expr_budget *budget,
+                                    char *msg, size_t msg_size, lb_status *status)
 {
     lb_expr *e = NULL;
     lb_expr_prog *prog = NULL;
     lb_expr_error err = {0, ""};
-    lb_expr_budget budget;
     lb_status st = lb__expr_parse(alloc, text, &e, &err);
-    memset(&budget, 0, sizeof budget);
-    budget.flops = flops;
-    budget.bytes_limit = SIZE_MAX;
     if (st == LB_OK) {
-        st = lb__expr_compile_scalar_budget(e, vars, widths, n_vars, lookup, scope, &budget,
+        st = lb__expr_compile_scalar_budget(e, vars, widths, n_vars, lookup, scope, budget,
                                             &prog, &err);
     }
     lb__expr_free(e);
@@ -79,12 +76,23 @@ static lb_expr_fn *host_expr_compile(void *data, const char *text, const char *c
     lb_status st = LB_OK;
     lb_limits lim;
     lb_expr_prog *prog;
-    lb_context_get_limits(sys->ctx, &lim);
+    /* While the diagram compiles (a block's setup), the folds count in its budget, the total
+     * expr_flops_total included; in a run's init, the limit of one expression holds. */
+    lb_expr_budget one, *budget = lb__budget_expr(sys->ctx);
+    if (!budget) {
+        lb_context_get_limits(sys->ctx, &lim);
+        lb__expr_budget_one(&one, lim.expr_flops);
+        budget = &one;
+    }
     prog = lb__host_expr_compile(&sys->ctx->alloc, text, vars, widths, n_vars, lb__scope_lookup,
-                                 in->scope, lim.expr_flops, msg, sizeof msg, &st);
+                                 in->scope, budget, msg, sizeof msg, &st);
     if (!prog) {
         if (st == LB_ERR_NOMEM && c->run) {
             c->run->nomem = 1; /* the engine's memory, not the block's expression */
+        } else if (st == LB_ERR_NOMEM && sys->diag) {
+            /* in a setup: the compile fails with LB_ERR_NOMEM (lb__inst_setup) */
+            lb__inst_error(in, sys->diag, LB_ERR_NOMEM, "block '%s' (%s): %s", in->path,
+                           in->type->name, msg);
         }
         host_log(data, LB_LOG_ERROR, "%s", msg);
         return NULL;
@@ -103,6 +111,7 @@ static lb_expr_fn *host_expr_compile(void *data, const char *text, const char *c
         lb_expr_prog **a = lb__realloc(sys->ctx, sys->progs, (size_t)cap * sizeof *a);
         if (!a) {
             lb__expr_prog_free(prog);
+            lb__inst_error(in, sys->diag, LB_ERR_NOMEM, "%s", lb_status_str(LB_ERR_NOMEM));
             return NULL;
         }
         sys->progs = a;
@@ -167,6 +176,8 @@ static void *host_alloc(void *data, size_t size)
     void *p = lb__alloc(c->in->sys->ctx, size);
     if (!p && c->run) {
         c->run->nomem = 1;
+    } else if (!p) { /* in a setup: the compile fails with LB_ERR_NOMEM (lb__inst_setup) */
+        lb__inst_error(c->in, c->in->sys->diag, LB_ERR_NOMEM, "%s", lb_status_str(LB_ERR_NOMEM));
     }
     return p;
 }

@@ -19,12 +19,12 @@ double lb__host_randn(uint64_t seed, const char *path, uint64_t stream, uint64_t
  * lookup in scope (both may be NULL: no names beyond the variables). On failure NULL, with the
  * message the host logs ("bad expression '...': ... at offset N") in msg and the status in
  * *status (may be NULL; LB_ERR_NOMEM tells the engine's memory from a bad expression). The
- * constant parts folded at compile time are held to flops operations (the limit expr_flops;
- * <= 0: none). */
+ * constant parts folded at compile time are held to budget (NULL: none): the compile's while a
+ * diagram compiles, else lb__expr_budget_one of the limit expr_flops. */
 lb_expr_prog *lb__host_expr_compile(const lb_allocator *alloc, const char *text,
                                     const char *const *vars, const int *widths, int n_vars,
-                                    lb_expr_lookup lookup, void *scope, double flops, char *msg,
-                                    size_t msg_size, lb_status *status);
+                                    lb_expr_lookup lookup, void *scope, lb_expr_budget *budget,
+                                    char *msg, size_t msg_size, lb_status *status);
 
 /* lb_host.resolve_path's work: name relative to the folder of the file from (NULL or without
  * a folder: name as it is), into buf; NULL when it does not fit. */

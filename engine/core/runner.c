@@ -7,6 +7,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "engine/core/budget.h"
 #include "engine/core/engine.h"
 #include "engine/core/host.h"
 #include "engine/core/runner.h"
@@ -55,6 +56,7 @@ static lb_expr_fn *host_compile(void *data, const char *text, const char *const 
 {
     lb_runner *r = data;
     lb_expr_prog *prog;
+    lb_expr_budget one;
     char msg[700];
     if (r->host_refuses) {
         host_log(r, LB_LOG_ERROR, "the test host refuses to compile '%s'", text);
@@ -70,9 +72,9 @@ static lb_expr_fn *host_compile(void *data, const char *text, const char *const 
         r->cap_progs = cap;
     }
     /* Outside a diagram there are no other names than the variables. */
-    prog =
-        lb__host_expr_compile(r->alloc, text, vars, widths, n_vars, NULL, NULL, runner_flops(), msg,
-                              sizeof msg, NULL);
+    lb__expr_budget_one(&one, runner_flops());
+    prog = lb__host_expr_compile(r->alloc, text, vars, widths, n_vars, NULL, NULL, &one, msg,
+                                 sizeof msg, NULL);
     if (!prog) {
         host_log(r, LB_LOG_ERROR, "%s", msg);
         return NULL;

@@ -32,7 +32,10 @@ typedef enum lb_expr_kind {
     LB_EXPR_BINARY,    /* op, two children */
     LB_EXPR_TRANSPOSE, /* one child */
     LB_EXPR_MATRIX,    /* children are LB_EXPR_ROW nodes (empty rows dropped) */
-    LB_EXPR_ROW        /* children are the elements of one row */
+    LB_EXPR_ROW,       /* children are the elements of one row */
+    LB_EXPR_RANGE,     /* a:b (two children) or a:s:b (three, the step in the middle) */
+    LB_EXPR_COLON,     /* a lone ':' argument, A(:, 1): every index of that dimension */
+    LB_EXPR_END        /* 'end' inside an index: the size of the dimension it indexes */
 } lb_expr_kind;
 
 typedef enum lb_expr_op {
@@ -119,7 +122,8 @@ typedef enum lb_expr_tok_kind {
     LB_TOK_BAR,
     LB_TOK_AMPAMP,
     LB_TOK_BARBAR,
-    LB_TOK_NOT /* ! and ~ */
+    LB_TOK_NOT, /* ! and ~ */
+    LB_TOK_COLON
 } lb_expr_tok_kind;
 
 typedef struct lb_expr_tok {
@@ -177,6 +181,16 @@ typedef enum lb_expr_fn_id {
     LB_FN_ONES,
     LB_FN_EYE,
     LB_FN_DIAG,
+    LB_FN_LENGTH,
+    LB_FN_SUM, /* the reductions along a dimension, sum to all (expr_reduce.c) */
+    LB_FN_PROD,
+    LB_FN_CUMSUM,
+    LB_FN_ANY,
+    LB_FN_ALL,
+    LB_FN_LINSPACE, /* the constructors of expr_build.c */
+    LB_FN_REPMAT,
+    LB_FN_KRON,
+    LB_FN_INTERP1,
     LB_FN_COUNT
 } lb_expr_fn_id;
 
@@ -225,11 +239,36 @@ typedef struct lb_expr_ctx {
     lb_expr_error *err;
     lb_expr_budget *budget; /* NULL: no limits */
     double *work;           /* operations of this evaluation so far */
+    /* What 'end' means here: the size of the dimension the innermost enclosing index indexes
+     * (set on a copy of the context for each index argument), or -1 outside any index. */
+    double end;
 } lb_expr_ctx;
 
 /* Count ops operations of the node at offset against the budget (before doing them, where they
  * can be known): LB_OK, or LB_ERR_MODEL with the limit named in c->err. */
 lb_status lb__expr_charge(const lb_expr_ctx *c, double ops, int offset);
+/* Whether ops more operations would stay within the budget, without counting them: checked
+ * before making a value whose size is its work (a range, repmat, kron, an index), whose
+ * elements are then counted as every value's are. */
+lb_status lb__expr_afford(const lb_expr_ctx *c, double ops, int offset);
+/* Allocate out (rows x cols, zeroed), sizes given as size_t so that a product that overflows is
+ * refused rather than wrapped: first the budget (lb__expr_afford of its elements, so 1:1e12 is
+ * refused naming expr_flops before anything is allocated), then the element limit. */
+lb_status lb__expr_value_make(const lb_expr_ctx *c, size_t rows, size_t cols, int offset,
+                              lb_value *out);
+
+/* Indexing x(args) of a resolved value (expr_index.c): scalars, vectors of indices, ':' and
+ * 'end', 1-based, column-major for one index. */
+lb_status lb__expr_eval_index(const lb_expr_ctx *c, int node, const lb_value *x,
+                              lb_value *out);
+/* The range a:b or a:s:b (expr_build.c), MATLAB's element count and values. */
+lb_status lb__expr_eval_range(const lb_expr_ctx *c, int node, lb_value *out);
+/* The builtins of expr_build.c (diag linspace repmat kron), expr_reduce.c (min max with one or
+ * three arguments, sum prod cumsum any all) and expr_interp.c (interp1) on evaluated args. */
+lb_status lb__expr_build(const lb_expr_ctx *c, int node, const lb_value *args, lb_value *out);
+lb_status lb__expr_reduce(const lb_expr_ctx *c, int node, const lb_value *args, lb_value *out);
+lb_status lb__expr_interp1(const lb_expr_ctx *c, int node, const lb_value *args,
+                           lb_value *out);
 
 /* Evaluate the subtree at node into out (initialized by the callee, empty on failure). */
 lb_status lb__expr_eval_node(const lb_expr_ctx *c, int node, lb_value *out);

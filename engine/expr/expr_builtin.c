@@ -11,7 +11,9 @@
 static const char *const fn_names[LB_FN_COUNT] = {
     "sin",   "cos",  "tan",  "asin",  "acos", "atan", "sqrt",  "exp",
     "log",   "log10", "abs", "floor", "ceil", "round", "atan2", "min",
-    "max",   "numel", "size", "zeros", "ones", "eye",  "diag",
+    "max",   "numel", "size", "zeros", "ones", "eye",  "diag",  "length",
+    "sum",   "prod", "cumsum", "any", "all", "linspace", "repmat", "kron",
+    "interp1",
 };
 
 int lb__expr_fn_find(const char *name)
@@ -32,17 +34,25 @@ const char *lb__expr_fn_name(int fn)
 
 int lb__expr_fn_arity_ok(int fn, int argc, const char **expected)
 {
-    if (fn <= LB_FN_ROUND || fn == LB_FN_NUMEL || fn == LB_FN_DIAG) {
+    if (fn <= LB_FN_ROUND || fn == LB_FN_NUMEL || fn == LB_FN_LENGTH) {
         *expected = "1";
         return argc == 1;
     }
-    if (fn == LB_FN_ATAN2) {
+    if (fn == LB_FN_ATAN2 || fn == LB_FN_KRON) {
         *expected = "2";
         return argc == 2;
     }
-    if (fn == LB_FN_MIN || fn == LB_FN_MAX || fn == LB_FN_SIZE) {
+    if (fn == LB_FN_MIN || fn == LB_FN_MAX) {
+        *expected = "1 to 3";
+        return argc >= 1 && argc <= 3;
+    }
+    if (fn == LB_FN_SIZE || fn == LB_FN_DIAG || (fn >= LB_FN_SUM && fn <= LB_FN_ALL)) {
         *expected = "1 or 2";
         return argc == 1 || argc == 2;
+    }
+    if (fn == LB_FN_LINSPACE || fn == LB_FN_REPMAT || fn == LB_FN_INTERP1) {
+        *expected = "2 or 3";
+        return argc == 2 || argc == 3;
     }
     *expected = "0 to 2"; /* zeros ones eye */
     return argc <= 2;

@@ -1,7 +1,8 @@
 /*
  * Calls: name(args) is indexing when the name resolves to a value (a variable wins over a
- * builtin function of the same name, as in MATLAB), otherwise a builtin function call.
- * Indexing is 1-based; x(k) on a matrix is MATLAB's column-major linear index.
+ * builtin function of the same name, as in MATLAB; expr_index.c), otherwise a builtin function
+ * call: the elementwise functions, atan2, numel, length, size and zeros/ones/eye here, the
+ * reductions in expr_reduce.c, the constructors in expr_build.c, interp1 in expr_interp.c.
  */
 #include <math.h>
 #include <stdlib.h>
@@ -14,111 +15,6 @@
 static int numel(const lb_value *v)
 {
     return v->rows * v->cols;
-}
-
-static int is_vector(const lb_value *v)
-{
-    return v->rows == 1 || v->cols == 1;
-}
-
-/* Evaluate an index argument: a positive integer scalar. */
-static lb_status eval_index(const lb_expr_ctx *c, int node, double *out)
-{
-    const lb_expr_node *n = &c->e->nodes[node];
-    lb_value v;
-    lb_status rc = lb__expr_eval_node(c, node, &v);
-    if (rc != LB_OK) {
-        return rc;
-    }
-    if (numel(&v) != 1) {
-        lb__expr_set_error(c->err, n->offset, "index must be a scalar (got %dx%d)", v.rows,
-                           v.cols);
-        rc = LB_ERR_MODEL;
-    } else if (!(v.v[0] >= 1.0) || v.v[0] != floor(v.v[0])) {
-        lb__expr_set_error(c->err, n->offset, "index must be a positive integer (got %.17g)",
-                           v.v[0]);
-        rc = LB_ERR_MODEL;
-    } else {
-        *out = v.v[0];
-    }
-    lb__value_free(&v);
-    return rc;
-}
-
-static lb_status eval_indexing(const lb_expr_ctx *c, const lb_expr_node *n, const lb_value *x,
-                               lb_value *out)
-{
-    const char *name = c->e->strs + n->name;
-    int a = n->child;
-    double i, j;
-    lb_status rc;
-    if (n->n_child == 0) {
-        return lb__value_copy(out, c->e->alloc, x);
-    }
-    if (n->n_child > 2) {
-        lb__expr_set_error(c->err, n->offset, "too many indices for '%s' (%d, at most 2)", name,
-                           n->n_child);
-        return LB_ERR_MODEL;
-    }
-    rc = eval_index(c, a, &i);
-    if (rc == LB_OK && n->n_child == 2) {
-        rc = eval_index(c, c->e->nodes[a].next, &j);
-    }
-    if (rc != LB_OK) {
-        return rc;
-    }
-    if (n->n_child == 1) {
-        int k;
-        if (i > numel(x)) {
-            lb__expr_set_error(c->err, c->e->nodes[a].offset,
-                               "index %.17g out of bounds for '%s' (%dx%d)", i, name, x->rows,
-                               x->cols);
-            return LB_ERR_MODEL;
-        }
-        k = (int)i - 1;
-        rc = lb__value_alloc(out, c->e->alloc, 1, 1);
-        if (rc == LB_OK) {
-            out->v[0] = x->v[(k % x->rows) * x->cols + k / x->rows];
-        }
-        return rc;
-    }
-    if (i > x->rows || j > x->cols) {
-        lb__expr_set_error(c->err, c->e->nodes[a].offset,
-                           "index (%.17g,%.17g) out of bounds for '%s' (%dx%d)", i, j, name,
-                           x->rows, x->cols);
-        return LB_ERR_MODEL;
-    }
-    rc = lb__value_alloc(out, c->e->alloc, 1, 1);
-    if (rc == LB_OK) {
-        out->v[0] = x->v[((int)i - 1) * x->cols + (int)j - 1];
-    }
-    return rc;
-}
-
-/* min or max of one argument: a vector reduces to a scalar, a matrix to the row of its column
- * extremes (MATLAB). NaN is skipped (fmin/fmax) as MATLAB does. */
-static lb_status reduce(const lb_allocator *alloc, int op, const lb_value *x, lb_value *out,
-                        int offset, lb_expr_error *err)
-{
-    int vec = is_vector(x), len, count, i, k;
-    lb_status rc;
-    if (numel(x) == 0) {
-        return lb__value_alloc(out, alloc, 0, 0);
-    }
-    count = vec ? 1 : x->cols;
-    len = vec ? numel(x) : x->rows;
-    rc = lb__expr_value_new(out, alloc, 1, count, offset, err);
-    if (rc != LB_OK) {
-        return rc;
-    }
-    for (k = 0; k < count; k++) {
-        double m = vec ? x->v[0] : x->v[k];
-        for (i = 1; i < len; i++) {
-            m = lb__expr_scalar_binop(op, m, vec ? x->v[i] : x->v[i * x->cols + k]);
-        }
-        out->v[k] = m;
-    }
-    return LB_OK;
 }
 
 /* A size argument of zeros/ones/eye: an integer, negative meaning 0 as in MATLAB. */
@@ -172,30 +68,6 @@ static lb_status fill_matrix(const lb_expr_ctx *c, const lb_expr_node *n, const 
     return LB_OK;
 }
 
-static lb_status diag(const lb_expr_ctx *c, const lb_expr_node *n, const lb_value *x,
-                      lb_value *out)
-{
-    int i, len;
-    lb_status rc;
-    if (numel(x) == 0) {
-        return lb__value_alloc(out, c->e->alloc, 0, 0);
-    }
-    if (is_vector(x)) {
-        len = numel(x);
-        rc = lb__expr_value_new(out, c->e->alloc, len, len, n->offset, c->err);
-        for (i = 0; rc == LB_OK && i < len; i++) {
-            out->v[i * len + i] = x->v[i];
-        }
-        return rc;
-    }
-    len = x->rows < x->cols ? x->rows : x->cols;
-    rc = lb__expr_value_new(out, c->e->alloc, len, 1, n->offset, c->err);
-    for (i = 0; rc == LB_OK && i < len; i++) {
-        out->v[i] = x->v[i * x->cols + i];
-    }
-    return rc;
-}
-
 static lb_status size_of(const lb_expr_ctx *c, const lb_expr_node *n, const lb_value *args,
                          lb_value *out)
 {
@@ -221,9 +93,9 @@ static lb_status size_of(const lb_expr_ctx *c, const lb_expr_node *n, const lb_v
     return rc;
 }
 
-static lb_status apply_builtin(const lb_expr_ctx *c, const lb_expr_node *n, lb_value *args,
-                               lb_value *out)
+static lb_status apply_builtin(const lb_expr_ctx *c, int node, lb_value *args, lb_value *out)
 {
+    const lb_expr_node *n = &c->e->nodes[node];
     int i, fn = n->fn;
     lb_status rc;
     if (fn <= LB_FN_ROUND) {
@@ -240,30 +112,44 @@ static lb_status apply_builtin(const lb_expr_ctx *c, const lb_expr_node *n, lb_v
     case LB_FN_ATAN2:
         return lb__expr_elementwise(c->e->alloc, LB_OP_ATAN2, &args[0], &args[1], out, n->offset, c->err);
     case LB_FN_MIN:
-    case LB_FN_MAX: {
-        int op = fn == LB_FN_MIN ? LB_OP_MIN : LB_OP_MAX;
+    case LB_FN_MAX:
         if (n->n_child == 2) {
-            return lb__expr_elementwise(c->e->alloc, op, &args[0], &args[1], out, n->offset, c->err);
+            return lb__expr_elementwise(c->e->alloc, fn == LB_FN_MIN ? LB_OP_MIN : LB_OP_MAX,
+                                        &args[0], &args[1], out, n->offset, c->err);
         }
-        return reduce(c->e->alloc, op, &args[0], out, n->offset, c->err);
-    }
+        return lb__expr_reduce(c, node, args, out);
+    case LB_FN_SUM:
+    case LB_FN_PROD:
+    case LB_FN_CUMSUM:
+    case LB_FN_ANY:
+    case LB_FN_ALL:
+        return lb__expr_reduce(c, node, args, out);
     case LB_FN_NUMEL:
+    case LB_FN_LENGTH:
         rc = lb__value_alloc(out, c->e->alloc, 1, 1);
         if (rc == LB_OK) {
-            out->v[0] = numel(&args[0]);
+            /* length: the largest dimension, 0 for an empty value (MATLAB) */
+            int longest = args[0].rows > args[0].cols ? args[0].rows : args[0].cols;
+            out->v[0] = fn == LB_FN_NUMEL ? numel(&args[0]) : numel(&args[0]) ? longest : 0;
         }
         return rc;
     case LB_FN_SIZE:
         return size_of(c, n, args, out);
     case LB_FN_DIAG:
-        return diag(c, n, &args[0], out);
+    case LB_FN_LINSPACE:
+    case LB_FN_REPMAT:
+    case LB_FN_KRON:
+        return lb__expr_build(c, node, args, out);
+    case LB_FN_INTERP1:
+        return lb__expr_interp1(c, node, args, out);
     default:
         return fill_matrix(c, n, args, out);
     }
 }
 
-static lb_status eval_builtin(const lb_expr_ctx *c, const lb_expr_node *n, lb_value *out)
+static lb_status eval_builtin(const lb_expr_ctx *c, int node, lb_value *out)
 {
+    const lb_expr_node *n = &c->e->nodes[node];
     lb_value args[MAX_ARGS];
     const char *expected;
     int i = 0, k;
@@ -278,7 +164,7 @@ static lb_status eval_builtin(const lb_expr_ctx *c, const lb_expr_node *n, lb_va
         rc = lb__expr_eval_node(c, k, &args[i]);
     }
     if (rc == LB_OK) {
-        rc = apply_builtin(c, n, args, out);
+        rc = apply_builtin(c, node, args, out);
     }
     for (k = 0; k < i; k++) {
         lb__value_free(&args[k]);
@@ -297,7 +183,7 @@ lb_status lb__expr_eval_call(const lb_expr_ctx *c, int node, lb_value *out)
     lb_value tmp;
     double storage;
     if (lb__expr_resolve(c, name, &x, &tmp, &storage)) {
-        lb_status rc = eval_indexing(c, n, x, out);
+        lb_status rc = lb__expr_eval_index(c, node, x, out);
         if (rc == LB_ERR_NOMEM) {
             lb__expr_set_error(c->err, n->offset, "out of memory");
         }
@@ -307,5 +193,5 @@ lb_status lb__expr_eval_call(const lb_expr_ctx *c, int node, lb_value *out)
         lb__expr_set_error(c->err, n->offset, "unknown function '%s'", name);
         return LB_ERR_MODEL;
     }
-    return eval_builtin(c, n, out);
+    return eval_builtin(c, node, out);
 }

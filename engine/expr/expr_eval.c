@@ -4,6 +4,7 @@
  * is the compiled scalar program of expr_prog.c). The recursion is bounded by the tree height
  * the parser accepts.
  */
+#include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -172,6 +173,28 @@ done:
     return rc;
 }
 
+/* The refusal when work (this evaluation's) or total (every evaluation's) exceeds its limit. */
+static lb_status check_limits(const lb_expr_ctx *c, double work, double total, int offset)
+{
+    const lb_expr_budget *b = c->budget;
+    if (b->flops > 0 && !(work <= b->flops)) {
+        lb__expr_set_error(c->err, offset,
+                           "evaluating it takes more than the limit expr_flops = %.4g "
+                           "operations (raise it with --limit expr_flops=N)",
+                           b->flops);
+        return LB_ERR_MODEL;
+    }
+    if (b->flops_total > 0 && b->total && !(total <= b->flops_total)) {
+        lb__expr_set_error(c->err, offset,
+                           "the diagram's expressions together take more than the limit "
+                           "expr_flops_total = %.4g operations (raise it with --limit "
+                           "expr_flops_total=N)",
+                           b->flops_total);
+        return LB_ERR_MODEL;
+    }
+    return LB_OK;
+}
+
 lb_status lb__expr_charge(const lb_expr_ctx *c, double ops, int offset)
 {
     lb_expr_budget *b = c->budget;
@@ -182,22 +205,38 @@ lb_status lb__expr_charge(const lb_expr_ctx *c, double ops, int offset)
     if (b->total) {
         *b->total += ops;
     }
-    if (b->flops > 0 && *c->work > b->flops) {
-        lb__expr_set_error(c->err, offset,
-                           "evaluating it takes more than the limit expr_flops = %.4g "
-                           "operations (raise it with --limit expr_flops=N)",
-                           b->flops);
+    return check_limits(c, *c->work, b->total ? *b->total : 0.0, offset);
+}
+
+lb_status lb__expr_afford(const lb_expr_ctx *c, double ops, int offset)
+{
+    const lb_expr_budget *b = c->budget;
+    if (!b) {
+        return LB_OK;
+    }
+    return check_limits(c, *c->work + ops, b->total ? *b->total + ops : 0.0, offset);
+}
+
+lb_status lb__expr_value_make(const lb_expr_ctx *c, size_t rows, size_t cols, int offset,
+                              lb_value *out)
+{
+    size_t n;
+    int overflow = lb__size_mul(rows, cols, &n) != 0;
+    value_clear(out);
+    if (lb__expr_afford(c, overflow ? INFINITY : (double)n, offset) != LB_OK) {
         return LB_ERR_MODEL;
     }
-    if (b->flops_total > 0 && b->total && *b->total > b->flops_total) {
-        lb__expr_set_error(c->err, offset,
-                           "the diagram's expressions together take more than the limit "
-                           "expr_flops_total = %.4g operations (raise it with --limit "
-                           "expr_flops_total=N)",
-                           b->flops_total);
+    if (rows == SIZE_MAX || cols == SIZE_MAX) { /* a saturated count: its size is unknown */
+        lb__expr_set_error(c->err, offset, "matrix too large (more than %d elements)",
+                           LB_EXPR_MAX_ELEMENTS);
         return LB_ERR_MODEL;
     }
-    return LB_OK;
+    if (overflow || n > LB_EXPR_MAX_ELEMENTS) {
+        lb__expr_set_error(c->err, offset, "matrix too large (%zux%zu, at most %d elements)",
+                           rows, cols, LB_EXPR_MAX_ELEMENTS);
+        return LB_ERR_MODEL;
+    }
+    return lb__expr_value_new(out, c->e->alloc, (int)rows, (int)cols, offset, c->err);
 }
 
 static lb_status eval_node(const lb_expr_ctx *c, int node, lb_value *out);
@@ -244,6 +283,27 @@ static lb_status eval_node(const lb_expr_ctx *c, int node, lb_value *out)
         return eval_concat(c, n, 1, out);
     case LB_EXPR_ROW:
         return eval_concat(c, n, 2, out);
+    case LB_EXPR_RANGE:
+        return lb__expr_eval_range(c, node, out);
+    case LB_EXPR_END: {
+        lb_status rc;
+        if (c->end < 0) {
+            lb__expr_set_error(c->err, n->offset,
+                               "'end' is only meaningful inside an index, as in v(end)");
+            return LB_ERR_MODEL;
+        }
+        rc = lb__value_alloc(out, c->e->alloc, 1, 1);
+        if (rc != LB_OK) {
+            lb__expr_set_error(c->err, n->offset, "out of memory");
+            return rc;
+        }
+        out->v[0] = c->end;
+        return LB_OK;
+    }
+    case LB_EXPR_COLON:
+        lb__expr_set_error(c->err, n->offset,
+                           "a lone ':' is only meaningful as an index, as in A(:, 1)");
+        return LB_ERR_MODEL;
     default:
         lb__expr_set_error(c->err, n->offset, "internal error: bad node kind %d", n->kind);
         return LB_ERR_MODEL;
@@ -297,6 +357,7 @@ lb_status lb__expr_eval_budget(const lb_expr *e, lb_expr_lookup lookup, void *us
     c.err = err;
     c.budget = budget;
     c.work = &work;
+    c.end = -1;
     rc = lb__expr_eval_node(&c, e->root, out);
     if (rc == LB_OK) {
         rc = charge_bytes(budget, out, err);

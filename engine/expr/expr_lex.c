@@ -114,7 +114,7 @@ static const struct {
     {")", LB_TOK_RPAREN},    {"[", LB_TOK_LBRACKET},   {"]", LB_TOK_RBRACKET},
     {",", LB_TOK_COMMA},     {";", LB_TOK_SEMI},       {"<", LB_TOK_LT},
     {">", LB_TOK_GT},        {"&", LB_TOK_AMP},        {"|", LB_TOK_BAR},
-    {"!", LB_TOK_NOT},       {"~", LB_TOK_NOT},
+    {"!", LB_TOK_NOT},       {"~", LB_TOK_NOT},        {":", LB_TOK_COLON},
 };
 
 static int lex_operator(const char *s, lb_expr_tok *tok)

@@ -1,6 +1,10 @@
 /*
  * Recursive-descent parser of the expression language, with MATLAB precedence (lowest first):
- *   ||   &&   |   &   < <= > >= == ~= !=   + -   * / .* ./   unary + - ! ~   ^ .^ '
+ *   ||   &&   |   &   < <= > >= == ~= !=   :   + -   * / .* ./   unary + - ! ~   ^ .^ '
+ * The range a:b or a:s:b is one node with two or three operands (MATLAB's colon is not a
+ * binary operator: a:s:b is not (a:s):b). Inside the arguments of a call, which may be an index,
+ * a lone ':' is LB_EXPR_COLON and the keyword 'end' is LB_EXPR_END; the evaluator gives them a
+ * meaning when the call turns out to index a value.
  * Power and transpose bind tighter than a prefix minus (-2^2 == -4) but the exponent may carry
  * its own prefix (2^-1 == 0.5); all binary operators, ^ included, are left-associative.
  *
@@ -23,10 +27,13 @@ typedef struct parser {
     lb_expr_error *err;
     int depth;
     int in_matrix; /* directly inside brackets, where whitespace separates elements */
+    int in_args;   /* inside the arguments of a call, where 'end' and a lone ':' may appear */
     lb_status rc;
 } parser;
 
-#define N_LEVELS 7 /* binary precedence levels, see level_op */
+#define N_LEVELS 8   /* binary precedence levels, see level_op */
+#define RANGE_LEVEL 5 /* the colon, between comparisons and + - */
+#define ADD_LEVEL 6
 
 static int parse_level(parser *p, int level);
 static int parse_unary(parser *p);
@@ -191,9 +198,9 @@ static int level_op(int level, int kind)
         {4, LB_TOK_LT, LB_OP_LT},      {4, LB_TOK_LE, LB_OP_LE},
         {4, LB_TOK_GT, LB_OP_GT},      {4, LB_TOK_GE, LB_OP_GE},
         {4, LB_TOK_EQ, LB_OP_EQ},      {4, LB_TOK_NE, LB_OP_NE},
-        {5, LB_TOK_PLUS, LB_OP_ADD},   {5, LB_TOK_MINUS, LB_OP_SUB},
-        {6, LB_TOK_STAR, LB_OP_MUL},   {6, LB_TOK_SLASH, LB_OP_DIV},
-        {6, LB_TOK_DOT_STAR, LB_OP_EMUL}, {6, LB_TOK_DOT_SLASH, LB_OP_EDIV},
+        {6, LB_TOK_PLUS, LB_OP_ADD},   {6, LB_TOK_MINUS, LB_OP_SUB},
+        {7, LB_TOK_STAR, LB_OP_MUL},   {7, LB_TOK_SLASH, LB_OP_DIV},
+        {7, LB_TOK_DOT_STAR, LB_OP_EMUL}, {7, LB_TOK_DOT_SLASH, LB_OP_EDIV},
     };
     size_t i;
     for (i = 0; i < sizeof table / sizeof table[0]; i++) {
@@ -218,18 +225,51 @@ static int parse_expr(parser *p)
     return parse_level(p, 0);
 }
 
+/* a, a:b or a:s:b, the operands at the level of + -. */
+static int parse_range(parser *p)
+{
+    int first = parse_level(p, ADD_LEVEL), second, third, n, tail = -1;
+    int offset;
+    if (first < 0 || peek(p)->kind != LB_TOK_COLON) {
+        return first;
+    }
+    offset = peek(p)->start;
+    advance(p);
+    second = parse_level(p, ADD_LEVEL);
+    if (second < 0) {
+        return -1;
+    }
+    third = -1;
+    if (peek(p)->kind == LB_TOK_COLON) {
+        advance(p);
+        third = parse_level(p, ADD_LEVEL);
+        if (third < 0) {
+            return -1;
+        }
+    }
+    n = new_node(p, LB_EXPR_RANGE, offset);
+    if (n < 0 || link_child(p, n, &tail, first) < 0 || link_child(p, n, &tail, second) < 0 ||
+        (third >= 0 && link_child(p, n, &tail, third) < 0)) {
+        return -1;
+    }
+    return n;
+}
+
 static int parse_level(parser *p, int level)
 {
     int lhs;
     if (level == N_LEVELS) {
         return parse_unary(p);
     }
+    if (level == RANGE_LEVEL) {
+        return parse_range(p);
+    }
     lhs = parse_level(p, level + 1);
     while (lhs >= 0) {
         int op = level_op(level, peek(p)->kind);
         int offset = peek(p)->start;
         int rhs;
-        if (op < 0 || (level == 5 && starts_new_element(p))) {
+        if (op < 0 || (level == ADD_LEVEL && starts_new_element(p))) {
             break;
         }
         advance(p);
@@ -272,6 +312,15 @@ static int parse_primary(parser *p)
         advance(p);
         return n;
     case LB_TOK_NAME:
+        if (t->len == 3 && strncmp(p->text + t->start, "end", 3) == 0) {
+            if (!p->in_args) {
+                return fail(p, t->start,
+                            "'end' is only meaningful inside an index, as in v(end)");
+            }
+            n = new_node(p, LB_EXPR_END, t->start);
+            advance(p);
+            return n;
+        }
         /* In brackets "a (1)" is two elements, outside "f (x)" is a call. */
         if (peek2(p)->kind == LB_TOK_LPAREN && !(p->in_matrix && peek2(p)->space_before)) {
             return parse_call(p, p->pos);
@@ -325,9 +374,17 @@ static int parse_call(parser *p, int name_tok)
     advance(p); /* name */
     advance(p); /* ( */
     p->in_matrix = 0;
+    p->in_args++;
     if (peek(p)->kind != LB_TOK_RPAREN) {
         for (;;) {
-            int arg = parse_expr(p);
+            int arg;
+            if (peek(p)->kind == LB_TOK_COLON &&
+                (peek2(p)->kind == LB_TOK_COMMA || peek2(p)->kind == LB_TOK_RPAREN)) {
+                arg = new_node(p, LB_EXPR_COLON, peek(p)->start);
+                advance(p);
+            } else {
+                arg = parse_expr(p);
+            }
             if (arg < 0 || link_child(p, n, &tail, arg) < 0) {
                 return -1;
             }
@@ -338,6 +395,7 @@ static int parse_call(parser *p, int name_tok)
         }
     }
     p->in_matrix = saved;
+    p->in_args--;
     if (peek(p)->kind != LB_TOK_RPAREN) {
         return fail(p, peek(p)->start, "expected ')'");
     }

@@ -201,7 +201,9 @@ static int emit_var(compiler *c, int node)
             return error(c, node_at(c, a)->offset, LB_ERR_MODEL,
                          "the index of '%s' must be a constant", name);
         }
+        c->ctx.end = width; /* u(end) is u(width) */
         rc = eval_constant(c, a, &k);
+        c->ctx.end = -1;
         if (rc != LB_OK) {
             return rc;
         }
@@ -272,8 +274,18 @@ static int emit_call(compiler *c, int node)
                            expected, n->n_child);
         return LB_ERR_MODEL;
     }
-    if (n->fn == LB_FN_NUMEL) {
-        return emit_numel(c, node);
+    if (n->fn == LB_FN_NUMEL || n->fn == LB_FN_LENGTH) {
+        return emit_numel(c, node); /* the length of a vector variable is its width too */
+    }
+    if ((n->fn == LB_FN_SUM || n->fn == LB_FN_PROD || n->fn == LB_FN_CUMSUM) &&
+        n->n_child == 1) {
+        return emit(c, n->child); /* of a scalar: the scalar */
+    }
+    if ((n->fn >= LB_FN_ATAN2 && n->fn <= LB_FN_MAX && n->n_child == 3) ||
+        n->fn == LB_FN_SUM || n->fn == LB_FN_PROD || n->fn == LB_FN_CUMSUM ||
+        n->fn == LB_FN_ANY || n->fn == LB_FN_ALL || n->fn == LB_FN_INTERP1) {
+        return error(c, n->offset, LB_ERR_MODEL,
+                     "'%s' of an input or t cannot be used in a compiled expression", name);
     }
     if (n->fn > LB_FN_MAX) {
         return error(c, n->offset, LB_ERR_MODEL,
@@ -337,6 +349,10 @@ static int emit(compiler *c, int node)
         }
         return error(c, n->offset, LB_ERR_MODEL,
                      "matrix literals are not allowed in a compiled expression");
+    case LB_EXPR_RANGE:
+        return error(c, n->offset, LB_ERR_MODEL,
+                     "a range of an input or t is a vector; it cannot be used in a compiled "
+                     "expression");
     default:
         return error(c, n->offset, LB_ERR_MODEL, "internal error: bad node");
     }
@@ -419,6 +435,7 @@ lb_status lb__expr_compile_scalar_budget(const lb_expr *e, const char *const *va
     c.ctx.err = err;
     c.ctx.budget = budget;
     c.ctx.work = &work;
+    c.ctx.end = -1;
     rc = setup_vars(&c, widths, n_vars);
     if (rc == LB_OK) {
         c.runtime = lb__expr_malloc(e->alloc, (size_t)e->n_nodes + 1);

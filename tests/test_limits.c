@@ -145,6 +145,84 @@ static void test_expressions(void)
     CHECK(try_compile(&l, xml, &d) == LB_OK);
 }
 
+
+/* The operations of issue 15 (ranges, repmat, kron, indexing, linspace) are sized before their
+ * work: each huge one is refused at once, naming the limit and its flag (each would take minutes
+ * and terabytes otherwise, so finishing this test at all is the timing check). */
+static void test_expression_builders(void)
+{
+    static const char *const huge[] = {"1:1e12", "repmat(ones(1000),1000,1000)",
+                                       "kron(eye(2000),eye(2000))", "linspace(0,1,1e12)",
+                                       "sum(1:1e12)", "diag(1:4e6)"};
+    lb_limits l;
+    lb_diag d;
+    char xml[512];
+    for (size_t i = 0; i < sizeof huge / sizeof huge[0]; i++) {
+        snprintf(xml, sizeof xml,
+                 "<diagram schema=\"1\"><block name=\"c\" type=\"Constant\"><param "
+                 "name=\"value\" value=\"%s\"/></block></diagram>",
+                 huge[i]);
+        CHECK(try_compile(NULL, xml, &d) == LB_ERR_MODEL);
+        CHECK(strstr(d.message, "the limit expr_flops = 1e+08 operations (raise it with --limit "
+                                "expr_flops=N)") != NULL);
+    }
+    /* eye(3000) alone is past the fixed limit of one matrix (9e6 > 4194304 elements), so
+     * kron(eye(3000), eye(3000)) stops there, as quickly. */
+    snprintf(xml, sizeof xml,
+             "<diagram schema=\"1\"><block name=\"c\" type=\"Constant\"><param name=\"value\" "
+             "value=\"kron(eye(3000),eye(3000))\"/></block></diagram>");
+    CHECK(try_compile(NULL, xml, &d) == LB_ERR_MODEL);
+    CHECK(strstr(d.message, "matrix too large (3000x3000, at most 4194304 elements)") != NULL);
+    /* Without the budget the element limit still refuses 1:1e12 before allocating. */
+    lb_limits_init(&l);
+    l.expr_flops = INFINITY;
+    l.expr_flops_total = INFINITY;
+    snprintf(xml, sizeof xml,
+             "<diagram schema=\"1\"><block name=\"c\" type=\"Constant\"><param name=\"value\" "
+             "value=\"1:1e12\"/></block></diagram>");
+    CHECK(try_compile(&l, xml, &d) == LB_ERR_MODEL);
+    CHECK(strstr(d.message, "the range 1:1:1e+12 has 1000000000000 elements, more than the "
+                            "4194304 of one matrix") != NULL);
+    /* 1:1e6 costs 1e6 for the range and 1e6 more for the sum: within 1e8, not within 1.5e6. */
+    snprintf(xml, sizeof xml,
+             "<diagram schema=\"1\"><block name=\"c\" type=\"Constant\"><param name=\"value\" "
+             "value=\"sum(1:1e6)\"/></block></diagram>");
+    CHECK(try_compile(NULL, xml, &d) == LB_OK);
+    l.expr_flops = 1.5e6;
+    CHECK(try_compile(&l, xml, &d) == LB_ERR_MODEL);
+    CHECK(strstr(d.message, "expr_flops = 1.5e+06") != NULL);
+}
+
+/* A Fcn block's constant parts are folded while the diagram compiles, in its budget: three
+ * blocks folding ones(300)*ones(300) (2.7e7 operations each, plus the elements) pass the
+ * defaults and are refused by expr_flops_total = 5e7 at the second one. */
+static void test_fcn_total(void)
+{
+    char xml[2048];
+    size_t n = 0;
+    lb_limits l;
+    lb_diag d;
+    n += (size_t)snprintf(xml + n, sizeof xml - n,
+                          "<diagram schema=\"1\"><block name=\"s\" type=\"Sine\"/>");
+    for (int i = 0; i < 3; i++) {
+        n += (size_t)snprintf(xml + n, sizeof xml - n,
+                              "<block name=\"f%d\" type=\"Fcn\"><param name=\"expr\" "
+                              "value=\"u + max(max(ones(300)*ones(300)))\"/></block>"
+                              "<connect from=\"s.y\" to=\"f%d.u\"/>",
+                              i, i);
+    }
+    snprintf(xml + n, sizeof xml - n, "</diagram>");
+    CHECK(try_compile(NULL, xml, &d) == LB_OK);
+    lb_limits_init(&l);
+    l.expr_flops_total = 5e7;
+    CHECK(try_compile(&l, xml, &d) == LB_ERR_MODEL);
+    CHECK(strstr(d.message, "block 'f1' (Fcn)") != NULL);
+    CHECK(strstr(d.message, "the limit expr_flops_total = 5e+07 operations (raise it with "
+                            "--limit expr_flops_total=N)") != NULL);
+    l.expr_flops_total = 1e8;
+    CHECK(try_compile(&l, xml, &d) == LB_OK);
+}
+
 static void test_memory(void)
 {
     lb_limits l;
@@ -252,6 +330,8 @@ int main(void)
     test_defaults();
     test_blocks();
     test_expressions();
+    test_expression_builders();
+    test_fcn_total();
     test_memory();
     test_run_checks();
     test_sizes();

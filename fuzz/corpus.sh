@@ -27,7 +27,18 @@ extra = ["1+2*3", "-2^2", "2^3^2", "[1 2; 3 4]'", "K*v'", "x(1)", "K(2,1)", "u(3
          "sin(t)+cos(u(1))", "max(K)", "min([1 NaN 3])", "eye(3)^-1", "diag([1 2 3])",
          "zeros(2,3)", "ones(3)*2", "atan2(u(2), u(1))", "numel(v)", "size(K,1)",
          "1e308*10", "[1 -2]", "[1 - 2]", "x == 0.5 && t > 0", "~(1 < 2) | 0", "floor(-2.5)",
-         "round(2.5)", "log(0)", "sqrt(-1)", "abs(-3)", "exp(710)", "K.^2 ./ K", "v .* v"]
+         "round(2.5)", "log(0)", "sqrt(-1)", "abs(-3)", "exp(710)", "K.^2 ./ K", "v .* v",
+         # ranges, 'end' and ':' indices, reductions, constructors, tables (issue 15)
+         "1:5", "0:0.1:1", "5:-1:1", "1:0", "1:[]", "[0 1:3 9]", "-1:0.5:x", "1:1e12",
+         "0:1e-300:1", "v(end)", "v(2:end)", "v(end:-1:1)", "K(:, 1)", "K(2, :)", "K(:)'",
+         "K(end, end)", "v([3 1])", "v(min(end, 5))", "u(end)", "u(end-1)*t", "K(:, [1 2])",
+         "sum(v)", "sum(K, 2)", "prod(K)", "cumsum(v)", "cumsum(K, 2)", "max(K, [], 2)",
+         "min(K, [], 1)", "any(K > 2)", "all(v)", "length(K)", "sum([])", "linspace(0, 1, 5)",
+         "linspace(x, 2)", "repmat(v, 2, 3)", "repmat(K, [2 1])", "kron(K, eye(2))",
+         "diag(v, 1)", "diag(K, -1)", "interp1([0 1 3], [10 20 0], x)",
+         "interp1(v, 1.5)", "interp1([0 1], [1 2; 3 4], [0.5 0.25])", "sum(u)*t",
+         "interp1(v, K(1), u(1))", "repmat(ones(1000), 1000, 1000)",
+         "kron(eye(2000), eye(2000))"]
 for f in sys.argv[2:]:
     try:
         text = open(f, encoding="utf-8", errors="replace").read()

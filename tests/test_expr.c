@@ -954,6 +954,25 @@ static void test_compile(void)
     check_compile(__LINE__, "min(x)", 0.0, v, 0.5);
     check_compile(__LINE__, "pi*x", 0.0, v, 3.14159265358979323846 / 2);
     check_compile(__LINE__, "u(1+1)", 0.0, v, -0.7);
+    check_compile(__LINE__, "u(end)", 0.0, v, 2.0);      /* end is the width of u */
+    check_compile(__LINE__, "u(end-1) + x", 0.0, v, -0.2);
+    check_compile(__LINE__, "length(u) + sum(x) + prod(y)", 0.0, v, 3 + 0.5 - 1.25);
+    check_compile(__LINE__, "cumsum(x)", 0.0, v, 0.5);
+    check_compile(__LINE__, "x * sum(K(2:end))", 0.0, v, 2.5); /* folded: 5 */
+    check_compile(__LINE__, "interp1([0 1], [0 10], 0.25) * x", 0.0, v, 1.25);
+    check_compile_error(__LINE__, "x:3", 1,
+                        "a range of an input or t is a vector; it cannot be used in a compiled "
+                        "expression");
+    check_compile_error(__LINE__, "any(x)", 0,
+                        "'any' of an input or t cannot be used in a compiled expression");
+    check_compile_error(__LINE__, "interp1([0 1], [0 1], x)", 0,
+                        "'interp1' of an input or t cannot be used in a compiled expression");
+    check_compile_error(__LINE__, "sum(x, 1)", 0,
+                        "'sum' of an input or t cannot be used in a compiled expression");
+    check_compile_error(__LINE__, "repmat(x, 2)", 0,
+                        "'repmat' returns a matrix; it cannot be used in a compiled expression");
+    check_compile_error(__LINE__, "u(2:3)", 3,
+                        "1x2 value where a compiled expression needs a scalar");
     check_compile_error(__LINE__, "u", 0, "'u' has 3 values; index it as u(k)");
     check_compile_error(__LINE__, "u(3, 1)", 0, "'u' is a vector; index it with one index");
     check_compile_error(__LINE__, "1 + u(4)", 6, "index 4 out of bounds for 'u' (3 values)");
@@ -1144,7 +1163,8 @@ static void test_garbage(void)
         "1", "2.5", ".5", "1e3", "a", "b", "K", "A", "M23", "E", "x", "u", "t", "pi", "e",
         "sin", "max", "zeros", "diag", "eye", "size", "numel", "atan2", "(", ")", "[", "]",
         ",", ";", " ", " ", "+", "-", "*", "/", "^", ".*", "./", ".^", "'", "<", "==", "~=",
-        "&&", "||", "!", "~", "&", "|", "\n"};
+        "&&", "||", "!", "~", "&", "|", "\n", ":", ":", "end", "sum", "cumsum", "any",
+        "linspace", "repmat", "kron", "interp1", "length"};
     char text[300];
     int iter;
     size_t i, len;

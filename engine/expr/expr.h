@@ -3,10 +3,13 @@
  *
  * MATLAB-like expressions: numbers, names, + - * / ^ (matrix semantics for * and ^ with a
  * scalar exponent; .* ./ .^ elementwise), unary minus and plus, parentheses, comparisons
- * (< <= > >= == ~= !=, giving 1 or 0), matrices [1 2; 3 4] and [1, 2], the transpose ', pi, e,
- * functions sin cos tan asin acos atan atan2 sqrt exp log log10 abs min max floor ceil round
- * numel, and zeros ones eye diag. Indexing x(i) and x(i,j) is 1-based. Functions apply
- * elementwise where that makes sense.
+ * (< <= > >= == ~= !=, giving 1 or 0), ranges a:b and a:s:b (MATLAB's colon), matrices
+ * [1 2; 3 4] and [1, 2], the transpose ', pi, e, functions sin cos tan asin acos atan atan2 sqrt
+ * exp log log10 abs min max floor ceil round numel length size, the reductions sum prod cumsum
+ * any all (and min max along a dimension), zeros ones eye diag linspace repmat kron, and
+ * interp1. Indexing x(i) and x(i,j) is 1-based, with vectors of indices, ':' and 'end'.
+ * Functions apply elementwise where that makes sense. docs/format.md section 4 is the
+ * reference, each with its MATLAB semantics.
  *
  * A text is parsed once into an lb_expr; it can then be evaluated many times against a lookup
  * for names, or compiled into an allocation-free scalar program for run-time use (Fcn).
@@ -25,6 +28,8 @@
  *    and "a-b" are one; a newline inside brackets ends a row; empty rows and [] parts are
  *    dropped from concatenations.
  *  - x(k) on a matrix is MATLAB's column-major linear index; x(i,j) is row i, column j; x() is x.
+ *    'end' is a keyword (only inside an index); interp1 refuses a query outside its table
+ *    (MATLAB gives NaN).
  *    A name the lookup knows is a variable even when a builtin function has the same name.
  *  - Constants pi, e, Inf (inf), NaN (nan) are used only when the lookup does not know the name.
  *  - Domain problems are values, not errors: sqrt(-1) is NaN, log(0) is -Inf, a singular

@@ -33,7 +33,7 @@ find_library(MATH_LIB m)
 
 # ---- the engine library (engine + solver + built-in blocks) ----
 file(GLOB LIMBER_SOURCES CONFIGURE_DEPENDS
-  engine/core/*.c engine/expr/*.c engine/io/*.c engine/lti/*.c engine/plugin/*.c
+  engine/core/*.c engine/expr/*.c engine/io/*.c engine/lti/*.c engine/mc/*.c engine/plugin/*.c
   solver/*.c blocks/core/*.c blocks/aero/*.c blocks/control/*.c)
 
 add_library(limber_obj OBJECT ${LIMBER_SOURCES})

@@ -39,8 +39,6 @@ endforeach()
 target_sources(test_alloc_fail PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/alloc_test.c)
 # The CSV writer's number printer is the CLI's (tools/numfmt.c).
 target_sources(test_numfmt PRIVATE ${PROJECT_SOURCE_DIR}/tools/numfmt.c)
-# The campaign distributions of limber mc (tools/mc_dist.c).
-target_sources(test_mc_dist PRIVATE ${PROJECT_SOURCE_DIR}/tools/mc_dist.c)
 
 # Test plugins, right and wrong on purpose (tests/plugins/*.c -> tests/plugins/NAME.so), used by
 # test_plugin and cli_plugin.sh.

@@ -1,5 +1,6 @@
 /*
- * The distributions and random streams of limber mc (tools/mc_dist.c), checked statistically.
+ * The distributions and random streams of Monte Carlo campaigns (engine/mc/dist.c), checked
+ * statistically.
  *
  * Each distribution is drawn N = 200000 times from the campaign streams (runs 0..N-1 of one
  * seed), and every estimate must lie within 5 standard errors of the estimator of its exact
@@ -23,7 +24,7 @@
 
 #include "limber/random.h"
 #include "testlib.h"
-#include "tools/mc_dist.h"
+#include "limber/mc.h"
 
 enum { N = 200000 };
 static const double SIGMAS = 5.0;
@@ -34,11 +35,11 @@ static const double Z[5] = {-2.3263478740408408, -1.2815515655446004, 0.0, 1.281
 
 static double sample[N];
 
-static void draw(const mc_dist *d, const char *name, uint64_t seed)
+static void draw(const lb_mc_dist *d, const char *name, uint64_t seed)
 {
-    mc_param p = {(char *)name, "", *d, NULL};
+    lb_mc_param p = {(char *)name, "", *d, NULL};
     for (long i = 0; i < N; i++) {
-        mc_draw_run(&p, 1, NULL, seed, (uint64_t)i, &sample[i]);
+        lb_mc_draw_run(&p, 1, NULL, seed, (uint64_t)i, &sample[i]);
     }
 }
 
@@ -83,16 +84,16 @@ static void check_percentiles(const char *what, const double *q)
     }
 }
 
-static mc_dist dist(mc_dist_kind kind, int n, const double *v)
+static lb_mc_dist dist(lb_mc_dist_kind kind, int n, const double *v)
 {
-    mc_dist d = {kind, (double *)v, n, NULL};
+    lb_mc_dist d = {kind, (double *)v, n, NULL};
     return d;
 }
 
 static void test_normal(void)
 {
     double v[2] = {3.0, 0.5}, q[5];
-    mc_dist d = dist(MC_DIST_NORMAL, 2, v);
+    lb_mc_dist d = dist(LB_MC_DIST_NORMAL, 2, v);
     draw(&d, "K", 11);
     check_moments("normal(3,0.5)", 3.0, 0.25, 0);
     for (int k = 0; k < 5; k++) {
@@ -104,7 +105,7 @@ static void test_normal(void)
 static void test_uniform(void)
 {
     double v[2] = {-1.0, 3.0}, q[5], lo = INFINITY, hi = -INFINITY;
-    mc_dist d = dist(MC_DIST_UNIFORM, 2, v);
+    lb_mc_dist d = dist(LB_MC_DIST_UNIFORM, 2, v);
     draw(&d, "wind", 2);
     check_moments("uniform(-1,3)", 1.0, 16.0 / 12.0, 0);
     for (int k = 0; k < 5; k++) {
@@ -138,9 +139,9 @@ static void test_truncnormal(void)
     double r = (phi(a) - phi(b)) / Zm;
     double mean = v[0] + v[1] * r;
     double var = v[1] * v[1] * (1 + (a * phi(a) - b * phi(b)) / Zm - r * r);
-    mc_dist d = dist(MC_DIST_TRUNCNORMAL, 4, v);
+    lb_mc_dist d = dist(LB_MC_DIST_TRUNCNORMAL, 4, v);
     char err[256];
-    CHECK(mc_dist_check(&d, err, sizeof err) == 0);
+    CHECK(lb_mc_dist_check(&d, err, sizeof err) == 0);
     /* The closed form against scipy's truncnorm(...).mean(), .std(). */
     CHECK_NEAR(mean, 1.4857861005641708, 1e-12);
     CHECK_NEAR(sqrt(var), 1.1771065629744086, 1e-12);
@@ -155,7 +156,7 @@ static void test_truncnormal(void)
     /* One-sided tail: [mu + 2 sigma, mu + 3 sigma] holds 2.1 % and is respected. */
     {
         double w[4] = {0.0, 1.0, 2.0, 3.0};
-        mc_dist t = dist(MC_DIST_TRUNCNORMAL, 4, w);
+        lb_mc_dist t = dist(LB_MC_DIST_TRUNCNORMAL, 4, w);
         draw(&t, "tail", 9);
         lo = INFINITY;
         hi = -INFINITY;
@@ -170,7 +171,7 @@ static void test_truncnormal(void)
 static void test_lognormal(void)
 {
     double v[2] = {0.5, 0.3}, q[5];
-    mc_dist d = dist(MC_DIST_LOGNORMAL, 2, v);
+    lb_mc_dist d = dist(LB_MC_DIST_LOGNORMAL, 2, v);
     draw(&d, "T", 5);
     for (long i = 0; i < N; i++) {
         if (!(sample[i] > 0)) {
@@ -218,7 +219,7 @@ static double chi_square(int k, const double *w)
 static void test_discrete(void)
 {
     double v[5] = {1, 2, 3, 4, 5}, w[4] = {1, 2, 3, 4}, ones[5] = {1, 1, 1, 1, 1};
-    mc_dist d = dist(MC_DIST_DISCRETE, 5, v);
+    lb_mc_dist d = dist(LB_MC_DIST_DISCRETE, 5, v);
     double x2;
     draw(&d, "cfg", 3);
     x2 = chi_square(5, ones);
@@ -250,14 +251,14 @@ static void test_discrete(void)
 }
 
 /* Today's --vary draws, pinned: run 7 of docs/montecarlo.md's campaign (seed 1), as the
- * pre-mc_dist limber mc wrote them in run_7.json; list cycles with the run number. */
+ * pre-lb_mc_dist limber mc wrote them in run_7.json; list cycles with the run number. */
 static void test_pinned(void)
 {
     double vn[2] = {2, 0.2}, vu[2] = {2.8, 3.4}, vl[3] = {1, 4, 9}, out[3];
-    mc_param p[3] = {{"Kp", "", dist(MC_DIST_NORMAL, 2, vn), NULL},
-                     {"wn", "", dist(MC_DIST_UNIFORM, 2, vu), NULL},
-                     {"x0", "", dist(MC_DIST_LIST, 3, vl), NULL}};
-    mc_draw_run(p, 3, NULL, 1, 7, out);
+    lb_mc_param p[3] = {{"Kp", "", dist(LB_MC_DIST_NORMAL, 2, vn), NULL},
+                     {"wn", "", dist(LB_MC_DIST_UNIFORM, 2, vu), NULL},
+                     {"x0", "", dist(LB_MC_DIST_LIST, 3, vl), NULL}};
+    lb_mc_draw_run(p, 3, NULL, 1, 7, out);
     CHECK(out[0] == 1.7259649953740512);
     CHECK(out[1] == 3.0998197442674202);
     CHECK(out[2] == 4);
@@ -269,12 +270,12 @@ static void test_correlation(void)
     double L[9], vn[2] = {10, 2}, vl[2] = {0.1, 0.5}, vm[2] = {-1, 0.1}, x[3];
     static double y[3][N];
     int idx[3] = {0, 1, 2};
-    mc_param p[3] = {{"m", "", dist(MC_DIST_NORMAL, 2, vn), NULL},
-                     {"Iyy", "", dist(MC_DIST_LOGNORMAL, 2, vl), NULL},
-                     {"x_cg", "", dist(MC_DIST_NORMAL, 2, vm), NULL}};
-    mc_corr corr = {3, idx, L};
+    lb_mc_param p[3] = {{"m", "", dist(LB_MC_DIST_NORMAL, 2, vn), NULL},
+                     {"Iyy", "", dist(LB_MC_DIST_LOGNORMAL, 2, vl), NULL},
+                     {"x_cg", "", dist(LB_MC_DIST_NORMAL, 2, vm), NULL}};
+    lb_mc_corr corr = {3, idx, L};
     char err[512];
-    CHECK(mc_corr_factor(3, c, L, err, sizeof err) == 0);
+    CHECK(lb_mc_corr_factor(3, c, L, err, sizeof err) == 0);
     /* L L^T is the matrix. */
     for (int i = 0; i < 3; i++) {
         for (int j = 0; j < 3; j++) {
@@ -287,7 +288,7 @@ static void test_correlation(void)
     }
     CHECK(L[1] == 0 && L[2] == 0 && L[5] == 0);
     for (long i = 0; i < N; i++) {
-        mc_draw_run(p, 3, &corr, 21, (uint64_t)i, x);
+        lb_mc_draw_run(p, 3, &corr, 21, (uint64_t)i, x);
         y[0][i] = x[0];
         y[1][i] = log(x[1]);
         y[2][i] = x[2];
@@ -317,10 +318,10 @@ static void test_correlation(void)
     {
         static const double id[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};
         double free_[3];
-        CHECK(mc_corr_factor(3, id, L, err, sizeof err) == 0);
+        CHECK(lb_mc_corr_factor(3, id, L, err, sizeof err) == 0);
         for (long i = 0; i < 1000; i++) {
-            mc_draw_run(p, 3, &corr, 5, (uint64_t)i, x);
-            mc_draw_run(p, 3, NULL, 5, (uint64_t)i, free_);
+            lb_mc_draw_run(p, 3, &corr, 5, (uint64_t)i, x);
+            lb_mc_draw_run(p, 3, NULL, 5, (uint64_t)i, free_);
             if (memcmp(x, free_, sizeof x) != 0) {
                 CHECK(memcmp(x, free_, sizeof x) == 0);
                 break;
@@ -334,7 +335,7 @@ static void refused(int n, const double *c, const char *want)
     double L[16];
     char err[512] = "";
     lb_test_checks++;
-    if (mc_corr_factor(n, c, L, err, sizeof err) == 0 || strstr(err, want) == NULL) {
+    if (lb_mc_corr_factor(n, c, L, err, sizeof err) == 0 || strstr(err, want) == NULL) {
         lb_test_fail(__FILE__, __LINE__, "expected a refusal with '%s', got '%s'", want, err);
     }
 }
@@ -349,24 +350,24 @@ static void test_bad(void)
     static const double npd[9] = {1, 0.9, 0.9, 0.9, 1, -0.9, 0.9, -0.9, 1};
     double v2[2] = {1, -1}, v4[4] = {0, 1, 3, 2}, far[4] = {0, 1, 10, 11}, w[2] = {1, -1};
     char err[512];
-    mc_dist d;
+    lb_mc_dist d;
     refused(2, nonsym, "not symmetric: row 1, column 2 is 0.5 but row 2, column 1 is 0.40");
     refused(2, diag, "diagonal must be 1, got 2 in row 1");
     refused(2, big, "must lie in [-1, 1], got 1.5 in row 1, column 2");
     refused(2, one, "not positive definite (its leading 2 x 2 minor is not)");
     refused(3, npd, "not positive definite (its leading 3 x 3 minor is not)");
-    d = dist(MC_DIST_LOGNORMAL, 2, v2);
-    CHECK(mc_dist_check(&d, err, sizeof err) == 1 && strstr(err, "sigma must not be negative"));
-    d = dist(MC_DIST_TRUNCNORMAL, 2, v2);
-    CHECK(mc_dist_check(&d, err, sizeof err) == 2 &&
+    d = dist(LB_MC_DIST_LOGNORMAL, 2, v2);
+    CHECK(lb_mc_dist_check(&d, err, sizeof err) == 1 && strstr(err, "sigma must not be negative"));
+    d = dist(LB_MC_DIST_TRUNCNORMAL, 2, v2);
+    CHECK(lb_mc_dist_check(&d, err, sizeof err) == 2 &&
           strcmp(err, "truncnormal(mu,sigma,a,b) needs 4 numbers, got 2") == 0);
-    d = dist(MC_DIST_TRUNCNORMAL, 4, v4);
-    CHECK(mc_dist_check(&d, err, sizeof err) == 1 && strstr(err, "needs a < b, got a = 3, b = 2"));
-    d = dist(MC_DIST_TRUNCNORMAL, 4, far);
-    CHECK(mc_dist_check(&d, err, sizeof err) == 1 && strstr(err, "holds less than 0.001"));
-    d = dist(MC_DIST_DISCRETE, 2, v2);
+    d = dist(LB_MC_DIST_TRUNCNORMAL, 4, v4);
+    CHECK(lb_mc_dist_check(&d, err, sizeof err) == 1 && strstr(err, "needs a < b, got a = 3, b = 2"));
+    d = dist(LB_MC_DIST_TRUNCNORMAL, 4, far);
+    CHECK(lb_mc_dist_check(&d, err, sizeof err) == 1 && strstr(err, "holds less than 0.001"));
+    d = dist(LB_MC_DIST_DISCRETE, 2, v2);
     d.w = w;
-    CHECK(mc_dist_check(&d, err, sizeof err) == 1 && strstr(err, "weight 2 must be"));
+    CHECK(lb_mc_dist_check(&d, err, sizeof err) == 1 && strstr(err, "weight 2 must be"));
 }
 
 int main(void)

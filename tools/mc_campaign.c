@@ -234,7 +234,7 @@ static int is_name(const char *s)
 }
 
 /* The distribution's text as --vary would take it, for run_<i>.json. */
-static void dist_text(const mc_dist *d, const char *kind, char *buf, size_t size)
+static void dist_text(const lb_mc_dist *d, const char *kind, char *buf, size_t size)
 {
     size_t len = (size_t)snprintf(buf, size, "%s(", kind);
     for (int k = 0; k < d->n && len < size; k++) {
@@ -253,7 +253,7 @@ static void dist_text(const mc_dist *d, const char *kind, char *buf, size_t size
 
 /* The numbers of a distribution with fixed arguments: the attributes of names after "name" and
  * "dist", each required, into d->v in that order. */
-static int fixed_numbers(const reader *R, xmlNodePtr n, const char *const *names, mc_dist *d)
+static int fixed_numbers(const reader *R, xmlNodePtr n, const char *const *names, lb_mc_dist *d)
 {
     int k = 0, rc = check_attrs(R, n, names);
     while (names[2 + k]) {
@@ -279,7 +279,7 @@ static int read_vary(const reader *R, xmlNodePtr n, mc_campaign_file *f)
     static const char *const a_trunc[] = {"name", "dist", "mu", "sigma", "a", "b", NULL};
     static const char *const a_list[] = {"name", "dist", "values", NULL};
     static const char *const a_discrete[] = {"name", "dist", "values", "weights", NULL};
-    mc_param *p, *grown = realloc(f->vary, (size_t)(f->n_vary + 1) * sizeof *grown);
+    lb_mc_param *p, *grown = realloc(f->vary, (size_t)(f->n_vary + 1) * sizeof *grown);
     char *kind = NULL, err[512], text[4096], loc[1200];
     int rc, bad;
     if (!grown) {
@@ -301,7 +301,7 @@ static int read_vary(const reader *R, xmlNodePtr n, mc_campaign_file *f)
     if (rc == CLI_OK) {
         rc = string_attr(R, n, "dist", &kind);
     }
-    if (rc == CLI_OK && !mc_dist_kind_of(kind, strlen(kind), &p->d.kind)) {
+    if (rc == CLI_OK && !lb_mc_dist_kind_of(kind, strlen(kind), &p->d.kind)) {
         const char *hint = cli_suggest(kind, kinds, 6);
         rc = fail(R, n, "dist", "unknown distribution '%s'%s%s%s; use normal, uniform, list, "
                                 "truncnormal, lognormal or discrete",
@@ -309,21 +309,21 @@ static int read_vary(const reader *R, xmlNodePtr n, mc_campaign_file *f)
     }
     if (rc == CLI_OK) {
         switch (p->d.kind) {
-        case MC_DIST_NORMAL:
-        case MC_DIST_LOGNORMAL:
+        case LB_MC_DIST_NORMAL:
+        case LB_MC_DIST_LOGNORMAL:
             rc = fixed_numbers(R, n, a_mu_sigma, &p->d);
             break;
-        case MC_DIST_UNIFORM:
+        case LB_MC_DIST_UNIFORM:
             rc = fixed_numbers(R, n, a_ab, &p->d);
             break;
-        case MC_DIST_TRUNCNORMAL:
+        case LB_MC_DIST_TRUNCNORMAL:
             rc = fixed_numbers(R, n, a_trunc, &p->d);
             break;
-        case MC_DIST_LIST:
+        case LB_MC_DIST_LIST:
             rc = check_attrs(R, n, a_list);
             rc = rc ? rc : numbers_attr(R, n, "values", &p->d.v, &p->d.n);
             break;
-        case MC_DIST_DISCRETE: {
+        case LB_MC_DIST_DISCRETE: {
             char *w = attr(n, "weights");
             rc = check_attrs(R, n, a_discrete);
             rc = rc ? rc : numbers_attr(R, n, "values", &p->d.v, &p->d.n);
@@ -342,7 +342,7 @@ static int read_vary(const reader *R, xmlNodePtr n, mc_campaign_file *f)
             rc = fail(R, n, NULL, "out of memory");
         }
     }
-    if (rc == CLI_OK && (bad = mc_dist_check(&p->d, err, sizeof err)) != 0) {
+    if (rc == CLI_OK && (bad = lb_mc_dist_check(&p->d, err, sizeof err)) != 0) {
         rc = fail(R, n, NULL, "%s: %s", p->name, err);
     }
     if (rc == CLI_OK) {
@@ -397,9 +397,9 @@ static int read_correlation(const reader *R, xmlNodePtr n, mc_campaign_file *f)
     if (rc != CLI_OK) {
         return rc;
     }
-    if (f->n_corr < 2 || f->n_corr > MC_CORR_MAX) {
+    if (f->n_corr < 2 || f->n_corr > LB_MC_CORR_MAX) {
         return fail(R, n, "names", "a correlation needs 2 to %d parameter names, got %d",
-                    MC_CORR_MAX, f->n_corr);
+                    LB_MC_CORR_MAX, f->n_corr);
     }
     f->corr = calloc((size_t)f->n_corr * (size_t)f->n_corr, sizeof *f->corr);
     if (!f->corr) {
@@ -622,18 +622,18 @@ static int read_root(const reader *R, xmlNodePtr root, mc_campaign_file *f)
             fprintf(stderr, "%s: error: the correlation names '%s', which no <vary> disperses\n",
                     f->corr_where, f->corr_names[k]);
             rc = CLI_BAD_INPUT;
-        } else if (!mc_dist_is_normal_family(f->vary[j].d.kind)) {
+        } else if (!lb_mc_dist_is_normal_family(f->vary[j].d.kind)) {
             fprintf(stderr,
                     "%s: error: '%s' is correlated but drawn from %s; a correlation mixes normal "
                     "and lognormal parameters only\n",
-                    f->corr_where, f->corr_names[k], mc_dist_form(f->vary[j].d.kind));
+                    f->corr_where, f->corr_names[k], lb_mc_dist_form(f->vary[j].d.kind));
             rc = CLI_BAD_INPUT;
         }
     }
     if (rc == CLI_OK && f->n_corr > 0) {
         char err[512];
         double *L = malloc((size_t)f->n_corr * (size_t)f->n_corr * sizeof *L);
-        if (!L || mc_corr_factor(f->n_corr, f->corr, L, err, sizeof err) != 0) {
+        if (!L || lb_mc_corr_factor(f->n_corr, f->corr, L, err, sizeof err) != 0) {
             fprintf(stderr, "%s: error: %s\n", f->corr_where, L ? err : "out of memory");
             rc = CLI_BAD_INPUT;
         }
@@ -742,7 +742,7 @@ void mc_campaign_free(mc_campaign_file *f)
     for (int k = 0; k < f->n_vary; k++) {
         free(f->vary[k].name);
         free(f->vary[k].where);
-        mc_dist_free(&f->vary[k].d);
+        lb_mc_dist_free(&f->vary[k].d);
     }
     free(f->vary);
     for (int k = 0; k < f->n_corr; k++) {

@@ -8,7 +8,7 @@
 #define LIMBER_TOOLS_MC_CAMPAIGN_H
 
 #include "limber/limber.h"
-#include "tools/mc_dist.h"
+#include "limber/mc.h"
 
 typedef struct mc_campaign_file {
     long runs;        /* 0: not given */
@@ -19,7 +19,7 @@ typedef struct mc_campaign_file {
     int n_at;
     lb_sim_options sim; /* NAN, NULL or -1 where not given */
     char *solver;       /* sim.solver's text */
-    mc_param *vary;     /* name, text and where (file:line:col) are owned */
+    lb_mc_param *vary;     /* name, text and where (file:line:col) are owned */
     int n_vary;
     char **corr_names; /* the correlated parameters, n_corr; NULL when no correlation */
     int n_corr;

@@ -1,5 +1,5 @@
 /*
- * Distributions and random streams of limber mc (tools/mc_dist.h; docs/montecarlo.md).
+ * Distributions and random streams of Monte Carlo campaigns (limber/mc.h; docs/montecarlo.md).
  */
 #include <lapacke.h>
 #include <math.h>
@@ -8,7 +8,7 @@
 #include <string.h>
 
 #include "limber/random.h"
-#include "tools/mc_dist.h"
+#include "limber/mc.h"
 
 /* A truncated normal is drawn by rejection: the interval must hold at least this much of the
  * normal's probability (so a draw takes at most 1000 tries on average), and after MAX_TRIES
@@ -18,18 +18,18 @@
 
 static const struct {
     const char *name, *form;
-    mc_dist_kind kind;
+    lb_mc_dist_kind kind;
 } kinds[] = {
-    {"normal", "normal(mu,sigma)", MC_DIST_NORMAL},
-    {"uniform", "uniform(a,b)", MC_DIST_UNIFORM},
-    {"list", "list(v1,v2,...)", MC_DIST_LIST},
-    {"truncnormal", "truncnormal(mu,sigma,a,b)", MC_DIST_TRUNCNORMAL},
-    {"lognormal", "lognormal(mu,sigma)", MC_DIST_LOGNORMAL},
-    {"discrete", "discrete(v1,v2,...)", MC_DIST_DISCRETE},
+    {"normal", "normal(mu,sigma)", LB_MC_DIST_NORMAL},
+    {"uniform", "uniform(a,b)", LB_MC_DIST_UNIFORM},
+    {"list", "list(v1,v2,...)", LB_MC_DIST_LIST},
+    {"truncnormal", "truncnormal(mu,sigma,a,b)", LB_MC_DIST_TRUNCNORMAL},
+    {"lognormal", "lognormal(mu,sigma)", LB_MC_DIST_LOGNORMAL},
+    {"discrete", "discrete(v1,v2,...)", LB_MC_DIST_DISCRETE},
 };
 enum { N_KINDS = sizeof kinds / sizeof kinds[0] };
 
-int mc_dist_kind_of(const char *name, size_t len, mc_dist_kind *kind)
+int lb_mc_dist_kind_of(const char *name, size_t len, lb_mc_dist_kind *kind)
 {
     for (int k = 0; k < N_KINDS; k++) {
         if (len == strlen(kinds[k].name) && memcmp(name, kinds[k].name, len) == 0) {
@@ -40,7 +40,7 @@ int mc_dist_kind_of(const char *name, size_t len, mc_dist_kind *kind)
     return 0;
 }
 
-const char *mc_dist_form(mc_dist_kind kind)
+const char *lb_mc_dist_form(lb_mc_dist_kind kind)
 {
     for (int k = 0; k < N_KINDS; k++) {
         if (kinds[k].kind == kind) {
@@ -50,15 +50,15 @@ const char *mc_dist_form(mc_dist_kind kind)
     return "?";
 }
 
-const char *mc_dist_forms(void)
+const char *lb_mc_dist_forms(void)
 {
     return "normal(mu,sigma), uniform(a,b), list(v1,v2,...), truncnormal(mu,sigma,a,b), "
            "lognormal(mu,sigma) or discrete(v1,v2,...)";
 }
 
-int mc_dist_is_normal_family(mc_dist_kind kind)
+int lb_mc_dist_is_normal_family(lb_mc_dist_kind kind)
 {
-    return kind == MC_DIST_NORMAL || kind == MC_DIST_LOGNORMAL;
+    return kind == LB_MC_DIST_NORMAL || kind == LB_MC_DIST_LOGNORMAL;
 }
 
 /* P(a <= X <= b) for X standard normal, without cancellation in either tail. */
@@ -73,13 +73,13 @@ static double normal_mass(double a, double b)
     return 1.0 - 0.5 * (erfc(-a / sqrt(2.0)) + erfc(b / sqrt(2.0)));
 }
 
-int mc_dist_check(const mc_dist *d, char *err, size_t size)
+int lb_mc_dist_check(const lb_mc_dist *d, char *err, size_t size)
 {
-    int want = d->kind == MC_DIST_TRUNCNORMAL ? 4 : 2;
-    if (d->kind == MC_DIST_LIST || d->kind == MC_DIST_DISCRETE) {
+    int want = d->kind == LB_MC_DIST_TRUNCNORMAL ? 4 : 2;
+    if (d->kind == LB_MC_DIST_LIST || d->kind == LB_MC_DIST_DISCRETE) {
         if (d->n == 0) {
             snprintf(err, size, "%s needs at least one number",
-                     d->kind == MC_DIST_LIST ? "list" : "discrete");
+                     d->kind == LB_MC_DIST_LIST ? "list" : "discrete");
             return 2;
         }
         for (int k = 0; d->w && k < d->n; k++) {
@@ -102,25 +102,25 @@ int mc_dist_check(const mc_dist *d, char *err, size_t size)
         return 0;
     }
     if (d->n != want) {
-        snprintf(err, size, "%s needs %d numbers, got %d", mc_dist_form(d->kind), want, d->n);
+        snprintf(err, size, "%s needs %d numbers, got %d", lb_mc_dist_form(d->kind), want, d->n);
         return 2;
     }
     switch (d->kind) {
-    case MC_DIST_NORMAL:
-    case MC_DIST_LOGNORMAL:
+    case LB_MC_DIST_NORMAL:
+    case LB_MC_DIST_LOGNORMAL:
         if (d->v[1] < 0) {
             snprintf(err, size, "sigma must not be negative, got %.17g", d->v[1]);
             return 1;
         }
         return 0;
-    case MC_DIST_UNIFORM:
+    case LB_MC_DIST_UNIFORM:
         if (d->v[0] > d->v[1]) {
             snprintf(err, size, "uniform(a,b) needs a <= b, got a = %.17g, b = %.17g", d->v[0],
                      d->v[1]);
             return 1;
         }
         return 0;
-    case MC_DIST_TRUNCNORMAL:
+    case LB_MC_DIST_TRUNCNORMAL:
         if (!(d->v[1] > 0)) {
             snprintf(err, size, "truncnormal: sigma must be positive, got %.17g", d->v[1]);
             return 1;
@@ -144,14 +144,14 @@ int mc_dist_check(const mc_dist *d, char *err, size_t size)
     }
 }
 
-uint64_t mc_stream_key(uint64_t seed, uint64_t run, const char *name)
+uint64_t lb_mc_stream_key(uint64_t seed, uint64_t run, const char *name)
 {
     return lb_random_mix(lb_random_mix(seed) ^
                          lb_random_mix(run ^ lb_random_mix(lb_random_hash(name))));
 }
 
 /* Try j of a rejection draw has its own key, a function of the parameter's key and j. */
-static double truncnormal_draw(const mc_dist *d, uint64_t key)
+static double truncnormal_draw(const lb_mc_dist *d, uint64_t key)
 {
     for (uint64_t j = 0; j < TRUNC_MAX_TRIES; j++) {
         double x = d->v[0] + d->v[1] * lb_random_normal(j == 0 ? key : key ^ lb_random_mix(j));
@@ -162,7 +162,7 @@ static double truncnormal_draw(const mc_dist *d, uint64_t key)
     return NAN;
 }
 
-static double discrete_draw(const mc_dist *d, uint64_t key)
+static double discrete_draw(const lb_mc_dist *d, uint64_t key)
 {
     double u = lb_random_uniform(key), total = 0, acc = 0;
     int k;
@@ -186,36 +186,36 @@ static double discrete_draw(const mc_dist *d, uint64_t key)
     return d->v[k];
 }
 
-double mc_dist_at_normal(const mc_dist *d, double z)
+double lb_mc_dist_at_normal(const lb_mc_dist *d, double z)
 {
     double x = d->v[0] + d->v[1] * z;
-    return d->kind == MC_DIST_LOGNORMAL ? exp(x) : x;
+    return d->kind == LB_MC_DIST_LOGNORMAL ? exp(x) : x;
 }
 
-double mc_dist_draw(const mc_dist *d, uint64_t key, uint64_t run)
+double lb_mc_dist_draw(const lb_mc_dist *d, uint64_t key, uint64_t run)
 {
     switch (d->kind) {
-    case MC_DIST_NORMAL:
-    case MC_DIST_LOGNORMAL:
+    case LB_MC_DIST_NORMAL:
+    case LB_MC_DIST_LOGNORMAL:
         /* Box-Muller, as the engine's noise sources (limber/random.h). */
-        return mc_dist_at_normal(d, lb_random_normal(key));
-    case MC_DIST_UNIFORM:
+        return lb_mc_dist_at_normal(d, lb_random_normal(key));
+    case LB_MC_DIST_UNIFORM:
         return d->v[0] + (d->v[1] - d->v[0]) * lb_random_uniform(key);
-    case MC_DIST_TRUNCNORMAL:
+    case LB_MC_DIST_TRUNCNORMAL:
         return truncnormal_draw(d, key);
-    case MC_DIST_DISCRETE:
+    case LB_MC_DIST_DISCRETE:
         return discrete_draw(d, key);
-    case MC_DIST_LIST:
+    case LB_MC_DIST_LIST:
         break;
     }
     return d->v[run % (uint64_t)d->n];
 }
 
-int mc_corr_factor(int n, const double *c, double *L, char *err, size_t size)
+int lb_mc_corr_factor(int n, const double *c, double *L, char *err, size_t size)
 {
     lapack_int info;
-    if (n < 1 || n > MC_CORR_MAX) {
-        snprintf(err, size, "a correlation needs 1 to %d parameters, got %d", MC_CORR_MAX, n);
+    if (n < 1 || n > LB_MC_CORR_MAX) {
+        snprintf(err, size, "a correlation needs 1 to %d parameters, got %d", LB_MC_CORR_MAX, n);
         return 1;
     }
     for (int i = 0; i < n; i++) {
@@ -263,30 +263,30 @@ int mc_corr_factor(int n, const double *c, double *L, char *err, size_t size)
     return 0;
 }
 
-void mc_draw_run(const mc_param *p, int n, const mc_corr *corr, uint64_t seed, uint64_t run,
-                 double *out)
+void lb_mc_draw_run(const lb_mc_param *p, int n, const lb_mc_corr *corr, uint64_t seed,
+                    uint64_t run, double *out)
 {
-    double z[MC_CORR_MAX];
+    double z[LB_MC_CORR_MAX];
     int m = corr ? corr->n : 0;
     for (int k = 0; k < n; k++) {
-        out[k] = mc_dist_draw(&p[k].d, mc_stream_key(seed, run, p[k].name), run);
+        out[k] = lb_mc_dist_draw(&p[k].d, lb_mc_stream_key(seed, run, p[k].name), run);
     }
     /* The correlated parameters' own standard normals (the streams an uncorrelated normal of
      * the same name draws), mixed by L: y = L z has the correlation L L^T. With L = I the
      * values are those of the independent draws, bit for bit. */
     for (int j = 0; j < m; j++) {
-        z[j] = lb_random_normal(mc_stream_key(seed, run, p[corr->idx[j]].name));
+        z[j] = lb_random_normal(lb_mc_stream_key(seed, run, p[corr->idx[j]].name));
     }
     for (int j = 0; j < m; j++) {
         double y = 0.0;
         for (int k = 0; k <= j; k++) {
             y += corr->L[j * m + k] * z[k];
         }
-        out[corr->idx[j]] = mc_dist_at_normal(&p[corr->idx[j]].d, y);
+        out[corr->idx[j]] = lb_mc_dist_at_normal(&p[corr->idx[j]].d, y);
     }
 }
 
-void mc_dist_free(mc_dist *d)
+void lb_mc_dist_free(lb_mc_dist *d)
 {
     free(d->v);
     free(d->w);

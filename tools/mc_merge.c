@@ -1,0 +1,247 @@
+/*
+ * limber mc-merge DIR: the shard summaries of a campaign merged into the summary one machine
+ * running every run would write (docs/montecarlo.md, "limber mc-merge"). The sums merge exactly
+ * (limber/mc.h), so the split does not show in any statistic.
+ */
+#include <dirent.h>
+#include <errno.h>
+#include <stddef.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "tools/mc.h"
+
+typedef struct merge_table {
+    mc_summary_row *rows;
+    int n;
+} merge_table;
+
+static void table_free(merge_table *t)
+{
+    for (int k = 0; k < t->n; k++) {
+        free(t->rows[k].signal);
+    }
+    free(t->rows);
+    t->rows = NULL;
+    t->n = 0;
+}
+
+/* Add shard table t into the merged table m, row by row. A shard without a successful run has
+ * no rows (no run logged any column) or rows with count 0 and no time (nan): both match any. */
+static int merge_into(merge_table *m, merge_table *t, const char *path)
+{
+    if (t->n == 0) {
+        return CLI_OK;
+    }
+    if (m->n == 0) {
+        *m = *t;
+        t->rows = NULL;
+        t->n = 0;
+        return CLI_OK;
+    }
+    if (m->n != t->n) {
+        fprintf(stderr, "limber mc-merge: '%s' has %d rows, the other shards %d\n", path, t->n,
+                m->n);
+        return CLI_BAD_INPUT;
+    }
+    for (int k = 0; k < m->n; k++) {
+        mc_summary_row *into = &m->rows[k];
+        const mc_summary_row *from = &t->rows[k];
+        int time_ok = into->time == from->time || into->cell.count == 0 || from->cell.count == 0;
+        if (strcmp(into->signal, from->signal) != 0 || !time_ok) {
+            fprintf(stderr,
+                    "limber mc-merge: %s:%d: row '%s' at t = %.17g does not match the other "
+                    "shards' '%s' at t = %.17g\n",
+                    path, k + 2, from->signal, from->time, into->signal, into->time);
+            return CLI_BAD_INPUT;
+        }
+        if (into->cell.count == 0) {
+            into->time = from->time;
+        }
+        lb_mc_stat_merge(&into->cell, &from->cell);
+    }
+    return CLI_OK;
+}
+
+typedef struct shard_id {
+    long i, k;
+} shard_id;
+
+static int cmp_shard(const void *x, const void *y)
+{
+    const shard_id *a = x, *b = y;
+    if (a->k != b->k) {
+        return (a->k > b->k) - (a->k < b->k);
+    }
+    return (a->i > b->i) - (a->i < b->i);
+}
+
+/* DIR's summary_<I>of<K>.csv files, sorted by K then I. */
+static int list_shards(const char *dir, shard_id **ids, long *n)
+{
+    DIR *d = opendir(dir);
+    struct dirent *e;
+    *n = 0;
+    if (!d) {
+        fprintf(stderr, "limber mc-merge: cannot read the folder '%s': %s\n", dir, strerror(errno));
+        return CLI_BAD_INPUT;
+    }
+    while ((e = readdir(d)) != NULL) {
+        shard_id s, *grown;
+        char canon[96];
+        if (sscanf(e->d_name, "summary_%ldof%ld.csv", &s.i, &s.k) != 2) {
+            continue;
+        }
+        snprintf(canon, sizeof canon, "summary_%ldof%ld.csv", s.i, s.k);
+        if (strcmp(canon, e->d_name) != 0 || s.k < 1 || s.i < 0 || s.i >= s.k) {
+            continue;
+        }
+        grown = realloc(*ids, (size_t)(*n + 1) * sizeof *grown);
+        if (!grown) {
+            fprintf(stderr, "limber mc-merge: out of memory\n");
+            closedir(d);
+            return CLI_BAD_INPUT;
+        }
+        *ids = grown;
+        (*ids)[(*n)++] = s;
+    }
+    closedir(d);
+    if (*n > 0) {
+        qsort(*ids, (size_t)*n, sizeof **ids, cmp_shard);
+    }
+    return CLI_OK;
+}
+
+/* The shards of DIR, sorted, all of one split into K. */
+static int find_shards(const char *dir, shard_id **ids, long *n, long *k)
+{
+    int rc = list_shards(dir, ids, n);
+    if (rc != CLI_OK) {
+        return rc;
+    }
+    if (*n == 0) {
+        fprintf(stderr, "limber mc-merge: no shard summaries (summary_<I>of<K>.csv) in '%s'\n",
+                dir);
+        return CLI_BAD_INPUT;
+    }
+    *k = (*ids)[0].k;
+    if ((*ids)[*n - 1].k != *k) {
+        fprintf(stderr,
+                "limber mc-merge: '%s' holds summaries of two splits (of %ld and of %ld shards)\n",
+                dir, *k, (*ids)[*n - 1].k);
+        return CLI_BAD_INPUT;
+    }
+    return CLI_OK;
+}
+
+/* Merging part of a campaign would give plausible but wrong statistics: name what is missing. */
+static int check_complete(const char *dir, const shard_id *ids, long n, long k)
+{
+    long shown = 0;
+    if (n == k) {
+        return CLI_OK;
+    }
+    fprintf(stderr, "limber mc-merge: '%s' lacks the summaries of %ld of %ld shards:", dir, k - n,
+            k);
+    for (long i = 0, j = 0; i < k && shown < 10; i++) {
+        if (j < n && ids[j].i == i) {
+            j++;
+        } else {
+            fprintf(stderr, " summary_%ldof%ld.csv", i, k);
+            shown++;
+        }
+    }
+    fprintf(stderr, "%s\n", k - n > shown ? " ..." : "");
+    return CLI_BAD_INPUT;
+}
+
+static int merge_shards(const char *dir, const shard_id *ids, long n, long k, const char *out)
+{
+    merge_table m = {NULL, 0};
+    int rc = CLI_OK;
+    size_t len = strlen(dir) + 96;
+    char *path = malloc(len);
+    if (!path) {
+        fprintf(stderr, "limber mc-merge: out of memory\n");
+        return CLI_BAD_INPUT;
+    }
+    for (long s = 0; rc == CLI_OK && s < n; s++) {
+        merge_table t = {NULL, 0};
+        snprintf(path, len, "%s/summary_%ldof%ld.csv", dir, ids[s].i, k);
+        rc = mc_summary_read(path, &t.rows, &t.n);
+        if (rc == CLI_OK) {
+            rc = merge_into(&m, &t, path);
+        }
+        table_free(&t);
+    }
+    if (rc == CLI_OK) {
+        rc = mc_summary_write("mc-merge", out, m.rows, m.n) == CLI_OK ? CLI_OK : CLI_SIM_FAILED;
+    }
+    if (rc == CLI_OK) {
+        fprintf(stderr, "limber mc-merge: %ld shards merged into %s\n", n, out);
+    }
+    table_free(&m);
+    free(path);
+    return rc;
+}
+
+typedef struct merge_args {
+    const char *out;
+} merge_args;
+
+static const cli_opt merge_opts[] = {
+    {.name = "output", .letter = 'o', .kind = CLI_STRING, .metavar = "FILE",
+     .offset = offsetof(merge_args, out), .help = "the merged summary (default DIR/summary.csv)"},
+    {0}};
+
+const cli_command cli_cmd_mc_merge = {
+    .name = "mc-merge",
+    .synopsis = "DIR [-o FILE]",
+    .summary = "merge the shard summaries of an mc campaign",
+    .opts = merge_opts,
+    .epilog = "Merges every DIR/summary_<I>of<K>.csv into DIR/summary.csv (or FILE).\n",
+    .pos_name = "folder",
+    .min_pos = 1,
+    .max_pos = 1};
+
+int cmd_mc_merge(int argc, char **argv)
+{
+    const char *dir, *out;
+    char *def = NULL;
+    shard_id *ids = NULL;
+    long n = 0, k = 0;
+    merge_args a = {NULL};
+    cli_common c;
+    int rc;
+    cli_common_init(&c);
+    rc = cli_opts_parse(&cli_cmd_mc_merge, argc, argv, &a, &c);
+    if (rc != CLI_OK) {
+        cli_common_free(&c);
+        return rc == CLI_HELP_SHOWN ? CLI_OK : rc;
+    }
+    dir = c.args.val[0];
+    out = a.out;
+    if (!out) {
+        size_t len = strlen(dir) + sizeof "/summary.csv";
+        def = malloc(len);
+        if (!def) {
+            fprintf(stderr, "limber mc-merge: out of memory\n");
+            cli_common_free(&c);
+            return CLI_BAD_INPUT;
+        }
+        snprintf(def, len, "%s/summary.csv", dir);
+        out = def;
+    }
+    rc = find_shards(dir, &ids, &n, &k);
+    if (rc == CLI_OK) {
+        rc = check_complete(dir, ids, n, k);
+    }
+    if (rc == CLI_OK) {
+        rc = merge_shards(dir, ids, n, k, out);
+    }
+    free(ids);
+    free(def);
+    cli_common_free(&c);
+    return rc;
+}

@@ -92,6 +92,16 @@ target_compile_definitions(limber PRIVATE _POSIX_C_SOURCE=200809L)
 # limber mc runs its runs in threads (--jobs).
 find_package(Threads REQUIRED)
 target_link_libraries(limber PRIVATE limber_static Threads::Threads)
+# mpirun -n K limber mc ... spreads a campaign over MPI ranks (OpenMPI from Debian's
+# libopenmpi-dev; docs/montecarlo.md, "MPI"). Only the CLI links MPI, only tools/mc_mpi.c calls
+# it, and a launch without mpirun never initializes it.
+find_package(MPI QUIET COMPONENTS C)
+option(LIMBER_MPI "Build limber mc with MPI (on when MPI is found)" ${MPI_C_FOUND})
+if(LIMBER_MPI)
+  find_package(MPI REQUIRED COMPONENTS C)
+  target_link_libraries(limber PRIVATE MPI::MPI_C)
+  target_compile_definitions(limber PRIVATE LIMBER_MPI=1)
+endif()
 # MAT files (-o out.mat) are written by libmatio (Debian libmatio-dev; docs/design.md says why):
 # only the CLI links it, the engine library does not.
 find_package(PkgConfig REQUIRED)

@@ -87,7 +87,7 @@ for d in alone jobs split; do
         cmp -s "one/$f" "$d/$f" || bad "$d/$f differs from the one-machine campaign's"
     done
 done
-[ "$(ls alone | tr '\n' ' ')" = "run_3.csv run_3.json summary_3of8.csv " ] ||
+[ "$(ls alone | tr '\n' ' ')" = "run_3.csv run_3.json runs_3of8.csv summary_3of8.csv " ] ||
     bad "--shard 3/8 wrote $(ls alone | tr '\n' ' ')"
 [ "$(ls split | grep -c '^run_.*\.csv$')" = 8 ] || bad "the 2-shard split did not write 8 runs"
 # The runs really differ (noise seed S + i, parameters drawn per run), and run 3's seed is 7 + 3.
@@ -108,16 +108,22 @@ awk -v x="$x0" 'BEGIN { exit !(x >= -1 && x <= 1) }' || bad "x0 = $x0 is outside
     "$limber" "${campaign[@]}" -o three --shard 2/3 2>/dev/null || bad "the 3-shard split failed"
 "$limber" mc-merge three 2>/dev/null || bad "mc-merge of the 3-shard split failed"
 [ "$(wc -l <one/summary_0of1.csv)" = 9 ] || bad "the summary has not 4 columns x 2 instants"
-# Fields 1-9 (signal, time, count, mean, std, min, max, sum, sumsq) must be the same text; the
-# partials (10, 11) may be split differently but must add up to the same sums.
+# The merged summary is the one-machine summary byte for byte: every statistic is a function of
+# the exact sums, and the sums are written as their canonical partials. The per-run tables
+# merge into the one-machine table too.
 for m in split three; do
-    if ! awk -F, 'NR == FNR { want[FNR] = $1 FS $2 FS $3 FS $4 FS $5 FS $6 FS $7 FS $8 FS $9; n = FNR; next }
-                  { got = $1 FS $2 FS $3 FS $4 FS $5 FS $6 FS $7 FS $8 FS $9
-                    if (got != want[FNR]) { print "row " FNR ": " got " != " want[FNR]; bad = 1 } }
-                  END { if (FNR != n) bad = 1; exit bad }' one/summary_0of1.csv "$m/summary.csv"; then
+    cmp -s one/summary_0of1.csv "$m/summary.csv" ||
         bad "mc-merge $m: the merged summary differs from the one-machine summary"
-    fi
+    cmp -s one/runs_0of1.csv "$m/runs.csv" ||
+        bad "mc-merge $m: the merged runs table differs from the one-machine table"
 done
+# The table: one row per run, by run, with the drawn values as run_<i>.json has them.
+[ "$(head -n 1 one/runs_0of1.csv)" = "run,exit_code,K,x0,status" ] ||
+    bad "runs table header: $(head -n 1 one/runs_0of1.csv)"
+[ "$(cut -d, -f1 one/runs_0of1.csv | tr '\n' ' ')" = "run 0 1 2 3 4 5 6 7 " ] ||
+    bad "runs table rows: $(cut -d, -f1 one/runs_0of1.csv | tr '\n' ' ')"
+[ "$(sed -n 5p one/runs_0of1.csv | cut -d, -f4)" = "$x0" ] ||
+    bad "runs table: run 3's x0 is $(sed -n 5p one/runs_0of1.csv | cut -d, -f4), its JSON says $x0"
 grep -q '^u\[1\],0.5,8,' one/summary_0of1.csv || bad "no u[1] row at t = 0.5 with 8 runs"
 # The summary's mean and std of x[2] at t = 1 match the run CSVs (awk, two-pass formula).
 want=$(for i in 0 1 2 3 4 5 6 7; do tail -n 1 "one/run_$i.csv" | cut -d, -f5; done |
@@ -162,6 +168,9 @@ echo "$msg" | grep -q "^limber mc: run 5: blow.xml:.*diverges" || bad "run 5's f
 json_value blow/run_1.json status | grep -q 'is inf (the model diverges)' || bad "run 1's status"
 [ "$(json_value blow/run_2.json status)" = '"ok"' ] || bad "run 2 should have succeeded"
 [ -s blow/run_1.csv ] || bad "the failed run left no CSV prefix"
+grep -q '^1,1,4,blow.xml:.*is inf (the model diverges)$' blow/runs_0of1.csv ||
+    bad "run 1's failure is not in the runs table: $(sed -n 3p blow/runs_0of1.csv)"
+[ "$(grep -c ',0,1,ok$' blow/runs_0of1.csv)" = 6 ] || bad "the runs table lacks the 6 good runs"
 [ "$(sed -n 2p blow/summary_0of1.csv | cut -d, -f1-3)" = "x,0.5,6" ] ||
     bad "the summary does not count the 6 successful runs: $(sed -n 2p blow/summary_0of1.csv)"
 # A --stats-at instant past the end fails every run (exit 1); a solver the engine refuses
@@ -236,11 +245,23 @@ for i in 0 1 2 3 4 5; do
     cmp -s "once1/run_$i.csv" "once3/run_$i.csv" || bad "shared system: run $i differs between 1 and 3 jobs"
 done
 cmp -s once1/run_0.csv once1/run_1.csv && bad "shared system: runs 0 and 1 drew the same noise"
-# The statistics are the same; the exact sums' partials may be split differently by the order
-# the threads finish in (the same exact values), so the first nine columns are compared.
-cut -d, -f1-9 once1/summary_0of1.csv >once1.cut
-cut -d, -f1-9 once3/summary_0of1.csv >once3.cut
-cmp -s once1.cut once3.cut || bad "shared system: summaries differ"
+# The summaries are the same, byte for byte, whatever order the threads finish in.
+cmp -s once1/summary_0of1.csv once3/summary_0of1.csv || bad "shared system: summaries differ"
+
+# ---- a SLURM job array's task is a shard when --shard is not given ----------------------------
+SLURM_ARRAY_TASK_ID=1 SLURM_ARRAY_TASK_COUNT=2 "$limber" "${campaign[@]}" -o slurm 2>/dev/null ||
+    bad "the SLURM array task failed"
+cmp -s split/summary_1of2.csv slurm/summary_1of2.csv || bad "SLURM task 1 of 2 is not shard 1/2"
+# --array=1-5:2 (tasks 1, 3, 5): task 5 is the third, shard 2/3.
+SLURM_ARRAY_TASK_ID=5 SLURM_ARRAY_TASK_MIN=1 SLURM_ARRAY_TASK_STEP=2 SLURM_ARRAY_TASK_COUNT=3 \
+    "$limber" "${campaign[@]}" -o slurm3 2>/dev/null || bad "the stepped SLURM array task failed"
+cmp -s three/summary_2of3.csv slurm3/summary_2of3.csv || bad "SLURM task 5 of 1-5:2 is not shard 2/3"
+SLURM_ARRAY_TASK_ID=1 SLURM_ARRAY_TASK_COUNT=2 "$limber" "${campaign[@]}" -o slurm0 --shard 0/2 \
+    2>/dev/null || bad "--shard under a SLURM array failed"
+[ -e slurm0/summary_0of2.csv ] || bad "--shard does not override SLURM_ARRAY_TASK_ID"
+SLURM_ARRAY_TASK_ID=4 SLURM_ARRAY_TASK_COUNT=2 expect 2 \
+    "limber mc: SLURM_ARRAY_TASK_ID=4 with SLURM_ARRAY_TASK_COUNT=2, SLURM_ARRAY_TASK_MIN=(unset), SLURM_ARRAY_TASK_STEP=(unset) is not a shard; give --shard I/K" \
+    mc gain.xml --runs 2
 
 # ---- mc-merge refuses incomplete or mixed folders ------------------------------------------------
 rm three/summary_1of3.csv

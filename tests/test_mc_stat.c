@@ -8,7 +8,7 @@
  * The standard deviations are closed forms (1e9 - 1, 1e9, 1e9 + 1 have the sample standard
  * deviation 1: squared deviations 1, 0, 1 over n - 1 = 2). Order independence is checked bit for
  * bit: the same terms added forwards, backwards, and in three groups merged, give identical
- * statistics.
+ * statistics, and the same canonical partials (lb_mc_sum_canonical).
  */
 #include <math.h>
 #include <stdint.h>
@@ -100,12 +100,13 @@ static void test_special(void)
     CHECK(lb_mc_sum_round(&e) == INFINITY);
 }
 
-/* Values over many binary orders of magnitude, of both signs, from a fixed stream. */
+/* Values over about 100 binary orders of magnitude (their squares 200: well within the 40
+ * partials of an exact sum), of both signs, from a fixed stream. */
 static double term(int k)
 {
     uint64_t key = lb_random_mix((uint64_t)k);
     double u = lb_random_uniform(key), z = lb_random_normal(key ^ 1);
-    return (u < 0.5 ? -1.0 : 1.0) * exp(40.0 * z);
+    return (u < 0.5 ? -1.0 : 1.0) * exp(8.0 * z);
 }
 
 static int same_bits(double a, double b)
@@ -138,6 +139,29 @@ static void test_order(void)
     CHECK(same_bits(lb_mc_stat_std(&fwd), lb_mc_stat_std(&merged)));
     CHECK(same_bits(lb_mc_sum_round(&fwd.sumsq), lb_mc_sum_round(&merged.sumsq)));
     CHECK(fwd.min == merged.min && fwd.max == merged.max);
+    /* The canonical partials are the same numbers, though the partials themselves need not be;
+     * they add up to the sum, the first (largest) being the rounded sum. */
+    {
+        lb_mc_sum a, b, c;
+        lb_mc_sum_canonical(&fwd.sum, &a);
+        lb_mc_sum_canonical(&merged.sum, &b);
+        CHECK(a.n == b.n && a.n > 0 && memcmp(a.part, b.part, (size_t)a.n * sizeof a.part[0]) == 0);
+        CHECK(same_bits(a.part[a.n - 1], lb_mc_sum_round(&fwd.sum)));
+        for (int k = 1; k < a.n; k++) {
+            CHECK(fabs(a.part[k - 1]) < fabs(a.part[k]));
+        }
+        memset(&c, 0, sizeof c);
+        for (int k = 0; k < a.n; k++) {
+            lb_mc_sum_add(&c, a.part[k]);
+        }
+        for (int k = 0; k < fwd.sum.n; k++) {
+            lb_mc_sum_add(&c, -fwd.sum.part[k]);
+        }
+        CHECK(lb_mc_sum_round(&c) == 0.0); /* the canonical parts sum to the same exact value */
+        lb_mc_sum_canonical(&fwd.sumsq, &a);
+        lb_mc_sum_canonical(&rev.sumsq, &b);
+        CHECK(a.n == b.n && memcmp(a.part, b.part, (size_t)a.n * sizeof a.part[0]) == 0);
+    }
     CHECK(isfinite(lb_mc_stat_mean(&fwd)) && lb_mc_stat_std(&fwd) > 0);
     /* Merging an empty set changes nothing. */
     lb_mc_stat_init(&part[0]);

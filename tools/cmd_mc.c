@@ -12,7 +12,9 @@
 #include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
+#include <fcntl.h>
 #include <sys/stat.h>
+#include <unistd.h>
 
 #include "tools/mc.h"
 
@@ -38,6 +40,7 @@ static int parse_shard(const char *cmd, const char *opt, const char *text, void 
     const char *k;
     (void)cmd;
     (void)opt;
+    a->shard_given = 1;
     errno = 0;
     a->shard = strtol(text, &end, 10);
     if (end == text || *end != '/' || errno != 0) {
@@ -262,25 +265,134 @@ static void free_args(mc_args *a)
     mc_campaign_free(&a->cf);
 }
 
+/* A SLURM job array's task, when --shard is not given: task k of K (SLURM_ARRAY_TASK_ID minus
+ * SLURM_ARRAY_TASK_MIN, divided by SLURM_ARRAY_TASK_STEP) runs shard k/K. */
+static int shard_from_slurm(mc_args *a)
+{
+    const char *id = getenv("SLURM_ARRAY_TASK_ID"), *count = getenv("SLURM_ARRAY_TASK_COUNT");
+    const char *min = getenv("SLURM_ARRAY_TASK_MIN"), *step = getenv("SLURM_ARRAY_TASK_STEP");
+    long v[4] = {0, 0, 0, 1};
+    const char *text[4] = {id, count, min, step};
+    if (a->shard_given || !id) {
+        return CLI_OK;
+    }
+    for (int k = 0; k < 4; k++) {
+        char *end = NULL;
+        if (!text[k]) {
+            continue;
+        }
+        errno = 0;
+        v[k] = strtol(text[k], &end, 10);
+        if (end == text[k] || *end != 0 || errno != 0) {
+            v[1] = 0; /* refused below */
+            break;
+        }
+    }
+    if (v[1] >= 1 && v[3] >= 1 && v[0] >= v[2] && (v[0] - v[2]) % v[3] == 0 &&
+        (v[0] - v[2]) / v[3] < v[1] && v[1] <= 1000000000L) {
+        a->shard = (v[0] - v[2]) / v[3];
+        a->n_shards = v[1];
+        return CLI_OK;
+    }
+    fprintf(stderr,
+            "limber mc: SLURM_ARRAY_TASK_ID=%s with SLURM_ARRAY_TASK_COUNT=%s, "
+            "SLURM_ARRAY_TASK_MIN=%s, SLURM_ARRAY_TASK_STEP=%s is not a shard; give --shard I/K\n",
+            id, count ? count : "(unset)", min ? min : "(unset)", step ? step : "(unset)");
+    return CLI_BAD_INPUT;
+}
+
+/* Ranks other than 0 check the same command line as rank 0: their messages are kept aside
+ * (a temporary file in place of standard output and error) so that a bad option is said once,
+ * and shown only when rank 0 found nothing wrong (this rank's machine differs). */
+typedef struct quiet {
+    int out, err; /* the saved descriptors, -1 when not quieted */
+    FILE *kept;
+} quiet;
+
+static void quiet_start(quiet *q)
+{
+    q->out = q->err = -1;
+    q->kept = tmpfile();
+    if (!q->kept) {
+        return;
+    }
+    fflush(stdout);
+    fflush(stderr);
+    q->out = dup(1);
+    q->err = dup(2);
+    dup2(fileno(q->kept), 1);
+    dup2(fileno(q->kept), 2);
+}
+
+static void quiet_end(quiet *q, int show, int rank)
+{
+    char buf[4096];
+    size_t n;
+    if (q->err < 0) {
+        return;
+    }
+    fflush(stdout);
+    fflush(stderr);
+    dup2(q->out, 1);
+    dup2(q->err, 2);
+    close(q->out);
+    close(q->err);
+    if (show) {
+        fprintf(stderr, "limber mc: MPI rank %d could not set the campaign up:\n", rank);
+        rewind(q->kept);
+        while ((n = fread(buf, 1, sizeof buf, q->kept)) > 0) {
+            fwrite(buf, 1, n, stderr);
+        }
+    }
+    fclose(q->kept);
+}
+
+/* Parse, check and prepare the campaign: CLI_OK to run it. */
+static int prepare(int argc, char **argv, mc_args *a)
+{
+    int rc = parse_args(argc, argv, a);
+    if (rc == CLI_OK) {
+        rc = shard_from_slurm(a);
+    }
+    if (rc == CLI_OK) {
+        rc = validate(a);
+    }
+    if (rc == CLI_OK) {
+        rc = make_dir(a->dir);
+    }
+    return rc;
+}
+
 int cmd_mc(int argc, char **argv)
 {
     mc_args a;
+    quiet q = {-1, -1, NULL};
     int rc;
     memset(&a, 0, sizeof a);
     cli_common_init(&a.c);
     a.seed = NAN; /* NAN, NULL and 0: not given (the campaign file may give them) */
     a.n_shards = 1;
     cli_limits_init(&a.limits);
-    rc = parse_args(argc, argv, &a);
-    if (rc == CLI_OK) {
-        rc = validate(&a);
+    if (mc_mpi_start(&a.mpi) != 0) {
+        cli_common_free(&a.c);
+        return CLI_SIM_FAILED;
     }
-    if (rc == CLI_OK) {
-        rc = make_dir(a.dir);
+    if (a.mpi.rank > 0) {
+        quiet_start(&q);
+    }
+    rc = prepare(argc, argv, &a);
+    if (a.mpi.on) {
+        /* Every rank runs the campaign, or none does. */
+        int mine = rc == CLI_HELP_SHOWN ? CLI_OK : rc;
+        int first = mc_mpi_bcast(&a.mpi, mine), worst = mc_mpi_max(&a.mpi, mine);
+        quiet_end(&q, mine != CLI_OK && first == CLI_OK, a.mpi.rank);
+        rc = rc == CLI_HELP_SHOWN ? rc : worst;
     }
     if (rc == CLI_OK) {
         rc = mc_campaign_run(&a);
+        rc = mc_mpi_bcast(&a.mpi, rc); /* rank 0 has the campaign's exit code */
     }
     free_args(&a);
+    mc_mpi_end(&a.mpi);
     return rc == CLI_HELP_SHOWN ? CLI_OK : rc;
 }

@@ -19,6 +19,33 @@
 #include "tools/cli.h"
 #include "tools/mc_campaign.h"
 
+/* ---- tools/mc_mpi.c: MPI, when built with it and launched by mpirun ---- */
+
+typedef struct mc_mpi {
+    int on;   /* MPI was initialized: launched by mpirun (or another PMI launcher) */
+    int rank; /* 0 when off */
+    int size; /* 1 when off */
+} mc_mpi;
+
+/* Initialize MPI when launched by mpirun, else leave it off. 0, or -1 (printed). */
+int mc_mpi_start(mc_mpi *m);
+void mc_mpi_end(mc_mpi *m);
+/* The largest v of every rank (v itself when off). */
+int mc_mpi_max(const mc_mpi *m, int v);
+/* Rank 0's v, on every rank. */
+int mc_mpi_bcast(const mc_mpi *m, int v);
+/* Rank 0: answer the other ranks' requests with grant's blocks (start, count) until every one
+ * was told 0 runs or left. */
+void mc_mpi_serve(const mc_mpi *m, long (*grant)(void *user, long *start), void *user);
+/* Another rank: the next block from rank 0 (its count; 0: no runs left). */
+long mc_mpi_ask(const mc_mpi *m, long *start);
+/* Another rank: it will ask for no more blocks. */
+void mc_mpi_leave(const mc_mpi *m);
+/* Another rank: its results, n bytes, to rank 0. 0, or -1 when too large. */
+int mc_mpi_send(const mc_mpi *m, const void *buf, size_t n);
+/* Rank 0: the results of rank from (malloc'd, *n bytes). */
+void *mc_mpi_recv(const mc_mpi *m, int from, size_t *n);
+
 typedef struct mc_args {
     const char *file, *dir;
     long runs;
@@ -37,6 +64,8 @@ typedef struct mc_args {
     double *at;           /* every --stats-at list, joined */
     int n_at;
     cli_limits limits; /* --limit, --max-abs (the output limit is per run's CSV) */
+    int shard_given;   /* --shard was given (else SLURM_ARRAY_TASK_ID may set it) */
+    mc_mpi mpi;
 } mc_args;
 
 /* ---- tools/mc_spec.c ---- */
@@ -91,6 +120,45 @@ void mc_run_one(const mc_args *a, const lb_system *shared, lb_context *ctx, lb_m
                 double *params, long i, mc_outcome *o);
 void mc_outcome_free(mc_outcome *o);
 void mc_free_names(char **names, int n);
+
+/* ---- tools/mc_results.c ---- */
+
+/* One run's row of runs_<I>of<K>.csv. */
+typedef struct mc_run_row {
+    long run;
+    int code;
+    double *v;    /* width values: the drawn parameters */
+    char *status; /* NULL: ok */
+} mc_run_row;
+
+/* What a shard (or one rank, or one thread pool) has found so far. */
+typedef struct mc_results {
+    long n_ok, n_failed, n_refused, n_compiles; /* refused: failed before the simulation began */
+    int oom, setup_failed, cols_differ;
+    int n_cols; /* the logged signal elements, fixed by the first successful run */
+    char **cols;
+    int n_pts;         /* statistics instants: max(1, n_at) */
+    lb_mc_stat *cells; /* n_cols x n_pts */
+    long end_run;      /* without --stats-at: the lowest successful run, whose last time ... */
+    double end_time;   /* ... is the summary's time */
+    int width;         /* values per table row */
+    mc_run_row *rows;
+    long n_rows, cap_rows;
+} mc_results;
+
+void mc_results_init(mc_results *r, const mc_args *a);
+void mc_results_free(mc_results *r);
+/* Add run i (its column names may be taken from o). */
+void mc_results_add(mc_results *r, long i, mc_outcome *o, const double *params);
+/* Add from into into, exactly (from's column names may be taken). */
+void mc_results_merge(mc_results *into, mc_results *from);
+/* As bytes (malloc'd) for another rank of the same binary; 0, or -1 when out of memory. */
+int mc_results_pack(const mc_results *r, unsigned char **buf, size_t *n);
+/* Bytes of mc_results_pack into r (initialized for the same campaign); 0 or -1. */
+int mc_results_unpack(mc_results *r, const unsigned char *buf, size_t n);
+/* Write summary_<I>of<K>.csv and runs_<I>of<K>.csv and the last line on stderr; the exit
+ * code of the campaign of n_runs runs. */
+int mc_results_write(mc_results *r, const mc_args *a, long n_runs);
 
 /* ---- tools/mc_orch.c ---- */
 

@@ -10,7 +10,10 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include <sys/stat.h>
+
 #include "tools/mc.h"
+#include "tools/sidecar.h"
 
 typedef struct merge_table {
     mc_summary_row *rows;
@@ -156,6 +159,134 @@ static int check_complete(const char *dir, const shard_id *ids, long n, long k)
     return CLI_BAD_INPUT;
 }
 
+/* ---- the per-run tables: runs_<I>of<K>.csv into DIR/runs.csv, sorted by run ---- */
+
+typedef struct table_line {
+    long run;
+    char *text;
+} table_line;
+
+static int by_run(const void *x, const void *y)
+{
+    const table_line *a = x, *b = y;
+    return (a->run > b->run) - (a->run < b->run);
+}
+
+/* Append path's rows to *lines; its header must be *header's (set by the first table). Every
+ * row is one line (limber mc writes the status on one line) starting with its run number. */
+static int read_table(const char *path, char **header, table_line **lines, long *n, long *cap)
+{
+    FILE *f = fopen(path, "r");
+    char *line = NULL;
+    size_t size = 0;
+    ssize_t len;
+    int lineno = 0, rc = CLI_OK;
+    if (!f) {
+        fprintf(stderr, "limber mc-merge: cannot read '%s': %s\n", path, strerror(errno));
+        return CLI_BAD_INPUT;
+    }
+    while (rc == CLI_OK && (len = getline(&line, &size, f)) >= 0) {
+        char *end = NULL;
+        long run;
+        lineno++;
+        while (len > 0 && (line[len - 1] == '\n' || line[len - 1] == '\r')) {
+            line[--len] = 0;
+        }
+        if (lineno == 1) {
+            if (!*header) {
+                *header = strdup(line);
+                rc = *header ? CLI_OK : CLI_BAD_INPUT;
+            } else if (strcmp(*header, line) != 0) {
+                fprintf(stderr, "limber mc-merge: %s:1: its columns differ from the other shards'\n",
+                        path);
+                rc = CLI_BAD_INPUT;
+            }
+            continue;
+        }
+        errno = 0;
+        run = strtol(line, &end, 10);
+        if (end == line || *end != ',' || errno != 0 || run < 0) {
+            fprintf(stderr, "limber mc-merge: %s:%d: malformed row\n", path, lineno);
+            rc = CLI_BAD_INPUT;
+            break;
+        }
+        if (*n == *cap) {
+            long grown_cap = *cap ? 2 * *cap : 256;
+            table_line *grown = realloc(*lines, (size_t)grown_cap * sizeof *grown);
+            if (!grown) {
+                rc = CLI_BAD_INPUT;
+                break;
+            }
+            *lines = grown;
+            *cap = grown_cap;
+        }
+        (*lines)[*n].run = run;
+        (*lines)[*n].text = strdup(line);
+        if (!(*lines)[*n].text) {
+            rc = CLI_BAD_INPUT;
+            break;
+        }
+        (*n)++;
+    }
+    free(line);
+    fclose(f);
+    return rc;
+}
+
+/* When every shard wrote its table, DIR/runs.csv holds them all, by run. */
+static int merge_tables(const char *dir, const shard_id *ids, long n, long k)
+{
+    size_t len = strlen(dir) + 96;
+    char *path = malloc(len), *header = NULL, *tmp = NULL;
+    table_line *lines = NULL;
+    long n_lines = 0, cap = 0;
+    int rc = CLI_OK;
+    FILE *f;
+    if (!path) {
+        fprintf(stderr, "limber mc-merge: out of memory\n");
+        return CLI_SIM_FAILED;
+    }
+    for (long s = 0; s < n; s++) {
+        struct stat sb;
+        snprintf(path, len, "%s/runs_%ldof%ld.csv", dir, ids[s].i, k);
+        if (stat(path, &sb) != 0) {
+            free(path);
+            return CLI_OK; /* a campaign of an older limber: no tables to merge */
+        }
+    }
+    for (long s = 0; rc == CLI_OK && s < n; s++) {
+        snprintf(path, len, "%s/runs_%ldof%ld.csv", dir, ids[s].i, k);
+        rc = read_table(path, &header, &lines, &n_lines, &cap);
+    }
+    if (rc == CLI_OK && header) {
+        qsort(lines, (size_t)n_lines, sizeof *lines, by_run);
+        snprintf(path, len, "%s/runs.csv", dir);
+        f = cli_atomic_open(path, &tmp);
+        if (!f) {
+            fprintf(stderr, "limber mc-merge: cannot write '%s': %s\n", path, strerror(errno));
+            rc = CLI_SIM_FAILED;
+        } else {
+            int err;
+            fprintf(f, "%s\n", header);
+            for (long j = 0; j < n_lines; j++) {
+                fprintf(f, "%s\n", lines[j].text);
+            }
+            err = cli_atomic_commit(f, tmp, path);
+            if (err != 0) {
+                fprintf(stderr, "limber mc-merge: cannot write '%s': %s\n", path, strerror(err));
+                rc = CLI_SIM_FAILED;
+            }
+        }
+    }
+    for (long j = 0; j < n_lines; j++) {
+        free(lines[j].text);
+    }
+    free(lines);
+    free(header);
+    free(path);
+    return rc;
+}
+
 static int merge_shards(const char *dir, const shard_id *ids, long n, long k, const char *out)
 {
     merge_table m = {NULL, 0};
@@ -180,6 +311,7 @@ static int merge_shards(const char *dir, const shard_id *ids, long n, long k, co
     }
     if (rc == CLI_OK) {
         fprintf(stderr, "limber mc-merge: %ld shards merged into %s\n", n, out);
+        rc = merge_tables(dir, ids, n, k);
     }
     table_free(&m);
     free(path);

@@ -1,8 +1,11 @@
 /*
- * The runs of one shard of limber mc (docs/montecarlo.md, "Shards and jobs"): handed out one at a
- * time to --jobs threads, each with its own context and model, and added to the shard's
- * summary as they finish. The summary's sums are exact (limber/mc.h), so the order in which
- * the runs finish changes no statistic.
+ * The runs of one shard of limber mc (docs/montecarlo.md, "Shards and jobs", "MPI"): handed out
+ * to --jobs threads, each with its own context and model, and under mpirun to the threads of
+ * every rank. Rank 0 holds the counter of run positions: its own threads take one run at a
+ * time, and its main thread serves the other ranks, which ask for blocks of runs as their
+ * threads run out (a guided schedule: a block is a share of what is left, so the ranks finish
+ * together). At the end each rank's results are merged into rank 0's, exactly (limber/mc.h),
+ * so neither the order in which runs finish nor the ranks that ran them change a number.
  */
 #include <errno.h>
 #include <math.h>
@@ -15,80 +18,37 @@
 
 typedef struct mc_campaign {
     const mc_args *a;
-    pthread_mutex_t lock;           /* guards everything below, and the order of lines on stderr */
-    long next, n_runs;              /* the next position in the shard's runs, and their number */
-    long n_ok, n_failed, n_refused; /* refused: failed before the simulation began */
-    int n_cols;
-    char **cols;
-    int cols_differ, oom, setup_failed;
-    int n_pts;
-    lb_mc_stat *cells;  /* n_cols x n_pts */
-    long end_run;    /* without --stats-at: the lowest successful run, whose last time ... */
-    double end_time; /* ... is the summary's time */
+    pthread_mutex_t lock; /* guards everything below, and the order of lines on stderr */
+    pthread_cond_t have;  /* a block arrived, or there are no more (ranks other than 0) */
+    pthread_cond_t need;  /* a worker waits for a block, or a worker left */
+    long next, n_runs;    /* rank 0: the next position in the shard's runs; their number */
+    int remote;           /* a rank other than 0: positions come in blocks from rank 0 */
+    long q_next, q_end;   /* remote: the block being run */
+    int q_finished;       /* remote: rank 0 has no more runs */
+    int n_waiting, n_alive; /* workers waiting for a block; workers still running */
+    mc_results res;
     /* Without --vary every run simulates the same compiled system (only the noise seed differs):
      * it is compiled once, before the workers start, and shared by all of them (a compiled
      * system is immutable, so threads may run it at once). */
     const lb_system *shared;
-    long n_compiles;
     cli_progress progress; /* runs done, on a terminal */
 } mc_campaign;
 
-/* The first successful run fixes the columns; later ones must log the same. Called locked. */
-static int take_columns(mc_campaign *c, mc_sink *s)
+static void record(mc_campaign *c, long i, mc_outcome *o, const double *params)
 {
-    if (!c->cols && !c->cols_differ) {
-        c->cells = calloc((size_t)s->n_values * (size_t)c->n_pts + 1, sizeof *c->cells);
-        if (!c->cells) {
-            c->oom = 1;
-            return -1;
-        }
-        for (long k = 0; k < (long)s->n_values * c->n_pts; k++) {
-            lb_mc_stat_init(&c->cells[k]);
-        }
-        c->cols = s->cols;
-        c->n_cols = s->n_values;
-        s->cols = NULL;
-        return 0;
+    pthread_mutex_lock(&c->lock);
+    if (o->code != CLI_OK) {
+        cli_progress_clear(&c->progress);
+        fprintf(stderr, "limber mc: run %ld: %s\n", i, o->status);
     }
-    if (c->cols_differ || c->n_cols != s->n_values) {
-        c->cols_differ = 1;
-        return -1;
-    }
-    for (int k = 0; k < c->n_cols; k++) {
-        if (strcmp(c->cols[k], s->cols[k]) != 0) {
-            c->cols_differ = 1;
-            return -1;
-        }
-    }
-    return 0;
+    mc_results_add(&c->res, i, o, params);
+    cli_progress_runs(&c->progress, c->res.n_ok + c->res.n_failed, c->res.n_failed, c->n_runs);
+    pthread_mutex_unlock(&c->lock);
 }
 
-static void record(mc_campaign *c, long i, mc_outcome *r)
+static long run_at(const mc_campaign *c, long pos)
 {
-    mc_sink *s = &r->s;
-    pthread_mutex_lock(&c->lock);
-    if (r->code != CLI_OK) {
-        c->n_failed++;
-        c->n_refused += !r->started;
-        cli_progress_clear(&c->progress);
-        fprintf(stderr, "limber mc: run %ld: %s\n", i, r->status);
-    } else {
-        c->n_ok++;
-        if (take_columns(c, s) == 0) {
-            for (int col = 0; col < c->n_cols; col++) {
-                for (int pt = 0; pt < c->n_pts; pt++) {
-                    lb_mc_stat_add(&c->cells[col * c->n_pts + pt], s->val[pt * c->n_cols + col]);
-                }
-            }
-        }
-        if (c->end_run < 0 || i < c->end_run) {
-            c->end_run = i;
-            c->end_time = s->prev_t;
-        }
-    }
-    c->n_compiles += r->compiled_here;
-    cli_progress_runs(&c->progress, c->n_ok + c->n_failed, c->n_failed, c->n_runs);
-    pthread_mutex_unlock(&c->lock);
+    return c->a->shard + pos * c->a->n_shards;
 }
 
 /* The next run of the shard (i = I + k K), or -1 when all are taken. */
@@ -96,12 +56,38 @@ static long next_run(mc_campaign *c)
 {
     long i = -1;
     pthread_mutex_lock(&c->lock);
-    if (c->next < c->n_runs) {
-        i = c->a->shard + c->next * c->a->n_shards;
-        c->next++;
+    if (!c->remote) {
+        if (c->next < c->n_runs) {
+            i = run_at(c, c->next++);
+        }
+    } else {
+        while (c->q_next >= c->q_end && !c->q_finished) {
+            c->n_waiting++;
+            pthread_cond_signal(&c->need);
+            pthread_cond_wait(&c->have, &c->lock);
+            c->n_waiting--;
+        }
+        if (c->q_next < c->q_end) {
+            i = run_at(c, c->q_next++);
+        }
     }
     pthread_mutex_unlock(&c->lock);
     return i;
+}
+
+/* Rank 0, for another rank: a block of positions, a share of what is left. */
+static long grant(void *user, long *start)
+{
+    mc_campaign *c = user;
+    long left, count;
+    pthread_mutex_lock(&c->lock);
+    left = c->n_runs - c->next;
+    count = left / (2L * c->a->mpi.size * c->a->jobs);
+    count = count < 1 ? (left > 0) : count;
+    *start = c->next;
+    c->next += count;
+    pthread_mutex_unlock(&c->lock);
+    return count;
 }
 
 /* A worker owns a context and a model (with --set and --log applied) for all its runs. */
@@ -115,114 +101,139 @@ static void *worker_main(void *arg)
         for (long i = next_run(c); i >= 0; i = next_run(c)) {
             mc_outcome o;
             mc_run_one(c->a, c->shared, ctx, m, params, i, &o);
-            record(c, i, &o);
+            record(c, i, &o, params);
             mc_outcome_free(&o);
         }
     } else {
         pthread_mutex_lock(&c->lock);
-        c->setup_failed = 1;
+        c->res.setup_failed = 1;
         pthread_mutex_unlock(&c->lock);
     }
     free(params);
     lb_model_destroy(m);
     lb_context_destroy(ctx);
+    pthread_mutex_lock(&c->lock);
+    c->n_alive--;
+    pthread_cond_signal(&c->need);
+    pthread_mutex_unlock(&c->lock);
     return NULL;
 }
 
-static int run_workers(mc_campaign *c)
+/* A rank other than 0: ask rank 0 for a block whenever a worker waits and none is left. */
+static void feed(mc_campaign *c)
 {
-    long jobs = c->a->jobs < c->n_runs ? c->a->jobs : c->n_runs;
+    const mc_mpi *mpi = &c->a->mpi;
+    pthread_mutex_lock(&c->lock);
+    for (;;) {
+        long start = 0, count;
+        while (c->n_alive > 0 && !(c->n_waiting > 0 && c->q_next >= c->q_end)) {
+            pthread_cond_wait(&c->need, &c->lock);
+        }
+        if (c->n_alive == 0) {
+            break;
+        }
+        pthread_mutex_unlock(&c->lock);
+        count = mc_mpi_ask(mpi, &start);
+        pthread_mutex_lock(&c->lock);
+        c->q_next = start;
+        c->q_end = start + count;
+        c->q_finished = count == 0;
+        pthread_cond_broadcast(&c->have);
+        if (c->q_finished) {
+            break;
+        }
+    }
+    pthread_mutex_unlock(&c->lock);
+    if (!c->q_finished) {
+        mc_mpi_leave(mpi); /* every worker failed to start: rank 0 gives its runs to others */
+    }
+}
+
+/* The workers, and under MPI the main thread's part: serving (rank 0) or feeding (others). */
+static void run_workers(mc_campaign *c)
+{
+    const mc_mpi *mpi = &c->a->mpi;
+    long jobs = c->a->jobs;
     pthread_t threads[256];
     long started = 0;
-    if (jobs <= 1) {
+    if (!c->remote && mpi->size == 1 && c->n_runs < jobs) {
+        jobs = c->n_runs;
+    }
+    c->n_alive = (int)jobs;
+    if (jobs <= 1 && mpi->size == 1) {
         worker_main(c);
-        return CLI_OK;
+        return;
     }
     for (; started < jobs; started++) {
         if (pthread_create(&threads[started], NULL, worker_main, c) != 0) {
             break; /* the threads already started share the remaining runs */
         }
     }
+    pthread_mutex_lock(&c->lock);
+    c->n_alive -= (int)(jobs - started); /* those that did not start (the others may be done) */
+    pthread_cond_signal(&c->need);
+    pthread_mutex_unlock(&c->lock);
+    if (mpi->size > 1 && mpi->rank == 0) {
+        mc_mpi_serve(mpi, grant, c);
+    } else if (c->remote) {
+        feed(c);
+    }
     if (started == 0) {
-        worker_main(c);
+        pthread_mutex_lock(&c->lock);
+        c->n_alive = 1;
+        pthread_mutex_unlock(&c->lock);
+        worker_main(c); /* no thread could start: this one works (rank 0 has served by now) */
     }
     for (long k = 0; k < started; k++) {
         pthread_join(threads[k], NULL);
     }
-    return CLI_OK;
 }
 
-/* The shard's rows, signal-major: every instant of the first column, then of the next. */
-static int write_campaign_summary(const mc_campaign *c, const char *path, int n_cols)
+/* Every rank's results into rank 0's. */
+static int gather(mc_campaign *c)
 {
-    const mc_args *a = c->a;
-    double end = c->end_run >= 0 ? c->end_time : NAN;
-    mc_summary_row *rows = malloc((size_t)n_cols * (size_t)c->n_pts * sizeof *rows + 1);
-    int n = 0, rc;
-    if (!rows) {
-        fprintf(stderr, "limber mc: out of memory\n");
-        return CLI_SIM_FAILED;
-    }
-    for (int col = 0; col < n_cols; col++) {
-        for (int pt = 0; pt < c->n_pts; pt++, n++) {
-            rows[n].signal = c->cols[col];
-            rows[n].time = a->n_at > 0 ? a->at[pt] : end;
-            rows[n].cell = c->cells[n];
-        }
-    }
-    rc = mc_summary_write("mc", path, rows, n);
-    free(rows);
-    return rc;
-}
-
-static int finish(mc_campaign *c)
-{
-    const mc_args *a = c->a;
-    size_t len = strlen(a->dir) + 64;
-    char *path = malloc(len);
+    const mc_mpi *mpi = &c->a->mpi;
     int rc = CLI_OK;
-    if (!path) {
-        fprintf(stderr, "limber mc: out of memory\n");
-        return CLI_SIM_FAILED;
+    if (mpi->rank != 0) {
+        unsigned char *buf = NULL;
+        size_t n = 0;
+        if (mc_results_pack(&c->res, &buf, &n) != 0 || mc_mpi_send(mpi, buf, n) != 0) {
+            /* Rank 0 must still hear from this rank: an empty message says "lost". */
+            fprintf(stderr, "limber mc: rank %d: its results could not be sent (out of memory)\n",
+                    mpi->rank);
+            mc_mpi_send(mpi, "", 0);
+        }
+        free(buf);
+        return CLI_OK;
     }
-    snprintf(path, len, "%s/summary_%ldof%ld.csv", a->dir, a->shard, a->n_shards);
-    if (c->cols_differ) {
-        fprintf(stderr, "limber mc: the runs log different columns (a varied parameter changes "
-                        "a width?); the summary is left empty\n");
-        rc = CLI_SIM_FAILED;
-    } else if (c->oom) {
-        fprintf(stderr, "limber mc: out of memory; the summary is left empty\n");
-        rc = CLI_SIM_FAILED;
+    for (int r = 1; r < mpi->size; r++) {
+        size_t n = 0;
+        unsigned char *buf = mc_mpi_recv(mpi, r, &n);
+        mc_results from;
+        mc_results_init(&from, c->a);
+        if (!buf || n == 0 || mc_results_unpack(&from, buf, n) != 0) {
+            fprintf(stderr, "limber mc: the results of rank %d were lost\n", r);
+            rc = CLI_SIM_FAILED;
+        } else {
+            mc_results_merge(&c->res, &from);
+        }
+        mc_results_free(&from);
+        free(buf);
     }
-    if (write_campaign_summary(c, path, rc == CLI_OK ? c->n_cols : 0) != CLI_OK) {
-        rc = CLI_SIM_FAILED;
-    }
-    fprintf(stderr,
-            "limber mc: shard %ld/%ld: %ld runs, %ld ok, %ld failed, %ld compiled system%s; "
-            "summary in %s\n",
-            a->shard, a->n_shards, c->n_runs, c->n_ok, c->n_failed, c->n_compiles,
-            c->n_compiles == 1 ? "" : "s", path);
-    free(path);
-    if (c->setup_failed && c->next < c->n_runs) {
-        fprintf(stderr, "limber mc: %ld runs could not be started\n", c->n_runs - c->next);
-        return CLI_SIM_FAILED;
-    }
-    if (c->n_failed > 0 && c->n_refused == c->n_runs) {
-        return CLI_BAD_INPUT; /* every run was refused before it began: the input is bad */
-    }
-    return c->n_failed > 0 ? CLI_SIM_FAILED : rc;
+    return rc;
 }
 
 int mc_campaign_run(const mc_args *a)
 {
     mc_campaign c;
-    int rc;
+    int rc = CLI_OK;
     memset(&c, 0, sizeof c);
     c.a = a;
-    c.n_pts = a->n_at > 0 ? a->n_at : 1;
-    c.end_run = -1;
     c.n_runs = a->shard < a->runs ? (a->runs - a->shard + a->n_shards - 1) / a->n_shards : 0;
-    if (pthread_mutex_init(&c.lock, NULL) != 0) {
+    c.remote = a->mpi.rank > 0;
+    mc_results_init(&c.res, a);
+    if (pthread_mutex_init(&c.lock, NULL) != 0 || pthread_cond_init(&c.have, NULL) != 0 ||
+        pthread_cond_init(&c.need, NULL) != 0) {
         fprintf(stderr, "limber mc: cannot create a mutex\n");
         return CLI_SIM_FAILED;
     }
@@ -236,20 +247,25 @@ int mc_campaign_run(const mc_args *a)
         lb_diag_clear(&d);
         if (m && lb_system_compile(ctx, m, &sys, &d) == LB_OK) {
             c.shared = sys;
-            c.n_compiles = 1;
+            c.res.n_compiles = 1;
         }
         cli_progress_start(&c.progress, "mc", a->c.quiet);
-        rc = run_workers(&c);
+        run_workers(&c);
         cli_progress_clear(&c.progress);
-        if (rc == CLI_OK) {
-            rc = finish(&c);
+        if (a->mpi.size > 1) {
+            rc = gather(&c);
+        }
+        if (a->mpi.rank == 0) {
+            int wrc = mc_results_write(&c.res, a, c.n_runs);
+            rc = rc != CLI_OK && wrc == CLI_OK ? rc : wrc;
         }
         lb_system_destroy(sys);
         lb_model_destroy(m);
         lb_context_destroy(ctx);
     }
+    pthread_cond_destroy(&c.have);
+    pthread_cond_destroy(&c.need);
     pthread_mutex_destroy(&c.lock);
-    mc_free_names(c.cols, c.n_cols);
-    free(c.cells);
+    mc_results_free(&c.res);
     return rc;
 }

@@ -15,18 +15,21 @@ static const char summary_header[] =
     "signal,time,count,mean,std,min,max,sum,sumsq,sum_parts,sumsq_parts";
 enum { SUMMARY_FIELDS = 11 };
 
-/* The exact sum as its partials separated by spaces (%.17g reads back exactly). */
-static void write_parts(FILE *f, const lb_mc_sum *e)
+/* The exact sum as its canonical partials separated by spaces (%.17g reads back exactly): the
+ * same text for the same exact sum, however the runs were split or ordered. */
+static void write_parts(FILE *f, const lb_mc_sum *sum)
 {
-    if (e->special != 0.0) {
-        fprintf(f, "%.17g", e->special);
+    lb_mc_sum e;
+    if (sum->special != 0.0) {
+        fprintf(f, "%.17g", sum->special);
         return;
     }
-    if (e->n == 0) {
+    lb_mc_sum_canonical(sum, &e);
+    if (e.n == 0) {
         fputc('0', f);
     }
-    for (int j = 0; j < e->n; j++) {
-        fprintf(f, "%s%.17g", j ? " " : "", e->part[j]);
+    for (int j = 0; j < e.n; j++) {
+        fprintf(f, "%s%.17g", j ? " " : "", e.part[j]);
     }
 }
 

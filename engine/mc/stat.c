@@ -97,6 +97,32 @@ double lb_mc_sum_rest(const lb_mc_sum *e, double hi)
     return lb_mc_sum_round(&r);
 }
 
+void lb_mc_sum_canonical(const lb_mc_sum *e, lb_mc_sum *out)
+{
+    lb_mc_sum r = *e;
+    double top[LB_MC_SUM_PARTS];
+    int n = 0;
+    memset(out, 0, sizeof *out);
+    out->special = e->special;
+    if (e->special != 0.0) {
+        return;
+    }
+    /* Each rounded part takes the top 53 bits of what is left, so the loop ends after about as
+     * many steps as the sum has parts. */
+    while (r.n > 0 && n < LB_MC_SUM_PARTS) {
+        double h = lb_mc_sum_round(&r);
+        if (h == 0.0) {
+            break;
+        }
+        top[n++] = h;
+        lb_mc_sum_add(&r, -h);
+    }
+    out->n = n;
+    for (int k = 0; k < n; k++) {
+        out->part[k] = top[n - 1 - k];
+    }
+}
+
 void lb_mc_stat_init(lb_mc_stat *s)
 {
     memset(s, 0, sizeof *s);

@@ -127,6 +127,12 @@ double lb_mc_sum_round(const lb_mc_sum *e);
  * double-double. */
 double lb_mc_sum_rest(const lb_mc_sum *e, double hi);
 
+/* The same exact sum as its canonical partials, into out: the sum rounded to the nearest
+ * double, what remains rounded, and so on (stored in increasing magnitude, as every sum). Two
+ * sums of the same exact value have the same canonical partials, whatever order or grouping of
+ * terms built them; so written out they are the same text. */
+void lb_mc_sum_canonical(const lb_mc_sum *e, lb_mc_sum *out);
+
 /* The statistics of one quantity over runs: count, exact sum and sum of squares, extremes. */
 typedef struct lb_mc_stat {
     long count;

@@ -51,8 +51,8 @@ cat >same.xml <<'EOF'
   <simulation solver="heun" step="0.025"/>
 </campaign>
 EOF
-"$limber" "${cli[@]}" -o cli 2>/dev/null || bad "the command-line campaign failed"
-"$limber" mc det.xml --campaign same.xml -o file 2>/dev/null || bad "the campaign file failed"
+"$limber" "${cli[@]}" -o cli --per-run 2>/dev/null || bad "the command-line campaign failed"
+"$limber" mc det.xml --campaign same.xml -o file --per-run 2>/dev/null || bad "the campaign file failed"
 cmp -s cli/summary_0of1.csv file/summary_0of1.csv || bad "the campaign file's summary differs from the command line's"
 for i in 0 5 11; do
     cmp -s "cli/run_$i.csv" "file/run_$i.csv" || bad "run $i's CSV differs between file and command line"
@@ -64,14 +64,14 @@ grep -q '"K": "normal(1,0.20000000000000001)"' file/run_3.json ||
 "$limber" mc det.xml --campaign same.xml -o split --shard 0/2 --jobs 2 2>/dev/null &&
     "$limber" mc det.xml --campaign same.xml -o split --shard 1/2 2>/dev/null &&
     "$limber" mc-merge split 2>/dev/null || bad "the 2-shard campaign-file split failed"
-cut -d, -f1-9 split/summary.csv | cmp -s - <(cut -d, -f1-9 cli/summary_0of1.csv) ||
+cmp -s split/summary.csv cli/summary_0of1.csv ||
     bad "the merged shards of the campaign file differ from the one-machine summary"
 
 # ---- the command line overrides the file ---------------------------------------------------------
 # --runs and --seed replace the file's; --vary K replaces the file's K; --set x0 fixes the file's
 # x0; --stats-at replaces the file's instants; --step replaces the file's step.
 "$limber" mc det.xml --campaign same.xml --runs 5 --seed 3 --vary 'K=uniform(0,1)' --set x0=0.5 \
-    --stats-at 1 --step 0.05 -o over 2>/dev/null || bad "the overridden campaign failed"
+    --stats-at 1 --step 0.05 -o over --per-run 2>/dev/null || bad "the overridden campaign failed"
 "$limber" mc det.xml --runs 5 --seed 3 --vary 'K=uniform(0,1)' --vary 'L=list(1,2,3)' \
     --set M=2 --set x0=0.5 --stats-at 1 --solver heun --step 0.05 -o over_cli 2>/dev/null ||
     bad "the overriding command line alone failed"
@@ -112,9 +112,35 @@ got=$("$limber" mc det.xml --campaign nosuch.xml -o x 2>&1 >/dev/null)
 [ "$got" = "limber mc: cannot read the campaign file 'nosuch.xml': No such file or directory" ] ||
     bad "a missing campaign file: $got"
 
+# ---- metrics, envelopes and percentiles from the file are the command line's --------------------
+cat >metrics.xml <<'XML'
+<campaign runs="9" seed="4" percentiles="10 90" per_run="off">
+  <vary name="K" dist="normal" mu="1" sigma="0.2"/>
+  <metric name="peak" value="max_abs(x[1])"/>
+  <metric name="cross" value="first_above(x[2], 0.05)"/>
+  <envelope signals="x[1] u[2]" step="0.5"/>
+</campaign>
+XML
+"$limber" mc det.xml --campaign metrics.xml -o mfile 2>/dev/null || bad "the metrics campaign file failed"
+"$limber" mc det.xml --runs 9 --seed 4 --vary 'K=normal(1,0.2)' --metric 'peak=max_abs(x[1])' \
+    --metric 'cross=first_above(x[2],0.05)' --envelope 'x[1],u[2]' --envelope-step 0.5 \
+    --percentiles 10,90 -o mcli 2>/dev/null || bad "the metrics command line failed"
+for f in runs_0of1.csv metrics_0of1.csv envelope_0of1.csv; do
+    cmp -s "mfile/$f" "mcli/$f" || bad "the campaign file's $f differs from the command line's"
+done
+[ "$(head -n 1 mfile/envelope_0of1.csv)" = "time,x[1].min,x[1].p10,x[1].p90,x[1].max,x[1].mean,u[2].min,u[2].p10,u[2].p90,u[2].max,u[2].mean" ] ||
+    bad "the file's envelope: $(head -n 1 mfile/envelope_0of1.csv)"
+# A --metric of the file's name replaces it; --percentiles replaces the file's.
+"$limber" mc det.xml --campaign metrics.xml --metric 'peak=max(x[1])' --percentiles 50 -o mover \
+    2>/dev/null || bad "overriding the file's metric failed"
+grep -q '"name": "peak", "definition": "max(x\[1\])"' mover/metrics_0of1.json ||
+    bad "--metric peak did not replace the file's peak"
+[ "$(head -n 1 mover/metrics_0of1.csv | awk -F, '{ print $NF }')" = p50 ] ||
+    bad "--percentiles 50 did not replace the file's"
+
 # ---- the dispersed Fig. 1 campaign of docs/montecarlo.md runs (2 short runs) -------------------
 msg=$("$limber" mc "$src/diagrams/paper_fig1.xml" --campaign "$src/docs/campaigns/paper_fig1.xml" \
-    --runs 2 --jobs 1 --stop-time 1 --stats-at 1 -o fig1 2>&1 >/dev/null)
+    --runs 2 --jobs 1 --stop-time 1 --stats-at 1 --per-run -o fig1 2>&1 >/dev/null)
 echo "$msg" | grep -q '^limber mc: shard 0/1: 2 runs, 2 ok, 0 failed, 2 compiled systems; ' ||
     bad "the Fig. 1 campaign: $msg"
 grep -q '"params": {"M0": ' fig1/run_1.json || bad "the Fig. 1 campaign's run_1.json has no drawn M0"

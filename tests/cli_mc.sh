@@ -76,7 +76,7 @@ EOF
 
 # ---- determinism: run 3 of an 8-run campaign, wherever it runs ------------------------------
 campaign=(mc det.xml --runs 8 --seed 7 --vary 'K=normal(1,0.2)' --vary 'x0=uniform(-1,1)'
-    --stats-at 0.5,1)
+    --stats-at 0.5,1 --per-run)
 "$limber" "${campaign[@]}" -o one 2>/dev/null || bad "the 8-run campaign failed"
 "$limber" "${campaign[@]}" -o alone --shard 3/8 2>/dev/null || bad "--shard 3/8 failed"
 "$limber" "${campaign[@]}" -o jobs --jobs 2 2>/dev/null || bad "--jobs 2 failed"
@@ -149,7 +149,7 @@ awk -F, 'NR == 2 { sd = 2 / sqrt(12); se = sd / sqrt(200)
          found = 1 } END { exit !found }' uniform/summary_0of1.csv ||
     bad "uniform(1,3): $(sed -n 2p uniform/summary_0of1.csv | cut -d, -f1-7)"
 # list(1,2,3) cycles with the run number: runs 0..5 take 1 2 3 1 2 3.
-"$limber" mc gain.xml --runs 6 --vary 'K=list(1, 2, 3)' -o list 2>/dev/null ||
+"$limber" mc gain.xml --runs 6 --vary 'K=list(1, 2, 3)' -o list --per-run 2>/dev/null ||
     bad "the list campaign failed"
 got=$(for i in 0 1 2 3 4 5; do grep '"params"' "list/run_$i.json" | sed -n 's/.*"K": \([^,}]*\).*/\1/p'; done |
     tr '\n' ' ')
@@ -158,7 +158,7 @@ got=$(for i in 0 1 2 3 4 5; do grep '"params"' "list/run_$i.json" | sed -n 's/.*
     bad "list summary: $(sed -n 2p list/summary_0of1.csv | cut -d, -f1-7)"
 
 # ---- failed runs: recorded, counted, and the others go on --------------------------------------
-msg=$("$limber" mc blow.xml --runs 8 --vary 'x0=list(1,4,1,1)' --jobs 2 -o blow 2>&1 >/dev/null)
+msg=$("$limber" mc blow.xml --runs 8 --vary 'x0=list(1,4,1,1)' --jobs 2 -o blow --per-run 2>&1 >/dev/null)
 rc=$?
 [ "$rc" = 1 ] || bad "a campaign with failed runs exits with $rc, not 1"
 echo "$msg" | grep -q '^limber mc: shard 0/1: 8 runs, 6 ok, 2 failed, 8 compiled systems; summary in blow/summary_0of1.csv$' ||
@@ -233,11 +233,93 @@ expect 2 "limber mc: --stats-at needs times separated by commas (T1,T2,...), got
     mc gain.xml --runs 1 --stats-at 1,,2
 expect 2 "limber mc: unknown option '--bogus'" mc gain.xml --runs 1 --bogus
 
+# ---- metrics and envelopes: x = K t (an Integrator of a Constant K), whose metrics are closed forms
+cat >ramp.xml <<'XML'
+<diagram schema="1" name="mc_ramp">
+  <parameters><param name="K" value="1"/></parameters>
+  <simulation stop_time="4" solver="rk4" step="0.01" output_step="0.5"/>
+  <block name="c" type="Constant"><param name="value" value="K"/></block>
+  <block name="x" type="Integrator"/>
+  <connect from="c.y" to="x.u"/>
+  <log signal="x.y" name="x"/>
+</diagram>
+XML
+# K = 1, 2, 0.5, 3, -1 (list): max |x| = 4|K|, min = min(0, 4K), x(1.25) = 1.25 K, time above 1 =
+# 4 - 1/K (0 for K < 0), rms over [0, 3] = |K| sqrt(3) (sqrt(mean of K^2 t^2)), first above 1 =
+# 1/K (never, nan, for K = -1). The straight lines between rows are exact for a ramp.
+"$limber" mc ramp.xml --runs 5 --vary 'K=list(1,2,0.5,3,-1)' --metric 'peak=max_abs(x)' \
+    --metric 'lo=min(x)' --metric 'mid=at(x,1.25)' --metric 'above=time_above(x,1)' \
+    --metric 'r=rms(x,0,3)' --metric 'first=first_above(x,1)' --envelope x --percentiles 0,50,100 \
+    -o ramp 2>/dev/null || bad "the metrics campaign failed"
+[ "$(ls ramp | tr '\n' ' ')" = "envelope_0of1.csv metrics_0of1.csv metrics_0of1.json runs_0of1.csv summary_0of1.csv " ] ||
+    bad "without --per-run the campaign wrote $(ls ramp | tr '\n' ' ')"
+[ "$(head -n 1 ramp/runs_0of1.csv)" = "run,exit_code,K,peak,lo,mid,above,r,first,status" ] ||
+    bad "the metrics' columns: $(head -n 1 ramp/runs_0of1.csv)"
+awk -F, 'NR > 1 { K = $3; e = 1e-12 * 16
+    want[4] = 4 * (K < 0 ? -K : K); want[5] = (K < 0 ? 4 * K : 0); want[6] = 1.25 * K
+    want[7] = (K > 0 ? 4 - 1 / K : 0); want[8] = (K < 0 ? -K : K) * sqrt(3)
+    for (c = 4; c <= 8; c++) if ((($c - want[c]) ^ 2) > e * e) { print "run " $1 " column " c ": " $c " != " want[c]; bad = 1 }
+    if (K > 0 && (($9 - 1 / K) ^ 2) > e * e) { print "run " $1 " first: " $9; bad = 1 }
+    if (K < 0 && $9 != "nan") { print "run " $1 " first should be nan: " $9; bad = 1 } }
+    END { exit bad }' ramp/runs_0of1.csv || bad "the metrics differ from their closed forms"
+# The summary of the metrics: peak over 4, 8, 2, 12, 4: min 2 (run 2), max 12 (run 3), median 4;
+# first is missing in one run; the mean of peak is 30 / 5.
+awk -F, '$1 == "peak" { if ($2 != 5 || $3 != 0 || ($4 - 6) ^ 2 > 1e-24 || $6 != 2 || $7 != 2 ||
+    ($8 - 12) ^ 2 > 1e-24 || $9 != 3 || $10 != 2 || $11 != 4) exit 1; found = 1 }
+    $1 == "first" { if ($2 != 4 || $3 != 1) exit 1 } END { exit !found }' ramp/metrics_0of1.csv ||
+    bad "peak's summary: $(grep '^peak' ramp/metrics_0of1.csv)"
+grep -q '"name": "peak", "definition": "max_abs(x)", "count": 5, "missing": 0, "mean": 6.0000000000000' ramp/metrics_0of1.json ||
+    bad "metrics_0of1.json: $(grep peak ramp/metrics_0of1.json)"
+/usr/bin/python3 -c 'import json, sys; json.load(open(sys.argv[1]))' ramp/metrics_0of1.json ||
+    bad "metrics_0of1.json is not JSON"
+# The envelope at t = 2: x is 2K for K = 1, 2, 0.5, 3, -1: min -2, median 2, max 6, mean 2.2.
+[ "$(head -n 1 ramp/envelope_0of1.csv)" = "time,x.min,x.p0,x.p50,x.p100,x.max,x.mean" ] ||
+    bad "envelope header: $(head -n 1 ramp/envelope_0of1.csv)"
+[ "$(wc -l <ramp/envelope_0of1.csv)" = 10 ] || bad "the envelope has not 9 instants (output step 0.5)"
+awk -F, '$1 == 2 { if (($2 + 2) ^ 2 > 1e-24 || ($4 - 2) ^ 2 > 1e-24 || ($6 - 6) ^ 2 > 1e-24 ||
+    ($7 - 2.2) ^ 2 > 1e-24) exit 1; found = 1 } END { exit !found }' ramp/envelope_0of1.csv ||
+    bad "the envelope at t = 2: $(grep '^2,' ramp/envelope_0of1.csv)"
+# Percentiles of 200 normal draws K ~ normal(2, 0.5) at t = 4 (x = 4K): the median within 5 sigma
+# of 8 (the count below the exact median is Binomial(200, 1/2): sd sqrt(50)).
+"$limber" mc ramp.xml --runs 200 --vary 'K=normal(2,0.5)' --metric 'end=at(x,4)' -o pct 2>/dev/null ||
+    bad "the percentile campaign failed"
+below=$(awk -F, 'NR > 1 && $4 < 8 { n++ } END { print n + 0 }' pct/runs_0of1.csv)
+awk -v n="$below" 'BEGIN { exit !((n - 100) ^ 2 <= 25 * 50) }' || bad "$below of 200 runs below the median"
+awk -F, '$1 == "end" { m = $11 } END { exit !(m > 7.5 && m < 8.5) }' pct/metrics_0of1.csv ||
+    bad "the median of end: $(grep '^end' pct/metrics_0of1.csv)"
+# The same metrics, split over 2 threads, give the same files.
+"$limber" mc ramp.xml --runs 200 --vary 'K=normal(2,0.5)' --metric 'end=at(x,4)' -o pct2 --jobs 2 \
+    2>/dev/null || bad "the 2-thread percentile campaign failed"
+for f in metrics_0of1.csv metrics_0of1.json runs_0of1.csv; do
+    cmp -s "pct/$f" "pct2/$f" || bad "2 threads: $f differs"
+done
+# Bad metrics are refused before any run.
+expect 2 "limber mc: --metric needs NAME=KIND(SIGNAL,...) (for example peak=max_abs(theta)), got 'max_abs(x)'" \
+    mc ramp.xml --runs 2 --metric 'max_abs(x)'
+expect 2 "limber mc: --metric p: unknown metric 'maxabs'; use max_abs(SIGNAL), max(SIGNAL), min(SIGNAL), at(SIGNAL,T), time_above(SIGNAL,X), time_below(SIGNAL,X), rms(SIGNAL,T0,T1), first_above(SIGNAL,X) or first_below(SIGNAL,X)" \
+    mc ramp.xml --runs 2 --metric 'p=maxabs(x)'
+expect 2 "limber mc: --metric p: at(SIGNAL,T) needs a signal and 1 number, got 'at(x)'" \
+    mc ramp.xml --runs 2 --metric 'p=at(x)'
+expect 2 "limber mc: --metric p: rms(SIGNAL,T0,T1) needs T0 < T1, got T0 = 3, T1 = 1" \
+    mc ramp.xml --runs 2 --metric 'p=rms(x,3,1)'
+expect 2 "limber mc: metric p: the runs log no column 'y' (columns: x)" \
+    mc ramp.xml --runs 2 --metric 'p=max(y)' -o nop
+expect 2 "limber mc: --envelope: the runs log no column 'y' (columns: x)" \
+    mc ramp.xml --runs 2 --envelope y -o nop
+expect 2 "limber mc: metric K: the name is taken (by another metric, a dispersed parameter, or a column of runs_<I>of<K>.csv: run, exit_code, status)" \
+    mc ramp.xml --runs 2 --vary 'K=list(1)' --metric 'K=max(x)'
+expect 2 "limber mc: --percentiles: a percentile lies in [0, 100], got 101" \
+    mc ramp.xml --runs 2 --percentiles 50,101
+# A metric instant outside the rows fails the run, as a --stats-at instant does.
+expect 1 "limber mc: run 0: metric p: at(x,9) is outside the run's output rows (the last at t = 4)" \
+    mc ramp.xml --runs 1 --metric 'p=at(x,9)' -o late9
+[ -e nop ] && bad "a refused metric created its output folder"
+
 # ---- compile once: without --vary every run shares one compiled system -------------------------
 # Runs differ only by their noise seed. One thread and three threads on the one shared system give
 # the same files, each run its own numbers, and the last line counts a single compiled system.
-msg1=$("$limber" mc det.xml --runs 6 -o once1 2>&1 >/dev/null | tail -n 1)
-msg3=$("$limber" mc det.xml --runs 6 --jobs 3 -o once3 2>&1 >/dev/null | tail -n 1)
+msg1=$("$limber" mc det.xml --runs 6 --per-run -o once1 2>&1 >/dev/null | tail -n 1)
+msg3=$("$limber" mc det.xml --runs 6 --per-run --jobs 3 -o once3 2>&1 >/dev/null | tail -n 1)
 echo "$msg3" | grep -q '^limber mc: shard 0/1: 6 runs, 6 ok, 0 failed, 1 compiled system; ' ||
     bad "mc without --vary compiles once (got: $msg3)"
 echo "$msg1" | grep -q ', 1 compiled system; ' || bad "mc --jobs 1 without --vary compiles once"

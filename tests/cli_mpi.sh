@@ -54,7 +54,8 @@ XML
 
 # ---- 1 thread, 2 threads, 2 ranks (1 and 2 threads each), 2 shards merged: the same bytes ----
 campaign=(mc det.xml --runs 23 --seed 11 --vary 'K=normal(1,0.2)' --vary 'x0=uniform(-1,1)'
-    --stats-at 0.5,1)
+    --stats-at 0.5,1 --per-run --metric 'peak=max_abs(x[1])' --metric 'up=first_above(x[2],0.1)'
+    --metric 'r=rms(u[1],0,1)' --envelope 'x[1],x[2]' --percentiles 10,50,90)
 "$limber" "${campaign[@]}" -o serial 2>/dev/null || bad "the serial campaign failed"
 "$limber" "${campaign[@]}" -o threads --jobs 2 2>/dev/null || bad "the 2-thread campaign failed"
 msg=$("${mpi[@]}" -n 2 "$limber" "${campaign[@]}" -o ranks 2>&1 >/dev/null)
@@ -69,8 +70,9 @@ echo "$msg" | grep -q '^limber mc: shard 0/1: 23 runs, 23 ok, 0 failed, 23 compi
     "$limber" "${campaign[@]}" -o shards --shard 1/2 2>/dev/null &&
     "$limber" mc-merge shards 2>/dev/null || bad "the 2-shard campaign failed"
 for d in threads ranks ranks2; do
-    cmp -s serial/summary_0of1.csv "$d/summary_0of1.csv" || bad "$d: the summary differs from the serial one"
-    cmp -s serial/runs_0of1.csv "$d/runs_0of1.csv" || bad "$d: the runs table differs from the serial one"
+    for f in summary_0of1.csv runs_0of1.csv metrics_0of1.csv metrics_0of1.json envelope_0of1.csv; do
+        cmp -s "serial/$f" "$d/$f" || bad "$d: $f differs from the serial one"
+    done
     for i in 0 7 22; do
         cmp -s "serial/run_$i.csv" "$d/run_$i.csv" || bad "$d: run_$i.csv differs"
         cmp -s "serial/run_$i.json" "$d/run_$i.json" || bad "$d: run_$i.json differs"
@@ -80,17 +82,24 @@ cmp -s serial/summary_0of1.csv shards/summary.csv || bad "the merged shards' sum
 cmp -s serial/runs_0of1.csv shards/runs.csv || bad "the merged shards' runs table differs from the serial one"
 [ "$(wc -l <serial/runs_0of1.csv)" = 24 ] || bad "the runs table has not 23 rows"
 
+[ "$(wc -l <serial/envelope_0of1.csv)" = 6 ] || bad "the envelope has not 5 instants (output step 0.25)"
+grep -q '^peak,23,0,' serial/metrics_0of1.csv || bad "peak is not counted over 23 runs"
+
 # ---- no shared folder: each rank writes its own (MPMD launch); rank 0 still sums every run ----
-"${mpi[@]}" -n 1 "$limber" "${campaign[@]}" -o own0 : -n 1 "$limber" "${campaign[@]}" -o own1 \
+# (200 longer runs, so that rank 1 surely gets some before rank 0 has run them all)
+long=(mc det.xml --runs 200 --seed 5 --vary 'K=normal(1,0.2)' --stop-time 20 --stats-at 10,20
+    --per-run --metric 'peak=max_abs(x[1])' --envelope 'x[2]' --envelope-step 2)
+"$limber" "${long[@]}" -o long 2>/dev/null || bad "the serial long campaign failed"
+"${mpi[@]}" -n 1 "$limber" "${long[@]}" -o own0 : -n 1 "$limber" "${long[@]}" -o own1 \
     >/dev/null 2>&1 || bad "the campaign with a folder per rank failed"
-cmp -s serial/summary_0of1.csv own0/summary_0of1.csv ||
-    bad "rank 0's summary does not hold every rank's runs"
-cmp -s serial/runs_0of1.csv own0/runs_0of1.csv || bad "rank 0's runs table lacks the other rank's runs"
+for f in summary_0of1.csv runs_0of1.csv metrics_0of1.json envelope_0of1.csv; do
+    cmp -s "long/$f" "own0/$f" || bad "rank 0's $f does not hold every rank's runs"
+done
 [ -e own1/summary_0of1.csv ] && bad "rank 1 wrote a summary"
 n0=$(ls own0 | grep -c '^run_.*\.json$')
 n1=$(ls own1 | grep -c '^run_.*\.json$')
 [ "$n1" -gt 0 ] || bad "rank 1 ran no run (the test shows nothing then)"
-[ $((n0 + n1)) = 23 ] || bad "the ranks ran $n0 + $n1 runs, not 23"
+[ $((n0 + n1)) = 200 ] || bad "the ranks ran $n0 + $n1 runs, not 200"
 
 # ---- a run that fails is recorded, the others go on ---------------------------------------
 msg=$("${mpi[@]}" -n 2 "$limber" mc blow.xml --runs 8 --vary 'x0=list(1,4,1,1)' -o blow 2>&1 >/dev/null)

@@ -80,6 +80,68 @@ static int add_vary(const char *cmd, const char *opt, const char *text, void *ds
     return mc_parse_vary(&a->vary[a->n_vary++], text);
 }
 
+static int add_metric(const char *cmd, const char *opt, const char *text, void *dst)
+{
+    mc_args *a = dst;
+    mc_metric *grown = realloc(a->metrics, (size_t)(a->n_metrics + 1) * sizeof *grown);
+    (void)opt;
+    if (!grown) {
+        fprintf(stderr, "limber %s: out of memory\n", cmd);
+        return CLI_BAD_INPUT;
+    }
+    a->metrics = grown;
+    return mc_metric_parse(&a->metrics[a->n_metrics++], text, NULL);
+}
+
+static int parse_percentiles(const char *cmd, const char *opt, const char *text, void *dst)
+{
+    mc_args *a = dst;
+    int rc;
+    free(a->pct); /* the last --percentiles wins */
+    a->pct = NULL;
+    a->n_pct = 0;
+    rc = cli_parse_times(cmd, opt, text, &a->pct, &a->n_pct);
+    for (int k = 0; rc == CLI_OK && k < a->n_pct; k++) {
+        if (!(a->pct[k] >= 0 && a->pct[k] <= 100)) {
+            fprintf(stderr, "limber mc: --percentiles: a percentile lies in [0, 100], got %.17g\n",
+                    a->pct[k]);
+            rc = CLI_BAD_INPUT;
+        }
+    }
+    return rc;
+}
+
+/* Append the signals of one --envelope list ("theta,q"). */
+static int add_envelope(const char *cmd, const char *opt, const char *text, void *dst)
+{
+    mc_args *a = dst;
+    const char *p = text;
+    for (;;) {
+        const char *comma = strchr(p, ',');
+        size_t len = comma ? (size_t)(comma - p) : strlen(p);
+        char **grown;
+        if (len == 0) {
+            fprintf(stderr, "limber %s: %s needs signals separated by commas, got '%s'\n", cmd, opt,
+                    text);
+            return CLI_BAD_INPUT;
+        }
+        grown = realloc(a->env, (size_t)(a->n_env + 1) * sizeof *grown);
+        if (!grown || !(grown[a->n_env] = strndup(p, len))) {
+            if (grown) {
+                a->env = grown;
+            }
+            fprintf(stderr, "limber %s: out of memory\n", cmd);
+            return CLI_BAD_INPUT;
+        }
+        a->env = grown;
+        a->n_env++;
+        if (!comma) {
+            return CLI_OK;
+        }
+        p = comma + 1;
+    }
+}
+
 #define MC(field) offsetof(mc_args, field)
 
 static const cli_opt mc_opts[] = {
@@ -102,7 +164,23 @@ static const cli_opt mc_opts[] = {
      .help = "run J runs at a time, in threads (default 1)"},
     {.name = "output", .letter = 'o', .kind = CLI_STRING, .metavar = "DIR", .offset = MC(dir),
      .help = "output folder (default mc), created when missing:\n"
-             "run_<i>.csv, run_<i>.json, summary_<I>of<K>.csv"},
+             "summary_<I>of<K>.csv, runs_<I>of<K>.csv, ..."},
+    {.name = "per-run", .kind = CLI_FLAG, .offset = MC(per_run),
+     .help = "also write every run's rows and record: run_<i>.csv, run_<i>.json"},
+    {.name = "metric", .kind = CLI_CUSTOM, .metavar = "NAME=KIND(SIGNAL,...)", .parse = add_metric,
+     .help = "a number per run, in runs_<I>of<K>.csv and summarized in\n"
+             "metrics_<I>of<K>.csv/.json; KIND is max_abs(S), max(S), min(S),\n"
+             "at(S,T), time_above(S,X), time_below(S,X), rms(S,T0,T1),\n"
+             "first_above(S,X) or first_below(S,X); repeatable"},
+    {.name = "percentiles", .kind = CLI_CUSTOM, .metavar = "P1,P2,...", .parse = parse_percentiles,
+     .help = "the percentiles of the metrics and envelopes (default 5,50,95)"},
+    {.name = "envelope", .kind = CLI_CUSTOM, .metavar = "S1,S2,...", .parse = add_envelope,
+     .help = "write envelope_<I>of<K>.csv: min, percentiles, max and mean of\n"
+             "these signals (CSV column names) over the runs at each\n"
+             "envelope instant; repeatable"},
+    {.name = "envelope-step", .kind = CLI_NUMBER, .metavar = "DT", .offset = MC(env_step),
+     .help = "the envelope's instants: start, start + DT, ... up to the stop\n"
+             "time (default: the output step, else 1/100 of the run)"},
     {.kind = CLI_INCLUDE, .include = cli_opts_log},
     {.name = "stats-at", .kind = CLI_CUSTOM, .metavar = "T1,T2,...", .parse = parse_times,
      .help = "summary instants (default: each run's last row);\nrepeatable"},
@@ -142,6 +220,10 @@ static int parse_args(int argc, char **argv, mc_args *a)
         rc = mc_campaign_read(a->campaign, &a->cf);
         rc = rc == CLI_OK ? mc_merge_campaign(a) : rc;
     }
+    if (rc != CLI_OK) {
+        return rc;
+    }
+    rc = mc_check_metrics(a);
     if (rc != CLI_OK) {
         return rc;
     }
@@ -207,7 +289,143 @@ static int check_vary_names(const lb_model *m, const mc_args *a)
 /* Load and compile the diagram once as given (--set, --log), before any run, so that a bad
  * diagram or option exits with 2 at once instead of failing N runs. Loading it in the main
  * thread first also initializes the XML reader before threads use it. */
-static int validate(const mc_args *a)
+/* The columns of the run's rows, as the engine would hand them to a sink: a simulation stopped
+ * by its sink's begin, before any step. */
+typedef struct probe {
+    char **cols;
+    int n;
+    int oom;
+} probe;
+
+static int probe_begin(void *user, int n, const char *const *names, const int *widths)
+{
+    probe *p = user;
+    int total = 0, c = 0;
+    for (int i = 0; i < n; i++) {
+        total += widths[i];
+    }
+    p->cols = calloc((size_t)total + 1, sizeof *p->cols);
+    p->oom = p->cols == NULL;
+    for (int i = 0; p->cols && i < n; i++) {
+        for (int k = 0; k < widths[i]; k++, c++) {
+            size_t len = strlen(names[i]) + 16;
+            p->cols[c] = malloc(len);
+            if (!p->cols[c]) {
+                p->oom = 1;
+                break;
+            }
+            snprintf(p->cols[c], len, widths[i] == 1 ? "%s" : "%s[%d]", names[i], k + 1);
+        }
+    }
+    p->n = p->cols ? total : 0;
+    return -1; /* stop here: only the names were wanted */
+}
+
+static int probe_row(void *user, double t, const double *v, int n)
+{
+    (void)user;
+    (void)t;
+    (void)v;
+    (void)n;
+    return -1;
+}
+
+static int has_column(const probe *p, const char *name)
+{
+    for (int c = 0; c < p->n; c++) {
+        if (p->cols[c] && strcmp(p->cols[c], name) == 0) {
+            return 1;
+        }
+    }
+    return 0;
+}
+
+static void list_columns(const probe *p)
+{
+    for (int c = 0; c < p->n && c < 20; c++) {
+        fprintf(stderr, "%s%s", c ? ", " : "", p->cols[c] ? p->cols[c] : "?");
+    }
+    fprintf(stderr, "%s)\n", p->n > 20 ? ", ..." : "");
+}
+
+/* Every metric's and envelope's signal is a column of the rows. */
+static int check_columns(const lb_system *sys, const mc_args *a)
+{
+    lb_sim_options opts = a->opts;
+    lb_sim_stats stats;
+    probe p = {NULL, 0, 0};
+    lb_sink sink;
+    lb_diag d;
+    int rc = CLI_OK;
+    memset(&sink, 0, sizeof sink);
+    sink.user = &p;
+    sink.begin = probe_begin;
+    sink.row = probe_row;
+    lb_diag_clear(&d);
+    opts.seed = a->seed;
+    lb_system_simulate(sys, &opts, &sink, &stats, &d);
+    if (p.oom) {
+        fprintf(stderr, "limber mc: out of memory\n");
+        rc = CLI_BAD_INPUT;
+    }
+    for (int k = 0; rc == CLI_OK && k < a->n_metrics; k++) {
+        if (!has_column(&p, a->metrics[k].signal)) {
+            fprintf(stderr, "limber mc: metric %s: the runs log no column '%s' (columns: ",
+                    a->metrics[k].name, a->metrics[k].signal);
+            list_columns(&p);
+            rc = CLI_BAD_INPUT;
+        }
+    }
+    for (int k = 0; rc == CLI_OK && k < a->n_env; k++) {
+        if (!has_column(&p, a->env[k])) {
+            fprintf(stderr, "limber mc: --envelope: the runs log no column '%s' (columns: ",
+                    a->env[k]);
+            list_columns(&p);
+            rc = CLI_BAD_INPUT;
+        }
+    }
+    mc_free_names(p.cols, p.n);
+    return rc;
+}
+
+/* The envelope's instants: start, start + h, ... up to the stop time, h the envelope step, or
+ * the output step, or a hundredth of the run. */
+static int envelope_instants(const lb_system *sys, mc_args *a)
+{
+    lb_sim_options eff;
+    lb_diag d;
+    double h, span;
+    long n;
+    lb_diag_clear(&d);
+    if (lb_system_effective_options(sys, &a->opts, &eff, &d) != LB_OK) {
+        cli_print_diag(&d);
+        return CLI_BAD_INPUT;
+    }
+    span = eff.stop_time - eff.start_time;
+    h = !isnan(a->env_step) ? a->env_step
+        : (isfinite(eff.output_step) && eff.output_step > 0) ? eff.output_step
+                                                             : span / 100.0;
+    if (!(span >= 0) || !(h > 0) || span / h > 1e6) {
+        fprintf(stderr,
+                "limber mc: the envelope would have more than 1000000 instants (step %.17g over "
+                "%.17g); give a larger --envelope-step\n",
+                h, span);
+        return CLI_BAD_INPUT;
+    }
+    n = (long)floor(span / h * (1.0 + 1e-12) + 1e-9) + 1;
+    a->env_at = malloc((size_t)n * sizeof *a->env_at);
+    if (!a->env_at) {
+        fprintf(stderr, "limber mc: out of memory\n");
+        return CLI_BAD_INPUT;
+    }
+    for (long k = 0; k < n; k++) {
+        a->env_at[k] = fmin(eff.start_time + (double)k * h, eff.stop_time);
+    }
+    a->n_env_at = (int)n;
+    return CLI_OK;
+}
+
+static int validate(mc_args *a)
 {
     lb_context *ctx = mc_context(a);
     lb_model *m = ctx ? mc_load_model(ctx, a) : NULL;
@@ -226,6 +444,12 @@ static int validate(const mc_args *a)
             cli_print_diag(&d);
             rc = CLI_BAD_INPUT;
         }
+    }
+    if (rc == CLI_OK && (a->n_metrics > 0 || a->n_env > 0)) {
+        rc = check_columns(sys, a);
+    }
+    if (rc == CLI_OK && a->n_env > 0) {
+        rc = envelope_instants(sys, a);
     }
     lb_system_destroy(sys);
     if (rc == CLI_OK) {
@@ -261,6 +485,13 @@ static void free_args(mc_args *a)
     free(a->corr.idx);
     free(a->corr.L);
     free(a->at);
+    for (int k = 0; k < a->n_metrics; k++) {
+        mc_metric_free(&a->metrics[k]);
+    }
+    free(a->metrics);
+    mc_free_names(a->env, a->n_env);
+    free(a->pct);
+    free(a->env_at);
     cli_common_free(&a->c);
     mc_campaign_free(&a->cf);
 }
@@ -371,6 +602,8 @@ int cmd_mc(int argc, char **argv)
     memset(&a, 0, sizeof a);
     cli_common_init(&a.c);
     a.seed = NAN; /* NAN, NULL and 0: not given (the campaign file may give them) */
+    a.env_step = NAN;
+    a.per_run = -1;
     a.n_shards = 1;
     cli_limits_init(&a.limits);
     if (mc_mpi_start(&a.mpi) != 0) {

@@ -46,6 +46,61 @@ int mc_mpi_send(const mc_mpi *m, const void *buf, size_t n);
 /* Rank 0: the results of rank from (malloc'd, *n bytes). */
 void *mc_mpi_recv(const mc_mpi *m, int from, size_t *n);
 
+/* ---- tools/mc_metric.c: per-run metrics ---- */
+
+typedef enum mc_metric_kind {
+    MC_METRIC_MAX_ABS,
+    MC_METRIC_MAX,
+    MC_METRIC_MIN,
+    MC_METRIC_AT,
+    MC_METRIC_TIME_ABOVE,
+    MC_METRIC_TIME_BELOW,
+    MC_METRIC_RMS,
+    MC_METRIC_FIRST_ABOVE,
+    MC_METRIC_FIRST_BELOW
+} mc_metric_kind;
+
+typedef struct mc_metric {
+    char *name;   /* its column in runs_<I>of<K>.csv */
+    char *text;   /* KIND(SIGNAL,...) as given */
+    mc_metric_kind kind;
+    char *signal; /* a column name of the run's rows */
+    double x[2];  /* T, X, or T0 and T1 */
+} mc_metric;
+
+/* One run's progress on one metric. */
+typedef struct mc_metric_state {
+    double acc, t_first, t_last;
+    int got;
+} mc_metric_state;
+
+/* NAME=KIND(SIGNAL[,X[,Y]]) into m; where: "FILE:LINE:COL" of a campaign file, or NULL for the
+ * command line. CLI_OK or CLI_BAD_INPUT (printed). */
+int mc_metric_parse(mc_metric *m, const char *text, const char *where);
+void mc_metric_free(mc_metric *m);
+void mc_metric_start(const mc_metric *m, mc_metric_state *s);
+/* A row: the signal's value v at t, after (tp, vp) when have_prev. */
+void mc_metric_row(const mc_metric *m, mc_metric_state *s, double t, double v, int have_prev,
+                   double tp, double vp);
+/* The run's value; -1 with a message in err when the run's rows cannot give it. */
+int mc_metric_finish(const mc_metric *m, const mc_metric_state *s, double *value, char *err,
+                     size_t size);
+
+/* The statistics of one column of values over runs. */
+typedef struct mc_column {
+    lb_mc_stat stat; /* of the values that are not nan */
+    long missing;    /* nan values */
+    double stat_min, stat_max;
+    long min_run, max_run; /* the lowest-numbered run of each extreme; -1 when none */
+} mc_column;
+
+/* Percentile p (0 to 100) of sorted[0..n-1], linear between the closest ranks. */
+double mc_percentile(const double *sorted, long n, double p);
+/* Statistics and n_pct percentiles of v[0..n-1] (the values of the runs run[0..n-1]). 0, or -1
+ * when out of memory. */
+int mc_column_stats(const double *v, const long *run, long n, const double *pct, int n_pct,
+                    mc_column *out, double *pct_out);
+
 typedef struct mc_args {
     const char *file, *dir;
     long runs;
@@ -65,6 +120,16 @@ typedef struct mc_args {
     int n_at;
     cli_limits limits; /* --limit, --max-abs (the output limit is per run's CSV) */
     int shard_given;   /* --shard was given (else SLURM_ARRAY_TASK_ID may set it) */
+    mc_metric *metrics; /* --metric, then the campaign file's */
+    int n_metrics;
+    double *pct; /* --percentiles (default 5, 50, 95) */
+    int n_pct;
+    char **env; /* --envelope: the signals (column names) whose bands are written */
+    int n_env;
+    double env_step;  /* --envelope-step (NAN: the output step, else 1/100 of the run) */
+    double *env_at;   /* the envelope's instants, set before the runs */
+    int n_env_at;
+    int per_run;    /* --per-run: write run_<i>.csv and run_<i>.json */
     mc_mpi mpi;
 } mc_args;
 
@@ -76,6 +141,8 @@ int mc_parse_vary(lb_mc_param *p, const char *text);
 int mc_check_names(const mc_args *a);
 /* Whatever the command line leaves unset comes from the campaign file a->cf. */
 int mc_merge_campaign(mc_args *a);
+/* The metric names are free, the envelope step positive; the default percentiles. */
+int mc_check_metrics(mc_args *a);
 
 /* ---- tools/cmd_mc.c ---- */
 
@@ -88,8 +155,11 @@ lb_model *mc_load_model(lb_context *ctx, const mc_args *a);
 
 /* One run's sink: its CSV, and its values at the statistics instants. */
 typedef struct mc_sink {
+    const struct mc_args *a;
+    FILE *file;  /* run_<i>.csv, NULL without --per-run */
     cli_csv csv;
-    lb_sink out; /* the CSV sink this one wraps */
+    lb_sink out; /* the CSV sink this one wraps (with a file) */
+    int begun;   /* the simulation began: the columns are known */
     const double *at;
     int n_at;  /* 0: the statistics are taken at the last row */
     int n_pts; /* max(1, n_at) */
@@ -100,6 +170,11 @@ typedef struct mc_sink {
     double *val; /* n_pts rows of n_values */
     unsigned char *got;
     int oom;
+    mc_metric_state *mstate; /* per metric */
+    int *mcol;               /* per metric: its column, -1 when the run lacks it */
+    int *ecol;               /* per envelope signal: its column */
+    double *eval;            /* n_env_at rows of n_env values */
+    unsigned char *egot;
 } mc_sink;
 
 /* What became of one run. */
@@ -112,6 +187,7 @@ typedef struct mc_outcome {
     lb_sim_stats stats;
     char status[2048]; /* "ok", or the first error */
     mc_sink s;
+    double *row; /* the results row: drawn values, metrics, envelope values */
 } mc_outcome;
 
 /* Run i, with the shared system when there is one (else compiled from m in ctx, with params as
@@ -127,7 +203,7 @@ void mc_free_names(char **names, int n);
 typedef struct mc_run_row {
     long run;
     int code;
-    double *v;    /* width values: the drawn parameters */
+    double *v;    /* width values: the drawn parameters, the metrics, the envelope values */
     char *status; /* NULL: ok */
 } mc_run_row;
 
@@ -149,7 +225,7 @@ typedef struct mc_results {
 void mc_results_init(mc_results *r, const mc_args *a);
 void mc_results_free(mc_results *r);
 /* Add run i (its column names may be taken from o). */
-void mc_results_add(mc_results *r, long i, mc_outcome *o, const double *params);
+void mc_results_add(mc_results *r, long i, mc_outcome *o);
 /* Add from into into, exactly (from's column names may be taken). */
 void mc_results_merge(mc_results *into, mc_results *from);
 /* As bytes (malloc'd) for another rank of the same binary; 0, or -1 when out of memory. */
@@ -159,6 +235,12 @@ int mc_results_unpack(mc_results *r, const unsigned char *buf, size_t n);
 /* Write summary_<I>of<K>.csv and runs_<I>of<K>.csv and the last line on stderr; the exit
  * code of the campaign of n_runs runs. */
 int mc_results_write(mc_results *r, const mc_args *a, long n_runs);
+
+/* ---- tools/mc_report.c ---- */
+
+/* metrics_<I>of<K>.csv and .json (with metrics), envelope_<I>of<K>.csv (with --envelope), from
+ * r's rows sorted by run. CLI_OK, or CLI_SIM_FAILED (printed). */
+int mc_report_write(const mc_results *r, const mc_args *a, long n_runs);
 
 /* ---- tools/mc_orch.c ---- */
 

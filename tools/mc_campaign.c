@@ -15,7 +15,7 @@
 #include <string.h>
 
 #include "tools/cli.h"
-#include "tools/mc_campaign.h"
+#include "tools/mc.h"
 
 #define MAX_BYTES (16u << 20)
 
@@ -545,12 +545,77 @@ static int read_simulation(const reader *R, xmlNodePtr n, mc_campaign_file *f)
     return rc;
 }
 
+/* <metric name="peak" value="max_abs(theta)"/>: as --metric peak=max_abs(theta). */
+static int read_metric(const reader *R, xmlNodePtr n, mc_campaign_file *f)
+{
+    static const char *const allowed[] = {"name", "value", NULL};
+    char *name = NULL, *value = NULL, *text = NULL, loc[512];
+    mc_metric *grown;
+    int rc = check_attrs(R, n, allowed);
+    rc = rc ? rc : string_attr(R, n, "name", &name);
+    rc = rc ? rc : string_attr(R, n, "value", &value);
+    if (rc == CLI_OK) {
+        size_t len = strlen(name) + strlen(value) + 2;
+        text = malloc(len);
+        grown = realloc(f->metrics, (size_t)(f->n_metrics + 1) * sizeof *grown);
+        if (!text || !grown) {
+            rc = fail(R, n, NULL, "out of memory");
+        } else {
+            f->metrics = grown;
+            snprintf(text, len, "%s=%s", name, value);
+            where(R, n, NULL, loc, sizeof loc);
+            rc = mc_metric_parse(&f->metrics[f->n_metrics], text, loc);
+            f->n_metrics++; /* freed by mc_campaign_free even when it failed */
+        }
+    }
+    free(name);
+    free(value);
+    free(text);
+    return rc;
+}
+
+/* <envelope signals="theta q" step="0.05"/>: as --envelope theta,q --envelope-step 0.05. */
+static int read_envelope(const reader *R, xmlNodePtr n, mc_campaign_file *f)
+{
+    static const char *const allowed[] = {"signals", "step", NULL};
+    char *list = NULL;
+    double x;
+    int rc = check_attrs(R, n, allowed), got;
+    rc = rc ? rc : string_attr(R, n, "signals", &list);
+    for (char *tok = list ? strtok(list, " \t\n,") : NULL; rc == CLI_OK && tok;
+         tok = strtok(NULL, " \t\n,")) {
+        char **grown = realloc(f->env, (size_t)(f->n_env + 1) * sizeof *grown);
+        if (!grown || !(grown[f->n_env] = strdup(tok))) {
+            if (grown) {
+                f->env = grown;
+            }
+            rc = fail(R, n, NULL, "out of memory");
+            break;
+        }
+        f->env = grown;
+        f->n_env++;
+    }
+    if (rc == CLI_OK && f->n_env == 0) {
+        rc = fail(R, n, "signals", "an envelope needs at least one signal");
+    }
+    if (rc == CLI_OK && (got = number_attr(R, n, "step", &x, 0)) != 1) {
+        rc = got;
+        if (rc == CLI_OK && !(x > 0)) {
+            rc = fail(R, n, "step", "the envelope step must be positive, got %.17g", x);
+        }
+        f->env_step = x;
+    }
+    free(list);
+    return rc;
+}
+
 static int read_root(const reader *R, xmlNodePtr root, mc_campaign_file *f)
 {
-    static const char *const allowed[] = {"schema", "runs", "seed", "jobs", "output", "stats_at",
-                                          NULL};
+    static const char *const allowed[] = {"schema",      "runs",      "seed",
+                                          "jobs",        "output",    "stats_at",
+                                          "percentiles", "per_run", NULL};
     static const char *const children[] = {"vary", "correlation", "set", "log", "simulation",
-                                           NULL};
+                                           "metric", "envelope", NULL};
     double x;
     char *s;
     int rc, got;
@@ -585,6 +650,27 @@ static int read_root(const reader *R, xmlNodePtr root, mc_campaign_file *f)
             rc = fail(R, root, "stats_at", "stats_at needs at least one time");
         }
     }
+    if (rc == CLI_OK && xmlHasProp(root, (const xmlChar *)"percentiles")) {
+        rc = numbers_attr(R, root, "percentiles", &f->pct, &f->n_pct);
+        for (int k = 0; rc == CLI_OK && k < f->n_pct; k++) {
+            if (!(f->pct[k] >= 0 && f->pct[k] <= 100)) {
+                rc = fail(R, root, "percentiles", "a percentile lies in [0, 100], got %.17g",
+                          f->pct[k]);
+            }
+        }
+        if (rc == CLI_OK && f->n_pct == 0) {
+            rc = fail(R, root, "percentiles", "percentiles needs at least one number");
+        }
+    }
+    s = rc == CLI_OK ? attr(root, "per_run") : NULL;
+    if (s) {
+        if (strcmp(s, "on") == 0 || strcmp(s, "off") == 0) {
+            f->per_run = s[1] == 'n' ? 1 : 0;
+        } else {
+            rc = fail(R, root, "per_run", "per_run must be on or off, got '%s'", s);
+        }
+        xmlFree(s);
+    }
     for (xmlNodePtr c = root->children; c && rc == CLI_OK; c = c->next) {
         const char *name = (const char *)c->name, *hint;
         if (c->type == XML_TEXT_NODE) {
@@ -606,10 +692,15 @@ static int read_root(const reader *R, xmlNodePtr root, mc_campaign_file *f)
             rc = read_edit(R, c, f, name[0] == 's');
         } else if (strcmp(name, "simulation") == 0) {
             rc = read_simulation(R, c, f);
+        } else if (strcmp(name, "metric") == 0) {
+            rc = read_metric(R, c, f);
+        } else if (strcmp(name, "envelope") == 0) {
+            rc = read_envelope(R, c, f);
         } else {
-            hint = cli_suggest(name, children, 5);
+            hint = cli_suggest(name, children, 7);
             rc = fail(R, c, NULL, "unknown element <%s> in <campaign>%s%s%s; it holds <vary>, "
-                                  "<correlation>, <set>, <log> and <simulation>",
+                                  "<correlation>, <set>, <log>, <simulation>, <metric> and "
+                                  "<envelope>",
                       name, hint ? " (did you mean <" : "", hint ? hint : "", hint ? ">?)" : "");
         }
     }
@@ -705,6 +796,8 @@ int mc_campaign_read(const char *path, mc_campaign_file *f)
     memset(f, 0, sizeof *f);
     memset(&R, 0, sizeof R);
     f->seed = NAN;
+    f->env_step = NAN;
+    f->per_run = -1;
     lb_sim_options_init(&f->sim);
     f->sim.seed = -1;
     R.file = path;
@@ -751,6 +844,12 @@ void mc_campaign_free(mc_campaign_file *f)
     free(f->corr_names);
     free(f->corr);
     free(f->corr_where);
+    for (int k = 0; k < f->n_metrics; k++) {
+        mc_metric_free(&f->metrics[k]);
+    }
+    free(f->metrics);
+    mc_free_names(f->env, f->n_env);
+    free(f->pct);
     for (int k = 0; k < f->n_edits; k++) {
         free(f->edit_val[k]);
     }

@@ -28,6 +28,14 @@ typedef struct mc_campaign_file {
     const char **edit_opt; /* "set" or "log", in file order */
     char **edit_val;       /* NAME=EXPR or SIGNAL[=NAME] */
     int n_edits;
+    struct mc_metric *metrics; /* <metric>, in file order */
+    int n_metrics;
+    char **env; /* <envelope signals=>; n_env = 0: none */
+    int n_env;
+    double env_step; /* <envelope step=>; NAN: not given */
+    double *pct;     /* percentiles=; n_pct = 0: not given */
+    int n_pct;
+    int per_run; /* per_run=: 1 on, 0 off, -1 not given */
 } mc_campaign_file;
 
 /* Read path into f (zeroed first). 0; or 2 (bad input) with one message on standard error,

@@ -34,14 +34,14 @@ typedef struct mc_campaign {
     cli_progress progress; /* runs done, on a terminal */
 } mc_campaign;
 
-static void record(mc_campaign *c, long i, mc_outcome *o, const double *params)
+static void record(mc_campaign *c, long i, mc_outcome *o)
 {
     pthread_mutex_lock(&c->lock);
     if (o->code != CLI_OK) {
         cli_progress_clear(&c->progress);
         fprintf(stderr, "limber mc: run %ld: %s\n", i, o->status);
     }
-    mc_results_add(&c->res, i, o, params);
+    mc_results_add(&c->res, i, o);
     cli_progress_runs(&c->progress, c->res.n_ok + c->res.n_failed, c->res.n_failed, c->n_runs);
     pthread_mutex_unlock(&c->lock);
 }
@@ -101,7 +101,7 @@ static void *worker_main(void *arg)
         for (long i = next_run(c); i >= 0; i = next_run(c)) {
             mc_outcome o;
             mc_run_one(c->a, c->shared, ctx, m, params, i, &o);
-            record(c, i, &o, params);
+            record(c, i, &o);
             mc_outcome_free(&o);
         }
     } else {

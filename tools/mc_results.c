@@ -19,7 +19,7 @@ void mc_results_init(mc_results *r, const mc_args *a)
     memset(r, 0, sizeof *r);
     r->n_pts = a->n_at > 0 ? a->n_at : 1;
     r->end_run = -1;
-    r->width = a->n_vary;
+    r->width = a->n_vary + a->n_metrics + a->n_env * a->n_env_at;
 }
 
 void mc_results_free(mc_results *r)
@@ -94,11 +94,15 @@ static int add_row(mc_results *r, long run, int code, const double *v, const cha
     return 0;
 }
 
-void mc_results_add(mc_results *r, long i, mc_outcome *o, const double *params)
+void mc_results_add(mc_results *r, long i, mc_outcome *o)
 {
     mc_sink *s = &o->s;
     r->n_compiles += o->compiled_here;
-    add_row(r, i, o->code, params, o->code == CLI_OK ? NULL : o->status);
+    if (!o->row) {
+        r->oom = 1; /* finish_row could not allocate it */
+    } else {
+        add_row(r, i, o->code, o->row, o->code == CLI_OK ? NULL : o->status);
+    }
     if (o->code != CLI_OK) {
         r->n_failed++;
         r->n_refused += !o->started;
@@ -370,11 +374,15 @@ static int write_table(mc_results *r, const mc_args *a, const char *path)
         fputc(',', f);
         csv_field(f, a->vary[k].name);
     }
+    for (int k = 0; k < a->n_metrics; k++) {
+        fputc(',', f);
+        csv_field(f, a->metrics[k].name);
+    }
     fputs(",status\n", f);
     for (long k = 0; k < r->n_rows; k++) {
         const mc_run_row *row = &r->rows[k];
         fprintf(f, "%ld,%d", row->run, row->code);
-        for (int j = 0; j < r->width; j++) {
+        for (int j = 0; j < a->n_vary + a->n_metrics; j++) {
             fprintf(f, ",%.17g", row->v[j]);
         }
         fputc(',', f);
@@ -423,6 +431,9 @@ int mc_results_write(mc_results *r, const mc_args *a, long n_runs)
         rc = CLI_SIM_FAILED;
     }
     if (!r->oom && write_table(r, a, table) != CLI_OK) {
+        rc = CLI_SIM_FAILED;
+    }
+    if (!r->oom && mc_report_write(r, a, n_runs) != CLI_OK) {
         rc = CLI_SIM_FAILED;
     }
     if (a->mpi.size > 1) {

@@ -30,6 +30,44 @@ static void sink_free(mc_sink *s)
     free(s->prev);
     free(s->val);
     free(s->got);
+    free(s->mstate);
+    free(s->mcol);
+    free(s->ecol);
+    free(s->eval);
+    free(s->egot);
+}
+
+/* The column called name; -1 when there is none. */
+static int column_of(const mc_sink *s, const char *name)
+{
+    for (int c = 0; c < s->n_values; c++) {
+        if (strcmp(s->cols[c], name) == 0) {
+            return c;
+        }
+    }
+    return -1;
+}
+
+/* Each metric's and envelope signal's column (validate() has checked that they exist). */
+static int resolve(mc_sink *s)
+{
+    const mc_args *a = s->a;
+    s->mstate = calloc((size_t)a->n_metrics + 1, sizeof *s->mstate);
+    s->mcol = calloc((size_t)a->n_metrics + 1, sizeof *s->mcol);
+    s->ecol = calloc((size_t)a->n_env + 1, sizeof *s->ecol);
+    s->eval = calloc((size_t)a->n_env * (size_t)a->n_env_at + 1, sizeof *s->eval);
+    s->egot = calloc((size_t)a->n_env_at + 1, 1);
+    if (!s->mstate || !s->mcol || !s->ecol || !s->eval || !s->egot) {
+        return -1;
+    }
+    for (int k = 0; k < a->n_metrics; k++) {
+        s->mcol[k] = column_of(s, a->metrics[k].signal);
+        mc_metric_start(&a->metrics[k], &s->mstate[k]);
+    }
+    for (int k = 0; k < a->n_env; k++) {
+        s->ecol[k] = column_of(s, a->env[k]);
+    }
+    return 0;
 }
 
 /* The CSV's column names: name, or name[1], name[2], ... for a vector. */
@@ -66,10 +104,11 @@ static int build_columns(mc_sink *s, int n, const char *const *names, const int 
 static int sink_begin(void *user, int n, const char *const *names, const int *widths)
 {
     mc_sink *s = user;
-    if (s->out.begin(s->out.user, n, names, widths) != 0) {
+    if (s->file && s->out.begin(s->out.user, n, names, widths) != 0) {
         return -1;
     }
-    if (build_columns(s, n, names, widths) != 0) {
+    s->begun = 1;
+    if (build_columns(s, n, names, widths) != 0 || resolve(s) != 0) {
         s->oom = 1;
         return -1;
     }
@@ -81,29 +120,47 @@ static int same_instant(double a, double b)
     return fabs(a - b) <= 1e-9 * fmax(1.0, fmax(fabs(a), fabs(b)));
 }
 
-/* Each --stats-at instant takes the row at that instant, or interpolates linearly between the
- * two rows around it. */
-static int sink_row(void *user, double t, const double *v, int n)
+/* Each instant at[k] takes the row at that instant, or interpolates linearly between the two
+ * rows around it: the columns col[0..n_col-1] (NULL: all n of them) into dst[k * n_col ...]. */
+static void sample(const double *at, int n_at, unsigned char *got, double *dst, const int *col,
+                   int n_col, double t, const double *v, const mc_sink *s)
 {
-    mc_sink *s = user;
-    if (s->out.row(s->out.user, t, v, n) != 0) {
-        return -1;
-    }
-    for (int k = 0; k < s->n_at; k++) {
-        double *dst = s->val + (size_t)k * (size_t)s->n_values;
-        double T = s->at[k];
-        if (s->got[k]) {
+    for (int k = 0; k < n_at; k++) {
+        double *row = dst + (size_t)k * (size_t)n_col;
+        double T = at[k];
+        if (got[k]) {
             continue;
         }
         if (same_instant(t, T)) {
-            memcpy(dst, v, (size_t)n * sizeof *v);
-            s->got[k] = 1;
+            for (int j = 0; j < n_col; j++) {
+                row[j] = v[col ? col[j] : j];
+            }
+            got[k] = 1;
         } else if (t > T && s->have_prev && T > s->prev_t) {
             double w = (T - s->prev_t) / (t - s->prev_t);
-            for (int j = 0; j < n; j++) {
-                dst[j] = s->prev[j] + w * (v[j] - s->prev[j]);
+            for (int j = 0; j < n_col; j++) {
+                int c = col ? col[j] : j;
+                row[j] = s->prev[c] + w * (v[c] - s->prev[c]);
             }
-            s->got[k] = 1;
+            got[k] = 1;
+        }
+    }
+}
+
+static int sink_row(void *user, double t, const double *v, int n)
+{
+    mc_sink *s = user;
+    const mc_args *a = s->a;
+    if (s->file && s->out.row(s->out.user, t, v, n) != 0) {
+        return -1;
+    }
+    sample(s->at, s->n_at, s->got, s->val, NULL, n, t, v, s);
+    sample(a->env_at, a->n_env_at, s->egot, s->eval, s->ecol, a->n_env, t, v, s);
+    for (int k = 0; k < a->n_metrics; k++) {
+        int c = s->mcol[k];
+        if (c >= 0) {
+            mc_metric_row(&a->metrics[k], &s->mstate[k], t, v[c], s->have_prev, s->prev_t,
+                          s->prev[c]);
         }
     }
     memcpy(s->prev, v, (size_t)n * sizeof *v);
@@ -115,7 +172,11 @@ static int sink_row(void *user, double t, const double *v, int n)
 static void sink_init(mc_sink *s, FILE *f, const mc_args *a)
 {
     memset(s, 0, sizeof *s);
-    cli_csv_sink(&s->csv, f, &s->out);
+    s->a = a;
+    s->file = f;
+    if (f) {
+        cli_csv_sink(&s->csv, f, &s->out);
+    }
     s->at = a->at;
     s->n_at = a->n_at;
     s->n_pts = a->n_at > 0 ? a->n_at : 1;
@@ -155,15 +216,15 @@ static char *run_path(const char *dir, long i, const char *ext)
     return p;
 }
 
-/* Simulate into csv_path; the run's errors go into r. */
+/* Simulate into csv_path (NULL: no CSV); the run's errors go into r. */
 static void simulate(const lb_system *sys, const mc_args *a, long i, const char *csv_path,
                      mc_sink *s, mc_outcome *r)
 {
     lb_sink sink;
     lb_diag d;
     lb_status st;
-    FILE *f = fopen(csv_path, "w");
-    if (!f) {
+    FILE *f = csv_path ? fopen(csv_path, "w") : NULL;
+    if (csv_path && !f) {
         run_fail_write(r, csv_path, errno);
         return;
     }
@@ -173,9 +234,11 @@ static void simulate(const lb_system *sys, const mc_args *a, long i, const char 
     sink.begin = sink_begin;
     sink.row = sink_row;
     st = lb_mc_run_simulate(&a->lc, sys, i, &sink, &r->stats, &d);
-    cli_csv_flush(&s->csv); /* the rows still buffered; a failure sets csv.failed */
-    r->started = s->csv.begun;
-    if (s->csv.failed) {
+    if (f) {
+        cli_csv_flush(&s->csv); /* the rows still buffered; a failure sets csv.failed */
+    }
+    r->started = s->begun;
+    if (f && s->csv.failed) {
         run_fail_write(r, csv_path, s->csv.err);
     } else if (s->oom) {
         run_fail(r, CLI_SIM_FAILED, "out of memory");
@@ -184,7 +247,7 @@ static void simulate(const lb_system *sys, const mc_args *a, long i, const char 
             r, st == LB_ERR_SOLVER || st == LB_ERR_ABORTED ? CLI_SIM_FAILED : CLI_BAD_INPUT, &d);
     }
     errno = 0;
-    if (fclose(f) != 0) {
+    if (f && fclose(f) != 0) {
         run_fail_write(r, csv_path, errno ? errno : EIO);
     }
 }
@@ -309,24 +372,81 @@ static void remove_regular(const char *path)
 void mc_outcome_free(mc_outcome *o)
 {
     sink_free(&o->s);
+    free(o->row);
+}
+
+/* The run's row of results: its drawn values, its metrics, its envelope values (nan for a run
+ * that failed). A metric or envelope instant the rows cannot give fails the run, as a
+ * --stats-at instant does. */
+static void finish_row(const mc_args *a, const double *params, mc_outcome *r)
+{
+    const mc_sink *s = &r->s;
+    int w = a->n_vary + a->n_metrics + a->n_env * a->n_env_at;
+    double *m, *e;
+    char buf[1024];
+    r->row = malloc((size_t)w * sizeof *r->row + 1);
+    if (!r->row) {
+        run_fail(r, CLI_SIM_FAILED, "out of memory");
+        return;
+    }
+    memcpy(r->row, params, (size_t)a->n_vary * sizeof *params);
+    m = r->row + a->n_vary;
+    e = m + a->n_metrics;
+    for (int k = 0; k < a->n_metrics + a->n_env * a->n_env_at; k++) {
+        m[k] = NAN;
+    }
+    if (r->code != CLI_OK || !s->begun) {
+        return;
+    }
+    for (int k = 0; k < a->n_metrics; k++) {
+        if (s->mcol[k] < 0 ||
+            mc_metric_finish(&a->metrics[k], &s->mstate[k], &m[k], buf, sizeof buf) != 0) {
+            if (s->mcol[k] < 0) {
+                snprintf(buf, sizeof buf, "metric %s: the run logs no column '%s'",
+                         a->metrics[k].name, a->metrics[k].signal);
+            }
+            run_fail(r, CLI_BAD_INPUT, buf);
+            return;
+        }
+    }
+    for (int k = 0; k < a->n_env_at; k++) {
+        if (!s->egot[k]) {
+            snprintf(buf, sizeof buf,
+                     "the envelope instant %.17g is outside the run's output rows (the last at "
+                     "t = %.17g)",
+                     a->env_at[k], s->prev_t);
+            run_fail(r, CLI_BAD_INPUT, buf);
+            return;
+        }
+    }
+    for (int j = 0; j < a->n_env; j++) {
+        if (s->ecol[j] < 0) {
+            snprintf(buf, sizeof buf, "envelope: the run logs no column '%s'", a->env[j]);
+            run_fail(r, CLI_BAD_INPUT, buf);
+            return;
+        }
+    }
+    memcpy(e, s->eval, (size_t)a->n_env * (size_t)a->n_env_at * sizeof *e);
 }
 
 void mc_run_one(const mc_args *a, const lb_system *shared, lb_context *ctx, lb_model *m,
                 double *params, long i, mc_outcome *r)
 {
-    char *csv_path = run_path(a->dir, i, "csv");
+    char *csv_path = a->per_run ? run_path(a->dir, i, "csv") : NULL;
     lb_system *sys = NULL;
     lb_diag d;
     memset(r, 0, sizeof *r);
     snprintf(r->status, sizeof r->status, "ok");
     lb_diag_clear(&d);
-    if (!csv_path) {
+    if (a->per_run && !csv_path) {
         run_fail(r, CLI_SIM_FAILED, "out of memory");
     }
     if (shared) {
         r->compiled = 1;
         r->hash = lb_system_hash(shared);
-        simulate(shared, a, i, csv_path, &r->s, r);
+        if (r->code == CLI_OK) {
+            simulate(shared, a, i, csv_path, &r->s, r);
+        }
     } else {
         if (r->code != CLI_OK) {
             lb_mc_campaign_draw(&a->lc, i, params); /* for run_<i>.json */
@@ -341,10 +461,13 @@ void mc_run_one(const mc_args *a, const lb_system *shared, lb_context *ctx, lb_m
         }
         lb_system_destroy(sys);
     }
-    if (!r->started) {
+    if (!r->started && csv_path) {
         remove_regular(csv_path); /* a run that never began leaves no CSV, as limber run */
     }
     check_points(&r->s, a, r);
-    write_json(a, i, params, r);
+    finish_row(a, params, r);
+    if (a->per_run) {
+        write_json(a, i, params, r);
+    }
     free(csv_path);
 }

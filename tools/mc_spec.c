@@ -330,5 +330,75 @@ int mc_merge_campaign(mc_args *a)
         a->vary[a->n_vary++] = f->vary[k];
         memset(&f->vary[k], 0, sizeof f->vary[k]); /* a->vary owns it now */
     }
+    /* The file's metrics after the command line's, except those of a name it gives. */
+    for (int k = 0; k < f->n_metrics; k++) {
+        mc_metric *grown;
+        int j;
+        for (j = 0; j < a->n_metrics && strcmp(a->metrics[j].name, f->metrics[k].name) != 0; j++) {
+        }
+        if (j < a->n_metrics) {
+            continue;
+        }
+        grown = realloc(a->metrics, (size_t)(a->n_metrics + 1) * sizeof *grown);
+        if (!grown) {
+            fprintf(stderr, "limber mc: out of memory\n");
+            return CLI_BAD_INPUT;
+        }
+        a->metrics = grown;
+        a->metrics[a->n_metrics++] = f->metrics[k];
+        memset(&f->metrics[k], 0, sizeof f->metrics[k]); /* a->metrics owns it now */
+    }
+    if (a->n_env == 0 && f->n_env > 0) {
+        a->env = f->env;
+        a->n_env = f->n_env;
+        f->env = NULL;
+        f->n_env = 0;
+    }
+    a->env_step = isnan(a->env_step) ? f->env_step : a->env_step;
+    if (a->n_pct == 0 && f->n_pct > 0) {
+        a->pct = f->pct;
+        a->n_pct = f->n_pct;
+        f->pct = NULL;
+        f->n_pct = 0;
+    }
+    a->per_run = a->per_run >= 0 ? a->per_run : f->per_run;
     return f->n_corr > 0 ? merge_correlation(a) : CLI_OK;
+}
+
+int mc_check_metrics(mc_args *a)
+{
+    static const double default_pct[] = {5, 50, 95};
+    for (int k = 0; k < a->n_metrics; k++) {
+        const char *name = a->metrics[k].name;
+        int clash = strcmp(name, "run") == 0 || strcmp(name, "exit_code") == 0 ||
+                    strcmp(name, "status") == 0;
+        for (int j = 0; j < k; j++) {
+            clash |= strcmp(a->metrics[j].name, name) == 0;
+        }
+        for (int j = 0; j < a->n_vary; j++) {
+            clash |= strcmp(a->vary[j].name, name) == 0;
+        }
+        if (clash) {
+            fprintf(stderr,
+                    "limber mc: metric %s: the name is taken (by another metric, a dispersed "
+                    "parameter, or a column of runs_<I>of<K>.csv: run, exit_code, status)\n",
+                    name);
+            return CLI_BAD_INPUT;
+        }
+    }
+    if (!isnan(a->env_step) && !(a->env_step > 0)) {
+        fprintf(stderr, "limber mc: --envelope-step must be positive, got %.17g\n", a->env_step);
+        return CLI_BAD_INPUT;
+    }
+    if (a->n_pct == 0) {
+        a->pct = malloc(sizeof default_pct);
+        if (!a->pct) {
+            fprintf(stderr, "limber mc: out of memory\n");
+            return CLI_BAD_INPUT;
+        }
+        memcpy(a->pct, default_pct, sizeof default_pct);
+        a->n_pct = 3;
+    }
+    a->per_run = a->per_run > 0;
+    return CLI_OK;
 }

@@ -1,0 +1,3 @@
+<campaign runs="2">
+  <envelope signals="x[1]" step="-1"/>
+</campaign>

@@ -1,0 +1,3 @@
+<campaign runs="2">
+  <metric name="p" value="peak(x)"/>
+</campaign>

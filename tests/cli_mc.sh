@@ -87,7 +87,7 @@ for d in alone jobs split; do
         cmp -s "one/$f" "$d/$f" || bad "$d/$f differs from the one-machine campaign's"
     done
 done
-[ "$(ls alone | tr '\n' ' ')" = "run_3.csv run_3.json runs_3of8.csv summary_3of8.csv " ] ||
+[ "$(ls alone | tr "\n" " ")" = "journal_3of8.txt run_3.csv run_3.json runs_3of8.csv summary_3of8.csv " ] ||
     bad "--shard 3/8 wrote $(ls alone | tr '\n' ' ')"
 [ "$(ls split | grep -c '^run_.*\.csv$')" = 8 ] || bad "the 2-shard split did not write 8 runs"
 # The runs really differ (noise seed S + i, parameters drawn per run), and run 3's seed is 7 + 3.
@@ -251,7 +251,7 @@ XML
     --metric 'lo=min(x)' --metric 'mid=at(x,1.25)' --metric 'above=time_above(x,1)' \
     --metric 'r=rms(x,0,3)' --metric 'first=first_above(x,1)' --envelope x --percentiles 0,50,100 \
     -o ramp 2>/dev/null || bad "the metrics campaign failed"
-[ "$(ls ramp | tr '\n' ' ')" = "envelope_0of1.csv metrics_0of1.csv metrics_0of1.json runs_0of1.csv summary_0of1.csv " ] ||
+[ "$(ls ramp | tr "\n" " ")" = "envelope_0of1.csv journal_0of1.txt metrics_0of1.csv metrics_0of1.json runs_0of1.csv summary_0of1.csv " ] ||
     bad "without --per-run the campaign wrote $(ls ramp | tr '\n' ' ')"
 [ "$(head -n 1 ramp/runs_0of1.csv)" = "run,exit_code,K,peak,lo,mid,above,r,first,status" ] ||
     bad "the metrics' columns: $(head -n 1 ramp/runs_0of1.csv)"
@@ -314,6 +314,58 @@ expect 2 "limber mc: --percentiles: a percentile lies in [0, 100], got 101" \
 expect 1 "limber mc: run 0: metric p: at(x,9) is outside the run's output rows (the last at t = 4)" \
     mc ramp.xml --runs 1 --metric 'p=at(x,9)' -o late9
 [ -e nop ] && bad "a refused metric created its output folder"
+
+# ---- interrupted campaigns: SIGTERM writes the summary of the finished runs, --resume completes it
+# (a background job of a script ignores SIGINT, so SIGTERM stands for both here)
+cat >slow.xml <<'XML'
+<diagram schema="1" name="mc_slow">
+  <parameters><param name="K" value="1"/></parameters>
+  <simulation stop_time="500" solver="rk4" step="0.0002" output_step="1"/>
+  <block name="n" type="BandLimitedWhiteNoise"><param name="sample_time" value="0.1"/></block>
+  <block name="g" type="Gain"><param name="K" value="K"/></block>
+  <block name="x" type="Integrator"/>
+  <connect from="n.y" to="g.u"/>
+  <connect from="g.y" to="x.u"/>
+  <log signal="x.y" name="x"/>
+</diagram>
+XML
+slow=(mc slow.xml --runs 5 --vary 'K=normal(1,0.1)' --metric 'p=max_abs(x)' --envelope x
+    --envelope-step 100 -q)
+"$limber" "${slow[@]}" -o cut 2>cut.err &
+pid=$!
+n=0
+for ((k = 0; k < 600 && n < 1; k++)); do
+    sleep 0.1
+    n=$(grep -c '^R' cut/journal_0of1.txt 2>/dev/null)
+    n=${n:-0}
+done
+kill -TERM "$pid"
+wait "$pid"
+rc=$?
+done_runs=$(grep -c '^R' cut/journal_0of1.txt)
+if [ "$done_runs" -lt 5 ]; then
+    [ "$rc" = 143 ] || bad "an interrupted campaign exits with $rc, not 143"
+    grep -q "^limber mc: interrupted by SIGTERM: $done_runs of 5 runs finished, the summary is of those; --resume completes the campaign$" cut.err ||
+        bad "the interrupted campaign says: $(cat cut.err)"
+    [ "$(wc -l <cut/runs_0of1.csv)" = $((done_runs + 1)) ] ||
+        bad "the interrupted campaign's table has not its $done_runs finished runs"
+    grep -q "^x,500,$done_runs," cut/summary_0of1.csv || bad "the interrupted summary: $(sed -n 2p cut/summary_0of1.csv)"
+else
+    echo "note: the campaign ended before SIGTERM came; only --resume of a complete journal is checked"
+fi
+# A line cut short by a crash is not a finished run: --resume drops it and runs that run again.
+printf 'R 4 0 1 1 0x1p+0 1 0x1p+0' >>cut/journal_0of1.txt
+"$limber" "${slow[@]}" -o cut --resume 2>/dev/null || bad "--resume failed"
+"$limber" "${slow[@]}" -o whole 2>/dev/null || bad "the uninterrupted campaign failed"
+for f in summary_0of1.csv runs_0of1.csv metrics_0of1.csv metrics_0of1.json envelope_0of1.csv; do
+    cmp -s "whole/$f" "cut/$f" || bad "interrupted and resumed: $f differs from the uninterrupted campaign's"
+done
+[ "$(grep -c '^R' cut/journal_0of1.txt)" = 5 ] || bad "the resumed journal has not 5 runs"
+# The journal belongs to its campaign; none, or another's, is refused.
+expect 2 "limber mc: --resume: 'cut/journal_0of1.txt' is the journal of another campaign (its first line: $(head -n 1 cut/journal_0of1.txt)); give the command line it was started with" \
+    mc slow.xml --runs 6 --vary 'K=normal(1,0.1)' --metric 'p=max_abs(x)' --envelope x --envelope-step 100 -q -o cut --resume
+expect 2 "limber mc: --resume: cannot read 'fresh/journal_0of1.txt': No such file or directory" \
+    mc gain.xml --runs 2 -o fresh --resume
 
 # ---- compile once: without --vary every run shares one compiled system -------------------------
 # Runs differ only by their noise seed. One thread and three threads on the one shared system give

@@ -123,5 +123,9 @@ rc=$?
 [ "$(echo "$msg" | grep -c "unknown distribution 'gauss'")" = 1 ] ||
     bad "the bad --vary is not said exactly once: $msg"
 [ -e nope ] && bad "a refused campaign created its output folder"
+msg=$("${mpi[@]}" -n 2 "$limber" mc det.xml --runs 4 -o serial --resume 2>&1 >/dev/null)
+rc=$?
+[ "$rc" = 2 ] && [ "$(echo "$msg" | head -n 1)" = "limber mc: --resume runs without mpirun (rank 0 keeps no journal of the other ranks' runs)" ] ||
+    bad "--resume under mpirun (exit $rc): $msg"
 
 exit $fail

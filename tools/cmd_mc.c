@@ -165,6 +165,9 @@ static const cli_opt mc_opts[] = {
     {.name = "output", .letter = 'o', .kind = CLI_STRING, .metavar = "DIR", .offset = MC(dir),
      .help = "output folder (default mc), created when missing:\n"
              "summary_<I>of<K>.csv, runs_<I>of<K>.csv, ..."},
+    {.name = "resume", .kind = CLI_FLAG, .offset = MC(resume),
+     .help = "complete an interrupted campaign: the runs its journal\n"
+             "(DIR/journal_<I>of<K>.txt) lacks; give the same options"},
     {.name = "per-run", .kind = CLI_FLAG, .offset = MC(per_run),
      .help = "also write every run's rows and record: run_<i>.csv, run_<i>.json"},
     {.name = "metric", .kind = CLI_CUSTOM, .metavar = "NAME=KIND(SIGNAL,...)", .parse = add_metric,
@@ -584,6 +587,11 @@ static int prepare(int argc, char **argv, mc_args *a)
     int rc = parse_args(argc, argv, a);
     if (rc == CLI_OK) {
         rc = shard_from_slurm(a);
+    }
+    if (rc == CLI_OK && a->resume && a->mpi.on) {
+        fprintf(stderr, "limber mc: --resume runs without mpirun (rank 0 keeps no journal of the "
+                        "other ranks' runs)\n");
+        rc = CLI_BAD_INPUT;
     }
     if (rc == CLI_OK) {
         rc = validate(a);

@@ -130,6 +130,7 @@ typedef struct mc_args {
     double *env_at;   /* the envelope's instants, set before the runs */
     int n_env_at;
     int per_run;    /* --per-run: write run_<i>.csv and run_<i>.json */
+    int resume;     /* --resume: complete the campaign of the journal in DIR */
     mc_mpi mpi;
 } mc_args;
 
@@ -170,6 +171,7 @@ typedef struct mc_sink {
     double *val; /* n_pts rows of n_values */
     unsigned char *got;
     int oom;
+    int interrupted; /* the sink stopped the run for a signal */
     mc_metric_state *mstate; /* per metric */
     int *mcol;               /* per metric: its column, -1 when the run lacks it */
     int *ecol;               /* per envelope signal: its column */
@@ -188,6 +190,7 @@ typedef struct mc_outcome {
     char status[2048]; /* "ok", or the first error */
     mc_sink s;
     double *row; /* the results row: drawn values, metrics, envelope values */
+    int interrupted; /* stopped by SIGINT, SIGTERM or SIGHUP: not a finished run */
 } mc_outcome;
 
 /* Run i, with the shared system when there is one (else compiled from m in ctx, with params as
@@ -235,6 +238,24 @@ int mc_results_unpack(mc_results *r, const unsigned char *buf, size_t n);
 /* Write summary_<I>of<K>.csv and runs_<I>of<K>.csv and the last line on stderr; the exit
  * code of the campaign of n_runs runs. */
 int mc_results_write(mc_results *r, const mc_args *a, long n_runs);
+
+/* ---- tools/mc_journal.c: finished runs, committed one line each, for --resume ---- */
+
+typedef struct mc_journal {
+    int fd; /* -1: none */
+    int failed;
+    long n_replayed; /* runs read back by --resume */
+    long good_end;   /* the end of its last complete line */
+} mc_journal;
+
+/* Open DIR/journal_<I>of<K>.txt: anew, or with resume read back into r (done[pos] set for each
+ * run it holds; a run's position pos = (i - I) / K). CLI_OK, or the exit code (printed). */
+int mc_journal_open(mc_journal *j, const mc_args *a, int resume, mc_results *r,
+                    unsigned char *done, long n_runs);
+/* Commit run i (after mc_results_add; cols_new: r's columns were fixed by this run). */
+void mc_journal_add(mc_journal *j, long i, const mc_outcome *o, const mc_results *r, int cols_new);
+/* 0, or -1 when a line could not be written. */
+int mc_journal_close(mc_journal *j);
 
 /* ---- tools/mc_report.c ---- */
 

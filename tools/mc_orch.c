@@ -27,6 +27,8 @@ typedef struct mc_campaign {
     int q_finished;       /* remote: rank 0 has no more runs */
     int n_waiting, n_alive; /* workers waiting for a block; workers still running */
     mc_results res;
+    mc_journal journal;  /* without MPI: every finished run, for --resume */
+    unsigned char *done; /* per position: the journal already holds the run */
     /* Without --vary every run simulates the same compiled system (only the noise seed differs):
      * it is compiled once, before the workers start, and shared by all of them (a compiled
      * system is immutable, so threads may run it at once). */
@@ -36,12 +38,18 @@ typedef struct mc_campaign {
 
 static void record(mc_campaign *c, long i, mc_outcome *o)
 {
+    int had_cols;
+    if (o->interrupted) {
+        return; /* not finished: --resume runs it again */
+    }
     pthread_mutex_lock(&c->lock);
     if (o->code != CLI_OK) {
         cli_progress_clear(&c->progress);
         fprintf(stderr, "limber mc: run %ld: %s\n", i, o->status);
     }
+    had_cols = c->res.cols != NULL;
     mc_results_add(&c->res, i, o);
+    mc_journal_add(&c->journal, i, o, &c->res, !had_cols && c->res.cols != NULL);
     cli_progress_runs(&c->progress, c->res.n_ok + c->res.n_failed, c->res.n_failed, c->n_runs);
     pthread_mutex_unlock(&c->lock);
 }
@@ -56,7 +64,12 @@ static long next_run(mc_campaign *c)
 {
     long i = -1;
     pthread_mutex_lock(&c->lock);
-    if (!c->remote) {
+    if (cli_csv_signal() != 0) {
+        i = -1; /* interrupted: no more runs start */
+    } else if (!c->remote) {
+        while (c->done && c->next < c->n_runs && c->done[c->next]) {
+            c->next++; /* finished before the campaign was interrupted (--resume) */
+        }
         if (c->next < c->n_runs) {
             i = run_at(c, c->next++);
         }
@@ -81,7 +94,7 @@ static long grant(void *user, long *start)
     mc_campaign *c = user;
     long left, count;
     pthread_mutex_lock(&c->lock);
-    left = c->n_runs - c->next;
+    left = cli_csv_signal() != 0 ? 0 : c->n_runs - c->next;
     count = left / (2L * c->a->mpi.size * c->a->jobs);
     count = count < 1 ? (left > 0) : count;
     *start = c->next;
@@ -123,13 +136,14 @@ static void *worker_main(void *arg)
 static void feed(mc_campaign *c)
 {
     const mc_mpi *mpi = &c->a->mpi;
+    int told_done = 0;
     pthread_mutex_lock(&c->lock);
     for (;;) {
         long start = 0, count;
         while (c->n_alive > 0 && !(c->n_waiting > 0 && c->q_next >= c->q_end)) {
             pthread_cond_wait(&c->need, &c->lock);
         }
-        if (c->n_alive == 0) {
+        if (c->n_alive == 0 || cli_csv_signal() != 0) {
             break;
         }
         pthread_mutex_unlock(&c->lock);
@@ -137,15 +151,17 @@ static void feed(mc_campaign *c)
         pthread_mutex_lock(&c->lock);
         c->q_next = start;
         c->q_end = start + count;
-        c->q_finished = count == 0;
+        told_done = count == 0;
         pthread_cond_broadcast(&c->have);
-        if (c->q_finished) {
+        if (told_done) {
             break;
         }
     }
+    c->q_finished = 1; /* the workers waiting for a block stop waiting */
+    pthread_cond_broadcast(&c->have);
     pthread_mutex_unlock(&c->lock);
-    if (!c->q_finished) {
-        mc_mpi_leave(mpi); /* every worker failed to start: rank 0 gives its runs to others */
+    if (!told_done) {
+        mc_mpi_leave(mpi); /* the workers are gone (or a signal came): rank 0 gives the rest to others */
     }
 }
 
@@ -232,6 +248,20 @@ int mc_campaign_run(const mc_args *a)
     c.n_runs = a->shard < a->runs ? (a->runs - a->shard + a->n_shards - 1) / a->n_shards : 0;
     c.remote = a->mpi.rank > 0;
     mc_results_init(&c.res, a);
+    c.journal.fd = -1;
+    /* SIGINT, SIGTERM and SIGHUP stop the campaign: the runs in flight stop at their next row,
+     * no new run starts, and the summary of the finished runs is written. */
+    cli_csv_stop_on_signal();
+    if (a->mpi.size == 1 && c.n_runs > 0) {
+        c.done = calloc((size_t)c.n_runs, 1);
+        rc = c.done ? mc_journal_open(&c.journal, a, a->resume, &c.res, c.done, c.n_runs)
+                    : CLI_SIM_FAILED;
+        if (rc != CLI_OK) {
+            free(c.done);
+            mc_results_free(&c.res);
+            return rc;
+        }
+    }
     if (pthread_mutex_init(&c.lock, NULL) != 0 || pthread_cond_init(&c.have, NULL) != 0 ||
         pthread_cond_init(&c.need, NULL) != 0) {
         fprintf(stderr, "limber mc: cannot create a mutex\n");
@@ -255,6 +285,11 @@ int mc_campaign_run(const mc_args *a)
         if (a->mpi.size > 1) {
             rc = gather(&c);
         }
+        if (mc_journal_close(&c.journal) != 0) {
+            fprintf(stderr, "limber mc: the journal could not be written: --resume would run "
+                            "some finished runs again\n");
+            rc = CLI_SIM_FAILED;
+        }
         if (a->mpi.rank == 0) {
             int wrc = mc_results_write(&c.res, a, c.n_runs);
             rc = rc != CLI_OK && wrc == CLI_OK ? rc : wrc;
@@ -267,5 +302,6 @@ int mc_campaign_run(const mc_args *a)
     pthread_cond_destroy(&c.need);
     pthread_mutex_destroy(&c.lock);
     mc_results_free(&c.res);
+    free(c.done);
     return rc;
 }

@@ -7,6 +7,7 @@
  */
 #include <errno.h>
 #include <math.h>
+#include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -446,6 +447,14 @@ int mc_results_write(mc_results *r, const mc_args *a, long n_runs)
             r->n_compiles == 1 ? "" : "s", ranks, path);
     free(path);
     free(table);
+    if (cli_csv_signal() != 0) {
+        int sig = cli_csv_signal();
+        fprintf(stderr,
+                "limber mc: interrupted by %s: %ld of %ld runs finished, the summary is of "
+                "those; --resume completes the campaign\n",
+                sig == SIGINT ? "SIGINT" : sig == SIGTERM ? "SIGTERM" : "SIGHUP", done, n_runs);
+        return 128 + sig;
+    }
     if (done < n_runs) {
         fprintf(stderr, "limber mc: %ld runs could not be started\n", n_runs - done);
         return CLI_SIM_FAILED;

@@ -151,7 +151,12 @@ static int sink_row(void *user, double t, const double *v, int n)
 {
     mc_sink *s = user;
     const mc_args *a = s->a;
+    if (cli_csv_signal() != 0) {
+        s->interrupted = 1; /* SIGINT, SIGTERM or SIGHUP: the campaign stops, this run with it */
+        return -1;
+    }
     if (s->file && s->out.row(s->out.user, t, v, n) != 0) {
+        s->interrupted = cli_csv_signal() != 0;
         return -1;
     }
     sample(s->at, s->n_at, s->got, s->val, NULL, n, t, v, s);
@@ -238,7 +243,10 @@ static void simulate(const lb_system *sys, const mc_args *a, long i, const char 
         cli_csv_flush(&s->csv); /* the rows still buffered; a failure sets csv.failed */
     }
     r->started = s->begun;
-    if (f && s->csv.failed) {
+    r->interrupted = s->interrupted;
+    if (r->interrupted) {
+        run_fail(r, CLI_SIM_FAILED, "interrupted");
+    } else if (f && s->csv.failed) {
         run_fail_write(r, csv_path, s->csv.err);
     } else if (s->oom) {
         run_fail(r, CLI_SIM_FAILED, "out of memory");
@@ -466,7 +474,7 @@ void mc_run_one(const mc_args *a, const lb_system *shared, lb_context *ctx, lb_m
     }
     check_points(&r->s, a, r);
     finish_row(a, params, r);
-    if (a->per_run) {
+    if (a->per_run && !r->interrupted) {
         write_json(a, i, params, r);
     }
     free(csv_path);

@@ -5,7 +5,8 @@
  * binary runs its threads as always without mpirun.
  *
  * The protocol is small. Rank 0 hands out blocks of run positions on request (its main thread
- * serves, polling with short sleeps so that it does not spin a core its own workers need);
+ * serves, polling with sleeps that grow from 0.1 to 5 ms, so that it does not spin a core its
+ * own workers need);
  * a rank asks for the next block when its workers have run the last one, and a block of 0
  * runs tells it the campaign is done. At the end every rank sends rank 0 its results as one
  * message of bytes (tools/mc_orch.c packs them): the ranks run the same binary, so the bytes
@@ -36,22 +37,27 @@ static int launched(void)
     return 0;
 }
 
-static void nap(void)
+/* Sleep us microseconds. */
+static void nap(long us)
 {
-    struct timespec ts = {0, 200000}; /* 0.2 ms: a reply waits at most this long */
+    struct timespec ts = {us / 1000000, (us % 1000000) * 1000};
     nanosleep(&ts, NULL);
 }
 
-/* Wait for a message from `from` with `tag` without spinning a core. */
+/* Wait for a message from `from` with `tag` without spinning a core: polls 0.1 ms apart at
+ * first, then twice as far apart each time up to 5 ms (a request waits at most that long; an
+ * idle rank 0 wakes 200 times a second, not 10000). */
 static void wait_for(int from, int tag, MPI_Status *st)
 {
     int flag = 0;
+    long us = 100;
     for (;;) {
         MPI_Iprobe(from, tag, MPI_COMM_WORLD, &flag, st);
         if (flag) {
             return;
         }
-        nap();
+        nap(us);
+        us = us < 5000 ? 2 * us : 5000;
     }
 }
 

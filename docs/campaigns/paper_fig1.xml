@@ -4,7 +4,8 @@
      How to run it: docs/montecarlo.md.
      The dispersions are illustrative (about 1-3 % on the structure, 2 % on thrust), not a
      vehicle's data. -->
-<campaign schema="1" runs="200" seed="2026" jobs="2" output="fig1_mc" stats_at="5 10 20">
+<campaign schema="1" runs="200" seed="2026" jobs="2" output="fig1_mc" stats_at="5 10 20"
+          percentiles="1 5 50 95 99">
   <!-- 33 t nominal (M0 = 11 m_st), 1 % sd -->
   <vary name="M0" dist="normal" mu="33000" sigma="330"/>
   <!-- 2.97e6 kg m^2 nominal (the diagram's Iyy, e^14.904), log-normal: always positive, 3 % sd -->
@@ -22,4 +23,16 @@
   <!-- the gust intensity: one of three turbulence levels, the middle one most likely -->
   <vary name="sigma_v" dist="discrete" values="1.5 3 6" weights="1 2 1"/>
   <simulation stop_time="20"/>
+  <!-- per-run metrics: the attitude and angle-of-attack peaks, the actuator's use of its
+       0.1 rad travel, the rise of the 0.005 rad pitch step commanded at 5 s, the attitude
+       error after it, and the aerodynamic pitching moment's peak -->
+  <metric name="theta_peak" value="max_abs(theta)"/>
+  <metric name="alpha_peak" value="max_abs(alpha)"/>
+  <metric name="delta_peak" value="max_abs(delta)"/>
+  <metric name="delta_near_stop" value="time_above(delta, 0.09)"/>
+  <metric name="rise" value="first_above(theta, 0.0045)"/>
+  <metric name="theta_rms_late" value="rms(theta, 10, 20)"/>
+  <metric name="My_aero_peak" value="max_abs(My_aero)"/>
+  <!-- percentile bands of the attitude, the angle of attack and the deflection, every 0.1 s -->
+  <envelope signals="theta alpha delta" step="0.1"/>
 </campaign>

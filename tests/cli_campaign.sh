@@ -144,7 +144,7 @@ msg=$("$limber" mc "$src/diagrams/paper_fig1.xml" --campaign "$src/docs/campaign
 echo "$msg" | grep -q '^limber mc: shard 0/1: 2 runs, 2 ok, 0 failed, 2 compiled systems; ' ||
     bad "the Fig. 1 campaign: $msg"
 grep -q '"params": {"M0": ' fig1/run_1.json || bad "the Fig. 1 campaign's run_1.json has no drawn M0"
-[ "$(cut -d, -f1 fig1/metrics_0of1.csv | tr '\n' ' ')" = "metric theta_peak alpha_peak delta_peak delta_near_stop rise theta_rms_late My_aero_peak " ] ||
+[ "$(cut -d, -f1 fig1/metrics_0of1.csv | tr '\n' ' ')" = "metric theta_peak alpha_peak delta_peak delta_near_stop t_4p5mrad theta_rms_late My_aero_peak " ] ||
     bad "the Fig. 1 campaign's metrics: $(cut -d, -f1 fig1/metrics_0of1.csv | tr '\n' ' ')"
 [ "$(wc -l <fig1/envelope_0of1.csv)" = 202 ] || bad "the Fig. 1 envelope has not 201 instants"
 

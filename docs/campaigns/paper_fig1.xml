@@ -24,13 +24,14 @@
   <vary name="sigma_v" dist="discrete" values="1.5 3 6" weights="1 2 1"/>
   <simulation stop_time="20"/>
   <!-- per-run metrics: the attitude and angle-of-attack peaks, the actuator's use of its
-       0.1 rad travel, the rise of the 0.005 rad pitch step commanded at 5 s, the attitude
+       0.1 rad travel, when the attitude first passes 0.0045 rad (90 % of the 0.005 rad step
+       commanded at 5 s; a strong steady wind gets there before the step), the attitude
        error after it, and the aerodynamic pitching moment's peak -->
   <metric name="theta_peak" value="max_abs(theta)"/>
   <metric name="alpha_peak" value="max_abs(alpha)"/>
   <metric name="delta_peak" value="max_abs(delta)"/>
   <metric name="delta_near_stop" value="time_above(delta, 0.09)"/>
-  <metric name="rise" value="first_above(theta, 0.0045)"/>
+  <metric name="t_4p5mrad" value="first_above(theta, 0.0045)"/>
   <metric name="theta_rms_late" value="rms(theta, 10, 20)"/>
   <metric name="My_aero_peak" value="max_abs(My_aero)"/>
   <!-- percentile bands of the attitude, the angle of attack and the deflection, every 0.1 s -->

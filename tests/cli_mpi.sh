@@ -16,6 +16,11 @@ tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 cd "$tmp" || exit 1
 fail=0
+# OpenMPI keeps allocations to the end of the process (MPI_Finalize frees few of them, in
+# libmpi and in the components it loads, whose frames LeakSanitizer cannot name), so under the
+# sanitizer preset leak checking is off for the ranks; limber's own allocations on these paths
+# are checked without MPI by cli_mc.sh and cli_campaign.sh.
+export ASAN_OPTIONS="${ASAN_OPTIONS:+$ASAN_OPTIONS:}detect_leaks=0"
 # Shared memory only: no network probing on a CI machine.
 mpi=(mpirun --allow-run-as-root --oversubscribe --mca btl self,vader)
 

@@ -113,7 +113,7 @@ fi
 
 # 6. limber mc: SIGINT while two threads write their runs' CSVs; every CSV left is complete.
 checks=$((checks + 1))
-"$limber" mc "$tmp/long.xml" --runs 4 --jobs 2 -o "$tmp/mc" --solver rk4 --step 1e-5 \
+"$limber" mc "$tmp/long.xml" --runs 4 --jobs 2 --per-run -o "$tmp/mc" --solver rk4 --step 1e-5 \
     --output-step 1e-5 --stop-time 1e4 2>/dev/null &
 pid=$!
 sleep 1.5

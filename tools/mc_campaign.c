@@ -15,7 +15,7 @@
 #include <string.h>
 
 #include "tools/cli.h"
-#include "tools/mc_campaign.h"
+#include "tools/mc.h"
 
 #define MAX_BYTES (16u << 20)
 
@@ -234,7 +234,7 @@ static int is_name(const char *s)
 }
 
 /* The distribution's text as --vary would take it, for run_<i>.json. */
-static void dist_text(const mc_dist *d, const char *kind, char *buf, size_t size)
+static void dist_text(const lb_mc_dist *d, const char *kind, char *buf, size_t size)
 {
     size_t len = (size_t)snprintf(buf, size, "%s(", kind);
     for (int k = 0; k < d->n && len < size; k++) {
@@ -253,7 +253,7 @@ static void dist_text(const mc_dist *d, const char *kind, char *buf, size_t size
 
 /* The numbers of a distribution with fixed arguments: the attributes of names after "name" and
  * "dist", each required, into d->v in that order. */
-static int fixed_numbers(const reader *R, xmlNodePtr n, const char *const *names, mc_dist *d)
+static int fixed_numbers(const reader *R, xmlNodePtr n, const char *const *names, lb_mc_dist *d)
 {
     int k = 0, rc = check_attrs(R, n, names);
     while (names[2 + k]) {
@@ -279,7 +279,7 @@ static int read_vary(const reader *R, xmlNodePtr n, mc_campaign_file *f)
     static const char *const a_trunc[] = {"name", "dist", "mu", "sigma", "a", "b", NULL};
     static const char *const a_list[] = {"name", "dist", "values", NULL};
     static const char *const a_discrete[] = {"name", "dist", "values", "weights", NULL};
-    mc_param *p, *grown = realloc(f->vary, (size_t)(f->n_vary + 1) * sizeof *grown);
+    lb_mc_param *p, *grown = realloc(f->vary, (size_t)(f->n_vary + 1) * sizeof *grown);
     char *kind = NULL, err[512], text[4096], loc[1200];
     int rc, bad;
     if (!grown) {
@@ -301,7 +301,7 @@ static int read_vary(const reader *R, xmlNodePtr n, mc_campaign_file *f)
     if (rc == CLI_OK) {
         rc = string_attr(R, n, "dist", &kind);
     }
-    if (rc == CLI_OK && !mc_dist_kind_of(kind, strlen(kind), &p->d.kind)) {
+    if (rc == CLI_OK && !lb_mc_dist_kind_of(kind, strlen(kind), &p->d.kind)) {
         const char *hint = cli_suggest(kind, kinds, 6);
         rc = fail(R, n, "dist", "unknown distribution '%s'%s%s%s; use normal, uniform, list, "
                                 "truncnormal, lognormal or discrete",
@@ -309,21 +309,21 @@ static int read_vary(const reader *R, xmlNodePtr n, mc_campaign_file *f)
     }
     if (rc == CLI_OK) {
         switch (p->d.kind) {
-        case MC_DIST_NORMAL:
-        case MC_DIST_LOGNORMAL:
+        case LB_MC_DIST_NORMAL:
+        case LB_MC_DIST_LOGNORMAL:
             rc = fixed_numbers(R, n, a_mu_sigma, &p->d);
             break;
-        case MC_DIST_UNIFORM:
+        case LB_MC_DIST_UNIFORM:
             rc = fixed_numbers(R, n, a_ab, &p->d);
             break;
-        case MC_DIST_TRUNCNORMAL:
+        case LB_MC_DIST_TRUNCNORMAL:
             rc = fixed_numbers(R, n, a_trunc, &p->d);
             break;
-        case MC_DIST_LIST:
+        case LB_MC_DIST_LIST:
             rc = check_attrs(R, n, a_list);
             rc = rc ? rc : numbers_attr(R, n, "values", &p->d.v, &p->d.n);
             break;
-        case MC_DIST_DISCRETE: {
+        case LB_MC_DIST_DISCRETE: {
             char *w = attr(n, "weights");
             rc = check_attrs(R, n, a_discrete);
             rc = rc ? rc : numbers_attr(R, n, "values", &p->d.v, &p->d.n);
@@ -342,7 +342,7 @@ static int read_vary(const reader *R, xmlNodePtr n, mc_campaign_file *f)
             rc = fail(R, n, NULL, "out of memory");
         }
     }
-    if (rc == CLI_OK && (bad = mc_dist_check(&p->d, err, sizeof err)) != 0) {
+    if (rc == CLI_OK && (bad = lb_mc_dist_check(&p->d, err, sizeof err)) != 0) {
         rc = fail(R, n, NULL, "%s: %s", p->name, err);
     }
     if (rc == CLI_OK) {
@@ -397,9 +397,9 @@ static int read_correlation(const reader *R, xmlNodePtr n, mc_campaign_file *f)
     if (rc != CLI_OK) {
         return rc;
     }
-    if (f->n_corr < 2 || f->n_corr > MC_CORR_MAX) {
+    if (f->n_corr < 2 || f->n_corr > LB_MC_CORR_MAX) {
         return fail(R, n, "names", "a correlation needs 2 to %d parameter names, got %d",
-                    MC_CORR_MAX, f->n_corr);
+                    LB_MC_CORR_MAX, f->n_corr);
     }
     f->corr = calloc((size_t)f->n_corr * (size_t)f->n_corr, sizeof *f->corr);
     if (!f->corr) {
@@ -545,12 +545,77 @@ static int read_simulation(const reader *R, xmlNodePtr n, mc_campaign_file *f)
     return rc;
 }
 
+/* <metric name="peak" value="max_abs(theta)"/>: as --metric peak=max_abs(theta). */
+static int read_metric(const reader *R, xmlNodePtr n, mc_campaign_file *f)
+{
+    static const char *const allowed[] = {"name", "value", NULL};
+    char *name = NULL, *value = NULL, *text = NULL, loc[512];
+    mc_metric *grown;
+    int rc = check_attrs(R, n, allowed);
+    rc = rc ? rc : string_attr(R, n, "name", &name);
+    rc = rc ? rc : string_attr(R, n, "value", &value);
+    if (rc == CLI_OK) {
+        size_t len = strlen(name) + strlen(value) + 2;
+        text = malloc(len);
+        grown = realloc(f->metrics, (size_t)(f->n_metrics + 1) * sizeof *grown);
+        if (!text || !grown) {
+            rc = fail(R, n, NULL, "out of memory");
+        } else {
+            f->metrics = grown;
+            snprintf(text, len, "%s=%s", name, value);
+            where(R, n, NULL, loc, sizeof loc);
+            rc = mc_metric_parse(&f->metrics[f->n_metrics], text, loc);
+            f->n_metrics++; /* freed by mc_campaign_free even when it failed */
+        }
+    }
+    free(name);
+    free(value);
+    free(text);
+    return rc;
+}
+
+/* <envelope signals="theta q" step="0.05"/>: as --envelope theta,q --envelope-step 0.05. */
+static int read_envelope(const reader *R, xmlNodePtr n, mc_campaign_file *f)
+{
+    static const char *const allowed[] = {"signals", "step", NULL};
+    char *list = NULL;
+    double x;
+    int rc = check_attrs(R, n, allowed), got;
+    rc = rc ? rc : string_attr(R, n, "signals", &list);
+    for (char *tok = list ? strtok(list, " \t\n,") : NULL; rc == CLI_OK && tok;
+         tok = strtok(NULL, " \t\n,")) {
+        char **grown = realloc(f->env, (size_t)(f->n_env + 1) * sizeof *grown);
+        if (!grown || !(grown[f->n_env] = strdup(tok))) {
+            if (grown) {
+                f->env = grown;
+            }
+            rc = fail(R, n, NULL, "out of memory");
+            break;
+        }
+        f->env = grown;
+        f->n_env++;
+    }
+    if (rc == CLI_OK && f->n_env == 0) {
+        rc = fail(R, n, "signals", "an envelope needs at least one signal");
+    }
+    if (rc == CLI_OK && (got = number_attr(R, n, "step", &x, 0)) != 1) {
+        rc = got;
+        if (rc == CLI_OK && !(x > 0)) {
+            rc = fail(R, n, "step", "the envelope step must be positive, got %.17g", x);
+        }
+        f->env_step = x;
+    }
+    free(list);
+    return rc;
+}
+
 static int read_root(const reader *R, xmlNodePtr root, mc_campaign_file *f)
 {
-    static const char *const allowed[] = {"schema", "runs", "seed", "jobs", "output", "stats_at",
-                                          NULL};
+    static const char *const allowed[] = {"schema",      "runs",      "seed",
+                                          "jobs",        "output",    "stats_at",
+                                          "percentiles", "per_run", NULL};
     static const char *const children[] = {"vary", "correlation", "set", "log", "simulation",
-                                           NULL};
+                                           "metric", "envelope", NULL};
     double x;
     char *s;
     int rc, got;
@@ -585,6 +650,27 @@ static int read_root(const reader *R, xmlNodePtr root, mc_campaign_file *f)
             rc = fail(R, root, "stats_at", "stats_at needs at least one time");
         }
     }
+    if (rc == CLI_OK && xmlHasProp(root, (const xmlChar *)"percentiles")) {
+        rc = numbers_attr(R, root, "percentiles", &f->pct, &f->n_pct);
+        for (int k = 0; rc == CLI_OK && k < f->n_pct; k++) {
+            if (!(f->pct[k] >= 0 && f->pct[k] <= 100)) {
+                rc = fail(R, root, "percentiles", "a percentile lies in [0, 100], got %.17g",
+                          f->pct[k]);
+            }
+        }
+        if (rc == CLI_OK && f->n_pct == 0) {
+            rc = fail(R, root, "percentiles", "percentiles needs at least one number");
+        }
+    }
+    s = rc == CLI_OK ? attr(root, "per_run") : NULL;
+    if (s) {
+        if (strcmp(s, "on") == 0 || strcmp(s, "off") == 0) {
+            f->per_run = s[1] == 'n' ? 1 : 0;
+        } else {
+            rc = fail(R, root, "per_run", "per_run must be on or off, got '%s'", s);
+        }
+        xmlFree(s);
+    }
     for (xmlNodePtr c = root->children; c && rc == CLI_OK; c = c->next) {
         const char *name = (const char *)c->name, *hint;
         if (c->type == XML_TEXT_NODE) {
@@ -606,10 +692,15 @@ static int read_root(const reader *R, xmlNodePtr root, mc_campaign_file *f)
             rc = read_edit(R, c, f, name[0] == 's');
         } else if (strcmp(name, "simulation") == 0) {
             rc = read_simulation(R, c, f);
+        } else if (strcmp(name, "metric") == 0) {
+            rc = read_metric(R, c, f);
+        } else if (strcmp(name, "envelope") == 0) {
+            rc = read_envelope(R, c, f);
         } else {
-            hint = cli_suggest(name, children, 5);
+            hint = cli_suggest(name, children, 7);
             rc = fail(R, c, NULL, "unknown element <%s> in <campaign>%s%s%s; it holds <vary>, "
-                                  "<correlation>, <set>, <log> and <simulation>",
+                                  "<correlation>, <set>, <log>, <simulation>, <metric> and "
+                                  "<envelope>",
                       name, hint ? " (did you mean <" : "", hint ? hint : "", hint ? ">?)" : "");
         }
     }
@@ -622,18 +713,18 @@ static int read_root(const reader *R, xmlNodePtr root, mc_campaign_file *f)
             fprintf(stderr, "%s: error: the correlation names '%s', which no <vary> disperses\n",
                     f->corr_where, f->corr_names[k]);
             rc = CLI_BAD_INPUT;
-        } else if (!mc_dist_is_normal_family(f->vary[j].d.kind)) {
+        } else if (!lb_mc_dist_is_normal_family(f->vary[j].d.kind)) {
             fprintf(stderr,
                     "%s: error: '%s' is correlated but drawn from %s; a correlation mixes normal "
                     "and lognormal parameters only\n",
-                    f->corr_where, f->corr_names[k], mc_dist_form(f->vary[j].d.kind));
+                    f->corr_where, f->corr_names[k], lb_mc_dist_form(f->vary[j].d.kind));
             rc = CLI_BAD_INPUT;
         }
     }
     if (rc == CLI_OK && f->n_corr > 0) {
         char err[512];
         double *L = malloc((size_t)f->n_corr * (size_t)f->n_corr * sizeof *L);
-        if (!L || mc_corr_factor(f->n_corr, f->corr, L, err, sizeof err) != 0) {
+        if (!L || lb_mc_corr_factor(f->n_corr, f->corr, L, err, sizeof err) != 0) {
             fprintf(stderr, "%s: error: %s\n", f->corr_where, L ? err : "out of memory");
             rc = CLI_BAD_INPUT;
         }
@@ -705,6 +796,8 @@ int mc_campaign_read(const char *path, mc_campaign_file *f)
     memset(f, 0, sizeof *f);
     memset(&R, 0, sizeof R);
     f->seed = NAN;
+    f->env_step = NAN;
+    f->per_run = -1;
     lb_sim_options_init(&f->sim);
     f->sim.seed = -1;
     R.file = path;
@@ -742,7 +835,7 @@ void mc_campaign_free(mc_campaign_file *f)
     for (int k = 0; k < f->n_vary; k++) {
         free(f->vary[k].name);
         free(f->vary[k].where);
-        mc_dist_free(&f->vary[k].d);
+        lb_mc_dist_free(&f->vary[k].d);
     }
     free(f->vary);
     for (int k = 0; k < f->n_corr; k++) {
@@ -751,6 +844,12 @@ void mc_campaign_free(mc_campaign_file *f)
     free(f->corr_names);
     free(f->corr);
     free(f->corr_where);
+    for (int k = 0; k < f->n_metrics; k++) {
+        mc_metric_free(&f->metrics[k]);
+    }
+    free(f->metrics);
+    mc_free_names(f->env, f->n_env);
+    free(f->pct);
     for (int k = 0; k < f->n_edits; k++) {
         free(f->edit_val[k]);
     }

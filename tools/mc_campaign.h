@@ -8,7 +8,7 @@
 #define LIMBER_TOOLS_MC_CAMPAIGN_H
 
 #include "limber/limber.h"
-#include "tools/mc_dist.h"
+#include "limber/mc.h"
 
 typedef struct mc_campaign_file {
     long runs;        /* 0: not given */
@@ -19,7 +19,7 @@ typedef struct mc_campaign_file {
     int n_at;
     lb_sim_options sim; /* NAN, NULL or -1 where not given */
     char *solver;       /* sim.solver's text */
-    mc_param *vary;     /* name, text and where (file:line:col) are owned */
+    lb_mc_param *vary;     /* name, text and where (file:line:col) are owned */
     int n_vary;
     char **corr_names; /* the correlated parameters, n_corr; NULL when no correlation */
     int n_corr;
@@ -28,6 +28,14 @@ typedef struct mc_campaign_file {
     const char **edit_opt; /* "set" or "log", in file order */
     char **edit_val;       /* NAME=EXPR or SIGNAL[=NAME] */
     int n_edits;
+    struct mc_metric *metrics; /* <metric>, in file order */
+    int n_metrics;
+    char **env; /* <envelope signals=>; n_env = 0: none */
+    int n_env;
+    double env_step; /* <envelope step=>; NAN: not given */
+    double *pct;     /* percentiles=; n_pct = 0: not given */
+    int n_pct;
+    int per_run; /* per_run=: 1 on, 0 off, -1 not given */
 } mc_campaign_file;
 
 /* Read path into f (zeroed first). 0; or 2 (bad input) with one message on standard error,

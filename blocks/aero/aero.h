@@ -26,6 +26,9 @@ extern const lb_block_type lb_block_FlexBeam;
 extern const lb_block_type lb_block_RateGyro;
 extern const lb_block_type lb_block_IntegratingGyro;
 extern const lb_block_type lb_block_Accelerometer;
+extern const lb_block_type lb_block_RateGyro3;
+extern const lb_block_type lb_block_IntegratingGyro3;
+extern const lb_block_type lb_block_Accelerometer3;
 
 /* ---- RigidBody6DOF core (rigid_body_6dof.c), shared with the variable-mass variant ----------
  * States: body velocity V (0..2), body rate Omega (3..5), quaternion q0..q3 (6..9, scalar first,
@@ -68,6 +71,7 @@ extern const lb_block_type lb_block_GimbaledEngine2Axis;
 extern const lb_block_type lb_block_Actuator;
 /* Aerodynamics and atmosphere (docs/physics/aerodynamics.md, docs/physics/atmosphere.md) */
 extern const lb_block_type lb_block_DistributedAero;
+extern const lb_block_type lb_block_DistributedAero3D;
 extern const lb_block_type lb_block_Atmosphere;
 extern const lb_block_type lb_block_DynamicPressure;
 

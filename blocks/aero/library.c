@@ -27,6 +27,10 @@ static const lb_block_type *const aero_types[] = {
     &lb_block_Atmosphere,
     &lb_block_DynamicPressure,
     &lb_block_FlightProgram,
+    &lb_block_DistributedAero3D,
+    &lb_block_RateGyro3,
+    &lb_block_IntegratingGyro3,
+    &lb_block_Accelerometer3,
 };
 
 const lb_library lb_aero_library = {

@@ -9,6 +9,7 @@
  *    accelerometer replaced by the two-plane blocks (yaw inputs at 0) reproduces today's run;
  *  - a symmetric free flexible vehicle (RigidBody6DOF, two FlexBeams, the 3-axis sensors)
  *    started in yaw equals the same vehicle started in pitch, rotated by -90 deg about x;
+ *  - the same vehicle flown in pitch against its model in today's pitch-plane blocks;
  *  - the yaw-plane beam's frequencies against the Euler–Bernoulli beta_n L constants;
  *  - the 3-axis sensors' rigid terms by hand: the gyro case of a body rolled 90 deg turned by a
  *    pitch-plane slope reads a yaw angle; centripetal and Euler terms of the accelerometer.
@@ -470,6 +471,92 @@ static void test_symmetric_planes(void)
     tbl_free(&y);
 }
 
+/* The same vehicle's pitch plane written with today's pitch-plane blocks: RigidBodyPitch,
+ * DistributedAero (qbar from DynamicPressure), one FlexBeam, the single-axis sensors. */
+static int run_pitch_only(table *tb)
+{
+    char st[2048], *xml = malloc(65536);
+    double s[SN];
+    int ok;
+    for (int i = 0; i < SN; i++) {
+        s[i] = SYM_L * i / (SN - 1);
+    }
+    vec(st, sizeof st, s, SN);
+    snprintf(
+        xml, 65536,
+        "<diagram schema=\"1\" name=\"pitch\"><parameters>"
+        "<param name=\"st\" value=\"%s\"/><param name=\"mu\" value=\"%.17g\"/>"
+        "<param name=\"EI\" value=\"%.17g\"/><param name=\"L\" value=\"%.17g\"/></parameters>"
+        "<simulation stop_time=\"2\" solver=\"rk4\" step=\"1e-3\" output_step=\"0.01\"/>"
+        "<block name=\"rho\" type=\"Constant\"><param name=\"value\" value=\"0.4\"/></block>"
+        "<block name=\"zero\" type=\"Constant\"><param name=\"value\" value=\"0\"/></block>"
+        "<block name=\"body\" type=\"RigidBodyPitch\"><param name=\"mass\" value=\"mu*L\"/>"
+        "<param name=\"Iyy\" value=\"mu*L^3/12\"/><param name=\"u0\" value=\"300\"/>"
+        "<param name=\"w0\" value=\"300*tan(0.02)\"/></block>"
+        "<block name=\"qbar\" type=\"DynamicPressure\"/>"
+        "<block name=\"aero\" type=\"DistributedAero\"><param name=\"stations\" value=\"st\"/>"
+        "<param name=\"cn\" value=\"[0.5 0.02*ones(1,36) 0.1 0.3 0.6]\"/>"
+        "<param name=\"S_ref\" value=\"7\"/><param name=\"x_cg\" value=\"L/2\"/></block>"
+        "<block name=\"bp\" type=\"FlexBeam\"><param name=\"stations\" value=\"st\"/>"
+        "<param name=\"mass_per_length\" value=\"mu*ones(1,%d)\"/>"
+        "<param name=\"EI\" value=\"EI*ones(1,%d)\"/><param name=\"modes\" value=\"3\"/>"
+        "<param name=\"modal_damping\" value=\"0.01\"/><param name=\"eta0\" value=\"[1 0 0]\"/>"
+        "<param name=\"sensor_stations\" value=\"[3 20]\"/></block>"
+        "<block name=\"gyro\" type=\"RateGyro\"/>"
+        "<block name=\"att\" type=\"IntegratingGyro\"/>"
+        "<block name=\"acc\" type=\"Accelerometer\"><param name=\"x_sensor\" value=\"20\"/>"
+        "<param name=\"x_cg\" value=\"L/2\"/><param name=\"channel\" value=\"2\"/></block>"
+        "<connect from=\"rho.y\" to=\"qbar.rho\"/><connect from=\"body.V\" to=\"qbar.V aero.V\"/>"
+        "<connect from=\"qbar.q\" to=\"aero.qbar\"/><connect from=\"body.alpha\" "
+        "to=\"aero.alpha\"/><connect from=\"body.q\" to=\"aero.q gyro.q\"/>"
+        "<connect from=\"zero.y\" to=\"aero.We body.Fx\"/>"
+        "<connect from=\"aero.Fz\" to=\"body.Fz\"/><connect from=\"aero.My\" to=\"body.My\"/>"
+        "<connect from=\"aero.F\" to=\"bp.f\"/><connect from=\"bp.w_dot\" to=\"aero.w_dot\"/>"
+        "<connect from=\"bp.slope\" to=\"aero.slope\"/>"
+        "<connect from=\"bp.slope_rate_s\" to=\"gyro.slope_rate\"/>"
+        "<connect from=\"body.theta\" to=\"att.theta\"/><connect from=\"bp.slope_s\" "
+        "to=\"att.slope\"/><connect from=\"body.a_z\" to=\"acc.a_z\"/>"
+        "<connect from=\"body.q_dot\" to=\"acc.q_dot\"/><connect from=\"bp.w_ddot_s\" "
+        "to=\"acc.w_ddot\"/>"
+        "<log signal=\"body.u\"/><log signal=\"body.w\"/><log signal=\"body.q\"/>"
+        "<log signal=\"body.theta\"/><log signal=\"aero.Fz\"/><log signal=\"aero.My\"/>"
+        "<log signal=\"gyro.y\"/><log signal=\"att.y\"/><log signal=\"acc.y\"/>"
+        "<log signal=\"body.x_e\"/><log signal=\"body.z_e\"/><log signal=\"bp.eta\"/></diagram>",
+        st, SYM_MU, SYM_EI, SYM_L, SN, SN);
+    ok = run_xml(xml, tb);
+    free(xml);
+    return ok;
+}
+
+/* The two-plane vehicle flown in pitch against today's pitch-plane model of it. */
+static void test_two_plane_vs_pitch_model(void)
+{
+    table p, o;
+    /* Columns of the two-plane run (run_symmetric) matching each of run_pitch_only's. */
+    static const int col[14] = {0, 2, 4, 7, 11, 13, 16, 19, 23, 24, 26, SY_ETAP, SY_ETAP + 1,
+                                SY_ETAP + 2};
+    CHECK(run_symmetric("[300 0 300*tan(0.02)]", "[1 0 0]", "0", &p));
+    CHECK(run_pitch_only(&o));
+    CHECK(o.rows == 201 && p.rows == o.rows && o.width == 14 && p.width == SY_WIDTH);
+    if (o.rows == 201 && p.rows == o.rows && o.width == 14 && p.width == SY_WIDTH) {
+        double worst = 0;
+        for (int c = 0; c < 14; c++) {
+            double peak = 0, diff = 0;
+            for (int r = 0; r < o.rows; r++) {
+                peak = fmax(peak, fabs(at(&o, r, c)));
+                diff = fmax(diff, fabs(at(&p, r, col[c]) - at(&o, r, c)));
+            }
+            CHECK(peak > 0);
+            CHECK(diff <= 1e-9 * peak);
+            worst = fmax(worst, diff / peak);
+        }
+        printf("two-plane vehicle in pitch vs the pitch-plane model: %.3g of the peak, 2 s\n",
+               worst);
+    }
+    tbl_free(&p);
+    tbl_free(&o);
+}
+
 /* ---- the 3-axis sensors' rigid terms ------------------------------------------------------------ */
 
 static void test_sensors3_hand(void)
@@ -569,6 +656,7 @@ int main(void)
     test_pitch_matches_distributed_aero();
     test_vehicle_pitch_plane();
     test_symmetric_planes();
+    test_two_plane_vs_pitch_model();
     test_sensors3_hand();
     test_sensors3_noise();
     return lb_test_report("aero_planes");

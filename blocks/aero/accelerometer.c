@@ -70,16 +70,16 @@ static lb_status accelerometer3_setup(lb_setup *s)
     return lb__aero_sensor_setup_axes(s, P3_BASE, 3, width);
 }
 
-/* rho = (r, 0, 0): Omega' x rho = (0, r' r, -q' r) and Omega x (Omega x rho) =
- * (-(q^2 + r^2) r, p q r, p r r) (rates p, q, r; the lever arm r). The z row keeps the single-axis
+/* rho = (l, 0, 0), l = x_cg - x_sensor: with the rates (p, q, r), Omega' x rho = (0, r' l, -q' l)
+ * and Omega x (Omega x rho) = (-(q^2 + r^2) l, p q l, p r l). The z row keeps the single-axis
  * Accelerometer's order of operations, so in the pitch plane (p = 0) the two read the same bits. */
 static void accelerometer3_truth(const lb_block *b, double *truth)
 {
     const double *a = b->u[I3_A], *w = b->u[I3_OMEGA], *wd = b->u[I3_OMEGA_DOT];
-    double r = b->u[I3_X_CG][0] - b->params[P3_X_SENSOR].v[0];
-    truth[0] = a[0] - (w[1] * w[1] + w[2] * w[2]) * r;
-    truth[1] = a[1] + wd[2] * r + w[0] * w[1] * r + lb__aero_sensor_elastic(b, P3_BASE, I3_YAW);
-    truth[2] = a[2] - wd[1] * r + w[0] * w[2] * r + lb__aero_sensor_elastic(b, P3_BASE, I3_PITCH);
+    double l = b->u[I3_X_CG][0] - b->params[P3_X_SENSOR].v[0];
+    truth[0] = a[0] - (w[1] * w[1] + w[2] * w[2]) * l;
+    truth[1] = a[1] + wd[2] * l + w[0] * w[1] * l + lb__aero_sensor_elastic(b, P3_BASE, I3_YAW);
+    truth[2] = a[2] - wd[1] * l + w[0] * w[2] * l + lb__aero_sensor_elastic(b, P3_BASE, I3_PITCH);
 }
 
 static lb_status accelerometer3_outputs(lb_block *b)

@@ -468,14 +468,15 @@ static lb_status flex_derivatives(lb_block *b)
 /* ---- descriptor ----------------------------------------------------------------------------- */
 
 static const lb_port_decl flex_in[] = {
-    {"f", "Lateral loads (N, positive along body +z): N nodal loads at the stations, then one "
-          "point load per entry of load_stations (width N + L)."},
+    {"f", "Lateral loads (N, positive along body +z; along +y for a yaw-plane instance): N nodal "
+          "loads at the stations, then one point load per entry of load_stations (width N + L)."},
 };
 
 static const lb_port_decl flex_out[] = {
-    {"w", "Elastic displacement at each station (m, +z)."},
+    {"w", "Elastic displacement at each station (m, +z; +y for a yaw-plane instance)."},
     {"w_dot", "Elastic velocity at each station (m/s)."},
-    {"slope", "Slope dw/ds at each station (rad; the local nose-up rotation)."},
+    {"slope", "Slope dw/ds at each station (rad; the local nose-up rotation; in a yaw-plane "
+              "instance dv/ds turns the centerline nose-left)."},
     {"slope_rate", "Slope rate at each station (rad/s)."},
     {"w_s", "Displacement at each sensor station (m), from the splined mode shapes."},
     {"w_dot_s", "Velocity at each sensor station (m/s)."},
@@ -535,7 +536,8 @@ const lb_block_type lb_block_FlexBeam = {
     LB_BLOCK_TYPE_HEADER,
     .name = "FlexBeam",
     .version = 1,
-    .doc = "The elastic line of a flexible vehicle in one bending plane (paper eq. 3): N lumped "
+    .doc = "The elastic line of a flexible vehicle in one bending plane (paper eq. 3; one instance "
+           "per plane, the yaw-plane one loaded along +y): N lumped "
            "masses on the centerline with a compliance given directly or built from EI(x) by exact "
            "Euler–Bernoulli influence coefficients, free–free with inertia relief (default) or "
            "clamped at the first station. Solved in mass-normalized modal coordinates (all elastic "

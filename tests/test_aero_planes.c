@@ -650,6 +650,56 @@ static void test_sensors3_noise(void)
     tbl_free(&tb);
 }
 
+/* Bad parameters and widths: a positioned message naming the block, no run. */
+static void test_bad_input(void)
+{
+    static const struct {
+        const char *block, *expect;
+    } cases[] = {
+        {"<block name=\"b\" type=\"DistributedAero3D\"><param name=\"stations\" value=\"[0 1 2]\"/>"
+         "<param name=\"cn\" value=\"1\"/><param name=\"cn_yaw\" value=\"[1 2]\"/></block>",
+         "cn_yaw"},
+        {"<block name=\"b\" type=\"DistributedAero3D\"><param name=\"stations\" value=\"[0 2 1]\"/>"
+         "<param name=\"cn\" value=\"1\"/></block>",
+         "stations"},
+        {"<block name=\"b\" type=\"Accelerometer3\"><param name=\"x_sensor\" value=\"[1 2]\"/>"
+         "</block>",
+         "x_sensor"},
+        {"<block name=\"b\" type=\"RateGyro3\"><param name=\"bias\" value=\"[1 2]\"/></block>",
+         "bias"},
+    };
+    for (size_t k = 0; k < sizeof cases / sizeof cases[0]; k++) {
+        char xml[4096], msg[1024];
+        lb_diag d;
+        table tb;
+        snprintf(xml, sizeof xml,
+                 "<diagram schema=\"1\" name=\"bad\"><simulation stop_time=\"1e-3\"/>%s</diagram>",
+                 cases[k].block);
+        lb_diag_clear(&d);
+        CHECK(lb_test_run(xml, NULL, NULL, &tb, NULL, &d) != LB_OK);
+        lb_diag_format(&d, msg, sizeof msg);
+        CHECK(strstr(msg, cases[k].expect) != NULL && strstr(msg, "'b'") != NULL);
+        tbl_free(&tb);
+    }
+    /* A scalar where the rates need 3 values: the width error names both ends. */
+    {
+        char msg[1024];
+        lb_diag d;
+        table tb;
+        const char *xml =
+            "<diagram schema=\"1\" name=\"bad\"><simulation stop_time=\"1e-3\"/>"
+            "<block name=\"z\" type=\"Constant\"><param name=\"value\" value=\"0\"/></block>"
+            "<block name=\"g\" type=\"RateGyro3\"/>"
+            "<connect from=\"z.y\" to=\"g.omega g.pitch_slope_rate g.yaw_slope_rate\"/></diagram>";
+        lb_diag_clear(&d);
+        CHECK(lb_test_run(xml, NULL, NULL, &tb, NULL, &d) != LB_OK);
+        lb_diag_format(&d, msg, sizeof msg);
+        CHECK(strstr(msg, "g.omega") != NULL && strstr(msg, "width 3") != NULL);
+        printf("bad width: %s\n", msg);
+        tbl_free(&tb);
+    }
+}
+
 int main(void)
 {
     test_beta_hand();
@@ -659,5 +709,6 @@ int main(void)
     test_two_plane_vs_pitch_model();
     test_sensors3_hand();
     test_sensors3_noise();
+    test_bad_input();
     return lb_test_report("aero_planes");
 }

@@ -698,6 +698,25 @@ static void test_bad_input(void)
         printf("bad width: %s\n", msg);
         tbl_free(&tb);
     }
+    /* A zero quaternion is no attitude: the run stops with a message, not NaN readings. */
+    {
+        char msg[1024];
+        lb_diag d;
+        table tb;
+        const char *xml =
+            "<diagram schema=\"1\" name=\"bad\"><simulation stop_time=\"1e-3\"/>"
+            "<block name=\"q\" type=\"Constant\"><param name=\"value\" value=\"[0 0 0 0]\"/></block>"
+            "<block name=\"z\" type=\"Constant\"><param name=\"value\" value=\"0\"/></block>"
+            "<block name=\"g\" type=\"IntegratingGyro3\"/>"
+            "<connect from=\"q.y\" to=\"g.quat\"/>"
+            "<connect from=\"z.y\" to=\"g.pitch_slope g.yaw_slope\"/><log signal=\"g.y\"/></diagram>";
+        lb_diag_clear(&d);
+        CHECK(lb_test_run(xml, NULL, NULL, &tb, NULL, &d) != LB_OK);
+        lb_diag_format(&d, msg, sizeof msg);
+        CHECK(strstr(msg, "'quat'") != NULL && strstr(msg, "no attitude") != NULL);
+        printf("zero quaternion: %s\n", msg);
+        tbl_free(&tb);
+    }
 }
 
 int main(void)

@@ -47,7 +47,7 @@ static lb_status integrating_gyro3_setup(lb_setup *s)
 
 /* The case attitude q_b * q_e, q_e the rotation by the vector e (body axes), then its 3-2-1 Euler
  * angles by the formula RigidBody6DOF.euler uses (so a rigid gyro reads exactly that output). */
-static void integrating_gyro3_truth(const lb_block *b, double *e)
+static lb_status integrating_gyro3_truth(const lb_block *b, double *e)
 {
     const double *p = b->u[I3_QUAT];
     double ev[3] = {0.0, lb__aero_sensor_elastic(b, P_BASE, I3_PITCH),
@@ -65,9 +65,12 @@ static void integrating_gyro3_truth(const lb_block *b, double *e)
     q[2] = p[0] * qe[2] - p[1] * qe[3] + p[2] * qe[0] + p[3] * qe[1];
     q[3] = p[0] * qe[3] + p[1] * qe[2] - p[2] * qe[1] + p[3] * qe[0];
     n = sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
-    if (!(n > 0.0)) {
-        e[0] = e[1] = e[2] = NAN; /* a zero quaternion is no attitude */
-        return;
+    if (!(n > 0.0) || !isfinite(n)) {
+        b->host->log(b->host->data, LB_LOG_ERROR,
+                     "input 'quat' = (%g, %g, %g, %g) at t = %.17g is no attitude (connect "
+                     "RigidBody6DOF.quat)",
+                     p[0], p[1], p[2], p[3], b->t);
+        return LB_ERROR;
     }
     a = q[0] / n;
     bb = q[1] / n;
@@ -77,13 +80,14 @@ static void integrating_gyro3_truth(const lb_block *b, double *e)
     e[0] = atan2(2.0 * (a * bb + c * d), 1.0 - 2.0 * (bb * bb + c * c));
     e[1] = asin(sp > 1.0 ? 1.0 : (sp < -1.0 ? -1.0 : sp));
     e[2] = atan2(2.0 * (a * d + bb * c), 1.0 - 2.0 * (c * c + d * d));
+    return LB_OK;
 }
 
 static lb_status integrating_gyro3_outputs(lb_block *b)
 {
     double truth[3];
-    if (b->n_x == 0) {
-        integrating_gyro3_truth(b, truth);
+    if (b->n_x == 0 && integrating_gyro3_truth(b, truth) != LB_OK) {
+        return LB_ERROR;
     }
     lb__aero_sensor_outputs_axes(b, P_BASE, 3, b->n_x == 0 ? truth : NULL);
     return LB_OK;
@@ -92,7 +96,9 @@ static lb_status integrating_gyro3_outputs(lb_block *b)
 static lb_status integrating_gyro3_derivatives(lb_block *b)
 {
     double truth[3];
-    integrating_gyro3_truth(b, truth);
+    if (integrating_gyro3_truth(b, truth) != LB_OK) {
+        return LB_ERROR;
+    }
     lb__aero_sensor_derivatives_axes(b, P_BASE, 3, truth);
     return LB_OK;
 }

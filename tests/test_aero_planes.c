@@ -181,7 +181,7 @@ static void test_pitch_matches_distributed_aero(void)
     tbl_free(&tb);
 }
 
-/* ---- the test vehicle with the two-plane blocks ------------------------------------------------ */
+/* ---- the test vehicle with the two-plane blocks ---------------------------------------------- */
 
 /* Replace the first occurrence of from in *text (malloc'd) by to; 0 when from is missing. */
 static int replace(char **text, const char *from, const char *to)
@@ -331,7 +331,7 @@ static void test_vehicle_pitch_plane(void)
     free(xml);
 }
 
-/* ---- the symmetric vehicle: yaw = pitch rotated ------------------------------------------------ */
+/* ---- the symmetric vehicle: yaw = pitch rotated ---------------------------------------------- */
 
 enum { SN = 40 };
 static const double SYM_L = 30, SYM_MU = 1000, SYM_EI = 2e8;
@@ -557,7 +557,7 @@ static void test_two_plane_vs_pitch_model(void)
     tbl_free(&o);
 }
 
-/* ---- the 3-axis sensors' rigid terms ------------------------------------------------------------ */
+/* ---- the 3-axis sensors' rigid terms --------------------------------------------------------- */
 
 static void test_sensors3_hand(void)
 {

@@ -100,7 +100,7 @@ static lb_status accelerometer3_derivatives(lb_block *b)
     return LB_OK;
 }
 
-/* ---- descriptors ------------------------------------------------------------------------------ */
+/* ---- descriptors ----------------------------------------------------------------------------- */
 
 static const lb_port_decl accelerometer_in[] = {
     {"a_z", "CG acceleration along body z (m/s^2), down positive: RigidBodyPitch.a_z (Fz/m); "

@@ -135,7 +135,7 @@ const lb_block_type lb_block_DistributedAero = {
     .output = aero_outputs,
 };
 
-/* ---- DistributedAero3D ------------------------------------------------------------------------ */
+/* ---- DistributedAero3D ----------------------------------------------------------------------- */
 
 enum { P3_STATIONS = 0, P3_CN, P3_CN_YAW, P3_SREF, N3_PARAMS };
 enum {
@@ -170,8 +170,8 @@ enum {
  * plane's local angles and loads only their own plane's elastic and correction inputs. */
 #define IN(i) (1u << (i))
 static const unsigned aero3_reads[N3_OUTPUTS] = {
-    [Y3_F_Z] = IN(U3_RHO) | IN(U3_V) | IN(U3_OMEGA) | IN(U3_WIND) | IN(U3_XCG) |
-               IN(U3_PITCH_WDOT) | IN(U3_PITCH_SLOPE) | IN(U3_WE_ALPHA),
+    [Y3_F_Z] = IN(U3_RHO) | IN(U3_V) | IN(U3_OMEGA) | IN(U3_WIND) | IN(U3_XCG) | IN(U3_PITCH_WDOT) |
+               IN(U3_PITCH_SLOPE) | IN(U3_WE_ALPHA),
     [Y3_F_Y] = IN(U3_RHO) | IN(U3_V) | IN(U3_OMEGA) | IN(U3_WIND) | IN(U3_XCG) | IN(U3_YAW_WDOT) |
                IN(U3_YAW_SLOPE) | IN(U3_WE_BETA),
     [Y3_F] = ~0u,

@@ -37,7 +37,7 @@ static lb_status integrating_gyro_derivatives(lb_block *b)
     return LB_OK;
 }
 
-/* ---- IntegratingGyro3 ------------------------------------------------------------------------- */
+/* ---- IntegratingGyro3 ------------------------------------------------------------------------ */
 
 static lb_status integrating_gyro3_setup(lb_setup *s)
 {
@@ -103,7 +103,7 @@ static lb_status integrating_gyro3_derivatives(lb_block *b)
     return LB_OK;
 }
 
-/* ---- descriptors ------------------------------------------------------------------------------ */
+/* ---- descriptors ----------------------------------------------------------------------------- */
 
 static const lb_port_decl integrating_gyro_in[] = {
     {"theta", "Rigid-body pitch attitude (rad), nose-up (RigidBodyPitch.theta)."},

@@ -36,7 +36,7 @@ static lb_status rate_gyro_derivatives(lb_block *b)
     return LB_OK;
 }
 
-/* ---- RateGyro3 -------------------------------------------------------------------------------- */
+/* ---- RateGyro3 ------------------------------------------------------------------------------- */
 
 static lb_status rate_gyro3_setup(lb_setup *s)
 {
@@ -70,7 +70,7 @@ static lb_status rate_gyro3_derivatives(lb_block *b)
     return LB_OK;
 }
 
-/* ---- descriptors ------------------------------------------------------------------------------ */
+/* ---- descriptors ----------------------------------------------------------------------------- */
 
 static const lb_port_decl rate_gyro_in[] = {
     {"q", "Rigid-body pitch rate (rad/s), nose-up (RigidBodyPitch.q)."},

@@ -118,6 +118,13 @@ target_link_libraries(limber PRIVATE PkgConfig::PLPLOT PkgConfig::GVC ZLIB::ZLIB
 # says why): only the CLI links it.
 pkg_check_modules(NLOPT REQUIRED IMPORTED_TARGET nlopt)
 target_link_libraries(limber PRIVATE PkgConfig::NLOPT)
+# limber animate --flight inlines three.js from Debian's libjs-three into its page, read at run
+# time from this folder (--three DIR or $LIMBER_THREE_DIR override it; docs/cli.md); its spline
+# solves with LAPACKE.
+set(LIMBER_THREE_DIR "/usr/share/javascript/three" CACHE PATH
+    "where limber animate finds three.min.js (Debian libjs-three)")
+target_compile_definitions(limber PRIVATE LIMBER_THREE_DIR="${LIMBER_THREE_DIR}")
+target_include_directories(limber PRIVATE ${LAPACKE_INCLUDE})
 
 include(cmake/install.cmake)
 # The schemas for editors (limber schema --xsd / --json; docs/format.md, "Editor support").

@@ -31,6 +31,7 @@ int cmd_schema(int argc, char **argv);
 int cmd_draw(int argc, char **argv);
 int cmd_tune(int argc, char **argv);
 int cmd_vehicle(int argc, char **argv); /* tools/cmd_vehicle.c */
+int cmd_animate(int argc, char **argv);
 /* limber run --plot: draw csv into out (.png, .svg, .pdf) as limber plot does, with the units and
  * sample times of diagram. Returns CLI_OK or CLI_BAD_INPUT (message printed). */
 int cli_plot_csv(const char *csv, const char *out, const char *diagram);
@@ -58,7 +59,7 @@ int cmd_man(int argc, char **argv);        /* tools/man.c */
 extern const cli_command cli_cmd_run, cli_cmd_check, cli_cmd_blocks, cli_cmd_convert,
     cli_cmd_linearize, cli_cmd_lti, cli_cmd_lti_compare, cli_cmd_new_block, cli_cmd_test_block,
     cli_cmd_mc, cli_cmd_mc_merge, cli_cmd_completion, cli_cmd_man, cli_cmd_schema, cli_cmd_plot,
-    cli_cmd_draw, cli_cmd_tune;
+    cli_cmd_draw, cli_cmd_tune, cli_cmd_animate;
 extern const cli_command cli_cmd_lti_sub[];         /* lti tf, lti poles, ...; name NULL ends */
 extern const cli_command *const cli_cmd_lti_all[]; /* those and lti compare; NULL ends */
 extern const cli_command cli_cmd_vehicle, cli_cmd_vehicle_sub[]; /* vehicle assemble */

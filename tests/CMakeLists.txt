@@ -19,6 +19,8 @@ foreach(script ${LIMBER_TEST_SCRIPTS})
   add_test(NAME ${name} COMMAND bash ${script} $<TARGET_FILE:limber> ${PROJECT_SOURCE_DIR}
     WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 endforeach()
+# cli_animate loads its pages in Chromium; without chromium installed it says so and skips.
+set_tests_properties(cli_animate PROPERTIES SKIP_RETURN_CODE 77)
 
 # Reference checks written in Python (tests/ref_*.py): independent numpy/scipy computations
 # compared with limber's output. Debian's own python3 (where tools/bootstrap installs numpy and

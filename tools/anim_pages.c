@@ -19,6 +19,7 @@ const char *const anim_css[] = {
     "#error { color: #fff; background: #b00; padding: 6px 14px; font-size: 13px; }\n",
     "#view { padding: 6px 14px; }\n",
     "canvas { display: block; }\n",
+    "#legend { padding: 2px 14px 10px; font-size: 12px; color: #555; }\n",
     NULL};
 
 const char *const anim_js_player[] = {
@@ -321,7 +322,7 @@ const char *const anim_js_flight[] = {
     "    scene.add(path); scene.add(flown);\n",
     "  }\n",
     "  /* a horizontal grid under the vehicle that moves with it by whole cells, so it reads as fixed */\n",
-    "  var cell = nice(L * 2), grid = new THREE.GridHelper(cell * 40, 40, 0x8899aa, 0xc4ccd4);\n",
+    "  var cell = nice(L / 2), grid = new THREE.GridHelper(cell * 80, 80, 0x8899aa, 0xc4ccd4);\n",
     "  scene.add(grid);\n",
     "  function nice(x) {\n",
     "    var p = Math.pow(10, Math.floor(Math.log10(x))), m = x / p;\n",
@@ -407,7 +408,7 @@ const char *const anim_js_flight[] = {
     "  var q = new THREE.Quaternion();\n",
     "  var controls = new THREE.OrbitControls(camera, renderer.domElement);\n",
     "  var home = world(origin);\n",
-    "  camera.position.set(home.x + 0.9 * L, home.y + 0.55 * L, home.z + 1.6 * L);\n",
+    "  camera.position.set(home.x + 0.6 * L, home.y + 0.7 * L, home.z + 1.3 * L);\n",
     "  controls.target.copy(home);\n",
     "  controls.update();\n",
     "  var lastTarget = home.clone();\n",
@@ -443,7 +444,7 @@ const char *const anim_js_flight[] = {
     "    if (qa && isFinite(qa[0])) { q.set(qa[1], -qa[3], qa[2], qa[0]); vehicle.quaternion.copy(q); }\n",
     "    var p = D.pos ? world(D.pos[f]) : home.clone();\n",
     "    if (isFinite(p.x) && isFinite(p.y) && isFinite(p.z)) { vehicle.position.copy(p); }\n",
-    "    grid.position.set(Math.round(p.x / cell) * cell, p.y - 3 * L, Math.round(p.z / cell) * cell);\n",
+    "    grid.position.set(Math.round(p.x / cell) * cell, p.y - 1.2 * L, Math.round(p.z / cell) * cell);\n",
     "    if (flown) { flown.geometry.setDrawRange(0, f + 1); }\n",
     "    if (follow.checked) {\n",
     "      /* keep the camera's offset from the vehicle as the user left it */\n",

@@ -125,8 +125,8 @@ static const cli_opt animate_opts[] = {
      .parse = parse_count, .help = "a frame every K rows instead"},
     {.name = "exaggerate", .kind = CLI_CUSTOM, .metavar = "K", .offset = ANIM(exag),
      .parse = parse_positive,
-     .help = "the page's first exaggeration of the bending (default:\n"
-             "the largest deflection drawn at a few % of the length)"},
+     .help = "the bending exaggeration the page starts with\n"
+             "(default: the largest deflection drawn at a few %\nof the length)"},
     {.name = "attitude", .kind = CLI_STRING, .metavar = "SIGNAL", .offset = ANIM(attitude),
      .help = "--flight: the attitude: a pitch angle theta (rad, a\n"
              "planar run), 3-2-1 Euler angles (3 elements, rad) or\n"
@@ -142,7 +142,8 @@ static const cli_opt animate_opts[] = {
      .help = "--flight: the tank's station (default: mid-body)"},
     {.name = "slosh-exaggerate", .kind = CLI_CUSTOM, .metavar = "K", .offset = ANIM(slosh_exag),
      .parse = parse_positive,
-     .help = "--flight: the first exaggeration of the slosh angle\n(default: about 30 degrees at most)"},
+     .help = "--flight: the slosh angle's exaggeration the page\n"
+             "starts with (default: about 30 degrees at most)"},
     {.name = "body", .kind = CLI_CUSTOM, .metavar = "S0:S1", .offset = ANIM(body),
      .parse = parse_span,
      .help = "--flight: the body from station S0 to S1 (default: the\nfirst to the last station)"},
@@ -674,7 +675,11 @@ static int write_page(FILE *f, const anim_table *t, const anim_args *a, const an
     write_note(&w, t, a, d);
     anim_put(&w, "</header>\n");
     write_controls(&w, a);
-    anim_put(&w, a->flight ? "<div id=\"view\"></div>\n"
+    anim_put(&w, a->flight ? "<div id=\"view\"></div>\n<div id=\"legend\">The body (grey, "
+                             "its bending exaggerated), its elastic axis and mass points (blue), "
+                             "the tank and its slosh pendulum (green, the angle exaggerated), the "
+                             "path flown (red) and to come (grey), a grid below. Drag to turn "
+                             "the camera, wheel to zoom, right-drag to pan.</div>\n"
                            : "<div id=\"view\"><canvas id=\"plot\"></canvas></div>\n");
     write_data(&w, t, a, d, title);
     anim_put(&w, "<script>\n");

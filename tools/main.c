@@ -22,7 +22,7 @@ const cli_entry cli_commands[] = {
     {"plot", cmd_plot, &cli_cmd_plot, NULL, "plot CSV [-o OUT.png]", NULL},
     {"draw", cmd_draw, &cli_cmd_draw, NULL, "draw FILE [-o OUT.svg]", NULL},
     {"vehicle", cmd_vehicle, &cli_cmd_vehicle, cli_cmd_vehicle_all, "vehicle assemble FILE", NULL},
-    {"animate", cmd_animate, &cli_cmd_animate, NULL, "animate CSV -o PAGE.html", NULL},
+    {"animate", cmd_animate, &cli_cmd_animate, NULL, "animate CSV -o P.html", NULL},
     {"schema", cmd_schema, &cli_cmd_schema, NULL, "schema --xsd|--json", NULL},
     {"completion", cmd_completion, &cli_cmd_completion, NULL, "completion bash", NULL},
     {"man", cmd_man, &cli_cmd_man, NULL, "man --dir DIR", NULL},

@@ -60,7 +60,10 @@ expect_2 "cannot read" "$tmp/none.csv" --bending w -o "$tmp/x.html"
 "$limber" animate "$tmp/f1.csv" --flight --attitude theta --position x_e,z_e --bending w \
     --stations $stations --slosh slosh --tank 18 --cg 15 -o "$tmp/flight.html" ||
     bad "animate --flight exited $?"
-for p in bending flight; do
+# the least a flight page needs: an attitude and the body's extent (no path, bending or slosh)
+"$limber" animate "$tmp/f1.csv" --flight --attitude theta --body 0:30 -o "$tmp/flight_min.html" ||
+    bad "animate --flight --attitude theta --body 0:30 exited $?"
+for p in bending flight flight_min; do
     # self-contained: nothing loaded from elsewhere
     if grep -Eiq '<(script|link|img|iframe)[^>]*(src|href)=' "$tmp/$p.html"; then
         bad "$p.html loads something from outside the page"
@@ -91,7 +94,7 @@ t = float(sys.argv[2])
 print(max(k for k, x in enumerate(d["t"]) if x <= t) if t >= d["t"][0] else 0)
 EOF
 }
-for p in bending flight; do
+for p in bending flight flight_min; do
     # the URL fragment: #t= moves the slider (through its input event) and holds the frame
     t=12.34
     dom=$(chrome "file://$tmp/$p.html#t=$t" --enable-logging=stderr --v=0 --dump-dom \
@@ -110,6 +113,7 @@ for p in bending flight; do
     # every console message is a failure but the GPU emulation's own performance notes
     msgs=$(grep 'CONSOLE' "$tmp/console.txt" | grep -v 'GL Driver Message')
     [ -z "$msgs" ] || bad "$p.html#t=$t: console: $msgs"
+    [ "$p" = flight_min ] && continue
     # a person's session: click into the slider, step it with the arrow keys, play, pause, and
     # two screenshots, which must show a drawing below the controls and differ
     "$py" "$src/tests/anim_browser.py" "$tmp/$p.html" "$tmp/$p" || bad "$p.html in the browser"

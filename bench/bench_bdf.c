@@ -175,8 +175,8 @@ static void best(result *b, result r)
 
 static void row(const char *what, const result *r, const result *ref)
 {
-    printf("%-34s %9.4f %9ld %7ld %12.3g %8.2f %8.2f\n", what, r->time, r->rhs, r->steps,
-           r->y_end, r->time / ref->time, (double)r->rhs / (double)ref->rhs);
+    printf("%-34s %9.4f %9ld %7ld %12.3g %8.2f %8.2f\n", what, r->time, r->rhs, r->steps, r->y_end,
+           r->time / ref->time, (double)r->rhs / (double)ref->rhs);
 }
 
 int main(int argc, char **argv)
@@ -192,8 +192,7 @@ int main(int argc, char **argv)
     result hdq = {0, 0, 0, 0, 0}, hband = {0, 0, 0, 0, 0};
     lb_diag_clear(&d);
     if (n < 1 || reps < 1 ||
-        lb_model_load_string(ctx, xml, strlen(xml), LB_FORMAT_XML, "chain.xml", &m, &d) !=
-            LB_OK ||
+        lb_model_load_string(ctx, xml, strlen(xml), LB_FORMAT_XML, "chain.xml", &m, &d) != LB_OK ||
         lb_system_compile(ctx, m, &sys, &d) != LB_OK) {
         char buf[2048];
         lb_diag_format(&d, buf, sizeof buf);
@@ -209,8 +208,8 @@ int main(int argc, char **argv)
     printf("bdf on a chain of %d second-order TransferFcn sections (%d states), 0..%g s, rtol "
            "1e-6, atol 1e-9, best of %d\n",
            n, 2 * n, T_END, reps);
-    printf("%-34s %9s %9s %7s %12s %8s %8s\n", "", "time [s]", "rhs", "steps", "y(100)",
-           "time/dq", "rhs/dq");
+    printf("%-34s %9s %9s %7s %12s %8s %8s\n", "", "time [s]", "rhs", "steps", "y(100)", "time/dq",
+           "rhs/dq");
     row("engine bdf-dq (DQ Jacobian, dense)", &dq, &dq);
     row("engine bdf (block Jacobian, auto)", &blk, &dq);
     row("hand CVODE, DQ Jacobian, dense", &hdq, &dq);

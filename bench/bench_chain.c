@@ -18,11 +18,11 @@
 #include <cvode/cvode.h>
 #include <math.h>
 #include <nvector/nvector_serial.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sunlinsol/sunlinsol_dense.h>
-#include <stdint.h>
 #include <sunmatrix/sunmatrix_dense.h>
 #include <time.h>
 
@@ -215,8 +215,8 @@ static void ss_matrix(int n, int diagonal, double *A)
             h ^= h >> 7;
             h ^= h << 17;
             r = (double)(h >> 11) / 9007199254740992.0 * 2.0 - 1.0;
-            A[i * n + j] = diagonal ? (i == j ? -1.0 - (double)i / n : 0.0)
-                                    : (i == j ? -4.0 : 0.01 * r);
+            A[i * n + j] =
+                diagonal ? (i == j ? -1.0 - (double)i / n : 0.0) : (i == j ? -4.0 : 0.01 * r);
         }
     }
 }
@@ -338,8 +338,8 @@ static double ss_engine_run(lb_system *sys, double *y_end)
 static void bench_state_space(lb_context *ctx, int n, int reps)
 {
     double *A = malloc((size_t)n * (size_t)n * sizeof *A);
-    printf("\none StateSpace, %d states, rk4 h = %g over 0..%g s (median of %d)\n", n, H,
-           SS_T_END, reps);
+    printf("\none StateSpace, %d states, rk4 h = %g over 0..%g s (median of %d)\n", n, H, SS_T_END,
+           reps);
     printf("%-10s %12s %12s %8s %14s %14s\n", "A", "engine [s]", "hand [s]", "ratio",
            "y(end) engine", "y(end) hand");
     for (int diagonal = 0; A && diagonal < 2; diagonal++) {
@@ -389,8 +389,7 @@ int main(int argc, char **argv)
     t_load = bench_now();
     sys = compile_xml(ctx, xml, "chain.xml", &m);
     t_load = bench_now() - t_load;
-    printf("chain of %d second-order TransferFcn sections (%d states), 0..%g s\n", n, 2 * n,
-           T_END);
+    printf("chain of %d second-order TransferFcn sections (%d states), 0..%g s\n", n, 2 * n, T_END);
     printf("load + compile: %.3f ms\n", 1e3 * t_load);
     if (!only || strcmp(only, "rk4") == 0) {
         /* Whole runs (load, compile, simulate), paired: forward names, reversed names, hand. */
@@ -408,8 +407,8 @@ int main(int argc, char **argv)
                    mf, mf / mh, y_e);
             printf("  engine, names against the data flow  %.4f s  %.2f x hand  y(100) = %.17g\n",
                    mr, mr / mh, y_r);
-            printf("  hand-written RK4 loop                %.4f s            y(100) = %.17g\n",
-                   mh, y_h);
+            printf("  hand-written RK4 loop                %.4f s            y(100) = %.17g\n", mh,
+                   y_h);
         }
     }
     printf("%-8s %12s %12s %8s %16s %14s %14s\n", "solver", "engine [s]", "hand [s]", "ratio",

@@ -22,8 +22,8 @@
  */
 
 extern char **environ;
-#include <libxml/parser.h>
 #include <fcntl.h>
+#include <libxml/parser.h>
 #include <spawn.h>
 #include <stdarg.h>
 #include <stdio.h>
@@ -336,14 +336,13 @@ int main(int argc, char **argv)
         printf("load + compile (what `limber check` does), best of %d; ref = libxml2 parse of "
                "the same XML\n",
                reps);
-        printf("%-18s %7s %9s %9s %9s %8s %9s %6s\n", "diagram", "blocks", "load [s]",
-               "compile", "total", "us/block", "ref [s]", "x ref");
+        printf("%-18s %7s %9s %9s %9s %8s %9s %6s\n", "diagram", "blocks", "load [s]", "compile",
+               "total", "us/block", "ref [s]", "x ref");
         for (int k = 0; k < nb; k++) {
             row(&b[k]);
         }
         printf("10000 / 1000 sections: xml %.1f x, json %.1f x (limit 12); libxml2 alone %.1f x\n",
-               total(&b[1]) / total(&b[0]), total(&b[3]) / total(&b[2]),
-               b[1].t.ref / b[0].t.ref);
+               total(&b[1]) / total(&b[0]), total(&b[3]) / total(&b[2]), b[1].t.ref / b[0].t.ref);
         printf("20000-block diagrams: chain %.3f s, chain written backwards %.3f s, subsystems "
                "%.3f s (limit 0.5 s)\n",
                total(&b[4]), total(&b[5]), total(&b[6]));

@@ -29,7 +29,8 @@ static char *diagram(int n)
         len += (size_t)snprintf(
             s + len, cap - len,
             "  <block name=\"e%d\" type=\"Sum\"><param name=\"signs\" value=\"+-\"/></block>\n"
-            "  <block name=\"f%d\" type=\"Fcn\"><param name=\"expr\" value=\"0.1*sin(u)\"/></block>\n"
+            "  <block name=\"f%d\" type=\"Fcn\"><param name=\"expr\" "
+            "value=\"0.1*sin(u)\"/></block>\n"
             "  <block name=\"s%d\" type=\"TransferFcn\"><param name=\"num\" value=\"100\"/>"
             "<param name=\"den\" value=\"[1 4 100]\"/></block>\n"
             "  <connect from=\"%s%d.y\" to=\"e%d.u1\"/>\n"

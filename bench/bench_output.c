@@ -250,8 +250,7 @@ int main(int argc, char **argv)
     snprintf(hand_path, sizeof hand_path, "%s.hand.csv", two_path);
     lb_diag_clear(&d);
     if (!xml || !ctx ||
-        lb_model_load_string(ctx, xml, strlen(xml), LB_FORMAT_XML, "chain.xml", &m, &d) !=
-            LB_OK ||
+        lb_model_load_string(ctx, xml, strlen(xml), LB_FORMAT_XML, "chain.xml", &m, &d) != LB_OK ||
         lb_system_compile(ctx, m, &sys, &d) != LB_OK) {
         char buf[2048];
         lb_diag_format(&d, buf, sizeof buf);

@@ -16,8 +16,8 @@
 #include <string.h>
 
 #include "engine/expr/expr.h"
-#include "limber/limber.h"
 #include "fuzz/fuzz.h"
+#include "limber/limber.h"
 
 enum { MAX_TEXT = 4096 };
 

@@ -46,7 +46,7 @@ typedef struct cv_solver {
     void *mem;
     SUNMatrix A;
     SUNLinearSolver LS;
-    SUNNonlinearSolver NLS; /* fixed-point iteration only */
+    SUNNonlinearSolver NLS;  /* fixed-point iteration only */
     lb_linear_solver linsol; /* with a caller's Jacobian: the matrix kind in use */
     double *vals;            /* the pattern's values, scattered into a dense or band A */
     long jac_evals;
@@ -63,8 +63,7 @@ static const lb__sun_flag cv_flags[] = {
      "the linear solver setup failed (singular iteration matrix?)"},
     {CV_LSOLVE_FAIL, "CV_LSOLVE_FAIL", "the linear solve failed"},
     {CV_RHSFUNC_FAIL, "CV_RHSFUNC_FAIL", "the right-hand side failed unrecoverably"},
-    {CV_FIRST_RHSFUNC_ERR, "CV_FIRST_RHSFUNC_ERR",
-     "the right-hand side failed at the first call"},
+    {CV_FIRST_RHSFUNC_ERR, "CV_FIRST_RHSFUNC_ERR", "the right-hand side failed at the first call"},
     {CV_REPTD_RHSFUNC_ERR, "CV_REPTD_RHSFUNC_ERR", "the right-hand side kept discarding steps"},
     {CV_UNREC_RHSFUNC_ERR, "CV_UNREC_RHSFUNC_ERR",
      "the right-hand side discarded a step that could not be retried"},
@@ -145,7 +144,8 @@ static int pattern_ok(const lb_jac_pattern *p, int n)
     for (int i = 0; i < n; i++) {
         int diag = 0;
         for (int k = p->row_ptr[i]; k < p->row_ptr[i + 1]; k++) {
-            if (p->col[k] < 0 || p->col[k] >= n || (k > p->row_ptr[i] && p->col[k] <= p->col[k - 1])) {
+            if (p->col[k] < 0 || p->col[k] >= n ||
+                (k > p->row_ptr[i] && p->col[k] <= p->col[k - 1])) {
                 return 0;
             }
             diag |= p->col[k] == i;
@@ -358,8 +358,8 @@ static lb_solver *adams_create(const lb_ode *ode, const lb_solver_settings *set,
     return cv_create(CV_ADAMS, CV_ITER_NEWTON, "adams", ode, set, t0, x0, msg, msg_size);
 }
 
-static lb_solver *adams_fixed_create(const lb_ode *ode, const lb_solver_settings *set,
-                                     double t0, const double *x0, char *msg, size_t msg_size)
+static lb_solver *adams_fixed_create(const lb_ode *ode, const lb_solver_settings *set, double t0,
+                                     const double *x0, char *msg, size_t msg_size)
 {
     return cv_create(CV_ADAMS, CV_ITER_FIXED, "adams-fixed", ode, set, t0, x0, msg, msg_size);
 }
@@ -490,7 +490,7 @@ static const char *cv_message(const lb_solver *s)
     return cv_of_const(s)->base.msg;
 }
 
-#define CV_OPS(create_fn, solver_name, jac)                                                       \
+#define CV_OPS(create_fn, solver_name, jac)                                                        \
     {                                                                                              \
         .name = solver_name, .variable_step = 1, .wants_jacobian = jac, .create = create_fn,       \
         .step = cv_step, .state = cv_state, .dense = cv_dense, .reset = cv_reset,                  \

@@ -43,7 +43,7 @@ typedef struct fixed_solver {
     double *f_now;  /* f(t, x), valid when f_now_valid */
     double *f_prev; /* f(t_prev, x_prev): the first stage of the last step */
     double *k2, *k3, *k4, *xs;
-    double *kb; /* stage derivatives: the engine's dx buffer when it offers one, else k3 */
+    double *kb;    /* stage derivatives: the engine's dx buffer when it offers one, else k3 */
     double *block; /* the allocation all slices above point into */
     int f_now_valid;
     lb_solver_stats stats;

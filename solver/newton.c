@@ -60,8 +60,8 @@ lb_newton *lb__newton_create(const lb_allocator *alloc, int n)
     nw->bestF = lb__solver_alloc(&al, m * sizeof(double));
     nw->last = lb__solver_alloc(&al, m * sizeof(double));
     nw->ipiv = lb__solver_alloc(&al, m * sizeof *nw->ipiv);
-    if (!nw->J || !nw->H || !nw->F || !nw->Ft || !nw->zt || !nw->d || !nw->w || !nw->g || !nw->w0 || !nw->D ||
-        !nw->best || !nw->bestF || !nw->last || !nw->ipiv) {
+    if (!nw->J || !nw->H || !nw->F || !nw->Ft || !nw->zt || !nw->d || !nw->w || !nw->g || !nw->w0 ||
+        !nw->D || !nw->best || !nw->bestF || !nw->last || !nw->ipiv) {
         lb__newton_destroy(nw);
         return NULL;
     }
@@ -351,8 +351,8 @@ static int bracket(lb_newton *nw, double z0, double f0, double *a, double *fa)
  * the procedure zero) on [a, b] with F(a), F(b) of opposite signs, stopping at the loop's
  * residual test rather than at an interval width: the answer is a root, not a bracket. When
  * the bracket shrinks to a few ulps without a root, F changes sign by a jump there. */
-static int brent(lb_newton *nw, double a, double fa, double b, double fb, int max_iter,
-                 int *iters, double *root, const char **why)
+static int brent(lb_newton *nw, double a, double fa, double b, double fb, int max_iter, int *iters,
+                 double *root, const char **why)
 {
     double c = a, fc = fa, d = b - a, e = d;
     if (scaled_norm(nw, &fb, &b) <= 1.0) {
@@ -484,8 +484,7 @@ static int escape(lb_newton *nw, double *z, double phi)
  * times nu (doubling) after a bad one. Where the gradient A'r vanishes (every column of A
  * orthogonal to r, MINPACK's gtol test), the axis probes of escape() get up to three chances;
  * then it is a minimum of the residual that is not a root. */
-static int levenberg_marquardt(lb_newton *nw, double *z, int max_iter, int *iters,
-                               const char **why)
+static int levenberg_marquardt(lb_newton *nw, double *z, int max_iter, int *iters, const char **why)
 {
     int n = nw->n;
     size_t nn = (size_t)n * (size_t)n;

@@ -8,9 +8,8 @@
 #include <string.h>
 
 static const lb_solver_ops *const solver_table[] = {
-    &lb__solver_euler, &lb__solver_heun, &lb__solver_rk4,
-    &lb__solver_dopri5, &lb__solver_bdf, &lb__solver_bdf_dq, &lb__solver_adams,
-    &lb__solver_adams_fixed,
+    &lb__solver_euler, &lb__solver_heun,   &lb__solver_rk4,   &lb__solver_dopri5,
+    &lb__solver_bdf,   &lb__solver_bdf_dq, &lb__solver_adams, &lb__solver_adams_fixed,
 };
 
 const lb_solver_ops *lb__solver_find(const char *name)

@@ -33,8 +33,8 @@ typedef struct lb_jac_pattern {
 typedef int (*lb_jac_fn)(void *user, double t, const double *x, double *vals);
 
 typedef struct lb_ode {
-    int n;           /* states; may be 0 (the solver then only advances time) */
-    int n_roots;     /* root functions; 0 for none */
+    int n;       /* states; may be 0 (the solver then only advances time) */
+    int n_roots; /* root functions; 0 for none */
     lb_rhs_fn rhs;
     lb_root_fn roots; /* NULL when n_roots == 0 */
     void *user;
@@ -58,7 +58,7 @@ typedef enum lb_linear_solver {
 } lb_linear_solver;
 
 typedef struct lb_solver_settings {
-    double h;        /* fixed step (fixed-step solvers), initial step hint otherwise (0 = auto) */
+    double h; /* fixed step (fixed-step solvers), initial step hint otherwise (0 = auto) */
     double rtol, atol;
     double max_step; /* 0 = unlimited */
     long max_steps;  /* internal steps per call before giving up; 0 = default */
@@ -92,7 +92,7 @@ typedef struct lb_solver lb_solver;
 
 typedef struct lb_solver_ops {
     const char *name;
-    int variable_step; /* 1 for adaptive solvers */
+    int variable_step;  /* 1 for adaptive solvers */
     int wants_jacobian; /* 1 when the solver uses lb_ode.jac if given (Newton iterations) */
     /* Create for the ODE at (t0, x0). Returns NULL with a message in msg on failure. */
     lb_solver *(*create)(const lb_ode *ode, const lb_solver_settings *set, double t0,

@@ -21,8 +21,8 @@ static int check_inputs(const char *solver_name, const lb_ode *ode, const lb_sol
         snprintf(msg, msg_size, "%s: invalid ODE description", solver_name);
         return -1;
     }
-    if (!(set->rtol >= 0.0) || !(set->atol >= 0.0) || !(set->h >= 0.0) ||
-        !(set->max_step >= 0.0) || set->max_steps < 0) {
+    if (!(set->rtol >= 0.0) || !(set->atol >= 0.0) || !(set->h >= 0.0) || !(set->max_step >= 0.0) ||
+        set->max_steps < 0) {
         snprintf(msg, msg_size,
                  "%s: invalid settings (rtol = %g, atol = %g, h = %g, max_step = %g, "
                  "max_steps = %ld; none may be negative)",
@@ -33,8 +33,8 @@ static int check_inputs(const char *solver_name, const lb_ode *ode, const lb_sol
 }
 
 int lb__sun_base_init(lb__sun_base *b, const char *solver_name, const char *module,
-                      const lb_ode *ode, const lb_solver_settings *set, double t0,
-                      const double *x0, char *msg, size_t msg_size)
+                      const lb_ode *ode, const lb_solver_settings *set, double t0, const double *x0,
+                      char *msg, size_t msg_size)
 {
     memset(b, 0, sizeof *b);
     if (check_inputs(solver_name, ode, set, x0, msg, msg_size) != 0) {
@@ -150,8 +150,8 @@ void lb__sun_fail(lb__sun_base *b, const lb__sun_flag *table, int flag, double t
         name = unknown;
     }
     /* SUNDIALS' own sentence (kept by lb__sun_error) adds the step size and similar detail. */
-    snprintf(b->msg, sizeof b->msg, "%s failed at t = %.9g: %s (%s)%s%s", b->module, t, text,
-             name, b->sun_msg[0] != '\0' ? ". " : "", b->sun_msg);
+    snprintf(b->msg, sizeof b->msg, "%s failed at t = %.9g: %s (%s)%s%s", b->module, t, text, name,
+             b->sun_msg[0] != '\0' ? ". " : "", b->sun_msg);
 }
 
 int lb__sun_dense_check(lb__sun_base *b, double t, double *x)

@@ -28,12 +28,12 @@ typedef struct lb__sun_base {
     const char *solver_name; /* "dopri5", "bdf", ... */
     const char *module;      /* "ARKODE" or "CVODE", for messages */
     lb_ode ode;
-    int n_sun;   /* states SUNDIALS integrates: max(n, 1) */
-    int jump;    /* n == 0 and no roots: no SUNDIALS object, step jumps to t_limit */
+    int n_sun;      /* states SUNDIALS integrates: max(n, 1) */
+    int jump;       /* n == 0 and no roots: no SUNDIALS object, step jumps to t_limit */
     int after_root; /* last step returned a root: SUNDIALS' internal time is past b->t */
-    double t;      /* time of the state in x (end of the last step) */
-    double t_prev; /* start of the last step */
-    double *x;     /* n_sun values, wrapped by y */
+    double t;       /* time of the state in x (end of the last step) */
+    double t_prev;  /* start of the last step */
+    double *x;      /* n_sun values, wrapped by y */
     int *root_flags;
     lb_allocator alloc; /* of x and root_flags (and the solver struct around the base) */
     SUNContext ctx;
@@ -49,8 +49,8 @@ typedef struct lb__sun_base {
 /* Validate, copy x0 and allocate the arrays, context and vectors. Returns 0, or -1 with a message
  * in msg (the base is then already released). */
 int lb__sun_base_init(lb__sun_base *b, const char *solver_name, const char *module,
-                      const lb_ode *ode, const lb_solver_settings *set, double t0,
-                      const double *x0, char *msg, size_t msg_size);
+                      const lb_ode *ode, const lb_solver_settings *set, double t0, const double *x0,
+                      char *msg, size_t msg_size);
 /* Release what lb__sun_base_init allocated; safe on a zeroed base. */
 void lb__sun_base_free(lb__sun_base *b);
 

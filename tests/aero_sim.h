@@ -62,7 +62,7 @@ static inline int run_xmlf(table *out, const char *fmt, ...)
  * "@setting=value" for simulation settings such as @solver=dopri5), logs[] extra logged
  * signals; both NULL-terminated or NULL. Returns 1 on success. */
 static inline int run_file(const char *path, const char *const *sets, const char *const *logs,
-                    table *out)
+                           table *out)
 {
     lb_context *ctx = lb_context_create(NULL);
     lb_model *m = NULL;

@@ -15,7 +15,7 @@
     "<simulation stop_time=\"%g\" solver=\"rk4\" step=\"%g\" output_step=\"%g\"/>"
 #define LOGS                                                                                       \
     "<connect from=\"cmd.y\" to=\"act.u\"/>"                                                       \
-    "<log signal=\"act.delta\"/><log signal=\"act.delta_dot\"/><log signal=\"act.delta_ddot\"/>"  \
+    "<log signal=\"act.delta\"/><log signal=\"act.delta_dot\"/><log signal=\"act.delta_ddot\"/>"   \
     "</diagram>"
 
 /* Second-order unit step response and its derivatives (VALIDATION.md closed form). */
@@ -56,9 +56,10 @@ static void test_first_order_step(void)
     table tb;
     double tau = 0.05, err[3] = {0, 0, 0};
     CHECK(run_xmlf(&tb,
-                   HEADER "<block name=\"cmd\" type=\"Step\"/>"
-                          "<block name=\"act\" type=\"Actuator\"><param name=\"order\" value=\"1\"/>"
-                          "<param name=\"tau\" value=\"0.05\"/></block>" LOGS,
+                   HEADER
+                   "<block name=\"cmd\" type=\"Step\"/>"
+                   "<block name=\"act\" type=\"Actuator\"><param name=\"order\" value=\"1\"/>"
+                   "<param name=\"tau\" value=\"0.05\"/></block>" LOGS,
                    0.3, 1e-4, 1e-3));
     for (int r = 1; r < tb.rows; r++) {
         double e = exp(-tb.t[r] / tau);
@@ -80,10 +81,11 @@ static void test_rate_limit_first_order(void)
     double R = 2.0, tau = 0.05, t1 = (1 - R * tau) / R, ramp_err = 0, max_rate = 0;
     int ramp_rows = 0;
     CHECK(run_xmlf(&tb,
-                   HEADER "<block name=\"cmd\" type=\"Step\"/>"
-                          "<block name=\"act\" type=\"Actuator\"><param name=\"order\" value=\"1\"/>"
-                          "<param name=\"tau\" value=\"0.05\"/><param name=\"rate_limit\" "
-                          "value=\"2\"/></block>" LOGS,
+                   HEADER
+                   "<block name=\"cmd\" type=\"Step\"/>"
+                   "<block name=\"act\" type=\"Actuator\"><param name=\"order\" value=\"1\"/>"
+                   "<param name=\"tau\" value=\"0.05\"/><param name=\"rate_limit\" "
+                   "value=\"2\"/></block>" LOGS,
                    1.0, 1e-3, 1e-2));
     for (int r = 0; r < tb.rows; r++) {
         max_rate = fmax(max_rate, fabs(at(&tb, r, 1)));

@@ -13,8 +13,8 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "blocks/aero/beam_model.h"
 #include "aero_run.h"
+#include "blocks/aero/beam_model.h"
 #include "testlib.h"
 
 /* The model functions take their scratch from a block's host: here a host of the C library's. */
@@ -30,8 +30,8 @@ static void test_free(void *data, void *p)
     free(p);
 }
 
-static const lb_host test_host = {.struct_size = sizeof(lb_host), .alloc = test_alloc,
-                                  .free = test_free};
+static const lb_host test_host = {
+    .struct_size = sizeof(lb_host), .alloc = test_alloc, .free = test_free};
 
 static void uniform_stations(int N, double *s)
 {
@@ -105,7 +105,8 @@ static int run_beam(int N, const char *stiffness, const char *extra, double stop
     snprintf(xml, sizeof xml,
              "<diagram schema=\"1\" name=\"beam\">"
              "<simulation stop_time=\"%g\" solver=\"rk4\" step=\"1e-3\" output_step=\"1e-3\"/>"
-             "<block name=\"load\" type=\"Constant\"><param name=\"value\" value=\"zeros(1,%d)\"/></block>"
+             "<block name=\"load\" type=\"Constant\"><param name=\"value\" "
+             "value=\"zeros(1,%d)\"/></block>"
              "<block name=\"beam\" type=\"FlexBeam\">"
              "<param name=\"stations\" value=\"%s\"/>"
              "<param name=\"mass_per_length\" value=\"%s\"/>%s%s</block>"
@@ -114,7 +115,8 @@ static int run_beam(int N, const char *stiffness, const char *extra, double stop
              "<log signal=\"beam.eta\" name=\"eta\"/>"
              "<log signal=\"beam.w\" name=\"w\"/>"
              "</diagram>",
-             stop, N, vec(st, sizeof st, s, N), vec(masses, sizeof masses, mu, N), stiffness, extra);
+             stop, N, vec(st, sizeof st, s, N), vec(masses, sizeof masses, mu, N), stiffness,
+             extra);
     return run_xml(xml, tb);
 }
 
@@ -172,8 +174,8 @@ static void test_cantilever_mistake(void)
     tbl_free(&tb);
     /* The same matrix with boundary = "free": inertia relief turns it into the free–free
      * compliance and the frequencies are right. */
-    snprintf(xml_c, 200000, "<param name=\"compliance\" value=\"%s\"/><param name=\"modes\" value=\"2\"/>",
-             text);
+    snprintf(xml_c, 200000,
+             "<param name=\"compliance\" value=\"%s\"/><param name=\"modes\" value=\"2\"/>", text);
     CHECK(run_beam(N, xml_c, "", 0.01, &tb));
     if (tb.rows > 0) {
         double f1 = lb__aero_beam_beta_l(0, 1), f2 = lb__aero_beam_beta_l(0, 2);
@@ -220,10 +222,11 @@ static void test_modal_damping(void)
     table tb;
     double wd = 0;
     /* Mode 1 (omega = 22.4 rad/s) with zeta = 0.05, released from eta = 1. */
-    CHECK(run_beam(20, "<param name=\"EI\" value=\"ones(1,20)\"/>",
-                   "<param name=\"modes\" value=\"2\"/><param name=\"modal_damping\" value=\"0.05\"/>"
-                   "<param name=\"eta0\" value=\"[1 0]\"/>",
-                   2.0, &tb));
+    CHECK(
+        run_beam(20, "<param name=\"EI\" value=\"ones(1,20)\"/>",
+                 "<param name=\"modes\" value=\"2\"/><param name=\"modal_damping\" value=\"0.05\"/>"
+                 "<param name=\"eta0\" value=\"[1 0]\"/>",
+                 2.0, &tb));
     if (tb.rows > 0) {
         double z = measured_zeta(&tb, 2, &wd), w = at(&tb, 0, 0);
         CHECK_NEAR(z, 0.05, 5e-4);
@@ -256,19 +259,21 @@ static void test_mode_shape(void)
     for (int i = 0; i < N; i++) {
         ones[i] = 1.0;
     }
-    snprintf(xml, sizeof xml,
-             "<diagram schema=\"1\" name=\"shape\">"
-             "<simulation stop_time=\"1e-3\" solver=\"rk4\" step=\"1e-3\"/>"
-             "<block name=\"load\" type=\"Constant\"><param name=\"value\" value=\"zeros(1,%d)\"/></block>"
-             "<block name=\"beam\" type=\"FlexBeam\">"
-             "<param name=\"stations\" value=\"%s\"/><param name=\"mass_per_length\" value=\"%s\"/>"
-             "<param name=\"EI\" value=\"%s\"/><param name=\"modes\" value=\"1\"/>"
-             "<param name=\"eta0\" value=\"1\"/>"
-             "<param name=\"sensor_stations\" value=\"[0.2242 0.5 0.7758 0]\"/></block>"
-             "<connect from=\"load.y\" to=\"beam.f\"/>"
-             "<log signal=\"beam.w_s\" name=\"w_s\"/><log signal=\"beam.slope_s\" name=\"slope_s\"/>"
-             "</diagram>",
-             N, vec(st, sizeof st, s, N), vec(mu, sizeof mu, ones, N), vec(mu, sizeof mu, ones, N));
+    snprintf(
+        xml, sizeof xml,
+        "<diagram schema=\"1\" name=\"shape\">"
+        "<simulation stop_time=\"1e-3\" solver=\"rk4\" step=\"1e-3\"/>"
+        "<block name=\"load\" type=\"Constant\"><param name=\"value\" "
+        "value=\"zeros(1,%d)\"/></block>"
+        "<block name=\"beam\" type=\"FlexBeam\">"
+        "<param name=\"stations\" value=\"%s\"/><param name=\"mass_per_length\" value=\"%s\"/>"
+        "<param name=\"EI\" value=\"%s\"/><param name=\"modes\" value=\"1\"/>"
+        "<param name=\"eta0\" value=\"1\"/>"
+        "<param name=\"sensor_stations\" value=\"[0.2242 0.5 0.7758 0]\"/></block>"
+        "<connect from=\"load.y\" to=\"beam.f\"/>"
+        "<log signal=\"beam.w_s\" name=\"w_s\"/><log signal=\"beam.slope_s\" name=\"slope_s\"/>"
+        "</diagram>",
+        N, vec(st, sizeof st, s, N), vec(mu, sizeof mu, ones, N), vec(mu, sizeof mu, ones, N));
     CHECK(run_xml(xml, &tb));
     if (tb.rows > 0) {
         double tip = at(&tb, 0, 3);
@@ -297,18 +302,20 @@ static void test_mean_axes(void)
     for (int i = 0; i < N; i++) {
         ms[i] = 1.0 + 0.1 * i; /* a non-uniform mass so the CG is not at mid-length */
     }
-    snprintf(xml, sizeof xml,
-             "<diagram schema=\"1\" name=\"mean\">"
-             "<simulation stop_time=\"3\" solver=\"rk4\" step=\"1e-3\" output_step=\"0.5\"/>"
-             "<block name=\"load\" type=\"Constant\"><param name=\"value\" value=\"[zeros(1,%d) 1]\"/></block>"
-             "<block name=\"beam\" type=\"FlexBeam\">"
-             "<param name=\"stations\" value=\"%s\"/><param name=\"masses\" value=\"%s\"/>"
-             "<param name=\"EI\" value=\"ones(1,%d)\"/><param name=\"modal_damping\" value=\"0.5\"/>"
-             "<param name=\"load_stations\" value=\"0.33\"/></block>"
-             "<connect from=\"load.y\" to=\"beam.f\"/>"
-             "<log signal=\"beam.w\" name=\"w\"/>"
-             "</diagram>",
-             N, vec(st, sizeof st, s, N), vec(mu, sizeof mu, ms, N), N);
+    snprintf(
+        xml, sizeof xml,
+        "<diagram schema=\"1\" name=\"mean\">"
+        "<simulation stop_time=\"3\" solver=\"rk4\" step=\"1e-3\" output_step=\"0.5\"/>"
+        "<block name=\"load\" type=\"Constant\"><param name=\"value\" value=\"[zeros(1,%d) "
+        "1]\"/></block>"
+        "<block name=\"beam\" type=\"FlexBeam\">"
+        "<param name=\"stations\" value=\"%s\"/><param name=\"masses\" value=\"%s\"/>"
+        "<param name=\"EI\" value=\"ones(1,%d)\"/><param name=\"modal_damping\" value=\"0.5\"/>"
+        "<param name=\"load_stations\" value=\"0.33\"/></block>"
+        "<connect from=\"load.y\" to=\"beam.f\"/>"
+        "<log signal=\"beam.w\" name=\"w\"/>"
+        "</diagram>",
+        N, vec(st, sizeof st, s, N), vec(mu, sizeof mu, ms, N), N);
     CHECK(run_xml(xml, &tb));
     if (tb.rows > 0) {
         int r = tb.rows - 1;

@@ -18,14 +18,15 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "blocks/aero/beam_model.h"
 #include "aero_run.h"
+#include "blocks/aero/beam_model.h"
 #include "testlib.h"
 
 /* ---- beta* by hand -------------------------------------------------------------------------- */
 
 static const char *aero3_block =
-    "<block name=\"aero\" type=\"DistributedAero3D\"><param name=\"stations\" value=\"[2 6 10 14]\"/>"
+    "<block name=\"aero\" type=\"DistributedAero3D\"><param name=\"stations\" value=\"[2 6 10 "
+    "14]\"/>"
     "<param name=\"cn\" value=\"[1.0 0.3 0.1 0.2]\"/><param name=\"cn_yaw\" value=\"[0.5 0.6 0.7 "
     "0.8]\"/><param name=\"S_ref\" value=\"3\"/></block>";
 
@@ -82,8 +83,8 @@ static void test_beta_hand(void)
         /* The other stations, r = 3, -1, -5 m: beta + r 0.1 / 700. */
         double b[4] = {b1, beta + 3 * 0.1 / 700, beta - 1 * 0.1 / 700, beta - 5 * 0.1 / 700};
         double cy[4] = {0.5, 0.6, 0.7, 0.8}, r[4] = {7, 3, -1, -5}, Fy = 0, Mz = 0;
-        printf("beta* at station 2: %.15f (hand %.15f), F_y = %.6f N\n", at(&tb, 0, A3_BL),
-               b1, at(&tb, 0, A3_FY));
+        printf("beta* at station 2: %.15f (hand %.15f), F_y = %.6f N\n", at(&tb, 0, A3_BL), b1,
+               at(&tb, 0, A3_FY));
         CHECK_NEAR(at(&tb, 0, A3_ALPHA + 1), beta, 1e-15);
         CHECK_NEAR(at(&tb, 0, A3_ALPHA), atan(0.5), 1e-15);
         CHECK_NEAR(at(&tb, 0, A3_ALPHA + 2), 700.0, 1e-12);
@@ -139,19 +140,27 @@ static void test_pitch_matches_distributed_aero(void)
         "<block name=\"w3\" type=\"Constant\"><param name=\"value\" value=\"[0 0.15 0]\"/></block>"
         "<block name=\"z3\" type=\"Constant\"><param name=\"value\" value=\"[0 0 0]\"/></block>"
         "<block name=\"xcg\" type=\"Constant\"><param name=\"value\" value=\"9\"/></block>"
-        "<block name=\"wd\" type=\"Constant\"><param name=\"value\" value=\"[1.5 -0.5 0.25 2.0]\"/></block>"
-        "<block name=\"sl\" type=\"Constant\"><param name=\"value\" value=\"[0.01 -0.02 0.003 0.004]\"/></block>"
-        "<block name=\"we\" type=\"Constant\"><param name=\"value\" value=\"[0.001 0.002 -0.003 0.004]\"/></block>"
+        "<block name=\"wd\" type=\"Constant\"><param name=\"value\" value=\"[1.5 -0.5 0.25 "
+        "2.0]\"/></block>"
+        "<block name=\"sl\" type=\"Constant\"><param name=\"value\" value=\"[0.01 -0.02 0.003 "
+        "0.004]\"/></block>"
+        "<block name=\"we\" type=\"Constant\"><param name=\"value\" value=\"[0.001 0.002 -0.003 "
+        "0.004]\"/></block>"
         "<block name=\"zero\" type=\"Constant\"><param name=\"value\" value=\"0\"/></block>"
-        "<block name=\"V\" type=\"Constant\"><param name=\"value\" value=\"sqrt(240^2 + 7^2)\"/></block>"
-        "<block name=\"al\" type=\"Constant\"><param name=\"value\" value=\"atan2(7, 240)\"/></block>"
+        "<block name=\"V\" type=\"Constant\"><param name=\"value\" value=\"sqrt(240^2 + "
+        "7^2)\"/></block>"
+        "<block name=\"al\" type=\"Constant\"><param name=\"value\" value=\"atan2(7, "
+        "240)\"/></block>"
         "<block name=\"q\" type=\"Constant\"><param name=\"value\" value=\"0.15\"/></block>"
         "<block name=\"qbar\" type=\"DynamicPressure\"/>"
-        "<block name=\"a2\" type=\"DistributedAero\"><param name=\"stations\" value=\"[2 6 10 14]\"/>"
+        "<block name=\"a2\" type=\"DistributedAero\"><param name=\"stations\" value=\"[2 6 10 "
+        "14]\"/>"
         "<param name=\"cn\" value=\"[1.0 0.3 0.1 0.2]\"/><param name=\"S_ref\" value=\"3\"/>"
         "<param name=\"x_cg\" value=\"9\"/></block>"
-        "<block name=\"aero\" type=\"DistributedAero3D\"><param name=\"stations\" value=\"[2 6 10 14]\"/>"
-        "<param name=\"cn\" value=\"[1.0 0.3 0.1 0.2]\"/><param name=\"S_ref\" value=\"3\"/></block>"
+        "<block name=\"aero\" type=\"DistributedAero3D\"><param name=\"stations\" value=\"[2 6 10 "
+        "14]\"/>"
+        "<param name=\"cn\" value=\"[1.0 0.3 0.1 0.2]\"/><param name=\"S_ref\" "
+        "value=\"3\"/></block>"
         "<connect from=\"rho.y\" to=\"aero.rho qbar.rho\"/><connect from=\"V3.y\" to=\"aero.V\"/>"
         "<connect from=\"w3.y\" to=\"aero.omega\"/><connect from=\"z3.y\" to=\"aero.wind\"/>"
         "<connect from=\"xcg.y\" to=\"aero.x_cg\"/>"
@@ -268,7 +277,8 @@ static char *vehicle_two_plane(void)
         {"type=\"RateGyro\"", "type=\"RateGyro3\""},
         {"<connect from=\"aero.Fz\" to=\"Fz.u2\"/>", "<connect from=\"F3.y3\" to=\"Fz.u2\"/>"},
         {"<connect from=\"aero.My\" to=\"My.u2\"/>", "<connect from=\"M3.y2\" to=\"My.u2\"/>"},
-        {"<connect from=\"aero.F\" to=\"loads.u1\"/>", "<connect from=\"aero.F_z\" to=\"loads.u1\"/>"},
+        {"<connect from=\"aero.F\" to=\"loads.u1\"/>",
+         "<connect from=\"aero.F_z\" to=\"loads.u1\"/>"},
         {"to=\"qbar.V aero.V\"", "to=\"qbar.V\""},
         {"<connect from=\"qbar.q\" to=\"aero.qbar\"/>", ""},
         {"<connect from=\"body.alpha\" to=\"aero.alpha\"/>", ""},
@@ -279,7 +289,8 @@ static char *vehicle_two_plane(void)
         {"<connect from=\"body.a_z\" to=\"a_tank.a_z\"/>", ""},
         {"to=\"a_tank.q_dot slosh.q_dot\"", "to=\"slosh.q_dot\""},
         {"to=\"a_tank.w_ddot\"", "to=\"a_tank.pitch_w_ddot\""},
-        {"<connect from=\"a_tank.y\" to=\"slosh.a_lat\"/>", "<connect from=\"acc3.y3\" to=\"slosh.a_lat\"/>"},
+        {"<connect from=\"a_tank.y\" to=\"slosh.a_lat\"/>",
+         "<connect from=\"acc3.y3\" to=\"slosh.a_lat\"/>"},
         {"to=\"gyro.slope_rate\"", "to=\"gyro.pitch_slope_rate\""},
         {"<connect from=\"gyro.y\" to=\"bending_filter.u theta_m.u\"/>",
          "<connect from=\"g3.y2\" to=\"bending_filter.u theta_m.u\"/>"},
@@ -405,8 +416,17 @@ static int run_symmetric(const char *V0, const char *etaP, const char *etaY, tab
     return ok;
 }
 
-enum { SY_VEC = 0, SY_N_VEC = 9, SY_ALPHA = 27, SY_BETA, SY_ETAP, SY_ETAY = 32, SY_OMP = 35,
-       SY_OMY = 38, SY_WIDTH = 41 };
+enum {
+    SY_VEC = 0,
+    SY_N_VEC = 9,
+    SY_ALPHA = 27,
+    SY_BETA,
+    SY_ETAP,
+    SY_ETAY = 32,
+    SY_OMP = 35,
+    SY_OMY = 38,
+    SY_WIDTH = 41
+};
 
 static void test_symmetric_planes(void)
 {
@@ -533,8 +553,8 @@ static void test_two_plane_vs_pitch_model(void)
 {
     table p, o;
     /* Columns of the two-plane run (run_symmetric) matching each of run_pitch_only's. */
-    static const int col[14] = {0, 2, 4, 7, 11, 13, 16, 19, 23, 24, 26, SY_ETAP, SY_ETAP + 1,
-                                SY_ETAP + 2};
+    static const int col[14] = {0,  2,  4,  7,  11,      13,          16,
+                                19, 23, 24, 26, SY_ETAP, SY_ETAP + 1, SY_ETAP + 2};
     CHECK(run_symmetric("[300 0 300*tan(0.02)]", "[1 0 0]", "0", &p));
     CHECK(run_pitch_only(&o));
     CHECK(o.rows == 201 && p.rows == o.rows && o.width == 14 && p.width == SY_WIDTH);
@@ -573,13 +593,18 @@ static void test_sensors3_hand(void)
     const char *xml =
         "<diagram schema=\"1\" name=\"s3\"><simulation stop_time=\"1e-3\" solver=\"rk4\" "
         "step=\"1e-3\"/>"
-        "<block name=\"quat\" type=\"Constant\"><param name=\"value\" value=\"[cos(pi/4) sin(pi/4) 0 0]\"/></block>"
-        "<block name=\"e\" type=\"Constant\"><param name=\"value\" value=\"[0.01 0.05 0.7]\"/></block>"
-        "<block name=\"ey\" type=\"Constant\"><param name=\"value\" value=\"[0 0.07 0.9]\"/></block>"
+        "<block name=\"quat\" type=\"Constant\"><param name=\"value\" value=\"[cos(pi/4) sin(pi/4) "
+        "0 0]\"/></block>"
+        "<block name=\"e\" type=\"Constant\"><param name=\"value\" value=\"[0.01 0.05 "
+        "0.7]\"/></block>"
+        "<block name=\"ey\" type=\"Constant\"><param name=\"value\" value=\"[0 0.07 "
+        "0.9]\"/></block>"
         "<block name=\"zero\" type=\"Constant\"><param name=\"value\" value=\"0\"/></block>"
         "<block name=\"a\" type=\"Constant\"><param name=\"value\" value=\"[1 2 3]\"/></block>"
-        "<block name=\"w\" type=\"Constant\"><param name=\"value\" value=\"[0.3 0.4 0.5]\"/></block>"
-        "<block name=\"wd\" type=\"Constant\"><param name=\"value\" value=\"[0 0.2 -0.1]\"/></block>"
+        "<block name=\"w\" type=\"Constant\"><param name=\"value\" value=\"[0.3 0.4 "
+        "0.5]\"/></block>"
+        "<block name=\"wd\" type=\"Constant\"><param name=\"value\" value=\"[0 0.2 "
+        "-0.1]\"/></block>"
         "<block name=\"xcg\" type=\"Constant\"><param name=\"value\" value=\"5\"/></block>"
         "<block name=\"att\" type=\"IntegratingGyro3\"/>"
         "<block name=\"gyro\" type=\"RateGyro3\"><param name=\"channel\" value=\"2\"/></block>"
@@ -705,11 +730,13 @@ static void test_bad_input(void)
         table tb;
         const char *xml =
             "<diagram schema=\"1\" name=\"bad\"><simulation stop_time=\"1e-3\"/>"
-            "<block name=\"q\" type=\"Constant\"><param name=\"value\" value=\"[0 0 0 0]\"/></block>"
+            "<block name=\"q\" type=\"Constant\"><param name=\"value\" value=\"[0 0 0 "
+            "0]\"/></block>"
             "<block name=\"z\" type=\"Constant\"><param name=\"value\" value=\"0\"/></block>"
             "<block name=\"g\" type=\"IntegratingGyro3\"/>"
             "<connect from=\"q.y\" to=\"g.quat\"/>"
-            "<connect from=\"z.y\" to=\"g.pitch_slope g.yaw_slope\"/><log signal=\"g.y\"/></diagram>";
+            "<connect from=\"z.y\" to=\"g.pitch_slope g.yaw_slope\"/><log "
+            "signal=\"g.y\"/></diagram>";
         lb_diag_clear(&d);
         CHECK(lb_test_run(xml, NULL, NULL, &tb, NULL, &d) != LB_OK);
         lb_diag_format(&d, msg, sizeof msg);

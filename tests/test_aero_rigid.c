@@ -179,7 +179,8 @@ static void test_pitch(void)
         "<param name=\"u0\" value=\"50\"/><param name=\"w0\" value=\"2\"/>"
         "<param name=\"q0\" value=\"0.1\"/><param name=\"theta0\" value=\"0.2\"/></block>"
         "<block name=\"b\" type=\"RigidBody6DOF\">"
-        "<param name=\"mass\" value=\"10\"/><param name=\"inertia\" value=\"[5 0 0; 0 20 0; 0 0 7]\"/>"
+        "<param name=\"mass\" value=\"10\"/><param name=\"inertia\" value=\"[5 0 0; 0 20 0; 0 0 "
+        "7]\"/>"
         "<param name=\"V0\" value=\"[50 0 2]\"/><param name=\"omega0\" value=\"[0 0.1 0]\"/>"
         "<param name=\"euler0\" value=\"[0 0.2 0]\"/><param name=\"k_quat\" value=\"0\"/></block>"
         "<connect from=\"Fx.y\" to=\"p.Fx\"/><connect from=\"Fz.y\" to=\"p.Fz\"/>"
@@ -199,12 +200,12 @@ static void test_pitch(void)
     double worst = 0;
     for (int r = 0; r < tb.rows; r++) {
         double t = tb.t[r];
-        worst = fmax(worst, fabs(at(&tb, r, 0) - at(&tb, r, 9)));      /* u */
-        worst = fmax(worst, fabs(at(&tb, r, 1) - at(&tb, r, 11)));     /* w */
-        worst = fmax(worst, fabs(at(&tb, r, 2) - at(&tb, r, 13)));     /* q */
-        worst = fmax(worst, fabs(at(&tb, r, 3) - at(&tb, r, 16)));     /* theta */
-        worst = fmax(worst, fabs(at(&tb, r, 4) - at(&tb, r, 18)));     /* x_e */
-        worst = fmax(worst, fabs(at(&tb, r, 5) - at(&tb, r, 20)));     /* z_e */
+        worst = fmax(worst, fabs(at(&tb, r, 0) - at(&tb, r, 9)));  /* u */
+        worst = fmax(worst, fabs(at(&tb, r, 1) - at(&tb, r, 11))); /* w */
+        worst = fmax(worst, fabs(at(&tb, r, 2) - at(&tb, r, 13))); /* q */
+        worst = fmax(worst, fabs(at(&tb, r, 3) - at(&tb, r, 16))); /* theta */
+        worst = fmax(worst, fabs(at(&tb, r, 4) - at(&tb, r, 18))); /* x_e */
+        worst = fmax(worst, fabs(at(&tb, r, 5) - at(&tb, r, 20))); /* z_e */
         /* Closed forms: q = q0 + (My / Iyy) t, theta = theta0 + q0 t + My t^2 / (2 Iyy). */
         CHECK_NEAR(at(&tb, r, 2), 0.1 + 0.25 * t, 1e-12);
         CHECK_NEAR(at(&tb, r, 3), 0.2 + 0.1 * t + 0.125 * t * t, 1e-9);
@@ -224,16 +225,22 @@ static void test_variable_mass(void)
         "<diagram schema=\"1\" name=\"vm\">"
         "<simulation stop_time=\"3\" solver=\"rk4\" step=\"0.01\" output_step=\"0.5\"/>"
         "<block name=\"F\" type=\"Constant\"><param name=\"value\" value=\"[1 -2 3]\"/></block>"
-        "<block name=\"M\" type=\"Constant\"><param name=\"value\" value=\"[0.1 0.2 -0.3]\"/></block>"
+        "<block name=\"M\" type=\"Constant\"><param name=\"value\" value=\"[0.1 0.2 "
+        "-0.3]\"/></block>"
         "<block name=\"m\" type=\"Constant\"><param name=\"value\" value=\"3\"/></block>"
-        "<block name=\"I\" type=\"Constant\"><param name=\"value\" value=\"[2 0.1 0; 0.1 3 0.2; 0 0.2 4]\"/></block>"
+        "<block name=\"I\" type=\"Constant\"><param name=\"value\" value=\"[2 0.1 0; 0.1 3 0.2; 0 "
+        "0.2 4]\"/></block>"
         "<block name=\"a\" type=\"RigidBody6DOF\">"
-        "<param name=\"mass\" value=\"3\"/><param name=\"inertia\" value=\"[2 0.1 0; 0.1 3 0.2; 0 0.2 4]\"/>"
-        "<param name=\"omega0\" value=\"[0.3 -0.2 0.5]\"/><param name=\"V0\" value=\"[10 1 0]\"/></block>"
+        "<param name=\"mass\" value=\"3\"/><param name=\"inertia\" value=\"[2 0.1 0; 0.1 3 0.2; 0 "
+        "0.2 4]\"/>"
+        "<param name=\"omega0\" value=\"[0.3 -0.2 0.5]\"/><param name=\"V0\" value=\"[10 1 "
+        "0]\"/></block>"
         "<block name=\"z\" type=\"Constant\"><param name=\"value\" value=\"0\"/></block>"
         "<block name=\"z9\" type=\"Constant\"><param name=\"value\" value=\"zeros(1, 9)\"/></block>"
-        "<block name=\"b\" type=\"RigidBody6DOFVariableMass\"><param name=\"terms\" value=\"none\"/>"
-        "<param name=\"omega0\" value=\"[0.3 -0.2 0.5]\"/><param name=\"V0\" value=\"[10 1 0]\"/></block>"
+        "<block name=\"b\" type=\"RigidBody6DOFVariableMass\"><param name=\"terms\" "
+        "value=\"none\"/>"
+        "<param name=\"omega0\" value=\"[0.3 -0.2 0.5]\"/><param name=\"V0\" value=\"[10 1 "
+        "0]\"/></block>"
         "<connect from=\"z.y\" to=\"b.mdot\"/><connect from=\"z9.y\" to=\"b.I_dot\"/>"
         "<connect from=\"z.y\" to=\"b.x_cg\"/><connect from=\"z.y\" to=\"b.x_cg_dot\"/>"
         "<connect from=\"F.y\" to=\"a.F\"/><connect from=\"M.y\" to=\"a.M\"/>"

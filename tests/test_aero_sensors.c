@@ -23,35 +23,45 @@ static void test_mode1_sensors(void)
     for (int i = 0; i < N; i++) {
         s[i] = (double)i / (N - 1);
     }
-    snprintf(xml, sizeof xml,
-             "<diagram schema=\"1\" name=\"mode1\">"
-             "<simulation stop_time=\"0.5\" solver=\"rk4\" step=\"1e-3\" output_step=\"1e-3\"/>"
-             "<block name=\"load\" type=\"Constant\"><param name=\"value\" value=\"zeros(1,%d)\"/></block>"
-             "<block name=\"zero\" type=\"Constant\"><param name=\"value\" value=\"0\"/></block>"
-             "<block name=\"beam\" type=\"FlexBeam\">"
-             "<param name=\"stations\" value=\"%s\"/><param name=\"mass_per_length\" value=\"ones(1,%d)\"/>"
-             "<param name=\"EI\" value=\"ones(1,%d)\"/><param name=\"modes\" value=\"3\"/>"
-             "<param name=\"eta0\" value=\"[1 0 0]\"/>"
-             "<param name=\"sensor_stations\" value=\"[0.2242 0.5 0.7758 0]\"/></block>"
-             "<block name=\"gyro_mid\" type=\"RateGyro\"><param name=\"channel\" value=\"2\"/></block>"
-             "<block name=\"gyro_nose\" type=\"RateGyro\"><param name=\"channel\" value=\"4\"/></block>"
-             "<block name=\"att_mid\" type=\"IntegratingGyro\"><param name=\"channel\" value=\"2\"/></block>"
-             "<block name=\"acc_node\" type=\"Accelerometer\"><param name=\"x_sensor\" value=\"0.2242\"/>"
-             "<param name=\"x_cg\" value=\"0.5\"/><param name=\"channel\" value=\"1\"/></block>"
-             "<block name=\"acc_nose\" type=\"Accelerometer\"><param name=\"x_sensor\" value=\"0\"/>"
-             "<param name=\"x_cg\" value=\"0.5\"/><param name=\"channel\" value=\"4\"/></block>"
-             "<connect from=\"load.y\" to=\"beam.f\"/>"
-             "<connect from=\"zero.y\" to=\"gyro_mid.q\"/><connect from=\"beam.slope_rate_s\" to=\"gyro_mid.slope_rate\"/>"
-             "<connect from=\"zero.y\" to=\"gyro_nose.q\"/><connect from=\"beam.slope_rate_s\" to=\"gyro_nose.slope_rate\"/>"
-             "<connect from=\"zero.y\" to=\"att_mid.theta\"/><connect from=\"beam.slope_s\" to=\"att_mid.slope\"/>"
-             "<connect from=\"zero.y\" to=\"acc_node.a_z\"/><connect from=\"zero.y\" to=\"acc_node.q_dot\"/>"
-             "<connect from=\"beam.w_ddot_s\" to=\"acc_node.w_ddot\"/>"
-             "<connect from=\"zero.y\" to=\"acc_nose.a_z\"/><connect from=\"zero.y\" to=\"acc_nose.q_dot\"/>"
-             "<connect from=\"beam.w_ddot_s\" to=\"acc_nose.w_ddot\"/>"
-             "<log signal=\"gyro_mid.y\"/><log signal=\"gyro_nose.y\"/><log signal=\"att_mid.y\"/>"
-             "<log signal=\"acc_node.y\"/><log signal=\"acc_nose.y\"/>"
-             "</diagram>",
-             N, vec(st, sizeof st, s, N), N, N);
+    snprintf(
+        xml, sizeof xml,
+        "<diagram schema=\"1\" name=\"mode1\">"
+        "<simulation stop_time=\"0.5\" solver=\"rk4\" step=\"1e-3\" output_step=\"1e-3\"/>"
+        "<block name=\"load\" type=\"Constant\"><param name=\"value\" "
+        "value=\"zeros(1,%d)\"/></block>"
+        "<block name=\"zero\" type=\"Constant\"><param name=\"value\" value=\"0\"/></block>"
+        "<block name=\"beam\" type=\"FlexBeam\">"
+        "<param name=\"stations\" value=\"%s\"/><param name=\"mass_per_length\" "
+        "value=\"ones(1,%d)\"/>"
+        "<param name=\"EI\" value=\"ones(1,%d)\"/><param name=\"modes\" value=\"3\"/>"
+        "<param name=\"eta0\" value=\"[1 0 0]\"/>"
+        "<param name=\"sensor_stations\" value=\"[0.2242 0.5 0.7758 0]\"/></block>"
+        "<block name=\"gyro_mid\" type=\"RateGyro\"><param name=\"channel\" value=\"2\"/></block>"
+        "<block name=\"gyro_nose\" type=\"RateGyro\"><param name=\"channel\" value=\"4\"/></block>"
+        "<block name=\"att_mid\" type=\"IntegratingGyro\"><param name=\"channel\" "
+        "value=\"2\"/></block>"
+        "<block name=\"acc_node\" type=\"Accelerometer\"><param name=\"x_sensor\" "
+        "value=\"0.2242\"/>"
+        "<param name=\"x_cg\" value=\"0.5\"/><param name=\"channel\" value=\"1\"/></block>"
+        "<block name=\"acc_nose\" type=\"Accelerometer\"><param name=\"x_sensor\" value=\"0\"/>"
+        "<param name=\"x_cg\" value=\"0.5\"/><param name=\"channel\" value=\"4\"/></block>"
+        "<connect from=\"load.y\" to=\"beam.f\"/>"
+        "<connect from=\"zero.y\" to=\"gyro_mid.q\"/><connect from=\"beam.slope_rate_s\" "
+        "to=\"gyro_mid.slope_rate\"/>"
+        "<connect from=\"zero.y\" to=\"gyro_nose.q\"/><connect from=\"beam.slope_rate_s\" "
+        "to=\"gyro_nose.slope_rate\"/>"
+        "<connect from=\"zero.y\" to=\"att_mid.theta\"/><connect from=\"beam.slope_s\" "
+        "to=\"att_mid.slope\"/>"
+        "<connect from=\"zero.y\" to=\"acc_node.a_z\"/><connect from=\"zero.y\" "
+        "to=\"acc_node.q_dot\"/>"
+        "<connect from=\"beam.w_ddot_s\" to=\"acc_node.w_ddot\"/>"
+        "<connect from=\"zero.y\" to=\"acc_nose.a_z\"/><connect from=\"zero.y\" "
+        "to=\"acc_nose.q_dot\"/>"
+        "<connect from=\"beam.w_ddot_s\" to=\"acc_nose.w_ddot\"/>"
+        "<log signal=\"gyro_mid.y\"/><log signal=\"gyro_nose.y\"/><log signal=\"att_mid.y\"/>"
+        "<log signal=\"acc_node.y\"/><log signal=\"acc_nose.y\"/>"
+        "</diagram>",
+        N, vec(st, sizeof st, s, N), N, N);
     CHECK(run_xml(xml, &tb));
     double mid = 0, nose = 0, att = 0, node = 0, anose = 0;
     for (int r = 0; r < tb.rows; r++) {
@@ -111,8 +121,7 @@ static void test_centre_of_percussion(void)
 }
 
 /* A rate gyro driven by q from `source`, read with the given sensor parameters. */
-static int run_gyro(const char *source, const char *params, double stop, double out_step,
-                    table *tb)
+static int run_gyro(const char *source, const char *params, double stop, double out_step, table *tb)
 {
     char xml[4096];
     snprintf(xml, sizeof xml,
@@ -140,8 +149,9 @@ static void test_dynamics(void)
     CHECK(worst < 1e-9); /* first-order lag, RK4 at h = 1e-3 */
     tbl_free(&tb);
     worst = 0;
-    CHECK(run_gyro(step, "<param name=\"bandwidth\" value=\"10\"/><param name=\"damping\" value=\"0.5\"/>",
-                   1.0, 0.01, &tb));
+    CHECK(run_gyro(
+        step, "<param name=\"bandwidth\" value=\"10\"/><param name=\"damping\" value=\"0.5\"/>",
+        1.0, 0.01, &tb));
     for (int r = 0; r < tb.rows; r++) {
         /* VALIDATION.md: 1 - exp(-zeta wn t) / sqrt(1 - zeta^2) sin(wd t + acos zeta). */
         double z = 0.5, wn = 10, wd = wn * sqrt(1 - z * z), t = tb.t[r];
@@ -158,10 +168,11 @@ static void test_reading_chain(void)
     const char *ramp = "<block name=\"src\" type=\"Ramp\"/>";
     table tb;
     int bad = 0;
-    CHECK(run_gyro(ramp,
-                   "<param name=\"scale_factor\" value=\"1.02\"/><param name=\"bias\" value=\"0.01\"/>"
-                   "<param name=\"quantization\" value=\"0.05\"/>",
-                   2.0, 0.01, &tb));
+    CHECK(run_gyro(
+        ramp,
+        "<param name=\"scale_factor\" value=\"1.02\"/><param name=\"bias\" value=\"0.01\"/>"
+        "<param name=\"quantization\" value=\"0.05\"/>",
+        2.0, 0.01, &tb));
     for (int r = 0; r < tb.rows; r++) {
         double t = at(&tb, r, 1);
         bad += at(&tb, r, 0) != 0.05 * round((1.02 * t + 0.01) / 0.05);
@@ -173,7 +184,8 @@ static void test_reading_chain(void)
 
 static void test_noise(void)
 {
-    const char *zero = "<block name=\"src\" type=\"Constant\"><param name=\"value\" value=\"0\"/></block>";
+    const char *zero =
+        "<block name=\"src\" type=\"Constant\"><param name=\"value\" value=\"0\"/></block>";
     const char *p = "<param name=\"noise_density\" value=\"0.1\"/>"
                     "<param name=\"noise_sample_time\" value=\"0.01\"/>";
     table a, b;

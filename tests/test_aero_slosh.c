@@ -44,7 +44,7 @@ static int slosh_info(const char *params, double h, double a, double info[6])
 }
 
 #define CYL                                                                                        \
-    "<param name=\"R\" value=\"2\"/><param name=\"x_tank\" value=\"30\"/><param name=\"x_cg\" "  \
+    "<param name=\"R\" value=\"2\"/><param name=\"x_tank\" value=\"30\"/><param name=\"x_cg\" "    \
     "value=\"20\"/><param name=\"rho_liquid\" value=\"800\"/>"
 
 static void test_cylinder_sp106(void)
@@ -192,20 +192,19 @@ static void test_varying_fill(void)
 {
     table tb;
     double err = 0;
-    CHECK(run_xmlf(&tb,
-                   "<diagram schema=\"1\" name=\"drain\"><simulation stop_time=\"3\" "
-                   "solver=\"dopri5\" output_step=\"0.01\"/>"
-                   "<block name=\"h\" type=\"Ramp\"><param name=\"slope\" value=\"-0.5\"/>"
-                   "<param name=\"initial\" value=\"2\"/></block>"
-                   "<block name=\"a\" type=\"Constant\"><param name=\"value\" value=\"15\"/>"
-                   "</block><block name=\"z\" type=\"Constant\"><param name=\"value\" "
-                   "value=\"0\"/></block>"
-                   "<block name=\"s\" type=\"Slosh\"><param name=\"R\" value=\"1\"/>"
-                   "<param name=\"x_tank\" value=\"30\"/><param name=\"x_cg\" value=\"20\"/>"
-                   "</block>"
-                   "<connect from=\"h.y\" to=\"s.h\"/><connect from=\"a.y\" to=\"s.a\"/>"
-                   "<connect from=\"z.y\" to=\"s.a_lat s.q_dot\"/>"
-                   "<log signal=\"h.y\"/><log signal=\"s.info\"/></diagram>"));
+    CHECK(run_xmlf(&tb, "<diagram schema=\"1\" name=\"drain\"><simulation stop_time=\"3\" "
+                        "solver=\"dopri5\" output_step=\"0.01\"/>"
+                        "<block name=\"h\" type=\"Ramp\"><param name=\"slope\" value=\"-0.5\"/>"
+                        "<param name=\"initial\" value=\"2\"/></block>"
+                        "<block name=\"a\" type=\"Constant\"><param name=\"value\" value=\"15\"/>"
+                        "</block><block name=\"z\" type=\"Constant\"><param name=\"value\" "
+                        "value=\"0\"/></block>"
+                        "<block name=\"s\" type=\"Slosh\"><param name=\"R\" value=\"1\"/>"
+                        "<param name=\"x_tank\" value=\"30\"/><param name=\"x_cg\" value=\"20\"/>"
+                        "</block>"
+                        "<connect from=\"h.y\" to=\"s.h\"/><connect from=\"a.y\" to=\"s.a\"/>"
+                        "<connect from=\"z.y\" to=\"s.a_lat s.q_dot\"/>"
+                        "<log signal=\"h.y\"/><log signal=\"s.info\"/></diagram>"));
     for (int r = 0; r < tb.rows; r++) {
         double h = at(&tb, r, 0), w = at(&tb, r, 1);
         err = fmax(err, fabs(w - sqrt(XI * 15 * tanh(XI * h))));

@@ -48,36 +48,38 @@ static const solver_case solvers[] = {
 static int run_rocket(const solver_case *sc, int gravity, double stop, table *tb)
 {
     char xml[8192];
-    snprintf(xml, sizeof xml,
-             "<diagram schema=\"1\" name=\"rocket\">"
-             "<parameters><param name=\"q\" value=\"20\"/><param name=\"Isp\" value=\"300\"/>"
-             "<param name=\"g\" value=\"%s\"/></parameters>"
-             "<simulation stop_time=\"%g\" output_step=\"1\" %s/>"
-             "<block name=\"flow\" type=\"Constant\"><param name=\"value\" value=\"q\"/></block>"
-             "<block name=\"mp\" type=\"MassProperties\">"
-             "<param name=\"m_dry\" value=\"1000\"/><param name=\"x_dry\" value=\"10\"/>"
-             "<param name=\"I_dry\" value=\"[500 0 0; 0 8e4 0; 0 0 8e4]\"/>"
-             "<param name=\"R\" value=\"1.2\"/><param name=\"x_tank\" value=\"18\"/>"
-             "<param name=\"m_p0\" value=\"4000\"/></block>"
-             "<block name=\"Fx\" type=\"Fcn\"><param name=\"expr\" value=\"q*Isp*9.80665 - g*u\"/></block>"
-             "<block name=\"zero\" type=\"Constant\"><param name=\"value\" value=\"0\"/></block>"
-             "<block name=\"F\" type=\"Mux\"><param name=\"inputs\" value=\"3\"/></block>"
-             "<block name=\"M\" type=\"Constant\"><param name=\"value\" value=\"[0 0 0]\"/></block>"
-             "<block name=\"body\" type=\"RigidBody6DOFVariableMass\">"
-             "<param name=\"terms\" value=\"jet_damping\"/><param name=\"x_exit\" value=\"22\"/>"
-             "<param name=\"euler0\" value=\"[0 %s 0]\"/></block>"
-             "<connect from=\"flow.y\" to=\"mp.flow\"/><connect from=\"mp.m\" to=\"Fx.u\"/>"
-             "<connect from=\"Fx.y\" to=\"F.u1\"/><connect from=\"zero.y\" to=\"F.u2\"/>"
-             "<connect from=\"zero.y\" to=\"F.u3\"/>"
-             "<connect from=\"F.y\" to=\"body.F\"/><connect from=\"M.y\" to=\"body.M\"/>"
-             "<connect from=\"mp.m\" to=\"body.m\"/><connect from=\"mp.I\" to=\"body.I\"/>"
-             "<connect from=\"mp.mdot\" to=\"body.mdot\"/><connect from=\"mp.I_dot\" to=\"body.I_dot\"/>"
-             "<connect from=\"mp.x_cg\" to=\"body.x_cg\"/>"
-             "<connect from=\"mp.x_cg_dot\" to=\"body.x_cg_dot\"/>"
-             "<log signal=\"mp.m\" name=\"m\"/><log signal=\"body.V\" name=\"V\"/>"
-             "<log signal=\"body.V_e\" name=\"Ve\"/><log signal=\"body.pos\" name=\"pos\"/>"
-             "</diagram>",
-             gravity ? "9.79" : "0", stop, sc->sim, gravity ? "1.5707963267948966" : "0");
+    snprintf(
+        xml, sizeof xml,
+        "<diagram schema=\"1\" name=\"rocket\">"
+        "<parameters><param name=\"q\" value=\"20\"/><param name=\"Isp\" value=\"300\"/>"
+        "<param name=\"g\" value=\"%s\"/></parameters>"
+        "<simulation stop_time=\"%g\" output_step=\"1\" %s/>"
+        "<block name=\"flow\" type=\"Constant\"><param name=\"value\" value=\"q\"/></block>"
+        "<block name=\"mp\" type=\"MassProperties\">"
+        "<param name=\"m_dry\" value=\"1000\"/><param name=\"x_dry\" value=\"10\"/>"
+        "<param name=\"I_dry\" value=\"[500 0 0; 0 8e4 0; 0 0 8e4]\"/>"
+        "<param name=\"R\" value=\"1.2\"/><param name=\"x_tank\" value=\"18\"/>"
+        "<param name=\"m_p0\" value=\"4000\"/></block>"
+        "<block name=\"Fx\" type=\"Fcn\"><param name=\"expr\" value=\"q*Isp*9.80665 - "
+        "g*u\"/></block>"
+        "<block name=\"zero\" type=\"Constant\"><param name=\"value\" value=\"0\"/></block>"
+        "<block name=\"F\" type=\"Mux\"><param name=\"inputs\" value=\"3\"/></block>"
+        "<block name=\"M\" type=\"Constant\"><param name=\"value\" value=\"[0 0 0]\"/></block>"
+        "<block name=\"body\" type=\"RigidBody6DOFVariableMass\">"
+        "<param name=\"terms\" value=\"jet_damping\"/><param name=\"x_exit\" value=\"22\"/>"
+        "<param name=\"euler0\" value=\"[0 %s 0]\"/></block>"
+        "<connect from=\"flow.y\" to=\"mp.flow\"/><connect from=\"mp.m\" to=\"Fx.u\"/>"
+        "<connect from=\"Fx.y\" to=\"F.u1\"/><connect from=\"zero.y\" to=\"F.u2\"/>"
+        "<connect from=\"zero.y\" to=\"F.u3\"/>"
+        "<connect from=\"F.y\" to=\"body.F\"/><connect from=\"M.y\" to=\"body.M\"/>"
+        "<connect from=\"mp.m\" to=\"body.m\"/><connect from=\"mp.I\" to=\"body.I\"/>"
+        "<connect from=\"mp.mdot\" to=\"body.mdot\"/><connect from=\"mp.I_dot\" to=\"body.I_dot\"/>"
+        "<connect from=\"mp.x_cg\" to=\"body.x_cg\"/>"
+        "<connect from=\"mp.x_cg_dot\" to=\"body.x_cg_dot\"/>"
+        "<log signal=\"mp.m\" name=\"m\"/><log signal=\"body.V\" name=\"V\"/>"
+        "<log signal=\"body.V_e\" name=\"Ve\"/><log signal=\"body.pos\" name=\"pos\"/>"
+        "</diagram>",
+        gravity ? "9.79" : "0", stop, sc->sim, gravity ? "1.5707963267948966" : "0");
     return run_xml(xml, tb);
 }
 
@@ -142,38 +144,40 @@ static int run_damping(const solver_case *sc, const char *terms, const char *ome
                        const char *exits, table *tb)
 {
     char xml[8192];
-    snprintf(xml, sizeof xml,
-             "<diagram schema=\"1\" name=\"jet\">"
-             "<parameters><param name=\"mdot\" value=\"-20\"/><param name=\"I0\" value=\"8e4\"/>"
-             "<param name=\"Idot\" value=\"-100\"/></parameters>"
-             "<simulation stop_time=\"100\" output_step=\"1\" %s/>"
-             "<block name=\"clock\" type=\"Clock\"/>"
-             "<block name=\"m\" type=\"Fcn\"><param name=\"expr\" value=\"5000 + mdot*u\"/></block>"
-             "<block name=\"It\" type=\"Fcn\"><param name=\"expr\" value=\"I0 + Idot*u\"/></block>"
-             "<block name=\"zero\" type=\"Constant\"><param name=\"value\" value=\"0\"/></block>"
-             "<block name=\"Ixx\" type=\"Constant\"><param name=\"value\" value=\"500\"/></block>"
-             "<block name=\"I\" type=\"Mux\"><param name=\"inputs\" value=\"9\"/></block>"
-             "<block name=\"Id\" type=\"Constant\"><param name=\"value\" value=\"[0 0 0 0 Idot 0 0 0 Idot]\"/></block>"
-             "<block name=\"md\" type=\"Constant\"><param name=\"value\" value=\"mdot\"/></block>"
-             "<block name=\"xcg\" type=\"Constant\"><param name=\"value\" value=\"10\"/></block>"
-             "<block name=\"F\" type=\"Constant\"><param name=\"value\" value=\"[0 0 0]\"/></block>"
-             "<block name=\"body\" type=\"RigidBody6DOFVariableMass\">"
-             "<param name=\"terms\" value=\"%s\"/>%s"
-             "<param name=\"omega0\" value=\"%s\"/></block>"
-             "<connect from=\"clock.y\" to=\"m.u\"/><connect from=\"clock.y\" to=\"It.u\"/>"
-             "<connect from=\"Ixx.y\" to=\"I.u1\"/><connect from=\"zero.y\" to=\"I.u2\"/>"
-             "<connect from=\"zero.y\" to=\"I.u3\"/><connect from=\"zero.y\" to=\"I.u4\"/>"
-             "<connect from=\"It.y\" to=\"I.u5\"/><connect from=\"zero.y\" to=\"I.u6\"/>"
-             "<connect from=\"zero.y\" to=\"I.u7\"/><connect from=\"zero.y\" to=\"I.u8\"/>"
-             "<connect from=\"It.y\" to=\"I.u9\"/>"
-             "<connect from=\"F.y\" to=\"body.F\"/><connect from=\"F.y\" to=\"body.M\"/>"
-             "<connect from=\"m.y\" to=\"body.m\"/><connect from=\"I.y\" to=\"body.I\"/>"
-             "<connect from=\"md.y\" to=\"body.mdot\"/><connect from=\"Id.y\" to=\"body.I_dot\"/>"
-             "<connect from=\"xcg.y\" to=\"body.x_cg\"/><connect from=\"zero.y\" to=\"body.x_cg_dot\"/>"
-             "<log signal=\"body.omega\" name=\"w\"/><log signal=\"body.a\" name=\"a\"/>"
-             "<log signal=\"m.y\" name=\"m\"/>"
-             "</diagram>",
-             sc->sim, terms, exits, omega0);
+    snprintf(
+        xml, sizeof xml,
+        "<diagram schema=\"1\" name=\"jet\">"
+        "<parameters><param name=\"mdot\" value=\"-20\"/><param name=\"I0\" value=\"8e4\"/>"
+        "<param name=\"Idot\" value=\"-100\"/></parameters>"
+        "<simulation stop_time=\"100\" output_step=\"1\" %s/>"
+        "<block name=\"clock\" type=\"Clock\"/>"
+        "<block name=\"m\" type=\"Fcn\"><param name=\"expr\" value=\"5000 + mdot*u\"/></block>"
+        "<block name=\"It\" type=\"Fcn\"><param name=\"expr\" value=\"I0 + Idot*u\"/></block>"
+        "<block name=\"zero\" type=\"Constant\"><param name=\"value\" value=\"0\"/></block>"
+        "<block name=\"Ixx\" type=\"Constant\"><param name=\"value\" value=\"500\"/></block>"
+        "<block name=\"I\" type=\"Mux\"><param name=\"inputs\" value=\"9\"/></block>"
+        "<block name=\"Id\" type=\"Constant\"><param name=\"value\" value=\"[0 0 0 0 Idot 0 0 0 "
+        "Idot]\"/></block>"
+        "<block name=\"md\" type=\"Constant\"><param name=\"value\" value=\"mdot\"/></block>"
+        "<block name=\"xcg\" type=\"Constant\"><param name=\"value\" value=\"10\"/></block>"
+        "<block name=\"F\" type=\"Constant\"><param name=\"value\" value=\"[0 0 0]\"/></block>"
+        "<block name=\"body\" type=\"RigidBody6DOFVariableMass\">"
+        "<param name=\"terms\" value=\"%s\"/>%s"
+        "<param name=\"omega0\" value=\"%s\"/></block>"
+        "<connect from=\"clock.y\" to=\"m.u\"/><connect from=\"clock.y\" to=\"It.u\"/>"
+        "<connect from=\"Ixx.y\" to=\"I.u1\"/><connect from=\"zero.y\" to=\"I.u2\"/>"
+        "<connect from=\"zero.y\" to=\"I.u3\"/><connect from=\"zero.y\" to=\"I.u4\"/>"
+        "<connect from=\"It.y\" to=\"I.u5\"/><connect from=\"zero.y\" to=\"I.u6\"/>"
+        "<connect from=\"zero.y\" to=\"I.u7\"/><connect from=\"zero.y\" to=\"I.u8\"/>"
+        "<connect from=\"It.y\" to=\"I.u9\"/>"
+        "<connect from=\"F.y\" to=\"body.F\"/><connect from=\"F.y\" to=\"body.M\"/>"
+        "<connect from=\"m.y\" to=\"body.m\"/><connect from=\"I.y\" to=\"body.I\"/>"
+        "<connect from=\"md.y\" to=\"body.mdot\"/><connect from=\"Id.y\" to=\"body.I_dot\"/>"
+        "<connect from=\"xcg.y\" to=\"body.x_cg\"/><connect from=\"zero.y\" to=\"body.x_cg_dot\"/>"
+        "<log signal=\"body.omega\" name=\"w\"/><log signal=\"body.a\" name=\"a\"/>"
+        "<log signal=\"m.y\" name=\"m\"/>"
+        "</diagram>",
+        sc->sim, terms, exits, omega0);
     return run_xml(xml, tb);
 }
 
@@ -185,8 +189,7 @@ static void test_jet_damping(const solver_case *sc)
         table tb;
         /* Exponent of (1 + Idot t / I0): mdot l^2 / Idot, minus 1 with the -Idot q term. */
         double ex = (mdot * l * l - (k ? Idot : 0.0)) / Idot, worst = 0, worst_a = 0;
-        CHECK(run_damping(sc, terms[k], "[0 0.2 0]", "<param name=\"x_exit\" value=\"22\"/>",
-                          &tb));
+        CHECK(run_damping(sc, terms[k], "[0 0.2 0]", "<param name=\"x_exit\" value=\"22\"/>", &tb));
         CHECK(tb.rows == 101);
         for (int r = 0; r < tb.rows && tb.rows == 101; r++) {
             double t = tb.t[r], q = q0 * pow(1 + Idot * t / I0, ex);
@@ -194,14 +197,14 @@ static void test_jet_damping(const solver_case *sc)
             CHECK_NEAR(at(&tb, r, 0), 0.0, 1e-15);
             CHECK_NEAR(at(&tb, r, 2), 0.0, 1e-15);
             /* Coriolis: 2 mdot Omega x e, e = (-l, 0, 0): along +z, 2 mdot l q / m. */
-            worst_a = fmax(worst_a, fabs(at(&tb, r, 5) - 2 * mdot * l * at(&tb, r, 1) /
-                                                                at(&tb, r, 6)));
+            worst_a =
+                fmax(worst_a, fabs(at(&tb, r, 5) - 2 * mdot * l * at(&tb, r, 1) / at(&tb, r, 6)));
         }
         if (tb.rows == 101) {
             printf("jet damping (%s, %s): q(100 s)/q0 = %.9f (closed form %.9f), max rel. error "
                    "%.2e; Coriolis a_z error %.2e\n",
-                   sc->name, terms[k], at(&tb, 100, 1) / q0, pow(1 + Idot * 100 / I0, ex),
-                   worst, worst_a);
+                   sc->name, terms[k], at(&tb, 100, 1) / q0, pow(1 + Idot * 100 / I0, ex), worst,
+                   worst_a);
         }
         CHECK(worst < sc->tol);
         CHECK(worst_a < 1e-15);
@@ -232,56 +235,57 @@ static void test_jet_damping(const solver_case *sc)
 static int run_shed(const solver_case *sc, const char *terms, double q0, double V0, table *tb)
 {
     char xml[8192];
-    snprintf(xml, sizeof xml,
-             "<diagram schema=\"1\" name=\"shed\">"
-             "<parameters><param name=\"Mc\" value=\"2000\"/><param name=\"sc\" value=\"8\"/>"
-             "<param name=\"Ic\" value=\"6e4\"/><param name=\"mu0\" value=\"1000\"/>"
-             "<param name=\"se\" value=\"20\"/><param name=\"mdot\" value=\"-5\"/></parameters>"
-             "<simulation stop_time=\"100\" output_step=\"1\" %s/>"
-             "<block name=\"clock\" type=\"Clock\"/>"
-             "<block name=\"m\" type=\"Fcn\"><param name=\"expr\" value=\"Mc + mu0 + mdot*u\"/></block>"
-             "<block name=\"x\" type=\"Fcn\"><param name=\"expr\" "
-             "value=\"(Mc*sc + (mu0 + mdot*u)*se)/(Mc + mu0 + mdot*u)\"/></block>"
-             "<block name=\"xd\" type=\"Fcn\"><param name=\"inputs\" value=\"2\"/><param name=\"expr\" "
-             "value=\"mdot*(se - u1)/u2\"/></block>"
-             "<block name=\"It\" type=\"Fcn\"><param name=\"inputs\" value=\"2\"/><param name=\"expr\" "
-             "value=\"Ic + Mc*(sc - u1)^2 + (mu0 + mdot*u2)*(se - u1)^2\"/></block>"
-             "<block name=\"Itd\" type=\"Fcn\"><param name=\"inputs\" value=\"3\"/><param name=\"expr\" "
-             "value=\"-2*Mc*(sc - u1)*u3 + mdot*(se - u1)^2 - 2*(mu0 + mdot*u2)*(se - u1)*u3\"/></block>"
-             "<block name=\"zero\" type=\"Constant\"><param name=\"value\" value=\"0\"/></block>"
-             "<block name=\"Ixx\" type=\"Constant\"><param name=\"value\" value=\"400\"/></block>"
-             "<block name=\"I\" type=\"Mux\"><param name=\"inputs\" value=\"9\"/></block>"
-             "<block name=\"Id\" type=\"Mux\"><param name=\"inputs\" value=\"9\"/></block>"
-             "<block name=\"md\" type=\"Constant\"><param name=\"value\" value=\"mdot\"/></block>"
-             "<block name=\"F\" type=\"Constant\"><param name=\"value\" value=\"[0 0 0]\"/></block>"
-             "<block name=\"body\" type=\"RigidBody6DOFVariableMass\">"
-             "<param name=\"terms\" value=\"%s\"/><param name=\"x_exit\" value=\"se\"/>"
-             "<param name=\"omega0\" value=\"[0 %.17g 0]\"/><param name=\"V0\" value=\"[%.17g 0 0]\"/>"
-             "</block>"
-             "<connect from=\"clock.y\" to=\"m.u\"/><connect from=\"clock.y\" to=\"x.u\"/>"
-             "<connect from=\"x.y\" to=\"xd.u1\"/><connect from=\"m.y\" to=\"xd.u2\"/>"
-             "<connect from=\"x.y\" to=\"It.u1\"/><connect from=\"clock.y\" to=\"It.u2\"/>"
-             "<connect from=\"x.y\" to=\"Itd.u1\"/><connect from=\"clock.y\" to=\"Itd.u2\"/>"
-             "<connect from=\"xd.y\" to=\"Itd.u3\"/>"
-             "<connect from=\"Ixx.y\" to=\"I.u1\"/><connect from=\"zero.y\" to=\"I.u2\"/>"
-             "<connect from=\"zero.y\" to=\"I.u3\"/><connect from=\"zero.y\" to=\"I.u4\"/>"
-             "<connect from=\"It.y\" to=\"I.u5\"/><connect from=\"zero.y\" to=\"I.u6\"/>"
-             "<connect from=\"zero.y\" to=\"I.u7\"/><connect from=\"zero.y\" to=\"I.u8\"/>"
-             "<connect from=\"It.y\" to=\"I.u9\"/>"
-             "<connect from=\"zero.y\" to=\"Id.u1\"/><connect from=\"zero.y\" to=\"Id.u2\"/>"
-             "<connect from=\"zero.y\" to=\"Id.u3\"/><connect from=\"zero.y\" to=\"Id.u4\"/>"
-             "<connect from=\"Itd.y\" to=\"Id.u5\"/><connect from=\"zero.y\" to=\"Id.u6\"/>"
-             "<connect from=\"zero.y\" to=\"Id.u7\"/><connect from=\"zero.y\" to=\"Id.u8\"/>"
-             "<connect from=\"Itd.y\" to=\"Id.u9\"/>"
-             "<connect from=\"F.y\" to=\"body.F\"/><connect from=\"F.y\" to=\"body.M\"/>"
-             "<connect from=\"m.y\" to=\"body.m\"/><connect from=\"I.y\" to=\"body.I\"/>"
-             "<connect from=\"md.y\" to=\"body.mdot\"/><connect from=\"Id.y\" to=\"body.I_dot\"/>"
-             "<connect from=\"x.y\" to=\"body.x_cg\"/><connect from=\"xd.y\" to=\"body.x_cg_dot\"/>"
-             "<log signal=\"body.omega\" name=\"w\"/><log signal=\"body.V\" name=\"V\"/>"
-             "<log signal=\"body.pos\" name=\"pos\"/><log signal=\"x.y\" name=\"x_cg\"/>"
-             "<log signal=\"xd.y\" name=\"x_cg_dot\"/>"
-             "</diagram>",
-             sc->sim, terms, q0, V0);
+    snprintf(
+        xml, sizeof xml,
+        "<diagram schema=\"1\" name=\"shed\">"
+        "<parameters><param name=\"Mc\" value=\"2000\"/><param name=\"sc\" value=\"8\"/>"
+        "<param name=\"Ic\" value=\"6e4\"/><param name=\"mu0\" value=\"1000\"/>"
+        "<param name=\"se\" value=\"20\"/><param name=\"mdot\" value=\"-5\"/></parameters>"
+        "<simulation stop_time=\"100\" output_step=\"1\" %s/>"
+        "<block name=\"clock\" type=\"Clock\"/>"
+        "<block name=\"m\" type=\"Fcn\"><param name=\"expr\" value=\"Mc + mu0 + mdot*u\"/></block>"
+        "<block name=\"x\" type=\"Fcn\"><param name=\"expr\" "
+        "value=\"(Mc*sc + (mu0 + mdot*u)*se)/(Mc + mu0 + mdot*u)\"/></block>"
+        "<block name=\"xd\" type=\"Fcn\"><param name=\"inputs\" value=\"2\"/><param name=\"expr\" "
+        "value=\"mdot*(se - u1)/u2\"/></block>"
+        "<block name=\"It\" type=\"Fcn\"><param name=\"inputs\" value=\"2\"/><param name=\"expr\" "
+        "value=\"Ic + Mc*(sc - u1)^2 + (mu0 + mdot*u2)*(se - u1)^2\"/></block>"
+        "<block name=\"Itd\" type=\"Fcn\"><param name=\"inputs\" value=\"3\"/><param name=\"expr\" "
+        "value=\"-2*Mc*(sc - u1)*u3 + mdot*(se - u1)^2 - 2*(mu0 + mdot*u2)*(se - u1)*u3\"/></block>"
+        "<block name=\"zero\" type=\"Constant\"><param name=\"value\" value=\"0\"/></block>"
+        "<block name=\"Ixx\" type=\"Constant\"><param name=\"value\" value=\"400\"/></block>"
+        "<block name=\"I\" type=\"Mux\"><param name=\"inputs\" value=\"9\"/></block>"
+        "<block name=\"Id\" type=\"Mux\"><param name=\"inputs\" value=\"9\"/></block>"
+        "<block name=\"md\" type=\"Constant\"><param name=\"value\" value=\"mdot\"/></block>"
+        "<block name=\"F\" type=\"Constant\"><param name=\"value\" value=\"[0 0 0]\"/></block>"
+        "<block name=\"body\" type=\"RigidBody6DOFVariableMass\">"
+        "<param name=\"terms\" value=\"%s\"/><param name=\"x_exit\" value=\"se\"/>"
+        "<param name=\"omega0\" value=\"[0 %.17g 0]\"/><param name=\"V0\" value=\"[%.17g 0 0]\"/>"
+        "</block>"
+        "<connect from=\"clock.y\" to=\"m.u\"/><connect from=\"clock.y\" to=\"x.u\"/>"
+        "<connect from=\"x.y\" to=\"xd.u1\"/><connect from=\"m.y\" to=\"xd.u2\"/>"
+        "<connect from=\"x.y\" to=\"It.u1\"/><connect from=\"clock.y\" to=\"It.u2\"/>"
+        "<connect from=\"x.y\" to=\"Itd.u1\"/><connect from=\"clock.y\" to=\"Itd.u2\"/>"
+        "<connect from=\"xd.y\" to=\"Itd.u3\"/>"
+        "<connect from=\"Ixx.y\" to=\"I.u1\"/><connect from=\"zero.y\" to=\"I.u2\"/>"
+        "<connect from=\"zero.y\" to=\"I.u3\"/><connect from=\"zero.y\" to=\"I.u4\"/>"
+        "<connect from=\"It.y\" to=\"I.u5\"/><connect from=\"zero.y\" to=\"I.u6\"/>"
+        "<connect from=\"zero.y\" to=\"I.u7\"/><connect from=\"zero.y\" to=\"I.u8\"/>"
+        "<connect from=\"It.y\" to=\"I.u9\"/>"
+        "<connect from=\"zero.y\" to=\"Id.u1\"/><connect from=\"zero.y\" to=\"Id.u2\"/>"
+        "<connect from=\"zero.y\" to=\"Id.u3\"/><connect from=\"zero.y\" to=\"Id.u4\"/>"
+        "<connect from=\"Itd.y\" to=\"Id.u5\"/><connect from=\"zero.y\" to=\"Id.u6\"/>"
+        "<connect from=\"zero.y\" to=\"Id.u7\"/><connect from=\"zero.y\" to=\"Id.u8\"/>"
+        "<connect from=\"Itd.y\" to=\"Id.u9\"/>"
+        "<connect from=\"F.y\" to=\"body.F\"/><connect from=\"F.y\" to=\"body.M\"/>"
+        "<connect from=\"m.y\" to=\"body.m\"/><connect from=\"I.y\" to=\"body.I\"/>"
+        "<connect from=\"md.y\" to=\"body.mdot\"/><connect from=\"Id.y\" to=\"body.I_dot\"/>"
+        "<connect from=\"x.y\" to=\"body.x_cg\"/><connect from=\"xd.y\" to=\"body.x_cg_dot\"/>"
+        "<log signal=\"body.omega\" name=\"w\"/><log signal=\"body.V\" name=\"V\"/>"
+        "<log signal=\"body.pos\" name=\"pos\"/><log signal=\"x.y\" name=\"x_cg\"/>"
+        "<log signal=\"xd.y\" name=\"x_cg_dot\"/>"
+        "</diagram>",
+        sc->sim, terms, q0, V0);
     return run_xml(xml, tb);
 }
 
@@ -326,34 +330,36 @@ static void test_table(const solver_case *sc)
     const double ve = 300 * G0;
     char xml[4096];
     table tb;
-    snprintf(xml, sizeof xml,
-             "<diagram schema=\"1\" name=\"tab\">"
-             "<simulation stop_time=\"160\" output_step=\"0.5\" %s/>"
-             "<block name=\"mp\" type=\"MassPropertiesTable\">"
-             "<param name=\"times\" value=\"[0 33.3 70 150]\"/>"
-             "<param name=\"m\" value=\"[5000 4300 3800 2000]\"/>"
-             "<param name=\"x_cg\" value=\"[12 11.6 11.5 10.2]\"/>"
-             "<param name=\"I\" value=\"[500 9e4 9.1e4; 450 8.5e4 8.6e4; 420 8e4 8.1e4; 300 6e4 6.1e4]\"/>"
-             "<param name=\"h\" value=\"[3 1; 2 0.8; 1.5 0.5; 0 0]\"/></block>"
-             "<block name=\"T\" type=\"Gain\"><param name=\"K\" value=\"-300*9.80665\"/></block>"
-             "<block name=\"zero\" type=\"Constant\"><param name=\"value\" value=\"0\"/></block>"
-             "<block name=\"F\" type=\"Mux\"><param name=\"inputs\" value=\"3\"/></block>"
-             "<block name=\"M\" type=\"Constant\"><param name=\"value\" value=\"[0 0 0]\"/></block>"
-             "<block name=\"body\" type=\"RigidBody6DOFVariableMass\">"
-             "<param name=\"terms\" value=\"jet_damping\"/><param name=\"x_exit\" value=\"22\"/></block>"
-             "<connect from=\"mp.mdot\" to=\"T.u\"/>"
-             "<connect from=\"T.y\" to=\"F.u1\"/><connect from=\"zero.y\" to=\"F.u2\"/>"
-             "<connect from=\"zero.y\" to=\"F.u3\"/>"
-             "<connect from=\"F.y\" to=\"body.F\"/><connect from=\"M.y\" to=\"body.M\"/>"
-             "<connect from=\"mp.m\" to=\"body.m\"/><connect from=\"mp.I\" to=\"body.I\"/>"
-             "<connect from=\"mp.mdot\" to=\"body.mdot\"/><connect from=\"mp.I_dot\" to=\"body.I_dot\"/>"
-             "<connect from=\"mp.x_cg\" to=\"body.x_cg\"/>"
-             "<connect from=\"mp.x_cg_dot\" to=\"body.x_cg_dot\"/>"
-             "<log signal=\"body.V\" name=\"V\"/><log signal=\"mp.m\" name=\"m\"/>"
-             "<log signal=\"mp.x_cg\" name=\"x\"/><log signal=\"mp.I\" name=\"I\"/>"
-             "<log signal=\"mp.I_dot\" name=\"Id\"/><log signal=\"mp.h\" name=\"h\"/>"
-             "</diagram>",
-             sc->sim);
+    snprintf(
+        xml, sizeof xml,
+        "<diagram schema=\"1\" name=\"tab\">"
+        "<simulation stop_time=\"160\" output_step=\"0.5\" %s/>"
+        "<block name=\"mp\" type=\"MassPropertiesTable\">"
+        "<param name=\"times\" value=\"[0 33.3 70 150]\"/>"
+        "<param name=\"m\" value=\"[5000 4300 3800 2000]\"/>"
+        "<param name=\"x_cg\" value=\"[12 11.6 11.5 10.2]\"/>"
+        "<param name=\"I\" value=\"[500 9e4 9.1e4; 450 8.5e4 8.6e4; 420 8e4 8.1e4; 300 6e4 "
+        "6.1e4]\"/>"
+        "<param name=\"h\" value=\"[3 1; 2 0.8; 1.5 0.5; 0 0]\"/></block>"
+        "<block name=\"T\" type=\"Gain\"><param name=\"K\" value=\"-300*9.80665\"/></block>"
+        "<block name=\"zero\" type=\"Constant\"><param name=\"value\" value=\"0\"/></block>"
+        "<block name=\"F\" type=\"Mux\"><param name=\"inputs\" value=\"3\"/></block>"
+        "<block name=\"M\" type=\"Constant\"><param name=\"value\" value=\"[0 0 0]\"/></block>"
+        "<block name=\"body\" type=\"RigidBody6DOFVariableMass\">"
+        "<param name=\"terms\" value=\"jet_damping\"/><param name=\"x_exit\" value=\"22\"/></block>"
+        "<connect from=\"mp.mdot\" to=\"T.u\"/>"
+        "<connect from=\"T.y\" to=\"F.u1\"/><connect from=\"zero.y\" to=\"F.u2\"/>"
+        "<connect from=\"zero.y\" to=\"F.u3\"/>"
+        "<connect from=\"F.y\" to=\"body.F\"/><connect from=\"M.y\" to=\"body.M\"/>"
+        "<connect from=\"mp.m\" to=\"body.m\"/><connect from=\"mp.I\" to=\"body.I\"/>"
+        "<connect from=\"mp.mdot\" to=\"body.mdot\"/><connect from=\"mp.I_dot\" to=\"body.I_dot\"/>"
+        "<connect from=\"mp.x_cg\" to=\"body.x_cg\"/>"
+        "<connect from=\"mp.x_cg_dot\" to=\"body.x_cg_dot\"/>"
+        "<log signal=\"body.V\" name=\"V\"/><log signal=\"mp.m\" name=\"m\"/>"
+        "<log signal=\"mp.x_cg\" name=\"x\"/><log signal=\"mp.I\" name=\"I\"/>"
+        "<log signal=\"mp.I_dot\" name=\"Id\"/><log signal=\"mp.h\" name=\"h\"/>"
+        "</diagram>",
+        sc->sim);
     CHECK(run_xml(xml, &tb));
     CHECK(tb.rows == 321);
     double worst = 0, worst_tab = 0;
@@ -383,7 +389,7 @@ static void test_table(const solver_case *sc)
         CHECK_NEAR(at(&tb, 140, 24), 0.5, 1e-12);
         CHECK_NEAR(at(&tb, 200, 23), 1.5 * (1 - 30.0 / 80), 1e-12); /* t = 100 */
         CHECK_NEAR(at(&tb, 200, 24), 0.5 * (1 - 30.0 / 80), 1e-12);
-        CHECK(at(&tb, 320, 23) == 0.0 && at(&tb, 320, 24) == 0.0); /* held after the table */
+        CHECK(at(&tb, 320, 23) == 0.0 && at(&tb, 320, 24) == 0.0);        /* held after the table */
         CHECK_NEAR(at(&tb, 320, 0), ve * log(2.5), 1e-9 * ve * log(2.5)); /* held after 150 s */
     }
     printf("MassPropertiesTable (%s): rocket equation through the throttled burn, max rel. "
@@ -405,18 +411,19 @@ static void test_bad_input(void)
     for (int k = 0; k < 3; k++) {
         char xml[4096];
         table tb;
-        snprintf(xml, sizeof xml,
-                 "<diagram schema=\"1\" name=\"bad\"><simulation stop_time=\"1\"/>"
-                 "<block name=\"c3\" type=\"Constant\"><param name=\"value\" value=\"[0 0 0]\"/></block>"
-                 "<block name=\"c9\" type=\"Constant\"><param name=\"value\" value=\"eye(3)\"/></block>"
-                 "<block name=\"c1\" type=\"Constant\"><param name=\"value\" value=\"1\"/></block>"
-                 "<block name=\"b\" type=\"RigidBody6DOFVariableMass\">%s</block>"
-                 "<connect from=\"c3.y\" to=\"b.F\"/><connect from=\"c3.y\" to=\"b.M\"/>"
-                 "<connect from=\"c1.y\" to=\"b.m\"/><connect from=\"c9.y\" to=\"b.I\"/>"
-                 "<connect from=\"c1.y\" to=\"b.mdot\"/><connect from=\"c9.y\" to=\"b.I_dot\"/>"
-                 "<connect from=\"c1.y\" to=\"b.x_cg\"/><connect from=\"c1.y\" to=\"b.x_cg_dot\"/>"
-                 "<log signal=\"b.V\"/></diagram>",
-                 bad[k]);
+        snprintf(
+            xml, sizeof xml,
+            "<diagram schema=\"1\" name=\"bad\"><simulation stop_time=\"1\"/>"
+            "<block name=\"c3\" type=\"Constant\"><param name=\"value\" value=\"[0 0 0]\"/></block>"
+            "<block name=\"c9\" type=\"Constant\"><param name=\"value\" value=\"eye(3)\"/></block>"
+            "<block name=\"c1\" type=\"Constant\"><param name=\"value\" value=\"1\"/></block>"
+            "<block name=\"b\" type=\"RigidBody6DOFVariableMass\">%s</block>"
+            "<connect from=\"c3.y\" to=\"b.F\"/><connect from=\"c3.y\" to=\"b.M\"/>"
+            "<connect from=\"c1.y\" to=\"b.m\"/><connect from=\"c9.y\" to=\"b.I\"/>"
+            "<connect from=\"c1.y\" to=\"b.mdot\"/><connect from=\"c9.y\" to=\"b.I_dot\"/>"
+            "<connect from=\"c1.y\" to=\"b.x_cg\"/><connect from=\"c1.y\" to=\"b.x_cg_dot\"/>"
+            "<log signal=\"b.V\"/></diagram>",
+            bad[k]);
         memset(&tb, 0, sizeof tb);
         CHECK(!run_xml(xml, &tb));
         tbl_free(&tb);

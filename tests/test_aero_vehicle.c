@@ -57,8 +57,8 @@ static void test_closed_loop(void)
         const int cols[] = {C_GYRO, C_ETA1, C_ETA2, C_PSI_DOT, C_Q};
         for (size_t k = 0; k < sizeof cols / sizeof cols[0]; k++) {
             double early = span(&xml, cols[k], 1, 2), late = span(&xml, cols[k], 9, 10);
-            printf("column %d: peak-to-peak %.3g in [1, 2] s, %.3g in [9, 10] s\n", cols[k],
-                   early, late);
+            printf("column %d: peak-to-peak %.3g in [1, 2] s, %.3g in [9, 10] s\n", cols[k], early,
+                   late);
             CHECK(late < 0.5 * early);
         }
     }
@@ -67,8 +67,8 @@ static void test_closed_loop(void)
         int e = xml.rows - 1;
         double me = at(&xml, e, C_MY_ENGINE), ma = at(&xml, e, C_MY_AERO);
         double ms = at(&xml, e, C_MY_SLOSH);
-        printf("trim at 10 s: engine %.1f + aero %.1f + slosh %.1f N m, q = %.3g rad/s\n", me,
-               ma, ms, at(&xml, e, C_Q));
+        printf("trim at 10 s: engine %.1f + aero %.1f + slosh %.1f N m, q = %.3g rad/s\n", me, ma,
+               ms, at(&xml, e, C_Q));
         CHECK(ma > 0 && me < 0);
         CHECK(fabs(me + ma + ms) < 0.02 * fabs(ma));
         CHECK(fabs(at(&xml, e, C_Q)) < 1e-3);

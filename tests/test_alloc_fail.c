@@ -50,8 +50,8 @@ enum {
 };
 
 static const char *const stage_names[N_STAGES] = {
-    "context",  "load XML",  "compile",   "simulate + snapshot",
-    "resume",   "linearize", "lti",       "load JSON", "compile JSON"};
+    "context",   "load XML", "compile",   "simulate + snapshot", "resume",
+    "linearize", "lti",      "load JSON", "compile JSON"};
 
 /* A short run: the sweep repeats it thousands of times. */
 #define T_SNAP 0.02
@@ -296,7 +296,6 @@ static int stage_of(const outcome *full, long k)
     return s;
 }
 
-
 /* Everything the allocator gave was given back, and only what it gave. */
 static int all_freed(const lb_test_alloc *ta)
 {
@@ -321,8 +320,7 @@ static void test_sweep(void)
     }
     CHECK(all_freed(&ta));
     CHECK(full.rows[0] > 2 && full.rows[1] > 1 && full.n_models == 1 && full.n_modes > 0);
-    printf("a complete run makes %ld allocations through the context's allocator\n",
-           ta.n_allocs);
+    printf("a complete run makes %ld allocations through the context's allocator\n", ta.n_allocs);
 
     for (k = 1;; k++) {
         int s, ok;
@@ -339,9 +337,9 @@ static void test_sweep(void)
         if (o.stage == N_STAGES) {
             /* The refused allocation was an optimization's (the compiled schedule, fused
              * kernels): the run went the slower way and must give the same numbers. */
-            ok = o.hash == full.hash && o.rows[0] == full.rows[0] &&
-                 o.rows[1] == full.rows[1] && o.n_models == full.n_models &&
-                 o.n_cross == full.n_cross && o.n_modes == full.n_modes;
+            ok = o.hash == full.hash && o.rows[0] == full.rows[0] && o.rows[1] == full.rows[1] &&
+                 o.n_models == full.n_models && o.n_cross == full.n_cross &&
+                 o.n_modes == full.n_modes;
             fallbacks[s]++;
         } else {
             ok = o.message[0] != 0 &&
@@ -411,7 +409,7 @@ static void test_no_allocation_per_step(void)
         const char *file, *solver;
         double stop, factor;
     } cases[] = {
-        {"paper_fig1.xml", NULL, 0.6, 3},     /* rk4, aero blocks, noise, delay histories */
+        {"paper_fig1.xml", NULL, 0.6, 3},      /* rk4, aero blocks, noise, delay histories */
         {"pitch_loop.xml", "dopri5", 0.5, 10}, /* variable step */
         {"second_order.xml", "bdf", 0.5, 10},  /* implicit, the Jacobian from the blocks */
         {"multirate.xml", NULL, 0.5, 10},      /* several sample rates */
@@ -437,8 +435,8 @@ static void test_no_allocation_per_step(void)
         CHECK(m && lb_system_compile(ctx, m, &sys, &d) == LB_OK);
         if (sys) {
             short_run = run_allocs(sys, &ta, cases[i].solver, cases[i].stop, &steps1);
-            long_run = run_allocs(sys, &ta, cases[i].solver, cases[i].factor * cases[i].stop,
-                                  &steps_long);
+            long_run =
+                run_allocs(sys, &ta, cases[i].solver, cases[i].factor * cases[i].stop, &steps_long);
             CHECK(short_run > 0 && steps_long >= 2 * steps1);
             if (long_run != short_run) {
                 lb_test_fail(__FILE__, __LINE__,

@@ -256,8 +256,8 @@ static void check_pulse(const table *tb, const double *taus, int n, const char *
                 area += 0.5 * (y + at(tb, r - 1, i)) * (tb->t[r] - tb->t[r - 1]);
             }
         }
-        printf("%s tap %d (tau %g): rise %.4f, fall %.4f, area %.6f\n", what, i + 1, taus[i],
-               rise, fall, area);
+        printf("%s tap %d (tau %g): rise %.4f, fall %.4f, area %.6f\n", what, i + 1, taus[i], rise,
+               fall, area);
         CHECK(fabs(rise - (0.1 + taus[i])) <= dt + 1e-9);
         CHECK(fabs(fall - (0.2 + taus[i])) <= dt + 1e-9);
         CHECK(fabs(area - 0.1) <= 0.01 * 0.1);
@@ -423,13 +423,14 @@ static void test_bad_input(void)
              "<connect from=\"c.y\" to=\"vd.u\"/><log signal=\"vd.y\"/></diagram>");
     expect_failure(xml, LB_ERR_MODEL, "parameter 'mode' must be \"taus\" or \"stations\"", &d);
 
-    expect_failure("<diagram schema=\"1\" name=\"nomax\">"
-                   "<block name=\"c\" type=\"Constant\"/>"
-                   "<block name=\"vd\" type=\"VectorDelay\"><param name=\"mode\" value=\"stations\"/>"
-                   "<param name=\"stations\" value=\"[0 1]\"/></block>"
-                   "<connect from=\"c.y\" to=\"vd.u1\"/><connect from=\"c.y\" to=\"vd.u2\"/>"
-                   "<log signal=\"vd.y\"/></diagram>",
-                   LB_ERR_MODEL, "parameter 'max_delay' must be a positive finite scalar", &d);
+    expect_failure(
+        "<diagram schema=\"1\" name=\"nomax\">"
+        "<block name=\"c\" type=\"Constant\"/>"
+        "<block name=\"vd\" type=\"VectorDelay\"><param name=\"mode\" value=\"stations\"/>"
+        "<param name=\"stations\" value=\"[0 1]\"/></block>"
+        "<connect from=\"c.y\" to=\"vd.u1\"/><connect from=\"c.y\" to=\"vd.u2\"/>"
+        "<log signal=\"vd.y\"/></diagram>",
+        LB_ERR_MODEL, "parameter 'max_delay' must be a positive finite scalar", &d);
 }
 
 /* ---- the callbacks on the engine's single-block runner (engine/core/runner.h) ------------- */
@@ -602,8 +603,7 @@ static void test_ring(void)
     CHECK(same);
     CHECK(lb__dhist_count(&all.b) == 6000);
     printf("ring: %zu records held at steps of 0.01, %zu at steps of 0.001, capacity %llu\n",
-           steady, lb__dhist_count(&h.b),
-           (unsigned long long)((const lb__dhist *)h.b.aux)->cap);
+           steady, lb__dhist_count(&h.b), (unsigned long long)((const lb__dhist *)h.b.aux)->cap);
     CHECK(steady >= 90 && steady <= 140);
     CHECK(lb__dhist_count(&h.b) >= 900);
     for (int k = 0; k <= 1000; k++) {
@@ -625,12 +625,9 @@ static void test_ring(void)
 static void test_setup_facts(void)
 {
     hb h;
-    static const char *const no_min[] = {"max_delay", "1", "initial", "0", "min_delay", "0",
-                                         NULL};
-    static const char *const min[] = {"max_delay", "1", "initial", "0", "min_delay", "0.1",
-                                      NULL};
-    static const char *const above[] = {"max_delay", "0.1", "initial", "0", "min_delay", "1",
-                                        NULL};
+    static const char *const no_min[] = {"max_delay", "1", "initial", "0", "min_delay", "0", NULL};
+    static const char *const min[] = {"max_delay", "1", "initial", "0", "min_delay", "0.1", NULL};
+    static const char *const above[] = {"max_delay", "0.1", "initial", "0", "min_delay", "1", NULL};
     static const char *const zero_delay[] = {"delay", "0", "initial", "0", NULL};
 
     CHECK(hb_start(&h, &lb_block_VariableTransportDelay, 1, no_min) == LB_OK);
@@ -654,8 +651,8 @@ static void test_setup_facts(void)
 static void test_below_min_delay(void)
 {
     hb h;
-    static const char *const params[] = {"max_delay", "1", "initial", "0", "min_delay", "0.1",
-                                         NULL};
+    static const char *const params[] = {"max_delay", "1",   "initial", "0",
+                                         "min_delay", "0.1", NULL};
     CHECK(hb_start(&h, &lb_block_VariableTransportDelay, 1, params) == LB_OK);
     h.b.t = 0.0;
     h.b.t_major = h.b.t; /* a major step */

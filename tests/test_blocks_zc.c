@@ -28,7 +28,8 @@ typedef lb_runner tb;
 static void tb_begin(tb *t, const lb_block_type *type)
 {
     char msg[256];
-    if (lb__runner_begin(t, type, "test") != LB_OK || lb__runner_defaults(t, msg, sizeof msg) != LB_OK) {
+    if (lb__runner_begin(t, type, "test") != LB_OK ||
+        lb__runner_defaults(t, msg, sizeof msg) != LB_OK) {
         fprintf(stderr, "test bug: %s: cannot start the runner\n", type->name);
         abort();
     }
@@ -540,7 +541,7 @@ static void test_integrator_limits(void)
     tb_event(&t, 0.3, 0, 1, -1);
     CHECK(t.mode[0] == 1 && t.mode[1] == -1);
     CHECK(t.x[0] == 1.0 && t.x[1] == -1.0 && t.b.x_changed == 1); /* exactly on the limits */
-    CHECK(tb_dx(&t, 0) == 0.0 && t.dx[1] == 0.0);                /* held: anti-windup */
+    CHECK(tb_dx(&t, 0) == 0.0 && t.dx[1] == 0.0);                 /* held: anti-windup */
     CHECK(tb_out(&t, 0) == 1.0 && t.y[0][1] == -1.0);
     /* While held, the third surface is u: it changes sign where the input turns back. */
     CHECK(tb_zc(&t, 2) == 2.0 && t.zc[5] == -3.0);
@@ -620,8 +621,8 @@ static void test_hit_crossing(void)
     tb_u(&t, 0, 1, 0.7); /* a fixed step across the offset */
     CHECK(tb_major(&t, 0.2, 0) == 1.0);
     tb_u(&t, 0, 1, 0.2);
-    CHECK(tb_out(&t, 0) == 1.0); /* held until the next major step */
-    CHECK(tb_major(&t, 0.3, 0) == 1.0);   /* falling: also a crossing for "either" */
+    CHECK(tb_out(&t, 0) == 1.0);        /* held until the next major step */
+    CHECK(tb_major(&t, 0.3, 0) == 1.0); /* falling: also a crossing for "either" */
     CHECK(tb_major(&t, 0.4, 0) == 0.0);
     /* Exactly on the offset is on neither side: touching is not a crossing... */
     tb_u(&t, 0, 1, 0.5);
@@ -709,7 +710,7 @@ static void test_relay(void)
     CHECK(tb_init(&t) == LB_OK);
     tb_u(&t, 0, 2, 0.0, 0.6);
     CHECK(tb_major(&t, 0.0, 0) == 0.0 && t.y[0][1] == 10.0); /* starts on only if u >= on */
-    CHECK(tb_zc(&t, 0) == -0.5 && t.zc[1] == 1.1);           /* u - on while off, u - off while on */
+    CHECK(tb_zc(&t, 0) == -0.5 && t.zc[1] == 1.1); /* u - on while off, u - off while on */
     tb_u(&t, 0, 2, 0.4, 0.0);
     CHECK(tb_major(&t, 0.1, 0) == 0.0 && t.y[0][1] == 10.0); /* inside the band: kept */
     tb_u(&t, 0, 2, 0.5, -0.5);
@@ -798,7 +799,7 @@ static void test_rate_limiter(void)
     tb_u(&t, 0, 2, 0.35, -1.05);
     t.b.t = 0.1;
     CHECK_NEAR(tb_zc(&t, 0), 0.35 - (0.25 + 2 * 0.1), 1e-15); /* u - rising chord */
-    CHECK_NEAR(t.zc[1], 0.35 - (0.25 - 0.1), 1e-15);         /* u - falling chord */
+    CHECK_NEAR(t.zc[1], 0.35 - (0.25 - 0.1), 1e-15);          /* u - falling chord */
     CHECK(tb_major(&t, 0.1, 0) == 0.35 && t.y[0][1] == -1.05 && t.mode[0] == 0);
     /* A jump: Simulink's rule gives y = y_k + rising dt and the rising mode. */
     tb_u(&t, 0, 2, 2.0, -3.0);
@@ -975,10 +976,9 @@ static void test_backlash_located(void)
 static void test_descriptors(void)
 {
     const lb_block_type *const zc_types[] = {
-        &lb_block_Saturation, &lb_block_DeadZone,   &lb_block_Abs,
-        &lb_block_Sign,       &lb_block_Switch,     &lb_block_MinMax,
-        &lb_block_Integrator, &lb_block_HitCrossing, &lb_block_Relay,
-        &lb_block_RateLimiter, &lb_block_Backlash,
+        &lb_block_Saturation, &lb_block_DeadZone,    &lb_block_Abs,        &lb_block_Sign,
+        &lb_block_Switch,     &lb_block_MinMax,      &lb_block_Integrator, &lb_block_HitCrossing,
+        &lb_block_Relay,      &lb_block_RateLimiter, &lb_block_Backlash,
     };
     const char *const new_names[] = {"HitCrossing", "Relay", "RateLimiter", "Backlash"};
     for (size_t k = 0; k < sizeof zc_types / sizeof zc_types[0]; k++) {

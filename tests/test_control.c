@@ -46,8 +46,7 @@ static const char *diagram(char *buf, size_t size, const char *sim, const char *
     va_start(ap, fmt);
     vsnprintf(body, sizeof body, fmt, ap);
     va_end(ap);
-    snprintf(buf, size, "<diagram schema=\"1\" name=\"t\"><simulation %s/>%s</diagram>", sim,
-             body);
+    snprintf(buf, size, "<diagram schema=\"1\" name=\"t\"><simulation %s/>%s</diagram>", sim, body);
     return buf;
 }
 
@@ -109,8 +108,7 @@ static int open_xml(model *md, const char *xml, const char *path)
     md->ctx = lb_context_create(NULL);
     md->m = NULL;
     md->sys = NULL;
-    if ((xml ? lb_model_load_string(md->ctx, xml, strlen(xml), LB_FORMAT_XML, "lin.xml", &md->m,
-                                    &d)
+    if ((xml ? lb_model_load_string(md->ctx, xml, strlen(xml), LB_FORMAT_XML, "lin.xml", &md->m, &d)
              : lb_model_load(md->ctx, path, LB_FORMAT_AUTO, &md->m, &d)) != LB_OK ||
         lb_system_compile(md->ctx, md->m, &md->sys, &d) != LB_OK) {
         char buf[2048];
@@ -189,7 +187,8 @@ static void test_pid_closed_form(void)
     for (int form = 0; form < 2; form++) {
         for (int ramp = 0; ramp < 2; ramp++) {
             lb_test_table tb;
-            diagram(xml, sizeof xml, "stop_time=\"2\" solver=\"dopri5\" rtol=\"1e-11\" "
+            diagram(xml, sizeof xml,
+                    "stop_time=\"2\" solver=\"dopri5\" rtol=\"1e-11\" "
                     "atol=\"1e-13\" output_step=\"0.05\"",
                     "<block name=\"e\" type=\"%s\"/>"
                     "<block name=\"c\" type=\"PID\"><param name=\"P\" value=\"%g\"/>"
@@ -270,7 +269,8 @@ static void test_pid_discrete(void)
     for (int mth = 0; mth < 3; mth++) {
         lb_test_table tb;
         double i = 0, d = 0, eprev = 0, worst = 0;
-        diagram(xml, sizeof xml, "stop_time=\"2\" solver=\"rk4\" step=\"0.05\" output_step=\"0.05\"",
+        diagram(xml, sizeof xml,
+                "stop_time=\"2\" solver=\"rk4\" step=\"0.05\" output_step=\"0.05\"",
                 "<block name=\"e\" type=\"Sine\"><param name=\"frequency\" value=\"1.3\"/></block>"
                 "<block name=\"c\" type=\"PID\"><param name=\"P\" value=\"%g\"/>"
                 "<param name=\"I\" value=\"%g\"/><param name=\"D\" value=\"%g\"/>"
@@ -361,7 +361,8 @@ static void test_antiwindup(void)
             continue;
         }
         for (int r = 0; r < tb.rows; r++) {
-            worst = fmax(worst, fabs(lb_test_at(&tb, r, col(&tb, "y")) - aw_closed_form(aw, tb.t[r])));
+            worst =
+                fmax(worst, fabs(lb_test_at(&tb, r, col(&tb, "y")) - aw_closed_form(aw, tb.t[r])));
         }
         fprintf(stderr, "  anti-windup %s: max |y - closed form| = %.3g over %d rows\n", aws[aw],
                 worst, tb.rows);
@@ -388,7 +389,8 @@ static void test_antiwindup_example(void)
         return;
     }
     for (int r = 0; r < tb.rows; r++) {
-        double a = lb_test_at(&tb, r, col(&tb, "u_by_hand")), b = lb_test_at(&tb, r, col(&tb, "u_pid"));
+        double a = lb_test_at(&tb, r, col(&tb, "u_by_hand")),
+               b = lb_test_at(&tb, r, col(&tb, "u_pid"));
         worst = fmax(worst, fabs(a - b));
         worst = fmax(worst, fabs(lb_test_at(&tb, r, col(&tb, "y_by_hand")) -
                                  lb_test_at(&tb, r, col(&tb, "y_pid"))));
@@ -407,7 +409,8 @@ static void test_reset_tracking(void)
 {
     char xml[8192];
     lb_test_table tb;
-    diagram(xml, sizeof xml, "stop_time=\"2\" solver=\"dopri5\" rtol=\"1e-11\" atol=\"1e-13\" output_step=\"0.05\"",
+    diagram(xml, sizeof xml,
+            "stop_time=\"2\" solver=\"dopri5\" rtol=\"1e-11\" atol=\"1e-13\" output_step=\"0.05\"",
             "<block name=\"e\" type=\"Constant\"/>"
             "<block name=\"r\" type=\"Step\"><param name=\"time\" value=\"1\"/></block>"
             "<block name=\"c\" type=\"PID\"><param name=\"P\" value=\"0\"/>"
@@ -531,9 +534,10 @@ static void test_discrete_integrator(void)
                 K, Ts);
         if (run(xml, &tb)) {
             for (int k = 0; k < tb.rows; k++) {
-                double kk = k, k1 = 10, want = k < 10 ? K * Ts * Ts * kk * (kk - 1) / 2
-                                                      : K * Ts * Ts * ((kk - k1) * (kk - k1 - 1) / 2 +
-                                                                       k1 * (kk - k1));
+                double kk = k, k1 = 10,
+                       want = k < 10
+                                  ? K * Ts * Ts * kk * (kk - 1) / 2
+                                  : K * Ts * Ts * ((kk - k1) * (kk - k1 - 1) / 2 + k1 * (kk - k1));
                 CHECK_NEAR(lb_test_at(&tb, k, col(&tb, "y")), want, 1e-12 * (1 + want));
             }
             lb_test_table_free(&tb);
@@ -587,11 +591,13 @@ static void test_derivative(void)
     const double tau = 0.05;
     char xml[4096];
     lb_test_table tb;
-    diagram(xml, sizeof xml, "stop_time=\"0.5\" solver=\"dopri5\" rtol=\"1e-11\" atol=\"1e-13\" output_step=\"0.01\"",
-            "<block name=\"u\" type=\"Constant\"/><block name=\"d\" type=\"Derivative\">"
-            "<param name=\"tau\" value=\"%g\"/></block><connect from=\"u.y\" to=\"d.u\"/>"
-            "<log signal=\"d.y\" name=\"y\"/>",
-            tau);
+    diagram(
+        xml, sizeof xml,
+        "stop_time=\"0.5\" solver=\"dopri5\" rtol=\"1e-11\" atol=\"1e-13\" output_step=\"0.01\"",
+        "<block name=\"u\" type=\"Constant\"/><block name=\"d\" type=\"Derivative\">"
+        "<param name=\"tau\" value=\"%g\"/></block><connect from=\"u.y\" to=\"d.u\"/>"
+        "<log signal=\"d.y\" name=\"y\"/>",
+        tau);
     if (run(xml, &tb)) {
         for (int r = 0; r < tb.rows; r++) {
             CHECK_NEAR(lb_test_at(&tb, r, col(&tb, "y")), exp(-tb.t[r] / tau) / tau, 1e-8);
@@ -655,8 +661,8 @@ static void test_chirp(void)
     const double f0 = 0.5, f1 = 4, T = 10, A = 1.5;
     for (int lg = 0; lg < 2; lg++) {
         lb_runner r;
-        const char *kv[] = {"f0", "0.5", "f1", "4", "T", "10", "amplitude", "1.5", "sweep",
-                            lg ? "log" : "linear"};
+        const char *kv[] = {"f0", "0.5",       "f1",  "4",     "T",
+                            "10", "amplitude", "1.5", "sweep", lg ? "log" : "linear"};
         double worst0 = 0, worst1 = 0, lk = log(f1 / f0);
         if (!rb_open(&r, &lb_block_Chirp, kv, 5, 0, NULL)) {
             lb__runner_free(&r);
@@ -707,7 +713,8 @@ static void test_chirp(void)
                 }
                 prev = lo;
             }
-            fprintf(stderr, "  chirp linear: instantaneous frequency from the zeros within %.3g Hz\n",
+            fprintf(stderr,
+                    "  chirp linear: instantaneous frequency from the zeros within %.3g Hz\n",
                     worstf);
             CHECK(worstf < 1e-9);
         }
@@ -741,7 +748,8 @@ static void test_quantizer(void)
     {
         char xml[4096];
         lb_test_table tb;
-        diagram(xml, sizeof xml, "stop_time=\"1.3\" solver=\"dopri5\" rtol=\"1e-10\" "
+        diagram(xml, sizeof xml,
+                "stop_time=\"1.3\" solver=\"dopri5\" rtol=\"1e-10\" "
                 "atol=\"1e-12\" output_step=\"0.01\"",
                 "<block name=\"u\" type=\"Ramp\"/><block name=\"q\" type=\"Quantizer\"/>"
                 "<block name=\"i\" type=\"Integrator\"/>"
@@ -765,9 +773,8 @@ static void test_quantizer(void)
 static void test_lookup2d(void)
 {
     const char *kv[] = {"x", "[0 1 3]", "y", "[0 2]", "table", "[0 20; 1 21; 3 23]"};
-    const double pts[][3] = {{0.5, 1.0, 10.5}, {2.0, 0.5, 7.0}, {3.0, 2.0, 23.0},
-                             {-1.0, 1.0, 10.0}, {5.0, -3.0, 3.0}, {1.0, 0.0, 1.0},
-                             {2.9, 1.9, 21.9}};
+    const double pts[][3] = {{0.5, 1.0, 10.5}, {2.0, 0.5, 7.0}, {3.0, 2.0, 23.0}, {-1.0, 1.0, 10.0},
+                             {5.0, -3.0, 3.0}, {1.0, 0.0, 1.0}, {2.9, 1.9, 21.9}};
     int w[2] = {1, 1};
     lb_runner r;
     if (rb_open(&r, &lb_block_Lookup2D, kv, 3, 2, w)) {
@@ -842,21 +849,22 @@ static void test_scheduled_tf_design_points(void)
     for (int k = 0; k < 3; k++) {
         lb_test_table tb;
         double worst = 0;
-        diagram(xml, sizeof xml,
-                "stop_time=\"6\" solver=\"dopri5\" rtol=\"1e-10\" atol=\"1e-12\" output_step=\"0.01\"",
-                "<block name=\"u\" type=\"Sine\"><param name=\"frequency\" value=\"2.3\"/></block>"
-                "<block name=\"s\" type=\"Constant\"><param name=\"value\" value=\"%g\"/></block>"
-                "<block name=\"h\" type=\"ScheduledTransferFcn\">"
-                "<param name=\"breakpoints\" value=\"" STF_BP "\"/>"
-                "<param name=\"num\" value=\"" STF_NUM "\"/><param name=\"den\" value=\"" STF_DEN "\"/>"
-                "<param name=\"schedule\" value=\"input\"/></block>"
-                "<block name=\"f\" type=\"TransferFcn\"><param name=\"num\" value=\"[%g %g %g]\"/>"
-                "<param name=\"den\" value=\"[%g %g %g]\"/></block>"
-                "<connect from=\"u.y\" to=\"h.u1\"/><connect from=\"s.y\" to=\"h.u2\"/>"
-                "<connect from=\"u.y\" to=\"f.u\"/>"
-                "<log signal=\"h.y\" name=\"ys\"/><log signal=\"f.y\" name=\"yf\"/>",
-                stf_bp[k], stf_num[k][0], stf_num[k][1], stf_num[k][2], stf_den[k][0],
-                stf_den[k][1], stf_den[k][2]);
+        diagram(
+            xml, sizeof xml,
+            "stop_time=\"6\" solver=\"dopri5\" rtol=\"1e-10\" atol=\"1e-12\" output_step=\"0.01\"",
+            "<block name=\"u\" type=\"Sine\"><param name=\"frequency\" value=\"2.3\"/></block>"
+            "<block name=\"s\" type=\"Constant\"><param name=\"value\" value=\"%g\"/></block>"
+            "<block name=\"h\" type=\"ScheduledTransferFcn\">"
+            "<param name=\"breakpoints\" value=\"" STF_BP "\"/>"
+            "<param name=\"num\" value=\"" STF_NUM "\"/><param name=\"den\" value=\"" STF_DEN "\"/>"
+            "<param name=\"schedule\" value=\"input\"/></block>"
+            "<block name=\"f\" type=\"TransferFcn\"><param name=\"num\" value=\"[%g %g %g]\"/>"
+            "<param name=\"den\" value=\"[%g %g %g]\"/></block>"
+            "<connect from=\"u.y\" to=\"h.u1\"/><connect from=\"s.y\" to=\"h.u2\"/>"
+            "<connect from=\"u.y\" to=\"f.u\"/>"
+            "<log signal=\"h.y\" name=\"ys\"/><log signal=\"f.y\" name=\"yf\"/>",
+            stf_bp[k], stf_num[k][0], stf_num[k][1], stf_num[k][2], stf_den[k][0], stf_den[k][1],
+            stf_den[k][2]);
         if (!run(xml, &tb)) {
             continue;
         }
@@ -917,22 +925,23 @@ static void test_scheduled_pid(void)
     for (int k = 0; k < 2; k++) {
         lb_test_table tb;
         double worst = 0;
-        diagram(xml, sizeof xml,
-                "stop_time=\"3\" solver=\"dopri5\" rtol=\"1e-10\" atol=\"1e-12\" output_step=\"0.01\"",
-                "<block name=\"e\" type=\"Sine\"/>"
-                "<block name=\"s\" type=\"Constant\"><param name=\"value\" value=\"%g\"/></block>"
-                "<block name=\"c\" type=\"ScheduledPID\"><param name=\"breakpoints\" value=\"[0 2]\"/>"
-                "<param name=\"P\" value=\"[1 3]\"/><param name=\"I\" value=\"[0.5 2]\"/>"
-                "<param name=\"D\" value=\"[0.1 0.3]\"/><param name=\"N\" value=\"25\"/>"
-                "<param name=\"schedule\" value=\"input\"/><param name=\"form\" value=\"ideal\"/>"
-                "</block>"
-                "<block name=\"f\" type=\"PID\"><param name=\"P\" value=\"%g\"/>"
-                "<param name=\"I\" value=\"%g\"/><param name=\"D\" value=\"%g\"/>"
-                "<param name=\"N\" value=\"%g\"/><param name=\"form\" value=\"ideal\"/></block>"
-                "<connect from=\"e.y\" to=\"c.u1\"/><connect from=\"s.y\" to=\"c.u2\"/>"
-                "<connect from=\"e.y\" to=\"f.u\"/>"
-                "<log signal=\"c.y\" name=\"ys\"/><log signal=\"f.y\" name=\"yf\"/>",
-                bp[k], P[k], I[k], D[k], N);
+        diagram(
+            xml, sizeof xml,
+            "stop_time=\"3\" solver=\"dopri5\" rtol=\"1e-10\" atol=\"1e-12\" output_step=\"0.01\"",
+            "<block name=\"e\" type=\"Sine\"/>"
+            "<block name=\"s\" type=\"Constant\"><param name=\"value\" value=\"%g\"/></block>"
+            "<block name=\"c\" type=\"ScheduledPID\"><param name=\"breakpoints\" value=\"[0 2]\"/>"
+            "<param name=\"P\" value=\"[1 3]\"/><param name=\"I\" value=\"[0.5 2]\"/>"
+            "<param name=\"D\" value=\"[0.1 0.3]\"/><param name=\"N\" value=\"25\"/>"
+            "<param name=\"schedule\" value=\"input\"/><param name=\"form\" value=\"ideal\"/>"
+            "</block>"
+            "<block name=\"f\" type=\"PID\"><param name=\"P\" value=\"%g\"/>"
+            "<param name=\"I\" value=\"%g\"/><param name=\"D\" value=\"%g\"/>"
+            "<param name=\"N\" value=\"%g\"/><param name=\"form\" value=\"ideal\"/></block>"
+            "<connect from=\"e.y\" to=\"c.u1\"/><connect from=\"s.y\" to=\"c.u2\"/>"
+            "<connect from=\"e.y\" to=\"f.u\"/>"
+            "<log signal=\"c.y\" name=\"ys\"/><log signal=\"f.y\" name=\"yf\"/>",
+            bp[k], P[k], I[k], D[k], N);
         if (!run(xml, &tb)) {
             continue;
         }
@@ -949,12 +958,13 @@ static void test_scheduled_pid(void)
         double d = D[0] + f * (D[1] - D[0]), kp = p, ki = p * i, kd = p * d;
         double num[3] = {kp + kd * N, kp * N + ki, ki * N}, den[3] = {1, N, 0};
         lb_lti_set *set;
-        diagram(xml, sizeof xml, "stop_time=\"1\"",
-                "<block name=\"e\" type=\"Constant\"><param name=\"value\" value=\"0\"/></block>"
-                "<block name=\"c\" type=\"ScheduledPID\"><param name=\"breakpoints\" value=\"[0 2]\"/>"
-                "<param name=\"P\" value=\"[1 3]\"/><param name=\"I\" value=\"[0.5 2]\"/>"
-                "<param name=\"D\" value=\"[0.1 0.3]\"/><param name=\"N\" value=\"25\"/>"
-                "<param name=\"form\" value=\"ideal\"/></block><connect from=\"e.y\" to=\"c.u\"/>");
+        diagram(
+            xml, sizeof xml, "stop_time=\"1\"",
+            "<block name=\"e\" type=\"Constant\"><param name=\"value\" value=\"0\"/></block>"
+            "<block name=\"c\" type=\"ScheduledPID\"><param name=\"breakpoints\" value=\"[0 2]\"/>"
+            "<param name=\"P\" value=\"[1 3]\"/><param name=\"I\" value=\"[0.5 2]\"/>"
+            "<param name=\"D\" value=\"[0.1 0.3]\"/><param name=\"N\" value=\"25\"/>"
+            "<param name=\"form\" value=\"ideal\"/></block><connect from=\"e.y\" to=\"c.u\"/>");
         if (open_xml(&md, xml, NULL)) {
             set = linearize(&md, &t, 1, "e.y", "c.y");
             for (int q = 0; set && q < 4; q++) {
@@ -1018,8 +1028,10 @@ static void test_csv_schedules(void)
     if (lb_test_run(NULL, path, NULL, &tb, NULL, NULL) == LB_OK) {
         double worst = 0;
         for (int r = 0; r < tb.rows; r++) {
-            worst = fmax(worst, fabs(lb_test_at(&tb, r, col(&tb, "g")) - lb_test_at(&tb, r, col(&tb, "h"))));
-            worst = fmax(worst, fabs(lb_test_at(&tb, r, col(&tb, "c")) - lb_test_at(&tb, r, col(&tb, "d"))));
+            worst = fmax(
+                worst, fabs(lb_test_at(&tb, r, col(&tb, "g")) - lb_test_at(&tb, r, col(&tb, "h"))));
+            worst = fmax(
+                worst, fabs(lb_test_at(&tb, r, col(&tb, "c")) - lb_test_at(&tb, r, col(&tb, "d"))));
         }
         CHECK(tb.rows == 61);
         CHECK(worst == 0.0);
@@ -1048,7 +1060,8 @@ static void test_csv_schedules(void)
             diagram(xml, sizeof xml, "stop_time=\"1\"",
                     "<block name=\"u\" type=\"Sine\"/><block name=\"g\" type=\"ScheduledGain\">"
                     "<param name=\"table_file\" value=\"%s\"/></block>"
-                    "<connect from=\"u.y\" to=\"g.u\"/>", name);
+                    "<connect from=\"u.y\" to=\"g.u\"/>",
+                    name);
             snprintf(path, sizeof path, "%s/bad.xml", dir);
             CHECK(write_file(path, xml));
             {
@@ -1074,12 +1087,14 @@ static void test_csv_schedules(void)
         /* A folder is not a table. */
         diagram(xml, sizeof xml, "stop_time=\"1\"",
                 "<block name=\"u\" type=\"Sine\"/><block name=\"g\" type=\"ScheduledGain\">"
-                "<param name=\"table_file\" value=\"/tmp\"/></block><connect from=\"u.y\" to=\"g.u\"/>");
+                "<param name=\"table_file\" value=\"/tmp\"/></block><connect from=\"u.y\" "
+                "to=\"g.u\"/>");
         CHECK(compile_error(xml, "table file '/tmp' is not a regular file"));
-        diagram(xml, sizeof xml, "stop_time=\"1\"",
-                "<block name=\"u\" type=\"Sine\"/><block name=\"g\" type=\"ScheduledGain\">"
-                "<param name=\"table_file\" value=\"/tmp/x.csv\"/>"
-                "<param name=\"gains\" value=\"[1 2]\"/></block><connect from=\"u.y\" to=\"g.u\"/>");
+        diagram(
+            xml, sizeof xml, "stop_time=\"1\"",
+            "<block name=\"u\" type=\"Sine\"/><block name=\"g\" type=\"ScheduledGain\">"
+            "<param name=\"table_file\" value=\"/tmp/x.csv\"/>"
+            "<param name=\"gains\" value=\"[1 2]\"/></block><connect from=\"u.y\" to=\"g.u\"/>");
         CHECK(compile_error(xml, "not both"));
     }
     snprintf(csv, sizeof csv, "%s/gains.csv", dir);
@@ -1103,34 +1118,40 @@ typedef struct cset {
 
 static void test_conformance_sets(void)
 {
-    static const char *const pid_disc[] = {"D", "0.2", "sample_time", "0.05", "method",
-                                           "trapezoidal", "upper", "1", "lower", "-1",
-                                           "anti_windup", "back-calculation"};
-    static const char *const pid_clamp[] = {"D", "0.2", "form", "ideal", "upper", "0.4",
-                                            "lower", "-1", "anti_windup", "clamping", "reset",
-                                            "rising", "tracking", "1"};
-    static const char *const pid_back[] = {"D", "0.3", "upper", "5", "lower", "-5",
-                                           "anti_windup", "back-calculation", "tracking", "1",
-                                           "xi0", "0.2"};
-    static const char *const spid_in[] = {"schedule", "input", "D", "[0.1 0.4]", "N", "[20 40]",
-                                          "breakpoints", "[0 1]", "form", "ideal"};
-    static const char *const spid_disc[] = {"schedule", "input", "D", "[0.1 0.4]",
-                                            "sample_time", "0.1", "method", "backward"};
-    static const char *const di_trap[] = {"method", "trapezoidal", "x0", "[0.1 0.2]", "upper",
-                                          "1", "reset", "rising"};
+    static const char *const pid_disc[] = {
+        "D",     "0.2", "sample_time", "0.05", "method",      "trapezoidal",
+        "upper", "1",   "lower",       "-1",   "anti_windup", "back-calculation"};
+    static const char *const pid_clamp[] = {
+        "D",  "0.2",         "form",     "ideal", "upper",  "0.4",      "lower",
+        "-1", "anti_windup", "clamping", "reset", "rising", "tracking", "1"};
+    static const char *const pid_back[] = {"D",        "0.3", "upper",       "5",
+                                           "lower",    "-5",  "anti_windup", "back-calculation",
+                                           "tracking", "1",   "xi0",         "0.2"};
+    static const char *const spid_in[] = {"schedule", "input",       "D",     "[0.1 0.4]", "N",
+                                          "[20 40]",  "breakpoints", "[0 1]", "form",      "ideal"};
+    static const char *const spid_disc[] = {"schedule",    "input", "D",      "[0.1 0.4]",
+                                            "sample_time", "0.1",   "method", "backward"};
+    static const char *const di_trap[] = {"method", "trapezoidal", "x0",    "[0.1 0.2]",
+                                          "upper",  "1",           "reset", "rising"};
     static const char *const di_back[] = {"method", "backward", "lower", "-1", "upper", "0.3"};
-    static const char *const sg_in[] = {"schedule", "input", "gains", "[1 2 3; 4 5 6]",
-                                        "breakpoints", "[0 1]"};
-    static const char *const stf_in[] = {"schedule", "input", "breakpoints", "[0 0.5 1]", "num",
-                                         "[1 2 3; 2 1 5; 0 1 1]", "den",
-                                         "[1 3 2; 2 4 8; 1 1 4]"};
+    static const char *const sg_in[] = {"schedule",       "input",       "gains",
+                                        "[1 2 3; 4 5 6]", "breakpoints", "[0 1]"};
+    static const char *const stf_in[] = {"schedule",    "input",
+                                         "breakpoints", "[0 0.5 1]",
+                                         "num",         "[1 2 3; 2 1 5; 0 1 1]",
+                                         "den",         "[1 3 2; 2 4 8; 1 1 4]"};
     static const char *const q_vec[] = {"q", "0.25"};
     static const cset sets[] = {
-        {&lb_block_PID, pid_disc, 6},          {&lb_block_PID, pid_clamp, 7},
-        {&lb_block_PID, pid_back, 6},          {&lb_block_ScheduledPID, spid_in, 5},
-        {&lb_block_ScheduledPID, spid_disc, 4}, {&lb_block_DiscreteIntegrator, di_trap, 4},
-        {&lb_block_DiscreteIntegrator, di_back, 3}, {&lb_block_ScheduledGain, sg_in, 3},
-        {&lb_block_ScheduledTransferFcn, stf_in, 4}, {&lb_block_Quantizer, q_vec, 1},
+        {&lb_block_PID, pid_disc, 6},
+        {&lb_block_PID, pid_clamp, 7},
+        {&lb_block_PID, pid_back, 6},
+        {&lb_block_ScheduledPID, spid_in, 5},
+        {&lb_block_ScheduledPID, spid_disc, 4},
+        {&lb_block_DiscreteIntegrator, di_trap, 4},
+        {&lb_block_DiscreteIntegrator, di_back, 3},
+        {&lb_block_ScheduledGain, sg_in, 3},
+        {&lb_block_ScheduledTransferFcn, stf_in, 4},
+        {&lb_block_Quantizer, q_vec, 1},
     };
     for (size_t k = 0; k < sizeof sets / sizeof sets[0]; k++) {
         lb_conformance_options o;

@@ -170,8 +170,8 @@ static void test_pi_loop(void)
 {
     /* x = [xi, a, p, p', r]: PI state, actuator, plant position and rate, reference. */
     const double Kp = 2, Ki = 0.5, tau = 0.05;
-    const double A[25] = {0,  0,  -1, 0,  1, Ki / tau, -1 / tau, -Kp / tau, 0, Kp / tau, 0, 0, 0,
-                          1,  0,  0,  1,  0, -1,       0,        0,         0, 0, 0,        0};
+    const double A[25] = {0, 0, -1, 0, 1, Ki / tau, -1 / tau, -Kp / tau, 0, Kp / tau, 0, 0, 0,
+                          1, 0, 0,  1, 0, -1,       0,        0,         0, 0,        0, 0};
     const double x0[5] = {0, 0, 0, 0, 1};
     table tb;
     double worst = 0;
@@ -191,8 +191,8 @@ static void test_pitch_loop(void)
 {
     /* x = [xi, theta, theta', r]; delta = xi + Kp (r - theta). */
     const double Kp = 2, wn = 3.14159265358979323846, z = 0.3, w2 = wn * wn;
-    const double A[16] = {0,  -1, 0, 1, 0, 0, 1, 0, w2, -w2 - w2 * Kp, -2 * z * wn, w2 * Kp,
-                          0,  0,  0, 0};
+    const double A[16] = {0,           -1,      0, 1, 0, 0, 1, 0, w2, -w2 - w2 * Kp,
+                          -2 * z * wn, w2 * Kp, 0, 0, 0, 0};
     const double x0[4] = {0, 0, 0, 1};
     table tb;
     double worst = 0;
@@ -330,8 +330,7 @@ static void test_multirate(void)
             worst = fmax(worst, fabs(at(&tb, r, 2) - cmd));
         }
     }
-    printf("multirate (rk4, h = 1e-3, rates 0.1 and 0.01+0.002): max error vs exact %.3g\n",
-           worst);
+    printf("multirate (rk4, h = 1e-3, rates 0.1 and 0.01+0.002): max error vs exact %.3g\n", worst);
     CHECK(worst < 1e-9);
     CHECK(max_err_json_twin("multirate.xml", &tb) == 0.0);
     tbl_free(&tb);

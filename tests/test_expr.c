@@ -32,9 +32,9 @@ static double d_a[] = {2}, d_b[] = {3}, d_K[] = {1, 2, 3}, d_A[] = {1, 2, 3, 4},
               d_empty[] = {0};
 
 static const entry base_entries[] = {
-    {"a", {1, 1, d_a, NULL}},       {"b", {1, 1, d_b, NULL}},     {"K", {1, 3, d_K, NULL}},
-    {"A", {2, 2, d_A, NULL}},       {"B", {2, 2, d_B, NULL}},     {"col", {3, 1, d_col, NULL}},
-    {"M23", {2, 3, d_M23, NULL}},   {"E", {0, 0, d_empty, NULL}},
+    {"a", {1, 1, d_a, NULL}},     {"b", {1, 1, d_b, NULL}},     {"K", {1, 3, d_K, NULL}},
+    {"A", {2, 2, d_A, NULL}},     {"B", {2, 2, d_B, NULL}},     {"col", {3, 1, d_col, NULL}},
+    {"M23", {2, 3, d_M23, NULL}}, {"E", {0, 0, d_empty, NULL}},
 };
 static const table base = {base_entries, (int)(sizeof base_entries / sizeof base_entries[0])};
 
@@ -179,10 +179,10 @@ static void test_numbers(void)
 
 static void test_precedence(void)
 {
-    SCALAR("-2^2", -4.0);  /* power binds tighter than unary minus */
-    SCALAR("2^-1", 0.5);   /* the exponent may carry a sign */
+    SCALAR("-2^2", -4.0);     /* power binds tighter than unary minus */
+    SCALAR("2^-1", 0.5);      /* the exponent may carry a sign */
     SCALAR("2^-2^2", 0.0625); /* (2^-2)^2, left to right */
-    SCALAR("2^3^2", 64.0); /* MATLAB's ^ is left-associative */
+    SCALAR("2^3^2", 64.0);    /* MATLAB's ^ is left-associative */
     SCALAR("-2^-2", -0.25);
     SCALAR("2*3+4", 10.0);
     SCALAR("2+3*4", 14.0);
@@ -315,9 +315,9 @@ static void test_functions(void)
     SCALAR("abs(-3)", 3.0);
     SCALAR("floor(-2.5)", -3.0);
     SCALAR("ceil(-2.5)", -2.0);
-    SCALAR("round(2.5)", 3.0);  /* half away from zero, as MATLAB */
+    SCALAR("round(2.5)", 3.0); /* half away from zero, as MATLAB */
     SCALAR("round(-2.5)", -3.0);
-    SCALAR("sqrt(-1)", NAN);    /* domain problems are values, not errors */
+    SCALAR("sqrt(-1)", NAN); /* domain problems are values, not errors */
     SCALAR("log(0)", -INFINITY);
     SCALAR("min(K)", 1.0);
     SCALAR("max(K)", 3.0);
@@ -380,8 +380,10 @@ static void test_indexing(void)
 static void test_shadowing(void)
 {
     static double five[] = {5}, three[] = {3}, vec[] = {4, 5, 6};
-    static const entry shadow_entries[] = {
-        {"e", {1, 1, five, NULL}}, {"pi", {1, 1, three, NULL}}, {"max", {1, 3, vec, NULL}}, {"sin", {1, 1, five, NULL}}};
+    static const entry shadow_entries[] = {{"e", {1, 1, five, NULL}},
+                                           {"pi", {1, 1, three, NULL}},
+                                           {"max", {1, 3, vec, NULL}},
+                                           {"sin", {1, 1, five, NULL}}};
     static const table shadow = {shadow_entries, 4};
     check_scalar(__LINE__, &shadow, "e", 5.0);
     check_scalar(__LINE__, &shadow, "2*pi", 6.0);
@@ -615,7 +617,7 @@ static void test_index_slices(void)
     SCALAR("A(end, 1)", 3.0);
     SCALAR("M23(end, end)", 6.0);
     SCALAR("a(end)", 2.0);
-    SCALAR("K(min(end, 5))", 3.0); /* end of K inside a function inside K's index */
+    SCALAR("K(min(end, 5))", 3.0);  /* end of K inside a function inside K's index */
     SCALAR("K(col(end) - 1)", 2.0); /* the inner end is col's */
     MATRIX("K(2:end)", 1, 2, 2, 3);
     MATRIX("K(end:-1:1)", 1, 3, 3, 2, 1);
@@ -724,8 +726,7 @@ static void test_constructors(void)
     MATRIX("repmat(col, 1, 2)", 3, 2, 1, 1, 2, 2, 3, 3);
     MATRIX("repmat(K, 0, 2)", 0, 6, 0);
     MATRIX("repmat(K, -1, 1)", 0, 3, 0); /* negative counts are 0 */
-    EVAL_ERROR("repmat(K, 1.5)", 10,
-               "a replication factor of repmat must be an integer (got 1.5)");
+    EVAL_ERROR("repmat(K, 1.5)", 10, "a replication factor of repmat must be an integer (got 1.5)");
     EVAL_ERROR("repmat(K, 1e10, 1e10)", 0,
                "matrix too large (10000000000x30000000000, at most 4194304 elements)");
     MATRIX("kron(eye(2), A)", 4, 4, 1, 2, 0, 0, 3, 4, 0, 0, 0, 0, 1, 2, 0, 0, 3, 4);
@@ -754,9 +755,9 @@ static void test_interp1(void)
     SCALAR("interp1([0 1 3], [10 20 0], 0)", 10.0); /* the breakpoints themselves */
     SCALAR("interp1([0 1 3], [10 20 0], 1)", 20.0);
     SCALAR("interp1([0 1 3], [10 20 0], 3)", 0.0);
-    SCALAR("interp1([3 1 0], [0 20 10], 2)", 10.0); /* decreasing points, the same table */
-    SCALAR("interp1([10 20 40], 2.5)", 30.0);       /* x = 1:3 */
-    SCALAR("interp1([0 1], [0 1], NaN)", NAN);      /* MATLAB: a NaN query gives NaN */
+    SCALAR("interp1([3 1 0], [0 20 10], 2)", 10.0);    /* decreasing points, the same table */
+    SCALAR("interp1([10 20 40], 2.5)", 30.0);          /* x = 1:3 */
+    SCALAR("interp1([0 1], [0 1], NaN)", NAN);         /* MATLAB: a NaN query gives NaN */
     SCALAR("interp1([0 0.1 0.3], [1 1 1], 0.2)", 1.0); /* a constant table stays exact */
     MATRIX("interp1([0 1 3], [10 20 0], [0.5 2; 1 3])", 2, 2, 15, 10, 20, 0);
     MATRIX("interp1([0 1 3]', [10 20 0]', [0.5 2])", 1, 2, 15, 10); /* the query's shape */
@@ -788,8 +789,10 @@ static void test_interp1(void)
 /* Every new operation within a budget: refused before its work when the work is too large. */
 static void test_new_budgets(void)
 {
-    static const char *const big[] = {"1:1e12", "repmat(ones(1000), 1000, 1000)",
-                                      "kron(eye(2000), eye(2000))", "linspace(0, 1, 1e9)",
+    static const char *const big[] = {"1:1e12",
+                                      "repmat(ones(1000), 1000, 1000)",
+                                      "kron(eye(2000), eye(2000))",
+                                      "linspace(0, 1, 1e9)",
                                       "K(ones(1, 4e6), ones(1, 4e6))",
                                       "diag(1:4e6)"};
     for (size_t i = 0; i < sizeof big / sizeof big[0]; i++) {
@@ -861,8 +864,7 @@ static lb_expr_prog *compile_text(const char *text, lb_expr_error *err, lb_statu
     lb_expr_prog *p = NULL;
     *rc = lb__expr_parse(NULL, text, &e, err);
     if (*rc == LB_OK) {
-        *rc = lb__expr_compile_scalar(e, prog_vars, prog_widths, 3, lookup, (void *)&base, &p,
-                                      err);
+        *rc = lb__expr_compile_scalar(e, prog_vars, prog_widths, 3, lookup, (void *)&base, &p, err);
     }
     lb__expr_free(e);
     return p;
@@ -880,8 +882,7 @@ static void check_compile(int line, const char *text, double t, const double *va
     }
     if (fabs(lb__expr_prog_eval(p, t, vars) - want) > 1e-12 * (1 + fabs(want))) {
         char buf[100];
-        snprintf(buf, sizeof buf, "= %.17g, expected %.17g", lb__expr_prog_eval(p, t, vars),
-                 want);
+        snprintf(buf, sizeof buf, "= %.17g, expected %.17g", lb__expr_prog_eval(p, t, vars), want);
         fail_at(line, text, buf);
     }
     lb__expr_prog_free(p);
@@ -954,7 +955,7 @@ static void test_compile(void)
     check_compile(__LINE__, "min(x)", 0.0, v, 0.5);
     check_compile(__LINE__, "pi*x", 0.0, v, 3.14159265358979323846 / 2);
     check_compile(__LINE__, "u(1+1)", 0.0, v, -0.7);
-    check_compile(__LINE__, "u(end)", 0.0, v, 2.0);      /* end is the width of u */
+    check_compile(__LINE__, "u(end)", 0.0, v, 2.0); /* end is the width of u */
     check_compile(__LINE__, "u(end-1) + x", 0.0, v, -0.2);
     check_compile(__LINE__, "length(u) + sum(x) + prod(y)", 0.0, v, 3 + 0.5 - 1.25);
     check_compile(__LINE__, "cumsum(x)", 0.0, v, 0.5);
@@ -1007,15 +1008,14 @@ static unsigned rnd(unsigned n)
 
 static void gen(char *buf, size_t cap, int depth)
 {
-    static const char *const leaves[] = {"x",   "y",    "u(1)", "u(2)", "u(3)", "t",
-                                         "a",   "K(2)", "2",    "0.5",  "3",    "pi",
-                                         "1e-3", "A(2,1)", "[x]", "x'"};
-    static const char *const binops[] = {"+",  "-",  "*",  "/",  "^",  ".*", "./", ".^",
-                                         "<",  "<=", ">",  ">=", "==", "~=", "&&", "||",
-                                         "&",  "|",  "!="};
-    static const char *const fn1[] = {"sin", "cos", "tan", "asin", "acos", "atan", "sqrt",
-                                      "exp", "log", "log10", "abs", "floor", "ceil", "round",
-                                      "min", "max"};
+    static const char *const leaves[] = {"x",    "y",      "u(1)", "u(2)", "u(3)", "t",
+                                         "a",    "K(2)",   "2",    "0.5",  "3",    "pi",
+                                         "1e-3", "A(2,1)", "[x]",  "x'"};
+    static const char *const binops[] = {"+", "-",  "*",  "/",  "^",  ".*", "./", ".^", "<", "<=",
+                                         ">", ">=", "==", "~=", "&&", "||", "&",  "|",  "!="};
+    static const char *const fn1[] = {"sin",  "cos",   "tan", "asin",  "acos", "atan",
+                                      "sqrt", "exp",   "log", "log10", "abs",  "floor",
+                                      "ceil", "round", "min", "max"};
     static const char *const fn2[] = {"atan2", "min", "max"};
     size_t len = strlen(buf);
     char *p = buf + len;
@@ -1067,8 +1067,9 @@ static void test_compile_vs_tree(void)
 {
     static double x[1], y[1], u[3], t[1];
     static const entry run_entries[] = {
-        {"x", {1, 1, x, NULL}},       {"y", {1, 1, y, NULL}},   {"u", {3, 1, u, NULL}},   {"t", {1, 1, t, NULL}},
-        {"a", {1, 1, d_a, NULL}},     {"K", {1, 3, d_K, NULL}}, {"A", {2, 2, d_A, NULL}},
+        {"x", {1, 1, x, NULL}},   {"y", {1, 1, y, NULL}},   {"u", {3, 1, u, NULL}},
+        {"t", {1, 1, t, NULL}},   {"a", {1, 1, d_a, NULL}}, {"K", {1, 3, d_K, NULL}},
+        {"A", {2, 2, d_A, NULL}},
     };
     static const table run = {run_entries, 7};
     char text[2048];
@@ -1160,11 +1161,13 @@ static void test_garbage(void)
 {
     static const char alphabet[] = "0123456789.eE+-*/^'()[],; \n<>=~!&|abxyuKAtpi_";
     static const char *const tokens[] = {
-        "1", "2.5", ".5", "1e3", "a", "b", "K", "A", "M23", "E", "x", "u", "t", "pi", "e",
-        "sin", "max", "zeros", "diag", "eye", "size", "numel", "atan2", "(", ")", "[", "]",
-        ",", ";", " ", " ", "+", "-", "*", "/", "^", ".*", "./", ".^", "'", "<", "==", "~=",
-        "&&", "||", "!", "~", "&", "|", "\n", ":", ":", "end", "sum", "cumsum", "any",
-        "linspace", "repmat", "kron", "interp1", "length"};
+        "1",      "2.5", ".5",       "1e3",    "a",     "b",       "K",     "A",   "M23",
+        "E",      "x",   "u",        "t",      "pi",    "e",       "sin",   "max", "zeros",
+        "diag",   "eye", "size",     "numel",  "atan2", "(",       ")",     "[",   "]",
+        ",",      ";",   " ",        " ",      "+",     "-",       "*",     "/",   "^",
+        ".*",     "./",  ".^",       "'",      "<",     "==",      "~=",    "&&",  "||",
+        "!",      "~",   "&",        "|",      "\n",    ":",       ":",     "end", "sum",
+        "cumsum", "any", "linspace", "repmat", "kron",  "interp1", "length"};
     char text[300];
     int iter;
     size_t i, len;

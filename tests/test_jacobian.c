@@ -148,8 +148,7 @@ static int model_open(model *md, const char *xml, const char *path)
     lb_diag_clear(&d);
     memset(md, 0, sizeof *md);
     md->ctx = lb_context_create(NULL);
-    st = xml ? lb_model_load_string(md->ctx, xml, strlen(xml), LB_FORMAT_XML, "jac.xml", &md->m,
-                                    &d)
+    st = xml ? lb_model_load_string(md->ctx, xml, strlen(xml), LB_FORMAT_XML, "jac.xml", &md->m, &d)
              : lb_model_load(md->ctx, path, LB_FORMAT_AUTO, &md->m, &d);
     if (st == LB_OK) {
         st = lb_system_compile(md->ctx, md->m, &md->sys, &d);
@@ -274,8 +273,8 @@ done:
 
 /* Simulate to the instants (solver: bdf), then at each: restore a run from the snapshot and
  * compare there and at a point nearby off the trajectory. */
-static void check_jacobian(const char *what, const char *xml, const char *path,
-                           const double *times, int nt, int live, int *n_states)
+static void check_jacobian(const char *what, const char *xml, const char *path, const double *times,
+                           int nt, int live, int *n_states)
 {
     model md;
     snaps c = {{NULL}, 0};
@@ -378,8 +377,8 @@ static void test_jacobian_vs_differences(void)
     {
         /* The paper's Fig. 1 vehicle: blocks emitted twice in the order, sensor noise. */
         static const double t_fig1[] = {1.0, 2.0, 3.0};
-        check_jacobian("paper_fig1", NULL, LIMBER_SOURCE_DIR "/diagrams/paper_fig1.xml", t_fig1,
-                       3, 0, &n);
+        check_jacobian("paper_fig1", NULL, LIMBER_SOURCE_DIR "/diagrams/paper_fig1.xml", t_fig1, 3,
+                       0, &n);
         CHECK(n == 17);
     }
     check_jacobian("modes and algebraic loop", loop_xml, NULL, t_loop, 5, 0, &n);
@@ -481,8 +480,8 @@ static void test_solutions_chain(void)
             memset(&a, 0, sizeof a);
             run_chain(adams[s], soft, 1e-9, &a, &sa);
             e = worst_vs_exact(&a, 5, 1.0, 1.3);
-            printf("non-stiff chain, rtol 1e-9: %-11s error %.2g, %ld rhs, %ld steps\n",
-                   adams[s], e, sa.rhs_evals, sa.steps);
+            printf("non-stiff chain, rtol 1e-9: %-11s error %.2g, %ld rhs, %ld steps\n", adams[s],
+                   e, sa.rhs_evals, sa.steps);
             CHECK(a.rows == 11);
             CHECK(e < 1e-7);
             lb_test_table_free(&a);

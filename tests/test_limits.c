@@ -145,15 +145,17 @@ static void test_expressions(void)
     CHECK(try_compile(&l, xml, &d) == LB_OK);
 }
 
-
 /* The operations of issue 15 (ranges, repmat, kron, indexing, linspace) are sized before their
  * work: each huge one is refused at once, naming the limit and its flag (each would take minutes
  * and terabytes otherwise, so finishing this test at all is the timing check). */
 static void test_expression_builders(void)
 {
-    static const char *const huge[] = {"1:1e12", "repmat(ones(1000),1000,1000)",
-                                       "kron(eye(2000),eye(2000))", "linspace(0,1,1e12)",
-                                       "sum(1:1e12)", "diag(1:4e6)"};
+    static const char *const huge[] = {"1:1e12",
+                                       "repmat(ones(1000),1000,1000)",
+                                       "kron(eye(2000),eye(2000))",
+                                       "linspace(0,1,1e12)",
+                                       "sum(1:1e12)",
+                                       "diag(1:4e6)"};
     lb_limits l;
     lb_diag d;
     char xml[512];

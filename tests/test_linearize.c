@@ -301,13 +301,13 @@ static void test_loop_margin(void)
 
 static void test_delay_pade(void)
 {
-    const char *xml =
-        "<diagram schema=\"1\" name=\"delay\">\n"
-        "  <simulation stop_time=\"1\" solver=\"rk4\" step=\"1e-3\"/>\n"
-        "  <block name=\"u\" type=\"Step\"/>\n"
-        "  <block name=\"d\" type=\"TransportDelay\"><param name=\"delay\" value=\"0.3\"/></block>\n"
-        "  <connect from=\"u.y\" to=\"d.u\"/>\n"
-        "</diagram>\n";
+    const char *xml = "<diagram schema=\"1\" name=\"delay\">\n"
+                      "  <simulation stop_time=\"1\" solver=\"rk4\" step=\"1e-3\"/>\n"
+                      "  <block name=\"u\" type=\"Step\"/>\n"
+                      "  <block name=\"d\" type=\"TransportDelay\"><param name=\"delay\" "
+                      "value=\"0.3\"/></block>\n"
+                      "  <connect from=\"u.y\" to=\"d.u\"/>\n"
+                      "</diagram>\n";
     model md;
     double t = 0.5, num[4], den[4];
     const double tau = 0.3;

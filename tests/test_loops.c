@@ -247,8 +247,8 @@ static void test_vector_guess(void)
                 CHECK_NEAR(at(&tb, r, i), cases[c].want[i], 1e-9);
             }
         }
-        printf("y = y.^3 with guess %s: [%g %g %g]\n", cases[c].guess, at(&tb, 0, 0),
-               at(&tb, 0, 1), at(&tb, 0, 2));
+        printf("y = y.^3 with guess %s: [%g %g %g]\n", cases[c].guess, at(&tb, 0, 0), at(&tb, 0, 1),
+               at(&tb, 0, 2));
         tbl_free(&tb);
     }
 }
@@ -266,20 +266,30 @@ static int probe_resid(void *user, const double *z, double *F)
     probe *p = user;
     double x = z[0], y = p->which >= 5 ? z[1] : 0; /* cases 5 on have two unknowns */
     switch (p->which) {
-    case 0: F[0] = 1 - x * x * x - x; break;          /* y = 1 - y^3 */
-    case 1: F[0] = atan(5 * (2 - x)); break;          /* y = y + atan(5 (2 - y)) */
-    case 2: F[0] = 2 * x - x * x * x - 2; break;      /* y = 3 y - y^3 - 2 */
-    case 3: F[0] = 8 - x * x * x; break;              /* y = y + 8 - y^3 */
-    case 4: F[0] = x * x - x + 1; break;              /* y = y^2 + 1: no real root */
-    case 5:                                           /* y1^3 + y2^3 = 9, y1 - y2 = 1 */
+    case 0:
+        F[0] = 1 - x * x * x - x;
+        break; /* y = 1 - y^3 */
+    case 1:
+        F[0] = atan(5 * (2 - x));
+        break; /* y = y + atan(5 (2 - y)) */
+    case 2:
+        F[0] = 2 * x - x * x * x - 2;
+        break; /* y = 3 y - y^3 - 2 */
+    case 3:
+        F[0] = 8 - x * x * x;
+        break; /* y = y + 8 - y^3 */
+    case 4:
+        F[0] = x * x - x + 1;
+        break; /* y = y^2 + 1: no real root */
+    case 5:    /* y1^3 + y2^3 = 9, y1 - y2 = 1 */
         F[0] = 9 - x * x * x - y * y * y;
         F[1] = x - y - 1;
         break;
-    case 6:                                           /* y1^2 + y2^2 = 4, y2 = 1 - e^y1 */
+    case 6: /* y1^2 + y2^2 = 4, y2 = 1 - e^y1 */
         F[0] = 4 - x * x - y * y;
         F[1] = 1 - exp(x) - y;
         break;
-    default:                                          /* y1^2 + y2^2 + 1 = 0: no root */
+    default: /* y1^2 + y2^2 + 1 = 0: no root */
         F[0] = x * x + y * y + 1;
         F[1] = x;
         break;
@@ -397,13 +407,12 @@ static void test_shapes(void)
  * last iterate and what to try. */
 static void test_no_solution(void)
 {
-    const char *xml =
-        "<diagram schema=\"1\" name=\"bad\">\n"
-        "  <simulation stop_time=\"1\" solver=\"rk4\" step=\"0.1\"/>\n"
-        "  <block name=\"one\" type=\"Constant\"/>\n"
-        "  <block name=\"s\" type=\"Sum\"/>\n"
-        "  <connect from=\"one.y\" to=\"s.u1\"/><connect from=\"s.y\" to=\"s.u2\"/>\n"
-        "</diagram>\n";
+    const char *xml = "<diagram schema=\"1\" name=\"bad\">\n"
+                      "  <simulation stop_time=\"1\" solver=\"rk4\" step=\"0.1\"/>\n"
+                      "  <block name=\"one\" type=\"Constant\"/>\n"
+                      "  <block name=\"s\" type=\"Sum\"/>\n"
+                      "  <connect from=\"one.y\" to=\"s.u1\"/><connect from=\"s.y\" to=\"s.u2\"/>\n"
+                      "</diagram>\n";
     table tb;
     char err[1024];
     lb_status st = run_xml(xml, NULL, &tb, NULL, err, sizeof err, NULL);

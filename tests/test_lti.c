@@ -703,8 +703,7 @@ static void test_lqr_kalman(void)
 }
 
 /* max over s of |G(s) - Gr(s)| for one pair at the points s = j w[i]. */
-static double max_error(const lb_lti *g, const lb_lti *gr, int in, int out, const double *w,
-                        int nw)
+static double max_error(const lb_lti *g, const lb_lti *gr, int in, int out, const double *w, int nw)
 {
     double worst = 0.0;
     for (int i = 0; i < nw; i++) {
@@ -767,8 +766,8 @@ static void test_reduce(void)
      * ||G - Gr||_inf <= 2 (s_{k+1} + ... + s_n), for a stable 6-state model of three lightly
      * coupled modes, sampled on 400 log-spaced frequencies in [1e-3, 1e3] rad/s. */
     {
-        double A[36] = {-0.2, 1, 0, 0, 0, 0,  -1, -0.2, 0.3, 0, 0, 0, 0, 0, -1, 4, 0, 0,
-                        0, 0, -4, -1, 0, 0.5, 0.1, 0, 0, 0, -5, 20, 0, 0, 0, 0, -20, -5};
+        double A[36] = {-0.2, 1, 0,  0,  0, 0,   -1,  -0.2, 0.3, 0, 0,  0,  0, 0, -1, 4, 0,   0,
+                        0,    0, -4, -1, 0, 0.5, 0.1, 0,    0,   0, -5, 20, 0, 0, 0,  0, -20, -5};
         double B[6] = {0, 1, 0.5, 1, 0, 2}, C[6] = {1, 0, 0.8, 0.3, 1, 0};
         double w[400], tail;
         md = siso(6, A, B, C, 0.0);

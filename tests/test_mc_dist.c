@@ -22,9 +22,9 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "limber/mc.h"
 #include "limber/random.h"
 #include "testlib.h"
-#include "limber/mc.h"
 
 enum { N = 200000 };
 static const double SIGMAS = 5.0;
@@ -61,8 +61,9 @@ static void check_moments(const char *what, double mean, double var, int take_lo
     se_mean = sqrt(var / N);
     se_var = sqrt((m4 - m2 * m2) / N);
     if (fabs(m - mean) > SIGMAS * se_mean || fabs(m2 - var) > SIGMAS * se_var) {
-        lb_test_fail(__FILE__, __LINE__, "%s: mean %.9g (want %.9g, 5 se %.3g), var %.9g (want %.9g, 5 se %.3g)",
-                     what, m, mean, SIGMAS * se_mean, m2, var, SIGMAS * se_var);
+        lb_test_fail(__FILE__, __LINE__,
+                     "%s: mean %.9g (want %.9g, 5 se %.3g), var %.9g (want %.9g, 5 se %.3g)", what,
+                     m, mean, SIGMAS * se_mean, m2, var, SIGMAS * se_var);
     }
     lb_test_checks++;
 }
@@ -78,8 +79,9 @@ static void check_percentiles(const char *what, const double *q)
         }
         lb_test_checks++;
         if (fabs((double)c - want) > SIGMAS * se) {
-            lb_test_fail(__FILE__, __LINE__, "%s: %ld draws <= the %g quantile %.9g, want %.0f +- %.0f",
-                         what, c, P[k], q[k], want, SIGMAS * se);
+            lb_test_fail(__FILE__, __LINE__,
+                         "%s: %ld draws <= the %g quantile %.9g, want %.0f +- %.0f", what, c, P[k],
+                         q[k], want, SIGMAS * se);
         }
     }
 }
@@ -256,8 +258,8 @@ static void test_pinned(void)
 {
     double vn[2] = {2, 0.2}, vu[2] = {2.8, 3.4}, vl[3] = {1, 4, 9}, out[3];
     lb_mc_param p[3] = {{"Kp", "", dist(LB_MC_DIST_NORMAL, 2, vn), NULL},
-                     {"wn", "", dist(LB_MC_DIST_UNIFORM, 2, vu), NULL},
-                     {"x0", "", dist(LB_MC_DIST_LIST, 3, vl), NULL}};
+                        {"wn", "", dist(LB_MC_DIST_UNIFORM, 2, vu), NULL},
+                        {"x0", "", dist(LB_MC_DIST_LIST, 3, vl), NULL}};
     lb_mc_draw_run(p, 3, NULL, 1, 7, out);
     CHECK(out[0] == 1.7259649953740512);
     CHECK(out[1] == 3.0998197442674202);
@@ -271,8 +273,8 @@ static void test_correlation(void)
     static double y[3][N];
     int idx[3] = {0, 1, 2};
     lb_mc_param p[3] = {{"m", "", dist(LB_MC_DIST_NORMAL, 2, vn), NULL},
-                     {"Iyy", "", dist(LB_MC_DIST_LOGNORMAL, 2, vl), NULL},
-                     {"x_cg", "", dist(LB_MC_DIST_NORMAL, 2, vm), NULL}};
+                        {"Iyy", "", dist(LB_MC_DIST_LOGNORMAL, 2, vl), NULL},
+                        {"x_cg", "", dist(LB_MC_DIST_NORMAL, 2, vm), NULL}};
     lb_mc_corr corr = {3, idx, L};
     char err[512];
     CHECK(lb_mc_corr_factor(3, c, L, err, sizeof err) == 0);
@@ -362,7 +364,8 @@ static void test_bad(void)
     CHECK(lb_mc_dist_check(&d, err, sizeof err) == 2 &&
           strcmp(err, "truncnormal(mu,sigma,a,b) needs 4 numbers, got 2") == 0);
     d = dist(LB_MC_DIST_TRUNCNORMAL, 4, v4);
-    CHECK(lb_mc_dist_check(&d, err, sizeof err) == 1 && strstr(err, "needs a < b, got a = 3, b = 2"));
+    CHECK(lb_mc_dist_check(&d, err, sizeof err) == 1 &&
+          strstr(err, "needs a < b, got a = 3, b = 2"));
     d = dist(LB_MC_DIST_TRUNCNORMAL, 4, far);
     CHECK(lb_mc_dist_check(&d, err, sizeof err) == 1 && strstr(err, "holds less than 0.001"));
     d = dist(LB_MC_DIST_DISCRETE, 2, v2);

@@ -52,7 +52,7 @@ static void test_index(void)
 static void test_suggest(void)
 {
     static const char *const types[] = {"TransferFcn", "StateSpace", "Gain", "Sum",
-                                        "Integrator", "Saturation", NULL, "UnitDelay"};
+                                        "Integrator",  "Saturation", NULL,   "UnitDelay"};
     static const char *const ports[] = {"u1", "u2", "y"};
     static const char *const tie[] = {"ab", "ac"};
     char buf[64];
@@ -71,8 +71,7 @@ static void test_suggest(void)
     CHECK(lb__suggest("aa", tie, 2) == NULL);
     CHECK(lb__suggest("u3", ports, 3) == NULL); /* u1 and u2 tie */
     CHECK(lb__suggest("x", ports, 0) == NULL);
-    CHECK(strcmp(lb__suggest_text(buf, sizeof buf, "Sun", types, 8), "; did you mean 'Sum'?") ==
-          0);
+    CHECK(strcmp(lb__suggest_text(buf, sizeof buf, "Sun", types, 8), "; did you mean 'Sum'?") == 0);
     CHECK(strcmp(lb__suggest_text(buf, sizeof buf, "Zzzzzz", types, 8), "") == 0);
     /* Long names compare by plain equality (case-insensitive). */
     {

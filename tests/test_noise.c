@@ -53,8 +53,8 @@ static int keep_snap(void *user, const lb_snapshot *s)
 }
 
 typedef struct run_opts {
-    double seed;         /* < 0: the diagram's */
-    double snapshot_at;  /* NAN: none; else stored in *keep */
+    double seed;        /* < 0: the diagram's */
+    double snapshot_at; /* NAN: none; else stored in *keep */
     snaps *keep;
     const lb_snapshot *resume;
 } run_opts;
@@ -223,8 +223,7 @@ static double bartlett_sd(double a, int m, int n)
     return sqrt(((1 + a2) * (1 - a2m) / (1 - a2) - 2 * m * a2m) / n);
 }
 
-static void check_filter(double sigma, double T, double h, int n, int continuous,
-                         double published)
+static void check_filter(double sigma, double T, double h, int n, int continuous, double published)
 {
     static char xml[4096];
     const double a = exp(-h / T);
@@ -247,8 +246,8 @@ static void check_filter(double sigma, double T, double h, int n, int continuous
         printf("filter sigma = %g, h/T = %g (%d samples): variance / sigma^2 = %.5f, "
                "(2T/h) tanh(h/2T) = %.5f (published %.5f), 1 sd = %.4f; forward Euler would "
                "give %.5f\n",
-               sigma, h / T, ne, var / (sigma * sigma), expect / (sigma * sigma), published,
-               sd_rel, 1 / (1 - h / (2 * T)));
+               sigma, h / T, ne, var / (sigma * sigma), expect / (sigma * sigma), published, sd_rel,
+               1 / (1 - h / (2 * T)));
         /* The closed form reproduces VALIDATION.md's published digits. */
         CHECK_NEAR(expect / (sigma * sigma), published, 5e-6);
         CHECK(4 * sd_rel < 0.03);

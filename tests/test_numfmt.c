@@ -120,7 +120,7 @@ static void check_one(double v)
         return;
     }
     if (!EXPECT(reads_back(s, v), "%a (%.17g) printed as '%s', which reads back as %.17g", v, v, s,
-               strtod(s, NULL))) {
+                strtod(s, NULL))) {
         return;
     }
     if (!isfinite(v) || v == 0) {
@@ -129,14 +129,14 @@ static void check_one(double v)
     digits_of(s, dig, &x);
     n = (int)strlen(dig);
     n_17 += n == 17;
-    EXPECT(!shorter_exists(v, n), "%a printed as '%s' (%d digits): a shorter text reads back", v,
-          s, n);
+    EXPECT(!shorter_exists(v, n), "%a printed as '%s' (%d digits): a shorter text reads back", v, s,
+           n);
     /* The nearest n-digit decimal, when it reads back, is the one printed. */
     snprintf(want, sizeof want, "%.*e", n - 1, v);
     if (reads_back(want, v)) {
         digits_of(want, wdig, &wx);
         EXPECT(strcmp(wdig, dig) == 0 && wx == x, "%a printed as '%s', the nearest is '%s'", v, s,
-              want);
+               want);
     }
     /* The layout: plain for -4 <= x < 16, d.ddde+XX otherwise, as Python's repr. */
     EXPECT((strchr(s, 'e') == NULL) == (x >= -4 && x < 16), "%a printed as '%s': layout", v, s);
@@ -215,7 +215,7 @@ static void check_texts(void)
         char s[CLI_NUM_MAX];
         cli_num_format(s, cases[i].v);
         EXPECT(strcmp(s, cases[i].text) == 0, "%a printed as '%s', Python's repr is '%s'",
-              cases[i].v, s, cases[i].text);
+               cases[i].v, s, cases[i].text);
     }
     {
         char s[CLI_NUM_MAX];
@@ -247,11 +247,23 @@ int main(void)
     }
     for (int i = 0; i < 200000; i++) {
         /* d digits times a power of ten: short decimals at every scale, exact ties among them */
-        static const uint64_t ten[] = {1ULL, 10ULL, 100ULL, 1000ULL, 10000ULL, 100000ULL,
-                                       1000000ULL, 10000000ULL, 100000000ULL, 1000000000ULL,
-                                       10000000000ULL, 100000000000ULL, 1000000000000ULL,
-                                       10000000000000ULL, 100000000000000ULL,
-                                       1000000000000000ULL, 10000000000000000ULL,
+        static const uint64_t ten[] = {1ULL,
+                                       10ULL,
+                                       100ULL,
+                                       1000ULL,
+                                       10000ULL,
+                                       100000ULL,
+                                       1000000ULL,
+                                       10000000ULL,
+                                       100000000ULL,
+                                       1000000000ULL,
+                                       10000000000ULL,
+                                       100000000000ULL,
+                                       1000000000000ULL,
+                                       10000000000000ULL,
+                                       100000000000000ULL,
+                                       1000000000000000ULL,
+                                       10000000000000000ULL,
                                        100000000000000000ULL};
         char t[48];
         int d = 1 + i % 17;

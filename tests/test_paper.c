@@ -222,7 +222,8 @@ static void test_fig2(void)
         CHECK(fabs(var - var_ref) < 4 * sd_var);
         CHECK(fabs(p0 - p0_ref) < 4 * sd_p0);
         /* The filters' own variance sigma^2 (VALIDATION.md), spread of an AR(1) estimate. */
-        CHECK(fabs(s11 / n / (sigma * sigma * f) - 1) < 4 * sqrt(2 * (1 + a * a) / (1 - a * a) / n));
+        CHECK(fabs(s11 / n / (sigma * sigma * f) - 1) <
+              4 * sqrt(2 * (1 + a * a) / (1 - a * a) / n));
         CHECK(fabs(s22 / n / (0.09 * sigma * sigma * f) - 1) <
               4 * sqrt(2 * (1 + a * a) / (1 - a * a) / n));
         /* The two summands push with and against the wind: W goes both ways around W_const. */
@@ -341,8 +342,9 @@ static void test_fig1_program(void)
                 before = fmax(before, fabs(at(&tb, r, ctg)));
             }
             th1 = window_mean(&tb, ctg, 8, 10, NULL);
-            printf("Fig. 1 program step %g rad at 5 s: |attitude| before %g, mean 8-10 s %.4f rad\n",
-                   theta_step, before, th1);
+            printf(
+                "Fig. 1 program step %g rad at 5 s: |attitude| before %g, mean 8-10 s %.4f rad\n",
+                theta_step, before, th1);
             CHECK(before == 0.0);
             CHECK(th1 > 0.8 * theta_step && th1 < 1.5 * theta_step);
         }
@@ -396,8 +398,9 @@ static void test_fig1_disturbed(void)
         ma = window_mean(&tb, cma, 10, 20, NULL);
         me = window_mean(&tb, cme, 10, 20, NULL);
         ms = window_mean(&tb, cms, 10, 20, NULL);
-        printf("  mean moments 10-20 s: aero %.0f, engine %.0f, slosh %.0f N m (residual %.2f %%)\n",
-               ma, me, ms, 100 * fabs(ma + me + ms) / fabs(ma));
+        printf(
+            "  mean moments 10-20 s: aero %.0f, engine %.0f, slosh %.0f N m (residual %.2f %%)\n",
+            ma, me, ms, 100 * fabs(ma + me + ms) / fabs(ma));
         CHECK(ma > 0 && me < 0 && fabs(ma + me + ms) < 0.05 * fabs(ma));
     }
     tbl_free(&tb);

@@ -81,34 +81,33 @@ typedef struct bdef {
 
 /* Blocks in data-flow order, named b0..b16 (or renamed, see below). */
 static const bdef blocks[N_BLOCKS] = {
-    {"Sum", "<param name=\"signs\" value=\"+-\"/>"},                          /* 0: src - fb */
+    {"Sum", "<param name=\"signs\" value=\"+-\"/>"}, /* 0: src - fb */
     {"TransferFcn", "<param name=\"num\" value=\"100\"/><param name=\"den\" value=\"[1 4 100]\"/>"},
     {"TransferFcn", "<param name=\"num\" value=\"2\"/><param name=\"den\" value=\"[1 2]\"/>"},
     {"TransferFcn", "<param name=\"num\" value=\"64\"/><param name=\"den\" value=\"[1 3 64]\"/>"},
     {"TransferFcn", "<param name=\"num\" value=\"3\"/><param name=\"den\" value=\"[1 3]\"/>"},
     {"TransferFcn", "<param name=\"num\" value=\"[1 1]\"/><param name=\"den\" value=\"[1 3]\"/>"},
-    {"Gain", "<param name=\"K\" value=\"0.5\"/>"},                             /* 6: fb */
+    {"Gain", "<param name=\"K\" value=\"0.5\"/>"}, /* 6: fb */
     {"TransferFcn",
      "<param name=\"num\" value=\"[2 5]\"/><param name=\"den\" value=\"[1 3 5 4]\"/>"},
-    {"Sum", "<param name=\"signs\" value=\"++-\"/>"},                          /* 8 */
+    {"Sum", "<param name=\"signs\" value=\"++-\"/>"}, /* 8 */
     {"TransferFcn", "<param name=\"num\" value=\"25\"/><param name=\"den\" value=\"[1 1 25]\"/>"},
     {"TransferFcn", "<param name=\"num\" value=\"9\"/><param name=\"den\" value=\"[1 2 9]\"/>"},
-    {"Gain", "<param name=\"K\" value=\"-0.3\"/>"},                            /* 11 */
+    {"Gain", "<param name=\"K\" value=\"-0.3\"/>"}, /* 11 */
     {"TransferFcn", "<param name=\"num\" value=\"36\"/><param name=\"den\" value=\"[1 6 36]\"/>"},
     {"TransferFcn", "<param name=\"num\" value=\"49\"/><param name=\"den\" value=\"[1 7 49]\"/>"},
     {"TransferFcn", "<param name=\"num\" value=\"1\"/><param name=\"den\" value=\"[1 1]\"/>"},
     {"TransferFcn", "<param name=\"num\" value=\"16\"/><param name=\"den\" value=\"[1 2 16]\"/>"},
-    {"Gain", "<param name=\"K\" value=\"2\"/>"},                               /* 16 */
+    {"Gain", "<param name=\"K\" value=\"2\"/>"}, /* 16 */
 };
 
 /* Connections by data-flow index (-1: the Sine source "src"). */
 static const int conn[][2] = {
-    {-1, 0}, {6, 0},           /* sum0 = src - fb */
-    {0, 1}, {1, 2}, {2, 3}, {3, 4}, {4, 5}, {5, 6}, /* a series of mixed orders, then fb */
-    {5, 7},                    /* order 3 */
-    {7, 8}, {-1, 8}, {10, 8},  /* sum8 = b7 + src - b10: closes a cycle b8 -> b9 -> b10 */
-    {8, 9}, {9, 10},
-    {10, 11}, {11, 12}, {12, 13}, {13, 14}, {14, 15}, {15, 16},
+    {-1, 0}, {6, 0},                                        /* sum0 = src - fb */
+    {0, 1},  {1, 2},  {2, 3},   {3, 4},   {4, 5},   {5, 6}, /* a series of mixed orders, then fb */
+    {5, 7},                                                 /* order 3 */
+    {7, 8},  {-1, 8}, {10, 8}, /* sum8 = b7 + src - b10: closes a cycle b8 -> b9 -> b10 */
+    {8, 9},  {9, 10}, {10, 11}, {11, 12}, {12, 13}, {13, 14}, {14, 15}, {15, 16},
 };
 
 /* name_of[i]: the name number of block i; order[k]: the block written k-th. */
@@ -126,8 +125,9 @@ static char *diagram(const char *prefix, const int *name_of, const int *order)
     for (int k = 0; k < N_BLOCKS; k++) {
         int i = order[k];
         const char *type = blocks[i].type;
-        len += (size_t)snprintf(s + len, cap - len, "  <block name=\"b%d\" type=\"%s%s\">%s</block>\n",
-                                name_of[i], prefix, type, blocks[i].params);
+        len +=
+            (size_t)snprintf(s + len, cap - len, "  <block name=\"b%d\" type=\"%s%s\">%s</block>\n",
+                             name_of[i], prefix, type, blocks[i].params);
     }
     for (size_t c = 0; c < sizeof conn / sizeof conn[0]; c++) {
         int from = conn[c][0], to = conn[c][1];
@@ -143,9 +143,9 @@ static char *diagram(const char *prefix, const int *name_of, const int *order)
         }
         port[to]++;
         if (strcmp(blocks[to].type, "Sum") == 0) {
-            len += (size_t)snprintf(s + len, cap - len,
-                                    "  <connect from=\"%s.y\" to=\"b%d.u%d\"/>\n", src,
-                                    name_of[to], port[to]);
+            len +=
+                (size_t)snprintf(s + len, cap - len, "  <connect from=\"%s.y\" to=\"b%d.u%d\"/>\n",
+                                 src, name_of[to], port[to]);
         } else {
             len += (size_t)snprintf(s + len, cap - len, "  <connect from=\"%s.y\" to=\"b%d.u\"/>\n",
                                     src, name_of[to]);
@@ -159,8 +159,7 @@ static char *diagram(const char *prefix, const int *name_of, const int *order)
     return s;
 }
 
-static lb_status run_text(lb_context *ctx, const char *xml, const char *solver,
-                          lb_test_table *out)
+static lb_status run_text(lb_context *ctx, const char *xml, const char *solver, lb_test_table *out)
 {
     lb_model *m = NULL;
     lb_system *sys = NULL;
@@ -379,16 +378,17 @@ static void test_state_space(lb_context *ctx, int n, int diagonal)
             double r;
             h = h * 6364136223846793005u + 1442695040888963407u;
             r = (double)(h >> 11) / 9007199254740992.0 * 2.0 - 1.0;
-            model->A[i * n + j] = diagonal ? (i == j ? -1.0 - 0.25 * i : 0.0)
-                                           : (i == j ? -3.0 : 0.1 * r);
+            model->A[i * n + j] =
+                diagonal ? (i == j ? -1.0 - 0.25 * i : 0.0) : (i == j ? -3.0 : 0.1 * r);
         }
         model->B[i] = 1.0 + 0.1 * i;
         model->C[i] = 1.0 / (1.0 + i);
     }
-    len += (size_t)snprintf(xml + len, cap - len,
-                            "<diagram schema=\"1\" name=\"ss\"><block name=\"one\" "
-                            "type=\"Constant\"><param name=\"value\" value=\"1\"/></block>"
-                            "<block name=\"plant\" type=\"StateSpace\"><param name=\"A\" value=\"[");
+    len +=
+        (size_t)snprintf(xml + len, cap - len,
+                         "<diagram schema=\"1\" name=\"ss\"><block name=\"one\" "
+                         "type=\"Constant\"><param name=\"value\" value=\"1\"/></block>"
+                         "<block name=\"plant\" type=\"StateSpace\"><param name=\"A\" value=\"[");
     for (int i = 0; i < n * n; i++) {
         len += (size_t)snprintf(xml + len, cap - len, "%.17g%s", model->A[i],
                                 i + 1 == n * n ? "" : ((i + 1) % n == 0 ? ";" : " "));

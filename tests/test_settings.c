@@ -148,7 +148,8 @@ static void test_file_settings(lb_context *ctx)
                  "  <block name=\"a\" type=\"Constant\"/>\n</diagram>\n",
                  cases[i].attrs);
         lb_diag_clear(&d);
-        if (lb_model_load_string(ctx, text, strlen(text), LB_FORMAT_XML, "t.xml", &m, &d) != LB_OK) {
+        if (lb_model_load_string(ctx, text, strlen(text), LB_FORMAT_XML, "t.xml", &m, &d) !=
+            LB_OK) {
             lb_test_fail(__FILE__, __LINE__, "did not load: %s", d.message);
             continue;
         }
@@ -156,8 +157,7 @@ static void test_file_settings(lb_context *ctx)
         CHECK(lb_system_compile(ctx, m, &sys, &d) == LB_ERR_MODEL);
         lb_diag_format(&d, got, sizeof got);
         if (strcmp(got, cases[i].want) != 0) {
-            lb_test_fail(__FILE__, __LINE__, "message\n  got:  %s\n  want: %s", got,
-                         cases[i].want);
+            lb_test_fail(__FILE__, __LINE__, "message\n  got:  %s\n  want: %s", got, cases[i].want);
         }
         lb_system_destroy(sys);
         lb_model_destroy(m);
@@ -169,7 +169,8 @@ static void test_override_param(lb_context *ctx)
     lb_model *m = NULL;
     lb_diag d;
     lb_diag_clear(&d);
-    CHECK(lb_model_load_string(ctx, DIAGRAM, strlen(DIAGRAM), LB_FORMAT_XML, "s.xml", &m, &d) == LB_OK);
+    CHECK(lb_model_load_string(ctx, DIAGRAM, strlen(DIAGRAM), LB_FORMAT_XML, "s.xml", &m, &d) ==
+          LB_OK);
     if (!m) {
         return;
     }

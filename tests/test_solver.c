@@ -231,8 +231,8 @@ static void test_rk4_dense(void)
 
 /* The oscillator to t = 10 with sample hits every 0.25 (t_limit) and dense output at a third of
  * each step; returns the largest error at step ends and at dense points. */
-static void run_osc(const char *name, double rtol, double atol, double *end_err,
-                    double *dense_err, double *final_err)
+static void run_osc(const char *name, double rtol, double atol, double *end_err, double *dense_err,
+                    double *final_err)
 {
     const lb_solver_ops *ops = find(name);
     lb_ode ode = {2, 0, rhs_osc, NULL, NULL, NULL, NULL, NULL, NULL};

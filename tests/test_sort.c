@@ -17,8 +17,9 @@ enum { NAMING_FORWARD, NAMING_REVERSED, NAMING_SCRAMBLED };
 /* The name of block number `role` out of n under a naming. */
 static void name_of(char *buf, size_t size, int role, int n, int naming)
 {
-    int k = naming == NAMING_FORWARD ? role : naming == NAMING_REVERSED ? n - 1 - role
-                                                                        : (role * 5 + 3) % n;
+    int k = naming == NAMING_FORWARD    ? role
+            : naming == NAMING_REVERSED ? n - 1 - role
+                                        : (role * 5 + 3) % n;
     snprintf(buf, size, "b%03d", k);
 }
 
@@ -61,9 +62,9 @@ static void chain_xml(text *t, int n, int naming)
  * TransferFcn (a cycle of connections that is not an algebraic loop). */
 static void mixed_xml(text *t, int naming)
 {
-    static const char *const type[] = {"Step", "TransferFcn", "TransferFcn", "Gain",
-                                       "TransferFcn", "TransferFcn", "Gain", "TransferFcn",
-                                       "TransferFcn", "Sum", "TransferFcn", "Gain"};
+    static const char *const type[] = {"Step",        "TransferFcn", "TransferFcn", "Gain",
+                                       "TransferFcn", "TransferFcn", "Gain",        "TransferFcn",
+                                       "TransferFcn", "Sum",         "TransferFcn", "Gain"};
     /* role -> the role that drives its input u (or u1), -1 none */
     static const int from[] = {-1, 0, 1, 2, 3, 0, 5, 6, 7, 8, 9, 10};
     enum { N = 12 };
@@ -91,8 +92,8 @@ static void mixed_xml(text *t, int naming)
     }
     /* The feedback: the last Gain (role 11) into the Sum's second input. */
     put(t, "<connect from=\"%s.y\" to=\"%s.u2\"/>\n", name[11], name[9]);
-    put(t, "<log signal=\"%s\" name=\"a\"/><log signal=\"%s\" name=\"b\"/>\n</diagram>\n",
-        name[4], name[11]);
+    put(t, "<log signal=\"%s\" name=\"a\"/><log signal=\"%s\" name=\"b\"/>\n</diagram>\n", name[4],
+        name[11]);
 }
 
 static lb_system *compile_text(lb_context *ctx, const text *t, lb_model **m)

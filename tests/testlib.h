@@ -35,7 +35,7 @@ int lb_test_report(const char *name);
         double lb_a_ = (a), lb_b_ = (b), lb_t_ = (tol);                                            \
         lb_test_checks++;                                                                          \
         if (!(fabs(lb_a_ - lb_b_) <= lb_t_)) {                                                     \
-            lb_test_fail(__FILE__, __LINE__, "%s = %.17g, %s = %.17g, |diff| = %.3g > %.3g", #a,  \
+            lb_test_fail(__FILE__, __LINE__, "%s = %.17g, %s = %.17g, |diff| = %.3g > %.3g", #a,   \
                          lb_a_, #b, lb_b_, fabs(lb_a_ - lb_b_), lb_t_);                            \
         }                                                                                          \
     } while (0)

@@ -78,8 +78,8 @@ static int read_header(anim_table *t, char *line, const char *path)
     }
     free(fields);
     if (strcmp(t->names[0], "time") != 0) {
-        fprintf(stderr, "limber animate: %s:1: the header must start with 'time', got '%s'\n",
-                path, t->names[0]);
+        fprintf(stderr, "limber animate: %s:1: the header must start with 'time', got '%s'\n", path,
+                t->names[0]);
         return CLI_BAD_INPUT;
     }
     return CLI_OK;
@@ -202,8 +202,8 @@ int anim_table_signal(const anim_table *t, const char *csv, const char *opt, con
         }
         k = strtol(nm + len + 1, &end, 10);
         if (!end || strcmp(end, "]") != 0 || k != count + 1) {
-            fprintf(stderr, "limber animate: %s: column '%s' is not element %d of '%s'\n", opt,
-                    nm, count + 1, name);
+            fprintf(stderr, "limber animate: %s: column '%s' is not element %d of '%s'\n", opt, nm,
+                    count + 1, name);
             return CLI_BAD_INPUT;
         }
         cols[count++] = i; /* the CSV lists a vector's elements in order */

@@ -27,8 +27,11 @@ void anim_put_lines(anim_writer *w, const char *const *lines)
 void anim_put_html(anim_writer *w, const char *s)
 {
     for (; *s; s++) {
-        const char *e = *s == '&' ? "&amp;" : *s == '<' ? "&lt;" : *s == '>' ? "&gt;"
-                        : *s == '"' ? "&quot;" : NULL;
+        const char *e = *s == '&'   ? "&amp;"
+                        : *s == '<' ? "&lt;"
+                        : *s == '>' ? "&gt;"
+                        : *s == '"' ? "&quot;"
+                                    : NULL;
         if (e) {
             anim_put(w, e);
         } else if (fputc(*s, w->f) == EOF) {
@@ -142,8 +145,10 @@ int anim_put_script_file(anim_writer *w, const char *path)
                 closes = strncasecmp(p, "</script", 8) == 0;
             }
             if (closes) {
-                fprintf(stderr, "limber animate: '%s' holds \"</script\": it cannot be inlined "
-                                "into the page\n", path);
+                fprintf(stderr,
+                        "limber animate: '%s' holds \"</script\": it cannot be inlined "
+                        "into the page\n",
+                        path);
             } else {
                 anim_put(w, "<script>\n");
                 anim_put(w, text);

@@ -19,7 +19,7 @@ typedef struct anim_writer {
 
 /* The page's text (anim_pages.c): arrays of lines, NULL-terminated. */
 extern const char *const anim_css[], *const anim_js_player[], *const anim_js_bending[],
-    *const anim_js_flight[];
+                                                                  *const anim_js_flight[];
 
 void anim_put(anim_writer *w, const char *s);
 void anim_put_lines(anim_writer *w, const char *const *lines);

@@ -8,11 +8,13 @@
 #include "tools/anim_html.h"
 
 const char *const anim_css[] = {
-    "body { font-family: 'DejaVu Sans', sans-serif; margin: 0; background: #fafafa; color: #222; }\n",
+    "body { font-family: 'DejaVu Sans', sans-serif; margin: 0; background: #fafafa; color: #222; "
+    "}\n",
     "header { padding: 8px 14px 4px; }\n",
     "h1 { font-size: 17px; margin: 0 0 2px; font-weight: 600; }\n",
     "#note { font-size: 12px; color: #666; }\n",
-    "#controls { display: flex; flex-wrap: wrap; align-items: center; gap: 8px 16px; padding: 6px 14px; font-size: 13px; border-bottom: 1px solid #ddd; }\n",
+    "#controls { display: flex; flex-wrap: wrap; align-items: center; gap: 8px 16px; padding: 6px "
+    "14px; font-size: 13px; border-bottom: 1px solid #ddd; }\n",
     "#controls input[type=range] { width: 340px; }\n",
     "#controls input[type=number] { width: 80px; }\n",
     "#time { font-variant-numeric: tabular-nums; min-width: 8em; display: inline-block; }\n",
@@ -23,10 +25,13 @@ const char *const anim_css[] = {
     NULL};
 
 const char *const anim_js_player[] = {
-    "/* limber animate: the player shared by both pages. The data is the JSON the page was written\n",
+    "/* limber animate: the player shared by both pages. The data is the JSON the page was "
+    "written\n",
     " * with (limber-data); draw(frame) is the page's. The slider, play/pause, speed and the URL\n",
-    " * fragment (#t=SECONDS&play=1&KEY=VALUE for the page's number inputs) all go through setFrame,\n",
-    " * and after each drawing the page's state is written into the DOM (data-status, data-frame,\n",
+    " * fragment (#t=SECONDS&play=1&KEY=VALUE for the page's number inputs) all go through "
+    "setFrame,\n",
+    " * and after each drawing the page's state is written into the DOM (data-status, "
+    "data-frame,\n",
     " * data-time on <body>) so that a test can read it back with chromium --dump-dom. */\n",
     "var limber = (function () {\n",
     "  'use strict';\n",
@@ -39,8 +44,10 @@ const char *const anim_js_player[] = {
     "  window.addEventListener('error', function (ev) { fail(ev.message || String(ev)); });\n",
     "  var data = JSON.parse(document.getElementById('limber-data').textContent);\n",
     "  var t = data.t, n = t.length;\n",
-    "  var slider = document.getElementById('slider'), playBtn = document.getElementById('play');\n",
-    "  var speedSel = document.getElementById('speed'), timeOut = document.getElementById('time');\n",
+    "  var slider = document.getElementById('slider'), playBtn = "
+    "document.getElementById('play');\n",
+    "  var speedSel = document.getElementById('speed'), timeOut = "
+    "document.getElementById('time');\n",
     "  var state = { frame: 0, playing: false, simTime: t[0], last: null, draw: null };\n",
     "  slider.min = 0; slider.max = n - 1; slider.step = 1; slider.value = 0;\n",
     "  function fmt(x) { return (Math.abs(x) < 1e4 ? x.toFixed(3) : x.toExponential(4)); }\n",
@@ -101,7 +108,8 @@ const char *const anim_js_player[] = {
     "    Object.keys(frag).forEach(function (k) {\n",
     "      var el = document.getElementById(k);\n",
     "      if (el && el.tagName === 'INPUT' && k !== 'slider') {\n",
-    "        if (el.type === 'checkbox') { el.checked = frag[k] === '1'; } else { el.value = frag[k]; }\n",
+    "        if (el.type === 'checkbox') { el.checked = frag[k] === '1'; } else { el.value = "
+    "frag[k]; }\n",
     "        el.dispatchEvent(new Event('input'));\n",
     "      }\n",
     "    });\n",
@@ -114,13 +122,16 @@ const char *const anim_js_player[] = {
     "    }\n",
     "    setPlaying(play);\n",
     "  }\n",
-    "  return { data: data, start: start, redraw: function () { show(state.frame); }, fail: fail };\n",
+    "  return { data: data, start: start, redraw: function () { show(state.frame); }, fail: fail "
+    "};\n",
     "})();\n",
     NULL};
 
 const char *const anim_js_bending[] = {
-    "/* limber animate --bending: the elastic line w(x), its slope w'(x) and curvature w''(x) at one\n",
-    " * instant (the paper's Fig. 5 and 6), and the vehicle's axis deflected at its true length with\n",
+    "/* limber animate --bending: the elastic line w(x), its slope w'(x) and curvature w''(x) at "
+    "one\n",
+    " * instant (the paper's Fig. 5 and 6), and the vehicle's axis deflected at its true length "
+    "with\n",
     " * the deflection exaggerated. Each piece between two stations is the cubic limber computed\n",
     " * (anim_spline.c): a cubic Hermite of the values and slopes at its ends, whose second\n",
     " * derivative is linear between the stations' curvatures. */\n",
@@ -144,7 +155,8 @@ const char *const anim_js_bending[] = {
     "  var L = s[ns - 1] - s[0];\n",
     "  function nice(x, down) {\n",
     "    var p = Math.pow(10, Math.floor(Math.log10(x))), m = x / p;\n",
-    "    var c = down ? (m >= 5 ? 5 : m >= 2 ? 2 : 1) : (m <= 1 ? 1 : m <= 2 ? 2 : m <= 5 ? 5 : 10);\n",
+    "    var c = down ? (m >= 5 ? 5 : m >= 2 ? 2 : 1) : (m <= 1 ? 1 : m <= 2 ? 2 : m <= 5 ? 5 : "
+    "10);\n",
     "    return c * p;\n",
     "  }\n",
     "  if (!(Number(exag.value) > 0)) { exag.value = String(nice(0.06 * L / amp.w, true)); }\n",
@@ -174,10 +186,12 @@ const char *const anim_js_bending[] = {
     "  }\n",
     "  function label(v) {\n",
     "    var a = Math.abs(v);\n",
-    "    return a === 0 ? '0' : (a >= 1e4 || a < 1e-3) ? v.toExponential(1) : String(Number(v.toPrecision(4)));\n",
+    "    return a === 0 ? '0' : (a >= 1e4 || a < 1e-3) ? v.toExponential(1) : "
+    "String(Number(v.toPrecision(4)));\n",
     "  }\n",
     "  var FONT = '12px DejaVu Sans, sans-serif';\n",
-    "  /* One panel: box {x, y, w, h} in CSS pixels, the y range, a curve and the station values. */\n",
+    "  /* One panel: box {x, y, w, h} in CSS pixels, the y range, a curve and the station values. "
+    "*/\n",
     "  function panel(box, ylo, yhi, title, xs, ys, sv, colour) {\n",
     "    var X = function (x) { return box.x + (x - s[0]) / L * box.w; };\n",
     "    var Y = function (y) { return box.y + (yhi - y) / (yhi - ylo) * box.h; };\n",
@@ -186,40 +200,48 @@ const char *const anim_js_bending[] = {
     "    ctx.strokeStyle = '#ddd'; ctx.lineWidth = 1; ctx.fillStyle = '#333';\n",
     "    ctx.textAlign = 'right'; ctx.textBaseline = 'middle';\n",
     "    ticks(ylo, yhi, 4).forEach(function (v) {\n",
-    "      ctx.beginPath(); ctx.moveTo(box.x, Y(v)); ctx.lineTo(box.x + box.w, Y(v)); ctx.stroke();\n",
+    "      ctx.beginPath(); ctx.moveTo(box.x, Y(v)); ctx.lineTo(box.x + box.w, Y(v)); "
+    "ctx.stroke();\n",
     "      ctx.fillText(label(v), box.x - 6, Y(v));\n",
     "    });\n",
     "    ctx.textAlign = 'center'; ctx.textBaseline = 'top';\n",
     "    ticks(s[0], s[ns - 1], 10).forEach(function (v) {\n",
-    "      ctx.beginPath(); ctx.moveTo(X(v), box.y); ctx.lineTo(X(v), box.y + box.h); ctx.stroke();\n",
+    "      ctx.beginPath(); ctx.moveTo(X(v), box.y); ctx.lineTo(X(v), box.y + box.h); "
+    "ctx.stroke();\n",
     "      ctx.fillText(label(v), X(v), box.y + box.h + 4);\n",
     "    });\n",
     "    ctx.strokeStyle = '#888';\n",
-    "    ctx.beginPath(); ctx.moveTo(box.x, Y(0)); ctx.lineTo(box.x + box.w, Y(0)); ctx.stroke();\n",
+    "    ctx.beginPath(); ctx.moveTo(box.x, Y(0)); ctx.lineTo(box.x + box.w, Y(0)); "
+    "ctx.stroke();\n",
     "    ctx.strokeStyle = '#000'; ctx.strokeRect(box.x, box.y, box.w, box.h);\n",
     "    ctx.beginPath(); ctx.rect(box.x, box.y, box.w, box.h); ctx.clip();\n",
     "    ctx.strokeStyle = colour; ctx.lineWidth = 2; ctx.beginPath();\n",
     "    var pen = false;\n",
     "    for (var k = 0; k < xs.length; k++) {\n",
     "      if (!isFinite(ys[k])) { pen = false; continue; }\n",
-    "      if (pen) { ctx.lineTo(X(xs[k]), Y(ys[k])); } else { ctx.moveTo(X(xs[k]), Y(ys[k])); pen = true; }\n",
+    "      if (pen) { ctx.lineTo(X(xs[k]), Y(ys[k])); } else { ctx.moveTo(X(xs[k]), Y(ys[k])); pen "
+    "= true; }\n",
     "    }\n",
     "    ctx.stroke();\n",
     "    ctx.lineWidth = 1.5; ctx.fillStyle = '#fff';\n",
     "    for (var i = 0; i < ns; i++) {\n",
     "      if (!isFinite(sv[i])) { continue; }\n",
-    "      ctx.beginPath(); ctx.arc(X(s[i]), Y(sv[i]), 4.5, 0, 2 * Math.PI); ctx.fill(); ctx.stroke();\n",
+    "      ctx.beginPath(); ctx.arc(X(s[i]), Y(sv[i]), 4.5, 0, 2 * Math.PI); ctx.fill(); "
+    "ctx.stroke();\n",
     "    }\n",
     "    ctx.restore();\n",
     "    ctx.save();\n",
-    "    ctx.font = FONT; ctx.fillStyle = '#000'; ctx.textAlign = 'left'; ctx.textBaseline = 'bottom';\n",
+    "    ctx.font = FONT; ctx.fillStyle = '#000'; ctx.textAlign = 'left'; ctx.textBaseline = "
+    "'bottom';\n",
     "    ctx.fillText(title, box.x, box.y - 4);\n",
     "    ctx.restore();\n",
     "  }\n",
-    "  /* The vehicle's axis at its length, the deflection k w drawn down (+z, body axes), a band\n",
+    "  /* The vehicle's axis at its length, the deflection k w drawn down (+z, body axes), a "
+    "band\n",
     "   * of the body's depth around it and the mass points as circles. */\n",
     "  function vehicle(box, f, sm, k) {\n",
-    "    var scale = box.w / L, r = Math.min(box.h * 0.18, 0.035 * L * scale), cy = box.y + box.h / 2;\n",
+    "    var scale = box.w / L, r = Math.min(box.h * 0.18, 0.035 * L * scale), cy = box.y + box.h "
+    "/ 2;\n",
     "    var X = function (x) { return box.x + (x - s[0]) * scale; };\n",
     "    var Y = function (w) { return cy + k * w * scale; };\n",
     "    ctx.save();\n",
@@ -236,17 +258,21 @@ const char *const anim_js_bending[] = {
     "    ctx.stroke();\n",
     "    ctx.fillStyle = '#fff'; ctx.lineWidth = 1.5;\n",
     "    for (var i = 0; i < ns; i++) {\n",
-    "      ctx.beginPath(); ctx.arc(X(s[i]), Y(D.w[f][i]), 4.5, 0, 2 * Math.PI); ctx.fill(); ctx.stroke();\n",
+    "      ctx.beginPath(); ctx.arc(X(s[i]), Y(D.w[f][i]), 4.5, 0, 2 * Math.PI); ctx.fill(); "
+    "ctx.stroke();\n",
     "    }\n",
-    "    ctx.font = FONT; ctx.fillStyle = '#000'; ctx.textBaseline = 'bottom'; ctx.textAlign = 'left';\n",
+    "    ctx.font = FONT; ctx.fillStyle = '#000'; ctx.textBaseline = 'bottom'; ctx.textAlign = "
+    "'left';\n",
     "    ctx.fillText('the axis at its length (nose left), deflection \\u00d7 ' + label(k) +\n",
     "                 ', drawn down as +z', box.x, box.y + 12);\n",
     "    ctx.restore();\n",
     "  }\n",
     "  var U = D.unit || '';\n",
-    "  var units = U === 'm' ? ['m', 'rad', '1/m'] : U ? [U, U + '/m', U + '/m\\u00b2'] : ['', '', ''];\n",
+    "  var units = U === 'm' ? ['m', 'rad', '1/m'] : U ? [U, U + '/m', U + '/m\\u00b2'] : ['', '', "
+    "''];\n",
     "  function draw(f) {\n",
-    "    var dpr = window.devicePixelRatio || 1, W = Math.max(canvas.parentNode.clientWidth - 32, 480);\n",
+    "    var dpr = window.devicePixelRatio || 1, W = Math.max(canvas.parentNode.clientWidth - 32, "
+    "480);\n",
     "    var H = 760, left = 80, right = 20, pw = W - left - right;\n",
     "    if (canvas.width !== Math.round(W * dpr)) {\n",
     "      canvas.width = Math.round(W * dpr); canvas.height = Math.round(H * dpr);\n",
@@ -256,17 +282,21 @@ const char *const anim_js_bending[] = {
     "    ctx.fillStyle = '#fff'; ctx.fillRect(0, 0, W, H);\n",
     "    var sm = sample(f), n = norm.checked, k = Number(exag.value);\n",
     "    vehicle({ x: left, y: 8, w: pw, h: 130 }, f, sm, k > 0 ? k : 1);\n",
-    "    var rows = [['w', D.signal, 'w', units[0]], ['d1', 'slope d' + D.signal + '/dx', 'd1', units[1]],\n",
+    "    var rows = [['w', D.signal, 'w', units[0]], ['d1', 'slope d' + D.signal + '/dx', 'd1', "
+    "units[1]],\n",
     "                ['d2', 'curvature d\\u00b2' + D.signal + '/dx\\u00b2', 'd2', units[2]]];\n",
     "    var colours = ['#1f77b4', '#d62728', '#2ca02c'];\n",
     "    rows.forEach(function (r, j) {\n",
     "      var a = amp[r[0]], sc = n ? 1 / a : 1, lim = (n ? 1 : a) * 1.1;\n",
     "      var ys = sm[r[2]].map(function (v) { return v * sc; });\n",
     "      var sv = D[r[0]][f].map(function (v) { return v * sc; });\n",
-    "      var title = n ? r[1] + ' / max|' + r[1] + '| over the run' : r[1] + (r[3] ? ' (' + r[3] + ')' : '');\n",
-    "      panel({ x: left, y: 178 + j * 190, w: pw, h: 150 }, -lim, lim, title, sm.x, ys, sv, colours[j]);\n",
+    "      var title = n ? r[1] + ' / max|' + r[1] + '| over the run' : r[1] + (r[3] ? ' (' + r[3] "
+    "+ ')' : '');\n",
+    "      panel({ x: left, y: 178 + j * 190, w: pw, h: 150 }, -lim, lim, title, sm.x, ys, sv, "
+    "colours[j]);\n",
     "    });\n",
-    "    ctx.font = FONT; ctx.fillStyle = '#000'; ctx.textAlign = 'center'; ctx.textBaseline = 'top';\n",
+    "    ctx.font = FONT; ctx.fillStyle = '#000'; ctx.textAlign = 'center'; ctx.textBaseline = "
+    "'top';\n",
     "    ctx.fillText('station x (m, from the nose)', left + pw / 2, H - 18);\n",
     "  }\n",
     "  exag.addEventListener('input', limber.redraw);\n",
@@ -278,17 +308,20 @@ const char *const anim_js_bending[] = {
     NULL};
 
 const char *const anim_js_flight[] = {
-    "/* limber animate --flight: the vehicle in 3D, at the attitude and position of each frame, with\n",
+    "/* limber animate --flight: the vehicle in 3D, at the attitude and position of each frame, "
+    "with\n",
     " * its path, the elastic line and the slosh pendulum drawn exaggerated. three.js (Debian's\n",
     " * libjs-three, inlined) draws; OrbitControls turns the camera around the vehicle, which it\n",
     " * follows. Axes: inertial north-east-down and body x forward, y right, z down\n",
-    " * (docs/physics/conventions.md) are drawn in three.js's y-up frame as (x, y, z) = (N, -D, E)\n",
+    " * (docs/physics/conventions.md) are drawn in three.js's y-up frame as (x, y, z) = (N, -D, "
+    "E)\n",
     " * and (x_b, -z_b, y_b); the quaternion (q0, q1, q2, q3) body to NED is then three.js's\n",
     " * (x, y, z, w) = (q1, -q3, q2, q0). */\n",
     "(function () {\n",
     "  'use strict';\n",
     "  var D = limber.data, nf = D.t.length;\n",
-    "  /* the exaggerations' inputs are on the page only when there is bending or slosh to draw */\n",
+    "  /* the exaggerations' inputs are on the page only when there is bending or slosh to draw "
+    "*/\n",
     "  var none = { value: '0', addEventListener: function () {} };\n",
     "  var exag = document.getElementById('exag') || none;\n",
     "  var sloshK = document.getElementById('slosh_exag') || none;\n",
@@ -308,7 +341,8 @@ const char *const anim_js_flight[] = {
     "  var s0 = D.body[0], s1 = D.body[1], L = s1 - s0, R = D.radius, cg = D.cg;\n",
     "  var camera = new THREE.PerspectiveCamera(40, W / H, L / 100, L * 4000);\n",
     "  var origin = D.pos ? D.pos[0] : [0, 0, 0];\n",
-    "  function world(p) { return new THREE.Vector3(p[0] - origin[0], -(p[2] - origin[2]), p[1] - origin[1]); }\n",
+    "  function world(p) { return new THREE.Vector3(p[0] - origin[0], -(p[2] - origin[2]), p[1] - "
+    "origin[1]); }\n",
     "  /* the path: all of it faint, the part flown so far bright */\n",
     "  var path = null, flown = null;\n",
     "  if (D.pos) {\n",
@@ -325,8 +359,10 @@ const char *const anim_js_flight[] = {
     "    scene.add(path); scene.add(flown);\n",
     "  }\n",
     "  /* a horizontal grid under the vehicle that moves with it by whole cells, so it reads as\n",
-    "   * fixed; one short segment a cell, because a line that runs behind the camera is dropped whole\n",
-    "   * by some renderers (SwiftShader's, headless Chromium's: GridHelper lost one direction) */\n",
+    "   * fixed; one short segment a cell, because a line that runs behind the camera is dropped "
+    "whole\n",
+    "   * by some renderers (SwiftShader's, headless Chromium's: GridHelper lost one direction) "
+    "*/\n",
     "  var cell = nice(L / 2), grid = makeGrid(cell, 80);\n",
     "  scene.add(grid);\n",
     "  function makeGrid(step, n) {\n",
@@ -352,8 +388,10 @@ const char *const anim_js_flight[] = {
     "  var tubeGeo = new THREE.CylinderBufferGeometry(R, R, L, 24, SEG, true);\n",
     "  tubeGeo.rotateZ(Math.PI / 2); /* its axis along x */\n",
     "  var tubePos = tubeGeo.attributes.position, base = Float32Array.from(tubePos.array);\n",
-    "  var tubeMat = new THREE.MeshPhongMaterial({ color: 0xb8c4d0, transparent: true, opacity: 0.45,\n",
-    "                                               side: THREE.DoubleSide, depthWrite: false });\n",
+    "  var tubeMat = new THREE.MeshPhongMaterial({ color: 0xb8c4d0, transparent: true, opacity: "
+    "0.45,\n",
+    "                                               side: THREE.DoubleSide, depthWrite: false "
+    "});\n",
     "  var tube = new THREE.Mesh(tubeGeo, tubeMat);\n",
     "  vehicle.add(tube);\n",
     "  /* body x of a station: forward of the CG is positive */\n",
@@ -367,7 +405,8 @@ const char *const anim_js_flight[] = {
     "                              new THREE.MeshPhongMaterial({ color: 0x555555 }));\n",
     "  nozzle.rotation.z = -Math.PI / 2;\n",
     "  vehicle.add(nozzle);\n",
-    "  var axis = new THREE.Line(new THREE.BufferGeometry(), new THREE.LineBasicMaterial({ color: 0x1f77b4 }));\n",
+    "  var axis = new THREE.Line(new THREE.BufferGeometry(), new THREE.LineBasicMaterial({ color: "
+    "0x1f77b4 }));\n",
     "  var axisPts = new Float32Array((SEG + 1) * 3);\n",
     "  axis.geometry.setAttribute('position', new THREE.BufferAttribute(axisPts, 3));\n",
     "  vehicle.add(axis);\n",
@@ -381,14 +420,19 @@ const char *const anim_js_flight[] = {
     "  /* the slosh pendulum in its tank */\n",
     "  var tank = null, bob = null, rod = null;\n",
     "  if (D.slosh) {\n",
-    "    tank = new THREE.Mesh(new THREE.CylinderBufferGeometry(0.85 * R, 0.85 * R, 2 * R, 24, 1, false),\n",
-    "                          new THREE.MeshPhongMaterial({ color: 0x2ca02c, transparent: true, opacity: 0.25,\n",
+    "    tank = new THREE.Mesh(new THREE.CylinderBufferGeometry(0.85 * R, 0.85 * R, 2 * R, 24, 1, "
+    "false),\n",
+    "                          new THREE.MeshPhongMaterial({ color: 0x2ca02c, transparent: true, "
+    "opacity: 0.25,\n",
     "                                                        depthWrite: false }));\n",
     "    tank.rotation.z = Math.PI / 2;\n",
     "    vehicle.add(tank);\n",
-    "    bob = new THREE.Mesh(new THREE.SphereBufferGeometry(0.3 * R, 16, 12), new THREE.MeshPhongMaterial({ color: 0x2ca02c }));\n",
-    "    rod = new THREE.Line(new THREE.BufferGeometry(), new THREE.LineBasicMaterial({ color: 0x1a601a }));\n",
-    "    rod.geometry.setAttribute('position', new THREE.BufferAttribute(new Float32Array(6), 3));\n",
+    "    bob = new THREE.Mesh(new THREE.SphereBufferGeometry(0.3 * R, 16, 12), new "
+    "THREE.MeshPhongMaterial({ color: 0x2ca02c }));\n",
+    "    rod = new THREE.Line(new THREE.BufferGeometry(), new THREE.LineBasicMaterial({ color: "
+    "0x1a601a }));\n",
+    "    rod.geometry.setAttribute('position', new THREE.BufferAttribute(new Float32Array(6), "
+    "3));\n",
     "    vehicle.add(bob); vehicle.add(rod);\n",
     "  }\n",
     "  /* the elastic line at station x of frame f (Hermite of the values and slopes), metres */\n",
@@ -406,7 +450,8 @@ const char *const anim_js_flight[] = {
     "  function maxAbs(rows) {\n",
     "    var m = 0;\n",
     "    rows.forEach(function (r) {\n",
-    "      (Array.isArray(r) ? r : [r]).forEach(function (v) { if (isFinite(v) && Math.abs(v) > m) { m = Math.abs(v); } });\n",
+    "      (Array.isArray(r) ? r : [r]).forEach(function (v) { if (isFinite(v) && Math.abs(v) > m) "
+    "{ m = Math.abs(v); } });\n",
     "    });\n",
     "    return m;\n",
     "  }\n",
@@ -431,7 +476,8 @@ const char *const anim_js_flight[] = {
     "  var lastTarget = home.clone();\n",
     "  function draw(f) {\n",
     "    var k = Number(exag.value) || 0, ks = Number(sloshK.value) || 0;\n",
-    "    /* the tube: each ring moved down (body +z, three.js -y) by the exaggerated deflection */\n",
+    "    /* the tube: each ring moved down (body +z, three.js -y) by the exaggerated deflection "
+    "*/\n",
     "    for (var j = 0; j < tubePos.count; j++) {\n",
     "      var x = base[3 * j] + mid;\n",
     "      tubePos.array[3 * j] = x;\n",
@@ -441,16 +487,19 @@ const char *const anim_js_flight[] = {
     "    tubeGeo.computeBoundingSphere();\n",
     "    for (j = 0; j <= SEG; j++) {\n",
     "      var sx = s0 + j / SEG * L;\n",
-    "      axisPts[3 * j] = bx(sx); axisPts[3 * j + 1] = -k * deflection(f, sx); axisPts[3 * j + 2] = 0;\n",
+    "      axisPts[3 * j] = bx(sx); axisPts[3 * j + 1] = -k * deflection(f, sx); axisPts[3 * j + "
+    "2] = 0;\n",
     "    }\n",
     "    axis.geometry.attributes.position.needsUpdate = true;\n",
     "    nose.position.set(bx(s0) + 1.1 * R, -k * deflection(f, s0), 0);\n",
     "    nozzle.position.set(bx(s1) - 0.5 * R, -k * deflection(f, s1), 0);\n",
-    "    for (j = 0; j < marks.length; j++) { marks[j].position.set(bx(st[j]), -k * D.w[f][j], 0); }\n",
+    "    for (j = 0; j < marks.length; j++) { marks[j].position.set(bx(st[j]), -k * D.w[f][j], 0); "
+    "}\n",
     "    if (tank) {\n",
     "      /* the rod hangs aft from the hinge, turned by the pendulum angle toward +z */\n",
     "      var hinge = D.tank - 0.6 * R, yc = -k * deflection(f, D.tank), psi = ks * D.slosh[f];\n",
-    "      var len = 1.2 * R, hx = bx(hinge), ex = hx - len * Math.cos(psi), ey = yc - len * Math.sin(psi);\n",
+    "      var len = 1.2 * R, hx = bx(hinge), ex = hx - len * Math.cos(psi), ey = yc - len * "
+    "Math.sin(psi);\n",
     "      tank.position.set(bx(D.tank), yc, 0);\n",
     "      bob.position.set(ex, ey, 0);\n",
     "      var rp = rod.geometry.attributes.position.array;\n",
@@ -458,10 +507,12 @@ const char *const anim_js_flight[] = {
     "      rod.geometry.attributes.position.needsUpdate = true;\n",
     "    }\n",
     "    var qa = D.quat[f];\n",
-    "    if (qa && isFinite(qa[0])) { q.set(qa[1], -qa[3], qa[2], qa[0]); vehicle.quaternion.copy(q); }\n",
+    "    if (qa && isFinite(qa[0])) { q.set(qa[1], -qa[3], qa[2], qa[0]); "
+    "vehicle.quaternion.copy(q); }\n",
     "    var p = D.pos ? world(D.pos[f]) : home.clone();\n",
     "    if (isFinite(p.x) && isFinite(p.y) && isFinite(p.z)) { vehicle.position.copy(p); }\n",
-    "    grid.position.set(Math.round(p.x / cell) * cell, p.y - 1.2 * L, Math.round(p.z / cell) * cell);\n",
+    "    grid.position.set(Math.round(p.x / cell) * cell, p.y - 1.2 * L, Math.round(p.z / cell) * "
+    "cell);\n",
     "    if (flown) { flown.geometry.setDrawRange(0, f + 1); }\n",
     "    if (follow.checked) {\n",
     "      /* keep the camera's offset from the vehicle as the user left it */\n",
@@ -473,17 +524,22 @@ const char *const anim_js_flight[] = {
     "    renderer.render(scene, camera);\n",
     "    var info = document.getElementById('info');\n",
     "    var e = euler(qa);\n",
-    "    info.textContent = 'roll ' + e[0].toFixed(3) + '\\u00b0  pitch ' + e[1].toFixed(3) + '\\u00b0  yaw ' +\n",
-    "      e[2].toFixed(3) + '\\u00b0' + (D.pos ? '   position N ' + D.pos[f][0].toFixed(1) + ' m, E ' +\n",
-    "      D.pos[f][1].toFixed(1) + ' m, altitude change ' + (origin[2] - D.pos[f][2]).toFixed(2) + ' m' : '');\n",
+    "    info.textContent = 'roll ' + e[0].toFixed(3) + '\\u00b0  pitch ' + e[1].toFixed(3) + "
+    "'\\u00b0  yaw ' +\n",
+    "      e[2].toFixed(3) + '\\u00b0' + (D.pos ? '   position N ' + D.pos[f][0].toFixed(1) + ' m, "
+    "E ' +\n",
+    "      D.pos[f][1].toFixed(1) + ' m, altitude change ' + (origin[2] - D.pos[f][2]).toFixed(2) "
+    "+ ' m' : '');\n",
     "  }\n",
     "  /* 3-2-1 Euler angles of the quaternion, degrees (docs/physics/rigid-body.md) */\n",
     "  function euler(a) {\n",
     "    if (!a || !isFinite(a[0])) { return [NaN, NaN, NaN]; }\n",
     "    var r = 180 / Math.PI;\n",
-    "    return [Math.atan2(2 * (a[0] * a[1] + a[2] * a[3]), 1 - 2 * (a[1] * a[1] + a[2] * a[2])) * r,\n",
+    "    return [Math.atan2(2 * (a[0] * a[1] + a[2] * a[3]), 1 - 2 * (a[1] * a[1] + a[2] * a[2])) "
+    "* r,\n",
     "            Math.asin(Math.max(-1, Math.min(1, 2 * (a[0] * a[2] - a[3] * a[1])))) * r,\n",
-    "            Math.atan2(2 * (a[0] * a[3] + a[1] * a[2]), 1 - 2 * (a[2] * a[2] + a[3] * a[3])) * r];\n",
+    "            Math.atan2(2 * (a[0] * a[3] + a[1] * a[2]), 1 - 2 * (a[2] * a[2] + a[3] * a[3])) "
+    "* r];\n",
     "  }\n",
     "  controls.addEventListener('change', function () { renderer.render(scene, camera); });\n",
     "  exag.addEventListener('input', limber.redraw);\n",

@@ -60,7 +60,7 @@ extern const cli_command cli_cmd_run, cli_cmd_check, cli_cmd_blocks, cli_cmd_con
     cli_cmd_linearize, cli_cmd_lti, cli_cmd_lti_compare, cli_cmd_new_block, cli_cmd_test_block,
     cli_cmd_mc, cli_cmd_mc_merge, cli_cmd_completion, cli_cmd_man, cli_cmd_schema, cli_cmd_plot,
     cli_cmd_draw, cli_cmd_tune, cli_cmd_animate;
-extern const cli_command cli_cmd_lti_sub[];         /* lti tf, lti poles, ...; name NULL ends */
+extern const cli_command cli_cmd_lti_sub[];        /* lti tf, lti poles, ...; name NULL ends */
 extern const cli_command *const cli_cmd_lti_all[]; /* those and lti compare; NULL ends */
 extern const cli_command cli_cmd_vehicle, cli_cmd_vehicle_sub[]; /* vehicle assemble */
 extern const cli_command *const cli_cmd_vehicle_all[];
@@ -69,10 +69,10 @@ extern const cli_command *const cli_cmd_vehicle_all[];
 typedef struct cli_entry {
     const char *name;
     int (*fn)(int argc, char **argv);
-    const cli_command *spec;         /* its options; NULL when it parses its own (plot) */
+    const cli_command *spec;        /* its options; NULL when it parses its own (plot) */
     const cli_command *const *subs; /* its subcommands (lti), NULL-terminated; or NULL */
-    const char *brief;               /* "run FILE [options]" for the command list */
-    const char *summary;             /* when spec is NULL */
+    const char *brief;              /* "run FILE [options]" for the command list */
+    const char *summary;            /* when spec is NULL */
 } cli_entry;
 extern const cli_entry cli_commands[];
 
@@ -112,15 +112,19 @@ void cli_limits_init(cli_limits *l);
 int cli_limit_parse(const char *cmd, const char *opt, const char *val, void *dst);
 int cli_max_abs_parse(const char *cmd, const char *opt, const char *val, void *dst);
 /* The option table entries; field is the cli_limits member of the command's struct S. */
-#define CLI_LIMIT_OPT(S, field)                                                                   \
-    {.name = "limit", .kind = CLI_CUSTOM, .metavar = "NAME=VALUE",                                 \
-     .offset = offsetof(S, field.lim), .parse = cli_limit_parse,                                   \
-     .help = "raise or lower a budget: blocks, expr_flops,\nexpr_flops_total, memory, "              \
-             "output_bytes ('none': no\nlimit; docs/limits.md); repeatable"}
-#define CLI_MAX_ABS_OPT(S, field)                                                                 \
-    {.name = "max-abs", .kind = CLI_CUSTOM, .metavar = "X", .offset = offsetof(S, field.max_abs), \
-     .parse = cli_max_abs_parse,                                                                   \
-     .help = "stop when a state or block output exceeds X in\nmagnitude (the growth watchdog)"}
+#define CLI_LIMIT_OPT(S, field)                                                                    \
+    {                                                                                              \
+        .name = "limit", .kind = CLI_CUSTOM, .metavar = "NAME=VALUE",                              \
+        .offset = offsetof(S, field.lim), .parse = cli_limit_parse,                                \
+        .help = "raise or lower a budget: blocks, expr_flops,\nexpr_flops_total, memory, "         \
+                "output_bytes ('none': no\nlimit; docs/limits.md); repeatable"                     \
+    }
+#define CLI_MAX_ABS_OPT(S, field)                                                                  \
+    {                                                                                              \
+        .name = "max-abs", .kind = CLI_CUSTOM, .metavar = "X",                                     \
+        .offset = offsetof(S, field.max_abs), .parse = cli_max_abs_parse,                          \
+        .help = "stop when a state or block output exceeds X in\nmagnitude (the growth watchdog)"  \
+    }
 /* The limits into a context (NULL: nothing). */
 void cli_limits_apply(lb_context *ctx, const cli_limits *l);
 
@@ -136,14 +140,14 @@ typedef struct cli_csv {
     int fd;
     char *buf;
     size_t cap;
-    atomic_size_t done;  /* bytes of buf already written */
-    atomic_size_t ready; /* bytes of buf that are complete lines */
-    atomic_int busy;     /* buf, done or ready are being moved: the signal handler keeps off */
+    atomic_size_t done;   /* bytes of buf already written */
+    atomic_size_t ready;  /* bytes of buf that are complete lines */
+    atomic_int busy;      /* buf, done or ready are being moved: the signal handler keeps off */
     long long last_write; /* CLOCK_MONOTONIC_COARSE, ns */
     int slot;             /* 1 + the sink's place among the live sinks the handler sees; 0: none */
-    int failed; /* a write failed (or a line could not be allocated): the run was aborted */
-    int err;    /* errno of that failure, so the caller can say why (ENOSPC for a full disk) */
-    int begun;  /* the header was asked for: the run got past its checks and started */
+    int failed;    /* a write failed (or a line could not be allocated): the run was aborted */
+    int err;       /* errno of that failure, so the caller can say why (ENOSPC for a full disk) */
+    int begun;     /* the header was asked for: the run got past its checks and started */
     double last_t; /* the time of the last row (NAN before the first) */
 } cli_csv;
 /* From now on SIGINT, SIGTERM and SIGHUP do not end the process: the next row is written and
@@ -165,9 +169,9 @@ void cli_csv_free(cli_csv *c);
  * (call it before printing anything else on standard error, and at the end). */
 typedef struct cli_progress {
     const char *cmd;
-    int on;      /* standard error is a terminal, no --quiet */
-    int shown;   /* a line is on the terminal */
-    int ticking; /* the ticker thread runs */
+    int on;             /* standard error is a terminal, no --quiet */
+    int shown;          /* a line is on the terminal */
+    int ticking;        /* the ticker thread runs */
     long long t0, last; /* CLOCK_MONOTONIC ns: the start, the last update */
 } cli_progress;
 void cli_progress_start(cli_progress *p, const char *cmd, int quiet);

@@ -101,63 +101,120 @@ static const char *const boundaries[] = {"free", "clamped", NULL};
 #define ANIM(field) offsetof(anim_args, field)
 
 static const cli_opt animate_opts[] = {
-    {.name = "output", .letter = 'o', .kind = CLI_STRING, .metavar = "PAGE.html",
+    {.name = "output",
+     .letter = 'o',
+     .kind = CLI_STRING,
+     .metavar = "PAGE.html",
      .offset = ANIM(out),
      .help = "write the page to PAGE.html (default: CSV with .csv\nreplaced by .html)"},
-    {.name = "bending", .kind = CLI_STRING, .metavar = "SIGNAL", .offset = ANIM(bending),
+    {.name = "bending",
+     .kind = CLI_STRING,
+     .metavar = "SIGNAL",
+     .offset = ANIM(bending),
      .help = "the elastic line: the vector SIGNAL of displacements\n"
              "at the stations (FlexBeam's w); alone, the page of\n"
              "w, w' and w'' along x; with --flight, the bending of\n"
              "the vehicle drawn in 3D"},
-    {.name = "flight", .kind = CLI_FLAG, .offset = ANIM(flight),
+    {.name = "flight",
+     .kind = CLI_FLAG,
+     .offset = ANIM(flight),
      .help = "the 3D flight page: attitude, path, bending, slosh"},
-    {.name = "stations", .kind = CLI_STRING, .metavar = "x1,x2,...", .offset = ANIM(stations),
+    {.name = "stations",
+     .kind = CLI_STRING,
+     .metavar = "x1,x2,...",
+     .offset = ANIM(stations),
      .help = "the stations of SIGNAL's elements (m from the nose,\n"
              "increasing; default 1, 2, ..., n)"},
-    {.name = "boundary", .kind = CLI_ENUM, .offset = ANIM(clamped), .choices = boundaries,
+    {.name = "boundary",
+     .kind = CLI_ENUM,
+     .offset = ANIM(clamped),
+     .choices = boundaries,
      .help = "the beam's ends, as FlexBeam's boundary: the spline\n"
              "through the stations is natural at both ends (free,\n"
              "the default) or has zero slope at the first (clamped)"},
-    {.name = "frames", .kind = CLI_CUSTOM, .metavar = "N", .offset = ANIM(frames),
+    {.name = "frames",
+     .kind = CLI_CUSTOM,
+     .metavar = "N",
+     .offset = ANIM(frames),
      .parse = parse_count,
      .help = "N frames evenly spread over the run (default: every\nrow, at most 500)"},
-    {.name = "every", .kind = CLI_CUSTOM, .metavar = "K", .offset = ANIM(every),
-     .parse = parse_count, .help = "a frame every K rows instead"},
-    {.name = "exaggerate", .kind = CLI_CUSTOM, .metavar = "K", .offset = ANIM(exag),
+    {.name = "every",
+     .kind = CLI_CUSTOM,
+     .metavar = "K",
+     .offset = ANIM(every),
+     .parse = parse_count,
+     .help = "a frame every K rows instead"},
+    {.name = "exaggerate",
+     .kind = CLI_CUSTOM,
+     .metavar = "K",
+     .offset = ANIM(exag),
      .parse = parse_positive,
      .help = "the bending exaggeration the page starts with\n"
              "(default: the largest deflection drawn at a few %\nof the length)"},
-    {.name = "attitude", .kind = CLI_STRING, .metavar = "SIGNAL", .offset = ANIM(attitude),
+    {.name = "attitude",
+     .kind = CLI_STRING,
+     .metavar = "SIGNAL",
+     .offset = ANIM(attitude),
      .help = "--flight: the attitude: a pitch angle theta (rad, a\n"
              "planar run), 3-2-1 Euler angles (3 elements, rad) or\n"
              "the quaternion body to NED (4, scalar first)"},
-    {.name = "position", .kind = CLI_STRING, .metavar = "SIGNAL|N,D", .offset = ANIM(position),
+    {.name = "position",
+     .kind = CLI_STRING,
+     .metavar = "SIGNAL|N,D",
+     .offset = ANIM(position),
      .help = "--flight: the CG's inertial position: a 3-vector\n"
              "(north, east, down; m) or two scalars north,down\n"
              "(RigidBodyPitch's x_e,z_e); default: none, no path"},
-    {.name = "slosh", .kind = CLI_STRING, .metavar = "SIGNAL", .offset = ANIM(slosh),
+    {.name = "slosh",
+     .kind = CLI_STRING,
+     .metavar = "SIGNAL",
+     .offset = ANIM(slosh),
      .help = "--flight: the slosh pendulum angle (rad; of a vector,\n"
              "such as Slosh's state, its first element)"},
-    {.name = "tank", .kind = CLI_NUMBER, .metavar = "S", .offset = ANIM(tank),
+    {.name = "tank",
+     .kind = CLI_NUMBER,
+     .metavar = "S",
+     .offset = ANIM(tank),
      .help = "--flight: the tank's station (default: mid-body)"},
-    {.name = "slosh-exaggerate", .kind = CLI_CUSTOM, .metavar = "K", .offset = ANIM(slosh_exag),
+    {.name = "slosh-exaggerate",
+     .kind = CLI_CUSTOM,
+     .metavar = "K",
+     .offset = ANIM(slosh_exag),
      .parse = parse_positive,
      .help = "--flight: the slosh angle's exaggeration the page\n"
              "starts with (default: about 30 degrees at most)"},
-    {.name = "body", .kind = CLI_CUSTOM, .metavar = "S0:S1", .offset = ANIM(body),
+    {.name = "body",
+     .kind = CLI_CUSTOM,
+     .metavar = "S0:S1",
+     .offset = ANIM(body),
      .parse = parse_span,
      .help = "--flight: the body from station S0 to S1 (default: the\nfirst to the last station)"},
-    {.name = "cg", .kind = CLI_NUMBER, .metavar = "S", .offset = ANIM(cg),
+    {.name = "cg",
+     .kind = CLI_NUMBER,
+     .metavar = "S",
+     .offset = ANIM(cg),
      .help = "--flight: the CG's station, about which the body turns\n(default: mid-body)"},
-    {.name = "radius", .kind = CLI_CUSTOM, .metavar = "R", .offset = ANIM(radius),
+    {.name = "radius",
+     .kind = CLI_CUSTOM,
+     .metavar = "R",
+     .offset = ANIM(radius),
      .parse = parse_positive,
      .help = "--flight: the body's radius as drawn (default: length/20)"},
-    {.name = "title", .kind = CLI_STRING, .metavar = "T", .offset = ANIM(title),
+    {.name = "title",
+     .kind = CLI_STRING,
+     .metavar = "T",
+     .offset = ANIM(title),
      .help = "the page's title (default: from the CSV's name)"},
-    {.name = "diagram", .kind = CLI_STRING, .metavar = "FILE", .offset = ANIM(diagram),
+    {.name = "diagram",
+     .kind = CLI_STRING,
+     .metavar = "FILE",
+     .offset = ANIM(diagram),
      .help = "the run's diagram, for the unit of SIGNAL (default:\n"
              "the one the run's sidecar names, if any)"},
-    {.name = "three", .kind = CLI_STRING, .metavar = "DIR", .offset = ANIM(three),
+    {.name = "three",
+     .kind = CLI_STRING,
+     .metavar = "DIR",
+     .offset = ANIM(three),
      .help = "--flight: where three.min.js is (Debian libjs-three;\n"
              "default: $LIMBER_THREE_DIR, else " LIMBER_THREE_DIR ")"},
     {0}};
@@ -176,9 +233,9 @@ const cli_command cli_cmd_animate = {
 static int check_args(const anim_args *a)
 {
     const char *msg = NULL;
-    int flight_opt = a->attitude || a->position || a->slosh || !isnan(a->tank) ||
-                     !isnan(a->cg) || !isnan(a->radius) || !isnan(a->slosh_exag) ||
-                     a->body.lo < a->body.hi || a->three;
+    int flight_opt = a->attitude || a->position || a->slosh || !isnan(a->tank) || !isnan(a->cg) ||
+                     !isnan(a->radius) || !isnan(a->slosh_exag) || a->body.lo < a->body.hi ||
+                     a->three;
     if (!a->flight && !a->bending) {
         msg = "give --bending SIGNAL (the elastic line) or --flight (the 3D flight)";
     } else if (!a->flight && flight_opt) {
@@ -238,8 +295,9 @@ static int oom(void)
 static int pick_rows(const anim_table *t, const anim_args *a, anim_data *d)
 {
     size_t every = a->every ? (size_t)a->every : 1;
-    size_t n = a->every ? (t->nrow + every - 1) / every
-                        : t->nrow < ANIM_DEFAULT_FRAMES ? t->nrow : ANIM_DEFAULT_FRAMES;
+    size_t n = a->every                        ? (t->nrow + every - 1) / every
+               : t->nrow < ANIM_DEFAULT_FRAMES ? t->nrow
+                                               : ANIM_DEFAULT_FRAMES;
     if (a->frames) {
         if ((size_t)a->frames > t->nrow) {
             fprintf(stderr, "limber animate: --frames %d is more than the %zu rows of %s\n",
@@ -254,8 +312,9 @@ static int pick_rows(const anim_table *t, const anim_args *a, anim_data *d)
     }
     for (size_t k = 0; k < n; k++) {
         d->rows[k] = a->every ? k * every
-                     : n == 1 ? 0
-                              : (size_t)llround((double)k * (double)(t->nrow - 1) / (double)(n - 1));
+                     : n == 1
+                         ? 0
+                         : (size_t)llround((double)k * (double)(t->nrow - 1) / (double)(n - 1));
     }
     d->frames = n;
     return CLI_OK;
@@ -290,14 +349,14 @@ static int parse_stations(const anim_args *a, int n, double *st)
         p = comma ? comma + 1 : NULL;
     }
     if (k != n) {
-        fprintf(stderr, "limber animate: --stations gives %d values, but '%s' has %d elements\n",
-                k, a->bending, n);
+        fprintf(stderr, "limber animate: --stations gives %d values, but '%s' has %d elements\n", k,
+                a->bending, n);
         return CLI_BAD_INPUT;
     }
     for (k = 1; k < n; k++) {
         if (!(st[k] > st[k - 1])) {
-            fprintf(stderr, "limber animate: --stations must increase: %g comes after %g\n",
-                    st[k], st[k - 1]);
+            fprintf(stderr, "limber animate: --stations must increase: %g comes after %g\n", st[k],
+                    st[k - 1]);
             return CLI_BAD_INPUT;
         }
     }
@@ -305,15 +364,15 @@ static int parse_stations(const anim_args *a, int n, double *st)
 }
 
 /* The signal's columns (cols has t->ncol entries). */
-static int signal_cols(const anim_table *t, const anim_args *a, const char *opt,
-                       const char *name, int *cols, int *n, int *vector)
+static int signal_cols(const anim_table *t, const anim_args *a, const char *opt, const char *name,
+                       int *cols, int *n, int *vector)
 {
     return anim_table_signal(t, a->csv, opt, name, cols, n, vector);
 }
 
 /* --bending: the displacements at the stations and their spline slopes and curvatures. */
-static int bending_data(const anim_table *t, const anim_args *a, const cli_plot_meta *m,
-                        int *cols, anim_data *d)
+static int bending_data(const anim_table *t, const anim_args *a, const cli_plot_meta *m, int *cols,
+                        anim_data *d)
 {
     int n, vector;
     size_t cells;
@@ -321,8 +380,10 @@ static int bending_data(const anim_table *t, const anim_args *a, const cli_plot_
         return CLI_BAD_INPUT;
     }
     if (!vector || n < 2) {
-        fprintf(stderr, "limber animate: --bending needs a vector of at least 2 stations, and "
-                        "'%s' is a single column\n", a->bending);
+        fprintf(stderr,
+                "limber animate: --bending needs a vector of at least 2 stations, and "
+                "'%s' is a single column\n",
+                a->bending);
         return CLI_BAD_INPUT;
     }
     cells = d->frames * (size_t)n;
@@ -343,8 +404,10 @@ static int bending_data(const anim_table *t, const anim_args *a, const cli_plot_
         }
     }
     if (anim_spline_slopes(n, d->st, a->clamped, d->frames, d->w, d->d1, d->d2) != 0) {
-        fprintf(stderr, "limber animate: the spline of '%s' could not be solved (out of memory "
-                        "or LAPACK dgtsv failed)\n", a->bending);
+        fprintf(stderr,
+                "limber animate: the spline of '%s' could not be solved (out of memory "
+                "or LAPACK dgtsv failed)\n",
+                a->bending);
         return CLI_BAD_INPUT;
     }
     d->unit = cli_plot_meta_unit(m, t->names[cols[0]]);
@@ -387,8 +450,10 @@ static int attitude_data(const anim_table *t, const anim_args *a, int *cols, ani
         return CLI_BAD_INPUT;
     }
     if (n != 1 && n != 3 && n != 4) {
-        fprintf(stderr, "limber animate: --attitude needs a pitch angle (1 column), Euler angles "
-                        "(3) or a quaternion (4), and '%s' has %d elements\n", a->attitude, n);
+        fprintf(stderr,
+                "limber animate: --attitude needs a pitch angle (1 column), Euler angles "
+                "(3) or a quaternion (4), and '%s' has %d elements\n",
+                a->attitude, n);
         return CLI_BAD_INPUT;
     }
     d->att_kind = n == 1 ? "pitch angle" : n == 3 ? "Euler angles 3-2-1" : "quaternion";
@@ -425,8 +490,10 @@ static int position_data(const anim_table *t, const anim_args *a, int *cols, ani
         col[2] = cols[0];
         col[1] = -1;
         if (n != 1 || n2 != 1) {
-            fprintf(stderr, "limber animate: --position N,D needs two single columns (north, "
-                            "down), got '%s'\n", a->position);
+            fprintf(stderr,
+                    "limber animate: --position N,D needs two single columns (north, "
+                    "down), got '%s'\n",
+                    a->position);
             return CLI_BAD_INPUT;
         }
     } else {
@@ -434,8 +501,10 @@ static int position_data(const anim_table *t, const anim_args *a, int *cols, ani
             return CLI_BAD_INPUT;
         }
         if (n != 3) {
-            fprintf(stderr, "limber animate: --position needs a 3-vector (north, east, down) or "
-                            "N,D, and '%s' has %d element%s\n", a->position, n, n == 1 ? "" : "s");
+            fprintf(stderr,
+                    "limber animate: --position needs a 3-vector (north, east, down) or "
+                    "N,D, and '%s' has %d element%s\n",
+                    a->position, n, n == 1 ? "" : "s");
             return CLI_BAD_INPUT;
         }
         memcpy(col, cols, sizeof col);
@@ -475,8 +544,10 @@ static int flight_data(const anim_table *t, const anim_args *a, int *cols, anim_
     d->radius = isnan(a->radius) ? (d->body1 - d->body0) / 20 : a->radius;
     if (!(d->cg >= d->body0 && d->cg <= d->body1) ||
         !(d->tank >= d->body0 && d->tank <= d->body1)) {
-        fprintf(stderr, "limber animate: --cg and --tank must lie on the body, stations %g to "
-                        "%g\n", d->body0, d->body1);
+        fprintf(stderr,
+                "limber animate: --cg and --tank must lie on the body, stations %g to "
+                "%g\n",
+                d->body0, d->body1);
         return CLI_BAD_INPUT;
     }
     if (a->slosh) {
@@ -510,8 +581,8 @@ static void json_rows(anim_writer *w, const char *key, const double *v, size_t f
     anim_json_close(w, ']');
 }
 
-static void write_data(anim_writer *w, const anim_table *t, const anim_args *a,
-                       const anim_data *d, const char *title)
+static void write_data(anim_writer *w, const anim_table *t, const anim_args *a, const anim_data *d,
+                       const char *title)
 {
     anim_put(w, "<script type=\"application/json\" id=\"limber-data\">");
     w->first = 1;
@@ -612,8 +683,7 @@ static void write_controls(anim_writer *w, const anim_args *a)
     anim_put(w, "</div>\n<div id=\"error\" hidden></div>\n");
 }
 
-static void write_note(anim_writer *w, const anim_table *t, const anim_args *a,
-                       const anim_data *d)
+static void write_note(anim_writer *w, const anim_table *t, const anim_args *a, const anim_data *d)
 {
     char buf[256];
     double t0 = t->v[d->rows[0] * (size_t)t->ncol];
@@ -650,9 +720,11 @@ static int three_paths(const anim_args *a, char *three, char *orbit, size_t size
         const char *p = i == 0 ? three : orbit;
         f = fopen(p, "rb");
         if (!f) {
-            fprintf(stderr, "limber animate: three.js is needed for --flight, and '%s' cannot be "
-                            "read (%s): install Debian's libjs-three, or give --three DIR or "
-                            "LIMBER_THREE_DIR\n", p, strerror(errno));
+            fprintf(stderr,
+                    "limber animate: three.js is needed for --flight, and '%s' cannot be "
+                    "read (%s): install Debian's libjs-three, or give --three DIR or "
+                    "LIMBER_THREE_DIR\n",
+                    p, strerror(errno));
             return CLI_BAD_INPUT;
         }
         fclose(f);
@@ -666,8 +738,8 @@ static int write_page(FILE *f, const anim_table *t, const anim_args *a, const an
     anim_writer w = {f, 0, 1};
     anim_put(&w, "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>");
     anim_put_html(&w, title);
-    anim_put(&w, "</title>\n<meta name=\"generator\" content=\"limber animate "
-                 LB_VERSION_STRING "\">\n<style>\n");
+    anim_put(&w, "</title>\n<meta name=\"generator\" content=\"limber animate " LB_VERSION_STRING
+                 "\">\n<style>\n");
     anim_put_lines(&w, anim_css);
     anim_put(&w, "</style>\n</head>\n<body data-status=\"loading\">\n<header><h1>");
     anim_put_html(&w, title);
@@ -685,8 +757,8 @@ static int write_page(FILE *f, const anim_table *t, const anim_args *a, const an
     anim_put(&w, "<script>\n");
     anim_put_lines(&w, anim_js_player);
     anim_put(&w, "</script>\n");
-    if (a->flight && (anim_put_script_file(&w, three) != 0 ||
-                      anim_put_script_file(&w, orbit) != 0)) {
+    if (a->flight &&
+        (anim_put_script_file(&w, three) != 0 || anim_put_script_file(&w, orbit) != 0)) {
         return -1;
     }
     anim_put(&w, "<script>\n");
@@ -738,8 +810,8 @@ static int load_meta(const anim_args *a, cli_plot_meta *m)
     return CLI_OK;
 }
 
-static int write_file(const char *path, const anim_table *t, const anim_args *a,
-                      const anim_data *d, const char *title)
+static int write_file(const char *path, const anim_table *t, const anim_args *a, const anim_data *d,
+                      const char *title)
 {
     char three[4096], orbit[4096];
     FILE *f;
@@ -794,8 +866,7 @@ static int animate(const anim_args *a, const char *path)
         } else if (a->flight) {
             snprintf(title, sizeof title, "%s: the flight", base_name(a->csv));
         } else {
-            snprintf(title, sizeof title, "%s: the elastic line %s", base_name(a->csv),
-                     a->bending);
+            snprintf(title, sizeof title, "%s: the elastic line %s", base_name(a->csv), a->bending);
         }
         rc = write_file(path, &t, a, &d, title);
     }

@@ -23,8 +23,9 @@ static int first_line_len(const char *s)
 static void ports_text(const lb_port_decl *p, int n, const char *letter, FILE *f, int md)
 {
     if (n == LB_PORTS_VARIADIC) {
-        fprintf(f, md ? "- `%s1` .. `%sn`: numbered ports, their count set by the parameters\n"
-                      : "    %s1..%sn  numbered ports, their count set by the parameters\n",
+        fprintf(f,
+                md ? "- `%s1` .. `%sn`: numbered ports, their count set by the parameters\n"
+                   : "    %s1..%sn  numbered ports, their count set by the parameters\n",
                 letter, letter);
         return;
     }
@@ -55,7 +56,7 @@ static void describe(const lb_block_type *t, FILE *f, int md)
     }
     for (int i = 0; i < t->n_params; i++) {
         const lb_param_decl *p = &t->params[i];
-        const char *def = !p->default_value ? "(required)"
+        const char *def = !p->default_value     ? "(required)"
                           : p->default_value[0] ? p->default_value
                                                 : "(none)";
         if (md) {
@@ -74,19 +75,20 @@ typedef struct blocks_args {
 } blocks_args;
 
 static const cli_opt blocks_opts[] = {
-    {.name = "markdown", .kind = CLI_FLAG, .offset = offsetof(blocks_args, markdown),
+    {.name = "markdown",
+     .kind = CLI_FLAG,
+     .offset = offsetof(blocks_args, markdown),
      .help = "the reference as Markdown (docs/blocks.md is this output)"},
     {.kind = CLI_INCLUDE, .include = cli_opts_plugin},
     {0}};
 
-const cli_command cli_cmd_blocks = {
-    .name = "blocks",
-    .synopsis = "[TYPE] [--markdown] [--plugin PATH.so ...]",
-    .summary = "list block types, or describe one",
-    .opts = blocks_opts,
-    .pos_name = "block type",
-    .min_pos = 0,
-    .max_pos = 1};
+const cli_command cli_cmd_blocks = {.name = "blocks",
+                                    .synopsis = "[TYPE] [--markdown] [--plugin PATH.so ...]",
+                                    .summary = "list block types, or describe one",
+                                    .opts = blocks_opts,
+                                    .pos_name = "block type",
+                                    .min_pos = 0,
+                                    .max_pos = 1};
 
 int cmd_blocks(int argc, char **argv)
 {

@@ -36,8 +36,7 @@ static void print_loops(const lb_system *sys)
         printf("\nalgebraic loops: none\n");
         return;
     }
-    printf("\nalgebraic loops: %d (solved by Newton on the tear signals at every evaluation)\n",
-           n);
+    printf("\nalgebraic loops: %d (solved by Newton on the tear signals at every evaluation)\n", n);
     for (int k = 0; k < n; k++) {
         lb_loop_info info;
         char name[256];
@@ -89,14 +88,14 @@ static const cli_opt check_opts[] = {{.kind = CLI_INCLUDE, .include = cli_opts_p
                                      CLI_LIMIT_OPT(cli_limits_holder, limits),
                                      {0}};
 
-const cli_command cli_cmd_check = {
-    .name = "check",
-    .synopsis = "FILE [--plugin PATH.so ...] [--limit NAME=VALUE ...]",
-    .summary = "validate a diagram and show blocks, states, order",
-    .opts = check_opts,
-    .pos_name = "diagram file",
-    .min_pos = 1,
-    .max_pos = 1};
+const cli_command cli_cmd_check = {.name = "check",
+                                   .synopsis =
+                                       "FILE [--plugin PATH.so ...] [--limit NAME=VALUE ...]",
+                                   .summary = "validate a diagram and show blocks, states, order",
+                                   .opts = check_opts,
+                                   .pos_name = "diagram file",
+                                   .min_pos = 1,
+                                   .max_pos = 1};
 
 int cmd_check(int argc, char **argv)
 {

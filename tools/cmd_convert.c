@@ -5,15 +5,15 @@
 
 static const cli_opt convert_opts[] = {{.kind = CLI_INCLUDE, .include = cli_opts_plugin}, {0}};
 
-const cli_command cli_cmd_convert = {
-    .name = "convert",
-    .synopsis = "IN OUT",
-    .summary = "convert between XML and JSON diagrams",
-    .opts = convert_opts,
-    .epilog = "The formats come from the extensions (.xml, .json).\n",
-    .pos_name = "file",
-    .min_pos = 2,
-    .max_pos = 2};
+const cli_command cli_cmd_convert = {.name = "convert",
+                                     .synopsis = "IN OUT",
+                                     .summary = "convert between XML and JSON diagrams",
+                                     .opts = convert_opts,
+                                     .epilog =
+                                         "The formats come from the extensions (.xml, .json).\n",
+                                     .pos_name = "file",
+                                     .min_pos = 2,
+                                     .max_pos = 2};
 
 int cmd_convert(int argc, char **argv)
 {

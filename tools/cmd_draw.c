@@ -13,9 +13,9 @@
  */
 #include <cjson/cJSON.h>
 #include <errno.h>
-#include <stddef.h>
 #include <graphviz/cgraph.h>
 #include <graphviz/gvc.h>
+#include <stddef.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -41,7 +41,7 @@ typedef struct drawer {
     lb_context *ctx;
     Agraph_t *g;
     int depth;
-    int n_edges; /* edges made, for unique names */
+    int n_edges;  /* edges made, for unique names */
     cJSON **docs; /* the JSON of the files read for src=, freed at the end */
     int n_docs;
 } drawer;
@@ -64,8 +64,11 @@ static char *join_path(const char *prefix, const char *name)
 static void put_escaped(char *buf, size_t n, size_t *k, const char *s)
 {
     for (; *s && *k + 7 < n; s++) {
-        const char *ent = *s == '&' ? "&amp;" : *s == '<' ? "&lt;" : *s == '>' ? "&gt;"
-                          : *s == '"' ? "&quot;" : NULL;
+        const char *ent = *s == '&'   ? "&amp;"
+                          : *s == '<' ? "&lt;"
+                          : *s == '>' ? "&gt;"
+                          : *s == '"' ? "&quot;"
+                                      : NULL;
         if (ent) {
             memcpy(buf + *k, ent, strlen(ent));
             *k += strlen(ent);
@@ -105,8 +108,9 @@ static void record_label(char *buf, size_t n, const item *it, const char *type)
 {
     size_t k = 0;
     buf[0] = 0;
-    put_raw(buf, n, &k, "<table border=\"1\" cellborder=\"0\" cellspacing=\"0\" "
-                        "cellpadding=\"2\"><tr>");
+    put_raw(buf, n, &k,
+            "<table border=\"1\" cellborder=\"0\" cellspacing=\"0\" "
+            "cellpadding=\"2\"><tr>");
     if (it->n_in) {
         put_ports(buf, n, &k, it->ins, it->n_in, 'i');
     }
@@ -427,8 +431,10 @@ static int connect_scope(drawer *D, const cJSON *scope, const char *prefix, item
                     prefix, *prefix ? ": " : "", cJSON_IsString(from) ? from->valuestring : "?");
             return CLI_BAD_INPUT;
         }
-        for (t = cJSON_IsString(to) ? to : to ? to->child : NULL; t;
-             t = cJSON_IsString(to) ? NULL : t->next) {
+        for (t = cJSON_IsString(to) ? to
+                 : to               ? to->child
+                                    : NULL;
+             t; t = cJSON_IsString(to) ? NULL : t->next) {
             if (!cJSON_IsString(t) || !resolve(prefix, items, n, t->valuestring, 0, &b) ||
                 !make_edge(D, &a, &b, a.signal)) {
                 fprintf(stderr, "limber draw: %s%sthe connection to '%s' names nothing drawn\n",
@@ -699,25 +705,31 @@ typedef struct draw_args {
     long depth;
 } draw_args;
 
-static const cli_opt draw_opts[] = {
-    {.name = "output", .letter = 'o', .kind = CLI_STRING, .metavar = "FILE",
-     .offset = offsetof(draw_args, out),
-     .help = "write the drawing to FILE: .svg, .png or .pdf (default:\n"
-             "FILE with its extension replaced by .svg)"},
-    {.name = "depth", .kind = CLI_WHOLE, .metavar = "N", .offset = offsetof(draw_args, depth),
-     .min = 0, .max = 1000,
-     .help = "draw subsystems N levels deep as clusters of their\n"
-             "blocks; deeper ones as one block (default: all)"},
-    {0}};
+static const cli_opt draw_opts[] = {{.name = "output",
+                                     .letter = 'o',
+                                     .kind = CLI_STRING,
+                                     .metavar = "FILE",
+                                     .offset = offsetof(draw_args, out),
+                                     .help =
+                                         "write the drawing to FILE: .svg, .png or .pdf (default:\n"
+                                         "FILE with its extension replaced by .svg)"},
+                                    {.name = "depth",
+                                     .kind = CLI_WHOLE,
+                                     .metavar = "N",
+                                     .offset = offsetof(draw_args, depth),
+                                     .min = 0,
+                                     .max = 1000,
+                                     .help = "draw subsystems N levels deep as clusters of their\n"
+                                             "blocks; deeper ones as one block (default: all)"},
+                                    {0}};
 
-const cli_command cli_cmd_draw = {
-    .name = "draw",
-    .synopsis = "FILE [options]",
-    .summary = "draw the block diagram (SVG, PNG, PDF)",
-    .opts = draw_opts,
-    .pos_name = "diagram file",
-    .min_pos = 1,
-    .max_pos = 1};
+const cli_command cli_cmd_draw = {.name = "draw",
+                                  .synopsis = "FILE [options]",
+                                  .summary = "draw the block diagram (SVG, PNG, PDF)",
+                                  .opts = draw_opts,
+                                  .pos_name = "diagram file",
+                                  .min_pos = 1,
+                                  .max_pos = 1};
 
 static void graph_style(Agraph_t *g, const char *title)
 {
@@ -853,8 +865,10 @@ int cmd_draw(int argc, char **argv)
     }
     fmt = rc == CLI_OK ? render_format(out) : NULL;
     if (rc == CLI_OK && !fmt) {
-        fprintf(stderr, "limber draw: cannot tell the format of '%s': name it .svg, .png or "
-                        ".pdf\n", out);
+        fprintf(stderr,
+                "limber draw: cannot tell the format of '%s': name it .svg, .png or "
+                ".pdf\n",
+                out);
         rc = CLI_BAD_INPUT;
     }
     if (rc == CLI_OK) {

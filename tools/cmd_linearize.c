@@ -93,8 +93,8 @@ typedef struct lin_args {
     cli_times times;
     list inputs, outputs, blocks, open;
     lb_lin_options lo;
-    long pade_order; /* 0: lb_lin_options' default */
-    cli_common c;    /* c.sim: the solver settings; c.edits: --set; c.plugins */
+    long pade_order;   /* 0: lb_lin_options' default */
+    cli_common c;      /* c.sim: the solver settings; c.edits: --set; c.plugins */
     cli_limits limits; /* --limit, --max-abs */
 } lin_args;
 
@@ -115,33 +115,76 @@ enum { LIN_JSON = 0, LIN_M = 1 };
 #define LIN(field) offsetof(lin_args, field)
 
 static const cli_opt lin_opts[] = {
-    {.name = "at", .kind = CLI_TIMES, .metavar = "T[,T2,...]", .offset = LIN(times),
+    {.name = "at",
+     .kind = CLI_TIMES,
+     .metavar = "T[,T2,...]",
+     .offset = LIN(times),
      .help = "the instants of the run to linearize at; repeatable"},
-    {.name = "input", .kind = CLI_CUSTOM, .metavar = "SIG[,...]", .offset = LIN(inputs),
-     .parse = list_option, .help = "the inputs of the model; repeatable"},
-    {.name = "output", .kind = CLI_CUSTOM, .metavar = "SIG[,...]", .offset = LIN(outputs),
-     .parse = list_option, .help = "the outputs of the model; repeatable"},
-    {.name = "blocks", .kind = CLI_CUSTOM, .metavar = "PATH,...", .offset = LIN(blocks),
-     .parse = list_option, .help = "the subgraph: these blocks (default: the whole diagram)"},
-    {.name = "subsystem", .kind = CLI_STRING, .metavar = "PATH", .offset = LIN(subsystem),
+    {.name = "input",
+     .kind = CLI_CUSTOM,
+     .metavar = "SIG[,...]",
+     .offset = LIN(inputs),
+     .parse = list_option,
+     .help = "the inputs of the model; repeatable"},
+    {.name = "output",
+     .kind = CLI_CUSTOM,
+     .metavar = "SIG[,...]",
+     .offset = LIN(outputs),
+     .parse = list_option,
+     .help = "the outputs of the model; repeatable"},
+    {.name = "blocks",
+     .kind = CLI_CUSTOM,
+     .metavar = "PATH,...",
+     .offset = LIN(blocks),
+     .parse = list_option,
+     .help = "the subgraph: these blocks (default: the whole diagram)"},
+    {.name = "subsystem",
+     .kind = CLI_STRING,
+     .metavar = "PATH",
+     .offset = LIN(subsystem),
      .help = "the subgraph: every block under this subsystem"},
-    {.name = "open", .kind = CLI_CUSTOM, .metavar = "SIG[,...]", .offset = LIN(open),
-     .parse = list_option, .help = "break these signals (their consumers see a constant)"},
-    {.name = "loop", .kind = CLI_STRING, .metavar = "SIG", .offset = LIN(loop),
+    {.name = "open",
+     .kind = CLI_CUSTOM,
+     .metavar = "SIG[,...]",
+     .offset = LIN(open),
+     .parse = list_option,
+     .help = "break these signals (their consumers see a constant)"},
+    {.name = "loop",
+     .kind = CLI_STRING,
+     .metavar = "SIG",
+     .offset = LIN(loop),
      .help = "loop transfer L(s) at SIG for negative feedback: input,\n"
              "output and opening at SIG, sign changed"},
-    {.name = "trajectory", .kind = CLI_STRING, .metavar = "FILE", .offset = LIN(trajectory),
+    {.name = "trajectory",
+     .kind = CLI_STRING,
+     .metavar = "FILE",
+     .offset = LIN(trajectory),
      .help = "take the instants from a stored trajectory (limber run\n"
              "--trajectory) instead of simulating to them"},
-    {.name = "output-file", .letter = 'o', .kind = CLI_STRING, .metavar = "FILE",
-     .offset = LIN(out), .help = "write there (default: standard output)"},
-    {.name = "format", .kind = CLI_ENUM, .offset = LIN(format), .choices = formats,
+    {.name = "output-file",
+     .letter = 'o',
+     .kind = CLI_STRING,
+     .metavar = "FILE",
+     .offset = LIN(out),
+     .help = "write there (default: standard output)"},
+    {.name = "format",
+     .kind = CLI_ENUM,
+     .offset = LIN(format),
+     .choices = formats,
      .help = "lin.json (default), an Octave/MATLAB script, or a MAT\n"
              "file v7.3 (mat) or v5; -o NAME.mat means mat"},
-    {.name = "rel-step", .kind = CLI_NUMBER, .metavar = "R", .offset = LIN(lo.rel_step),
+    {.name = "rel-step",
+     .kind = CLI_NUMBER,
+     .metavar = "R",
+     .offset = LIN(lo.rel_step),
      .help = "central-difference step relative to max(|v|, 1) (1e-5)"},
-    {.name = "pade-order", .kind = CLI_WHOLE, .metavar = "N", .offset = LIN(pade_order),
-     .min = 1, .max = 10, .help = "order of the delays' Pade approximants (2)"},
+    {.name = "pade-order",
+     .kind = CLI_WHOLE,
+     .metavar = "N",
+     .offset = LIN(pade_order),
+     .min = 1,
+     .max = 10,
+     .help = "order of the delays' Pade approximants (2)"},
     {.kind = CLI_INCLUDE, .include = cli_opts_solver},
     {.kind = CLI_INCLUDE, .include = cli_opts_set},
     {.kind = CLI_INCLUDE, .include = cli_opts_plugin},
@@ -200,7 +243,8 @@ static int parse(lin_args *a, int argc, char **argv)
         }
     }
     if (a->inputs.n == 0 || a->outputs.n == 0) {
-        fprintf(stderr, "limber linearize: give at least one --input and one --output (or --loop)\n");
+        fprintf(stderr,
+                "limber linearize: give at least one --input and one --output (or --loop)\n");
         return CLI_BAD_INPUT;
     }
     if (mat_output(a, NULL) && !a->out) {
@@ -326,8 +370,9 @@ int cmd_linearize(int argc, char **argv)
         cli_progress p;
         lb_status st;
         char what[96];
-        snprintf(what, sizeof what, "%s %d instant%s", a.trajectory ? "linearizing at" :
-                 "simulating to and linearizing at", a.times.n, a.times.n == 1 ? "" : "s");
+        snprintf(what, sizeof what, "%s %d instant%s",
+                 a.trajectory ? "linearizing at" : "simulating to and linearizing at", a.times.n,
+                 a.times.n == 1 ? "" : "s");
         cli_progress_start(&p, "linearize", a.c.quiet);
         cli_progress_ticker_start(&p, what);
         st = lb_system_linearize(sys, &a.lo, &set, &d);

@@ -6,8 +6,8 @@
  * each row; commands that print a curve (bode, step, impulse) use one model, picked with --at.
  */
 #include <math.h>
-#include <stdlib.h>
 #include <stddef.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "limber/lti.h"
@@ -16,10 +16,10 @@
 
 typedef struct lti_args {
     const char *command, *file, *input, *output, *out_file, *plot, *block;
-    double ts; /* --ts: the block's sample period, 0 for a continuous block */
-    const char *weight[4]; /* --q, --r, --w, --v: diagonal weights as "a,b,..." */
-    double at, w_min, w_max, t_end;                /* at: NAN when not given, others 0 */
-    long points, top, order;                       /* 0 (order -1) when not given */
+    double ts;                      /* --ts: the block's sample period, 0 for a continuous block */
+    const char *weight[4];          /* --q, --r, --w, --v: diagonal weights as "a,b,..." */
+    double at, w_min, w_max, t_end; /* at: NAN when not given, others 0 */
+    long points, top, order;        /* 0 (order -1) when not given */
     double pm_min, gm_min, gm_low_max, drift_max; /* margins: requirements (NAN, drift 0) */
     int has_at, all, has_order, worst;
     int has_req, has_pm_min, has_gm_min, has_gm_low_max;
@@ -723,8 +723,8 @@ static int discretize(const lb_lti *md, double h, lb_lti **out)
         imp->B[(size_t)i * n + i] = imp->C[(size_t)i * n + i] = stp->C[(size_t)i * n + i] = 1.0;
     }
     for (int i = 0; i < n + m && rc == CLI_OK; i++) {
-        lb_status st = i < n ? lb_lti_impulse(imp, i, h, 2, y, &d)
-                             : lb_lti_step(stp, i - n, h, 2, y, &d);
+        lb_status st =
+            i < n ? lb_lti_impulse(imp, i, h, 2, y, &d) : lb_lti_step(stp, i - n, h, 2, y, &d);
         if (st != LB_OK) {
             rc = fail_diag(&d);
             break;
@@ -895,7 +895,8 @@ static lb_lti *design_model(const lti_run *R, const lb_lti *md, const char *kind
 {
     int n = md->n, m = md->m, p = md->p;
     int lqr = strcmp(kind, "lqr") == 0, kalman = strcmp(kind, "kalman") == 0;
-    double *K = malloc(((size_t)m * n + 1) * sizeof *K), *L = malloc(((size_t)n * p + 1) * sizeof *L);
+    double *K = malloc(((size_t)m * n + 1) * sizeof *K),
+           *L = malloc(((size_t)n * p + 1) * sizeof *L);
     lb_lti *out = NULL;
     int ok = 0;
 
@@ -1183,41 +1184,69 @@ static int cmd_reduce(const lti_run *R)
 
 /* Every command: the file's models and the pair. */
 static const cli_opt lti_opts_all[] = {
-    {.name = "input", .kind = CLI_STRING, .metavar = "NAME", .offset = LTI(input),
+    {.name = "input",
+     .kind = CLI_STRING,
+     .metavar = "NAME",
+     .offset = LTI(input),
      .help = "the input of the pair (default: the first; tf, bode, step\n"
              "and impulse: every pair)"},
-    {.name = "output", .kind = CLI_STRING, .metavar = "NAME", .offset = LTI(output),
+    {.name = "output",
+     .kind = CLI_STRING,
+     .metavar = "NAME",
+     .offset = LTI(output),
      .help = "the output of the pair (default as for --input)"},
-    {.name = "at", .kind = CLI_NUMBER, .metavar = "T", .offset = LTI(at),
+    {.name = "at",
+     .kind = CLI_NUMBER,
+     .metavar = "T",
+     .offset = LTI(at),
      .help = "use the model nearest time T (default: all for\n"
              "tf/poles/zeros/margins/modes, the first for curves)"},
-    {.name = "output-file", .letter = 'o', .kind = CLI_STRING, .metavar = "FILE",
-     .offset = LTI(out_file), .help = "write to FILE instead of standard output"},
+    {.name = "output-file",
+     .letter = 'o',
+     .kind = CLI_STRING,
+     .metavar = "FILE",
+     .offset = LTI(out_file),
+     .help = "write to FILE instead of standard output"},
     {0}};
 
-static const cli_opt lti_opts_w[] = {
-    {.name = "w-min", .kind = CLI_NUMBER, .metavar = "W", .offset = LTI(w_min),
-     .help = "lowest frequency in rad/s"},
-    {.name = "w-max", .kind = CLI_NUMBER, .metavar = "W", .offset = LTI(w_max),
-     .help = "highest frequency in rad/s"},
-    {0}};
+static const cli_opt lti_opts_w[] = {{.name = "w-min",
+                                      .kind = CLI_NUMBER,
+                                      .metavar = "W",
+                                      .offset = LTI(w_min),
+                                      .help = "lowest frequency in rad/s"},
+                                     {.name = "w-max",
+                                      .kind = CLI_NUMBER,
+                                      .metavar = "W",
+                                      .offset = LTI(w_max),
+                                      .help = "highest frequency in rad/s"},
+                                     {0}};
 
 static const cli_opt lti_opts_points[] = {
-    {.name = "points", .kind = CLI_WHOLE, .metavar = "N", .offset = LTI(points), .min = 2,
-     .max = 10000000L, .help = "number of points (bode 400, step/impulse 1001)"},
+    {.name = "points",
+     .kind = CLI_WHOLE,
+     .metavar = "N",
+     .offset = LTI(points),
+     .min = 2,
+     .max = 10000000L,
+     .help = "number of points (bode 400, step/impulse 1001)"},
     {0}};
 
 static const cli_opt lti_opts_curve[] = {
-    {.name = "t-end", .kind = CLI_NUMBER, .metavar = "T", .offset = LTI(t_end),
+    {.name = "t-end",
+     .kind = CLI_NUMBER,
+     .metavar = "T",
+     .offset = LTI(t_end),
      .help = "end of the time response (default from the poles)"},
     {0}};
 
 static const cli_opt lti_tf_opts[] = {{.kind = CLI_INCLUDE, .include = lti_opts_all}, {0}};
 
-static const cli_opt lti_opts_plot[] = {
-    {.name = "plot", .kind = CLI_STRING, .metavar = "FILE", .offset = LTI(plot),
-     .help = "also draw the table as FILE.png, .svg or .pdf"},
-    {0}};
+static const cli_opt lti_opts_plot[] = {{.name = "plot",
+                                         .kind = CLI_STRING,
+                                         .metavar = "FILE",
+                                         .offset = LTI(plot),
+                                         .help = "also draw the table as FILE.png, .svg or .pdf"},
+                                        {0}};
 
 static const cli_opt lti_poles_opts[] = {{.kind = CLI_INCLUDE, .include = lti_opts_all},
                                          {.kind = CLI_INCLUDE, .include = lti_opts_plot},
@@ -1238,33 +1267,59 @@ static const cli_opt lti_time_opts[] = {{.kind = CLI_INCLUDE, .include = lti_opt
 static const cli_opt lti_margins_opts[] = {
     {.kind = CLI_INCLUDE, .include = lti_opts_all},
     {.kind = CLI_INCLUDE, .include = lti_opts_w},
-    {.name = "all", .kind = CLI_FLAG, .offset = LTI(all),
+    {.name = "all",
+     .kind = CLI_FLAG,
+     .offset = LTI(all),
      .help = "list every crossing instead of the margins"},
-    {.name = "worst", .kind = CLI_FLAG, .offset = LTI(worst),
+    {.name = "worst",
+     .kind = CLI_FLAG,
+     .offset = LTI(worst),
      .help = "the worst instant of each margin instead"},
-    {.name = "pm-min", .kind = CLI_NUMBER, .metavar = "DEG", .offset = LTI(pm_min),
+    {.name = "pm-min",
+     .kind = CLI_NUMBER,
+     .metavar = "DEG",
+     .offset = LTI(pm_min),
      .help = "requirement |phase margin| >= DEG; exit 3 when it fails"},
-    {.name = "gm-min", .kind = CLI_NUMBER, .metavar = "DB", .offset = LTI(gm_min),
+    {.name = "gm-min",
+     .kind = CLI_NUMBER,
+     .metavar = "DB",
+     .offset = LTI(gm_min),
      .help = "requirement upper gain margin >= DB; exit 3 when it fails"},
-    {.name = "gm-low-max", .kind = CLI_NUMBER, .metavar = "DB", .offset = LTI(gm_low_max),
+    {.name = "gm-low-max",
+     .kind = CLI_NUMBER,
+     .metavar = "DB",
+     .offset = LTI(gm_low_max),
      .help = "requirement lower gain margin <= DB < 0; exit 3 when it\n"
              "fails (any requirement also needs a stable closed loop)"},
-    {.name = "drift-max", .kind = CLI_NUMBER, .metavar = "SIGMA", .offset = LTI(drift_max),
+    {.name = "drift-max",
+     .kind = CLI_NUMBER,
+     .metavar = "SIGMA",
+     .offset = LTI(drift_max),
      .help = "closed-loop poles with re < SIGMA (1/s) count as stable\n(default 0)"},
     {0}};
 
-static const cli_opt lti_modes_opts[] = {
-    {.kind = CLI_INCLUDE, .include = lti_opts_all},
-    {.name = "top", .kind = CLI_WHOLE, .metavar = "K", .offset = LTI(top), .min = 1,
-     .max = 1000000L, .help = "states listed per mode (default 3)"},
-    {0}};
+static const cli_opt lti_modes_opts[] = {{.kind = CLI_INCLUDE, .include = lti_opts_all},
+                                         {.name = "top",
+                                          .kind = CLI_WHOLE,
+                                          .metavar = "K",
+                                          .offset = LTI(top),
+                                          .min = 1,
+                                          .max = 1000000L,
+                                          .help = "states listed per mode (default 3)"},
+                                         {0}};
 
 /* lqr, kalman, lqg and reduce: the design as a diagram (docs/lti.md "Design to diagram"). */
 static const cli_opt lti_opts_block[] = {
-    {.name = "block", .kind = CLI_STRING, .metavar = "FILE", .offset = LTI(block),
+    {.name = "block",
+     .kind = CLI_STRING,
+     .metavar = "FILE",
+     .offset = LTI(block),
      .help = "also write the design, at one instant (--at), as a\n"
              "diagram FILE.xml or FILE.json for <subsystem src=\"FILE\"/>"},
-    {.name = "ts", .kind = CLI_NUMBER, .metavar = "T", .offset = LTI(ts),
+    {.name = "ts",
+     .kind = CLI_NUMBER,
+     .metavar = "T",
+     .offset = LTI(ts),
      .help = "--block: a DiscreteStateSpace with sample period T, the\n"
              "zero-order-hold discretization (default: continuous)"},
     {0}};
@@ -1272,32 +1327,48 @@ static const cli_opt lti_opts_block[] = {
 static const cli_opt lti_lqr_opts[] = {
     {.kind = CLI_INCLUDE, .include = lti_opts_all},
     {.kind = CLI_INCLUDE, .include = lti_opts_block},
-    {.name = "q", .kind = CLI_STRING, .metavar = "LIST", .offset = LTI(weight[0]),
+    {.name = "q",
+     .kind = CLI_STRING,
+     .metavar = "LIST",
+     .offset = LTI(weight[0]),
      .help = "diagonal of Q (default 1; one value applies to every entry)"},
-    {.name = "r", .kind = CLI_STRING, .metavar = "LIST", .offset = LTI(weight[1]),
+    {.name = "r",
+     .kind = CLI_STRING,
+     .metavar = "LIST",
+     .offset = LTI(weight[1]),
      .help = "diagonal of R (default 1)"},
     {0}};
 
 static const cli_opt lti_kalman_opts[] = {
     {.kind = CLI_INCLUDE, .include = lti_opts_all},
     {.kind = CLI_INCLUDE, .include = lti_opts_block},
-    {.name = "w", .kind = CLI_STRING, .metavar = "LIST", .offset = LTI(weight[2]),
+    {.name = "w",
+     .kind = CLI_STRING,
+     .metavar = "LIST",
+     .offset = LTI(weight[2]),
      .help = "diagonal of the process noise covariance W (default 1)"},
-    {.name = "v", .kind = CLI_STRING, .metavar = "LIST", .offset = LTI(weight[3]),
+    {.name = "v",
+     .kind = CLI_STRING,
+     .metavar = "LIST",
+     .offset = LTI(weight[3]),
      .help = "diagonal of the measurement noise covariance V (default 1)"},
     {0}};
 
 /* lqg: both designs' weights (the Kalman table's entries after its own includes). */
-static const cli_opt lti_lqg_opts[] = {
-    {.kind = CLI_INCLUDE, .include = lti_lqr_opts},
-    {.kind = CLI_INCLUDE, .include = lti_kalman_opts + 2},
-    {0}};
+static const cli_opt lti_lqg_opts[] = {{.kind = CLI_INCLUDE, .include = lti_lqr_opts},
+                                       {.kind = CLI_INCLUDE, .include = lti_kalman_opts + 2},
+                                       {0}};
 
 static const cli_opt lti_reduce_opts[] = {
     {.kind = CLI_INCLUDE, .include = lti_opts_all},
     {.kind = CLI_INCLUDE, .include = lti_opts_block},
-    {.name = "order", .kind = CLI_WHOLE, .metavar = "K", .offset = LTI(order), .min = 0,
-     .max = 1000000L, .help = "states kept (Hankel singular values on standard error)"},
+    {.name = "order",
+     .kind = CLI_WHOLE,
+     .metavar = "K",
+     .offset = LTI(order),
+     .min = 0,
+     .max = 1000000L,
+     .help = "states kept (Hankel singular values on standard error)"},
     {0}};
 
 #undef LTI
@@ -1308,57 +1379,89 @@ static const cli_opt lti_reduce_opts[] = {
 #define LTI_FILE .pos_name = "lin.json file", .min_pos = 1, .max_pos = 1
 
 const cli_command cli_cmd_lti_sub[] = {
-    {.name = "lti tf", .synopsis = "LIN.json [options]",
-     .summary = "numerator and denominator of each input/output pair", .opts = lti_tf_opts, LTI_FILE},
-    {.name = "lti poles", .synopsis = "LIN.json [options]",
-     .summary = "eigenvalues of A, one row per model: t,re1,im1,...", .opts = lti_poles_opts,
+    {.name = "lti tf",
+     .synopsis = "LIN.json [options]",
+     .summary = "numerator and denominator of each input/output pair",
+     .opts = lti_tf_opts,
      LTI_FILE},
-    {.name = "lti zeros", .synopsis = "LIN.json [options]",
-     .summary = "transmission zeros of a pair, one row per model", .opts = lti_tf_opts, LTI_FILE},
-    {.name = "lti bode", .synopsis = "LIN.json [options]",
+    {.name = "lti poles",
+     .synopsis = "LIN.json [options]",
+     .summary = "eigenvalues of A, one row per model: t,re1,im1,...",
+     .opts = lti_poles_opts,
+     LTI_FILE},
+    {.name = "lti zeros",
+     .synopsis = "LIN.json [options]",
+     .summary = "transmission zeros of a pair, one row per model",
+     .opts = lti_tf_opts,
+     LTI_FILE},
+    {.name = "lti bode",
+     .synopsis = "LIN.json [options]",
      .summary = "frequency response: w,mag_db,phase_deg (phase unwrapped)",
-     .opts = lti_bode_opts, LTI_FILE},
-    {.name = "lti nichols", .synopsis = "LIN.json [options]",
+     .opts = lti_bode_opts,
+     LTI_FILE},
+    {.name = "lti nichols",
+     .synopsis = "LIN.json [options]",
      .summary = "the same table as bode, drawn (--plot) as magnitude against phase",
-     .opts = lti_bode_opts, LTI_FILE},
-    {.name = "lti margins", .synopsis = "LIN.json [options]",
+     .opts = lti_bode_opts,
+     LTI_FILE},
+    {.name = "lti margins",
+     .synopsis = "LIN.json [options]",
      .summary = "gain and phase margins of a loop transfer (negative feedback)",
-     .opts = lti_margins_opts, LTI_FILE,
+     .opts = lti_margins_opts,
+     LTI_FILE,
      .epilog = "Exit codes: 0 success, 1 numerical failure, 2 bad input or usage, 3 a margin\n"
                "requirement fails.\n"},
-    {.name = "lti step", .synopsis = "LIN.json [options]", .summary = "unit step response: t,y",
-     .opts = lti_time_opts, LTI_FILE},
-    {.name = "lti impulse", .synopsis = "LIN.json [options]",
-     .summary = "unit impulse response: t,y", .opts = lti_time_opts, LTI_FILE},
-    {.name = "lti modes", .synopsis = "LIN.json [options]",
+    {.name = "lti step",
+     .synopsis = "LIN.json [options]",
+     .summary = "unit step response: t,y",
+     .opts = lti_time_opts,
+     LTI_FILE},
+    {.name = "lti impulse",
+     .synopsis = "LIN.json [options]",
+     .summary = "unit impulse response: t,y",
+     .opts = lti_time_opts,
+     LTI_FILE},
+    {.name = "lti modes",
+     .synopsis = "LIN.json [options]",
      .summary = "natural frequency, damping and dominant states of each mode",
-     .opts = lti_modes_opts, LTI_FILE},
-    {.name = "lti lqr", .synopsis = "LIN.json [options]",
-     .summary = "LQR state-feedback gain K (u = -K x), one row per input", .opts = lti_lqr_opts, LTI_FILE},
-    {.name = "lti kalman", .synopsis = "LIN.json [options]",
-     .summary = "steady-state Kalman gain L, one row per state", .opts = lti_kalman_opts, LTI_FILE},
-    {.name = "lti lqg", .synopsis = "LIN.json [options]",
+     .opts = lti_modes_opts,
+     LTI_FILE},
+    {.name = "lti lqr",
+     .synopsis = "LIN.json [options]",
+     .summary = "LQR state-feedback gain K (u = -K x), one row per input",
+     .opts = lti_lqr_opts,
+     LTI_FILE},
+    {.name = "lti kalman",
+     .synopsis = "LIN.json [options]",
+     .summary = "steady-state Kalman gain L, one row per state",
+     .opts = lti_kalman_opts,
+     LTI_FILE},
+    {.name = "lti lqg",
+     .synopsis = "LIN.json [options]",
      .summary = "LQG regulator (Kalman estimator + LQR gain): writes its lin.json",
-     .opts = lti_lqg_opts, LTI_FILE},
-    {.name = "lti reduce", .synopsis = "LIN.json --order K [options]",
+     .opts = lti_lqg_opts,
+     LTI_FILE},
+    {.name = "lti reduce",
+     .synopsis = "LIN.json --order K [options]",
      .summary = "balanced truncation to --order K states: writes lin.json",
-     .opts = lti_reduce_opts, LTI_FILE},
+     .opts = lti_reduce_opts,
+     LTI_FILE},
     {0}};
 
 /* The subcommands, compare last, NULL-terminated: for the overview and completion. */
 const cli_command *const cli_cmd_lti_all[] = {
-    &cli_cmd_lti_sub[0], &cli_cmd_lti_sub[1], &cli_cmd_lti_sub[2],  &cli_cmd_lti_sub[3],
-    &cli_cmd_lti_sub[4], &cli_cmd_lti_sub[5], &cli_cmd_lti_sub[6],  &cli_cmd_lti_sub[7],
-    &cli_cmd_lti_sub[8], &cli_cmd_lti_sub[9], &cli_cmd_lti_sub[10], &cli_cmd_lti_sub[11],
+    &cli_cmd_lti_sub[0],  &cli_cmd_lti_sub[1],  &cli_cmd_lti_sub[2],
+    &cli_cmd_lti_sub[3],  &cli_cmd_lti_sub[4],  &cli_cmd_lti_sub[5],
+    &cli_cmd_lti_sub[6],  &cli_cmd_lti_sub[7],  &cli_cmd_lti_sub[8],
+    &cli_cmd_lti_sub[9],  &cli_cmd_lti_sub[10], &cli_cmd_lti_sub[11],
     &cli_cmd_lti_sub[12], &cli_cmd_lti_compare, NULL};
 
 static const cli_opt lti_opts_none[] = {{0}};
 
-const cli_command cli_cmd_lti = {
-    .name = "lti",
-    .synopsis = "COMMAND LIN.json [options]",
-    .summary = "linear analysis: tf, poles, zeros, bode, margins, ...",
-    .opts = lti_opts_none};
+const cli_command cli_cmd_lti = {.name = "lti",
+                                 .synopsis = "COMMAND LIN.json [options]",
+                                 .summary = "linear analysis: tf, poles, zeros, bode, margins, ...",
+                                 .opts = lti_opts_none};
 
 /* limber lti --help: the commands; each has its own --help. */
 static void lti_overview(FILE *f)
@@ -1403,8 +1506,8 @@ static int parse_args(const cli_command *cmd, int argc, char **argv, lti_args *a
         return CLI_BAD_INPUT;
     }
     if (!isnan(a->ts) && !(a->ts > 0.0 && a->block != NULL)) {
-        fprintf(stderr, "limber lti: --ts needs a sample period > 0 and --block, got %g%s\n",
-                a->ts, a->block == NULL ? " without --block" : "");
+        fprintf(stderr, "limber lti: --ts needs a sample period > 0 and --block, got %g%s\n", a->ts,
+                a->block == NULL ? " without --block" : "");
         return CLI_BAD_INPUT;
     }
     a->ts = isnan(a->ts) ? 0.0 : a->ts;

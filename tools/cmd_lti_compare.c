@@ -20,19 +20,42 @@ typedef struct cmp_args {
 #define CMP(field) offsetof(cmp_args, field)
 
 static const cli_opt compare_opts[] = {
-    {.name = "at", .kind = CLI_NUMBER, .metavar = "T", .offset = CMP(at),
+    {.name = "at",
+     .kind = CLI_NUMBER,
+     .metavar = "T",
+     .offset = CMP(at),
      .help = "the model nearest T (default: the first)"},
-    {.name = "input", .kind = CLI_STRING, .metavar = "NAME", .offset = CMP(input),
+    {.name = "input",
+     .kind = CLI_STRING,
+     .metavar = "NAME",
+     .offset = CMP(input),
      .help = "the model input to step (default: the first)"},
-    {.name = "output", .kind = CLI_STRING, .metavar = "NAME", .offset = CMP(output),
+    {.name = "output",
+     .kind = CLI_STRING,
+     .metavar = "NAME",
+     .offset = CMP(output),
      .help = "the model output to compare (default: the first)"},
-    {.name = "amplitude", .kind = CLI_NUMBER, .metavar = "A", .offset = CMP(amplitude),
+    {.name = "amplitude",
+     .kind = CLI_NUMBER,
+     .metavar = "A",
+     .offset = CMP(amplitude),
      .help = "step size on the diagram (default 1e-4 max(|u0|, 1))"},
-    {.name = "t-end", .kind = CLI_NUMBER, .metavar = "D", .offset = CMP(t_end),
+    {.name = "t-end",
+     .kind = CLI_NUMBER,
+     .metavar = "D",
+     .offset = CMP(t_end),
      .help = "duration (default: from the model's slowest pole)"},
-    {.name = "points", .kind = CLI_WHOLE, .metavar = "N", .offset = CMP(points), .min = 2,
-     .max = 1000000L, .help = "rows (default 201)"},
-    {.name = "trajectory", .kind = CLI_STRING, .metavar = "FILE", .offset = CMP(trajectory),
+    {.name = "points",
+     .kind = CLI_WHOLE,
+     .metavar = "N",
+     .offset = CMP(points),
+     .min = 2,
+     .max = 1000000L,
+     .help = "rows (default 201)"},
+    {.name = "trajectory",
+     .kind = CLI_STRING,
+     .metavar = "FILE",
+     .offset = CMP(trajectory),
      .help = "resume the diagram from this trajectory instead of\nrunning to T"},
     {0}};
 
@@ -139,8 +162,9 @@ int cmd_lti_compare(int argc, char **argv)
         }
     }
     if (set->model_hash[0] && strtoull(set->model_hash, NULL, 16) != lb_system_hash(sys)) {
-        fprintf(stderr, "%s: the model was linearized from another diagram (hash %s, %s has "
-                        "%016llx)\n",
+        fprintf(stderr,
+                "%s: the model was linearized from another diagram (hash %s, %s has "
+                "%016llx)\n",
                 a.lin, set->model_hash, a.diagram, lb_system_hash(sys));
         goto done;
     }

@@ -7,12 +7,12 @@
  * holds the options and the checks made before any run; tools/mc.h lists the other pieces.
  */
 #include <errno.h>
+#include <fcntl.h>
 #include <math.h>
 #include <stddef.h>
 #include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
-#include <fcntl.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -145,49 +145,97 @@ static int add_envelope(const char *cmd, const char *opt, const char *text, void
 #define MC(field) offsetof(mc_args, field)
 
 static const cli_opt mc_opts[] = {
-    {.name = "runs", .kind = CLI_WHOLE, .metavar = "N", .offset = MC(runs), .min = 1,
-     .max = 1000000000L, .help = "number of runs of the campaign (run i for 0 <= i < N)"},
-    {.name = "seed", .kind = CLI_CUSTOM, .metavar = "S", .parse = parse_seed,
+    {.name = "runs",
+     .kind = CLI_WHOLE,
+     .metavar = "N",
+     .offset = MC(runs),
+     .min = 1,
+     .max = 1000000000L,
+     .help = "number of runs of the campaign (run i for 0 <= i < N)"},
+    {.name = "seed",
+     .kind = CLI_CUSTOM,
+     .metavar = "S",
+     .parse = parse_seed,
      .help = "campaign seed (default 1): run i uses noise seed S + i"},
-    {.name = "vary", .kind = CLI_CUSTOM, .metavar = "NAME=DIST", .parse = add_vary,
+    {.name = "vary",
+     .kind = CLI_CUSTOM,
+     .metavar = "NAME=DIST",
+     .parse = add_vary,
      .help = "draw the top-level parameter NAME in every run; DIST is\n"
              "normal(mu,sigma), uniform(a,b), list(v1,v2,...) (run i\n"
              "takes the value i mod n of the list), truncnormal(mu,sigma,a,b),\n"
              "lognormal(mu,sigma) or discrete(v1,v2,...) (drawn, equally\n"
              "likely); repeatable"},
-    {.name = "campaign", .kind = CLI_STRING, .metavar = "FILE.xml", .offset = MC(campaign),
+    {.name = "campaign",
+     .kind = CLI_STRING,
+     .metavar = "FILE.xml",
+     .offset = MC(campaign),
      .help = "read the runs, seed, dispersions, correlation and settings\n"
              "from a campaign file; the command line overrides it"},
-    {.name = "shard", .kind = CLI_CUSTOM, .metavar = "I/K", .parse = parse_shard,
+    {.name = "shard",
+     .kind = CLI_CUSTOM,
+     .metavar = "I/K",
+     .parse = parse_shard,
      .help = "run only the runs with i mod K = I (default 0/1)"},
-    {.name = "jobs", .kind = CLI_WHOLE, .metavar = "J", .offset = MC(jobs), .min = 1, .max = 256,
+    {.name = "jobs",
+     .kind = CLI_WHOLE,
+     .metavar = "J",
+     .offset = MC(jobs),
+     .min = 1,
+     .max = 256,
      .help = "run J runs at a time, in threads (default 1)"},
-    {.name = "output", .letter = 'o', .kind = CLI_STRING, .metavar = "DIR", .offset = MC(dir),
+    {.name = "output",
+     .letter = 'o',
+     .kind = CLI_STRING,
+     .metavar = "DIR",
+     .offset = MC(dir),
      .help = "output folder (default mc), created when missing:\n"
              "summary_<I>of<K>.csv, runs_<I>of<K>.csv, ..."},
-    {.name = "resume", .kind = CLI_FLAG, .offset = MC(resume),
+    {.name = "resume",
+     .kind = CLI_FLAG,
+     .offset = MC(resume),
      .help = "complete an interrupted campaign: the runs its journal\n"
              "(DIR/journal_<I>of<K>.txt) lacks; give the same options"},
-    {.name = "per-run", .kind = CLI_FLAG, .offset = MC(per_run),
+    {.name = "per-run",
+     .kind = CLI_FLAG,
+     .offset = MC(per_run),
      .help = "also write every run's rows and record: run_<i>.csv, run_<i>.json"},
-    {.name = "metric", .kind = CLI_CUSTOM, .metavar = "NAME=KIND(SIGNAL,...)", .parse = add_metric,
+    {.name = "metric",
+     .kind = CLI_CUSTOM,
+     .metavar = "NAME=KIND(SIGNAL,...)",
+     .parse = add_metric,
      .help = "a number per run, in runs_<I>of<K>.csv and summarized in\n"
              "metrics_<I>of<K>.csv/.json; KIND is max_abs(S), max(S), min(S),\n"
              "at(S,T), time_above(S,X), time_below(S,X), rms(S,T0,T1),\n"
              "first_above(S,X) or first_below(S,X); repeatable"},
-    {.name = "percentiles", .kind = CLI_CUSTOM, .metavar = "P1,P2,...", .parse = parse_percentiles,
+    {.name = "percentiles",
+     .kind = CLI_CUSTOM,
+     .metavar = "P1,P2,...",
+     .parse = parse_percentiles,
      .help = "the percentiles of the metrics and envelopes (default 5,50,95)"},
-    {.name = "envelope", .kind = CLI_CUSTOM, .metavar = "S1,S2,...", .parse = add_envelope,
+    {.name = "envelope",
+     .kind = CLI_CUSTOM,
+     .metavar = "S1,S2,...",
+     .parse = add_envelope,
      .help = "write envelope_<I>of<K>.csv: min, percentiles, max and mean of\n"
              "these signals (CSV column names) over the runs at each\n"
              "envelope instant; repeatable"},
-    {.name = "envelope-step", .kind = CLI_NUMBER, .metavar = "DT", .offset = MC(env_step),
+    {.name = "envelope-step",
+     .kind = CLI_NUMBER,
+     .metavar = "DT",
+     .offset = MC(env_step),
      .help = "the envelope's instants: start, start + DT, ... up to the stop\n"
              "time (default: the output step, else 1/100 of the run)"},
     {.kind = CLI_INCLUDE, .include = cli_opts_log},
-    {.name = "stats-at", .kind = CLI_CUSTOM, .metavar = "T1,T2,...", .parse = parse_times,
+    {.name = "stats-at",
+     .kind = CLI_CUSTOM,
+     .metavar = "T1,T2,...",
+     .parse = parse_times,
      .help = "summary instants (default: each run's last row);\nrepeatable"},
-    {.name = "set", .kind = CLI_LIST, .metavar = "NAME=EXPR", .common = 1,
+    {.name = "set",
+     .kind = CLI_LIST,
+     .metavar = "NAME=EXPR",
+     .common = 1,
      .offset = offsetof(cli_common, edits),
      .help = "override a top-level parameter in every run; repeatable"},
     {.kind = CLI_INCLUDE, .include = cli_opts_times},
@@ -381,8 +429,8 @@ static int check_columns(const lb_system *sys, const mc_args *a)
     }
     for (int k = 0; rc == CLI_OK && k < a->n_env; k++) {
         if (!has_column(&p, a->env[k])) {
-            fprintf(stderr, "limber mc: --envelope: the runs log no column '%s' (columns: ",
-                    a->env[k]);
+            fprintf(stderr,
+                    "limber mc: --envelope: the runs log no column '%s' (columns: ", a->env[k]);
             list_columns(&p);
             rc = CLI_BAD_INPUT;
         }
@@ -405,7 +453,7 @@ static int envelope_instants(const lb_system *sys, mc_args *a)
         return CLI_BAD_INPUT;
     }
     span = eff.stop_time - eff.start_time;
-    h = !isnan(a->env_step) ? a->env_step
+    h = !isnan(a->env_step)                                  ? a->env_step
         : (isfinite(eff.output_step) && eff.output_step > 0) ? eff.output_step
                                                              : span / 100.0;
     if (!(span >= 0) || !(h > 0) || span / h > 1e6) {

@@ -159,7 +159,10 @@ typedef struct nb_args {
 } nb_args;
 
 static const cli_opt nb_opts[] = {
-    {.name = "dir", .kind = CLI_STRING, .metavar = "DIR", .offset = offsetof(nb_args, dir),
+    {.name = "dir",
+     .kind = CLI_STRING,
+     .metavar = "DIR",
+     .offset = offsetof(nb_args, dir),
      .help = "the project folder (default: the library name, e.g.\nacme.widget)"},
     {0}};
 

@@ -32,7 +32,7 @@ typedef struct range {
 typedef struct plot_args {
     cli_common c;
     const char *csv, *out, *signals, *title, *panels, *stairs, *diagram;
-    int w, h;                       /* h 0: from the number of panels */
+    int w, h; /* h 0: from the number of panels */
     range x, y;
     int logx, logy;
     const char *animate, *stations; /* --animate and its options */
@@ -123,58 +123,111 @@ static int parse_scale(const char *cmd, const char *opt, const char *val, void *
 #define PLOT(field) offsetof(plot_args, field)
 
 static const cli_opt plot_opts[] = {
-    {.name = "output", .letter = 'o', .kind = CLI_STRING, .metavar = "FILE", .offset = PLOT(out),
+    {.name = "output",
+     .letter = 'o',
+     .kind = CLI_STRING,
+     .metavar = "FILE",
+     .offset = PLOT(out),
      .help = "write the chart to FILE: .png, .svg or .pdf (default:\n"
              "CSV with .csv replaced by .png)"},
-    {.name = "signals", .kind = CLI_STRING, .metavar = "A,B,...", .offset = PLOT(signals),
+    {.name = "signals",
+     .kind = CLI_STRING,
+     .metavar = "A,B,...",
+     .offset = PLOT(signals),
      .help = "columns to draw (default: all); a vector's name\n"
              "selects all its elements (x gives x[1], x[2], ...);\none panel per unit"},
-    {.name = "panels", .kind = CLI_STRING, .metavar = "A,B;C", .offset = PLOT(panels),
+    {.name = "panels",
+     .kind = CLI_STRING,
+     .metavar = "A,B;C",
+     .offset = PLOT(panels),
      .help = "the panels, top to bottom: ';' between panels, ','\n"
              "between the signals of one (instead of --signals)"},
-    {.name = "width", .kind = CLI_CUSTOM, .metavar = "W", .offset = PLOT(w), .parse = parse_size,
+    {.name = "width",
+     .kind = CLI_CUSTOM,
+     .metavar = "W",
+     .offset = PLOT(w),
+     .parse = parse_size,
      .help = "image width in pixels (default 800, at least 160)"},
-    {.name = "height", .kind = CLI_CUSTOM, .metavar = "H", .offset = PLOT(h), .parse = parse_size,
+    {.name = "height",
+     .kind = CLI_CUSTOM,
+     .metavar = "H",
+     .offset = PLOT(h),
+     .parse = parse_size,
      .help = "image height (default 500, taller for more panels)"},
-    {.name = "title", .kind = CLI_STRING, .metavar = "T", .offset = PLOT(title),
+    {.name = "title",
+     .kind = CLI_STRING,
+     .metavar = "T",
+     .offset = PLOT(title),
      .help = "title above the chart (default: the CSV file name;\nan empty T draws none)"},
-    {.name = "xrange", .kind = CLI_CUSTOM, .metavar = "LO:HI", .offset = PLOT(x),
-     .parse = parse_range, .help = "the time axis (default: the whole run)"},
-    {.name = "yrange", .kind = CLI_CUSTOM, .metavar = "LO:HI", .offset = PLOT(y),
-     .parse = parse_range, .help = "every panel's y axis (default: its data, with margins)"},
+    {.name = "xrange",
+     .kind = CLI_CUSTOM,
+     .metavar = "LO:HI",
+     .offset = PLOT(x),
+     .parse = parse_range,
+     .help = "the time axis (default: the whole run)"},
+    {.name = "yrange",
+     .kind = CLI_CUSTOM,
+     .metavar = "LO:HI",
+     .offset = PLOT(y),
+     .parse = parse_range,
+     .help = "every panel's y axis (default: its data, with margins)"},
     {.name = "logx", .kind = CLI_FLAG, .offset = PLOT(logx), .help = "logarithmic time axis"},
-    {.name = "logy", .kind = CLI_FLAG, .offset = PLOT(logy),
+    {.name = "logy",
+     .kind = CLI_FLAG,
+     .offset = PLOT(logy),
      .help = "logarithmic y axes (values <= 0 are left out, and said)"},
-    {.name = "stairs", .kind = CLI_STRING, .metavar = "A,B,...", .offset = PLOT(stairs),
+    {.name = "stairs",
+     .kind = CLI_STRING,
+     .metavar = "A,B,...",
+     .offset = PLOT(stairs),
      .help = "draw these signals as stairs (signals of discrete\nblocks are drawn so anyway)"},
-    {.name = "diagram", .kind = CLI_STRING, .metavar = "FILE", .offset = PLOT(diagram),
+    {.name = "diagram",
+     .kind = CLI_STRING,
+     .metavar = "FILE",
+     .offset = PLOT(diagram),
      .help = "the run's diagram, for units (<log unit=...>) and\n"
              "sample times (default: the one the run's sidecar\n"
              "CSV minus .csv plus .stats.json names, if any)"},
-    {.name = "animate", .kind = CLI_STRING, .metavar = "SIGNAL", .offset = PLOT(animate),
+    {.name = "animate",
+     .kind = CLI_STRING,
+     .metavar = "SIGNAL",
+     .offset = PLOT(animate),
      .help = "write an animated PNG of the vector SIGNAL drawn\n"
              "against its stations, one frame per chosen row"},
-    {.name = "stations", .kind = CLI_STRING, .metavar = "x1,x2,...", .offset = PLOT(stations),
+    {.name = "stations",
+     .kind = CLI_STRING,
+     .metavar = "x1,x2,...",
+     .offset = PLOT(stations),
      .help = "the station coordinates of SIGNAL's elements\n(default 1, 2, ..., n)"},
-    {.name = "frames", .kind = CLI_CUSTOM, .metavar = "N", .offset = PLOT(frames),
+    {.name = "frames",
+     .kind = CLI_CUSTOM,
+     .metavar = "N",
+     .offset = PLOT(frames),
      .parse = parse_count,
      .help = "N frames evenly spread over the run (default: every\nrow, at most 100)"},
-    {.name = "every", .kind = CLI_CUSTOM, .metavar = "K", .offset = PLOT(every),
-     .parse = parse_count, .help = "a frame every K rows instead"},
-    {.name = "scale", .kind = CLI_CUSTOM, .metavar = "S", .offset = PLOT(scale),
-     .parse = parse_scale, .help = "draw the values multiplied by S (default 1)"},
+    {.name = "every",
+     .kind = CLI_CUSTOM,
+     .metavar = "K",
+     .offset = PLOT(every),
+     .parse = parse_count,
+     .help = "a frame every K rows instead"},
+    {.name = "scale",
+     .kind = CLI_CUSTOM,
+     .metavar = "S",
+     .offset = PLOT(scale),
+     .parse = parse_scale,
+     .help = "draw the values multiplied by S (default 1)"},
     {0}};
 
 #undef PLOT
 
-const cli_command cli_cmd_plot = {
-    .name = "plot",
-    .synopsis = "CSV [options]",
-    .summary = "draw the signals of a run's CSV (PNG, SVG, PDF)",
-    .opts = plot_opts,
-    .pos_name = "CSV file",
-    .min_pos = 1,
-    .max_pos = 1};
+const cli_command cli_cmd_plot = {.name = "plot",
+                                  .synopsis = "CSV [options]",
+                                  .summary = "draw the signals of a run's CSV (PNG, SVG, PDF)",
+                                  .opts = plot_opts,
+                                  .pos_name = "CSV file",
+                                  .min_pos = 1,
+                                  .max_pos = 1};
 
 /* The animation options only make sense together, and --animate replaces --signals. */
 static int check_args(const plot_args *a)
@@ -189,8 +242,8 @@ static int check_args(const plot_args *a)
         msg = "give --frames or --every, not both";
     } else if (a->panels && a->signals) {
         msg = "give --signals or --panels, not both";
-    } else if (a->animate && (a->panels || a->stairs || a->logx || a->logy ||
-                              a->x.lo < a->x.hi || a->y.lo < a->y.hi)) {
+    } else if (a->animate && (a->panels || a->stairs || a->logx || a->logy || a->x.lo < a->x.hi ||
+                              a->y.lo < a->y.hi)) {
         msg = "--animate draws its own axes: it cannot take --panels, --stairs, --xrange, "
               "--yrange, --logx or --logy";
     }
@@ -588,8 +641,10 @@ static int group_columns(const table *t, const plot_args *a, const cli_plot_meta
                 continue;
             }
             if (*n_panels == PLOT_MAX_PANELS) {
-                fprintf(stderr, "limber plot: the signals have more than %d units: choose with "
-                                "--signals or --panels\n", PLOT_MAX_PANELS);
+                fprintf(stderr,
+                        "limber plot: the signals have more than %d units: choose with "
+                        "--signals or --panels\n",
+                        PLOT_MAX_PANELS);
                 free(chosen);
                 free(done);
                 return CLI_BAD_INPUT;
@@ -639,8 +694,10 @@ static int stairs_columns(const table *t, const plot_args *a, int *flags)
 
 static int make_plan(const table *t, const plot_args *a, const cli_plot_meta *m, chart_plan *pl)
 {
-    size_t most = (size_t)t->ncol * (strlen(a->panels ? a->panels : a->signals ? a->signals : "")
-                                     + 1);
+    size_t most = (size_t)t->ncol * (strlen(a->panels    ? a->panels
+                                            : a->signals ? a->signals
+                                                         : "") +
+                                     1);
     int *cols = malloc(most * sizeof *cols), starts[PLOT_MAX_PANELS + 1], n = 0;
     int *stairs = calloc((size_t)t->ncol, sizeof *stairs);
     int rc = cols && stairs ? CLI_OK : CLI_BAD_INPUT;
@@ -684,8 +741,7 @@ static int make_plan(const table *t, const plot_args *a, const cli_plot_meta *m,
     return rc;
 }
 
-static int draw_chart(const table *t, const plot_args *a, const cli_plot_meta *m,
-                      const char *out)
+static int draw_chart(const table *t, const plot_args *a, const cli_plot_meta *m, const char *out)
 {
     chart_plan pl;
     cli_chart c;
@@ -769,8 +825,10 @@ static int anim_columns(const table *t, const plot_args *a, int **cols, int *n)
     int count = 0;
     for (int i = 1; i < t->ncol; i++) {
         if (strcmp(t->names[i], name) == 0) {
-            fprintf(stderr, "limber plot: --animate needs a vector signal, and '%s' is a single "
-                            "column\n", name);
+            fprintf(stderr,
+                    "limber plot: --animate needs a vector signal, and '%s' is a single "
+                    "column\n",
+                    name);
             return CLI_BAD_INPUT;
         }
     }
@@ -790,8 +848,8 @@ static int anim_columns(const table *t, const plot_args *a, int **cols, int *n)
         if (end && strcmp(end, "]") == 0 && k == count + 1) {
             (*cols)[count++] = i; /* the CSV lists a vector's elements in order */
         } else {
-            fprintf(stderr, "limber plot: column '%s' is not element %d of the vector '%s'\n",
-                    nm, count + 1, name);
+            fprintf(stderr, "limber plot: column '%s' is not element %d of the vector '%s'\n", nm,
+                    count + 1, name);
             return CLI_BAD_INPUT;
         }
     }
@@ -847,8 +905,8 @@ static int anim_rows(const table *t, const plot_args *a, size_t **rows, int *fra
     size_t n = a->every ? (t->nrow + every - 1) / every : t->nrow < 100 ? t->nrow : 100;
     if (a->frames) {
         if ((size_t)a->frames > t->nrow) {
-            fprintf(stderr, "limber plot: --frames %d is more than the %zu rows of %s\n",
-                    a->frames, t->nrow, a->csv);
+            fprintf(stderr, "limber plot: --frames %d is more than the %zu rows of %s\n", a->frames,
+                    t->nrow, a->csv);
             return CLI_BAD_INPUT;
         }
         n = (size_t)a->frames;
@@ -860,8 +918,9 @@ static int anim_rows(const table *t, const plot_args *a, size_t **rows, int *fra
     }
     for (size_t k = 0; k < n; k++) {
         (*rows)[k] = a->every ? k * every
-                     : n == 1 ? 0
-                              : (size_t)llround((double)k * (double)(t->nrow - 1) / (double)(n - 1));
+                     : n == 1
+                         ? 0
+                         : (size_t)llround((double)k * (double)(t->nrow - 1) / (double)(n - 1));
     }
     *frames = (int)n;
     return CLI_OK;
@@ -885,8 +944,10 @@ static int animate(const table *t, const plot_args *a, const cli_plot_meta *m, c
     if (rc == CLI_OK) {
         size_t n = strlen(out);
         if (n < 4 || strcmp(out + n - 4, ".png") != 0) {
-            fprintf(stderr, "limber plot: --animate writes an animated PNG: name it .png, not "
-                            "'%s'\n", out);
+            fprintf(stderr,
+                    "limber plot: --animate writes an animated PNG: name it .png, not "
+                    "'%s'\n",
+                    out);
             rc = CLI_BAD_INPUT;
         }
     }
@@ -932,13 +993,17 @@ static int load_meta(const plot_args *a, cli_plot_meta *m)
     }
     f = fopen(diagram, "r");
     if (!f) {
-        fprintf(stderr, "limber plot: note: the run's diagram '%s' (from its sidecar) cannot be "
-                        "read (%s): no units; give --diagram\n", diagram, strerror(errno));
+        fprintf(stderr,
+                "limber plot: note: the run's diagram '%s' (from its sidecar) cannot be "
+                "read (%s): no units; give --diagram\n",
+                diagram, strerror(errno));
     } else {
         fclose(f);
         if (cli_plot_meta_load(diagram, m) != CLI_OK) {
-            fprintf(stderr, "limber plot: note: drawn without units: the run's diagram '%s' "
-                            "did not load\n", diagram);
+            fprintf(stderr,
+                    "limber plot: note: drawn without units: the run's diagram '%s' "
+                    "did not load\n",
+                    diagram);
             cli_plot_meta_free(m);
         }
     }
@@ -970,8 +1035,10 @@ int cmd_plot(int argc, char **argv)
         path = a.out ? a.out : out;
     }
     if (rc == CLI_OK && !a.animate && !cli_chart_device(path)) {
-        fprintf(stderr, "limber plot: cannot tell the format of '%s': name it .png, .svg or "
-                        ".pdf\n", path);
+        fprintf(stderr,
+                "limber plot: cannot tell the format of '%s': name it .png, .svg or "
+                ".pdf\n",
+                path);
         rc = CLI_BAD_INPUT;
     }
     if (rc == CLI_OK) {

@@ -22,8 +22,8 @@
 
 typedef struct run_args {
     const char *file, *out;
-    int format; /* --format: an index into formats; -1 when not given (-o's extension decides) */
-    cli_common c;  /* c.sim: the command line's settings (NAN, NULL or -1 where not given);
+    int format;   /* --format: an index into formats; -1 when not given (-o's extension decides) */
+    cli_common c; /* c.sim: the command line's settings (NAN, NULL or -1 where not given);
                     * c.edits: --set and --log in command-line order; c.plugins */
     lb_sim_options opts; /* c.sim with the trajectory's settings, handed to the engine */
     int stats;
@@ -57,10 +57,17 @@ static const char *const formats[] = {"csv", "mat", "mat73", "mat5", NULL};
 #define RUN(field) offsetof(run_args, field)
 
 static const cli_opt run_opts[] = {
-    {.name = "output", .letter = 'o', .kind = CLI_STRING, .metavar = "FILE", .offset = RUN(out),
+    {.name = "output",
+     .letter = 'o',
+     .kind = CLI_STRING,
+     .metavar = "FILE",
+     .offset = RUN(out),
      .help = "write CSV to FILE (default: standard output); a JSON\n"
              "sidecar FILE.stats.json (FILE minus .csv) goes next to it"},
-    {.name = "format", .kind = CLI_ENUM, .offset = RUN(format), .choices = formats,
+    {.name = "format",
+     .kind = CLI_ENUM,
+     .offset = RUN(format),
+     .choices = formats,
      .help = "the format of -o's file: CSV, or a MAT file v7.3 (HDF5;\n"
              "mat is mat73) or v5; default: mat73 for a name ending\n"
              "in .mat, else CSV"},
@@ -68,38 +75,58 @@ static const cli_opt run_opts[] = {
     {.kind = CLI_INCLUDE, .include = cli_opts_solver},
     {.kind = CLI_INCLUDE, .include = cli_opts_log},
     {.kind = CLI_INCLUDE, .include = cli_opts_set},
-    {.name = "stats", .kind = CLI_FLAG, .offset = RUN(stats),
+    {.name = "stats",
+     .kind = CLI_FLAG,
+     .offset = RUN(stats),
      .help = "print run statistics to standard error"},
-    {.name = "trajectory", .kind = CLI_STRING, .metavar = "FILE", .offset = RUN(traj),
+    {.name = "trajectory",
+     .kind = CLI_STRING,
+     .metavar = "FILE",
+     .offset = RUN(traj),
      .help = "store snapshots in FILE; needs --snapshot-every,\n--snapshot-at or both"},
-    {.name = "snapshot-every", .kind = CLI_CUSTOM, .metavar = "H", .offset = RUN(snap_every),
+    {.name = "snapshot-every",
+     .kind = CLI_CUSTOM,
+     .metavar = "H",
+     .offset = RUN(snap_every),
      .parse = positive_interval,
      .help = "a snapshot at every multiple of H from the start time"},
-    {.name = "snapshot-at", .kind = CLI_TIMES, .metavar = "T1,T2,...", .offset = RUN(snap_at),
+    {.name = "snapshot-at",
+     .kind = CLI_TIMES,
+     .metavar = "T1,T2,...",
+     .offset = RUN(snap_at),
      .help = "snapshots at these times; repeatable"},
-    {.name = "resume", .kind = CLI_STRING, .metavar = "FILE", .offset = RUN(resume),
+    {.name = "resume",
+     .kind = CLI_STRING,
+     .metavar = "FILE",
+     .offset = RUN(resume),
      .help = "start from the snapshot at time --at T of trajectory FILE"},
-    {.name = "at", .kind = CLI_STRING, .metavar = "T", .offset = RUN(at_text),
+    {.name = "at",
+     .kind = CLI_STRING,
+     .metavar = "T",
+     .offset = RUN(at_text),
      .help = "the time of the snapshot --resume starts from"},
     {.kind = CLI_INCLUDE, .include = cli_opts_plugin},
     {.kind = CLI_INCLUDE, .include = cli_opts_quiet},
     CLI_LIMIT_OPT(run_args, limits),
     CLI_MAX_ABS_OPT(run_args, limits),
-    {.name = "plot", .kind = CLI_STRING, .metavar = "FILE", .offset = RUN(plot),
+    {.name = "plot",
+     .kind = CLI_STRING,
+     .metavar = "FILE",
+     .offset = RUN(plot),
      .help = "after the run, draw the CSV (needs -o) as limber plot\ndoes: FILE.png, .svg or .pdf"},
     {0}};
 
 #undef RUN
 
-const cli_command cli_cmd_run = {
-    .name = "run",
-    .synopsis = "FILE [options]",
-    .summary = "simulate a diagram, write CSV",
-    .opts = run_opts,
-    .epilog = "Options override the diagram's <simulation> settings.\n",
-    .pos_name = "diagram file",
-    .min_pos = 1,
-    .max_pos = 1};
+const cli_command cli_cmd_run = {.name = "run",
+                                 .synopsis = "FILE [options]",
+                                 .summary = "simulate a diagram, write CSV",
+                                 .opts = run_opts,
+                                 .epilog =
+                                     "Options override the diagram's <simulation> settings.\n",
+                                 .pos_name = "diagram file",
+                                 .min_pos = 1,
+                                 .max_pos = 1};
 
 /* Options that only make sense together. */
 static int check_combinations(const run_args *a)
@@ -532,9 +559,8 @@ static int open_output(const run_args *a, FILE **f, cli_mat *mat, int *sidecar)
 
 /* The first error of the run: a CSV or trajectory write that failed comes before the engine's
  * "aborted by the caller", which it caused. */
-static void report_failure(run_result *r, const run_args *a, const cli_csv *csv,
-                           const cli_mat *mat, const snap_writer *w, lb_status st,
-                           const lb_diag *d)
+static void report_failure(run_result *r, const run_args *a, const cli_csv *csv, const cli_mat *mat,
+                           const snap_writer *w, lb_status st, const lb_diag *d)
 {
     int sig = mat ? 0 : cli_csv_signal();
     if (mat && mat->failed) {
@@ -547,8 +573,10 @@ static void report_failure(run_result *r, const run_args *a, const cli_csv *csv,
         const char *name = sig == SIGINT ? "SIGINT" : sig == SIGTERM ? "SIGTERM" : "SIGHUP";
         if (csv->begun && !isnan(csv->last_t)) {
             cli_num_format(t, csv->last_t);
-            snprintf(buf, sizeof buf, "limber run: interrupted by %s at t = %s; the output "
-                     "holds the rows up to there", name, t);
+            snprintf(buf, sizeof buf,
+                     "limber run: interrupted by %s at t = %s; the output "
+                     "holds the rows up to there",
+                     name, t);
         } else {
             snprintf(buf, sizeof buf, "limber run: interrupted by %s before the first row", name);
         }
@@ -712,8 +740,7 @@ static int simulate(lb_context *ctx, lb_model *m, run_args *a)
     if (rc == CLI_OK) {
         rc = plan_stops(a);
     }
-    if (rc == CLI_OK &&
-        lb_system_check_output(sys, &a->opts, CLI_CSV_VALUE_BYTES, &d) != LB_OK) {
+    if (rc == CLI_OK && lb_system_check_output(sys, &a->opts, CLI_CSV_VALUE_BYTES, &d) != LB_OK) {
         cli_print_diag(&d);
         rc = CLI_BAD_INPUT;
     }

@@ -61,15 +61,23 @@ static int param_option(const char *cmd, const char *opt, const char *val, void 
     return add_param(dst, val) ? CLI_OK : CLI_BAD_INPUT;
 }
 
-static const cli_opt tb_opts[] = {
-    {.name = "plugin", .kind = CLI_LIST, .metavar = "PATH.so", .common = 1,
-     .offset = offsetof(cli_common, plugins),
-     .help = "load a plugin; without TYPE all its types are tested"},
-    {.name = "param", .kind = CLI_CUSTOM, .metavar = "NAME=VALUE", .offset = 0,
-     .parse = param_option, .help = "a parameter value instead of the default; repeatable"},
-    {.name = "verbose", .kind = CLI_FLAG, .offset = offsetof(tb_args, verbose),
-     .help = "also print how many checks of each kind passed"},
-    {0}};
+static const cli_opt tb_opts[] = {{.name = "plugin",
+                                   .kind = CLI_LIST,
+                                   .metavar = "PATH.so",
+                                   .common = 1,
+                                   .offset = offsetof(cli_common, plugins),
+                                   .help = "load a plugin; without TYPE all its types are tested"},
+                                  {.name = "param",
+                                   .kind = CLI_CUSTOM,
+                                   .metavar = "NAME=VALUE",
+                                   .offset = 0,
+                                   .parse = param_option,
+                                   .help = "a parameter value instead of the default; repeatable"},
+                                  {.name = "verbose",
+                                   .kind = CLI_FLAG,
+                                   .offset = offsetof(tb_args, verbose),
+                                   .help = "also print how many checks of each kind passed"},
+                                  {0}};
 
 const cli_command cli_cmd_test_block = {
     .name = "test-block",

@@ -94,38 +94,89 @@ static int bounds_option(const char *cmd, const char *opt, const char *val, void
 #define TUNE(field) offsetof(tune_args, field)
 
 static const cli_opt tune_opts[] = {
-    {.name = "param", .kind = CLI_CUSTOM, .metavar = "NAME[,...]", .offset = TUNE(params),
-     .parse = param_option, .help = "the top-level parameters to adjust; repeatable"},
-    {.name = "loop", .kind = CLI_STRING, .metavar = "SIG", .offset = TUNE(loop),
+    {.name = "param",
+     .kind = CLI_CUSTOM,
+     .metavar = "NAME[,...]",
+     .offset = TUNE(params),
+     .parse = param_option,
+     .help = "the top-level parameters to adjust; repeatable"},
+    {.name = "loop",
+     .kind = CLI_STRING,
+     .metavar = "SIG",
+     .offset = TUNE(loop),
      .help = "the loop signal, as limber linearize --loop SIG"},
-    {.name = "at", .kind = CLI_TIMES, .metavar = "T[,T2,...]", .offset = TUNE(times),
+    {.name = "at",
+     .kind = CLI_TIMES,
+     .metavar = "T[,T2,...]",
+     .offset = TUNE(times),
      .help = "the instants where the requirements must hold; repeatable"},
-    {.name = "pm-min", .kind = CLI_NUMBER, .metavar = "DEG", .offset = TUNE(pm_min),
+    {.name = "pm-min",
+     .kind = CLI_NUMBER,
+     .metavar = "DEG",
+     .offset = TUNE(pm_min),
      .help = "requirement |phase margin| >= DEG (> 0) at every\ngain crossover"},
-    {.name = "gm-min", .kind = CLI_NUMBER, .metavar = "DB", .offset = TUNE(gm_min),
+    {.name = "gm-min",
+     .kind = CLI_NUMBER,
+     .metavar = "DB",
+     .offset = TUNE(gm_min),
      .help = "requirement upper gain margin >= DB (> 0)"},
-    {.name = "gm-low-max", .kind = CLI_NUMBER, .metavar = "DB", .offset = TUNE(gm_low_max),
+    {.name = "gm-low-max",
+     .kind = CLI_NUMBER,
+     .metavar = "DB",
+     .offset = TUNE(gm_low_max),
      .help = "requirement lower gain margin <= DB (< 0)"},
-    {.name = "drift-max", .kind = CLI_NUMBER, .metavar = "SIGMA", .offset = TUNE(drift_max),
+    {.name = "drift-max",
+     .kind = CLI_NUMBER,
+     .metavar = "SIGMA",
+     .offset = TUNE(drift_max),
      .help = "closed-loop poles with re < SIGMA (1/s) count as stable\n(default 0)"},
-    {.name = "bounds", .kind = CLI_CUSTOM, .metavar = "NAME=LO:HI", .offset = TUNE(bounds),
+    {.name = "bounds",
+     .kind = CLI_CUSTOM,
+     .metavar = "NAME=LO:HI",
+     .offset = TUNE(bounds),
      .parse = bounds_option,
      .help = "the search box of a parameter (default: a factor 4\neither side of its start "
              "value); repeatable"},
-    {.name = "max-evals", .kind = CLI_WHOLE, .metavar = "N", .offset = TUNE(max_evals), .min = 1,
-     .max = 1000000L, .help = "at most N evaluations (runs) in the search (default 200)"},
-    {.name = "w-min", .kind = CLI_NUMBER, .metavar = "W", .offset = TUNE(w_min),
+    {.name = "max-evals",
+     .kind = CLI_WHOLE,
+     .metavar = "N",
+     .offset = TUNE(max_evals),
+     .min = 1,
+     .max = 1000000L,
+     .help = "at most N evaluations (runs) in the search (default 200)"},
+    {.name = "w-min",
+     .kind = CLI_NUMBER,
+     .metavar = "W",
+     .offset = TUNE(w_min),
      .help = "lowest frequency of the margin search, rad/s"},
-    {.name = "w-max", .kind = CLI_NUMBER, .metavar = "W", .offset = TUNE(w_max),
+    {.name = "w-max",
+     .kind = CLI_NUMBER,
+     .metavar = "W",
+     .offset = TUNE(w_max),
      .help = "highest frequency of the margin search, rad/s"},
-    {.name = "output-file", .letter = 'o', .kind = CLI_STRING, .metavar = "FILE",
-     .offset = TUNE(out), .help = "write the --set lines there (default: standard output)"},
-    {.name = "table", .kind = CLI_STRING, .metavar = "FILE",
-     .offset = TUNE(table), .help = "also write the margin tables before and after as CSV"},
-    {.name = "rel-step", .kind = CLI_NUMBER, .metavar = "R", .offset = TUNE(rel_step),
+    {.name = "output-file",
+     .letter = 'o',
+     .kind = CLI_STRING,
+     .metavar = "FILE",
+     .offset = TUNE(out),
+     .help = "write the --set lines there (default: standard output)"},
+    {.name = "table",
+     .kind = CLI_STRING,
+     .metavar = "FILE",
+     .offset = TUNE(table),
+     .help = "also write the margin tables before and after as CSV"},
+    {.name = "rel-step",
+     .kind = CLI_NUMBER,
+     .metavar = "R",
+     .offset = TUNE(rel_step),
      .help = "central-difference step relative to max(|v|, 1) (1e-5)"},
-    {.name = "pade-order", .kind = CLI_WHOLE, .metavar = "N", .offset = TUNE(pade_order),
-     .min = 1, .max = 10, .help = "order of the delays' Pade approximants (2)"},
+    {.name = "pade-order",
+     .kind = CLI_WHOLE,
+     .metavar = "N",
+     .offset = TUNE(pade_order),
+     .min = 1,
+     .max = 10,
+     .help = "order of the delays' Pade approximants (2)"},
     {.kind = CLI_INCLUDE, .include = cli_opts_solver},
     {.kind = CLI_INCLUDE, .include = cli_opts_set},
     {.kind = CLI_INCLUDE, .include = cli_opts_plugin},
@@ -198,8 +249,9 @@ static int start_values(lb_context *ctx, const lb_model *m, const names *par, do
                 end++;
             }
             if (end == v->valuestring || *end != '\0') {
-                fprintf(stderr, "limber tune: --param %s: its value is the expression '%s'; "
-                                "tune starts from a number (give one with --set %s=VALUE)\n",
+                fprintf(stderr,
+                        "limber tune: --param %s: its value is the expression '%s'; "
+                        "tune starts from a number (give one with --set %s=VALUE)\n",
                         par->v[i], v->valuestring, par->v[i]);
                 rc = CLI_BAD_INPUT;
             }
@@ -208,8 +260,7 @@ static int start_values(lb_context *ctx, const lb_model *m, const names *par, do
             rc = CLI_BAD_INPUT;
         }
         if (rc == CLI_OK && !isfinite(p0[i])) {
-            fprintf(stderr, "limber tune: --param %s: the start value is not finite\n",
-                    par->v[i]);
+            fprintf(stderr, "limber tune: --param %s: the start value is not finite\n", par->v[i]);
             rc = CLI_BAD_INPUT;
         }
     }
@@ -241,8 +292,8 @@ static int make_space(const tune_args *a, space *s)
             i++;
         }
         if (i == s->n) {
-            fprintf(stderr, "limber tune: --bounds %s: '%.*s' is not one of the --param names\n",
-                    t, (int)(eq - t), t);
+            fprintf(stderr, "limber tune: --bounds %s: '%.*s' is not one of the --param names\n", t,
+                    (int)(eq - t), t);
             return CLI_BAD_INPUT;
         }
         lo = strtod(eq + 1, &end);
@@ -263,8 +314,10 @@ static int make_space(const tune_args *a, space *s)
     }
     for (int i = 0; i < s->n; i++) {
         if (s->logscale[i] < 0 && s->p0[i] == 0) {
-            fprintf(stderr, "limber tune: --param %s starts at 0: give its box with --bounds "
-                            "%s=LO:HI\n", a->params.v[i], a->params.v[i]);
+            fprintf(stderr,
+                    "limber tune: --param %s starts at 0: give its box with --bounds "
+                    "%s=LO:HI\n",
+                    a->params.v[i], a->params.v[i]);
             return CLI_BAD_INPUT;
         }
         /* A box on one side of 0 is searched on a log scale: gains and frequencies matter by
@@ -360,7 +413,8 @@ static nlopt_result run_search(search *S, const double *p0, double worst0)
     int n = S->S->n, given = S->P->req.has_pm + S->P->req.has_gm + S->P->req.has_low;
     unsigned m = (unsigned)(given * S->P->lo.n_times);
     double *x = malloc((size_t)(n + 1) * sizeof *x), *lo = malloc((size_t)(n + 1) * sizeof *lo);
-    double *hi = malloc((size_t)(n + 1) * sizeof *hi), *step = malloc((size_t)(n + 1) * sizeof *step);
+    double *hi = malloc((size_t)(n + 1) * sizeof *hi),
+           *step = malloc((size_t)(n + 1) * sizeof *step);
     double *tol = calloc(m, sizeof *tol), f = 0;
     nlopt_result res = NLOPT_OUT_OF_MEMORY;
     S->opt = nlopt_create(NLOPT_LN_COBYLA, (unsigned)n + 1);
@@ -420,9 +474,10 @@ static void report(const char *when, const names *par, const double *p, const tu
     if (r->failed) {
         fprintf(stderr, ": the run or the linearization failed\n");
     } else {
-        fprintf(stderr, ": worst slack %.4g (%s at t = %g); requirements fail at %d of %d "
-                        "instants\n", r->worst, tune_req_name(r->worst_r), r->inst[r->worst_k].t,
-                r->n_failed, r->n);
+        fprintf(stderr,
+                ": worst slack %.4g (%s at t = %g); requirements fail at %d of %d "
+                "instants\n",
+                r->worst, tune_req_name(r->worst_r), r->inst[r->worst_k].t, r->n_failed, r->n);
     }
     tune_table_print(stderr, r);
     if (table) {
@@ -442,8 +497,7 @@ static void report(const char *when, const names *par, const double *p, const tu
                     }
                     continue;
                 }
-                fprintf(table, "%s,%.*s\n", when, (int)(nl ? nl - line : (long)strlen(line)),
-                        line);
+                fprintf(table, "%s,%.*s\n", when, (int)(nl ? nl - line : (long)strlen(line)), line);
             }
         }
         free(text);
@@ -579,8 +633,8 @@ static int tune(tune_args *a, lb_context *ctx, lb_model *m)
     P.lo.sim = &a->c.sim;
     P.w_min = a->w_min;
     P.w_max = a->w_max;
-    P.req = (tune_req){a->pm_min, a->gm_min, a->gm_low_max, a->drift_max, !isnan(a->pm_min),
-                       !isnan(a->gm_min), !isnan(a->gm_low_max)};
+    P.req = (tune_req){a->pm_min,         a->gm_min,         a->gm_low_max,        a->drift_max,
+                       !isnan(a->pm_min), !isnan(a->gm_min), !isnan(a->gm_low_max)};
     if (a->table && !(table = fopen(a->table, "w"))) {
         fprintf(stderr, "limber tune: cannot write '%s'\n", a->table);
         rc = CLI_BAD_INPUT;
@@ -613,8 +667,7 @@ static int tune(tune_args *a, lb_context *ctx, lb_model *m)
         goto done;
     }
     fprintf(stderr, "limber tune: %ld evaluations (NLopt COBYLA: %s)%s\n", S.evals,
-            nlopt_result_to_string(res),
-            S.failed ? "; some runs failed and counted as worst" : "");
+            nlopt_result_to_string(res), S.failed ? "; some runs failed and counted as worst" : "");
     if (tune_evaluate(&P, S.best, &after) != 0) {
         rc = CLI_BAD_INPUT;
         goto done;
@@ -627,11 +680,11 @@ static int tune(tune_args *a, lb_context *ctx, lb_model *m)
         cli_print_diag(&after.diag);
         rc = CLI_SIM_FAILED;
     } else if (after.n_failed > 0) {
-        fprintf(stderr, "limber tune: the requirements cannot all be met within the bounds: "
-                        "%s still fails at %d of %d instants (worst at t = %g); the best values "
-                        "found are written\n",
-                tune_req_name(after.worst_r), after.n_failed, after.n,
-                after.inst[after.worst_k].t);
+        fprintf(stderr,
+                "limber tune: the requirements cannot all be met within the bounds: "
+                "%s still fails at %d of %d instants (worst at t = %g); the best values "
+                "found are written\n",
+                tune_req_name(after.worst_r), after.n_failed, after.n, after.inst[after.worst_k].t);
         rc = TUNE_REQUIREMENT_FAILED;
     }
 done:

@@ -28,8 +28,8 @@ int cli_number(const char *cmd, const char *opt, const char *text, double *out)
     v = strtod(text, &end);
     if (end != text && *end == 0 && (errno == ERANGE || !isfinite(v))) {
         /* 1e400 overflows, 1e-310 is subnormal: neither is a value a setting can use. */
-        fprintf(stderr, "limber %s: %s needs a finite number of normal size, got '%s'\n", cmd,
-                opt, text);
+        fprintf(stderr, "limber %s: %s needs a finite number of normal size, got '%s'\n", cmd, opt,
+                text);
         return 0;
     }
     if (end == text || *end != 0 || errno != 0) {

@@ -86,14 +86,16 @@ static void write_bash(FILE *f)
         if (!e->subs) {
             continue;
         }
-        fprintf(f, "    if [[ $cmd == %s ]]; then\n        if [[ $COMP_CWORD -eq 2 ]]; then\n"
-                   "            COMPREPLY=($(compgen -W '",
+        fprintf(f,
+                "    if [[ $cmd == %s ]]; then\n        if [[ $COMP_CWORD -eq 2 ]]; then\n"
+                "            COMPREPLY=($(compgen -W '",
                 e->name);
         for (int i = 0; e->subs[i]; i++) {
             fprintf(f, "%s%s", i ? " " : "", e->subs[i]->name + strlen(e->name) + 1);
         }
-        fprintf(f, " --help' -- \"$cur\"))\n            return\n        fi\n"
-                   "        cmd=\"%s ${COMP_WORDS[2]}\"\n    fi\n",
+        fprintf(f,
+                " --help' -- \"$cur\"))\n            return\n        fi\n"
+                "        cmd=\"%s ${COMP_WORDS[2]}\"\n    fi\n",
                 e->name);
     }
     fputs("    case $cmd in\n", f);

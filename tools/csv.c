@@ -288,7 +288,8 @@ static int commit(cli_csv *c, const char *end)
 {
     size_t ready = (size_t)(end - c->buf);
     atomic_store_explicit(&c->ready, ready, memory_order_release);
-    if (c->slot == 0 || ready - atomic_load_explicit(&c->done, memory_order_relaxed) >= SIZE_BUDGET ||
+    if (c->slot == 0 ||
+        ready - atomic_load_explicit(&c->done, memory_order_relaxed) >= SIZE_BUDGET ||
         now_ns() - c->last_write >= TIME_BUDGET_NS) {
         /* Outside the handler's list a row is written at once, as the guarantee needs. */
         return cli_csv_flush(c);

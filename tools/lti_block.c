@@ -186,7 +186,7 @@ static const char *extension(const char *path)
 int lti_block_write(const char *path, const lti_block *b)
 {
     const char *ext = extension(path);
-    lb_format fmt = strcmp(ext, "xml") == 0 ? LB_FORMAT_XML
+    lb_format fmt = strcmp(ext, "xml") == 0    ? LB_FORMAT_XML
                     : strcmp(ext, "json") == 0 ? LB_FORMAT_JSON
                                                : LB_FORMAT_AUTO;
     text t = {0}, c = {0};

@@ -14,18 +14,18 @@
 #define LTI_BLOCK_MAX_IN 2
 
 typedef struct lti_block_port {
-    const char *name;     /* the subsystem port name ("y", "u", "x") */
+    const char *name; /* the subsystem port name ("y", "u", "x") */
     int width;
     const double *offset; /* width entries subtracted from an inport / added to the outport;
                            * NULL (or all zero): none */
 } lti_block_port;
 
 typedef struct lti_block {
-    const char *name;          /* the diagram's name */
-    int n, m, p;               /* states, inputs (the inports' widths summed), outputs */
+    const char *name;            /* the diagram's name */
+    int n, m, p;                 /* states, inputs (the inports' widths summed), outputs */
     const double *A, *B, *C, *D; /* row-major as in lb_lti; A, B, C unused when n = 0 */
-    double ts;                 /* 0: continuous (StateSpace); > 0: DiscreteStateSpace */
-    int n_in;                  /* 1 or 2 inports, concatenated (Mux) in this order */
+    double ts;                   /* 0: continuous (StateSpace); > 0: DiscreteStateSpace */
+    int n_in;                    /* 1 or 2 inports, concatenated (Mux) in this order */
     lti_block_port in[LTI_BLOCK_MAX_IN];
     lti_block_port out;
 } lti_block;

@@ -19,11 +19,14 @@ typedef struct man_args {
     const char *dir;
 } man_args;
 
-static const cli_opt man_opts[] = {
-    {.name = "dir", .kind = CLI_STRING, .metavar = "DIR", .offset = offsetof(man_args, dir),
-     .help = "write every page into DIR (created when missing) instead\n"
-             "of one page on standard output"},
-    {0}};
+static const cli_opt man_opts[] = {{.name = "dir",
+                                    .kind = CLI_STRING,
+                                    .metavar = "DIR",
+                                    .offset = offsetof(man_args, dir),
+                                    .help =
+                                        "write every page into DIR (created when missing) instead\n"
+                                        "of one page on standard output"},
+                                   {0}};
 
 const cli_command cli_cmd_man = {
     .name = "man",

@@ -41,9 +41,9 @@ typedef struct cli_mat {
     double *rows; /* n_rows rows of 1 + width values: t, then the signals */
     size_t n_rows, cap_rows;
     size_t max_bytes; /* the cap on rows held: CLI_MAT_MAX_BYTES (tests set a small one) */
-    int begun;     /* the run got past its checks and started */
-    int failed;    /* the sink stopped the run: too many rows, or out of memory */
-    char why[256]; /* the reason, when failed */
+    int begun;        /* the run got past its checks and started */
+    int failed;       /* the sink stopped the run: too many rows, or out of memory */
+    char why[256];    /* the reason, when failed */
 } cli_mat;
 
 /* Everything the file records about the run besides its rows. */

@@ -61,8 +61,8 @@ typedef enum mc_metric_kind {
 } mc_metric_kind;
 
 typedef struct mc_metric {
-    char *name;   /* its column in runs_<I>of<K>.csv */
-    char *text;   /* KIND(SIGNAL,...) as given */
+    char *name; /* its column in runs_<I>of<K>.csv */
+    char *text; /* KIND(SIGNAL,...) as given */
     mc_metric_kind kind;
     char *signal; /* a column name of the run's rows */
     double x[2];  /* T, X, or T0 and T1 */
@@ -118,19 +118,19 @@ typedef struct mc_args {
     mc_campaign_file cf;  /* its contents (what the runs use is moved or pointed to) */
     double *at;           /* every --stats-at list, joined */
     int n_at;
-    cli_limits limits; /* --limit, --max-abs (the output limit is per run's CSV) */
-    int shard_given;   /* --shard was given (else SLURM_ARRAY_TASK_ID may set it) */
+    cli_limits limits;  /* --limit, --max-abs (the output limit is per run's CSV) */
+    int shard_given;    /* --shard was given (else SLURM_ARRAY_TASK_ID may set it) */
     mc_metric *metrics; /* --metric, then the campaign file's */
     int n_metrics;
     double *pct; /* --percentiles (default 5, 50, 95) */
     int n_pct;
     char **env; /* --envelope: the signals (column names) whose bands are written */
     int n_env;
-    double env_step;  /* --envelope-step (NAN: the output step, else 1/100 of the run) */
-    double *env_at;   /* the envelope's instants, set before the runs */
+    double env_step; /* --envelope-step (NAN: the output step, else 1/100 of the run) */
+    double *env_at;  /* the envelope's instants, set before the runs */
     int n_env_at;
-    int per_run;    /* --per-run: write run_<i>.csv and run_<i>.json */
-    int resume;     /* --resume: complete the campaign of the journal in DIR */
+    int per_run; /* --per-run: write run_<i>.csv and run_<i>.json */
+    int resume;  /* --resume: complete the campaign of the journal in DIR */
     mc_mpi mpi;
 } mc_args;
 
@@ -157,7 +157,7 @@ lb_model *mc_load_model(lb_context *ctx, const mc_args *a);
 /* One run's sink: its CSV, and its values at the statistics instants. */
 typedef struct mc_sink {
     const struct mc_args *a;
-    FILE *file;  /* run_<i>.csv, NULL without --per-run */
+    FILE *file; /* run_<i>.csv, NULL without --per-run */
     cli_csv csv;
     lb_sink out; /* the CSV sink this one wraps (with a file) */
     int begun;   /* the simulation began: the columns are known */
@@ -171,7 +171,7 @@ typedef struct mc_sink {
     double *val; /* n_pts rows of n_values */
     unsigned char *got;
     int oom;
-    int interrupted; /* the sink stopped the run for a signal */
+    int interrupted;         /* the sink stopped the run for a signal */
     mc_metric_state *mstate; /* per metric */
     int *mcol;               /* per metric: its column, -1 when the run lacks it */
     int *ecol;               /* per envelope signal: its column */
@@ -181,15 +181,15 @@ typedef struct mc_sink {
 
 /* What became of one run. */
 typedef struct mc_outcome {
-    int code;     /* the run's exit code, as limber run would give */
-    int started;  /* the simulation began (the CSV header was written) */
-    int compiled; /* it has a compiled system (its own or the shared one) */
+    int code;          /* the run's exit code, as limber run would give */
+    int started;       /* the simulation began (the CSV header was written) */
+    int compiled;      /* it has a compiled system (its own or the shared one) */
     int compiled_here; /* it compiled its own */
     unsigned long long hash;
     lb_sim_stats stats;
     char status[2048]; /* "ok", or the first error */
     mc_sink s;
-    double *row; /* the results row: drawn values, metrics, envelope values */
+    double *row;     /* the results row: drawn values, metrics, envelope values */
     int interrupted; /* stopped by SIGINT, SIGTERM or SIGHUP: not a finished run */
 } mc_outcome;
 
@@ -250,8 +250,8 @@ typedef struct mc_journal {
 
 /* Open DIR/journal_<I>of<K>.txt: anew, or with resume read back into r (done[pos] set for each
  * run it holds; a run's position pos = (i - I) / K). CLI_OK, or the exit code (printed). */
-int mc_journal_open(mc_journal *j, const mc_args *a, int resume, mc_results *r,
-                    unsigned char *done, long n_runs);
+int mc_journal_open(mc_journal *j, const mc_args *a, int resume, mc_results *r, unsigned char *done,
+                    long n_runs);
 /* Commit run i (after mc_results_add; cols_new: r's columns were fixed by this run). */
 void mc_journal_add(mc_journal *j, long i, const mc_outcome *o, const mc_results *r, int cols_new);
 /* 0, or -1 when a line could not be written. */

@@ -68,8 +68,7 @@ static size_t attr_offset(const reader *R, xmlNodePtr n, const char *attr)
 {
     size_t from = node_offset(R, n), al = strlen(attr);
     for (size_t k = from; k + al < R->len && R->text[k] != '>'; k++) {
-        if ((R->text[k] == ' ' || R->text[k] == '\t' || R->text[k] == '\n' ||
-             R->text[k] == '\r') &&
+        if ((R->text[k] == ' ' || R->text[k] == '\t' || R->text[k] == '\n' || R->text[k] == '\r') &&
             memcmp(R->text + k + 1, attr, al) == 0 &&
             (R->text[k + 1 + al] == '=' || R->text[k + 1 + al] == ' ')) {
             return k + 1;
@@ -124,8 +123,8 @@ static int check_attrs(const reader *R, xmlNodePtr n, const char *const *allowed
         }
         hint = cli_suggest(name, allowed, count);
         if (hint) {
-            return fail(R, n, name, "<%s> has no attribute '%s'; did you mean '%s'?", n->name,
-                        name, hint);
+            return fail(R, n, name, "<%s> has no attribute '%s'; did you mean '%s'?", n->name, name,
+                        hint);
         }
         return fail(R, n, name, "<%s> has no attribute '%s'", n->name, name);
     }
@@ -242,8 +241,8 @@ static void dist_text(const lb_mc_dist *d, const char *kind, char *buf, size_t s
     }
     if (d->w) {
         for (int k = 0; k < d->n && len < size; k++) {
-            len += (size_t)snprintf(buf + len, size - len, "%s%.17g", k ? "," : "; weights ",
-                                    d->w[k]);
+            len +=
+                (size_t)snprintf(buf + len, size - len, "%s%.17g", k ? "," : "; weights ", d->w[k]);
         }
     }
     if (len < size) {
@@ -272,8 +271,8 @@ static int fixed_numbers(const reader *R, xmlNodePtr n, const char *const *names
 
 static int read_vary(const reader *R, xmlNodePtr n, mc_campaign_file *f)
 {
-    static const char *const kinds[] = {"normal",      "uniform",   "list",
-                                        "truncnormal", "lognormal", "discrete", NULL};
+    static const char *const kinds[] = {"normal",    "uniform",  "list", "truncnormal",
+                                        "lognormal", "discrete", NULL};
     static const char *const a_mu_sigma[] = {"name", "dist", "mu", "sigma", NULL};
     static const char *const a_ab[] = {"name", "dist", "a", "b", NULL};
     static const char *const a_trunc[] = {"name", "dist", "mu", "sigma", "a", "b", NULL};
@@ -303,8 +302,9 @@ static int read_vary(const reader *R, xmlNodePtr n, mc_campaign_file *f)
     }
     if (rc == CLI_OK && !lb_mc_dist_kind_of(kind, strlen(kind), &p->d.kind)) {
         const char *hint = cli_suggest(kind, kinds, 6);
-        rc = fail(R, n, "dist", "unknown distribution '%s'%s%s%s; use normal, uniform, list, "
-                                "truncnormal, lognormal or discrete",
+        rc = fail(R, n, "dist",
+                  "unknown distribution '%s'%s%s%s; use normal, uniform, list, "
+                  "truncnormal, lognormal or discrete",
                   kind, hint ? " (did you mean '" : "", hint ? hint : "", hint ? "'?)" : "");
     }
     if (rc == CLI_OK) {
@@ -371,8 +371,9 @@ static int read_correlation(const reader *R, xmlNodePtr n, mc_campaign_file *f)
     char *names = NULL, loc[1200];
     int rc = check_attrs(R, n, allowed), rows = 0;
     if (f->corr_names) {
-        return fail(R, n, NULL, "a campaign has one <correlation> (put every correlated "
-                                "parameter in it)");
+        return fail(R, n, NULL,
+                    "a campaign has one <correlation> (put every correlated "
+                    "parameter in it)");
     }
     rc = rc ? rc : string_attr(R, n, "names", &names);
     for (char *tok = rc == CLI_OK ? strtok(names, " \t\n,") : NULL; tok && rc == CLI_OK;
@@ -506,15 +507,18 @@ static int read_edit(const reader *R, xmlNodePtr n, mc_campaign_file *f, int is_
 
 static int read_simulation(const reader *R, xmlNodePtr n, mc_campaign_file *f)
 {
-    static const char *const allowed[] = {"start_time", "stop_time", "solver",        "step",
-                                          "rtol",       "atol",      "max_step",      "output_step",
+    static const char *const allowed[] = {"start_time",     "stop_time", "solver",   "step",
+                                          "rtol",           "atol",      "max_step", "output_step",
                                           "zero_crossings", NULL};
     struct {
         const char *name;
         double *dst;
-    } nums[] = {{"start_time", &f->sim.start_time}, {"stop_time", &f->sim.stop_time},
-                {"step", &f->sim.step},             {"rtol", &f->sim.rtol},
-                {"atol", &f->sim.atol},             {"max_step", &f->sim.max_step},
+    } nums[] = {{"start_time", &f->sim.start_time},
+                {"stop_time", &f->sim.stop_time},
+                {"step", &f->sim.step},
+                {"rtol", &f->sim.rtol},
+                {"atol", &f->sim.atol},
+                {"max_step", &f->sim.max_step},
                 {"output_step", &f->sim.output_step}};
     char *zc;
     int rc = check_attrs(R, n, allowed);
@@ -611,11 +615,10 @@ static int read_envelope(const reader *R, xmlNodePtr n, mc_campaign_file *f)
 
 static int read_root(const reader *R, xmlNodePtr root, mc_campaign_file *f)
 {
-    static const char *const allowed[] = {"schema",      "runs",      "seed",
-                                          "jobs",        "output",    "stats_at",
-                                          "percentiles", "per_run", NULL};
-    static const char *const children[] = {"vary", "correlation", "set", "log", "simulation",
-                                           "metric", "envelope", NULL};
+    static const char *const allowed[] = {"schema",   "runs",        "seed",    "jobs", "output",
+                                          "stats_at", "percentiles", "per_run", NULL};
+    static const char *const children[] = {"vary",       "correlation", "set",      "log",
+                                           "simulation", "metric",      "envelope", NULL};
     double x;
     char *s;
     int rc, got;
@@ -698,9 +701,10 @@ static int read_root(const reader *R, xmlNodePtr root, mc_campaign_file *f)
             rc = read_envelope(R, c, f);
         } else {
             hint = cli_suggest(name, children, 7);
-            rc = fail(R, c, NULL, "unknown element <%s> in <campaign>%s%s%s; it holds <vary>, "
-                                  "<correlation>, <set>, <log>, <simulation>, <metric> and "
-                                  "<envelope>",
+            rc = fail(R, c, NULL,
+                      "unknown element <%s> in <campaign>%s%s%s; it holds <vary>, "
+                      "<correlation>, <set>, <log>, <simulation>, <metric> and "
+                      "<envelope>",
                       name, hint ? " (did you mean <" : "", hint ? hint : "", hint ? ">?)" : "");
         }
     }

@@ -11,15 +11,15 @@
 #include "limber/mc.h"
 
 typedef struct mc_campaign_file {
-    long runs;        /* 0: not given */
-    double seed;      /* NAN: not given */
-    long jobs;        /* 0: not given */
-    char *dir;        /* NULL: not given */
-    double *at;       /* the statistics instants; n_at = 0: not given */
+    long runs;   /* 0: not given */
+    double seed; /* NAN: not given */
+    long jobs;   /* 0: not given */
+    char *dir;   /* NULL: not given */
+    double *at;  /* the statistics instants; n_at = 0: not given */
     int n_at;
     lb_sim_options sim; /* NAN, NULL or -1 where not given */
     char *solver;       /* sim.solver's text */
-    lb_mc_param *vary;     /* name, text and where (file:line:col) are owned */
+    lb_mc_param *vary;  /* name, text and where (file:line:col) are owned */
     int n_vary;
     char **corr_names; /* the correlated parameters, n_corr; NULL when no correlation */
     int n_corr;

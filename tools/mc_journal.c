@@ -299,8 +299,9 @@ static int read_back(mc_journal *j, const char *path, const mc_args *a, const ch
             long pos = (run - a->shard) / a->n_shards;
             if (run < a->shard || (run - a->shard) % a->n_shards != 0 || pos >= n_runs ||
                 done[pos]) {
-                fprintf(stderr, "limber mc: --resume: %s:%d: run %ld is not of this shard, or "
-                                "twice in the journal\n",
+                fprintf(stderr,
+                        "limber mc: --resume: %s:%d: run %ld is not of this shard, or "
+                        "twice in the journal\n",
                         path, lineno, run);
                 rc = CLI_BAD_INPUT;
                 break;
@@ -319,8 +320,8 @@ static int read_back(mc_journal *j, const char *path, const mc_args *a, const ch
     return rc;
 }
 
-int mc_journal_open(mc_journal *j, const mc_args *a, int resume, mc_results *r,
-                    unsigned char *done, long n_runs)
+int mc_journal_open(mc_journal *j, const mc_args *a, int resume, mc_results *r, unsigned char *done,
+                    long n_runs)
 {
     char *path = journal_path(a), *want = header(a, r->width, r->n_pts);
     int rc = CLI_OK;

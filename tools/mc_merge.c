@@ -197,8 +197,8 @@ static int read_table(const char *path, char **header, table_line **lines, long 
                 *header = strdup(line);
                 rc = *header ? CLI_OK : CLI_BAD_INPUT;
             } else if (strcmp(*header, line) != 0) {
-                fprintf(stderr, "limber mc-merge: %s:1: its columns differ from the other shards'\n",
-                        path);
+                fprintf(stderr,
+                        "limber mc-merge: %s:1: its columns differ from the other shards'\n", path);
                 rc = CLI_BAD_INPUT;
             }
             continue;
@@ -322,10 +322,13 @@ typedef struct merge_args {
     const char *out;
 } merge_args;
 
-static const cli_opt merge_opts[] = {
-    {.name = "output", .letter = 'o', .kind = CLI_STRING, .metavar = "FILE",
-     .offset = offsetof(merge_args, out), .help = "the merged summary (default DIR/summary.csv)"},
-    {0}};
+static const cli_opt merge_opts[] = {{.name = "output",
+                                      .letter = 'o',
+                                      .kind = CLI_STRING,
+                                      .metavar = "FILE",
+                                      .offset = offsetof(merge_args, out),
+                                      .help = "the merged summary (default DIR/summary.csv)"},
+                                     {0}};
 
 const cli_command cli_cmd_mc_merge = {
     .name = "mc-merge",

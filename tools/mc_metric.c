@@ -80,7 +80,8 @@ int mc_metric_parse(mc_metric *m, const char *text, const char *where)
         snprintf(prefix, sizeof prefix, "limber mc: --metric");
     }
     if (!eq || !is_name(text, (size_t)(eq - text))) {
-        fprintf(stderr, "%s needs NAME=KIND(SIGNAL,...) (for example peak=max_abs(theta)), got '%s'\n",
+        fprintf(stderr,
+                "%s needs NAME=KIND(SIGNAL,...) (for example peak=max_abs(theta)), got '%s'\n",
                 prefix, text);
         return CLI_BAD_INPUT;
     }
@@ -335,11 +336,13 @@ int mc_column_stats(const double *v, const long *run, long n, const double *pct,
         lb_mc_stat_add(&out->stat, v[k]);
         sorted[m++] = v[k];
         /* The lowest-numbered run of each extreme (the rows come in run order). */
-        if (out->min_run < 0 || v[k] < out->stat_min || (v[k] == out->stat_min && run[k] < out->min_run)) {
+        if (out->min_run < 0 || v[k] < out->stat_min ||
+            (v[k] == out->stat_min && run[k] < out->min_run)) {
             out->stat_min = v[k];
             out->min_run = run[k];
         }
-        if (out->max_run < 0 || v[k] > out->stat_max || (v[k] == out->stat_max && run[k] < out->max_run)) {
+        if (out->max_run < 0 || v[k] > out->stat_max ||
+            (v[k] == out->stat_max && run[k] < out->max_run)) {
             out->stat_max = v[k];
             out->max_run = run[k];
         }

@@ -27,8 +27,7 @@ enum { ASK_BLOCK = 0, ASK_LEAVE = 1 };
 /* Launched by mpirun (OpenMPI), srun or another PMI launcher. */
 static int launched(void)
 {
-    static const char *const vars[] = {"OMPI_COMM_WORLD_SIZE", "PMIX_RANK", "PMI_SIZE",
-                                       "PMI_RANK"};
+    static const char *const vars[] = {"OMPI_COMM_WORLD_SIZE", "PMIX_RANK", "PMI_SIZE", "PMI_RANK"};
     for (size_t k = 0; k < sizeof vars / sizeof vars[0]; k++) {
         if (getenv(vars[k])) {
             return 1;

@@ -18,13 +18,13 @@
 
 typedef struct mc_campaign {
     const mc_args *a;
-    pthread_mutex_t lock; /* guards everything below, and the order of lines on stderr */
-    pthread_cond_t have;  /* a block arrived, or there are no more (ranks other than 0) */
-    pthread_cond_t need;  /* a worker waits for a block, or a worker left */
-    long next, n_runs;    /* rank 0: the next position in the shard's runs; their number */
-    int remote;           /* a rank other than 0: positions come in blocks from rank 0 */
-    long q_next, q_end;   /* remote: the block being run */
-    int q_finished;       /* remote: rank 0 has no more runs */
+    pthread_mutex_t lock;   /* guards everything below, and the order of lines on stderr */
+    pthread_cond_t have;    /* a block arrived, or there are no more (ranks other than 0) */
+    pthread_cond_t need;    /* a worker waits for a block, or a worker left */
+    long next, n_runs;      /* rank 0: the next position in the shard's runs; their number */
+    int remote;             /* a rank other than 0: positions come in blocks from rank 0 */
+    long q_next, q_end;     /* remote: the block being run */
+    int q_finished;         /* remote: rank 0 has no more runs */
     int n_waiting, n_alive; /* workers waiting for a block; workers still running */
     mc_results res;
     mc_journal journal;  /* without MPI: every finished run, for --resume */
@@ -161,7 +161,8 @@ static void feed(mc_campaign *c)
     pthread_cond_broadcast(&c->have);
     pthread_mutex_unlock(&c->lock);
     if (!told_done) {
-        mc_mpi_leave(mpi); /* the workers are gone (or a signal came): rank 0 gives the rest to others */
+        mc_mpi_leave(
+            mpi); /* the workers are gone (or a signal came): rank 0 gives the rest to others */
     }
 }
 

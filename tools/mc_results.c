@@ -234,9 +234,8 @@ static char *get_string(bytes *b)
 int mc_results_pack(const mc_results *r, unsigned char **buf, size_t *n)
 {
     bytes b = {NULL, 0, 0, 0, 0};
-    long counts[10] = {r->n_ok,    r->n_failed,      r->n_refused,    r->n_compiles,
-                       r->oom,     r->setup_failed,  r->cols_differ,  r->end_run,
-                       r->n_cols,  r->n_rows};
+    long counts[10] = {r->n_ok,         r->n_failed,    r->n_refused, r->n_compiles, r->oom,
+                       r->setup_failed, r->cols_differ, r->end_run,   r->n_cols,     r->n_rows};
     put(&b, counts, sizeof counts);
     put(&b, &r->end_time, sizeof r->end_time);
     for (int k = 0; r->cols && k < r->n_cols; k++) {
@@ -452,7 +451,10 @@ int mc_results_write(mc_results *r, const mc_args *a, long n_runs)
         fprintf(stderr,
                 "limber mc: interrupted by %s: %ld of %ld runs finished, the summary is of "
                 "those; --resume completes the campaign\n",
-                sig == SIGINT ? "SIGINT" : sig == SIGTERM ? "SIGTERM" : "SIGHUP", done, n_runs);
+                sig == SIGINT    ? "SIGINT"
+                : sig == SIGTERM ? "SIGTERM"
+                                 : "SIGHUP",
+                done, n_runs);
         return 128 + sig;
     }
     if (done < n_runs) {

@@ -121,8 +121,8 @@ int mc_parse_vary(lb_mc_param *p, const char *text)
     open = strchr(p->text, '(');
     close = strrchr(p->text, ')');
     if (!open || !close || close < open || *skip_spaces(close + 1) != 0) {
-        fprintf(stderr, "limber mc: --vary %s: expected %s, got '%s'\n", p->name, lb_mc_dist_forms(),
-                p->text);
+        fprintf(stderr, "limber mc: --vary %s: expected %s, got '%s'\n", p->name,
+                lb_mc_dist_forms(), p->text);
         return CLI_BAD_INPUT;
     }
     if (find_kind(p, p->text, open) != CLI_OK || parse_numbers(p, open + 1, close) != CLI_OK) {
@@ -186,7 +186,8 @@ static int merge_edits(mc_args *a, int n_cli_vary)
 {
     const mc_campaign_file *f = &a->cf;
     int n = f->n_edits + a->c.edits.n, m = 0;
-    const char **val = malloc((size_t)n * sizeof *val + 1), **opt = malloc((size_t)n * sizeof *opt + 1);
+    const char **val = malloc((size_t)n * sizeof *val + 1),
+               **opt = malloc((size_t)n * sizeof *opt + 1);
     if (!val || !opt) {
         free(val);
         free(opt);

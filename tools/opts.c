@@ -17,7 +17,7 @@
 
 /* ---- the shared tables ----------------------------------------------------------------------- */
 
-static const char *const solver_names[] = {"euler", "heun",  "rk4",         "dopri5", "bdf",
+static const char *const solver_names[] = {"euler",  "heun",  "rk4",         "dopri5", "bdf",
                                            "bdf-dq", "adams", "adams-fixed", NULL};
 static const char *const on_off[] = {"on", "off", NULL};
 static const int on_off_values[] = {1, 0};
@@ -25,57 +25,105 @@ static const int on_off_values[] = {1, 0};
 #define SIM(field) offsetof(cli_common, sim) + offsetof(lb_sim_options, field)
 
 const cli_opt cli_opts_solver[] = {
-    {.name = "solver", .kind = CLI_STRING, .metavar = "NAME", .common = 1,
-     .offset = SIM(solver), .choices = solver_names,
+    {.name = "solver",
+     .kind = CLI_STRING,
+     .metavar = "NAME",
+     .common = 1,
+     .offset = SIM(solver),
+     .choices = solver_names,
      .help = "euler, heun, rk4, dopri5, bdf, bdf-dq, adams, adams-fixed"},
-    {.name = "step", .kind = CLI_NUMBER, .metavar = "H", .common = 1, .offset = SIM(step),
+    {.name = "step",
+     .kind = CLI_NUMBER,
+     .metavar = "H",
+     .common = 1,
+     .offset = SIM(step),
      .help = "fixed step (euler, heun, rk4)"},
-    {.name = "rtol", .kind = CLI_NUMBER, .metavar = "R", .common = 1, .offset = SIM(rtol),
+    {.name = "rtol",
+     .kind = CLI_NUMBER,
+     .metavar = "R",
+     .common = 1,
+     .offset = SIM(rtol),
      .help = "relative tolerance of the variable-step solvers"},
-    {.name = "atol", .kind = CLI_NUMBER, .metavar = "A", .common = 1, .offset = SIM(atol),
+    {.name = "atol",
+     .kind = CLI_NUMBER,
+     .metavar = "A",
+     .common = 1,
+     .offset = SIM(atol),
      .help = "absolute tolerance of the variable-step solvers"},
-    {.name = "max-step", .kind = CLI_NUMBER, .metavar = "H", .common = 1,
-     .offset = SIM(max_step), .help = "largest step of the variable-step solvers"},
-    {.name = "zero-crossings", .kind = CLI_ENUM, .common = 1, .offset = SIM(zero_crossings),
-     .choices = on_off, .values = on_off_values,
+    {.name = "max-step",
+     .kind = CLI_NUMBER,
+     .metavar = "H",
+     .common = 1,
+     .offset = SIM(max_step),
+     .help = "largest step of the variable-step solvers"},
+    {.name = "zero-crossings",
+     .kind = CLI_ENUM,
+     .common = 1,
+     .offset = SIM(zero_crossings),
+     .choices = on_off,
+     .values = on_off_values,
      .help = "locate zero crossings (variable-step solvers)"},
     {0}};
 
-const cli_opt cli_opts_times[] = {
-    {.name = "stop-time", .kind = CLI_NUMBER, .metavar = "T", .common = 1,
-     .offset = SIM(stop_time), .help = "simulation stop time"},
-    {.name = "start-time", .kind = CLI_NUMBER, .metavar = "T", .common = 1,
-     .offset = SIM(start_time), .help = "simulation start time"},
-    {.name = "output-step", .kind = CLI_NUMBER, .metavar = "H", .common = 1,
-     .offset = SIM(output_step), .help = "spacing of the output rows"},
-    {0}};
+const cli_opt cli_opts_times[] = {{.name = "stop-time",
+                                   .kind = CLI_NUMBER,
+                                   .metavar = "T",
+                                   .common = 1,
+                                   .offset = SIM(stop_time),
+                                   .help = "simulation stop time"},
+                                  {.name = "start-time",
+                                   .kind = CLI_NUMBER,
+                                   .metavar = "T",
+                                   .common = 1,
+                                   .offset = SIM(start_time),
+                                   .help = "simulation start time"},
+                                  {.name = "output-step",
+                                   .kind = CLI_NUMBER,
+                                   .metavar = "H",
+                                   .common = 1,
+                                   .offset = SIM(output_step),
+                                   .help = "spacing of the output rows"},
+                                  {0}};
 
-const cli_opt cli_opts_set[] = {
-    {.name = "set", .kind = CLI_LIST, .metavar = "NAME=EXPR", .common = 1,
-     .offset = offsetof(cli_common, edits),
-     .help = "override a top-level parameter; repeatable"},
-    {0}};
+const cli_opt cli_opts_set[] = {{.name = "set",
+                                 .kind = CLI_LIST,
+                                 .metavar = "NAME=EXPR",
+                                 .common = 1,
+                                 .offset = offsetof(cli_common, edits),
+                                 .help = "override a top-level parameter; repeatable"},
+                                {0}};
 
-const cli_opt cli_opts_log[] = {
-    {.name = "log", .kind = CLI_LIST, .metavar = "SIGNAL[=NAME]", .common = 1,
-     .offset = offsetof(cli_common, edits),
-     .help = "log a signal (block.port or block path); repeatable"},
-    {0}};
+const cli_opt cli_opts_log[] = {{.name = "log",
+                                 .kind = CLI_LIST,
+                                 .metavar = "SIGNAL[=NAME]",
+                                 .common = 1,
+                                 .offset = offsetof(cli_common, edits),
+                                 .help = "log a signal (block.port or block path); repeatable"},
+                                {0}};
 
 const cli_opt cli_opts_plugin[] = {
-    {.name = "plugin", .kind = CLI_LIST, .metavar = "PATH.so", .common = 1,
+    {.name = "plugin",
+     .kind = CLI_LIST,
+     .metavar = "PATH.so",
+     .common = 1,
      .offset = offsetof(cli_common, plugins),
      .help = "load a block plugin; repeatable (a diagram's <use library>\n"
              "is looked up on LIMBER_PLUGIN_PATH)"},
     /* The same list as --plugin: cli_context_with tells them apart by the option's name. */
-    {.name = "allow-path", .kind = CLI_LIST, .metavar = "DIR", .common = 1,
+    {.name = "allow-path",
+     .kind = CLI_LIST,
+     .metavar = "DIR",
+     .common = 1,
      .offset = offsetof(cli_common, plugins),
      .help = "let the diagram's src= files come from DIR too (by default only\n"
              "from the diagram's own folder tree); repeatable"},
     {0}};
 
 const cli_opt cli_opts_quiet[] = {
-    {.name = "quiet", .letter = 'q', .kind = CLI_FLAG, .common = 1,
+    {.name = "quiet",
+     .letter = 'q',
+     .kind = CLI_FLAG,
+     .common = 1,
      .offset = offsetof(cli_common, quiet),
      .help = "no progress line on standard error (there is none when it\nis not a terminal)"},
     {0}};
@@ -223,16 +271,15 @@ static int parse_whole(const char *cmd, const char *opt, const char *val, const 
     errno = 0;
     v = strtol(val, &end, 10);
     if (end == val || *end != 0 || errno != 0 || v < o->min || v > o->max) {
-        fprintf(stderr, "limber %s: %s needs a whole number from %ld to %ld, got '%s'\n", cmd,
-                opt, o->min, o->max, val);
+        fprintf(stderr, "limber %s: %s needs a whole number from %ld to %ld, got '%s'\n", cmd, opt,
+                o->min, o->max, val);
         return CLI_BAD_INPUT;
     }
     *out = v;
     return CLI_OK;
 }
 
-static int parse_enum(const char *cmd, const char *opt, const char *val, const cli_opt *o,
-                      int *out)
+static int parse_enum(const char *cmd, const char *opt, const char *val, const cli_opt *o, int *out)
 {
     int n = 0;
     for (; o->choices[n]; n++) {
@@ -420,8 +467,7 @@ int cli_opts_parse(const cli_command *cmd, int argc, char **argv, void *own, cli
     char shorts[4 + 2 * CLI_MAX_OPTS];
     int n = cli_opts_flatten(cmd->opts, flat, CLI_MAX_OPTS), r;
     if (n > CLI_MAX_OPTS) {
-        fprintf(stderr, "limber %s: more than %d options in its table\n", cmd->name,
-                CLI_MAX_OPTS);
+        fprintf(stderr, "limber %s: more than %d options in its table\n", cmd->name, CLI_MAX_OPTS);
         return CLI_BAD_INPUT;
     }
     build(flat, n, lo, shorts);

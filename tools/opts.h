@@ -52,8 +52,8 @@ typedef struct cli_times {
 } cli_times;
 
 typedef struct cli_opt {
-    const char *name;    /* long name, without the dashes */
-    int letter;          /* short option letter, 0 when none */
+    const char *name; /* long name, without the dashes */
+    int letter;       /* short option letter, 0 when none */
     cli_kind kind;
     const char *metavar; /* the value's name in the help: "T", "FILE" (CLI_ENUM: the choices) */
     const char *help;    /* one or more lines separated by \n */
@@ -65,7 +65,7 @@ typedef struct cli_opt {
     long min, max;              /* CLI_WHOLE: the accepted range */
     int (*parse)(const char *cmd, const char *opt, const char *val, void *dst); /* CLI_CUSTOM:
                                  * CLI_OK, or CLI_BAD_INPUT with the message printed */
-    const struct cli_opt *include; /* CLI_INCLUDE */
+    const struct cli_opt *include;                                              /* CLI_INCLUDE */
 } cli_opt;
 
 /* The settings several commands share, filled by the shared tables below. */
@@ -78,13 +78,13 @@ typedef struct cli_common {
 } cli_common;
 
 typedef struct cli_command {
-    const char *name;        /* as typed after limber: "run", "lti bode" */
-    const char *synopsis;    /* after "limber NAME ": "FILE [options]" */
-    const char *summary;     /* one line: what it does (the command list, the man page NAME) */
-    const cli_opt *opts;     /* its options (help and -h are implicit) */
-    const char *epilog;      /* text printed after the options by --help; NULL for none */
-    const char *pos_name;    /* what a positional argument is: "diagram file" */
-    int min_pos, max_pos;    /* how many positional arguments it takes; max_pos -1: any */
+    const char *name;     /* as typed after limber: "run", "lti bode" */
+    const char *synopsis; /* after "limber NAME ": "FILE [options]" */
+    const char *summary;  /* one line: what it does (the command list, the man page NAME) */
+    const cli_opt *opts;  /* its options (help and -h are implicit) */
+    const char *epilog;   /* text printed after the options by --help; NULL for none */
+    const char *pos_name; /* what a positional argument is: "diagram file" */
+    int min_pos, max_pos; /* how many positional arguments it takes; max_pos -1: any */
 } cli_command;
 
 /* Shared tables (tools/opts.c), included with {.kind = CLI_INCLUDE, .include = cli_opts_X}. */

@@ -144,8 +144,8 @@ static void draw_line(const cli_anim *a, int f, const span *x, PLFLT *px, PLFLT 
 }
 
 /* One frame into rgb (w x h RGB), drawn by PLplot's memory driver on cairo. */
-static void draw_frame(unsigned char *rgb, const cli_anim *a, int f, const span *x,
-                       const span *y, PLFLT *px, PLFLT *py)
+static void draw_frame(unsigned char *rgb, const cli_anim *a, int f, const span *x, const span *y,
+                       PLFLT *px, PLFLT *py)
 {
     char buf[64];
     memset(rgb, 255, (size_t)a->w * (size_t)a->h * 3);
@@ -178,7 +178,8 @@ int cli_plot_animate(FILE *f, const cli_anim *a)
     span x, y;
     cli_apng *png;
     unsigned char *rgb = malloc((size_t)a->w * (size_t)a->h * 3);
-    PLFLT *px = malloc(((size_t)a->n + 1) * sizeof *px), *py = malloc(((size_t)a->n + 1) * sizeof *py);
+    PLFLT *px = malloc(((size_t)a->n + 1) * sizeof *px),
+          *py = malloc(((size_t)a->n + 1) * sizeof *py);
     int rc = 0;
     if (!rgb || !px || !py) {
         free(rgb);

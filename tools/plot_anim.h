@@ -10,18 +10,18 @@
 #include <stdio.h>
 
 typedef struct cli_anim {
-    const double *v;        /* the CSV's rows, row-major, ncol values each; column 0 is time */
+    const double *v; /* the CSV's rows, row-major, ncol values each; column 0 is time */
     size_t ncol;
-    const size_t *rows;     /* the row shown in each frame, frames of them */
+    const size_t *rows; /* the row shown in each frame, frames of them */
     int frames;
     const int *cols;        /* the columns of the signal's elements 1..n */
     const double *stations; /* the n station coordinates */
     int n;
-    double scale;           /* displacements are drawn multiplied by it */
-    int w, h;               /* image size */
-    const char *title;      /* above the chart; NULL or "" for none */
-    const char *signal;     /* the signal's name, for the vertical axis */
-    const char *unit;       /* its unit, NULL for none */
+    double scale;       /* displacements are drawn multiplied by it */
+    int w, h;           /* image size */
+    const char *title;  /* above the chart; NULL or "" for none */
+    const char *signal; /* the signal's name, for the vertical axis */
+    const char *unit;   /* its unit, NULL for none */
 } cli_anim;
 
 /* Draw the frames and write them to f (borrowed) as an APNG at 25 frames per second. All

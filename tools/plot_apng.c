@@ -78,8 +78,7 @@ struct cli_apng {
     unsigned char *raw; /* one frame's scanlines */
 };
 
-cli_apng *cli_apng_begin(FILE *f, int w, int h, int frames, unsigned delay_num,
-                         unsigned delay_den)
+cli_apng *cli_apng_begin(FILE *f, int w, int h, int frames, unsigned delay_num, unsigned delay_den)
 {
     unsigned char ihdr[13], actl[8];
     cli_apng *a = calloc(1, sizeof *a);

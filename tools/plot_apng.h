@@ -15,8 +15,7 @@ typedef struct cli_apng cli_apng;
 
 /* Write the signature, IHDR and acTL of a w x h animation of frames frames to f (borrowed, not
  * closed). Returns the writer, or NULL when out of memory or a write failed (errno says why). */
-cli_apng *cli_apng_begin(FILE *f, int w, int h, int frames, unsigned delay_num,
-                         unsigned delay_den);
+cli_apng *cli_apng_begin(FILE *f, int w, int h, int frames, unsigned delay_num, unsigned delay_den);
 /* Append the next frame: rgb holds h rows of w RGB triples, the top row first. Returns 0, or
  * -1 (errno says why; EINVAL when all the frames announced were already written). */
 int cli_apng_frame(cli_apng *a, const unsigned char *rgb);

@@ -19,13 +19,19 @@ enum { COL_BG = 0, COL_FG = 1, COL_GRID = 2, COL_CURVE = 3, N_PALETTE = 10 };
 
 /* Tableau 10, the matplotlib default cycle: distinct on white and for most colour vision. */
 static const unsigned char palette[N_PALETTE][3] = {
-    {31, 119, 180}, {255, 127, 14}, {44, 160, 44},  {214, 39, 40},  {148, 103, 189},
+    {31, 119, 180}, {255, 127, 14},  {44, 160, 44},   {214, 39, 40},  {148, 103, 189},
     {140, 86, 75},  {227, 119, 194}, {127, 127, 127}, {188, 189, 34}, {23, 190, 207}};
 
 /* Margins in pixels: room for the y tick labels and the axis name on the left, the legend on
  * the right, the title on top and the x tick labels and name at the bottom. */
-enum { LEFT_PX = 92, LEGEND_PX = 150, TOP_PX = 34, TOP_NOTITLE_PX = 14, BOTTOM_PX = 56,
-       GAP_PX = 16 };
+enum {
+    LEFT_PX = 92,
+    LEGEND_PX = 150,
+    TOP_PX = 34,
+    TOP_NOTITLE_PX = 14,
+    BOTTOM_PX = 56,
+    GAP_PX = 16
+};
 /* Text height as a fraction of PLplot's default (about 13 px on an 800 px wide PNG). */
 #define TEXT_SCALE 0.72
 /* The height of one legend line at that size, in pixels. */
@@ -235,10 +241,10 @@ static void draw_legend(const cli_chart *c, const cli_panel *p, double panel_px)
     /* Placed from the panel's top-left corner and moved past its right edge (x is a fraction
      * of the panel's width). */
     plschr(0, TEXT_SCALE);
-    pllegend(&lw, &lh, PL_LEGEND_BACKGROUND, PL_POSITION_LEFT | PL_POSITION_TOP |
-             PL_POSITION_INSIDE | PL_POSITION_VIEWPORT, 1.005, 0, 0.045, COL_BG, COL_FG, 1, 0, 0,
-             n, opt, 0.5, 0.8, 1.7, 0, colours, ptrs, NULL, NULL, NULL, NULL, colours, styles,
-             widths, colours, sym_scales, sym_numbers, symbols);
+    pllegend(&lw, &lh, PL_LEGEND_BACKGROUND,
+             PL_POSITION_LEFT | PL_POSITION_TOP | PL_POSITION_INSIDE | PL_POSITION_VIEWPORT, 1.005,
+             0, 0.045, COL_BG, COL_FG, 1, 0, 0, n, opt, 0.5, 0.8, 1.7, 0, colours, ptrs, NULL, NULL,
+             NULL, NULL, colours, styles, widths, colours, sym_scales, sym_numbers, symbols);
 }
 
 /* The panel's frame, grid and tick labels; numbers on the x axis only at the bottom. */
@@ -338,8 +344,10 @@ static void count_left_out(const cli_chart *c, int n_curves)
             out += (c->logx && isfinite(x) && x <= 0) || (c->logy && isfinite(y) && y <= 0);
         }
         if (out) {
-            fprintf(stderr, "limber %s: %zu values of %s are not > 0 and are left out of the log "
-                            "axis\n", chart_cmd, out, cu->label);
+            fprintf(stderr,
+                    "limber %s: %zu values of %s are not > 0 and are left out of the log "
+                    "axis\n",
+                    chart_cmd, out, cu->label);
         }
     }
 }

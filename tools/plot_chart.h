@@ -12,19 +12,19 @@
 
 /* One curve: n points (x[i * stride], y[i * stride]); a non-finite x or y leaves a gap. */
 typedef struct cli_curve {
-    const char *label;      /* in the panel's legend */
+    const char *label; /* in the panel's legend */
     const double *x, *y;
     size_t n, stride;
-    int stairs;             /* hold each value until the next sample (a discrete signal) */
-    int points;             /* a marker at each point, no line (a pole map) */
-    int has_rgb;            /* drawn in rgb (0xRRGGBB) instead of the palette's colour */
+    int stairs;  /* hold each value until the next sample (a discrete signal) */
+    int points;  /* a marker at each point, no line (a pole map) */
+    int has_rgb; /* drawn in rgb (0xRRGGBB) instead of the palette's colour */
     unsigned rgb;
 } cli_curve;
 
 typedef struct cli_panel {
-    const char *ylabel;     /* "theta (rad)"; NULL: none */
-    int first, n;           /* its curves: curves[first .. first + n) */
-    double ylo, yhi;        /* the y range; ylo >= yhi: from the data, with 5% margins */
+    const char *ylabel; /* "theta (rad)"; NULL: none */
+    int first, n;       /* its curves: curves[first .. first + n) */
+    double ylo, yhi;    /* the y range; ylo >= yhi: from the data, with 5% margins */
 } cli_panel;
 
 /* A text in a panel at (x, y) in data units (a label next to a marked point): its left end
@@ -37,12 +37,12 @@ typedef struct cli_note {
 } cli_note;
 
 typedef struct cli_chart {
-    const char *path;       /* the file; its extension (.png, .svg, .pdf) chooses the format */
-    int w, h;               /* pixels (points for SVG and PDF) */
-    const char *title;      /* above the top panel; NULL or "" for none */
-    const char *xlabel;     /* under the bottom panel: "time (s)" */
-    double xlo, xhi;        /* xlo >= xhi: from the data, without margins */
-    int logx, logy;         /* logarithmic axes (values <= 0 are left out, and counted) */
+    const char *path;   /* the file; its extension (.png, .svg, .pdf) chooses the format */
+    int w, h;           /* pixels (points for SVG and PDF) */
+    const char *title;  /* above the top panel; NULL or "" for none */
+    const char *xlabel; /* under the bottom panel: "time (s)" */
+    double xlo, xhi;    /* xlo >= xhi: from the data, without margins */
+    int logx, logy;     /* logarithmic axes (values <= 0 are left out, and counted) */
     const cli_curve *curves;
     const cli_panel *panels;
     int n_panels;

@@ -113,7 +113,6 @@ static unsigned time_colour(double f)
     return r << 16 | g << 8 | b;
 }
 
-
 /* What is drawn over the table: extra curves (reference lines, margin segments, in the
  * panel of index panel) and texts. */
 enum { MAX_MARKS = 48 };
@@ -214,7 +213,7 @@ static void bode_marks(const lti_table *t, const cli_plot_lti_src *src, int nich
     }
     if (!nichols) {
         mark(M, 0, wlo, 0, whi, 0, RGB_REF, "0 dB");
-        for (int k = (int)ceil((plo + 180) / 360); -180 + 360.0 * k <= phi; k++) {
+        for (int k = (int)ceil((plo + 180) / 360); - 180 + 360.0 * k <= phi; k++) {
             char ref[32];
             snprintf(ref, sizeof ref, "%g deg", -180 + 360.0 * k);
             mark(M, 1, wlo, -180 + 360.0 * k, whi, -180 + 360.0 * k, RGB_REF, ref);
@@ -310,7 +309,7 @@ static int draw(const char *command, const lti_table *t, const char *out, const 
 {
     int nc = t->ncol - 1, n_curves = 0, n_panels = 1, rc;
     cli_curve *cu = calloc((size_t)(nc > 0 ? nc : 1) + t->nrow + MAX_MARKS, sizeof *cu);
-    char (*labels)[64] = calloc((size_t)t->nrow + 1, sizeof *labels);
+    char(*labels)[64] = calloc((size_t)t->nrow + 1, sizeof *labels);
     marks *M = calloc(1, sizeof *M);
     cli_panel panels[2];
     cli_chart c;
@@ -332,24 +331,26 @@ static int draw(const char *command, const lti_table *t, const char *out, const 
         int first_phase;
         bode_marks(t, src, 0, M);
         for (int k = 0; 2 * k + 2 < t->ncol; k++) {
-            cu[n_curves++] = (cli_curve){t->names[1 + 2 * k], t->v, t->v + 1 + 2 * k, t->nrow,
-                                         stride, 0, 0, 1, table_colour(k)};
+            cu[n_curves++] =
+                (cli_curve){t->names[1 + 2 * k], t->v, t->v + 1 + 2 * k, t->nrow, stride, 0, 0, 1,
+                            table_colour(k)};
         }
         for (int k = 0; k < M->n; k++) {
             if (M->panel[k] == 0) {
-                cu[n_curves++] = (cli_curve){M->label[k], &M->xy[k][0], &M->xy[k][1], 2, 2, 0,
-                                             0, 1, M->rgb[k]};
+                cu[n_curves++] =
+                    (cli_curve){M->label[k], &M->xy[k][0], &M->xy[k][1], 2, 2, 0, 0, 1, M->rgb[k]};
             }
         }
         first_phase = n_curves;
         for (int k = 0; 2 * k + 2 < t->ncol; k++) {
-            cu[n_curves++] = (cli_curve){t->names[2 + 2 * k], t->v, t->v + 2 + 2 * k, t->nrow,
-                                         stride, 0, 0, 1, table_colour(nc / 2 + k)};
+            cu[n_curves++] = (cli_curve){
+                t->names[2 + 2 * k],     t->v, t->v + 2 + 2 * k, t->nrow, stride, 0, 0, 1,
+                table_colour(nc / 2 + k)};
         }
         for (int k = 0; k < M->n; k++) {
             if (M->panel[k] == 1) {
-                cu[n_curves++] = (cli_curve){M->label[k], &M->xy[k][0], &M->xy[k][1], 2, 2, 0,
-                                             0, 1, M->rgb[k]};
+                cu[n_curves++] =
+                    (cli_curve){M->label[k], &M->xy[k][0], &M->xy[k][1], 2, 2, 0, 0, 1, M->rgb[k]};
             }
         }
         n_panels = 2;
@@ -361,12 +362,13 @@ static int draw(const char *command, const lti_table *t, const char *out, const 
     } else if (strcmp(command, "nichols") == 0) {
         bode_marks(t, src, 1, M);
         for (int k = 0; 2 * k + 2 < t->ncol; k++) {
-            cu[n_curves++] = (cli_curve){t->names[1 + 2 * k], t->v + 2 + 2 * k, t->v + 1 + 2 * k,
-                                         t->nrow, stride, 0, 0, 1, table_colour(k)};
+            cu[n_curves++] = (cli_curve){
+                t->names[1 + 2 * k], t->v + 2 + 2 * k, t->v + 1 + 2 * k, t->nrow, stride, 0, 0, 1,
+                table_colour(k)};
         }
         for (int k = 0; k < M->n; k++) {
-            cu[n_curves++] = (cli_curve){M->label[k], &M->xy[k][0], &M->xy[k][1], 2, 2, 0, 0, 1,
-                                         M->rgb[k]};
+            cu[n_curves++] =
+                (cli_curve){M->label[k], &M->xy[k][0], &M->xy[k][1], 2, 2, 0, 0, 1, M->rgb[k]};
         }
         panels[0] = (cli_panel){"magnitude (dB)", 0, n_curves, 0, 0};
         c.xlabel = "phase (deg)";
@@ -377,7 +379,14 @@ static int draw(const char *command, const lti_table *t, const char *out, const 
         for (size_t r = 0; r < t->nrow; r++) {
             const double *row = t->v + r * stride;
             snprintf(labels[r], sizeof labels[r], "t = %.6g s", row[0]);
-            cu[r] = (cli_curve){labels[r], row + 1, row + 2, (size_t)nc / 2, 2, 0, 1, 1,
+            cu[r] = (cli_curve){labels[r],
+                                row + 1,
+                                row + 2,
+                                (size_t)nc / 2,
+                                2,
+                                0,
+                                1,
+                                1,
                                 time_colour(t->nrow > 1 ? (double)r / (double)(t->nrow - 1) : 0)};
         }
         n_curves = (int)t->nrow;
@@ -389,8 +398,7 @@ static int draw(const char *command, const lti_table *t, const char *out, const 
             cu[k] = (cli_curve){t->names[1 + k], t->v, t->v + 1 + k, t->nrow, stride, 0, 0, 0, 0};
         }
         n_curves = nc;
-        panels[0] = (cli_panel){strcmp(command, "step") == 0 ? "step response"
-                                                              : "impulse response",
+        panels[0] = (cli_panel){strcmp(command, "step") == 0 ? "step response" : "impulse response",
                                 0, n_curves, 0, 0};
         c.xlabel = "time (s)";
         c.h = 500;
@@ -413,8 +421,10 @@ static int draw(const char *command, const lti_table *t, const char *out, const 
 int cli_plot_lti_ok(const char *out)
 {
     if (!cli_chart_device(out)) {
-        fprintf(stderr, "limber lti: cannot tell the format of '%s': name it .png, .svg or "
-                        ".pdf\n", out);
+        fprintf(stderr,
+                "limber lti: cannot tell the format of '%s': name it .png, .svg or "
+                ".pdf\n",
+                out);
         return 0;
     }
     return 1;

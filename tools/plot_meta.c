@@ -46,7 +46,8 @@ static int read_logs(lb_context *ctx, const lb_model *model, cli_plot_meta *m)
         cli_plot_log *l = &m->logs[m->n_logs++];
         const cJSON *name = cJSON_GetObjectItemCaseSensitive(e, "name");
         l->signal = dup_or_null(cJSON_GetObjectItemCaseSensitive(e, "signal"));
-        l->name = name ? dup_or_null(name) : dup_or_null(cJSON_GetObjectItemCaseSensitive(e, "signal"));
+        l->name =
+            name ? dup_or_null(name) : dup_or_null(cJSON_GetObjectItemCaseSensitive(e, "signal"));
         l->unit = dup_or_null(cJSON_GetObjectItemCaseSensitive(e, "unit"));
     }
     cJSON_Delete(root);

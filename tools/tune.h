@@ -35,7 +35,7 @@ enum { TUNE_PM = 0, TUNE_GM = 1, TUNE_LOW = 2, TUNE_N_REQ = 3 };
 
 typedef struct tune_problem {
     lb_context *ctx;
-    lb_model *model;     /* the parameters are set on it, evaluation after evaluation */
+    lb_model *model; /* the parameters are set on it, evaluation after evaluation */
     int n_par;
     char **names;        /* the tuned top-level parameters */
     lb_lin_options lo;   /* the instants, the loop, the simulation settings */
@@ -55,10 +55,10 @@ typedef struct tune_instant {
 typedef struct tune_result {
     int n;
     tune_instant *inst;
-    double worst;      /* the smallest slack of a given requirement over the instants */
+    double worst;         /* the smallest slack of a given requirement over the instants */
     int worst_k, worst_r; /* where: instant and requirement (TUNE_PM, ...) */
-    int n_failed;      /* instants where a requirement fails */
-    int failed;        /* the run or the linearization failed: diag says why */
+    int n_failed;         /* instants where a requirement fails */
+    int failed;           /* the run or the linearization failed: diag says why */
     lb_diag diag;
 } tune_result;
 

@@ -47,8 +47,8 @@ static void slacks(const tune_req *q, tune_instant *in)
             in->slack[r] = TUNE_SLACK_CAP;
             continue;
         }
-        in->slack[r] = stable ? capped(s[r])
-                              : -1.0 - atan(fmax(mg->max_re - q->drift_max, 0.0)) / asin(1.0);
+        in->slack[r] =
+            stable ? capped(s[r]) : -1.0 - atan(fmax(mg->max_re - q->drift_max, 0.0)) / asin(1.0);
         if (failed[r] && used + 8 < sizeof in->fail) {
             used += (size_t)snprintf(in->fail + used, sizeof in->fail - used, "%s%s",
                                      used > 0 ? ";" : "", tune_req_name(r));
@@ -128,15 +128,16 @@ int tune_evaluate(tune_problem *P, const double *p, tune_result *r)
         lb_lti *m = set->models[k];
         tune_instant *in = &r->inst[k];
         if (m->m != 1 || m->p != 1) {
-            fprintf(stderr, "limber tune: --loop %s is a signal of width %d: tune needs a scalar "
-                            "loop\n", P->lo.inputs[0], m->m);
+            fprintf(stderr,
+                    "limber tune: --loop %s is a signal of width %d: tune needs a scalar "
+                    "loop\n",
+                    P->lo.inputs[0], m->m);
             lb_lti_set_destroy(set);
             lb_system_destroy(sys);
             return -1;
         }
         negate_loop(m);
-        if (lb_lti_allmargins_compute(m, 0, 0, P->w_min, P->w_max, &in->mg, &r->diag) !=
-            LB_OK) {
+        if (lb_lti_allmargins_compute(m, 0, 0, P->w_min, P->w_max, &in->mg, &r->diag) != LB_OK) {
             lb_lti_allmargins_free(&in->mg);
             if (r->diag.status == LB_ERR_NOMEM) {
                 cli_print_diag(&r->diag);
@@ -210,13 +211,18 @@ void tune_table_print(FILE *f, const tune_result *r)
         const lb_lti_allmargins *mg = &in->mg;
         /* gm: the gain margin closest to 1 in log terms, either side (lti margins' column). */
         int low = !isnan(mg->w_gm_low) && !(fabs(mg->gm_low_db) >= fabs(mg->gm_up_db));
-        double row[13] = {in->t,         low ? mg->gm_low : mg->gm_up,
+        double row[13] = {in->t,
+                          low ? mg->gm_low : mg->gm_up,
                           low ? mg->gm_low_db : mg->gm_up_db,
                           low ? mg->w_gm_low : mg->w_gm_up,
-                          mg->pm_deg,    mg->w_pm,
-                          mg->gm_low_db, mg->w_gm_low,
-                          mg->gm_up_db,  mg->w_gm_up,
-                          mg->delay_margin, mg->w_dm,
+                          mg->pm_deg,
+                          mg->w_pm,
+                          mg->gm_low_db,
+                          mg->w_gm_low,
+                          mg->gm_up_db,
+                          mg->w_gm_up,
+                          mg->delay_margin,
+                          mg->w_dm,
                           mg->max_re};
         for (int i = 0; i < 13; i++) {
             fputs(i > 0 ? "," : "", f);

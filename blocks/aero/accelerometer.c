@@ -118,8 +118,10 @@ static const lb_param_decl accelerometer_params[] = {
 };
 
 static const char *const accelerometer_example_params[] = {
-    "x_sensor", "2",
-    "x_cg", "5",
+    "x_sensor",
+    "2",
+    "x_cg",
+    "5",
 };
 
 static const lb_ext_example accelerometer_example = {sizeof(lb_ext_example),

@@ -122,8 +122,8 @@ static lb_status actuator_setup(lb_setup *s)
         return lb_block_fail(s->host, "parameter 'order' must be 1 or 2, got %d", order);
     }
     if ((order == 1 && check_positive(s, P_TAU, 0) != LB_OK) ||
-        (order == 2 && (check_positive(s, P_WN, 0) != LB_OK ||
-                        check_positive(s, P_ZETA, 1) != LB_OK)) ||
+        (order == 2 &&
+         (check_positive(s, P_WN, 0) != LB_OK || check_positive(s, P_ZETA, 1) != LB_OK)) ||
         check_positive(s, P_DEADBAND, 1) != LB_OK || check_positive(s, P_BACKLASH, 1) != LB_OK ||
         lb_setup_check_limits(s, P_LOWER, P_UPPER, 1, 1) != LB_OK) {
         return LB_ERROR;
@@ -232,8 +232,9 @@ static const lb_port_decl actuator_out[] = {
                    "the value for a held command)."},
 };
 static const lb_param_decl actuator_params[] = {
-    {"order", LB_PARAM_REAL, "2", "1: first-order lag tau delta' = c - delta; 2: second order "
-                                  "delta'' = wn^2 (c - delta) - 2 zeta wn delta'."},
+    {"order", LB_PARAM_REAL, "2",
+     "1: first-order lag tau delta' = c - delta; 2: second order "
+     "delta'' = wn^2 (c - delta) - 2 zeta wn delta'."},
     {"tau", LB_PARAM_REAL, "0.05", "Time constant of the first-order model, s."},
     {"wn", LB_PARAM_REAL, "50", "Natural frequency of the second-order model, rad/s."},
     {"zeta", LB_PARAM_REAL, "0.7", "Damping ratio of the second-order model."},

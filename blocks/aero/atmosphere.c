@@ -15,13 +15,13 @@
 enum { P_ALTITUDE = 0 };
 
 /* Defining constants of the 1976 standard (Table 2 and section 1.2). */
-#define G0 9.80665          /* m/s^2, sea-level gravity, also the geopotential unit */
-#define RSTAR 8.31432       /* J/(mol K), the standard's gas constant (not CODATA) */
-#define M0 28.9644e-3       /* kg/mol, sea-level mean molecular weight */
-#define R_EARTH 6356766.0   /* m, the effective Earth radius r0 for geopotential */
-#define GAMMA 1.4           /* ratio of specific heats */
-#define P_SEA 101325.0      /* Pa */
-#define T_SEA 288.15        /* K */
+#define G0 9.80665        /* m/s^2, sea-level gravity, also the geopotential unit */
+#define RSTAR 8.31432     /* J/(mol K), the standard's gas constant (not CODATA) */
+#define M0 28.9644e-3     /* kg/mol, sea-level mean molecular weight */
+#define R_EARTH 6356766.0 /* m, the effective Earth radius r0 for geopotential */
+#define GAMMA 1.4         /* ratio of specific heats */
+#define P_SEA 101325.0    /* Pa */
+#define T_SEA 288.15      /* K */
 #define N_LAYERS 7
 
 /* Layer bases in geopotential metres and lapse rates in K per geopotential metre (Table 4). */
@@ -35,9 +35,9 @@ static const double mratio[13] = {1.000000, 0.999996, 0.999989, 0.999971, 0.9999
                                   0.999694, 0.999641, 0.999579};
 
 typedef struct atmo_work {
-    int geopotential;          /* 1 when the input is geopotential altitude */
-    double Tb[N_LAYERS + 1];   /* molecular-scale temperature at each base, K */
-    double Pb[N_LAYERS + 1];   /* pressure at each base, Pa */
+    int geopotential;        /* 1 when the input is geopotential altitude */
+    double Tb[N_LAYERS + 1]; /* molecular-scale temperature at each base, K */
+    double Pb[N_LAYERS + 1]; /* pressure at each base, Pa */
 } atmo_work;
 
 static const double hydro = G0 * M0 / RSTAR; /* g0 M0 / R*, K/m */

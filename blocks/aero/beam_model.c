@@ -24,8 +24,8 @@ void lb__aero_beam_lump(int n, const double *s, const double *mu, double *m)
 }
 
 /* 5-point Gauss–Legendre on [-1, 1]: exact for polynomials up to degree 9. */
-static const double gl_x[5] = {-0.9061798459386640, -0.5384693101056831, 0.0,
-                               0.5384693101056831, 0.9061798459386640};
+static const double gl_x[5] = {-0.9061798459386640, -0.5384693101056831, 0.0, 0.5384693101056831,
+                               0.9061798459386640};
 static const double gl_w[5] = {0.2369268850561891, 0.4786286704993665, 0.5688888888888889,
                                0.4786286704993665, 0.2369268850561891};
 
@@ -196,8 +196,7 @@ static lb_status spline_moments(const lb_host *host, int n, const double *s, con
 }
 
 lb_status lb__aero_beam_spline(const lb_host *host, int n, const double *s, const double *y,
-                               int clamped, int n_x, const double *x, double *value,
-                               double *slope)
+                               int clamped, int n_x, const double *x, double *value, double *slope)
 {
     double *M = lb_host_alloc(host, (size_t)n * sizeof *M);
     if (!M || spline_moments(host, n, s, y, clamped, M) != LB_OK) {

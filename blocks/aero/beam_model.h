@@ -50,8 +50,7 @@ lb_status lb__aero_beam_modes(const lb_host *host, int n, const double *m, const
  * points x (held to the end value/slope of the end cubic outside [s_0, s_{n-1}]: extrapolated by
  * the end cubic). Either output may be NULL. Returns LB_ERR_NOMEM or LB_OK. */
 lb_status lb__aero_beam_spline(const lb_host *host, int n, const double *s, const double *y,
-                               int clamped, int n_x, const double *x, double *value,
-                               double *slope);
+                               int clamped, int n_x, const double *x, double *value, double *slope);
 
 /* Linear shape functions distributing a point load at station x onto the two stations around it:
  * returns k with weights (1 - frac) on k and frac on k + 1 (frac 0 at or beyond an end, or on a

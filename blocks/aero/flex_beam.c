@@ -134,8 +134,8 @@ static lb_status check_stiffness(const lb_setup *s, int N)
     }
     for (int i = 0; i < N; i++) {
         for (int j = 0; j < N; j++) {
-            if (!isfinite(c->v[i * N + j]) || fabs(c->v[i * N + j] - c->v[j * N + i]) >
-                                                   1e-9 * (fabs(c->v[i * N + j]) + 1e-300)) {
+            if (!isfinite(c->v[i * N + j]) ||
+                fabs(c->v[i * N + j] - c->v[j * N + i]) > 1e-9 * (fabs(c->v[i * N + j]) + 1e-300)) {
                 return lb_block_fail(s->host,
                                      "parameter 'compliance' must be finite and symmetric");
             }
@@ -287,8 +287,8 @@ static void set_damping(const lb_block *b, flex_arrays *a, int n)
     for (int k = 0; k < n; k++) {
         /* Xi = c K gives phi^T Xi phi = c omega^2, i.e. zeta_n = c omega_n / 2. */
         double zeta = numel(z) > 0 ? lb_param_bcast(z, k) : 0.0;
-        double two_zw = numel(c) > 0 ? c->v[0] * a->omega[k] * a->omega[k]
-                                     : 2.0 * zeta * a->omega[k];
+        double two_zw =
+            numel(c) > 0 ? c->v[0] * a->omega[k] * a->omega[k] : 2.0 * zeta * a->omega[k];
         a->two_zw[k] = two_zw;
         a->w2[k] = a->omega[k] * a->omega[k];
     }
@@ -515,13 +515,20 @@ static const lb_param_decl flex_params[] = {
 };
 
 static const char *const flex_example_params[] = {
-    "stations", "[0 1 2 3 4]",
-    "mass_per_length", "[1 1 2 1 1]",
-    "EI", "[2 2 1 2 2]",
-    "modal_damping", "0.02",
-    "load_stations", "[2.5]",
-    "sensor_stations", "[1.5 3]",
-    "eta0", "[0.1 0.2 0]",
+    "stations",
+    "[0 1 2 3 4]",
+    "mass_per_length",
+    "[1 1 2 1 1]",
+    "EI",
+    "[2 2 1 2 2]",
+    "modal_damping",
+    "0.02",
+    "load_stations",
+    "[2.5]",
+    "sensor_stations",
+    "[1.5 3]",
+    "eta0",
+    "[0.1 0.2 0]",
 };
 
 static const lb_ext_example flex_example = {sizeof(lb_ext_example), flex_example_params, 7};

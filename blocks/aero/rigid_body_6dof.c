@@ -142,8 +142,8 @@ void lb__aero_rb6_eval(const lb_block *b, int ic_base, const lb__aero_rb6_mass *
     mat3_vec(mp->I, W, Iw);
     cross(W, Iw, gyro);
     for (int i = 0; i < 3; i++) {
-        v_dot[i] = F[i] / m - wxv[i];  /* eq. (1) */
-        rhs[i] = M[i] - gyro[i];       /* eq. (2) */
+        v_dot[i] = F[i] / m - wxv[i]; /* eq. (1) */
+        rhs[i] = M[i] - gyro[i];      /* eq. (2) */
     }
     if (mp->F_add) {
         /* Kept apart from eq. (1) so that the constant-mass type's arithmetic is unchanged. */
@@ -282,11 +282,8 @@ static const lb_param_decl rb6_params[] = {
 };
 
 static const char *const rb6_example_params[] = {
-    "mass", "2",
-    "inertia", "[1 0 0; 0 2 0; 0 0 3]",
-    "V0", "[10 1 2]",
-    "omega0", "[0.1 1 0.2]",
-    "euler0", "[0.1 0.2 0.3]",
+    "mass",   "2",           "inertia", "[1 0 0; 0 2 0; 0 0 3]", "V0", "[10 1 2]",
+    "omega0", "[0.1 1 0.2]", "euler0",  "[0.1 0.2 0.3]",
 };
 
 static const lb_ext_example rb6_example = {sizeof(lb_ext_example), rb6_example_params, 5};

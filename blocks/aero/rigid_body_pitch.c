@@ -150,11 +150,7 @@ static const lb_param_decl pitch_params[] = {
 };
 
 static const char *const pitch_example_params[] = {
-    "mass", "10",
-    "Iyy", "20",
-    "u0", "50",
-    "w0", "2",
-    "q0", "0.1",
+    "mass", "10", "Iyy", "20", "u0", "50", "w0", "2", "q0", "0.1",
 };
 
 static const lb_ext_example pitch_example = {sizeof(lb_ext_example), pitch_example_params, 5};

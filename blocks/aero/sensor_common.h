@@ -31,23 +31,26 @@ enum { LB__AERO_SENSOR_MAX_AXES = 3 };
 /* The common parameter declarations, in enum order (put them at the descriptor's base index). */
 #define LB__AERO_SENSOR_PARAMS                                                                     \
     {"bandwidth", LB_PARAM_REAL, "0",                                                              \
-     "Sensor bandwidth omega_s (rad/s); 0 = ideal (no dynamics)."},                               \
+     "Sensor bandwidth omega_s (rad/s); 0 = ideal (no dynamics)."},                                \
         {"damping", LB_PARAM_REAL, "0",                                                            \
-         "0: first-order lag omega_s / (s + omega_s); > 0: second order with this damping ratio."}, \
+         "0: first-order lag omega_s / (s + omega_s); > 0: second order with this damping "        \
+         "ratio."},                                                                                \
         {"bias", LB_PARAM_REAL, "0",                                                               \
-         "Constant bias added to the reading (output units); a 3-axis sensor takes one value "   \
+         "Constant bias added to the reading (output units); a 3-axis sensor takes one value "     \
          "or one per axis."},                                                                      \
         {"scale_factor", LB_PARAM_REAL, "1",                                                       \
-         "Scale factor multiplying the filtered measurand; a 3-axis sensor takes one value or "  \
+         "Scale factor multiplying the filtered measurand; a 3-axis sensor takes one value or "    \
          "one per axis."},                                                                         \
         {"noise_density", LB_PARAM_REAL, "0",                                                      \
          "White-noise density sigma_d (output units x sqrt(s)); each held sample has standard "    \
-         "deviation sigma_d / sqrt(noise_sample_time). 0 = off."},                                \
+         "deviation sigma_d / sqrt(noise_sample_time). 0 = off."},                                 \
         {"noise_sample_time", LB_PARAM_REAL, "0.001",                                              \
          "Hold period of the band-limited noise (s), > 0."},                                       \
         {"quantization", LB_PARAM_REAL, "0", "Quantization step of the reading; 0 = off."},        \
-        {"channel", LB_PARAM_REAL, "1",                                                            \
-         "Which element (1-based) of the elastic input(s) is this sensor's station."}
+    {                                                                                              \
+        "channel", LB_PARAM_REAL, "1",                                                             \
+            "Which element (1-based) of the elastic input(s) is this sensor's station."            \
+    }
 
 /* Check the common parameters (at base), fix every input to width 1 except elastic_input (any
  * width >= channel), the output to width 1, the states (0, 1 or 2) and the feedthrough (none

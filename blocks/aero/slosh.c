@@ -121,8 +121,9 @@ static const lb_port_decl slosh_out[] = {
 };
 static const lb_param_decl slosh_params[] = {
     {"tank", LB_PARAM_STRING, "cylinder", "\"cylinder\" (upright, flat bottom) or \"sphere\"."},
-    {"model", LB_PARAM_STRING, "pendulum", "\"pendulum\" (angle states) or \"spring\" "
-                                           "(displacement states)."},
+    {"model", LB_PARAM_STRING, "pendulum",
+     "\"pendulum\" (angle states) or \"spring\" "
+     "(displacement states)."},
     {"R", LB_PARAM_REAL, NULL, "Tank radius, m."},
     {"x_tank", LB_PARAM_REAL, NULL, "Station of the tank bottom (its aft end), m from the nose."},
     {"x_cg", LB_PARAM_REAL, NULL, "Station of the CG the moment is taken about, m."},

@@ -26,8 +26,8 @@ int lb__ctl_choice(const lb_setup *s, int index, const char *const *choices, int
             len += w > 0 ? (size_t)w : 0;
         }
     }
-    lb__core_fail(s->host, "parameter '%s' must be %s, got \"%s\"",
-                  s->type->params[index].name, list, v != NULL ? v : "");
+    lb__core_fail(s->host, "parameter '%s' must be %s, got \"%s\"", s->type->params[index].name,
+                  list, v != NULL ? v : "");
     return -1;
 }
 
@@ -128,8 +128,8 @@ static int parse_row(const char *line, double *out, int cap, int *bad)
     }
 }
 
-lb_status lb__ctl_read_csv(const lb_host *host, const char *name, int *rows, int *cols,
-                           double *out, int cap_rows)
+lb_status lb__ctl_read_csv(const lb_host *host, const char *name, int *rows, int *cols, double *out,
+                           int cap_rows)
 {
     enum { MAX_COLS = 64 };
     char path[4096], line[4096];
@@ -184,8 +184,10 @@ lb_status lb__ctl_read_csv(const lb_host *host, const char *name, int *rows, int
             break;
         }
         if (n > MAX_COLS || n < 2) {
-            rc = lb_block_fail(host, "%s:%d: %d fields; a schedule row has a breakpoint and 1 to "
-                               "%d values", full, lineno, n, MAX_COLS - 1);
+            rc = lb_block_fail(host,
+                               "%s:%d: %d fields; a schedule row has a breakpoint and 1 to "
+                               "%d values",
+                               full, lineno, n, MAX_COLS - 1);
             break;
         }
         if (want == 0) {
@@ -197,8 +199,10 @@ lb_status lb__ctl_read_csv(const lb_host *host, const char *name, int *rows, int
             break;
         }
         if (row > 0 && !(v[0] > prev)) {
-            rc = lb_block_fail(host, "%s:%d: breakpoint %g does not follow %g (they must increase "
-                               "strictly)", full, lineno, v[0], prev);
+            rc = lb_block_fail(host,
+                               "%s:%d: breakpoint %g does not follow %g (they must increase "
+                               "strictly)",
+                               full, lineno, v[0], prev);
             break;
         }
         prev = v[0];

@@ -39,8 +39,8 @@ int lb__ctl_choice(const lb_setup *s, int index, const char *const *choices, int
  * as rows x (1 + cols) doubles: the breakpoint, then its values. Values between breakpoints are
  * interpolated linearly and held beyond the ends (clamped). */
 typedef struct lb__ctl_point {
-    int k;       /* the row at or below the variable */
-    double frac; /* in [0, 1): the weight of row k + 1 */
+    int k;        /* the row at or below the variable */
+    double frac;  /* in [0, 1): the weight of row k + 1 */
     double dfrac; /* d(frac)/d(variable): 1 / (x[k+1] - x[k]) strictly inside the table, else 0 */
 } lb__ctl_point;
 
@@ -57,7 +57,7 @@ double lb__ctl_value(const double *table, int cols, const lb__ctl_point *p, int 
  * file (lb_host.resolve_path). Only regular files up to LB_CTL_MAX_FILE bytes are read. With
  * out NULL only counts: *rows and *cols. Errors are logged through host and return LB_ERROR. */
 #define LB_CTL_MAX_FILE (4u << 20)
-lb_status lb__ctl_read_csv(const lb_host *host, const char *name, int *rows, int *cols,
-                           double *out, int cap_rows);
+lb_status lb__ctl_read_csv(const lb_host *host, const char *name, int *rows, int *cols, double *out,
+                           int cap_rows);
 
 #endif

@@ -20,7 +20,7 @@ static double method_a(const lb_param *p)
 {
     return strcmp(p[P_METHOD].str, "backward") == 0      ? 1.0
            : strcmp(p[P_METHOD].str, "trapezoidal") == 0 ? 0.5
-                                                          : 0.0;
+                                                         : 0.0;
 }
 
 static int has_reset(const lb_param *p)
@@ -32,7 +32,8 @@ static lb_status discrete_integrator_setup(lb_setup *s)
 {
     const lb_param *p = s->params, *x0 = &p[P_X0];
     int n0 = lb__core_numel(x0), width = n0 > 1 ? n0 : s->in_width[0], reset;
-    if (lb__ctl_choice(s, P_METHOD, methods, 3) < 0 || (reset = lb__ctl_choice(s, P_RESET, resets, 2)) < 0) {
+    if (lb__ctl_choice(s, P_METHOD, methods, 3) < 0 ||
+        (reset = lb__ctl_choice(s, P_RESET, resets, 2)) < 0) {
         return LB_ERROR;
     }
     if (n0 == 0) {
@@ -54,8 +55,10 @@ static lb_status discrete_integrator_setup(lb_setup *s)
         double v = lb__core_bcast(x0, i);
         if ((lb__core_numel(&p[P_LOWER]) > 0 && v < lb__core_bcast(&p[P_LOWER], i)) ||
             (lb__core_numel(&p[P_UPPER]) > 0 && v > lb__core_bcast(&p[P_UPPER], i))) {
-            return lb__core_fail(s->host, "parameter 'x0' (element %d = %g) must lie within "
-                                          "['lower', 'upper']", i + 1, v);
+            return lb__core_fail(s->host,
+                                 "parameter 'x0' (element %d = %g) must lie within "
+                                 "['lower', 'upper']",
+                                 i + 1, v);
         }
     }
     s->n_in = 1 + reset;
@@ -140,7 +143,8 @@ static lb_status discrete_integrator_update(lb_block *b)
     int reset = reset_now(b), w = b->out_width[0];
     for (int i = 0; i < w; i++) {
         double u = b->u[0][i];
-        double y = a > 0.0 ? clamp_i(p, i, state_i(b, i, reset) + a * kts * u) : state_i(b, i, reset);
+        double y =
+            a > 0.0 ? clamp_i(p, i, state_i(b, i, reset) + a * kts * u) : state_i(b, i, reset);
         b->z[i] = clamp_i(p, i, y + (1.0 - a) * kts * u);
     }
     if (has_reset(p)) {
@@ -150,8 +154,8 @@ static lb_status discrete_integrator_update(lb_block *b)
 }
 
 /* The output's derivatives in the inputs (no continuous states): a K Ts inside the limits. */
-static lb_status discrete_integrator_jacobian(lb_block *b, double *dfdx, double *dfdu,
-                                              double *dydx, double *dydu)
+static lb_status discrete_integrator_jacobian(lb_block *b, double *dfdx, double *dfdu, double *dydx,
+                                              double *dydu)
 {
     const lb_param *p = b->params;
     int w = b->out_width[0], m = w + (has_reset(p) ? 1 : 0), reset = reset_now(b);

@@ -2,15 +2,9 @@
 #include "blocks/control/control.h"
 
 static const lb_block_type *const control_types[] = {
-    &lb_block_PID,
-    &lb_block_ScheduledPID,
-    &lb_block_DiscreteIntegrator,
-    &lb_block_Derivative,
-    &lb_block_Notch,
-    &lb_block_Chirp,
-    &lb_block_Quantizer,
-    &lb_block_ScheduledGain,
-    &lb_block_ScheduledTransferFcn,
+    &lb_block_PID,        &lb_block_ScheduledPID,  &lb_block_DiscreteIntegrator,
+    &lb_block_Derivative, &lb_block_Notch,         &lb_block_Chirp,
+    &lb_block_Quantizer,  &lb_block_ScheduledGain, &lb_block_ScheduledTransferFcn,
     &lb_block_Lookup2D,
 };
 

@@ -21,15 +21,19 @@ static lb_status notch_setup(lb_setup *s)
         }
     }
     if (!(p[P_W].v[0] > 0.0)) {
-        return lb__core_fail(s->host, "parameter 'w' (the notch frequency, rad/s) must be "
-                                      "positive, got %g", p[P_W].v[0]);
+        return lb__core_fail(s->host,
+                             "parameter 'w' (the notch frequency, rad/s) must be "
+                             "positive, got %g",
+                             p[P_W].v[0]);
     }
     if (!(p[P_ZZ].v[0] >= 0.0)) {
         return lb__core_fail(s->host, "parameter 'zeta_z' must be >= 0, got %g", p[P_ZZ].v[0]);
     }
     if (!(p[P_ZP].v[0] > 0.0)) {
-        return lb__core_fail(s->host, "parameter 'zeta_p' must be positive (a stable filter), "
-                                      "got %g", p[P_ZP].v[0]);
+        return lb__core_fail(s->host,
+                             "parameter 'zeta_p' must be positive (a stable filter), "
+                             "got %g",
+                             p[P_ZP].v[0]);
     }
     if (s->final && s->in_width[0] != 1) {
         s->in_width[0] = 1;

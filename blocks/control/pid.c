@@ -28,10 +28,25 @@
 #include <string.h>
 
 enum {
-    P_P = 0, P_I, P_D, P_N, P_FORM, P_SAMPLE, P_METHOD, P_LOWER, P_UPPER, P_AW, P_KB, P_RESET,
-    P_TRACK, P_KT, P_XI0,
+    P_P = 0,
+    P_I,
+    P_D,
+    P_N,
+    P_FORM,
+    P_SAMPLE,
+    P_METHOD,
+    P_LOWER,
+    P_UPPER,
+    P_AW,
+    P_KB,
+    P_RESET,
+    P_TRACK,
+    P_KT,
+    P_XI0,
     N_PID_PARAMS,
-    P_BREAK = N_PID_PARAMS, P_SCHED, P_FILE,
+    P_BREAK = N_PID_PARAMS,
+    P_SCHED,
+    P_FILE,
     N_SPID_PARAMS
 };
 enum { AW_NONE = 0, AW_CLAMP, AW_BACK };
@@ -45,10 +60,10 @@ static const char *const scheds[] = {"time", "input"};
 
 typedef struct pid_work {
     int sched, on_input, ideal, discrete, aw, has_i, has_d, has_lim, reset, track;
-    int ix, iflt, ir;       /* state indices (x, or z when discrete); -1 when absent */
-    int in_s, in_r, in_tr;  /* input ports; -1 when absent (the error is input 0) */
-    int m_sat, m_reset;     /* mode indices, -1 */
-    int zc_sat, zc_reset;   /* first surface of each, -1 */
+    int ix, iflt, ir;      /* state indices (x, or z when discrete); -1 when absent */
+    int in_s, in_r, in_tr; /* input ports; -1 when absent (the error is input 0) */
+    int m_sat, m_reset;    /* mode indices, -1 */
+    int zc_sat, zc_reset;  /* first surface of each, -1 */
     int n_states, n_modes, n_zc, n_in, ft_e;
     double a, Ts, lower, upper, Kb, Kt, xi0;
     int rows;
@@ -160,10 +175,10 @@ static void layout(const lb_param *p, int sched, const double *t, int rows, pid_
     w->Ts = w->discrete ? p[P_SAMPLE].v[0] : 0.0;
     w->a = strcmp(p[P_METHOD].str, "backward") == 0      ? 1.0
            : strcmp(p[P_METHOD].str, "trapezoidal") == 0 ? 0.5
-                                                          : 0.0;
+                                                         : 0.0;
     w->aw = strcmp(p[P_AW].str, "clamping") == 0           ? AW_CLAMP
             : strcmp(p[P_AW].str, "back-calculation") == 0 ? AW_BACK
-                                                            : AW_NONE;
+                                                           : AW_NONE;
     w->reset = strcmp(p[P_RESET].str, "rising") == 0;
     w->track = p[P_TRACK].v[0] != 0.0;
     w->Kb = p[P_KB].v[0];
@@ -234,8 +249,10 @@ static lb_status check_params(lb_setup *s, int sched, int *rows, int *file_cols)
     }
     if (strcmp(p[P_AW].str, "none") != 0 && lb__core_numel(&p[P_LOWER]) == 0 &&
         lb__core_numel(&p[P_UPPER]) == 0) {
-        return lb__core_fail(s->host, "anti_windup=\"%s\" needs output limits ('lower' or "
-                                      "'upper')", p[P_AW].str);
+        return lb__core_fail(s->host,
+                             "anti_windup=\"%s\" needs output limits ('lower' or "
+                             "'upper')",
+                             p[P_AW].str);
     }
     if (p[P_TRACK].v[0] != 0.0 && p[P_TRACK].v[0] != 1.0) {
         return lb__core_fail(s->host, "parameter 'tracking' must be 0 or 1");
@@ -249,8 +266,9 @@ static lb_status check_params(lb_setup *s, int sched, int *rows, int *file_cols)
             return LB_ERROR;
         }
         if (*file_cols != COLS && *file_cols != COLS - 1) {
-            return lb__core_fail(s->host, "table file '%s' must have the columns breakpoint, P, "
-                                          "I, D and optionally N; it has %d values per row",
+            return lb__core_fail(s->host,
+                                 "table file '%s' must have the columns breakpoint, P, "
+                                 "I, D and optionally N; it has %d values per row",
                                  p[P_FILE].str, *file_cols);
         }
         if (*file_cols == COLS - 1 && check_scalar(s, P_N) != LB_OK) {
@@ -443,8 +461,8 @@ static double clamp_to(const pid_work *w, int m, double v)
  * into the limit (Ki e = 0 at the switch, so the rate stays continuous). */
 static int clamped(const pid_work *w, int m, double kie)
 {
-    return w->aw == AW_CLAMP && ((m == LB__CORE_ABOVE && kie > 0.0) ||
-                                 (m == LB__CORE_BELOW && kie < 0.0));
+    return w->aw == AW_CLAMP &&
+           ((m == LB__CORE_ABOVE && kie > 0.0) || (m == LB__CORE_BELOW && kie < 0.0));
 }
 
 static lb_status pid_outputs(lb_block *b)
@@ -488,7 +506,8 @@ static void set_sat_modes(lb_block *b, const pid_work *w, double v)
         if ((above == 0 && m == LB__CORE_ABOVE) || (below == 0 && m == LB__CORE_BELOW)) {
             return;
         }
-        b->mode[w->m_sat] = above > 0 ? LB__CORE_ABOVE : (below < 0 ? LB__CORE_BELOW : LB__CORE_INSIDE);
+        b->mode[w->m_sat] =
+            above > 0 ? LB__CORE_ABOVE : (below < 0 ? LB__CORE_BELOW : LB__CORE_INSIDE);
     }
 }
 
@@ -550,7 +569,8 @@ static lb_status discrete_jacobian(const lb_block *b, const pid_work *w, double 
     double f = w->iflt >= 0 && !reset_now ? b->z[w->iflt] : 0.0;
     gains g = gains_at(w, sched_var(b, w));
     double c = w->a * w->Ts, q = 1.0 + c * g.N, kdn = w->has_d ? g.Kd * g.N / q : 0.0;
-    double dkdn = w->has_d ? (g.dKd * g.N + g.Kd * g.dN) / q - g.Kd * g.N * c * g.dN / (q * q) : 0.0;
+    double dkdn =
+        w->has_d ? (g.dKd * g.N + g.Kd * g.dN) / q - g.Kd * g.N * c * g.dN / (q * q) : 0.0;
     double v = (g.Kp + c * g.Ki) * e + xi + kdn * (e - f);
     int inside = !(v > w->upper) && !(v < w->lower);
     for (int j = 0; dydu && j < b->n_in; j++) {
@@ -576,7 +596,8 @@ static lb_status continuous_jacobian(lb_block *b, double *dfdx, double *dfdu, do
     const int m = sat_mode(w, b->mode);
     const int inside = m == LB__CORE_INSIDE;
     double dv[MAXV] = {0}, dy[MAXV], dxi[MAXV] = {0}, dxf[MAXV] = {0}, kie = n.g.Ki * n.e;
-    const int ce = nx, cs = w->in_s >= 0 ? nx + w->in_s : -1, ctr = w->in_tr >= 0 ? nx + w->in_tr : -1;
+    const int ce = nx, cs = w->in_s >= 0 ? nx + w->in_s : -1,
+              ctr = w->in_tr >= 0 ? nx + w->in_tr : -1;
     dv[ce] = n.g.Kp + (w->has_d ? n.g.Kd * n.g.N : 0.0);
     if (w->ix >= 0) {
         dv[w->ix] = 1.0;
@@ -655,7 +676,8 @@ static pid_step discrete_step(const lb_block *b, const pid_work *w)
     s.y = s.v > w->upper ? w->upper : (s.v < w->lower ? w->lower : s.v);
     s.f_next = F + (1.0 - w->a) * w->Ts * g.N * df;
     {
-        int m = s.v > w->upper ? LB__CORE_ABOVE : (s.v < w->lower ? LB__CORE_BELOW : LB__CORE_INSIDE);
+        int m =
+            s.v > w->upper ? LB__CORE_ABOVE : (s.v < w->lower ? LB__CORE_BELOW : LB__CORE_INSIDE);
         if (clamped(w, m, g.Ki * e)) {
             s.xi_next = xi;
         } else {
@@ -765,27 +787,27 @@ static const lb_port_decl pid_out[] = {{"y", "The controller output, within [low
 
 #define PID_COMMON_PARAMS                                                                          \
     {"form", LB_PARAM_STRING, "parallel",                                                          \
-     "\"parallel\": P + I/s + D N s/(s + N); \"ideal\": P (1 + I/s + D N s/(s + N))."},           \
+     "\"parallel\": P + I/s + D N s/(s + N); \"ideal\": P (1 + I/s + D N s/(s + N))."},            \
         {"sample_time", LB_PARAM_REAL, "0",                                                        \
-         "0: continuous; a period Ts > 0 (or [period offset]): the discrete form."},              \
+         "0: continuous; a period Ts > 0 (or [period offset]): the discrete form."},               \
         {"method", LB_PARAM_STRING, "forward",                                                     \
          "Discrete integrator and filter: \"forward\", \"backward\" or \"trapezoidal\" (Euler, "   \
          "Euler, Tustin)."},                                                                       \
-        {"lower", LB_PARAM_REAL, "", "Lower output limit (empty: none)."},                        \
-        {"upper", LB_PARAM_REAL, "", "Upper output limit (empty: none)."},                        \
+        {"lower", LB_PARAM_REAL, "", "Lower output limit (empty: none)."},                         \
+        {"upper", LB_PARAM_REAL, "", "Upper output limit (empty: none)."},                         \
         {"anti_windup", LB_PARAM_STRING, "none",                                                   \
-         "\"none\", \"clamping\" (the integral stops while saturated and the error pushes "       \
-         "further) or \"back-calculation\" (Kb (y - v) is fed back into the integral)."},         \
+         "\"none\", \"clamping\" (the integral stops while saturated and the error pushes "        \
+         "further) or \"back-calculation\" (Kb (y - v) is fed back into the integral)."},          \
         {"Kb", LB_PARAM_REAL, "1", "Back-calculation gain (1/s)."},                                \
         {"reset", LB_PARAM_STRING, "none",                                                         \
-         "\"rising\": an extra input whose rise through 0 resets the integral to xi0 and the "    \
+         "\"rising\": an extra input whose rise through 0 resets the integral to xi0 and the "     \
          "filter to 0."},                                                                          \
         {"tracking", LB_PARAM_REAL, "0",                                                           \
-         "1: an extra input tr; Kt (tr - y) is added to the integral's rate (bumpless transfer, " \
+         "1: an extra input tr; Kt (tr - y) is added to the integral's rate (bumpless transfer, "  \
          "or the measured actuator position)."},                                                   \
         {"Kt", LB_PARAM_REAL, "1", "Tracking gain (1/s)."},                                        \
     {                                                                                              \
-        "xi0", LB_PARAM_REAL, "0", "Initial value of the integral term (output units)."           \
+        "xi0", LB_PARAM_REAL, "0", "Initial value of the integral term (output units)."            \
     }
 
 static const lb_param_decl pid_params[] = {
@@ -800,8 +822,9 @@ static const lb_param_decl spid_params[] = {
     {"P", LB_PARAM_REAL, "[1 2]", "Proportional gain: a scalar or one per breakpoint."},
     {"I", LB_PARAM_REAL, "[1 0.5]", "Integral gain or 1/Ti: a scalar or one per breakpoint."},
     {"D", LB_PARAM_REAL, "0", "Derivative gain or Td: a scalar or one per breakpoint."},
-    {"N", LB_PARAM_REAL, "100", "Derivative filter bandwidth (rad/s): a scalar or one per "
-                                "breakpoint."},
+    {"N", LB_PARAM_REAL, "100",
+     "Derivative filter bandwidth (rad/s): a scalar or one per "
+     "breakpoint."},
     PID_COMMON_PARAMS,
     {"breakpoints", LB_PARAM_REAL, "[0 1]",
      "Values of the scheduling variable (strictly increasing) where the gains are given."},

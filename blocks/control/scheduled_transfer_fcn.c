@@ -72,8 +72,10 @@ static lb_status scheduled_tf_setup(lb_setup *s)
                              n, num->rows, num->cols, den->rows, den->cols);
     }
     if (num->cols > den->cols) {
-        return lb__core_fail(s->host, "improper transfer function: 'num' has more columns (%d) "
-                                      "than 'den' (%d)", num->cols, den->cols);
+        return lb__core_fail(s->host,
+                             "improper transfer function: 'num' has more columns (%d) "
+                             "than 'den' (%d)",
+                             num->cols, den->cols);
     }
     if (den->cols - 1 > MAX_ORDER) {
         return lb__core_fail(s->host, "order %d exceeds the largest scheduled order %d",
@@ -83,8 +85,10 @@ static lb_status scheduled_tf_setup(lb_setup *s)
         double lead = den->v[(size_t)r * (size_t)den->cols];
         /* Interpolation must never pass through a zero leading coefficient. */
         if (!(lead * den->v[0] > 0.0)) {
-            return lb__core_fail(s->host, "the leading coefficient of 'den' must be nonzero and of "
-                                          "one sign in every row (row %d has %g)", r + 1, lead);
+            return lb__core_fail(s->host,
+                                 "the leading coefficient of 'den' must be nonzero and of "
+                                 "one sign in every row (row %d has %g)",
+                                 r + 1, lead);
         }
     }
     for (int k = 0; k < lb__core_numel(num) + lb__core_numel(den); k++) {

@@ -49,7 +49,6 @@ int lb__core_port_count(const lb_param *p)
     return n;
 }
 
-
 lb_status lb__core_sample_time(lb_setup *s, int index)
 {
     const lb_param *p = &s->params[index];
@@ -423,9 +422,9 @@ static void tf2_both_ordered(const lb_packed *p)
  * multiply-add: only AVX2 is enabled, and ISO C mode does not contract), so the same bits.
  * Does all N sections (the last N mod 4 one by one) and leaves the last output in *u. */
 __attribute__((target("avx2"))) static void tf2_chain_avx2(int N, const double *a0,
-                                                          const double *a1, const double *c0,
-                                                          const double *c1, const double *x,
-                                                          double *y, double *dx, double *u)
+                                                           const double *a1, const double *c0,
+                                                           const double *c1, const double *x,
+                                                           double *y, double *dx, double *u)
 {
     __m256d last = _mm256_set1_pd(*u); /* every lane: the input of the next group */
     int k = 0;
@@ -438,8 +437,9 @@ __attribute__((target("avx2"))) static void tf2_chain_avx2(int N, const double *
                                          _mm256_mul_pd(_mm256_loadu_pd(c1 + k), x1));
         /* inputs (y[k-1], y[k], y[k+1], y[k+2]) */
         const __m256d uk = _mm256_blend_pd(_mm256_permute4x64_pd(yk, 0x90), last, 0x1);
-        const __m256d d0 = _mm256_sub_pd(_mm256_sub_pd(uk, _mm256_mul_pd(_mm256_loadu_pd(a0 + k), x0)),
-                                         _mm256_mul_pd(_mm256_loadu_pd(a1 + k), x1));
+        const __m256d d0 =
+            _mm256_sub_pd(_mm256_sub_pd(uk, _mm256_mul_pd(_mm256_loadu_pd(a0 + k), x0)),
+                          _mm256_mul_pd(_mm256_loadu_pd(a1 + k), x1));
         const __m256d lo = _mm256_unpacklo_pd(d0, x0), hi = _mm256_unpackhi_pd(d0, x0);
         _mm256_storeu_pd(y + k, yk);
         _mm256_storeu_pd(dx + 2 * k, _mm256_permute2f128_pd(lo, hi, 0x20));
@@ -472,7 +472,7 @@ static int have_avx2(void)
 /* Sections in series on contiguous states (x, dx: 2 n values), outputs to y[0..n-1]: each input
  * is the output just computed, the first is *u; leaves the last output in *u. */
 static inline void tf2_chain(int N, const double *a0, const double *a1, const double *c0,
-                      const double *c1, const double *x, double *y, double *dx, double *u_io)
+                             const double *c1, const double *x, double *y, double *dx, double *u_io)
 {
     double u = *u_io;
     int k = 0;
@@ -566,9 +566,9 @@ static void tf2_out(const lb_packed *p)
 /* Derivatives only, of sections on contiguous states whose inputs are contiguous too (u[k] is
  * section k's): four sections per iteration, the scalar operations in their order, so the
  * same bits (as tf2_chain_avx2). */
-__attribute__((target("avx2"))) static void tf2_der_avx2(int N, const double *a0,
-                                                        const double *a1, const double *x,
-                                                        const double *u, double *dx)
+__attribute__((target("avx2"))) static void tf2_der_avx2(int N, const double *a0, const double *a1,
+                                                         const double *x, const double *u,
+                                                         double *dx)
 {
     int k = 0;
     for (; k + 4 <= N; k += 4) {

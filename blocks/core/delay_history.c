@@ -276,8 +276,8 @@ static double stencil_slope(const stencil *s, int e)
         slope += dd[2] * ((x - t[0]) + (x - t[1]));
     }
     if (s->n >= 4) {
-        slope += dd[3] * ((x - t[1]) * (x - t[2]) + (x - t[0]) * (x - t[2]) +
-                          (x - t[0]) * (x - t[1]));
+        slope +=
+            dd[3] * ((x - t[1]) * (x - t[2]) + (x - t[0]) * (x - t[2]) + (x - t[0]) * (x - t[1]));
     }
     return slope;
 }
@@ -341,8 +341,8 @@ static double span_value(const span *sp, int e, double q, const double *u_now, d
         double s = sp->s, s2 = s * s, s3 = s2 * s;
         double h00 = 2 * s3 - 3 * s2 + 1, h10 = s3 - 2 * s2 + s;
         double h01 = -2 * s3 + 3 * s2, h11 = s3 - s2;
-        return h00 * sp->r0[1 + e] + h10 * sp->h * stencil_slope(&sp->m0, e) +
-               h01 * sp->r1[1 + e] + h11 * sp->h * stencil_slope(&sp->m1, e);
+        return h00 * sp->r0[1 + e] + h10 * sp->h * stencil_slope(&sp->m0, e) + h01 * sp->r1[1 + e] +
+               h11 * sp->h * stencil_slope(&sp->m1, e);
     }
     if (sp->kind == SPAN_AFTER) {
         double tn = sp->r0[0], vn = sp->r0[1 + e];
@@ -399,8 +399,8 @@ static const double *jump_record(const lb__dhist *h, double q, double qm, double
     return NULL;
 }
 
-void lb__dhist_read_sided(const lb_block *b, double q, double qm, const double *u_now,
-                          double t_now, double *out)
+void lb__dhist_read_sided(const lb_block *b, double q, double qm, const double *u_now, double t_now,
+                          double *out)
 {
     const lb__dhist *h = b->aux;
     const double *r = jump_record(h, q, qm, t_now);

@@ -42,16 +42,16 @@
 /* The header at the start of the aux buffer; cap records of 1 + width doubles follow it. Fixed
  * width integers keep the layout the same for every build, so a snapshot is just bytes. */
 typedef struct lb__dhist {
-    uint64_t width;  /* values per record */
-    uint64_t cap;    /* records the buffer has room for */
-    uint64_t head;   /* slot of the oldest record */
-    uint64_t count;  /* records held */
-    uint64_t total;  /* records taken since the start (an accepted step each) */
-    uint64_t warned; /* 1 once the "step larger than the delay" warning was logged */
-    double t0;       /* start time: the delayed signal is `initial` before it */
-    double keep;     /* records older than newest - keep are dropped (the largest delay) */
-    double max_gap;  /* warn when accepted steps exceed this (the smallest delay); 0: never */
-    double left_t;   /* time of the newest record when it is a left limit, else NAN */
+    uint64_t width;   /* values per record */
+    uint64_t cap;     /* records the buffer has room for */
+    uint64_t head;    /* slot of the oldest record */
+    uint64_t count;   /* records held */
+    uint64_t total;   /* records taken since the start (an accepted step each) */
+    uint64_t warned;  /* 1 once the "step larger than the delay" warning was logged */
+    double t0;        /* start time: the delayed signal is `initial` before it */
+    double keep;      /* records older than newest - keep are dropped (the largest delay) */
+    double max_gap;   /* warn when accepted steps exceed this (the smallest delay); 0: never */
+    double left_t;    /* time of the newest record when it is a left limit, else NAN */
     double last_jump; /* time of the newest jump (a pair of records), -INFINITY for none */
 } lb__dhist;
 
@@ -82,8 +82,8 @@ double lb__dhist_next_jump(const lb_block *b, double after);
  * rounding) gives its left limit, for the step before the jump's arrival is still on that side;
  * a jump at q that is not after qm gives its right limit. The rounding tolerance scales with
  * t_now, the current time. Pure and allocation-free. */
-void lb__dhist_read_sided(const lb_block *b, double q, double qm, const double *u_now,
-                          double t_now, double *out);
+void lb__dhist_read_sided(const lb_block *b, double q, double qm, const double *u_now, double t_now,
+                          double *out);
 double lb__dhist_read1_sided(const lb_block *b, double q, double qm, int j, const double *u_now,
                              double t_now);
 

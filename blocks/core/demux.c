@@ -26,8 +26,9 @@ static lb_status demux_setup(lb_setup *s)
             total += (size_t)s->out_width[o];
         }
         if (total > (size_t)INT_MAX) {
-            return lb__core_fail(s->host, "the outputs are %.4g values together: a signal holds "
-                                          "at most %d",
+            return lb__core_fail(s->host,
+                                 "the outputs are %.4g values together: a signal holds "
+                                 "at most %d",
                                  (double)total, INT_MAX);
         }
         if (s->final && (size_t)width != total) {

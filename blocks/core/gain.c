@@ -148,7 +148,7 @@ static lb_status gain_packed_output(const lb_packed *p)
 }
 
 static const lb_ext_packed gain_packed = {sizeof gain_packed, gain_plan, gain_pack,
-                                          gain_packed_output, NULL, NULL};
+                                          gain_packed_output, NULL,      NULL};
 
 static const void *gain_extension(const char *name)
 {

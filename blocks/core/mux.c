@@ -35,8 +35,9 @@ static lb_status mux_setup(lb_setup *s)
         }
     }
     if (!unknown && total > (size_t)INT_MAX) {
-        return lb__core_fail(s->host, "the inputs are %.4g values together: a signal holds at "
-                                      "most %d",
+        return lb__core_fail(s->host,
+                             "the inputs are %.4g values together: a signal holds at "
+                             "most %d",
                              (double)total, INT_MAX);
     }
     s->out_width[0] = unknown ? 0 : (int)total;

@@ -185,7 +185,8 @@ static const lb_port_decl rl_in[] = {{"u", "Input of any width."}};
 static const lb_port_decl rl_out[] = {{"y", "u with its slope limited to [falling, rising]."}};
 
 static const lb_param_decl rl_params[] = {
-    {"rising", LB_PARAM_REAL, "1", "Largest slope dy/dt (finite, >= 0): a scalar or one per element."},
+    {"rising", LB_PARAM_REAL, "1",
+     "Largest slope dy/dt (finite, >= 0): a scalar or one per element."},
     {"falling", LB_PARAM_REAL, "-1",
      "Smallest slope dy/dt (finite, <= 0): a scalar or one per element."},
 };

@@ -163,7 +163,7 @@ static lb_status sum_packed_output(const lb_packed *p)
 }
 
 static const lb_ext_packed sum_packed = {sizeof sum_packed, sum_plan, sum_pack,
-                                         sum_packed_output, NULL, NULL};
+                                         sum_packed_output, NULL,     NULL};
 
 static const void *sum_extension(const char *name)
 {

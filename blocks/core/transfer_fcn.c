@@ -47,9 +47,12 @@ static lb_status transfer_fcn_plan(const lb_block *b, lb_packed_plan *pl)
 }
 
 static const lb_ext_packed transfer_fcn_packed = {
-    sizeof transfer_fcn_packed,     transfer_fcn_plan,
-    lb__core_tf_pack,               lb__core_tf_packed_output,
-    lb__core_tf_packed_derivatives, lb__core_tf_packed_both,
+    sizeof transfer_fcn_packed,
+    transfer_fcn_plan,
+    lb__core_tf_pack,
+    lb__core_tf_packed_output,
+    lb__core_tf_packed_derivatives,
+    lb__core_tf_packed_both,
 };
 
 static const void *transfer_fcn_extension(const char *name)

@@ -64,9 +64,8 @@ static lb_status setup_taus(lb_setup *s)
     const lb_param *taus = &s->params[P_TAUS], *mx = &s->params[P_MAX_DELAY];
     int any_zero = 0;
     if (lb__core_numel(&s->params[P_STATIONS]) != 0 || lb__core_numel(&s->params[P_ORIGIN]) != 0) {
-        return lb__core_fail(s->host,
-                             "parameters 'stations' and 'origin' are used only with "
-                             "mode=\"stations\"");
+        return lb__core_fail(s->host, "parameters 'stations' and 'origin' are used only with "
+                                      "mode=\"stations\"");
     }
     if (lb__core_numel(taus) == 0) {
         return lb__core_fail(s->host, "parameter 'taus' must be given with mode=\"taus\"");

@@ -144,7 +144,10 @@ void lb__run_build_calls(run *r)
             continue;
         }
         in = &sys->insts[b];
-        c = (call){.fn = in->type->output, .v = &r->views[b], .blk = b, .rate = in->rate,
+        c = (call){.fn = in->type->output,
+                   .v = &r->views[b],
+                   .blk = b,
+                   .rate = in->rate,
                    .inject = b == r->inject_blk};
         if (!c.fn || in->rate == LB_RATE_CONST) {
             continue;
@@ -166,9 +169,8 @@ void lb__run_build_calls(run *r)
     /* Fusing is an optimization: without memory for the bookkeeping, do without it. */
     for (int k = 0; last && fused && ext && k < r->n_cont; k++) {
         int b = r->cont[k].blk;
-        ext[k] = !r->cont[k].loop1 && !r->cont[k].inject && last[b] == k
-                     ? fused_ext(sys, b, last)
-                     : NULL;
+        ext[k] = !r->cont[k].loop1 && !r->cont[k].inject && last[b] == k ? fused_ext(sys, b, last)
+                                                                         : NULL;
         if (ext[k]) {
             r->cont[k].fn = ext[k]->output_derivatives;
             fused[b] = 1;
@@ -190,8 +192,8 @@ void lb__run_build_calls(run *r)
             }
         }
         if (in->n_zc > 0 && in->type->zero_crossings) {
-            r->zcs[r->n_zcs++] = (call){.fn = in->type->zero_crossings, .v = &r->views[b],
-                                        .blk = b, .rate = in->rate};
+            r->zcs[r->n_zcs++] = (call){
+                .fn = in->type->zero_crossings, .v = &r->views[b], .blk = b, .rate = in->rate};
         }
         r->n_event += in->type->event != NULL && in->rate != LB_RATE_CONST;
         if (in->type->update && in->rate != LB_RATE_CONST) {
@@ -204,4 +206,3 @@ void lb__run_build_calls(run *r)
     lb__free(ctx, ext);
     lb__free(ctx, seen);
 }
-

@@ -622,11 +622,16 @@ static lb_status read_settings(lb_system *sys, lb_diag *diag)
         struct {
             const char *name;
             double *dst;
-        } num[] = {{"start_time", &s->start_time}, {"stop_time", &s->stop_time},
-                   {"step", &s->step},             {"rtol", &s->rtol},
-                   {"atol", &s->atol},             {"max_step", &s->max_step},
-                   {"output_step", &s->output_step}, {"loop_rtol", &s->loop_rtol},
-                   {"loop_atol", &s->loop_atol},     {"max_abs", &s->max_abs}};
+        } num[] = {{"start_time", &s->start_time},
+                   {"stop_time", &s->stop_time},
+                   {"step", &s->step},
+                   {"rtol", &s->rtol},
+                   {"atol", &s->atol},
+                   {"max_step", &s->max_step},
+                   {"output_step", &s->output_step},
+                   {"loop_rtol", &s->loop_rtol},
+                   {"loop_atol", &s->loop_atol},
+                   {"max_abs", &s->max_abs}};
         int done = 0;
         if (strcmp(p->name, "solver") == 0) {
             /* Checked with the other settings (lb__plan_check). */
@@ -689,10 +694,10 @@ static lb_status read_settings(lb_system *sys, lb_diag *diag)
             if (st != LB_OK) {
                 return st;
             }
-            s->loop_max_iter = v.rows * v.cols == 1 && v.v[0] >= 1 && v.v[0] <= 1e6 &&
-                                       v.v[0] == floor(v.v[0])
-                                   ? (int)v.v[0]
-                                   : -1;
+            s->loop_max_iter =
+                v.rows * v.cols == 1 && v.v[0] >= 1 && v.v[0] <= 1e6 && v.v[0] == floor(v.v[0])
+                    ? (int)v.v[0]
+                    : -1;
             lb__value_free(&v);
             if (s->loop_max_iter < 1) {
                 lb__diag_at(diag, LB_ERR_MODEL, &p->loc, "",

@@ -872,7 +872,8 @@ static void check_fused(suite *S, const lb_ext_output_derivatives *ext)
         memset(S->R.ybuf, 0, (size_t)S->R.n_y * sizeof(double));
         memset(S->R.dx, 0, (size_t)S->R.sh.nx * sizeof(double));
         a0 = allocs(S);
-        st = pass == 0 ? ext->output_derivatives(&S->R.b) : ext->output_derivatives_n(&one, 1, S->R.b.t);
+        st = pass == 0 ? ext->output_derivatives(&S->R.b)
+                       : ext->output_derivatives_n(&one, 1, S->R.b.t);
         a1 = allocs(S);
         changed = snap_diff(S, &p);
         check(S, st == LB_OK, "extensions", "lb.output_derivatives returned '%s'",
@@ -880,7 +881,8 @@ static void check_fused(suite *S, const lb_ext_output_derivatives *ext)
         check(S, changed == NULL, "purity", "lb.output_derivatives changed %s", changed);
         check(S,
               memcmp(y, S->R.ybuf, (size_t)S->R.n_y * sizeof(double)) == 0 &&
-                  (!S->t->derivatives || memcmp(d, S->R.dx, (size_t)S->R.sh.nx * sizeof(double)) == 0),
+                  (!S->t->derivatives ||
+                   memcmp(d, S->R.dx, (size_t)S->R.sh.nx * sizeof(double)) == 0),
               "extensions", "lb.output_derivatives%s differs from output() then derivatives()",
               pass ? " (the n-block form)" : "");
         check_allocs(S, "lb.output_derivatives", a0, a1);

@@ -36,7 +36,7 @@ struct lb_context {
 /* engine/plugin/loader.c: unload every plugin (after the registry no longer needs them). */
 void lb__plugins_free(lb_context *ctx);
 
-void *lb__alloc(lb_context *ctx, size_t size);  /* zeroed; NULL when out of memory */
+void *lb__alloc(lb_context *ctx, size_t size); /* zeroed; NULL when out of memory */
 void *lb__realloc(lb_context *ctx, void *p, size_t size);
 void lb__free(lb_context *ctx, void *p);
 /* The same with an allocator of its own (objects that may outlive their context: snapshots). */
@@ -61,7 +61,7 @@ typedef struct lb_pdef {
     const lb_mparam *override; /* a parent's <param> override or --set, may be NULL */
     lb_scope *override_scope;  /* where the override expression is evaluated */
     lb_value value;
-    int state; /* 0 not evaluated, 1 being evaluated, 2 done */
+    int state;               /* 0 not evaluated, 1 being evaluated, 2 done */
     struct lb_pdef *waiting; /* while being evaluated: the definition it is looking up */
     struct lb_scope *owner;
 } lb_pdef;
@@ -75,8 +75,7 @@ struct lb_scope {
 };
 
 /* Evaluation errors go to diag; cycles are reported with their members. */
-lb_scope *lb__scope_create(lb_context *ctx, lb_scope *parent, const char *path,
-                           const lb_msys *sys);
+lb_scope *lb__scope_create(lb_context *ctx, lb_scope *parent, const char *path, const lb_msys *sys);
 void lb__scope_destroy(lb_context *ctx, lb_scope *s);
 /* Attach overrides (the <param> children of a subsystem element), evaluated in `outer`. */
 lb_status lb__scope_override(lb_scope *s, const lb_mblock *sub, lb_scope *outer, lb_diag *diag);
@@ -172,7 +171,7 @@ typedef struct lb_settings {
     int loops_allowed;  /* 0: algebraic_loops="error" */
     double loop_rtol, loop_atol;
     int loop_max_iter;
-    double seed; /* the noise sources' seed (a whole number) */
+    double seed;    /* the noise sources' seed (a whole number) */
     double max_abs; /* the growth watchdog's bound; 0: none */
 } lb_settings;
 

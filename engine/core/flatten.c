@@ -51,8 +51,8 @@ typedef struct flat {
 /* What a name in a scope refers to while its connections are resolved. */
 typedef struct local {
     const lb_mblock *mb;
-    int inst;      /* instance index for blocks, -1 for subsystems */
-    int vin, vout; /* first virtual port id of a subsystem's inports / outports */
+    int inst;        /* instance index for blocks, -1 for subsystems */
+    int vin, vout;   /* first virtual port id of a subsystem's inports / outports */
     lb_scope *scope; /* a subsystem's parameter scope */
 } local;
 
@@ -251,14 +251,13 @@ static lb_status check_param_names(const lb_inst *in, lb_diag *diag)
                 for (int k = 0; k < in->type->n_params; k++) {
                     cand[k] = in->type->params[k].name;
                 }
-                lb__suggest_text(hint, sizeof hint, mb->params[i].name, cand,
-                                 in->type->n_params);
+                lb__suggest_text(hint, sizeof hint, mb->params[i].name, cand, in->type->n_params);
                 lb__free(ctx, cand);
             }
             lb__diag_at(diag, LB_ERR_MODEL, &mb->params[i].loc, in->path,
-                        "block '%s' (%s) has no parameter '%s'; its parameters are: %s%s",
-                        in->path, in->type->name, mb->params[i].name,
-                        in->type->n_params ? list : "none", hint);
+                        "block '%s' (%s) has no parameter '%s'; its parameters are: %s%s", in->path,
+                        in->type->name, mb->params[i].name, in->type->n_params ? list : "none",
+                        hint);
             return LB_ERR_MODEL;
         }
     }
@@ -300,8 +299,7 @@ static lb_status eval_params(lb_system *sys, lb_inst *in, lb_diag *diag)
         }
         snprintf(what, sizeof what, "parameter '%s'", pd->name);
         st = lb__scope_eval_text(mp ? in->scope : sys->scopes[0], text,
-                                 mp ? &mp->loc : &in->mb->loc, in->path, what, &in->pvals[k],
-                                 diag);
+                                 mp ? &mp->loc : &in->mb->loc, in->path, what, &in->pvals[k], diag);
         if (st != LB_OK) {
             return st;
         }
@@ -443,8 +441,7 @@ static const char *block_suggest(lb_context *ctx, const scope_blocks *sb, const 
 
 /* Resolve an endpoint text in a scope. as_source: 1 when it is a connection's from. */
 static lb_status resolve_end(flat *f, const scope_blocks *sb, const char *scope_path, int vin,
-                             int vout, const char *text, int as_source, const lb_loc *loc,
-                             end *out)
+                             int vout, const char *text, int as_source, const lb_loc *loc, end *out)
 {
     lb_context *ctx = f->sys->ctx;
     const lb_msys *ms = sb->ms;
@@ -466,8 +463,9 @@ static lb_status resolve_end(flat *f, const scope_blocks *sb, const char *scope_
         }
         if (i >= 0 || o >= 0) {
             lb__diag_at(f->diag, LB_ERR_MODEL, loc, scope_path,
-                        "'%s' is an %s of %s: it can only be %s", text, i >= 0 ? "inport" : "outport",
-                        where, i >= 0 ? "read (used in 'from')" : "written (used in 'to')");
+                        "'%s' is an %s of %s: it can only be %s", text,
+                        i >= 0 ? "inport" : "outport", where,
+                        i >= 0 ? "read (used in 'from')" : "written (used in 'to')");
         } else {
             if (as_source) {
                 mport_list(ctx, ms->inports, ms->n_inports, text, list, sizeof list, hint,
@@ -509,8 +507,8 @@ static lb_status resolve_end(flat *f, const scope_blocks *sb, const char *scope_
             }
             if (v >= lo2 && v < lo2 + n2) {
                 lb__diag_at(f->diag, LB_ERR_MODEL, loc, scope_path,
-                            "'%s' is an %s of subsystem '%s': from outside it can only be %s",
-                            port, as_source ? "inport" : "outport", l->mb->name,
+                            "'%s' is an %s of subsystem '%s': from outside it can only be %s", port,
+                            as_source ? "inport" : "outport", l->mb->name,
                             as_source ? "written (used in 'to')" : "read (used in 'from')");
                 return LB_ERR_MODEL;
             }
@@ -569,8 +567,7 @@ static lb_status set_driver(flat *f, const end *dst, const end *src, const lb_lo
     return LB_OK;
 }
 
-static lb_status connect_scope(flat *f, const scope_blocks *sb, const char *path, int vin,
-                               int vout)
+static lb_status connect_scope(flat *f, const scope_blocks *sb, const char *path, int vin, int vout)
 {
     const lb_msys *ms = sb->ms;
     for (int c = 0; c < ms->n_conns; c++) {
@@ -675,9 +672,8 @@ static lb_status create_block(flat *f, const lb_mblock *mb, lb_scope *scope, con
     }
     if (!t) {
         char hint[96];
-        lb__diag_at(f->diag, LB_ERR_MODEL, &mb->loc, path,
-                    "unknown block type '%s' (block '%s')%s", mb->type, path,
-                    type_suggest(f, mb->type, hint, sizeof hint));
+        lb__diag_at(f->diag, LB_ERR_MODEL, &mb->loc, path, "unknown block type '%s' (block '%s')%s",
+                    mb->type, path, type_suggest(f, mb->type, hint, sizeof hint));
         lb__free(ctx, path);
         return LB_ERR_MODEL;
     }
@@ -1122,8 +1118,7 @@ static lb_status keep_aliases(flat *f)
         }
         a->src = (lb_src){e.a, e.b};
         sys->n_aliases++;
-        if (lb__names_add(&sys->alias_index, a->name, strlen(a->name), sys->n_aliases - 1) ==
-            -2) {
+        if (lb__names_add(&sys->alias_index, a->name, strlen(a->name), sys->n_aliases - 1) == -2) {
             return LB_ERR_NOMEM;
         }
     }

@@ -46,8 +46,8 @@ lb_expr_prog *lb__host_expr_compile(const lb_allocator *alloc, const char *text,
     lb_expr_error err = {0, ""};
     lb_status st = lb__expr_parse(alloc, text, &e, &err);
     if (st == LB_OK) {
-        st = lb__expr_compile_scalar_budget(e, vars, widths, n_vars, lookup, scope, budget,
-                                            &prog, &err);
+        st = lb__expr_compile_scalar_budget(e, vars, widths, n_vars, lookup, scope, budget, &prog,
+                                            &err);
     }
     lb__expr_free(e);
     if (status) {

@@ -23,8 +23,8 @@
 #include <float.h>
 #include <lapacke.h>
 #include <math.h>
-#include <stdlib.h>
 #include <stdint.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "engine/core/run.h"
@@ -33,8 +33,8 @@
 typedef struct lb_jac lb_jac;
 
 struct lb_jac {
-    void *mem, *pmem; /* the two allocations (see attach); mem holds this struct */
-    int scratch;      /* spool and col are still the structure pass's growing scratch */
+    void *mem, *pmem;   /* the two allocations (see attach); mem holds this struct */
+    int scratch;        /* spool and col are still the structure pass's growing scratch */
     lb_jac_pattern pat; /* rows: states */
     int *row_ptr, *col;
     /* Signal rows over the signal arena: element s has columns spool[sstart[s] ..+ slen[s]]. */
@@ -258,8 +258,8 @@ static int block_partials(run *r, lb_jac *J, double t)
         }
         view->t = t;
         if (J->ext[b]) {
-            st = J->ext[b]->jacobian(view, part(J, in, b, 0), part(J, in, b, 1),
-                                     part(J, in, b, 2), part(J, in, b, 3));
+            st = J->ext[b]->jacobian(view, part(J, in, b, 0), part(J, in, b, 1), part(J, in, b, 2),
+                                     part(J, in, b, 3));
         } else {
             st = differences(J, in, b, view);
         }
@@ -268,10 +268,11 @@ static int block_partials(run *r, lb_jac *J, double t)
         }
         if (st != LB_OK) {
             r->t_fail = t;
-            lb__inst_error(in, r->diag, LB_ERR_SOLVER,
-                           "block '%s' (%s) failed in %s at t = %.17g", in->path, in->type->name,
-                           J->ext[b] ? "jacobian" : "outputs or derivatives (differenced for "
-                                                    "the Jacobian)",
+            lb__inst_error(in, r->diag, LB_ERR_SOLVER, "block '%s' (%s) failed in %s at t = %.17g",
+                           in->path, in->type->name,
+                           J->ext[b] ? "jacobian"
+                                     : "outputs or derivatives (differenced for "
+                                       "the Jacobian)",
                            t);
             return -1;
         }
@@ -311,8 +312,8 @@ static int input_signal(const lb_system *sys, const lb_inst *in, int i, int e)
 /* Accumulate output element (port o, element e, packed row ro) of block b: its state terms
  * and its feedthrough inputs' rows. Inputs that are unknowns of loop k go to the loop matrix
  * instead (io: the element's index among them). symbolic: only mark the columns. */
-static void output_terms(lb_jac *J, const lb_system *sys, int b, int o, int ro, int loop,
-                         int io, int symbolic)
+static void output_terms(lb_jac *J, const lb_system *sys, int b, int o, int ro, int loop, int io,
+                         int symbolic)
 {
     const lb_inst *in = &sys->insts[b];
     const double *dydx = symbolic ? NULL : part(J, in, b, 2);
@@ -428,8 +429,7 @@ static lb_status walk_loop(lb_jac *J, const lb_system *sys, int k, int symbolic)
     }
     for (int q = 0; q < nl; q++) {
         int s = J->lsig[J->lsig_off[k] + q];
-        memcpy(J->sval + J->sstart[s], J->B + (size_t)q * (size_t)nu,
-               (size_t)nu * sizeof *J->B);
+        memcpy(J->sval + J->sstart[s], J->B + (size_t)q * (size_t)nu, (size_t)nu * sizeof *J->B);
     }
     return st;
 }

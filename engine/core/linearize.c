@@ -39,7 +39,7 @@ typedef struct point {
 /* The linearization of one active block. */
 typedef struct blin {
     int blk;
-    int n, m, p; /* states of its linear model, packed input and output widths */
+    int n, m, p;          /* states of its linear model, packed input and output widths */
     int xpos, upos, spos; /* offsets in x, in the packed block inputs v, in s */
     double *A, *B, *C, *D;
     const char *method;
@@ -84,8 +84,8 @@ static lb_status find_point(lin *L, const char *name, point *p, const char *what
     int by_port = strcmp(what, "opening") != 0;
     if (lb__find_signal(sys, name, &p->src) != 0 &&
         (!by_port || find_driver(sys, name, &p->src) != 0)) {
-        lb__diag_at(L->diag, LB_ERR_USAGE, NULL, "", "%s '%s' names no signal of the diagram",
-                    what, name);
+        lb__diag_at(L->diag, LB_ERR_USAGE, NULL, "", "%s '%s' names no signal of the diagram", what,
+                    name);
         return LB_ERR_USAGE;
     }
     p->width = sys->insts[p->src.blk].out_width[p->src.port];
@@ -196,8 +196,8 @@ static void blin_free(lb_context *ctx, blin *b)
 }
 
 /* Evaluate the block alone at (x, v) on a copy of its view: y and dx. */
-static lb_status eval_block(lb_block *view, const double *x, const double *v, double *y,
-                            double *dx, const double **uptr, double **yptr, double *xs)
+static lb_status eval_block(lb_block *view, const double *x, const double *v, double *y, double *dx,
+                            const double **uptr, double **yptr, double *xs)
 {
     lb_block vb = *view;
     int upos = 0, ypos = 0;
@@ -293,8 +293,7 @@ static lb_status block_model(lin *L, run *r, int b, blin *bl)
     lb_context *ctx = L->sys->ctx;
     lb_block *view = &r->views[b];
     const lb_block_type *t = view->type;
-    const lb_ext_linear_model *lm =
-        t->extension ? t->extension(LB_EXT_LINEAR_MODEL) : NULL;
+    const lb_ext_linear_model *lm = t->extension ? t->extension(LB_EXT_LINEAR_MODEL) : NULL;
     const lb_ext_jacobian *jac = t->extension ? t->extension(LB_EXT_JACOBIAN) : NULL;
     double *v0;
     lb_status st = LB_OK;
@@ -339,8 +338,8 @@ static lb_status block_model(lin *L, run *r, int b, blin *bl)
     }
     lb__free(ctx, v0);
     if (st != LB_OK && L->diag && L->diag->status == LB_OK) {
-        lb__diag_at(L->diag, LB_ERR_SOLVER, NULL, view->path,
-                    "block '%s' could not be linearized", view->path);
+        lb__diag_at(L->diag, LB_ERR_SOLVER, NULL, view->path, "block '%s' could not be linearized",
+                    view->path);
     }
     return st;
 }
@@ -743,14 +742,14 @@ static lb_status get_snapshots(lin *L, collect *c)
             t_max = fmax(t_max, o->times[i]);
         }
         /* Simulate only as far as needed: the last instant (a little past it at the start). */
-        so.stop_time = t_max > L->sys->settings.start_time ? t_max
-                                                           : L->sys->settings.start_time + 1e-6;
+        so.stop_time =
+            t_max > L->sys->settings.start_time ? t_max : L->sys->settings.start_time + 1e-6;
         so.snapshot_times = o->times;
         so.n_snapshot_times = o->n_times;
         so.on_snapshot = keep_snapshot;
         so.snapshot_user = c;
-        so.output_step = so.stop_time - (isnan(so.start_time) ? L->sys->settings.start_time
-                                                              : so.start_time);
+        so.output_step =
+            so.stop_time - (isnan(so.start_time) ? L->sys->settings.start_time : so.start_time);
         lb_status st = lb_system_simulate(L->sys, &so, NULL, NULL, L->diag);
         return nomem_if(st, c->nomem, L->diag); /* after the run: it sets c->nomem */
     }
@@ -792,8 +791,7 @@ lb_status lb_system_linearize(const lb_system *sys, const lb_lin_options *o, lb_
         const lb_snapshot *snap = snapshot_at(&c, o->times[i]);
         lb_lti *model = NULL;
         if (!snap) {
-            lb__diag_at(diag, LB_ERR_USAGE, NULL, "",
-                        "no snapshot at t = %g%s%s", o->times[i],
+            lb__diag_at(diag, LB_ERR_USAGE, NULL, "", "no snapshot at t = %g%s%s", o->times[i],
                         o->trajectory ? " in " : "", o->trajectory ? o->trajectory : "");
             st = LB_ERR_USAGE;
             break;
@@ -907,8 +905,10 @@ lb_status lb_system_step_deviation(const lb_system *sys, const lb_lin_options *o
         st = nomem_if(st, pass ? pert.nomem : base.nomem, diag);
     }
     if (st == LB_OK && (base.n < n_points || pert.n < n_points || base.width != pert.width)) {
-        lb__diag_at(diag, LB_ERR_SOLVER, NULL, "", "the step response runs gave %d and %d rows, "
-                    "expected %d", base.n, pert.n, n_points);
+        lb__diag_at(diag, LB_ERR_SOLVER, NULL, "",
+                    "the step response runs gave %d and %d rows, "
+                    "expected %d",
+                    base.n, pert.n, n_points);
         st = LB_ERR_SOLVER;
     }
     if (st == LB_OK) {

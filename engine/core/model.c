@@ -512,8 +512,7 @@ lb_status lb_model_set_param(lb_model *m, const char *name, const char *expr, lb
     return rc;
 }
 
-lb_status lb_model_override_param(lb_model *m, const char *name, const char *expr,
-                                  lb_diag *diag)
+lb_status lb_model_override_param(lb_model *m, const char *name, const char *expr, lb_diag *diag)
 {
     lb_diag_clear(diag);
     if (m && name && expr && lb__mparam_find(m->root.defs, m->root.n_defs, name) < 0) {
@@ -544,9 +543,8 @@ lb_status lb_model_set_setting(lb_model *m, const char *name, const char *value,
     }
     if (!lb__setting_known(name)) {
         char hint[128];
-        lb__diag_at(diag, LB_ERR_USAGE, NULL, NULL,
-                    "unknown simulation setting '%s' (known: %s)%s", name, lb__setting_names(),
-                    lb__setting_suggest(hint, sizeof hint, name));
+        lb__diag_at(diag, LB_ERR_USAGE, NULL, NULL, "unknown simulation setting '%s' (known: %s)%s",
+                    name, lb__setting_names(), lb__setting_suggest(hint, sizeof hint, name));
         return LB_ERR_USAGE;
     }
     rc = mparam_set(m->ctx, &m->settings, &m->n_settings, name, value);

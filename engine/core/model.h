@@ -50,7 +50,7 @@ typedef struct lb_msys lb_msys;
 
 typedef struct lb_mblock {
     char *name;
-    char *type;       /* block type name; "subsystem" for subsystems */
+    char *type;        /* block type name; "subsystem" for subsystems */
     lb_mparam *params; /* for blocks: parameter values; for subsystems: parameter overrides */
     int n_params;
     lb_loc loc;

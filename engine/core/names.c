@@ -52,8 +52,7 @@ static lb_name_slot *probe(const lb_names *t, const char *key, size_t len, uint3
     size_t mask = t->cap - 1;
     for (size_t i = h & mask;; i = (i + 1) & mask) {
         lb_name_slot *s = &t->slot[i];
-        if (!s->key ||
-            (s->hash == h && s->len == len && memcmp(s->key, key, len) == 0)) {
+        if (!s->key || (s->hash == h && s->len == len && memcmp(s->key, key, len) == 0)) {
             return s;
         }
     }

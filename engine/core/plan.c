@@ -322,11 +322,10 @@ lb_status lb__make_plan(const lb_system *sys, const lb_sim_options *o, plan *p, 
     max_step = pick(&c, o, "max_step", o->max_step, s->max_step);
     out = pick(&c, o, "output_step", o->output_step, s->output_step);
     /* A caller built before max_abs existed has a shorter struct: not given. */
-    max_abs = pick(&c, o, "max_abs",
-                   o->struct_size >= offsetof(lb_sim_options, max_abs) + sizeof o->max_abs
-                       ? o->max_abs
-                       : NAN,
-                   s->max_abs);
+    max_abs = pick(
+        &c, o, "max_abs",
+        o->struct_size >= offsetof(lb_sim_options, max_abs) + sizeof o->max_abs ? o->max_abs : NAN,
+        s->max_abs);
     st = check_times(&c, &t0, &stop);
     if (st == LB_OK && given(&step)) {
         st = check_finite(&c, &step);

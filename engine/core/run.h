@@ -20,7 +20,7 @@ typedef struct call {
     lb_status (*fn_n)(lb_block *const *b, int n, double t);
     lb_block **batch;
     int n_batch;
-    int loop1; /* an algebraic loop to solve: its index + 1 (0: a block call) */
+    int loop1;  /* an algebraic loop to solve: its index + 1 (0: a block call) */
     int inject; /* after the call, add the run's injection to the block's output */
 } call;
 
@@ -28,9 +28,9 @@ typedef struct lb_run {
     const lb_system *sys;
     lb_diag *diag;
     double *sig, *x, *dx, *z, *zc;
-    int *zcdir; /* per surface: direction of a located crossing at this major step */
+    int *zcdir;     /* per surface: direction of a located crossing at this major step */
     int *mode_prev; /* the modes before this major step's events */
-    int *roots; /* the solver's root flags (n_zc) */
+    int *roots;     /* the solver's root flags (n_zc) */
     int *mode;
     unsigned char *work;
     void *arena; /* the one allocation every array of the run is carved from */
@@ -60,18 +60,18 @@ typedef struct lb_run {
      * variable-step solver's failure is blamed on. */
     int bad_blk, bad_state;
     double bad_t, bad_value;
-    uint64_t seed; /* of the noise sources in this run */
-    int nomem;     /* a host service ran out of memory: a block's failure is LB_ERR_NOMEM */
+    uint64_t seed;  /* of the noise sources in this run */
+    int nomem;      /* a host service ran out of memory: a block's failure is LB_ERR_NOMEM */
     int inject_blk; /* the block whose output gets inject_value added, -1 for none */
     int inject_port;
     double inject_value;
-    int event_x_changed; /* an event at this major step moved continuous states */
+    int event_x_changed;       /* an event at this major step moved continuous states */
     unsigned char *event_here; /* per major entry: call the block's event first */
     int roots_on;
     lb_newton **newton; /* per loop */
     double *loop_z;     /* per loop: the last solution (warm start), at loop_zoff[k] */
     int *loop_zoff;
-    double *loop_guess; /* per loop: the guess the loop's own blocks read, at loop_zoff[k] */
+    double *loop_guess;  /* per loop: the guess the loop's own blocks read, at loop_zoff[k] */
     const double *stops; /* snapshot instants still to come, from stop_k */
     int n_stops, stop_k;
     const lb_sim_options *opts;
@@ -85,9 +85,9 @@ typedef struct lb_run {
      * right-hand side at that point need not compute them again. */
     int valid;
     double valid_t;
-    int x_reset;   /* an update at this major step reset continuous states */
-    int evaluated; /* the outputs were computed at this major step */
-    long *rate_k;     /* per rate: index of the next hit */
+    int x_reset;        /* an update at this major step reset continuous states */
+    int evaluated;      /* the outputs were computed at this major step */
+    long *rate_k;       /* per rate: index of the next hit */
     unsigned char *hit; /* per rate: hit at the current major step */
     double *row;
     int row_width;
@@ -101,7 +101,7 @@ typedef struct lb_run {
     int *tev_blk;
     double (**tev_fn)(const lb_block *, double);
     double *tev_next;
-    lb_block_fn *sel; /* per block: its mode function, or NULL */
+    lb_block_fn *sel;         /* per block: its mode function, or NULL */
     unsigned char *sel_trial; /* per block: apply it at trial points too (continuous output) */
     int n_sel, n_sel_trial;
     int live; /* evaluate mode functions at every trial point (crossings not located) */
@@ -114,8 +114,6 @@ typedef struct lb_run {
     struct lb_schedule *sched;
     struct lb_jac *jac; /* df/dx assembly for the implicit solvers (jacobian.c), or NULL */
 } run;
-
-
 
 /* calls.c: build the run's call lists. */
 void lb__run_build_calls(run *r);

@@ -290,7 +290,8 @@ static lb_status call_with(lb_runner *r, int final, int n_in, int n_out, const i
     lb_setup s;
     lb_status st;
     memset(out, 0, sizeof *out);
-    st = lb__setup_call(r->alloc, r->type, &r->host, r->params, final, n_in, n_out, in_w, out_w, &s);
+    st =
+        lb__setup_call(r->alloc, r->type, &r->host, r->params, final, n_in, n_out, in_w, out_w, &s);
     if (st == LB_ERR_USAGE) {
         return LB_ERROR; /* keeps asking for more ports */
     }
@@ -401,8 +402,8 @@ lb_status lb__runner_alloc(lb_runner *r)
     r->mode = zalloc(r->alloc, (size_t)sh->nmode + 1, sizeof(int));
     r->zc_dir = zalloc(r->alloc, (size_t)sh->nzc + 1, sizeof(int));
     r->work = zalloc(r->alloc, sh->work + 1, 1);
-    if (!r->ubuf || !r->ybuf || !r->u || !r->y || !r->x || !r->dx || !r->z || !r->zc ||
-        !r->mode || !r->zc_dir || !r->work) {
+    if (!r->ubuf || !r->ybuf || !r->u || !r->y || !r->x || !r->dx || !r->z || !r->zc || !r->mode ||
+        !r->zc_dir || !r->work) {
         return LB_ERR_NOMEM;
     }
     for (int i = 0; i < sh->n_in; i++) {

@@ -33,8 +33,8 @@ enum { DO_OUT = 1, DO_DERIV = 2, DO_BOTH = 3 };
 
 typedef struct sched_op {
     int kind;
-    int what; /* OP_PACKED: DO_OUT, DO_DERIV or DO_BOTH */
-    call c;   /* OP_CALL, OP_LOOP: the call as calls.c made it */
+    int what;                            /* OP_PACKED: DO_OUT, DO_DERIV or DO_BOTH */
+    call c;                              /* OP_CALL, OP_LOOP: the call as calls.c made it */
     const lb_ext_output_derivatives *fx; /* OP_CALL: the fused call's extension, for batches */
     const lb_ext_packed *ext;
     lb_status (*kernel)(const lb_packed *p);
@@ -125,8 +125,7 @@ static const lb_ext_packed *packed_ext(run *r, int b, pkey *key)
 static int same_key(const pkey *a, const pkey *b)
 {
     return a->ext == b->ext && a->kernel == b->kernel && a->n_param == b->n_param &&
-           a->n_in == b->n_in && a->n_out == b->n_out && a->n_x == b->n_x &&
-           a->nonft == b->nonft;
+           a->n_in == b->n_in && a->n_out == b->n_out && a->n_x == b->n_x && a->nonft == b->nonft;
 }
 
 /* A packed op over blocks[0..n-1]: offsets filled now, values packed at the first evaluation
@@ -147,8 +146,13 @@ static int packed_op(run *r, struct lb_schedule *s, sched_op *op, const pkey *ke
         }
     }
     *op = (sched_op){.kind = OP_PACKED, .ext = key->ext, .blk = mem, .param = param};
-    op->p = (lb_packed){.struct_size = sizeof op->p, .kernel = key->kernel, .n = n,
-                        .n_param = key->n_param, .sig = r->sig, .x = r->x, .dx = r->dx,
+    op->p = (lb_packed){.struct_size = sizeof op->p,
+                        .kernel = key->kernel,
+                        .n = n,
+                        .n_param = key->n_param,
+                        .sig = r->sig,
+                        .x = r->x,
+                        .dx = r->dx,
                         .param = param};
     {
         int *x_off = mem + n, *u_off = x_off + n, *y_off = u_off + n * ni;
@@ -259,8 +263,8 @@ static int *scratch(run *r, size_t n, int fill)
 static void build_free(run *r, build *bd)
 {
     lb_context *ctx = r->sys->ctx;
-    int **a[] = {&bd->packed, &bd->occ,   &bd->pkb,    &bd->group, &bd->lastb,
-                 &bd->done,   &bd->fused, &bd->list,   &bd->gfirst, &bd->place,
+    int **a[] = {&bd->packed, &bd->occ,   &bd->pkb,  &bd->group,  &bd->lastb,
+                 &bd->done,   &bd->fused, &bd->list, &bd->gfirst, &bd->place,
                  &bd->ready,  &bd->base,  &bd->taken};
     for (size_t k = 0; k < sizeof a / sizeof a[0]; k++) {
         lb__free(ctx, *a[k]);
@@ -596,7 +600,8 @@ static int order_minor(run *r, struct lb_schedule *s, build *bd,
             continue;
         }
         s->minor[s->n_minor++] = (sched_op){.kind = r->cont[bd->base[i]].loop1 ? OP_LOOP : OP_CALL,
-                                            .what = DO_OUT, .c = r->cont[bd->base[i]],
+                                            .what = DO_OUT,
+                                            .c = r->cont[bd->base[i]],
                                             .fx = ext[bd->base[i]]};
     }
     return 0;

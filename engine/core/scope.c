@@ -13,16 +13,15 @@
 #include "engine/core/suggest.h"
 
 typedef struct eval_ctx {
-    lb_scope *scope;  /* where names are looked up */
-    lb_pdef *self;    /* the definition being evaluated, NULL for block parameters */
+    lb_scope *scope; /* where names are looked up */
+    lb_pdef *self;   /* the definition being evaluated, NULL for block parameters */
     lb_diag *diag;
-    int failed;       /* a nested evaluation already reported an error */
+    int failed; /* a nested evaluation already reported an error */
 } eval_ctx;
 
 static lb_status eval_def(lb_pdef *d, lb_diag *diag);
 
-lb_scope *lb__scope_create(lb_context *ctx, lb_scope *parent, const char *path,
-                           const lb_msys *sys)
+lb_scope *lb__scope_create(lb_context *ctx, lb_scope *parent, const char *path, const lb_msys *sys)
 {
     lb_scope *s = lb__alloc(ctx, sizeof *s);
     if (!s) {
@@ -132,8 +131,8 @@ static void report_cycle(lb_pdef *start, lb_pdef *self, lb_diag *diag)
     if (len < sizeof chain) {
         snprintf(chain + len, sizeof chain - len, "%s", name);
     }
-    lb__diag_at(diag, LB_ERR_MODEL, &start->def->loc, start->owner->path,
-                "parameter cycle: %s", chain);
+    lb__diag_at(diag, LB_ERR_MODEL, &start->def->loc, start->owner->path, "parameter cycle: %s",
+                chain);
 }
 
 static int lookup_tracked(void *user, const char *name, const lb_value **out)
@@ -166,8 +165,7 @@ static int lookup_tracked(void *user, const char *name, const lb_value **out)
 
 /* For "unknown name 'X'": "; did you mean 'Y'?" with Y the closest parameter visible from
  * scope, or "". */
-static const char *name_suggest(const lb_scope *scope, const char *message, char *buf,
-                                size_t size)
+static const char *name_suggest(const lb_scope *scope, const char *message, char *buf, size_t size)
 {
     lb_context *ctx = scope->index.ctx;
     static const char prefix[] = "unknown name '";
@@ -216,8 +214,7 @@ static lb_status eval_in(lb_scope *scope, lb_pdef *self, const char *text, const
                     err.message, err.offset, text);
         return st;
     }
-    st = lb__expr_eval_budget(e, lookup_tracked, &ec, lb__budget_expr(scope->index.ctx), out,
-                              &err);
+    st = lb__expr_eval_budget(e, lookup_tracked, &ec, lb__budget_expr(scope->index.ctx), out, &err);
     lb__expr_free(e);
     if (st != LB_OK) {
         if (!ec.failed) {

@@ -827,8 +827,8 @@ static int check_outputs_bound(run *r, const plan *p, double t)
                     lb__inst_error(in, r->diag, LB_ERR_SOLVER,
                                    "simulation stopped at t = %.17g: output '%s' (element %d) of "
                                    "block '%s' (%s) is %g, beyond max_abs = %g",
-                                   t, lb__port_name(in, 0, o, port, sizeof port), e + 1,
-                                   in->path, in->type->name, y[e], p->max_abs);
+                                   t, lb__port_name(in, 0, o, port, sizeof port), e + 1, in->path,
+                                   in->type->name, y[e], p->max_abs);
                     return -1;
                 }
             }
@@ -985,8 +985,8 @@ static lb_status loop(run *r, const plan *p, const lb_sink *sink, lb_sim_stats *
                 lb__inst_error(in, r->diag, LB_ERR_SOLVER,
                                "simulation failed at t = %.17g: the derivative of state %d of "
                                "block '%s' (%s) is %g (the model diverges); the solver says: %s",
-                               r->bad_t, r->bad_state + 1, in->path, in->type->name,
-                               r->bad_value, p->ops->message(solver));
+                               r->bad_t, r->bad_state + 1, in->path, in->type->name, r->bad_value,
+                               p->ops->message(solver));
             } else if (!r->loop_msg[0]) {
                 lb__diag_at(r->diag, LB_ERR_SOLVER, at, "", "simulation failed: %s",
                             p->ops->message(solver));

@@ -243,8 +243,9 @@ static char *layout_text(const lb_system *sys)
             }
             s = t;
         }
-        len += (size_t)snprintf(s + len, cap - len, "%s %s x %zu %d z %zu %d mode %zu %d work %zu %zu\n",
-                                in->path, in->type->name, in->x_off, in->n_x, in->z_off, in->n_z,
+        len += (size_t)snprintf(s + len, cap - len,
+                                "%s %s x %zu %d z %zu %d mode %zu %d work %zu %zu\n", in->path,
+                                in->type->name, in->x_off, in->n_x, in->z_off, in->n_z,
                                 in->mode_off, in->n_mode, in->work_off, in->work_size);
     }
     if (s && len == 0) {
@@ -280,8 +281,8 @@ lb_status lb_trajectory_create(const lb_system *sys, const char *path, lb_trajec
     tr->hash = sys->hash;
     snprintf(version, sizeof version, "%s", LB_VERSION_STRING);
     bad = put(tr->f, LBT_MAGIC, 8) || put(tr->f, &endian, 4) || put(tr->f, version, 16) ||
-          put_u64(tr->f, sys->hash) || put_u64(tr->f, sys->n_signals) ||
-          put_u64(tr->f, sys->n_x) || put_u64(tr->f, sys->n_z) || put_u64(tr->f, sys->n_mode) ||
+          put_u64(tr->f, sys->hash) || put_u64(tr->f, sys->n_signals) || put_u64(tr->f, sys->n_x) ||
+          put_u64(tr->f, sys->n_z) || put_u64(tr->f, sys->n_mode) ||
           put_u64(tr->f, sys->work_bytes) || put_u64(tr->f, loop_width(sys)) ||
           put_u64(tr->f, (uint64_t)sys->n_insts) || put_u64(tr->f, strlen(layout)) ||
           put(tr->f, layout, strlen(layout)) || fflush(tr->f) != 0;
@@ -309,8 +310,7 @@ lb_status lb_trajectory_append(lb_trajectory *tr, const lb_snapshot *s, lb_diag 
               put(tr->f, &s->grid_origin, sizeof s->grid_origin) ||
               put(tr->f, s->sig, s->n_sig * sizeof *s->sig) ||
               put(tr->f, s->x, s->n_x * sizeof *s->x) || put(tr->f, s->z, s->n_z * sizeof *s->z) ||
-              put(tr->f, s->mode, s->n_mode * sizeof *s->mode) ||
-              put(tr->f, s->workmem, s->work) ||
+              put(tr->f, s->mode, s->n_mode * sizeof *s->mode) || put(tr->f, s->workmem, s->work) ||
               put(tr->f, s->loop_z, s->n_loopz * sizeof *s->loop_z);
     for (int b = 0; !bad && b < s->n_blocks; b++) {
         bad = put_u64(tr->f, s->aux_size[b]) || put(tr->f, s->aux[b], s->aux_size[b]);
@@ -333,8 +333,7 @@ lb_status lb_trajectory_close(lb_trajectory *tr, lb_diag *diag)
     ctx = tr->ctx;
     if (fclose(tr->f) != 0) {
         lb_loc loc = {tr->path, 0, 0, NULL};
-        lb__diag_at(diag, LB_ERR_IO, &loc, "", "cannot close the trajectory: %s",
-                    strerror(errno));
+        lb__diag_at(diag, LB_ERR_IO, &loc, "", "cannot close the trajectory: %s", strerror(errno));
         st = LB_ERR_IO;
     }
     lb__free(ctx, tr->path);
@@ -366,8 +365,8 @@ static lb_status read_fail(lb_diag *diag, const char *path, const char *what)
     return LB_ERR_IO;
 }
 
-lb_status lb_trajectory_load(const lb_system *sys, const char *path, lb_snapshot ***snaps,
-                             int *n, lb_diag *diag)
+lb_status lb_trajectory_load(const lb_system *sys, const char *path, lb_snapshot ***snaps, int *n,
+                             lb_diag *diag)
 {
     lb_context *ctx = sys->ctx;
     FILE *f = fopen(path, "rb");
@@ -427,10 +426,9 @@ lb_status lb_trajectory_load(const lb_system *sys, const char *path, lb_snapshot
             break;
         }
         bad = get(f, &s->t, sizeof s->t) || get(f, &s->grid_origin, sizeof s->grid_origin) ||
-              get(f, s->sig, s->n_sig * sizeof *s->sig) ||
-              get(f, s->x, s->n_x * sizeof *s->x) || get(f, s->z, s->n_z * sizeof *s->z) ||
-              get(f, s->mode, s->n_mode * sizeof *s->mode) || get(f, s->workmem, s->work) ||
-              get(f, s->loop_z, s->n_loopz * sizeof *s->loop_z);
+              get(f, s->sig, s->n_sig * sizeof *s->sig) || get(f, s->x, s->n_x * sizeof *s->x) ||
+              get(f, s->z, s->n_z * sizeof *s->z) || get(f, s->mode, s->n_mode * sizeof *s->mode) ||
+              get(f, s->workmem, s->work) || get(f, s->loop_z, s->n_loopz * sizeof *s->loop_z);
         for (int b = 0; !bad && b < s->n_blocks; b++) {
             uint64_t size;
             bad = get(f, &size, sizeof size) || size > ((uint64_t)1 << 40) || size > remaining(f);

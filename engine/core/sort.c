@@ -20,12 +20,12 @@
 #include "engine/core/engine.h"
 
 typedef struct graph {
-    int n;        /* nodes */
-    int *base;    /* first node of each block */
+    int n;     /* nodes */
+    int *base; /* first node of each block */
     int *node_blk, *node_port;
     int *adj_off; /* CSR adjacency */
     int *adj;
-    int *adj_in;  /* input port of the target block that carries each edge */
+    int *adj_in; /* input port of the target block that carries each edge */
 } graph;
 
 static void graph_free(lb_context *ctx, graph *g)
@@ -109,9 +109,9 @@ static lb_status graph_build(const lb_system *sys, graph *g)
 /* ---- strongly connected components (iterative Tarjan) ----------------------------------- */
 
 typedef struct scc_out {
-    int *comp;   /* component of each node */
+    int *comp; /* component of each node */
     int n_comp;
-    int *size;   /* nodes per component */
+    int *size;    /* nodes per component */
     int *mem_off; /* members of component c: mem[mem_off[c] .. mem_off[c + 1]), ascending */
     int *mem;
 } scc_out;
@@ -230,8 +230,8 @@ static int self_loop(const graph *g, int v)
 }
 
 /* "a.y -> b.u (-> b.y), ..." for every edge inside component c. */
-static void describe_loop(const lb_system *sys, const graph *g, const scc_out *r, int c,
-                          char *msg, size_t size)
+static void describe_loop(const lb_system *sys, const graph *g, const scc_out *r, int c, char *msg,
+                          size_t size)
 {
     size_t len = 0;
     msg[0] = 0;
@@ -414,8 +414,8 @@ static int acyclic(const graph *g, const int *mem, int n, const unsigned char *t
 /* Build loop k from component c: choose tear nodes greedily (most in x out edges inside the
  * component, ties by path order) until the rest is acyclic, then order the pass. flag[v] is 1
  * for members, 2 for tears, 0 outside. */
-static lb_status build_loop(lb_system *sys, const graph *g, const scc_out *r, int c,
-                            const int *key, lb_loop *L, lb_diag *diag)
+static lb_status build_loop(lb_system *sys, const graph *g, const scc_out *r, int c, const int *key,
+                            lb_loop *L, lb_diag *diag)
 {
     lb_context *ctx = sys->ctx;
     int n = r->size[c], *mem = lb__alloc(ctx, (size_t)n * sizeof(int));
@@ -753,7 +753,7 @@ typedef struct order {
     unsigned char *done;   /* per component: emitted */
     int *cons_off, *cons;  /* per node: the blocks it feeds, one entry per input */
     heap ready, blocked;
-    heap *by_type;         /* ready components per type id */
+    heap *by_type; /* ready components per type id */
     int n_types;
 } order;
 
@@ -801,9 +801,9 @@ static int next_component(order *o, int last_type)
 {
     for (;;) {
         heap *h = last_type >= 0 && o->by_type[last_type].n > 0 ? &o->by_type[last_type]
-                  : o->ready.n > 0                                ? &o->ready
-                  : o->blocked.n > 0                              ? &o->blocked
-                                                                  : NULL;
+                  : o->ready.n > 0                              ? &o->ready
+                  : o->blocked.n > 0                            ? &o->blocked
+                                                                : NULL;
         int c;
         if (!h) {
             return -1;

@@ -124,8 +124,8 @@ void lb__value_free(lb_value *v);
  * program may be evaluated from several threads at once. */
 typedef struct lb_expr_prog lb_expr_prog;
 lb_status lb__expr_compile_scalar(const lb_expr *e, const char *const *vars, const int *widths,
-                                  int n_vars, lb_expr_lookup lookup, void *user,
-                                  lb_expr_prog **out, lb_expr_error *err);
+                                  int n_vars, lb_expr_lookup lookup, void *user, lb_expr_prog **out,
+                                  lb_expr_error *err);
 /* The same, with the constant subtrees folded within budget (NULL: no limits): the work of all
  * folds of one expression together is held to budget->flops. */
 lb_status lb__expr_compile_scalar_budget(const lb_expr *e, const char *const *vars,

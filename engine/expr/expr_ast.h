@@ -136,8 +136,8 @@ typedef struct lb_expr_tok {
 
 /* Split text into tokens ending with LB_TOK_END. *out is allocated with alloc (the caller frees
  * it with lb__expr_mfree) on LB_OK. */
-lb_status lb__expr_lex(const lb_allocator *alloc, const char *text, lb_expr_tok **out,
-                       int *n_out, lb_expr_error *err);
+lb_status lb__expr_lex(const lb_allocator *alloc, const char *text, lb_expr_tok **out, int *n_out,
+                       lb_expr_error *err);
 
 /* Fill e->free_names from the finished tree (expr_names.c). */
 lb_status lb__expr_collect_names(lb_expr *e);
@@ -227,8 +227,8 @@ double lb__expr_mpower_cost(const lb_value *a, const lb_value *b);
 lb_status lb__expr_concat(const lb_allocator *alloc, int dim, const lb_value *parts,
                           const int *offsets, int n, lb_value *out, lb_expr_error *err);
 /* Allocate a user-sized matrix, with a clear error when it is too large. */
-lb_status lb__expr_value_new(lb_value *v, const lb_allocator *alloc, int rows, int cols,
-                             int offset, lb_expr_error *err);
+lb_status lb__expr_value_new(lb_value *v, const lb_allocator *alloc, int rows, int cols, int offset,
+                             lb_expr_error *err);
 
 /* ---- evaluation (expr_eval.c, expr_call.c) --------------------------------------------- */
 
@@ -259,16 +259,14 @@ lb_status lb__expr_value_make(const lb_expr_ctx *c, size_t rows, size_t cols, in
 
 /* Indexing x(args) of a resolved value (expr_index.c): scalars, vectors of indices, ':' and
  * 'end', 1-based, column-major for one index. */
-lb_status lb__expr_eval_index(const lb_expr_ctx *c, int node, const lb_value *x,
-                              lb_value *out);
+lb_status lb__expr_eval_index(const lb_expr_ctx *c, int node, const lb_value *x, lb_value *out);
 /* The range a:b or a:s:b (expr_build.c), MATLAB's element count and values. */
 lb_status lb__expr_eval_range(const lb_expr_ctx *c, int node, lb_value *out);
 /* The builtins of expr_build.c (diag linspace repmat kron), expr_reduce.c (min max with one or
  * three arguments, sum prod cumsum any all) and expr_interp.c (interp1) on evaluated args. */
 lb_status lb__expr_build(const lb_expr_ctx *c, int node, const lb_value *args, lb_value *out);
 lb_status lb__expr_reduce(const lb_expr_ctx *c, int node, const lb_value *args, lb_value *out);
-lb_status lb__expr_interp1(const lb_expr_ctx *c, int node, const lb_value *args,
-                           lb_value *out);
+lb_status lb__expr_interp1(const lb_expr_ctx *c, int node, const lb_value *args, lb_value *out);
 
 /* Evaluate the subtree at node into out (initialized by the callee, empty on failure). */
 lb_status lb__expr_eval_node(const lb_expr_ctx *c, int node, lb_value *out);
@@ -276,7 +274,7 @@ lb_status lb__expr_eval_node(const lb_expr_ctx *c, int node, lb_value *out);
 lb_status lb__expr_eval_call(const lb_expr_ctx *c, int node, lb_value *out);
 /* Resolve a name: lookup first, then builtin constants. Returns 1 when found (the value is
  * borrowed, or *tmp is filled for a constant and *found points at it). */
-int lb__expr_resolve(const lb_expr_ctx *c, const char *name, const lb_value **found,
-                     lb_value *tmp, double *tmp_storage);
+int lb__expr_resolve(const lb_expr_ctx *c, const char *name, const lb_value **found, lb_value *tmp,
+                     double *tmp_storage);
 
 #endif /* LIMBER_EXPR_AST_H */

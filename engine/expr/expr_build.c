@@ -42,8 +42,8 @@ static size_t count_of(double d)
 }
 
 /* An integer scalar argument (a count, a diagonal number); what names it in the error. */
-static lb_status integer_arg(const lb_expr_ctx *c, int offset, const lb_value *v,
-                             const char *what, double *out)
+static lb_status integer_arg(const lb_expr_ctx *c, int offset, const lb_value *v, const char *what,
+                             double *out)
 {
     if (numel(v) != 1) {
         lb__expr_set_error(c->err, offset, "%s must be a scalar (got %dx%d)", what, v->rows,
@@ -117,8 +117,8 @@ lb_status lb__expr_eval_range(const lb_expr_ctx *c, int node, lb_value *out)
         rc = lb__expr_eval_node(c, k, &ops[count]);
         if (rc == LB_OK && numel(&ops[count]) > 1) {
             lb__expr_set_error(c->err, c->e->nodes[k].offset,
-                               "the operands of ':' must be scalars (got %dx%d)",
-                               ops[count].rows, ops[count].cols);
+                               "the operands of ':' must be scalars (got %dx%d)", ops[count].rows,
+                               ops[count].cols);
             rc = LB_ERR_MODEL;
         }
         if (rc == LB_OK && numel(&ops[count]) == 0) {
@@ -234,19 +234,17 @@ static lb_status repmat(const lb_expr_ctx *c, int node, const lb_value *args, lb
     lb_status rc;
     if (n->n_child == 2 && numel(&args[1]) == 2) {
         lb_value first = {1, 1, args[1].v, NULL}, second = {1, 1, args[1].v + 1, NULL};
-        rc = integer_arg(c, arg_offset(c, node, 1), &first, "a replication factor of repmat",
-                         &m);
+        rc = integer_arg(c, arg_offset(c, node, 1), &first, "a replication factor of repmat", &m);
         if (rc == LB_OK) {
-            rc = integer_arg(c, arg_offset(c, node, 1), &second,
-                             "a replication factor of repmat", &k);
+            rc = integer_arg(c, arg_offset(c, node, 1), &second, "a replication factor of repmat",
+                             &k);
         }
     } else {
-        rc = integer_arg(c, arg_offset(c, node, 1), &args[1], "a replication factor of repmat",
-                         &m);
+        rc = integer_arg(c, arg_offset(c, node, 1), &args[1], "a replication factor of repmat", &m);
         k = m;
         if (rc == LB_OK && n->n_child == 3) {
-            rc = integer_arg(c, arg_offset(c, node, 2), &args[2],
-                             "a replication factor of repmat", &k);
+            rc = integer_arg(c, arg_offset(c, node, 2), &args[2], "a replication factor of repmat",
+                             &k);
         }
     }
     if (rc != LB_OK) {
@@ -297,8 +295,7 @@ static lb_status diag(const lb_expr_ctx *c, int node, const lb_value *args, lb_v
     long k, i, len, rows = x->rows, cols = x->cols;
     lb_status rc = LB_OK;
     if (n->n_child == 2) {
-        rc = integer_arg(c, arg_offset(c, node, 1), &args[1], "the diagonal number of diag",
-                         &kd);
+        rc = integer_arg(c, arg_offset(c, node, 1), &args[1], "the diagonal number of diag", &kd);
     }
     if (rc != LB_OK) {
         return rc;

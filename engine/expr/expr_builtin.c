@@ -9,11 +9,10 @@
 #include "engine/expr/expr_ast.h"
 
 static const char *const fn_names[LB_FN_COUNT] = {
-    "sin",   "cos",  "tan",  "asin",  "acos", "atan", "sqrt",  "exp",
-    "log",   "log10", "abs", "floor", "ceil", "round", "atan2", "min",
-    "max",   "numel", "size", "zeros", "ones", "eye",  "diag",  "length",
-    "sum",   "prod", "cumsum", "any", "all", "linspace", "repmat", "kron",
-    "interp1",
+    "sin",   "cos",   "tan",      "asin",   "acos",  "atan",    "sqrt", "exp",  "log",
+    "log10", "abs",   "floor",    "ceil",   "round", "atan2",   "min",  "max",  "numel",
+    "size",  "zeros", "ones",     "eye",    "diag",  "length",  "sum",  "prod", "cumsum",
+    "any",   "all",   "linspace", "repmat", "kron",  "interp1",
 };
 
 int lb__expr_fn_find(const char *name)
@@ -171,9 +170,8 @@ double lb__expr_scalar_unop(int op, double a)
 
 const char *lb__expr_op_text(int op)
 {
-    static const char *const text[] = {"+",  "-",  "*",  "/",  "^",  ".*", "./",
-                                       ".^", "<",  "<=", ">",  ">=", "==", "~=",
-                                       "&",  "|",  "&&", "||", "-",  "+",  "!",
-                                       "atan2", "min", "max"};
+    static const char *const text[] = {"+",  "-",  "*", "/",  "^",  ".*",    "./",  ".^",
+                                       "<",  "<=", ">", ">=", "==", "~=",    "&",   "|",
+                                       "&&", "||", "-", "+",  "!",  "atan2", "min", "max"};
     return op >= 0 && op < (int)(sizeof text / sizeof text[0]) ? text[op] : "?";
 }

@@ -110,7 +110,8 @@ static lb_status apply_builtin(const lb_expr_ctx *c, int node, lb_value *args, l
     }
     switch (fn) {
     case LB_FN_ATAN2:
-        return lb__expr_elementwise(c->e->alloc, LB_OP_ATAN2, &args[0], &args[1], out, n->offset, c->err);
+        return lb__expr_elementwise(c->e->alloc, LB_OP_ATAN2, &args[0], &args[1], out, n->offset,
+                                    c->err);
     case LB_FN_MIN:
     case LB_FN_MAX:
         if (n->n_child == 2) {

@@ -23,8 +23,8 @@ static int numel(const lb_value *v)
     return v->rows * v->cols;
 }
 
-int lb__expr_resolve(const lb_expr_ctx *c, const char *name, const lb_value **found,
-                     lb_value *tmp, double *tmp_storage)
+int lb__expr_resolve(const lb_expr_ctx *c, const char *name, const lb_value **found, lb_value *tmp,
+                     double *tmp_storage)
 {
     if (c->lookup && c->lookup(c->user, name, found) && *found) {
         return 1;
@@ -232,8 +232,8 @@ lb_status lb__expr_value_make(const lb_expr_ctx *c, size_t rows, size_t cols, in
         return LB_ERR_MODEL;
     }
     if (overflow || n > LB_EXPR_MAX_ELEMENTS) {
-        lb__expr_set_error(c->err, offset, "matrix too large (%zux%zu, at most %d elements)",
-                           rows, cols, LB_EXPR_MAX_ELEMENTS);
+        lb__expr_set_error(c->err, offset, "matrix too large (%zux%zu, at most %d elements)", rows,
+                           cols, LB_EXPR_MAX_ELEMENTS);
         return LB_ERR_MODEL;
     }
     return lb__expr_value_new(out, c->e->alloc, (int)rows, (int)cols, offset, c->err);

@@ -141,8 +141,8 @@ static lb_status linear(const lb_expr_ctx *c, int offset, const lb_value *x, con
     return rc;
 }
 
-static lb_status submatrix(const lb_expr_ctx *c, int offset, const lb_value *x,
-                           const index_list *l, lb_value *out)
+static lb_status submatrix(const lb_expr_ctx *c, int offset, const lb_value *x, const index_list *l,
+                           lb_value *out)
 {
     size_t r, k;
     lb_status rc = lb__expr_value_make(c, l[0].count, l[1].count, offset, out);

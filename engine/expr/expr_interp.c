@@ -102,8 +102,8 @@ lb_status lb__expr_interp1(const lb_expr_ctx *c, int node, const lb_value *args,
     rc = check_table(c, c->e->nodes[a0].offset, x, &dir);
     if (rc == LB_OK && (vec ? numel(v) != len : v->rows != len)) {
         lb__expr_set_error(c->err, c->e->nodes[n->n_child == 3 ? a1 : a0].offset,
-                           "interp1 needs one value per sample point: %d points, values %dx%d",
-                           len, v->rows, v->cols);
+                           "interp1 needs one value per sample point: %d points, values %dx%d", len,
+                           v->rows, v->cols);
         rc = LB_ERR_MODEL;
     }
     cols = vec ? 1 : v->cols;

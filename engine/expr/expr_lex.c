@@ -54,8 +54,8 @@ static int number_length(const char *s)
     while (is_digit(s[i])) {
         i++;
     }
-    if (s[i] == '.' && !(s[i + 1] == '*' || s[i + 1] == '/' || s[i + 1] == '^' ||
-                         s[i + 1] == '\'')) {
+    if (s[i] == '.' &&
+        !(s[i + 1] == '*' || s[i + 1] == '/' || s[i + 1] == '^' || s[i + 1] == '\'')) {
         i++;
         while (is_digit(s[i])) {
             i++;
@@ -158,8 +158,8 @@ static lb_status lex_one(lexer *lx, lb_expr_tok *tok, lb_expr_error *err)
     return LB_ERR_PARSE;
 }
 
-lb_status lb__expr_lex(const lb_allocator *alloc, const char *text, lb_expr_tok **out,
-                       int *n_out, lb_expr_error *err)
+lb_status lb__expr_lex(const lb_allocator *alloc, const char *text, lb_expr_tok **out, int *n_out,
+                       lb_expr_error *err)
 {
     lexer lx = {alloc, text, 0, NULL, 0, 0};
     lb_status rc = LB_OK;

@@ -200,8 +200,7 @@ static lb_status mpower_error(lb_value *out, lb_expr_error *err, int offset, con
 {
     out->rows = out->cols = 0;
     out->v = NULL;
-    lb__expr_set_error(err, offset, "%s (%dx%d ^ %dx%d)", msg, a->rows, a->cols, b->rows,
-                       b->cols);
+    lb__expr_set_error(err, offset, "%s (%dx%d ^ %dx%d)", msg, a->rows, a->cols, b->rows, b->cols);
     return LB_ERR_MODEL;
 }
 

@@ -31,7 +31,7 @@ typedef struct parser {
     lb_status rc;
 } parser;
 
-#define N_LEVELS 8   /* binary precedence levels, see level_op */
+#define N_LEVELS 8    /* binary precedence levels, see level_op */
 #define RANGE_LEVEL 5 /* the colon, between comparisons and + - */
 #define ADD_LEVEL 6
 
@@ -193,13 +193,13 @@ static int level_op(int level, int kind)
 {
     static const int table[][3] = {
         /* level, token, op */
-        {0, LB_TOK_BARBAR, LB_OP_OR},  {1, LB_TOK_AMPAMP, LB_OP_AND},
-        {2, LB_TOK_BAR, LB_OP_EOR},    {3, LB_TOK_AMP, LB_OP_EAND},
-        {4, LB_TOK_LT, LB_OP_LT},      {4, LB_TOK_LE, LB_OP_LE},
-        {4, LB_TOK_GT, LB_OP_GT},      {4, LB_TOK_GE, LB_OP_GE},
-        {4, LB_TOK_EQ, LB_OP_EQ},      {4, LB_TOK_NE, LB_OP_NE},
-        {6, LB_TOK_PLUS, LB_OP_ADD},   {6, LB_TOK_MINUS, LB_OP_SUB},
-        {7, LB_TOK_STAR, LB_OP_MUL},   {7, LB_TOK_SLASH, LB_OP_DIV},
+        {0, LB_TOK_BARBAR, LB_OP_OR},     {1, LB_TOK_AMPAMP, LB_OP_AND},
+        {2, LB_TOK_BAR, LB_OP_EOR},       {3, LB_TOK_AMP, LB_OP_EAND},
+        {4, LB_TOK_LT, LB_OP_LT},         {4, LB_TOK_LE, LB_OP_LE},
+        {4, LB_TOK_GT, LB_OP_GT},         {4, LB_TOK_GE, LB_OP_GE},
+        {4, LB_TOK_EQ, LB_OP_EQ},         {4, LB_TOK_NE, LB_OP_NE},
+        {6, LB_TOK_PLUS, LB_OP_ADD},      {6, LB_TOK_MINUS, LB_OP_SUB},
+        {7, LB_TOK_STAR, LB_OP_MUL},      {7, LB_TOK_SLASH, LB_OP_DIV},
         {7, LB_TOK_DOT_STAR, LB_OP_EMUL}, {7, LB_TOK_DOT_SLASH, LB_OP_EDIV},
     };
     size_t i;
@@ -314,8 +314,7 @@ static int parse_primary(parser *p)
     case LB_TOK_NAME:
         if (t->len == 3 && strncmp(p->text + t->start, "end", 3) == 0) {
             if (!p->in_args) {
-                return fail(p, t->start,
-                            "'end' is only meaningful inside an index, as in v(end)");
+                return fail(p, t->start, "'end' is only meaningful inside an index, as in v(end)");
             }
             n = new_node(p, LB_EXPR_END, t->start);
             advance(p);
@@ -450,7 +449,7 @@ static int parse_matrix_body(parser *p, int m)
         if (t->kind == LB_TOK_END || (after_elem && !t->space_before) ||
             !can_start_element(t->kind)) {
             return after_elem || t->kind == LB_TOK_END ? fail(p, t->start, "expected ']'")
-                                                      : fail_unexpected(p);
+                                                       : fail_unexpected(p);
         }
         if (row < 0) {
             row = new_node(p, LB_EXPR_ROW, t->start);

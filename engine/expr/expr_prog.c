@@ -35,7 +35,7 @@ typedef enum prog_code {
 
 typedef struct prog_op {
     int code;
-    int arg; /* P_VAR: slot in the packed vars; P_FN1: function; P_BINOP: operator */
+    int arg;  /* P_VAR: slot in the packed vars; P_FN1: function; P_BINOP: operator */
     double c; /* P_CONST */
 } prog_op;
 
@@ -50,9 +50,9 @@ typedef struct compiler {
     const lb_expr *e;
     const char *const *vars;
     int n_vars;
-    int *var_offset; /* n_vars + 1: packed start of each variable, then the total */
+    int *var_offset;        /* n_vars + 1: packed start of each variable, then the total */
     unsigned char *runtime; /* per node: the subtree depends on a variable or t */
-    lb_expr_ctx ctx;  /* for folding constant subtrees */
+    lb_expr_ctx ctx;        /* for folding constant subtrees */
     prog_op *ops;
     int n_ops, cap_ops;
     int depth, max_depth;
@@ -164,8 +164,7 @@ static int eval_constant(compiler *c, int node, double *out)
                        node_name(c, node), v.rows, v.cols);
         } else {
             rc = error(c, n->offset, LB_ERR_MODEL,
-                       "%dx%d value where a compiled expression needs a scalar", v.rows,
-                       v.cols);
+                       "%dx%d value where a compiled expression needs a scalar", v.rows, v.cols);
         }
     } else {
         *out = v.v[0];
@@ -192,8 +191,7 @@ static int emit_var(compiler *c, int node)
     double k = 1.0;
     int rc;
     if (n->kind == LB_EXPR_CALL && n->n_child > 1) {
-        return error(c, n->offset, LB_ERR_MODEL, "'%s' is a vector; index it with one index",
-                     name);
+        return error(c, n->offset, LB_ERR_MODEL, "'%s' is a vector; index it with one index", name);
     }
     if (n->kind == LB_EXPR_CALL && n->n_child == 1) {
         int a = n->child;
@@ -277,20 +275,18 @@ static int emit_call(compiler *c, int node)
     if (n->fn == LB_FN_NUMEL || n->fn == LB_FN_LENGTH) {
         return emit_numel(c, node); /* the length of a vector variable is its width too */
     }
-    if ((n->fn == LB_FN_SUM || n->fn == LB_FN_PROD || n->fn == LB_FN_CUMSUM) &&
-        n->n_child == 1) {
+    if ((n->fn == LB_FN_SUM || n->fn == LB_FN_PROD || n->fn == LB_FN_CUMSUM) && n->n_child == 1) {
         return emit(c, n->child); /* of a scalar: the scalar */
     }
-    if ((n->fn >= LB_FN_ATAN2 && n->fn <= LB_FN_MAX && n->n_child == 3) ||
-        n->fn == LB_FN_SUM || n->fn == LB_FN_PROD || n->fn == LB_FN_CUMSUM ||
-        n->fn == LB_FN_ANY || n->fn == LB_FN_ALL || n->fn == LB_FN_INTERP1) {
+    if ((n->fn >= LB_FN_ATAN2 && n->fn <= LB_FN_MAX && n->n_child == 3) || n->fn == LB_FN_SUM ||
+        n->fn == LB_FN_PROD || n->fn == LB_FN_CUMSUM || n->fn == LB_FN_ANY || n->fn == LB_FN_ALL ||
+        n->fn == LB_FN_INTERP1) {
         return error(c, n->offset, LB_ERR_MODEL,
                      "'%s' of an input or t cannot be used in a compiled expression", name);
     }
     if (n->fn > LB_FN_MAX) {
         return error(c, n->offset, LB_ERR_MODEL,
-                     "'%s' returns a matrix; it cannot be used in a compiled expression",
-                     name);
+                     "'%s' returns a matrix; it cannot be used in a compiled expression", name);
     }
     rc = emit_children(c, node);
     if (rc != LB_OK || n->n_child == 1) {
@@ -298,7 +294,9 @@ static int emit_call(compiler *c, int node)
         return rc != LB_OK || n->fn > LB_FN_ROUND ? rc : push_op(c, P_FN1, n->fn, 0.0);
     }
     return push_op(c, P_BINOP,
-                   n->fn == LB_FN_ATAN2 ? LB_OP_ATAN2 : n->fn == LB_FN_MIN ? LB_OP_MIN : LB_OP_MAX,
+                   n->fn == LB_FN_ATAN2 ? LB_OP_ATAN2
+                   : n->fn == LB_FN_MIN ? LB_OP_MIN
+                                        : LB_OP_MAX,
                    0.0);
 }
 
@@ -402,8 +400,8 @@ static lb_status finish(compiler *c, lb_expr_prog **out)
 }
 
 lb_status lb__expr_compile_scalar(const lb_expr *e, const char *const *vars, const int *widths,
-                                  int n_vars, lb_expr_lookup lookup, void *user,
-                                  lb_expr_prog **out, lb_expr_error *err)
+                                  int n_vars, lb_expr_lookup lookup, void *user, lb_expr_prog **out,
+                                  lb_expr_error *err)
 {
     return lb__expr_compile_scalar_budget(e, vars, widths, n_vars, lookup, user, NULL, out, err);
 }

@@ -71,8 +71,8 @@ static lb_status along_singleton(const lb_expr_ctx *c, int fn, int offset, const
     int i;
     lb_status rc = lb__expr_value_make(c, (size_t)x->rows, (size_t)x->cols, offset, out);
     for (i = 0; rc == LB_OK && i < numel(x); i++) {
-        out->v[i] = fn == LB_FN_ANY || fn == LB_FN_ALL ? combine(fn, identity(fn), x->v[i])
-                                                        : x->v[i];
+        out->v[i] =
+            fn == LB_FN_ANY || fn == LB_FN_ALL ? combine(fn, identity(fn), x->v[i]) : x->v[i];
     }
     return rc;
 }

@@ -83,8 +83,8 @@ void lb__value_free(lb_value *v)
     v->cols = 0;
 }
 
-lb_status lb__expr_value_new(lb_value *v, const lb_allocator *alloc, int rows, int cols,
-                             int offset, lb_expr_error *err)
+lb_status lb__expr_value_new(lb_value *v, const lb_allocator *alloc, int rows, int cols, int offset,
+                             lb_expr_error *err)
 {
     lb_status rc;
     if (rows < 0) {
@@ -97,8 +97,8 @@ lb_status lb__expr_value_new(lb_value *v, const lb_allocator *alloc, int rows, i
         v->rows = v->cols = 0;
         v->v = NULL;
         v->alloc = alloc;
-        lb__expr_set_error(err, offset, "matrix too large (%dx%d, at most %d elements)", rows,
-                           cols, LB_EXPR_MAX_ELEMENTS);
+        lb__expr_set_error(err, offset, "matrix too large (%dx%d, at most %d elements)", rows, cols,
+                           LB_EXPR_MAX_ELEMENTS);
         return LB_ERR_MODEL;
     }
     rc = lb__value_alloc(v, alloc, rows, cols);

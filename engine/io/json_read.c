@@ -262,9 +262,8 @@ static lb_status read_settings(jr *J, const cJSON *obj, lb_model *m)
         rc = push_key(J, v->string);
         if (rc == LB_OK && !lb__setting_known(v->string)) {
             char hint[128];
-            rc = fail(J, LB_ERR_MODEL, 0, "unknown key '%s' in simulation (known: %s)%s",
-                      v->string, lb__setting_names(),
-                      lb__setting_suggest(hint, sizeof hint, v->string));
+            rc = fail(J, LB_ERR_MODEL, 0, "unknown key '%s' in simulation (known: %s)%s", v->string,
+                      lb__setting_names(), lb__setting_suggest(hint, sizeof hint, v->string));
         }
         lb__jptr_pop(&J->p, saved);
     }
@@ -641,17 +640,16 @@ static lb_status read_subsystem(jr *J, const cJSON *obj, lb_mblock *b)
 static lb_status unknown_block_key(jr *J, const char *key, const char *type)
 {
     static const char *const keys[] = {"type", "params"};
-    static const char *const sub_keys[] = {"inports", "outports",   "blocks",
+    static const char *const sub_keys[] = {"inports",     "outports",   "blocks",
                                            "connections", "parameters", "src"};
     static const char *const subsystem[] = {"subsystem"};
     char hint[96];
     for (size_t i = 0; i < sizeof sub_keys / sizeof sub_keys[0]; i++) {
         if (strcmp(key, sub_keys[i]) == 0) {
-            return fail(J, LB_ERR_MODEL, 0,
-                        "unknown key '%s' in a block of type '%s': only a subsystem has it%s", key,
-                        type,
-                        lb__suggest(type, subsystem, 1) ? "; did you mean \"type\": \"subsystem\"?"
-                                                         : "");
+            return fail(
+                J, LB_ERR_MODEL, 0,
+                "unknown key '%s' in a block of type '%s': only a subsystem has it%s", key, type,
+                lb__suggest(type, subsystem, 1) ? "; did you mean \"type\": \"subsystem\"?" : "");
         }
     }
     return fail(J, LB_ERR_MODEL, 0, "unknown key '%s' in a block%s", key,

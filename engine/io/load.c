@@ -200,8 +200,8 @@ static FILE *open_regular(const char *path, const char *shown, lb_diag *diag, co
 }
 
 /* Open a file a diagram named (src=): refused when outside the allowed folders, see above. */
-static FILE *open_confined(lb_context *ctx, const char *path, const char *root_file,
-                           lb_diag *diag, const lb_loc *at)
+static FILE *open_confined(lb_context *ctx, const char *path, const char *root_file, lb_diag *diag,
+                           const lb_loc *at)
 {
     char *lex = lexical_abs(ctx, path), *real;
     FILE *f = NULL;

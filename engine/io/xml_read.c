@@ -716,8 +716,8 @@ static lb_status read_child(xr *X, const elem *ce, lb_msys *sys, scope_kind kind
         return kind == SCOPE_ROOT ? read_log(X, ce, m) : LB_OK;
     }
     {
-        static const char *const known[] = {"parameters", "inport", "outport", "block",
-                                            "subsystem",  "connect", "param",  "simulation",
+        static const char *const known[] = {"parameters", "inport",  "outport", "block",
+                                            "subsystem",  "connect", "param",   "simulation",
                                             "use",        "log"};
         const char *pick = lb__suggest(n, known, (int)(sizeof known / sizeof known[0]));
         return fail(X, LB_ERR_MODEL, &ce->loc, "unknown element <%s> in <%s>%s%s%s", n,
@@ -860,7 +860,8 @@ lb_status lb__xml_read(lb_io_load *L, const char *text, size_t len, const char *
                        int is_root)
 {
     const int options = XML_PARSE_NONET | XML_PARSE_NOERROR | XML_PARSE_NOWARNING |
-                        XML_PARSE_BIG_LINES | XML_PARSE_NOCDATA | XML_PARSE_COMPACT | XML_PARSE_NOBLANKS;
+                        XML_PARSE_BIG_LINES | XML_PARSE_NOCDATA | XML_PARSE_COMPACT |
+                        XML_PARSE_NOBLANKS;
     xmlParserCtxtPtr ctxt;
     xmlDocPtr doc;
     lb_status rc;

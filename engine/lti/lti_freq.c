@@ -659,7 +659,8 @@ static int merge_crossings(const msearch *S, lb_lti_allmargins *mg)
 {
     lb_context *ctx = mg->ctx;
     int ip = 0, ig = 0;
-    mg->cross = lb__mem_realloc(ctx, NULL, ((size_t)S->pc.n + (size_t)S->gc.n + 1) * sizeof *mg->cross);
+    mg->cross =
+        lb__mem_realloc(ctx, NULL, ((size_t)S->pc.n + (size_t)S->gc.n + 1) * sizeof *mg->cross);
     if (mg->cross == NULL) {
         return 0;
     }

@@ -20,7 +20,8 @@ lb_status lb__lti_check_pair(const lb_lti *model, int in, int out, lb_diag *diag
 
 /* Eigenvalues of the n x n row-major matrix a (not modified) into re[n], im[n], unsorted.
  * LB_ERR_SOLVER when LAPACK does not converge, LB_ERR_NOMEM. */
-lb_status lb__lti_eig(lb_context *ctx, int n, const double *a, double *re, double *im, lb_diag *diag);
+lb_status lb__lti_eig(lb_context *ctx, int n, const double *a, double *re, double *im,
+                      lb_diag *diag);
 
 /* Monic real polynomial prod (s - r_k) of n roots given as conjugate-closed (re, im) lists,
  * into coef[n + 1], highest power first. Imaginary parts of the result are dropped.

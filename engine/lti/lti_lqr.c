@@ -18,8 +18,8 @@ static lapack_logical stable_first(const double *re, const double *im)
 }
 
 /* Solve A'X + XA - X G X + Q = 0 with G = B R^-1 B' (n x n, given), all row-major. */
-static lb_status care(lb_context *ctx, int n, const double *A, const double *G, const double *Q, double *X,
-                      lb_diag *diag)
+static lb_status care(lb_context *ctx, int n, const double *A, const double *G, const double *Q,
+                      double *X, lb_diag *diag)
 {
     size_t N = 2 * (size_t)n;
     double *H = lb__mem_realloc(ctx, NULL, (2 * N * N + 2 * N + 2 * (size_t)n * n) * sizeof *H);
@@ -73,8 +73,8 @@ done:
 }
 
 /* The shared body: gain K (k x n) = Rinv B' X for A (n x n), B (n x k), R (k x k). */
-static lb_status regulator(lb_context *ctx, int n, int k, const double *A, const double *B, const double *Q,
-                           const double *R, double *K, double *X, lb_diag *diag)
+static lb_status regulator(lb_context *ctx, int n, int k, const double *A, const double *B,
+                           const double *Q, const double *R, double *K, double *X, lb_diag *diag)
 {
     size_t nn = (size_t)n * n, nk = (size_t)n * k;
     double *buf = lb__mem_realloc(ctx, NULL, (2 * nn + 2 * nk + (size_t)k * k) * sizeof *buf);

@@ -99,8 +99,9 @@ lb_lti *lb_lti_model_create(lb_context *ctx, int n, int m, int p)
          alloc_zero(ctx, (void **)&md->D, up * um, sizeof(double)) &&
          alloc_zero(ctx, (void **)&md->x0, un, sizeof(double)) &&
          alloc_zero(ctx, (void **)&md->u0, um, sizeof(double)) &&
-         alloc_zero(ctx, (void **)&md->y0, up, sizeof(double)) && alloc_names(ctx, &md->states, n) &&
-         alloc_names(ctx, &md->inputs, m) && alloc_names(ctx, &md->outputs, p);
+         alloc_zero(ctx, (void **)&md->y0, up, sizeof(double)) &&
+         alloc_names(ctx, &md->states, n) && alloc_names(ctx, &md->inputs, m) &&
+         alloc_names(ctx, &md->outputs, p);
     if (!ok) {
         lb_lti_model_destroy(md);
         return NULL;
@@ -316,7 +317,8 @@ lb_lti_set *lb_lti_set_create(lb_context *ctx, const char *model_name, const cha
         return NULL;
     }
     s->ctx = ctx;
-    s->limber_version = lb__strdup(ctx, limber_version != NULL ? limber_version : LB_VERSION_STRING);
+    s->limber_version =
+        lb__strdup(ctx, limber_version != NULL ? limber_version : LB_VERSION_STRING);
     s->model = lb__strdup(ctx, model_name != NULL ? model_name : "");
     s->model_hash = lb__strdup(ctx, model_hash != NULL ? model_hash : "");
     if (s->limber_version == NULL || s->model == NULL || s->model_hash == NULL) {

@@ -15,7 +15,8 @@
 
 #include "engine/lti/lti_internal.h"
 
-lb_status lb__lti_eig(lb_context *ctx, int n, const double *a, double *re, double *im, lb_diag *diag)
+lb_status lb__lti_eig(lb_context *ctx, int n, const double *a, double *re, double *im,
+                      lb_diag *diag)
 {
     double *work;
     lapack_int info;

@@ -55,8 +55,8 @@ static lapack_logical no_select(const double *re, const double *im)
 /* Solve A X + X A' = -W (dual = 0) or A' X + X A = -W (dual = 1) for X, given the real Schur
  * form A = U T U'. In Schur coordinates Xt = U' X U the equation is quasi-triangular and dtrsyl
  * solves it directly (Bartels and Stewart 1972). */
-static lb_status lyap(lb_context *ctx, int n, const double *T, const double *U, const double *W, int dual,
-                      double *X, lb_diag *diag)
+static lb_status lyap(lb_context *ctx, int n, const double *T, const double *U, const double *W,
+                      int dual, double *X, lb_diag *diag)
 {
     size_t nn = (size_t)n * n;
     double *tmp = lb__mem_realloc(ctx, NULL, 2 * nn * sizeof *tmp), *Xt, scale = 1.0;
@@ -66,13 +66,13 @@ static lb_status lyap(lb_context *ctx, int n, const double *T, const double *U, 
         return lb__lti_fail(diag, LB_ERR_NOMEM, "out of memory");
     }
     Xt = tmp + nn;
-    mul(n, n, n, U, 1, W, 0, tmp); /* U' W */
+    mul(n, n, n, U, 1, W, 0, tmp);  /* U' W */
     mul(n, n, n, tmp, 0, U, 0, Xt); /* U' W U */
     for (size_t i = 0; i < nn; i++) {
         Xt[i] = -Xt[i];
     }
-    info = LAPACKE_dtrsyl(LAPACK_ROW_MAJOR, dual ? 'T' : 'N', dual ? 'N' : 'T', 1, n, n, T, n, T,
-                          n, Xt, n, &scale);
+    info = LAPACKE_dtrsyl(LAPACK_ROW_MAJOR, dual ? 'T' : 'N', dual ? 'N' : 'T', 1, n, n, T, n, T, n,
+                          Xt, n, &scale);
     if (info < 0 || scale == 0.0) {
         lb__mem_free(ctx, tmp);
         return lb__lti_fail(diag, LB_ERR_SOLVER, "Lyapunov solve failed (dtrsyl info %d)",
@@ -263,8 +263,8 @@ static lb_status project(const lb_lti *md, const double *Lp, const double *Lq, c
 }
 
 /* Hankel singular values s (descending) and the SVD Lq' Lp = Us diag(s) VT. */
-static lb_status hankel_svd(lb_context *ctx, int n, const double *Lp, const double *Lq, double *Us, double *s,
-                            double *VT, lb_diag *diag)
+static lb_status hankel_svd(lb_context *ctx, int n, const double *Lp, const double *Lq, double *Us,
+                            double *s, double *VT, lb_diag *diag)
 {
     double *M = lb__mem_realloc(ctx, NULL, (size_t)n * (n + 1) * sizeof *M);
     lapack_int info;
@@ -273,7 +273,8 @@ static lb_status hankel_svd(lb_context *ctx, int n, const double *Lp, const doub
         return lb__lti_fail(diag, LB_ERR_NOMEM, "out of memory");
     }
     mul(n, n, n, Lq, 1, Lp, 0, M);
-    info = LAPACKE_dgesvd(LAPACK_ROW_MAJOR, 'A', 'A', n, n, M, n, s, Us, n, VT, n, M + (size_t)n * n);
+    info =
+        LAPACKE_dgesvd(LAPACK_ROW_MAJOR, 'A', 'A', n, n, M, n, s, Us, n, VT, n, M + (size_t)n * n);
     lb__mem_free(ctx, M);
     if (info != 0) {
         return lb__lti_fail(diag, LB_ERR_SOLVER, "SVD of the Gramian factors failed (dgesvd %d)",

@@ -69,7 +69,8 @@ lb_status lb_lti_tf(const lb_lti *model, int in, int out, double *num, double *d
     }
     n = model->n;
     d = model->D[(size_t)out * model->m + in];
-    work = lb__mem_realloc(ctx, NULL, ((size_t)n * n + 3 * ((size_t)n + 1) + 2 * (size_t)n + 1) * sizeof *work);
+    work = lb__mem_realloc(
+        ctx, NULL, ((size_t)n * n + 3 * ((size_t)n + 1) + 2 * (size_t)n + 1) * sizeof *work);
     if (work == NULL) {
         return lb__lti_fail(diag, LB_ERR_NOMEM, "out of memory");
     }

@@ -7,8 +7,8 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "limber/random.h"
 #include "limber/mc.h"
+#include "limber/random.h"
 
 /* A truncated normal is drawn by rejection: the interval must hold at least this much of the
  * normal's probability (so a draw takes at most 1000 tries on average), and after MAX_TRIES
@@ -84,8 +84,9 @@ int lb_mc_dist_check(const lb_mc_dist *d, char *err, size_t size)
         }
         for (int k = 0; d->w && k < d->n; k++) {
             if (!(d->w[k] >= 0) || !isfinite(d->w[k])) {
-                snprintf(err, size, "discrete: weight %d must be finite and not negative, got %.17g",
-                         k + 1, d->w[k]);
+                snprintf(err, size,
+                         "discrete: weight %d must be finite and not negative, got %.17g", k + 1,
+                         d->w[k]);
                 return 1;
             }
         }
@@ -222,8 +223,9 @@ int lb_mc_corr_factor(int n, const double *c, double *L, char *err, size_t size)
         for (int j = 0; j < n; j++) {
             double x = c[i * n + j];
             if (i == j && x != 1.0) {
-                snprintf(err, size, "the correlation matrix's diagonal must be 1, got %.17g in row %d",
-                         x, i + 1);
+                snprintf(err, size,
+                         "the correlation matrix's diagonal must be 1, got %.17g in row %d", x,
+                         i + 1);
                 return 1;
             }
             if (!(x >= -1.0 && x <= 1.0)) {

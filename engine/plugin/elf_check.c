@@ -111,8 +111,9 @@ static const char *find_symbol(FILE *f, unsigned long long file_size, const ehdr
     for (unsigned i = 0; i < h->e_shnum; i++) {
         shdr_t sec, strtab;
         unsigned long long n;
-        if (!read_at(f, file_size, (unsigned long long)h->e_shoff + (unsigned long long)i * sizeof sec,
-                     &sec, sizeof sec)) {
+        if (!read_at(f, file_size,
+                     (unsigned long long)h->e_shoff + (unsigned long long)i * sizeof sec, &sec,
+                     sizeof sec)) {
             return "its section table is truncated";
         }
         if (sec.sh_type != SHT_DYNSYM) {
@@ -120,7 +121,8 @@ static const char *find_symbol(FILE *f, unsigned long long file_size, const ehdr
         }
         if (sec.sh_entsize != sizeof(sym_t) || sec.sh_link >= h->e_shnum ||
             !read_at(f, file_size,
-                     (unsigned long long)h->e_shoff + (unsigned long long)sec.sh_link * sizeof strtab,
+                     (unsigned long long)h->e_shoff +
+                         (unsigned long long)sec.sh_link * sizeof strtab,
                      &strtab, sizeof strtab) ||
             strtab.sh_type != SHT_STRTAB) {
             return "its dynamic symbol table is malformed";

@@ -405,8 +405,9 @@ static lb_status search(lb_context *ctx, const char *dirs, const char *name, cha
             /* A relative entry would resolve against the working directory, which is often the
              * folder of a stranger's diagram: ignored, and said so when nothing is found. */
             if (used + n + 24 < size) {
-                used += (size_t)snprintf(searched + used, size - used, "%s%.*s (ignored: not absolute)",
-                                         used ? ", " : "", (int)n, d);
+                used +=
+                    (size_t)snprintf(searched + used, size - used, "%s%.*s (ignored: not absolute)",
+                                     used ? ", " : "", (int)n, d);
             }
         } else if (n > 0) {
             size_t len = n + 1 + strlen(name) + 4;

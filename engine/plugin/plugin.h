@@ -22,7 +22,7 @@ typedef struct lb_plugin {
 struct lb_plugins {
     lb_plugin *v;
     int n, cap;
-    char *search_path; /* NULL: read LB_PLUGIN_PATH_ENV at look-up */
+    char *search_path;  /* NULL: read LB_PLUGIN_PATH_ENV at look-up */
     char *allowed_dirs; /* lb_context_allow_path: folders joined by ':', or NULL */
 };
 

@@ -48,7 +48,7 @@ extern "C" {
  * Blocks return LB_OK, LB_DISCARD (the step is rejected and retried smaller) or LB_ERROR. */
 #define LB_STATUS_LIST(X)                                                                          \
     X(LB_OK, 0, "ok")                                                                              \
-    X(LB_DISCARD, 1, "step discarded, retry with a smaller step")                                 \
+    X(LB_DISCARD, 1, "step discarded, retry with a smaller step")                                  \
     X(LB_ERROR, 2, "block error")                                                                  \
     X(LB_ERR_NOMEM, 3, "out of memory")                                                            \
     X(LB_ERR_IO, 4, "input/output error")                                                          \
@@ -65,7 +65,12 @@ typedef enum lb_status {
 } lb_status;
 
 /* Log levels for lb_host.log. */
-typedef enum lb_log_level { LB_LOG_ERROR = 0, LB_LOG_WARNING, LB_LOG_INFO, LB_LOG_DEBUG } lb_log_level;
+typedef enum lb_log_level {
+    LB_LOG_ERROR = 0,
+    LB_LOG_WARNING,
+    LB_LOG_INFO,
+    LB_LOG_DEBUG
+} lb_log_level;
 
 /* Sample-time kinds. */
 typedef enum lb_sample_kind {
@@ -87,10 +92,10 @@ typedef enum lb_param_kind { LB_PARAM_REAL = 0, LB_PARAM_STRING } lb_param_kind;
 
 typedef struct lb_param {
     lb_param_kind kind;
-    int rows, cols;   /* LB_PARAM_REAL: shape; an empty matrix has rows * cols == 0 */
-    const double *v;  /* LB_PARAM_REAL: rows * cols values, row-major */
-    const char *str;  /* LB_PARAM_STRING: the text */
-    int given;        /* 1 when the diagram set it, 0 when it is the descriptor's default */
+    int rows, cols;  /* LB_PARAM_REAL: shape; an empty matrix has rows * cols == 0 */
+    const double *v; /* LB_PARAM_REAL: rows * cols values, row-major */
+    const char *str; /* LB_PARAM_STRING: the text */
+    int given;       /* 1 when the diagram set it, 0 when it is the descriptor's default */
 } lb_param;
 
 typedef struct lb_port_decl {
@@ -189,11 +194,11 @@ typedef struct lb_setup {
      * with 1). */
     unsigned char *feedthrough;
 
-    int n_cstates;     /* continuous states */
-    int n_dstates;     /* discrete states (doubles) */
-    int n_zc;          /* zero-crossing surfaces */
-    int n_modes;       /* integer modes */
-    size_t work_size;  /* bytes of engine-owned work memory, zeroed before init */
+    int n_cstates;              /* continuous states */
+    int n_dstates;              /* discrete states (doubles) */
+    int n_zc;                   /* zero-crossing surfaces */
+    int n_modes;                /* integer modes */
+    size_t work_size;           /* bytes of engine-owned work memory, zeroed before init */
     lb_sample_time sample_time; /* default: continuous */
     /* Largest step a variable-step solver should take for this block to be accurate (e.g. a
      * transport delay's smallest delay); 0 = no limit. */
@@ -271,15 +276,15 @@ typedef struct lb_block_type {
     const lb_param_decl *params;
     int n_params;
 
-    lb_setup_fn setup;             /* required */
-    lb_block_fn init;              /* initial states; may be NULL */
-    lb_block_fn output;            /* computes the outputs; pure; may be NULL for sinks */
-    lb_block_fn derivatives;       /* pure; required when n_cstates > 0 */
-    lb_block_fn update;            /* discrete/major-step update; may be NULL */
-    lb_block_fn zero_crossings;    /* pure; required when n_zc > 0 */
-    lb_block_fn event;             /* after a zero crossing or at a mode update; may be NULL */
-    lb_terminate_fn terminate;     /* may be NULL; also called after a failed init */
-    lb_extension_fn extension;     /* optional interfaces by name; may be NULL */
+    lb_setup_fn setup;          /* required */
+    lb_block_fn init;           /* initial states; may be NULL */
+    lb_block_fn output;         /* computes the outputs; pure; may be NULL for sinks */
+    lb_block_fn derivatives;    /* pure; required when n_cstates > 0 */
+    lb_block_fn update;         /* discrete/major-step update; may be NULL */
+    lb_block_fn zero_crossings; /* pure; required when n_zc > 0 */
+    lb_block_fn event;          /* after a zero crossing or at a mode update; may be NULL */
+    lb_terminate_fn terminate;  /* may be NULL; also called after a failed init */
+    lb_extension_fn extension;  /* optional interfaces by name; may be NULL */
 } lb_block_type;
 
 /* A library of block types: what a plugin exports under LB_LIBRARY_SYMBOL, and how the built-in

@@ -169,12 +169,12 @@ typedef struct lb_packed {
     int n_param; /* values per block in param */
     int ordered; /* output_derivatives: inputs are final block by block (see above) */
     double t;
-    double *sig;          /* the run's signals: inputs and outputs, reached through offsets */
-    double *x, *dx;       /* the run's continuous states and derivatives */
-    const double *param;  /* param[j * n + k]: value j of block k */
-    const int *u_off;     /* n_in x n */
-    const int *y_off;     /* n_out x n */
-    const int *x_off;     /* n */
+    double *sig;         /* the run's signals: inputs and outputs, reached through offsets */
+    double *x, *dx;      /* the run's continuous states and derivatives */
+    const double *param; /* param[j * n + k]: value j of block k */
+    const int *u_off;    /* n_in x n */
+    const int *y_off;    /* n_out x n */
+    const int *x_off;    /* n */
     /* Layout hints, for kernels that specialise on them (the offsets are valid either way):
      * x_step > 0 when x_off[k] == x_off[0] + k * x_step for every k (the blocks' states lie
      * one after another, in call order), y_step > 0 when y_off[o * n + k] == y_off[o * n] +

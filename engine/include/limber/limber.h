@@ -128,8 +128,7 @@ void lb_model_destroy(lb_model *m);
 lb_status lb_model_set_param(lb_model *m, const char *name, const char *expr, lb_diag *diag);
 /* Override a top-level parameter the diagram defines (the CLI's --set): a name it does not
  * define is refused (LB_ERR_USAGE) with the closest defined name suggested. */
-lb_status lb_model_override_param(lb_model *m, const char *name, const char *expr,
-                                  lb_diag *diag);
+lb_status lb_model_override_param(lb_model *m, const char *name, const char *expr, lb_diag *diag);
 /* Remove every log entry (then lb_model_add_log chooses exactly what is logged). */
 void lb_model_clear_logs(lb_model *m);
 /* 1 when the diagram defines a top-level parameter of this name, else 0. */
@@ -298,8 +297,8 @@ lb_status lb_trajectory_close(lb_trajectory *tr, lb_diag *diag);
  * array with lb_free(ctx, *snaps), ctx being the context sys was compiled in (the array comes
  * from its allocator). A snapshot keeps a copy of that allocator, so the allocator's user data
  * must outlive the snapshots. */
-lb_status lb_trajectory_load(const lb_system *sys, const char *path, lb_snapshot ***snaps,
-                             int *n, lb_diag *diag);
+lb_status lb_trajectory_load(const lb_system *sys, const char *path, lb_snapshot ***snaps, int *n,
+                             lb_diag *diag);
 
 #ifdef __cplusplus
 }

@@ -36,12 +36,12 @@ typedef struct lb_lin_options {
     int n_outputs;
     const char *const *blocks; /* the subgraph as block paths; NULL: see subsystem */
     int n_blocks;
-    const char *subsystem; /* or every block under this subsystem path; NULL and no blocks: all */
+    const char *subsystem;   /* or every block under this subsystem path; NULL and no blocks: all */
     const char *const *open; /* signals to break */
     int n_open;
-    const char *trajectory; /* take snapshots from this file instead of simulating */
-    double rel_step;        /* central-difference step relative to max(|v|, 1); default 1e-5 */
-    int pade_order;         /* order of the delays' Pade approximants; default 2 */
+    const char *trajectory;    /* take snapshots from this file instead of simulating */
+    double rel_step;           /* central-difference step relative to max(|v|, 1); default 1e-5 */
+    int pade_order;            /* order of the delays' Pade approximants; default 2 */
     const lb_sim_options *sim; /* settings for the simulation to the instants; NULL: the file's */
 } lb_lin_options;
 

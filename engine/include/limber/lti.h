@@ -48,7 +48,7 @@ typedef struct lb_lti {
     int n_methods;         /* how each block was linearized: block path and method */
     char **method_blocks;  /* ("plant", "exact"), ("fcn", "numeric"), ... owned */
     char **method_names;
-    lb_context *ctx;       /* whose memory the model is in (NULL: the C library's); not owned */
+    lb_context *ctx; /* whose memory the model is in (NULL: the C library's); not owned */
 } lb_lti;
 
 /* Create a model in ctx's memory (NULL: the C library's; ctx must outlive the model) with all

@@ -155,11 +155,11 @@ double lb_mc_stat_std(const lb_mc_stat *s);
 
 /* What every run of a campaign shares. Borrowed pointers: they must outlive the runs. */
 typedef struct lb_mc_campaign {
-    double seed;               /* S: a whole number; run i's noise seed is S + i (<= 2^53) */
-    const lb_mc_param *vary;   /* the dispersed top-level parameters */
+    double seed;             /* S: a whole number; run i's noise seed is S + i (<= 2^53) */
+    const lb_mc_param *vary; /* the dispersed top-level parameters */
     int n_vary;
-    const lb_mc_corr *corr;    /* NULL: none correlated */
-    lb_sim_options opts;       /* every run's settings; the seed is replaced by S + i */
+    const lb_mc_corr *corr; /* NULL: none correlated */
+    lb_sim_options opts;    /* every run's settings; the seed is replaced by S + i */
 } lb_mc_campaign;
 
 /* Run i's drawn values, one per c->vary, into values. */

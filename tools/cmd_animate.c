@@ -4,7 +4,7 @@
  * animation of flight with a capability to exaggerate bending and oscillations of a liquid in
  * tanks") as self-contained HTML pages, played in any browser with no network.
  *
- * This file picks the columns and rows of the run's CSV (anim_csv.c), computes what the pages
+ * This file picks the columns and rows of the run's CSV (csv_read.c), computes what the pages
  * draw (the elastic line's slope and curvature, anim_spline.c; the attitude as a quaternion)
  * and writes the page (anim_html.c, with the scripts of anim_pages.c and, for the flight, three.js
  * from Debian's libjs-three, inlined). The page only draws: every number on it was computed here.
@@ -20,10 +20,10 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "tools/anim_csv.h"
 #include "tools/anim_html.h"
 #include "tools/anim_spline.h"
 #include "tools/cli.h"
+#include "tools/csv_read.h"
 #include "tools/numfmt.h"
 #include "tools/opts.h"
 #include "tools/plot_meta.h"
@@ -292,7 +292,7 @@ static int oom(void)
 
 /* The row of each frame: N spread evenly from the first row to the last (--frames), every K-th
  * from the first (--every), or every row up to ANIM_DEFAULT_FRAMES frames. */
-static int pick_rows(const anim_table *t, const anim_args *a, anim_data *d)
+static int pick_rows(const cli_table *t, const anim_args *a, anim_data *d)
 {
     size_t every = a->every ? (size_t)a->every : 1;
     size_t n = a->every                        ? (t->nrow + every - 1) / every
@@ -320,7 +320,7 @@ static int pick_rows(const anim_table *t, const anim_args *a, anim_data *d)
     return CLI_OK;
 }
 
-static double cell(const anim_table *t, const anim_data *d, size_t frame, int col)
+static double cell(const cli_table *t, const anim_data *d, size_t frame, int col)
 {
     return t->v[d->rows[frame] * (size_t)t->ncol + (size_t)col];
 }
@@ -364,14 +364,14 @@ static int parse_stations(const anim_args *a, int n, double *st)
 }
 
 /* The signal's columns (cols has t->ncol entries). */
-static int signal_cols(const anim_table *t, const anim_args *a, const char *opt, const char *name,
+static int signal_cols(const cli_table *t, const anim_args *a, const char *opt, const char *name,
                        int *cols, int *n, int *vector)
 {
-    return anim_table_signal(t, a->csv, opt, name, cols, n, vector);
+    return cli_table_signal("animate", t, a->csv, opt, name, cols, n, vector);
 }
 
 /* --bending: the displacements at the stations and their spline slopes and curvatures. */
-static int bending_data(const anim_table *t, const anim_args *a, const cli_plot_meta *m, int *cols,
+static int bending_data(const cli_table *t, const anim_args *a, const cli_plot_meta *m, int *cols,
                         anim_data *d)
 {
     int n, vector;
@@ -443,7 +443,7 @@ static void to_quat(int n, const double *v, double *q)
     }
 }
 
-static int attitude_data(const anim_table *t, const anim_args *a, int *cols, anim_data *d)
+static int attitude_data(const cli_table *t, const anim_args *a, int *cols, anim_data *d)
 {
     int n, vector;
     if (signal_cols(t, a, "--attitude", a->attitude, cols, &n, &vector) != CLI_OK) {
@@ -472,7 +472,7 @@ static int attitude_data(const anim_table *t, const anim_args *a, int *cols, ani
 }
 
 /* --position: one 3-vector (N, E, D), or "N,D" two scalars. */
-static int position_data(const anim_table *t, const anim_args *a, int *cols, anim_data *d)
+static int position_data(const cli_table *t, const anim_args *a, int *cols, anim_data *d)
 {
     const char *comma = strchr(a->position, ',');
     int n, vector, col[3];
@@ -521,7 +521,7 @@ static int position_data(const anim_table *t, const anim_args *a, int *cols, ani
     return CLI_OK;
 }
 
-static int flight_data(const anim_table *t, const anim_args *a, int *cols, anim_data *d)
+static int flight_data(const cli_table *t, const anim_args *a, int *cols, anim_data *d)
 {
     int n, vector;
     if (attitude_data(t, a, cols, d) != CLI_OK ||
@@ -581,7 +581,7 @@ static void json_rows(anim_writer *w, const char *key, const double *v, size_t f
     anim_json_close(w, ']');
 }
 
-static void write_data(anim_writer *w, const anim_table *t, const anim_args *a, const anim_data *d,
+static void write_data(anim_writer *w, const cli_table *t, const anim_args *a, const anim_data *d,
                        const char *title)
 {
     anim_put(w, "<script type=\"application/json\" id=\"limber-data\">");
@@ -683,7 +683,7 @@ static void write_controls(anim_writer *w, const anim_args *a)
     anim_put(w, "</div>\n<div id=\"error\" hidden></div>\n");
 }
 
-static void write_note(anim_writer *w, const anim_table *t, const anim_args *a, const anim_data *d)
+static void write_note(anim_writer *w, const cli_table *t, const anim_args *a, const anim_data *d)
 {
     char buf[256];
     double t0 = t->v[d->rows[0] * (size_t)t->ncol];
@@ -732,7 +732,7 @@ static int three_paths(const anim_args *a, char *three, char *orbit, size_t size
     return CLI_OK;
 }
 
-static int write_page(FILE *f, const anim_table *t, const anim_args *a, const anim_data *d,
+static int write_page(FILE *f, const cli_table *t, const anim_args *a, const anim_data *d,
                       const char *title, const char *three, const char *orbit)
 {
     anim_writer w = {f, 0, 1};
@@ -810,7 +810,7 @@ static int load_meta(const anim_args *a, cli_plot_meta *m)
     return CLI_OK;
 }
 
-static int write_file(const char *path, const anim_table *t, const anim_args *a, const anim_data *d,
+static int write_file(const char *path, const cli_table *t, const anim_args *a, const anim_data *d,
                       const char *title)
 {
     char three[4096], orbit[4096];
@@ -839,14 +839,14 @@ static int write_file(const char *path, const anim_table *t, const anim_args *a,
 
 static int animate(const anim_args *a, const char *path)
 {
-    anim_table t;
+    cli_table t;
     anim_data d;
     cli_plot_meta m;
     int *cols = NULL, rc;
     char title[512];
     memset(&d, 0, sizeof d);
     memset(&m, 0, sizeof m);
-    rc = anim_table_read(a->csv, &t);
+    rc = cli_table_read("animate", a->csv, CLI_TABLE_SORTED, &t);
     if (rc == CLI_OK) {
         rc = load_meta(a, &m);
     }
@@ -873,7 +873,7 @@ static int animate(const anim_args *a, const char *path)
     free(cols);
     data_free(&d);
     cli_plot_meta_free(&m);
-    anim_table_free(&t);
+    cli_table_free(&t);
     return rc;
 }
 

@@ -16,6 +16,7 @@
 #include <string.h>
 
 #include "tools/cli.h"
+#include "tools/csv_read.h"
 #include "tools/opts.h"
 #include "tools/plot_anim.h"
 #include "tools/plot_chart.h"
@@ -39,23 +40,6 @@ typedef struct plot_args {
     int frames, every;              /* 0 when not given */
     double scale;                   /* NAN when not given */
 } plot_args;
-
-/* The CSV: column 0 is time, rows are stored row-major. */
-typedef struct table {
-    int ncol;
-    char **names;
-    double *v;
-    size_t nrow, cap;
-} table;
-
-static void table_free(table *t)
-{
-    for (int i = 0; t->names && i < t->ncol; i++) {
-        free(t->names[i]);
-    }
-    free(t->names);
-    free(t->v);
-}
 
 /* ---- options ----------------------------------------------------------------------------- */
 
@@ -266,178 +250,11 @@ static int parse_args(int argc, char **argv, plot_args *a)
     return rc;
 }
 
-/* ---- reading the CSV --------------------------------------------------------------------- */
-
-/* Cut line at its commas in place; fields[] points into it. Returns the number of fields, or
- * -1 when there are more than max. */
-static int split(char *line, char **fields, int max)
-{
-    int n = 0;
-    size_t len = strlen(line);
-    while (len > 0 && (line[len - 1] == '\n' || line[len - 1] == '\r')) {
-        line[--len] = 0;
-    }
-    for (char *p = line;; p++) {
-        char *comma = strchr(p, ',');
-        if (n == max) {
-            return -1;
-        }
-        fields[n++] = p;
-        if (!comma) {
-            return n;
-        }
-        *comma = 0;
-        p = comma;
-    }
-}
-
-static int count_fields(const char *line)
-{
-    int n = 1;
-    for (; *line; line++) {
-        n += *line == ',';
-    }
-    return n;
-}
-
-static int read_header(table *t, char *line, const char *path)
-{
-    char **fields;
-    int n = count_fields(line);
-    fields = malloc((size_t)n * sizeof *fields);
-    t->names = calloc((size_t)n, sizeof *t->names);
-    if (!fields || !t->names) {
-        free(fields);
-        fprintf(stderr, "limber plot: out of memory\n");
-        return CLI_BAD_INPUT;
-    }
-    n = split(line, fields, n);
-    t->ncol = n;
-    for (int i = 0; i < n; i++) {
-        if (fields[i][0] == 0) {
-            fprintf(stderr, "limber plot: %s:1: column %d of the header has no name\n", path,
-                    i + 1);
-            free(fields);
-            return CLI_BAD_INPUT;
-        }
-        t->names[i] = strdup(fields[i]);
-        if (!t->names[i]) {
-            free(fields);
-            fprintf(stderr, "limber plot: out of memory\n");
-            return CLI_BAD_INPUT;
-        }
-    }
-    free(fields);
-    if (strcmp(t->names[0], "time") != 0) {
-        fprintf(stderr, "limber plot: %s:1: the header must start with 'time', got '%s'\n", path,
-                t->names[0]);
-        return CLI_BAD_INPUT;
-    }
-    if (n < 2) {
-        fprintf(stderr, "limber plot: %s:1: the header names no signal, only 'time'\n", path);
-        return CLI_BAD_INPUT;
-    }
-    return CLI_OK;
-}
-
-/* A cell as a number. nan and inf (which %.17g writes for them) are accepted: they leave a gap
- * in the curve. */
-static int parse_cell(const char *s, double *out)
-{
-    char *end = NULL;
-    errno = 0;
-    *out = strtod(s, &end);
-    return end != s && *end == 0 && (errno == 0 || errno == ERANGE);
-}
-
-static int read_row(table *t, char *line, char **fields, const char *path, long lineno)
-{
-    int n = split(line, fields, t->ncol);
-    double *row;
-    if (n != t->ncol) {
-        fprintf(stderr, "limber plot: %s:%ld: %s fields than the header's %d\n", path, lineno,
-                n < 0 ? "more" : "fewer", t->ncol);
-        return CLI_BAD_INPUT;
-    }
-    if (t->nrow == t->cap) {
-        size_t cap = t->cap ? 2 * t->cap : 256;
-        double *v = realloc(t->v, cap * (size_t)t->ncol * sizeof *v);
-        if (!v) {
-            fprintf(stderr, "limber plot: out of memory\n");
-            return CLI_BAD_INPUT;
-        }
-        t->v = v;
-        t->cap = cap;
-    }
-    row = t->v + t->nrow * (size_t)t->ncol;
-    for (int i = 0; i < n; i++) {
-        if (!parse_cell(fields[i], &row[i])) {
-            fprintf(stderr, "limber plot: %s:%ld: column '%s' is not a number: '%s'\n", path,
-                    lineno, t->names[i], fields[i]);
-            return CLI_BAD_INPUT;
-        }
-    }
-    t->nrow++;
-    return CLI_OK;
-}
-
-static int read_rows(table *t, FILE *f, char **line, size_t *cap, const char *path)
-{
-    char **fields = malloc((size_t)t->ncol * sizeof *fields);
-    long lineno = 1;
-    int rc = CLI_OK;
-    if (!fields) {
-        fprintf(stderr, "limber plot: out of memory\n");
-        return CLI_BAD_INPUT;
-    }
-    while (rc == CLI_OK && getline(line, cap, f) >= 0) {
-        lineno++;
-        if (strcmp(*line, "\n") == 0 || strcmp(*line, "\r\n") == 0) {
-            continue; /* a blank line, such as a trailing one, carries no row */
-        }
-        rc = read_row(t, *line, fields, path, lineno);
-    }
-    free(fields);
-    if (rc == CLI_OK && ferror(f)) {
-        fprintf(stderr, "limber plot: cannot read '%s': %s\n", path, strerror(errno));
-        rc = CLI_BAD_INPUT;
-    }
-    if (rc == CLI_OK && t->nrow == 0) {
-        fprintf(stderr, "limber plot: %s has a header but no data rows\n", path);
-        rc = CLI_BAD_INPUT;
-    }
-    return rc;
-}
-
-static int read_csv(const char *path, table *t)
-{
-    FILE *f = fopen(path, "r");
-    char *line = NULL;
-    size_t cap = 0;
-    int rc;
-    if (!f) {
-        fprintf(stderr, "limber plot: cannot read '%s': %s\n", path, strerror(errno));
-        return CLI_BAD_INPUT;
-    }
-    if (getline(&line, &cap, f) < 0) {
-        fprintf(stderr, "limber plot: %s is empty\n", path);
-        rc = CLI_BAD_INPUT;
-    } else {
-        rc = read_header(t, line, path);
-    }
-    if (rc == CLI_OK) {
-        rc = read_rows(t, f, &line, &cap, path);
-    }
-    free(line);
-    fclose(f);
-    return rc;
-}
-
 /* ---- choosing the signals ---------------------------------------------------------------- */
 
 /* Append the columns that name selects: the column of that name, or else every element
  * name[1], name[2], ... of a vector signal. Returns how many were added. */
-static int select_name(const table *t, const char *name, size_t len, int *cols, int n)
+static int select_name(const cli_table *t, const char *name, size_t len, int *cols, int n)
 {
     int added = 0;
     for (int i = 1; i < t->ncol; i++) {
@@ -454,7 +271,7 @@ static int select_name(const table *t, const char *name, size_t len, int *cols, 
     return added;
 }
 
-static void no_signal_for(const char *what, const table *t, const char *name, size_t len,
+static void no_signal_for(const char *what, const cli_table *t, const char *name, size_t len,
                           const char *csv)
 {
     fprintf(stderr, "limber plot: %sno signal '%.*s' in %s (columns:", what, (int)len, name, csv);
@@ -464,13 +281,13 @@ static void no_signal_for(const char *what, const table *t, const char *name, si
     fprintf(stderr, ")\n");
 }
 
-static void no_signal(const table *t, const char *name, size_t len, const char *csv)
+static void no_signal(const cli_table *t, const char *name, size_t len, const char *csv)
 {
     no_signal_for("", t, name, len, csv);
 }
 
 /* The columns to draw, in --signals order (or all). *cols is malloc'ed. */
-static int select_columns(const table *t, const plot_args *a, int **cols, int *n)
+static int select_columns(const cli_table *t, const plot_args *a, int **cols, int *n)
 {
     const char *p = a->signals;
     size_t max = (size_t)t->ncol * (a->signals ? strlen(a->signals) + 1 : 1);
@@ -517,7 +334,7 @@ static int same_unit(const char *a, const char *b)
 }
 
 /* The columns that the comma list p[0..len) names, appended to cols[*n..]. */
-static int select_list(const table *t, const char *p, size_t len, const char *csv, int *cols,
+static int select_list(const cli_table *t, const char *p, size_t len, const char *csv, int *cols,
                        int *n)
 {
     const char *end = p + len;
@@ -555,7 +372,7 @@ static void plan_free(chart_plan *p)
 }
 
 /* "theta, theta_gyro (rad)": the signals of the panel and their unit (or units). malloc'ed. */
-static char *panel_label(const table *t, const cli_plot_meta *m, const int *cols, int n)
+static char *panel_label(const cli_table *t, const cli_plot_meta *m, const int *cols, int n)
 {
     char names[160] = "", units[96] = "", *out;
     int n_units = 0, first_unit = 1;
@@ -599,7 +416,7 @@ static char *panel_label(const table *t, const cli_plot_meta *m, const int *cols
 
 /* Order the chosen columns into panels: the --panels groups as given, or else one panel per
  * unit in the order the units first appear (signals without a unit share one). */
-static int group_columns(const table *t, const plot_args *a, const cli_plot_meta *m, int *cols,
+static int group_columns(const cli_table *t, const plot_args *a, const cli_plot_meta *m, int *cols,
                          int *starts, int *n_panels, int *n)
 {
     *n = 0;
@@ -666,7 +483,7 @@ static int group_columns(const table *t, const plot_args *a, const cli_plot_meta
 }
 
 /* The columns --stairs names (flags[col] = 1). */
-static int stairs_columns(const table *t, const plot_args *a, int *flags)
+static int stairs_columns(const cli_table *t, const plot_args *a, int *flags)
 {
     int *cols = malloc((size_t)t->ncol * sizeof *cols), n = 0;
     const char *p = a->stairs;
@@ -692,7 +509,7 @@ static int stairs_columns(const table *t, const plot_args *a, int *flags)
     return CLI_OK;
 }
 
-static int make_plan(const table *t, const plot_args *a, const cli_plot_meta *m, chart_plan *pl)
+static int make_plan(const cli_table *t, const plot_args *a, const cli_plot_meta *m, chart_plan *pl)
 {
     size_t most = (size_t)t->ncol * (strlen(a->panels    ? a->panels
                                             : a->signals ? a->signals
@@ -741,7 +558,8 @@ static int make_plan(const table *t, const plot_args *a, const cli_plot_meta *m,
     return rc;
 }
 
-static int draw_chart(const table *t, const plot_args *a, const cli_plot_meta *m, const char *out)
+static int draw_chart(const cli_table *t, const plot_args *a, const cli_plot_meta *m,
+                      const char *out)
 {
     chart_plan pl;
     cli_chart c;
@@ -818,7 +636,7 @@ static int write_image(const char *path, emit_fn emit, const void *ctx)
 
 /* The columns of the vector signal name: name[1], ..., name[n], each present once. *cols is
  * malloc'ed. */
-static int anim_columns(const table *t, const plot_args *a, int **cols, int *n)
+static int anim_columns(const cli_table *t, const plot_args *a, int **cols, int *n)
 {
     const char *name = a->animate;
     size_t len = strlen(name);
@@ -899,7 +717,7 @@ static int anim_stations(const plot_args *a, int n, double **st)
 
 /* The row of each frame: N spread evenly from the first row to the last (--frames), every K-th
  * from the first (--every), or every row up to 100 frames. *rows is malloc'ed. */
-static int anim_rows(const table *t, const plot_args *a, size_t **rows, int *frames)
+static int anim_rows(const cli_table *t, const plot_args *a, size_t **rows, int *frames)
 {
     size_t every = a->every ? (size_t)a->every : 1;
     size_t n = a->every ? (t->nrow + every - 1) / every : t->nrow < 100 ? t->nrow : 100;
@@ -926,7 +744,7 @@ static int anim_rows(const table *t, const plot_args *a, size_t **rows, int *fra
     return CLI_OK;
 }
 
-static int animate(const table *t, const plot_args *a, const cli_plot_meta *m, const char *out)
+static int animate(const cli_table *t, const plot_args *a, const cli_plot_meta *m, const char *out)
 {
     cli_anim an;
     int *cols = NULL;
@@ -1014,7 +832,7 @@ static int load_meta(const plot_args *a, cli_plot_meta *m)
 int cmd_plot(int argc, char **argv)
 {
     plot_args a;
-    table t;
+    cli_table t;
     cli_plot_meta m;
     int rc;
     char *out = NULL;
@@ -1042,7 +860,7 @@ int cmd_plot(int argc, char **argv)
         rc = CLI_BAD_INPUT;
     }
     if (rc == CLI_OK) {
-        rc = read_csv(a.csv, &t);
+        rc = cli_table_read("plot", a.csv, CLI_TABLE_SIGNALS, &t);
     }
     if (rc == CLI_OK) {
         rc = load_meta(&a, &m);
@@ -1052,7 +870,7 @@ int cmd_plot(int argc, char **argv)
     }
     free(out);
     cli_plot_meta_free(&m);
-    table_free(&t);
+    cli_table_free(&t);
     cli_common_free(&a.c);
     return rc == CLI_HELP_SHOWN ? CLI_OK : rc;
 }

@@ -1,5 +1,5 @@
 /*
- * Reading a run's CSV for limber animate (anim_csv.h). The format is the one tools/csv.c writes
+ * Reading a run's CSV for limber plot and limber animate (csv_read.h). The format is the one tools/csv.c writes
  * (docs/cli.md "The CSV format"); every malformed line is an error with its line number.
  */
 #include <errno.h>
@@ -7,10 +7,10 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "tools/anim_csv.h"
 #include "tools/cli.h"
+#include "tools/csv_read.h"
 
-void anim_table_free(anim_table *t)
+void cli_table_free(cli_table *t)
 {
     for (int i = 0; t->names && i < t->ncol; i++) {
         free(t->names[i]);
@@ -20,9 +20,9 @@ void anim_table_free(anim_table *t)
     memset(t, 0, sizeof *t);
 }
 
-static int oom(void)
+static int oom(const char *cmd)
 {
-    fprintf(stderr, "limber animate: out of memory\n");
+    fprintf(stderr, "limber %s: out of memory\n", cmd);
     return CLI_BAD_INPUT;
 }
 
@@ -49,7 +49,7 @@ static int split(char *line, char **fields, int max)
     }
 }
 
-static int read_header(anim_table *t, char *line, const char *path)
+static int read_header(const char *cmd, cli_table *t, char *line, const char *path, int flags)
 {
     int n = 1;
     char **fields;
@@ -60,12 +60,12 @@ static int read_header(anim_table *t, char *line, const char *path)
     t->names = calloc((size_t)n, sizeof *t->names);
     if (!fields || !t->names) {
         free(fields);
-        return oom();
+        return oom(cmd);
     }
     t->ncol = split(line, fields, n);
     for (int i = 0; i < t->ncol; i++) {
         if (fields[i][0] == 0) {
-            fprintf(stderr, "limber animate: %s:1: column %d of the header has no name\n", path,
+            fprintf(stderr, "limber %s: %s:1: column %d of the header has no name\n", cmd, path,
                     i + 1);
             free(fields);
             return CLI_BAD_INPUT;
@@ -73,18 +73,24 @@ static int read_header(anim_table *t, char *line, const char *path)
         t->names[i] = strdup(fields[i]);
         if (!t->names[i]) {
             free(fields);
-            return oom();
+            return oom(cmd);
         }
     }
     free(fields);
     if (strcmp(t->names[0], "time") != 0) {
-        fprintf(stderr, "limber animate: %s:1: the header must start with 'time', got '%s'\n", path,
+        fprintf(stderr, "limber %s: %s:1: the header must start with 'time', got '%s'\n", cmd, path,
                 t->names[0]);
+        return CLI_BAD_INPUT;
+    }
+    if ((flags & CLI_TABLE_SIGNALS) && t->ncol < 2) {
+        fprintf(stderr, "limber %s: %s:1: the header names no signal, only 'time'\n", cmd, path);
         return CLI_BAD_INPUT;
     }
     return CLI_OK;
 }
 
+/* A cell as a number. nan and inf (which %.17g writes for them) are accepted: they leave a gap
+ * in the curve. */
 static int parse_cell(const char *s, double *out)
 {
     char *end = NULL;
@@ -93,12 +99,13 @@ static int parse_cell(const char *s, double *out)
     return end != s && *end == 0 && (errno == 0 || errno == ERANGE);
 }
 
-static int read_row(anim_table *t, char *line, char **fields, const char *path, long lineno)
+static int read_row(const char *cmd, cli_table *t, char *line, char **fields, const char *path,
+                    long lineno, int flags)
 {
     int n = split(line, fields, t->ncol);
     double *row;
     if (n != t->ncol) {
-        fprintf(stderr, "limber animate: %s:%ld: %s fields than the header's %d\n", path, lineno,
+        fprintf(stderr, "limber %s: %s:%ld: %s fields than the header's %d\n", cmd, path, lineno,
                 n < 0 ? "more" : "fewer", t->ncol);
         return CLI_BAD_INPUT;
     }
@@ -106,7 +113,7 @@ static int read_row(anim_table *t, char *line, char **fields, const char *path, 
         size_t cap = t->cap ? 2 * t->cap : 256;
         double *v = realloc(t->v, cap * (size_t)t->ncol * sizeof *v);
         if (!v) {
-            return oom();
+            return oom(cmd);
         }
         t->v = v;
         t->cap = cap;
@@ -114,13 +121,13 @@ static int read_row(anim_table *t, char *line, char **fields, const char *path, 
     row = t->v + t->nrow * (size_t)t->ncol;
     for (int i = 0; i < n; i++) {
         if (!parse_cell(fields[i], &row[i])) {
-            fprintf(stderr, "limber animate: %s:%ld: column '%s' is not a number: '%s'\n", path,
+            fprintf(stderr, "limber %s: %s:%ld: column '%s' is not a number: '%s'\n", cmd, path,
                     lineno, t->names[i], fields[i]);
             return CLI_BAD_INPUT;
         }
     }
-    if (t->nrow > 0 && !(row[0] >= row[-t->ncol])) {
-        fprintf(stderr, "limber animate: %s:%ld: time %s goes back from the row before\n", path,
+    if ((flags & CLI_TABLE_SORTED) && t->nrow > 0 && !(row[0] >= row[-t->ncol])) {
+        fprintf(stderr, "limber %s: %s:%ld: time %s goes back from the row before\n", cmd, path,
                 lineno, fields[0]);
         return CLI_BAD_INPUT;
     }
@@ -128,34 +135,35 @@ static int read_row(anim_table *t, char *line, char **fields, const char *path, 
     return CLI_OK;
 }
 
-static int read_rows(anim_table *t, FILE *f, char **line, size_t *cap, const char *path)
+static int read_rows(const char *cmd, cli_table *t, FILE *f, char **line, size_t *cap,
+                     const char *path, int flags)
 {
     char **fields = malloc((size_t)t->ncol * sizeof *fields);
     long lineno = 1;
     int rc = CLI_OK;
     if (!fields) {
-        return oom();
+        return oom(cmd);
     }
     while (rc == CLI_OK && getline(line, cap, f) >= 0) {
         lineno++;
         if (strcmp(*line, "\n") == 0 || strcmp(*line, "\r\n") == 0) {
             continue; /* a blank line, such as a trailing one, carries no row */
         }
-        rc = read_row(t, *line, fields, path, lineno);
+        rc = read_row(cmd, t, *line, fields, path, lineno, flags);
     }
     free(fields);
     if (rc == CLI_OK && ferror(f)) {
-        fprintf(stderr, "limber animate: cannot read '%s': %s\n", path, strerror(errno));
+        fprintf(stderr, "limber %s: cannot read '%s': %s\n", cmd, path, strerror(errno));
         rc = CLI_BAD_INPUT;
     }
     if (rc == CLI_OK && t->nrow == 0) {
-        fprintf(stderr, "limber animate: %s has a header but no data rows\n", path);
+        fprintf(stderr, "limber %s: %s has a header but no data rows\n", cmd, path);
         rc = CLI_BAD_INPUT;
     }
     return rc;
 }
 
-int anim_table_read(const char *path, anim_table *t)
+int cli_table_read(const char *cmd, const char *path, int flags, cli_table *t)
 {
     FILE *f = fopen(path, "r");
     char *line = NULL;
@@ -163,25 +171,25 @@ int anim_table_read(const char *path, anim_table *t)
     int rc;
     memset(t, 0, sizeof *t);
     if (!f) {
-        fprintf(stderr, "limber animate: cannot read '%s': %s\n", path, strerror(errno));
+        fprintf(stderr, "limber %s: cannot read '%s': %s\n", cmd, path, strerror(errno));
         return CLI_BAD_INPUT;
     }
     if (getline(&line, &cap, f) < 0) {
-        fprintf(stderr, "limber animate: %s is empty\n", path);
+        fprintf(stderr, "limber %s: %s is empty\n", cmd, path);
         rc = CLI_BAD_INPUT;
     } else {
-        rc = read_header(t, line, path);
+        rc = read_header(cmd, t, line, path, flags);
     }
     if (rc == CLI_OK) {
-        rc = read_rows(t, f, &line, &cap, path);
+        rc = read_rows(cmd, t, f, &line, &cap, path, flags);
     }
     free(line);
     fclose(f);
     return rc;
 }
 
-int anim_table_signal(const anim_table *t, const char *csv, const char *opt, const char *name,
-                      int *cols, int *n, int *vector)
+int cli_table_signal(const char *cmd, const cli_table *t, const char *csv, const char *opt,
+                     const char *name, int *cols, int *n, int *vector)
 {
     size_t len = strlen(name);
     int count = 0;
@@ -202,14 +210,14 @@ int anim_table_signal(const anim_table *t, const char *csv, const char *opt, con
         }
         k = strtol(nm + len + 1, &end, 10);
         if (!end || strcmp(end, "]") != 0 || k != count + 1) {
-            fprintf(stderr, "limber animate: %s: column '%s' is not element %d of '%s'\n", opt, nm,
+            fprintf(stderr, "limber %s: %s: column '%s' is not element %d of '%s'\n", cmd, opt, nm,
                     count + 1, name);
             return CLI_BAD_INPUT;
         }
         cols[count++] = i; /* the CSV lists a vector's elements in order */
     }
     if (count == 0) {
-        fprintf(stderr, "limber animate: %s: no signal '%s' in %s (columns:", opt, name, csv);
+        fprintf(stderr, "limber %s: %s: no signal '%s' in %s (columns:", cmd, opt, name, csv);
         for (int i = 1; i < t->ncol; i++) {
             fprintf(stderr, " %s", t->names[i]);
         }

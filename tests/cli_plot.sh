@@ -281,6 +281,15 @@ check "lti poles --plot: each instant in the legend" \
     [ "$(svg_query "$dir/poles.svg" texts | grep -c '^t = [28] s$')" = 2 ]
 "$limber" lti step "$dir/loop.json" --at 8 --t-end 5 --plot "$dir/step.png" >/dev/null
 check "lti step --plot: a PNG" [ "$(bytes "$dir/step.png" 0 8)" = "89 50 4e 47 0d 0a 1a 0a" ]
+"$limber" lti margins "$dir/loop.json" >"$dir/margins.csv" 2>/dev/null
+"$limber" lti margins "$dir/loop.json" --plot "$dir/margins.svg" >"$dir/margins2.csv" 2>/dev/null
+check "lti margins --plot exits 0" [ $? -eq 0 ]
+check "lti margins --plot: the table unchanged on stdout" cmp -s "$dir/margins.csv" "$dir/margins2.csv"
+check "lti margins --plot: phase, gain and delay margin panels against time" \
+    [ "$(svg_query "$dir/margins.svg" labels | tr '\n' '|')" = \
+      "phase margin (deg)|gain margins (dB)|delay margin (s)|" ]
+check "lti margins --plot: the four margins in the legends" \
+    [ "$(svg_query "$dir/margins.svg" texts | grep -cxE 'pm_deg|gm_up_db|gm_low_db|delay_margin_s')" = 4 ]
 got=$("$limber" lti tf "$dir/loop.json" --plot "$dir/tf.svg" 2>&1 >/dev/null)
 check "lti tf --plot: exit 2" [ $? -eq 2 ]
 check "lti tf --plot: the message" \

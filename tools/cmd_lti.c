@@ -1267,6 +1267,7 @@ static const cli_opt lti_time_opts[] = {{.kind = CLI_INCLUDE, .include = lti_opt
 static const cli_opt lti_margins_opts[] = {
     {.kind = CLI_INCLUDE, .include = lti_opts_all},
     {.kind = CLI_INCLUDE, .include = lti_opts_w},
+    {.kind = CLI_INCLUDE, .include = lti_opts_plot},
     {.name = "all",
      .kind = CLI_FLAG,
      .offset = LTI(all),

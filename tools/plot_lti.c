@@ -311,7 +311,7 @@ static int draw(const char *command, const lti_table *t, const char *out, const 
     cli_curve *cu = calloc((size_t)(nc > 0 ? nc : 1) + t->nrow + MAX_MARKS, sizeof *cu);
     char(*labels)[64] = calloc((size_t)t->nrow + 1, sizeof *labels);
     marks *M = calloc(1, sizeof *M);
-    cli_panel panels[2];
+    cli_panel panels[3];
     cli_chart c;
     size_t stride = (size_t)t->ncol;
     memset(panels, 0, sizeof panels);
@@ -393,6 +393,35 @@ static int draw(const char *command, const lti_table *t, const char *out, const 
         panels[0] = (cli_panel){"Im (rad/s)", 0, n_curves, 0, 0};
         c.xlabel = "Re (1/s)";
         c.h = 600;
+    } else if (strcmp(command, "margins") == 0) {
+        /* one row per instant (the columns of lti margins), the margins against time; a margin
+         * an instant does not have (an empty field) leaves a gap */
+        static const char *const want[4] = {"pm_deg", "gm_up_db", "gm_low_db", "delay_margin_s"};
+        static const char *const ylabel[3] = {"phase margin (deg)", "gain margins (dB)",
+                                              "delay margin (s)"};
+        static const int panel_of[4] = {0, 1, 1, 2};
+        for (int k = 0; k < 4; k++) {
+            for (int i = 1; i < t->ncol; i++) {
+                if (strcmp(t->names[i], want[k]) == 0) {
+                    int p = panel_of[k];
+                    if (panels[p].n == 0) {
+                        panels[p] = (cli_panel){ylabel[p], n_curves, 0, 0, 0};
+                    }
+                    cu[n_curves++] =
+                        (cli_curve){t->names[i], t->v,        t->v + i, t->nrow,        stride,
+                                    0,           t->nrow < 2, 1,        table_colour(k)};
+                    panels[p].n++;
+                }
+            }
+        }
+        n_panels = 0;
+        for (int p = 0; p < 3; p++) {
+            if (panels[p].n > 0) {
+                panels[n_panels++] = panels[p];
+            }
+        }
+        c.xlabel = "time (s)";
+        c.h = 650;
     } else { /* step, impulse: t, then one column per pair */
         for (int k = 0; k < nc; k++) {
             cu[k] = (cli_curve){t->names[1 + k], t->v, t->v + 1 + k, t->nrow, stride, 0, 0, 0, 0};

@@ -72,6 +72,13 @@ done
 grep -q 'THREE.OrbitControls' "$tmp/flight.html" || bad "flight.html does not inline OrbitControls"
 grep -q 'REVISION' "$tmp/flight.html" || bad "flight.html does not inline three.js"
 
+# The sanitizer suite (preset asan-clang) sets LIMBER_TEST_BROWSER=0: limber's part above runs
+# under ASan+UBSan there, and the browser's part, which checks the pages and not limber's
+# memory, runs once, in the gcc suite.
+if [ "${LIMBER_TEST_BROWSER:-1}" = 0 ]; then
+    echo "cli_animate: the pages are written and checked; LIMBER_TEST_BROWSER=0, so not loaded"
+    exit "$fail"
+fi
 if ! command -v chromium >/dev/null; then
     echo "SKIP: chromium is not installed (Debian package chromium): the pages are not loaded"
     [ "$fail" -eq 0 ] && exit 77

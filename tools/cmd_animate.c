@@ -36,35 +36,16 @@
  * for a 20 s run: smooth at 1x, and the page stays under 1 MB of data). */
 enum { ANIM_DEFAULT_FRAMES = 500 };
 
-typedef struct span {
-    double lo, hi; /* lo >= hi: not given */
-} span;
-
 typedef struct anim_args {
     cli_common c;
     const char *csv, *out, *title, *diagram, *three;
     const char *bending, *stations, *attitude, *position, *slosh;
     int flight, clamped, frames, every;
     double tank, cg, radius, exag, slosh_exag; /* NAN when not given */
-    span body;
+    cli_span body;
 } anim_args;
 
 /* ---- options ----------------------------------------------------------------------------- */
-
-static int parse_count(const char *cmd, const char *opt, const char *val, void *dst)
-{
-    double v;
-    if (!cli_number(cmd, opt, val, &v)) {
-        return CLI_BAD_INPUT;
-    }
-    if (v != floor(v) || v < 1 || v > 1e9) {
-        fprintf(stderr, "limber %s: %s needs a whole number of at least 1, got '%s'\n", cmd, opt,
-                val);
-        return CLI_BAD_INPUT;
-    }
-    *(int *)dst = (int)v;
-    return CLI_OK;
-}
 
 static int parse_positive(const char *cmd, const char *opt, const char *val, void *dst)
 {
@@ -76,24 +57,6 @@ static int parse_positive(const char *cmd, const char *opt, const char *val, voi
         return CLI_BAD_INPUT;
     }
     return CLI_OK;
-}
-
-/* LO:HI with LO < HI, both finite. */
-static int parse_span(const char *cmd, const char *opt, const char *val, void *dst)
-{
-    span *r = dst;
-    const char *colon = strchr(val, ':');
-    char buf[64];
-    if (colon && (size_t)(colon - val) < sizeof buf) {
-        snprintf(buf, sizeof buf, "%.*s", (int)(colon - val), val);
-        if (cli_number(cmd, opt, buf, &r->lo) && cli_number(cmd, opt, colon + 1, &r->hi) &&
-            isfinite(r->lo) && isfinite(r->hi) && r->lo < r->hi) {
-            return CLI_OK;
-        }
-    }
-    r->lo = r->hi = 0;
-    fprintf(stderr, "limber %s: %s needs LO:HI with LO < HI, got '%s'\n", cmd, opt, val);
-    return CLI_BAD_INPUT;
 }
 
 static const char *const boundaries[] = {"free", "clamped", NULL};
@@ -136,13 +99,13 @@ static const cli_opt animate_opts[] = {
      .kind = CLI_CUSTOM,
      .metavar = "N",
      .offset = ANIM(frames),
-     .parse = parse_count,
+     .parse = cli_parse_count,
      .help = "N frames evenly spread over the run (default: every\nrow, at most 500)"},
     {.name = "every",
      .kind = CLI_CUSTOM,
      .metavar = "K",
      .offset = ANIM(every),
-     .parse = parse_count,
+     .parse = cli_parse_count,
      .help = "a frame every K rows instead"},
     {.name = "exaggerate",
      .kind = CLI_CUSTOM,
@@ -187,7 +150,7 @@ static const cli_opt animate_opts[] = {
      .kind = CLI_CUSTOM,
      .metavar = "S0:S1",
      .offset = ANIM(body),
-     .parse = parse_span,
+     .parse = cli_parse_span,
      .help = "--flight: the body from station S0 to S1 (default: the\nfirst to the last station)"},
     {.name = "cg",
      .kind = CLI_NUMBER,

@@ -26,15 +26,11 @@ enum { PLOT_MIN_SIZE = 160, PLOT_MAX_SIZE = 16384, PLOT_MAX_PANELS = 16 };
 /* The longest y label (names and units) that fits along a panel of the default height. */
 enum { LABEL_MAX = 18 };
 
-typedef struct range {
-    double lo, hi; /* lo >= hi: not given */
-} range;
-
 typedef struct plot_args {
     cli_common c;
     const char *csv, *out, *signals, *title, *panels, *stairs, *diagram;
     int w, h; /* h 0: from the number of panels */
-    range x, y;
+    cli_span x, y;
     int logx, logy;
     const char *animate, *stations; /* --animate and its options */
     int frames, every;              /* 0 when not given */
@@ -56,40 +52,6 @@ static int parse_size(const char *cmd, const char *opt, const char *val, void *d
     }
     *(int *)dst = (int)v;
     return CLI_OK;
-}
-
-/* A whole number of at least 1 for --frames or --every. */
-static int parse_count(const char *cmd, const char *opt, const char *val, void *dst)
-{
-    double v;
-    if (!cli_number(cmd, opt, val, &v)) {
-        return CLI_BAD_INPUT;
-    }
-    if (v != floor(v) || v < 1 || v > 1e9) {
-        fprintf(stderr, "limber %s: %s needs a whole number of at least 1, got '%s'\n", cmd, opt,
-                val);
-        return CLI_BAD_INPUT;
-    }
-    *(int *)dst = (int)v;
-    return CLI_OK;
-}
-
-/* LO:HI with LO < HI, both finite. */
-static int parse_range(const char *cmd, const char *opt, const char *val, void *dst)
-{
-    range *r = dst;
-    const char *colon = strchr(val, ':');
-    char buf[64];
-    if (colon && (size_t)(colon - val) < sizeof buf) {
-        snprintf(buf, sizeof buf, "%.*s", (int)(colon - val), val);
-        if (cli_number(cmd, opt, buf, &r->lo) && cli_number(cmd, opt, colon + 1, &r->hi) &&
-            isfinite(r->lo) && isfinite(r->hi) && r->lo < r->hi) {
-            return CLI_OK;
-        }
-    }
-    r->lo = r->hi = 0;
-    fprintf(stderr, "limber %s: %s needs LO:HI with LO < HI, got '%s'\n", cmd, opt, val);
-    return CLI_BAD_INPUT;
 }
 
 static int parse_scale(const char *cmd, const char *opt, const char *val, void *dst)
@@ -147,13 +109,13 @@ static const cli_opt plot_opts[] = {
      .kind = CLI_CUSTOM,
      .metavar = "LO:HI",
      .offset = PLOT(x),
-     .parse = parse_range,
+     .parse = cli_parse_span,
      .help = "the time axis (default: the whole run)"},
     {.name = "yrange",
      .kind = CLI_CUSTOM,
      .metavar = "LO:HI",
      .offset = PLOT(y),
-     .parse = parse_range,
+     .parse = cli_parse_span,
      .help = "every panel's y axis (default: its data, with margins)"},
     {.name = "logx", .kind = CLI_FLAG, .offset = PLOT(logx), .help = "logarithmic time axis"},
     {.name = "logy",
@@ -187,13 +149,13 @@ static const cli_opt plot_opts[] = {
      .kind = CLI_CUSTOM,
      .metavar = "N",
      .offset = PLOT(frames),
-     .parse = parse_count,
+     .parse = cli_parse_count,
      .help = "N frames evenly spread over the run (default: every\nrow, at most 100)"},
     {.name = "every",
      .kind = CLI_CUSTOM,
      .metavar = "K",
      .offset = PLOT(every),
-     .parse = parse_count,
+     .parse = cli_parse_count,
      .help = "a frame every K rows instead"},
     {.name = "scale",
      .kind = CLI_CUSTOM,

@@ -540,3 +540,35 @@ void cli_opts_help(const cli_command *cmd, FILE *f)
         fputs(cmd->epilog, f);
     }
 }
+
+int cli_parse_count(const char *cmd, const char *opt, const char *val, void *dst)
+{
+    double v;
+    if (!cli_number(cmd, opt, val, &v)) {
+        return CLI_BAD_INPUT;
+    }
+    if (v != floor(v) || v < 1 || v > 1e9) {
+        fprintf(stderr, "limber %s: %s needs a whole number of at least 1, got '%s'\n", cmd, opt,
+                val);
+        return CLI_BAD_INPUT;
+    }
+    *(int *)dst = (int)v;
+    return CLI_OK;
+}
+
+int cli_parse_span(const char *cmd, const char *opt, const char *val, void *dst)
+{
+    cli_span *r = dst;
+    const char *colon = strchr(val, ':');
+    char buf[64];
+    if (colon && (size_t)(colon - val) < sizeof buf) {
+        snprintf(buf, sizeof buf, "%.*s", (int)(colon - val), val);
+        if (cli_number(cmd, opt, buf, &r->lo) && cli_number(cmd, opt, colon + 1, &r->hi) &&
+            isfinite(r->lo) && isfinite(r->hi) && r->lo < r->hi) {
+            return CLI_OK;
+        }
+    }
+    r->lo = r->hi = 0;
+    fprintf(stderr, "limber %s: %s needs LO:HI with LO < HI, got '%s'\n", cmd, opt, val);
+    return CLI_BAD_INPUT;
+}

@@ -96,6 +96,15 @@ extern const cli_opt cli_opts_log[];    /* --log */
 extern const cli_opt cli_opts_plugin[]; /* --plugin */
 extern const cli_opt cli_opts_quiet[];  /* --quiet */
 
+/* Value parsers for CLI_CUSTOM entries that several commands use. */
+typedef struct cli_span {
+    double lo, hi; /* lo >= hi: not given */
+} cli_span;
+/* A whole number from 1 to 1e9 into an int (--frames, --every). */
+int cli_parse_count(const char *cmd, const char *opt, const char *val, void *dst);
+/* LO:HI with LO < HI, both finite, into a cli_span (--xrange, --body). */
+int cli_parse_span(const char *cmd, const char *opt, const char *val, void *dst);
+
 enum { CLI_HELP_SHOWN = -1 };
 
 void cli_common_init(cli_common *c);

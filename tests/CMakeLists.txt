@@ -36,6 +36,22 @@ foreach(script ${LIMBER_TEST_PY})
     WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 endforeach()
 
+# The longest tests start first under ctest -j: a fresh clone (CI) has no
+# Testing/Temporary/CTestCostData.txt, so without a COST ctest starts tests in the order above
+# and a long one that starts last keeps one core busy alone at the end. The costs are the
+# seconds each took in the asan-clang suite of a CI run (the slowest preset); only the order
+# they give matters.
+foreach(cost_pair cli_limits:58 cli_mc:50 test_alloc_core:39 cli_animate:38 cli_worked_example:37
+    cli_tune:36 cli_bad:35 test_threads:32 cli_progress:31 cli_csv_faults:27 cli_plot:19
+    cli_schema:17 cli_package:17)
+  string(REPLACE ":" ";" cost_pair ${cost_pair})
+  list(GET cost_pair 0 cost_test)
+  list(GET cost_pair 1 cost_value)
+  if(TEST ${cost_test})
+    set_tests_properties(${cost_test} PROPERTIES COST ${cost_value})
+  endif()
+endforeach()
+
 # ---- plugins ---------------------------------------------------------------------------------
 # The allocation-failure sweep's counting allocator (tests/alloc_test.c).
 target_sources(test_alloc_fail PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/alloc_test.c)

@@ -100,6 +100,22 @@ if what == "labels":
 elif what == "texts":
     for s, _ in texts:
         print(s)
+elif what == "clear":
+    # The gap in px between the y axes' names (rotated) and the left end of the widest tick
+    # label, from the SVG's text positions and DejaVu Sans's advances (a digit 0.636 em, '-'
+    # 0.361, '.' 0.318, others taken as 0.65); a name's glyphs reach 0.65 em right of its
+    # anchor. Negative: a label runs under the name (its minus sign hidden there).
+    adv = lambda s: sum(0.636 if c.isdigit() else 0.361 if c == "-" else 0.318 if c == "."
+                        else 0.65 for c in s)
+    names, ticks = [], []
+    for t in root.iter(S + "text"):
+        tr = (t.get("transform") or "").replace("matrix(", "").rstrip(")").split()
+        fs = float(t.get("font-size"))
+        if tr[:2] == ["0.000000", "1.000000"]:
+            names.append(float(tr[4]) + 0.65 * fs)
+        elif t.get("text-anchor") == "end" and float(tr[4]) < 200:
+            ticks.append(float(tr[4]) - adv("".join(t.itertext())) * fs)
+    print("%.1f" % (min(ticks) - max(names)))
 else:
     lines = [p for p in root.iter(S + "polyline") if len(p.get("points").split()) > 20]
     if what == "curves":
@@ -288,6 +304,8 @@ check "lti margins --plot: the table unchanged on stdout" cmp -s "$dir/margins.c
 check "lti margins --plot: phase, gain and delay margin panels against time" \
     [ "$(svg_query "$dir/margins.svg" labels | tr '\n' '|')" = \
       "phase margin (deg)|gain margins (dB)|delay margin (s)|" ]
+check "lti margins --plot: the y tick labels (a phase margin of -22 deg) clear of the axis names" \
+    awk -v g="$(svg_query "$dir/margins.svg" clear)" 'BEGIN { exit !(g > 0) }'
 check "lti margins --plot: the four margins in the legends" \
     [ "$(svg_query "$dir/margins.svg" texts | grep -cxE 'pm_deg|gm_up_db|gm_low_db|delay_margin_s')" = 4 ]
 got=$("$limber" lti tf "$dir/loop.json" --plot "$dir/tf.svg" 2>&1 >/dev/null)

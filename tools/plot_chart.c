@@ -36,6 +36,18 @@ enum {
 #define TEXT_SCALE 0.72
 /* The height of one legend line at that size, in pixels. */
 #define LEGEND_ROW_PX 16.5
+/* At that size, measured on the SVG PLplot writes for an 800 x 650 chart: one unit of
+ * plmtex's displacement (a character height), the widest advance of a tick label's character
+ * (a digit of DejaVu Sans, 0.64 em of its 13 px), a legend entry's (0.6 em of 15 px), the room
+ * from the viewport's left edge to the tick labels' right end, and from the panel's right edge
+ * to the legend's text. Only used to make room: too large a width leaves a little white space,
+ * too small one lets a label run into the axis name (a minus sign hidden under it reads as a
+ * positive number). */
+#define CHAR_H_PX 10.44
+#define TICK_CHAR_PX 8.4
+#define LEGEND_CHAR_PX 9.0
+#define TICK_GAP_PX 5.2
+#define LEGEND_TEXT_PX 39.0
 
 const char *cli_chart_device(const char *path)
 {
@@ -247,21 +259,116 @@ static void draw_legend(const cli_chart *c, const cli_panel *p, double panel_px)
              NULL, NULL, colours, styles, widths, colours, sym_scales, sym_numbers, symbols);
 }
 
+/* ---- the y axes' ticks and the margins they need ------------------------------------------- */
+
+/* A linear y axis's major tick step, chosen as PLplot's pldtik chooses it (1, 2 or 5 times a
+ * power of ten, 3 to 7 ticks over the range). The step is worked out here, and the labels
+ * written by y_label, because the longest label must be known before the panels are placed:
+ * it decides how far left the axis name goes. */
+static double y_tick_step(double lo, double hi)
+{
+    /* plwind widens the window by 1e-5 of its span at each end, and pldtik sees that span. */
+    double t1 = log10(fabs(hi - lo) * (1 + 2e-5)), np = floor(t1), m;
+    t1 -= np;
+    if (t1 > 0.7781512503) { /* log10(6) */
+        m = 2;
+    } else if (t1 > 0.4771212549) { /* log10(3) */
+        m = 1;
+    } else if (t1 > 0.1760912591) { /* log10(1.5) */
+        m = 5, np -= 1;
+    } else {
+        m = 2, np -= 1;
+    }
+    return m * pow(10, np);
+}
+
+/* The label of a tick at value v of an axis with major step `step`: fixed-point with as many
+ * decimals as the step has (plsyax(8, 0) asks PLplot for the same), exponent form for values
+ * that would need more than 8 digits either way. A tick at zero is "0", not rounding noise. */
+static void y_tick_format(double v, double step, char *buf, size_t n)
+{
+    double big = fmax(fabs(v), step);
+    int decimals = (int)fmax(0, -floor(log10(step) + 1e-9));
+    if (fabs(v) < 1e-9 * step) {
+        v = 0;
+    }
+    if (decimals > 8 || big >= 1e8) {
+        int sig = (int)(floor(log10(big) + 1e-9) - floor(log10(step) + 1e-9)) + 1;
+        snprintf(buf, n, "%.*g", sig < 1 ? 1 : sig > 15 ? 15 : sig, v);
+    } else {
+        snprintf(buf, n, "%.*f", decimals, v);
+    }
+}
+
+static void y_label(PLINT axis, PLFLT value, char *label, PLINT length, PLPointer data)
+{
+    (void)axis;
+    y_tick_format(value, *(const double *)data, label, (size_t)length);
+}
+
+/* The widest tick label of a linear axis over [lo, hi], in characters. */
+static size_t y_tick_chars(double lo, double hi, double step)
+{
+    char buf[64];
+    size_t most = 1;
+    for (double k = ceil(lo / step - 1e-9); k <= floor(hi / step + 1e-9); k++) {
+        y_tick_format(k * step, step, buf, sizeof buf);
+        most = strlen(buf) > most ? strlen(buf) : most;
+    }
+    return most;
+}
+
+/* Where the panels go across the page and where the y axes' names sit. */
+typedef struct chart_layout {
+    double left_px, right_px; /* the panels' left edge; the legend's width */
+    double ylabel_disp;       /* the axis names' plmtex displacement, in character heights */
+} chart_layout;
+
+static chart_layout layout_for(const cli_chart *c, const double *ylo, const double *yhi)
+{
+    chart_layout L = {LEFT_PX, LEGEND_PX, 5.4};
+    size_t ticks = 4, legend = 0; /* a log axis's labels, 10^k, about 4 characters wide */
+    for (int k = 0; k < c->n_panels && !c->logy; k++) {
+        size_t n = y_tick_chars(ylo[k], yhi[k], y_tick_step(ylo[k], yhi[k]));
+        ticks = n > ticks ? n : ticks;
+    }
+    for (int k = 0; k < c->n_panels; k++) {
+        for (int i = c->panels[k].first; i < c->panels[k].first + c->panels[k].n; i++) {
+            size_t n = strlen(c->curves[i].label);
+            legend = n > legend ? n : legend;
+        }
+    }
+    /* The name's centre half a character height (plus a gap) past the labels' left end. */
+    double name_px = TICK_GAP_PX + ticks * TICK_CHAR_PX + 0.5 * CHAR_H_PX + 6;
+    L.ylabel_disp = fmax(L.ylabel_disp, name_px / CHAR_H_PX);
+    L.left_px = fmax(L.left_px, L.ylabel_disp * CHAR_H_PX + 0.5 * CHAR_H_PX + 4);
+    L.right_px = fmax(L.right_px, LEGEND_TEXT_PX + legend * LEGEND_CHAR_PX + 6);
+    /* Names too long for a third of the page are cut by the page's edge rather than squeezing
+     * the panels to nothing. */
+    L.right_px = fmin(L.right_px, c->w / 3.0);
+    return L;
+}
+
 /* The panel's frame, grid and tick labels; numbers on the x axis only at the bottom. */
-static void draw_axes(const cli_chart *c, const cli_panel *p, int bottom)
+static void draw_axes(const cli_chart *c, const cli_panel *p, int bottom, double ystep,
+                      double ylabel_disp)
 {
     char xopt[16], yopt[16], label[256];
     plcol0(COL_GRID);
     plwidth(0.5);
-    plbox(c->logx ? "gl" : "g", 0, 0, c->logy ? "gl" : "g", 0, 0);
+    plbox(c->logx ? "gl" : "g", 0, 0, c->logy ? "gl" : "g", c->logy ? 0 : ystep, 0);
     plcol0(COL_FG);
     plwidth(1);
     snprintf(xopt, sizeof xopt, "bcst%s%s", c->logx ? "l" : "", bottom ? "n" : "");
-    snprintf(yopt, sizeof yopt, "bcnstv%s", c->logy ? "l" : "");
-    plbox(xopt, 0, 0, yopt, 0, 0);
+    snprintf(yopt, sizeof yopt, "bcnstv%s", c->logy ? "l" : "o");
+    if (!c->logy) {
+        plslabelfunc(y_label, &ystep);
+    }
+    plbox(xopt, 0, 0, yopt, c->logy ? 0 : ystep, 0);
+    plslabelfunc(NULL, NULL);
     if (p->ylabel) {
         escape_text(p->ylabel, label, sizeof label);
-        plmtex("l", 5.4, 0.5, 0.5, label);
+        plmtex("l", ylabel_disp, 0.5, 0.5, label);
     }
     if (bottom && c->xlabel) {
         escape_text(c->xlabel, label, sizeof label);
@@ -300,14 +407,16 @@ static void draw_panels(const cli_chart *c, double xlo, double xhi, const double
     double top = (c->title && *c->title ? TOP_PX : TOP_NOTITLE_PX) / (double)c->h;
     double bottom = BOTTOM_PX / (double)c->h, gap = GAP_PX / (double)c->h;
     double each = (1 - top - bottom - gap * (c->n_panels - 1)) / c->n_panels;
-    double left = LEFT_PX / (double)c->w, right = 1 - LEGEND_PX / (double)c->w;
+    chart_layout L = layout_for(c, ylo, yhi);
+    double left = L.left_px / c->w, right = 1 - L.right_px / c->w;
     char title[256], label[256];
     for (int k = 0; k < c->n_panels; k++) {
         const cli_panel *p = &c->panels[k];
         double y1 = 1 - top - k * (each + gap);
         plvpor(left, right, y1 - each, y1);
         plwind(xlo, xhi, ylo[k], yhi[k]);
-        draw_axes(c, p, k == c->n_panels - 1);
+        draw_axes(c, p, k == c->n_panels - 1, c->logy ? 0 : y_tick_step(ylo[k], yhi[k]),
+                  L.ylabel_disp);
         if (k == 0 && c->title && *c->title) {
             escape_text(c->title, title, sizeof title);
             plschr(0, 1.25 * TEXT_SCALE);

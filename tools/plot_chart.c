@@ -38,14 +38,14 @@ enum {
 #define LEGEND_ROW_PX 16.5
 /* At that size, measured on the SVG PLplot writes for an 800 x 650 chart: one unit of
  * plmtex's displacement (a character height), the widest advance of a tick label's character
- * (a digit of DejaVu Sans, 0.64 em of its 13 px), a legend entry's (0.6 em of 15 px), the room
+ * (a digit of DejaVu Sans, 0.64 em of its 13 px), a legend entry's (0.64 em of 15 px), the room
  * from the viewport's left edge to the tick labels' right end, and from the panel's right edge
  * to the legend's text. Only used to make room: too large a width leaves a little white space,
  * too small one lets a label run into the axis name (a minus sign hidden under it reads as a
  * positive number). */
 #define CHAR_H_PX 10.44
 #define TICK_CHAR_PX 8.4
-#define LEGEND_CHAR_PX 9.0
+#define LEGEND_CHAR_PX 9.6
 #define TICK_GAP_PX 5.2
 #define LEGEND_TEXT_PX 39.0
 

@@ -86,6 +86,24 @@ set_target_properties(limber_shared PROPERTIES OUTPUT_NAME limber VERSION ${PROJ
 
 # ---- the CLI ----
 file(GLOB LIMBER_CLI_SOURCES CONFIGURE_DEPENDS tools/*.c)
+# The script and style of limber animate's pages are kept as the JavaScript and CSS files they
+# are (tools/anim/) and built into the program as char arrays by cmake/embed.c.
+add_executable(limber_embed cmake/embed.c)
+set(LIMBER_ANIM_FILES css=style.css js_player=player.js js_bending=bending.js js_flight=flight.js)
+set(LIMBER_ANIM_ARGS)
+set(LIMBER_ANIM_DEPENDS)
+foreach(pair ${LIMBER_ANIM_FILES})
+  string(REPLACE "=" ";" parts ${pair})
+  list(GET parts 0 anim_name)
+  list(GET parts 1 anim_file)
+  list(APPEND LIMBER_ANIM_ARGS anim_${anim_name}=${CMAKE_CURRENT_SOURCE_DIR}/tools/anim/${anim_file})
+  list(APPEND LIMBER_ANIM_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tools/anim/${anim_file})
+endforeach()
+add_custom_command(OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/anim_pages.c
+  COMMAND limber_embed ${CMAKE_CURRENT_BINARY_DIR}/anim_pages.c tools/anim_html.h ${LIMBER_ANIM_ARGS}
+  DEPENDS limber_embed ${LIMBER_ANIM_DEPENDS}
+  COMMENT "Embedding the pages of limber animate (tools/anim/)")
+list(APPEND LIMBER_CLI_SOURCES ${CMAKE_CURRENT_BINARY_DIR}/anim_pages.c)
 add_executable(limber ${LIMBER_CLI_SOURCES})
 target_compile_options(limber PRIVATE ${LIMBER_WARNINGS})
 target_compile_definitions(limber PRIVATE _POSIX_C_SOURCE=200809L)

@@ -17,13 +17,6 @@ void anim_put(anim_writer *w, const char *s)
     }
 }
 
-void anim_put_lines(anim_writer *w, const char *const *lines)
-{
-    for (; *lines; lines++) {
-        anim_put(w, *lines);
-    }
-}
-
 void anim_put_html(anim_writer *w, const char *s)
 {
     for (; *s; s++) {

@@ -1,7 +1,7 @@
 /*
  * Writing the self-contained pages of limber animate: HTML text escaped, the data as JSON
  * (numbers in their shortest round-trip text, tools/numfmt.h; strings escaped by cJSON), the
- * page's own script and style (anim_pages.c) and files inlined as scripts (three.js). Every
+ * page's own script and style (tools/anim/) and files inlined as scripts (three.js). Every
  * writer records a failed write in w->err rather than returning it, so a page is written
  * straight through and checked once at the end.
  */
@@ -17,12 +17,11 @@ typedef struct anim_writer {
     int first; /* inside a JSON array or object: no comma before the next element */
 } anim_writer;
 
-/* The page's text (anim_pages.c): arrays of lines, NULL-terminated. */
-extern const char *const anim_css[], *const anim_js_player[], *const anim_js_bending[],
-                                                                  *const anim_js_flight[];
+/* The page's style and scripts: tools/anim/style.css, player.js, bending.js and flight.js,
+ * built in by cmake/embed.c (the generated anim_pages.c in the build folder). */
+extern const char anim_css[], anim_js_player[], anim_js_bending[], anim_js_flight[];
 
 void anim_put(anim_writer *w, const char *s);
-void anim_put_lines(anim_writer *w, const char *const *lines);
 /* s as HTML text (& < > " escaped). */
 void anim_put_html(anim_writer *w, const char *s);
 

@@ -6,7 +6,7 @@
  *
  * This file picks the columns and rows of the run's CSV (csv_read.c), computes what the pages
  * draw (the elastic line's slope and curvature, anim_spline.c; the attitude as a quaternion)
- * and writes the page (anim_html.c, with the scripts of anim_pages.c and, for the flight, three.js
+ * and writes the page (anim_html.c, with the scripts of tools/anim/ and, for the flight, three.js
  * from Debian's libjs-three, inlined). The page only draws: every number on it was computed here.
  * Why the elastic line comes from the logged displacement at the stations: docs/cli.md
  * ("limber animate").
@@ -703,7 +703,7 @@ static int write_page(FILE *f, const cli_table *t, const anim_args *a, const ani
     anim_put_html(&w, title);
     anim_put(&w, "</title>\n<meta name=\"generator\" content=\"limber animate " LB_VERSION_STRING
                  "\">\n<style>\n");
-    anim_put_lines(&w, anim_css);
+    anim_put(&w, anim_css);
     anim_put(&w, "</style>\n</head>\n<body data-status=\"loading\">\n<header><h1>");
     anim_put_html(&w, title);
     anim_put(&w, "</h1>\n");
@@ -718,14 +718,14 @@ static int write_page(FILE *f, const cli_table *t, const anim_args *a, const ani
                            : "<div id=\"view\"><canvas id=\"plot\"></canvas></div>\n");
     write_data(&w, t, a, d, title);
     anim_put(&w, "<script>\n");
-    anim_put_lines(&w, anim_js_player);
+    anim_put(&w, anim_js_player);
     anim_put(&w, "</script>\n");
     if (a->flight &&
         (anim_put_script_file(&w, three) != 0 || anim_put_script_file(&w, orbit) != 0)) {
         return -1;
     }
     anim_put(&w, "<script>\n");
-    anim_put_lines(&w, a->flight ? anim_js_flight : anim_js_bending);
+    anim_put(&w, a->flight ? anim_js_flight : anim_js_bending);
     anim_put(&w, "</script>\n</body>\n</html>\n");
     return w.err ? -1 : 0;
 }

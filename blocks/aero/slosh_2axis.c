@@ -10,12 +10,14 @@
 #include "limber/blockutil.h"
 
 #include <math.h>
+#include <string.h>
 
 enum {
     P_STATE0 = LB__SLOSH_P_STATE0,
     P_TABLE = LB__SLOSH_P_TABLE,
     P_RATE0 = LB__SLOSH_N_COMMON,
     P_SMALL,
+    P_FRAME,
     N_PARAMS
 };
 enum { U_H = 0, U_A, U_ALAT, U_OMEGA_DOT, N_IN };
@@ -28,7 +30,13 @@ static const double MIN_COS_TILT = 1.7e-4;
 typedef struct slosh2_work {
     lb__aero_slosh_tank tank;
     int small_angle; /* pendulum only: 1 the linearised equations (two copies of Slosh's) */
+    int body_frame;  /* frame="body": the bob's motion in the rotating, accelerating body frame */
 } slosh2_work;
+
+static int frame_kind(const char *s)
+{
+    return strcmp(s, "translating") == 0 ? 0 : (strcmp(s, "body") == 0 ? 1 : -1);
+}
 
 /* Whether the rod is (nearly) perpendicular to the tank axis; s2 = |sigma|^2. */
 static int pendulum_lost(double s2)
@@ -49,6 +57,7 @@ static lb_status slosh2_setup(lb_setup *s)
 {
     const lb_param *pr = s->params;
     const int vec[] = {P_STATE0, P_RATE0};
+    int body;
     if (lb__aero_slosh_check(s) != LB_OK) {
         return LB_ERROR;
     }
@@ -65,19 +74,34 @@ static lb_status slosh2_setup(lb_setup *s)
     if (lb_param_numel(&pr[P_SMALL]) != 1 || !isfinite(pr[P_SMALL].v[0])) {
         return lb_block_fail(s->host, "parameter 'small_angle' must be 0 or 1");
     }
+    body = frame_kind(pr[P_FRAME].str);
+    if (body < 0) {
+        return lb_block_fail(s->host,
+                             "parameter 'frame' must be \"translating\" or \"body\", got \"%s\"",
+                             pr[P_FRAME].str);
+    }
+    if (body && pr[P_SMALL].v[0] != 0.0 && strcmp(pr[LB__SLOSH_P_MODEL].str, "pendulum") == 0) {
+        return lb_block_fail(s->host, "frame=\"body\" takes the exact pendulum or the spring: "
+                                      "the rotating-frame terms of a linearised pendulum are not "
+                                      "defined (set small_angle to 0)");
+    }
     if (s->final) {
-        const int widths[N_IN] = {1, 1, 2, 3};
+        const int widths[N_IN] = {1, 1, 2, body ? 6 : 3};
         for (int i = 0; i < N_IN; i++) {
             s->in_width[i] = widths[i];
         }
     }
     for (int o = 0; o < N_OUT; o++) {
         s->out_width[o] = 1;
-        /* Nothing depends directly on the accelerations that drive the slosh states (the exact
-         * pendulum's rod tension leaves out the lateral specific force, a second-order term, for
-         * this reason: docs/physics/slosh.md). */
-        s->feedthrough[o * s->in_cap + U_ALAT] = 0;
-        s->feedthrough[o * s->in_cap + U_OMEGA_DOT] = 0;
+        /* frame="translating": nothing depends directly on the accelerations that drive the
+         * slosh states (the exact pendulum's rod tension leaves out the lateral specific force,
+         * a second-order term, for this reason: docs/physics/slosh.md). frame="body": the force
+         * on the vehicle is the bob's whole inertia force, which the accelerations set (a
+         * constraint force: the slosh and the rigid body form an algebraic loop). */
+        if (!body || o == Y_INFO) {
+            s->feedthrough[o * s->in_cap + U_ALAT] = 0;
+            s->feedthrough[o * s->in_cap + U_OMEGA_DOT] = 0;
+        }
     }
     s->out_width[Y_F] = 3;
     s->out_width[Y_M] = 3;
@@ -97,6 +121,7 @@ static lb_status slosh2_init(lb_block *b)
     const lb_param *pr = b->params;
     lb__aero_slosh_tank_init(pr, &w->tank);
     w->small_angle = pr[P_SMALL].v[0] != 0.0;
+    w->body_frame = frame_kind(pr[P_FRAME].str) == 1;
     if (!b->restoring) {
         for (int k = 0; k < 2; k++) {
             b->x[k] = lb_param_bcast(&pr[P_STATE0], k);
@@ -160,13 +185,97 @@ static lb_status pendulum_outputs(const lb_block *b, const lb__aero_slosh_now *n
     return LB_OK;
 }
 
+/* frame="body" (docs/physics/slosh.md, "Rotating frame"): the bob's motion relative to the body,
+ * which turns at Omega and accelerates, from Newton's law for the bob alone,
+ *   m1 (f_p + 2 Omega x rho' + rho'') = (forces of the body on the bob),
+ * with f_p the specific force of the body point where the bob is, from the tank bottom's
+ * f_t = (a, a_lat) by rigid-body kinematics, f_p = f_t + Omega' x d + Omega x (Omega x d), d the
+ * bob's position from the tank bottom and rho' its velocity in the body frame. The force on the
+ * vehicle is then minus the force on the bob, -m1 (f_p + 2 Omega x rho' + rho''), exactly, and
+ * its moment about x_cg is rho x F with rho the bob's position from x_cg: every force between
+ * the two acts through the bob (the rod also through the hinge). Writes the outputs F, M and the
+ * integrated accelerations acc[2] (sigma'' or the displacements'). */
+static lb_status body_frame(const lb_block *b, const lb__aero_slosh_now *n, double *F, double *M,
+                            double *acc)
+{
+    const slosh2_work *w = b->work;
+    const double *x = b->x, *wd = b->u[U_OMEGA_DOT], *om = b->u[U_OMEGA_DOT] + 3;
+    const double m1 = n->m.m1, L = n->m.L1;
+    const double ft[3] = {b->u[U_A][0], b->u[U_ALAT][0], b->u[U_ALAT][1]};
+    double d[3], rho[3], vrel[3], t1[3], t2[3], g[3];
+    F[0] = F[1] = F[2] = M[0] = M[1] = M[2] = acc[0] = acc[1] = 0.0;
+    if (!(m1 > 0.0) || (!w->tank.spring && !(L > 0.0))) {
+        return LB_OK; /* an empty tank: nothing sloshes */
+    }
+    if (w->tank.spring) {
+        /* The bob at the slosh-mass station, displaced laterally by (y, z); axially it moves
+         * with the body. */
+        d[0] = n->m.h_mass, d[1] = x[0], d[2] = x[1];
+        vrel[0] = 0.0, vrel[1] = x[2], vrel[2] = x[3];
+    } else {
+        double s2 = x[0] * x[0] + x[1] * x[1], ex;
+        if (pendulum_lost(s2)) {
+            return report_lost(b, s2);
+        }
+        ex = -sqrt(1.0 - s2);
+        d[0] = n->m.h_hinge + L * ex, d[1] = L * x[0], d[2] = L * x[1];
+        vrel[0] = -L * (x[0] * x[2] + x[1] * x[3]) / ex, vrel[1] = L * x[2], vrel[2] = L * x[3];
+    }
+    /* g = f_p + 2 Omega x rho': what the bob's specific force would be without relative
+     * acceleration. */
+    cross(om, d, t1);
+    cross(om, t1, t2);
+    cross(wd, d, t1);
+    for (int k = 0; k < 3; k++) {
+        g[k] = ft[k] + t1[k] + t2[k];
+    }
+    cross(om, vrel, t1);
+    for (int k = 0; k < 3; k++) {
+        g[k] += 2.0 * t1[k];
+        rho[k] = d[k];
+    }
+    rho[0] += n->r_hinge - n->m.h_hinge; /* from x_cg: the tank bottom is at x_cg - x_tank */
+    if (w->tank.spring) {
+        /* Lateral: spring and dashpot; axial: the constraint force m1 g_x that holds the bob's
+         * station. */
+        for (int k = 0; k < 2; k++) {
+            acc[k] = -g[1 + k] - n->w2 * x[k] - n->zw2 * x[2 + k];
+            F[1 + k] = m1 * (n->w2 * x[k] + n->zw2 * x[2 + k]);
+        }
+        F[0] = -m1 * g[0];
+    } else {
+        /* Rod along e (unit, from the hinge to the bob), tension N from the bob's radial
+         * equation, dashpot on the relative velocity L e'. */
+        double e[3], v2 = 0.0, ge = 0.0, N;
+        for (int k = 0; k < 3; k++) {
+            e[k] = (d[k] - (k == 0 ? n->m.h_hinge : 0.0)) / L;
+            v2 += vrel[k] * vrel[k];
+            ge += g[k] * e[k];
+        }
+        v2 /= L * L; /* |e'|^2 */
+        N = m1 * (L * v2 - ge);
+        for (int k = 0; k < 2; k++) {
+            acc[k] = -(g[1 + k] - e[1 + k] * ge) / L - v2 * e[1 + k] - n->zw2 * x[2 + k];
+        }
+        for (int k = 0; k < 3; k++) {
+            F[k] = N * e[k] + m1 * n->zw2 * vrel[k];
+        }
+    }
+    cross(rho, F, M);
+    return LB_OK;
+}
+
 static lb_status slosh2_outputs(lb_block *b)
 {
     const slosh2_work *w = b->work;
     lb__aero_slosh_now n =
         lb__aero_slosh_at(&w->tank, &b->params[P_TABLE], b->u[U_H][0], b->u[U_A][0]);
-    double m1 = n.m.m1, *F = b->y[Y_F], *M = b->y[Y_M];
-    if (w->tank.spring || w->small_angle) {
+    double m1 = n.m.m1, *F = b->y[Y_F], *M = b->y[Y_M], acc[2];
+    if (w->body_frame) {
+        if (body_frame(b, &n, F, M, acc) != LB_OK) {
+            return LB_ERROR;
+        }
+    } else if (w->tank.spring || w->small_angle) {
         /* Two copies of Slosh's equations, one per lateral axis; the y axis is the z axis turned
          * by +90 degrees about x (z -> -y, y -> z), so its moment enters M_z with the sign
          * that rotation gives. */
@@ -221,6 +330,10 @@ static lb_status slosh2_derivatives(lb_block *b)
     a_m[1] = b->u[U_ALAT][1] - wd[1] * n.m.h_mass;
     b->dx[0] = x[2];
     b->dx[1] = x[3];
+    if (w->body_frame) {
+        double F[3], M[3];
+        return body_frame(b, &n, F, M, b->dx + 2);
+    }
     if (w->tank.spring || w->small_angle) {
         for (int k = 0; k < 2; k++) {
             double forcing = w->tank.spring ? a_m[k] : (L > 0.0 ? a_m[k] / L : 0.0);
@@ -253,7 +366,8 @@ static const lb_port_decl slosh2_in[] = {
     {"a_lat", "Lateral specific force [y, z] at the tank-bottom station x_tank, m/s^2 (the "
               "acceleration there minus gravity), width 2."},
     {"omega_dot", "Angular acceleration (p', q', r'), rad/s^2, width 3 (RigidBody6DOF's "
-                  "omega_dot); p' is not used."},
+                  "omega_dot); p' is not used. frame=\"body\": width 6, [p' q' r' p q r], the "
+                  "rates (RigidBody6DOF's omega) after the accelerations."},
 };
 static const lb_port_decl slosh2_out[] = {
     {"F", "Force of the slosh mass on the vehicle, body axes, N (width 3)."},
@@ -285,19 +399,27 @@ static const lb_param_decl slosh2_params[] = {
     {"small_angle", LB_PARAM_REAL, "0",
      "Pendulum: 1 the linearised equations (in each plane exactly Slosh's), 0 the exact "
      "spherical pendulum."},
+    {"frame", LB_PARAM_STRING, "translating",
+     "\"translating\": the tank frame translates (the rates enter through omega_dot only; as "
+     "version 1); \"body\": the bob moves in the rotating body frame (centrifugal, Coriolis "
+     "and Euler terms; omega_dot takes [omega_dot; omega]; a and a_lat the whole specific force "
+     "at x_tank, e.g. Accelerometer3) and the force on the vehicle is exactly the bob's inertia "
+     "force (an algebraic loop with the rigid body); exact pendulum or spring."},
 };
 
 const lb_block_type lb_block_Slosh2Axis = {
     LB_BLOCK_TYPE_HEADER,
     .name = "Slosh2Axis",
-    .version = 1,
+    .version = 2,
     .doc = "First-mode liquid slosh in one tank free to move in both lateral directions (paper "
            "2.5): a spherical pendulum (exact, or linearised with small_angle) or a two-axis "
            "spring-mass analog, with Slosh's tank formulas (mass m1, omega1^2 = lambda a / R, "
            "length L1 = R / lambda and locations from the fill depth h and axial acceleration "
            "a). Inputs also the lateral specific force [y, z] at the tank and the angular "
            "acceleration; outputs the force and moment vectors on the vehicle (whose rigid "
-           "body must not include m1). In one plane it is Slosh. See docs/physics/slosh.md.",
+           "body must not include m1). In one plane it is Slosh. frame=\"body\" adds the "
+           "rotating-frame terms and makes the reaction on the vehicle exactly the bob's "
+           "(momentum conserved). See docs/physics/slosh.md.",
     .inputs = slosh2_in,
     .n_inputs = N_IN,
     .outputs = slosh2_out,

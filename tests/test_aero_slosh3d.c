@@ -12,6 +12,9 @@
  *  - a conical motion at 0.5 rad tilt: the closed-form conical pendulum rate
  *    Omega^2 = a / (L cos theta), the tilt held, and the energy and the angular momentum about
  *    the tank axis conserved; a general (non-conical) motion conserves both too;
+ *  - frame="body" (the rotating-frame terms): a tank rolling at a constant rate about its axis
+ *    sees the still tank's motion and force turned by -p t (a spherical joint passes no roll);
+ *    with no rates and accelerations it integrates exactly the translating frame's numbers;
  *  - the linear model that the linearizer takes of the exact pendulum at rest equals the
  *    small-angle model's, and both equal the closed-form A, B, C of Slosh's equations;
  *  - bad initial states and a pendulum swung past 90 degrees are errors, not numbers;
@@ -202,11 +205,13 @@ static void test_frequency_any_direction(void)
             w = par ? omega_of(&tb, par) : NAN;
             free(par);
             printf("exact pendulum, tilt toward %5.1f deg: omega = %.9f rad/s (SP-106 %.9f, "
-                   "rel. error %.2g), off-plane %.2g\n",
-                   dirs[k], w, w_ref, fabs(w - w_ref) / w_ref, perp);
+                   "rel. error %.2g; sqrt(a / L1) %.9f), off-plane %.2g\n",
+                   dirs[k], w, w_ref, fabs(w - w_ref) / w_ref, sqrt(a / at(&tb, 0, 6)), perp);
             /* The amplitude correction of a pendulum, w0 theta0^2 / 16 = 6e-8 relative here,
              * and rk4's phase error are far below 1e-6. */
             CHECK_NEAR(w, w_ref, 1e-6 * w_ref);
+            /* and against the pendulum's own sqrt(a / L1), L1 from the info output */
+            CHECK_NEAR(w, sqrt(a / at(&tb, 0, 6)), 1e-6 * w_ref);
             CHECK(perp <= 1e-12 * amp);
             CHECK_NEAR(at(&tb, 0, 4), w_ref, 1e-12 * w_ref); /* info: omega1 */
         } else {
@@ -354,6 +359,96 @@ static void test_conical(void)
         CHECK(0);
     }
     tbl_free(&tb);
+}
+
+/* The tank on the roll axis of a body that rolls at a constant rate p (frame="body", omega
+ * [0 0 0 p 0 0]), from the inertial initial state of the tank held still (state0, rate0 of the
+ * translating run, the rate made relative to the rolling tank). */
+static int run_rolling_tank(double p, const double *s0, const double *r0, table *tb)
+{
+    return run_xmlf(tb,
+                    "<diagram schema=\"1\" name=\"roll\"><simulation stop_time=\"10\" "
+                    "solver=\"rk4\" step=\"1e-3\" output_step=\"1e-2\"/>"
+                    "<block name=\"h\" type=\"Constant\"><param name=\"value\" value=\"1\"/>"
+                    "</block><block name=\"a\" type=\"Constant\"><param name=\"value\" "
+                    "value=\"10\"/></block><block name=\"z2\" type=\"Constant\"><param "
+                    "name=\"value\" value=\"[0; 0]\"/></block><block name=\"w\" "
+                    "type=\"Constant\"><param name=\"value\" value=\"[0; 0; 0; %.17g; 0; 0]\"/>"
+                    "</block><block name=\"p\" type=\"Slosh2Axis\"><param name=\"R\" value=\"1\"/>"
+                    "<param name=\"x_tank\" value=\"30\"/><param name=\"x_cg\" value=\"20\"/>"
+                    "<param name=\"damping\" value=\"0\"/><param name=\"frame\" value=\"body\"/>"
+                    "<param name=\"state0\" value=\"[%.17g %.17g]\"/>"
+                    "<param name=\"rate0\" value=\"[%.17g %.17g]\"/></block>"
+                    "<connect from=\"h.y\" to=\"p.h\"/><connect from=\"a.y\" to=\"p.a\"/>"
+                    "<connect from=\"z2.y\" to=\"p.a_lat\"/><connect from=\"w.y\" "
+                    "to=\"p.omega_dot\"/><log signal=\"p.state\"/><log signal=\"p.info\"/>"
+                    "<log signal=\"p.F\"/><log signal=\"p.M\"/></diagram>",
+                    p, s0[0], s0[1], r0[0] + p * s0[1], r0[1] - p * s0[0]);
+}
+
+/* frame="body", the rotating-frame terms alone: a spherical joint passes no roll, so the bob of
+ * a tank rolling at p about its axis moves in inertial space exactly as in a tank held still;
+ * seen from the rolling tank its state and its force are the still tank's turned by -p t about
+ * x (both runs the exact pendulum, the still one in frame="translating"). With no rates, no
+ * angular and no lateral acceleration the two frames are the same equations: identical runs. */
+static void test_rolling_tank(void)
+{
+    const double p = 2.0, s0[2] = {0.3, -0.1}, r0[2] = {0.5, 1.7};
+    char s0t[64], r0t[64];
+    table still, roll, roll0;
+    snprintf(s0t, sizeof s0t, "[%.17g %.17g]", s0[0], s0[1]);
+    snprintf(r0t, sizeof r0t, "[%.17g %.17g]", r0[0], r0[1]);
+    CHECK(run_fixed_tank(s0t, r0t, "", 10, 1e-3, &still));
+    CHECK(run_rolling_tank(p, s0, r0, &roll));
+    CHECK(run_rolling_tank(0.0, s0, r0, &roll0));
+    if (still.rows == 1001 && roll.rows == 1001 && roll.width == still.width) {
+        double ds = 0, dF = 0, Fmax = 0, Mx = 0;
+        for (int r = 0; r < still.rows; r++) {
+            double c = cos(p * still.t[r]), sn = sin(p * still.t[r]);
+            /* body components of an inertial lateral vector: R_x(-p t) */
+            double sy = c * at(&still, r, 0) + sn * at(&still, r, 1);
+            double sz = -sn * at(&still, r, 0) + c * at(&still, r, 1);
+            double Fy = c * at(&still, r, 11) + sn * at(&still, r, 12);
+            double Fz = -sn * at(&still, r, 11) + c * at(&still, r, 12);
+            ds = fmax(ds, fmax(fabs(at(&roll, r, 0) - sy), fabs(at(&roll, r, 1) - sz)));
+            dF = fmax(dF, fmax(fabs(at(&roll, r, 10) - at(&still, r, 10)),
+                               fmax(fabs(at(&roll, r, 11) - Fy), fabs(at(&roll, r, 12) - Fz))));
+            Fmax = fmax(Fmax, fabs(at(&still, r, 11)));
+            Mx = fmax(Mx, fabs(at(&roll, r, 13)));
+        }
+        printf("frame=\"body\", tank rolling at %g rad/s: rod direction against the still tank's "
+               "turned by -p t, worst %.2g; force %.2g of its lateral peak; roll moment %.2g\n",
+               p, ds, dF / Fmax, Mx);
+        CHECK(ds <= 1e-9);
+        CHECK(dF <= 1e-9 * Fmax);
+        CHECK(Mx <= 1e-9 * Fmax);
+    } else {
+        CHECK(0);
+    }
+    if (still.rows == 1001 && roll0.rows == 1001 && roll0.width == still.width) {
+        /* States (columns 0-3) identical; F and M (10-15) to rounding: the body frame takes the
+         * moment as rho x F, the translating frame as r_hinge x F. */
+        double ds = 0, dy = 0, scale = 0;
+        for (int r = 0; r < still.rows; r++) {
+            for (int k = 0; k < 4; k++) {
+                ds = fmax(ds, fabs(at(&roll0, r, k) - at(&still, r, k)));
+            }
+            for (int k = 10; k < 16; k++) {
+                dy = fmax(dy, fabs(at(&roll0, r, k) - at(&still, r, k)));
+                scale = fmax(scale, fabs(at(&still, r, k)));
+            }
+        }
+        printf("frame=\"body\" without rates or accelerations against frame=\"translating\": "
+               "states identical (largest difference %g), F and M within %.2g of their peak\n",
+               ds, dy / scale);
+        CHECK(ds == 0);
+        CHECK(dy <= 1e-12 * scale);
+    } else {
+        CHECK(0);
+    }
+    tbl_free(&still);
+    tbl_free(&roll);
+    tbl_free(&roll0);
 }
 
 /* Linearize the tank held still at rest (damping 0.02) from the lateral specific force along z
@@ -563,6 +658,7 @@ int main(void)
     test_frequency_any_direction();
     test_free_mass_skew();
     test_conical();
+    test_rolling_tank();
     test_linearization();
     test_errors();
     test_symmetric_vehicle();

@@ -202,7 +202,7 @@ static lb_status body_frame(const lb_block *b, const lb__aero_slosh_now *n, doub
     const double *x = b->x, *wd = b->u[U_OMEGA_DOT], *om = b->u[U_OMEGA_DOT] + 3;
     const double m1 = n->m.m1, L = n->m.L1;
     const double ft[3] = {b->u[U_A][0], b->u[U_ALAT][0], b->u[U_ALAT][1]};
-    double d[3], rho[3], vrel[3], t1[3], t2[3], g[3];
+    double d[3], rho[3], vrel[3], e[3], e_dot[3], t1[3], t2[3], g[3];
     F[0] = F[1] = F[2] = M[0] = M[1] = M[2] = acc[0] = acc[1] = 0.0;
     if (!(m1 > 0.0) || (!w->tank.spring && !(L > 0.0))) {
         return LB_OK; /* an empty tank: nothing sloshes */
@@ -213,13 +213,19 @@ static lb_status body_frame(const lb_block *b, const lb__aero_slosh_now *n, doub
         d[0] = n->m.h_mass, d[1] = x[0], d[2] = x[1];
         vrel[0] = 0.0, vrel[1] = x[2], vrel[2] = x[3];
     } else {
-        double s2 = x[0] * x[0] + x[1] * x[1], ex;
+        /* The rod e (unit, from the hinge to the bob) and its rate e', as the translating
+         * frame's pendulum has them. */
+        double s2 = x[0] * x[0] + x[1] * x[1];
         if (pendulum_lost(s2)) {
             return report_lost(b, s2);
         }
-        ex = -sqrt(1.0 - s2);
-        d[0] = n->m.h_hinge + L * ex, d[1] = L * x[0], d[2] = L * x[1];
-        vrel[0] = -L * (x[0] * x[2] + x[1] * x[3]) / ex, vrel[1] = L * x[2], vrel[2] = L * x[3];
+        e[0] = -sqrt(1.0 - s2), e[1] = x[0], e[2] = x[1];
+        e_dot[0] = -(x[0] * x[2] + x[1] * x[3]) / e[0], e_dot[1] = x[2], e_dot[2] = x[3];
+        for (int k = 0; k < 3; k++) {
+            d[k] = L * e[k];
+            vrel[k] = L * e_dot[k];
+        }
+        d[0] += n->m.h_hinge;
     }
     /* g = f_p + 2 Omega x rho': what the bob's specific force would be without relative
      * acceleration. */
@@ -244,18 +250,13 @@ static lb_status body_frame(const lb_block *b, const lb__aero_slosh_now *n, doub
         }
         F[0] = -m1 * g[0];
     } else {
-        /* Rod along e (unit, from the hinge to the bob), tension N from the bob's radial
-         * equation, dashpot on the relative velocity L e'. */
-        double e[3], v2 = 0.0, ge = 0.0, N;
-        for (int k = 0; k < 3; k++) {
-            e[k] = (d[k] - (k == 0 ? n->m.h_hinge : 0.0)) / L;
-            v2 += vrel[k] * vrel[k];
-            ge += g[k] * e[k];
-        }
-        v2 /= L * L; /* |e'|^2 */
-        N = m1 * (L * v2 - ge);
+        /* Tension N from the bob's radial equation, dashpot on the relative velocity L e'
+         * (the sums in the translating frame's order: with no rates and no lateral or angular
+         * acceleration the two frames integrate the same numbers). */
+        double v2 = x[2] * x[2] + x[3] * x[3] + e_dot[0] * e_dot[0]; /* |e'|^2 */
+        double ge = e[0] * g[0] + e[1] * g[1] + e[2] * g[2], N = m1 * (L * v2 - ge);
         for (int k = 0; k < 2; k++) {
-            acc[k] = -(g[1 + k] - e[1 + k] * ge) / L - v2 * e[1 + k] - n->zw2 * x[2 + k];
+            acc[k] = -(g[1 + k] - x[k] * ge) / L - v2 * x[k] - n->zw2 * x[2 + k];
         }
         for (int k = 0; k < 3; k++) {
             F[k] = N * e[k] + m1 * n->zw2 * vrel[k];

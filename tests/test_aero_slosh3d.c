@@ -555,6 +555,17 @@ static void test_errors(void)
     tbl_free(&tb);
     CHECK(!run_fixed_tank("[0 0 0]", "0", "", 1, 1e-3, &tb));
     tbl_free(&tb);
+    /* frame: an unknown name; "body" with the linearised pendulum; "body" wired with a 3-wide
+     * omega_dot (it takes [omega_dot; omega]). */
+    CHECK(!run_fixed_tank("0", "0", "<param name=\"frame\" value=\"rotating\"/>", 1, 1e-3, &tb));
+    tbl_free(&tb);
+    CHECK(!run_fixed_tank("0", "0",
+                          "<param name=\"frame\" value=\"body\"/><param name=\"small_angle\" "
+                          "value=\"1\"/>",
+                          1, 1e-3, &tb));
+    tbl_free(&tb);
+    CHECK(!run_fixed_tank("0", "0", "<param name=\"frame\" value=\"body\"/>", 1, 1e-3, &tb));
+    tbl_free(&tb);
 }
 
 /* A symmetric vehicle (Iyy = Izz) in free flight without gravity: thrust 1e6 N through a

@@ -367,8 +367,9 @@ static const lb_port_decl slosh2_in[] = {
     {"a_lat", "Lateral specific force [y, z] at the tank-bottom station x_tank, m/s^2 (the "
               "acceleration there minus gravity), width 2."},
     {"omega_dot", "Angular acceleration (p', q', r'), rad/s^2, width 3 (RigidBody6DOF's "
-                  "omega_dot); p' is not used. frame=\"body\": width 6, [p' q' r' p q r], the "
-                  "rates (RigidBody6DOF's omega) after the accelerations."},
+                  "omega_dot); frame=\"translating\" does not use p'. frame=\"body\": width 6, "
+                  "[p' q' r' p q r], the rates (RigidBody6DOF's omega) after the "
+                  "accelerations."},
 };
 static const lb_port_decl slosh2_out[] = {
     {"F", "Force of the slosh mass on the vehicle, body axes, N (width 3)."},

@@ -16,8 +16,9 @@ e_i = (x_i - h_i) / L_i. At every evaluation the 8 unknowns (a_O, alpha, N_1, N_
 linear solve; R' = R [Omega]x. The tanks' m1, L1 and hinge stations come from the SP-106
 cylinder formulas written here again. solve_ivp (DOP853, rtol 1e-12) over 20 s; limber (rk4,
 h = 1e-3) must agree on the body's rates, position and attitude and on the bobs' inertial
-positions (1e-8 of their scale), and both must keep the kinetic energy (the undamped rods do no
-work: a check on the tension's consistency that the momenta do not make) and the momenta.
+positions (1e-8 of their scale), and limber must keep the momenta and the kinetic energy (the
+undamped rods do no work: a check on the tension's consistency that the momenta do not make) to
+1e-10; the reference's own drifts are printed.
 
 Run as: python3 ref_momentum.py LIMBER SOURCE_DIR (Debian's python3, for numpy and scipy).
 """

@@ -57,9 +57,11 @@ static int run_free_vehicle(const char *frame, const char *wd, const char *a1, c
         "<block name=\"acc1\" type=\"Accelerometer3\"><param name=\"x_sensor\" value=\"30\"/>"
         "</block><block name=\"acc2\" type=\"Accelerometer3\"><param name=\"x_sensor\" "
         "value=\"36\"/></block>"
-        "<block name=\"ax1\" type=\"Gain\"><param name=\"K\" value=\"[1 0 0]\"/><param name=\"multiplication\" value=\"matrix\"/></block>"
+        "<block name=\"ax1\" type=\"Gain\"><param name=\"K\" value=\"[1 0 0]\"/><param "
+        "name=\"multiplication\" value=\"matrix\"/></block>"
         "<block name=\"lat1\" type=\"Gain\"><param name=\"K\" value=\"[0 1 0; 0 0 1]\"/></block>"
-        "<block name=\"ax2\" type=\"Gain\"><param name=\"K\" value=\"[1 0 0]\"/><param name=\"multiplication\" value=\"matrix\"/></block>"
+        "<block name=\"ax2\" type=\"Gain\"><param name=\"K\" value=\"[1 0 0]\"/><param "
+        "name=\"multiplication\" value=\"matrix\"/></block>"
         "<block name=\"lat2\" type=\"Gain\"><param name=\"K\" value=\"[0 1 0; 0 0 1]\"/></block>"
         "<block name=\"wmux\" type=\"Mux\"/><block name=\"wmux0\" type=\"Mux\"/>"
         "<block name=\"z3\" type=\"Constant\"><param name=\"value\" value=\"[0; 0; 0]\"/>"
@@ -103,9 +105,11 @@ static void rotate(const double *q, const double *v, double *out)
 {
     double n = sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
     double a = q[0] / n, b = q[1] / n, c = q[2] / n, d = q[3] / n;
-    double R[9] = {a * a + b * b - c * c - d * d, 2 * (b * c - a * d), 2 * (b * d + a * c),
-                   2 * (b * c + a * d), a * a - b * b + c * c - d * d, 2 * (c * d - a * b),
-                   2 * (b * d - a * c), 2 * (c * d + a * b), a * a - b * b - c * c + d * d};
+    double R[9] = {a * a + b * b - c * c - d * d, 2 * (b * c - a * d),
+                   2 * (b * d + a * c),           2 * (b * c + a * d),
+                   a * a - b * b + c * c - d * d, 2 * (c * d - a * b),
+                   2 * (b * d - a * c),           2 * (c * d + a * b),
+                   a * a - b * b - c * c + d * d};
     for (int i = 0; i < 3; i++) {
         out[i] = R[3 * i] * v[0] + R[3 * i + 1] * v[1] + R[3 * i + 2] * v[2];
     }

@@ -28,6 +28,9 @@
     <param name="m_e" value="500"/>
     <param name="l_h" value="0.5"/>
     <param name="J_e" value="100"/>
+    <!-- thrust misalignment, rad: the thrust line's angle to the engine axis, in the gimbal
+         angle's sense (0: aligned; a dispersed campaign varies it, docs/montecarlo.md) -->
+    <param name="eps_T" value="0"/>
     <!-- actuator -->
     <param name="wn_act" value="50"/>
     <param name="zeta_act" value="0.7"/>
@@ -107,6 +110,9 @@
     <param name="m_engine" value="m_e"/><param name="l_h" value="l_h"/>
     <param name="J_engine" value="J_e"/>
   </block>
+  <!-- the thrust line is the gimbal angle plus the misalignment -->
+  <block name="misalignment" type="Constant"><param name="value" value="eps_T"/></block>
+  <block name="thrust_line" type="Sum"><param name="signs" value="++"/></block>
   <block name="actuator" type="Actuator">
     <param name="wn" value="wn_act"/><param name="zeta" value="zeta_act"/>
     <param name="lower" value="-delta_max"/><param name="upper" value="delta_max"/>
@@ -180,7 +186,9 @@
 
   <!-- propulsion -->
   <connect from="thrust.y" to="engine.T axial_balance.u"/>
-  <connect from="actuator.delta" to="engine.delta"/>
+  <connect from="actuator.delta" to="thrust_line.u1"/>
+  <connect from="misalignment.y" to="thrust_line.u2"/>
+  <connect from="thrust_line.y" to="engine.delta"/>
   <connect from="actuator.delta_ddot" to="engine.delta_ddot"/>
 
   <!-- slosh -->

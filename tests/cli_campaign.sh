@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # limber mc --campaign FILE: a campaign file equal to a command line gives the same runs and
 # summary, bit for bit; the command line overrides the file; a correlation of the identity
-# draws what independent parameters draw; and every bad campaign file in
-# tests/bad/campaign_files/NAME.xml gives exactly NAME.xml.err (exit code on the first line).
+# draws what independent parameters draw; the JSON and XML spellings of one campaign write the
+# same bytes; and every bad campaign file in tests/bad/campaign_files/NAME.xml or NAME.json
+# gives exactly NAME.xml.err or NAME.json.err (exit code on the first line).
 # Run by ctest as: bash cli_campaign.sh path-to-limber source-dir.
 set -u
 limber=$1
@@ -138,6 +139,60 @@ grep -q '"name": "peak", "definition": "max(x\[1\])"' mover/metrics_0of1.json ||
 [ "$(head -n 1 mover/metrics_0of1.csv | awk -F, '{ print $NF }')" = p50 ] ||
     bad "--percentiles 50 did not replace the file's"
 
+# ---- the JSON spelling of a campaign is the XML's, byte for byte -----------------------------------
+# Every element and attribute of the XML form, in one campaign: each distribution, a correlation,
+# <set>, <log>, <simulation>, metrics, an envelope, percentiles, per_run.
+cat >full.xml <<'XML'
+<campaign schema="1" runs="7" seed="11" stats_at="0.5,1" percentiles="10 50 90" per_run="on"
+          jobs="2" output="fx">
+  <vary name="K" dist="normal" mu="1" sigma="0.2"/>
+  <vary name="x0" dist="truncnormal" mu="0" sigma="0.5" a="-0.4" b="0.6"/>
+  <vary name="M" dist="lognormal" mu="0" sigma="0.1"/>
+  <correlation names="K M"><row>1 -0.3</row><row>-0.3 1</row></correlation>
+  <vary name="L" dist="discrete" values="1 2 3" weights="1 2 1"/>
+  <set name="K2" value="0.1"/>
+  <log signal="c.y" name="c"/>
+  <simulation solver="heun" step="0.025" stop_time="1" zero_crossings="off"/>
+  <metric name="peak" value="max_abs(x[1])"/>
+  <metric name="late" value="rms(u[1], 0.5, 1)"/>
+  <envelope signals="x[2] l" step="0.25"/>
+</campaign>
+XML
+cat >full.json <<'JSON'
+{
+  "schema": 1, "runs": 7, "seed": 11, "stats_at": [0.5, 1], "percentiles": [10, 50, 90],
+  "per_run": "on", "jobs": 2, "output": "fj",
+  "vary": {
+    "K": {"dist": "normal", "mu": 1, "sigma": 0.2},
+    "x0": {"dist": "truncnormal", "mu": 0, "sigma": 0.5, "a": -0.4, "b": 0.6},
+    "M": {"dist": "lognormal", "mu": 0, "sigma": 0.1},
+    "L": {"dist": "discrete", "values": [1, 2, 3], "weights": [1, 2, 1]}
+  },
+  "correlation": {"names": ["K", "M"], "rows": [[1, -0.3], [-0.3, 1]]},
+  "set": {"K2": 0.1},
+  "log": [{"signal": "c.y", "name": "c"}],
+  "simulation": {"solver": "heun", "step": 0.025, "stop_time": 1, "zero_crossings": false},
+  "metrics": {"peak": "max_abs(x[1])", "late": "rms(u[1], 0.5, 1)"},
+  "envelope": {"signals": ["x[2]", "l"], "step": 0.25}
+}
+JSON
+# det.xml with a parameter K2 for the <set>
+sed 's|<param name="M" value="1"/>|<param name="M" value="1"/><param name="K2" value="0"/>|' \
+    det.xml >det2.xml
+"$limber" mc det2.xml --campaign full.xml 2>/dev/null || bad "the full XML campaign failed"
+"$limber" mc det2.xml --campaign full.json 2>/dev/null || bad "the full JSON campaign failed"
+# (The journal's lines come in the order the 2 jobs finish their runs: compared sorted.)
+n=0
+for f in fx/*; do
+    case $f in
+    */journal_*) cmp -s <(sort "$f") <(sort "fj/${f#fx/}") ;;
+    *) cmp -s "$f" "fj/${f#fx/}" ;;
+    esac || bad "the JSON campaign's ${f#fx/} differs from the XML's"
+    n=$((n + 1))
+done
+[ "$n" = 20 ] || bad "the full campaign wrote $n files, not 20 (7 runs x 2, runs, summary, metrics x 2, envelope, journal)"
+grep -q '"set": \["K2=0.1"\]' fj/run_0.json || bad "the JSON <set>: $(grep '"set"' fj/run_0.json)"
+
 # ---- the dispersed Fig. 1 campaign of docs/montecarlo.md runs (2 short runs) -------------------
 msg=$("$limber" mc "$src/diagrams/paper_fig1.xml" --campaign "$src/docs/campaigns/paper_fig1.xml" \
     --runs 2 --jobs 1 --per-run -o fig1 2>&1 >/dev/null)
@@ -147,11 +202,17 @@ grep -q '"params": {"M0": ' fig1/run_1.json || bad "the Fig. 1 campaign's run_1.
 [ "$(cut -d, -f1 fig1/metrics_0of1.csv | tr '\n' ' ')" = "metric theta_peak alpha_peak delta_peak delta_near_stop t_4p5mrad theta_rms_late My_aero_peak " ] ||
     bad "the Fig. 1 campaign's metrics: $(cut -d, -f1 fig1/metrics_0of1.csv | tr '\n' ' ')"
 [ "$(wc -l <fig1/envelope_0of1.csv)" = 202 ] || bad "the Fig. 1 envelope has not 201 instants"
+# Its two spellings (docs/campaigns/paper_fig1.xml, .json) are one campaign.
+"$limber" mc "$src/diagrams/paper_fig1.xml" --campaign "$src/docs/campaigns/paper_fig1.json" \
+    --runs 2 --jobs 1 --per-run -o fig1j 2>/dev/null || bad "the Fig. 1 JSON campaign failed"
+for f in fig1/*; do
+    cmp -s "$f" "fig1j/${f#fig1/}" || bad "docs/campaigns/paper_fig1.json's ${f#fig1/} differs from paper_fig1.xml's"
+done
 
 # ---- golden bad campaign files -------------------------------------------------------------------
 count=0
 cd "$src/tests/bad/campaign_files" || exit 1
-for f in *.xml; do
+for f in *.xml *.json; do
     exp="$f.err"
     if [ ! -f "$exp" ]; then
         bad "$f has no $exp"
@@ -169,6 +230,6 @@ for f in *.xml; do
     count=$((count + 1))
 done
 [ -e "$tmp/bad_out" ] && bad "a refused campaign created its output folder"
-[ "$count" -ge 15 ] || bad "only $count bad campaign files"
+[ "$count" -ge 40 ] || bad "only $count bad campaign files"
 echo "cli_campaign: $count bad campaign files checked"
 exit $fail

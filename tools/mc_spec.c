@@ -205,8 +205,9 @@ static int merge_edits(mc_args *a, int n_cli_vary)
             for (k = 0; k < f->n_vary; k++) {
                 if (f->vary[k].name && strlen(f->vary[k].name) == len &&
                     strncmp(f->vary[k].name, v, len) == 0) {
-                    fprintf(stderr, "%s: error: '%s' is both dispersed and fixed by a <set>\n",
-                            f->vary[k].where, f->vary[k].name);
+                    fprintf(stderr, "%s: error: '%s' is both dispersed and fixed by %s\n",
+                            f->vary[k].where, f->vary[k].name,
+                            f->is_json ? "its \"set\" entry" : "a <set>");
                     free(val);
                     free(opt);
                     return CLI_BAD_INPUT;

@@ -1,9 +1,10 @@
 <!-- A dispersed Fig. 1 campaign (docs/montecarlo.md, "Campaign files"): the vehicle of
-     diagrams/paper_fig1.xml with its mass, pitch inertia, centre of mass, thrust and wind
-     dispersed; mass and inertia correlated (a heavier vehicle is a longer-loaded one).
+     diagrams/paper_fig1.xml with its mass, pitch inertia, centre of mass, thrust, thrust
+     misalignment, aerodynamic coefficients and wind dispersed; mass and inertia correlated (a
+     heavier vehicle is a longer-loaded one). paper_fig1.json is the same campaign in JSON.
      How to run it: docs/montecarlo.md.
-     The dispersions are illustrative (about 1-3 % on the structure, 2 % on thrust), not a
-     vehicle's data. -->
+     The dispersions are illustrative (about 1-3 % on the structure, 2 % on thrust, 10 % on
+     the aerodynamics), not a vehicle's data. -->
 <campaign schema="1" runs="200" seed="2026" jobs="2" output="fig1_mc" stats_at="5 10 20"
           percentiles="1 5 50 95 99">
   <!-- 33 t nominal (M0 = 11 m_st), 1 % sd -->
@@ -18,6 +19,11 @@
   <vary name="x_cg" dist="truncnormal" mu="15" sigma="0.15" a="14.7" b="15.3"/>
   <!-- thrust 600 kN, 2 % sd -->
   <vary name="T" dist="normal" mu="6e5" sigma="12000"/>
+  <!-- thrust misalignment: the thrust line 1 mrad (0.057 deg) off the engine axis, 1 sd -->
+  <vary name="eps_T" dist="normal" mu="0" sigma="0.001"/>
+  <!-- the aerodynamic normal-force slopes: the diagram's forces are qbar S_ref cn_i alpha_i, so
+       S_ref (7 m^2 nominal) scales every station's cn_i by one factor; 10 % sd, within +-30 % -->
+  <vary name="S_ref" dist="truncnormal" mu="7" sigma="0.7" a="4.9" b="9.1"/>
   <!-- the steady wind component, anywhere from 0 to 10 m/s -->
   <vary name="W_const" dist="uniform" a="0" b="10"/>
   <!-- the gust intensity: one of three turbulence levels, the middle one most likely -->

@@ -20,8 +20,9 @@ bad() {
 expect() {
     local want_rc=$1 want_msg=$2 got_rc got_msg
     shift 2
-    got_msg=$("$limber" "$@" 2>&1 >/dev/null | head -n 1)
-    got_rc=$("$limber" "$@" >/dev/null 2>&1; echo $?)
+    got_msg=$("$limber" "$@" 2>&1 >/dev/null)
+    got_rc=$?
+    got_msg=$(printf '%s\n' "$got_msg" | head -n 1)
     if [ "$got_rc" != "$want_rc" ] || [ "$got_msg" != "$want_msg" ]; then
         bad "limber $*"
         echo "  expected (exit $want_rc): $want_msg"
@@ -76,7 +77,7 @@ EOF
 
 # ---- determinism: run 3 of an 8-run campaign, wherever it runs ------------------------------
 campaign=(mc det.xml --runs 8 --seed 7 --vary 'K=normal(1,0.2)' --vary 'x0=uniform(-1,1)'
-    --stats-at 0.5,1 --per-run)
+    --stats-at 0.5,1 --per-run --metric 'peak=max_abs(x[1])' --envelope 'x[2]' --percentiles 25,75)
 "$limber" "${campaign[@]}" -o one 2>/dev/null || bad "the 8-run campaign failed"
 "$limber" "${campaign[@]}" -o alone --shard 3/8 2>/dev/null || bad "--shard 3/8 failed"
 "$limber" "${campaign[@]}" -o jobs --jobs 2 2>/dev/null || bad "--jobs 2 failed"
@@ -87,7 +88,7 @@ for d in alone jobs split; do
         cmp -s "one/$f" "$d/$f" || bad "$d/$f differs from the one-machine campaign's"
     done
 done
-[ "$(ls alone | tr "\n" " ")" = "journal_3of8.txt run_3.csv run_3.json runs_3of8.csv summary_3of8.csv " ] ||
+[ "$(ls alone | tr "\n" " ")" = "envelope_3of8.csv journal_3of8.txt metrics_3of8.csv metrics_3of8.json run_3.csv run_3.json runs_3of8.csv summary_3of8.csv " ] ||
     bad "--shard 3/8 wrote $(ls alone | tr '\n' ' ')"
 [ "$(ls split | grep -c '^run_.*\.csv$')" = 8 ] || bad "the 2-shard split did not write 8 runs"
 # The runs really differ (noise seed S + i, parameters drawn per run), and run 3's seed is 7 + 3.
@@ -116,9 +117,15 @@ for m in split three; do
         bad "mc-merge $m: the merged summary differs from the one-machine summary"
     cmp -s one/runs_0of1.csv "$m/runs.csv" ||
         bad "mc-merge $m: the merged runs table differs from the one-machine table"
+    # The metrics and envelopes, rebuilt from the shards' journals: their percentiles are
+    # order statistics of every run's value, the same whatever the split.
+    for f in metrics.csv metrics.json envelope.csv; do
+        cmp -s "one/${f%.*}_0of1.${f#*.}" "$m/$f" ||
+            bad "mc-merge $m: the merged $f differs from the one-machine campaign's"
+    done
 done
 # The table: one row per run, by run, with the drawn values as run_<i>.json has them.
-[ "$(head -n 1 one/runs_0of1.csv)" = "run,exit_code,K,x0,status" ] ||
+[ "$(head -n 1 one/runs_0of1.csv)" = "run,exit_code,K,x0,peak,status" ] ||
     bad "runs table header: $(head -n 1 one/runs_0of1.csv)"
 [ "$(cut -d, -f1 one/runs_0of1.csv | tr '\n' ' ')" = "run 0 1 2 3 4 5 6 7 " ] ||
     bad "runs table rows: $(cut -d, -f1 one/runs_0of1.csv | tr '\n' ' ')"
@@ -173,6 +180,30 @@ grep -q '^1,1,4,blow.xml:.*is inf (the model diverges)$' blow/runs_0of1.csv ||
 [ "$(grep -c ',0,1,ok$' blow/runs_0of1.csv)" = 6 ] || bad "the runs table lacks the 6 good runs"
 [ "$(sed -n 2p blow/summary_0of1.csv | cut -d, -f1-3)" = "x,0.5,6" ] ||
     bad "the summary does not count the 6 successful runs: $(sed -n 2p blow/summary_0of1.csv)"
+# Merged from 2 shards, the failed runs are in the metrics' counts as on one machine.
+bm=(mc blow.xml --runs 8 --vary 'x0=list(1,4,1,1)' --metric 'top=max(x)' --envelope x -q)
+"$limber" "${bm[@]}" -o bm1 2>/dev/null
+"$limber" "${bm[@]}" -o bm2 --shard 0/2 2>/dev/null
+"$limber" "${bm[@]}" -o bm2 --shard 1/2 2>/dev/null
+"$limber" mc-merge bm2 2>/dev/null || bad "mc-merge of the failing campaign failed"
+for f in metrics.csv metrics.json envelope.csv runs.csv; do
+    cmp -s "bm1/${f%.*}_0of1.${f#*.}" "bm2/$f" || bad "mc-merge with failed runs: $f differs"
+done
+grep -q '"ok": 6,' bm2/metrics.json && grep -q '"failed": 2,' bm2/metrics.json ||
+    bad "the merged metrics.json does not count 6 ok and 2 failed runs"
+# A shard without its journal, or with a line cut short, is said; the summary is still merged.
+cp -r bm2 bmj
+rm bmj/journal_1of2.txt
+got=$("$limber" mc-merge bmj 2>&1 >/dev/null)
+rc=$?
+[ "$rc" = 1 ] && [ "$(echo "$got" | tail -n 1)" = "limber mc-merge: the metrics and envelopes are not merged: 'bmj/journal_1of2.txt' is missing (a shard run under mpirun keeps no journal)" ] ||
+    bad "mc-merge without a journal (exit $rc): $got"
+[ -s bmj/summary.csv ] || bad "mc-merge without a journal merged no summary"
+printf 'R 9 0' >>bm2/journal_0of2.txt
+got=$("$limber" mc-merge bm2 2>&1 >/dev/null)
+rc=$?
+[ "$rc" = 2 ] && [ "$(echo "$got" | tail -n 1)" = "limber mc-merge: bm2/journal_0of2.txt:$(wc -l <bm2/journal_0of2.txt | awk '{ print $1 + 1 }'): the journal's last line is cut short (the shard was interrupted: complete it with --resume)" ] ||
+    bad "mc-merge of a cut journal (exit $rc): $got"
 # A --stats-at instant past the end fails every run (exit 1); a solver the engine refuses
 # before any run begins is bad input (exit 2).
 expect 1 "limber mc: run 0: the --stats-at time 5 is outside the run's output rows (the last at t = 1)" \
@@ -319,8 +350,8 @@ expect 1 "limber mc: run 0: metric p: at(x,9) is outside the run's output rows (
 # (a background job of a script ignores SIGINT, so SIGTERM stands for both here)
 cat >slow.xml <<'XML'
 <diagram schema="1" name="mc_slow">
-  <parameters><param name="K" value="1"/></parameters>
-  <simulation stop_time="500" solver="rk4" step="0.0002" output_step="1"/>
+  <parameters><param name="K" value="1"/><param name="h" value="0.0002"/></parameters>
+  <simulation stop_time="500" solver="rk4" step="h" output_step="1"/>
   <block name="n" type="BandLimitedWhiteNoise"><param name="sample_time" value="0.1"/></block>
   <block name="g" type="Gain"><param name="K" value="K"/></block>
   <block name="x" type="Integrator"/>
@@ -329,8 +360,10 @@ cat >slow.xml <<'XML'
   <log signal="x.y" name="x"/>
 </diagram>
 XML
-slow=(mc slow.xml --runs 5 --vary 'K=normal(1,0.1)' --metric 'p=max_abs(x)' --envelope x
-    --envelope-step 100 -q)
+# Run 0 takes 50 times fewer steps than runs 1 and 2: SIGTERM comes once run 0 is in, while run
+# 1 runs (2.5 million steps).
+slow=(mc slow.xml --runs 3 --vary 'K=normal(1,0.1)' --vary 'h=list(0.01,0.0002,0.0002)'
+    --metric 'p=max_abs(x)' --envelope x --envelope-step 100 -q)
 "$limber" "${slow[@]}" -o cut 2>cut.err &
 pid=$!
 n=0
@@ -343,9 +376,9 @@ kill -TERM "$pid"
 wait "$pid"
 rc=$?
 done_runs=$(grep -c '^R' cut/journal_0of1.txt)
-if [ "$done_runs" -lt 5 ]; then
+if [ "$done_runs" -lt 3 ]; then
     [ "$rc" = 143 ] || bad "an interrupted campaign exits with $rc, not 143"
-    grep -q "^limber mc: interrupted by SIGTERM: $done_runs of 5 runs finished, the summary is of those; --resume completes the campaign$" cut.err ||
+    grep -q "^limber mc: interrupted by SIGTERM: $done_runs of 3 runs finished, the summary is of those; --resume completes the campaign$" cut.err ||
         bad "the interrupted campaign says: $(cat cut.err)"
     [ "$(wc -l <cut/runs_0of1.csv)" = $((done_runs + 1)) ] ||
         bad "the interrupted campaign's table has not its $done_runs finished runs"
@@ -354,16 +387,16 @@ else
     echo "note: the campaign ended before SIGTERM came; only --resume of a complete journal is checked"
 fi
 # A line cut short by a crash is not a finished run: --resume drops it and runs that run again.
-printf 'R 4 0 1 1 0x1p+0 1 0x1p+0' >>cut/journal_0of1.txt
+printf 'R 2 0 1 1 0x1p+0 1 0x1p+0' >>cut/journal_0of1.txt
 "$limber" "${slow[@]}" -o cut --resume 2>/dev/null || bad "--resume failed"
 "$limber" "${slow[@]}" -o whole 2>/dev/null || bad "the uninterrupted campaign failed"
 for f in summary_0of1.csv runs_0of1.csv metrics_0of1.csv metrics_0of1.json envelope_0of1.csv; do
     cmp -s "whole/$f" "cut/$f" || bad "interrupted and resumed: $f differs from the uninterrupted campaign's"
 done
-[ "$(grep -c '^R' cut/journal_0of1.txt)" = 5 ] || bad "the resumed journal has not 5 runs"
+[ "$(grep -c '^R' cut/journal_0of1.txt)" = 3 ] || bad "the resumed journal has not 3 runs"
 # The journal belongs to its campaign; none, or another's, is refused.
 expect 2 "limber mc: --resume: 'cut/journal_0of1.txt' is the journal of another campaign (its first line: $(head -n 1 cut/journal_0of1.txt)); give the command line it was started with" \
-    mc slow.xml --runs 6 --vary 'K=normal(1,0.1)' --metric 'p=max_abs(x)' --envelope x --envelope-step 100 -q -o cut --resume
+    mc slow.xml --runs 4 --vary 'K=normal(1,0.1)' --vary 'h=list(0.01,0.0002,0.0002)' --metric 'p=max_abs(x)' --envelope x --envelope-step 100 -q -o cut --resume
 expect 2 "limber mc: --resume: cannot read 'fresh/journal_0of1.txt': No such file or directory" \
     mc gain.xml --runs 2 -o fresh --resume
 

@@ -85,6 +85,9 @@ for d in threads ranks ranks2; do
 done
 cmp -s serial/summary_0of1.csv shards/summary.csv || bad "the merged shards' summary differs from the serial one"
 cmp -s serial/runs_0of1.csv shards/runs.csv || bad "the merged shards' runs table differs from the serial one"
+for f in metrics.csv metrics.json envelope.csv; do
+    cmp -s "serial/${f%.*}_0of1.${f#*.}" "shards/$f" || bad "the merged shards' $f differs from the serial one"
+done
 [ "$(wc -l <serial/runs_0of1.csv)" = 24 ] || bad "the runs table has not 23 rows"
 
 [ "$(wc -l <serial/envelope_0of1.csv)" = 6 ] || bad "the envelope has not 5 instants (output step 0.25)"

@@ -257,10 +257,33 @@ void mc_journal_add(mc_journal *j, long i, const mc_outcome *o, const mc_results
 /* 0, or -1 when a line could not be written. */
 int mc_journal_close(mc_journal *j);
 
+/* A shard's journal as limber mc-merge reads it: the campaign, how its report is made, and its
+ * runs' rows (res.rows, in journal order; res.n_ok, res.n_failed). */
+typedef struct mc_journal_data {
+    char *campaign; /* the first line without its shard=I/K */
+    long runs;      /* the campaign's runs (all shards') */
+    int has_spec;
+    int n_vary;
+    mc_metric *metrics; /* name and text only */
+    int n_metrics;
+    double *pct;
+    int n_pct;
+    char **env;
+    int n_env;
+    double *env_at;
+    int n_env_at;
+    mc_results res;
+} mc_journal_data;
+
+/* Read path into d (mc_journal_data_free); CLI_OK or CLI_BAD_INPUT, printed as mc-merge's. */
+int mc_journal_load(const char *path, mc_journal_data *d);
+void mc_journal_data_free(mc_journal_data *d);
+
 /* ---- tools/mc_report.c ---- */
 
 /* metrics_<I>of<K>.csv and .json (with metrics), envelope_<I>of<K>.csv (with --envelope), from
- * r's rows sorted by run. CLI_OK, or CLI_SIM_FAILED (printed). */
+ * r's rows sorted by run; with a->n_shards 0 (limber mc-merge), metrics.csv, metrics.json and
+ * envelope.csv. CLI_OK, or CLI_SIM_FAILED (printed). */
 int mc_report_write(const mc_results *r, const mc_args *a, long n_runs);
 
 /* ---- tools/mc_orch.c ---- */

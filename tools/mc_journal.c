@@ -7,6 +7,11 @@
  * values) and its status, the numbers in C99's %a (hexadecimal, exact). --resume reads the
  * journal back into the results and runs only the runs it lacks, so an interrupted campaign
  * completed by --resume writes the files one uninterrupted campaign would have.
+ *
+ * After the first line, "S" lines say how the report is made (the percentiles, the metrics'
+ * names and definitions, the envelope's signals and instants), so that limber mc-merge can
+ * rebuild the metrics and envelopes of a split campaign from its shards' journals
+ * (mc_journal_load): their percentiles need every run's value, which only the journals hold.
  */
 #include <errno.h>
 #include <fcntl.h>
@@ -124,6 +129,35 @@ static void add_line_text(text *t, const char *s)
         unsigned char ch = (unsigned char)*s;
         add(t, "%c", ch < 0x20 || ch == 0x7f ? ' ' : (char)ch);
     }
+}
+
+/* The report's S lines: "S\tvary", "S\tpct", "S\tmetric", "S\tenvelope", "S\tat", fields
+ * separated by tabs, numbers in %a. */
+static void add_spec(text *t, const mc_args *a)
+{
+    add(t, "S\tvary\t%d\n", a->n_vary);
+    add(t, "S\tpct");
+    for (int k = 0; k < a->n_pct; k++) {
+        add(t, "\t%a", a->pct[k]);
+    }
+    add(t, "\n");
+    for (int k = 0; k < a->n_metrics; k++) {
+        add(t, "S\tmetric\t");
+        add_line_text(t, a->metrics[k].name);
+        add(t, "\t");
+        add_line_text(t, a->metrics[k].text);
+        add(t, "\n");
+    }
+    add(t, "S\tenvelope");
+    for (int k = 0; k < a->n_env; k++) {
+        add(t, "\t");
+        add_line_text(t, a->env[k]);
+    }
+    add(t, "\nS\tat");
+    for (int k = 0; k < a->n_env_at; k++) {
+        add(t, "\t%a", a->env_at[k]);
+    }
+    add(t, "\n");
 }
 
 void mc_journal_add(mc_journal *j, long i, const mc_outcome *o, const mc_results *r, int cols_new)
@@ -284,6 +318,9 @@ static int read_back(mc_journal *j, const char *path, const mc_args *a, const ch
             }
             continue;
         }
+        if (line[0] == 'S' && line[1] == '\t') {
+            continue; /* the report's spec, for mc-merge */
+        }
         if (line[0] == 'C' && (line[1] == '\t' || line[1] == 0)) {
             mc_free_names(cols, n_cols);
             cols = line[1] ? split_tabs(line + 2, &n_cols) : NULL;
@@ -346,9 +383,16 @@ int mc_journal_open(mc_journal *j, const mc_args *a, int resume, mc_results *r, 
         if (j->fd < 0) {
             fprintf(stderr, "limber mc: cannot write '%s': %s\n", path, strerror(errno));
             rc = CLI_SIM_FAILED;
-        } else if (!resume && append(j, want, strlen(want)) != 0) {
-            fprintf(stderr, "limber mc: cannot write '%s': %s\n", path, strerror(errno));
-            rc = CLI_SIM_FAILED;
+        } else if (!resume) {
+            text t = {NULL, 0, 0, 0};
+            add(&t, "%s", want);
+            add_spec(&t, a);
+            if (t.bad || append(j, t.p, t.n) != 0) {
+                fprintf(stderr, "limber mc: cannot write '%s': %s\n", path,
+                        t.bad ? "out of memory" : strerror(errno));
+                rc = CLI_SIM_FAILED;
+            }
+            free(t.p);
         }
     }
     free(path);
@@ -364,4 +408,225 @@ int mc_journal_close(mc_journal *j)
     }
     j->fd = -1;
     return failed ? -1 : 0;
+}
+
+/* ---- read for limber mc-merge ---- */
+
+/* Tab-separated fields of line (cut in place) after its first two. */
+static char **fields(char *line, int *n)
+{
+    char *p = strchr(line, '\t');
+    p = p ? strchr(p + 1, '\t') : NULL;
+    *n = 0;
+    return p ? split_tabs(p + 1, n) : calloc(1, sizeof(char *));
+}
+
+static int numbers_of(char **f, int n, double **out)
+{
+    *out = malloc((size_t)n * sizeof **out + 1);
+    if (!*out) {
+        return -1;
+    }
+    for (int k = 0; k < n; k++) {
+        char *end = NULL;
+        (*out)[k] = strtod(f[k], &end);
+        if (end == f[k] || *end) {
+            return -1;
+        }
+    }
+    return 0;
+}
+
+static int spec_line(char *line, mc_journal_data *d)
+{
+    char key[16] = "";
+    char **f;
+    int n = 0, rc = 0;
+    sscanf(line + 2, "%15[a-z]", key);
+    f = fields(line, &n);
+    if (!f) {
+        return -1;
+    }
+    if (strcmp(key, "vary") == 0 && n == 1) {
+        d->n_vary = atoi(f[0]);
+    } else if (strcmp(key, "pct") == 0) {
+        rc = numbers_of(f, n, &d->pct);
+        d->n_pct = n;
+    } else if (strcmp(key, "metric") == 0 && n == 2) {
+        mc_metric *grown = realloc(d->metrics, (size_t)(d->n_metrics + 1) * sizeof *grown);
+        if (!grown) {
+            rc = -1;
+        } else {
+            d->metrics = grown;
+            memset(&grown[d->n_metrics], 0, sizeof *grown);
+            grown[d->n_metrics].name = f[0];
+            grown[d->n_metrics++].text = f[1];
+            f[0] = f[1] = NULL;
+        }
+    } else if (strcmp(key, "envelope") == 0) {
+        d->env = f;
+        d->n_env = n;
+        f = NULL;
+    } else if (strcmp(key, "at") == 0) {
+        rc = numbers_of(f, n, &d->env_at);
+        d->n_env_at = n;
+    } else {
+        rc = -1;
+    }
+    mc_free_names(f, n);
+    if (rc == 0) {
+        d->has_spec = 1;
+    }
+    return rc;
+}
+
+/* An R line's run, exit code, row and status into d->res (its statistics' values skipped). */
+static int row_line(char *p, mc_journal_data *d)
+{
+    mc_results *r = &d->res;
+    mc_run_row *row;
+    char *end;
+    int n_vals, width, code;
+    long run;
+    errno = 0;
+    run = strtol(p, &end, 10);
+    if (end == p || run < 0) {
+        return -1;
+    }
+    code = (int)strtol(end, &p, 10);
+    strtol(p, &end, 10); /* started */
+    strtol(end, &p, 10); /* compiled here */
+    strtod(p, &end);     /* the last time */
+    n_vals = (int)strtol(end, &p, 10);
+    for (int k = 0; k < n_vals; k++) {
+        strtod(p, &end);
+        if (end == p) {
+            return -1;
+        }
+        p = end;
+    }
+    width = (int)strtol(p, &end, 10);
+    if (end == p || width != r->width) {
+        return -1;
+    }
+    p = end;
+    if (r->n_rows == r->cap_rows) {
+        long cap = r->cap_rows ? 2 * r->cap_rows : 256;
+        mc_run_row *grown = realloc(r->rows, (size_t)cap * sizeof *grown);
+        if (!grown) {
+            return -1;
+        }
+        r->rows = grown;
+        r->cap_rows = cap;
+    }
+    row = &r->rows[r->n_rows];
+    memset(row, 0, sizeof *row);
+    row->v = malloc((size_t)width * sizeof *row->v + 1);
+    if (!row->v) {
+        return -1;
+    }
+    r->n_rows++;
+    row->run = run;
+    row->code = code;
+    for (int k = 0; k < width; k++) {
+        row->v[k] = strtod(p, &end);
+        if (end == p) {
+            return -1;
+        }
+        p = end;
+    }
+    if (*p != ' ') {
+        return -1;
+    }
+    if (code != CLI_OK) {
+        row->status = strdup(p + 1);
+        if (!row->status) {
+            return -1;
+        }
+        r->n_failed++;
+    } else {
+        r->n_ok++;
+    }
+    return 0;
+}
+
+int mc_journal_load(const char *path, mc_journal_data *d)
+{
+    FILE *f = fopen(path, "r");
+    char *line = NULL;
+    size_t cap = 0;
+    ssize_t len;
+    int lineno = 0, rc = CLI_OK;
+    memset(d, 0, sizeof *d);
+    if (!f) {
+        fprintf(stderr, "limber mc-merge: cannot read '%s': %s\n", path, strerror(errno));
+        return CLI_BAD_INPUT;
+    }
+    while (rc == CLI_OK && (len = getline(&line, &cap, f)) >= 0) {
+        int bad = 0;
+        lineno++;
+        if (len == 0 || line[len - 1] != '\n') {
+            fprintf(stderr,
+                    "limber mc-merge: %s:%d: the journal's last line is cut short (the "
+                    "shard was interrupted: complete it with --resume)\n",
+                    path, lineno);
+            rc = CLI_BAD_INPUT;
+            break;
+        }
+        line[--len] = 0;
+        if (lineno == 1) {
+            /* The campaign, without its shard=I/K: every shard's must be the same. */
+            char *sh = strstr(line, " shard="), *sp = sh ? strchr(sh + 1, ' ') : NULL;
+            bad = strncmp(line, "limber-mc-journal 1 ", 20) != 0 || !sh ||
+                  sscanf(line, "limber-mc-journal 1 runs=%ld", &d->runs) != 1;
+            if (!bad) {
+                size_t head = (size_t)(sh - line);
+                d->campaign = malloc((size_t)len + 1);
+                bad = !d->campaign;
+                if (!bad) {
+                    memcpy(d->campaign, line, head);
+                    snprintf(d->campaign + head, (size_t)len + 1 - head, "%s", sp ? sp : "");
+                }
+            }
+        } else if (line[0] == 'S' && line[1] == '\t') {
+            bad = spec_line(line, d) != 0;
+            d->res.width = d->n_vary + d->n_metrics + d->n_env * d->n_env_at;
+        } else if (line[0] == 'C' && (line[1] == '\t' || line[1] == 0)) {
+            continue;
+        } else if (line[0] == 'R' && line[1] == ' ' && d->has_spec) {
+            bad = row_line(line + 2, d) != 0;
+        } else {
+            bad = 1;
+        }
+        if (bad) {
+            fprintf(stderr, "limber mc-merge: %s:%d: %s\n", path, lineno,
+                    lineno == 1   ? "not a limber mc journal"
+                    : d->has_spec ? "malformed journal line"
+                                  : "the journal of an older limber (it does not say how its "
+                                    "metrics and envelopes are made)");
+            rc = CLI_BAD_INPUT;
+        }
+    }
+    if (rc == CLI_OK && lineno == 0) {
+        fprintf(stderr, "limber mc-merge: '%s' is empty\n", path);
+        rc = CLI_BAD_INPUT;
+    }
+    free(line);
+    fclose(f);
+    return rc;
+}
+
+void mc_journal_data_free(mc_journal_data *d)
+{
+    free(d->campaign);
+    for (int k = 0; k < d->n_metrics; k++) {
+        free(d->metrics[k].name);
+        free(d->metrics[k].text);
+    }
+    free(d->metrics);
+    free(d->pct);
+    mc_free_names(d->env, d->n_env);
+    free(d->env_at);
+    mc_results_free(&d->res);
+    memset(d, 0, sizeof *d);
 }

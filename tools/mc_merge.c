@@ -1,7 +1,10 @@
 /*
  * limber mc-merge DIR: the shard summaries of a campaign merged into the summary one machine
  * running every run would write (docs/montecarlo.md, "limber mc-merge"). The sums merge exactly
- * (limber/mc.h), so the split does not show in any statistic.
+ * (limber/mc.h), so the split does not show in any statistic. The runs tables are merged by
+ * run, and the metrics' statistics and the envelopes are computed again from the runs' rows in
+ * the shards' journals (their percentiles need every run's value): the same bytes as one
+ * machine's.
  */
 #include <dirent.h>
 #include <errno.h>
@@ -287,6 +290,128 @@ static int merge_tables(const char *dir, const shard_id *ids, long n, long k)
     return rc;
 }
 
+static int by_row_run(const void *x, const void *y)
+{
+    const mc_run_row *a = x, *b = y;
+    return (a->run > b->run) - (a->run < b->run);
+}
+
+/* Does DIR hold a metrics or envelope file of shard 0 of k? */
+static int has_report(const char *dir, long k)
+{
+    size_t len = strlen(dir) + 96;
+    char *path = malloc(len);
+    struct stat sb;
+    int found = 0;
+    for (int j = 0; path && j < 2 && !found; j++) {
+        snprintf(path, len, "%s/%s_0of%ld.csv", dir, j ? "envelope" : "metrics", k);
+        found = stat(path, &sb) == 0;
+    }
+    free(path);
+    return found;
+}
+
+/* metrics.csv, metrics.json and envelope.csv from the rows in every shard's journal. */
+static int merge_reports(const char *dir, const shard_id *ids, long n, long k)
+{
+    size_t len = strlen(dir) + 96;
+    char *path = malloc(len);
+    mc_journal_data all, d;
+    mc_args a;
+    int rc = CLI_OK;
+    if (!path) {
+        fprintf(stderr, "limber mc-merge: out of memory\n");
+        return CLI_SIM_FAILED;
+    }
+    memset(&all, 0, sizeof all);
+    for (long s = 0; rc == CLI_OK && s < n; s++) {
+        struct stat sb;
+        snprintf(path, len, "%s/journal_%ldof%ld.txt", dir, ids[s].i, k);
+        if (stat(path, &sb) != 0) {
+            fprintf(stderr,
+                    "limber mc-merge: the metrics and envelopes are not merged: '%s' is "
+                    "missing (a shard run under mpirun keeps no journal)\n",
+                    path);
+            rc = CLI_SIM_FAILED;
+            break;
+        }
+        rc = mc_journal_load(path, s == 0 ? &all : &d);
+        if (rc != CLI_OK || s == 0) {
+            continue;
+        }
+        if (strcmp(d.campaign, all.campaign) != 0 || d.n_pct != all.n_pct ||
+            d.n_env_at != all.n_env_at ||
+            (d.n_pct && memcmp(d.pct, all.pct, (size_t)d.n_pct * sizeof *d.pct) != 0) ||
+            (d.n_env_at &&
+             memcmp(d.env_at, all.env_at, (size_t)d.n_env_at * sizeof *d.env_at) != 0)) {
+            fprintf(stderr,
+                    "limber mc-merge: '%s' is the journal of another campaign than "
+                    "journal_%ldof%ld.txt's\n",
+                    path, ids[0].i, k);
+            rc = CLI_BAD_INPUT;
+        }
+        for (long j = 0; rc == CLI_OK && j < d.res.n_rows; j++) {
+            /* the rows move over (d keeps none) */
+            if (all.res.n_rows == all.res.cap_rows) {
+                long cap = all.res.cap_rows ? 2 * all.res.cap_rows : 256;
+                mc_run_row *grown = realloc(all.res.rows, (size_t)cap * sizeof *grown);
+                if (!grown) {
+                    fprintf(stderr, "limber mc-merge: out of memory\n");
+                    rc = CLI_SIM_FAILED;
+                    break;
+                }
+                all.res.rows = grown;
+                all.res.cap_rows = cap;
+            }
+            all.res.rows[all.res.n_rows++] = d.res.rows[j];
+        }
+        if (rc == CLI_OK) {
+            all.res.n_ok += d.res.n_ok;
+            all.res.n_failed += d.res.n_failed;
+        }
+        if (strcmp(d.campaign, all.campaign) == 0) {
+            d.res.n_rows = 0; /* moved (all of them, or on running out of memory some: lost) */
+        }
+        mc_journal_data_free(&d);
+    }
+    if (rc == CLI_OK) {
+        qsort(all.res.rows, (size_t)all.res.n_rows, sizeof *all.res.rows, by_row_run);
+        for (long j = 1; j < all.res.n_rows; j++) {
+            if (all.res.rows[j].run == all.res.rows[j - 1].run) {
+                fprintf(stderr, "limber mc-merge: run %ld is in two journals\n",
+                        all.res.rows[j].run);
+                rc = CLI_BAD_INPUT;
+                break;
+            }
+        }
+    }
+    if (rc == CLI_OK) {
+        memset(&a, 0, sizeof a);
+        a.dir = dir;
+        a.n_shards = 0; /* the merged names: metrics.csv, envelope.csv */
+        a.n_vary = all.n_vary;
+        a.metrics = all.metrics;
+        a.n_metrics = all.n_metrics;
+        a.pct = all.pct;
+        a.n_pct = all.n_pct;
+        a.env = all.env;
+        a.n_env = all.n_env;
+        a.env_at = all.env_at;
+        a.n_env_at = all.n_env_at;
+        rc = mc_report_write(&all.res, &a, all.runs);
+        if (rc == CLI_OK) {
+            fprintf(stderr, "limber mc-merge: %ld runs' metrics and envelopes merged into %s/%s\n",
+                    all.res.n_rows, dir,
+                    all.n_metrics && all.n_env ? "metrics.csv, metrics.json, envelope.csv"
+                    : all.n_metrics            ? "metrics.csv, metrics.json"
+                                               : "envelope.csv");
+        }
+    }
+    mc_journal_data_free(&all);
+    free(path);
+    return rc;
+}
+
 static int merge_shards(const char *dir, const shard_id *ids, long n, long k, const char *out)
 {
     merge_table m = {NULL, 0};
@@ -312,6 +437,9 @@ static int merge_shards(const char *dir, const shard_id *ids, long n, long k, co
     if (rc == CLI_OK) {
         fprintf(stderr, "limber mc-merge: %ld shards merged into %s\n", n, out);
         rc = merge_tables(dir, ids, n, k);
+    }
+    if (rc == CLI_OK && has_report(dir, k)) {
+        rc = merge_reports(dir, ids, n, k);
     }
     table_free(&m);
     free(path);

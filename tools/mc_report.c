@@ -65,7 +65,9 @@ static char *out_path(const mc_args *a, const char *stem, const char *ext)
 {
     size_t len = strlen(a->dir) + strlen(stem) + 80;
     char *p = malloc(len);
-    if (p) {
+    if (p && a->n_shards == 0) {
+        snprintf(p, len, "%s/%s.%s", a->dir, stem, ext); /* merged by limber mc-merge */
+    } else if (p) {
         snprintf(p, len, "%s/%s_%ldof%ld.%s", a->dir, stem, a->shard, a->n_shards, ext);
     }
     return p;

@@ -463,7 +463,9 @@ const cli_command cli_cmd_mc_merge = {
     .synopsis = "DIR [-o FILE]",
     .summary = "merge the shard summaries of an mc campaign",
     .opts = merge_opts,
-    .epilog = "Merges every DIR/summary_<I>of<K>.csv into DIR/summary.csv (or FILE).\n",
+    .epilog = "Merges every DIR/summary_<I>of<K>.csv into DIR/summary.csv (or FILE), the\n"
+              "runs tables into DIR/runs.csv, and, from the shards' journals, the metrics\n"
+              "and envelopes into DIR/metrics.csv, metrics.json and envelope.csv.\n",
     .pos_name = "folder",
     .min_pos = 1,
     .max_pos = 1};

@@ -16,7 +16,8 @@
 # limber, docs/benchmarks.md, put none of it in limber's own code). The script
 # measures each fixed cost as the wall time of the same campaign with 2 runs (L1 on 1 core, LM
 # under mpirun; their 2 runs are 0.2 % of 1000 runs' work) and prints a second MPI line with it
-# taken out of both sides: (T1 - L1) / (2 (TM - LM)), the efficiency of the runs once launched.
+# taken out of both sides: (T1 - L1) / (2 (TM - LM)), the efficiency of the runs once launched,
+# and the CPU ratio likewise.
 set -u
 here=$(cd "$(dirname "$0")/.." && pwd)
 limber=$(realpath "${1:-$here/build/limber}")
@@ -59,8 +60,8 @@ if command -v mpirun >/dev/null && ldd "$limber" | grep -q 'libmpi\.so'; then
     # the fixed costs: the same campaigns with 2 runs
     short=("${campaign[@]}")
     short[3]=2
-    read -r l1 _ <<<"$(best one_launch "$limber" "${short[@]}" --jobs 1)"
-    read -r lm _ <<<"$(best ranks_launch "${mpi[@]}" "$limber" "${short[@]}" --jobs 1)"
+    read -r l1 lc1 <<<"$(best one_launch "$limber" "${short[@]}" --jobs 1)"
+    read -r lm lcm <<<"$(best ranks_launch "${mpi[@]}" "$limber" "${short[@]}" --jobs 1)"
 fi
 echo "load average after: $(cut -d' ' -f1-3 /proc/loadavg)"
 printf '%-22s %8s %8s %11s %10s\n' "" "wall s" "cpu s" "efficiency" "cpu ratio"
@@ -70,9 +71,9 @@ awk -v t1="$t1" -v c1="$c1" -v t="$tt" -v c="$ct" \
 if [ "$have_mpi" = 1 ]; then
     awk -v t1="$t1" -v c1="$c1" -v t="$tm" -v c="$cm" \
         'BEGIN { printf "%-22s %8.2f %8.2f %11.3f %10.3f\n", "2 MPI ranks (mpirun)", t, c, t1 / (2 * t), c1 / c }'
-    awk -v t1="$t1" -v l1="$l1" -v t="$tm" -v lm="$lm" \
-        'BEGIN { printf "%-22s %8.2f %8s %11.3f %10s\n", "  less the launch", t - lm, "", (t1 - l1) / (2 * (t - lm)), "" }'
-    printf 'fixed cost (a 2-run campaign): %.2f s on 1 core, %.2f s under mpirun -n 2 (launch, MPI_Init, MPI_Finalize)\n' "$l1" "$lm"
+    awk -v t1="$t1" -v l1="$l1" -v t="$tm" -v lm="$lm" -v c1="$c1" -v lc1="$lc1" -v c="$cm" -v lcm="$lcm" \
+        'BEGIN { printf "%-22s %8.2f %8.2f %11.3f %10.3f\n", "  less the launch", t - lm, c - lcm, (t1 - l1) / (2 * (t - lm)), (c1 - lc1) / (c - lcm) }'
+    printf 'fixed cost (a 2-run campaign): %.2f s wall, %.2f s CPU on 1 core; %.2f s wall, %.2f s CPU under mpirun -n 2 (launch, MPI_Init, MPI_Finalize)\n' "$l1" "$lc1" "$lm" "$lcm"
 else
     echo "2 MPI ranks: skipped (limber built without MPI, or no mpirun)"
 fi

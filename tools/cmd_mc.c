@@ -168,10 +168,11 @@ static const cli_opt mc_opts[] = {
              "likely); repeatable"},
     {.name = "campaign",
      .kind = CLI_STRING,
-     .metavar = "FILE.xml",
+     .metavar = "FILE",
      .offset = MC(campaign),
      .help = "read the runs, seed, dispersions, correlation and settings\n"
-             "from a campaign file; the command line overrides it"},
+             "from a campaign file (XML or JSON); the command line\n"
+             "overrides it"},
     {.name = "shard",
      .kind = CLI_CUSTOM,
      .metavar = "I/K",

@@ -4,7 +4,8 @@
  *
  *   tools/cmd_mc.c       the options, the checks made before any run, the command
  *   tools/mc_spec.c      --vary's text, and a campaign file under the command line
- *   tools/mc_campaign.c  the campaign file itself
+ *   tools/mc_campaign.c  the campaign model (tools/mc_campaign.h); its readers
+ *                        tools/mc_campaign_xml.c and tools/mc_campaign_json.c
  *   tools/mc_run.c       one run: its CSV, its values at the statistics instants, its JSON
  *   tools/mc_orch.c      the runs of a shard: threads (and MPI ranks), the shard's summary
  *   tools/mc_summary.c   the summary file, written and read

@@ -7,8 +7,8 @@
  * The protocol is small. Rank 0 hands out blocks of run positions on request (its main thread
  * serves, polling with sleeps that grow from 0.1 to 5 ms, so that it does not spin a core its
  * own workers need);
- * a rank asks for the next block when its workers have run the last one, and a block of 0
- * runs tells it the campaign is done. At the end every rank sends rank 0 its results as one
+ * a rank asks for its next block while half of the current one is left (tools/mc_orch.c), and
+ * a block of 0 runs tells it the campaign is done. At the end every rank sends rank 0 its results as one
  * message of bytes (tools/mc_orch.c packs them): the ranks run the same binary, so the bytes
  * mean the same to both sides.
  */

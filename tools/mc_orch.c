@@ -2,9 +2,9 @@
  * The runs of one shard of limber mc (docs/montecarlo.md, "Shards and jobs", "MPI"): handed out
  * to --jobs threads, each with its own context and model, and under mpirun to the threads of
  * every rank. Rank 0 holds the counter of run positions: its own threads take one run at a
- * time, and its main thread serves the other ranks, which ask for blocks of runs as their
- * threads run out (a guided schedule: a block is a share of what is left, so the ranks finish
- * together). At the end each rank's results are merged into rank 0's, exactly (limber/mc.h),
+ * time, and its main thread serves the other ranks, which ask for their next block of runs
+ * while half of the current one is left (a guided schedule: a block is a share of what is
+ * left, so the ranks finish together; asking ahead hides the request's round trip). At the end each rank's results are merged into rank 0's, exactly (limber/mc.h),
  * so neither the order in which runs finish nor the ranks that ran them change a number.
  */
 #include <errno.h>
@@ -24,6 +24,8 @@ typedef struct mc_campaign {
     long next, n_runs;      /* rank 0: the next position in the shard's runs; their number */
     int remote;             /* a rank other than 0: positions come in blocks from rank 0 */
     long q_next, q_end;     /* remote: the block being run */
+    long p_next, p_end;     /* remote: the next block, asked for before this one runs out */
+    long q_len;             /* remote: the length of the block being run */
     int q_finished;         /* remote: rank 0 has no more runs */
     int n_waiting, n_alive; /* workers waiting for a block; workers still running */
     mc_results res;
@@ -59,6 +61,17 @@ static long run_at(const mc_campaign *c, long pos)
     return c->a->shard + pos * c->a->n_shards;
 }
 
+/* A rank other than 0 asks for its next block while half of the one it runs (at least one run
+ * per worker) is left, so that its workers do not wait for rank 0's answer: the request's
+ * round trip (rank 0's main thread wakes from a nap of up to 5 ms, longer on a loaded core)
+ * overlaps the runs. */
+static int wants_block(const mc_campaign *c)
+{
+    long left = c->q_end - c->q_next, ahead = c->q_len / 2;
+    return !c->q_finished && c->p_next >= c->p_end &&
+           left <= (ahead > c->a->jobs ? ahead : c->a->jobs);
+}
+
 /* The next run of the shard (i = I + k K), or -1 when all are taken. */
 static long next_run(mc_campaign *c)
 {
@@ -74,7 +87,16 @@ static long next_run(mc_campaign *c)
             i = run_at(c, c->next++);
         }
     } else {
-        while (c->q_next >= c->q_end && !c->q_finished) {
+        for (;;) {
+            if (c->q_next >= c->q_end && c->p_next < c->p_end) {
+                c->q_next = c->p_next; /* the block fetched ahead */
+                c->q_end = c->p_end;
+                c->q_len = c->p_end - c->p_next;
+                c->p_next = c->p_end = 0;
+            }
+            if (c->q_next < c->q_end || c->q_finished) {
+                break;
+            }
             c->n_waiting++;
             pthread_cond_signal(&c->need);
             pthread_cond_wait(&c->have, &c->lock);
@@ -82,6 +104,9 @@ static long next_run(mc_campaign *c)
         }
         if (c->q_next < c->q_end) {
             i = run_at(c, c->q_next++);
+        }
+        if (wants_block(c)) {
+            pthread_cond_signal(&c->need);
         }
     }
     pthread_mutex_unlock(&c->lock);
@@ -132,7 +157,7 @@ static void *worker_main(void *arg)
     return NULL;
 }
 
-/* A rank other than 0: ask rank 0 for a block whenever a worker waits and none is left. */
+/* A rank other than 0: ask rank 0 for the next block whenever wants_block says so. */
 static void feed(mc_campaign *c)
 {
     const mc_mpi *mpi = &c->a->mpi;
@@ -140,7 +165,7 @@ static void feed(mc_campaign *c)
     pthread_mutex_lock(&c->lock);
     for (;;) {
         long start = 0, count;
-        while (c->n_alive > 0 && !(c->n_waiting > 0 && c->q_next >= c->q_end)) {
+        while (c->n_alive > 0 && !wants_block(c)) {
             pthread_cond_wait(&c->need, &c->lock);
         }
         if (c->n_alive == 0 || cli_csv_signal() != 0) {
@@ -149,8 +174,8 @@ static void feed(mc_campaign *c)
         pthread_mutex_unlock(&c->lock);
         count = mc_mpi_ask(mpi, &start);
         pthread_mutex_lock(&c->lock);
-        c->q_next = start;
-        c->q_end = start + count;
+        c->p_next = start; /* next_run takes it when the current block is done */
+        c->p_end = start + count;
         told_done = count == 0;
         pthread_cond_broadcast(&c->have);
         if (told_done) {

@@ -41,7 +41,7 @@ endforeach()
 # and a long one that starts last keeps one core busy alone at the end. The costs are the
 # seconds each took in the asan-clang suite of a CI run (the slowest preset); only the order
 # they give matters.
-foreach(cost_pair cli_limits:58 cli_mc:50 test_alloc_core:39 cli_animate:38 cli_worked_example:37
+foreach(cost_pair cli_limits:58 cli_mc:25 cli_campaign:40 test_alloc_core:39 cli_animate:38 cli_worked_example:37
     cli_tune:36 cli_bad:35 test_threads:32 cli_progress:31 cli_csv_faults:27 cli_plot:19
     cli_schema:17 cli_package:17)
   string(REPLACE ":" ";" cost_pair ${cost_pair})

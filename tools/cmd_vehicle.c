@@ -14,6 +14,7 @@
 
 typedef struct vehicle_args {
     const char *out;
+    int rigid;
 } vehicle_args;
 
 #define VA(f) offsetof(vehicle_args, f)
@@ -25,11 +26,16 @@ static const cli_opt assemble_opts[] = {
      .metavar = "FILE",
      .offset = VA(out),
      .help = "write the diagram to FILE (.xml or .json); default:\nXML on standard output"},
+    {.name = "rigid",
+     .kind = CLI_FLAG,
+     .offset = VA(rigid),
+     .help = "the rigid vehicle (the first design stage): no bending,\nno slosh, the liquid "
+             "carried rigidly (spatial model)"},
     {0}};
 
 const cli_command cli_cmd_vehicle_sub[] = {
     {.name = "vehicle assemble",
-     .synopsis = "VEHICLE.json [-o OUT.xml]",
+     .synopsis = "VEHICLE.json [-o OUT.xml] [--rigid]",
      .summary = "assemble a diagram of library blocks from a vehicle data file",
      .opts = assemble_opts,
      .epilog = "The vehicle file is described in docs/vehicle-file.md (schema:\n"
@@ -60,7 +66,7 @@ static void overview(FILE *f)
 
 /* The assembled diagram, loaded and compiled: a failure here is the assembler's fault or a
  * number a block refuses, reported against the generated text with the hint to run check. */
-static int assemble(const char *file, const char *out)
+static int assemble(const char *file, const char *out, int rigid)
 {
     vehicle v;
     lb_diag d;
@@ -76,6 +82,15 @@ static int assemble(const char *file, const char *out)
         cli_print_diag(&d);
         return CLI_BAD_INPUT;
     }
+    if (rigid && !v.spatial) {
+        fprintf(stderr,
+                "limber vehicle: --rigid is for the spatial model (\"model\": \"spatial\" in "
+                "'%s')\n",
+                file);
+        vehicle_free(&v);
+        return CLI_BAD_INPUT;
+    }
+    v.rigid = rigid;
     doc = vehicle_diagram(&v);
     text = doc != NULL ? cJSON_Print(doc) : NULL;
     cJSON_Delete(doc);
@@ -140,7 +155,7 @@ int cmd_vehicle(int argc, char **argv)
     cli_common_init(&c);
     rc = cli_opts_parse(&cli_cmd_vehicle_sub[0], argc - 1, argv + 1, &a, &c);
     if (rc == CLI_OK) {
-        rc = assemble(c.args.val[0], a.out);
+        rc = assemble(c.args.val[0], a.out, a.rigid);
     }
     cli_common_free(&c);
     return rc == CLI_HELP_SHOWN ? CLI_OK : rc;

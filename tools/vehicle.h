@@ -26,11 +26,18 @@ typedef struct vh_tank {
     char name[VH_NAME];
     double radius, bottom, fill, density, damping;
     int has_damping;
+    int spherical;    /* spatial model: the exact spherical pendulum (0: the linearised one) */
+    double share;     /* propellant mass model: this tank's share of the engines' flow */
+    int has_share;
+    vh_vec fill_table; /* mass table model: the fill depth at each of the table's times */
 } vh_tank;
 
 typedef struct vh_engine {
     char name[VH_NAME];
     double thrust, gimbal, mass, l_h, inertia;
+    double y_gimbal, z_gimbal; /* spatial model: the hinge's offset from the centerline */
+    double isp;                /* propellant mass model: specific impulse, s */
+    int has_isp;
     /* the gimbal actuator: second order, position and rate limits */
     double wn, zeta, limit, rate_limit;
 } vh_engine;
@@ -49,6 +56,10 @@ typedef struct vh_sensor {
 
 typedef enum vh_variable { VH_BY_TIME = 0, VH_BY_AIRSPEED, VH_BY_ALTITUDE } vh_variable;
 
+/* How the rigid-body mass properties vary: constant, a table over time, or the propellant
+ * the engines draw from the tanks. */
+typedef enum vh_mass_model { VH_MASS_CONSTANT = 0, VH_MASS_TABLE, VH_MASS_PROPELLANT } vh_mass_model;
+
 typedef struct vehicle {
     char name[VH_NAME];
     vh_vec stations;
@@ -58,11 +69,19 @@ typedef struct vehicle {
     int modes;
     double bend_damping;
     /* rigid-body mass properties; each may be left to the structure's lumped masses */
-    double mass, x_cg, Iyy;
-    int has_mass, has_x_cg, has_Iyy;
+    double mass, x_cg, Iyy, Ixx, Izz;
+    int has_mass, has_x_cg, has_Iyy, has_Ixx, has_Izz;
+    /* spatial model: how they vary (tables: n rows of times, m, x_cg, [Ixx Iyy Izz]; propellant:
+     * the dry vehicle and the tanks' liquid) and which variable-mass terms the body models */
+    vh_mass_model mass_model;
+    vh_vec mt_times, mt_m, mt_x_cg, mt_I; /* mt_I: 3 per row */
+    double dry_mass, x_dry, I_dry[3];
+    int terms; /* 0 none, 1 jet_damping, 2 full */
     /* aerodynamics: normal-force slope of each station's segment, on S_ref */
     double S_ref;
     vh_vec cn;
+    /* spatial model: coefficients against Mach (cn, cn_yaw: one row of N per Mach number) */
+    vh_vec mach, cn_table, cn_yaw;
     vh_tank tanks[VH_MAX_ITEMS];
     int n_tanks;
     vh_engine engines[VH_MAX_ITEMS];
@@ -82,10 +101,13 @@ typedef struct vehicle {
     /* the attitude control law: delta_c = -(KP (theta_m - theta_c) + KD w_f/(s + w_f) q_m) */
     int has_control;
     double KP, KD, w_f;
+    double KP_yaw, KD_yaw, KP_roll, KD_roll; /* spatial model: the yaw and roll channels */
     int rate_sensor, attitude_sensor; /* indices into sensors; attitude -1: integrate the rate */
     /* simulation settings, copied as written (name, value text) */
     char settings[8][2][40];
     int n_settings;
+    /* the model: the pitch plane (0) or spatial (1); rigid: no bending, no slosh (spatial) */
+    int spatial, rigid;
 } vehicle;
 
 /* Read and check a vehicle file; on failure diag holds file:line:col and the message, and the
@@ -95,5 +117,8 @@ void vehicle_free(vehicle *v);
 
 /* The diagram of v as a JSON diagram document (cJSON_Delete it); NULL when out of memory. */
 cJSON *vehicle_diagram(const vehicle *v);
+
+/* The spatial model's diagram (tools/vehicle_build3d.c), called by vehicle_diagram. */
+cJSON *vehicle_diagram_spatial(const vehicle *v);
 
 #endif

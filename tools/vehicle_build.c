@@ -18,19 +18,9 @@
 #include <string.h>
 
 #include "tools/vehicle.h"
+#include "tools/vehicle_build.h"
 
-/* An expression or a name from parts ("%s_T"), in a small buffer. */
-typedef struct vb_text {
-    char s[512];
-} vb_text;
-
-static vb_text fmt(const char *f, ...)
-#if defined(__GNUC__)
-    __attribute__((format(printf, 1, 2)))
-#endif
-    ;
-
-static vb_text fmt(const char *f, ...)
+vb_text vb_fmt(const char *f, ...)
 {
     vb_text t;
     va_list ap;
@@ -40,30 +30,25 @@ static vb_text fmt(const char *f, ...)
     return t;
 }
 
-/* A build in progress: one failed allocation makes the whole result NULL. */
-typedef struct vb {
-    int nomem;
-} vb;
-
-static cJSON *ok(vb *B, cJSON *item)
+cJSON *vb_ok(vb *B, cJSON *item)
 {
     B->nomem |= item == NULL;
     return item;
 }
 
-static void put_num(vb *B, cJSON *obj, const char *key, double x)
+void vb_put_num(vb *B, cJSON *obj, const char *key, double x)
 {
-    ok(B, cJSON_AddNumberToObject(obj, key, x));
+    vb_ok(B, cJSON_AddNumberToObject(obj, key, x));
 }
 
-static void put_str(vb *B, cJSON *obj, const char *key, const char *s)
+void vb_put_str(vb *B, cJSON *obj, const char *key, const char *s)
 {
-    ok(B, cJSON_AddStringToObject(obj, key, s));
+    vb_ok(B, cJSON_AddStringToObject(obj, key, s));
 }
 
-static void put_vec(vb *B, cJSON *obj, const char *key, const vh_vec *v)
+void vb_put_vec(vb *B, cJSON *obj, const char *key, const vh_vec *v)
 {
-    cJSON *a = ok(B, cJSON_CreateDoubleArray(v->v, v->n));
+    cJSON *a = vb_ok(B, cJSON_CreateDoubleArray(v->v, v->n));
     if (a != NULL && !cJSON_AddItemToObject(obj, key, a)) {
         cJSON_Delete(a);
         B->nomem = 1;
@@ -71,7 +56,7 @@ static void put_vec(vb *B, cJSON *obj, const char *key, const vh_vec *v)
 }
 
 /* The shortest decimal text that reads back as x. */
-static void shortest(char *buf, size_t size, double x)
+void vb_shortest(char *buf, size_t size, double x)
 {
     for (int prec = 15; prec <= 17; prec++) {
         snprintf(buf, size, "%.*g", prec, x);
@@ -83,7 +68,7 @@ static void shortest(char *buf, size_t size, double x)
 
 /* A vector parameter, written "c*ones(1, n)" when every element is c (the file's one number
  * for every station), so the diagram reads as the file does. */
-static void put_vec_or_uniform(vb *B, cJSON *obj, const char *key, const vh_vec *v)
+void vb_put_vec_or_uniform(vb *B, cJSON *obj, const char *key, const vh_vec *v)
 {
     int uniform = v->n > 1;
     for (int i = 1; i < v->n && uniform; i++) {
@@ -91,73 +76,73 @@ static void put_vec_or_uniform(vb *B, cJSON *obj, const char *key, const vh_vec 
     }
     if (uniform) {
         char num[40];
-        shortest(num, sizeof num, v->v[0]);
-        put_str(B, obj, key, fmt("%s*ones(1, %d)", num, v->n).s);
+        vb_shortest(num, sizeof num, v->v[0]);
+        vb_put_str(B, obj, key, vb_fmt("%s*ones(1, %d)", num, v->n).s);
     } else {
-        put_vec(B, obj, key, v);
+        vb_put_vec(B, obj, key, v);
     }
 }
 
 /* A block of type in blocks; its params object (created on first use by the callers). */
-static cJSON *block(vb *B, cJSON *blocks, const char *name, const char *type)
+cJSON *vb_block(vb *B, cJSON *blocks, const char *name, const char *type)
 {
-    cJSON *b = ok(B, cJSON_AddObjectToObject(blocks, name));
+    cJSON *b = vb_ok(B, cJSON_AddObjectToObject(blocks, name));
     if (b != NULL) {
-        put_str(B, b, "type", type);
-        return ok(B, cJSON_AddObjectToObject(b, "params"));
+        vb_put_str(B, b, "type", type);
+        return vb_ok(B, cJSON_AddObjectToObject(b, "params"));
     }
     return NULL;
 }
 
 /* A subsystem in blocks with its ports (NULL-ended lists); its blocks and connections. */
-static void subsystem(vb *B, cJSON *blocks, const char *name, const char *const *in, int n_in,
+void vb_subsystem(vb *B, cJSON *blocks, const char *name, const char *const *in, int n_in,
                       const char *const *out, int n_out, cJSON **sub_blocks, cJSON **sub_conns)
 {
-    cJSON *s = ok(B, cJSON_AddObjectToObject(blocks, name));
+    cJSON *s = vb_ok(B, cJSON_AddObjectToObject(blocks, name));
     cJSON *a;
     *sub_blocks = *sub_conns = NULL;
     if (s == NULL) {
         return;
     }
-    put_str(B, s, "type", "subsystem");
+    vb_put_str(B, s, "type", "subsystem");
     if (n_in > 0) {
-        a = ok(B, cJSON_CreateStringArray(in, n_in));
+        a = vb_ok(B, cJSON_CreateStringArray(in, n_in));
         if (a != NULL && !cJSON_AddItemToObject(s, "inports", a)) {
             cJSON_Delete(a);
             B->nomem = 1;
         }
     }
-    a = ok(B, cJSON_CreateStringArray(out, n_out));
+    a = vb_ok(B, cJSON_CreateStringArray(out, n_out));
     if (a != NULL && !cJSON_AddItemToObject(s, "outports", a)) {
         cJSON_Delete(a);
         B->nomem = 1;
     }
-    *sub_blocks = ok(B, cJSON_AddObjectToObject(s, "blocks"));
-    *sub_conns = ok(B, cJSON_AddArrayToObject(s, "connections"));
+    *sub_blocks = vb_ok(B, cJSON_AddObjectToObject(s, "blocks"));
+    *sub_conns = vb_ok(B, cJSON_AddArrayToObject(s, "connections"));
 }
 
-static void connect(vb *B, cJSON *conns, const char *from, const char *to)
+void vb_connect(vb *B, cJSON *conns, const char *from, const char *to)
 {
-    cJSON *c = ok(B, cJSON_CreateObject());
+    cJSON *c = vb_ok(B, cJSON_CreateObject());
     if (c == NULL) {
         return;
     }
-    put_str(B, c, "from", from);
-    put_str(B, c, "to", to);
+    vb_put_str(B, c, "from", from);
+    vb_put_str(B, c, "to", to);
     if (!cJSON_AddItemToArray(conns, c)) {
         cJSON_Delete(c);
         B->nomem = 1;
     }
 }
 
-static void log_signal(vb *B, cJSON *logs, const char *signal, const char *name)
+void vb_log_signal(vb *B, cJSON *logs, const char *signal, const char *name)
 {
-    cJSON *c = ok(B, cJSON_CreateObject());
+    cJSON *c = vb_ok(B, cJSON_CreateObject());
     if (c == NULL) {
         return;
     }
-    put_str(B, c, "signal", signal);
-    put_str(B, c, "name", name);
+    vb_put_str(B, c, "signal", signal);
+    vb_put_str(B, c, "name", name);
     if (!cJSON_AddItemToArray(logs, c)) {
         cJSON_Delete(c);
         B->nomem = 1;
@@ -165,7 +150,7 @@ static void log_signal(vb *B, cJSON *logs, const char *signal, const char *name)
 }
 
 /* "[a_x b_x ...]" of parameter names. */
-static void name_list(char *buf, size_t size, const char *const *names, int n, const char *suffix)
+void vb_name_list(char *buf, size_t size, const char *const *names, int n, const char *suffix)
 {
     size_t len = (size_t)snprintf(buf, size, "[");
     for (int i = 0; i < n && len < size; i++) {
@@ -178,41 +163,41 @@ static void name_list(char *buf, size_t size, const char *const *names, int n, c
 
 /* ---- parameters ---------------------------------------------------------------------------- */
 
-static void parameters(vb *B, cJSON *p, const vehicle *v)
+void vb_parameters(vb *B, cJSON *p, const vehicle *v)
 {
     int n = v->stations.n;
     /* flight condition */
-    put_num(B, p, "V0", v->V);
-    put_num(B, p, "h0", v->altitude);
-    put_num(B, p, "alpha0", v->alpha);
+    vb_put_num(B, p, "V0", v->V);
+    vb_put_num(B, p, "h0", v->altitude);
+    vb_put_num(B, p, "alpha0", v->alpha);
     if (v->ascent) {
-        put_num(B, p, "theta0", v->theta);
-        put_num(B, p, "g0", v->gravity);
+        vb_put_num(B, p, "theta0", v->theta);
+        vb_put_num(B, p, "g0", v->gravity);
     }
     /* structure and rigid-body mass properties */
-    put_vec(B, p, "stations", &v->stations);
-    put_vec_or_uniform(B, p, "masses", &v->masses);
+    vb_put_vec(B, p, "stations", &v->stations);
+    vb_put_vec_or_uniform(B, p, "masses", &v->masses);
     if (v->has_mass) {
-        put_num(B, p, "M0", v->mass);
+        vb_put_num(B, p, "M0", v->mass);
     } else {
-        put_str(B, p, "M0", fmt("masses*ones(%d, 1)", n).s);
+        vb_put_str(B, p, "M0", vb_fmt("masses*ones(%d, 1)", n).s);
     }
     if (v->has_x_cg) {
-        put_num(B, p, "x_cg", v->x_cg);
+        vb_put_num(B, p, "x_cg", v->x_cg);
     } else {
-        put_str(B, p, "x_cg", fmt("masses*stations'/(masses*ones(%d, 1))", n).s);
+        vb_put_str(B, p, "x_cg", vb_fmt("masses*stations'/(masses*ones(%d, 1))", n).s);
     }
     if (v->has_Iyy) {
-        put_num(B, p, "Iyy", v->Iyy);
+        vb_put_num(B, p, "Iyy", v->Iyy);
     } else {
-        put_str(B, p, "Iyy", "masses*((stations - x_cg).^2)'");
+        vb_put_str(B, p, "Iyy", "masses*((stations - x_cg).^2)'");
     }
     if (v->compliance.n > 0) {
         /* rows of the matrix: [a, b; c, d] */
         int n2 = v->stations.n;
-        cJSON *m = ok(B, cJSON_CreateArray());
+        cJSON *m = vb_ok(B, cJSON_CreateArray());
         for (int i = 0; m != NULL && i < n2; i++) {
-            cJSON *row = ok(B, cJSON_CreateDoubleArray(v->compliance.v + i * n2, n2));
+            cJSON *row = vb_ok(B, cJSON_CreateDoubleArray(v->compliance.v + i * n2, n2));
             if (row != NULL && !cJSON_AddItemToArray(m, row)) {
                 cJSON_Delete(row);
                 B->nomem = 1;
@@ -223,40 +208,40 @@ static void parameters(vb *B, cJSON *p, const vehicle *v)
             B->nomem = 1;
         }
     } else {
-        put_vec_or_uniform(B, p, "EI", &v->EI);
+        vb_put_vec_or_uniform(B, p, "EI", &v->EI);
     }
-    put_num(B, p, "zeta_bend", v->bend_damping);
+    vb_put_num(B, p, "zeta_bend", v->bend_damping);
     /* engines and their actuators */
     for (int i = 0; i < v->n_engines; i++) {
         const vh_engine *e = &v->engines[i];
-        put_num(B, p, fmt("%s_T", e->name).s, e->thrust);
-        put_num(B, p, fmt("%s_x_gimbal", e->name).s, e->gimbal);
-        put_num(B, p, fmt("%s_m", e->name).s, e->mass);
-        put_num(B, p, fmt("%s_l_h", e->name).s, e->l_h);
-        put_num(B, p, fmt("%s_J", e->name).s, e->inertia);
-        put_num(B, p, fmt("%s_wn", e->name).s, e->wn);
-        put_num(B, p, fmt("%s_zeta", e->name).s, e->zeta);
-        put_num(B, p, fmt("%s_delta_max", e->name).s, e->limit);
-        put_num(B, p, fmt("%s_rate_max", e->name).s, e->rate_limit);
+        vb_put_num(B, p, vb_fmt("%s_T", e->name).s, e->thrust);
+        vb_put_num(B, p, vb_fmt("%s_x_gimbal", e->name).s, e->gimbal);
+        vb_put_num(B, p, vb_fmt("%s_m", e->name).s, e->mass);
+        vb_put_num(B, p, vb_fmt("%s_l_h", e->name).s, e->l_h);
+        vb_put_num(B, p, vb_fmt("%s_J", e->name).s, e->inertia);
+        vb_put_num(B, p, vb_fmt("%s_wn", e->name).s, e->wn);
+        vb_put_num(B, p, vb_fmt("%s_zeta", e->name).s, e->zeta);
+        vb_put_num(B, p, vb_fmt("%s_delta_max", e->name).s, e->limit);
+        vb_put_num(B, p, vb_fmt("%s_rate_max", e->name).s, e->rate_limit);
     }
     /* tanks: the slosh mass of the first mode of an upright cylinder (NASA SP-106; the same
      * expression as the Slosh block's, docs/physics/slosh.md), for the axial balance */
     if (v->n_tanks > 0) {
-        put_num(B, p, "xi1", 1.8411837813406593); /* the first zero of J1', as Slosh uses */
+        vb_put_num(B, p, "xi1", 1.8411837813406593); /* the first zero of J1', as Slosh uses */
     }
     for (int i = 0; i < v->n_tanks; i++) {
         const vh_tank *t = &v->tanks[i];
         const char *k = t->name;
-        put_num(B, p, fmt("%s_R", k).s, t->radius);
-        put_num(B, p, fmt("%s_h_fill", k).s, t->fill);
-        put_num(B, p, fmt("%s_rho", k).s, t->density);
-        put_num(B, p, fmt("%s_x", k).s, t->bottom);
+        vb_put_num(B, p, vb_fmt("%s_R", k).s, t->radius);
+        vb_put_num(B, p, vb_fmt("%s_h_fill", k).s, t->fill);
+        vb_put_num(B, p, vb_fmt("%s_rho", k).s, t->density);
+        vb_put_num(B, p, vb_fmt("%s_x", k).s, t->bottom);
         if (t->has_damping) {
-            put_num(B, p, fmt("%s_zeta", k).s, t->damping);
+            vb_put_num(B, p, vb_fmt("%s_zeta", k).s, t->damping);
         }
-        put_str(B, p, fmt("%s_e2", k).s, fmt("exp(2*xi1*%s_h_fill/%s_R)", k, k).s);
-        put_str(B, p, fmt("%s_m1", k).s,
-                fmt("%s_rho*pi*%s_R^2*%s_h_fill*2*((%s_e2-1)/(%s_e2+1))/((%s_h_fill/%s_R)*xi1*"
+        vb_put_str(B, p, vb_fmt("%s_e2", k).s, vb_fmt("exp(2*xi1*%s_h_fill/%s_R)", k, k).s);
+        vb_put_str(B, p, vb_fmt("%s_m1", k).s,
+                vb_fmt("%s_rho*pi*%s_R^2*%s_h_fill*2*((%s_e2-1)/(%s_e2+1))/((%s_h_fill/%s_R)*xi1*"
                     "(xi1^2-1))",
                     k, k, k, k, k, k, k)
                     .s);
@@ -268,40 +253,40 @@ static void parameters(vb *B, cJSON *p, const vehicle *v)
             len += (size_t)snprintf(sum + len, sizeof sum - len, "%s%s_m1", i ? " + " : "",
                                     v->tanks[i].name);
         }
-        put_str(B, p, "m_slosh", sum);
+        vb_put_str(B, p, "m_slosh", sum);
     }
     /* aerodynamics */
-    put_num(B, p, "S_ref", v->S_ref);
-    put_vec(B, p, "cn", &v->cn);
+    vb_put_num(B, p, "S_ref", v->S_ref);
+    vb_put_vec(B, p, "cn", &v->cn);
     /* sensors */
     for (int i = 0; i < v->n_sensors; i++) {
-        put_num(B, p, fmt("%s_x", v->sensors[i].name).s, v->sensors[i].station);
+        vb_put_num(B, p, vb_fmt("%s_x", v->sensors[i].name).s, v->sensors[i].station);
     }
     /* flight program and control law */
     if (v->has_program) {
-        put_vec(B, p, "prog_breakpoints", &v->prog_x);
-        put_vec(B, p, "prog_pitch", &v->prog_pitch);
+        vb_put_vec(B, p, "prog_breakpoints", &v->prog_x);
+        vb_put_vec(B, p, "prog_pitch", &v->prog_pitch);
         if (v->prog_yaw.n > 0) {
-            put_vec(B, p, "prog_yaw", &v->prog_yaw);
+            vb_put_vec(B, p, "prog_yaw", &v->prog_yaw);
         }
     }
     if (v->has_control) {
-        put_num(B, p, "KP", v->KP);
-        put_num(B, p, "KD", v->KD);
-        put_num(B, p, "w_f", v->w_f);
+        vb_put_num(B, p, "KP", v->KP);
+        vb_put_num(B, p, "KD", v->KD);
+        vb_put_num(B, p, "w_f", v->w_f);
     }
 }
 
 /* ---- the plant ------------------------------------------------------------------------------ */
 
-static void sum_block(vb *B, cJSON *blocks, const char *name, int n)
+void vb_sum_block(vb *B, cJSON *blocks, const char *name, int n)
 {
     char signs[VH_MAX_ITEMS * 3 + 4];
-    cJSON *p = block(B, blocks, name, "Sum");
+    cJSON *p = vb_block(B, blocks, name, "Sum");
     memset(signs, '+', (size_t)n);
     signs[n] = 0;
     if (p != NULL) {
-        put_str(B, p, "signs", signs);
+        vb_put_str(B, p, "signs", signs);
     }
 }
 
@@ -328,56 +313,56 @@ static void plant(vb *B, cJSON *top, const vehicle *v)
     for (int i = 0; i < ns; i++) {
         out[n_out++] = v->sensors[i].name;
     }
-    subsystem(B, top, "vehicle", in, 1, out, n_out, &bl, &cn);
+    vb_subsystem(B, top, "vehicle", in, 1, out, n_out, &bl, &cn);
     if (bl == NULL || cn == NULL) {
         return;
     }
 
     /* rigid body: mass M0 without the slosh masses */
-    if ((p = block(B, bl, "body", "RigidBodyPitch")) != NULL) {
-        put_str(B, p, "mass", "M0");
-        put_str(B, p, "Iyy", "Iyy");
-        put_str(B, p, "u0", "V0");
-        put_str(B, p, "w0", "V0*tan(alpha0)");
+    if ((p = vb_block(B, bl, "body", "RigidBodyPitch")) != NULL) {
+        vb_put_str(B, p, "mass", "M0");
+        vb_put_str(B, p, "Iyy", "Iyy");
+        vb_put_str(B, p, "u0", "V0");
+        vb_put_str(B, p, "w0", "V0*tan(alpha0)");
         if (v->ascent) {
-            put_str(B, p, "theta0", "theta0");
+            vb_put_str(B, p, "theta0", "theta0");
         }
     }
-    sum_block(B, bl, "Fx", ne + nt + 1);
+    vb_sum_block(B, bl, "Fx", ne + nt + 1);
     if (!v->ascent) {
         /* the axial equation held at equilibrium (frozen flight condition): -T M0/(M0 + m_slosh) */
-        if ((p = block(B, bl, "axial_balance", "Gain")) != NULL) {
-            put_str(B, p, "K", "-M0/(M0 + m_slosh)");
+        if ((p = vb_block(B, bl, "axial_balance", "Gain")) != NULL) {
+            vb_put_str(B, p, "K", "-M0/(M0 + m_slosh)");
         }
     } else {
         /* uniform gravity on the rigid mass in body axes (z_e down, theta nose-up from the
          * horizontal); the slosh masses feel it through the specific forces they are given */
-        if ((p = block(B, bl, "gravity_x", "Fcn")) != NULL) {
-            put_str(B, p, "expr", "-M0*g0*sin(u)");
+        if ((p = vb_block(B, bl, "gravity_x", "Fcn")) != NULL) {
+            vb_put_str(B, p, "expr", "-M0*g0*sin(u)");
         }
-        if ((p = block(B, bl, "gravity_z", "Fcn")) != NULL) {
-            put_str(B, p, "expr", "M0*g0*cos(u)");
+        if ((p = vb_block(B, bl, "gravity_z", "Fcn")) != NULL) {
+            vb_put_str(B, p, "expr", "M0*g0*cos(u)");
         }
         /* accelerometers read the specific force: a_z less gravity's g0 cos(theta) */
-        if ((p = block(B, bl, "specific_z", "Fcn")) != NULL) {
-            put_str(B, p, "expr", "u(1) - g0*cos(u(2))");
+        if ((p = vb_block(B, bl, "specific_z", "Fcn")) != NULL) {
+            vb_put_str(B, p, "expr", "u(1) - g0*cos(u(2))");
         }
-        if ((p = block(B, bl, "az_theta", "Mux")) != NULL) {
-            put_num(B, p, "inputs", 2);
+        if ((p = vb_block(B, bl, "az_theta", "Mux")) != NULL) {
+            vb_put_num(B, p, "inputs", 2);
         }
     }
-    sum_block(B, bl, "Fz", ne + 1 + nt + v->ascent);
-    sum_block(B, bl, "My", ne + 1 + nt);
+    vb_sum_block(B, bl, "Fz", ne + 1 + nt + v->ascent);
+    vb_sum_block(B, bl, "My", ne + 1 + nt);
 
     /* elastic line: loads at the stations (aero), then at the gimbals and the tanks */
-    if ((p = block(B, bl, "beam", "FlexBeam")) != NULL) {
+    if ((p = vb_block(B, bl, "beam", "FlexBeam")) != NULL) {
         int k = 0;
-        put_str(B, p, "stations", "stations");
-        put_str(B, p, "masses", "masses");
-        put_str(B, p, v->compliance.n > 0 ? "compliance" : "EI",
+        vb_put_str(B, p, "stations", "stations");
+        vb_put_str(B, p, "masses", "masses");
+        vb_put_str(B, p, v->compliance.n > 0 ? "compliance" : "EI",
                 v->compliance.n > 0 ? "compliance" : "EI");
-        put_num(B, p, "modes", v->modes);
-        put_str(B, p, "modal_damping", "zeta_bend");
+        vb_put_num(B, p, "modes", v->modes);
+        vb_put_str(B, p, "modal_damping", "zeta_bend");
         for (int i = 0; i < ne; i++) {
             names[k++] = v->engines[i].name;
         }
@@ -393,7 +378,7 @@ static void plant(vb *B, cJSON *top, const vehicle *v)
             }
             snprintf(list + len, sizeof list - len, "]");
         }
-        put_str(B, p, "load_stations", list);
+        vb_put_str(B, p, "load_stations", list);
         k = 0;
         for (int i = 0; i < ns; i++) {
             names[k++] = v->sensors[i].name;
@@ -402,54 +387,54 @@ static void plant(vb *B, cJSON *top, const vehicle *v)
             names[k++] = v->tanks[i].name;
         }
         if (k > 0) {
-            name_list(list, sizeof list, names, k, "_x");
-            put_str(B, p, "sensor_stations", list);
+            vb_name_list(list, sizeof list, names, k, "_x");
+            vb_put_str(B, p, "sensor_stations", list);
         }
     }
-    if ((p = block(B, bl, "loads", "Mux")) != NULL) {
+    if ((p = vb_block(B, bl, "loads", "Mux")) != NULL) {
         size_t len = (size_t)snprintf(list, sizeof list, "[%d", v->stations.n);
         for (int i = 0; i < ne + nt; i++) {
             len += (size_t)snprintf(list + len, sizeof list - len, " 1");
         }
         snprintf(list + len, sizeof list - len, "]");
-        put_str(B, p, "inputs", list);
+        vb_put_str(B, p, "inputs", list);
     }
 
     /* atmosphere and aerodynamics */
-    if ((p = block(B, bl, "altitude", "Fcn")) != NULL) {
-        put_str(B, p, "expr", "h0 - u");
+    if ((p = vb_block(B, bl, "altitude", "Fcn")) != NULL) {
+        vb_put_str(B, p, "expr", "h0 - u");
     }
-    block(B, bl, "atm", "Atmosphere");
-    block(B, bl, "qbar", "DynamicPressure");
-    if ((p = block(B, bl, "aero", "DistributedAero")) != NULL) {
-        put_str(B, p, "stations", "stations");
-        put_str(B, p, "cn", "cn");
-        put_str(B, p, "S_ref", "S_ref");
-        put_str(B, p, "x_cg", "x_cg");
+    vb_block(B, bl, "atm", "Atmosphere");
+    vb_block(B, bl, "qbar", "DynamicPressure");
+    if ((p = vb_block(B, bl, "aero", "DistributedAero")) != NULL) {
+        vb_put_str(B, p, "stations", "stations");
+        vb_put_str(B, p, "cn", "cn");
+        vb_put_str(B, p, "S_ref", "S_ref");
+        vb_put_str(B, p, "x_cg", "x_cg");
     }
-    if ((p = block(B, bl, "no_gust", "Constant")) != NULL) {
-        put_num(B, p, "value", 0);
+    if ((p = vb_block(B, bl, "no_gust", "Constant")) != NULL) {
+        vb_put_num(B, p, "value", 0);
     }
 
     /* propulsion: each engine with its thrust and its actuator, all on the one command */
     for (int i = 0; i < ne; i++) {
         const char *e = v->engines[i].name;
-        if ((p = block(B, bl, fmt("%s_thrust", e).s, "Constant")) != NULL) {
-            put_str(B, p, "value", fmt("%s_T", e).s);
+        if ((p = vb_block(B, bl, vb_fmt("%s_thrust", e).s, "Constant")) != NULL) {
+            vb_put_str(B, p, "value", vb_fmt("%s_T", e).s);
         }
-        if ((p = block(B, bl, e, "GimbaledEngine")) != NULL) {
-            put_str(B, p, "x_gimbal", fmt("%s_x_gimbal", e).s);
-            put_str(B, p, "x_cg", "x_cg");
-            put_str(B, p, "m_engine", fmt("%s_m", e).s);
-            put_str(B, p, "l_h", fmt("%s_l_h", e).s);
-            put_str(B, p, "J_engine", fmt("%s_J", e).s);
+        if ((p = vb_block(B, bl, e, "GimbaledEngine")) != NULL) {
+            vb_put_str(B, p, "x_gimbal", vb_fmt("%s_x_gimbal", e).s);
+            vb_put_str(B, p, "x_cg", "x_cg");
+            vb_put_str(B, p, "m_engine", vb_fmt("%s_m", e).s);
+            vb_put_str(B, p, "l_h", vb_fmt("%s_l_h", e).s);
+            vb_put_str(B, p, "J_engine", vb_fmt("%s_J", e).s);
         }
-        if ((p = block(B, bl, fmt("%s_actuator", e).s, "Actuator")) != NULL) {
-            put_str(B, p, "wn", fmt("%s_wn", e).s);
-            put_str(B, p, "zeta", fmt("%s_zeta", e).s);
-            put_str(B, p, "lower", fmt("-%s_delta_max", e).s);
-            put_str(B, p, "upper", fmt("%s_delta_max", e).s);
-            put_str(B, p, "rate_limit", fmt("%s_rate_max", e).s);
+        if ((p = vb_block(B, bl, vb_fmt("%s_actuator", e).s, "Actuator")) != NULL) {
+            vb_put_str(B, p, "wn", vb_fmt("%s_wn", e).s);
+            vb_put_str(B, p, "zeta", vb_fmt("%s_zeta", e).s);
+            vb_put_str(B, p, "lower", vb_fmt("-%s_delta_max", e).s);
+            vb_put_str(B, p, "upper", vb_fmt("%s_delta_max", e).s);
+            vb_put_str(B, p, "rate_limit", vb_fmt("%s_rate_max", e).s);
         }
     }
     /* one engine feeds the balance and the slosh directly; several through sums */
@@ -462,36 +447,36 @@ static void plant(vb *B, cJSON *top, const vehicle *v)
     }
     if (ne > 1) {
         if (!v->ascent) {
-            sum_block(B, bl, "thrust_total", ne);
+            vb_sum_block(B, bl, "thrust_total", ne);
         }
         if (nt > 0) {
-            sum_block(B, bl, "thrust_x", ne);
+            vb_sum_block(B, bl, "thrust_x", ne);
         }
     }
 
     /* slosh: axial acceleration from the thrust, lateral from an ideal accelerometer at the tank
      * bottom (rigid + elastic) */
-    if (nt > 0 && (p = block(B, bl, "a_axial", "Gain")) != NULL) {
-        put_str(B, p, "K", "1/(M0 + m_slosh)");
+    if (nt > 0 && (p = vb_block(B, bl, "a_axial", "Gain")) != NULL) {
+        vb_put_str(B, p, "K", "1/(M0 + m_slosh)");
     }
     for (int i = 0; i < nt; i++) {
         const vh_tank *t = &v->tanks[i];
         const char *k = t->name;
-        if ((p = block(B, bl, fmt("%s_fill", k).s, "Constant")) != NULL) {
-            put_str(B, p, "value", fmt("%s_h_fill", k).s);
+        if ((p = vb_block(B, bl, vb_fmt("%s_fill", k).s, "Constant")) != NULL) {
+            vb_put_str(B, p, "value", vb_fmt("%s_h_fill", k).s);
         }
-        if ((p = block(B, bl, fmt("%s_acc", k).s, "Accelerometer")) != NULL) {
-            put_str(B, p, "x_sensor", fmt("%s_x", k).s);
-            put_str(B, p, "x_cg", "x_cg");
-            put_num(B, p, "channel", ns + i + 1);
+        if ((p = vb_block(B, bl, vb_fmt("%s_acc", k).s, "Accelerometer")) != NULL) {
+            vb_put_str(B, p, "x_sensor", vb_fmt("%s_x", k).s);
+            vb_put_str(B, p, "x_cg", "x_cg");
+            vb_put_num(B, p, "channel", ns + i + 1);
         }
-        if ((p = block(B, bl, k, "Slosh")) != NULL) {
-            put_str(B, p, "R", fmt("%s_R", k).s);
-            put_str(B, p, "x_tank", fmt("%s_x", k).s);
-            put_str(B, p, "x_cg", "x_cg");
-            put_str(B, p, "rho_liquid", fmt("%s_rho", k).s);
+        if ((p = vb_block(B, bl, k, "Slosh")) != NULL) {
+            vb_put_str(B, p, "R", vb_fmt("%s_R", k).s);
+            vb_put_str(B, p, "x_tank", vb_fmt("%s_x", k).s);
+            vb_put_str(B, p, "x_cg", "x_cg");
+            vb_put_str(B, p, "rho_liquid", vb_fmt("%s_rho", k).s);
             if (t->has_damping) {
-                put_str(B, p, "damping", fmt("%s_zeta", k).s);
+                vb_put_str(B, p, "damping", vb_fmt("%s_zeta", k).s);
             }
         }
     }
@@ -500,18 +485,18 @@ static void plant(vb *B, cJSON *top, const vehicle *v)
     for (int i = 0; i < ns; i++) {
         const vh_sensor *s = &v->sensors[i];
         static const char *const types[] = {"RateGyro", "IntegratingGyro", "Accelerometer"};
-        if ((p = block(B, bl, s->name, types[s->kind])) == NULL) {
+        if ((p = vb_block(B, bl, s->name, types[s->kind])) == NULL) {
             continue;
         }
         if (s->kind == VH_ACCELEROMETER) {
-            put_str(B, p, "x_sensor", fmt("%s_x", s->name).s);
-            put_str(B, p, "x_cg", "x_cg");
+            vb_put_str(B, p, "x_sensor", vb_fmt("%s_x", s->name).s);
+            vb_put_str(B, p, "x_cg", "x_cg");
         }
         if (s->bandwidth > 0) {
-            put_num(B, p, "bandwidth", s->bandwidth);
-            put_num(B, p, "damping", s->damping);
+            vb_put_num(B, p, "bandwidth", s->bandwidth);
+            vb_put_num(B, p, "damping", s->damping);
         }
-        put_num(B, p, "channel", i + 1);
+        vb_put_num(B, p, "channel", i + 1);
     }
 
     /* forces on the rigid body */
@@ -519,141 +504,146 @@ static void plant(vb *B, cJSON *top, const vehicle *v)
         int f = 1, z = 1, m = 1;
         for (int i = 0; i < ne; i++) {
             const char *e = v->engines[i].name;
-            connect(B, cn, fmt("%s.Fx", e).s, fmt("Fx.u%d", f++).s);
-            connect(B, cn, fmt("%s.Fz", e).s, fmt("Fz.u%d", z++).s);
-            connect(B, cn, fmt("%s.My", e).s, fmt("My.u%d", m++).s);
+            vb_connect(B, cn, vb_fmt("%s.Fx", e).s, vb_fmt("Fx.u%d", f++).s);
+            vb_connect(B, cn, vb_fmt("%s.Fz", e).s, vb_fmt("Fz.u%d", z++).s);
+            vb_connect(B, cn, vb_fmt("%s.My", e).s, vb_fmt("My.u%d", m++).s);
         }
-        connect(B, cn, "aero.Fz", fmt("Fz.u%d", z++).s);
-        connect(B, cn, "aero.My", fmt("My.u%d", m++).s);
+        vb_connect(B, cn, "aero.Fz", vb_fmt("Fz.u%d", z++).s);
+        vb_connect(B, cn, "aero.My", vb_fmt("My.u%d", m++).s);
         for (int i = 0; i < nt; i++) {
             const char *k = v->tanks[i].name;
-            connect(B, cn, fmt("%s.Fx", k).s, fmt("Fx.u%d", f++).s);
-            connect(B, cn, fmt("%s.Fz", k).s, fmt("Fz.u%d", z++).s);
-            connect(B, cn, fmt("%s.My", k).s, fmt("My.u%d", m++).s);
+            vb_connect(B, cn, vb_fmt("%s.Fx", k).s, vb_fmt("Fx.u%d", f++).s);
+            vb_connect(B, cn, vb_fmt("%s.Fz", k).s, vb_fmt("Fz.u%d", z++).s);
+            vb_connect(B, cn, vb_fmt("%s.My", k).s, vb_fmt("My.u%d", m++).s);
         }
         if (v->ascent) {
-            connect(B, cn, "body.theta", "gravity_x.u");
-            connect(B, cn, "body.theta", "gravity_z.u");
-            connect(B, cn, "gravity_x.y", fmt("Fx.u%d", f++).s);
-            connect(B, cn, "gravity_z.y", fmt("Fz.u%d", z++).s);
-            connect(B, cn, "body.a_z", "az_theta.u1");
-            connect(B, cn, "body.theta", "az_theta.u2");
-            connect(B, cn, "az_theta.y", "specific_z.u");
+            vb_connect(B, cn, "body.theta", "gravity_x.u");
+            vb_connect(B, cn, "body.theta", "gravity_z.u");
+            vb_connect(B, cn, "gravity_x.y", vb_fmt("Fx.u%d", f++).s);
+            vb_connect(B, cn, "gravity_z.y", vb_fmt("Fz.u%d", z++).s);
+            vb_connect(B, cn, "body.a_z", "az_theta.u1");
+            vb_connect(B, cn, "body.theta", "az_theta.u2");
+            vb_connect(B, cn, "az_theta.y", "specific_z.u");
         } else {
-            connect(B, cn, "axial_balance.y", fmt("Fx.u%d", f++).s);
+            vb_connect(B, cn, "axial_balance.y", vb_fmt("Fx.u%d", f++).s);
         }
-        connect(B, cn, "Fx.y", "body.Fx");
-        connect(B, cn, "Fz.y", "body.Fz");
-        connect(B, cn, "My.y", "body.My");
+        vb_connect(B, cn, "Fx.y", "body.Fx");
+        vb_connect(B, cn, "Fz.y", "body.Fz");
+        vb_connect(B, cn, "My.y", "body.My");
     }
     /* loads on the elastic line */
-    connect(B, cn, "aero.F", "loads.u1");
+    vb_connect(B, cn, "aero.F", "loads.u1");
     for (int i = 0; i < ne; i++) {
-        connect(B, cn, fmt("%s.load", v->engines[i].name).s, fmt("loads.u%d", i + 2).s);
+        vb_connect(B, cn, vb_fmt("%s.load", v->engines[i].name).s, vb_fmt("loads.u%d", i + 2).s);
     }
     for (int i = 0; i < nt; i++) {
-        connect(B, cn, fmt("%s.load", v->tanks[i].name).s, fmt("loads.u%d", ne + i + 2).s);
+        vb_connect(B, cn, vb_fmt("%s.load", v->tanks[i].name).s, vb_fmt("loads.u%d", ne + i + 2).s);
     }
-    connect(B, cn, "loads.y", "beam.f");
+    vb_connect(B, cn, "loads.y", "beam.f");
     /* air data and aerodynamics */
-    connect(B, cn, "body.z_e", "altitude.u");
-    connect(B, cn, "altitude.y", "atm.h");
-    connect(B, cn, "atm.rho", "qbar.rho");
-    connect(B, cn, "body.V", "qbar.V");
-    connect(B, cn, "body.V", "aero.V");
-    connect(B, cn, "qbar.q", "aero.qbar");
-    connect(B, cn, "body.alpha", "aero.alpha");
-    connect(B, cn, "body.q", "aero.q");
-    connect(B, cn, "beam.w_dot", "aero.w_dot");
-    connect(B, cn, "beam.slope", "aero.slope");
-    connect(B, cn, "no_gust.y", "aero.We");
+    vb_connect(B, cn, "body.z_e", "altitude.u");
+    vb_connect(B, cn, "altitude.y", "atm.h");
+    vb_connect(B, cn, "atm.rho", "qbar.rho");
+    vb_connect(B, cn, "body.V", "qbar.V");
+    vb_connect(B, cn, "body.V", "aero.V");
+    vb_connect(B, cn, "qbar.q", "aero.qbar");
+    vb_connect(B, cn, "body.alpha", "aero.alpha");
+    vb_connect(B, cn, "body.q", "aero.q");
+    vb_connect(B, cn, "beam.w_dot", "aero.w_dot");
+    vb_connect(B, cn, "beam.slope", "aero.slope");
+    vb_connect(B, cn, "no_gust.y", "aero.We");
     /* propulsion */
     for (int i = 0; i < ne; i++) {
         const char *e = v->engines[i].name;
-        connect(B, cn, fmt("%s_thrust.y", e).s, fmt("%s.T", e).s);
-        connect(B, cn, "delta_c", fmt("%s_actuator.u", e).s);
-        connect(B, cn, fmt("%s_actuator.delta", e).s, fmt("%s.delta", e).s);
-        connect(B, cn, fmt("%s_actuator.delta_ddot", e).s, fmt("%s.delta_ddot", e).s);
+        vb_connect(B, cn, vb_fmt("%s_thrust.y", e).s, vb_fmt("%s.T", e).s);
+        vb_connect(B, cn, "delta_c", vb_fmt("%s_actuator.u", e).s);
+        vb_connect(B, cn, vb_fmt("%s_actuator.delta", e).s, vb_fmt("%s.delta", e).s);
+        vb_connect(B, cn, vb_fmt("%s_actuator.delta_ddot", e).s, vb_fmt("%s.delta_ddot", e).s);
         if (ne > 1) {
             if (!v->ascent) {
-                connect(B, cn, fmt("%s_thrust.y", e).s, fmt("thrust_total.u%d", i + 1).s);
+                vb_connect(B, cn, vb_fmt("%s_thrust.y", e).s, vb_fmt("thrust_total.u%d", i + 1).s);
             }
             if (nt > 0) {
-                connect(B, cn, fmt("%s.Fx", e).s, fmt("thrust_x.u%d", i + 1).s);
+                vb_connect(B, cn, vb_fmt("%s.Fx", e).s, vb_fmt("thrust_x.u%d", i + 1).s);
             }
         }
     }
     if (!v->ascent) {
-        connect(B, cn, thrust, "axial_balance.u");
+        vb_connect(B, cn, thrust, "axial_balance.u");
     }
     /* slosh */
     if (nt > 0) {
-        connect(B, cn, thrust_x, "a_axial.u");
+        vb_connect(B, cn, thrust_x, "a_axial.u");
     }
     for (int i = 0; i < nt; i++) {
         const char *k = v->tanks[i].name;
-        connect(B, cn, fmt("%s_fill.y", k).s, fmt("%s.h", k).s);
-        connect(B, cn, "a_axial.y", fmt("%s.a", k).s);
-        connect(B, cn, a_z, fmt("%s_acc.a_z", k).s);
-        connect(B, cn, "body.q_dot", fmt("%s_acc.q_dot", k).s);
-        connect(B, cn, "body.q_dot", fmt("%s.q_dot", k).s);
-        connect(B, cn, "beam.w_ddot_s", fmt("%s_acc.w_ddot", k).s);
-        connect(B, cn, fmt("%s_acc.y", k).s, fmt("%s.a_lat", k).s);
+        vb_connect(B, cn, vb_fmt("%s_fill.y", k).s, vb_fmt("%s.h", k).s);
+        vb_connect(B, cn, "a_axial.y", vb_fmt("%s.a", k).s);
+        vb_connect(B, cn, a_z, vb_fmt("%s_acc.a_z", k).s);
+        vb_connect(B, cn, "body.q_dot", vb_fmt("%s_acc.q_dot", k).s);
+        vb_connect(B, cn, "body.q_dot", vb_fmt("%s.q_dot", k).s);
+        vb_connect(B, cn, "beam.w_ddot_s", vb_fmt("%s_acc.w_ddot", k).s);
+        vb_connect(B, cn, vb_fmt("%s_acc.y", k).s, vb_fmt("%s.a_lat", k).s);
     }
     /* sensors */
     for (int i = 0; i < ns; i++) {
         const vh_sensor *s = &v->sensors[i];
         if (s->kind == VH_RATE_GYRO) {
-            connect(B, cn, "body.q", fmt("%s.q", s->name).s);
-            connect(B, cn, "beam.slope_rate_s", fmt("%s.slope_rate", s->name).s);
+            vb_connect(B, cn, "body.q", vb_fmt("%s.q", s->name).s);
+            vb_connect(B, cn, "beam.slope_rate_s", vb_fmt("%s.slope_rate", s->name).s);
         } else if (s->kind == VH_INTEGRATING_GYRO) {
-            connect(B, cn, "body.theta", fmt("%s.theta", s->name).s);
-            connect(B, cn, "beam.slope_s", fmt("%s.slope", s->name).s);
+            vb_connect(B, cn, "body.theta", vb_fmt("%s.theta", s->name).s);
+            vb_connect(B, cn, "beam.slope_s", vb_fmt("%s.slope", s->name).s);
         } else {
-            connect(B, cn, a_z, fmt("%s.a_z", s->name).s);
-            connect(B, cn, "body.q_dot", fmt("%s.q_dot", s->name).s);
-            connect(B, cn, "beam.w_ddot_s", fmt("%s.w_ddot", s->name).s);
+            vb_connect(B, cn, a_z, vb_fmt("%s.a_z", s->name).s);
+            vb_connect(B, cn, "body.q_dot", vb_fmt("%s.q_dot", s->name).s);
+            vb_connect(B, cn, "beam.w_ddot_s", vb_fmt("%s.w_ddot", s->name).s);
         }
-        connect(B, cn, fmt("%s.y", s->name).s, s->name);
+        vb_connect(B, cn, vb_fmt("%s.y", s->name).s, s->name);
     }
     /* the trajectory out */
     for (int i = 0; i < n_traj; i++) {
-        connect(B, cn, traj_from[i], traj[i]);
+        vb_connect(B, cn, traj_from[i], traj[i]);
     }
 }
 
 /* ---- the program and the control law ------------------------------------------------------- */
 
-static void program(vb *B, cJSON *top, cJSON *conns, const vehicle *v)
+void vb_program(vb *B, cJSON *top, cJSON *conns, const vehicle *v)
 {
-    cJSON *p = block(B, top, "program", "FlightProgram");
+    cJSON *p = vb_block(B, top, "program", "FlightProgram");
     static const char *const from[] = {"clock.y", "vehicle.V", "vehicle.altitude"};
     if (p == NULL) {
         return;
     }
     if (v->has_program) {
-        put_str(B, p, "breakpoints", "prog_breakpoints");
-        put_str(B, p, "pitch", "prog_pitch");
+        vb_put_str(B, p, "breakpoints", "prog_breakpoints");
+        vb_put_str(B, p, "pitch", "prog_pitch");
         if (v->prog_yaw.n > 0) {
-            put_str(B, p, "yaw", "prog_yaw");
+            vb_put_str(B, p, "yaw", "prog_yaw");
         }
         if (v->gravity_turn) {
-            put_str(B, p, "mode", "gravity_turn");
-            put_num(B, p, "t_turn", v->t_turn);
+            vb_put_str(B, p, "mode", "gravity_turn");
+            vb_put_num(B, p, "t_turn", v->t_turn);
             if (v->has_gamma_turn) {
-                put_num(B, p, "gamma_turn", v->gamma_turn);
+                vb_put_num(B, p, "gamma_turn", v->gamma_turn);
             }
         }
     } else {
-        /* no program: hold the attitude the run starts from (theta = 0 in body terms) */
-        put_num(B, p, "breakpoints", 0);
-        put_num(B, p, "pitch", 0);
+        /* no program: hold the attitude the run starts from (theta = 0 in body terms; the
+         * spatial model's attitude is the inertial one, so its ascent holds theta0) */
+        vb_put_num(B, p, "breakpoints", 0);
+        if (v->spatial && v->ascent) {
+            vb_put_str(B, p, "pitch", "theta0");
+        } else {
+            vb_put_num(B, p, "pitch", 0);
+        }
     }
     if (v->prog_variable == VH_BY_TIME) {
-        block(B, top, "clock", "Clock");
+        vb_block(B, top, "clock", "Clock");
     }
-    connect(B, conns, from[v->prog_variable], "program.x");
-    connect(B, conns, "vehicle.V", "program.V");
+    vb_connect(B, conns, from[v->prog_variable], "program.x");
+    vb_connect(B, conns, "vehicle.V", "program.V");
 }
 
 static void autopilot(vb *B, cJSON *top, cJSON *conns, const vehicle *v)
@@ -662,58 +652,58 @@ static void autopilot(vb *B, cJSON *top, cJSON *conns, const vehicle *v)
     const char *out[] = {"delta_c"};
     int integrate = v->attitude_sensor < 0;
     cJSON *bl, *cn, *p;
-    subsystem(B, top, "autopilot", in, integrate ? 2 : 3, out, 1, &bl, &cn);
+    vb_subsystem(B, top, "autopilot", in, integrate ? 2 : 3, out, 1, &bl, &cn);
     if (bl == NULL || cn == NULL) {
         return;
     }
     /* delta_c = -(KP (theta_m - theta_c) + KD q_f), q_f = w_f/(s + w_f) q_m (bending filter) */
-    if ((p = block(B, bl, "bending_filter", "TransferFcn")) != NULL) {
-        put_str(B, p, "num", "w_f");
-        put_str(B, p, "den", "[1 w_f]");
+    if ((p = vb_block(B, bl, "bending_filter", "TransferFcn")) != NULL) {
+        vb_put_str(B, p, "num", "w_f");
+        vb_put_str(B, p, "den", "[1 w_f]");
     }
-    if (integrate && (p = block(B, bl, "attitude", "Integrator")) != NULL && v->ascent) {
-        put_str(B, p, "x0", "theta0"); /* the integrated rate starts from the launch attitude */
+    if (integrate && (p = vb_block(B, bl, "attitude", "Integrator")) != NULL && v->ascent) {
+        vb_put_str(B, p, "x0", "theta0"); /* the integrated rate starts from the launch attitude */
     }
-    if ((p = block(B, bl, "att_error", "Sum")) != NULL) {
-        put_str(B, p, "signs", "+-");
+    if ((p = vb_block(B, bl, "att_error", "Sum")) != NULL) {
+        vb_put_str(B, p, "signs", "+-");
     }
-    if ((p = block(B, bl, "kp", "Gain")) != NULL) {
-        put_str(B, p, "K", "KP");
+    if ((p = vb_block(B, bl, "kp", "Gain")) != NULL) {
+        vb_put_str(B, p, "K", "KP");
     }
-    if ((p = block(B, bl, "kd", "Gain")) != NULL) {
-        put_str(B, p, "K", "KD");
+    if ((p = vb_block(B, bl, "kd", "Gain")) != NULL) {
+        vb_put_str(B, p, "K", "KD");
     }
-    if ((p = block(B, bl, "law", "Sum")) != NULL) {
-        put_str(B, p, "signs", "--");
+    if ((p = vb_block(B, bl, "law", "Sum")) != NULL) {
+        vb_put_str(B, p, "signs", "--");
     }
-    connect(B, cn, "q_m", "bending_filter.u");
+    vb_connect(B, cn, "q_m", "bending_filter.u");
     if (integrate) {
-        connect(B, cn, "q_m", "attitude.u");
-        connect(B, cn, "attitude.y", "att_error.u1");
+        vb_connect(B, cn, "q_m", "attitude.u");
+        vb_connect(B, cn, "attitude.y", "att_error.u1");
     } else {
-        connect(B, cn, "theta_m", "att_error.u1");
+        vb_connect(B, cn, "theta_m", "att_error.u1");
     }
-    connect(B, cn, "theta_c", "att_error.u2");
-    connect(B, cn, "att_error.y", "kp.u");
-    connect(B, cn, "bending_filter.y", "kd.u");
-    connect(B, cn, "kp.y", "law.u1");
-    connect(B, cn, "kd.y", "law.u2");
-    connect(B, cn, "law.y", "delta_c");
+    vb_connect(B, cn, "theta_c", "att_error.u2");
+    vb_connect(B, cn, "att_error.y", "kp.u");
+    vb_connect(B, cn, "bending_filter.y", "kd.u");
+    vb_connect(B, cn, "kp.y", "law.u1");
+    vb_connect(B, cn, "kd.y", "law.u2");
+    vb_connect(B, cn, "law.y", "delta_c");
 
-    connect(B, conns, "program.theta_c", "autopilot.theta_c");
-    connect(B, conns, fmt("vehicle.%s", v->sensors[v->rate_sensor].name).s, "autopilot.q_m");
+    vb_connect(B, conns, "program.theta_c", "autopilot.theta_c");
+    vb_connect(B, conns, vb_fmt("vehicle.%s", v->sensors[v->rate_sensor].name).s, "autopilot.q_m");
     if (!integrate) {
-        connect(B, conns, fmt("vehicle.%s", v->sensors[v->attitude_sensor].name).s,
+        vb_connect(B, conns, vb_fmt("vehicle.%s", v->sensors[v->attitude_sensor].name).s,
                 "autopilot.theta_m");
     }
-    connect(B, conns, "autopilot.delta_c", "vehicle.delta_c");
+    vb_connect(B, conns, "autopilot.delta_c", "vehicle.delta_c");
 }
 
 /* ---- the document ---------------------------------------------------------------------------- */
 
-static void settings(vb *B, cJSON *top, const vehicle *v)
+void vb_settings(vb *B, cJSON *top, const vehicle *v)
 {
-    cJSON *s = ok(B, cJSON_AddObjectToObject(top, "simulation"));
+    cJSON *s = vb_ok(B, cJSON_AddObjectToObject(top, "simulation"));
     int have_stop = 0;
     if (s == NULL) {
         return;
@@ -724,13 +714,13 @@ static void settings(vb *B, cJSON *top, const vehicle *v)
         double x = strtod(val, &end);
         have_stop |= strcmp(name, "stop_time") == 0;
         if (end != val && *end == 0) {
-            put_num(B, s, name, x);
+            vb_put_num(B, s, name, x);
         } else {
-            put_str(B, s, name, val);
+            vb_put_str(B, s, name, val);
         }
     }
     if (!have_stop) {
-        put_num(B, s, "stop_time", 10);
+        vb_put_num(B, s, "stop_time", 10);
     }
 }
 
@@ -738,56 +728,60 @@ cJSON *vehicle_diagram(const vehicle *v)
 {
     vb B = {0};
     cJSON *doc = cJSON_CreateObject(), *blocks, *conns, *logs, *p;
+    if (v->spatial) {
+        cJSON_Delete(doc);
+        return vehicle_diagram_spatial(v);
+    }
     if (doc == NULL) {
         return NULL;
     }
-    put_num(&B, doc, "schema", 1);
-    put_str(&B, doc, "name", v->name);
-    p = ok(&B, cJSON_AddObjectToObject(doc, "parameters"));
+    vb_put_num(&B, doc, "schema", 1);
+    vb_put_str(&B, doc, "name", v->name);
+    p = vb_ok(&B, cJSON_AddObjectToObject(doc, "parameters"));
     if (p != NULL) {
-        parameters(&B, p, v);
+        vb_parameters(&B, p, v);
     }
-    settings(&B, doc, v);
-    blocks = ok(&B, cJSON_AddObjectToObject(doc, "blocks"));
-    conns = ok(&B, cJSON_AddArrayToObject(doc, "connections"));
-    logs = ok(&B, cJSON_AddArrayToObject(doc, "log"));
+    vb_settings(&B, doc, v);
+    blocks = vb_ok(&B, cJSON_AddObjectToObject(doc, "blocks"));
+    conns = vb_ok(&B, cJSON_AddArrayToObject(doc, "connections"));
+    logs = vb_ok(&B, cJSON_AddArrayToObject(doc, "log"));
     if (blocks == NULL || conns == NULL || logs == NULL) {
         cJSON_Delete(doc);
         return NULL;
     }
     plant(&B, blocks, v);
     if (v->has_control) {
-        program(&B, blocks, conns, v);
+        vb_program(&B, blocks, conns, v);
         autopilot(&B, blocks, conns, v);
     } else {
         /* no control law in the file: the gimbal command is an input the user wires */
-        if ((p = block(&B, blocks, "gimbal_command", "Constant")) != NULL) {
-            put_num(&B, p, "value", 0);
+        if ((p = vb_block(&B, blocks, "gimbal_command", "Constant")) != NULL) {
+            vb_put_num(&B, p, "value", 0);
         }
-        connect(&B, conns, "gimbal_command.y", "vehicle.delta_c");
+        vb_connect(&B, conns, "gimbal_command.y", "vehicle.delta_c");
         if (v->has_program) {
-            program(&B, blocks, conns, v);
+            vb_program(&B, blocks, conns, v);
         }
     }
     {
         static const char *const traj[] = {"theta", "alpha", "q", "V", "altitude", "qbar", "a_x"};
         for (size_t i = 0; i < sizeof traj / sizeof traj[0]; i++) {
-            log_signal(&B, logs, fmt("vehicle.%s", traj[i]).s, traj[i]);
+            vb_log_signal(&B, logs, vb_fmt("vehicle.%s", traj[i]).s, traj[i]);
         }
         for (int i = 0; i < v->n_engines; i++) {
-            log_signal(&B, logs, fmt("vehicle.%s_actuator.delta", v->engines[i].name).s,
-                       fmt("%s_delta", v->engines[i].name).s);
+            vb_log_signal(&B, logs, vb_fmt("vehicle.%s_actuator.delta", v->engines[i].name).s,
+                       vb_fmt("%s_delta", v->engines[i].name).s);
         }
         for (int i = 0; i < v->n_sensors; i++) {
-            log_signal(&B, logs, fmt("vehicle.%s", v->sensors[i].name).s, v->sensors[i].name);
+            vb_log_signal(&B, logs, vb_fmt("vehicle.%s", v->sensors[i].name).s, v->sensors[i].name);
         }
-        log_signal(&B, logs, "vehicle.beam.eta", "eta");
+        vb_log_signal(&B, logs, "vehicle.beam.eta", "eta");
         for (int i = 0; i < v->n_tanks; i++) {
-            log_signal(&B, logs, fmt("vehicle.%s.state", v->tanks[i].name).s,
-                       fmt("%s_state", v->tanks[i].name).s);
+            vb_log_signal(&B, logs, vb_fmt("vehicle.%s.state", v->tanks[i].name).s,
+                       vb_fmt("%s_state", v->tanks[i].name).s);
         }
         if (v->has_control || v->has_program) {
-            log_signal(&B, logs, "program.theta_c", "theta_c");
+            vb_log_signal(&B, logs, "program.theta_c", "theta_c");
         }
     }
     if (B.nomem) {

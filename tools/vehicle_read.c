@@ -398,7 +398,8 @@ static lb_status read_structure(vr *R, const cJSON *root, vehicle *v)
 
 static lb_status read_mass(vr *R, const cJSON *root, vehicle *v)
 {
-    static const char *const keys[] = {"mass", "x_cg", "Iyy", NULL};
+    static const char *const keys[] = {"mass", "x_cg", "Iyy", "Ixx", "Izz", "terms", NULL};
+    static const char *const terms[] = {"none", "jet_damping", "full", NULL};
     const char *what = "'mass'";
     const cJSON *s;
     size_t saved;
@@ -415,6 +416,15 @@ static lb_status read_mass(vr *R, const cJSON *root, vehicle *v)
     }
     if (st == LB_OK) {
         st = vr_number(R, s, "Iyy", what, 0, VR_POS, &v->Iyy, &v->has_Iyy);
+    }
+    if (st == LB_OK) {
+        st = vr_number(R, s, "Ixx", what, 0, VR_POS, &v->Ixx, &v->has_Ixx);
+    }
+    if (st == LB_OK) {
+        st = vr_number(R, s, "Izz", what, 0, VR_POS, &v->Izz, &v->has_Izz);
+    }
+    if (st == LB_OK) {
+        st = vr_choice(R, s, "terms", what, 0, terms, &v->terms);
     }
     lb__jptr_pop(&R->p, saved);
     return st;
@@ -481,7 +491,16 @@ static lb_status unique_name(vr *R, const cJSON *item, const vehicle *v, const c
         "altitude",     "no_gust",  "Fx",      "Fz",        "My",        "axial_balance",
         "thrust_total", "thrust_x", "a_axial", "gravity_x", "gravity_z", "specific_z",
         "az_theta",     "delta_c",  "theta",   "q",         "alpha",     "V",
-        "x_e",          "z_e",      "a_x",     "a_z",       NULL};
+        "x_e",          "z_e",      "a_x",     "a_z",
+        /* the spatial model's (vehicle_build3d.c) */
+        "mass",         "mixer",    "mixer_split", "F_sum", "M_sum",     "beam_pitch",
+        "beam_yaw",     "loads_pitch", "loads_yaw", "wind", "wind_b",    "wind_bx",
+        "wind_by",      "wind_bz",  "no_bend", "mach",      "gravity_b", "gravity_y",
+        "weight",       "specific", "F_ref",   "lever",     "cg_offset", "moment_shift",
+        "m_rigid",      "fill",     "flow",    "aero_Fz",   "aero_Fy",   "aero_yz",
+        "aero_F",       "aero_M",   "thrust_F", "euler",    "omega",     "quat",
+        "V_body",       "V_e",      "pos",     "beta",      "x_cg",      "accel",
+        NULL};
     for (int i = 0; i < v->n_tanks; i++) {
         count += strcmp(v->tanks[i].name, name) == 0;
     }
@@ -512,9 +531,11 @@ static lb_status unique_name(vr *R, const cJSON *item, const vehicle *v, const c
 
 static lb_status read_tank(vr *R, const cJSON *it, int i, vehicle *v)
 {
-    static const char *const keys[] = {"name", "shape",   "radius",  "bottom_station",
-                                       "fill", "density", "damping", NULL};
+    static const char *const keys[] = {"name",    "shape",   "radius",   "bottom_station",
+                                       "fill",    "density", "damping",  "pendulum",
+                                       "share",   NULL};
     static const char *const shapes[] = {"cylinder", NULL};
+    static const char *const pendula[] = {"linear", "spherical", NULL};
     const char *what = "a tank";
     vh_tank *t = &v->tanks[i];
     int shape = 0;
@@ -545,13 +566,21 @@ static lb_status read_tank(vr *R, const cJSON *it, int i, vehicle *v)
     if (st == LB_OK) {
         st = vr_number(R, it, "damping", what, 0, 0.0, 0, 1.0, &t->damping, &t->has_damping);
     }
+    t->spherical = 1;
+    if (st == LB_OK) {
+        st = vr_choice(R, it, "pendulum", what, 0, pendula, &t->spherical);
+    }
+    if (st == LB_OK) {
+        st = vr_number(R, it, "share", what, 0, 0.0, 0, 1.0, &t->share, &t->has_share);
+    }
     return st;
 }
 
 static lb_status read_engine(vr *R, const cJSON *it, int i, vehicle *v)
 {
-    static const char *const keys[] = {"name", "thrust",  "gimbal_station", "mass",
-                                       "l_h",  "inertia", "actuator",       NULL};
+    static const char *const keys[] = {"name",     "thrust",   "gimbal_station", "mass",
+                                       "l_h",      "inertia",  "actuator",       "y_gimbal",
+                                       "z_gimbal", "isp",      NULL};
     static const char *const akeys[] = {"wn", "zeta", "limit", "rate_limit", NULL};
     const char *what = "an engine", *awhat = "'actuator'";
     vh_engine *e = &v->engines[i];
@@ -579,6 +608,15 @@ static lb_status read_engine(vr *R, const cJSON *it, int i, vehicle *v)
     }
     if (st == LB_OK) {
         st = vr_number(R, it, "inertia", what, 0, VR_NONNEG, &e->inertia, NULL);
+    }
+    if (st == LB_OK) {
+        st = vr_number(R, it, "y_gimbal", what, 0, VR_ANY, &e->y_gimbal, NULL);
+    }
+    if (st == LB_OK) {
+        st = vr_number(R, it, "z_gimbal", what, 0, VR_ANY, &e->z_gimbal, NULL);
+    }
+    if (st == LB_OK) {
+        st = vr_number(R, it, "isp", what, 0, VR_POS, &e->isp, &e->has_isp);
     }
     if (st != LB_OK || (st = vr_enter(R, it, "actuator", what, 1, &a, &saved)) != LB_OK) {
         return st;
@@ -770,8 +808,9 @@ static lb_status read_sensor_ref(vr *R, const cJSON *obj, const char *key, const
 
 static lb_status read_control(vr *R, const cJSON *root, vehicle *v)
 {
-    static const char *const keys[] = {"KP", "KD", "rate_filter", "rate_sensor", "attitude_sensor",
-                                       NULL};
+    static const char *const keys[] = {"KP",      "KD",      "rate_filter", "rate_sensor",
+                                       "attitude_sensor", "KP_yaw", "KD_yaw", "KP_roll",
+                                       "KD_roll", NULL};
     const char *what = "'control'";
     const cJSON *s;
     size_t saved;
@@ -797,6 +836,21 @@ static lb_status read_control(vr *R, const cJSON *root, vehicle *v)
     if (st == LB_OK) {
         st = read_sensor_ref(R, s, "attitude_sensor", v, VH_INTEGRATING_GYRO, 0,
                              &v->attitude_sensor);
+    }
+    /* the spatial model's yaw channel is the pitch one unless told; roll is off unless told */
+    v->KP_yaw = v->KP;
+    v->KD_yaw = v->KD;
+    if (st == LB_OK) {
+        st = vr_number(R, s, "KP_yaw", what, 0, VR_ANY, &v->KP_yaw, NULL);
+    }
+    if (st == LB_OK) {
+        st = vr_number(R, s, "KD_yaw", what, 0, VR_ANY, &v->KD_yaw, NULL);
+    }
+    if (st == LB_OK) {
+        st = vr_number(R, s, "KP_roll", what, 0, VR_ANY, &v->KP_roll, NULL);
+    }
+    if (st == LB_OK) {
+        st = vr_number(R, s, "KD_roll", what, 0, VR_ANY, &v->KD_roll, NULL);
     }
     lb__jptr_pop(&R->p, saved);
     return st;
@@ -869,12 +923,63 @@ static lb_status check_stations(vr *R, const vehicle *v)
     return LB_OK;
 }
 
+/* The keys only the spatial model reads are refused in the pitch plane (a number given and
+ * silently left out would be a wrong vehicle); the spatial model's own needs. */
+static lb_status check_model(vr *R, const cJSON *root, const vehicle *v)
+{
+    static const struct {
+        const char *section;
+        int list;
+        const char *key;
+    } spatial_only[] = {{"mass", 0, "Ixx"},          {"mass", 0, "Izz"},
+                        {"mass", 0, "terms"},        {"mass", 0, "variation"},
+                        {"engines", 1, "y_gimbal"},  {"engines", 1, "z_gimbal"},
+                        {"engines", 1, "isp"},       {"tanks", 1, "pendulum"},
+                        {"tanks", 1, "share"},       {"tanks", 1, "fill_table"},
+                        {"control", 0, "KP_yaw"},    {"control", 0, "KD_yaw"},
+                        {"control", 0, "KP_roll"},   {"control", 0, "KD_roll"},
+                        {"aerodynamics", 0, "mach"}, {"aerodynamics", 0, "cn_yaw"}};
+    if (!v->spatial) {
+        for (size_t k = 0; k < sizeof spatial_only / sizeof spatial_only[0]; k++) {
+            const cJSON *sec = cJSON_GetObjectItemCaseSensitive(root, spatial_only[k].section);
+            int n = spatial_only[k].list ? cJSON_GetArraySize(sec) : 1;
+            for (int i = 0; i < n; i++) {
+                const cJSON *obj = spatial_only[k].list ? cJSON_GetArrayItem(sec, i) : sec;
+                if (cJSON_IsObject(obj) &&
+                    cJSON_GetObjectItemCaseSensitive(obj, spatial_only[k].key) != NULL) {
+                    vr_push(R, spatial_only[k].section);
+                    if (spatial_only[k].list) {
+                        vr_push_index(R, i);
+                    }
+                    vr_push(R, spatial_only[k].key);
+                    return vr_fail(R, 0,
+                                   "'%s' is for the spatial model (\"model\": \"spatial\"); the "
+                                   "pitch plane has no use for it",
+                                   spatial_only[k].key);
+                }
+            }
+        }
+        return LB_OK;
+    }
+    if (v->mass_model == VH_MASS_CONSTANT && !v->has_Ixx) {
+        const cJSON *m = cJSON_GetObjectItemCaseSensitive(root, "mass");
+        if (m != NULL) {
+            vr_push(R, "mass");
+        }
+        return vr_fail(R, 1,
+                       "the spatial model needs the roll inertia 'Ixx' in 'mass' (the lumped "
+                       "masses lie on the centerline and have none)");
+    }
+    return LB_OK;
+}
+
 static lb_status read_root(vr *R, const cJSON *root, vehicle *v)
 {
     static const char *const keys[] = {
         "$schema",   "vehicle", "name",         "description", "sources", "stations",
         "structure", "mass",    "aerodynamics", "tanks",       "engines", "sensors",
-        "flight",    "program", "control",      "simulation",  NULL};
+        "flight",    "program", "control",      "simulation",  "model",   NULL};
+    static const char *const models[] = {"pitch", "spatial", NULL};
     double version = 0;
     lb_status st = vr_keys(R, root, "the vehicle", keys);
     if (st == LB_OK) {
@@ -888,6 +993,9 @@ static lb_status read_root(vr *R, const cJSON *root, vehicle *v)
     snprintf(v->name, sizeof v->name, "vehicle");
     if (st == LB_OK) {
         st = vr_name(R, root, "name", "the vehicle", 0, v->name, sizeof v->name);
+    }
+    if (st == LB_OK) {
+        st = vr_choice(R, root, "model", "the vehicle", 0, models, &v->spatial);
     }
     for (int k = 0; st == LB_OK && k < 2; k++) {
         const char *key = k ? "sources" : "description";
@@ -916,6 +1024,7 @@ static lb_status read_root(vr *R, const cJSON *root, vehicle *v)
     if (st == LB_OK) {
         st = read_structure(R, root, v);
     }
+    v->terms = 2;
     if (st == LB_OK) {
         st = read_mass(R, root, v);
     }
@@ -945,6 +1054,9 @@ static lb_status read_root(vr *R, const cJSON *root, vehicle *v)
     }
     if (st == LB_OK) {
         st = read_simulation(R, root, v);
+    }
+    if (st == LB_OK) {
+        st = check_model(R, root, v);
     }
     return st;
 }
@@ -1038,11 +1150,18 @@ lb_status vehicle_read(const char *path, vehicle *v, lb_diag *diag)
 
 void vehicle_free(vehicle *v)
 {
-    vh_vec *vecs[] = {&v->stations, &v->masses, &v->EI,         &v->compliance,
-                      &v->cn,       &v->prog_x, &v->prog_pitch, &v->prog_yaw};
+    vh_vec *vecs[] = {&v->stations,   &v->masses,  &v->EI,      &v->compliance,
+                      &v->cn,         &v->prog_x,  &v->prog_pitch, &v->prog_yaw,
+                      &v->mt_times,   &v->mt_m,    &v->mt_x_cg,    &v->mt_I,
+                      &v->mach,       &v->cn_table, &v->cn_yaw};
     for (size_t i = 0; i < sizeof vecs / sizeof vecs[0]; i++) {
         free(vecs[i]->v);
         vecs[i]->v = NULL;
         vecs[i]->n = 0;
+    }
+    for (int i = 0; i < VH_MAX_ITEMS; i++) {
+        free(v->tanks[i].fill_table.v);
+        v->tanks[i].fill_table.v = NULL;
+        v->tanks[i].fill_table.n = 0;
     }
 }

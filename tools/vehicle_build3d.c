@@ -435,10 +435,53 @@ static void aerodynamics(plant3 *P, const char **Fz, const char **Fy, const char
     *M_about_ref = 1;
 }
 
+/* The case attitude of integrating gyro i as a quaternion, outport <G>_quat: the body's q turned
+ * by the elastic rotation (0, w', -v') at its station, as IntegratingGyro3 turns it before it
+ * takes Euler angles (blocks/aero/integrating_gyro.c). The autopilot reads this: Euler angles
+ * lose half the digits of the pitch near the vertical (asin near 1), where an ascent starts. */
+static void case_quaternion(plant3 *P, int i)
+{
+    const vehicle *v = P->v;
+    const char *n = v->sensors[i].name;
+    int c = v->rigid ? 1 : i + 1;
+    char a[64], e0[80], e2[200], e3[200];
+    static const char *const comp[] = {"%s*u1(1) - %s*u1(3) - %s*u1(4)",
+                                       "%s*u1(2) + %s*u1(3) - %s*u1(4)",
+                                       "%s*u1(1) - %s*u1(2) + %s*u1(3)",
+                                       "%s*u1(1) + %s*u1(2) + %s*u1(4)"};
+    snprintf(a, sizeof a, "sqrt(u2(%d)^2 + u3(%d)^2)", c, c);
+    snprintf(e0, sizeof e0, "cos(%s/2)", a);
+    snprintf(e2, sizeof e2, "(sin(%s/2)/max(%s, 1e-300)*u2(%d))", a, a, c);
+    snprintf(e3, sizeof e3, "(-sin(%s/2)/max(%s, 1e-300)*u3(%d))", a, a, c);
+    mux(P, vb_fmt("%s_quat", n).s, 4);
+    for (int k = 0; k < 4; k++) {
+        char name[VH_NAME + 8];
+        vb_text expr;
+        snprintf(name, sizeof name, "%s_q%d", n, k);
+        /* (p0, p1, p2, p3) x (e0, 0, e2, e3) */
+        if (k == 0) {
+            expr = vb_fmt(comp[0], e0, e2, e3);
+        } else if (k == 1) {
+            expr = vb_fmt(comp[1], e0, e3, e2);
+        } else if (k == 2) {
+            expr = vb_fmt(comp[2], e2, e3, e0);
+        } else {
+            expr = vb_fmt(comp[3], e3, e2, e0);
+        }
+        fcn(P, name, expr.s, 3);
+        con(P, "body.quat", vb_fmt("%s.u1", name).s);
+        con(P, v->rigid ? "no_bend.y" : "beam_pitch.slope_s", vb_fmt("%s.u2", name).s);
+        con(P, v->rigid ? "no_bend.y" : "beam_yaw.slope_s", vb_fmt("%s.u3", name).s);
+        con(P, vb_fmt("%s.y", name).s, vb_fmt("%s_quat.u%d", n, k + 1).s);
+    }
+    con(P, vb_fmt("%s_quat.y", n).s, vb_fmt("%s_quat", n).s);
+}
+
 static void plant3d(vb *B, cJSON *top, const vehicle *v)
 {
     const char *in[] = {"delta_c", "wind"};
-    const char *out[N_TRAJ3 + VH_MAX_ITEMS];
+    const char *out[N_TRAJ3 + 2 * VH_MAX_ITEMS];
+    char quat_out[VH_MAX_ITEMS][VH_NAME + 8];
     int ne = v->n_engines, nt = v->n_tanks, ns = v->n_sensors, n_out = 0;
     int slosh = slosh_on(v), varm = variable_mass(v);
     const char *specific = v->ascent ? "specific.y" : "body.a";
@@ -454,6 +497,12 @@ static void plant3d(vb *B, cJSON *top, const vehicle *v)
     }
     for (int i = 0; i < ns; i++) {
         out[n_out++] = v->sensors[i].name;
+    }
+    for (int i = 0; i < ns; i++) {
+        if (v->sensors[i].kind == VH_INTEGRATING_GYRO) {
+            snprintf(quat_out[i], sizeof quat_out[i], "%s_quat", v->sensors[i].name);
+            out[n_out++] = quat_out[i];
+        }
     }
     vb_subsystem(B, top, "vehicle", in, 2, out, n_out, &P.bl, &P.cn);
     if (P.bl == NULL || P.cn == NULL) {
@@ -510,16 +559,16 @@ static void plant3d(vb *B, cJSON *top, const vehicle *v)
     /* the inport wind is inertial (x_e, y_e, z_e down); the aerodynamics take it in body axes:
      * R(q)' w, R(q) the body-to-inertial rotation of the quaternion */
     fcn(&P, "wind_bx",
-        "(1 - 2*(u1(3)^2 + u1(4)^2))*u2(1) + 2*(u1(2)*u1(3) + u1(1)*u1(4))*u2(2) + "
-        "2*(u1(2)*u1(4) - u1(1)*u1(3))*u2(3)",
+        "((u1(1)^2 + u1(2)^2 - u1(3)^2 - u1(4)^2)*u2(1) + 2*(u1(2)*u1(3) + u1(1)*u1(4))*u2(2) + "
+        "2*(u1(2)*u1(4) - u1(1)*u1(3))*u2(3))/(u1(1)^2 + u1(2)^2 + u1(3)^2 + u1(4)^2)",
         2);
     fcn(&P, "wind_by",
-        "2*(u1(2)*u1(3) - u1(1)*u1(4))*u2(1) + (1 - 2*(u1(2)^2 + u1(4)^2))*u2(2) + "
-        "2*(u1(3)*u1(4) + u1(1)*u1(2))*u2(3)",
+        "(2*(u1(2)*u1(3) - u1(1)*u1(4))*u2(1) + (u1(1)^2 - u1(2)^2 + u1(3)^2 - u1(4)^2)*u2(2) + "
+        "2*(u1(3)*u1(4) + u1(1)*u1(2))*u2(3))/(u1(1)^2 + u1(2)^2 + u1(3)^2 + u1(4)^2)",
         2);
     fcn(&P, "wind_bz",
-        "2*(u1(2)*u1(4) + u1(1)*u1(3))*u2(1) + 2*(u1(3)*u1(4) - u1(1)*u1(2))*u2(2) + "
-        "(1 - 2*(u1(2)^2 + u1(3)^2))*u2(3)",
+        "(2*(u1(2)*u1(4) + u1(1)*u1(3))*u2(1) + 2*(u1(3)*u1(4) - u1(1)*u1(2))*u2(2) + "
+        "(u1(1)^2 - u1(2)^2 - u1(3)^2 + u1(4)^2)*u2(3))/(u1(1)^2 + u1(2)^2 + u1(3)^2 + u1(4)^2)",
         2);
     mux(&P, "wind_b", 3);
     for (int k = 0; k < 3; k++) {
@@ -535,11 +584,12 @@ static void plant3d(vb *B, cJSON *top, const vehicle *v)
 
     /* gravity (ascent) or the axial balance (frozen) */
     if (v->ascent) {
-        /* g in body axes, R(q)' (0, 0, g0); the weight of the rigid mass; the sensors and the
-         * tanks read the specific force a - g */
-        fcn(&P, "gravity_x", "g0*2*(u(2)*u(4) - u(1)*u(3))", 1);
-        fcn(&P, "gravity_y", "g0*2*(u(3)*u(4) + u(1)*u(2))", 1);
-        fcn(&P, "gravity_z", "g0*(u(1)^2 - u(2)^2 - u(3)^2 + u(4)^2)", 1);
+        /* g in body axes, R(q)' (0, 0, g0) with q normalised (the body keeps |q| = 1 only to
+         * its k_quat term); the weight of the rigid mass; the sensors and the tanks read the
+         * specific force a - g */
+        fcn(&P, "gravity_x", "g0*2*(u(2)*u(4) - u(1)*u(3))/(u(1)^2 + u(2)^2 + u(3)^2 + u(4)^2)", 1);
+        fcn(&P, "gravity_y", "g0*2*(u(3)*u(4) + u(1)*u(2))/(u(1)^2 + u(2)^2 + u(3)^2 + u(4)^2)", 1);
+        fcn(&P, "gravity_z", "g0*(u(1)^2 - u(2)^2 - u(3)^2 + u(4)^2)/(u(1)^2 + u(2)^2 + u(3)^2 + u(4)^2)", 1);
         mux(&P, "gravity_b", 3);
         for (int k = 0; k < 3; k++) {
             const char *c = k == 0 ? "gravity_x" : k == 1 ? "gravity_y" : "gravity_z";
@@ -807,6 +857,9 @@ static void plant3d(vb *B, cJSON *top, const vehicle *v)
         con(&P, v->rigid ? "no_bend.y" : vb_fmt("beam_yaw.%s", beam_out[s->kind]).s,
             vb_fmt("%s.%s", n, yaw_in[s->kind]).s);
         con(&P, vb_fmt("%s.y", n).s, n);
+        if (s->kind == VH_INTEGRATING_GYRO) {
+            case_quaternion(&P, i);
+        }
     }
 
     /* the trajectory out */
@@ -820,18 +873,14 @@ static void plant3d(vb *B, cJSON *top, const vehicle *v)
 /* Three channels, delta_c = -(KP e + KD w_f/(s + w_f) omega_m) per axis (roll, pitch, yaw),
  * e the rotation from the commanded attitude (theta_c, psi_c, no roll) to the measured one in
  * body axes: the rotation vector of q_c* q_m, exact in any attitude (in one plane it is
- * theta_m - theta_c, today's pitch law). The measured Euler angles are turned into q_m. */
+ * theta_m - theta_c, today's pitch law). q_m (att_m) is the attitude gyro's case quaternion,
+ * or the body's. */
 static void autopilot3(vb *B, cJSON *top, cJSON *conns, const vehicle *v)
 {
     const char *in[] = {"theta_c", "psi_c", "rate_m", "att_m"};
     const char *out[] = {"delta_c"};
     cJSON *bl, *cn, *p;
     plant3 P = {B, NULL, NULL, v};
-    static const char *const qm[] = {
-        "cos(u(1)/2)*cos(u(2)/2)*cos(u(3)/2) + sin(u(1)/2)*sin(u(2)/2)*sin(u(3)/2)",
-        "sin(u(1)/2)*cos(u(2)/2)*cos(u(3)/2) - cos(u(1)/2)*sin(u(2)/2)*sin(u(3)/2)",
-        "cos(u(1)/2)*sin(u(2)/2)*cos(u(3)/2) + sin(u(1)/2)*cos(u(2)/2)*sin(u(3)/2)",
-        "cos(u(1)/2)*cos(u(2)/2)*sin(u(3)/2) - sin(u(1)/2)*sin(u(2)/2)*cos(u(3)/2)"};
     static const char *const qc[] = {"cos(u1/2)*cos(u2/2)", "-sin(u1/2)*sin(u2/2)",
                                      "sin(u1/2)*cos(u2/2)", "cos(u1/2)*sin(u2/2)"};
     /* q_c* (x) q_m, u1 = q_c, u2 = q_m */
@@ -847,16 +896,11 @@ static void autopilot3(vb *B, cJSON *top, cJSON *conns, const vehicle *v)
     }
     P.bl = bl;
     P.cn = cn;
-    mux(&P, "q_m", 4);
     mux(&P, "q_c", 4);
     mux(&P, "q_err", 4);
     mux(&P, "att_error", 3);
     for (int k = 0; k < 4; k++) {
         char n[16];
-        snprintf(n, sizeof n, "q_m%d", k);
-        fcn(&P, n, qm[k], 1);
-        con(&P, "att_m", vb_fmt("%s.u", n).s);
-        con(&P, vb_fmt("%s.y", n).s, vb_fmt("q_m.u%d", k + 1).s);
         snprintf(n, sizeof n, "q_c%d", k);
         fcn(&P, n, qc[k], 2);
         con(&P, "theta_c", vb_fmt("%s.u1", n).s);
@@ -865,7 +909,7 @@ static void autopilot3(vb *B, cJSON *top, cJSON *conns, const vehicle *v)
         snprintf(n, sizeof n, "q_err%d", k);
         fcn(&P, n, qe[k], 2);
         con(&P, "q_c.y", vb_fmt("%s.u1", n).s);
-        con(&P, "q_m.y", vb_fmt("%s.u2", n).s);
+        con(&P, "att_m", vb_fmt("%s.u2", n).s);
         con(&P, vb_fmt("%s.y", n).s, vb_fmt("q_err.u%d", k + 1).s);
     }
     /* the rotation vector 2 atan2(|v|, |w|) sign(w) v/|v| of the error quaternion (w, v); the
@@ -904,8 +948,8 @@ static void autopilot3(vb *B, cJSON *top, cJSON *conns, const vehicle *v)
                "autopilot.rate_m");
     vb_connect(B, conns,
                v->attitude_sensor >= 0
-                   ? vb_fmt("vehicle.%s", v->sensors[v->attitude_sensor].name).s
-                   : "vehicle.euler",
+                   ? vb_fmt("vehicle.%s_quat", v->sensors[v->attitude_sensor].name).s
+                   : "vehicle.quat",
                "autopilot.att_m");
     vb_connect(B, conns, "autopilot.delta_c", "vehicle.delta_c");
 }

@@ -78,6 +78,7 @@ static void parameters3(vb *B, cJSON *p, const vehicle *v)
         vb_put_num(B, p, "theta0", 0);
     }
     if (v->mass_model == VH_MASS_CONSTANT) {
+        vb_put_str(B, p, "x_ref", "x_cg"); /* the CG does not move */
         vb_put_num(B, p, "Ixx", v->Ixx);
         if (v->has_Izz) {
             vb_put_num(B, p, "Izz", v->Izz);
@@ -218,6 +219,16 @@ static void gain(plant3 *P, const char *name, const char *K)
     }
 }
 
+/* A Gain that is a matrix product whatever K's shape (a row or a column is one too). */
+static void gain_matrix(plant3 *P, const char *name, const char *K)
+{
+    cJSON *p = blk(P, name, "Gain");
+    if (p != NULL) {
+        vb_put_str(P->B, p, "K", K);
+        vb_put_str(P->B, p, "multiplication", "matrix");
+    }
+}
+
 static void constant(plant3 *P, const char *name, const char *value)
 {
     cJSON *p = blk(P, name, "Constant");
@@ -241,6 +252,8 @@ static void sum(plant3 *P, const char *name, const char *signs)
         vb_put_str(P->B, p, "signs", signs);
     }
 }
+
+static const char *fill_of(const vehicle *v, int k, char *buf, size_t size);
 
 /* The mass properties 'mass' and what the rigid body is given. */
 static void mass_block(plant3 *P)
@@ -315,7 +328,7 @@ static void mass_block(plant3 *P)
     }
     /* the rigid body carries the mass without the slosh masses m1 (Slosh2Axis adds them):
      * the constant model's M0 is that already; the variable models' totals include the
-     * liquid, so each tank's m1 (Slosh2Axis.info(2)) is taken off */
+     * liquid, so each tank's m1 is taken off */
     if (variable_mass(v) && slosh_on(v)) {
         char signs[VH_MAX_ITEMS + 2];
         signs[0] = '+';
@@ -327,8 +340,17 @@ static void mass_block(plant3 *P)
         con(P, "mass.m", "m_rigid.u1");
         for (int k = 0; k < v->n_tanks; k++) {
             const char *t = v->tanks[k].name;
-            gain(P, vb_fmt("%s_slosh_mass", t).s, "[0 1 0 0 0 0]");
-            con(P, vb_fmt("%s.info", t).s, vb_fmt("%s_slosh_mass.u", t).s);
+            char fill[64];
+            /* m1 of the upright cylinder at the depth h (NASA SP-106, Slosh2Axis's formula,
+             * docs/physics/slosh.md), 2 rho pi R^3 tanh(xi1 h/R)/(xi1 (xi1^2 - 1)): a function of
+             * the fill alone, so the body's mass does not wait for the slosh block's outputs */
+            fcn(P, vb_fmt("%s_slosh_mass", t).s,
+                vb_fmt("2*%s_rho*pi*%s_R^3*(exp(2*xi1*u/%s_R) - 1)/(exp(2*xi1*u/%s_R) + 1)/"
+                       "(xi1*(xi1^2 - 1))",
+                       t, t, t, t)
+                    .s,
+                1);
+            con(P, fill_of(v, k, fill, sizeof fill), vb_fmt("%s_slosh_mass.u", t).s);
             con(P, vb_fmt("%s_slosh_mass.y", t).s, vb_fmt("m_rigid.u%d", k + 2).s);
         }
     }
@@ -419,10 +441,10 @@ static void aerodynamics(plant3 *P, const char **Fz, const char **Fy, const char
     mux(P, "aero_yz", 2);
     con(P, "aero_Fy.y", "aero_yz.u1");
     con(P, "aero_Fz.y", "aero_yz.u2");
-    gain(P, "aero_F", vb_fmt("[zeros(1, %d); ones(1, %d) zeros(1, %d); zeros(1, %d) ones(1, %d)]",
+    gain_matrix(P, "aero_F", vb_fmt("[zeros(1, %d); ones(1, %d) zeros(1, %d); zeros(1, %d) ones(1, %d)]",
                              2 * n, n, n, n, n)
                           .s);
-    gain(P, "aero_M", vb_fmt("[zeros(1, %d); zeros(1, %d) stations - x_ref*ones(1, %d); "
+    gain_matrix(P, "aero_M", vb_fmt("[zeros(1, %d); zeros(1, %d) stations - x_ref*ones(1, %d); "
                              "x_ref*ones(1, %d) - stations zeros(1, %d)]",
                              2 * n, n, n, n, n)
                           .s);
@@ -607,7 +629,7 @@ static void plant3d(vb *B, cJSON *top, const vehicle *v)
         con(&P, "gravity_b.y", "specific.u2");
     } else {
         /* V and qbar held: -T M0/(M0 + m_slosh) along x (all of T when the liquid is rigid) */
-        gain(&P, "axial_balance",
+        gain_matrix(&P, "axial_balance",
              v->rigid || nt == 0 ? "[-1; 0; 0]" : "[-M0/(M0 + m_slosh); 0; 0]");
         if (ne > 1) {
             memset(buf, '+', sizeof buf);
@@ -696,7 +718,7 @@ static void plant3d(vb *B, cJSON *top, const vehicle *v)
 
     /* propulsion: per engine a thrust, a two-axis gimbal and an actuator per axis, the
      * autopilot's [roll pitch yaw] mixed into each engine's angles */
-    gain(&P, "mixer", "mixer");
+    gain_matrix(&P, "mixer", "mixer");
     con(&P, "delta_c", "mixer.u");
     if ((p = blk(&P, "mixer_split", "Demux")) != NULL) {
         vb_put_num(B, p, "outputs", 2 * ne);
@@ -752,7 +774,7 @@ static void plant3d(vb *B, cJSON *top, const vehicle *v)
         }
         fcn(&P, "cg_offset", "u - x_ref", 1);
         con(&P, "mass.x_cg", "cg_offset.u");
-        gain(&P, "lever", "[0 0 0; 0 0 -1; 0 1 0]");
+        gain_matrix(&P, "lever", "[0 0 0; 0 0 -1; 0 1 0]");
         con(&P, "F_ref.y", "lever.u");
         if ((p = blk(&P, "moment_shift", "Product")) != NULL) {
             vb_put_str(B, p, "ops", "**");
@@ -800,7 +822,7 @@ static void plant3d(vb *B, cJSON *top, const vehicle *v)
         con(&P, "mass.x_cg", vb_fmt("%s_acc.x_cg", k).s);
         con(&P, "beam_pitch.w_ddot_s", vb_fmt("%s_acc.pitch_w_ddot", k).s);
         con(&P, "beam_yaw.w_ddot_s", vb_fmt("%s_acc.yaw_w_ddot", k).s);
-        gain(&P, vb_fmt("%s_lat", k).s, "[0 1 0; 0 0 1]");
+        gain_matrix(&P, vb_fmt("%s_lat", k).s, "[0 1 0; 0 0 1]");
         con(&P, vb_fmt("%s_acc.y", k).s, vb_fmt("%s_lat.u", k).s);
         if ((p = blk(&P, k, "Slosh2Axis")) != NULL) {
             vb_put_str(B, p, "R", vb_fmt("%s_R", k).s);

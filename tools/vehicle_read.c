@@ -353,6 +353,86 @@ static lb_status vr_matrix(vr *R, const cJSON *obj, const char *key, int n, vh_v
     return LB_OK;
 }
 
+/* A table at obj.key: n rows (n 0: any number >= 2) of k numbers each, every element at least lo
+ * (strictly with lo_open); row-major into out. */
+static lb_status vr_table(vr *R, const cJSON *obj, const char *key, const char *what, int n, int k,
+                          double lo, int lo_open, vh_vec *out)
+{
+    const cJSON *m, *row, *x;
+    size_t saved = R->p.len;
+    lb_status st = vr_member(R, obj, key, what, 1, &m);
+    int i = 0;
+    if (st != LB_OK) {
+        return st;
+    }
+    if ((st = vr_push(R, key)) != LB_OK) {
+        return st;
+    }
+    if (!cJSON_IsArray(m) || (n > 0 && cJSON_GetArraySize(m) != n) ||
+        (n == 0 && cJSON_GetArraySize(m) < 2)) {
+        if (n > 0) {
+            return vr_fail(R, 1, "'%s' must be an array of %d rows of %d numbers", key, n, k);
+        }
+        return vr_fail(R, 1, "'%s' must be an array of at least 2 rows of %d numbers", key, k);
+    }
+    n = cJSON_GetArraySize(m);
+    out->v = calloc((size_t)n * (size_t)k, sizeof(double));
+    if (out->v == NULL) {
+        return vr_nomem(R);
+    }
+    out->n = n * k;
+    cJSON_ArrayForEach(row, m)
+    {
+        size_t at = R->p.len;
+        int j = 0;
+        if ((st = vr_push_index(R, i)) != LB_OK) {
+            return st;
+        }
+        if (!cJSON_IsArray(row) || cJSON_GetArraySize(row) != k) {
+            return vr_fail(R, 1, "row %d of '%s' must be an array of %d numbers", i + 1, key, k);
+        }
+        cJSON_ArrayForEach(x, row)
+        {
+            if (!cJSON_IsNumber(x) || !isfinite(x->valuedouble) || x->valuedouble < lo ||
+                (lo_open && x->valuedouble == lo)) {
+                vr_push_index(R, j);
+                if (!cJSON_IsNumber(x) || !isfinite(x->valuedouble)) {
+                    return vr_fail(R, 1, "element (%d, %d) of '%s' must be a number", i + 1,
+                                   j + 1, key);
+                }
+                return vr_fail(R, 1, "element (%d, %d) of '%s' must be %s %g, got %g", i + 1,
+                               j + 1, key, lo_open ? ">" : ">=", lo, x->valuedouble);
+            }
+            out->v[i * k + j++] = x->valuedouble;
+        }
+        lb__jptr_pop(&R->p, at);
+        i++;
+    }
+    lb__jptr_pop(&R->p, saved);
+    return LB_OK;
+}
+
+/* Breakpoints at obj.key: at least 2, strictly increasing. */
+static lb_status vr_breakpoints(vr *R, const cJSON *obj, const char *key, const char *what,
+                                vh_vec *out)
+{
+    lb_status st = vr_vector(R, obj, key, what, 1, 0, 0, -INFINITY, 0, out);
+    size_t saved = R->p.len;
+    if (st == LB_OK && out->n < 2) {
+        vr_push(R, key);
+        st = vr_fail(R, 1, "'%s' needs at least 2 values, got %d", key, out->n);
+    }
+    for (int k = 1; st == LB_OK && k < out->n; k++) {
+        if (!(out->v[k] > out->v[k - 1])) {
+            vr_push(R, key);
+            st = vr_fail(R, 1, "'%s' must be strictly increasing (element %d = %g follows %g)", key,
+                         k + 1, out->v[k], out->v[k - 1]);
+        }
+    }
+    lb__jptr_pop(&R->p, saved);
+    return st;
+}
+
 static lb_status read_structure(vr *R, const cJSON *root, vehicle *v)
 {
     static const char *const keys[] = {"masses", "EI", "compliance", "modes", "damping", NULL};
@@ -398,33 +478,81 @@ static lb_status read_structure(vr *R, const cJSON *root, vehicle *v)
 
 static lb_status read_mass(vr *R, const cJSON *root, vehicle *v)
 {
-    static const char *const keys[] = {"mass", "x_cg", "Iyy", "Ixx", "Izz", "terms", NULL};
+    static const char *const keys[][8] = {
+        {"variation", "mass", "x_cg", "Iyy", "Ixx", "Izz", "terms", NULL},
+        {"variation", "times", "m", "x_cg", "I", "terms", NULL},
+        {"variation", "dry_mass", "x_dry", "I_dry", "terms", NULL}};
+    static const char *const variations[] = {"constant", "time", "propellant", NULL};
     static const char *const terms[] = {"none", "jet_damping", "full", NULL};
     const char *what = "'mass'";
     const cJSON *s;
     size_t saved;
+    int var = 0;
     lb_status st = vr_enter(R, root, "mass", "the vehicle", 0, &s, &saved);
     if (st != LB_OK || s == NULL) {
         return st;
     }
-    st = vr_keys(R, s, what, keys);
-    if (st == LB_OK) {
-        st = vr_number(R, s, "mass", what, 0, VR_POS, &v->mass, &v->has_mass);
+    if (!cJSON_IsObject(s)) {
+        st = vr_fail(R, 1, "%s must be an object", what);
     }
     if (st == LB_OK) {
-        st = vr_number(R, s, "x_cg", what, 0, VR_ANY, &v->x_cg, &v->has_x_cg);
+        st = vr_choice(R, s, "variation", what, 0, variations, &var);
     }
+    v->mass_model = (vh_mass_model)var;
     if (st == LB_OK) {
-        st = vr_number(R, s, "Iyy", what, 0, VR_POS, &v->Iyy, &v->has_Iyy);
-    }
-    if (st == LB_OK) {
-        st = vr_number(R, s, "Ixx", what, 0, VR_POS, &v->Ixx, &v->has_Ixx);
-    }
-    if (st == LB_OK) {
-        st = vr_number(R, s, "Izz", what, 0, VR_POS, &v->Izz, &v->has_Izz);
+        st = vr_keys(R, s,
+                     var == 0   ? "'mass' (constant)"
+                     : var == 1 ? "'mass' (a table over time)"
+                                : "'mass' (from the propellant)",
+                     keys[var]);
     }
     if (st == LB_OK) {
         st = vr_choice(R, s, "terms", what, 0, terms, &v->terms);
+    }
+    if (st == LB_OK && var == VH_MASS_CONSTANT) {
+        st = vr_number(R, s, "mass", what, 0, VR_POS, &v->mass, &v->has_mass);
+        if (st == LB_OK) {
+            st = vr_number(R, s, "x_cg", what, 0, VR_ANY, &v->x_cg, &v->has_x_cg);
+        }
+        if (st == LB_OK) {
+            st = vr_number(R, s, "Iyy", what, 0, VR_POS, &v->Iyy, &v->has_Iyy);
+        }
+        if (st == LB_OK) {
+            st = vr_number(R, s, "Ixx", what, 0, VR_POS, &v->Ixx, &v->has_Ixx);
+        }
+        if (st == LB_OK) {
+            st = vr_number(R, s, "Izz", what, 0, VR_POS, &v->Izz, &v->has_Izz);
+        }
+    } else if (st == LB_OK && var == VH_MASS_TABLE) {
+        int n;
+        st = vr_breakpoints(R, s, "times", what, &v->mt_times);
+        n = v->mt_times.n;
+        if (st == LB_OK) {
+            st = vr_vector(R, s, "m", what, 1, n, 0, 0.0, 1, &v->mt_m);
+        }
+        if (st == LB_OK) {
+            st = vr_vector(R, s, "x_cg", what, 1, n, 0, -INFINITY, 0, &v->mt_x_cg);
+        }
+        if (st == LB_OK) {
+            st = vr_table(R, s, "I", what, n, 3, 0.0, 1, &v->mt_I);
+        }
+    } else if (st == LB_OK) {
+        vh_vec I = {0};
+        st = vr_number(R, s, "dry_mass", what, 1, VR_POS, &v->dry_mass, NULL);
+        if (st == LB_OK) {
+            st = vr_number(R, s, "x_dry", what, 1, VR_ANY, &v->x_dry, NULL);
+        }
+        if (st == LB_OK) {
+            st = vr_vector(R, s, "I_dry", what, 1, 0, 0, 0.0, 1, &I);
+        }
+        if (st == LB_OK && I.n != 3) {
+            vr_push(R, "I_dry");
+            st = vr_fail(R, 1, "'I_dry' must be [Ixx, Iyy, Izz], got %d numbers", I.n);
+        }
+        for (int k = 0; st == LB_OK && k < 3; k++) {
+            v->I_dry[k] = I.v[k];
+        }
+        free(I.v);
     }
     lb__jptr_pop(&R->p, saved);
     return st;
@@ -432,7 +560,7 @@ static lb_status read_mass(vr *R, const cJSON *root, vehicle *v)
 
 static lb_status read_aero(vr *R, const cJSON *root, vehicle *v)
 {
-    static const char *const keys[] = {"S_ref", "cn", NULL};
+    static const char *const keys[] = {"S_ref", "cn", "cn_yaw", "mach", NULL};
     const char *what = "'aerodynamics'";
     const cJSON *s;
     size_t saved;
@@ -443,8 +571,33 @@ static lb_status read_aero(vr *R, const cJSON *root, vehicle *v)
     if (st == LB_OK) {
         st = vr_number(R, s, "S_ref", what, 1, VR_POS, &v->S_ref, NULL);
     }
-    if (st == LB_OK) {
-        st = vr_vector(R, s, "cn", what, 1, v->stations.n, 0, -INFINITY, 0, &v->cn);
+    if (st == LB_OK && cJSON_GetObjectItemCaseSensitive(s, "mach") != NULL) {
+        /* coefficients against Mach: one row of N per Mach number */
+        const cJSON *yaw = cJSON_GetObjectItemCaseSensitive(s, "cn_yaw");
+        st = vr_breakpoints(R, s, "mach", what, &v->mach);
+        if (st == LB_OK) {
+            st = vr_table(R, s, "cn", what, v->mach.n, v->stations.n, -INFINITY, 0, &v->cn_table);
+        }
+        if (st == LB_OK && yaw != NULL) {
+            st = vr_table(R, s, "cn_yaw", what, v->mach.n, v->stations.n, -INFINITY, 0,
+                          &v->cn_yaw);
+        }
+        /* the pitch plane's cn (its parameter, for the parts that read it) is the first row */
+        if (st == LB_OK) {
+            v->cn.v = calloc((size_t)v->stations.n, sizeof(double));
+            if (v->cn.v == NULL) {
+                return vr_nomem(R);
+            }
+            v->cn.n = v->stations.n;
+            memcpy(v->cn.v, v->cn_table.v, (size_t)v->stations.n * sizeof(double));
+        }
+    } else {
+        if (st == LB_OK) {
+            st = vr_vector(R, s, "cn", what, 1, v->stations.n, 0, -INFINITY, 0, &v->cn);
+        }
+        if (st == LB_OK) {
+            st = vr_vector(R, s, "cn_yaw", what, 0, v->stations.n, 0, -INFINITY, 0, &v->cn_yaw);
+        }
     }
     lb__jptr_pop(&R->p, saved);
     return st;
@@ -533,7 +686,7 @@ static lb_status read_tank(vr *R, const cJSON *it, int i, vehicle *v)
 {
     static const char *const keys[] = {"name",    "shape",   "radius",   "bottom_station",
                                        "fill",    "density", "damping",  "pendulum",
-                                       "share",   NULL};
+                                       "share",   "fill_table", NULL};
     static const char *const shapes[] = {"cylinder", NULL};
     static const char *const pendula[] = {"linear", "spherical", NULL};
     const char *what = "a tank";
@@ -572,6 +725,34 @@ static lb_status read_tank(vr *R, const cJSON *it, int i, vehicle *v)
     }
     if (st == LB_OK) {
         st = vr_number(R, it, "share", what, 0, 0.0, 0, 1.0, &t->share, &t->has_share);
+    }
+    if (st == LB_OK && cJSON_GetObjectItemCaseSensitive(it, "fill_table") != NULL) {
+        if (v->mass_model != VH_MASS_TABLE) {
+            vr_push(R, "fill_table");
+            st = vr_fail(R, 0,
+                         "'fill_table' is for a mass table over time (\"variation\": \"time\" "
+                         "in 'mass')");
+        } else {
+            st = vr_vector(R, it, "fill_table", what, 1, v->mt_times.n, 0, 0.0, 0,
+                           &t->fill_table);
+        }
+    }
+    if (st == LB_OK && v->mass_model == VH_MASS_TABLE && t->fill_table.n == 0) {
+        /* no table: the fill stays as given */
+        t->fill_table.v = calloc((size_t)v->mt_times.n, sizeof(double));
+        if (t->fill_table.v == NULL) {
+            return vr_nomem(R);
+        }
+        t->fill_table.n = v->mt_times.n;
+        for (int k = 0; k < t->fill_table.n; k++) {
+            t->fill_table.v[k] = t->fill;
+        }
+    }
+    if (st == LB_OK && t->has_share && v->mass_model != VH_MASS_PROPELLANT) {
+        vr_push(R, "share");
+        st = vr_fail(R, 0,
+                     "'share' is for the mass from the propellant (\"variation\": "
+                     "\"propellant\" in 'mass')");
     }
     return st;
 }
@@ -960,6 +1141,29 @@ static lb_status check_model(vr *R, const cJSON *root, const vehicle *v)
             }
         }
         return LB_OK;
+    }
+    if (v->mass_model != VH_MASS_CONSTANT && !v->ascent) {
+        vr_push(R, "mass");
+        vr_push(R, "variation");
+        return vr_fail(R, 1,
+                       "a mass that varies needs flight mode 'ascent' (a frozen flight holds "
+                       "its mass)");
+    }
+    if (v->mass_model == VH_MASS_PROPELLANT) {
+        if (v->n_tanks == 0) {
+            vr_push(R, "mass");
+            vr_push(R, "variation");
+            return vr_fail(R, 1, "the mass from the propellant needs tanks to draw it from");
+        }
+        for (int i = 0; i < v->n_engines; i++) {
+            if (!v->engines[i].has_isp) {
+                vr_push(R, "engines");
+                vr_push_index(R, i);
+                return vr_fail(R, 1,
+                               "an engine needs the key 'isp' when the mass comes from the "
+                               "propellant (its flow is thrust/(isp g0))");
+            }
+        }
     }
     if (v->mass_model == VH_MASS_CONSTANT && !v->has_Ixx) {
         const cJSON *m = cJSON_GetObjectItemCaseSensitive(root, "mass");

@@ -22,6 +22,7 @@ expect_rc() { # want command...
     fi
 }
 
+good="$src/examples/vehicles/test_vehicle.json"
 count=0
 for v in "$src"/examples/vehicles/*.json; do
     name=$(basename "$v" .json)
@@ -54,6 +55,31 @@ for port in '<inport name="delta_c"/>' '<outport name="theta"/>' '<outport name=
         fail=1
     fi
 done
+
+# The spatial example: the rigid stage (--rigid) assembles, checks and runs too, without the
+# bending and slosh blocks; the standard ports of the spatial plant and autopilot are there.
+a3d="$src/examples/vehicles/ascent_3d.json"
+expect_rc 0 "$limber" vehicle assemble "$a3d" --rigid -o "$tmp/rigid.xml"
+expect_rc 0 "$limber" check "$tmp/rigid.xml"
+expect_rc 0 "$limber" run "$tmp/rigid.xml" --stop-time 5 -o "$tmp/rigid.csv"
+for absent in 'type="FlexBeam"' 'type="Slosh2Axis"'; do
+    if grep -qF "$absent" "$tmp/rigid.xml"; then
+        echo "FAIL: the rigid vehicle has $absent"
+        fail=1
+    fi
+done
+for port in '<inport name="delta_c"/>' '<inport name="wind"/>' '<outport name="euler"/>' \
+    '<outport name="quat"/>' '<outport name="att_gyro_quat"/>' '<inport name="psi_c"/>' \
+    'type="RigidBody6DOFVariableMass"' 'type="MassProperties"' 'type="DistributedAero3D"' \
+    'type="GimbaledEngine2Axis"' 'type="Slosh2Axis"' 'type="RateGyro3"' \
+    '<block name="beam_yaw" type="FlexBeam">' '<block name="aero_Fz" type="ScheduledGain">'; do
+    if ! grep -qF "$port" "$tmp/ascent_3d.xml"; then
+        echo "FAIL: ascent_3d.xml lacks $port"
+        fail=1
+    fi
+done
+expect_rc 2 "$limber" vehicle assemble "$good" --rigid -o "$tmp/out.xml"
+grep -q -- "--rigid is for the spatial model" "$tmp/err" || { echo "FAIL: no --rigid message"; fail=1; }
 
 # Golden bad files.
 nbad=0
@@ -88,7 +114,6 @@ if [ "$nbad" -lt 10 ]; then
 fi
 
 # Usage.
-good="$src/examples/vehicles/test_vehicle.json"
 expect_rc 2 "$limber" vehicle
 expect_rc 2 "$limber" vehicle asemble "$good"
 grep -q "did you mean 'assemble'" "$tmp/err" || { echo "FAIL: no suggestion"; fail=1; }

@@ -175,7 +175,11 @@ for path in good:
 # faults only limber's reader can see (no JSON Schema keyword expresses them)
 LIMBER_ONLY = {"syntax_error.json", "wrong_length.json", "off_structure.json",
                "bad_sensor_ref.json", "duplicate_name.json", "stations_order.json",
-               "unsymmetric_compliance.json"}
+               "unsymmetric_compliance.json",
+               # the spatial model's rules across sections and lengths
+               "spatial_key_in_pitch.json", "spatial_no_ixx.json", "propellant_no_isp.json",
+               "mass_table_length.json", "mach_row_length.json",
+               "fill_table_constant_mass.json", "frozen_variable_mass.json"}
 bad = sorted(glob.glob(os.path.join(src, "tests", "bad_vehicle", "*.json")))
 for path in bad:
     name = os.path.basename(path)

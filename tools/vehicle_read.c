@@ -24,6 +24,7 @@ typedef struct vr {
     lb_jtable t;
     lb_jptr p;
     lb_diag *d;
+    const char *per; /* what a vector's elements are one per: NULL for the stations */
 } vr;
 
 /* ---- errors ------------------------------------------------------------------------------ */
@@ -181,11 +182,13 @@ static lb_status vr_vector(vr *R, const cJSON *obj, const char *key, const char 
     } else if (!cJSON_IsArray(v) || cJSON_GetArraySize(v) == 0) {
         st =
             vr_fail(R, 1, "'%s' must be %s%s", key,
-                    n > 0 ? "an array of numbers, one per station" : "a non-empty array of numbers",
+                    n > 0 ? (R->per ? "an array of numbers, one per time"
+                                    : "an array of numbers, one per station")
+                          : "a non-empty array of numbers",
                     scalar_ok ? " (or one number)" : "");
     } else if (n > 0 && cJSON_GetArraySize(v) != n) {
-        st = vr_fail(R, 1, "'%s' must have %d elements (one per station), got %d", key, n,
-                     cJSON_GetArraySize(v));
+        st = vr_fail(R, 1, "'%s' must have %d elements (one per %s), got %d", key, n,
+                     R->per ? R->per : "station", cJSON_GetArraySize(v));
     } else {
         out->n = cJSON_GetArraySize(v);
         out->v = calloc((size_t)out->n, sizeof(double));
@@ -527,6 +530,7 @@ static lb_status read_mass(vr *R, const cJSON *root, vehicle *v)
         int n;
         st = vr_breakpoints(R, s, "times", what, &v->mt_times);
         n = v->mt_times.n;
+        R->per = "time";
         if (st == LB_OK) {
             st = vr_vector(R, s, "m", what, 1, n, 0, 0.0, 1, &v->mt_m);
         }
@@ -536,6 +540,7 @@ static lb_status read_mass(vr *R, const cJSON *root, vehicle *v)
         if (st == LB_OK) {
             st = vr_table(R, s, "I", what, n, 3, 0.0, 1, &v->mt_I);
         }
+        R->per = NULL;
     } else if (st == LB_OK) {
         vh_vec I = {0};
         st = vr_number(R, s, "dry_mass", what, 1, VR_POS, &v->dry_mass, NULL);
@@ -733,8 +738,10 @@ static lb_status read_tank(vr *R, const cJSON *it, int i, vehicle *v)
                          "'fill_table' is for a mass table over time (\"variation\": \"time\" "
                          "in 'mass')");
         } else {
+            R->per = "time";
             st = vr_vector(R, it, "fill_table", what, 1, v->mt_times.n, 0, 0.0, 0,
                            &t->fill_table);
+            R->per = NULL;
         }
     }
     if (st == LB_OK && v->mass_model == VH_MASS_TABLE && t->fill_table.n == 0) {

@@ -26,8 +26,8 @@ typedef struct vh_tank {
     char name[VH_NAME];
     double radius, bottom, fill, density, damping;
     int has_damping;
-    int spherical;    /* spatial model: the exact spherical pendulum (0: the linearised one) */
-    double share;     /* propellant mass model: this tank's share of the engines' flow */
+    int spherical; /* spatial model: the exact spherical pendulum (0: the linearised one) */
+    double share;  /* propellant mass model: this tank's share of the engines' flow */
     int has_share;
     vh_vec fill_table; /* mass table model: the fill depth at each of the table's times */
 } vh_tank;
@@ -58,7 +58,11 @@ typedef enum vh_variable { VH_BY_TIME = 0, VH_BY_AIRSPEED, VH_BY_ALTITUDE } vh_v
 
 /* How the rigid-body mass properties vary: constant, a table over time, or the propellant
  * the engines draw from the tanks. */
-typedef enum vh_mass_model { VH_MASS_CONSTANT = 0, VH_MASS_TABLE, VH_MASS_PROPELLANT } vh_mass_model;
+typedef enum vh_mass_model {
+    VH_MASS_CONSTANT = 0,
+    VH_MASS_TABLE,
+    VH_MASS_PROPELLANT
+} vh_mass_model;
 
 typedef struct vehicle {
     char name[VH_NAME];

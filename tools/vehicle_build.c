@@ -96,7 +96,7 @@ cJSON *vb_block(vb *B, cJSON *blocks, const char *name, const char *type)
 
 /* A subsystem in blocks with its ports (NULL-ended lists); its blocks and connections. */
 void vb_subsystem(vb *B, cJSON *blocks, const char *name, const char *const *in, int n_in,
-                      const char *const *out, int n_out, cJSON **sub_blocks, cJSON **sub_conns)
+                  const char *const *out, int n_out, cJSON **sub_blocks, cJSON **sub_conns)
 {
     cJSON *s = vb_ok(B, cJSON_AddObjectToObject(blocks, name));
     cJSON *a;
@@ -240,11 +240,12 @@ void vb_parameters(vb *B, cJSON *p, const vehicle *v)
             vb_put_num(B, p, vb_fmt("%s_zeta", k).s, t->damping);
         }
         vb_put_str(B, p, vb_fmt("%s_e2", k).s, vb_fmt("exp(2*xi1*%s_h_fill/%s_R)", k, k).s);
-        vb_put_str(B, p, vb_fmt("%s_m1", k).s,
-                vb_fmt("%s_rho*pi*%s_R^2*%s_h_fill*2*((%s_e2-1)/(%s_e2+1))/((%s_h_fill/%s_R)*xi1*"
-                    "(xi1^2-1))",
-                    k, k, k, k, k, k, k)
-                    .s);
+        vb_put_str(
+            B, p, vb_fmt("%s_m1", k).s,
+            vb_fmt("%s_rho*pi*%s_R^2*%s_h_fill*2*((%s_e2-1)/(%s_e2+1))/((%s_h_fill/%s_R)*xi1*"
+                   "(xi1^2-1))",
+                   k, k, k, k, k, k, k)
+                .s);
     }
     {
         char sum[512] = "0";
@@ -360,7 +361,7 @@ static void plant(vb *B, cJSON *top, const vehicle *v)
         vb_put_str(B, p, "stations", "stations");
         vb_put_str(B, p, "masses", "masses");
         vb_put_str(B, p, v->compliance.n > 0 ? "compliance" : "EI",
-                v->compliance.n > 0 ? "compliance" : "EI");
+                   v->compliance.n > 0 ? "compliance" : "EI");
         vb_put_num(B, p, "modes", v->modes);
         vb_put_str(B, p, "modal_damping", "zeta_bend");
         for (int i = 0; i < ne; i++) {
@@ -694,7 +695,7 @@ static void autopilot(vb *B, cJSON *top, cJSON *conns, const vehicle *v)
     vb_connect(B, conns, vb_fmt("vehicle.%s", v->sensors[v->rate_sensor].name).s, "autopilot.q_m");
     if (!integrate) {
         vb_connect(B, conns, vb_fmt("vehicle.%s", v->sensors[v->attitude_sensor].name).s,
-                "autopilot.theta_m");
+                   "autopilot.theta_m");
     }
     vb_connect(B, conns, "autopilot.delta_c", "vehicle.delta_c");
 }
@@ -770,7 +771,7 @@ cJSON *vehicle_diagram(const vehicle *v)
         }
         for (int i = 0; i < v->n_engines; i++) {
             vb_log_signal(&B, logs, vb_fmt("vehicle.%s_actuator.delta", v->engines[i].name).s,
-                       vb_fmt("%s_delta", v->engines[i].name).s);
+                          vb_fmt("%s_delta", v->engines[i].name).s);
         }
         for (int i = 0; i < v->n_sensors; i++) {
             vb_log_signal(&B, logs, vb_fmt("vehicle.%s", v->sensors[i].name).s, v->sensors[i].name);
@@ -778,7 +779,7 @@ cJSON *vehicle_diagram(const vehicle *v)
         vb_log_signal(&B, logs, "vehicle.beam.eta", "eta");
         for (int i = 0; i < v->n_tanks; i++) {
             vb_log_signal(&B, logs, vb_fmt("vehicle.%s.state", v->tanks[i].name).s,
-                       vb_fmt("%s_state", v->tanks[i].name).s);
+                          vb_fmt("%s_state", v->tanks[i].name).s);
         }
         if (v->has_control || v->has_program) {
             vb_log_signal(&B, logs, "program.theta_c", "theta_c");

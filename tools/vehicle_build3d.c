@@ -17,13 +17,13 @@
 #include "tools/vehicle_build.h"
 
 /* The spatial plant's trajectory outports and where they come from. */
-static const char *const traj3[] = {"euler", "omega",  "quat", "V_body", "V_e",
-                                    "pos",   "alpha",  "beta", "V",      "altitude",
-                                    "qbar",  "mach",   "mass", "x_cg",   "accel"};
-static const char *const traj3_from[] = {
-    "body.euler", "body.omega",    "body.quat",  "body.V", "body.V_e",
-    "body.pos",   "aero.alpha",    "aero.beta",  "aero.V_air", "altitude.y",
-    "aero.qbar",  "mach.y",        "mass.m",     "mass.x_cg",  NULL /* specific force */};
+static const char *const traj3[] = {"euler", "omega", "quat", "V_body", "V_e",
+                                    "pos",   "alpha", "beta", "V",      "altitude",
+                                    "qbar",  "mach",  "mass", "x_cg",   "accel"};
+static const char *const traj3_from[] = {"body.euler", "body.omega", "body.quat",  "body.V",
+                                         "body.V_e",   "body.pos",   "aero.alpha", "aero.beta",
+                                         "aero.V_air", "altitude.y", "aero.qbar",  "mach.y",
+                                         "mass.m",     "mass.x_cg",  NULL /* specific force */};
 enum { N_TRAJ3 = (int)(sizeof traj3 / sizeof traj3[0]) };
 
 /* "[a b; c d]" from n rows of k numbers. */
@@ -110,10 +110,9 @@ static void parameters3(vb *B, cJSON *p, const vehicle *v)
     } else {
         vb_put_num(B, p, "m_dry", v->dry_mass);
         vb_put_num(B, p, "x_dry", v->x_dry);
-        vb_put_str(B, p, "I_dry",
-                   vb_fmt("[%.17g 0 0; 0 %.17g 0; 0 0 %.17g]", v->I_dry[0], v->I_dry[1],
-                          v->I_dry[2])
-                       .s);
+        vb_put_str(
+            B, p, "I_dry",
+            vb_fmt("[%.17g 0 0; 0 %.17g 0; 0 0 %.17g]", v->I_dry[0], v->I_dry[1], v->I_dry[2]).s);
         vb_put_str(B, p, "x_ref", "x_dry");
         vb_put_num(B, p, "g_std", 9.80665);
         for (int i = 0; i < ne; i++) {
@@ -159,8 +158,9 @@ static void parameters3(vb *B, cJSON *p, const vehicle *v)
         const char *e = v->engines[i].name;
         char rho[256];
         snprintf(rho, sizeof rho, "max(sqrt(%s_y_gimbal^2 + %s_z_gimbal^2), 1e-300)", e, e);
-        len += (size_t)snprintf(buf + len, sizeof buf - len, "%s%s_y_gimbal/%s 1 0; %s_z_gimbal/%s 0 1",
-                                i ? "; " : "", e, rho, e, rho);
+        len += (size_t)snprintf(buf + len, sizeof buf - len,
+                                "%s%s_y_gimbal/%s 1 0; %s_z_gimbal/%s 0 1", i ? "; " : "", e, rho,
+                                e, rho);
     }
     if (len < sizeof buf) {
         snprintf(buf + len, sizeof buf - len, "]");
@@ -441,13 +441,15 @@ static void aerodynamics(plant3 *P, const char **Fz, const char **Fy, const char
     mux(P, "aero_yz", 2);
     con(P, "aero_Fy.y", "aero_yz.u1");
     con(P, "aero_Fz.y", "aero_yz.u2");
-    gain_matrix(P, "aero_F", vb_fmt("[zeros(1, %d); ones(1, %d) zeros(1, %d); zeros(1, %d) ones(1, %d)]",
-                             2 * n, n, n, n, n)
-                          .s);
-    gain_matrix(P, "aero_M", vb_fmt("[zeros(1, %d); zeros(1, %d) stations - x_ref*ones(1, %d); "
-                             "x_ref*ones(1, %d) - stations zeros(1, %d)]",
-                             2 * n, n, n, n, n)
-                          .s);
+    gain_matrix(P, "aero_F",
+                vb_fmt("[zeros(1, %d); ones(1, %d) zeros(1, %d); zeros(1, %d) ones(1, %d)]", 2 * n,
+                       n, n, n, n)
+                    .s);
+    gain_matrix(P, "aero_M",
+                vb_fmt("[zeros(1, %d); zeros(1, %d) stations - x_ref*ones(1, %d); "
+                       "x_ref*ones(1, %d) - stations zeros(1, %d)]",
+                       2 * n, n, n, n, n)
+                    .s);
     con(P, "aero_yz.y", "aero_F.u");
     con(P, "aero_yz.y", "aero_M.u");
     *Fz = "aero_Fz.y";
@@ -467,10 +469,9 @@ static void case_quaternion(plant3 *P, int i)
     const char *n = v->sensors[i].name;
     int c = v->rigid ? 1 : i + 1;
     char a[64], e0[80], e2[200], e3[200];
-    static const char *const comp[] = {"%s*u1(1) - %s*u1(3) - %s*u1(4)",
-                                       "%s*u1(2) + %s*u1(3) - %s*u1(4)",
-                                       "%s*u1(1) - %s*u1(2) + %s*u1(3)",
-                                       "%s*u1(1) + %s*u1(2) + %s*u1(4)"};
+    static const char *const comp[] = {
+        "%s*u1(1) - %s*u1(3) - %s*u1(4)", "%s*u1(2) + %s*u1(3) - %s*u1(4)",
+        "%s*u1(1) - %s*u1(2) + %s*u1(3)", "%s*u1(1) + %s*u1(2) + %s*u1(4)"};
     snprintf(a, sizeof a, "sqrt(u2(%d)^2 + u3(%d)^2)", c, c);
     snprintf(e0, sizeof e0, "cos(%s/2)", a);
     snprintf(e2, sizeof e2, "(sin(%s/2)/max(%s, 1e-300)*u2(%d))", a, a, c);
@@ -611,7 +612,8 @@ static void plant3d(vb *B, cJSON *top, const vehicle *v)
          * specific force a - g */
         fcn(&P, "gravity_x", "g0*2*(u(2)*u(4) - u(1)*u(3))/(u(1)^2 + u(2)^2 + u(3)^2 + u(4)^2)", 1);
         fcn(&P, "gravity_y", "g0*2*(u(3)*u(4) + u(1)*u(2))/(u(1)^2 + u(2)^2 + u(3)^2 + u(4)^2)", 1);
-        fcn(&P, "gravity_z", "g0*(u(1)^2 - u(2)^2 - u(3)^2 + u(4)^2)/(u(1)^2 + u(2)^2 + u(3)^2 + u(4)^2)", 1);
+        fcn(&P, "gravity_z",
+            "g0*(u(1)^2 - u(2)^2 - u(3)^2 + u(4)^2)/(u(1)^2 + u(2)^2 + u(3)^2 + u(4)^2)", 1);
         mux(&P, "gravity_b", 3);
         for (int k = 0; k < 3; k++) {
             const char *c = k == 0 ? "gravity_x" : k == 1 ? "gravity_y" : "gravity_z";
@@ -630,7 +632,7 @@ static void plant3d(vb *B, cJSON *top, const vehicle *v)
     } else {
         /* V and qbar held: -T M0/(M0 + m_slosh) along x (all of T when the liquid is rigid) */
         gain_matrix(&P, "axial_balance",
-             v->rigid || nt == 0 ? "[-1; 0; 0]" : "[-M0/(M0 + m_slosh); 0; 0]");
+                    v->rigid || nt == 0 ? "[-1; 0; 0]" : "[-M0/(M0 + m_slosh); 0; 0]");
         if (ne > 1) {
             memset(buf, '+', sizeof buf);
             buf[ne] = 0;
@@ -705,8 +707,7 @@ static void plant3d(vb *B, cJSON *top, const vehicle *v)
             }
             con(&P, plane ? aFy : aFz, vb_fmt("%s.u1", lmux).s);
             for (int i = 0; i < ne; i++) {
-                con(&P, vb_fmt("%s.%s", v->engines[i].name, ld).s,
-                    vb_fmt("%s.u%d", lmux, i + 2).s);
+                con(&P, vb_fmt("%s.%s", v->engines[i].name, ld).s, vb_fmt("%s.u%d", lmux, i + 2).s);
             }
             for (int i = 0; i < nt; i++) {
                 con(&P, vb_fmt("%s.%s", v->tanks[i].name, ld).s,
@@ -906,11 +907,10 @@ static void autopilot3(vb *B, cJSON *top, cJSON *conns, const vehicle *v)
     static const char *const qc[] = {"cos(u1/2)*cos(u2/2)", "-sin(u1/2)*sin(u2/2)",
                                      "sin(u1/2)*cos(u2/2)", "cos(u1/2)*sin(u2/2)"};
     /* q_c* (x) q_m, u1 = q_c, u2 = q_m */
-    static const char *const qe[] = {
-        "u1(1)*u2(1) + u1(2)*u2(2) + u1(3)*u2(3) + u1(4)*u2(4)",
-        "u1(1)*u2(2) - u1(2)*u2(1) - u1(3)*u2(4) + u1(4)*u2(3)",
-        "u1(1)*u2(3) + u1(2)*u2(4) - u1(3)*u2(1) - u1(4)*u2(2)",
-        "u1(1)*u2(4) - u1(2)*u2(3) + u1(3)*u2(2) - u1(4)*u2(1)"};
+    static const char *const qe[] = {"u1(1)*u2(1) + u1(2)*u2(2) + u1(3)*u2(3) + u1(4)*u2(4)",
+                                     "u1(1)*u2(2) - u1(2)*u2(1) - u1(3)*u2(4) + u1(4)*u2(3)",
+                                     "u1(1)*u2(3) + u1(2)*u2(4) - u1(3)*u2(1) - u1(4)*u2(2)",
+                                     "u1(1)*u2(4) - u1(2)*u2(3) + u1(3)*u2(2) - u1(4)*u2(1)"};
     static const char *const axis[] = {"err_roll", "err_pitch", "err_yaw"};
     vb_subsystem(B, top, "autopilot", in, 4, out, 1, &bl, &cn);
     if (bl == NULL || cn == NULL) {
@@ -1018,8 +1018,8 @@ cJSON *vehicle_diagram_spatial(const vehicle *v)
         }
     }
     {
-        static const char *const traj[] = {"euler", "omega", "alpha", "beta", "V",
-                                           "altitude", "qbar", "mach", "mass", "x_cg"};
+        static const char *const traj[] = {"euler",    "omega", "alpha", "beta", "V",
+                                           "altitude", "qbar",  "mach",  "mass", "x_cg"};
         for (size_t i = 0; i < sizeof traj / sizeof traj[0]; i++) {
             vb_log_signal(&B, logs, vb_fmt("vehicle.%s", traj[i]).s, traj[i]);
         }
@@ -1031,8 +1031,7 @@ cJSON *vehicle_diagram_spatial(const vehicle *v)
                           vb_fmt("%s_delta_z", e).s);
         }
         for (int i = 0; i < v->n_sensors; i++) {
-            vb_log_signal(&B, logs, vb_fmt("vehicle.%s", v->sensors[i].name).s,
-                          v->sensors[i].name);
+            vb_log_signal(&B, logs, vb_fmt("vehicle.%s", v->sensors[i].name).s, v->sensors[i].name);
         }
         if (!v->rigid) {
             vb_log_signal(&B, logs, "vehicle.beam_pitch.eta", "eta_pitch");

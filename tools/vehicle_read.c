@@ -180,12 +180,11 @@ static lb_status vr_vector(vr *R, const cJSON *obj, const char *key, const char 
             out->v[i] = v->valuedouble;
         }
     } else if (!cJSON_IsArray(v) || cJSON_GetArraySize(v) == 0) {
-        st =
-            vr_fail(R, 1, "'%s' must be %s%s", key,
-                    n > 0 ? (R->per ? "an array of numbers, one per time"
-                                    : "an array of numbers, one per station")
-                          : "a non-empty array of numbers",
-                    scalar_ok ? " (or one number)" : "");
+        st = vr_fail(R, 1, "'%s' must be %s%s", key,
+                     n > 0 ? (R->per ? "an array of numbers, one per time"
+                                     : "an array of numbers, one per station")
+                           : "a non-empty array of numbers",
+                     scalar_ok ? " (or one number)" : "");
     } else if (n > 0 && cJSON_GetArraySize(v) != n) {
         st = vr_fail(R, 1, "'%s' must have %d elements (one per %s), got %d", key, n,
                      R->per ? R->per : "station", cJSON_GetArraySize(v));
@@ -400,11 +399,11 @@ static lb_status vr_table(vr *R, const cJSON *obj, const char *key, const char *
                 (lo_open && x->valuedouble == lo)) {
                 vr_push_index(R, j);
                 if (!cJSON_IsNumber(x) || !isfinite(x->valuedouble)) {
-                    return vr_fail(R, 1, "element (%d, %d) of '%s' must be a number", i + 1,
-                                   j + 1, key);
+                    return vr_fail(R, 1, "element (%d, %d) of '%s' must be a number", i + 1, j + 1,
+                                   key);
                 }
-                return vr_fail(R, 1, "element (%d, %d) of '%s' must be %s %g, got %g", i + 1,
-                               j + 1, key, lo_open ? ">" : ">=", lo, x->valuedouble);
+                return vr_fail(R, 1, "element (%d, %d) of '%s' must be %s %g, got %g", i + 1, j + 1,
+                               key, lo_open ? ">" : ">=", lo, x->valuedouble);
             }
             out->v[i * k + j++] = x->valuedouble;
         }
@@ -584,8 +583,7 @@ static lb_status read_aero(vr *R, const cJSON *root, vehicle *v)
             st = vr_table(R, s, "cn", what, v->mach.n, v->stations.n, -INFINITY, 0, &v->cn_table);
         }
         if (st == LB_OK && yaw != NULL) {
-            st = vr_table(R, s, "cn_yaw", what, v->mach.n, v->stations.n, -INFINITY, 0,
-                          &v->cn_yaw);
+            st = vr_table(R, s, "cn_yaw", what, v->mach.n, v->stations.n, -INFINITY, 0, &v->cn_yaw);
         }
         /* the pitch plane's cn (its parameter, for the parts that read it) is the first row */
         if (st == LB_OK) {
@@ -645,20 +643,16 @@ static lb_status unique_name(vr *R, const cJSON *item, const vehicle *v, const c
     int count = 0;
     /* the plant's own blocks and ports (vehicle_build.c) */
     static const char *const reserved[] = {
-        "body",         "beam",     "loads",   "aero",      "atm",       "qbar",
-        "altitude",     "no_gust",  "Fx",      "Fz",        "My",        "axial_balance",
-        "thrust_total", "thrust_x", "a_axial", "gravity_x", "gravity_z", "specific_z",
-        "az_theta",     "delta_c",  "theta",   "q",         "alpha",     "V",
-        "x_e",          "z_e",      "a_x",     "a_z",
+        "body", "beam", "loads", "aero", "atm", "qbar", "altitude", "no_gust", "Fx", "Fz", "My",
+        "axial_balance", "thrust_total", "thrust_x", "a_axial", "gravity_x", "gravity_z",
+        "specific_z", "az_theta", "delta_c", "theta", "q", "alpha", "V", "x_e", "z_e", "a_x", "a_z",
         /* the spatial model's (vehicle_build3d.c) */
-        "mass",         "mixer",    "mixer_split", "F_sum", "M_sum",     "beam_pitch",
-        "beam_yaw",     "loads_pitch", "loads_yaw", "wind", "wind_b",    "wind_bx",
-        "wind_by",      "wind_bz",  "no_bend", "mach",      "gravity_b", "gravity_y",
-        "weight",       "specific", "F_ref",   "lever",     "cg_offset", "moment_shift",
-        "m_rigid",      "fill",     "flow",    "aero_Fz",   "aero_Fy",   "aero_yz",
-        "aero_F",       "aero_M",   "thrust_F", "euler",    "omega",     "quat",
-        "V_body",       "V_e",      "pos",     "beta",      "x_cg",      "accel",
-        NULL};
+        "mass", "mixer", "mixer_split", "F_sum", "M_sum", "beam_pitch", "beam_yaw", "loads_pitch",
+        "loads_yaw", "wind", "wind_b", "wind_bx", "wind_by", "wind_bz", "no_bend", "mach",
+        "gravity_b", "gravity_y", "weight", "specific", "F_ref", "lever", "cg_offset",
+        "moment_shift", "m_rigid", "fill", "flow", "aero_Fz", "aero_Fy", "aero_yz", "aero_F",
+        "aero_M", "thrust_F", "euler", "omega", "quat", "V_body", "V_e", "pos", "beta", "x_cg",
+        "accel", NULL};
     for (int i = 0; i < v->n_tanks; i++) {
         count += strcmp(v->tanks[i].name, name) == 0;
     }
@@ -689,9 +683,9 @@ static lb_status unique_name(vr *R, const cJSON *item, const vehicle *v, const c
 
 static lb_status read_tank(vr *R, const cJSON *it, int i, vehicle *v)
 {
-    static const char *const keys[] = {"name",    "shape",   "radius",   "bottom_station",
-                                       "fill",    "density", "damping",  "pendulum",
-                                       "share",   "fill_table", NULL};
+    static const char *const keys[] = {"name",  "shape",      "radius",  "bottom_station",
+                                       "fill",  "density",    "damping", "pendulum",
+                                       "share", "fill_table", NULL};
     static const char *const shapes[] = {"cylinder", NULL};
     static const char *const pendula[] = {"linear", "spherical", NULL};
     const char *what = "a tank";
@@ -739,8 +733,7 @@ static lb_status read_tank(vr *R, const cJSON *it, int i, vehicle *v)
                          "in 'mass')");
         } else {
             R->per = "time";
-            st = vr_vector(R, it, "fill_table", what, 1, v->mt_times.n, 0, 0.0, 0,
-                           &t->fill_table);
+            st = vr_vector(R, it, "fill_table", what, 1, v->mt_times.n, 0, 0.0, 0, &t->fill_table);
             R->per = NULL;
         }
     }
@@ -766,9 +759,9 @@ static lb_status read_tank(vr *R, const cJSON *it, int i, vehicle *v)
 
 static lb_status read_engine(vr *R, const cJSON *it, int i, vehicle *v)
 {
-    static const char *const keys[] = {"name",     "thrust",   "gimbal_station", "mass",
-                                       "l_h",      "inertia",  "actuator",       "y_gimbal",
-                                       "z_gimbal", "isp",      NULL};
+    static const char *const keys[] = {"name",    "thrust",   "gimbal_station", "mass",     "l_h",
+                                       "inertia", "actuator", "y_gimbal",       "z_gimbal", "isp",
+                                       NULL};
     static const char *const akeys[] = {"wn", "zeta", "limit", "rate_limit", NULL};
     const char *what = "an engine", *awhat = "'actuator'";
     vh_engine *e = &v->engines[i];
@@ -996,9 +989,9 @@ static lb_status read_sensor_ref(vr *R, const cJSON *obj, const char *key, const
 
 static lb_status read_control(vr *R, const cJSON *root, vehicle *v)
 {
-    static const char *const keys[] = {"KP",      "KD",      "rate_filter", "rate_sensor",
-                                       "attitude_sensor", "KP_yaw", "KD_yaw", "KP_roll",
-                                       "KD_roll", NULL};
+    static const char *const keys[] = {
+        "KP",     "KD",     "rate_filter", "rate_sensor", "attitude_sensor",
+        "KP_yaw", "KD_yaw", "KP_roll",     "KD_roll",     NULL};
     const char *what = "'control'";
     const cJSON *s;
     size_t saved;
@@ -1119,14 +1112,13 @@ static lb_status check_model(vr *R, const cJSON *root, const vehicle *v)
         const char *section;
         int list;
         const char *key;
-    } spatial_only[] = {{"mass", 0, "Ixx"},          {"mass", 0, "Izz"},
-                        {"mass", 0, "terms"},        {"mass", 0, "variation"},
-                        {"engines", 1, "y_gimbal"},  {"engines", 1, "z_gimbal"},
-                        {"engines", 1, "isp"},       {"tanks", 1, "pendulum"},
-                        {"tanks", 1, "share"},       {"tanks", 1, "fill_table"},
-                        {"control", 0, "KP_yaw"},    {"control", 0, "KD_yaw"},
-                        {"control", 0, "KP_roll"},   {"control", 0, "KD_roll"},
-                        {"aerodynamics", 0, "mach"}, {"aerodynamics", 0, "cn_yaw"}};
+    } spatial_only[] = {
+        {"mass", 0, "Ixx"},           {"mass", 0, "Izz"},         {"mass", 0, "terms"},
+        {"mass", 0, "variation"},     {"engines", 1, "y_gimbal"}, {"engines", 1, "z_gimbal"},
+        {"engines", 1, "isp"},        {"tanks", 1, "pendulum"},   {"tanks", 1, "share"},
+        {"tanks", 1, "fill_table"},   {"control", 0, "KP_yaw"},   {"control", 0, "KD_yaw"},
+        {"control", 0, "KP_roll"},    {"control", 0, "KD_roll"},  {"aerodynamics", 0, "mach"},
+        {"aerodynamics", 0, "cn_yaw"}};
     if (!v->spatial) {
         for (size_t k = 0; k < sizeof spatial_only / sizeof spatial_only[0]; k++) {
             const cJSON *sec = cJSON_GetObjectItemCaseSensitive(root, spatial_only[k].section);
@@ -1361,10 +1353,9 @@ lb_status vehicle_read(const char *path, vehicle *v, lb_diag *diag)
 
 void vehicle_free(vehicle *v)
 {
-    vh_vec *vecs[] = {&v->stations,   &v->masses,  &v->EI,      &v->compliance,
-                      &v->cn,         &v->prog_x,  &v->prog_pitch, &v->prog_yaw,
-                      &v->mt_times,   &v->mt_m,    &v->mt_x_cg,    &v->mt_I,
-                      &v->mach,       &v->cn_table, &v->cn_yaw};
+    vh_vec *vecs[] = {&v->stations, &v->masses,     &v->EI,       &v->compliance, &v->cn,
+                      &v->prog_x,   &v->prog_pitch, &v->prog_yaw, &v->mt_times,   &v->mt_m,
+                      &v->mt_x_cg,  &v->mt_I,       &v->mach,     &v->cn_table,   &v->cn_yaw};
     for (size_t i = 0; i < sizeof vecs / sizeof vecs[0]; i++) {
         free(vecs[i]->v);
         vecs[i]->v = NULL;

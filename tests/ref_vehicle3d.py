@@ -19,7 +19,10 @@ against references made another way.
    (and the tanks' fill tables driving the slosh): V - V0 = sum T/|mdot_k| ln(m_k/m_k+1).
 4. Coefficients against Mach: a Mach table whose rows are all 1.3 cn flies like the constant
    coefficients 1.3 cn (the ScheduledGains on the unit-coefficient loads and the resultant Gains
-   against DistributedAero3D's own sums), 1e-9.
+   against DistributedAero3D's own sums), 1e-9; the loads of the ascent example against numpy's
+   interpolation of its table at the logged Mach number (1e-12). The moving CG: the ascent with
+   its engines' and tanks' moments taken about another reference station and moved to the CG
+   flies the same (1e-9).
 5. The spatial ascent example examples/vehicles/ascent_3d.json, rigid (--rigid) and flexible,
    0-150 s: it follows its flight program through max-q.
 
@@ -226,6 +229,52 @@ with tempfile.TemporaryDirectory() as tmp:
                 [(k, k, 1) for k in ("euler2", "omega2", "alpha", "V", "qbar", "mach",
                                      "engine_l_delta_y", "eta_pitch1", "lox_state2")],
                 1e-9)
+
+    # the lookup itself: ascent_3d's loads against numpy's interpolation of its table at the
+    # logged Mach number, -qbar S_ref cn_i(M) alpha*_i, their sum and moment about x_ref
+    aero = a3d["aerodynamics"]
+    n = len(a3d["stations"])
+    logs = [("vehicle.aero.alpha_local", "al"), ("vehicle.aero.beta_local", "bl"),
+            ("vehicle.aero_F.y", "F"), ("vehicle.aero_M.y", "M")]
+    R = fly(tmp, a3d, "mach_lookup", extra_logs=logs)
+    if R is not None:
+        mach_bp = np.array(aero["mach"])
+        cn = np.array(aero["cn"])
+        s_i = np.array(a3d["stations"], dtype=float)
+        x_ref = a3d["mass"]["x_dry"]
+        al = np.stack([R[f"al{i + 1}"] for i in range(n)], axis=1)
+        bl = np.stack([R[f"bl{i + 1}"] for i in range(n)], axis=1)
+        c = np.stack([np.interp(R["mach"], mach_bp, cn[:, i]) for i in range(n)], axis=1)
+        Fz = -R["qbar"][:, None] * aero["S_ref"] * c * al
+        Fy = -R["qbar"][:, None] * aero["S_ref"] * c * bl
+        ref = {"F2": Fy.sum(1), "F3": Fz.sum(1), "M2": -((x_ref - s_i) * Fz).sum(1),
+               "M3": ((x_ref - s_i) * Fy).sum(1)}
+        worst = 0.0
+        for k in ("F3", "M2"):
+            peak = float(np.max(np.abs(ref[k])))
+            worst = max(worst, float(np.max(np.abs(R[k] - ref[k]))) / peak)
+        for k in ("F2", "M3"):
+            worst = max(worst, float(np.max(np.abs(R[k] - ref[k]))) / float(np.max(np.abs(ref["F3"]))))
+        print(f"Mach table: the loads of ascent_3d (Mach {R['mach'].min():.2f} to "
+              f"{R['mach'].max():.2f}) against numpy's interpolation of the file's table: "
+              f"{worst:.3g} of the peak")
+        if not worst < 1e-12:
+            fail("the Mach-table loads differ from the table interpolated")
+        if not (R["mach"].max() > aero["mach"][-2] and R["mach"].min() < aero["mach"][1]):
+            fail("the ascent does not cross the Mach table")
+
+    # the moving CG: the engines and tanks take their moments about the fixed station x_ref
+    # and the diagram moves them to the current CG; the flight must not depend on the station
+    # chosen (x_dry = 15 by default, here 5 m ahead of it), or the move is wrong
+    d = assemble(tmp, a3d, "x_ref")
+    if d is not None:
+        R1 = run(tmp, d, "x_ref_15")
+        R2 = run(tmp, d, "x_ref_10", "--set", "x_ref=10")
+        if R1 is not None and R2 is not None:
+            compare("ascent_3d with its moments moved from x_ref = 10 instead of 15", R1, R2,
+                    [(k, k, 1) for k in ("euler2", "omega2", "alpha", "V", "qbar",
+                                         "engine_l_delta_y", "engine_r_delta_y", "eta_pitch1",
+                                         "lox_state2", "fuel_state2", "x_cg")], 1e-9)
 
     # ---- 5. the spatial ascent, rigid and flexible --------------------------------------------
     for opts in (("--rigid",), ()):

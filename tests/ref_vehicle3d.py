@@ -236,7 +236,10 @@ with tempfile.TemporaryDirectory() as tmp:
     n = len(a3d["stations"])
     logs = [("vehicle.aero.alpha_local", "al"), ("vehicle.aero.beta_local", "bl"),
             ("vehicle.aero_F.y", "F"), ("vehicle.aero_M.y", "M")]
-    R = fly(tmp, a3d, "mach_lookup", extra_logs=logs)
+    t0 = time.monotonic()
+    FLEX = fly(tmp, a3d, "ascent_3d", extra_logs=logs)
+    flex_wall = time.monotonic() - t0
+    R = FLEX
     if R is not None:
         mach_bp = np.array(aero["mach"])
         cn = np.array(aero["cn"])
@@ -268,7 +271,7 @@ with tempfile.TemporaryDirectory() as tmp:
     # chosen (x_dry = 15 by default, here 5 m ahead of it), or the move is wrong
     d = assemble(tmp, a3d, "x_ref")
     if d is not None:
-        R1 = run(tmp, d, "x_ref_15")
+        R1 = FLEX
         R2 = run(tmp, d, "x_ref_10", "--set", "x_ref=10")
         if R1 is not None and R2 is not None:
             compare("ascent_3d with its moments moved from x_ref = 10 instead of 15", R1, R2,
@@ -278,9 +281,12 @@ with tempfile.TemporaryDirectory() as tmp:
 
     # ---- 5. the spatial ascent, rigid and flexible --------------------------------------------
     for opts in (("--rigid",), ()):
-        t0 = time.monotonic()
-        R = fly(tmp, a3d, "ascent_3d" + "".join(opts).replace("-", "_"), *opts)
-        wall = time.monotonic() - t0
+        if opts:
+            t0 = time.monotonic()
+            R = fly(tmp, a3d, "ascent_3d_rigid", *opts)
+            wall = time.monotonic() - t0
+        else:
+            R, wall = FLEX, flex_wall
         if R is None:
             continue
         t = R["time"]

@@ -24,6 +24,7 @@ typedef struct vr {
     lb_jtable t;
     lb_jptr p;
     lb_diag *d;
+    const char *per; /* what a vector's elements are one per: NULL for the stations */
 } vr;
 
 /* ---- errors ------------------------------------------------------------------------------ */
@@ -179,13 +180,14 @@ static lb_status vr_vector(vr *R, const cJSON *obj, const char *key, const char 
             out->v[i] = v->valuedouble;
         }
     } else if (!cJSON_IsArray(v) || cJSON_GetArraySize(v) == 0) {
-        st =
-            vr_fail(R, 1, "'%s' must be %s%s", key,
-                    n > 0 ? "an array of numbers, one per station" : "a non-empty array of numbers",
-                    scalar_ok ? " (or one number)" : "");
+        st = vr_fail(R, 1, "'%s' must be %s%s", key,
+                     n > 0 ? (R->per ? "an array of numbers, one per time"
+                                     : "an array of numbers, one per station")
+                           : "a non-empty array of numbers",
+                     scalar_ok ? " (or one number)" : "");
     } else if (n > 0 && cJSON_GetArraySize(v) != n) {
-        st = vr_fail(R, 1, "'%s' must have %d elements (one per station), got %d", key, n,
-                     cJSON_GetArraySize(v));
+        st = vr_fail(R, 1, "'%s' must have %d elements (one per %s), got %d", key, n,
+                     R->per ? R->per : "station", cJSON_GetArraySize(v));
     } else {
         out->n = cJSON_GetArraySize(v);
         out->v = calloc((size_t)out->n, sizeof(double));
@@ -353,6 +355,86 @@ static lb_status vr_matrix(vr *R, const cJSON *obj, const char *key, int n, vh_v
     return LB_OK;
 }
 
+/* A table at obj.key: n rows (n 0: any number >= 2) of k numbers each, every element at least lo
+ * (strictly with lo_open); row-major into out. */
+static lb_status vr_table(vr *R, const cJSON *obj, const char *key, const char *what, int n, int k,
+                          double lo, int lo_open, vh_vec *out)
+{
+    const cJSON *m, *row, *x;
+    size_t saved = R->p.len;
+    lb_status st = vr_member(R, obj, key, what, 1, &m);
+    int i = 0;
+    if (st != LB_OK) {
+        return st;
+    }
+    if ((st = vr_push(R, key)) != LB_OK) {
+        return st;
+    }
+    if (!cJSON_IsArray(m) || (n > 0 && cJSON_GetArraySize(m) != n) ||
+        (n == 0 && cJSON_GetArraySize(m) < 2)) {
+        if (n > 0) {
+            return vr_fail(R, 1, "'%s' must be an array of %d rows of %d numbers", key, n, k);
+        }
+        return vr_fail(R, 1, "'%s' must be an array of at least 2 rows of %d numbers", key, k);
+    }
+    n = cJSON_GetArraySize(m);
+    out->v = calloc((size_t)n * (size_t)k, sizeof(double));
+    if (out->v == NULL) {
+        return vr_nomem(R);
+    }
+    out->n = n * k;
+    cJSON_ArrayForEach(row, m)
+    {
+        size_t at = R->p.len;
+        int j = 0;
+        if ((st = vr_push_index(R, i)) != LB_OK) {
+            return st;
+        }
+        if (!cJSON_IsArray(row) || cJSON_GetArraySize(row) != k) {
+            return vr_fail(R, 1, "row %d of '%s' must be an array of %d numbers", i + 1, key, k);
+        }
+        cJSON_ArrayForEach(x, row)
+        {
+            if (!cJSON_IsNumber(x) || !isfinite(x->valuedouble) || x->valuedouble < lo ||
+                (lo_open && x->valuedouble == lo)) {
+                vr_push_index(R, j);
+                if (!cJSON_IsNumber(x) || !isfinite(x->valuedouble)) {
+                    return vr_fail(R, 1, "element (%d, %d) of '%s' must be a number", i + 1, j + 1,
+                                   key);
+                }
+                return vr_fail(R, 1, "element (%d, %d) of '%s' must be %s %g, got %g", i + 1, j + 1,
+                               key, lo_open ? ">" : ">=", lo, x->valuedouble);
+            }
+            out->v[i * k + j++] = x->valuedouble;
+        }
+        lb__jptr_pop(&R->p, at);
+        i++;
+    }
+    lb__jptr_pop(&R->p, saved);
+    return LB_OK;
+}
+
+/* Breakpoints at obj.key: at least 2, strictly increasing. */
+static lb_status vr_breakpoints(vr *R, const cJSON *obj, const char *key, const char *what,
+                                vh_vec *out)
+{
+    lb_status st = vr_vector(R, obj, key, what, 1, 0, 0, -INFINITY, 0, out);
+    size_t saved = R->p.len;
+    if (st == LB_OK && out->n < 2) {
+        vr_push(R, key);
+        st = vr_fail(R, 1, "'%s' needs at least 2 values, got %d", key, out->n);
+    }
+    for (int k = 1; st == LB_OK && k < out->n; k++) {
+        if (!(out->v[k] > out->v[k - 1])) {
+            vr_push(R, key);
+            st = vr_fail(R, 1, "'%s' must be strictly increasing (element %d = %g follows %g)", key,
+                         k + 1, out->v[k], out->v[k - 1]);
+        }
+    }
+    lb__jptr_pop(&R->p, saved);
+    return st;
+}
+
 static lb_status read_structure(vr *R, const cJSON *root, vehicle *v)
 {
     static const char *const keys[] = {"masses", "EI", "compliance", "modes", "damping", NULL};
@@ -398,23 +480,83 @@ static lb_status read_structure(vr *R, const cJSON *root, vehicle *v)
 
 static lb_status read_mass(vr *R, const cJSON *root, vehicle *v)
 {
-    static const char *const keys[] = {"mass", "x_cg", "Iyy", NULL};
+    static const char *const keys[][8] = {
+        {"variation", "mass", "x_cg", "Iyy", "Ixx", "Izz", "terms", NULL},
+        {"variation", "times", "m", "x_cg", "I", "terms", NULL},
+        {"variation", "dry_mass", "x_dry", "I_dry", "terms", NULL}};
+    static const char *const variations[] = {"constant", "time", "propellant", NULL};
+    static const char *const terms[] = {"none", "jet_damping", "full", NULL};
     const char *what = "'mass'";
     const cJSON *s;
     size_t saved;
+    int var = 0;
     lb_status st = vr_enter(R, root, "mass", "the vehicle", 0, &s, &saved);
     if (st != LB_OK || s == NULL) {
         return st;
     }
-    st = vr_keys(R, s, what, keys);
+    if (!cJSON_IsObject(s)) {
+        st = vr_fail(R, 1, "%s must be an object", what);
+    }
     if (st == LB_OK) {
+        st = vr_choice(R, s, "variation", what, 0, variations, &var);
+    }
+    v->mass_model = (vh_mass_model)var;
+    if (st == LB_OK) {
+        st = vr_keys(R, s,
+                     var == 0   ? "'mass' (constant)"
+                     : var == 1 ? "'mass' (a table over time)"
+                                : "'mass' (from the propellant)",
+                     keys[var]);
+    }
+    if (st == LB_OK) {
+        st = vr_choice(R, s, "terms", what, 0, terms, &v->terms);
+    }
+    if (st == LB_OK && var == VH_MASS_CONSTANT) {
         st = vr_number(R, s, "mass", what, 0, VR_POS, &v->mass, &v->has_mass);
-    }
-    if (st == LB_OK) {
-        st = vr_number(R, s, "x_cg", what, 0, VR_ANY, &v->x_cg, &v->has_x_cg);
-    }
-    if (st == LB_OK) {
-        st = vr_number(R, s, "Iyy", what, 0, VR_POS, &v->Iyy, &v->has_Iyy);
+        if (st == LB_OK) {
+            st = vr_number(R, s, "x_cg", what, 0, VR_ANY, &v->x_cg, &v->has_x_cg);
+        }
+        if (st == LB_OK) {
+            st = vr_number(R, s, "Iyy", what, 0, VR_POS, &v->Iyy, &v->has_Iyy);
+        }
+        if (st == LB_OK) {
+            st = vr_number(R, s, "Ixx", what, 0, VR_POS, &v->Ixx, &v->has_Ixx);
+        }
+        if (st == LB_OK) {
+            st = vr_number(R, s, "Izz", what, 0, VR_POS, &v->Izz, &v->has_Izz);
+        }
+    } else if (st == LB_OK && var == VH_MASS_TABLE) {
+        int n;
+        st = vr_breakpoints(R, s, "times", what, &v->mt_times);
+        n = v->mt_times.n;
+        R->per = "time";
+        if (st == LB_OK) {
+            st = vr_vector(R, s, "m", what, 1, n, 0, 0.0, 1, &v->mt_m);
+        }
+        if (st == LB_OK) {
+            st = vr_vector(R, s, "x_cg", what, 1, n, 0, -INFINITY, 0, &v->mt_x_cg);
+        }
+        if (st == LB_OK) {
+            st = vr_table(R, s, "I", what, n, 3, 0.0, 1, &v->mt_I);
+        }
+        R->per = NULL;
+    } else if (st == LB_OK) {
+        vh_vec I = {0};
+        st = vr_number(R, s, "dry_mass", what, 1, VR_POS, &v->dry_mass, NULL);
+        if (st == LB_OK) {
+            st = vr_number(R, s, "x_dry", what, 1, VR_ANY, &v->x_dry, NULL);
+        }
+        if (st == LB_OK) {
+            st = vr_vector(R, s, "I_dry", what, 1, 0, 0, 0.0, 1, &I);
+        }
+        if (st == LB_OK && I.n != 3) {
+            vr_push(R, "I_dry");
+            st = vr_fail(R, 1, "'I_dry' must be [Ixx, Iyy, Izz], got %d numbers", I.n);
+        }
+        for (int k = 0; st == LB_OK && k < 3; k++) {
+            v->I_dry[k] = I.v[k];
+        }
+        free(I.v);
     }
     lb__jptr_pop(&R->p, saved);
     return st;
@@ -422,7 +564,7 @@ static lb_status read_mass(vr *R, const cJSON *root, vehicle *v)
 
 static lb_status read_aero(vr *R, const cJSON *root, vehicle *v)
 {
-    static const char *const keys[] = {"S_ref", "cn", NULL};
+    static const char *const keys[] = {"S_ref", "cn", "cn_yaw", "mach", NULL};
     const char *what = "'aerodynamics'";
     const cJSON *s;
     size_t saved;
@@ -433,8 +575,32 @@ static lb_status read_aero(vr *R, const cJSON *root, vehicle *v)
     if (st == LB_OK) {
         st = vr_number(R, s, "S_ref", what, 1, VR_POS, &v->S_ref, NULL);
     }
-    if (st == LB_OK) {
-        st = vr_vector(R, s, "cn", what, 1, v->stations.n, 0, -INFINITY, 0, &v->cn);
+    if (st == LB_OK && cJSON_GetObjectItemCaseSensitive(s, "mach") != NULL) {
+        /* coefficients against Mach: one row of N per Mach number */
+        const cJSON *yaw = cJSON_GetObjectItemCaseSensitive(s, "cn_yaw");
+        st = vr_breakpoints(R, s, "mach", what, &v->mach);
+        if (st == LB_OK) {
+            st = vr_table(R, s, "cn", what, v->mach.n, v->stations.n, -INFINITY, 0, &v->cn_table);
+        }
+        if (st == LB_OK && yaw != NULL) {
+            st = vr_table(R, s, "cn_yaw", what, v->mach.n, v->stations.n, -INFINITY, 0, &v->cn_yaw);
+        }
+        /* the pitch plane's cn (its parameter, for the parts that read it) is the first row */
+        if (st == LB_OK) {
+            v->cn.v = calloc((size_t)v->stations.n, sizeof(double));
+            if (v->cn.v == NULL) {
+                return vr_nomem(R);
+            }
+            v->cn.n = v->stations.n;
+            memcpy(v->cn.v, v->cn_table.v, (size_t)v->stations.n * sizeof(double));
+        }
+    } else {
+        if (st == LB_OK) {
+            st = vr_vector(R, s, "cn", what, 1, v->stations.n, 0, -INFINITY, 0, &v->cn);
+        }
+        if (st == LB_OK) {
+            st = vr_vector(R, s, "cn_yaw", what, 0, v->stations.n, 0, -INFINITY, 0, &v->cn_yaw);
+        }
     }
     lb__jptr_pop(&R->p, saved);
     return st;
@@ -477,11 +643,16 @@ static lb_status unique_name(vr *R, const cJSON *item, const vehicle *v, const c
     int count = 0;
     /* the plant's own blocks and ports (vehicle_build.c) */
     static const char *const reserved[] = {
-        "body",         "beam",     "loads",   "aero",      "atm",       "qbar",
-        "altitude",     "no_gust",  "Fx",      "Fz",        "My",        "axial_balance",
-        "thrust_total", "thrust_x", "a_axial", "gravity_x", "gravity_z", "specific_z",
-        "az_theta",     "delta_c",  "theta",   "q",         "alpha",     "V",
-        "x_e",          "z_e",      "a_x",     "a_z",       NULL};
+        "body", "beam", "loads", "aero", "atm", "qbar", "altitude", "no_gust", "Fx", "Fz", "My",
+        "axial_balance", "thrust_total", "thrust_x", "a_axial", "gravity_x", "gravity_z",
+        "specific_z", "az_theta", "delta_c", "theta", "q", "alpha", "V", "x_e", "z_e", "a_x", "a_z",
+        /* the spatial model's (vehicle_build3d.c) */
+        "mass", "mixer", "mixer_split", "F_sum", "M_sum", "beam_pitch", "beam_yaw", "loads_pitch",
+        "loads_yaw", "wind", "wind_b", "wind_bx", "wind_by", "wind_bz", "no_bend", "mach",
+        "gravity_b", "gravity_y", "weight", "specific", "F_ref", "lever", "cg_offset",
+        "moment_shift", "m_rigid", "fill", "flow", "aero_Fz", "aero_Fy", "aero_yz", "aero_F",
+        "aero_M", "thrust_F", "euler", "omega", "quat", "V_body", "V_e", "pos", "beta", "x_cg",
+        "accel", NULL};
     for (int i = 0; i < v->n_tanks; i++) {
         count += strcmp(v->tanks[i].name, name) == 0;
     }
@@ -512,9 +683,11 @@ static lb_status unique_name(vr *R, const cJSON *item, const vehicle *v, const c
 
 static lb_status read_tank(vr *R, const cJSON *it, int i, vehicle *v)
 {
-    static const char *const keys[] = {"name", "shape",   "radius",  "bottom_station",
-                                       "fill", "density", "damping", NULL};
+    static const char *const keys[] = {"name",  "shape",      "radius",  "bottom_station",
+                                       "fill",  "density",    "damping", "pendulum",
+                                       "share", "fill_table", NULL};
     static const char *const shapes[] = {"cylinder", NULL};
+    static const char *const pendula[] = {"linear", "spherical", NULL};
     const char *what = "a tank";
     vh_tank *t = &v->tanks[i];
     int shape = 0;
@@ -545,13 +718,50 @@ static lb_status read_tank(vr *R, const cJSON *it, int i, vehicle *v)
     if (st == LB_OK) {
         st = vr_number(R, it, "damping", what, 0, 0.0, 0, 1.0, &t->damping, &t->has_damping);
     }
+    t->spherical = 1;
+    if (st == LB_OK) {
+        st = vr_choice(R, it, "pendulum", what, 0, pendula, &t->spherical);
+    }
+    if (st == LB_OK) {
+        st = vr_number(R, it, "share", what, 0, 0.0, 0, 1.0, &t->share, &t->has_share);
+    }
+    if (st == LB_OK && cJSON_GetObjectItemCaseSensitive(it, "fill_table") != NULL) {
+        if (v->mass_model != VH_MASS_TABLE) {
+            vr_push(R, "fill_table");
+            st = vr_fail(R, 0,
+                         "'fill_table' is for a mass table over time (\"variation\": \"time\" "
+                         "in 'mass')");
+        } else {
+            R->per = "time";
+            st = vr_vector(R, it, "fill_table", what, 1, v->mt_times.n, 0, 0.0, 0, &t->fill_table);
+            R->per = NULL;
+        }
+    }
+    if (st == LB_OK && v->mass_model == VH_MASS_TABLE && t->fill_table.n == 0) {
+        /* no table: the fill stays as given */
+        t->fill_table.v = calloc((size_t)v->mt_times.n, sizeof(double));
+        if (t->fill_table.v == NULL) {
+            return vr_nomem(R);
+        }
+        t->fill_table.n = v->mt_times.n;
+        for (int k = 0; k < t->fill_table.n; k++) {
+            t->fill_table.v[k] = t->fill;
+        }
+    }
+    if (st == LB_OK && t->has_share && v->mass_model != VH_MASS_PROPELLANT) {
+        vr_push(R, "share");
+        st = vr_fail(R, 0,
+                     "'share' is for the mass from the propellant (\"variation\": "
+                     "\"propellant\" in 'mass')");
+    }
     return st;
 }
 
 static lb_status read_engine(vr *R, const cJSON *it, int i, vehicle *v)
 {
-    static const char *const keys[] = {"name", "thrust",  "gimbal_station", "mass",
-                                       "l_h",  "inertia", "actuator",       NULL};
+    static const char *const keys[] = {"name",    "thrust",   "gimbal_station", "mass",     "l_h",
+                                       "inertia", "actuator", "y_gimbal",       "z_gimbal", "isp",
+                                       NULL};
     static const char *const akeys[] = {"wn", "zeta", "limit", "rate_limit", NULL};
     const char *what = "an engine", *awhat = "'actuator'";
     vh_engine *e = &v->engines[i];
@@ -579,6 +789,15 @@ static lb_status read_engine(vr *R, const cJSON *it, int i, vehicle *v)
     }
     if (st == LB_OK) {
         st = vr_number(R, it, "inertia", what, 0, VR_NONNEG, &e->inertia, NULL);
+    }
+    if (st == LB_OK) {
+        st = vr_number(R, it, "y_gimbal", what, 0, VR_ANY, &e->y_gimbal, NULL);
+    }
+    if (st == LB_OK) {
+        st = vr_number(R, it, "z_gimbal", what, 0, VR_ANY, &e->z_gimbal, NULL);
+    }
+    if (st == LB_OK) {
+        st = vr_number(R, it, "isp", what, 0, VR_POS, &e->isp, &e->has_isp);
     }
     if (st != LB_OK || (st = vr_enter(R, it, "actuator", what, 1, &a, &saved)) != LB_OK) {
         return st;
@@ -770,8 +989,9 @@ static lb_status read_sensor_ref(vr *R, const cJSON *obj, const char *key, const
 
 static lb_status read_control(vr *R, const cJSON *root, vehicle *v)
 {
-    static const char *const keys[] = {"KP", "KD", "rate_filter", "rate_sensor", "attitude_sensor",
-                                       NULL};
+    static const char *const keys[] = {
+        "KP",     "KD",     "rate_filter", "rate_sensor", "attitude_sensor",
+        "KP_yaw", "KD_yaw", "KP_roll",     "KD_roll",     NULL};
     const char *what = "'control'";
     const cJSON *s;
     size_t saved;
@@ -797,6 +1017,21 @@ static lb_status read_control(vr *R, const cJSON *root, vehicle *v)
     if (st == LB_OK) {
         st = read_sensor_ref(R, s, "attitude_sensor", v, VH_INTEGRATING_GYRO, 0,
                              &v->attitude_sensor);
+    }
+    /* the spatial model's yaw channel is the pitch one unless told; roll is off unless told */
+    v->KP_yaw = v->KP;
+    v->KD_yaw = v->KD;
+    if (st == LB_OK) {
+        st = vr_number(R, s, "KP_yaw", what, 0, VR_ANY, &v->KP_yaw, NULL);
+    }
+    if (st == LB_OK) {
+        st = vr_number(R, s, "KD_yaw", what, 0, VR_ANY, &v->KD_yaw, NULL);
+    }
+    if (st == LB_OK) {
+        st = vr_number(R, s, "KP_roll", what, 0, VR_ANY, &v->KP_roll, NULL);
+    }
+    if (st == LB_OK) {
+        st = vr_number(R, s, "KD_roll", what, 0, VR_ANY, &v->KD_roll, NULL);
     }
     lb__jptr_pop(&R->p, saved);
     return st;
@@ -869,12 +1104,85 @@ static lb_status check_stations(vr *R, const vehicle *v)
     return LB_OK;
 }
 
+/* The keys only the spatial model reads are refused in the pitch plane (a number given and
+ * silently left out would be a wrong vehicle); the spatial model's own needs. */
+static lb_status check_model(vr *R, const cJSON *root, const vehicle *v)
+{
+    static const struct {
+        const char *section;
+        int list;
+        const char *key;
+    } spatial_only[] = {
+        {"mass", 0, "Ixx"},           {"mass", 0, "Izz"},         {"mass", 0, "terms"},
+        {"mass", 0, "variation"},     {"engines", 1, "y_gimbal"}, {"engines", 1, "z_gimbal"},
+        {"engines", 1, "isp"},        {"tanks", 1, "pendulum"},   {"tanks", 1, "share"},
+        {"tanks", 1, "fill_table"},   {"control", 0, "KP_yaw"},   {"control", 0, "KD_yaw"},
+        {"control", 0, "KP_roll"},    {"control", 0, "KD_roll"},  {"aerodynamics", 0, "mach"},
+        {"aerodynamics", 0, "cn_yaw"}};
+    if (!v->spatial) {
+        for (size_t k = 0; k < sizeof spatial_only / sizeof spatial_only[0]; k++) {
+            const cJSON *sec = cJSON_GetObjectItemCaseSensitive(root, spatial_only[k].section);
+            int n = spatial_only[k].list ? cJSON_GetArraySize(sec) : 1;
+            for (int i = 0; i < n; i++) {
+                const cJSON *obj = spatial_only[k].list ? cJSON_GetArrayItem(sec, i) : sec;
+                if (cJSON_IsObject(obj) &&
+                    cJSON_GetObjectItemCaseSensitive(obj, spatial_only[k].key) != NULL) {
+                    vr_push(R, spatial_only[k].section);
+                    if (spatial_only[k].list) {
+                        vr_push_index(R, i);
+                    }
+                    vr_push(R, spatial_only[k].key);
+                    return vr_fail(R, 0,
+                                   "'%s' is for the spatial model (\"model\": \"spatial\"); the "
+                                   "pitch plane has no use for it",
+                                   spatial_only[k].key);
+                }
+            }
+        }
+        return LB_OK;
+    }
+    if (v->mass_model != VH_MASS_CONSTANT && !v->ascent) {
+        vr_push(R, "mass");
+        vr_push(R, "variation");
+        return vr_fail(R, 1,
+                       "a mass that varies needs flight mode 'ascent' (a frozen flight holds "
+                       "its mass)");
+    }
+    if (v->mass_model == VH_MASS_PROPELLANT) {
+        if (v->n_tanks == 0) {
+            vr_push(R, "mass");
+            vr_push(R, "variation");
+            return vr_fail(R, 1, "the mass from the propellant needs tanks to draw it from");
+        }
+        for (int i = 0; i < v->n_engines; i++) {
+            if (!v->engines[i].has_isp) {
+                vr_push(R, "engines");
+                vr_push_index(R, i);
+                return vr_fail(R, 1,
+                               "an engine needs the key 'isp' when the mass comes from the "
+                               "propellant (its flow is thrust/(isp g0))");
+            }
+        }
+    }
+    if (v->mass_model == VH_MASS_CONSTANT && !v->has_Ixx) {
+        const cJSON *m = cJSON_GetObjectItemCaseSensitive(root, "mass");
+        if (m != NULL) {
+            vr_push(R, "mass");
+        }
+        return vr_fail(R, 1,
+                       "the spatial model needs the roll inertia 'Ixx' in 'mass' (the lumped "
+                       "masses lie on the centerline and have none)");
+    }
+    return LB_OK;
+}
+
 static lb_status read_root(vr *R, const cJSON *root, vehicle *v)
 {
     static const char *const keys[] = {
         "$schema",   "vehicle", "name",         "description", "sources", "stations",
         "structure", "mass",    "aerodynamics", "tanks",       "engines", "sensors",
-        "flight",    "program", "control",      "simulation",  NULL};
+        "flight",    "program", "control",      "simulation",  "model",   NULL};
+    static const char *const models[] = {"pitch", "spatial", NULL};
     double version = 0;
     lb_status st = vr_keys(R, root, "the vehicle", keys);
     if (st == LB_OK) {
@@ -888,6 +1196,9 @@ static lb_status read_root(vr *R, const cJSON *root, vehicle *v)
     snprintf(v->name, sizeof v->name, "vehicle");
     if (st == LB_OK) {
         st = vr_name(R, root, "name", "the vehicle", 0, v->name, sizeof v->name);
+    }
+    if (st == LB_OK) {
+        st = vr_choice(R, root, "model", "the vehicle", 0, models, &v->spatial);
     }
     for (int k = 0; st == LB_OK && k < 2; k++) {
         const char *key = k ? "sources" : "description";
@@ -916,6 +1227,7 @@ static lb_status read_root(vr *R, const cJSON *root, vehicle *v)
     if (st == LB_OK) {
         st = read_structure(R, root, v);
     }
+    v->terms = 2;
     if (st == LB_OK) {
         st = read_mass(R, root, v);
     }
@@ -945,6 +1257,9 @@ static lb_status read_root(vr *R, const cJSON *root, vehicle *v)
     }
     if (st == LB_OK) {
         st = read_simulation(R, root, v);
+    }
+    if (st == LB_OK) {
+        st = check_model(R, root, v);
     }
     return st;
 }
@@ -1038,11 +1353,17 @@ lb_status vehicle_read(const char *path, vehicle *v, lb_diag *diag)
 
 void vehicle_free(vehicle *v)
 {
-    vh_vec *vecs[] = {&v->stations, &v->masses, &v->EI,         &v->compliance,
-                      &v->cn,       &v->prog_x, &v->prog_pitch, &v->prog_yaw};
+    vh_vec *vecs[] = {&v->stations, &v->masses,     &v->EI,       &v->compliance, &v->cn,
+                      &v->prog_x,   &v->prog_pitch, &v->prog_yaw, &v->mt_times,   &v->mt_m,
+                      &v->mt_x_cg,  &v->mt_I,       &v->mach,     &v->cn_table,   &v->cn_yaw};
     for (size_t i = 0; i < sizeof vecs / sizeof vecs[0]; i++) {
         free(vecs[i]->v);
         vecs[i]->v = NULL;
         vecs[i]->n = 0;
+    }
+    for (int i = 0; i < VH_MAX_ITEMS; i++) {
+        free(v->tanks[i].fill_table.v);
+        v->tanks[i].fill_table.v = NULL;
+        v->tanks[i].fill_table.n = 0;
     }
 }

@@ -430,8 +430,73 @@ static void test_bad_input(void)
     }
 }
 
+/* A mass computed from the body's own outputs (here a Fcn of V that is always 1000 kg) is
+ * ready only after the body's first output() call of each evaluation (docs/design.md,
+ * "Sorting"). The run must equal the one with a Constant mass bit for bit, and a mass that is
+ * not positive when it is ready must stop the run with a message naming it. */
+static void test_mass_after_body(void)
+{
+    static const char *const mass[] = {
+        "<block name=\"m\" type=\"Constant\"><param name=\"value\" value=\"1000\"/></block>",
+        "<block name=\"m\" type=\"Fcn\"><param name=\"expr\" value=\"1000 + 0*u(1)\"/>"
+        "</block><connect from=\"b.V\" to=\"m.u1\"/>",
+        "<block name=\"m\" type=\"Fcn\"><param name=\"expr\" value=\"0*u(1)\"/>"
+        "</block><connect from=\"b.V\" to=\"m.u1\"/>",
+    };
+    table tb[3];
+    lb_diag d;
+    for (int k = 0; k < 3; k++) {
+        char xml[4096];
+        snprintf(
+            xml, sizeof xml,
+            "<diagram schema=\"1\" name=\"after\"><simulation stop_time=\"2\" "
+            "output_step=\"0.5\" solver=\"rk4\" step=\"0.01\"/>"
+            "<block name=\"F\" type=\"Constant\"><param name=\"value\" value=\"[2000 0 100]\"/>"
+            "</block>"
+            "<block name=\"M\" type=\"Constant\"><param name=\"value\" value=\"[0 50 0]\"/>"
+            "</block>"
+            "<block name=\"I\" type=\"Constant\"><param name=\"value\" value=\"diag([100 800 "
+            "800])\"/>"
+            "</block>"
+            "<block name=\"z\" type=\"Constant\"><param name=\"value\" value=\"0\"/></block>"
+            "<block name=\"z9\" type=\"Constant\"><param name=\"value\" value=\"zeros(3)\"/>"
+            "</block>%s"
+            "<block name=\"b\" type=\"RigidBody6DOFVariableMass\">"
+            "<param name=\"terms\" value=\"none\"/></block>"
+            "<connect from=\"F.y\" to=\"b.F\"/><connect from=\"M.y\" to=\"b.M\"/>"
+            "<connect from=\"m.y\" to=\"b.m\"/><connect from=\"I.y\" to=\"b.I\"/>"
+            "<connect from=\"z.y\" to=\"b.mdot\"/><connect from=\"z9.y\" to=\"b.I_dot\"/>"
+            "<connect from=\"z.y\" to=\"b.x_cg\"/><connect from=\"z.y\" to=\"b.x_cg_dot\"/>"
+            "<log signal=\"b.V\"/><log signal=\"b.omega\"/><log signal=\"b.a\"/></diagram>",
+            mass[k]);
+        memset(&tb[k], 0, sizeof tb[k]);
+        memset(&d, 0, sizeof d);
+        lb_status st = lb_test_run(xml, NULL, NULL, &tb[k], NULL, &d);
+        if (k < 2) {
+            CHECK(st == LB_OK);
+        } else {
+            CHECK(st != LB_OK);
+            CHECK(strstr(d.message, "input 'm' is 0 at t = 0: the mass must be > 0") != NULL);
+        }
+    }
+    CHECK(tb[0].rows == 5 && tb[1].rows == tb[0].rows && tb[1].width == tb[0].width);
+    int same = tb[0].rows > 0;
+    for (int r = 0; r < tb[0].rows && tb[1].rows == tb[0].rows; r++) {
+        for (int c = 0; c < tb[0].width; c++) {
+            same &= at(&tb[0], r, c) == at(&tb[1], r, c);
+        }
+    }
+    CHECK(same);
+    /* The CG acceleration output is F/m, ready in the later call. */
+    CHECK(tb[1].rows > 0 && at(&tb[1], tb[1].rows - 1, lb_test_col(&tb[1], "b.a", 0)) == 2.0);
+    for (int k = 0; k < 3; k++) {
+        tbl_free(&tb[k]);
+    }
+}
+
 int main(void)
 {
+    test_mass_after_body();
     for (int s = 0; s < N_SOLVERS; s++) {
         test_rocket_equation(&solvers[s]);
         test_vertical_ascent(&solvers[s]);

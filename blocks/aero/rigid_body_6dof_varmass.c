@@ -165,9 +165,10 @@ static void variable_mass_terms(const lb_block *b, double *F_add, double *M_add)
     }
 }
 
-/* The mass properties of this evaluation; LB_ERROR when they are not physical. */
-static lb_status mass_props(const lb_block *b, double *I_inv, double *F_add, double *M_add,
-                            lb__aero_rb6_mass *mp)
+/* The mass properties of this evaluation: 0 when the inputs m and I are not a positive mass
+ * and an invertible inertia. */
+static int mass_props(const lb_block *b, double *I_inv, double *F_add, double *M_add,
+                      lb__aero_rb6_mass *mp)
 {
     const rb6v_work *w = b->work;
     mp->m = b->u[I_MASS][0];
@@ -176,22 +177,30 @@ static lb_status mass_props(const lb_block *b, double *I_inv, double *F_add, dou
     mp->F_add = NULL;
     mp->M_add = NULL;
     if (!(mp->m > 0.0) || !lb__aero_inv3(b->u[I_INERTIA], I_inv)) {
-        return LB_ERROR;
+        return 0;
     }
     if (w->terms != TERMS_NONE) {
         variable_mass_terms(b, F_add, M_add);
         mp->F_add = F_add;
         mp->M_add = M_add;
     }
-    return LB_OK;
+    return 1;
 }
 
+/* The emission list may call output() before m and I are ready (docs/design.md, "Sorting":
+ * the velocity, rate and attitude outputs depend on the states only, and what computes the
+ * mass may need them). The outputs that need the mass are then NaN, and the later call, once
+ * the inputs are there, overwrites them; a mass that is still not physical then is reported by
+ * derivatives(), which runs after every output of the evaluation. */
 static lb_status rb6v_outputs(lb_block *b)
 {
     double I_inv[9], F_add[3], M_add[3];
     lb__aero_rb6_mass mp;
-    if (mass_props(b, I_inv, F_add, M_add, &mp) != LB_OK) {
-        return LB_ERROR;
+    if (!mass_props(b, I_inv, F_add, M_add, &mp)) {
+        mp.m = NAN;
+        for (int k = 0; k < 9; k++) {
+            I_inv[k] = NAN;
+        }
     }
     lb__aero_rb6_outputs(b, P_IC, &mp);
     return LB_OK;
@@ -201,8 +210,16 @@ static lb_status rb6v_derivatives(lb_block *b)
 {
     double I_inv[9], F_add[3], M_add[3], v_dot[3], w_dot[3];
     lb__aero_rb6_mass mp;
-    if (mass_props(b, I_inv, F_add, M_add, &mp) != LB_OK) {
-        return LB_ERROR;
+    if (!mass_props(b, I_inv, F_add, M_add, &mp)) {
+        const double *I = b->u[I_INERTIA];
+        if (!(mp.m > 0.0)) {
+            return lb_block_fail(b->host, "input 'm' is %g at t = %.17g: the mass must be > 0",
+                                 mp.m, b->t);
+        }
+        return lb_block_fail(b->host,
+                             "input 'I' is not an invertible inertia at t = %.17g: [%g %g %g; "
+                             "%g %g %g; %g %g %g]",
+                             b->t, I[0], I[1], I[2], I[3], I[4], I[5], I[6], I[7], I[8]);
     }
     lb__aero_rb6_eval(b, P_IC, &mp, b->dx, v_dot, w_dot);
     return LB_OK;

@@ -55,6 +55,13 @@ expect_msg "limber linearize: --format needs 'json', 'm', 'mat', 'mat73' or 'mat
     linearize "$d/pitch_loop.xml" --at 5 --input ctrl.y --output ctrl.y --format=hdf
 expect_msg "limber linearize: --pade-order needs a whole number from 1 to 10, got '11'" \
     linearize "$d/pitch_loop.xml" --at 5 --input ctrl.y --output ctrl.y --pade-order=11
+expect_msg "limber tune: --pade-order needs a whole number from 1 to 10, got '0'" \
+    tune "$d/pitch_loop.xml" --param Kp --loop ctrl.y --at 5 --pm-min 30 --pade-order=0
+# The shared linearizer options (cli_opts_lin) reach linearize: three Pade states for the delay.
+"$limber" linearize "$d/deadtime_pi.xml" --at 1 --input limit.y --output plant.y \
+    --blocks dead,plant --pade-order 3 --format m -o pade.m || bad "linearize --pade-order 3"
+grep -q "StateName = {'dead.pade1', 'dead.pade2', 'dead.pade3', 'plant.x1'}" pade.m ||
+    bad "linearize --pade-order 3: $(grep StateName pade.m)"
 expect_msg "limber mc: --jobs needs a whole number from 1 to 256, got '300'" \
     mc "$d/pitch_loop.xml" --runs=2 --jobs=300
 expect_msg "limber lti: unknown command 'bod'; did you mean 'bode'?" lti bod x.lin.json

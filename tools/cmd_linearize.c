@@ -3,6 +3,7 @@
  * linear models of a diagram (or part of it) at instants of a run, as lin.json or an
  * Octave/MATLAB script.
  */
+#include <math.h>
 #include <stddef.h>
 #include <stdlib.h>
 #include <string.h>
@@ -93,8 +94,7 @@ typedef struct lin_args {
     cli_times times;
     list inputs, outputs, blocks, open;
     lb_lin_options lo;
-    long pade_order;   /* 0: lb_lin_options' default */
-    cli_common c;      /* c.sim: the solver settings; c.edits: --set; c.plugins */
+    cli_common c;      /* c.sim: the solver settings; c.edits: --set; c.plugins; c.rel_step */
     cli_limits limits; /* --limit, --max-abs */
 } lin_args;
 
@@ -173,18 +173,7 @@ static const cli_opt lin_opts[] = {
      .choices = formats,
      .help = "lin.json (default), an Octave/MATLAB script, or a MAT\n"
              "file v7.3 (mat) or v5; -o NAME.mat means mat"},
-    {.name = "rel-step",
-     .kind = CLI_NUMBER,
-     .metavar = "R",
-     .offset = LIN(lo.rel_step),
-     .help = "central-difference step relative to max(|v|, 1) (1e-5)"},
-    {.name = "pade-order",
-     .kind = CLI_WHOLE,
-     .metavar = "N",
-     .offset = LIN(pade_order),
-     .min = 1,
-     .max = 10,
-     .help = "order of the delays' Pade approximants (2)"},
+    {.kind = CLI_INCLUDE, .include = cli_opts_lin},
     {.kind = CLI_INCLUDE, .include = cli_opts_solver},
     {.kind = CLI_INCLUDE, .include = cli_opts_set},
     {.kind = CLI_INCLUDE, .include = cli_opts_plugin},
@@ -228,8 +217,11 @@ static int parse(lin_args *a, int argc, char **argv)
         return rc;
     }
     a->file = a->c.args.val[0];
-    if (a->pade_order > 0) {
-        a->lo.pade_order = (int)a->pade_order;
+    if (!isnan(a->c.rel_step)) {
+        a->lo.rel_step = a->c.rel_step;
+    }
+    if (a->c.pade_order > 0) {
+        a->lo.pade_order = (int)a->c.pade_order;
     }
     if (a->times.n == 0) {
         fprintf(stderr, "limber linearize: no --at instants\n");

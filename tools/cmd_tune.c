@@ -34,8 +34,8 @@ typedef struct tune_args {
     const char *file, *loop, *out, *table;
     names params, bounds;
     cli_times times;
-    double pm_min, gm_min, gm_low_max, drift_max, w_min, w_max, rel_step;
-    long max_evals, pade_order;
+    double pm_min, gm_min, gm_low_max, drift_max, w_min, w_max;
+    long max_evals;
     cli_common c;
     cli_limits limits;
 } tune_args;
@@ -165,18 +165,7 @@ static const cli_opt tune_opts[] = {
      .metavar = "FILE",
      .offset = TUNE(table),
      .help = "also write the margin tables before and after as CSV"},
-    {.name = "rel-step",
-     .kind = CLI_NUMBER,
-     .metavar = "R",
-     .offset = TUNE(rel_step),
-     .help = "central-difference step relative to max(|v|, 1) (1e-5)"},
-    {.name = "pade-order",
-     .kind = CLI_WHOLE,
-     .metavar = "N",
-     .offset = TUNE(pade_order),
-     .min = 1,
-     .max = 10,
-     .help = "order of the delays' Pade approximants (2)"},
+    {.kind = CLI_INCLUDE, .include = cli_opts_lin},
     {.kind = CLI_INCLUDE, .include = cli_opts_solver},
     {.kind = CLI_INCLUDE, .include = cli_opts_set},
     {.kind = CLI_INCLUDE, .include = cli_opts_plugin},
@@ -620,11 +609,11 @@ static int tune(tune_args *a, lb_context *ctx, lb_model *m)
     P.n_par = n;
     P.names = a->params.v;
     lb_lin_options_init(&P.lo);
-    if (a->rel_step > 0) {
-        P.lo.rel_step = a->rel_step;
+    if (a->c.rel_step > 0) {
+        P.lo.rel_step = a->c.rel_step;
     }
-    if (a->pade_order > 0) {
-        P.lo.pade_order = (int)a->pade_order;
+    if (a->c.pade_order > 0) {
+        P.lo.pade_order = (int)a->c.pade_order;
     }
     P.lo.times = a->times.v;
     P.lo.n_times = a->times.n;

@@ -128,6 +128,24 @@ const cli_opt cli_opts_quiet[] = {
      .help = "no progress line on standard error (there is none when it\nis not a terminal)"},
     {0}};
 
+/* The linearizer's numerical options, for every command that linearizes (lb_lin_options). */
+const cli_opt cli_opts_lin[] = {
+    {.name = "rel-step",
+     .kind = CLI_NUMBER,
+     .metavar = "R",
+     .common = 1,
+     .offset = offsetof(cli_common, rel_step),
+     .help = "central-difference step relative to max(|v|, 1) (1e-5)"},
+    {.name = "pade-order",
+     .kind = CLI_WHOLE,
+     .metavar = "N",
+     .common = 1,
+     .offset = offsetof(cli_common, pade_order),
+     .min = 1,
+     .max = 10,
+     .help = "order of the delays' Pade approximants (2)"},
+    {0}};
+
 #undef SIM
 
 /* ---- lists ----------------------------------------------------------------------------------- */
@@ -164,6 +182,7 @@ void cli_common_init(cli_common *c)
     memset(c, 0, sizeof *c);
     lb_sim_options_init(&c->sim);
     c->sim.origin = "the command line";
+    c->rel_step = NAN;
 }
 
 void cli_common_free(cli_common *c)

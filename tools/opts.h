@@ -7,8 +7,8 @@
  * cli_common every command gets, which holds the settings several commands share (the
  * simulation options, --set/--log, --plugin, --quiet) and the positional arguments. Tables the
  * commands share (cli_opts_solver, ...) are included by an entry of kind CLI_INCLUDE, so run, mc
- * and linearize declare their common options once. The same tables give --help, the bash
- * completion (tools/completion.c) and the man pages (tools/man.c).
+ * and linearize (and linearize and tune) declare their common options once. The same tables give
+ * --help, the bash completion (tools/completion.c) and the man pages (tools/man.c).
  *
  * Conventions (docs/cli.md "Options"): --opt=value and --opt value are the same; options and
  * positional arguments may come in any order and are taken in command-line order; "--" ends
@@ -74,6 +74,8 @@ typedef struct cli_common {
     cli_list edits;     /* --set NAME=EXPR and --log SIGNAL[=NAME], in command-line order */
     cli_list plugins;   /* --plugin PATH.so */
     int quiet;          /* --quiet: no progress line */
+    double rel_step;    /* cli_opts_lin: --rel-step, NAN where not given */
+    long pade_order;    /* cli_opts_lin: --pade-order, 0 where not given */
     cli_list args;      /* the positional arguments (opt[i] is NULL) */
 } cli_common;
 
@@ -95,6 +97,7 @@ extern const cli_opt cli_opts_set[];    /* --set */
 extern const cli_opt cli_opts_log[];    /* --log */
 extern const cli_opt cli_opts_plugin[]; /* --plugin */
 extern const cli_opt cli_opts_quiet[];  /* --quiet */
+extern const cli_opt cli_opts_lin[];    /* --rel-step --pade-order (linearize, tune) */
 
 /* Value parsers for CLI_CUSTOM entries that several commands use. */
 typedef struct cli_span {

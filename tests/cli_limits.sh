@@ -61,10 +61,12 @@ expect 2 "the run would need 3.36[0-9e+]* bytes.*exceeds the limit memory" "$lim
 expect 2 "block 'm' (Mux): the inputs are 2.147e+09 values together: a signal holds at most" \
     "$limber" check mux512.xml --limit memory=none
 
-# 3. Subsystems that include the next file twice: 16 files give 65,536 blocks (the budget stops
-#    at 50,000); 10 files (1,535 blocks) pass, unless the limit is lowered.
-chain() {
-    local n=$1 i
+# 3. Subsystems that include the next file twice: 16 files of 1.6 KB gave 65,536 blocks. The
+#    budget stops at 50,000: here 10 files whose last holds 100 Gains instantiate 51,200 (the
+#    same limit tripped with 1,000 file loads instead of 33,000); with one Gain (1,535 blocks)
+#    they pass, unless the limit is lowered.
+chain() { # chain FILES GAINS: f0.xml .. f(FILES-1).xml, the last a chain of GAINS Gains
+    local n=$1 g=$2 i
     printf '<diagram schema="1" name="top"><simulation stop_time="1" solver="rk4" step="0.5"/>
 <block name="c" type="Constant"/><subsystem name="a" src="f1.xml"/><subsystem name="b" src="f1.xml"/>
 <block name="s" type="Sum"><param name="signs" value="++"/></block>
@@ -72,9 +74,13 @@ chain() {
 <connect from="a.y" to="s.u1"/><connect from="b.y" to="s.u2"/><log signal="s.y"/></diagram>\n' >f0.xml
     for i in $(seq 1 $((n - 1))); do
         if [ "$i" -eq $((n - 1)) ]; then
-            printf '<diagram schema="1" name="f%d"><inport name="u"/><outport name="y"/>
-<block name="g" type="Gain"/><connect from="u" to="g.u"/><connect from="g.y" to="y"/></diagram>\n' \
-                "$i" >"f$i.xml"
+            {
+                printf '<diagram schema="1" name="f%d"><inport name="u"/><outport name="y"/>\n' "$i"
+                for k in $(seq 1 "$g"); do printf '<block name="g%d" type="Gain"/>\n' "$k"; done
+                printf '<connect from="u" to="g1.u"/>\n'
+                for k in $(seq 2 "$g"); do printf '<connect from="g%d.y" to="g%d.u"/>\n' $((k - 1)) "$k"; done
+                printf '<connect from="g%d.y" to="y"/></diagram>\n' "$g"
+            } >"f$i.xml"
         else
             printf '<diagram schema="1" name="f%d"><inport name="u"/><outport name="y"/>
 <subsystem name="a" src="f%d.xml"/><subsystem name="b" src="f%d.xml"/>
@@ -85,18 +91,20 @@ chain() {
         fi
     done
 }
-mkdir chain16 chain10
-(cd chain16 && chain 16)
-(cd chain10 && chain 10)
+mkdir chainbig chain10
+(cd chainbig && chain 10 100)
+(cd chain10 && chain 10 1)
 expect 2 "the diagram instantiates more than 50000 blocks.*exceeds the limit blocks = 5e+04 (raise it with --limit blocks=N)" \
-    "$limber" check chain16/f0.xml
+    "$limber" check chainbig/f0.xml
 expect 0 "" "$limber" check chain10/f0.xml
 expect 2 "exceeds the limit blocks = 1000" "$limber" check chain10/f0.xml --limit blocks=1000
 expect 2 "exceeds the limit blocks = 1000" "$limber" run chain10/f0.xml --limit blocks=1000
 expect 0 "" "$limber" run chain10/f0.xml --limit blocks=2000 -o chain.csv
 
 # 4. Expression work: per parameter and per diagram, raised and lowered (a product of two
-#    100 x 100 matrices counts 1e6, and each of its three values 1e4).
+#    100 x 100 matrices counts 1e6, and each of its three values 1e4). The default stops
+#    ones(2048)*ones(2048) (8.6e9) and eye(2048)^1e300 before the work; smaller operands that
+#    still pass it (1.25e8 and 2e9) trip the same check without making 32 MB matrices first.
 par() {
     echo '<diagram schema="1" name="p"><parameters>'
     local i
@@ -112,17 +120,16 @@ expect 2 "evaluating it takes more than the limit expr_flops = 1e+05 operations 
 expect 2 "parameter 'A7'.*the limit expr_flops_total = 7e+06 operations (raise it with --limit expr_flops_total=N)" \
     "$limber" check flops10.xml --limit expr_flops_total=7e6
 expect 2 "evaluating it takes more than the limit expr_flops = 1e+08" "$limber" check \
-    "$(par 1 'ones(2048)*ones(2048)' >mm.xml; echo mm.xml)"
+    "$(par 1 'ones(500)*ones(500)' >mm.xml; echo mm.xml)"
 expect 2 "evaluating it takes more than the limit expr_flops = 1e+08" "$limber" run \
-    "$(par 1 'eye(2048)^1e300' >mp.xml; echo mp.xml)"
+    "$(par 1 'eye(100)^1e300' >mp.xml; echo mp.xml)"
 
 # 5. Memory of parameters: 200 zeros(2048) in 9 KB would take 6.7 GB; the default (1 GiB) stops
-#    at the 32nd, a lower limit earlier.
-par 200 'zeros(2048)' >zeros.xml
-expect 2 "parameter 'A32' 'zeros(2048)': its value (2048x2048) brings the parameters past the limit memory = 1.074e+09 bytes (raise it with --limit memory=N)" \
-    "$limber" check zeros.xml
-expect 2 "parameter 'A3' 'zeros(2048)': its value (2048x2048) brings the parameters past the limit memory = 1e+08 bytes" \
-    "$limber" check zeros.xml --limit memory=1e8
+#    them at the 32nd, after allocating 1 GiB, so here a low limit stops smaller ones at the
+#    third (test_limits.c holds the default and the same check through the API).
+par 200 'zeros(1024)' >zeros.xml
+expect 2 "parameter 'A3' 'zeros(1024)': its value (1024x1024) brings the parameters past the limit memory = 2e+07 bytes (raise it with --limit memory=N)" \
+    "$limber" check zeros.xml --limit memory=2e7
 
 # 6. Output bytes, estimated before the run: refused by run, check and mc alike, and raised.
 cat >out.xml <<'XML'

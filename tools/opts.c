@@ -129,22 +129,21 @@ const cli_opt cli_opts_quiet[] = {
     {0}};
 
 /* The linearizer's numerical options, for every command that linearizes (lb_lin_options). */
-const cli_opt cli_opts_lin[] = {
-    {.name = "rel-step",
-     .kind = CLI_NUMBER,
-     .metavar = "R",
-     .common = 1,
-     .offset = offsetof(cli_common, rel_step),
-     .help = "central-difference step relative to max(|v|, 1) (1e-5)"},
-    {.name = "pade-order",
-     .kind = CLI_WHOLE,
-     .metavar = "N",
-     .common = 1,
-     .offset = offsetof(cli_common, pade_order),
-     .min = 1,
-     .max = 10,
-     .help = "order of the delays' Pade approximants (2)"},
-    {0}};
+const cli_opt cli_opts_lin[] = {{.name = "rel-step",
+                                 .kind = CLI_NUMBER,
+                                 .metavar = "R",
+                                 .common = 1,
+                                 .offset = offsetof(cli_common, rel_step),
+                                 .help = "central-difference step relative to max(|v|, 1) (1e-5)"},
+                                {.name = "pade-order",
+                                 .kind = CLI_WHOLE,
+                                 .metavar = "N",
+                                 .common = 1,
+                                 .offset = offsetof(cli_common, pade_order),
+                                 .min = 1,
+                                 .max = 10,
+                                 .help = "order of the delays' Pade approximants (2)"},
+                                {0}};
 
 #undef SIM
 

@@ -6,6 +6,7 @@
 #include <string.h>
 
 #include "engine/core/engine.h"
+#include "engine/core/size.h"
 #include "solver/solver.h"
 
 /* NULL: the C library's, the engine's one wrapper of it (engine/core/context.c). */
@@ -27,5 +28,12 @@ void lb__solver_free(const lb_allocator *a, void *p)
 {
     if (p) {
         a->free(a->user, p);
+    }
+}
+
+void lb__solver_memory_add(lb_solver_memory *m, size_t count, size_t size)
+{
+    if (lb__size_add_mul(&m->bytes, count, size) != 0) {
+        m->bytes = SIZE_MAX;
     }
 }

@@ -328,6 +328,28 @@ static const char *ark_message(const lb_solver *s)
     return ark_of_const(s)->base.msg;
 }
 
+/* ARKODE 6.4's vectors for ERKStep with the Dormand-Prince table: its seven stage derivatives,
+ * the integrator's ewt, yn, fn and tempv1-4 (rwt is ewt without a mass matrix), the Hermite
+ * interpolation's four; root finding's three values and three flags per function; and the
+ * adapter's copies. */
+static void ark_memory(size_t n, size_t n_roots, const lb_jac_pattern *jac, int jac_unknown,
+                       lb_linear_solver linsol, lb_solver_memory *out)
+{
+    size_t n_sun = n > 0 ? n : 1;
+    (void)jac;
+    (void)jac_unknown;
+    (void)linsol;
+    memset(out, 0, sizeof *out);
+    lb__solver_memory_add(out, sizeof(ark_solver), 1);
+    lb__solver_memory_add(out, n_sun, sizeof(double));
+    lb__solver_memory_add(out, n_roots > 0 ? n_roots : 1, sizeof(int));
+    if (n == 0 && n_roots == 0) {
+        return;
+    }
+    lb__solver_memory_add(out, 1 + 7 + 7 + 4, n_sun * sizeof(double)); /* x_start, then ARKODE's */
+    lb__solver_memory_add(out, 3 * n_roots, sizeof(double) + sizeof(int));
+}
+
 const lb_solver_ops lb__solver_dopri5 = {
     .name = "dopri5",
     .variable_step = 1,
@@ -340,4 +362,5 @@ const lb_solver_ops lb__solver_dopri5 = {
     .stats = ark_stats,
     .message = ark_message,
     .destroy = ark_destroy,
+    .memory = ark_memory,
 };

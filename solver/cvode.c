@@ -14,6 +14,7 @@
  * One internal step per call, the stop time keeps steps inside t_limit, CVodeGetDky gives dense
  * output and CVODE's root finding locates zero crossings.
  */
+#include "engine/core/size.h"
 #include "solver/solver.h"
 #include "solver/solver_ops.h"
 #include "solver/sun_adapter.h"
@@ -30,6 +31,7 @@
 
 #include <stdio.h>
 #include <stdlib.h>
+#include <string.h>
 
 /* Default for settings.max_steps == 0. */
 #define DEFAULT_MAX_STEPS 1000000L
@@ -490,15 +492,120 @@ static const char *cv_message(const lb_solver *s)
     return cv_of_const(s)->base.msg;
 }
 
-#define CV_OPS(create_fn, solver_name, jac)                                                        \
+/* ---- memory, predicted before create ------------------------------------------------------- */
+
+/* The matrix A and CVLS's saved Jacobian (a clone of A) of the kind linsol, with the pivots of
+ * the dense and band LU; KLU's factors are counted as one more copy of the pattern, the least
+ * they take (their fill-in depends on the ordering KLU finds). */
+static void cv_matrix_memory(size_t n, const lb_jac_pattern *jac, lb_linear_solver linsol,
+                             lb_solver_memory *out)
+{
+    size_t before = out->bytes, nnz = jac ? (size_t)jac->nnz : n, nn = 0;
+    int ml = 0, mu = 0;
+    if (jac && linsol == LB_LINSOL_AUTO) {
+        linsol = lb__solver_pick_linear(jac, &ml, &mu);
+    } else if (jac) {
+        (void)lb__solver_pick_linear(jac, &ml, &mu);
+    }
+    switch (linsol) {
+    case LB_LINSOL_BAND: {
+        /* SUNBandMatrix: a storage upper bandwidth of min(n - 1, mu + ml) for the LU's fill. */
+        size_t smu = (size_t)mu + (size_t)ml < n - 1 ? (size_t)mu + (size_t)ml : n - 1;
+        lb__solver_memory_add(out, 2 * n, (smu + (size_t)ml + 1) * sizeof(double));
+        lb__solver_memory_add(out, 2 * n, sizeof(double *));
+        lb__solver_memory_add(out, n, sizeof(sunindextype));
+        out->matrix = "band";
+        break;
+    }
+    case LB_LINSOL_SPARSE:
+        lb__solver_memory_add(out, 3 * nnz, sizeof(double) + sizeof(sunindextype));
+        lb__solver_memory_add(out, 2 * (n + 1), sizeof(sunindextype));
+        out->matrix = "sparse (KLU)";
+        break;
+    default:
+        lb__solver_memory_add(out, lb__size_mul(n, n, &nn) == 0 ? nn : SIZE_MAX, sizeof(double));
+        lb__solver_memory_add(out, nn, sizeof(double));
+        lb__solver_memory_add(out, 2 * n, sizeof(double *));
+        lb__solver_memory_add(out, n, sizeof(sunindextype));
+        out->matrix = "dense";
+        break;
+    }
+    out->matrix_bytes = out->bytes == SIZE_MAX ? SIZE_MAX : out->bytes - before;
+}
+
+/* CVODE 6.4's vectors (cvAllocVectors: ewt, acor, tempv, ftemp, vtemp1-3 and the Nordsieck
+ * array zn[0..qmax]), its root finding's three values and three flags per function, the
+ * nonlinear solver's vectors (Newton: delta, with CVLS's ytemp and x; fixed point without
+ * acceleration: yprev, gy, delta) and the matrices; and the adapter's own copies. */
+static void cv_memory(int qmax, cv_iter iter, size_t n, size_t n_roots, const lb_jac_pattern *jac,
+                      int jac_unknown, lb_linear_solver linsol, lb_solver_memory *out)
+{
+    size_t n_sun = n > 0 ? n : 1;
+    memset(out, 0, sizeof *out);
+    lb__solver_memory_add(out, sizeof(cv_solver), 1);
+    lb__solver_memory_add(out, n_sun, sizeof(double));
+    lb__solver_memory_add(out, n_roots > 0 ? n_roots : 1, sizeof(int));
+    if (n == 0 && n_roots == 0) {
+        return; /* nothing to integrate: no SUNDIALS objects (lb__sun_base.jump) */
+    }
+    lb__solver_memory_add(out, (size_t)(7 + qmax + 1), n_sun * sizeof(double));
+    lb__solver_memory_add(out, 3 * n_roots, sizeof(double) + sizeof(int));
+    if (iter == CV_ITER_FIXED) {
+        lb__solver_memory_add(out, 3, n_sun * sizeof(double));
+        return;
+    }
+    lb__solver_memory_add(out, 3, n_sun * sizeof(double));
+    if (iter == CV_ITER_NEWTON && n > 0 && jac_unknown) {
+        /* The structure decides the matrix: at least the band of the diagonal alone, unless
+         * there are so few states that it is dense whatever the structure. */
+        cv_matrix_memory(n_sun, NULL, n < DENSE_BELOW ? LB_LINSOL_DENSE : LB_LINSOL_BAND, out);
+        if (n >= DENSE_BELOW) {
+            out->matrix = "band or sparse, at least";
+        }
+        return;
+    }
+    if (iter == CV_ITER_NEWTON && n > 0 && jac) {
+        lb__solver_memory_add(out, (size_t)jac->nnz + 1, sizeof(double)); /* c->vals */
+        cv_matrix_memory(n_sun, jac, linsol, out);
+        return;
+    }
+    cv_matrix_memory(n_sun, NULL, LB_LINSOL_DENSE, out); /* CVODE's difference quotients */
+}
+
+static void bdf_memory(size_t n, size_t n_roots, const lb_jac_pattern *jac, int jac_unknown,
+                       lb_linear_solver linsol, lb_solver_memory *out)
+{
+    cv_memory(5, CV_ITER_NEWTON, n, n_roots, jac, jac_unknown, linsol, out);
+}
+
+static void bdf_dq_memory(size_t n, size_t n_roots, const lb_jac_pattern *jac, int jac_unknown,
+                          lb_linear_solver linsol, lb_solver_memory *out)
+{
+    cv_memory(5, CV_ITER_NEWTON_DQ, n, n_roots, jac, jac_unknown, linsol, out);
+}
+
+static void adams_memory(size_t n, size_t n_roots, const lb_jac_pattern *jac, int jac_unknown,
+                         lb_linear_solver linsol, lb_solver_memory *out)
+{
+    cv_memory(12, CV_ITER_NEWTON, n, n_roots, jac, jac_unknown, linsol, out);
+}
+
+static void adams_fixed_memory(size_t n, size_t n_roots, const lb_jac_pattern *jac, int jac_unknown,
+                               lb_linear_solver linsol, lb_solver_memory *out)
+{
+    cv_memory(12, CV_ITER_FIXED, n, n_roots, jac, jac_unknown, linsol, out);
+}
+
+#define CV_OPS(create_fn, memory_fn, solver_name, jac)                                             \
     {                                                                                              \
         .name = solver_name, .variable_step = 1, .wants_jacobian = jac, .create = create_fn,       \
         .step = cv_step, .state = cv_state, .dense = cv_dense, .reset = cv_reset,                  \
         .roots_found = cv_roots_found, .stats = cv_stats, .message = cv_message,                   \
-        .destroy = cv_destroy,                                                                     \
+        .destroy = cv_destroy, .memory = memory_fn,                                                \
     }
 
-const lb_solver_ops lb__solver_bdf = CV_OPS(bdf_create, "bdf", 1);
-const lb_solver_ops lb__solver_bdf_dq = CV_OPS(bdf_dq_create, "bdf-dq", 0);
-const lb_solver_ops lb__solver_adams = CV_OPS(adams_create, "adams", 1);
-const lb_solver_ops lb__solver_adams_fixed = CV_OPS(adams_fixed_create, "adams-fixed", 0);
+const lb_solver_ops lb__solver_bdf = CV_OPS(bdf_create, bdf_memory, "bdf", 1);
+const lb_solver_ops lb__solver_bdf_dq = CV_OPS(bdf_dq_create, bdf_dq_memory, "bdf-dq", 0);
+const lb_solver_ops lb__solver_adams = CV_OPS(adams_create, adams_memory, "adams", 1);
+const lb_solver_ops lb__solver_adams_fixed =
+    CV_OPS(adams_fixed_create, adams_fixed_memory, "adams-fixed", 0);

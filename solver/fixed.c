@@ -430,6 +430,20 @@ static lb_solver *rk4_create(const lb_ode *ode, const lb_solver_settings *set, d
     return fixed_create(METHOD_RK4, "rk4", ode, set, t0, x0, msg, msg_size);
 }
 
+/* The nine slices of fixed_create and the solver itself; no root finding (crossings are not
+ * located by the fixed-step solvers). */
+static void fixed_memory(size_t n, size_t n_roots, const lb_jac_pattern *jac, int jac_unknown,
+                         lb_linear_solver linsol, lb_solver_memory *out)
+{
+    (void)n_roots;
+    (void)jac;
+    (void)jac_unknown;
+    (void)linsol;
+    memset(out, 0, sizeof *out);
+    lb__solver_memory_add(out, sizeof(fixed_solver), 1);
+    lb__solver_memory_add(out, n < SIZE_MAX / 9 ? 9 * n + 1 : SIZE_MAX, sizeof(double));
+}
+
 const lb_solver_ops lb__solver_euler = {
     .name = "euler",
     .variable_step = 0,
@@ -443,6 +457,7 @@ const lb_solver_ops lb__solver_euler = {
     .message = fixed_message,
     .destroy = fixed_destroy,
     .grid_origin = fixed_grid_origin,
+    .memory = fixed_memory,
 };
 
 const lb_solver_ops lb__solver_heun = {
@@ -458,6 +473,7 @@ const lb_solver_ops lb__solver_heun = {
     .message = fixed_message,
     .destroy = fixed_destroy,
     .grid_origin = fixed_grid_origin,
+    .memory = fixed_memory,
 };
 
 const lb_solver_ops lb__solver_rk4 = {
@@ -473,4 +489,5 @@ const lb_solver_ops lb__solver_rk4 = {
     .message = fixed_message,
     .destroy = fixed_destroy,
     .grid_origin = fixed_grid_origin,
+    .memory = fixed_memory,
 };

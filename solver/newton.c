@@ -9,6 +9,7 @@
  * point, or for the best point so far those of the solve's guess.
  */
 #include "solver/newton.h"
+#include "engine/core/size.h"
 #include "solver/solver.h"
 
 #include <float.h>
@@ -35,6 +36,16 @@ struct lb_newton {
     int evals;
     int dirty; /* the last call of f was a difference quotient's, not at nw->last */
 };
+
+size_t lb__newton_bytes(size_t n)
+{
+    size_t m = n > 0 ? n : 1, mm = 0, bytes = sizeof(lb_newton);
+    if (lb__size_mul(m, m, &mm) != 0 || lb__size_add_mul(&bytes, mm, 2 * sizeof(double)) != 0 ||
+        lb__size_add_mul(&bytes, m, 12 * sizeof(double) + sizeof(lapack_int)) != 0) {
+        return SIZE_MAX;
+    }
+    return bytes;
+}
 
 lb_newton *lb__newton_create(const lb_allocator *alloc, int n)
 {

@@ -13,6 +13,8 @@
 #ifndef LIMBER_SOLVER_NEWTON_H
 #define LIMBER_SOLVER_NEWTON_H
 
+#include <stddef.h>
+
 #include "limber/limber.h"
 
 /* F = residual at z; return 0, or non-zero when it cannot be evaluated. */
@@ -22,6 +24,9 @@ typedef struct lb_newton lb_newton;
 
 /* alloc: where its buffers come from (copied; must outlive it); NULL: the C library's. */
 lb_newton *lb__newton_create(const lb_allocator *alloc, int n);
+/* The bytes lb__newton_create(n) allocates (SIZE_MAX when they do not fit a size): two n x n
+ * matrices, twelve vectors and the pivots (the memory budget counts it before creating). */
+size_t lb__newton_bytes(size_t n);
 void lb__newton_destroy(lb_newton *nw);
 /* Forget the Jacobian (after a discontinuity). */
 void lb__newton_reset(lb_newton *nw);

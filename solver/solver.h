@@ -72,10 +72,21 @@ typedef struct lb_solver_settings {
     const lb_allocator *alloc;
 } lb_solver_settings;
 
+/* What a solver's own buffers will take, predicted before it is created (the memory budget,
+ * docs/limits.md). SUNDIALS' vectors and matrices are counted by their data; the few hundred
+ * bytes of each object's header are not. */
+typedef struct lb_solver_memory {
+    size_t bytes;        /* everything, SIZE_MAX when the count does not fit a size */
+    size_t matrix_bytes; /* of which the Newton iteration's matrices (0 for none) */
+    const char *matrix;  /* "dense", "band", "sparse (KLU)" or NULL for none */
+} lb_solver_memory;
+
 /* alloc.c: *a, or the C library's allocator when a is NULL. */
 lb_allocator lb__solver_allocator(const lb_allocator *a);
 void *lb__solver_alloc(const lb_allocator *a, size_t size); /* zeroed; NULL when out of memory */
 void lb__solver_free(const lb_allocator *a, void *p);
+/* m->bytes += count * size, saturating at SIZE_MAX (the count of a memory op). */
+void lb__solver_memory_add(lb_solver_memory *m, size_t count, size_t size);
 
 typedef struct lb_solver_stats {
     long steps, rejected, rhs_evals, root_evals;
@@ -114,6 +125,12 @@ typedef struct lb_solver_ops {
     /* Last failure reason (static or solver-owned text). */
     const char *(*message)(const lb_solver *s);
     void (*destroy)(lb_solver *s);
+    /* The memory of a solver for n states and n_roots root functions, given the Jacobian's
+     * structure it will get (NULL: none, the solver forms its own if it needs one) and the
+     * linear solver of the settings (AUTO: from the structure). jac_unknown: the structure is
+     * not known yet (a compile): the least the solver can take whatever it turns out to be. */
+    void (*memory)(size_t n, size_t n_roots, const lb_jac_pattern *jac, int jac_unknown,
+                   lb_linear_solver linsol, lb_solver_memory *out);
 } lb_solver_ops;
 
 /* Look a solver up by name (euler, heun, rk4, dopri5, bdf, bdf-dq, adams, adams-fixed); NULL

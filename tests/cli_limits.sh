@@ -181,5 +181,57 @@ expect 2 "--max-abs needs a positive bound" "$limber" run stiff.xml --max-abs -1
 expect 1 "beyond max_abs = 1e+06" "$limber" mc stiff.xml --runs 1 -o mcstiff --max-abs 1e6
 expect 2 "--max-abs needs a finite number" "$limber" run stiff.xml --max-abs nan
 
+# 9. The solvers' memory and the delay histories count in memory. bdf-dq's dense Newton matrix
+#    and its saved copy for 400 states are 2 * 400^2 * 8 bytes, with the dense LU's pivots and
+#    the columns' pointers 2,569,600: refused at compile by check and run, before anything is
+#    allocated; under the default limit the same diagram runs.
+cat >jac.xml <<'XML'
+<diagram schema="1" name="jac"><simulation stop_time="1" solver="bdf-dq"/>
+<block name="x" type="Integrator"><param name="x0" value="ones(400,1)"/></block>
+<block name="k" type="Gain"><param name="K" value="-1"/></block>
+<connect from="x.y" to="k.u"/><connect from="k.y" to="x.u"/><log signal="x.y"/></diagram>
+XML
+for cmd in check "run -o jac.csv"; do
+    # shellcheck disable=SC2086
+    expect 2 "jac.xml:1:32: error: the solver bdf-dq would need 2.625e+06 bytes for 400 states, 2.57e+06 of them for its dense Newton matrices, on top of .* bytes of buffers and parameters: that exceeds the limit memory = 2e+06 (raise it with --limit memory=N)" \
+        "$limber" $cmd jac.xml --limit memory=2e6
+done
+checks=$((checks + 1))
+[ -e jac.csv ] && bad "a run refused at compile left jac.csv"
+expect 0 "" "$limber" check jac.xml
+expect 0 "" "$limber" run jac.xml -o jac.csv
+# bdf with the blocks' Jacobian: the structure (a dense Gain) is known only when a run starts;
+# check works it out as the run does and refuses as the run does.
+sed 's/bdf-dq/bdf/; s/value="-1"/value="-eye(400)"/' jac.xml >jacb.xml
+for cmd in check "run -o jacb.csv"; do
+    # shellcheck disable=SC2086
+    expect 2 "the solver bdf would need .* bytes for 400 states, 2.57e+06 of them for its dense Newton matrices, on top of .* assembling its Jacobian: that exceeds the limit memory = 4e+06" \
+        "$limber" $cmd jacb.xml --limit memory=4e6
+done
+expect 0 "" "$limber" run jacb.xml -o jacb.csv
+# A transport delay of 10 s on 100 values, rk4 at 1e-3: its history doubles from 64 records of
+# 101 doubles (after an 88-byte header); at t = 2.048 the 2049th record would double 2048 to
+# 4096 (1,654,872 to 3,309,656 bytes), past 2e6. The run stops there, exit 2, with the rows
+# up to t = 2 whole and a sidecar that says why; under the default limit it completes.
+cat >delay.xml <<'XML'
+<diagram schema="1" name="delay"><simulation stop_time="5" solver="rk4" step="1e-3" output_step="0.1"/>
+<block name="c" type="Constant"><param name="value" value="ones(100,1)"/></block>
+<block name="d" type="TransportDelay"><param name="delay" value="10"/></block>
+<connect from="c.y" to="d.u"/><log signal="d.y"/></diagram>
+XML
+msg="delay.xml:3:1: error: block 'd' (TransportDelay): at t = 2.048 its buffer would grow from 1.655e+06 to 3.31e+06 bytes, the run's memory to 3.3[0-9e+]* bytes: that exceeds the limit memory = 2e+06 (raise it with --limit memory=N)"
+expect 2 "$msg" "$limber" run delay.xml -o delay.csv --limit memory=2e6
+checks=$((checks + 1))
+[ "$(wc -l <err)" = 1 ] || bad "the refused delay printed more than its one line: $(cat err)"
+[ "$(wc -l <delay.csv)" = 22 ] && [ "$(tail -n 1 delay.csv | cut -d, -f1)" = 2 ] &&
+    awk -F, 'NF != 101 { exit 1 }' delay.csv && [ "$(tail -c 1 delay.csv | od -An -c | tr -d ' ')" = '\n' ] ||
+    bad "the refused delay's CSV is not the 21 whole rows up to t = 2: $(wc -l <delay.csv) lines"
+grep -q '"complete": false' delay.stats.json && grep -q '"exit_code": 2,' delay.stats.json &&
+    grep -q "at t = 2.048 its buffer would grow" delay.stats.json ||
+    bad "the refused delay's sidecar: $(cat delay.stats.json)"
+expect 0 "" "$limber" run delay.xml -o delay.csv
+checks=$((checks + 1))
+[ "$(wc -l <delay.csv)" = 52 ] || bad "the delay under the default limit wrote $(wc -l <delay.csv) lines"
+
 echo "cli_limits: $checks checks"
 exit $fail

@@ -12,7 +12,9 @@
 
 #include "engine/core/budget.h"
 #include "engine/core/plan.h"
+#include "engine/core/run.h"
 #include "engine/core/size.h"
+#include "solver/newton.h"
 
 /* The defaults: far above every diagram of the tree and its tests, far below what takes a
  * machine down. A 16-file include chain (each file including the next twice) instantiates
@@ -154,7 +156,78 @@ lb_status lb__budget_refuse(lb_diag *diag, const lb_loc *loc, const char *path, 
     return LB_ERR_MODEL;
 }
 
+/* ---- the solvers' memory ------------------------------------------------------------------ */
+
+size_t lb__budget_loops_bytes(const lb_system *sys)
+{
+    size_t bytes = 0;
+    for (int k = 0; k < sys->n_loops; k++) {
+        if (lb__size_add(bytes, lb__newton_bytes((size_t)sys->loops[k].width), &bytes) != 0) {
+            return SIZE_MAX;
+        }
+    }
+    return bytes;
+}
+
+lb_status lb__budget_check_solver(const lb_context *ctx, const lb_loc *loc, size_t base,
+                                  size_t jac_bytes, const char *solver, size_t n,
+                                  const lb_solver_memory *m, lb_diag *diag)
+{
+    lb_limits lim;
+    size_t total = 0, limit;
+    char what[480], part[160] = "", jac[96] = "";
+    lb__limits_of(ctx, &lim);
+    limit = lb__limit_size(lim.memory);
+    if (lb__size_add(base, m->bytes, &total) == 0 && lb__size_add(total, jac_bytes, &total) == 0 &&
+        total <= limit) {
+        return LB_OK;
+    }
+    if (jac_bytes > 0) {
+        snprintf(jac, sizeof jac, " and %.4g bytes assembling its Jacobian", (double)jac_bytes);
+    }
+    if (m->matrix && m->matrix_bytes > 0) {
+        snprintf(part, sizeof part, ", %s%.4g of them for its %s Newton matrices",
+                 m->matrix_bytes == SIZE_MAX ? "more than " : "", (double)m->matrix_bytes,
+                 m->matrix);
+    }
+    snprintf(what, sizeof what,
+             "the solver %s would need %s%.4g bytes for %.4g states%s, on top of %.4g bytes of "
+             "buffers and parameters%s",
+             solver, m->bytes == SIZE_MAX ? "more than " : "", (double)m->bytes, (double)n, part,
+             (double)base, jac);
+    return lb__budget_refuse(diag, loc, "", "memory", lim.memory, what);
+}
+
 /* ---- the output estimate ------------------------------------------------------------------- */
+
+/* The solver of the run these options make, with its Jacobian's structure worked out as the run
+ * would (on a run that is never started), as the run checks it before creating the solver. */
+static lb_status check_solver(const lb_system *sys, const plan *p, lb_diag *diag)
+{
+    run r;
+    lb_ode ode;
+    lb_solver_memory m;
+    lb_status st = LB_OK;
+    lb_loc at = lb__run_loc(sys);
+    if (!p->ops->memory) {
+        return LB_OK;
+    }
+    memset(&r, 0, sizeof r);
+    memset(&ode, 0, sizeof ode);
+    r.sys = sys;
+    if (p->ops->wants_jacobian && lb__run_jacobian_attach(&r, &ode) != LB_OK) {
+        lb__run_jacobian_free(&r);
+        return LB_OK; /* out of memory here: the run reports it */
+    }
+    if (p->zero_crossings && p->ops->variable_step) {
+        ode.n_roots = (int)sys->n_zc;
+    }
+    p->ops->memory(sys->n_x, (size_t)ode.n_roots, ode.jac_pattern, 0, p->set.linear_solver, &m);
+    st = lb__budget_check_solver(sys->ctx, &at, sys->mem_bytes, lb__run_jacobian_bytes(&r),
+                                 p->ops->name, sys->n_x, &m, diag);
+    lb__run_jacobian_free(&r);
+    return st;
+}
 
 lb_status lb_system_check_output(const lb_system *sys, const lb_sim_options *opts,
                                  double bytes_per_value, lb_diag *diag)
@@ -170,9 +243,10 @@ lb_status lb_system_check_output(const lb_system *sys, const lb_sim_options *opt
     if (st != LB_OK) {
         return st;
     }
+    st = check_solver(sys, &p, diag);
     lb__limits_of(sys->ctx, &lim);
-    if (!(lim.output_bytes > 0) || !isfinite(lim.output_bytes)) {
-        return LB_OK;
+    if (st != LB_OK || !(lim.output_bytes > 0) || !isfinite(lim.output_bytes)) {
+        return st;
     }
     /* A row at every output instant and at the stop time (events add a few more). */
     rows = floor((p.stop - p.t_begin) / p.dt_out) + 2;

@@ -10,6 +10,7 @@
 
 #include "engine/core/engine.h"
 #include "engine/expr/expr.h"
+#include "solver/solver.h"
 
 typedef struct lb_budget {
     lb_limits lim;
@@ -33,5 +34,14 @@ size_t lb__limit_size(double limit);
 /* The refusal: "NAME (VALUE)" and the flag that raises it, after what. */
 lb_status lb__budget_refuse(lb_diag *diag, const lb_loc *loc, const char *path, const char *name,
                             double value, const char *what);
+
+/* The solver named solver with its memory m for n states, on top of base bytes (the run's
+ * buffers and parameters) and jac_bytes (the assembly of its Jacobian from the blocks'), against
+ * the memory limit: LB_OK or the refusal. */
+lb_status lb__budget_check_solver(const lb_context *ctx, const lb_loc *loc, size_t base,
+                                  size_t jac_bytes, const char *solver, size_t n,
+                                  const lb_solver_memory *m, lb_diag *diag);
+/* The same for the loops' Newton memory of a system: the bytes of all its loops' iterations. */
+size_t lb__budget_loops_bytes(const lb_system *sys);
 
 #endif

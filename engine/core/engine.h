@@ -189,6 +189,9 @@ struct lb_system {
     lb_rate *rates;
     int n_rates;
     size_t n_signals, n_x, n_z, n_zc, n_mode, work_bytes;
+    /* Bytes of the parameters, one run's buffers and the loops' Newton memory (check_memory):
+     * where a run's count against the memory limit starts. */
+    size_t mem_bytes;
     lb_logsig *logs;
     int n_logs;
     lb_alias *aliases;

@@ -28,6 +28,9 @@ static void host_log(void *data, lb_log_level level, const char *fmt, ...)
     va_start(ap, fmt);
     vsnprintf(msg, sizeof msg, fmt, ap);
     va_end(ap);
+    if (level == LB_LOG_ERROR && c->run && c->run->over_budget) {
+        return; /* the block failing because its buffer may not grow: diag already says why */
+    }
     if (level == LB_LOG_ERROR && diag && diag->status == LB_OK) {
         lb__inst_error(in, diag, LB_ERR_MODEL, "block '%s' (%s): %s", in->path, in->type->name,
                        msg);
@@ -147,7 +150,7 @@ static void *host_aux_resize(void *data, size_t bytes)
         return NULL;
     }
     p = lb__run_aux_resize(c->run, c->blk, bytes);
-    if (!p) {
+    if (!p && !c->run->over_budget) {
         c->run->nomem = 1;
     }
     return p;

@@ -34,6 +34,7 @@ typedef struct lb_jac lb_jac;
 
 struct lb_jac {
     void *mem, *pmem;   /* the two allocations (see attach); mem holds this struct */
+    size_t bytes;       /* their sizes together (the memory budget) */
     int scratch;        /* spool and col are still the structure pass's growing scratch */
     lb_jac_pattern pat; /* rows: states */
     int *row_ptr, *col;
@@ -677,6 +678,7 @@ static lb_status keep_patterns(lb_context *ctx, const lb_system *sys, lb_jac *J)
             if (c.overflow || !(J->pmem = lb__alloc(ctx, c.used + 64))) {
                 return LB_ERR_NOMEM;
             }
+            J->bytes += c.used + 64;
             c.base = (unsigned char *)(((uintptr_t)J->pmem + 63) & ~(uintptr_t)63);
             c.used = 0;
         }
@@ -718,6 +720,7 @@ lb_status lb__run_jacobian_attach(run *r, lb_ode *ode)
     }
     J = r->jac = mem;
     J->mem = mem;
+    J->bytes = head + c.used + 64;
     J->scratch = 1;
     c.base = (unsigned char *)(((uintptr_t)mem + head + 63) & ~(uintptr_t)63);
     c.used = 0;
@@ -742,6 +745,11 @@ lb_status lb__run_jacobian_attach(run *r, lb_ode *ode)
     ode->jac = lb__run_jacobian;
     ode->jac_pattern = &J->pat;
     return LB_OK;
+}
+
+size_t lb__run_jacobian_bytes(const run *r)
+{
+    return r->jac ? r->jac->bytes : 0;
 }
 
 int lb__run_jacobian(void *user, double t, const double *x, double *vals)

@@ -60,8 +60,13 @@ typedef struct lb_run {
      * variable-step solver's failure is blamed on. */
     int bad_blk, bad_state;
     double bad_t, bad_value;
-    uint64_t seed;  /* of the noise sources in this run */
-    int nomem;      /* a host service ran out of memory: a block's failure is LB_ERR_NOMEM */
+    uint64_t seed; /* of the noise sources in this run */
+    int nomem;     /* a host service ran out of memory: a block's failure is LB_ERR_NOMEM */
+    /* The memory limit (SIZE_MAX: none) and what the run holds against it: the system's
+     * mem_bytes, the solver's memory and the blocks' aux buffers as they grow. over_budget: a
+     * buffer's growth was refused (the run stops with LB_ERR_MODEL, the message in diag). */
+    size_t mem_limit, mem_used;
+    int over_budget;
     int inject_blk; /* the block whose output gets inject_value added, -1 for none */
     int inject_port;
     double inject_value;
@@ -179,6 +184,8 @@ int lb__run_batch_failed(run *r, const call *c, lb_status st, double t);
 lb_status lb__run_jacobian_attach(run *r, lb_ode *ode);
 int lb__run_jacobian(void *user, double t, const double *x, double *vals);
 void lb__run_jacobian_free(run *r);
+/* The bytes the attached Jacobian's assembly holds (0 when none is attached). */
+size_t lb__run_jacobian_bytes(const run *r);
 
 /* sim.c: the pieces of a run the other files use. */
 lb_status lb__run_alloc(run *r);

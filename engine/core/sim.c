@@ -17,6 +17,7 @@
 #include <string.h>
 #include <time.h>
 
+#include "engine/core/budget.h"
 #include "engine/core/engine.h"
 #include "engine/core/plan.h"
 #include "engine/core/run.h"
@@ -148,6 +149,12 @@ lb_status lb__run_alloc(run *r)
     if (c.overflow) {
         return LB_ERR_NOMEM;
     }
+    {
+        lb_limits lim;
+        lb__limits_of(ctx, &lim);
+        r->mem_limit = lb__limit_size(lim.memory);
+        r->mem_used = sys->mem_bytes;
+    }
     r->arena = lb__alloc(ctx, c.used + 64);
     if (!r->arena) {
         return LB_ERR_NOMEM;
@@ -243,10 +250,40 @@ lb_status lb__run_keep_prog(struct lb_run *r, lb_expr_prog *prog)
     return LB_OK;
 }
 
+/* A block's aux buffer grows while running (a delay history): each growth is charged to the
+ * memory limit before it is made, and one that would pass it stops the run (LB_ERR_MODEL) with
+ * the limit's message, naming the block and the time. */
+static int aux_over_budget(run *r, int blk, size_t bytes)
+{
+    const lb_block *v = &r->views[blk];
+    const lb_inst *in = &r->sys->insts[blk];
+    size_t used = r->mem_used - v->aux_size, after;
+    char what[400];
+    if (lb__size_add(used, bytes, &after) == 0 && after <= r->mem_limit) {
+        return 0;
+    }
+    snprintf(what, sizeof what,
+             "block '%s' (%s): at t = %.17g its buffer would grow from %.4g to %.4g bytes, the "
+             "run's memory to %.4g bytes",
+             in->path, in->type->name, v->t, (double)v->aux_size, (double)bytes, (double)after);
+    r->over_budget = 1;
+    if (r->diag && r->diag->status == LB_OK) {
+        lb_limits lim;
+        lb__limits_of(r->sys->ctx, &lim);
+        lb__budget_refuse(r->diag, in->mb ? &in->mb->loc : NULL, in->path, "memory", lim.memory,
+                          what);
+    }
+    return 1;
+}
+
 void *lb__run_aux_resize(struct lb_run *r, int blk, size_t bytes)
 {
     lb_block *v = &r->views[blk];
-    unsigned char *p = lb__realloc(r->sys->ctx, v->aux, bytes ? bytes : 1);
+    unsigned char *p;
+    if (bytes > v->aux_size && aux_over_budget(r, blk, bytes)) {
+        return NULL;
+    }
+    p = lb__realloc(r->sys->ctx, v->aux, bytes ? bytes : 1);
     if (!p) {
         r->nomem = 1;
         return NULL;
@@ -254,6 +291,7 @@ void *lb__run_aux_resize(struct lb_run *r, int blk, size_t bytes)
     if (bytes > v->aux_size) {
         memset(p + v->aux_size, 0, bytes - v->aux_size);
     }
+    r->mem_used = r->mem_used - v->aux_size + bytes;
     v->aux = p;
     v->aux_size = bytes;
     return p;
@@ -927,6 +965,17 @@ static lb_status loop(run *r, const plan *p, const lb_sink *sink, lb_sim_stats *
     if (p->ops->wants_jacobian && (st = lb__run_jacobian_attach(r, &ode)) != LB_OK) {
         return st;
     }
+    /* The solver's memory, now that its structure is known, before it is created. */
+    if (p->ops->memory) {
+        lb_solver_memory m;
+        size_t jac = lb__run_jacobian_bytes(r);
+        p->ops->memory(sys->n_x, (size_t)ode.n_roots, ode.jac_pattern, 0, p->set.linear_solver, &m);
+        if (lb__budget_check_solver(sys->ctx, at, r->mem_used, jac, p->ops->name, sys->n_x, &m,
+                                    r->diag) != LB_OK) {
+            return LB_ERR_MODEL;
+        }
+        r->mem_used += jac + m.bytes; /* fits: checked against the limit just now */
+    }
 
     for (int k = 0; k < sys->n_rates; k++) {
         const lb_rate *rt = &sys->rates[k];
@@ -1226,6 +1275,9 @@ lb_status lb_system_simulate(const lb_system *sys, const lb_sim_options *opts, c
         st = loop(&r, &p, sink, stats);
     }
     lb__run_terminate(&r);
+    if (st != LB_OK && r.over_budget) {
+        st = LB_ERR_MODEL; /* a buffer's growth passed the memory limit: diag says which */
+    }
     if (st != LB_OK && r.loop_msg[0]) {
         /* Point at the first block of the loop that failed. */
         const lb_inst *in = &sys->insts[r.loop_fail_blk];

@@ -263,7 +263,8 @@ lb_status lb_system_effective_options(const lb_system *sys, const lb_sim_options
 
 /* Refuse a run whose output would exceed the context's output_bytes limit, estimated as rows x
  * (logged values + 1 for the time) x bytes_per_value (the longest a number can be written in the
- * caller's format, with its separator). LB_OK, LB_ERR_MODEL/LB_ERR_USAGE for settings a run
+ * caller's format, with its separator), or whose solver's memory (with the structure of its
+ * Jacobian) would pass the memory limit. LB_OK, LB_ERR_MODEL/LB_ERR_USAGE for settings a run
  * refuses (as lb_system_effective_options), or LB_ERR_MODEL naming the limit. */
 lb_status lb_system_check_output(const lb_system *sys, const lb_sim_options *opts,
                                  double bytes_per_value, lb_diag *diag);

@@ -12,6 +12,7 @@
 
 #include "engine/core/size.h"
 #include "limber/limber.h"
+#include "solver/solver.h"
 #include "testlib.h"
 
 static lb_status compile_text(lb_context *ctx, const char *xml, lb_system **sys, lb_model **m,
@@ -327,8 +328,98 @@ static void test_sizes(void)
     CHECK(lb__size_to_int(2147483647, &i) == 0 && i == 2147483647);
 }
 
+/* The solvers' memory, predicted before they are created, against closed forms of what they
+ * allocate (solver/cvode.c, fixed.c): bdf-dq's dense Newton matrix and CVODE's saved copy,
+ * 2 n^2 doubles, with 2 n column pointers and n pivots; the band of a tridiagonal structure
+ * (ml = mu = 1, a storage band of ml + min(n - 1, ml + mu) + 1 = 4 rows); rk4's nine slices. */
+static void test_solver_memory(void)
+{
+    const lb_solver_ops *dq = lb__solver_find("bdf-dq"), *bdf = lb__solver_find("bdf");
+    const lb_solver_ops *rk4 = lb__solver_find("rk4");
+    lb_solver_memory m;
+    int row_ptr[101], col[298], nnz = 0;
+    lb_jac_pattern tri;
+    size_t n = 1000, idx = sizeof(int64_t); /* sunindextype: SUNDIALS' default 64-bit index */
+    dq->memory(n, 0, NULL, 0, LB_LINSOL_AUTO, &m);
+    CHECK(m.matrix && strcmp(m.matrix, "dense") == 0);
+    CHECK(m.matrix_bytes == 2 * n * n * 8 + 2 * n * sizeof(double *) + n * idx);
+    CHECK(m.bytes > m.matrix_bytes && m.bytes < m.matrix_bytes + 30 * n * 8);
+    /* Unknown structure (a compile): the least bdf can take is far below the dense matrix. */
+    bdf->memory(n, 0, NULL, 1, LB_LINSOL_AUTO, &m);
+    CHECK(m.matrix_bytes == 2 * n * 8 + 2 * n * sizeof(double *) + n * idx);
+    for (int i = 0; i < 100; i++) {
+        row_ptr[i] = nnz;
+        for (int j = i - 1; j <= i + 1; j++) {
+            if (j >= 0 && j < 100) {
+                col[nnz++] = j;
+            }
+        }
+    }
+    row_ptr[100] = nnz;
+    tri.n = 100;
+    tri.nnz = nnz;
+    tri.row_ptr = row_ptr;
+    tri.col = col;
+    bdf->memory(100, 0, &tri, 0, LB_LINSOL_AUTO, &m);
+    CHECK(m.matrix && strcmp(m.matrix, "band") == 0);
+    CHECK(m.matrix_bytes == 2 * 100 * 4 * 8 + 2 * 100 * sizeof(double *) + 100 * idx);
+    rk4->memory(n, 0, NULL, 0, LB_LINSOL_AUTO, &m);
+    CHECK(m.matrix == NULL && m.bytes >= (9 * n + 1) * 8 && m.bytes < (9 * n + 1) * 8 + 4096);
+    /* A count that does not fit a size saturates instead of wrapping. */
+    dq->memory(SIZE_MAX / 4, 0, NULL, 0, LB_LINSOL_AUTO, &m);
+    CHECK(m.bytes == SIZE_MAX);
+}
+
+/* Through the API: the dense matrix refused at compile under a low limit (and accepted under
+ * the default); a delay history stopped as it grows past the limit, with LB_ERR_MODEL. */
+static void test_solver_and_delay_budget(void)
+{
+    static const char jac[] =
+        "<diagram schema=\"1\"><simulation stop_time=\"1\" solver=\"bdf-dq\"/>"
+        "<block name=\"x\" type=\"Integrator\"><param name=\"x0\" value=\"ones(400,1)\"/></block>"
+        "<block name=\"k\" type=\"Gain\"><param name=\"K\" value=\"-1\"/></block>"
+        "<connect from=\"x.y\" to=\"k.u\"/><connect from=\"k.y\" to=\"x.u\"/></diagram>";
+    static const char delay[] =
+        "<diagram schema=\"1\"><simulation stop_time=\"5\" solver=\"rk4\" step=\"1e-3\"/>"
+        "<block name=\"c\" type=\"Constant\"><param name=\"value\" value=\"ones(100,1)\"/></block>"
+        "<block name=\"d\" type=\"TransportDelay\"><param name=\"delay\" value=\"10\"/></block>"
+        "<connect from=\"c.y\" to=\"d.u\"/><log signal=\"d.y\"/></diagram>";
+    lb_limits l;
+    lb_diag d;
+    lb_context *ctx;
+    lb_model *m = NULL;
+    lb_system *sys = NULL;
+    lb_sim_stats stats;
+    lb_limits_init(&l);
+    CHECK(try_compile(NULL, jac, &d) == LB_OK);
+    l.memory = 2e6;
+    CHECK(try_compile(&l, jac, &d) == LB_ERR_MODEL);
+    CHECK(strstr(d.message, "the solver bdf-dq would need 2.625e+06 bytes for 400 states, "
+                            "2.57e+06 of them for its dense Newton matrices") != NULL);
+    CHECK(strstr(d.message, "(raise it with --limit memory=N)") != NULL);
+    /* The history: an 88-byte header and records of 101 doubles, doubling from 64; at
+     * t = 2.048 the 2049th record would take 2048 records (1,654,872 bytes) to 4096. */
+    ctx = lb_context_create(NULL);
+    lb_context_set_limits(ctx, &l);
+    CHECK(compile_text(ctx, delay, &sys, &m, &d) == LB_OK);
+    lb_diag_clear(&d);
+    CHECK(lb_system_simulate(sys, NULL, NULL, &stats, &d) == LB_ERR_MODEL);
+    CHECK(strstr(d.message, "block 'd' (TransportDelay): at t = 2.048 its buffer would grow "
+                            "from 1.655e+06 to 3.31e+06 bytes") != NULL);
+    CHECK(strstr(d.message, "exceeds the limit memory = 2e+06") != NULL);
+    lb_limits_init(&l);
+    lb_context_set_limits(ctx, &l);
+    lb_diag_clear(&d);
+    CHECK(lb_system_simulate(sys, NULL, NULL, &stats, &d) == LB_OK);
+    lb_system_destroy(sys);
+    lb_model_destroy(m);
+    lb_context_destroy(ctx);
+}
+
 int main(void)
 {
+    test_solver_memory();
+    test_solver_and_delay_budget();
     test_defaults();
     test_blocks();
     test_expressions();

@@ -332,12 +332,11 @@ static const char *ark_message(const lb_solver *s)
  * the integrator's ewt, yn, fn and tempv1-4 (rwt is ewt without a mass matrix), the Hermite
  * interpolation's four; root finding's three values and three flags per function; and the
  * adapter's copies. */
-static void ark_memory(size_t n, size_t n_roots, const lb_jac_pattern *jac, int jac_unknown,
-                       lb_linear_solver linsol, lb_solver_memory *out)
+static void ark_memory(size_t n, size_t n_roots, const lb_jac_pattern *jac, lb_linear_solver linsol,
+                       lb_solver_memory *out)
 {
     size_t n_sun = n > 0 ? n : 1;
     (void)jac;
-    (void)jac_unknown;
     (void)linsol;
     memset(out, 0, sizeof *out);
     lb__solver_memory_add(out, sizeof(ark_solver), 1);

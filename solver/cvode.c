@@ -538,7 +538,7 @@ static void cv_matrix_memory(size_t n, const lb_jac_pattern *jac, lb_linear_solv
  * nonlinear solver's vectors (Newton: delta, with CVLS's ytemp and x; fixed point without
  * acceleration: yprev, gy, delta) and the matrices; and the adapter's own copies. */
 static void cv_memory(int qmax, cv_iter iter, size_t n, size_t n_roots, const lb_jac_pattern *jac,
-                      int jac_unknown, lb_linear_solver linsol, lb_solver_memory *out)
+                      lb_linear_solver linsol, lb_solver_memory *out)
 {
     size_t n_sun = n > 0 ? n : 1;
     memset(out, 0, sizeof *out);
@@ -555,15 +555,6 @@ static void cv_memory(int qmax, cv_iter iter, size_t n, size_t n_roots, const lb
         return;
     }
     lb__solver_memory_add(out, 3, n_sun * sizeof(double));
-    if (iter == CV_ITER_NEWTON && n > 0 && jac_unknown) {
-        /* The structure decides the matrix: at least the band of the diagonal alone, unless
-         * there are so few states that it is dense whatever the structure. */
-        cv_matrix_memory(n_sun, NULL, n < DENSE_BELOW ? LB_LINSOL_DENSE : LB_LINSOL_BAND, out);
-        if (n >= DENSE_BELOW) {
-            out->matrix = "band or sparse, at least";
-        }
-        return;
-    }
     if (iter == CV_ITER_NEWTON && n > 0 && jac) {
         lb__solver_memory_add(out, (size_t)jac->nnz + 1, sizeof(double)); /* c->vals */
         cv_matrix_memory(n_sun, jac, linsol, out);
@@ -572,28 +563,28 @@ static void cv_memory(int qmax, cv_iter iter, size_t n, size_t n_roots, const lb
     cv_matrix_memory(n_sun, NULL, LB_LINSOL_DENSE, out); /* CVODE's difference quotients */
 }
 
-static void bdf_memory(size_t n, size_t n_roots, const lb_jac_pattern *jac, int jac_unknown,
-                       lb_linear_solver linsol, lb_solver_memory *out)
+static void bdf_memory(size_t n, size_t n_roots, const lb_jac_pattern *jac, lb_linear_solver linsol,
+                       lb_solver_memory *out)
 {
-    cv_memory(5, CV_ITER_NEWTON, n, n_roots, jac, jac_unknown, linsol, out);
+    cv_memory(5, CV_ITER_NEWTON, n, n_roots, jac, linsol, out);
 }
 
-static void bdf_dq_memory(size_t n, size_t n_roots, const lb_jac_pattern *jac, int jac_unknown,
+static void bdf_dq_memory(size_t n, size_t n_roots, const lb_jac_pattern *jac,
                           lb_linear_solver linsol, lb_solver_memory *out)
 {
-    cv_memory(5, CV_ITER_NEWTON_DQ, n, n_roots, jac, jac_unknown, linsol, out);
+    cv_memory(5, CV_ITER_NEWTON_DQ, n, n_roots, jac, linsol, out);
 }
 
-static void adams_memory(size_t n, size_t n_roots, const lb_jac_pattern *jac, int jac_unknown,
+static void adams_memory(size_t n, size_t n_roots, const lb_jac_pattern *jac,
                          lb_linear_solver linsol, lb_solver_memory *out)
 {
-    cv_memory(12, CV_ITER_NEWTON, n, n_roots, jac, jac_unknown, linsol, out);
+    cv_memory(12, CV_ITER_NEWTON, n, n_roots, jac, linsol, out);
 }
 
-static void adams_fixed_memory(size_t n, size_t n_roots, const lb_jac_pattern *jac, int jac_unknown,
+static void adams_fixed_memory(size_t n, size_t n_roots, const lb_jac_pattern *jac,
                                lb_linear_solver linsol, lb_solver_memory *out)
 {
-    cv_memory(12, CV_ITER_FIXED, n, n_roots, jac, jac_unknown, linsol, out);
+    cv_memory(12, CV_ITER_FIXED, n, n_roots, jac, linsol, out);
 }
 
 #define CV_OPS(create_fn, memory_fn, solver_name, jac)                                             \

@@ -432,12 +432,11 @@ static lb_solver *rk4_create(const lb_ode *ode, const lb_solver_settings *set, d
 
 /* The nine slices of fixed_create and the solver itself; no root finding (crossings are not
  * located by the fixed-step solvers). */
-static void fixed_memory(size_t n, size_t n_roots, const lb_jac_pattern *jac, int jac_unknown,
+static void fixed_memory(size_t n, size_t n_roots, const lb_jac_pattern *jac,
                          lb_linear_solver linsol, lb_solver_memory *out)
 {
     (void)n_roots;
     (void)jac;
-    (void)jac_unknown;
     (void)linsol;
     memset(out, 0, sizeof *out);
     lb__solver_memory_add(out, sizeof(fixed_solver), 1);

@@ -127,10 +127,9 @@ typedef struct lb_solver_ops {
     void (*destroy)(lb_solver *s);
     /* The memory of a solver for n states and n_roots root functions, given the Jacobian's
      * structure it will get (NULL: none, the solver forms its own if it needs one) and the
-     * linear solver of the settings (AUTO: from the structure). jac_unknown: the structure is
-     * not known yet (a compile): the least the solver can take whatever it turns out to be. */
-    void (*memory)(size_t n, size_t n_roots, const lb_jac_pattern *jac, int jac_unknown,
-                   lb_linear_solver linsol, lb_solver_memory *out);
+     * linear solver of the settings (AUTO: from the structure). */
+    void (*memory)(size_t n, size_t n_roots, const lb_jac_pattern *jac, lb_linear_solver linsol,
+                   lb_solver_memory *out);
 } lb_solver_ops;
 
 /* Look a solver up by name (euler, heun, rk4, dopri5, bdf, bdf-dq, adams, adams-fixed); NULL

@@ -183,8 +183,8 @@ expect 2 "--max-abs needs a finite number" "$limber" run stiff.xml --max-abs nan
 
 # 9. The solvers' memory and the delay histories count in memory. bdf-dq's dense Newton matrix
 #    and its saved copy for 400 states are 2 * 400^2 * 8 bytes, with the dense LU's pivots and
-#    the columns' pointers 2,569,600: refused at compile by check and run, before anything is
-#    allocated; under the default limit the same diagram runs.
+#    the columns' pointers 2,569,600: refused by check and run before the run, before anything
+#    is allocated; under the default limit the same diagram runs; with --solver rk4 too.
 cat >jac.xml <<'XML'
 <diagram schema="1" name="jac"><simulation stop_time="1" solver="bdf-dq"/>
 <block name="x" type="Integrator"><param name="x0" value="ones(400,1)"/></block>
@@ -197,7 +197,8 @@ for cmd in check "run -o jac.csv"; do
         "$limber" $cmd jac.xml --limit memory=2e6
 done
 checks=$((checks + 1))
-[ -e jac.csv ] && bad "a run refused at compile left jac.csv"
+[ -e jac.csv ] && bad "a run refused before it started left jac.csv"
+expect 0 "" "$limber" run jac.xml --limit memory=2e6 --solver rk4 --step 0.01 -o jac.csv
 expect 0 "" "$limber" check jac.xml
 expect 0 "" "$limber" run jac.xml -o jac.csv
 # bdf with the blocks' Jacobian: the structure (a dense Gain) is known only when a run starts;

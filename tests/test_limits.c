@@ -340,13 +340,10 @@ static void test_solver_memory(void)
     int row_ptr[101], col[298], nnz = 0;
     lb_jac_pattern tri;
     size_t n = 1000, idx = sizeof(int64_t); /* sunindextype: SUNDIALS' default 64-bit index */
-    dq->memory(n, 0, NULL, 0, LB_LINSOL_AUTO, &m);
+    dq->memory(n, 0, NULL, LB_LINSOL_AUTO, &m);
     CHECK(m.matrix && strcmp(m.matrix, "dense") == 0);
     CHECK(m.matrix_bytes == 2 * n * n * 8 + 2 * n * sizeof(double *) + n * idx);
     CHECK(m.bytes > m.matrix_bytes && m.bytes < m.matrix_bytes + 30 * n * 8);
-    /* Unknown structure (a compile): the least bdf can take is far below the dense matrix. */
-    bdf->memory(n, 0, NULL, 1, LB_LINSOL_AUTO, &m);
-    CHECK(m.matrix_bytes == 2 * n * 8 + 2 * n * sizeof(double *) + n * idx);
     for (int i = 0; i < 100; i++) {
         row_ptr[i] = nnz;
         for (int j = i - 1; j <= i + 1; j++) {
@@ -360,18 +357,19 @@ static void test_solver_memory(void)
     tri.nnz = nnz;
     tri.row_ptr = row_ptr;
     tri.col = col;
-    bdf->memory(100, 0, &tri, 0, LB_LINSOL_AUTO, &m);
+    bdf->memory(100, 0, &tri, LB_LINSOL_AUTO, &m);
     CHECK(m.matrix && strcmp(m.matrix, "band") == 0);
     CHECK(m.matrix_bytes == 2 * 100 * 4 * 8 + 2 * 100 * sizeof(double *) + 100 * idx);
-    rk4->memory(n, 0, NULL, 0, LB_LINSOL_AUTO, &m);
+    rk4->memory(n, 0, NULL, LB_LINSOL_AUTO, &m);
     CHECK(m.matrix == NULL && m.bytes >= (9 * n + 1) * 8 && m.bytes < (9 * n + 1) * 8 + 4096);
     /* A count that does not fit a size saturates instead of wrapping. */
-    dq->memory(SIZE_MAX / 4, 0, NULL, 0, LB_LINSOL_AUTO, &m);
+    dq->memory(SIZE_MAX / 4, 0, NULL, LB_LINSOL_AUTO, &m);
     CHECK(m.bytes == SIZE_MAX);
 }
 
-/* Through the API: the dense matrix refused at compile under a low limit (and accepted under
- * the default); a delay history stopped as it grows past the limit, with LB_ERR_MODEL. */
+/* Through the API: the dense matrix refused before the run (lb_system_check_output, as check
+ * does) and by the run itself under a low limit, accepted under the default; a delay history
+ * stopped as it grows past the limit, with LB_ERR_MODEL. */
 static void test_solver_and_delay_budget(void)
 {
     static const char jac[] =
@@ -391,15 +389,28 @@ static void test_solver_and_delay_budget(void)
     lb_system *sys = NULL;
     lb_sim_stats stats;
     lb_limits_init(&l);
-    CHECK(try_compile(NULL, jac, &d) == LB_OK);
     l.memory = 2e6;
-    CHECK(try_compile(&l, jac, &d) == LB_ERR_MODEL);
+    ctx = lb_context_create(NULL);
+    lb_context_set_limits(ctx, &l);
+    CHECK(compile_text(ctx, jac, &sys, &m, &d) == LB_OK);
+    CHECK(lb_system_check_output(sys, NULL, 25, &d) == LB_ERR_MODEL);
     CHECK(strstr(d.message, "the solver bdf-dq would need 2.625e+06 bytes for 400 states, "
                             "2.57e+06 of them for its dense Newton matrices") != NULL);
     CHECK(strstr(d.message, "(raise it with --limit memory=N)") != NULL);
+    lb_diag_clear(&d);
+    CHECK(lb_system_simulate(sys, NULL, NULL, &stats, &d) == LB_ERR_MODEL);
+    CHECK(strstr(d.message, "2.57e+06 of them for its dense Newton matrices") != NULL);
+    CHECK(stats.steps == 0);
+    lb_context_set_limits(ctx, NULL);
+    lb_diag_clear(&d);
+    CHECK(lb_system_check_output(sys, NULL, 25, &d) == LB_OK);
+    CHECK(lb_system_simulate(sys, NULL, NULL, &stats, &d) == LB_OK);
+    lb_system_destroy(sys);
+    lb_model_destroy(m);
+    sys = NULL;
+    m = NULL;
     /* The history: an 88-byte header and records of 101 doubles, doubling from 64; at
      * t = 2.048 the 2049th record would take 2048 records (1,654,872 bytes) to 4096. */
-    ctx = lb_context_create(NULL);
     lb_context_set_limits(ctx, &l);
     CHECK(compile_text(ctx, delay, &sys, &m, &d) == LB_OK);
     lb_diag_clear(&d);

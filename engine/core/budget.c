@@ -222,7 +222,7 @@ static lb_status check_solver(const lb_system *sys, const plan *p, lb_diag *diag
     if (p->zero_crossings && p->ops->variable_step) {
         ode.n_roots = (int)sys->n_zc;
     }
-    p->ops->memory(sys->n_x, (size_t)ode.n_roots, ode.jac_pattern, 0, p->set.linear_solver, &m);
+    p->ops->memory(sys->n_x, (size_t)ode.n_roots, ode.jac_pattern, p->set.linear_solver, &m);
     st = lb__budget_check_solver(sys->ctx, &at, sys->mem_bytes, lb__run_jacobian_bytes(&r),
                                  p->ops->name, sys->n_x, &m, diag);
     lb__run_jacobian_free(&r);

@@ -583,7 +583,6 @@ static lb_status check_memory(lb_system *sys, const lb_budget *b, lb_diag *diag)
                lb__size_add(bytes, sys->work_bytes, &bytes) != 0 ||
                lb__size_add(bytes, b->param_bytes, &bytes) != 0;
     size_t loops = lb__budget_loops_bytes(sys);
-    const lb_solver_ops *ops = lb__solver_find(sys->settings.solver);
     over = over || lb__size_add(bytes, loops, &bytes) != 0;
     if (over || bytes > limit) {
         snprintf(what, sizeof what,
@@ -595,18 +594,10 @@ static lb_status check_memory(lb_system *sys, const lb_budget *b, lb_diag *diag)
                  (double)b->param_bytes, (double)loops);
         return lb__budget_refuse(diag, &at, "", "memory", b->lim.memory, what);
     }
+    /* Where each run's count starts. The solver's memory depends on the solver a run uses
+     * (--solver may change it, a linearization from a trajectory uses none) and the structure
+     * of its Jacobian: lb_system_check_output and the run check it (budget.c, sim.c). */
     sys->mem_bytes = bytes;
-    /* The solver of the diagram's settings, before its structure is known (a run checks again
-     * with the solver it uses and the Jacobian's structure, before creating it). */
-    if (ops && ops->memory) {
-        lb_solver_memory m;
-        size_t roots = ops->variable_step && sys->settings.zero_crossings ? sys->n_zc : 0;
-        ops->memory(sys->n_x, roots, NULL, ops->wants_jacobian, LB_LINSOL_AUTO, &m);
-        if (lb__budget_check_solver(sys->ctx, &at, bytes, 0, ops->name, sys->n_x, &m, diag) !=
-            LB_OK) {
-            return LB_ERR_MODEL;
-        }
-    }
     if (lb__size_to_int(row, &row_int) != 0) {
         lb__diag_at(diag, LB_ERR_MODEL, &at, "",
                     "the logged signals are %.4g values wide: an output row holds at most %d",

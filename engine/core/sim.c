@@ -969,7 +969,7 @@ static lb_status loop(run *r, const plan *p, const lb_sink *sink, lb_sim_stats *
     if (p->ops->memory) {
         lb_solver_memory m;
         size_t jac = lb__run_jacobian_bytes(r);
-        p->ops->memory(sys->n_x, (size_t)ode.n_roots, ode.jac_pattern, 0, p->set.linear_solver, &m);
+        p->ops->memory(sys->n_x, (size_t)ode.n_roots, ode.jac_pattern, p->set.linear_solver, &m);
         if (lb__budget_check_solver(sys->ctx, at, r->mem_used, jac, p->ops->name, sys->n_x, &m,
                                     r->diag) != LB_OK) {
             return LB_ERR_MODEL;

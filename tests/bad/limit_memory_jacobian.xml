@@ -1,6 +1,6 @@
 <!-- 9000 states under bdf-dq: CVODE's dense Newton matrix and its saved copy are
-     2 * 9000^2 * 8 = 1.296e9 bytes, past the default memory limit (1 GiB). Refused when the
-     diagram compiles, before anything is allocated (docs/limits.md). -->
+     2 * 9000^2 * 8 = 1.296e9 bytes, past the default memory limit (1 GiB). Refused by check and
+     by run before the run, before anything is allocated (docs/limits.md). -->
 <diagram schema="1" name="jacobian">
   <simulation stop_time="1" solver="bdf-dq"/>
   <block name="x" type="Integrator"><param name="x0" value="ones(9000,1)"/></block>

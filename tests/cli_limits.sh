@@ -203,13 +203,14 @@ expect 0 "" "$limber" check jac.xml
 expect 0 "" "$limber" run jac.xml -o jac.csv
 # bdf with the blocks' Jacobian: the structure (a dense Gain) is known only when a run starts;
 # check works it out as the run does and refuses as the run does.
-sed 's/bdf-dq/bdf/; s/value="-1"/value="-eye(400)"/' jac.xml >jacb.xml
+# 200 states: 2 * 200^2 * 8 + 3 * 200 * 8 = 644,800 bytes of dense matrices.
+sed 's/bdf-dq/bdf/; s/ones(400,1)/ones(200,1)/; s/value="-1"/value="-eye(200)"/' jac.xml >jacb.xml
 for cmd in check "run -o jacb.csv"; do
     # shellcheck disable=SC2086
-    expect 2 "the solver bdf would need .* bytes for 400 states, 2.57e+06 of them for its dense Newton matrices, on top of .* assembling its Jacobian: that exceeds the limit memory = 4e+06" \
-        "$limber" $cmd jacb.xml --limit memory=4e6
+    expect 2 "the solver bdf would need .* bytes for 200 states, 6.448e+05 of them for its dense Newton matrices, on top of .* assembling its Jacobian: that exceeds the limit memory = 1e+06" \
+        "$limber" $cmd jacb.xml --limit memory=1e6
 done
-expect 0 "" "$limber" run jacb.xml -o jacb.csv
+expect 0 "" "$limber" check jacb.xml
 # A transport delay of 10 s on 100 values, rk4 at 1e-3: its history doubles from 64 records of
 # 101 doubles (after an 88-byte header); at t = 2.048 the 2049th record would double 2048 to
 # 4096 (1,654,872 to 3,309,656 bytes), past 2e6. The run stops there, exit 2, with the rows

@@ -582,15 +582,22 @@ static lb_status check_memory(lb_system *sys, const lb_budget *b, lb_diag *diag)
                lb__size_add_mul(&bytes, doubles, sizeof(double)) != 0 ||
                lb__size_add(bytes, sys->work_bytes, &bytes) != 0 ||
                lb__size_add(bytes, b->param_bytes, &bytes) != 0;
+    size_t loops = lb__budget_loops_bytes(sys);
+    over = over || lb__size_add(bytes, loops, &bytes) != 0;
     if (over || bytes > limit) {
         snprintf(what, sizeof what,
                  "the run would need %s%.4g bytes (%.4g signal values, %.4g states, an output "
-                 "row of %.4g values, %.4g bytes of work memory and %.4g bytes of parameters)",
+                 "row of %.4g values, %.4g bytes of work memory, %.4g bytes of parameters and "
+                 "%.4g bytes for the algebraic loops' Newton iterations)",
                  over ? "more than " : "", (double)bytes, (double)sys->n_signals,
                  (double)sys->n_x + (double)sys->n_z, (double)row, (double)sys->work_bytes,
-                 (double)b->param_bytes);
+                 (double)b->param_bytes, (double)loops);
         return lb__budget_refuse(diag, &at, "", "memory", b->lim.memory, what);
     }
+    /* Where each run's count starts. The solver's memory depends on the solver a run uses
+     * (--solver may change it, a linearization from a trajectory uses none) and the structure
+     * of its Jacobian: lb_system_check_output and the run check it (budget.c, sim.c). */
+    sys->mem_bytes = bytes;
     if (lb__size_to_int(row, &row_int) != 0) {
         lb__diag_at(diag, LB_ERR_MODEL, &at, "",
                     "the logged signals are %.4g values wide: an output row holds at most %d",

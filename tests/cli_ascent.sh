@@ -1,0 +1,103 @@
+#!/usr/bin/env bash
+# The ascent demo (examples/ascent/demo.sh, docs/ascent.md), run whole with its pictures:
+# exit 0; the rigid vehicle's margins positive at every one of the 16 instants (phase margin
+# and upper gain margin > 0, lower gain margin < 0, closed loop stable) and the flexible
+# vehicle's closed loop stable at every instant; max-q where the run's own qbar peaks, one of
+# the instants, and its snapshot in the trajectory the same state as the run (a run resumed
+# there reproduces the stored run's rows to the last bit); 16 models per lin.json; the PNGs
+# and the page written; usage errors exit 2.
+# The numbers against independent references: tests/ref_ascent.py.
+set -u
+limber=$1
+src=$2
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+fail=0
+demo=$src/examples/ascent/demo.sh
+out=$tmp/demo
+
+t0=$(date +%s.%N)
+bash "$demo" "$limber" "$out" >"$tmp/demo.out" 2>"$tmp/demo.err"
+rc=$?
+t1=$(date +%s.%N)
+if [ $rc -ne 0 ]; then
+    echo "FAIL: demo.sh exited $rc"
+    cat "$tmp/demo.out" "$tmp/demo.err"
+    exit 1
+fi
+awk -v a="$t0" -v b="$t1" 'BEGIN { printf "demo.sh: %.1f s\n", b - a }'
+
+# margins.csv column NAME at every instant, one per line
+col() {
+    awk -F, -v want="$2" 'NR == 1 { for (i = 1; i <= NF; i++) if ($i == want) c = i; next }
+        { print $1, $c }' "$1"
+}
+
+n=$(($(wc -l <"$out/rigid_pitch_margins.csv") - 1))
+[ "$n" = 16 ] || { echo "FAIL: rigid_pitch_margins.csv has $n instants, not 16"; fail=1; }
+bad=$(paste -d' ' <(col "$out/rigid_pitch_margins.csv" pm_deg) \
+                  <(col "$out/rigid_pitch_margins.csv" gm_up_db | cut -d' ' -f2) \
+                  <(col "$out/rigid_pitch_margins.csv" gm_low_db | cut -d' ' -f2) \
+                  <(col "$out/rigid_pitch_margins.csv" stable | cut -d' ' -f2) |
+      awk '!($2 > 0 && $3 > 0 && ($4 < 0 || $4 == "-inf") && $5 == 1) { print }')
+if [ -n "$bad" ]; then
+    echo "FAIL: the rigid vehicle's margins are not all positive (t pm gm_up gm_low stable):"
+    echo "$bad"
+    fail=1
+fi
+bad=$(col "$out/flex_pitch_margins.csv" stable | awk '$2 != 1')
+[ -z "$bad" ] || { echo "FAIL: the flexible closed loop unstable at: $bad"; fail=1; }
+for v in rigid flex; do
+    n=$(grep -c '"t":' "$out/${v}_pitch.lin.json")
+    [ "$n" = 16 ] || { echo "FAIL: ${v}_pitch.lin.json holds $n models, not 16"; fail=1; }
+done
+
+# Max-q from the CSV, here; the demo's instant; a resumed run from its snapshot.
+tq=$(awk -F, 'NR == 1 { for (i = 1; i <= NF; i++) if ($i == "qbar") q = i; next }
+    NR == 2 || $q > b { b = $q; t = $1 } END { print t }' "$out/flex.csv")
+[ "$tq" = "$(cat "$out/maxq.txt")" ] || { echo "FAIL: max-q at $tq, demo says $(cat "$out/maxq.txt")"; fail=1; }
+case ",$(cat "$out/instants.txt")," in
+*",$tq,"*) ;;
+*) echo "FAIL: max-q $tq is not among the instants $(cat "$out/instants.txt")"; fail=1 ;;
+esac
+grep -q "max-q: .* at t = $tq s" "$tmp/demo.out" || { echo "FAIL: the demo does not report max-q at $tq"; fail=1; }
+"$limber" run "$out/flex.xml" -q --log vehicle.beam.w=w --log vehicle.x_e=x_e --log vehicle.z_e=z_e \
+    --resume "$out/flex.lbt" --at "$tq" --stop-time 60 -o "$tmp/resumed.csv" 2>"$tmp/err" ||
+    { echo "FAIL: resume at max-q: $(cat "$tmp/err")"; fail=1; }
+# The rows from max-q to 60 s: the resumed run's against the stored run's.
+awk -F, -v tq="$tq" 'NR > 1 && $1 >= tq && $1 <= 60' "$out/flex.csv" >"$tmp/stored.rows"
+tail -n +2 "$tmp/resumed.csv" >"$tmp/resumed.rows"
+if [ "$(wc -l <"$tmp/stored.rows")" -lt 10 ] || ! cmp -s "$tmp/stored.rows" "$tmp/resumed.rows"; then
+    echo "FAIL: the run resumed at max-q differs from the stored run"
+    diff "$tmp/stored.rows" "$tmp/resumed.rows" | head -4
+    fail=1
+fi
+
+for f in ascent_run ascent_rigid_pitch_margins ascent_flex_pitch_margins ascent_rigid_pitch_bode \
+         ascent_flex_pitch_bode ascent_flex_pitch_poles; do
+    if [ "$(head -c 8 "$out/$f.png" | od -An -tx1 | tr -d ' \n')" != 89504e470d0a1a0a ] ||
+       [ "$(wc -c <"$out/$f.png")" -lt 10000 ]; then
+        echo "FAIL: $f.png is not a PNG of a chart"
+        fail=1
+    fi
+done
+# The flight page: three.js inlined, a frame per row of the run (301), the path, the bending
+# and the slosh.
+frames=$(grep -o '"t":\[[^]]*\]' "$out/ascent.html" | head -1 | tr -cd , | wc -c)
+if ! grep -q 'THREE' "$out/ascent.html" || [ "$frames" != 300 ] ||
+   ! grep -q '"pos":\[' "$out/ascent.html" || ! grep -q '"w":\[' "$out/ascent.html" ||
+   ! grep -q '"slosh":\[' "$out/ascent.html"; then
+    echo "FAIL: ascent.html is not the flight page of the run ($((frames + 1)) frames)"
+    fail=1
+fi
+
+# Usage
+bash "$demo" >/dev/null 2>&1
+[ $? = 2 ] || { echo "FAIL: demo.sh without arguments did not exit 2"; fail=1; }
+bash "$demo" "$tmp/no-such-limber" "$tmp/x" >/dev/null 2>&1
+[ $? = 2 ] || { echo "FAIL: demo.sh with a missing limber did not exit 2"; fail=1; }
+bash "$demo" "$limber" "$tmp/x" --pictures >/dev/null 2>&1
+[ $? = 2 ] || { echo "FAIL: demo.sh with an unknown option did not exit 2"; fail=1; }
+
+[ $fail = 0 ] && echo "cli_ascent: ok"
+exit $fail

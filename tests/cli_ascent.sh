@@ -1,9 +1,9 @@
 #!/usr/bin/env bash
 # The ascent demo (examples/ascent/demo.sh, docs/ascent.md), run whole with its pictures:
-# exit 0; the rigid vehicle's margins positive at every one of the 16 instants (phase margin
-# and upper gain margin > 0, lower gain margin < 0, closed loop stable) and the flexible
-# vehicle's closed loop stable at every instant; max-q where the run's own qbar peaks, one of
-# the instants, and its snapshot in the trajectory the same state as the run (a run resumed
+# exit 0; the rigid vehicle's margins positive in roll, pitch and yaw at every one of the 16
+# instants (phase margin and upper gain margin > 0, lower gain margin < 0) and the closed
+# loops, rigid and flexible, stable at every instant; max-q where the run's own qbar peaks, one
+# of the instants, and its snapshot in the trajectory the same state as the run (a run resumed
 # there reproduces the stored run's rows to the last bit); 16 models per lin.json; the PNGs
 # and the page written; usage errors exit 2.
 # The numbers against independent references: tests/ref_ascent.py.
@@ -33,23 +33,33 @@ col() {
         { print $1, $c }' "$1"
 }
 
-n=$(($(wc -l <"$out/rigid_pitch_margins.csv") - 1))
-[ "$n" = 16 ] || { echo "FAIL: rigid_pitch_margins.csv has $n instants, not 16"; fail=1; }
-bad=$(paste -d' ' <(col "$out/rigid_pitch_margins.csv" pm_deg) \
-                  <(col "$out/rigid_pitch_margins.csv" gm_up_db | cut -d' ' -f2) \
-                  <(col "$out/rigid_pitch_margins.csv" gm_low_db | cut -d' ' -f2) \
-                  <(col "$out/rigid_pitch_margins.csv" stable | cut -d' ' -f2) |
-      awk '!($2 > 0 && $3 > 0 && ($4 < 0 || $4 == "-inf") && $5 == 1) { print }')
-if [ -n "$bad" ]; then
-    echo "FAIL: the rigid vehicle's margins are not all positive (t pm gm_up gm_low stable):"
-    echo "$bad"
-    fail=1
-fi
-bad=$(col "$out/flex_pitch_margins.csv" stable | awk '$2 != 1')
-[ -z "$bad" ] || { echo "FAIL: the flexible closed loop unstable at: $bad"; fail=1; }
+# The rigid vehicle's margins, every channel, every instant: phase margin and upper gain
+# margin positive, lower gain margin negative (or none: -inf).
+for ch in roll pitch yaw; do
+    m=$out/rigid_${ch}_margins.csv
+    n=$(($(wc -l <"$m") - 1))
+    [ "$n" = 16 ] || { echo "FAIL: rigid_${ch}_margins.csv has $n instants, not 16"; fail=1; }
+    bad=$(paste -d' ' <(col "$m" pm_deg) <(col "$m" gm_up_db | cut -d' ' -f2) \
+                      <(col "$m" gm_low_db | cut -d' ' -f2) |
+          awk '!($2 > 0 && $3 > 0 && ($4 < 0 || $4 == "-inf")) { print }')
+    if [ -n "$bad" ]; then
+        echo "FAIL: the rigid vehicle's $ch margins are not all positive (t pm gm_up gm_low):"
+        echo "$bad"
+        fail=1
+    fi
+done
+# The closed loops (all channels closed), rigid and flexible: no pole right of 1e-6 at any of
+# the 16 instants (lti poles: t,re1,im1,...).
 for v in rigid flex; do
-    n=$(grep -c '"t":' "$out/${v}_pitch.lin.json")
-    [ "$n" = 16 ] || { echo "FAIL: ${v}_pitch.lin.json holds $n models, not 16"; fail=1; }
+    bad=$(awk -F, 'NR > 1 { for (i = 2; i <= NF; i += 2) if ($i + 0 > 1e-6) { print $1; next } }' \
+        "$out/${v}_closed_poles.csv")
+    n=$(($(wc -l <"$out/${v}_closed_poles.csv") - 1))
+    [ -z "$bad" ] && [ "$n" = 16 ] ||
+        { echo "FAIL: the $v closed loop: $n instants, unstable at: $bad"; fail=1; }
+    for f in "$v.lin.json" "${v}_closed.lin.json"; do
+        n=$(grep -c '"t":' "$out/$f")
+        [ "$n" = 16 ] || { echo "FAIL: $f holds $n models, not 16"; fail=1; }
+    done
 done
 
 # Max-q from the CSV, here; the demo's instant; a resumed run from its snapshot.
@@ -61,7 +71,8 @@ case ",$(cat "$out/instants.txt")," in
 *) echo "FAIL: max-q $tq is not among the instants $(cat "$out/instants.txt")"; fail=1 ;;
 esac
 grep -q "max-q: .* at t = $tq s" "$tmp/demo.out" || { echo "FAIL: the demo does not report max-q at $tq"; fail=1; }
-"$limber" run "$out/flex.xml" -q --log vehicle.beam.w=w --log vehicle.x_e=x_e --log vehicle.z_e=z_e \
+"$limber" run "$out/flex.xml" -q --log vehicle.pos=pos --log vehicle.quat=quat \
+    --log vehicle.beam_pitch.w=w --log vehicle.beam_yaw.w=v \
     --resume "$out/flex.lbt" --at "$tq" --stop-time 60 -o "$tmp/resumed.csv" 2>"$tmp/err" ||
     { echo "FAIL: resume at max-q: $(cat "$tmp/err")"; fail=1; }
 # The rows from max-q to 60 s: the resumed run's against the stored run's.
@@ -73,8 +84,7 @@ if [ "$(wc -l <"$tmp/stored.rows")" -lt 10 ] || ! cmp -s "$tmp/stored.rows" "$tm
     fail=1
 fi
 
-for f in ascent_run ascent_rigid_pitch_margins ascent_flex_pitch_margins ascent_rigid_pitch_bode \
-         ascent_flex_pitch_bode ascent_flex_pitch_poles; do
+for f in ascent_run ascent_flex_closed_poles ascent_{rigid,flex}_{pitch,yaw}_{margins,bode}; do
     if [ "$(head -c 8 "$out/$f.png" | od -An -tx1 | tr -d ' \n')" != 89504e470d0a1a0a ] ||
        [ "$(wc -c <"$out/$f.png")" -lt 10000 ]; then
         echo "FAIL: $f.png is not a PNG of a chart"

@@ -1,21 +1,28 @@
 #!/usr/bin/env python3
 """The ascent demo (examples/ascent/demo.sh, docs/ascent.md) against references made here.
 
-Runs the demo without pictures, then checks at max-q:
-  1. the margins: limber lti margins --all (every crossing) and the summary row, against a
-     crossing search on the loop's modal expansion L(jw) = sum_k c_k b_k / (jw - lambda_k) + D
-     (numpy.linalg.eig, no linear solve, no unwrapped phase), each crossing refined by
-     scipy.optimize.brentq; the closed loop's poles by numpy's eigenvalues of A - B C / (1 + D);
-  2. the rigid linear model: the entries dw'/dw, dq'/dw and dq'/dq of the body against the
-     closed form of DistributedAero's forces (docs/physics/aerodynamics.md: the local angle
-     alpha_i = alpha - r_i q / V + slope_i, F_i = -qbar S cn_i alpha_i, My = -sum r_i F_i, with
-     alpha = atan2(w, u), V = |(u, w)| and qbar = rho V^2 / 2) differentiated by hand, at the
-     operating point the lin.json records, with the rigid file's mass, CG and inertia;
-  3. the instants: max-q (largest qbar of flex.csv) is one of the 16 instants, and the lin.json
-     model there starts from the run's state at that row (V from its x0 equals the CSV's V);
-  4. the rigid data file: valid against schemas/vehicle.schema.json; the flexible file with its
-     slosh mass m1 (NASA SP-106's formula, J1' root from scipy.special.jnp_zeros) lumped onto
-     the structure: the same total mass and first moment.
+Runs the demo without pictures (the spatial vehicle examples/vehicles/ascent_3d.json, rigid and
+flexible), then checks:
+  1. the margins at max-q of each channel (roll, pitch, yaw: the diagonal pairs of the 3 x 3
+     loop broken at the autopilot's output), rigid and flexible: limber lti margins --all
+     (every crossing) and the summary row, against a crossing search on the pair's modal
+     expansion L(jw) = sum_k c_k b_k / (jw - lambda_k) + D (numpy.linalg.eig, no linear solve,
+     no unwrapped phase), each crossing refined by scipy.optimize.brentq;
+  2. the same margins loop at a time (the two other channels closed, computed here from the
+     3 x 3 model): pitch is decoupled from roll and yaw, so its margins are the same; roll and
+     yaw couple weakly (printed); every loop-at-a-time closed loop is stable;
+  3. the closed loop: the poles of the demo's closed-loop linearization (a second, separate
+     linearization) are the eigenvalues of A - B (I + D)^-1 C of the open one, at all 16
+     instants, and none is unstable;
+  4. the rigid linear model at max-q: the entries dw'/dw, dq'/dw, dq'/dq (pitch) and dv'/dv,
+     dr'/dv, dr'/dr (yaw) of the 6-DOF body against the closed form of DistributedAero3D's
+     forces (alpha*_i = alpha - r_i q / V, beta*_i = beta + r_i r / V, F_z,i = -qbar S cn_i
+     alpha*_i, F_y,i = -qbar S cn_i beta*_i, M_y = -sum r_i F_z,i, M_z = sum r_i F_y,i, with
+     alpha = atan2(w, u), beta = asin(v / V), qbar = rho V^2 / 2) differentiated by hand, at
+     the operating point the lin.json records, with the mass and inertia the run logs;
+  5. the instants: max-q (largest qbar of flex.csv) is one of the 16 instants, and the lin.json
+     model there starts from the run's state at that row (V and the quaternion of its x0 equal
+     the CSV's).
 Run as: python3 ref_ascent.py LIMBER SOURCE_DIR (Debian's python3, for numpy and scipy).
 """
 import csv
@@ -87,70 +94,142 @@ def crossings(m, w_min, w_max):
     return out, poles
 
 
-def check_margins(name, lin, margins_csv, crossings_csv, t, w_min, w_max):
-    m = model_at(lin, t)
-    ref, poles = crossings(m, w_min, w_max)
-    got = rows(crossings_csv)
-    check(len(got) == len(ref), f"{name}: {len(got)} crossings at max-q, reference {len(ref)}")
-    for r, (kind, w, margin, delay) in zip(got, ref):
-        dg = float(r["delay_margin_s"])
-        check(r["kind"] == kind and abs(float(r["w"]) / w - 1) < 1e-7
-              and abs(float(r["margin"]) - margin) < 1e-6
-              and (math.isnan(delay) and math.isnan(dg) or abs(dg - delay) < 1e-7),
-              f"{name}: {r['kind']} at {r['w']}: {r['margin']} (delay {dg}); "
-              f"reference {kind} at {w:.12g}: {margin:.12g} (delay {delay:.12g})")
-    s = [r for r in rows(margins_csv) if float(r["t"]) == t][0]
+CHANNELS = (("roll", 0), ("pitch", 1), ("yaw", 2))
+W_MIN, W_MAX = 0.01, 100
+
+
+def pair(m, i):
+    """The diagonal pair i of the 3 x 3 loop: the other channels open."""
+    A, B, C, D = (np.array(m[k], float) for k in "ABCD")
+    return {"A": A, "B": B[:, [i]], "C": C[[i], :], "D": D[[i]][:, [i]]}
+
+
+def loop_at_a_time(m, i):
+    """Channel i's loop with the other two closed by u_o = -y_o (negative feedback)."""
+    A, B, C, D = (np.array(m[k], float) for k in "ABCD")
+    o = [k for k in range(B.shape[1]) if k != i]
+    K = np.linalg.inv(np.eye(len(o)) + D[np.ix_(o, o)])
+    return {"A": A - B[:, o] @ K @ C[o, :],
+            "B": B[:, [i]] - B[:, o] @ K @ D[np.ix_(o, [i])],
+            "C": C[[i], :] - D[np.ix_([i], o)] @ K @ C[o, :],
+            "D": D[[i]][:, [i]] - D[np.ix_([i], o)] @ K @ D[np.ix_(o, [i])]}
+
+
+def summary(ref):
     pms = [x[2] for x in ref if x[0] == "phase_margin_deg"]
     low = [x[2] for x in ref if x[0] == "gain_margin_db" and x[2] < 0]
     up = [x[2] for x in ref if x[0] == "gain_margin_db" and x[2] >= 0]
-    pm = min(pms, key=abs)
-    check(abs(float(s["pm_deg"]) - pm) < 1e-6, f"{name}: pm_deg {s['pm_deg']}, reference {pm}")
-    check(abs(float(s["gm_low_db"]) - max(low)) < 1e-6,
-          f"{name}: gm_low_db {s['gm_low_db']}, reference {max(low)}")
-    check(abs(float(s["gm_up_db"]) - min(up)) < 1e-6,
-          f"{name}: gm_up_db {s['gm_up_db']}, reference {min(up)}")
-    dm = min(x[3] for x in ref if x[0] == "phase_margin_deg")
-    check(abs(float(s["delay_margin_s"]) - dm) < 1e-7,
-          f"{name}: delay_margin_s {s['delay_margin_s']}, reference {dm}")
-    mr = poles.real.max()
-    check(abs(float(s["max_re"]) - mr) < 1e-8 and s["stable"] == "1" and mr <= 1e-6,
-          f"{name}: max_re {s['max_re']} stable {s['stable']}, reference {mr:.3g}")
-    print(f"{name} at max-q (t = {t}): pm {pm:.4f} deg, gain margins {max(low):.4f} / "
-          f"{min(up):.4f} dB, delay margin {dm:.5f} s, {len(ref)} crossings: agree")
+    dms = [x[3] for x in ref if x[0] == "phase_margin_deg"]
+    return (min(pms, key=abs) if pms else math.inf, max(low) if low else -math.inf,
+            min(up) if up else math.inf, min(dms) if dms else math.inf)
 
 
-# ---- 2. the rigid body's aerodynamic derivatives in closed form -----------------------------
+def num(x):
+    return float(x)  # Python reads inf, -inf and nan as limber writes them
 
-def check_rigid_closed_form(vehicle, lin, csv_rows, t):
-    m = model_at(lin, t)
+
+def check_margins(name, m, margins_csv, crossings_csv, i):
+    t = m["t"]
+    ref, poles = crossings(pair(m, i), W_MIN, W_MAX)
+    got = rows(crossings_csv)
+    check(len(got) == len(ref), f"{name}: {len(got)} crossings at max-q, reference {len(ref)}")
+    for r, (kind, w, margin, delay) in zip(got, ref):
+        dg = num(r["delay_margin_s"])
+        check(r["kind"] == kind and abs(num(r["w"]) / w - 1) < 1e-7
+              and abs(num(r["margin"]) - margin) < 1e-6
+              and (math.isnan(delay) and math.isnan(dg) or abs(dg - delay) < 1e-7),
+              f"{name}: {r['kind']} at {r['w']}: {r['margin']} (delay {dg}); "
+              f"reference {kind} at {w:.12g}: {margin:.12g} (delay {delay:.12g})")
+    s = [r for r in rows(margins_csv) if num(r["t"]) == t][0]
+    pm, low, up, dm = summary(ref)
+    for col, want in (("pm_deg", pm), ("gm_low_db", low), ("gm_up_db", up),
+                      ("delay_margin_s", dm)):
+        g = num(s[col])
+        check(g == want if math.isinf(want) else abs(g - want) < 1e-6,
+              f"{name}: {col} {s[col]}, reference {want!r}")
+    # The pair closed alone (the other channels open): limber's max_re, the same matrix here.
+    check(abs(num(s["max_re"]) - poles.real.max()) < 1e-8,
+          f"{name}: max_re {s['max_re']}, reference {poles.real.max():.12g}")
+    print(f"{name} at max-q (t = {t}): pm {pm:.4f} deg, gain margins {low:.4f} / {up:.4f} dB, "
+          f"delay margin {dm:.5f} s, {len(ref)} crossings: agree")
+    # Loop at a time.
+    lat, lpoles = crossings(loop_at_a_time(m, i), W_MIN, W_MAX)
+    check(len(lat) == len(ref), f"{name}: loop at a time {len(lat)} crossings, pair {len(ref)}")
+    diff = max((abs(a[2] - b[2]) for a, b in zip(lat, ref)), default=0)
+    limit = 1e-6 if name.endswith("pitch") else 0.01
+    check(diff < limit, f"{name}: loop-at-a-time margins differ from the pair's by {diff:.3g} "
+          f"(limit {limit})")
+    check(lpoles.real.max() <= 1e-6, f"{name}: loop at a time unstable: {lpoles.real.max()}")
+    print(f"{name}: loop at a time (other channels closed): margins within {diff:.2g} dB or "
+          f"degree of the pair's; closed loop max re {lpoles.real.max():.3g}")
+
+
+def check_closed(name, lin, closed):
+    with open(lin) as f:
+        opens = json.load(f)["models"]
+    with open(closed) as f:
+        closeds = json.load(f)["models"]
+    check([m["t"] for m in opens] == [m["t"] for m in closeds], f"{name}: instants differ")
+    worst = 0.0
+    top = -math.inf
+    for mo, mc in zip(opens, closeds):
+        A, B, C, D = (np.array(mo[k], float) for k in "ABCD")
+        want = np.linalg.eigvals(A - B @ np.linalg.solve(np.eye(D.shape[0]) + D, C))
+        got = np.linalg.eigvals(np.array(mc["A"], float))
+        check(len(want) == len(got), f"{name} t={mo['t']}: {len(got)} poles, {len(want)}")
+        # each pole of one set against the nearest of the other
+        d = max(np.min(np.abs(want[:, None] - got[None, :]), axis=1) / np.maximum(1, np.abs(want)))
+        worst = max(worst, d)
+        top = max(top, got.real.max())
+    check(worst < 1e-6, f"{name}: closed-loop poles differ from the open model closed by "
+          f"{worst:.3g}")
+    check(top <= 1e-6, f"{name}: a closed-loop pole at re {top}")
+    print(f"{name}: closed-loop poles = eig(A - B (I + D)^-1 C) of the open model to {worst:.1e} "
+          f"at the 16 instants; largest real part {top:.3g}")
+
+
+# ---- 4. the rigid body's aerodynamic derivatives in closed form -----------------------------
+
+def check_rigid_closed_form(vehicle, m, row, mass, inertia):
     st = m["states"]
-    iu, iw, iq = (st.index(f"vehicle.body.x{k}") for k in (1, 2, 3))
-    u, w, q = m["x0"][iu], m["x0"][iw], m["x0"][iq]
+    x0 = dict(zip(st, m["x0"]))
+    ix = {k: st.index(f"vehicle.body.x{n}") for k, n in
+          (("u", 1), ("v", 2), ("w", 3), ("p", 4), ("q", 5), ("r", 6))}
+    u, v, w = (x0[f"vehicle.body.x{n}"] for n in (1, 2, 3))
+    q, r_ = x0["vehicle.body.x5"], x0["vehicle.body.x6"]
     s = np.array(vehicle["stations"], float)
-    mi = np.array(vehicle["structure"]["masses"], float)
     cn = np.array(vehicle["aerodynamics"]["cn"], float)
     S = float(vehicle["aerodynamics"]["S_ref"])
-    M0 = mi.sum()
-    x_cg = (mi * s).sum() / M0   # the file gives no "mass": the defaults of docs/vehicle-file.md
-    Iyy = (mi * (s - x_cg) ** 2).sum()
-    row = [r for r in csv_rows if float(r["time"]) == t][0]
-    V = math.hypot(u, w)
-    rho = 2 * float(row["qbar"]) / float(row["V"]) ** 2   # the atmosphere at the run's altitude
+    x_cg = float(row["x_cg"])
+    Iyy, Izz = inertia[4], inertia[8]
+    check(inertia[1] == inertia[2] == inertia[3] == inertia[5] == inertia[6] == inertia[7] == 0,
+          f"the rigid inertia is not diagonal: {inertia}")
+    V = math.sqrt(u * u + v * v + w * w)
+    rho = 2 * float(row["qbar"]) / float(row["V"]) ** 2  # the atmosphere at the run's altitude
     qbar = rho * V * V / 2
     alpha = math.atan2(w, u)
+    beta = math.asin(v / V)
     r = x_cg - s
-    # The frozen beam's slope enters alpha_i as a constant (1e-7 rad here): left out, its
-    # share of the derivatives below (through rho w alpha_i) is below 1e-9 relative.
+    check(v == 0 and r_ == 0, f"the operating point leaves the pitch plane: v {v}, r {r_}")
     alpha_i = alpha - r * q / V
-    dqbar_dw = rho * w
-    dalpha_i_dw = u / V ** 2 + r * q * w / V ** 3
-    dFz_dw = -S * (cn * (dqbar_dw * alpha_i + qbar * dalpha_i_dw)).sum()
-    dMy_dw = S * (cn * r * (dqbar_dw * alpha_i + qbar * dalpha_i_dw)).sum()
+    beta_i = beta + r * r_ / V
+    # pitch: d/dw of qbar (rho w) and of alpha_i (alpha = atan2(w, u); V in r q / V)
+    da_dw = u / (u * u + w * w) + r * q * w / V ** 3
+    dFz_dw = -S * (cn * (rho * w * alpha_i + qbar * da_dw)).sum()
+    dMy_dw = S * (cn * r * (rho * w * alpha_i + qbar * da_dw)).sum()
     dMy_dq = S * (cn * r * qbar * (-r / V)).sum()
+    # yaw, at v = r = 0: beta = asin(v / V), d beta / dv = 1 / V; beta_i = 0 there
+    db_dv = 1 / V
+    dFy_dv = -S * (cn * (rho * v * beta_i + qbar * db_dv)).sum()
+    dMz_dv = (r * -S * cn * (rho * v * beta_i + qbar * db_dv)).sum()
+    dMz_dr = (r * -S * cn * qbar * (r / V)).sum()
     A = np.array(m["A"], float)
-    for name, got, want in (("dw'/dw", A[iw, iw], dFz_dw / M0),
-                            ("dq'/dw", A[iq, iw], dMy_dw / Iyy),
-                            ("dq'/dq", A[iq, iq], dMy_dq / Iyy)):
+    for name, got, want in (("dw'/dw", A[ix["w"], ix["w"]], dFz_dw / mass),
+                            ("dq'/dw", A[ix["q"], ix["w"]], dMy_dw / Iyy),
+                            ("dq'/dq", A[ix["q"], ix["q"]], dMy_dq / Iyy),
+                            ("dv'/dv", A[ix["v"], ix["v"]], dFy_dv / mass),
+                            ("dr'/dv", A[ix["r"], ix["v"]], dMz_dv / Izz),
+                            ("dr'/dr", A[ix["r"], ix["r"]], dMz_dr / Izz)):
         check(abs(got / want - 1) < 1e-8,
               f"rigid at max-q: {name} = {got!r}, closed form {want!r} (relative "
               f"{abs(got / want - 1):.2g})")
@@ -158,40 +237,7 @@ def check_rigid_closed_form(vehicle, lin, csv_rows, t):
               f"relative difference {abs(got / want - 1):.1e}")
     # mu_alpha = dq'/dalpha: the airframe's static instability, for the page
     mu = dMy_dw / Iyy * V
-    print(f"rigid at max-q: mu_alpha = {mu:.4f} 1/s^2 (static instability, sqrt {math.sqrt(mu):.4f} 1/s)")
-
-
-# ---- 4. the rigid file is the flexible one with the slosh mass frozen in --------------------
-
-def check_rigid_file(rigid, flex, flex_xml_run):
-    try:
-        import jsonschema
-        with open(os.path.join(src, "schemas", "vehicle.schema.json")) as f:
-            jsonschema.validate(rigid, json.load(f))
-        check(True, "")
-    except ImportError:
-        print("ref_ascent: python3-jsonschema missing, schema not checked")
-    except Exception as e:  # jsonschema.ValidationError and friends
-        check(False, f"ascent_rigid.json against the schema: {e}")
-    same = [k for k in flex if k not in ("name", "description", "sources", "structure", "mass",
-                                         "tanks")]
-    for k in same:
-        check(rigid.get(k) == flex[k], f"ascent_rigid.json: '{k}' differs from the flexible file's")
-    check("tanks" not in rigid and "mass" not in rigid, "ascent_rigid.json: no tanks, no mass")
-    tank = flex["tanks"][0]
-    R, h, rho = tank["radius"], tank["fill"], tank["density"]
-    xi = special.jnp_zeros(1, 1)[0]
-    m1 = rho * math.pi * R * R * h * 2 * math.tanh(xi * h / R) / ((h / R) * xi * (xi * xi - 1))
-    info = flex_xml_run  # Slosh's info: [omega1, m1, L1, hinge, slosh-mass station, zeta]
-    check(abs(info[1] / m1 - 1) < 1e-12, f"Slosh's m1 {info[1]!r}, SP-106 {m1!r}")
-    s = np.array(flex["stations"], float)
-    mf = np.broadcast_to(np.array(flex["structure"]["masses"], float), s.shape)
-    mr = np.array(rigid["structure"]["masses"], float)
-    check(abs(mr.sum() - (mf.sum() + m1)) < 1e-9 * mr.sum(),
-          f"rigid total mass {mr.sum()!r}, flexible + m1 {mf.sum() + m1!r}")
-    check(abs((mr * s).sum() - ((mf * s).sum() + m1 * info[4])) < 1e-9 * (mr * s).sum(),
-          f"rigid first moment {(mr * s).sum()!r}, flexible + m1 at {info[4]}: "
-          f"{(mf * s).sum() + m1 * info[4]!r}")
+    print(f"rigid at max-q: mu_alpha = {mu:.4f} 1/s^2 (sqrt {math.sqrt(mu):.4f} 1/s)")
 
 
 with tempfile.TemporaryDirectory() as tmp:
@@ -202,53 +248,53 @@ with tempfile.TemporaryDirectory() as tmp:
     if p.returncode != 0:
         print(f"ref_ascent: {checks} checks, {failures} failures")
         sys.exit(1)
-    flex_rows = rows(os.path.join(out, "flex.csv"))
-    rigid_rows = rows(os.path.join(out, "rigid.csv"))
+    csvs = {v: rows(os.path.join(out, f"{v}.csv")) for v in ("rigid", "flex")}
     with open(os.path.join(out, "maxq.txt")) as f:
         tq = float(f.read())
     with open(os.path.join(out, "instants.txt")) as f:
         at = [float(x) for x in f.read().split(",")]
 
-    # 3. max-q and the instants, from the run's own output
-    qs = [float(r["qbar"]) for r in flex_rows]
+    # 5. max-q and the instants, from the run's own output
+    qs = [float(r["qbar"]) for r in csvs["flex"]]
     i = int(np.argmax(qs))
-    check(float(flex_rows[i]["time"]) == tq, f"max-q of flex.csv at {flex_rows[i]['time']}, "
-          f"the demo says {tq}")
+    check(float(csvs["flex"][i]["time"]) == tq, f"max-q of flex.csv at "
+          f"{csvs['flex'][i]['time']}, the demo says {tq}")
     check(len(at) == 16 and tq in at and at == sorted(at), f"instants {at}")
-    for v, rr in (("rigid", rigid_rows), ("flex", flex_rows)):
-        lin = os.path.join(out, f"{v}_pitch.lin.json")
+    models = {}
+    for v in ("rigid", "flex"):
+        lin = os.path.join(out, f"{v}.lin.json")
         with open(lin) as f:
             ts = [mm["t"] for mm in json.load(f)["models"]]
         check(ts == at, f"{v}: the lin.json's instants {ts}, the demo's {at}")
-        m = model_at(lin, tq)
+        m = models[v] = model_at(lin, tq)
         x0 = dict(zip(m["states"], m["x0"]))
-        row = [r for r in rr if float(r["time"]) == tq][0]
-        Vlin = math.hypot(x0["vehicle.body.x1"], x0["vehicle.body.x2"])
+        row = [r for r in csvs[v] if float(r["time"]) == tq][0]
+        Vlin = math.sqrt(sum(x0[f"vehicle.body.x{n}"] ** 2 for n in (1, 2, 3)))
+        quat = [x0[f"vehicle.body.x{n}"] for n in (7, 8, 9, 10)]
         check(abs(Vlin / float(row["V"]) - 1) < 1e-12 and
-              x0["vehicle.body.x4"] == float(row["theta"]),
-              f"{v}: the model at max-q starts from V {Vlin!r}, theta {x0['vehicle.body.x4']!r};"
-              f" the run's row: {row['V']}, {row['theta']}")
+              quat == [float(row[f"quat[{k}]"]) for k in (1, 2, 3, 4)],
+              f"{v}: the model at max-q starts from V {Vlin!r}, quaternion {quat}; the run's "
+              f"row: {row['V']}, {[row[f'quat[{k}]'] for k in (1, 2, 3, 4)]}")
 
-    # 1. the margins at max-q, both vehicles
+    # 1, 2. the margins at max-q, both vehicles, every channel
     for v in ("rigid", "flex"):
-        check_margins(v, os.path.join(out, f"{v}_pitch.lin.json"),
-                      os.path.join(out, f"{v}_pitch_margins.csv"),
-                      os.path.join(out, f"{v}_pitch_maxq_crossings.csv"), tq, 0.01, 100)
+        for ch, k in CHANNELS:
+            check_margins(f"{v} {ch}", models[v], os.path.join(out, f"{v}_{ch}_margins.csv"),
+                          os.path.join(out, f"{v}_{ch}_maxq_crossings.csv"), k)
+        # 3. the closed loop
+        check_closed(v, os.path.join(out, f"{v}.lin.json"),
+                     os.path.join(out, f"{v}_closed.lin.json"))
 
-    # 2. the rigid model's derivatives
-    with open(os.path.join(src, "examples", "ascent", "ascent_rigid.json")) as f:
-        rigid = json.load(f)
-    with open(os.path.join(src, "examples", "vehicles", "ascent_vehicle.json")) as f:
-        flex = json.load(f)
-    check_rigid_closed_form(rigid, os.path.join(out, "rigid_pitch.lin.json"), rigid_rows, tq)
-
-    # 4. the rigid file; Slosh's info from a short run of the flexible diagram
-    p = subprocess.run([limber, "run", os.path.join(out, "flex.xml"), "--stop-time", "0.01",
-                        "--log", "vehicle.lox.info=info", "-q"], capture_output=True, text=True)
-    check(p.returncode == 0, f"run flex.xml for the slosh info: {p.stderr}")
+    # 4. the rigid model's derivatives; the mass and inertia from a short run
+    with open(os.path.join(src, "examples", "vehicles", "ascent_3d.json")) as f:
+        vehicle = json.load(f)
+    p = subprocess.run([limber, "run", os.path.join(out, "rigid.xml"), "--stop-time", "0.01",
+                        "--log", "vehicle.mass.I=I", "-q"], capture_output=True, text=True)
+    check(p.returncode == 0, f"run rigid.xml for the inertia: {p.stderr}")
     last = list(csv.DictReader(p.stdout.splitlines()))[-1]
-    info = [float(last[f"info[{k}]"]) for k in range(1, 7)]
-    check_rigid_file(rigid, flex, info)
+    inertia = [float(last[f"I[{k}]"]) for k in range(1, 10)]
+    row = [r for r in csvs["rigid"] if float(r["time"]) == tq][0]
+    check_rigid_closed_form(vehicle, models["rigid"], row, float(row["mass"]), inertia)
 
 print(f"ref_ascent: {checks} checks, {failures} failures")
 sys.exit(1 if failures else 0)

@@ -43,7 +43,7 @@ FROZEN="program clock"
 LOGS_RIGID=(--log vehicle.pos=pos --log vehicle.quat=quat)
 LOGS_FLEX=("${LOGS_RIGID[@]}" --log vehicle.beam_pitch.w=w --log vehicle.beam_yaw.w=v)
 ANIMATE=(--attitude quat --position pos --bending w --stations 0,3,6,9,12,15,18,21,24,27,30
-         --slosh lox_state --tank 18 --cg 15)
+         --slosh 'lox_state[2]' --tank 18 --cg 15)
 # The attitude must hold the flight program after the pitch-over (15 s) within TRACK_MAX rad:
 # ANGLE=COMMAND columns of the run.
 TRACK="euler[2]=theta_c euler[3]=psi_c"
@@ -186,8 +186,8 @@ say "requirements: rigid $REQ_RIGID, flexible $REQ_FLEX: met in every channel at
 
 if [ $PICTURES -eq 1 ]; then
     say "== pictures"
-    "$LIMBER" plot "$OUT/flex.csv" -o "$OUT/ascent_run.png" --height 950 \
-        --panels 'euler[2],theta_c;alpha,beta;qbar;altitude;engine_l_delta_y,engine_r_delta_y,engine_l_delta_z;eta_pitch,eta_yaw;lox_state' \
+    "$LIMBER" plot "$OUT/flex.csv" -o "$OUT/ascent_run.png" --width 900 --height 1250 \
+        --panels 'euler[2],theta_c;alpha,beta;qbar;altitude;engine_l_delta_y;eta_pitch;eta_yaw;lox_state' \
         --title 'the flexible spatial vehicle through ascent, 0-150 s'
     for v in rigid flex; do
         for spec in $CHANNELS; do

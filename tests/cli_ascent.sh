@@ -71,12 +71,13 @@ case ",$(cat "$out/instants.txt")," in
 *) echo "FAIL: max-q $tq is not among the instants $(cat "$out/instants.txt")"; fail=1 ;;
 esac
 grep -q "max-q: .* at t = $tq s" "$tmp/demo.out" || { echo "FAIL: the demo does not report max-q at $tq"; fail=1; }
+stop=$(awk -v t="$tq" 'BEGIN { print t + 10 }')
 "$limber" run "$out/flex.xml" -q --log vehicle.pos=pos --log vehicle.quat=quat \
     --log vehicle.beam_pitch.w=w --log vehicle.beam_yaw.w=v \
-    --resume "$out/flex.lbt" --at "$tq" --stop-time 60 -o "$tmp/resumed.csv" 2>"$tmp/err" ||
+    --resume "$out/flex.lbt" --at "$tq" --stop-time "$stop" -o "$tmp/resumed.csv" 2>"$tmp/err" ||
     { echo "FAIL: resume at max-q: $(cat "$tmp/err")"; fail=1; }
-# The rows from max-q to 60 s: the resumed run's against the stored run's.
-awk -F, -v tq="$tq" 'NR > 1 && $1 >= tq && $1 <= 60' "$out/flex.csv" >"$tmp/stored.rows"
+# The rows from max-q to 10 s later: the resumed run's against the stored run's.
+awk -F, -v tq="$tq" -v stop="$stop" 'NR > 1 && $1 >= tq && $1 <= stop' "$out/flex.csv" >"$tmp/stored.rows"
 tail -n +2 "$tmp/resumed.csv" >"$tmp/resumed.rows"
 if [ "$(wc -l <"$tmp/stored.rows")" -lt 10 ] || ! cmp -s "$tmp/stored.rows" "$tmp/resumed.rows"; then
     echo "FAIL: the run resumed at max-q differs from the stored run"

@@ -18,8 +18,10 @@ flexible), then checks:
      dr'/dv, dr'/dr (yaw) of the 6-DOF body against the closed form of DistributedAero3D's
      forces (alpha*_i = alpha - r_i q / V, beta*_i = beta + r_i r / V, F_z,i = -qbar S cn_i
      alpha*_i, F_y,i = -qbar S cn_i beta*_i, M_y = -sum r_i F_z,i, M_z = sum r_i F_y,i, with
-     alpha = atan2(w, u), beta = asin(v / V), qbar = rho V^2 / 2) differentiated by hand, at
-     the operating point the lin.json records, with the mass and inertia the run logs;
+     alpha = atan2(w, u), beta = asin(v / V), qbar = rho V^2 / 2, cn_i interpolated in Mach)
+     differentiated by hand, plus the variable-mass terms in the rates (jet damping, -I_dot
+     Omega: docs/physics/variable-mass.md), at the operating point the lin.json records, with
+     the mass properties of a run resumed at max-q;
   5. the instants: max-q (largest qbar of flex.csv) is one of the 16 instants, and the lin.json
      model there starts from the run's state at that row (V and the quaternion of its x0 equal
      the CSV's).
@@ -90,6 +92,15 @@ def crossings(m, w_min, w_max):
             pm = math.degrees(math.atan2(L(wc)[0].imag, L(wc)[0].real)) + 180
             pm = pm - 360 if pm > 180 else pm
             out.append(("phase_margin_deg", wc, pm, math.radians(pm % 360) / wc))
+    # The two ends, as limber lti margins takes them (docs/lti.md): w = 0 when L(0) is finite,
+    # real and negative; w = inf when D < 0 (here the linearizer's rounding, |D| ~ 1e-36, gives
+    # a "margin" of some 700 dB there).
+    if np.linalg.cond(A) < 1e12:
+        L0 = D - (C @ np.linalg.solve(A, B))[0, 0]
+        if L0 < 0:
+            out.insert(0, ("gain_margin_db", 0.0, -20 * math.log10(-L0), math.nan))
+    if D < 0:
+        out.append(("gain_margin_db", math.inf, -20 * math.log10(-D), math.nan))
     poles = np.linalg.eigvals(A - B @ C / (1 + D))
     return out, poles
 
@@ -135,7 +146,8 @@ def check_margins(name, m, margins_csv, crossings_csv, i):
     check(len(got) == len(ref), f"{name}: {len(got)} crossings at max-q, reference {len(ref)}")
     for r, (kind, w, margin, delay) in zip(got, ref):
         dg = num(r["delay_margin_s"])
-        check(r["kind"] == kind and abs(num(r["w"]) / w - 1) < 1e-7
+        okw = num(r["w"]) == w if w in (0.0, math.inf) else abs(num(r["w"]) / w - 1) < 1e-7
+        check(r["kind"] == kind and okw
               and abs(num(r["margin"]) - margin) < 1e-6
               and (math.isnan(delay) and math.isnan(dg) or abs(dg - delay) < 1e-7),
               f"{name}: {r['kind']} at {r['w']}: {r['margin']} (delay {dg}); "
@@ -190,7 +202,8 @@ def check_closed(name, lin, closed):
 
 # ---- 4. the rigid body's aerodynamic derivatives in closed form -----------------------------
 
-def check_rigid_closed_form(vehicle, m, row, mass, inertia):
+def check_rigid_closed_form(vehicle, m, row, mp):
+    """mp: the mass block's outputs at the instant (m, I, I_dot, mdot)."""
     st = m["states"]
     x0 = dict(zip(st, m["x0"]))
     ix = {k: st.index(f"vehicle.body.x{n}") for k, n in
@@ -198,43 +211,69 @@ def check_rigid_closed_form(vehicle, m, row, mass, inertia):
     u, v, w = (x0[f"vehicle.body.x{n}"] for n in (1, 2, 3))
     q, r_ = x0["vehicle.body.x5"], x0["vehicle.body.x6"]
     s = np.array(vehicle["stations"], float)
-    cn = np.array(vehicle["aerodynamics"]["cn"], float)
-    S = float(vehicle["aerodynamics"]["S_ref"])
+    aero = vehicle["aerodynamics"]
+    S = float(aero["S_ref"])
     x_cg = float(row["x_cg"])
-    Iyy, Izz = inertia[4], inertia[8]
-    check(inertia[1] == inertia[2] == inertia[3] == inertia[5] == inertia[6] == inertia[7] == 0,
-          f"the rigid inertia is not diagonal: {inertia}")
+    mass, I, I_dot, mdot = mp["m"], mp["I"], mp["I_dot"], mp["mdot"]
+    Iyy, Izz = I[4], I[8]
+    check(all(I[k] == 0 for k in (1, 2, 3, 5, 6, 7)), f"the rigid inertia is not diagonal: {I}")
     V = math.sqrt(u * u + v * v + w * w)
     rho = 2 * float(row["qbar"]) / float(row["V"]) ** 2  # the atmosphere at the run's altitude
+    a_sound = float(row["V"]) / float(row["mach"])
     qbar = rho * V * V / 2
+    mach = V / a_sound
+    # cn per station at this Mach number, linear between the table's rows, and its slope
+    if "mach" in aero:
+        tab = np.array(aero["cn"], float)
+        mb = np.array(aero["mach"], float)
+        k = int(np.clip(np.searchsorted(mb, mach) - 1, 0, len(mb) - 2))
+        dcn = (tab[k + 1] - tab[k]) / (mb[k + 1] - mb[k])
+        cn = tab[k] + dcn * (mach - mb[k])
+    else:
+        cn = np.array(aero["cn"], float) * np.ones(len(s))
+        dcn = np.zeros(len(s))
     alpha = math.atan2(w, u)
     beta = math.asin(v / V)
     r = x_cg - s
     check(v == 0 and r_ == 0, f"the operating point leaves the pitch plane: v {v}, r {r_}")
     alpha_i = alpha - r * q / V
-    beta_i = beta + r * r_ / V
-    # pitch: d/dw of qbar (rho w) and of alpha_i (alpha = atan2(w, u); V in r q / V)
+    # pitch: d/dw of qbar (rho w), of cn (through Mach = V / a) and of alpha_i
+    # (alpha = atan2(w, u); V in r q / V)
+    dM_dw = w / V / a_sound
     da_dw = u / (u * u + w * w) + r * q * w / V ** 3
-    dFz_dw = -S * (cn * (rho * w * alpha_i + qbar * da_dw)).sum()
-    dMy_dw = S * (cn * r * (rho * w * alpha_i + qbar * da_dw)).sum()
+    dload_dw = rho * w * cn * alpha_i + qbar * dcn * dM_dw * alpha_i + qbar * cn * da_dw
+    dFz_dw = -S * dload_dw.sum()
+    dMy_dw = S * (r * dload_dw).sum()
     dMy_dq = S * (cn * r * qbar * (-r / V)).sum()
-    # yaw, at v = r = 0: beta = asin(v / V), d beta / dv = 1 / V; beta_i = 0 there
-    db_dv = 1 / V
-    dFy_dv = -S * (cn * (rho * v * beta_i + qbar * db_dv)).sum()
-    dMz_dv = (r * -S * cn * (rho * v * beta_i + qbar * db_dv)).sum()
-    dMz_dr = (r * -S * cn * qbar * (r / V)).sum()
+    # yaw, at v = r = 0: beta = asin(v / V), d beta / dv = 1 / V; beta_i = 0 there (so the
+    # qbar and Mach terms vanish)
+    dload_dv = qbar * cn / V
+    dFy_dv = -S * dload_dv.sum()
+    dMz_dv = -S * (r * dload_dv).sum()
+    dMz_dr = -S * (r * cn * qbar * (r / V)).sum()
+    # The variable-mass terms of docs/physics/variable-mass.md (VM2) that depend on the rates:
+    # jet damping sum mdot_k e_k x (Omega x e_k), mdot_k = mdot / K, e_k = (x_cg - x_exit, y_k,
+    # z_k): in pitch mdot mean(e_x^2 + e_z^2) q, in yaw mdot mean(e_x^2 + e_y^2) r; and -I_dot
+    # Omega. (Omega x (I Omega) adds nothing at p = 0.)
+    ex = np.array([x_cg - e["gimbal_station"] for e in vehicle["engines"]])
+    ey = np.array([e.get("y_gimbal", 0.0) for e in vehicle["engines"]])
+    ez = np.array([e.get("z_gimbal", 0.0) for e in vehicle["engines"]])
+    jet_q = mdot * np.mean(ex ** 2 + ez ** 2) - I_dot[4]
+    jet_r = mdot * np.mean(ex ** 2 + ey ** 2) - I_dot[8]
     A = np.array(m["A"], float)
     for name, got, want in (("dw'/dw", A[ix["w"], ix["w"]], dFz_dw / mass),
                             ("dq'/dw", A[ix["q"], ix["w"]], dMy_dw / Iyy),
-                            ("dq'/dq", A[ix["q"], ix["q"]], dMy_dq / Iyy),
+                            ("dq'/dq", A[ix["q"], ix["q"]], (dMy_dq + jet_q) / Iyy),
                             ("dv'/dv", A[ix["v"], ix["v"]], dFy_dv / mass),
                             ("dr'/dv", A[ix["r"], ix["v"]], dMz_dv / Izz),
-                            ("dr'/dr", A[ix["r"], ix["r"]], dMz_dr / Izz)):
+                            ("dr'/dr", A[ix["r"], ix["r"]], (dMz_dr + jet_r) / Izz)):
         check(abs(got / want - 1) < 1e-8,
               f"rigid at max-q: {name} = {got!r}, closed form {want!r} (relative "
               f"{abs(got / want - 1):.2g})")
         print(f"rigid at max-q: {name} = {got:.10g}, closed form {want:.10g}, "
               f"relative difference {abs(got / want - 1):.1e}")
+    print(f"rigid at max-q: Mach {mach:.4f}, mass {mass:.1f} kg, Iyy {Iyy:.6g} kg m^2; "
+          f"jet damping and -I_dot make {jet_q / Iyy:.5g} of dq'/dq")
     # mu_alpha = dq'/dalpha: the airframe's static instability, for the page
     mu = dMy_dw / Iyy * V
     print(f"rigid at max-q: mu_alpha = {mu:.4f} 1/s^2 (sqrt {math.sqrt(mu):.4f} 1/s)")
@@ -288,13 +327,21 @@ with tempfile.TemporaryDirectory() as tmp:
     # 4. the rigid model's derivatives; the mass and inertia from a short run
     with open(os.path.join(src, "examples", "vehicles", "ascent_3d.json")) as f:
         vehicle = json.load(f)
-    p = subprocess.run([limber, "run", os.path.join(out, "rigid.xml"), "--stop-time", "0.01",
-                        "--log", "vehicle.mass.I=I", "-q"], capture_output=True, text=True)
-    check(p.returncode == 0, f"run rigid.xml for the inertia: {p.stderr}")
-    last = list(csv.DictReader(p.stdout.splitlines()))[-1]
-    inertia = [float(last[f"I[{k}]"]) for k in range(1, 10)]
+    # the mass block's outputs at max-q: a run resumed from the snapshot there
+    p = subprocess.run([limber, "run", os.path.join(out, "rigid.xml"), "-q", "--resume",
+                        os.path.join(out, "rigid.lbt"), "--at", repr(tq), "--stop-time",
+                        repr(tq + 0.5), "--log", "vehicle.mass.I=I", "--log",
+                        "vehicle.mass.I_dot=I_dot", "--log", "vehicle.mass.mdot=mdot",
+                        "--log", "vehicle.mass.m=m"], capture_output=True, text=True)
+    check(p.returncode == 0, f"resume rigid.xml at max-q for the mass properties: {p.stderr}")
+    first = list(csv.DictReader(p.stdout.splitlines()))[0]
+    check(float(first["time"]) == tq, f"the resumed run starts at {first['time']}, not {tq}")
+    mp = {"m": float(first["m"]), "mdot": float(first["mdot"]),
+          "I": [float(first[f"I[{k}]"]) for k in range(1, 10)],
+          "I_dot": [float(first[f"I_dot[{k}]"]) for k in range(1, 10)]}
     row = [r for r in csvs["rigid"] if float(r["time"]) == tq][0]
-    check_rigid_closed_form(vehicle, models["rigid"], row, float(row["mass"]), inertia)
+    check(mp["m"] == float(row["mass"]), f"mass {mp['m']} at max-q, the run's {row['mass']}")
+    check_rigid_closed_form(vehicle, models["rigid"], row, mp)
 
 print(f"ref_ascent: {checks} checks, {failures} failures")
 sys.exit(1 if failures else 0)

@@ -14,6 +14,9 @@ tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 fail=0
 demo=$src/examples/ascent/demo.sh
+# The demo draws (limber plot, lti --plot): under LeakSanitizer the graphics libraries' caches
+# are suppressed as in cli_plot.sh.
+export LSAN_OPTIONS="suppressions=$src/tests/lsan-graphics.supp:print_suppressions=0${LSAN_OPTIONS:+:$LSAN_OPTIONS}"
 out=$tmp/demo
 
 t0=$(date +%s.%N)

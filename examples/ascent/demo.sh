@@ -176,7 +176,8 @@ for v in rigid flex; do
             [ $PICTURES -eq 1 ] && plot=(--plot "$OUT/ascent_${v}_${ch}_margins.png") ;;
         esac
         "$LIMBER" lti margins "$OUT/$v.lin.json" "${pair[@]}" "${W_RANGE[@]}" "${plot[@]}" \
-            -o "$m" 2> "$OUT/${v}_${ch}_margins.txt"
+            -o "$m" 2> "$OUT/${v}_${ch}_margins.txt" ||
+            { cat "$OUT/${v}_${ch}_margins.txt" >&2; fail "limber lti margins failed ($v, $ch)"; }
         "$LIMBER" lti margins "$OUT/$v.lin.json" "${pair[@]}" --all --at "$TMAXQ" \
             "${W_RANGE[@]}" -o "$OUT/${v}_${ch}_maxq_crossings.csv"
         awk -F, -v tq="$TMAXQ" -v name="$v $ch" 'NR == 1 { for (i = 1; i <= NF; i++) c[$i] = i; next }

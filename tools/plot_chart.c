@@ -229,7 +229,9 @@ static void draw_legend(const cli_chart *c, const cli_panel *p, double panel_px)
     const char *symbols[MAX_ROWS];
     char text[MAX_ROWS][96];
     const char *ptrs[MAX_ROWS];
-    int fit = (int)(panel_px / LEGEND_ROW_PX) - 2, n = p->n;
+    /* The box starts 4.5 % of the panel's height below its top and pads its rows by about a
+     * row's height in all. */
+    int fit = (int)((0.955 * panel_px - LEGEND_ROW_PX) / LEGEND_ROW_PX), n = p->n;
     fit = fit < 2 ? 2 : fit > MAX_ROWS ? MAX_ROWS : fit;
     if (n > fit) {
         n = fit;
@@ -322,11 +324,27 @@ static size_t y_tick_chars(double lo, double hi, double step)
 typedef struct chart_layout {
     double left_px, right_px; /* the panels' left edge; the legend's width */
     double ylabel_disp;       /* the axis names' plmtex displacement, in character heights */
+    double k;                 /* text_scale: the pixel sizes above are for k = 1 */
 } chart_layout;
+
+/* PLplot's text grows with the page (its character height is a share of the page's size): the
+ * character height in pixels (plgchr's millimetres at the page's pixels per millimetre) over
+ * CHAR_H_PX, which is what it is on the 800 x 650 page the constants above were measured on
+ * (10.44 there, by this formula and in the SVG alike). Every margin and text width of the
+ * layout is scaled by it. Called after plinit. */
+static double text_scale(const cli_chart *c)
+{
+    PLFLT def, ht, xmin, xmax, ymin, ymax;
+    plgchr(&def, &ht);
+    plgspa(&xmin, &xmax, &ymin, &ymax);
+    double px = xmax > xmin ? ht * c->w / (xmax - xmin) : 0;
+    return px > 0 && isfinite(px) ? px / CHAR_H_PX : 1;
+}
 
 static chart_layout layout_for(const cli_chart *c, const double *ylo, const double *yhi)
 {
-    chart_layout L = {LEFT_PX, LEGEND_PX, 5.4};
+    double ks = text_scale(c);
+    chart_layout L = {LEFT_PX * ks, LEGEND_PX * ks, 5.4, ks};
     size_t ticks = 4, legend = 0; /* a log axis's labels, 10^k, about 4 characters wide */
     for (int k = 0; k < c->n_panels && !c->logy; k++) {
         size_t n = y_tick_chars(ylo[k], yhi[k], y_tick_step(ylo[k], yhi[k]));
@@ -339,10 +357,10 @@ static chart_layout layout_for(const cli_chart *c, const double *ylo, const doub
         }
     }
     /* The name's centre half a character height (plus a gap) past the labels' left end. */
-    double name_px = TICK_GAP_PX + ticks * TICK_CHAR_PX + 0.5 * CHAR_H_PX + 6;
-    L.ylabel_disp = fmax(L.ylabel_disp, name_px / CHAR_H_PX);
-    L.left_px = fmax(L.left_px, L.ylabel_disp * CHAR_H_PX + 0.5 * CHAR_H_PX + 4);
-    L.right_px = fmax(L.right_px, LEGEND_TEXT_PX + legend * LEGEND_CHAR_PX + 6);
+    double name_px = ks * (TICK_GAP_PX + ticks * TICK_CHAR_PX + 0.5 * CHAR_H_PX + 6);
+    L.ylabel_disp = fmax(L.ylabel_disp, name_px / (ks * CHAR_H_PX));
+    L.left_px = fmax(L.left_px, ks * (L.ylabel_disp * CHAR_H_PX + 0.5 * CHAR_H_PX + 4));
+    L.right_px = fmax(L.right_px, ks * (LEGEND_TEXT_PX + legend * LEGEND_CHAR_PX + 6));
     /* Names too long for a third of the page are cut by the page's edge rather than squeezing
      * the panels to nothing. */
     L.right_px = fmin(L.right_px, c->w / 3.0);
@@ -404,10 +422,10 @@ static int plplot_exit(const char *message)
 static void draw_panels(const cli_chart *c, double xlo, double xhi, const double *ylo,
                         const double *yhi, PLFLT *px, PLFLT *py)
 {
-    double top = (c->title && *c->title ? TOP_PX : TOP_NOTITLE_PX) / (double)c->h;
-    double bottom = BOTTOM_PX / (double)c->h, gap = GAP_PX / (double)c->h;
-    double each = (1 - top - bottom - gap * (c->n_panels - 1)) / c->n_panels;
     chart_layout L = layout_for(c, ylo, yhi);
+    double top = L.k * (c->title && *c->title ? TOP_PX : TOP_NOTITLE_PX) / (double)c->h;
+    double bottom = L.k * BOTTOM_PX / (double)c->h, gap = L.k * GAP_PX / (double)c->h;
+    double each = (1 - top - bottom - gap * (c->n_panels - 1)) / c->n_panels;
     double left = L.left_px / c->w, right = 1 - L.right_px / c->w;
     char title[256], label[256];
     for (int k = 0; k < c->n_panels; k++) {
@@ -438,7 +456,7 @@ static void draw_panels(const cli_chart *c, double xlo, double xhi, const double
                 plptex(x, y, 1, 0, nt->just, label);
             }
         }
-        draw_legend(c, p, each * c->h);
+        draw_legend(c, p, each * c->h / L.k);
     }
 }
 

@@ -785,7 +785,10 @@ static int render(Agraph_t *g, const char *fmt, const char *out)
             fprintf(stderr, "limber draw: Graphviz could not write '%s' as %s\n", out, fmt);
             rc = CLI_BAD_INPUT;
         }
-        gvFreeLayout(gvc, g);
+        /* No gvFreeLayout: Graphviz 2.42's dot cleanup frees some graphs' layout twice (paper_fig1
+         * at --depth 1 under ASan: a double free in libgvplugin_dot_layout from gvFreeLayout).
+         * The graph is drawn once and closed right after, by a command that then ends, so its
+         * layout memory is left to the process's end (tests/lsan-graphics.supp knows it). */
     }
     if (rc != CLI_OK) {
         remove(out);

@@ -29,8 +29,8 @@ static const double M0 = 40000.0, X_CG = 22.0;
  * (body.omega_dot; wmux.y, the [omega_dot; omega] that frame="body" takes; or wmux0.y, the same
  * with the rates replaced by zeros), 'a1', 'a2' the signals for the tanks' axial specific force
  * (ax1.y, ax2.y from the accelerometers, or z.y). */
-static int run_free_vehicle(const char *frame, const char *wd, const char *a1, const char *a2,
-                            double stop, double step, table *tb)
+static int run_vehicle(const char *frame, const char *wd, const char *a1, const char *a2,
+                       const char *extra, double stop, double step, table *tb)
 {
     return run_xmlf(
         tb,
@@ -83,8 +83,14 @@ static int run_free_vehicle(const char *frame, const char *wd, const char *a1, c
         "<connect from=\"Fsum.y\" to=\"body.F\"/><connect from=\"Msum.y\" to=\"body.M\"/>"
         "<log signal=\"body.V\"/><log signal=\"body.omega\"/><log signal=\"body.quat\"/>"
         "<log signal=\"body.pos\"/><log signal=\"s1.state\"/><log signal=\"s1.info\"/>"
-        "<log signal=\"s2.state\"/><log signal=\"s2.info\"/></diagram>",
-        stop, step, X_CG, M0, X_CG, frame, X_CG, frame, a1, a2, wd);
+        "<log signal=\"s2.state\"/><log signal=\"s2.info\"/>%s</diagram>",
+        stop, step, X_CG, M0, X_CG, frame, X_CG, frame, a1, a2, wd, extra);
+}
+
+static int run_free_vehicle(const char *frame, const char *wd, const char *a1, const char *a2,
+                            double stop, double step, table *tb)
+{
+    return run_vehicle(frame, wd, a1, a2, "", stop, step, tb);
 }
 
 /* Columns of run_free_vehicle. */
@@ -271,9 +277,243 @@ static void test_terms_off_fails(void)
     tbl_free(&tb);
 }
 
+/* ---- The flexible vehicle: the same body and tanks with a FlexBeam in each plane. ----
+ *
+ * Each beam (free-free, 16 stations 7..37 m, lumped masses 500, 1000 x 14, 500 kg: 15 t that are
+ * part of M0 and I0 at their undeformed places, EI 2e8 N m^2, 4 modes, undamped) takes the two
+ * tanks' loads at x_tank as point loads (load_z -> pitch beam, load_y -> yaw beam), as the
+ * assembler wires them; nothing else loads it (no aerodynamics, no engine). The tanks stay as in
+ * the rigid test: their accelerometers read the rigid body only, so the hinges sit on the
+ * undeformed axis. The pitch beam's w is along +z, the yaw beam's v along +y; their slopes (+w'
+ * about +y, -v' about +z) enter no momentum (point masses, no rotary inertia) and are not used.
+ * Bending starts from modal displacements and rates scaled by A. */
+enum { NB = 16, C_BP = N_COLS, C_BY = N_COLS + 2 * NB, N_FCOLS = N_COLS + 4 * NB };
+
+static double beam_station(int i)
+{
+    return 7.0 + 2.0 * i;
+}
+
+static double beam_mass(int i)
+{
+    return (i == 0 || i == NB - 1) ? 500.0 : 1000.0;
+}
+
+static int run_flex_vehicle(double A, table *tb)
+{
+    char extra[4096], zeros[128];
+    size_t n = (size_t)snprintf(zeros, sizeof zeros, "[0");
+    for (int i = 1; i < NB; i++) {
+        n += (size_t)snprintf(zeros + n, sizeof zeros - n, "; 0");
+    }
+    snprintf(zeros + n, sizeof zeros - n, "]");
+    snprintf(
+        extra, sizeof extra,
+        "<block name=\"bp\" type=\"FlexBeam\"><param name=\"stations\" value=\"7:2:37\"/>"
+        "<param name=\"masses\" value=\"[500 1000 1000 1000 1000 1000 1000 1000 1000 1000 1000 "
+        "1000 1000 1000 1000 500]\"/><param name=\"EI\" value=\"[2e8 2e8 2e8 2e8 2e8 2e8 2e8 2e8 2e8 2e8 2e8 2e8 2e8 2e8 2e8 2e8]\"/>"
+        "<param name=\"modes\" value=\"4\"/><param name=\"load_stations\" value=\"[30 36]\"/>"
+        "<param name=\"eta0\" value=\"[%.17g %.17g %.17g %.17g]\"/>"
+        "<param name=\"eta_dot0\" value=\"[%.17g %.17g %.17g %.17g]\"/></block>"
+        "<block name=\"by\" type=\"FlexBeam\"><param name=\"stations\" value=\"7:2:37\"/>"
+        "<param name=\"masses\" value=\"[500 1000 1000 1000 1000 1000 1000 1000 1000 1000 1000 "
+        "1000 1000 1000 1000 500]\"/><param name=\"EI\" value=\"[2e8 2e8 2e8 2e8 2e8 2e8 2e8 2e8 2e8 2e8 2e8 2e8 2e8 2e8 2e8 2e8]\"/>"
+        "<param name=\"modes\" value=\"4\"/><param name=\"load_stations\" value=\"[30 36]\"/>"
+        "<param name=\"eta0\" value=\"[%.17g %.17g %.17g %.17g]\"/>"
+        "<param name=\"eta_dot0\" value=\"[%.17g %.17g %.17g %.17g]\"/></block>"
+        "<block name=\"zN\" type=\"Constant\"><param name=\"value\" value=\"%s\"/></block>"
+        "<block name=\"lp\" type=\"Mux\"><param name=\"inputs\" value=\"[%d 1 1]\"/></block>"
+        "<block name=\"ly\" type=\"Mux\"><param name=\"inputs\" value=\"[%d 1 1]\"/></block>"
+        "<connect from=\"zN.y\" to=\"lp.u1 ly.u1\"/>"
+        "<connect from=\"s1.load_z\" to=\"lp.u2\"/><connect from=\"s2.load_z\" to=\"lp.u3\"/>"
+        "<connect from=\"s1.load_y\" to=\"ly.u2\"/><connect from=\"s2.load_y\" to=\"ly.u3\"/>"
+        "<connect from=\"lp.y\" to=\"bp.f\"/><connect from=\"ly.y\" to=\"by.f\"/>"
+        "<log signal=\"bp.w\"/><log signal=\"bp.w_dot\"/><log signal=\"by.w\"/>"
+        "<log signal=\"by.w_dot\"/>",
+        A * 1.0, A * 0.6, A * -0.4, A * 0.3, A * 8.0, A * -10.0, A * 12.0, A * -15.0, A * -0.7,
+        A * 0.5, A * 0.4, A * -0.2, A * 12.0, A * 9.0, A * -20.0, A * 10.0, zeros, NB, NB);
+    return run_vehicle("body", "wmux.y", "ax1.y", "ax2.y", extra, 100, 1e-3, tb);
+}
+
+/* The flexible vehicle's momenta at row r: momenta() for the body and the bobs, plus each beam
+ * mass at its deformed place r_i + d_i moving with V + Omega x (r_i + d_i) + d_i' instead of at
+ * r_i (where M0 and I0 count it). H2: the second-order part of the beams' angular momentum,
+ * sum m_i [d_i x d_i' + d_i x (Omega x d_i)], inertial; Kd = sum m |d|^2, Kv = sum m |d'|^2
+ * (= |eta|^2 and |eta'|^2 of both planes: the modes are mass-normalized). */
+static void flex_momenta(const table *tb, int r, double *P, double *H, double *H2, double *Kd,
+                         double *Kv, double *Wn)
+{
+    double q[4], V[3], W[3], pos[3], rel, rc[3] = {0, 0, 0}, Mt, dc[3] = {0, 0, 0}, h2[3] = {0},
+                                      Pb[3] = {0}, Hb[3] = {0};
+    momenta(tb, r, P, H, &rel);
+    Mt = M0 + at(tb, r, C_I1 + 1) + at(tb, r, C_I2 + 1);
+    for (int k = 0; k < 4; k++) {
+        q[k] = at(tb, r, C_Q + k);
+    }
+    for (int k = 0; k < 3; k++) {
+        V[k] = at(tb, r, C_V + k);
+        W[k] = at(tb, r, C_W + k);
+        pos[k] = at(tb, r, C_POS + k);
+    }
+    /* The system's mass centre as momenta() has it (body CG and bobs). */
+    {
+        double rho[3], vr[3], rho_e[3];
+        for (int k = 0; k < 3; k++) {
+            rc[k] = M0 * pos[k];
+        }
+        for (int j = 1; j <= 2; j++) {
+            bob(tb, r, j == 1 ? C_S1 : C_S2, j == 1 ? C_I1 : C_I2, j == 1, rho, vr);
+            rotate(q, rho, rho_e);
+            for (int k = 0; k < 3; k++) {
+                rc[k] += at(tb, r, (j == 1 ? C_I1 : C_I2) + 1) * (pos[k] + rho_e[k]);
+            }
+        }
+        for (int k = 0; k < 3; k++) {
+            rc[k] /= Mt;
+        }
+    }
+    *Kd = *Kv = 0;
+    for (int i = 0; i < NB; i++) {
+        double m = beam_mass(i), x0[3] = {X_CG - beam_station(i), 0, 0},
+               d[3] = {0, at(tb, r, C_BY + i), at(tb, r, C_BP + i)},
+               dd[3] = {0, at(tb, r, C_BY + NB + i), at(tb, r, C_BP + NB + i)}, x1[3], wx0[3],
+               wx1[3], v0[3], v1[3], e0[3], e1[3], ve0[3], ve1[3], c0[3], c1[3], wd[3], dwd[3],
+               ddd[3];
+        for (int k = 0; k < 3; k++) {
+            x1[k] = x0[k] + d[k];
+        }
+        cross(W, x0, wx0);
+        cross(W, x1, wx1);
+        for (int k = 0; k < 3; k++) {
+            v0[k] = V[k] + wx0[k];
+            v1[k] = V[k] + wx1[k] + dd[k];
+        }
+        rotate(q, x0, e0);
+        rotate(q, x1, e1);
+        rotate(q, v0, ve0);
+        rotate(q, v1, ve1);
+        for (int k = 0; k < 3; k++) {
+            e0[k] += pos[k] - rc[k];
+            e1[k] += pos[k] - rc[k];
+        }
+        cross(e0, ve0, c0);
+        cross(e1, ve1, c1);
+        cross(W, d, wd);
+        cross(d, wd, dwd);
+        cross(d, dd, ddd);
+        for (int k = 0; k < 3; k++) {
+            Pb[k] += m * (ve1[k] - ve0[k]);
+            Hb[k] += m * (c1[k] - c0[k]);
+            h2[k] += m * (ddd[k] + dwd[k]);
+        }
+        rotate(q, d, e0);
+        for (int k = 0; k < 3; k++) {
+            dc[k] += m * e0[k] / Mt;
+        }
+        *Kd += m * (d[1] * d[1] + d[2] * d[2]);
+        *Kv += m * (dd[1] * dd[1] + dd[2] * dd[2]);
+    }
+    for (int k = 0; k < 3; k++) {
+        P[k] += Pb[k];
+    }
+    /* About the mass centre moved by the beams' sum m_i d_i (zero to rounding: mean axes). */
+    {
+        double c[3];
+        cross(dc, P, c);
+        for (int k = 0; k < 3; k++) {
+            H[k] += Hb[k] - c[k];
+        }
+    }
+    rotate(q, h2, H2);
+    *Wn = norm3(W);
+}
+
+typedef struct {
+    double dP, dH, dHlin, bound, Kd_max, Pbeam_max;
+} flex_drift;
+
+/* Over the rows: the largest relative change of P, of H and of H - H2 (what the linear beam
+ * model leaves when its second-order terms are taken out), and the bound on the change of H that
+ * the second-order terms allow: |H2(t) - H2(0)| <= B(t) + B(0), B = sqrt(Kd Kv) + |Omega| Kd
+ * (Cauchy-Schwarz on sum m |d| |d'|, and |d x (Omega x d)| <= |Omega| |d|^2), relative to |H0|. */
+static flex_drift flex_drift_of(const table *tb)
+{
+    flex_drift f = {0, 0, 0, 0, 0, 0};
+    double P0[3], H0[3], H20[3], Kd, Kv, Wn, B0, Bmax = 0;
+    flex_momenta(tb, 0, P0, H0, H20, &Kd, &Kv, &Wn);
+    B0 = sqrt(Kd * Kv) + Wn * Kd;
+    for (int r = 0; r < tb->rows; r++) {
+        double P[3], H[3], H2[3], eP[3], eH[3], eL[3], Pr[3], Hr[3], rel;
+        flex_momenta(tb, r, P, H, H2, &Kd, &Kv, &Wn);
+        momenta(tb, r, Pr, Hr, &rel);
+        for (int k = 0; k < 3; k++) {
+            eP[k] = P[k] - P0[k];
+            eH[k] = H[k] - H0[k];
+            eL[k] = (H[k] - H2[k]) - (H0[k] - H20[k]);
+            Pr[k] = P[k] - Pr[k];
+        }
+        f.dP = fmax(f.dP, norm3(eP) / norm3(P0));
+        f.dH = fmax(f.dH, norm3(eH) / norm3(H0));
+        f.dHlin = fmax(f.dHlin, norm3(eL) / norm3(H0));
+        f.Kd_max = fmax(f.Kd_max, Kd);
+        f.Pbeam_max = fmax(f.Pbeam_max, norm3(Pr));
+        Bmax = fmax(Bmax, sqrt(Kd * Kv) + Wn * Kd);
+    }
+    f.bound = (B0 + Bmax) / norm3(H0);
+    return f;
+}
+
+/* Issue 16 item 6 for the flexible vehicle, and what the linear beam model conserves. Linear
+ * momentum: exactly (the beams' sum m_i (Omega x d_i + d_i') is zero by mean axes), so to 1e-10
+ * like the rigid vehicle. Angular momentum: the beams' first-order terms sum m_i [r_i x d_i' +
+ * r_i x (Omega x d_i) + d_i x (Omega x r_i)] vanish for the same reason (r_i is along x, and
+ * sum m_i w_i = sum m_i s_i w_i = 0 in each plane), so H - H2 must hold to 1e-10; H itself drifts
+ * by the change of H2, which the model leaves out: second order in the bending amplitude. The
+ * test measures the drift at A, A/2, A/4 and requires the ratio 4 per halving within 10 % (the
+ * slosh loads also force the beams, independently of A; the cross term of that forced bending
+ * with the started one is first order in A and shifts the ratio, measured 0.1 % and 0.2 % here;
+ * a first-order drift would give 2), and each drift below the bound B(t) + B(0) of
+ * flex_drift_of. A = 0 (only the slosh-forced bending) is run to show that part. */
+static void test_flexible(void)
+{
+    static const double amp[4] = {8.0, 4.0, 2.0, 0.0};
+    flex_drift f[4];
+    int ok = 1;
+    for (int j = 0; j < 4; j++) {
+        table tb;
+        int ran = run_flex_vehicle(amp[j], &tb);
+        CHECK(ran && tb.rows == 1001 && tb.width == N_FCOLS);
+        if (!(ran && tb.rows == 1001 && tb.width == N_FCOLS)) {
+            ok = 0;
+            tbl_free(&tb);
+            continue;
+        }
+        f[j] = flex_drift_of(&tb);
+        printf("flexible, A = %g (nose deflection %.3g m at t = 0), 100 s: largest relative change "
+               "of P %.3g (the beams' part of P up to %.3g kg m/s), of H %.3g, of H - H2 %.3g; "
+               "bound on H's %.3g; sum m|d|^2 up to %.3g kg m^2\n",
+               amp[j], hypot(at(&tb, 0, C_BP), at(&tb, 0, C_BY)), f[j].dP, f[j].Pbeam_max,
+               f[j].dH, f[j].dHlin, f[j].bound, f[j].Kd_max);
+        CHECK(f[j].dP <= 1e-10);
+        CHECK(f[j].dHlin <= 1e-10);
+        CHECK(f[j].dH <= f[j].bound);
+        tbl_free(&tb);
+    }
+    if (ok) {
+        double r1 = f[0].dH / f[1].dH, r2 = f[1].dH / f[2].dH;
+        printf("flexible: H's drift ratio A/(A/2) %.4f, (A/2)/(A/4) %.4f (second order: 4); "
+               "slosh-forced bending alone (A = 0) %.3g\n",
+               r1, r2, f[3].dH);
+        CHECK(fabs(r1 - 4) <= 0.4 && fabs(r2 - 4) <= 0.4);
+        /* The second-order drift is real: no 1e-10 statement holds for H of a bending vehicle. */
+        CHECK(f[2].dH > 1e-6);
+    }
+}
+
 int main(void)
 {
     test_conserved();
     test_terms_off_fails();
+    test_flexible();
     return lb_test_report("aero_momentum");
 }

@@ -311,13 +311,15 @@ static int run_flex_vehicle(double A, table *tb)
         extra, sizeof extra,
         "<block name=\"bp\" type=\"FlexBeam\"><param name=\"stations\" value=\"7:2:37\"/>"
         "<param name=\"masses\" value=\"[500 1000 1000 1000 1000 1000 1000 1000 1000 1000 1000 "
-        "1000 1000 1000 1000 500]\"/><param name=\"EI\" value=\"[2e8 2e8 2e8 2e8 2e8 2e8 2e8 2e8 2e8 2e8 2e8 2e8 2e8 2e8 2e8 2e8]\"/>"
+        "1000 1000 1000 1000 500]\"/><param name=\"EI\" value=\"[2e8 2e8 2e8 2e8 2e8 2e8 2e8 "
+        "2e8 2e8 2e8 2e8 2e8 2e8 2e8 2e8 2e8]\"/>"
         "<param name=\"modes\" value=\"4\"/><param name=\"load_stations\" value=\"[30 36]\"/>"
         "<param name=\"eta0\" value=\"[%.17g %.17g %.17g %.17g]\"/>"
         "<param name=\"eta_dot0\" value=\"[%.17g %.17g %.17g %.17g]\"/></block>"
         "<block name=\"by\" type=\"FlexBeam\"><param name=\"stations\" value=\"7:2:37\"/>"
         "<param name=\"masses\" value=\"[500 1000 1000 1000 1000 1000 1000 1000 1000 1000 1000 "
-        "1000 1000 1000 1000 500]\"/><param name=\"EI\" value=\"[2e8 2e8 2e8 2e8 2e8 2e8 2e8 2e8 2e8 2e8 2e8 2e8 2e8 2e8 2e8 2e8]\"/>"
+        "1000 1000 1000 1000 500]\"/><param name=\"EI\" value=\"[2e8 2e8 2e8 2e8 2e8 2e8 2e8 "
+        "2e8 2e8 2e8 2e8 2e8 2e8 2e8 2e8 2e8]\"/>"
         "<param name=\"modes\" value=\"4\"/><param name=\"load_stations\" value=\"[30 36]\"/>"
         "<param name=\"eta0\" value=\"[%.17g %.17g %.17g %.17g]\"/>"
         "<param name=\"eta_dot0\" value=\"[%.17g %.17g %.17g %.17g]\"/></block>"
@@ -344,7 +346,7 @@ static void flex_momenta(const table *tb, int r, double *P, double *H, double *H
                          double *Kv, double *Wn)
 {
     double q[4], V[3], W[3], pos[3], rel, rc[3] = {0, 0, 0}, Mt, dc[3] = {0, 0, 0}, h2[3] = {0},
-                                      Pb[3] = {0}, Hb[3] = {0};
+                                          Pb[3] = {0}, Hb[3] = {0};
     momenta(tb, r, P, H, &rel);
     Mt = M0 + at(tb, r, C_I1 + 1) + at(tb, r, C_I2 + 1);
     for (int k = 0; k < 4; k++) {
@@ -492,8 +494,8 @@ static void test_flexible(void)
         printf("flexible, A = %g (nose deflection %.3g m at t = 0), 100 s: largest relative change "
                "of P %.3g (the beams' part of P up to %.3g kg m/s), of H %.3g, of H - H2 %.3g; "
                "bound on H's %.3g; sum m|d|^2 up to %.3g kg m^2\n",
-               amp[j], hypot(at(&tb, 0, C_BP), at(&tb, 0, C_BY)), f[j].dP, f[j].Pbeam_max,
-               f[j].dH, f[j].dHlin, f[j].bound, f[j].Kd_max);
+               amp[j], hypot(at(&tb, 0, C_BP), at(&tb, 0, C_BY)), f[j].dP, f[j].Pbeam_max, f[j].dH,
+               f[j].dHlin, f[j].bound, f[j].Kd_max);
         CHECK(f[j].dP <= 1e-10);
         CHECK(f[j].dHlin <= 1e-10);
         CHECK(f[j].dH <= f[j].bound);

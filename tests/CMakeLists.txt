@@ -39,9 +39,10 @@ endforeach()
 # The longest tests start first under ctest -j: a fresh clone (CI) has no
 # Testing/Temporary/CTestCostData.txt, so without a COST ctest starts tests in the order above
 # and a long one that starts last keeps one core busy alone at the end. The costs are the
-# seconds each took in the asan-clang suite of a CI run (the slowest preset); only the order
-# they give matters.
-foreach(cost_pair cli_limits:58 cli_mc:25 cli_campaign:40 test_alloc_core:39 cli_animate:38 cli_worked_example:37
+# seconds each took in the asan-clang suite of a CI run (the slowest preset; for the four that
+# suite leaves out, CMakePresets.json, their gcc time scaled alike); only the order they give
+# matters.
+foreach(cost_pair ref_vehicle3d:60 cli_ascent:45 ref_ascent:44 test_aero_momentum:40 cli_limits:58 cli_mc:25 cli_campaign:40 test_alloc_core:39 cli_animate:38 cli_worked_example:37
     cli_tune:36 cli_bad:35 test_threads:32 cli_progress:31 cli_csv_faults:27 cli_plot:19
     cli_schema:17 cli_package:17)
   string(REPLACE ":" ";" cost_pair ${cost_pair})

@@ -280,6 +280,28 @@ void vb_parameters(vb *B, cJSON *p, const vehicle *v)
 
 /* ---- the plant ------------------------------------------------------------------------------ */
 
+void vb_beam_params(vb *B, cJSON *beam, const vehicle *v)
+{
+    char list[4096]; /* 2 VH_MAX_ITEMS names of VH_NAME, each with its suffix, fit */
+    size_t len = (size_t)snprintf(list, sizeof list, "[");
+    vb_put_str(B, beam, "stations", "stations");
+    vb_put_str(B, beam, "masses", "masses");
+    vb_put_str(B, beam, v->compliance.n > 0 ? "compliance" : "EI",
+               v->compliance.n > 0 ? "compliance" : "EI");
+    vb_put_num(B, beam, "modes", v->modes);
+    vb_put_str(B, beam, "modal_damping", "zeta_bend");
+    for (int i = 0; i < v->n_engines + v->n_tanks && len < sizeof list; i++) {
+        int e = i < v->n_engines;
+        len += (size_t)snprintf(list + len, sizeof list - len, "%s%s%s", i ? " " : "",
+                                e ? v->engines[i].name : v->tanks[i - v->n_engines].name,
+                                e ? "_x_gimbal" : "_x");
+    }
+    if (len < sizeof list) {
+        snprintf(list + len, sizeof list - len, "]");
+    }
+    vb_put_str(B, beam, "load_stations", list);
+}
+
 void vb_sum_block(vb *B, cJSON *blocks, const char *name, int n)
 {
     char signs[VH_MAX_ITEMS * 3 + 4];
@@ -358,28 +380,7 @@ static void plant(vb *B, cJSON *top, const vehicle *v)
     /* elastic line: loads at the stations (aero), then at the gimbals and the tanks */
     if ((p = vb_block(B, bl, "beam", "FlexBeam")) != NULL) {
         int k = 0;
-        vb_put_str(B, p, "stations", "stations");
-        vb_put_str(B, p, "masses", "masses");
-        vb_put_str(B, p, v->compliance.n > 0 ? "compliance" : "EI",
-                   v->compliance.n > 0 ? "compliance" : "EI");
-        vb_put_num(B, p, "modes", v->modes);
-        vb_put_str(B, p, "modal_damping", "zeta_bend");
-        for (int i = 0; i < ne; i++) {
-            names[k++] = v->engines[i].name;
-        }
-        for (int i = 0; i < nt; i++) {
-            names[k++] = v->tanks[i].name;
-        }
-        {
-            /* gimbals are <E>_x_gimbal, tanks <K>_x */
-            size_t len = (size_t)snprintf(list, sizeof list, "[");
-            for (int i = 0; i < k; i++) {
-                len += (size_t)snprintf(list + len, sizeof list - len, "%s%s%s", i ? " " : "",
-                                        names[i], i < ne ? "_x_gimbal" : "_x");
-            }
-            snprintf(list + len, sizeof list - len, "]");
-        }
-        vb_put_str(B, p, "load_stations", list);
+        vb_beam_params(B, p, v);
         k = 0;
         for (int i = 0; i < ns; i++) {
             names[k++] = v->sensors[i].name;

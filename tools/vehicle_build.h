@@ -48,6 +48,10 @@ void vb_name_list(char *buf, size_t size, const char *const *names, int n, const
 /* The parameters both models share: flight condition, structure, mass, engines, tanks, aero,
  * sensors, program and control law. */
 void vb_parameters(vb *B, cJSON *p, const vehicle *v);
+/* A FlexBeam's parameters from the structure (stations, masses, EI or compliance, modes,
+ * damping) and its load stations: the gimbals (<E>_x_gimbal), then the tanks (<K>_x). The same
+ * for the pitch plane and for both planes of the spatial model. */
+void vb_beam_params(vb *B, cJSON *beam, const vehicle *v);
 /* A Sum of n inputs, all '+'. */
 void vb_sum_block(vb *B, cJSON *blocks, const char *name, int n);
 /* The FlightProgram 'program' (and its 'clock'), wired to the plant's V (and altitude). */

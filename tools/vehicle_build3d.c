@@ -652,23 +652,7 @@ static void plant3d(vb *B, cJSON *top, const vehicle *v)
 
     /* the elastic lines: one FlexBeam per plane, the same data (docs/physics/flex-beam.md) */
     if (!v->rigid) {
-        const char *names[2 * VH_MAX_ITEMS];
-        int k = 0;
         char loads[1024];
-        for (int i = 0; i < ne; i++) {
-            names[k++] = v->engines[i].name;
-        }
-        for (int i = 0; i < nt; i++) {
-            names[k++] = v->tanks[i].name;
-        }
-        {
-            size_t len = (size_t)snprintf(list, sizeof list, "[");
-            for (int i = 0; i < k; i++) {
-                len += (size_t)snprintf(list + len, sizeof list - len, "%s%s%s", i ? " " : "",
-                                        names[i], i < ne ? "_x_gimbal" : "_x");
-            }
-            snprintf(list + len, sizeof list - len, "]");
-        }
         {
             size_t len = (size_t)snprintf(loads, sizeof loads, "[%d", v->stations.n);
             for (int i = 0; i < ne + nt; i++) {
@@ -684,13 +668,7 @@ static void plant3d(vb *B, cJSON *top, const vehicle *v)
             if ((p = blk(&P, beam, "FlexBeam")) != NULL) {
                 int m = 0;
                 const char *snames[2 * VH_MAX_ITEMS];
-                vb_put_str(B, p, "stations", "stations");
-                vb_put_str(B, p, "masses", "masses");
-                vb_put_str(B, p, v->compliance.n > 0 ? "compliance" : "EI",
-                           v->compliance.n > 0 ? "compliance" : "EI");
-                vb_put_num(B, p, "modes", v->modes);
-                vb_put_str(B, p, "modal_damping", "zeta_bend");
-                vb_put_str(B, p, "load_stations", list);
+                vb_beam_params(B, p, v);
                 for (int i = 0; i < ns; i++) {
                     snames[m++] = v->sensors[i].name;
                 }

@@ -753,26 +753,6 @@ static const char *base_name(const char *path)
     return slash ? slash + 1 : path;
 }
 
-/* Units: from --diagram (an error if it cannot be read), or else from the diagram the run's
- * sidecar names (drawn without a unit if that one does not load). */
-static int load_meta(const anim_args *a, cli_plot_meta *m)
-{
-    char *diagram;
-    FILE *f;
-    if (a->diagram) {
-        return cli_plot_meta_load(a->diagram, m);
-    }
-    diagram = cli_plot_meta_sidecar_diagram(a->csv);
-    if (diagram && (f = fopen(diagram, "r")) != NULL) {
-        fclose(f);
-        if (cli_plot_meta_load(diagram, m) != CLI_OK) {
-            cli_plot_meta_free(m);
-        }
-    }
-    free(diagram);
-    return CLI_OK;
-}
-
 static int write_file(const char *path, const cli_table *t, const anim_args *a, const anim_data *d,
                       const char *title)
 {
@@ -811,7 +791,7 @@ static int animate(const anim_args *a, const char *path)
     memset(&m, 0, sizeof m);
     rc = cli_table_read("animate", a->csv, CLI_TABLE_SORTED, &t);
     if (rc == CLI_OK) {
-        rc = load_meta(a, &m);
+        rc = cli_plot_meta_for_csv("animate", a->diagram, a->csv, 0, &m);
     }
     if (rc == CLI_OK) {
         cols = malloc((size_t)t.ncol * sizeof *cols);

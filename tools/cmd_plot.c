@@ -758,39 +758,6 @@ static const char *base_name(const char *path)
     return slash ? slash + 1 : path;
 }
 
-/* Units and sample times: from --diagram (an error if it cannot be read), or else from the
- * diagram the run's sidecar names (a note if it cannot be read: the chart is drawn without). */
-static int load_meta(const plot_args *a, cli_plot_meta *m)
-{
-    char *diagram;
-    FILE *f;
-    if (a->diagram) {
-        return cli_plot_meta_load(a->diagram, m);
-    }
-    diagram = cli_plot_meta_sidecar_diagram(a->csv);
-    if (!diagram) {
-        return CLI_OK;
-    }
-    f = fopen(diagram, "r");
-    if (!f) {
-        fprintf(stderr,
-                "limber plot: note: the run's diagram '%s' (from its sidecar) cannot be "
-                "read (%s): no units; give --diagram\n",
-                diagram, strerror(errno));
-    } else {
-        fclose(f);
-        if (cli_plot_meta_load(diagram, m) != CLI_OK) {
-            fprintf(stderr,
-                    "limber plot: note: drawn without units: the run's diagram '%s' "
-                    "did not load\n",
-                    diagram);
-            cli_plot_meta_free(m);
-        }
-    }
-    free(diagram);
-    return CLI_OK;
-}
-
 int cmd_plot(int argc, char **argv)
 {
     plot_args a;
@@ -825,7 +792,7 @@ int cmd_plot(int argc, char **argv)
         rc = cli_table_read("plot", a.csv, CLI_TABLE_SIGNALS, &t);
     }
     if (rc == CLI_OK) {
-        rc = load_meta(&a, &m);
+        rc = cli_plot_meta_for_csv("plot", a.diagram, a.csv, 1, &m);
     }
     if (rc == CLI_OK) {
         rc = a.animate ? animate(&t, &a, &m, path) : draw_chart(&t, &a, &m, path);

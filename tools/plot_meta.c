@@ -190,3 +190,39 @@ int cli_plot_meta_discrete(const cli_plot_meta *m, const char *col)
     }
     return 0;
 }
+
+int cli_plot_meta_for_csv(const char *cmd, const char *diagram, const char *csv, int notes,
+                          cli_plot_meta *m)
+{
+    char *named;
+    FILE *f;
+    if (diagram) {
+        return cli_plot_meta_load(diagram, m);
+    }
+    named = cli_plot_meta_sidecar_diagram(csv);
+    if (!named) {
+        return CLI_OK;
+    }
+    f = fopen(named, "r");
+    if (!f) {
+        if (notes) {
+            fprintf(stderr,
+                    "limber %s: note: the run's diagram '%s' (from its sidecar) cannot be "
+                    "read (%s): no units; give --diagram\n",
+                    cmd, named, strerror(errno));
+        }
+    } else {
+        fclose(f);
+        if (cli_plot_meta_load(named, m) != CLI_OK) {
+            if (notes) {
+                fprintf(stderr,
+                        "limber %s: note: drawn without units: the run's diagram '%s' "
+                        "did not load\n",
+                        cmd, named);
+            }
+            cli_plot_meta_free(m);
+        }
+    }
+    free(named);
+    return CLI_OK;
+}

@@ -27,6 +27,11 @@ int cli_plot_meta_load(const char *path, cli_plot_meta *m);
  * malloc'ed; NULL when there is no sidecar or it names no diagram. */
 char *cli_plot_meta_sidecar_diagram(const char *csv);
 void cli_plot_meta_free(cli_plot_meta *m);
+/* The meta of the run in csv: from diagram when given (an error, CLI_BAD_INPUT, if it cannot be
+ * read), or else from the diagram the run's sidecar names. That one is optional: when it cannot
+ * be read or does not load, m stays empty and, with notes, "limber CMD: note: ..." says why. */
+int cli_plot_meta_for_csv(const char *cmd, const char *diagram, const char *csv, int notes,
+                          cli_plot_meta *m);
 
 /* The unit of CSV column col (x[2] looks up x), or NULL. */
 const char *cli_plot_meta_unit(const cli_plot_meta *m, const char *col);
